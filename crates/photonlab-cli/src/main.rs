@@ -1,0 +1,32 @@
+//! `photonlab`: the command-line front end. Thin by design: it parses flags into one
+//! validated configuration per subcommand, calls the libraries and prints their typed
+//! results as tables for people or JSON (`--json`) for programs.
+//!
+//! Exit codes: 0 success, 2 usage or input error (bad flag, bad file, a request the theory
+//! says is undefined), 1 any other failure (I/O).
+
+mod args;
+mod commands;
+mod error;
+mod output;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = args::Cli::parse();
+    if let Some(n) = cli.threads {
+        // A global pool size; results never depend on it (seeds are per chunk, not per thread).
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("photonlab: error: cannot set {n} threads: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    match commands::run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("photonlab: error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

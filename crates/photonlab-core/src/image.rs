@@ -1,0 +1,366 @@
+//! Images as one or more `f32` planes, with checked sizes and bit-depth conversions.
+
+use crate::error::{CoreError, Result};
+
+/// The largest number of pixels photonlab accepts in one plane (protects against forged headers).
+pub const MAX_PIXELS: usize = 1 << 28;
+
+/// How the samples of an image were (or will be) stored on disk.
+///
+/// Readers report it and writers honour it, so data keep their range and precision:
+/// a 16-bit raw infrared frame is written back as 16-bit, never rescaled to 0..255.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SampleFormat {
+    /// Unsigned 8-bit integers, 0..=255.
+    U8,
+    /// Unsigned 16-bit integers, 0..=65535.
+    U16,
+    /// 32-bit floats, any finite value.
+    F32,
+}
+
+impl SampleFormat {
+    /// The largest representable value for integer formats (`None` for floats).
+    pub fn max_value(self) -> Option<f32> {
+        match self {
+            SampleFormat::U8 => Some(255.0),
+            SampleFormat::U16 => Some(65535.0),
+            SampleFormat::F32 => None,
+        }
+    }
+}
+
+/// A `width` x `height` image made of one plane (grey) or three planes (RGB), row-major.
+///
+/// Invariant (checked by every constructor): every plane holds `width * height` samples
+/// and both sizes are non-zero.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    width: usize,
+    height: usize,
+    planes: Vec<Vec<f32>>,
+}
+
+impl Image {
+    /// Builds an image from planes, checking the sizes.
+    pub fn new(width: usize, height: usize, planes: Vec<Vec<f32>>) -> Result<Self> {
+        check_size(width, height)?;
+        if planes.is_empty() {
+            return Err(CoreError::param(
+                "planes",
+                "an image needs at least one plane",
+            ));
+        }
+        for (c, p) in planes.iter().enumerate() {
+            if p.len() != width * height {
+                return Err(CoreError::param(
+                    "planes",
+                    format!(
+                        "plane {c} holds {} samples, {width}x{height} needs {}",
+                        p.len(),
+                        width * height
+                    ),
+                ));
+            }
+        }
+        Ok(Image {
+            width,
+            height,
+            planes,
+        })
+    }
+
+    /// A one-plane (grey) image.
+    pub fn grey(width: usize, height: usize, data: Vec<f32>) -> Result<Self> {
+        Image::new(width, height, vec![data])
+    }
+
+    /// A grey image filled with `value`.
+    pub fn constant(width: usize, height: usize, value: f32) -> Result<Self> {
+        check_size(width, height)?;
+        Image::grey(width, height, vec![value; width * height])
+    }
+
+    /// Builds an image from interleaved 8-bit samples with `channels` samples per pixel.
+    pub fn from_u8(width: usize, height: usize, channels: usize, data: &[u8]) -> Result<Self> {
+        Self::from_interleaved(width, height, channels, data.len(), |i| f32::from(data[i]))
+    }
+
+    /// Builds an image from interleaved 16-bit samples with `channels` samples per pixel.
+    pub fn from_u16(width: usize, height: usize, channels: usize, data: &[u16]) -> Result<Self> {
+        Self::from_interleaved(width, height, channels, data.len(), |i| f32::from(data[i]))
+    }
+
+    fn from_interleaved(
+        width: usize,
+        height: usize,
+        channels: usize,
+        len: usize,
+        get: impl Fn(usize) -> f32,
+    ) -> Result<Self> {
+        check_size(width, height)?;
+        if channels == 0 || len != width * height * channels {
+            return Err(CoreError::param(
+                "samples",
+                format!(
+                    "{len} samples do not make a {width}x{height} image with {channels} channels"
+                ),
+            ));
+        }
+        let planes = (0..channels)
+            .map(|c| (0..width * height).map(|i| get(i * channels + c)).collect())
+            .collect();
+        Image::new(width, height, planes)
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Number of planes (1 for grey, 3 for RGB).
+    pub fn channels(&self) -> usize {
+        self.planes.len()
+    }
+
+    /// Number of pixels of one plane.
+    pub fn len(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// Always false: images have at least one pixel (kept for clippy's `len_without_is_empty`).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Plane `c`, row-major.
+    pub fn plane(&self, c: usize) -> &[f32] {
+        &self.planes[c]
+    }
+
+    /// Mutable plane `c`, row-major.
+    pub fn plane_mut(&mut self, c: usize) -> &mut [f32] {
+        &mut self.planes[c]
+    }
+
+    /// All planes.
+    pub fn planes(&self) -> &[Vec<f32>] {
+        &self.planes
+    }
+
+    /// Consumes the image and returns its planes.
+    pub fn into_planes(self) -> Vec<Vec<f32>> {
+        self.planes
+    }
+
+    /// The sample of plane `c` at column `x`, row `y`.
+    pub fn get(&self, c: usize, x: usize, y: usize) -> f32 {
+        self.planes[c][y * self.width + x]
+    }
+
+    /// A new image with `f` applied to every plane (same size).
+    pub fn map_planes(&self, mut f: impl FnMut(&[f32]) -> Vec<f32>) -> Result<Self> {
+        let planes = self.planes.iter().map(|p| f(p)).collect();
+        Image::new(self.width, self.height, planes)
+    }
+
+    /// The mean of plane `c`.
+    pub fn mean(&self, c: usize) -> f64 {
+        self.planes[c].iter().map(|&v| f64::from(v)).sum::<f64>() / self.len() as f64
+    }
+
+    /// The (min, max) of all samples.
+    pub fn min_max(&self) -> (f32, f32) {
+        self.planes
+            .iter()
+            .flatten()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
+    /// Fails with a clear reason if a sample is NaN or infinite.
+    pub fn check_finite(&self) -> Result<()> {
+        for (c, p) in self.planes.iter().enumerate() {
+            if let Some(i) = p.iter().position(|v| !v.is_finite()) {
+                return Err(CoreError::param(
+                    "image",
+                    format!(
+                        "sample at x={}, y={} of plane {c} is {} (NaN/Inf are not valid intensities)",
+                        i % self.width,
+                        i / self.width,
+                        p[i]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Interleaved 8-bit samples, rounded and clamped to 0..=255.
+    pub fn to_u8_interleaved(&self) -> Vec<u8> {
+        self.interleave(|v| v.round().clamp(0.0, 255.0) as u8)
+    }
+
+    /// Interleaved 16-bit samples, rounded and clamped to 0..=65535.
+    pub fn to_u16_interleaved(&self) -> Vec<u16> {
+        self.interleave(|v| v.round().clamp(0.0, 65535.0) as u16)
+    }
+
+    fn interleave<T>(&self, conv: impl Fn(f32) -> T) -> Vec<T> {
+        let n = self.len();
+        let ch = self.channels();
+        let mut out = Vec::with_capacity(n * ch);
+        for i in 0..n {
+            for p in &self.planes {
+                out.push(conv(p[i]));
+            }
+        }
+        out
+    }
+
+    /// An affine contrast stretch of all planes jointly onto 0..=255 (for display only).
+    pub fn stretched_to_u8_range(&self) -> Image {
+        let (lo, hi) = self.min_max();
+        let scale = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
+        let planes = self
+            .planes
+            .iter()
+            .map(|p| p.iter().map(|&v| (v - lo) * scale).collect())
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            planes,
+        }
+    }
+
+    /// The grey (luminance) version: the mean of the planes.
+    pub fn to_grey(&self) -> Image {
+        if self.channels() == 1 {
+            return self.clone();
+        }
+        let k = 1.0 / self.channels() as f32;
+        let data = (0..self.len())
+            .map(|i| self.planes.iter().map(|p| p[i]).sum::<f32>() * k)
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            planes: vec![data],
+        }
+    }
+
+    /// The sub-image `[x0, x0+w) x [y0, y0+h)`.
+    pub fn crop(&self, x0: usize, y0: usize, w: usize, h: usize) -> Result<Image> {
+        if w == 0 || h == 0 || x0 + w > self.width || y0 + h > self.height {
+            return Err(CoreError::param(
+                "crop",
+                format!(
+                    "window {w}x{h} at ({x0},{y0}) does not fit in a {}x{} image",
+                    self.width, self.height
+                ),
+            ));
+        }
+        let planes = self
+            .planes
+            .iter()
+            .map(|p| {
+                (y0..y0 + h)
+                    .flat_map(|y| {
+                        p[y * self.width + x0..y * self.width + x0 + w]
+                            .iter()
+                            .copied()
+                    })
+                    .collect()
+            })
+            .collect();
+        Image::new(w, h, planes)
+    }
+
+    /// The transposed image (rows become columns).
+    pub fn transpose(&self) -> Image {
+        let (w, h) = (self.width, self.height);
+        let planes = self
+            .planes
+            .iter()
+            .map(|p| {
+                let mut t = vec![0.0; w * h];
+                for y in 0..h {
+                    for x in 0..w {
+                        t[x * h + y] = p[y * w + x];
+                    }
+                }
+                t
+            })
+            .collect();
+        Image {
+            width: h,
+            height: w,
+            planes,
+        }
+    }
+}
+
+/// Checks that a `width` x `height` plane is non-empty and below [`MAX_PIXELS`].
+pub fn check_size(width: usize, height: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(CoreError::param(
+            "size",
+            format!("{width}x{height}: an image needs at least one row and one column"),
+        ));
+    }
+    match width.checked_mul(height) {
+        Some(n) if n <= MAX_PIXELS => Ok(()),
+        _ => Err(CoreError::Limits(format!(
+            "{width}x{height} exceeds the {MAX_PIXELS}-pixel limit"
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_mismatched_planes() {
+        assert!(Image::new(2, 2, vec![vec![0.0; 3]]).is_err());
+        assert!(Image::new(0, 2, vec![vec![]]).is_err());
+        assert!(Image::new(2, 2, vec![]).is_err());
+    }
+
+    #[test]
+    fn interleaved_round_trip() {
+        let data: Vec<u8> = (0..24).collect();
+        let im = Image::from_u8(4, 2, 3, &data).unwrap();
+        assert_eq!(im.channels(), 3);
+        assert_eq!(im.get(1, 1, 0), 4.0);
+        assert_eq!(im.to_u8_interleaved(), data);
+        let d16: Vec<u16> = (0..8).map(|v| v * 8000).collect();
+        let im = Image::from_u16(4, 2, 1, &d16).unwrap();
+        assert_eq!(im.to_u16_interleaved(), d16);
+    }
+
+    #[test]
+    fn transpose_and_crop() {
+        let im = Image::grey(3, 2, vec![0., 1., 2., 3., 4., 5.]).unwrap();
+        let t = im.transpose();
+        assert_eq!((t.width(), t.height()), (2, 3));
+        assert_eq!(t.plane(0), &[0., 3., 1., 4., 2., 5.]);
+        assert_eq!(t.transpose(), im);
+        assert_eq!(im.crop(1, 1, 2, 1).unwrap().plane(0), &[4., 5.]);
+        assert!(im.crop(2, 0, 2, 1).is_err());
+    }
+
+    #[test]
+    fn non_finite_is_refused() {
+        let im = Image::grey(2, 1, vec![0.0, f32::NAN]).unwrap();
+        assert!(im.check_finite().is_err());
+    }
+}

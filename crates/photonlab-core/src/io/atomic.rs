@@ -1,0 +1,127 @@
+//! Atomic outputs: a file appears whole or not at all; an output directory likewise.
+
+use crate::error::{CoreError, Result};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = parent_of(path);
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".photonlab-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| CoreError::io(dir, e))?;
+    tmp.write_all(bytes).map_err(|e| CoreError::io(path, e))?;
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| CoreError::io(path, e))?;
+    tmp.persist(path)
+        .map_err(|e| CoreError::io(path, e.error))?;
+    Ok(())
+}
+
+/// An output directory that appears only when [`AtomicDir::commit`] is called.
+///
+/// Files are written into a hidden temporary directory beside the target; `commit` renames it
+/// into place (replacing an existing directory of that name). Dropping it uncommitted removes
+/// everything, so a failed run leaves no partial output directory.
+#[derive(Debug)]
+pub struct AtomicDir {
+    target: PathBuf,
+    tmp: Option<tempfile::TempDir>,
+}
+
+impl AtomicDir {
+    /// Prepares the temporary directory for `target`.
+    pub fn new(target: &Path) -> Result<Self> {
+        if target.exists() && !target.is_dir() {
+            return Err(CoreError::param(
+                "out",
+                format!("{} exists and is not a directory", target.display()),
+            ));
+        }
+        let parent = parent_of(target);
+        std::fs::create_dir_all(parent).map_err(|e| CoreError::io(parent, e))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(".photonlab-out-")
+            .tempdir_in(parent)
+            .map_err(|e| CoreError::io(parent, e))?;
+        Ok(AtomicDir {
+            target: target.to_path_buf(),
+            tmp: Some(tmp),
+        })
+    }
+
+    /// The path where a file named `name` should be written before the commit.
+    pub fn path(&self, name: &str) -> PathBuf {
+        match &self.tmp {
+            Some(t) => t.path().join(name),
+            None => self.target.join(name),
+        }
+    }
+
+    /// The final directory.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Moves the directory into place.
+    pub fn commit(mut self) -> Result<PathBuf> {
+        let Some(tmp) = self.tmp.take() else {
+            return Ok(self.target.clone());
+        };
+        let staged = tmp.keep();
+        if self.target.exists() {
+            // Swap: move the old directory aside first so the rename cannot fail on a
+            // non-empty target, then delete it.
+            let old =
+                parent_of(&self.target).join(format!(".photonlab-old-{}", std::process::id()));
+            std::fs::rename(&self.target, &old).map_err(|e| CoreError::io(&self.target, e))?;
+            if let Err(e) = std::fs::rename(&staged, &self.target) {
+                let _ = std::fs::rename(&old, &self.target);
+                let _ = std::fs::remove_dir_all(&staged);
+                return Err(CoreError::io(&self.target, e));
+            }
+            let _ = std::fs::remove_dir_all(&old);
+        } else if let Err(e) = std::fs::rename(&staged, &self.target) {
+            let _ = std::fs::remove_dir_all(&staged);
+            return Err(CoreError::io(&self.target, e));
+        }
+        Ok(self.target.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn directory_appears_only_on_commit() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("out");
+        {
+            let d = AtomicDir::new(&target).unwrap();
+            write_atomic(&d.path("a.txt"), b"x").unwrap();
+        }
+        assert!(!target.exists());
+        let d = AtomicDir::new(&target).unwrap();
+        write_atomic(&d.path("a.txt"), b"y").unwrap();
+        d.commit().unwrap();
+        assert_eq!(std::fs::read(target.join("a.txt")).unwrap(), b"y");
+        // Replacing an existing directory.
+        let d = AtomicDir::new(&target).unwrap();
+        write_atomic(&d.path("b.txt"), b"z").unwrap();
+        d.commit().unwrap();
+        assert!(!target.join("a.txt").exists());
+        assert!(target.join("b.txt").exists());
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+    }
+}

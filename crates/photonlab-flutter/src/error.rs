@@ -1,0 +1,63 @@
+//! The error type of `photonlab-flutter`.
+
+use photonlab_core::CoreError;
+
+/// Every failure `photonlab-flutter` can report.
+#[derive(Debug, thiserror::Error)]
+pub enum FlutterError {
+    /// The code's coefficients are unusable (empty, not numbers, not finite, all zero).
+    #[error("invalid code: {reason}")]
+    InvalidCode {
+        /// What is wrong and what would be accepted.
+        reason: String,
+    },
+    /// The blur kernel's Fourier transform vanishes (numerically) on the band `[-π, π]`:
+    /// the observed image cannot be deconvolved and the SNR is zero.
+    #[error("not invertible: min |alpha_hat(v xi)| = {min_abs_ft:.3e} on [-pi, pi]; {reason}")]
+    NotInvertible {
+        /// The smallest modulus of the transform found on the band.
+        min_abs_ft: f64,
+        /// Why, and what to change.
+        reason: String,
+    },
+    /// A caller-supplied value is out of its domain.
+    #[error("invalid {name}: {reason}")]
+    Parameter {
+        /// The parameter's name, as the user knows it.
+        name: &'static str,
+        /// Why it is refused and what would be accepted.
+        reason: String,
+    },
+    /// A failure of the shared numerics or IO.
+    #[error(transparent)]
+    Core(#[from] CoreError),
+}
+
+impl FlutterError {
+    /// Builds a [`FlutterError::Parameter`].
+    pub fn param(name: &'static str, reason: impl Into<String>) -> Self {
+        FlutterError::Parameter {
+            name,
+            reason: reason.into(),
+        }
+    }
+
+    /// Builds a [`FlutterError::InvalidCode`].
+    pub fn invalid_code(reason: impl Into<String>) -> Self {
+        FlutterError::InvalidCode {
+            reason: reason.into(),
+        }
+    }
+
+    /// True when the failure is the caller's (bad code, bad parameter, a request the theory
+    /// says is undefined): command-line front ends map these to exit code 2.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            FlutterError::Core(e) => e.is_input_error(),
+            _ => true,
+        }
+    }
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, FlutterError>;

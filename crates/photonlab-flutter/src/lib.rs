@@ -1,0 +1,30 @@
+//! # photonlab-flutter
+//!
+//! The flutter-shutter (coded exposure) theory of Y. Tendero's thesis "Mathematical theory
+//! of the flutter shutter": codes ([`code`]), their Fourier transform and invertibility
+//! ([`spectrum`], III.18), the SNR of the deconvolved image for numerical and analog
+//! shutters ([`snr`], Thm III.1.3, IV.1.2), the best snapshot ([`snapshot`], Thm V.1.2),
+//! the discretisation of a continuous design ([`discretize`], Thm III.2.1) and the
+//! motion-invariant camera ([`mip`], Thm V.2.1).
+//!
+//! Units: positions in pixels, velocities in pixels per unit time, `Δt` in that time unit;
+//! the landscape is band-limited to `[-π, π]`.
+//!
+//! The crate never prints and never exits: every failure is a [`FlutterError`].
+#![deny(missing_docs)]
+
+pub mod code;
+pub mod discretize;
+pub mod error;
+pub mod mip;
+pub mod snapshot;
+pub mod snr;
+pub mod spectrum;
+
+pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
+pub use discretize::{discretize, SlotPhase};
+pub use error::{FlutterError, Result};
+pub use mip::{mip_camera_report, MipCamera, MipReport};
+pub use snapshot::{best_snapshot, BestSnapshot};
+pub use snr::{gain_vs_best_snapshot, noise_integral, snr_report, ShutterKind, SnrReport};
+pub use spectrum::{abs_alpha_hat, alpha_hat, invertibility, Invertibility};

@@ -1,0 +1,147 @@
+//! The best snapshot (Thm V.1.2): the exposure of a plain camera that maximises the SNR of
+//! the deconvolved image, the reference every flutter shutter is compared to.
+
+use crate::error::{FlutterError, Result};
+use crate::spectrum::{check_velocity, sinc};
+use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+const SNAPSHOT_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-13,
+    abs_tol: 1e-300,
+    max_intervals: 4000,
+};
+
+/// The noise integral of a one-slot snapshot at unit speed with blur `b = |v|Δt` pixels
+/// (proof of Thm V.1.2):
+/// `E(b) = (1/b) ∫_{-π}^{π} dξ / sinc²(ξb/2π)`, for `0 < b < 2`.
+///
+/// It is `N(1_[0,Δt), v) / |v|` with `N` the noise integral of Thm III.1.3
+/// (`‖α‖₂² = Δt`, `α̂ = Δt sinc`); the closed form `E(1) = 4π ln 2` holds.
+pub fn snapshot_noise_at_unit_speed(blur: f64) -> Result<f64> {
+    if !(blur > 0.0 && blur < 2.0) {
+        return Err(FlutterError::param(
+            "blur",
+            format!("the snapshot blur |v|dt must lie in (0, 2) pixels, got {blur}"),
+        ));
+    }
+    // The integrand is even: 2 ∫_0^π.
+    let q = integrate_with(
+        |xi| sinc(xi * blur / (2.0 * PI)).powi(-2),
+        0.0,
+        PI,
+        SNAPSHOT_QUAD,
+    )?;
+    Ok(2.0 * q.value / blur)
+}
+
+/// The noise integral `N = (1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π) = |v| E(|v|Δt)` of a
+/// snapshot of exposure `dt` at velocity `velocity` (Thm V.1.1, V.6).
+pub fn snapshot_noise_integral(velocity: f64, dt: f64) -> Result<f64> {
+    check_velocity(velocity)?;
+    Ok(velocity.abs() * snapshot_noise_at_unit_speed(velocity.abs() * dt)?)
+}
+
+/// The best snapshot at one velocity (Thm V.1.2, Cor VI.1.7).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct BestSnapshot {
+    /// The velocity (pixels per unit time).
+    pub velocity: f64,
+    /// The optimal blur `|v|Δt*` in pixels (≈ 1.09, independent of `v`).
+    pub best_blur: f64,
+    /// The optimal exposure `Δt* = best_blur / |v|`.
+    pub best_exposure: f64,
+    /// Its noise integral `N*_snapshot(v) = |v| E(|v|Δt*)`.
+    pub noise_integral: f64,
+    /// `C` in `SNR = C ∫|û| / √(|v| ‖u‖₁)` (Thm V.1.2 with the average SNR II.9):
+    /// `C = 1 / √(2π E(|v|Δt*))` ≈ 0.1359.
+    pub snr_constant: f64,
+    /// The gain of the ideal flutter shutter `α*(t) = sinc(tv)` over this snapshot
+    /// (Cor VI.1.7): `√(E(|v|Δt*) / 2π) = 1 / (2π C)` ≈ 1.17.
+    pub ideal_flutter_gain: f64,
+}
+
+static UNIT_SPEED_OPTIMUM: OnceLock<(f64, f64)> = OnceLock::new();
+
+/// `(b*, E(b*))`: Brent's minimisation of `E` (Thm V.1.2), computed once per process.
+fn unit_speed_optimum() -> Result<(f64, f64)> {
+    if let Some(&o) = UNIT_SPEED_OPTIMUM.get() {
+        return Ok(o);
+    }
+    // E is smooth and convex around its minimum, infinite at 0 and 2; failures of the
+    // quadrature near the ends count as +∞ for the minimiser.
+    let m = minimize(
+        |b| snapshot_noise_at_unit_speed(b).unwrap_or(f64::INFINITY),
+        0.2,
+        1.95,
+        1e-10,
+    )?;
+    let e = snapshot_noise_at_unit_speed(m.x)?;
+    let o = (m.x, e);
+    Ok(*UNIT_SPEED_OPTIMUM.get_or_init(|| o))
+}
+
+/// The best snapshot for `velocity` (Thm V.1.2): `Δt*` minimising
+/// `(1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π)` over `0 < Δt < 2/|v|`.
+pub fn best_snapshot(velocity: f64) -> Result<BestSnapshot> {
+    check_velocity(velocity)?;
+    let (b, e) = unit_speed_optimum()?;
+    let speed = velocity.abs();
+    Ok(BestSnapshot {
+        velocity,
+        best_blur: b,
+        best_exposure: b / speed,
+        noise_integral: speed * e,
+        snr_constant: 1.0 / (2.0 * PI * e).sqrt(),
+        ideal_flutter_gain: (e / (2.0 * PI)).sqrt(),
+    })
+}
+
+/// `N*_snapshot(v)`, the noise integral of the best snapshot (Thm V.1.2).
+pub fn best_snapshot_noise(velocity: f64) -> Result<f64> {
+    Ok(best_snapshot(velocity)?.noise_integral)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unit_blur_closed_form() {
+        // (1/2π) ∫_{-π}^{π} dξ / sinc²(ξ/2π) = (2/π) ∫_0^{π/2} x²/sin²x dx = 2 ln 2.
+        let e = snapshot_noise_at_unit_speed(1.0).unwrap();
+        assert!((e / (2.0 * PI) - 2.0 * 2f64.ln()).abs() < 1e-12, "{e}");
+    }
+
+    #[test]
+    fn best_blur_and_constants() {
+        let b = best_snapshot(1.0).unwrap();
+        assert!((b.best_blur - 1.0903).abs() < 1e-3, "{}", b.best_blur);
+        assert!((b.best_blur - 1.0909).abs() < 2e-3);
+        assert!((b.snr_constant - 0.1359).abs() < 5e-5, "{}", b.snr_constant);
+        assert!((b.ideal_flutter_gain - 1.171).abs() < 1e-3);
+        assert!((1.0 / (2.0 * PI * b.snr_constant) - b.ideal_flutter_gain).abs() < 1e-12);
+        // Brent really found a minimum: neighbours are worse.
+        for db in [-0.01, 0.01] {
+            assert!(snapshot_noise_at_unit_speed(b.best_blur + db).unwrap() > b.noise_integral);
+        }
+        // Scaling with the velocity (proof of Thm V.1.2): Δt* = b*/|v|, N* = |v| E*.
+        let b3 = best_snapshot(-3.0).unwrap();
+        assert!((b3.best_exposure * 3.0 - b.best_blur).abs() < 1e-15);
+        assert!((b3.noise_integral - 3.0 * b.noise_integral).abs() < 1e-12);
+        assert!(
+            (snapshot_noise_integral(-3.0, b3.best_exposure).unwrap() - b3.noise_integral).abs()
+                < 1e-9
+        );
+    }
+
+    #[test]
+    fn domain() {
+        assert!(snapshot_noise_at_unit_speed(2.0).is_err());
+        assert!(snapshot_noise_at_unit_speed(0.0).is_err());
+        assert!(best_snapshot(0.0).is_err());
+        assert!(snapshot_noise_integral(1.0, 2.5).is_err());
+    }
+}

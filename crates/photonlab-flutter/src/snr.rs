@@ -1,0 +1,289 @@
+//! The SNR of the deconvolved image: spectral variance, noise integral and gain over the
+//! best snapshot, for the numerical (Thm III.1.3) and the analog (Thm IV.1.2) shutter.
+
+use crate::code::Code;
+use crate::error::{FlutterError, Result};
+use crate::snapshot::best_snapshot_noise;
+use crate::spectrum::{abs_alpha_hat, invertibility};
+use photonlab_core::quad::{integrate_with, QuadOptions};
+use std::f64::consts::PI;
+
+/// How the code is applied.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShutterKind {
+    /// Numerical flutter shutter (ch. III): the sensor reads each slot, the code combines
+    /// the readings afterwards; any real gains. Noise factor `‖α‖₂²`.
+    Numerical,
+    /// Analog flutter shutter (ch. IV): an optical gain in `[0, 1]` before the sensor.
+    /// Noise factor `‖α‖₁`.
+    Analog,
+}
+
+impl ShutterKind {
+    /// `"numerical"` or `"analog"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShutterKind::Numerical => "numerical",
+            ShutterKind::Analog => "analog",
+        }
+    }
+}
+
+/// Refuses analog use of a code with a gain outside `[0, 1]` (ch. IV definition).
+pub fn check_analog(code: &Code) -> Result<()> {
+    if let Some((k, a)) = code
+        .coeffs()
+        .iter()
+        .enumerate()
+        .find(|(_, a)| !(0.0..=1.0).contains(*a))
+    {
+        return Err(FlutterError::param(
+            "code",
+            format!(
+                "an analog shutter only realises gains in [0, 1], but coefficient {k} is {a}; \
+                 use the numerical shutter (drop --analog) or rescale the code into [0, 1]"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The noise factor of the variance: `‖α‖₂² = Δt Σα_k²` (Thm III.1.3) or
+/// `‖α‖₁ = Δt Σ|α_k|` (Thm IV.1.2).
+pub fn noise_factor(code: &Code, kind: ShutterKind) -> f64 {
+    match kind {
+        ShutterKind::Numerical => code.l2_norm_sq(),
+        ShutterKind::Analog => code.l1_norm(),
+    }
+}
+
+/// The variance of the deconvolved image's spectrum at `ξ`, per unit `‖u‖₁`:
+/// Thm III.1.3 `‖α‖₂² / |α̂(vξ)|²`, Thm IV.1.2 `‖α‖₁ / |α̂(vξ)|²` (infinite at a zero).
+pub fn spectral_variance(code: &Code, velocity: f64, kind: ShutterKind, xi: f64) -> f64 {
+    noise_factor(code, kind) / abs_alpha_hat(code, velocity * xi).powi(2)
+}
+
+const NOISE_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-10,
+    abs_tol: 1e-300,
+    max_intervals: 4000,
+};
+
+/// `∫_{-π}^{π} dξ / m(ξ)` for an even, positive `m` (a squared modulus), split at `breaks`
+/// (the places where `m` has near-zeros, inside `(0, π)`) so that each peak of `1/m` is at
+/// an end of a sub-interval, where the adaptive rule refines.
+pub(crate) fn band_integral_of_inverse(mut m: impl FnMut(f64) -> f64, breaks: &[f64]) -> Result<f64> {
+    let mut points = Vec::with_capacity(breaks.len() + 2);
+    points.push(0.0);
+    points.extend(breaks.iter().copied().filter(|&b| b > 0.0 && b < PI));
+    points.push(PI);
+    let mut total = 0.0;
+    for w in points.windows(2) {
+        if w[1] > w[0] {
+            total += integrate_with(|xi| 1.0 / m(xi), w[0], w[1], NOISE_QUAD)?.value;
+        }
+    }
+    // Symmetry |α̂(-ξ)| = |α̂(ξ)| for a real kernel.
+    Ok(2.0 * total)
+}
+
+/// The noise integral `N(α, v) = ∫_{-π}^{π} ‖α‖² / |α̂(vξ)|² dξ` (Thm III.1.3, IV.1.2), with
+/// `‖α‖² = ‖α‖₂²` (numerical) or `‖α‖₁` (analog); `SNR ∝ 1/√N` (average SNR II.9).
+///
+/// Fails with [`FlutterError::NotInvertible`] when `α̂(vξ)` vanishes on the band, and
+/// refuses analog codes outside `[0, 1]` and `|v|Δt ≥ 2`.
+pub fn noise_integral(code: &Code, velocity: f64, kind: ShutterKind) -> Result<f64> {
+    Ok(snr_report(code, velocity, kind)?
+        .noise_integral
+        .ok_or_else(|| not_invertible(code, velocity))?)
+}
+
+fn not_invertible(code: &Code, velocity: f64) -> FlutterError {
+    let min = invertibility(code, velocity).map_or(0.0, |i| i.min_abs_ft);
+    FlutterError::NotInvertible {
+        min_abs_ft: min,
+        reason: format!(
+            "the transform vanishes on the band at v = {velocity}, dt = {}: change dt or the code",
+            code.dt()
+        ),
+    }
+}
+
+/// The gain over the best snapshot, `√(N*_snapshot(v) / N(α, v))` (Thm V.1.2, ch. VI).
+pub fn gain_vs_best_snapshot(code: &Code, velocity: f64, kind: ShutterKind) -> Result<f64> {
+    snr_report(code, velocity, kind)?
+        .gain_vs_best_snapshot
+        .ok_or_else(|| not_invertible(code, velocity))
+}
+
+/// Everything the SNR theory says about one code at one velocity.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SnrReport {
+    /// Numerical or analog.
+    pub kind: ShutterKind,
+    /// Whether `|α̂(vξ)| > 0` on the band (see [`crate::spectrum::INVERTIBILITY_REL_TOL`]).
+    pub invertible: bool,
+    /// `min_{ξ∈[-π,π]} |α̂(vξ)|`.
+    pub min_abs_ft: f64,
+    /// `‖α‖₁ = Δt Σ|α_k|`.
+    pub l1_norm: f64,
+    /// `‖α‖₂² = Δt Σα_k²`.
+    pub l2_norm_sq: f64,
+    /// `N(α, v)`; `None` when not invertible.
+    pub noise_integral: Option<f64>,
+    /// `√(N*_snapshot(v) / N(α, v))`; `None` when not invertible.
+    pub gain_vs_best_snapshot: Option<f64>,
+}
+
+/// The SNR report of a code at a velocity. A non-invertible code is not an error here: its
+/// report has `invertible: false` and no noise integral or gain.
+pub fn snr_report(code: &Code, velocity: f64, kind: ShutterKind) -> Result<SnrReport> {
+    if kind == ShutterKind::Analog {
+        check_analog(code)?;
+    }
+    let inv = invertibility(code, velocity)?;
+    let (noise, gain) = if inv.invertible {
+        // Thm III.1.3 / IV.1.2: N = ‖α‖² ∫ dξ / |α̂(vξ)|².
+        let integral = band_integral_of_inverse(
+            |xi| abs_alpha_hat(code, velocity * xi).powi(2),
+            &inv.local_minima,
+        )?;
+        let n = noise_factor(code, kind) * integral;
+        (Some(n), Some((best_snapshot_noise(velocity)? / n).sqrt()))
+    } else {
+        (None, None)
+    };
+    Ok(SnrReport {
+        kind,
+        invertible: inv.invertible,
+        min_abs_ft: inv.min_abs_ft,
+        l1_norm: code.l1_norm(),
+        l2_norm_sq: code.l2_norm_sq(),
+        noise_integral: noise,
+        gain_vs_best_snapshot: gain,
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::code::BuiltinCode;
+    use crate::discretize::{discretize, sinc_beta_hat, SlotPhase};
+    use crate::snapshot::{best_snapshot, snapshot_noise_integral};
+    use proptest::prelude::*;
+
+    fn gain(code: &Code, v: f64, kind: ShutterKind) -> f64 {
+        gain_vs_best_snapshot(code, v, kind).unwrap()
+    }
+
+    #[test]
+    fn snapshot_code_matches_the_snapshot_theory() {
+        // A one-slot code is a snapshot: its N is the closed form 4π ln 2 at |v|Δt = 1.
+        let snap = BuiltinCode::Snapshot.code(1.0).unwrap();
+        let n = noise_integral(&snap, 1.0, ShutterKind::Numerical).unwrap();
+        assert!((n - 4.0 * PI * 2f64.ln()).abs() < 1e-8, "{n}");
+        assert!(gain(&snap, 1.0, ShutterKind::Numerical) < 1.0);
+        let best = best_snapshot(1.0).unwrap();
+        let at_best = snap.with_dt(best.best_exposure).unwrap();
+        for kind in [ShutterKind::Numerical, ShutterKind::Analog] {
+            assert!((gain(&at_best, 1.0, kind) - 1.0).abs() < 1e-9);
+        }
+        for dt in [0.3, 0.8, 1.3, 1.9] {
+            let g = gain(&snap.with_dt(dt).unwrap(), 1.0, ShutterKind::Numerical);
+            assert!(g <= 1.0 + 1e-12, "dt {dt}: {g}");
+            let n = noise_integral(&snap.with_dt(dt).unwrap(), 1.0, ShutterKind::Numerical);
+            assert!((n.unwrap() - snapshot_noise_integral(1.0, dt).unwrap()).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn sinc_code_approaches_the_ideal_bound() {
+        let bound = best_snapshot(1.0).unwrap().ideal_flutter_gain;
+        let mut last = 0.0;
+        for len in [8, 52, 200] {
+            let c = discretize(sinc_beta_hat(1.0), 1.0, 1.0, len, SlotPhase::Drop).unwrap();
+            let g = gain(&c, 1.0, ShutterKind::Numerical);
+            assert!(g <= bound + 1e-6, "L = {len}: {g} > {bound}");
+            assert!(g > last, "L = {len}: {g} <= {last}");
+            last = g;
+        }
+        let c52 = BuiltinCode::Sinc.code(1.0).unwrap();
+        let g52 = gain(&c52, 1.0, ShutterKind::Numerical);
+        assert!(g52 > 1.1, "{g52}");
+        assert!(bound - last < 0.01, "{last} vs {bound}");
+    }
+
+    #[test]
+    fn accumulation_is_not_invertible() {
+        let acc = BuiltinCode::Accumulation.code(1.0).unwrap();
+        let r = snr_report(&acc, 1.0, ShutterKind::Numerical).unwrap();
+        assert!(!r.invertible && r.gain_vs_best_snapshot.is_none());
+        assert!(matches!(
+            gain_vs_best_snapshot(&acc, 1.0, ShutterKind::Numerical),
+            Err(FlutterError::NotInvertible { .. })
+        ));
+    }
+
+    #[test]
+    fn analog_refusals_and_ordering() {
+        let random = BuiltinCode::Random.code(1.0).unwrap();
+        assert!(snr_report(&random, 1.0, ShutterKind::Analog).is_err());
+        let agrawal = BuiltinCode::Agrawal.code(1.0).unwrap();
+        let a = gain(&agrawal, 1.0, ShutterKind::Analog);
+        let n = gain(&agrawal, 1.0, ShutterKind::Numerical);
+        // Binary code: Σα² = Σ|α|, so both kinds coincide.
+        assert!((a - n).abs() < 1e-12);
+        assert!(snr_report(&agrawal.with_dt(2.0).unwrap(), 1.0, ShutterKind::Numerical).is_err());
+    }
+
+    #[test]
+    fn spectral_variance_integrates_to_the_noise_integral() {
+        let c = BuiltinCode::Random.code(0.8).unwrap();
+        let n = noise_integral(&c, 1.1, ShutterKind::Numerical).unwrap();
+        let q = photonlab_core::quad::integrate(
+            |xi| spectral_variance(&c, 1.1, ShutterKind::Numerical, xi),
+            -PI,
+            PI,
+        )
+        .unwrap();
+        assert!(((q - n) / n).abs() < 1e-8);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        #[test]
+        fn analog_gain_never_beats_numerical(
+            c in proptest::collection::vec(0.0f64..=1.0, 2..40),
+            dt in 0.05f64..1.5,
+        ) {
+            // Thm IV.2.2: for gains in [0, 1], Σα² ≤ Σα, so N_analog ≥ N_numerical.
+            prop_assume!(c.iter().any(|&x| x > 1e-3));
+            let code = Code::new(c, dt).unwrap();
+            let a = snr_report(&code, 1.0, ShutterKind::Analog).unwrap();
+            let n = snr_report(&code, 1.0, ShutterKind::Numerical).unwrap();
+            prop_assert_eq!(a.invertible, n.invertible);
+            if let (Some(ga), Some(gn)) = (a.gain_vs_best_snapshot, n.gain_vs_best_snapshot) {
+                prop_assert!(ga <= gn * (1.0 + 1e-9), "{} > {}", ga, gn);
+            }
+        }
+
+        #[test]
+        fn numerical_gain_is_scale_invariant(
+            c in proptest::collection::vec(-1.0f64..=1.0, 2..40),
+            lambda in prop_oneof![-1e3f64..-1e-3, 1e-3f64..1e3],
+            v in 0.2f64..1.5,
+        ) {
+            prop_assume!(c.iter().any(|&x| x.abs() > 1e-3));
+            let code = Code::new(c, 1.0).unwrap();
+            let r1 = snr_report(&code, v, ShutterKind::Numerical).unwrap();
+            let r2 = snr_report(&code.scaled(lambda).unwrap(), v, ShutterKind::Numerical).unwrap();
+            prop_assert_eq!(r1.invertible, r2.invertible);
+            if let (Some(g1), Some(g2)) = (r1.gain_vs_best_snapshot, r2.gain_vs_best_snapshot) {
+                prop_assert!(((g1 - g2) / g1).abs() < 1e-7, "{} vs {}", g1, g2);
+            }
+        }
+    }
+}
