@@ -1,4 +1,5 @@
 //! SNR of a 52-tap code: invertibility search plus the noise integral.
+#![allow(missing_docs)]
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use photonlab_flutter::{snr_report, BuiltinCode, ShutterKind};

@@ -269,7 +269,13 @@ impl BuiltinCode {
             BuiltinCode::Mip => MIP.to_vec(),
             BuiltinCode::Sinc => {
                 // Thm III.2.1 with β̂ = 1 on [-π|v|, π|v|], |v|Δt = 1; centre tap normalised to 1.
-                let c = discretize(sinc_beta_hat(1.0), 1.0, 1.0, THESIS_CODE_LEN, SlotPhase::Drop)?;
+                let c = discretize(
+                    sinc_beta_hat(1.0),
+                    1.0,
+                    1.0,
+                    THESIS_CODE_LEN,
+                    SlotPhase::Drop,
+                )?;
                 let centre = c.coeffs()[THESIS_CODE_LEN / 2];
                 c.coeffs().iter().map(|a| a / centre).collect()
             }
@@ -347,9 +353,8 @@ pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
         .into());
     }
     let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
-    let text = String::from_utf8(bytes).map_err(|_| {
-        FlutterError::invalid_code(format!("{}: not UTF-8 text", path.display()))
-    })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| FlutterError::invalid_code(format!("{}: not UTF-8 text", path.display())))?;
     parse_coeffs(&text).map_err(|e| match e {
         FlutterError::InvalidCode { reason } => {
             FlutterError::invalid_code(format!("{}: {reason}", path.display()))
@@ -396,7 +401,15 @@ mod tests {
 
     #[test]
     fn bad_codes_are_refused() {
-        for bad in ["", "  # only a comment", "1,x,2", "0,0,0", "nan", "1,inf", "1,,NaN"] {
+        for bad in [
+            "",
+            "  # only a comment",
+            "1,x,2",
+            "0,0,0",
+            "nan",
+            "1,inf",
+            "1,,NaN",
+        ] {
             assert!(parse_coeffs(bad).is_err(), "{bad:?}");
         }
         assert!(Code::new(vec![1.0], 0.0).is_err());

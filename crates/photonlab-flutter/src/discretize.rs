@@ -46,6 +46,18 @@ pub fn mip_ideal_beta_hat(accel: f64) -> impl Fn(f64) -> Complex64 {
     }
 }
 
+/// The sinc code (Thm III.2.1 with `β̂ = 1` on the band, velocity 1): `len` taps centred
+/// on `k = 0`, slot blur `blur = |v|Δt ≤ 1` (the code's `Δt` is `blur`, for `v = 1`; use
+/// [`Code::with_dt`] to rescale), centre tap normalised to 1, half-slot phase dropped.
+///
+/// As `blur → 0` with `len·blur → ∞` its gain tends to the ideal 1.17 (Cor VI.1.7); at
+/// `blur = 1` the infinite code has exactly the noise of a one-pixel snapshot (Parseval).
+pub fn sinc_code(len: usize, blur: f64) -> Result<Code> {
+    let c = discretize(sinc_beta_hat(1.0), 1.0, blur, len, SlotPhase::Drop)?;
+    let centre = c.coeffs()[len / 2];
+    Code::new(c.coeffs().iter().map(|a| a / centre).collect(), blur)
+}
+
 /// The largest `|Im α_k| / max|Re α|` accepted (a Hermitian `β̂` gives a real code).
 pub const MAX_REL_IMAG: f64 = 1e-7;
 
@@ -86,7 +98,10 @@ pub fn discretize(
     if len == 0 || len > crate::code::MAX_CODE_LEN {
         return Err(FlutterError::param(
             "length",
-            format!("the code length must be in 1..={}", crate::code::MAX_CODE_LEN),
+            format!(
+                "the code length must be in 1..={}",
+                crate::code::MAX_CODE_LEN
+            ),
         ));
     }
     let c = PI * blur;
@@ -184,22 +199,32 @@ mod tests {
 
     #[test]
     fn long_sinc_code_is_flat_on_the_band() {
-        // Thm III.2.1: α̂(vξ) → β̂(vξ) = 1 on [-π, π] as the code grows.
-        let c = discretize(sinc_beta_hat(1.0), 1.0, 1.0, 401, SlotPhase::Keep).unwrap();
-        for &xi in &[0.0, 0.5, 1.5, 2.5, 3.0] {
-            let m = abs_alpha_hat(&c, xi);
-            assert!((m - 1.0).abs() < 0.01, "xi = {xi}: {m}");
-        }
+        // Thm III.2.1: α̂(vξ) → β̂(vξ) = 1 on [-π, π] as the code grows (the periodised
+        // 1/sinc has a kink at ±π, so convergence is slowest near the band edge).
+        let dev = |len: usize| {
+            let c = discretize(sinc_beta_hat(1.0), 1.0, 1.0, len, SlotPhase::Keep).unwrap();
+            (0..=50)
+                .map(|i| (abs_alpha_hat(&c, 2.5 * i as f64 / 50.0) - 1.0).abs())
+                .fold(0.0, f64::max)
+        };
+        let (d51, d401) = (dev(51), dev(401));
+        assert!(d401 < 0.01, "{d401}");
+        assert!(d401 < d51 / 4.0, "{d51} -> {d401}");
+        // At half the slot blur the band is inside the period: flat to the edge.
+        let c = discretize(sinc_beta_hat(1.0), 1.0, 0.5, 401, SlotPhase::Keep).unwrap();
+        let m = abs_alpha_hat(&c, 3.0);
+        assert!((m - 1.0).abs() < 0.02, "{m}");
     }
 
     #[test]
     fn mip_ideal_is_real_and_peaked() {
         let c = discretize(mip_ideal_beta_hat(1.0), 1.0, 1.0, 52, SlotPhase::Drop).unwrap();
         let a = c.coeffs();
-        let (imax, _) = a
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |(i, m), (j, &x)| if x.abs() > m { (j, x.abs()) } else { (i, m) });
+        let (imax, _) =
+            a.iter().enumerate().fold(
+                (0, 0.0),
+                |(i, m), (j, &x)| if x.abs() > m { (j, x.abs()) } else { (i, m) },
+            );
         // The causal kernel 1/√t: the largest taps sit just after the centre, the tail
         // after it decays slowly and stays positive.
         assert!((26..=28).contains(&imax), "{imax}");
@@ -215,7 +240,10 @@ mod tests {
         let bad = |xi: f64| Complex64::from_polar(1.0, xi * xi);
         assert!(matches!(
             discretize(bad, 1.0, 1.0, 8, SlotPhase::Drop),
-            Err(FlutterError::Parameter { name: "beta_hat", .. })
+            Err(FlutterError::Parameter {
+                name: "beta_hat",
+                ..
+            })
         ));
         assert_eq!(code_index_range(52), -26..=25);
         assert_eq!(code_index_range(1), 0..=0);

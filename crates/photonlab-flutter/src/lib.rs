@@ -14,15 +14,17 @@
 #![deny(missing_docs)]
 
 pub mod code;
+pub mod deconvolve;
 pub mod discretize;
 pub mod error;
 pub mod mip;
+pub mod simulate;
 pub mod snapshot;
 pub mod snr;
 pub mod spectrum;
 
 pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
-pub use discretize::{discretize, SlotPhase};
+pub use discretize::{discretize, sinc_code, SlotPhase};
 pub use error::{FlutterError, Result};
 pub use mip::{mip_camera_report, MipCamera, MipReport};
 pub use snapshot::{best_snapshot, BestSnapshot};

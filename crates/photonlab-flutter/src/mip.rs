@@ -7,7 +7,6 @@ use crate::snr::band_integral_of_inverse;
 use crate::spectrum::{band_minima, check_velocity, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
 use photonlab_core::quad::{integrate_with, QuadOptions};
-use std::f64::consts::PI;
 
 /// The largest number of sub-intervals used for one transform value (bounds the cost of
 /// extreme `|a|T²`).
@@ -32,7 +31,10 @@ impl MipCamera {
     /// Checks the parameters: `a`, `v` finite, `T` finite and positive.
     pub fn new(accel: f64, exposure: f64, velocity: f64) -> Result<Self> {
         if !accel.is_finite() {
-            return Err(FlutterError::param("accel", format!("must be finite, got {accel}")));
+            return Err(FlutterError::param(
+                "accel",
+                format!("must be finite, got {accel}"),
+            ));
         }
         if !(exposure.is_finite() && exposure > 0.0) {
             return Err(FlutterError::param(
@@ -158,22 +160,19 @@ pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<
     })
 }
 
-/// `π` re-exported for the tests' band limits.
-#[cfg(test)]
-const BAND: f64 = PI;
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::snapshot::best_snapshot;
     use crate::spectrum::sinc;
+    use std::f64::consts::PI;
 
     #[test]
     fn no_acceleration_is_a_snapshot() {
         // a = 0: K̂(ξ) = T sinc(ξvT/2π), the snapshot of exposure T.
         let cam = MipCamera::new(0.0, 1.3, 0.9).unwrap();
-        for &xi in &[0.0, 0.4, 2.0, BAND] {
+        for &xi in &[0.0, 0.4, 2.0, PI] {
             let k = cam.kernel_ft(xi).unwrap();
             assert!((k.re - 1.3 * sinc(xi * 0.9 * 1.3 / (2.0 * PI))).abs() < 1e-13);
             assert!(k.im.abs() < 1e-13);
@@ -213,11 +212,17 @@ mod tests {
         assert!(r.invertible && g > 0.0 && g < 1.0, "{g}");
         // |K̂| does not depend on the sign of (a, v) together: p → -p conjugates K̂.
         let flipped = MipCamera::new(-1.0, 1.0, -1.0).unwrap();
-        let g2 = mip_camera_report(&flipped, 1.0).unwrap().gain_vs_best_snapshot.unwrap();
+        let g2 = mip_camera_report(&flipped, 1.0)
+            .unwrap()
+            .gain_vs_best_snapshot
+            .unwrap();
         assert!((g - g2).abs() < 1e-9);
         // A long exposure loses (Lemma V.2.3): the gain decreases with T.
         let long = MipCamera::new(1.0, 10.0, 1.0).unwrap();
-        let gl = mip_camera_report(&long, 1.0).unwrap().gain_vs_best_snapshot.unwrap();
+        let gl = mip_camera_report(&long, 1.0)
+            .unwrap()
+            .gain_vs_best_snapshot
+            .unwrap();
         assert!(gl < g, "{gl} vs {g}");
     }
 

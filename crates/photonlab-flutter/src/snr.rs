@@ -73,7 +73,10 @@ const NOISE_QUAD: QuadOptions = QuadOptions {
 /// `∫_{-π}^{π} dξ / m(ξ)` for an even, positive `m` (a squared modulus), split at `breaks`
 /// (the places where `m` has near-zeros, inside `(0, π)`) so that each peak of `1/m` is at
 /// an end of a sub-interval, where the adaptive rule refines.
-pub(crate) fn band_integral_of_inverse(mut m: impl FnMut(f64) -> f64, breaks: &[f64]) -> Result<f64> {
+pub(crate) fn band_integral_of_inverse(
+    mut m: impl FnMut(f64) -> f64,
+    breaks: &[f64],
+) -> Result<f64> {
     let mut points = Vec::with_capacity(breaks.len() + 2);
     points.push(0.0);
     points.extend(breaks.iter().copied().filter(|&b| b > 0.0 && b < PI));
@@ -170,7 +173,7 @@ pub fn snr_report(code: &Code, velocity: f64, kind: ShutterKind) -> Result<SnrRe
 mod tests {
     use super::*;
     use crate::code::BuiltinCode;
-    use crate::discretize::{discretize, sinc_beta_hat, SlotPhase};
+    use crate::discretize::sinc_code;
     use crate::snapshot::{best_snapshot, snapshot_noise_integral};
     use proptest::prelude::*;
 
@@ -200,19 +203,27 @@ mod tests {
 
     #[test]
     fn sinc_code_approaches_the_ideal_bound() {
-        let bound = best_snapshot(1.0).unwrap().ideal_flutter_gain;
-        let mut last = 0.0;
-        for len in [8, 52, 200] {
-            let c = discretize(sinc_beta_hat(1.0), 1.0, 1.0, len, SlotPhase::Drop).unwrap();
-            let g = gain(&c, 1.0, ShutterKind::Numerical);
-            assert!(g <= bound + 1e-6, "L = {len}: {g} > {bound}");
-            assert!(g > last, "L = {len}: {g} <= {last}");
-            last = g;
-        }
+        let best = best_snapshot(1.0).unwrap();
+        let bound = best.ideal_flutter_gain;
+        // At |v|Δt = 1 the infinite sinc code has |α̂| = 1 on the band and, by Parseval,
+        // ‖α‖₂² = (1/2π) ∫ dξ / sinc²(ξ/2π) = 2 ln 2: the noise of a one-pixel snapshot,
+        // N = 4π ln 2 (Cor III.2.2: discretising loses SNR). The 52-tap code is close to it.
+        let at_unit = (best.noise_integral / (4.0 * PI * 2f64.ln())).sqrt();
         let c52 = BuiltinCode::Sinc.code(1.0).unwrap();
         let g52 = gain(&c52, 1.0, ShutterKind::Numerical);
-        assert!(g52 > 1.1, "{g52}");
-        assert!(bound - last < 0.01, "{last} vs {bound}");
+        assert!((g52 - at_unit).abs() < 1e-3, "{g52} vs {at_unit}");
+        // Thm VI.1.4, Cor VI.1.7: with Δt → 0 (and the code spanning ≥ 52 pixels) the gain
+        // rises to 1/(2π·0.1359) ≈ 1.17 and never exceeds it.
+        let mut last = 0.0;
+        for blur in [1.0, 0.5, 0.25, 0.125] {
+            let len = (52.0 / blur) as usize;
+            let c = sinc_code(len, blur).unwrap();
+            let g = gain(&c, 1.0, ShutterKind::Numerical);
+            assert!(g <= bound + 1e-6, "blur {blur}: {g} > {bound}");
+            assert!(g > last, "blur {blur}: {g} <= {last}");
+            last = g;
+        }
+        assert!(last > 1.15 && bound - last < 0.02, "{last} vs {bound}");
     }
 
     #[test]

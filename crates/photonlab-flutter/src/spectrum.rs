@@ -139,7 +139,11 @@ pub fn band_minima(mut modulus_sq: impl FnMut(f64) -> f64, n: usize) -> Result<B
             // (minimize's relative part 1e-12·|h| stays tiny).
             let x0 = xs[i];
             let m = minimize(|h| modulus_sq(x0 + h), -step, step, 1e-15)?;
-            let (x, f) = if m.fx < fs[i] { (x0 + m.x, m.fx) } else { (x0, fs[i]) };
+            let (x, f) = if m.fx < fs[i] {
+                (x0 + m.x, m.fx)
+            } else {
+                (x0, fs[i])
+            };
             if f < best {
                 (best, best_x) = (f, x);
             }
