@@ -5,16 +5,25 @@
 //! | `.png` | 8/16-bit grey, grey+alpha, RGB, RGBA (alpha dropped) | 8/16-bit grey or RGB |
 //! | `.tif`, `.tiff` | 8/16-bit and 32-bit float grey, 8/16-bit RGB (first page) | same |
 //! | `.pgm`, `.ppm`, `.pnm` | binary P5/P6, 8/16-bit | P5/P6 8/16-bit |
+//! | `.fff` | FLIR radiometric frame: the raw 16-bit thermal block ([`flir`]) | - |
+//! | `.img` | MegaWave IM, 8-bit grey ([`megawave`]) | - |
+//! | any (`--raw WxH:TYPE`) | headerless u8/u16le/u16be/f32le ([`raw`]) | [`raw::encode_raw`] |
 //!
 //! Decoders run under [`DecodeLimits`] so a forged header cannot make photonlab allocate
 //! gigabytes; writers go through [`write_atomic`] (temporary file + rename), so a failure
 //! never leaves a half-written file behind.
 
 mod atomic;
+pub mod flir;
+pub mod megawave;
 mod png_pnm;
+pub mod raw;
 mod tiff_io;
 
 pub use atomic::{write_atomic, AtomicDir};
+pub use flir::decode_fff;
+pub use megawave::decode_megawave;
+pub use raw::{decode_raw, read_raw, RawSample, RawSpec};
 
 use crate::error::{CoreError, Result};
 use crate::image::{Image, SampleFormat};
@@ -75,7 +84,7 @@ pub fn read_image_with(path: &Path, limits: DecodeLimits) -> Result<Loaded> {
 
 fn check_extension(path: &Path) -> Result<()> {
     match extension(path)?.as_str() {
-        "png" | "pgm" | "ppm" | "pnm" | "tif" | "tiff" => Ok(()),
+        "png" | "pgm" | "ppm" | "pnm" | "tif" | "tiff" | "fff" | "img" => Ok(()),
         other => Err(CoreError::Unsupported(format!(
             "{}: unknown image extension .{other}; use .png, .tif/.tiff or .pgm",
             path.display()
@@ -88,6 +97,8 @@ pub fn decode_image(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<L
     match extension(path)?.as_str() {
         "png" | "pgm" | "ppm" | "pnm" => png_pnm::decode(path, bytes, limits),
         "tif" | "tiff" => tiff_io::decode(path, bytes, limits),
+        "fff" => flir::decode_fff(path, bytes, limits),
+        "img" => megawave::decode_megawave(path, bytes, limits),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
     }
 }
@@ -104,6 +115,11 @@ pub fn encode_image(path: &Path, image: &Image, format: SampleFormat) -> Result<
     match extension(path)?.as_str() {
         "png" | "pgm" | "ppm" | "pnm" => png_pnm::encode(path, image, format),
         "tif" | "tiff" => tiff_io::encode(path, image, format),
+        "raw" | "bin" => raw::encode_raw(image, RawSample::for_format(format)),
+        "fff" | "img" => Err(CoreError::Unsupported(format!(
+            "{}: .fff and .img are read-only; write .tiff, .png or .raw",
+            path.display()
+        ))),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
     }
 }

@@ -1,0 +1,85 @@
+//! MegaWave "IM" images (`.img`): 8-bit grey, as in MegaWave's public data.
+//!
+//! Layout: 2 bytes `IM`, u16 LE comment length, u16 LE width, u16 LE height; the comment
+//! starts at byte 64 and the pixels (u8, row by row) at byte 64 + comment length.
+
+use super::{DecodeLimits, Loaded};
+use crate::error::{CoreError, Result};
+use crate::image::{check_size, Image, SampleFormat};
+use std::path::Path;
+
+const HEADER_LEN: usize = 64;
+
+/// Decodes a MegaWave IM file held in memory; `path` only names errors.
+pub fn decode_megawave(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
+    let bad = |why: String| CoreError::decoding(path, format!("not a readable MegaWave IM image: {why}"));
+    if bytes.len() < 8 || &bytes[0..2] != b"IM" {
+        return Err(bad("missing the IM magic".into()));
+    }
+    let field = |at: usize| usize::from(u16::from_le_bytes([bytes[at], bytes[at + 1]]));
+    let (comment, width, height) = (field(2), field(4), field(6));
+    if width == 0 || height == 0 {
+        return Err(bad(format!("header announces a {width}x{height} image")));
+    }
+    if width > limits.max_dimension as usize
+        || height > limits.max_dimension as usize
+        || (width * height) as u64 * 4 > limits.max_bytes
+    {
+        return Err(CoreError::Limits(format!(
+            "{}: a {width}x{height} image exceeds the decoding limits",
+            path.display()
+        )));
+    }
+    check_size(width, height)?;
+    let start = HEADER_LEN + comment;
+    let end = start + width * height;
+    if bytes.len() < end {
+        return Err(bad(format!(
+            "{width}x{height} pixels after a {comment}-byte comment need {end} bytes, the file has {} (truncated)",
+            bytes.len()
+        )));
+    }
+    Ok(Loaded {
+        image: Image::from_u8(width, height, 1, &bytes[start..end])?,
+        format: SampleFormat::U8,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn reads_the_bundled_image_like_its_png() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared");
+        let p = dir.join("megawave_infrared.img");
+        let l = decode_megawave(&p, &std::fs::read(&p).unwrap(), DecodeLimits::default()).unwrap();
+        assert_eq!((l.image.width(), l.image.height()), (358, 288));
+        let png = crate::io::read_image(&dir.join("megawave_infrared.png")).unwrap();
+        assert_eq!(png.image.to_grey(), l.image);
+    }
+
+    #[test]
+    fn refuses_truncated_files() {
+        let mut b = vec![0u8; 64];
+        b[0..2].copy_from_slice(b"IM");
+        b[4..6].copy_from_slice(&3u16.to_le_bytes());
+        b[6..8].copy_from_slice(&2u16.to_le_bytes());
+        b.extend([1, 2, 3, 4, 5]);
+        assert!(decode_megawave(Path::new("x.img"), &b, DecodeLimits::default()).is_err());
+        b.push(6);
+        let l = decode_megawave(Path::new("x.img"), &b, DecodeLimits::default()).unwrap();
+        assert_eq!(l.image.plane(0), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        // Fuzz target: arbitrary bytes never panic nor allocate beyond the file.
+        #[test]
+        fn megawave_reader_never_panics(mut bytes in proptest::collection::vec(any::<u8>(), 0..400), magic in any::<bool>()) {
+            if magic && bytes.len() >= 2 { bytes[0] = b'I'; bytes[1] = b'M'; }
+            let _ = decode_megawave(Path::new("f.img"), &bytes, DecodeLimits::default());
+        }
+    }
+}
