@@ -1,0 +1,325 @@
+//! ADMIRE, the adaptive and denoising midway equalisation (thesis Part II §5).
+//!
+//! 1. Locally adaptive MIRE (§5.1): MIRE_s for every s of the scan; every sliding patch
+//!    (8x8 by default, every position unless a stride is given; the last row and column of
+//!    positions are always included, so every pixel is covered) keeps the s whose patch has the
+//!    smallest TV-line (ties to the smaller s); the chosen patches are averaged where they
+//!    overlap.
+//! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
+//!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
+//!    `γ T` ([`DEFAULT_GAMMA`], chosen on simulated non-uniformity, see the crate's
+//!    `examples/gamma_sweep.rs`). σ is given or estimated by [`estimate_sigma`] on the corrected
+//!    image.
+
+use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
+use crate::mire::{tv_line, tv_line_plane, MireScan, Scale};
+use crate::{check_input, Axis, NucError, Result};
+use photonlab_core::Image;
+use rayon::prelude::*;
+
+/// The stripe-threshold multiplier γ (`T_j = γ T`), from the γ sweep on simulated NU.
+pub const DEFAULT_GAMMA: f32 = 2.0;
+
+/// ADMIRE's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdmireConfig {
+    /// Which lines carry their own transfer function.
+    pub axis: Axis,
+    /// The scales of the scan (a fixed scale makes the adaptive step plain MIRE).
+    pub scale: Scale,
+    /// Patch side of the adaptive step.
+    pub patch: usize,
+    /// Step between patch positions of the adaptive step (1 = every position).
+    pub stride: usize,
+    /// Whether to run the denoising step.
+    pub denoise: bool,
+    /// Noise standard deviation (`None`: estimated after the correction).
+    pub sigma: Option<f64>,
+    /// Stripe-threshold multiplier γ of the denoiser.
+    pub gamma: f32,
+    /// Patch side of the denoiser (8 or 16).
+    pub dct_patch: usize,
+}
+
+impl Default for AdmireConfig {
+    fn default() -> Self {
+        AdmireConfig {
+            axis: Axis::Columns,
+            scale: Scale::default(),
+            patch: 8,
+            stride: 1,
+            denoise: true,
+            sigma: None,
+            gamma: DEFAULT_GAMMA,
+            dct_patch: 8,
+        }
+    }
+}
+
+/// The corrected image, the scan and the patch choices (the JSON field names of the CLI).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AdmireResult {
+    /// The corrected (and denoised) image.
+    #[serde(skip)]
+    pub image: Image,
+    /// The global MIRE scale s* of the same scan.
+    pub s_star: f64,
+    /// TV-line of the input.
+    pub tv_before: f64,
+    /// TV-line of the output.
+    pub tv_after: f64,
+    /// `[s, TV-line(MIRE_s)]` for every scale tried.
+    pub tv_by_s: Vec<(f64, f64)>,
+    /// The correction axis.
+    pub axis: Axis,
+    /// Image width in pixels.
+    pub width: usize,
+    /// Image height in pixels.
+    pub height: usize,
+    /// The noise σ used by the denoiser (given or estimated), `None` without denoising.
+    pub sigma: Option<f64>,
+    /// Whether σ was estimated from the image.
+    pub sigma_estimated: bool,
+    /// `[s, number of patches that chose s]` for every scale tried.
+    pub s_histogram: Vec<(f64, usize)>,
+}
+
+/// Patch start positions along a side of `len` pixels: `0, stride, …` plus the last one.
+fn positions(len: usize, patch: usize, stride: usize) -> Vec<usize> {
+    let last = len - patch;
+    let mut p: Vec<usize> = (0..=last).step_by(stride).collect();
+    if p.last() != Some(&last) {
+        p.push(last);
+    }
+    p
+}
+
+/// Box sums of size `bh x bw` of a `dh x dw` map, at every position (f64 running sums).
+fn box_sums(d: &[f32], dw: usize, dh: usize, bw: usize, bh: usize) -> Vec<f64> {
+    let ow = dw - bw + 1;
+    let horiz: Vec<f64> = d
+        .par_chunks(dw)
+        .flat_map_iter(|row| {
+            let mut s: f64 = row[..bw].iter().map(|&v| f64::from(v)).sum();
+            let mut out = Vec::with_capacity(ow);
+            out.push(s);
+            for x in 1..ow {
+                s += f64::from(row[x + bw - 1]) - f64::from(row[x - 1]);
+                out.push(s);
+            }
+            out
+        })
+        .collect();
+    let oh = dh - bh + 1;
+    let mut out = vec![0.0f64; ow * oh];
+    for y in 0..bh {
+        for x in 0..ow {
+            out[x] += horiz[y * ow + x];
+        }
+    }
+    for y in 1..oh {
+        let (prev, cur) = out.split_at_mut(y * ow);
+        let prev = &prev[(y - 1) * ow..];
+        for x in 0..ow {
+            cur[x] = prev[x] + horiz[(y + bh - 1) * ow + x] - horiz[(y - 1) * ow + x];
+        }
+    }
+    out
+}
+
+/// ADMIRE: locally adaptive MIRE followed by anisotropic DCT denoising.
+pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
+    check_input(image, config.axis)?;
+    if config.patch < 2 {
+        return Err(NucError::param("patch", format!("{}: use a patch side >= 2", config.patch)));
+    }
+    if config.stride == 0 {
+        return Err(NucError::param("stride", "use a stride >= 1"));
+    }
+    if let Some(s) = config.sigma {
+        if !(s.is_finite() && s >= 0.0) {
+            return Err(NucError::param("sigma", format!("{s}: use a finite value >= 0")));
+        }
+    }
+    let scales = config.scale.scales()?;
+    let (w, h, axis, ch) = (image.width(), image.height(), config.axis, image.channels());
+    let s_max = scales.iter().copied().fold(0.0, f64::max);
+    let mut scan = MireScan::new(image, axis, s_max);
+
+    // All MIRE_s, and the global scan as in MIRE.
+    let mut outputs: Vec<Vec<Vec<f32>>> = Vec::with_capacity(scales.len());
+    let mut tv_by_s = Vec::with_capacity(scales.len());
+    for &s in &scales {
+        let mut planes = Vec::with_capacity(ch);
+        let mut tv = 0.0;
+        for c in 0..ch {
+            let mut out = vec![0.0f32; w * h];
+            scan.apply(c, image.plane(c), s, &mut out);
+            tv += tv_line_plane(&out, w, h, axis);
+            planes.push(out);
+        }
+        tv_by_s.push((s, tv));
+        outputs.push(planes);
+    }
+    drop(scan);
+    let s_star = tv_by_s
+        .iter()
+        .fold(None, |best: Option<(f64, f64)>, &(s, tv)| match best {
+            Some((_, b)) if tv >= b => best,
+            _ => Some((s, tv)),
+        })
+        .map_or(0.0, |b| b.0);
+
+    // §5.1: per patch, the scale of least patch TV-line.
+    let (pw, ph) = (config.patch.min(w), config.patch.min(h));
+    let pys = positions(h, ph, config.stride);
+    let pxs = positions(w, pw, config.stride);
+    // The differences map D and the box of differences inside a patch.
+    let (dw, dh, bw, bh) = match axis {
+        Axis::Columns => (w - 1, h, pw - 1, ph),
+        Axis::Rows => (w, h - 1, pw, ph - 1),
+    };
+    let ow = dw - bw + 1;
+    let mut best_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
+    let mut choice = vec![0u16; pys.len() * pxs.len()];
+    let mut d = vec![0.0f32; dw * dh];
+    for (si, planes) in outputs.iter().enumerate() {
+        d.fill(0.0);
+        for p in planes {
+            d.par_chunks_mut(dw).enumerate().for_each(|(y, row)| match axis {
+                Axis::Columns => {
+                    for (x, v) in row.iter_mut().enumerate() {
+                        *v += (p[y * w + x + 1] - p[y * w + x]).abs();
+                    }
+                }
+                Axis::Rows => {
+                    for (x, v) in row.iter_mut().enumerate() {
+                        *v += (p[(y + 1) * w + x] - p[y * w + x]).abs();
+                    }
+                }
+            });
+        }
+        let sums = box_sums(&d, dw, dh, bw.max(1), bh.max(1));
+        for (a, &py) in pys.iter().enumerate() {
+            for (b, &px) in pxs.iter().enumerate() {
+                let tv = if bw == 0 || bh == 0 { 0.0 } else { sums[py * ow + px] };
+                let k = a * pxs.len() + b;
+                if tv < best_tv[k] {
+                    best_tv[k] = tv;
+                    choice[k] = si as u16;
+                }
+            }
+        }
+    }
+    let mut s_histogram: Vec<(f64, usize)> = scales.iter().map(|&s| (s, 0)).collect();
+    for &c in &choice {
+        s_histogram[usize::from(c)].1 += 1;
+    }
+
+    // Aggregation: every pixel is the mean of the chosen MIRE_s over the patches covering it.
+    let count_along = |pos: &[usize], len: usize, p: usize| {
+        let mut n = vec![0u32; len];
+        for &q in pos {
+            n[q..q + p].iter_mut().for_each(|v| *v += 1);
+        }
+        n
+    };
+    let cy = count_along(&pys, h, ph);
+    let cx = count_along(&pxs, w, pw);
+    let mut planes = Vec::with_capacity(ch);
+    for c in 0..ch {
+        let mut out = vec![0.0f32; w * h];
+        out.par_chunks_mut(w).enumerate().for_each(|(i, row)| {
+            for (a, &py) in pys.iter().enumerate() {
+                if py > i || i >= py + ph {
+                    continue;
+                }
+                for (b, &px) in pxs.iter().enumerate() {
+                    let s = usize::from(choice[a * pxs.len() + b]);
+                    let src = &outputs[s][c][i * w + px..i * w + px + pw];
+                    for (o, &v) in row[px..px + pw].iter_mut().zip(src) {
+                        *o += v;
+                    }
+                }
+            }
+            for (o, &n) in row.iter_mut().zip(&cx) {
+                *o /= (n * cy[i]) as f32;
+            }
+        });
+        planes.push(out);
+    }
+    drop(outputs);
+    let adaptive = Image::new(w, h, planes)?;
+
+    // §5.2: anisotropic DCT denoising.
+    let (image_out, sigma, sigma_estimated) = if config.denoise {
+        let (sigma, estimated) = match config.sigma {
+            Some(s) => (s, false),
+            None => (estimate_sigma(&adaptive), true),
+        };
+        let dct = DctConfig {
+            sigma: sigma as f32,
+            patch: config.dct_patch,
+            threshold_factor: DEFAULT_THRESHOLD_FACTOR,
+            anisotropy: Some((axis, config.gamma)),
+        };
+        (dct_denoise(&adaptive, &dct)?, Some(sigma), estimated)
+    } else {
+        (adaptive, None, false)
+    };
+    Ok(AdmireResult {
+        tv_after: tv_line(&image_out, axis),
+        tv_before: tv_line(image, axis),
+        image: image_out,
+        s_star,
+        tv_by_s,
+        axis,
+        width: w,
+        height: h,
+        sigma,
+        sigma_estimated,
+        s_histogram,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positions_cover_the_side() {
+        assert_eq!(positions(10, 8, 1), vec![0, 1, 2]);
+        assert_eq!(positions(20, 8, 5), vec![0, 5, 10, 12]);
+        assert_eq!(positions(8, 8, 3), vec![0]);
+    }
+
+    #[test]
+    fn box_sums_match_brute_force() {
+        let (dw, dh) = (7, 5);
+        let d: Vec<f32> = (0..dw * dh).map(|i| (i * 3 % 7) as f32).collect();
+        let s = box_sums(&d, dw, dh, 3, 2);
+        for y in 0..4 {
+            for x in 0..5 {
+                let want: f32 = (0..2).flat_map(|a| (0..3).map(move |b| (a, b))).map(|(a, b)| d[(y + a) * dw + x + b]).sum();
+                assert_eq!(s[y * 5 + x], f64::from(want));
+            }
+        }
+    }
+
+    #[test]
+    fn a_fixed_scale_without_denoising_is_mire() {
+        let data: Vec<f32> = (0..40 * 30).map(|i| ((i * 13) % 17 + (i % 40) % 3 * 5) as f32).collect();
+        let im = Image::grey(40, 30, data).unwrap();
+        let cfg = AdmireConfig {
+            scale: Scale::Fixed(2.0),
+            denoise: false,
+            ..AdmireConfig::default()
+        };
+        let a = admire(&im, &cfg).unwrap();
+        let m = crate::mire(&im, &crate::MireConfig { axis: Axis::Columns, scale: Scale::Fixed(2.0) }).unwrap();
+        for (x, y) in a.image.plane(0).iter().zip(m.image.plane(0)) {
+            assert!((x - y).abs() < 1e-3);
+        }
+        assert_eq!(a.s_histogram, vec![(2.0, 33 * 23)]);
+    }
+}

@@ -1,0 +1,133 @@
+//! Baselines for comparison with MIRE: the TV-line correction (thesis Part II §6.1, MegaWave
+//! `resthline`) and constant-statistics column equalisation.
+
+use crate::{check_input, Axis, Lines, Result};
+use photonlab_core::Image;
+
+/// The median of `v` (mean of the two middle values for an even count); `v` is reordered.
+fn median(v: &mut [f64]) -> f64 {
+    let n = v.len();
+    let (_, &mut hi, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        hi
+    } else {
+        let lo = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (lo + hi)
+    }
+}
+
+fn at(lines: &Lines, l: usize, p: usize) -> usize {
+    l * lines.line_stride + p * lines.pos_stride
+}
+
+/// TV-line correction: adds a constant k(j) to every column with `k(j+1) = k(j) + δ(j)`,
+/// `δ(j) = argmin_δ Σ_i |o(i,j+1) + δ − o(i,j)|` = the median of `o(i,j) − o(i,j+1)` (exact, no
+/// grid search), then restores the image mean (thesis §6.1; MegaWave `resthline`).
+///
+/// Each plane is corrected separately. The offsets accumulate along the image, which is the
+/// known weakness of the method (streaks below strong horizontal edges, thesis Fig. A.8).
+pub fn tv_line_correction(image: &Image, axis: Axis) -> Result<Image> {
+    check_input(image, axis)?;
+    let lines = axis.lines(image.width(), image.height());
+    image
+        .map_planes(|p| {
+            let mut k = vec![0.0f64; lines.count];
+            let mut diff = vec![0.0f64; lines.len];
+            for l in 0..lines.count - 1 {
+                for (q, d) in diff.iter_mut().enumerate() {
+                    *d = f64::from(p[at(&lines, l, q)]) - f64::from(p[at(&lines, l + 1, q)]);
+                }
+                k[l + 1] = k[l] + median(&mut diff);
+            }
+            let mean_k = k.iter().sum::<f64>() / k.len() as f64;
+            let mut out = p.to_vec();
+            for (l, &kl) in k.iter().enumerate() {
+                for q in 0..lines.len {
+                    let i = at(&lines, l, q);
+                    out[i] = (f64::from(p[i]) + kl - mean_k) as f32;
+                }
+            }
+            out
+        })
+        .map_err(Into::into)
+}
+
+/// Constant-statistics equalisation inside one frame: every column gets the mean and standard
+/// deviation of the whole image, `(o − m_j) σ / σ_j + m` (a column of zero spread is only
+/// shifted). Assumes every column sees the same scene statistics, which natural images violate.
+pub fn column_statistics(image: &Image, axis: Axis) -> Result<Image> {
+    check_input(image, axis)?;
+    let lines = axis.lines(image.width(), image.height());
+    image
+        .map_planes(|p| {
+            let stats = |it: &mut dyn Iterator<Item = f32>| {
+                let (mut n, mut s, mut s2) = (0.0f64, 0.0f64, 0.0f64);
+                for v in it {
+                    let v = f64::from(v);
+                    n += 1.0;
+                    s += v;
+                    s2 += v * v;
+                }
+                let m = s / n;
+                (m, (s2 / n - m * m).max(0.0).sqrt())
+            };
+            let (gm, gs) = stats(&mut p.iter().copied());
+            let mut out = p.to_vec();
+            for l in 0..lines.count {
+                let (m, sd) = stats(&mut (0..lines.len).map(|q| p[at(&lines, l, q)]));
+                let scale = if sd > 0.0 { gs / sd } else { 1.0 };
+                for q in 0..lines.len {
+                    let i = at(&lines, l, q);
+                    out[i] = ((f64::from(p[i]) - m) * scale + gm) as f32;
+                }
+            }
+            out
+        })
+        .map_err(Into::into)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_is_exact() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&mut [5.0]), 5.0);
+    }
+
+    #[test]
+    fn tv_line_removes_column_offsets_exactly() {
+        let (w, h) = (6, 5);
+        let clean: Vec<f32> = (0..w * h).map(|i| (i / w) as f32 * 3.0).collect(); // horizontal bands
+        let offsets = [0.0, 5.0, -2.0, 7.0, 1.0, -4.0];
+        let striped: Vec<f32> = (0..w * h).map(|i| clean[i] + offsets[i % w]).collect();
+        let im = Image::grey(w, h, striped.clone()).unwrap();
+        let out = tv_line_correction(&im, Axis::Columns).unwrap();
+        let mean = |v: &[f32]| v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64;
+        assert!((mean(out.plane(0)) - mean(&striped)).abs() < 1e-4);
+        // Every column now equals the clean one up to one common constant.
+        let c = out.plane(0)[0] - clean[0];
+        for i in 0..w * h {
+            assert!((out.plane(0)[i] - clean[i] - c).abs() < 1e-4);
+        }
+        // Rows axis is the transposed problem.
+        let t = tv_line_correction(&im.transpose(), Axis::Rows).unwrap();
+        assert_eq!(t, out.transpose());
+    }
+
+    #[test]
+    fn column_statistics_equalises_gain_and_offset() {
+        let (w, h) = (4, 50);
+        let base: Vec<f32> = (0..h).map(|i| ((i * 37) % 11) as f32).collect();
+        let gains = [1.0, 2.0, 0.5, 1.5];
+        let data: Vec<f32> = (0..w * h).map(|i| base[i / w] * gains[i % w] + i as f32 % 4.0 * 3.0).collect();
+        let out = column_statistics(&Image::grey(w, h, data).unwrap(), Axis::Columns).unwrap();
+        let p = out.plane(0);
+        for i in 0..h {
+            let row = &p[i * w..(i + 1) * w];
+            assert!(row.iter().all(|&v| (v - row[0]).abs() < 1e-3), "{row:?}");
+        }
+    }
+}

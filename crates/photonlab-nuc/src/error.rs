@@ -1,0 +1,55 @@
+//! The error type of `photonlab-nuc`.
+
+use crate::Axis;
+use photonlab_core::CoreError;
+
+/// Every failure `photonlab-nuc` can report.
+#[derive(Debug, thiserror::Error)]
+pub enum NucError {
+    /// A failure of the core library (IO, decoding, a non-finite sample, limits).
+    #[error(transparent)]
+    Core(#[from] CoreError),
+    /// The image has fewer than two lines along the correction axis: nothing to equalise.
+    #[error(
+        "the image is {width}x{height}: correcting along {axis} needs at least 2 {axis} \
+         (use --axis {other} if the stripes run the other way)",
+        other = match axis { Axis::Columns => "rows", Axis::Rows => "columns" }
+    )]
+    TooFewLines {
+        /// The correction axis.
+        axis: Axis,
+        /// Image width in pixels.
+        width: usize,
+        /// Image height in pixels.
+        height: usize,
+    },
+    /// A parameter is out of its domain.
+    #[error("invalid {name}: {reason}")]
+    Parameter {
+        /// The parameter's name, as the user knows it.
+        name: &'static str,
+        /// Why it is refused and what would be accepted.
+        reason: String,
+    },
+}
+
+impl NucError {
+    /// Builds a [`NucError::Parameter`].
+    pub fn param(name: &'static str, reason: impl Into<String>) -> Self {
+        NucError::Parameter {
+            name,
+            reason: reason.into(),
+        }
+    }
+
+    /// True when the failure is the user's (bad input or parameter): front ends exit with 2.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            NucError::Core(e) => e.is_input_error(),
+            NucError::TooFewLines { .. } | NucError::Parameter { .. } => true,
+        }
+    }
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, NucError>;
