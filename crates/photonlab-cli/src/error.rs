@@ -38,6 +38,16 @@ impl From<CoreError> for CliError {
     }
 }
 
+impl From<photonlab_flutter::FlutterError> for CliError {
+    fn from(e: photonlab_flutter::FlutterError) -> Self {
+        if e.is_input_error() {
+            CliError::Usage(e.to_string())
+        } else {
+            CliError::Failed(e.to_string())
+        }
+    }
+}
+
 impl From<std::io::Error> for CliError {
     fn from(e: std::io::Error) -> Self {
         CliError::Failed(e.to_string())

@@ -9,6 +9,7 @@ mod args;
 mod commands;
 mod error;
 mod output;
+mod plot;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -78,7 +78,7 @@ impl Code {
 
     /// The gain `α(t)` at time `t` (zero outside `[0, LΔt)`).
     pub fn gain_at(&self, t: f64) -> f64 {
-        if !(t >= 0.0) {
+        if t.is_nan() || t < 0.0 {
             return 0.0;
         }
         let k = (t / self.dt).floor();

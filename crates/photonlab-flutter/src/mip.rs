@@ -15,6 +15,10 @@ pub const MAX_PIECES: usize = 200_000;
 /// The largest grid used to search the transform's minimum on `[0, π]`.
 pub const MAX_GRID: usize = 20_000;
 
+/// The longest path `∫|p'(t)| dt` (pixels) [`mip_camera_report`] accepts: the cost of the
+/// quadrature grows like its square, and such kernels have negligible gains (Lemma V.2.3).
+pub const MAX_PATH_LENGTH: f64 = 256.0;
+
 /// A motion-invariant camera: relative position `p(t) = a t²/2 + v t`, `t ∈ [-T/2, T/2]`
 /// (V.7), `a` in pixels per unit time², `v` in pixels per unit time.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -89,10 +93,12 @@ impl MipCamera {
         let turns = (xi.abs() * self.path_length()).ceil();
         let pieces = (turns as usize).clamp(1, MAX_PIECES);
         let width = self.exposure / pieces as f64;
+        // |piece| ≤ width: an absolute tolerance relative to it bounds the total error by
+        // 1e-13·T (a relative one fails on pieces whose integral cancels).
         let o = QuadOptions {
-            rel_tol: 1e-13,
-            abs_tol: 1e-15 * width,
-            max_intervals: 1000,
+            rel_tol: 1e-12,
+            abs_tol: 1e-13 * width,
+            max_intervals: 200,
         };
         let mut re = 0.0;
         let mut im = 0.0;
@@ -131,6 +137,16 @@ pub struct MipReport {
 /// reference snapshot is the best one for speed `reference_velocity` (usually `|v|`).
 pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<MipReport> {
     check_velocity(reference_velocity)?;
+    if camera.path_length() > MAX_PATH_LENGTH {
+        return Err(FlutterError::param(
+            "accel",
+            format!(
+                "the camera sweeps {:.0} pixels (more than {MAX_PATH_LENGTH}): too long for the \
+                 quadrature; reduce |a| T^2 or T (such kernels have negligible gains, Lemma V.2.3)",
+                camera.path_length()
+            ),
+        ));
+    }
     // |K̂(-ξ)| = |K̂(ξ)| (real kernel). Grid: ~32 points per oscillation of K̂, whose
     // "frequency" in ξ is the kernel's support, at most the path length.
     let support = camera.path_length().max(camera.exposure * 1e-3);
@@ -228,6 +244,8 @@ mod tests {
 
     #[test]
     fn refusals() {
+        let far = MipCamera::new(1000.0, 10.0, 1.0).unwrap();
+        assert!(mip_camera_report(&far, 1.0).is_err());
         assert!(MipCamera::new(1.0, 0.0, 0.0).is_err());
         assert!(MipCamera::new(f64::NAN, 1.0, 0.0).is_err());
         assert!(MipCamera::new(1.0, 1.0, f64::INFINITY).is_err());

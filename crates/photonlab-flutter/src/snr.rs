@@ -97,9 +97,9 @@ pub(crate) fn band_integral_of_inverse(
 /// Fails with [`FlutterError::NotInvertible`] when `α̂(vξ)` vanishes on the band, and
 /// refuses analog codes outside `[0, 1]` and `|v|Δt ≥ 2`.
 pub fn noise_integral(code: &Code, velocity: f64, kind: ShutterKind) -> Result<f64> {
-    Ok(snr_report(code, velocity, kind)?
+    snr_report(code, velocity, kind)?
         .noise_integral
-        .ok_or_else(|| not_invertible(code, velocity))?)
+        .ok_or_else(|| not_invertible(code, velocity))
 }
 
 fn not_invertible(code: &Code, velocity: f64) -> FlutterError {

@@ -3,8 +3,17 @@
 use crate::args::Command;
 use crate::error::CliResult;
 
+pub mod code;
+pub mod mip_camera;
+pub mod snapshot;
+pub mod snr;
+
 /// Runs one subcommand.
 pub fn run(command: Command) -> CliResult {
     match command {
+        Command::Code(a) => code::run(a),
+        Command::Snr(a) => snr::run(a),
+        Command::Snapshot(a) => snapshot::run(a),
+        Command::MipCamera(a) => mip_camera::run(a),
     }
 }

@@ -1,0 +1,30 @@
+//! `photonlab snapshot`: the best snapshot (Thm V.1.2) and the ideal flutter gain (Cor VI.1.7).
+
+use crate::args::SnapshotArgs;
+use crate::error::CliResult;
+use crate::output::print_json;
+use photonlab_flutter::best_snapshot;
+
+/// Runs `photonlab snapshot`.
+pub fn run(a: SnapshotArgs) -> CliResult {
+    let b = best_snapshot(a.velocity)?;
+    if a.json {
+        return print_json(&b);
+    }
+    println!(
+        "best snapshot at v = {} pixels per time unit (Thm V.1.2)",
+        b.velocity
+    );
+    println!("  best blur |v|dt*      = {:.4} pixels", b.best_blur);
+    println!("  best exposure dt*     = {:.6}", b.best_exposure);
+    println!("  noise integral N*     = {:.6}", b.noise_integral);
+    println!(
+        "  SNR constant          = {:.4}  (SNR = C * int|u_hat| / sqrt(|v| ||u||_1))",
+        b.snr_constant
+    );
+    println!(
+        "  ideal flutter gain    = {:.4}  (alpha*(t) = sinc(tv), Cor VI.1.7; = 1/(2 pi C))",
+        b.ideal_flutter_gain
+    );
+    Ok(())
+}

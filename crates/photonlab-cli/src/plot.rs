@@ -1,0 +1,336 @@
+//! A small plotting helper: stacked panels of (x, y) series, written as PNG or SVG by the
+//! output file's extension. Text uses the bundled DejaVu Sans (no system font needed).
+//!
+//! ```ignore
+//! let panel = Panel::new("spectrum", "xi", "|alpha_hat|")
+//!     .with(Series::line("agrawal", points));
+//! write_plot(Path::new("out.png"), &[panel], (900, 400))?;
+//! ```
+
+use crate::error::{CliError, CliResult};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::io::Write;
+use std::path::Path;
+use std::sync::OnceLock;
+
+static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeriesStyle {
+    /// A polyline through the points.
+    Line,
+    /// A piecewise-constant function: `y_i` on `[x_i, x_{i+1})` (the last step has the
+    /// width of the one before).
+    Steps,
+    /// Vertical stems from 0 to each `y_i`, with a dot on top.
+    Stems,
+}
+
+/// One curve of a panel.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// The legend text (empty: no legend entry).
+    pub label: String,
+    /// The points, in drawing order.
+    pub points: Vec<(f64, f64)>,
+    /// How to draw them.
+    pub style: SeriesStyle,
+}
+
+impl Series {
+    /// A polyline.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Series {
+            label: label.into(),
+            points,
+            style: SeriesStyle::Line,
+        }
+    }
+
+    /// A step function.
+    pub fn steps(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Series {
+            label: label.into(),
+            points,
+            style: SeriesStyle::Steps,
+        }
+    }
+
+    /// A stem plot.
+    pub fn stems(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Series {
+            label: label.into(),
+            points,
+            style: SeriesStyle::Stems,
+        }
+    }
+}
+
+/// One chart: a title, axis labels and series sharing the axes.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// The chart's title.
+    pub title: String,
+    /// The x-axis label.
+    pub x_label: String,
+    /// The y-axis label.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<Series>,
+}
+
+impl Panel {
+    /// An empty panel.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Panel {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Vec::new(),
+        }
+    }
+
+    /// Adds a series.
+    pub fn with(mut self, s: Series) -> Self {
+        self.series.push(s);
+        self
+    }
+}
+
+fn register_font() -> CliResult {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE
+        .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
+    if ok {
+        Ok(())
+    } else {
+        Err(CliError::Failed("cannot load the bundled plot font".into()))
+    }
+}
+
+/// Writes `panels` stacked vertically to `path` (`.png` or `.svg`), `size` = (width, height
+/// of one panel) in pixels. The file is written atomically.
+pub fn write_plot(path: &Path, panels: &[Panel], size: (u32, u32)) -> CliResult {
+    if panels.is_empty() {
+        return Err(CliError::usage("nothing to plot"));
+    }
+    register_font()?;
+    let (w, ph) = (size.0.max(200), size.1.max(150));
+    let h = ph * panels.len() as u32;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    let fail = |e: String| CliError::Failed(format!("cannot draw {}: {e}", path.display()));
+    let bytes = match ext.as_str() {
+        "png" => {
+            let mut buf = vec![255u8; (w as usize) * (h as usize) * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                draw(&root, panels).map_err(fail)?;
+                root.present().map_err(|e| fail(e.to_string()))?;
+            }
+            encode_png(&buf, w, h)?
+        }
+        "svg" => {
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+                draw(&root, panels).map_err(fail)?;
+                root.present().map_err(|e| fail(e.to_string()))?;
+            }
+            svg.into_bytes()
+        }
+        _ => {
+            return Err(CliError::usage(format!(
+                "cannot plot to {}: the file name must end in .png or .svg",
+                path.display()
+            )))
+        }
+    };
+    write_file_atomic(path, &bytes)
+}
+
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> CliResult<Vec<u8>> {
+    use image::ImageEncoder;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|e| CliError::Failed(format!("cannot encode PNG: {e}")))?;
+    Ok(out)
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, renamed.
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> CliResult {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let io = |e: std::io::Error| CliError::Failed(format!("cannot write {}: {e}", path.display()));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+    tmp.write_all(bytes).map_err(io)?;
+    tmp.flush().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let mut xs = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut ys = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in &panel.series {
+        for &(x, y) in s
+            .points
+            .iter()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+        {
+            xs = (xs.0.min(x), xs.1.max(x));
+            ys = (ys.0.min(y), ys.1.max(y));
+        }
+        if s.style != SeriesStyle::Line {
+            ys = (ys.0.min(0.0), ys.1.max(0.0));
+        }
+        if s.style == SeriesStyle::Steps && s.points.len() >= 2 {
+            let n = s.points.len();
+            xs.1 =
+                xs.1.max(s.points[n - 1].0 + (s.points[n - 1].0 - s.points[n - 2].0));
+        }
+    }
+    let pad = |(lo, hi): (f64, f64), frac: f64| {
+        if !(lo.is_finite() && hi.is_finite()) {
+            (0.0, 1.0)
+        } else if hi - lo < 1e-300 {
+            (lo - 0.5, hi + 0.5)
+        } else {
+            let d = (hi - lo) * frac;
+            (lo - d, hi + d)
+        }
+    };
+    (pad(xs, 0.0), pad(ys, 0.06))
+}
+
+fn step_path(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut path = Vec::with_capacity(points.len() * 2 + 1);
+    for (i, &(x, y)) in points.iter().enumerate() {
+        let next = match points.get(i + 1) {
+            Some(&(nx, _)) => nx,
+            None if i > 0 => x + (x - points[i - 1].0),
+            None => x + 1.0,
+        };
+        path.push((x, y));
+        path.push((next, y));
+    }
+    path
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let areas = root.split_evenly((panels.len(), 1));
+    for (area, panel) in areas.iter().zip(panels) {
+        let ((x0, x1), (y0, y1)) = bounds(panel);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, (FAMILY, 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(panel.x_label.as_str())
+            .y_desc(panel.y_label.as_str())
+            .label_style((FAMILY, 13))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(err)?;
+        let mut legend = false;
+        for (i, s) in panel.series.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            let style = ShapeStyle::from(color).stroke_width(2);
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .collect();
+            let anno = match s.style {
+                SeriesStyle::Line => chart
+                    .draw_series(LineSeries::new(pts, style))
+                    .map_err(err)?,
+                SeriesStyle::Steps => chart
+                    .draw_series(LineSeries::new(step_path(&pts), style))
+                    .map_err(err)?,
+                SeriesStyle::Stems => {
+                    chart
+                        .draw_series(
+                            pts.iter()
+                                .map(|&(x, y)| PathElement::new(vec![(x, 0.0), (x, y)], style)),
+                        )
+                        .map_err(err)?;
+                    chart
+                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                        .map_err(err)?
+                }
+            };
+            if !s.label.is_empty() {
+                legend = true;
+                anno.label(s.label.as_str()).legend(move |(x, y)| {
+                    PathElement::new(
+                        vec![(x, y), (x + 18, y)],
+                        ShapeStyle::from(color).stroke_width(2),
+                    )
+                });
+            }
+        }
+        if legend {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.3))
+                .label_font((FAMILY, 13))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(err)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn png_and_svg() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = Panel::new("t", "x", "y")
+            .with(Series::line("a", vec![(0.0, 1.0), (1.0, 2.0), (2.0, 0.5)]))
+            .with(Series::steps("b", vec![(0.0, 1.0), (1.0, -1.0)]))
+            .with(Series::stems("", vec![(0.5, 0.3)]));
+        let png = dir.path().join("a.png");
+        write_plot(&png, &[p.clone(), p.clone()], (400, 300)).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        let img = image::load_from_memory(&bytes).unwrap();
+        assert_eq!((img.width(), img.height()), (400, 600));
+        let svg = dir.path().join("a.svg");
+        write_plot(&svg, &[p.clone()], (400, 300)).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("<svg") && text.contains("polyline"));
+        assert!(write_plot(&dir.path().join("a.jpg"), &[p], (400, 300)).is_err());
+        assert_eq!(
+            step_path(&[(0.0, 1.0), (1.0, 2.0)]),
+            vec![(0.0, 1.0), (1.0, 1.0), (1.0, 2.0), (2.0, 2.0)]
+        );
+    }
+}

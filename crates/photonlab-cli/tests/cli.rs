@@ -1,0 +1,8 @@
+//! The CLI's integration tests: one binary, one module per area under `tests/cli/`, all
+//! running the real `photonlab` executable. Add a module with
+//! `#[path = "cli/<area>.rs"] mod <area>;`.
+
+#[path = "cli/cli_support.rs"]
+mod cli_support;
+#[path = "cli/flutter.rs"]
+mod flutter;
