@@ -324,7 +324,7 @@ mod tests {
         let img = image::load_from_memory(&bytes).unwrap();
         assert_eq!((img.width(), img.height()), (400, 600));
         let svg = dir.path().join("a.svg");
-        write_plot(&svg, &[p.clone()], (400, 300)).unwrap();
+        write_plot(&svg, std::slice::from_ref(&p), (400, 300)).unwrap();
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.contains("<svg") && text.contains("polyline"));
         assert!(write_plot(&dir.path().join("a.jpg"), &[p], (400, 300)).is_err());

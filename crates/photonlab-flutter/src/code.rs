@@ -446,6 +446,11 @@ mod tests {
         }
 
         #[test]
+        fn resolution_never_panics(s in ".{0,80}", dt in proptest::num::f64::ANY) {
+            let _ = resolve_code(&s, dt);
+        }
+
+        #[test]
         fn parser_round_trips(v in proptest::collection::vec(-1e6f64..1e6, 1..60)) {
             prop_assume!(v.iter().any(|&x| x != 0.0));
             let text = v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", ");

@@ -113,11 +113,13 @@ pub fn discretize(
         };
         beta_hat(s / dt) * p / sinc(s / (2.0 * PI))
     };
-    // Half band `sign` (±1) after s = sign·c·u², ds = 2cu du.
-    let half = |sign: f64, k: f64, part: fn(Complex64) -> f64, abs_tol: f64| -> Result<f64> {
+    // Both half bands at once after s = ±c·u², ds = 2cu du (u ∈ [0, 1]).
+    let band = |k: f64, part: fn(Complex64) -> f64, abs_tol: f64| -> Result<f64> {
         let f = |u: f64| {
-            let s = sign * c * u * u;
-            part(g(s) * Complex64::from_polar(1.0, k * s)) * 2.0 * c * u
+            let s = c * u * u;
+            let plus = g(s) * Complex64::from_polar(1.0, k * s);
+            let minus = g(-s) * Complex64::from_polar(1.0, -k * s);
+            (part(plus) + part(minus)) * 2.0 * c * u
         };
         let o = QuadOptions {
             rel_tol: 1e-11,
@@ -126,7 +128,7 @@ pub fn discretize(
         };
         Ok(integrate_with(f, 0.0, 1.0, o)?.value)
     };
-    let scale = half(1.0, 0.0, |z| z.norm(), 1e-300)? + half(-1.0, 0.0, |z| z.norm(), 1e-300)?;
+    let scale = band(0.0, |z| z.norm(), 1e-300)?;
     if !(scale.is_finite() && scale > 0.0) {
         return Err(FlutterError::param(
             "beta_hat",
@@ -139,10 +141,8 @@ pub fn discretize(
     let mut max_im = 0.0_f64;
     for k in code_index_range(len) {
         let k = k as f64;
-        let r = half(1.0, k, |z| z.re, abs_tol)? + half(-1.0, k, |z| z.re, abs_tol)?;
-        let i = half(1.0, k, |z| z.im, abs_tol)? + half(-1.0, k, |z| z.im, abs_tol)?;
-        re.push(norm * r);
-        max_im = max_im.max((norm * i).abs());
+        re.push(norm * band(k, |z| z.re, abs_tol)?);
+        max_im = max_im.max((norm * band(k, |z| z.im, abs_tol)?).abs());
     }
     let max_re = re.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
     if max_im > MAX_REL_IMAG * max_re + 1e-12 * norm * scale {

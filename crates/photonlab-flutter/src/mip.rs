@@ -210,9 +210,9 @@ mod tests {
             let mut sum = Complex64::new(0.0, 0.0);
             let mut term = Complex64::new(1.0, 0.0); // (-iξa/2)^n / n!
             let z = Complex64::new(0.0, -xi * a / 2.0);
-            for n in 0..80 {
+            for n in 0..80_i32 {
                 let e = 2 * n + 1;
-                sum += term * (2.0 * (t / 2.0).powi(e as i32) / e as f64);
+                sum += term * (2.0 * (t / 2.0).powi(e) / e as f64);
                 term = term * z / (n + 1) as f64;
             }
             let k = cam.kernel_ft(xi).unwrap();

@@ -138,12 +138,13 @@ fn print_rows(rows: &[Row], velocity: f64, dt: f64, kind: ShutterKind) -> CliRes
         "gain = SNR / SNR of the best snapshot (blur |v|dt* = {:.4} px); > 1 beats it",
         best.best_blur
     );
+    println!("min |FT| = min of |alpha_hat(v xi)| on [-pi, pi]; SNR ~ 1/sqrt(noise N)");
     println!();
     let header = [
         "code",
         "L",
         "invertible",
-        "min |α̂(vξ)|",
+        "min |FT|",
         "‖α‖₁",
         "‖α‖₂²",
         "noise N",

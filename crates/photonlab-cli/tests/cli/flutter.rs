@@ -141,6 +141,30 @@ fn snr_all_table_and_json() {
 }
 
 #[test]
+fn snr_single_code_text_and_spectrum() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("random.csv");
+    let out = ok(&[
+        "snr",
+        "--code",
+        "random",
+        "--dt",
+        "0.5",
+        "--spectrum",
+        csv.to_str().expect("utf-8 path"),
+    ]);
+    assert!(out.contains("random") && out.contains("gain"), "{out}");
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    assert!(text.starts_with("xi,abs_ft\n"));
+    assert!(text.lines().count() > 100);
+    let shown = ok(&["code", "show", "snapshot"]);
+    assert!(
+        shown.contains("invertible") && shown.contains("coefficients"),
+        "{shown}"
+    );
+}
+
+#[test]
 fn snr_analog() {
     let v = json(&["snr", "--all", "--analog", "--json"]);
     let rows = v.as_array().expect("array");
