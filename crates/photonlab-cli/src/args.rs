@@ -28,6 +28,10 @@ pub enum Command {
     Snapshot(SnapshotArgs),
     /// A motion-invariant (accelerating) camera, analysed as an analog flutter shutter.
     MipCamera(MipCameraArgs),
+    /// Infrared non-uniformity correction from one frame: MIRE, ADMIRE, baselines, simulator.
+    Nuc(crate::commands::nuc::NucArgs),
+    /// Image denoising: sliding-patch DCT thresholding.
+    Denoise(crate::commands::denoise::DenoiseArgs),
 }
 
 // ---- flutter shutter: code, snr, snapshot, mip-camera (issue 2) ----

@@ -48,6 +48,16 @@ impl From<photonlab_flutter::FlutterError> for CliError {
     }
 }
 
+impl From<photonlab_nuc::NucError> for CliError {
+    fn from(e: photonlab_nuc::NucError) -> Self {
+        if e.is_input_error() {
+            CliError::Usage(e.to_string())
+        } else {
+            CliError::Failed(e.to_string())
+        }
+    }
+}
+
 impl From<std::io::Error> for CliError {
     fn from(e: std::io::Error) -> Self {
         CliError::Failed(e.to_string())

@@ -6,3 +6,5 @@
 mod cli_support;
 #[path = "cli/flutter.rs"]
 mod flutter;
+#[path = "cli/nuc.rs"]
+mod nuc;

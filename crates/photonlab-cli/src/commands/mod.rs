@@ -4,7 +4,9 @@ use crate::args::Command;
 use crate::error::CliResult;
 
 pub mod code;
+pub mod denoise;
 pub mod mip_camera;
+pub mod nuc;
 pub mod snapshot;
 pub mod snr;
 
@@ -15,5 +17,7 @@ pub fn run(command: Command) -> CliResult {
         Command::Snr(a) => snr::run(a),
         Command::Snapshot(a) => snapshot::run(a),
         Command::MipCamera(a) => mip_camera::run(a),
+        Command::Nuc(a) => nuc::run(a),
+        Command::Denoise(a) => denoise::run(a),
     }
 }
