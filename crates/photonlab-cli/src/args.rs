@@ -32,6 +32,10 @@ pub enum Command {
     Nuc(crate::commands::nuc::NucArgs),
     /// Image denoising: sliding-patch DCT thresholding.
     Denoise(crate::commands::denoise::DenoiseArgs),
+    /// Simulate a flutter-shutter camera (exact Poisson photons), deconvolve, measure the error.
+    Simulate(crate::commands::simulate::SimulateArgs),
+    /// RMSE, PSNR and contrast-invariant RMSE^CI / PSNR^CI between two images.
+    Metrics(crate::commands::metrics::MetricsArgs),
 }
 
 // ---- flutter shutter: code, snr, snapshot, mip-camera (issue 2) ----

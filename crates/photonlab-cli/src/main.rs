@@ -9,6 +9,7 @@ mod args;
 mod commands;
 mod error;
 mod output;
+mod progress;
 mod plot;
 
 use clap::Parser;

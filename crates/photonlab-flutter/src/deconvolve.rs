@@ -15,7 +15,7 @@ use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use crate::spectrum::{alpha_hat, invertibility};
 use num_complex::Complex64;
-use photonlab_core::fft::{Fft1d, FftScratch};
+use photonlab_core::fft::Fft1d;
 use rayon::prelude::*;
 
 /// How the cropped observation is extended before deconvolution.
@@ -39,15 +39,36 @@ pub enum Filter {
     Wiener(f64),
 }
 
-/// The transfer function of the blur on an `n`-point grid: `H[k] = α̂(v ξ_k)`, `ξ_k = 2πk/n`,
-/// k = 0..=n/2. At the Nyquist bin of an even grid a real signal can only carry a real gain:
-/// the modulus `|α̂(vπ)|` is used, in the forward model and in the inverse alike.
+/// The phase that registers an observation at the middle of the exposure:
+/// `e^{iξ v t_c}`, a translation by `v t_c` pixels, `t_c` the middle of the open slots.
+///
+/// The code function lives on `[0, LΔt)`, so the raw kernel `(1/v)α(·/v)` is causal and
+/// shifts the image. Registering the observation at the middle of the slots that are open
+/// (`t_c = (k_first + k_last + 1)Δt/2`, so trailing zeros do not count) centres the kernel;
+/// for a symmetric code it is then even, which the mirror extension respects.
+pub fn centring(code: &Code, velocity: f64, xi: f64) -> Complex64 {
+    let c = code.coeffs();
+    let first = c.iter().position(|&a| a != 0.0).unwrap_or(0);
+    let last = c.iter().rposition(|&a| a != 0.0).unwrap_or(0);
+    let t_c = (first + last + 1) as f64 * code.dt() / 2.0;
+    Complex64::from_polar(1.0, xi * velocity * t_c)
+}
+
+/// The blur's transfer function at frequency `ξ` (radians per pixel): `α̂(vξ)` (III.18)
+/// times the mid-exposure [`centring`].
+pub fn centred_transfer(code: &Code, velocity: f64, xi: f64) -> Complex64 {
+    alpha_hat(code, velocity * xi) * centring(code, velocity, xi)
+}
+
+/// The transfer function of the blur on an `n`-point grid: `H[k]` = [`centred_transfer`] at
+/// `ξ_k = 2πk/n`, k = 0..=n/2. At the Nyquist bin of an even grid a real signal can only carry
+/// a real gain: the modulus `|α̂(vπ)|` is used, in the forward model and in the inverse alike.
 pub fn blur_transfer(code: &Code, velocity: f64, n: usize) -> Vec<Complex64> {
     let bins = n / 2 + 1;
     (0..bins)
         .map(|k| {
             let xi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            let h = alpha_hat(code, velocity * xi);
+            let h = centred_transfer(code, velocity, xi);
             if n % 2 == 0 && k == bins - 1 {
                 Complex64::new(h.norm(), 0.0)
             } else {
@@ -150,167 +171,71 @@ pub fn deconvolve_rows(
             let mut out = vec![0.0f32; obs.len()];
             out.par_chunks_mut(width)
                 .zip(obs.par_chunks(width))
-                .for_each_init(
-                    || solver.workspace(),
-                    |ws, (dst, src)| solver.solve(src, dst, ws),
-                );
+                .for_each(|(dst, src)| solver.solve(src, dst));
             Ok(out)
         }
     }
 }
 
-/// Least-squares restoration of one row window by preconditioned conjugate gradients.
+/// Least-squares restoration of one row window.
+///
+/// Unknowns: the row on a domain made of the window, the pixels on both sides that enter it
+/// through the (centred) kernel, and guard pixels for the band-limited kernel's tails. The
+/// valid window only determines the domain up to the null space of `M·H` (about two blur
+/// lengths of invisible combinations), so the solution minimises
+/// `‖M(h ∗ x) − o‖² + μ‖Dx‖²` with `D` the first difference and a small `μ`: among the
+/// solutions that explain the data, the one without spurious oscillations outside it. The
+/// normal matrix is the same for every row, so it is built and Cholesky-factored once and
+/// each row costs two triangular solves.
 struct LsqSolver {
-    fft: Fft1d,
-    /// Blur transfer on the domain grid.
-    h: Vec<Complex64>,
-    /// Circulant preconditioner: 1 / (|H|² + ε).
-    precond: Vec<f64>,
-    /// Window of the observation inside the domain.
+    /// Cholesky factor of `AᵀA + μDᵀD (+ τI for Wiener)`.
+    factor: nalgebra::linalg::Cholesky<f64, nalgebra::Dyn>,
+    /// The dense `width × n` operator `A = M H` (row-major rows of A).
+    a: nalgebra::DMatrix<f64>,
     offset: usize,
-    width: usize,
-    /// Tikhonov weight (Wiener's K), 0 for the plain inverse problem.
-    tikhonov: f64,
-    iterations: usize,
-}
-
-struct LsqWorkspace {
-    s: FftScratch,
-    x: Vec<f64>,
-    r: Vec<f64>,
-    z: Vec<f64>,
-    p: Vec<f64>,
-    q: Vec<f64>,
-    t: Vec<f64>,
 }
 
 impl LsqSolver {
     fn new(code: &Code, velocity: f64, width: usize, filter: Filter) -> Result<Self> {
-        // Domain: the window, the ⌈L|v|Δt⌉ pixels before it that enter it through the causal
-        // kernel, and guard pixels on both sides for the band-limited kernel's tails.
+        use nalgebra::DMatrix;
         let support = min_margin(code, velocity);
         let guard = 16;
         let offset = support + guard;
-        let n = nice_length(width + offset + guard + support);
+        let n = width + 2 * offset;
+        // The kernel's impulse response on the periodic domain of length n.
         let fft = Fft1d::new(n)?;
-        let h = blur_transfer(code, velocity, n);
+        let mut s = fft.scratch();
+        s.spectrum.copy_from_slice(&blur_transfer(code, velocity, n));
+        fft.inverse(&mut s);
+        let kernel = s.real.clone();
+        // A[i][j] = h[(offset + i − j) mod n]: observation i of the window from unknown j.
+        let a = DMatrix::from_fn(width, n, |i, j| kernel[(offset + i + n - j) % n]);
         let scale = code.l1_norm();
-        let tikhonov = match filter {
-            Filter::Inverse => 0.0,
-            Filter::Wiener(k) => k * scale * scale,
-        };
-        let eps = 1e-6 * scale * scale + tikhonov;
-        let precond = h.iter().map(|z| 1.0 / (z.norm_sqr() + eps)).collect();
-        Ok(LsqSolver {
-            fft,
-            h,
-            precond,
-            offset: if velocity > 0.0 { offset } else { guard },
-            width,
-            tikhonov,
-            iterations: 60,
-        })
-    }
-
-    fn workspace(&self) -> LsqWorkspace {
-        let n = self.fft.len();
-        LsqWorkspace {
-            s: self.fft.scratch(),
-            x: vec![0.0; n],
-            r: vec![0.0; n],
-            z: vec![0.0; n],
-            p: vec![0.0; n],
-            q: vec![0.0; n],
-            t: vec![0.0; n],
+        let mut normal = a.transpose() * &a;
+        let mu = 1e-6 * scale * scale;
+        for j in 0..n - 1 {
+            normal[(j, j)] += mu;
+            normal[(j + 1, j + 1)] += mu;
+            normal[(j, j + 1)] -= mu;
+            normal[(j + 1, j)] -= mu;
         }
-    }
-
-    /// `out ← IFFT(g · FFT(inp))`.
-    fn apply(
-        &self,
-        s: &mut FftScratch,
-        inp: &[f64],
-        out: &mut [f64],
-        g: impl Fn(usize, Complex64) -> Complex64,
-    ) {
-        s.real.copy_from_slice(inp);
-        self.fft.forward(s);
-        for (k, z) in s.spectrum.iter_mut().enumerate() {
-            *z = g(k, *z);
-        }
-        self.fft.inverse(s);
-        out.copy_from_slice(&s.real);
-    }
-
-    /// The normal operator `(AᵀA + τ) x` with `A = M·H` (M: restriction to the window);
-    /// `t` is work space.
-    fn normal(&self, s: &mut FftScratch, x: &[f64], t: &mut [f64], out: &mut [f64]) {
-        self.apply(s, x, t, |k, z| z * self.h[k]);
-        let (a, b) = (self.offset, self.offset + self.width);
-        t[..a].iter_mut().for_each(|v| *v = 0.0);
-        t[b..].iter_mut().for_each(|v| *v = 0.0);
-        self.apply(s, t, out, |k, z| z * self.h[k].conj());
-        if self.tikhonov > 0.0 {
-            for (o, &xi) in out.iter_mut().zip(x) {
-                *o += self.tikhonov * xi;
+        if let Filter::Wiener(k) = filter {
+            for j in 0..n {
+                normal[(j, j)] += k * scale * scale;
             }
         }
+        let factor = normal.cholesky().ok_or_else(|| FlutterError::NotInvertible {
+            min_abs_ft: 0.0,
+            reason: "the least-squares normal matrix is singular; use --boundary mirror".into(),
+        })?;
+        Ok(LsqSolver { factor, a, offset })
     }
 
-    fn precondition(&self, s: &mut FftScratch, r: &[f64], z: &mut [f64]) {
-        self.apply(s, r, z, |k, v| v * self.precond[k]);
-    }
-
-    fn solve(&self, obs: &[f32], dst: &mut [f32], ws: &mut LsqWorkspace) {
-        let LsqWorkspace {
-            s,
-            x,
-            r,
-            z,
-            p,
-            q,
-            t,
-        } = ws;
-        let (a, b) = (self.offset, self.offset + self.width);
-        // Right-hand side Aᵀo, kept in r for now.
-        t.iter_mut().for_each(|v| *v = 0.0);
-        for (i, &v) in obs.iter().enumerate() {
-            t[a + i] = f64::from(v);
-        }
-        self.apply(s, t, r, |k, v| v * self.h[k].conj());
-        let norm_rhs = r.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
-        // x0: the periodic (circulant) solution; r ← Aᵀo − (AᵀA + τ) x0.
-        self.precondition(s, r, x);
-        self.normal(s, x, t, q);
-        r.iter_mut().zip(q.iter()).for_each(|(ri, qi)| *ri -= qi);
-        self.precondition(s, r, z);
-        p.copy_from_slice(z);
-        let mut rz: f64 = r.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
-        for _ in 0..self.iterations {
-            let rnorm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if rnorm <= 1e-10 * norm_rhs {
-                break;
-            }
-            self.normal(s, p, t, q);
-            let pq: f64 = p.iter().zip(q.iter()).map(|(a, b)| a * b).sum();
-            if !(pq.is_finite() && pq > 0.0) {
-                break;
-            }
-            let alpha = rz / pq;
-            for i in 0..x.len() {
-                x[i] += alpha * p[i];
-                r[i] -= alpha * q[i];
-            }
-            self.precondition(s, r, z);
-            let rz_new: f64 = r.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
-            let beta = rz_new / rz;
-            rz = rz_new;
-            for i in 0..p.len() {
-                p[i] = z[i] + beta * p[i];
-            }
-        }
-        for (d, &v) in dst.iter_mut().zip(&x[a..b]) {
-            *d = v as f32;
+    fn solve(&self, obs: &[f32], dst: &mut [f32]) {
+        let o = nalgebra::DVector::from_iterator(obs.len(), obs.iter().map(|&v| f64::from(v)));
+        let x = self.factor.solve(&(self.a.tr_mul(&o)));
+        for (i, d) in dst.iter_mut().enumerate() {
+            *d = x[self.offset + i] as f32;
         }
     }
 }

@@ -18,7 +18,8 @@
 
 use crate::code::Code;
 use crate::deconvolve::{
-    blur_transfer, check_invertible, deconvolve_rows, min_margin, Boundary, Filter,
+    blur_transfer, centred_transfer, centring, check_invertible, deconvolve_rows, min_margin,
+    Boundary, Filter,
 };
 use crate::error::{FlutterError, Result};
 use crate::snr::{check_analog, noise_integral, ShutterKind};
@@ -61,6 +62,9 @@ pub struct SimulationConfig {
     pub filter: Filter,
     /// Pixels cropped on each side along the blur (at least ⌈L|v|Δt⌉; `None` = that minimum).
     pub margin: Option<usize>,
+    /// Further pixels excluded on each side along the blur when measuring errors, where the
+    /// boundary treatment's own artefacts live (thesis VIII §1.7 step 4; `None` = the margin).
+    pub interior: Option<usize>,
 }
 
 /// The images of one simulation. The restored images and the ground truth are the valid
@@ -79,6 +83,8 @@ pub struct Simulation {
     pub truth: Image,
     /// Pixels cropped on each side along the blur direction.
     pub margin: usize,
+    /// Further pixels excluded on each side along the blur direction by [`evaluate`].
+    pub interior: usize,
 }
 
 /// Error figures of a simulation, with the theory's prediction.
@@ -101,8 +107,9 @@ pub struct SimulationMetrics {
 }
 
 impl SimulationConfig {
-    /// Checks the configuration against an image size; returns the margin to use.
-    pub fn validate(&self, width: usize, height: usize) -> Result<usize> {
+    /// Checks the configuration against an image size; returns the margin and the interior
+    /// border to use.
+    pub fn validate(&self, width: usize, height: usize) -> Result<(usize, usize)> {
         check_velocity(self.velocity)?;
         check_slot_blur(self.velocity, self.code.dt())?;
         if !(self.snr.is_finite() && self.snr > 0.0) {
@@ -129,17 +136,19 @@ impl SimulationConfig {
             Direction::Rows => width,
             Direction::Columns => height,
         };
-        if along < 2 * margin + 8 {
+        let interior = self.interior.unwrap_or(margin);
+        if along < 2 * (margin + interior) + 8 {
             return Err(FlutterError::param(
                 "input",
                 format!(
                     "the image is {along} pixels along the blur, but the blur support needs a \
-                     margin of {margin} pixels on each side plus at least 8 to restore; use a \
-                     larger image, a lower velocity or a shorter code"
+                     margin of {margin} pixels on each side, {interior} more for the measured \
+                     interior, plus at least 8 to restore; use a larger image, a lower velocity, \
+                     a shorter code or a smaller --interior"
                 ),
             ));
         }
-        Ok(margin)
+        Ok((margin, interior))
     }
 }
 
@@ -178,6 +187,17 @@ fn slot_groups(code: &Code, velocity: f64, n: usize) -> Vec<(f64, Vec<Complex64>
         Err(_) => return Vec::new(),
     };
     let bins = n / 2 + 1;
+    // At the Nyquist bin of an even grid blur_transfer uses the real gain |α̂(vπ)|. Projecting
+    // every group's gain on the phase of α̂(vπ) keeps Σ_G α_G T_G = |α̂(vπ)| there, so the
+    // Poisson intensities and the expected observation stay the same linear model.
+    let nyquist_phase = {
+        let h = centred_transfer(code, velocity, std::f64::consts::PI);
+        if h.norm() > 0.0 {
+            (h / h.norm()).conj()
+        } else {
+            Complex64::new(1.0, 0.0)
+        }
+    };
     values
         .into_iter()
         .map(|value| {
@@ -191,10 +211,9 @@ fn slot_groups(code: &Code, velocity: f64, n: usize) -> Vec<(f64, Vec<Complex64>
                         .filter(|(_, &a)| a == value)
                         .map(|(k, _)| Complex64::from_polar(1.0, -(k as f64) * xi * code.dt()))
                         .sum();
-                    let h = alpha_hat(&slot, xi) * ramp;
+                    let h = alpha_hat(&slot, xi) * ramp * centring(code, velocity, xi / velocity);
                     if n % 2 == 0 && b == bins - 1 {
-                        // Real gain at Nyquist, as in blur_transfer.
-                        Complex64::new(h.re, 0.0)
+                        Complex64::new((h * nyquist_phase).re, 0.0)
                     } else {
                         h
                     }
@@ -281,7 +300,7 @@ fn crop_columns(plane: &[f32], width: usize, margin: usize) -> Vec<f32> {
 /// Runs the simulation of `cfg` on the landscape `u` (grey or colour; channels independent).
 pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
     u.check_finite()?;
-    let margin = cfg.validate(u.width(), u.height())?;
+    let (margin, interior) = cfg.validate(u.width(), u.height())?;
     // Work along rows; a column blur is a row blur of the transposed image.
     let rows_image = match cfg.direction {
         Direction::Rows => u.clone(),
@@ -329,16 +348,29 @@ pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
         restored_noiseless: orient(Image::new(inner, h, restored_noiseless)?),
         truth: orient(Image::new(inner, h, truth)?),
         margin,
+        interior,
     })
 }
 
 /// Measures a simulation against the truth and the theory.
 pub fn evaluate(sim: &Simulation, cfg: &SimulationConfig) -> Result<SimulationMetrics> {
-    let m = metrics::compare(&sim.truth, &sim.restored, 0, 255.0)?;
-    let noise_rmse = metrics::rmse(&sim.restored_noiseless, &sim.restored, 0)?;
-    let bias_rmse = metrics::rmse(&sim.truth, &sim.restored_noiseless, 0)?;
+    let inner = |img: &Image| -> Result<Image> {
+        let b = sim.interior;
+        Ok(match cfg.direction {
+            Direction::Rows => img.crop(b, 0, img.width() - 2 * b, img.height())?,
+            Direction::Columns => img.crop(0, b, img.width(), img.height() - 2 * b)?,
+        })
+    };
+    let (truth, restored, noiseless) = (
+        inner(&sim.truth)?,
+        inner(&sim.restored)?,
+        inner(&sim.restored_noiseless)?,
+    );
+    let m = metrics::compare(&truth, &restored, 0, 255.0)?;
+    let noise_rmse = metrics::rmse(&noiseless, &restored, 0)?;
+    let bias_rmse = metrics::rmse(&truth, &noiseless, 0)?;
     // Per channel from that channel's mean, then averaged like the measured RMSE. The mean is
-    // the landscape's mean on the window (the pixels whose noise is measured).
+    // the landscape's mean on the measured interior.
     let mut predicted = 0.0;
     for c in 0..sim.truth.channels() {
         predicted += predicted_rmse(
@@ -346,7 +378,7 @@ pub fn evaluate(sim: &Simulation, cfg: &SimulationConfig) -> Result<SimulationMe
             cfg.velocity,
             cfg.kind,
             cfg.snr,
-            sim.truth.mean(c),
+            truth.mean(c),
         )?;
     }
     Ok(SimulationMetrics {
@@ -354,7 +386,7 @@ pub fn evaluate(sim: &Simulation, cfg: &SimulationConfig) -> Result<SimulationMe
         psnr: m.psnr,
         rmse_ci: m.rmse_ci,
         psnr_ci: m.psnr_ci,
-        predicted_rmse: predicted / sim.truth.channels() as f64,
+        predicted_rmse: predicted / truth.channels() as f64,
         noise_rmse,
         bias_rmse,
     })
@@ -365,14 +397,16 @@ pub fn evaluate(sim: &Simulation, cfg: &SimulationConfig) -> Result<SimulationMe
 mod tests {
     use super::*;
     use crate::code::BuiltinCode;
-    use photonlab_core::io::read_image;
+    use photonlab_core::io::{read_image, write_image};
+    use photonlab_core::SampleFormat;
     use std::path::PathBuf;
 
+    fn root() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
     fn asset(name: &str) -> Image {
-        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../assets/images")
-            .join(name);
-        read_image(&p).unwrap().image
+        read_image(&root().join("assets/images").join(name)).unwrap().image
     }
 
     fn config(code: Code, velocity: f64, kind: ShutterKind, seed: u64) -> SimulationConfig {
@@ -386,30 +420,149 @@ mod tests {
             boundary: Boundary::Mirror,
             filter: Filter::Inverse,
             margin: None,
+            interior: None,
+        }
+    }
+
+    fn builtin(name: &str) -> Code {
+        BuiltinCode::from_name(name).unwrap().code(1.0).unwrap()
+    }
+
+    #[test]
+    fn periodic_deconvolution_of_the_expected_image_returns_the_input() {
+        let u = asset("camera.png").crop(100, 100, 200, 64).unwrap();
+        for (name, v) in [("agrawal", 1.0), ("random", 0.7), ("mip", 1.3), ("sinc", 1.0)] {
+            let cfg = config(builtin(name), v, ShutterKind::Numerical, 0);
+            let (_, expected) = acquire_plane(u.plane(0), 200, &cfg, 0).unwrap();
+            let inv: Vec<Complex64> = blur_transfer(&cfg.code, v, 200).iter().map(|z| 1.0 / z).collect();
+            let back = photonlab_core::fft::filter_rows(&expected, 200, &inv).unwrap();
+            let err = back.iter().zip(u.plane(0)).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            assert!(err < 1e-4 * 255.0, "{name}: max error {err}");
         }
     }
 
     #[test]
-    fn theory_check_report() {
-        let u = asset("camera.png").crop(128, 128, 256, 256).unwrap();
-        for name in ["agrawal", "random", "sinc", "mip", "snapshot"] {
-            for v in [0.5, 1.0, 1.5] {
-                let code = BuiltinCode::from_name(name).unwrap().code(1.0).unwrap();
-                let cfg = config(code, v, ShutterKind::Numerical, 1);
-                match simulate(&u, &cfg) {
-                    Ok(sim) => {
-                        let m = evaluate(&sim, &cfg).unwrap();
-                        eprintln!(
-                            "{name} v={v} pred={:.4} noise={:.4} ratio={:.4} bias={:.4}",
-                            m.predicted_rmse,
-                            m.noise_rmse,
-                            m.noise_rmse / m.predicted_rmse,
-                            m.bias_rmse
-                        );
+    fn expected_image_matches_golden() {
+        // Deterministic part of the simulator: the noiseless expected observation.
+        let u = asset("camera.png").crop(200, 150, 96, 48).unwrap();
+        let cfg = config(builtin("agrawal"), 1.0, ShutterKind::Numerical, 0);
+        let (_, expected) = acquire_plane(u.plane(0), 96, &cfg, 0).unwrap();
+        let got = Image::grey(96, 48, expected).unwrap();
+        let path = root().join("crates/photonlab-flutter/tests/golden/expected_agrawal_v1.tiff");
+        if std::env::var_os("REGENERATE").is_some() {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            write_image(&path, &got, SampleFormat::F32).unwrap();
+        }
+        let golden = read_image(&path).unwrap().image;
+        let err = metrics::rmse(&golden, &got, 0).unwrap();
+        assert!(err < 1e-4, "expected observation drifted from the golden image: rmse {err}");
+        // The expected observation integrates u over 26 open slots: its mean is 26 × mean(u)
+        // (DC gain α̂(0) = ΔtΣα_k).
+        assert!((got.mean(0) - 26.0 * u.mean(0)).abs() < 1e-3 * 26.0 * u.mean(0));
+    }
+
+    #[test]
+    fn photon_noise_after_deconvolution_matches_the_theory() {
+        // Thm III.1.3 / IV.1.2: mean noise_rmse over seeds within 3% of predicted_rmse, for
+        // every invertible built-in code, both shutters, v ∈ {0.5, 1, 1.5}, on two images.
+        let images = [asset("camera.png"), asset("moon.png")];
+        let seeds = [11u64, 12];
+        let mut worst: f64 = 0.0;
+        for name in ["snapshot", "agrawal", "random", "mip", "sinc", "accumulation"] {
+            for kind in [ShutterKind::Numerical, ShutterKind::Analog] {
+                let code = builtin(name);
+                if kind == ShutterKind::Analog && check_analog(&code).is_err() {
+                    continue;
+                }
+                for v in [0.5, 1.0, 1.5] {
+                    if check_invertible(&code, v).is_err() {
+                        continue;
                     }
-                    Err(e) => eprintln!("{name} v={v}: {e}"),
+                    let mut ratio = 0.0;
+                    for u in &images {
+                        for &seed in &seeds {
+                            let cfg = config(code.clone(), v, kind, seed);
+                            let sim = simulate(u, &cfg).unwrap();
+                            let m = evaluate(&sim, &cfg).unwrap();
+                            ratio += m.noise_rmse / m.predicted_rmse / (seeds.len() * images.len()) as f64;
+                        }
+                    }
+                    worst = worst.max((ratio - 1.0).abs());
+                    assert!(
+                        (ratio - 1.0).abs() < 0.03,
+                        "{name} {kind:?} v={v}: measured/predicted = {ratio:.4}"
+                    );
                 }
             }
         }
+        assert!(worst > 0.0);
+    }
+
+    #[test]
+    fn least_squares_boundary_has_a_much_smaller_bias_than_mirror() {
+        let u = asset("camera.png").crop(0, 200, 512, 64).unwrap();
+        for (name, v) in [("agrawal", 1.0), ("agrawal", 0.5)] {
+            let mut bias = [0.0; 2];
+            for (i, b) in [Boundary::Mirror, Boundary::Lsq].into_iter().enumerate() {
+                let mut cfg = config(builtin(name), v, ShutterKind::Numerical, 5);
+                cfg.boundary = b;
+                cfg.interior = Some(16);
+                let sim = simulate(&u, &cfg).unwrap();
+                bias[i] = evaluate(&sim, &cfg).unwrap().bias_rmse;
+            }
+            // Measured: 2.3–2.7x lower for the Agrawal code at interior margins 0–52 px.
+            assert!(bias[1] * 2.0 < bias[0], "{name} v={v}: mirror bias {:.3}, lsq bias {:.3}", bias[0], bias[1]);
+        }
+    }
+
+    #[test]
+    fn identical_at_any_thread_count_and_column_direction_is_the_transpose() {
+        let u = asset("camera.png").crop(64, 64, 240, 240).unwrap();
+        let cfg = config(builtin("random"), 0.8, ShutterKind::Numerical, 9);
+        let run = |threads: usize, img: &Image, cfg: &SimulationConfig| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| simulate(img, cfg).unwrap())
+        };
+        let a = run(1, &u, &cfg);
+        let b = run(2, &u, &cfg);
+        assert_eq!(a.acquired, b.acquired);
+        assert_eq!(a.restored, b.restored);
+        let mut cols = cfg.clone();
+        cols.direction = Direction::Columns;
+        let t = run(2, &u.transpose(), &cols);
+        assert_eq!(t.acquired.transpose(), a.acquired);
+        assert_eq!(t.restored.transpose(), a.restored);
+    }
+
+    #[test]
+    fn colour_channels_are_independent_and_predicted_per_channel() {
+        let u = asset("astronaut.png").crop(0, 0, 256, 32).unwrap();
+        assert_eq!(u.channels(), 3);
+        let cfg = config(builtin("agrawal"), 1.0, ShutterKind::Analog, 2);
+        let sim = simulate(&u, &cfg).unwrap();
+        let m = evaluate(&sim, &cfg).unwrap();
+        let b = sim.interior;
+        let truth = sim.truth.crop(b, 0, sim.truth.width() - 2 * b, 32).unwrap();
+        let mean_pred: f64 = (0..3)
+            .map(|c| predicted_rmse(&cfg.code, 1.0, ShutterKind::Analog, 100.0, truth.mean(c)).unwrap())
+            .sum::<f64>()
+            / 3.0;
+        assert!((m.predicted_rmse - mean_pred).abs() < 1e-9, "{} vs {mean_pred}", m.predicted_rmse);
+    }
+
+    #[test]
+    fn bad_requests_are_refused_with_reasons() {
+        let u = asset("camera.png").crop(0, 0, 128, 16).unwrap();
+        let mut cfg = config(builtin("agrawal"), 0.0, ShutterKind::Numerical, 0);
+        assert!(simulate(&u, &cfg).is_err());
+        cfg.velocity = 1.0;
+        // 128 pixels cannot hold two 52-pixel margins, two interiors and a window.
+        assert!(matches!(simulate(&u, &cfg), Err(FlutterError::Parameter { name: "input", .. })));
+        let cfg = config(builtin("accumulation"), 1.0, ShutterKind::Numerical, 0);
+        assert!(matches!(simulate(&asset("camera.png"), &cfg), Err(FlutterError::NotInvertible { .. })));
+        let cfg = config(builtin("random"), 1.0, ShutterKind::Analog, 0);
+        assert!(simulate(&asset("camera.png"), &cfg).is_err());
+        let cfg = config(builtin("snapshot"), 2.5, ShutterKind::Numerical, 0);
+        assert!(simulate(&asset("camera.png"), &cfg).is_err());
     }
 }

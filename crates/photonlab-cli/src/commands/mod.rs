@@ -5,8 +5,10 @@ use crate::error::CliResult;
 
 pub mod code;
 pub mod denoise;
+pub mod metrics;
 pub mod mip_camera;
 pub mod nuc;
+pub mod simulate;
 pub mod snapshot;
 pub mod snr;
 
@@ -19,5 +21,7 @@ pub fn run(command: Command) -> CliResult {
         Command::MipCamera(a) => mip_camera::run(a),
         Command::Nuc(a) => nuc::run(a),
         Command::Denoise(a) => denoise::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Metrics(a) => metrics::run(a),
     }
 }

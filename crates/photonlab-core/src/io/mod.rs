@@ -161,6 +161,7 @@ mod tests {
             ("f.tif", SampleFormat::U16, 1, 255.0),
             ("g.tiff", SampleFormat::F32, 1, -0.37),
             ("h.tiff", SampleFormat::U16, 3, 3.0),
+            ("h2.tiff", SampleFormat::F32, 3, 0.25),
             ("i.pgm", SampleFormat::U8, 1, 1.0),
             ("j.pgm", SampleFormat::U16, 1, 250.0),
             ("k.ppm", SampleFormat::U8, 3, 1.0),

@@ -74,10 +74,13 @@ pub(crate) fn decode_page<R: Read + Seek>(
             SampleFormat::U16,
         ),
         DecodingResult::F32(v) => {
-            if channels != 1 || v.len() != w * h {
+            if v.len() != w * h * channels {
                 return Err(wrong(v.len()));
             }
-            (Image::grey(w, h, v)?, SampleFormat::F32)
+            let planes = (0..channels)
+                .map(|c| (0..w * h).map(|i| v[i * channels + c]).collect())
+                .collect();
+            (Image::new(w, h, planes)?, SampleFormat::F32)
         }
         _ => {
             return Err(CoreError::Unsupported(format!(
@@ -117,10 +120,10 @@ pub(crate) fn write_page<W: std::io::Write + Seek>(
         }
         (SampleFormat::F32, 1) => enc.write_image::<colortype::Gray32Float>(w, h, image.plane(0)),
         (SampleFormat::F32, _) => {
-            return Err(CoreError::Unsupported(format!(
-                "{}: float TIFF output is grey only",
-                path.display()
-            )))
+            let interleaved: Vec<f32> = (0..image.len())
+                .flat_map(|i| image.planes().iter().map(move |p| p[i]))
+                .collect();
+            enc.write_image::<colortype::RGB32Float>(w, h, &interleaved)
         }
     };
     r.map_err(|e| map_error(path, e))

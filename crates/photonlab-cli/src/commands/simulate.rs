@@ -1,0 +1,280 @@
+//! `photonlab simulate`: a flutter-shutter acquisition of an image with exact Poisson photons,
+//! its deconvolution, and the error measured against the truth and the theory.
+
+use crate::error::{CliError, CliResult};
+use crate::output::print_json;
+use clap::ValueEnum;
+use photonlab_core::io::{decode_image, read_image, write_atomic, write_image, AtomicDir, DecodeLimits};
+use photonlab_core::{Image, SampleFormat};
+use photonlab_flutter::deconvolve::{Boundary, Filter};
+use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig, SimulationMetrics};
+use photonlab_flutter::{resolve_code, ShutterKind};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The bundled default landscape (scikit-image's `camera`, CC0; see assets/LICENSES.md).
+const DEFAULT_IMAGE: &[u8] = include_bytes!("../../../../assets/images/camera.png");
+
+/// Blur direction flag.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum DirectionArg {
+    /// Motion along rows (horizontal).
+    Rows,
+    /// Motion along columns (vertical).
+    Columns,
+}
+
+/// Boundary flag.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum BoundaryArg {
+    /// Half-sample mirror extension of the cropped observation (the thesis' method).
+    Mirror,
+    /// Least-squares deconvolution of the valid window (smaller boundary error).
+    Lsq,
+}
+
+/// `photonlab simulate`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Margins: the FFT periodises, so ⌈L|v|Δt⌉ pixels (or --margin) are cropped on each side \
+along the blur before deconvolution; errors are then measured on the interior, a further --interior pixels \
+(default: the margin) away from each side. Both are reported in report.json (margin, interior_margin).
+
+Examples:
+  photonlab simulate --code agrawal --velocity 1 --out sim/
+  photonlab simulate --input assets/images/moon.png --code random --snr 50 --boundary lsq --out sim --json
+  photonlab simulate --code agrawal --analog --runs 5 --seed 10 --out sim")]
+pub struct SimulateArgs {
+    /// Landscape image (PNG, TIFF, PGM; grey or RGB). Default: the bundled camera image.
+    #[arg(long)]
+    pub input: Option<PathBuf>,
+    /// A built-in code name, a text file of numbers, or an inline list `1,0,1,1`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub code: String,
+    /// Velocity v in pixels per unit time (the sign gives the direction of motion).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub velocity: f64,
+    /// Slot length Δt in time units.
+    #[arg(long, default_value_t = 1.0)]
+    pub dt: f64,
+    /// SNR of a grey level 100 seen during one unit of time (photon scale λ² = K²/100).
+    #[arg(long, default_value_t = 100.0)]
+    pub snr: f64,
+    /// Analog flutter shutter (gains in [0, 1], one Poisson draw per pixel) instead of numerical.
+    #[arg(long)]
+    pub analog: bool,
+    /// Blur direction.
+    #[arg(long, value_enum, default_value = "rows")]
+    pub direction: DirectionArg,
+    /// Seed of the photon noise (the output is identical for a seed, whatever --threads).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Wiener regularisation K (relative to ‖α‖₁²) instead of the plain inverse filter.
+    #[arg(long)]
+    pub wiener: Option<f64>,
+    /// Boundary treatment of the deconvolution.
+    #[arg(long, value_enum, default_value = "mirror")]
+    pub boundary: BoundaryArg,
+    /// Pixels cropped on each side along the blur (at least ⌈L|v|Δt⌉, the default).
+    #[arg(long)]
+    pub margin: Option<usize>,
+    /// Further pixels excluded from the error measurement on each side (default: the margin).
+    #[arg(long)]
+    pub interior: Option<usize>,
+    /// Repeat with seeds seed..seed+N−1 and report the mean and standard deviation.
+    #[arg(long, default_value_t = 1)]
+    pub runs: u64,
+    /// Output directory (written atomically: it appears complete or not at all).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    input: String,
+    width: usize,
+    height: usize,
+    code: String,
+    kind: ShutterKind,
+    velocity: f64,
+    dt: f64,
+    snr: f64,
+    seed: u64,
+    rmse: f64,
+    psnr: f64,
+    rmse_ci: f64,
+    psnr_ci: f64,
+    predicted_rmse: f64,
+    noise_rmse: f64,
+    bias_rmse: f64,
+    boundary: Boundary,
+    margin: usize,
+    interior_margin: usize,
+    runs: u64,
+    /// Standard deviations over the runs (present when --runs > 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    std: Option<SimulationMetrics>,
+}
+
+fn load_input(input: &Option<PathBuf>) -> CliResult<(Image, String)> {
+    match input {
+        Some(p) => Ok((read_image(p)?.image, p.display().to_string())),
+        None => Ok((
+            decode_image(Path::new("camera.png"), DEFAULT_IMAGE, DecodeLimits::default())?.image,
+            "bundled:camera.png".to_string(),
+        )),
+    }
+}
+
+fn mean_std(all: &[SimulationMetrics]) -> (SimulationMetrics, SimulationMetrics) {
+    let n = all.len() as f64;
+    let pick: [fn(&SimulationMetrics) -> f64; 7] = [
+        |m| m.rmse,
+        |m| m.psnr,
+        |m| m.rmse_ci,
+        |m| m.psnr_ci,
+        |m| m.predicted_rmse,
+        |m| m.noise_rmse,
+        |m| m.bias_rmse,
+    ];
+    let stats: Vec<(f64, f64)> = pick
+        .iter()
+        .map(|f| {
+            let mean = all.iter().map(f).sum::<f64>() / n;
+            let var = if all.len() > 1 {
+                all.iter().map(|m| (f(m) - mean).powi(2)).sum::<f64>() / (n - 1.0)
+            } else {
+                0.0
+            };
+            (mean, var.sqrt())
+        })
+        .collect();
+    let build = |i: usize| SimulationMetrics {
+        rmse: if i == 0 { stats[0].0 } else { stats[0].1 },
+        psnr: if i == 0 { stats[1].0 } else { stats[1].1 },
+        rmse_ci: if i == 0 { stats[2].0 } else { stats[2].1 },
+        psnr_ci: if i == 0 { stats[3].0 } else { stats[3].1 },
+        predicted_rmse: if i == 0 { stats[4].0 } else { stats[4].1 },
+        noise_rmse: if i == 0 { stats[5].0 } else { stats[5].1 },
+        bias_rmse: if i == 0 { stats[6].0 } else { stats[6].1 },
+    };
+    (build(0), build(1))
+}
+
+/// Runs `photonlab simulate`.
+pub fn run(a: SimulateArgs) -> CliResult {
+    if a.runs == 0 {
+        return Err(CliError::usage("--runs must be at least 1"));
+    }
+    let named = resolve_code(&a.code, a.dt)?;
+    let (u, input) = load_input(&a.input)?;
+    let cfg = SimulationConfig {
+        code: named.code.clone(),
+        velocity: a.velocity,
+        kind: if a.analog { ShutterKind::Analog } else { ShutterKind::Numerical },
+        snr: a.snr,
+        seed: a.seed,
+        direction: match a.direction {
+            DirectionArg::Rows => Direction::Rows,
+            DirectionArg::Columns => Direction::Columns,
+        },
+        boundary: match a.boundary {
+            BoundaryArg::Mirror => Boundary::Mirror,
+            BoundaryArg::Lsq => Boundary::Lsq,
+        },
+        filter: a.wiener.map_or(Filter::Inverse, Filter::Wiener),
+        margin: a.margin,
+        interior: a.interior,
+    };
+    // Refuse everything the theory or the image size forbids before any work or any file.
+    cfg.validate(u.width(), u.height())?;
+    let out = AtomicDir::new(&a.out)?;
+    let bar = (a.runs > 1).then(|| crate::progress::bar(a.runs, "simulating"));
+    let mut all = Vec::new();
+    let mut first = None;
+    for r in 0..a.runs {
+        let mut c = cfg.clone();
+        c.seed = a.seed.wrapping_add(r);
+        let sim = simulate(&u, &c)?;
+        all.push(evaluate(&sim, &c)?);
+        if first.is_none() {
+            first = Some(sim);
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let Some(sim) = first else {
+        return Err(CliError::usage("--runs must be at least 1"));
+    };
+    // acquired.png: divided by ∫α = ΔtΣα_k so it reads like the landscape; stretched when
+    // the code integrates to (nearly) zero.
+    let integral: f64 = named.code.coeffs().iter().sum::<f64>() * named.code.dt();
+    let acquired_view = if integral.abs() > 1e-6 * named.code.l1_norm() {
+        let k = (1.0 / integral) as f32;
+        sim.acquired.map_planes(|p| p.iter().map(|v| v * k).collect())?
+    } else {
+        sim.acquired.stretched_to_u8_range()
+    };
+    write_image(&out.path("acquired.png"), &acquired_view, SampleFormat::U8)?;
+    write_image(&out.path("restored.png"), &sim.restored, SampleFormat::U8)?;
+    let residual = Image::new(
+        sim.restored.width(),
+        sim.restored.height(),
+        sim.restored
+            .planes()
+            .iter()
+            .zip(sim.truth.planes())
+            .map(|(r, t)| r.iter().zip(t).map(|(a, b)| a - b).collect())
+            .collect(),
+    )?;
+    write_image(&out.path("residual.png"), &residual.stretched_to_u8_range(), SampleFormat::U8)?;
+    write_image(&out.path("restored.tiff"), &sim.restored, SampleFormat::F32)?;
+    let (mean, std) = mean_std(&all);
+    let report = Report {
+        input,
+        width: u.width(),
+        height: u.height(),
+        code: named.name,
+        kind: cfg.kind,
+        velocity: a.velocity,
+        dt: a.dt,
+        snr: a.snr,
+        seed: a.seed,
+        rmse: mean.rmse,
+        psnr: mean.psnr,
+        rmse_ci: mean.rmse_ci,
+        psnr_ci: mean.psnr_ci,
+        predicted_rmse: mean.predicted_rmse,
+        noise_rmse: mean.noise_rmse,
+        bias_rmse: mean.bias_rmse,
+        boundary: cfg.boundary,
+        margin: sim.margin,
+        interior_margin: sim.interior,
+        runs: a.runs,
+        std: (a.runs > 1).then_some(std),
+    };
+    write_atomic(&out.path("report.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    let dir = out.commit()?;
+    if a.json {
+        print_json(&report)?;
+    } else {
+        println!(
+            "{} ({}) v={} dt={} SNR {}: RMSE {:.3} (PSNR {:.2} dB), RMSE^CI {:.3}; photon noise {:.3} vs theory {:.3}; bias {:.3}",
+            report.code, report.kind.name(), report.velocity, report.dt, report.snr,
+            report.rmse, report.psnr, report.rmse_ci, report.noise_rmse, report.predicted_rmse, report.bias_rmse
+        );
+        println!(
+            "margins: {} px cropped, {} px interior border; wrote {}",
+            report.margin,
+            report.interior_margin,
+            dir.display()
+        );
+    }
+    Ok(())
+}

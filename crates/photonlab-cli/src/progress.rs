@@ -1,0 +1,15 @@
+//! Progress bars (indicatif) on standard error; hidden automatically when it is not a terminal.
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A bar of `len` steps with a message and a rate.
+pub fn bar(len: u64, message: &'static str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({per_sec}, eta {eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(message);
+    bar
+}
