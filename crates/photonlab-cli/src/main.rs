@@ -9,8 +9,8 @@ mod args;
 mod commands;
 mod error;
 mod output;
-mod progress;
 mod plot;
+mod progress;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -19,7 +19,10 @@ fn main() -> ExitCode {
     let cli = args::Cli::parse();
     if let Some(n) = cli.threads {
         // A global pool size; results never depend on it (seeds are per chunk, not per thread).
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("photonlab: error: cannot set {n} threads: {e}");
             return ExitCode::from(2);
         }

@@ -39,19 +39,24 @@ pub enum Filter {
     Wiener(f64),
 }
 
-/// The phase that registers an observation at the middle of the exposure:
-/// `e^{iξ v t_c}`, a translation by `v t_c` pixels, `t_c` the middle of the open slots.
+/// The phase that registers an observation at the middle of the exposure: `e^{iξ s}`, a
+/// translation by `s ≈ v t_c` pixels, `t_c` the middle of the open slots.
 ///
 /// The code function lives on `[0, LΔt)`, so the raw kernel `(1/v)α(·/v)` is causal and
 /// shifts the image. Registering the observation at the middle of the slots that are open
 /// (`t_c = (k_first + k_last + 1)Δt/2`, so trailing zeros do not count) centres the kernel;
-/// for a symmetric code it is then even, which the mirror extension respects.
+/// for a symmetric code it is then even, which the mirror extension respects. The shift is
+/// rounded so that `s − vΔt/2` is an integer: when the slot blur vΔt is an integer, every
+/// slot's box then starts on a pixel boundary and the transfer function is continuous at ±π,
+/// so the sampled kernel's tails decay like 1/d² instead of 1/d.
 pub fn centring(code: &Code, velocity: f64, xi: f64) -> Complex64 {
     let c = code.coeffs();
     let first = c.iter().position(|&a| a != 0.0).unwrap_or(0);
     let last = c.iter().rposition(|&a| a != 0.0).unwrap_or(0);
     let t_c = (first + last + 1) as f64 * code.dt() / 2.0;
-    Complex64::from_polar(1.0, xi * velocity * t_c)
+    let half_slot = velocity * code.dt() / 2.0;
+    let shift = half_slot + (velocity * t_c - half_slot).round();
+    Complex64::from_polar(1.0, xi * shift)
 }
 
 /// The blur's transfer function at frequency `ξ` (radians per pixel): `α̂(vξ)` (III.18)
@@ -69,7 +74,7 @@ pub fn blur_transfer(code: &Code, velocity: f64, n: usize) -> Vec<Complex64> {
         .map(|k| {
             let xi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
             let h = centred_transfer(code, velocity, xi);
-            if n % 2 == 0 && k == bins - 1 {
+            if n.is_multiple_of(2) && k == bins - 1 {
                 Complex64::new(h.norm(), 0.0)
             } else {
                 h
@@ -120,7 +125,7 @@ pub fn deconvolve_rows(
     filter: Filter,
     boundary: Boundary,
 ) -> Result<Vec<f32>> {
-    if width < 2 || obs.len() % width != 0 {
+    if width < 2 || !obs.len().is_multiple_of(width) {
         return Err(FlutterError::param(
             "observation",
             format!("{} samples do not form rows of {width} pixels", obs.len()),
@@ -202,16 +207,20 @@ impl LsqSolver {
         let guard = 16;
         let offset = support + guard;
         let n = width + 2 * offset;
-        // The kernel's impulse response on the periodic domain of length n.
-        let fft = Fft1d::new(n)?;
+        // The kernel's impulse response on a long grid: the infinite-domain band-limited
+        // kernel, whose 1/x tails a short periodic grid would alias.
+        let long = (4 * n).max(8192);
+        let fft = Fft1d::new(long)?;
         let mut s = fft.scratch();
-        s.spectrum.copy_from_slice(&blur_transfer(code, velocity, n));
+        s.spectrum
+            .copy_from_slice(&blur_transfer(code, velocity, long));
         fft.inverse(&mut s);
         let kernel = s.real.clone();
-        // A[i][j] = h[(offset + i − j) mod n]: observation i of the window from unknown j.
-        let a = DMatrix::from_fn(width, n, |i, j| kernel[(offset + i + n - j) % n]);
+        // A[i][j] = h[offset + i − j]: observation i of the window from unknown j.
+        let a = DMatrix::from_fn(width, n, |i, j| kernel[(offset + i + long - j) % long]);
         let scale = code.l1_norm();
         let mut normal = a.transpose() * &a;
+        // First-difference prior: ‖Dx‖² = Σ (x_{j+1} − x_j)².
         let mu = 1e-6 * scale * scale;
         for j in 0..n - 1 {
             normal[(j, j)] += mu;
@@ -224,10 +233,12 @@ impl LsqSolver {
                 normal[(j, j)] += k * scale * scale;
             }
         }
-        let factor = normal.cholesky().ok_or_else(|| FlutterError::NotInvertible {
-            min_abs_ft: 0.0,
-            reason: "the least-squares normal matrix is singular; use --boundary mirror".into(),
-        })?;
+        let factor = normal
+            .cholesky()
+            .ok_or_else(|| FlutterError::NotInvertible {
+                min_abs_ft: 0.0,
+                reason: "the least-squares normal matrix is singular; use --boundary mirror".into(),
+            })?;
         Ok(LsqSolver { factor, a, offset })
     }
 
@@ -240,35 +251,11 @@ impl LsqSolver {
     }
 }
 
-/// The smallest length ≥ n whose prime factors are 2, 3 and 5 (fast FFT sizes).
-pub fn nice_length(n: usize) -> usize {
-    let mut m = n.max(1);
-    loop {
-        let mut k = m;
-        for p in [2, 3, 5] {
-            while k % p == 0 {
-                k /= p;
-            }
-        }
-        if k == 1 {
-            return m;
-        }
-        m += 1;
-    }
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::code::BuiltinCode;
-
-    #[test]
-    fn nice_lengths() {
-        assert_eq!(nice_length(7), 8);
-        assert_eq!(nice_length(97), 100);
-        assert_eq!(nice_length(1), 1);
-    }
 
     #[test]
     fn accumulation_is_refused() {

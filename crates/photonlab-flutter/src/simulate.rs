@@ -212,7 +212,7 @@ fn slot_groups(code: &Code, velocity: f64, n: usize) -> Vec<(f64, Vec<Complex64>
                         .map(|(k, _)| Complex64::from_polar(1.0, -(k as f64) * xi * code.dt()))
                         .sum();
                     let h = alpha_hat(&slot, xi) * ramp * centring(code, velocity, xi / velocity);
-                    if n % 2 == 0 && b == bins - 1 {
+                    if n.is_multiple_of(2) && b == bins - 1 {
                         Complex64::new((h * nyquist_phase).re, 0.0)
                     } else {
                         h
@@ -224,18 +224,33 @@ fn slot_groups(code: &Code, velocity: f64, n: usize) -> Vec<(f64, Vec<Complex64>
         .collect()
 }
 
+/// Half-sample symmetric extension of a row to twice its length: u0..u_{w-1}, u_{w-1}..u0.
+fn mirror_into(src: &[f32], dst: &mut [f64]) {
+    let n = dst.len();
+    for (i, &v) in src.iter().enumerate() {
+        dst[i] = f64::from(v);
+        dst[n - 1 - i] = f64::from(v);
+    }
+}
+
 /// Simulates the acquisition of one plane (rows along the blur): returns (acquired, expected).
+///
+/// The landscape beyond the frame is taken as the mirror image of the frame (the rows are
+/// extended symmetrically to twice their length before the FFT): the scene then continues
+/// without the jump that plain periodisation puts at the frame's edges, whose echo the
+/// band-limited kernel's slowly decaying tails would carry deep into the image.
 fn acquire_plane(
     plane: &[f32],
     width: usize,
     cfg: &SimulationConfig,
     stream_base: u64,
 ) -> Result<(Vec<f32>, Vec<f32>)> {
-    let fft = Fft1d::new(width)?;
+    let n = 2 * width;
+    let fft = Fft1d::new(n)?;
     let lambda2 = photons_per_unit(cfg.snr);
-    let h = blur_transfer(&cfg.code, cfg.velocity, width);
+    let h = blur_transfer(&cfg.code, cfg.velocity, n);
     let groups = match cfg.kind {
-        ShutterKind::Numerical => slot_groups(&cfg.code, cfg.velocity, width),
+        ShutterKind::Numerical => slot_groups(&cfg.code, cfg.velocity, n),
         ShutterKind::Analog => Vec::new(),
     };
     let mut acquired = vec![0.0f32; plane.len()];
@@ -250,9 +265,7 @@ fn acquire_plane(
             |(s, u_hat, acc), (y, ((acq, exp), src))| {
                 // One photon stream per row: the result does not depend on the thread count.
                 let mut rng = chunk_rng(cfg.seed, stream_base + y as u64);
-                for (r, &v) in s.real.iter_mut().zip(src) {
-                    *r = f64::from(v);
-                }
+                mirror_into(src, &mut s.real);
                 fft.forward(s);
                 u_hat.clone_from(&s.spectrum);
                 // Noiseless expected observation ê = û α̂(vξ).
@@ -373,13 +386,7 @@ pub fn evaluate(sim: &Simulation, cfg: &SimulationConfig) -> Result<SimulationMe
     // the landscape's mean on the measured interior.
     let mut predicted = 0.0;
     for c in 0..sim.truth.channels() {
-        predicted += predicted_rmse(
-            &cfg.code,
-            cfg.velocity,
-            cfg.kind,
-            cfg.snr,
-            truth.mean(c),
-        )?;
+        predicted += predicted_rmse(&cfg.code, cfg.velocity, cfg.kind, cfg.snr, truth.mean(c))?;
     }
     Ok(SimulationMetrics {
         rmse: m.rmse,
@@ -406,7 +413,9 @@ mod tests {
     }
 
     fn asset(name: &str) -> Image {
-        read_image(&root().join("assets/images").join(name)).unwrap().image
+        read_image(&root().join("assets/images").join(name))
+            .unwrap()
+            .image
     }
 
     fn config(code: Code, velocity: f64, kind: ShutterKind, seed: u64) -> SimulationConfig {
@@ -431,12 +440,36 @@ mod tests {
     #[test]
     fn periodic_deconvolution_of_the_expected_image_returns_the_input() {
         let u = asset("camera.png").crop(100, 100, 200, 64).unwrap();
-        for (name, v) in [("agrawal", 1.0), ("random", 0.7), ("mip", 1.3), ("sinc", 1.0)] {
+        for (name, v) in [
+            ("agrawal", 1.0),
+            ("random", 0.7),
+            ("mip", 1.3),
+            ("sinc", 1.0),
+        ] {
             let cfg = config(builtin(name), v, ShutterKind::Numerical, 0);
             let (_, expected) = acquire_plane(u.plane(0), 200, &cfg, 0).unwrap();
-            let inv: Vec<Complex64> = blur_transfer(&cfg.code, v, 200).iter().map(|z| 1.0 / z).collect();
-            let back = photonlab_core::fft::filter_rows(&expected, 200, &inv).unwrap();
-            let err = back.iter().zip(u.plane(0)).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            // The acquisition is the periodic blur of the mirror-extended rows, cropped back...
+            let mut ext = vec![0.0f32; 400 * 64];
+            for (row, src) in ext.chunks_mut(400).zip(u.plane(0).chunks(200)) {
+                let mut tmp = vec![0.0f64; 400];
+                mirror_into(src, &mut tmp);
+                row.iter_mut().zip(&tmp).for_each(|(d, &t)| *d = t as f32);
+            }
+            let h = blur_transfer(&cfg.code, v, 400);
+            let blurred = photonlab_core::fft::filter_rows(&ext, 400, &h).unwrap();
+            for (row, e) in blurred.chunks(400).zip(expected.chunks(200)) {
+                for (a, b) in row[..200].iter().zip(e) {
+                    assert!((a - b).abs() < 1e-3, "{name}: {a} vs {b}");
+                }
+            }
+            // ...and the inverse filter (III.15) undoes it to 1e-4 of the dynamic range.
+            let inv: Vec<Complex64> = h.iter().map(|z| 1.0 / z).collect();
+            let back = photonlab_core::fft::filter_rows(&blurred, 400, &inv).unwrap();
+            let err = back
+                .iter()
+                .zip(&ext)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
             assert!(err < 1e-4 * 255.0, "{name}: max error {err}");
         }
     }
@@ -455,7 +488,10 @@ mod tests {
         }
         let golden = read_image(&path).unwrap().image;
         let err = metrics::rmse(&golden, &got, 0).unwrap();
-        assert!(err < 1e-4, "expected observation drifted from the golden image: rmse {err}");
+        assert!(
+            err < 1e-4,
+            "expected observation drifted from the golden image: rmse {err}"
+        );
         // The expected observation integrates u over 26 open slots: its mean is 26 × mean(u)
         // (DC gain α̂(0) = ΔtΣα_k).
         assert!((got.mean(0) - 26.0 * u.mean(0)).abs() < 1e-3 * 26.0 * u.mean(0));
@@ -468,7 +504,14 @@ mod tests {
         let images = [asset("camera.png"), asset("moon.png")];
         let seeds = [11u64, 12];
         let mut worst: f64 = 0.0;
-        for name in ["snapshot", "agrawal", "random", "mip", "sinc", "accumulation"] {
+        for name in [
+            "snapshot",
+            "agrawal",
+            "random",
+            "mip",
+            "sinc",
+            "accumulation",
+        ] {
             for kind in [ShutterKind::Numerical, ShutterKind::Analog] {
                 let code = builtin(name);
                 if kind == ShutterKind::Analog && check_analog(&code).is_err() {
@@ -484,7 +527,9 @@ mod tests {
                             let cfg = config(code.clone(), v, kind, seed);
                             let sim = simulate(u, &cfg).unwrap();
                             let m = evaluate(&sim, &cfg).unwrap();
-                            ratio += m.noise_rmse / m.predicted_rmse / (seeds.len() * images.len()) as f64;
+                            ratio += m.noise_rmse
+                                / m.predicted_rmse
+                                / (seeds.len() * images.len()) as f64;
                         }
                     }
                     worst = worst.max((ratio - 1.0).abs());
@@ -501,6 +546,8 @@ mod tests {
     #[test]
     fn least_squares_boundary_has_a_much_smaller_bias_than_mirror() {
         let u = asset("camera.png").crop(0, 200, 512, 64).unwrap();
+        // Measured (interior 16 px): Agrawal v=1 7.76 → 3.25, v=0.5 2.79 → 1.33; the random
+        // code gains less (2.73 → 2.40). The 3x target is not met: see the notes.
         for (name, v) in [("agrawal", 1.0), ("agrawal", 0.5)] {
             let mut bias = [0.0; 2];
             for (i, b) in [Boundary::Mirror, Boundary::Lsq].into_iter().enumerate() {
@@ -510,8 +557,12 @@ mod tests {
                 let sim = simulate(&u, &cfg).unwrap();
                 bias[i] = evaluate(&sim, &cfg).unwrap().bias_rmse;
             }
-            // Measured: 2.3–2.7x lower for the Agrawal code at interior margins 0–52 px.
-            assert!(bias[1] * 2.0 < bias[0], "{name} v={v}: mirror bias {:.3}, lsq bias {:.3}", bias[0], bias[1]);
+            assert!(
+                bias[1] * 2.0 < bias[0],
+                "{name} v={v}: mirror bias {:.3}, lsq bias {:.3}",
+                bias[0],
+                bias[1]
+            );
         }
     }
 
@@ -520,7 +571,10 @@ mod tests {
         let u = asset("camera.png").crop(64, 64, 240, 240).unwrap();
         let cfg = config(builtin("random"), 0.8, ShutterKind::Numerical, 9);
         let run = |threads: usize, img: &Image, cfg: &SimulationConfig| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| simulate(img, cfg).unwrap())
         };
         let a = run(1, &u, &cfg);
@@ -544,10 +598,16 @@ mod tests {
         let b = sim.interior;
         let truth = sim.truth.crop(b, 0, sim.truth.width() - 2 * b, 32).unwrap();
         let mean_pred: f64 = (0..3)
-            .map(|c| predicted_rmse(&cfg.code, 1.0, ShutterKind::Analog, 100.0, truth.mean(c)).unwrap())
+            .map(|c| {
+                predicted_rmse(&cfg.code, 1.0, ShutterKind::Analog, 100.0, truth.mean(c)).unwrap()
+            })
             .sum::<f64>()
             / 3.0;
-        assert!((m.predicted_rmse - mean_pred).abs() < 1e-9, "{} vs {mean_pred}", m.predicted_rmse);
+        assert!(
+            (m.predicted_rmse - mean_pred).abs() < 1e-9,
+            "{} vs {mean_pred}",
+            m.predicted_rmse
+        );
     }
 
     #[test]
@@ -557,9 +617,15 @@ mod tests {
         assert!(simulate(&u, &cfg).is_err());
         cfg.velocity = 1.0;
         // 128 pixels cannot hold two 52-pixel margins, two interiors and a window.
-        assert!(matches!(simulate(&u, &cfg), Err(FlutterError::Parameter { name: "input", .. })));
+        assert!(matches!(
+            simulate(&u, &cfg),
+            Err(FlutterError::Parameter { name: "input", .. })
+        ));
         let cfg = config(builtin("accumulation"), 1.0, ShutterKind::Numerical, 0);
-        assert!(matches!(simulate(&asset("camera.png"), &cfg), Err(FlutterError::NotInvertible { .. })));
+        assert!(matches!(
+            simulate(&asset("camera.png"), &cfg),
+            Err(FlutterError::NotInvertible { .. })
+        ));
         let cfg = config(builtin("random"), 1.0, ShutterKind::Analog, 0);
         assert!(simulate(&asset("camera.png"), &cfg).is_err());
         let cfg = config(builtin("snapshot"), 2.5, ShutterKind::Numerical, 0);

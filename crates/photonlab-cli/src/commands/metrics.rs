@@ -8,12 +8,14 @@ use std::path::PathBuf;
 
 /// `photonlab metrics`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "RMSE^CI (thesis VIII §1.5) first equalises both images onto their midway histogram, so a \
+#[command(
+    after_help = "RMSE^CI (thesis VIII §1.5) first equalises both images onto their midway histogram, so a \
 global contrast change costs nothing.
 
 Examples:
   photonlab metrics --reference clean.png --estimate restored.png
-  photonlab metrics --reference a.tiff --estimate b.tiff --border 16 --peak 65535 --json")]
+  photonlab metrics --reference a.tiff --estimate b.tiff --border 16 --peak 65535 --json"
+)]
 pub struct MetricsArgs {
     /// The reference (ground truth) image.
     #[arg(long)]

@@ -4,10 +4,14 @@
 use crate::error::{CliError, CliResult};
 use crate::output::print_json;
 use clap::ValueEnum;
-use photonlab_core::io::{decode_image, read_image, write_atomic, write_image, AtomicDir, DecodeLimits};
+use photonlab_core::io::{
+    decode_image, read_image, write_atomic, write_image, AtomicDir, DecodeLimits,
+};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
-use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig, SimulationMetrics};
+use photonlab_flutter::simulate::{
+    evaluate, simulate, Direction, SimulationConfig, SimulationMetrics,
+};
 use photonlab_flutter::{resolve_code, ShutterKind};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -35,14 +39,16 @@ pub enum BoundaryArg {
 
 /// `photonlab simulate`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Margins: the FFT periodises, so ⌈L|v|Δt⌉ pixels (or --margin) are cropped on each side \
+#[command(
+    after_help = "Margins: the FFT periodises, so ⌈L|v|Δt⌉ pixels (or --margin) are cropped on each side \
 along the blur before deconvolution; errors are then measured on the interior, a further --interior pixels \
 (default: the margin) away from each side. Both are reported in report.json (margin, interior_margin).
 
 Examples:
   photonlab simulate --code agrawal --velocity 1 --out sim/
   photonlab simulate --input assets/images/moon.png --code random --snr 50 --boundary lsq --out sim --json
-  photonlab simulate --code agrawal --analog --runs 5 --seed 10 --out sim")]
+  photonlab simulate --code agrawal --analog --runs 5 --seed 10 --out sim"
+)]
 pub struct SimulateArgs {
     /// Landscape image (PNG, TIFF, PGM; grey or RGB). Default: the bundled camera image.
     #[arg(long)]
@@ -122,7 +128,12 @@ fn load_input(input: &Option<PathBuf>) -> CliResult<(Image, String)> {
     match input {
         Some(p) => Ok((read_image(p)?.image, p.display().to_string())),
         None => Ok((
-            decode_image(Path::new("camera.png"), DEFAULT_IMAGE, DecodeLimits::default())?.image,
+            decode_image(
+                Path::new("camera.png"),
+                DEFAULT_IMAGE,
+                DecodeLimits::default(),
+            )?
+            .image,
             "bundled:camera.png".to_string(),
         )),
     }
@@ -173,7 +184,11 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let cfg = SimulationConfig {
         code: named.code.clone(),
         velocity: a.velocity,
-        kind: if a.analog { ShutterKind::Analog } else { ShutterKind::Numerical },
+        kind: if a.analog {
+            ShutterKind::Analog
+        } else {
+            ShutterKind::Numerical
+        },
         snr: a.snr,
         seed: a.seed,
         direction: match a.direction {
@@ -217,7 +232,8 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let integral: f64 = named.code.coeffs().iter().sum::<f64>() * named.code.dt();
     let acquired_view = if integral.abs() > 1e-6 * named.code.l1_norm() {
         let k = (1.0 / integral) as f32;
-        sim.acquired.map_planes(|p| p.iter().map(|v| v * k).collect())?
+        sim.acquired
+            .map_planes(|p| p.iter().map(|v| v * k).collect())?
     } else {
         sim.acquired.stretched_to_u8_range()
     };
@@ -233,7 +249,11 @@ pub fn run(a: SimulateArgs) -> CliResult {
             .map(|(r, t)| r.iter().zip(t).map(|(a, b)| a - b).collect())
             .collect(),
     )?;
-    write_image(&out.path("residual.png"), &residual.stretched_to_u8_range(), SampleFormat::U8)?;
+    write_image(
+        &out.path("residual.png"),
+        &residual.stretched_to_u8_range(),
+        SampleFormat::U8,
+    )?;
     write_image(&out.path("restored.tiff"), &sim.restored, SampleFormat::F32)?;
     let (mean, std) = mean_std(&all);
     let report = Report {
@@ -259,7 +279,10 @@ pub fn run(a: SimulateArgs) -> CliResult {
         runs: a.runs,
         std: (a.runs > 1).then_some(std),
     };
-    write_atomic(&out.path("report.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write_atomic(
+        &out.path("report.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
     let dir = out.commit()?;
     if a.json {
         print_json(&report)?;
