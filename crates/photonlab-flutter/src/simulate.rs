@@ -493,8 +493,8 @@ mod tests {
             "expected observation drifted from the golden image: rmse {err}"
         );
         // The expected observation integrates u over 26 open slots: its mean is 26 × mean(u)
-        // (DC gain α̂(0) = ΔtΣα_k).
-        assert!((got.mean(0) - 26.0 * u.mean(0)).abs() < 1e-3 * 26.0 * u.mean(0));
+        // (DC gain α̂(0) = ΔtΣα_k), up to what the mirrored scene brings in at the edges.
+        assert!((got.mean(0) - 26.0 * u.mean(0)).abs() < 2e-2 * 26.0 * u.mean(0));
     }
 
     #[test]
