@@ -18,7 +18,9 @@ use rand_distr::{Distribution, Normal};
 use std::path::Path;
 
 fn asset(rel: &str) -> Image {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets").join(rel);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(rel);
     match read_image(&p) {
         Ok(l) => l.image,
         Err(e) => panic!("cannot read {}: {e}", p.display()),
@@ -37,7 +39,9 @@ fn frame(w: usize, h: usize) -> Image {
             2 * n - 1 - k
         }
     };
-    let data = (0..w * h).map(|i| t.get(0, m(i % w, tw), m(i / w, th))).collect();
+    let data = (0..w * h)
+        .map(|i| t.get(0, m(i % w, tw), m(i / w, th)))
+        .collect();
     Image::grey(w, h, data).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -12,8 +12,8 @@ use photonlab_core::io::read_image;
 use photonlab_core::metrics::rmse_ci;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::{
-    admire, column_statistics, estimate_sigma, mire, simulate_nu, tv_line_correction, AdmireConfig, Axis,
-    MireConfig, SimulationConfig,
+    admire, column_statistics, estimate_sigma, mire, simulate_nu, tv_line_correction, AdmireConfig,
+    Axis, MireConfig, SimulationConfig,
 };
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -94,7 +94,10 @@ fn quality(size: usize) -> Result<(), Box<dyn std::error::Error>> {
 fn gamma(size: usize) -> Result<(), Box<dyn std::error::Error>> {
     let gammas = [1.0f32, 1.5, 2.0, 3.0, 4.0, 6.0];
     println!("mean RMSE^CI of ADMIRE over images x strengths {{0.5, 1, 2}} x seeds {{1, 2}}, noise σ = 6");
-    println!("| image | {} |", gammas.map(|g| format!("γ = {g}")).join(" | "));
+    println!(
+        "| image | {} |",
+        gammas.map(|g| format!("γ = {g}")).join(" | ")
+    );
     let mut total = vec![0.0f64; gammas.len()];
     for name in IMAGES {
         let clean = load(name, size)?;
@@ -109,7 +112,13 @@ fn gamma(size: usize) -> Result<(), Box<dyn std::error::Error>> {
                 };
                 let sim = simulate_nu(&clean, SampleFormat::U8, &cfg)?;
                 for (k, &g) in gammas.iter().enumerate() {
-                    let a = admire(&sim.corrupted, &AdmireConfig { gamma: g, ..AdmireConfig::default() })?;
+                    let a = admire(
+                        &sim.corrupted,
+                        &AdmireConfig {
+                            gamma: g,
+                            ..AdmireConfig::default()
+                        },
+                    )?;
                     row[k] += rmse_ci(&clean, &a.image, 0)? / 6.0;
                 }
             }
@@ -117,22 +126,39 @@ fn gamma(size: usize) -> Result<(), Box<dyn std::error::Error>> {
         for (t, r) in total.iter_mut().zip(&row) {
             *t += r / IMAGES.len() as f64;
         }
-        println!("| {name} | {} |", row.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" | "));
+        println!(
+            "| {name} | {} |",
+            row.iter()
+                .map(|v| format!("{v:.3}"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
     }
-    println!("| **mean** | {} |", total.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" | "));
+    println!(
+        "| **mean** | {} |",
+        total
+            .iter()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
     Ok(())
 }
 
 fn sigma(size: usize) -> Result<(), Box<dyn std::error::Error>> {
     let sigmas = [0.0, 2.0, 5.0, 10.0, 20.0];
-    println!("| image | {} |", sigmas.map(|s| format!("σ = {s}")).join(" | "));
+    println!(
+        "| image | {} |",
+        sigmas.map(|s| format!("σ = {s}")).join(" | ")
+    );
     for name in IMAGES {
         let clean = load(name, size)?;
         let mut cells = Vec::new();
         for (k, &s) in sigmas.iter().enumerate() {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(k as u64);
             let noise = Normal::new(0.0f32, s as f32)?;
-            let noisy = clean.map_planes(|p| p.iter().map(|&v| v + noise.sample(&mut rng)).collect())?;
+            let noisy =
+                clean.map_planes(|p| p.iter().map(|&v| v + noise.sample(&mut rng)).collect())?;
             cells.push(format!("{:.2}", estimate_sigma(&noisy)));
         }
         println!("| {name} | {} |", cells.join(" | "));
@@ -145,7 +171,13 @@ fn clean_images(size: usize) -> Result<(), Box<dyn std::error::Error>> {
     for name in IMAGES {
         let clean = load(name, size)?;
         let m = mire(&clean, &MireConfig::default())?;
-        let a = admire(&clean, &AdmireConfig { denoise: false, ..AdmireConfig::default() })?;
+        let a = admire(
+            &clean,
+            &AdmireConfig {
+                denoise: false,
+                ..AdmireConfig::default()
+            },
+        )?;
         let d = admire(&clean, &AdmireConfig::default())?;
         println!(
             "| {name} | {} | {:.3} | {:.3} | {:.3} ({:.2}) | {:.0} | {:.0} | {:.0} |",

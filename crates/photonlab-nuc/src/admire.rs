@@ -94,24 +94,22 @@ fn positions(len: usize, patch: usize, stride: usize) -> Vec<usize> {
     p
 }
 
-/// Box sums of size `bh x bw` of a `dh x dw` map, at every position (f64 running sums).
-fn box_sums(d: &[f32], dw: usize, dh: usize, bw: usize, bh: usize) -> Vec<f64> {
+/// Box sums of size `bh x bw` of a `dh x dw` map, at every position (f64 running sums), into
+/// `out` (`(dh − bh + 1) x (dw − bw + 1)`), with `horiz` as scratch (reused across scales).
+fn box_sums(d: &[f32], dw: usize, dh: usize, bw: usize, bh: usize, horiz: &mut Vec<f64>, out: &mut Vec<f64>) {
     let ow = dw - bw + 1;
-    let horiz: Vec<f64> = d
-        .par_chunks(dw)
-        .flat_map_iter(|row| {
-            let mut s: f64 = row[..bw].iter().map(|&v| f64::from(v)).sum();
-            let mut out = Vec::with_capacity(ow);
-            out.push(s);
-            for x in 1..ow {
-                s += f64::from(row[x + bw - 1]) - f64::from(row[x - 1]);
-                out.push(s);
-            }
-            out
-        })
-        .collect();
+    horiz.resize(dh * ow, 0.0);
+    horiz.par_chunks_mut(ow).zip(d.par_chunks(dw)).for_each(|(hrow, row)| {
+        let mut s: f64 = row[..bw].iter().map(|&v| f64::from(v)).sum();
+        hrow[0] = s;
+        for x in 1..ow {
+            s += f64::from(row[x + bw - 1]) - f64::from(row[x - 1]);
+            hrow[x] = s;
+        }
+    });
     let oh = dh - bh + 1;
-    let mut out = vec![0.0f64; ow * oh];
+    out.clear();
+    out.resize(ow * oh, 0.0);
     for y in 0..bh {
         for x in 0..ow {
             out[x] += horiz[y * ow + x];
@@ -120,31 +118,36 @@ fn box_sums(d: &[f32], dw: usize, dh: usize, bw: usize, bh: usize) -> Vec<f64> {
     for y in 1..oh {
         let (prev, cur) = out.split_at_mut(y * ow);
         let prev = &prev[(y - 1) * ow..];
+        let (add, sub) = (&horiz[(y + bh - 1) * ow..(y + bh) * ow], &horiz[(y - 1) * ow..y * ow]);
         for x in 0..ow {
-            cur[x] = prev[x] + horiz[(y + bh - 1) * ow + x] - horiz[(y - 1) * ow + x];
+            cur[x] = prev[x] + add[x] - sub[x];
         }
     }
-    out
 }
 
 /// ADMIRE: locally adaptive MIRE followed by anisotropic DCT denoising.
 pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     check_input(image, config.axis)?;
     if config.patch < 2 {
-        return Err(NucError::param("patch", format!("{}: use a patch side >= 2", config.patch)));
+        return Err(NucError::param(
+            "patch",
+            format!("{}: use a patch side >= 2", config.patch),
+        ));
     }
     if config.stride == 0 {
         return Err(NucError::param("stride", "use a stride >= 1"));
     }
     if let Some(s) = config.sigma {
         if !(s.is_finite() && s >= 0.0) {
-            return Err(NucError::param("sigma", format!("{s}: use a finite value >= 0")));
+            return Err(NucError::param(
+                "sigma",
+                format!("{s}: use a finite value >= 0"),
+            ));
         }
     }
     let scales = config.scale.scales()?;
     let (w, h, axis, ch) = (image.width(), image.height(), config.axis, image.channels());
-    let s_max = scales.iter().copied().fold(0.0, f64::max);
-    let mut scan = MireScan::new(image, axis, s_max);
+    let mut scan = MireScan::new(image, axis);
 
     // All MIRE_s, and the global scan as in MIRE.
     let mut outputs: Vec<Vec<Vec<f32>>> = Vec::with_capacity(scales.len());
@@ -183,26 +186,33 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     let mut best_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
     let mut choice = vec![0u16; pys.len() * pxs.len()];
     let mut d = vec![0.0f32; dw * dh];
+    let (mut horiz, mut sums) = (Vec::new(), Vec::new());
     for (si, planes) in outputs.iter().enumerate() {
         d.fill(0.0);
         for p in planes {
-            d.par_chunks_mut(dw).enumerate().for_each(|(y, row)| match axis {
-                Axis::Columns => {
-                    for (x, v) in row.iter_mut().enumerate() {
-                        *v += (p[y * w + x + 1] - p[y * w + x]).abs();
+            d.par_chunks_mut(dw)
+                .enumerate()
+                .for_each(|(y, row)| match axis {
+                    Axis::Columns => {
+                        for (x, v) in row.iter_mut().enumerate() {
+                            *v += (p[y * w + x + 1] - p[y * w + x]).abs();
+                        }
                     }
-                }
-                Axis::Rows => {
-                    for (x, v) in row.iter_mut().enumerate() {
-                        *v += (p[(y + 1) * w + x] - p[y * w + x]).abs();
+                    Axis::Rows => {
+                        for (x, v) in row.iter_mut().enumerate() {
+                            *v += (p[(y + 1) * w + x] - p[y * w + x]).abs();
+                        }
                     }
-                }
-            });
+                });
         }
-        let sums = box_sums(&d, dw, dh, bw.max(1), bh.max(1));
+        box_sums(&d, dw, dh, bw.max(1), bh.max(1), &mut horiz, &mut sums);
         for (a, &py) in pys.iter().enumerate() {
             for (b, &px) in pxs.iter().enumerate() {
-                let tv = if bw == 0 || bh == 0 { 0.0 } else { sums[py * ow + px] };
+                let tv = if bw == 0 || bh == 0 {
+                    0.0
+                } else {
+                    sums[py * ow + px]
+                };
                 let k = a * pxs.len() + b;
                 if tv < best_tv[k] {
                     best_tv[k] = tv;
@@ -226,28 +236,63 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     };
     let cy = count_along(&pys, h, ph);
     let cx = count_along(&pxs, w, pw);
-    let mut planes = Vec::with_capacity(ch);
-    for c in 0..ch {
-        let mut out = vec![0.0f32; w * h];
-        out.par_chunks_mut(w).enumerate().for_each(|(i, row)| {
-            for (a, &py) in pys.iter().enumerate() {
-                if py > i || i >= py + ph {
-                    continue;
-                }
-                for (b, &px) in pxs.iter().enumerate() {
-                    let s = usize::from(choice[a * pxs.len() + b]);
-                    let src = &outputs[s][c][i * w + px..i * w + px + pw];
-                    for (o, &v) in row[px..px + pw].iter_mut().zip(src) {
-                        *o += v;
-                    }
+    // Per output row: how many covering patches chose each s, at every column (a difference
+    // array over the patch columns), then Σ_s count_s · MIRE_s / count.
+    let ns = scales.len();
+    let npx = pxs.len();
+    let mut planes: Vec<Vec<f32>> = vec![vec![0.0f32; w * h]; ch];
+    let rows_of: Vec<Vec<usize>> = (0..h)
+        .map(|i| {
+            (0..pys.len())
+                .filter(|&a| pys[a] <= i && i < pys[a] + ph)
+                .collect()
+        })
+        .collect();
+    let mut views: Vec<&mut [f32]> = planes.iter_mut().map(|p| p.as_mut_slice()).collect();
+    let mut row_chunks: Vec<Vec<&mut [f32]>> = (0..h).map(|_| Vec::with_capacity(ch)).collect();
+    for v in views.iter_mut() {
+        for (i, r) in std::mem::take(v).chunks_mut(w).enumerate() {
+            row_chunks[i].push(r);
+        }
+    }
+    row_chunks.par_iter_mut().enumerate().for_each(|(i, rows)| {
+        let mut count = vec![0u32; ns * npx];
+        let mut used = vec![false; ns];
+        for &a in &rows_of[i] {
+            for b in 0..npx {
+                let s = usize::from(choice[a * npx + b]);
+                count[s * npx + b] += 1;
+                used[s] = true;
+            }
+        }
+        let mut diff = vec![0i64; w + 1];
+        let mut cs = vec![0.0f32; w];
+        for s in (0..ns).filter(|&s| used[s]) {
+            diff.fill(0);
+            for (b, &px) in pxs.iter().enumerate() {
+                let n = i64::from(count[s * npx + b]);
+                diff[px] += n;
+                diff[px + pw] -= n;
+            }
+            let mut run = 0i64;
+            for (c, &d) in cs.iter_mut().zip(&diff) {
+                run += d;
+                *c = run as f32;
+            }
+            for (c, row) in rows.iter_mut().enumerate() {
+                let src = &outputs[s][c][i * w..(i + 1) * w];
+                for ((o, &v), &k) in row.iter_mut().zip(src).zip(&cs) {
+                    *o += k * v;
                 }
             }
+        }
+        for row in rows.iter_mut() {
             for (o, &n) in row.iter_mut().zip(&cx) {
                 *o /= (n * cy[i]) as f32;
             }
-        });
-        planes.push(out);
-    }
+        }
+    });
+    drop(row_chunks);
     drop(outputs);
     let adaptive = Image::new(w, h, planes)?;
 
@@ -297,10 +342,14 @@ mod tests {
     fn box_sums_match_brute_force() {
         let (dw, dh) = (7, 5);
         let d: Vec<f32> = (0..dw * dh).map(|i| (i * 3 % 7) as f32).collect();
-        let s = box_sums(&d, dw, dh, 3, 2);
+        let (mut hz, mut s) = (Vec::new(), Vec::new());
+        box_sums(&d, dw, dh, 3, 2, &mut hz, &mut s);
         for y in 0..4 {
             for x in 0..5 {
-                let want: f32 = (0..2).flat_map(|a| (0..3).map(move |b| (a, b))).map(|(a, b)| d[(y + a) * dw + x + b]).sum();
+                let want: f32 = (0..2)
+                    .flat_map(|a| (0..3).map(move |b| (a, b)))
+                    .map(|(a, b)| d[(y + a) * dw + x + b])
+                    .sum();
                 assert_eq!(s[y * 5 + x], f64::from(want));
             }
         }
@@ -308,7 +357,9 @@ mod tests {
 
     #[test]
     fn a_fixed_scale_without_denoising_is_mire() {
-        let data: Vec<f32> = (0..40 * 30).map(|i| ((i * 13) % 17 + (i % 40) % 3 * 5) as f32).collect();
+        let data: Vec<f32> = (0..40 * 30)
+            .map(|i| ((i * 13) % 17 + (i % 40) % 3 * 5) as f32)
+            .collect();
         let im = Image::grey(40, 30, data).unwrap();
         let cfg = AdmireConfig {
             scale: Scale::Fixed(2.0),
@@ -316,7 +367,14 @@ mod tests {
             ..AdmireConfig::default()
         };
         let a = admire(&im, &cfg).unwrap();
-        let m = crate::mire(&im, &crate::MireConfig { axis: Axis::Columns, scale: Scale::Fixed(2.0) }).unwrap();
+        let m = crate::mire(
+            &im,
+            &crate::MireConfig {
+                axis: Axis::Columns,
+                scale: Scale::Fixed(2.0),
+            },
+        )
+        .unwrap();
         for (x, y) in a.image.plane(0).iter().zip(m.image.plane(0)) {
             assert!((x - y).abs() < 1e-3);
         }

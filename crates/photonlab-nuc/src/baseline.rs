@@ -122,7 +122,9 @@ mod tests {
         let (w, h) = (4, 50);
         let base: Vec<f32> = (0..h).map(|i| ((i * 37) % 11) as f32).collect();
         let gains = [1.0, 2.0, 0.5, 1.5];
-        let data: Vec<f32> = (0..w * h).map(|i| base[i / w] * gains[i % w] + i as f32 % 4.0 * 3.0).collect();
+        let data: Vec<f32> = (0..w * h)
+            .map(|i| base[i / w] * gains[i % w] + i as f32 % 4.0 * 3.0)
+            .collect();
         let out = column_statistics(&Image::grey(w, h, data).unwrap(), Axis::Columns).unwrap();
         let p = out.plane(0);
         for i in 0..h {

@@ -47,17 +47,29 @@ impl DctConfig {
 
     fn validate(&self) -> Result<()> {
         if !(self.sigma.is_finite() && self.sigma >= 0.0) {
-            return Err(NucError::param("sigma", format!("{}: use a finite value >= 0", self.sigma)));
+            return Err(NucError::param(
+                "sigma",
+                format!("{}: use a finite value >= 0", self.sigma),
+            ));
         }
         if !matches!(self.patch, 8 | 16) {
-            return Err(NucError::param("patch", format!("{}: use 8 or 16", self.patch)));
+            return Err(NucError::param(
+                "patch",
+                format!("{}: use 8 or 16", self.patch),
+            ));
         }
         if !(self.threshold_factor.is_finite() && self.threshold_factor >= 0.0) {
-            return Err(NucError::param("threshold", format!("{}: use a finite value >= 0", self.threshold_factor)));
+            return Err(NucError::param(
+                "threshold",
+                format!("{}: use a finite value >= 0", self.threshold_factor),
+            ));
         }
         if let Some((_, g)) = self.anisotropy {
             if !(g.is_finite() && g > 0.0) {
-                return Err(NucError::param("anisotropic", format!("{g}: use a positive γ (1 = isotropic)")));
+                return Err(NucError::param(
+                    "anisotropic",
+                    format!("{g}: use a positive γ (1 = isotropic)"),
+                ));
             }
         }
         Ok(())
@@ -68,9 +80,15 @@ impl DctConfig {
 fn dct_matrix<const N: usize>() -> [[f32; N]; N] {
     let mut d = [[0.0f32; N]; N];
     for (k, row) in d.iter_mut().enumerate() {
-        let ck = if k == 0 { (1.0 / N as f64).sqrt() } else { (2.0 / N as f64).sqrt() };
+        let ck = if k == 0 {
+            (1.0 / N as f64).sqrt()
+        } else {
+            (2.0 / N as f64).sqrt()
+        };
         for (m, v) in row.iter_mut().enumerate() {
-            *v = (ck * (std::f64::consts::PI * (2 * m + 1) as f64 * k as f64 / (2 * N) as f64).cos()) as f32;
+            *v = (ck
+                * (std::f64::consts::PI * (2 * m + 1) as f64 * k as f64 / (2 * N) as f64).cos())
+                as f32;
         }
     }
     d
@@ -107,86 +125,96 @@ fn denoise_n<const N: usize>(plane: &[f32], w: usize, h: usize, thr: &[[f32; N];
     let cover = |i: usize, n: usize| (i.min(n - 1) + 1 - i.saturating_sub(N - 1)) as f32;
     let cx: Vec<f32> = (0..w).map(|x| cover(x, nx)).collect();
     let mut out = vec![0.0f32; w * h];
-    out.par_chunks_mut(BAND * w).enumerate().for_each(|(b, band)| {
-        let r0 = b * BAND;
-        let r1 = r0 + band.len() / w;
-        let mut v = vec![0.0f32; N * w];
-        let mut r = vec![0.0f32; N * w];
-        for y in r0.saturating_sub(N - 1)..r1.min(ny) {
-            // Vertical DCT of the N rows starting at y, for every column (shared by all patches).
-            v.fill(0.0);
-            for (k, vk) in v.chunks_mut(w).enumerate() {
-                for n in 0..N {
-                    let dkn = d[k][n];
-                    for (a, &p) in vk.iter_mut().zip(&plane[(y + n) * w..(y + n + 1) * w]) {
-                        *a += dkn * p;
-                    }
-                }
-            }
-            r.fill(0.0);
-            for x in 0..nx {
-                // Horizontal DCT of the patch: c[k][l] = Σ_m v[k][x+m] D[l][m].
-                let mut c = [[0.0f32; N]; N];
-                for k in 0..N {
-                    let vk = &v[k * w + x..k * w + x + N];
-                    let ck = &mut c[k];
-                    for m in 0..N {
-                        let a = vk[m];
-                        for l in 0..N {
-                            ck[l] += a * dt[m][l];
+    out.par_chunks_mut(BAND * w)
+        .enumerate()
+        .for_each(|(b, band)| {
+            let r0 = b * BAND;
+            let r1 = r0 + band.len() / w;
+            let mut v = vec![0.0f32; N * w];
+            let mut r = vec![0.0f32; N * w];
+            for y in r0.saturating_sub(N - 1)..r1.min(ny) {
+                // Vertical DCT of the N rows starting at y, for every column (shared by all patches).
+                v.fill(0.0);
+                for (k, vk) in v.chunks_mut(w).enumerate() {
+                    for n in 0..N {
+                        let dkn = d[k][n];
+                        for (a, &p) in vk.iter_mut().zip(&plane[(y + n) * w..(y + n + 1) * w]) {
+                            *a += dkn * p;
                         }
                     }
                 }
-                // Hard threshold (keep |c| > T, as Yu & Sapiro), then horizontal inverse into r.
-                for k in 0..N {
-                    let mut q = [0.0f32; N];
-                    let mut any = false;
-                    for l in 0..N {
-                        let a = c[k][l];
-                        if a.abs() > thr[k][l] {
-                            any = true;
-                            for m in 0..N {
-                                q[m] += a * d[l][m];
+                r.fill(0.0);
+                for x in 0..nx {
+                    // Horizontal DCT of the patch: c[k][l] = Σ_m v[k][x+m] D[l][m].
+                    let mut c = [[0.0f32; N]; N];
+                    for k in 0..N {
+                        let vk = &v[k * w + x..k * w + x + N];
+                        let ck = &mut c[k];
+                        for m in 0..N {
+                            let a = vk[m];
+                            for l in 0..N {
+                                ck[l] += a * dt[m][l];
                             }
                         }
                     }
-                    if any {
-                        for (acc, &qm) in r[k * w + x..k * w + x + N].iter_mut().zip(&q) {
-                            *acc += qm;
+                    // Hard threshold (keep |c| > T, as Yu & Sapiro), then horizontal inverse into r.
+                    for k in 0..N {
+                        let mut q = [0.0f32; N];
+                        let mut any = false;
+                        for l in 0..N {
+                            let a = c[k][l];
+                            if a.abs() > thr[k][l] {
+                                any = true;
+                                for m in 0..N {
+                                    q[m] += a * d[l][m];
+                                }
+                            }
+                        }
+                        if any {
+                            for (acc, &qm) in r[k * w + x..k * w + x + N].iter_mut().zip(&q) {
+                                *acc += qm;
+                            }
+                        }
+                    }
+                }
+                // Vertical inverse of the aggregated row of patches, into the rows of this band.
+                for n in 0..N {
+                    let row = y + n;
+                    if row < r0 || row >= r1 {
+                        continue;
+                    }
+                    let o = &mut band[(row - r0) * w..(row - r0 + 1) * w];
+                    for k in 0..N {
+                        let dkn = d[k][n];
+                        for (a, &rk) in o.iter_mut().zip(&r[k * w..(k + 1) * w]) {
+                            *a += dkn * rk;
                         }
                     }
                 }
             }
-            // Vertical inverse of the aggregated row of patches, into the rows of this band.
-            for n in 0..N {
-                let row = y + n;
-                if row < r0 || row >= r1 {
-                    continue;
-                }
-                let o = &mut band[(row - r0) * w..(row - r0 + 1) * w];
-                for k in 0..N {
-                    let dkn = d[k][n];
-                    for (a, &rk) in o.iter_mut().zip(&r[k * w..(k + 1) * w]) {
-                        *a += dkn * rk;
-                    }
+            for (i, o) in band.chunks_mut(w).enumerate() {
+                let cy = cover(r0 + i, ny);
+                for (a, &c) in o.iter_mut().zip(&cx) {
+                    *a /= cy * c;
                 }
             }
-        }
-        for (i, o) in band.chunks_mut(w).enumerate() {
-            let cy = cover(r0 + i, ny);
-            for (a, &c) in o.iter_mut().zip(&cx) {
-                *a /= cy * c;
-            }
-        }
-    });
+        });
     out
 }
 
 /// Denoises one plane of a `width` x `height` image.
-pub fn dct_denoise_plane(plane: &[f32], width: usize, height: usize, config: &DctConfig) -> Result<Vec<f32>> {
+pub fn dct_denoise_plane(
+    plane: &[f32],
+    width: usize,
+    height: usize,
+    config: &DctConfig,
+) -> Result<Vec<f32>> {
     config.validate()?;
     if plane.len() != width * height || plane.is_empty() {
-        return Err(NucError::param("plane", format!("{} samples for {width}x{height}", plane.len())));
+        return Err(NucError::param(
+            "plane",
+            format!("{} samples for {width}x{height}", plane.len()),
+        ));
     }
     let n = config.patch;
     if width >= n && height >= n {
@@ -197,7 +225,8 @@ pub fn dct_denoise_plane(plane: &[f32], width: usize, height: usize, config: &Dc
     let mut padded = vec![0.0f32; pw * ph];
     for y in 0..ph {
         for x in 0..pw {
-            padded[y * pw + x] = plane[mirror(y as isize, height) * width + mirror(x as isize, width)];
+            padded[y * pw + x] =
+                plane[mirror(y as isize, height) * width + mirror(x as isize, width)];
         }
     }
     let den = run(&padded, pw, ph, config);
@@ -216,7 +245,11 @@ fn run(plane: &[f32], w: usize, h: usize, cfg: &DctConfig) -> Vec<f32> {
 /// The orthonormal 3-point colour transform (rows: mean, R − B, R − 2G + B).
 const COLOUR: [[f32; 3]; 3] = [
     [0.577_350_26, 0.577_350_26, 0.577_350_26],
-    [std::f32::consts::FRAC_1_SQRT_2, 0.0, -std::f32::consts::FRAC_1_SQRT_2],
+    [
+        std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        -std::f32::consts::FRAC_1_SQRT_2,
+    ],
     [0.408_248_3, -0.816_496_6, 0.408_248_3],
 ];
 
@@ -229,7 +262,11 @@ pub fn dct_denoise(image: &Image, config: &DctConfig) -> Result<Image> {
         let p = image.planes();
         let fwd: Vec<Vec<f32>> = COLOUR
             .iter()
-            .map(|m| (0..w * h).map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i]).collect())
+            .map(|m| {
+                (0..w * h)
+                    .map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i])
+                    .collect()
+            })
             .collect();
         let den = fwd
             .iter()
@@ -239,7 +276,11 @@ pub fn dct_denoise(image: &Image, config: &DctConfig) -> Result<Image> {
         let planes = (0..3)
             .map(|c| {
                 (0..w * h)
-                    .map(|i| COLOUR[0][c] * den[0][i] + COLOUR[1][c] * den[1][i] + COLOUR[2][c] * den[2][i])
+                    .map(|i| {
+                        COLOUR[0][c] * den[0][i]
+                            + COLOUR[1][c] * den[1][i]
+                            + COLOUR[2][c] * den[2][i]
+                    })
                     .collect()
             })
             .collect();
@@ -288,12 +329,18 @@ pub fn estimate_sigma(image: &Image) -> f64 {
         COLOUR
             .iter()
             .map(|m| {
-                let q: Vec<f32> = (0..w * h).map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i]).collect();
+                let q: Vec<f32> = (0..w * h)
+                    .map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i])
+                    .collect();
                 estimate_sigma_plane(&q, w, h)
             })
             .collect()
     } else {
-        image.planes().iter().map(|q| estimate_sigma_plane(q, w, h)).collect()
+        image
+            .planes()
+            .iter()
+            .map(|q| estimate_sigma_plane(q, w, h))
+            .collect()
     };
     est.iter().sum::<f64>() / est.len() as f64
 }
@@ -325,7 +372,8 @@ mod tests {
                     for l in 0..8 {
                         for n in 0..8 {
                             for m in 0..8 {
-                                c[k][l] += f64::from(d[k][n] * d[l][m] * plane[(y + n) * w + x + m]);
+                                c[k][l] +=
+                                    f64::from(d[k][n] * d[l][m] * plane[(y + n) * w + x + m]);
                             }
                         }
                     }
@@ -357,7 +405,9 @@ mod tests {
     #[test]
     fn matches_the_patchwise_definition_everywhere() {
         let (w, h) = (21, 75); // several bands, sizes not multiples of 8
-        let plane: Vec<f32> = (0..w * h).map(|i| ((i * 7919) % 101) as f32 + (i % w) as f32).collect();
+        let plane: Vec<f32> = (0..w * h)
+            .map(|i| ((i * 7919) % 101) as f32 + (i % w) as f32)
+            .collect();
         for aniso in [None, Some((Axis::Columns, 2.0)), Some((Axis::Rows, 3.0))] {
             let cfg = DctConfig {
                 anisotropy: aniso,
@@ -376,8 +426,29 @@ mod tests {
         let plane: Vec<f32> = (0..30 * 20).map(|i| (i % 13) as f32).collect();
         let out = dct_denoise_plane(&plane, 30, 20, &DctConfig::new(0.0)).unwrap();
         assert!(out.iter().zip(&plane).all(|(a, b)| (a - b).abs() < 1e-3));
-        let tiny = dct_denoise_plane(&plane[..15], 5, 3, &DctConfig { patch: 16, ..DctConfig::new(0.0) }).unwrap();
-        assert!(tiny.iter().zip(&plane[..15]).all(|(a, b)| (a - b).abs() < 1e-3));
-        assert!(dct_denoise_plane(&plane, 30, 20, &DctConfig { patch: 9, ..DctConfig::new(1.0) }).is_err());
+        let tiny = dct_denoise_plane(
+            &plane[..15],
+            5,
+            3,
+            &DctConfig {
+                patch: 16,
+                ..DctConfig::new(0.0)
+            },
+        )
+        .unwrap();
+        assert!(tiny
+            .iter()
+            .zip(&plane[..15])
+            .all(|(a, b)| (a - b).abs() < 1e-3));
+        assert!(dct_denoise_plane(
+            &plane,
+            30,
+            20,
+            &DctConfig {
+                patch: 9,
+                ..DctConfig::new(1.0)
+            }
+        )
+        .is_err());
     }
 }

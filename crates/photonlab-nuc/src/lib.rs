@@ -90,7 +90,10 @@ impl std::str::FromStr for Axis {
         match s.to_ascii_lowercase().as_str() {
             "columns" | "column" | "cols" => Ok(Axis::Columns),
             "rows" | "row" | "lines" => Ok(Axis::Rows),
-            _ => Err(NucError::param("axis", format!("{s:?}: use columns or rows"))),
+            _ => Err(NucError::param(
+                "axis",
+                format!("{s:?}: use columns or rows"),
+            )),
         }
     }
 }

@@ -14,14 +14,14 @@
 //! `s* = argmin_s TV-line(MIRE_s)` over `s ∈ {0, s_step, …, s_max}` (§4.3, "Automatically
 //! fitting the perfect parameter"); `s = 0` is the identity, so a clean image is left as is.
 //!
-//! Implementation: the lines are sorted once (the sort does not depend on s) into a rank-major
-//! matrix, row r holding the r-th smallest value of every line, mirror-padded. Each target is
-//! then a 1-D symmetric convolution of contiguous rows, the same for every rank, which
-//! vectorises; a precomputed per-pixel lookup turns targets into the image. The scan over 17
-//! scales is 17 weighted sums of sorted lines, one lookup pass and one TV pass each.
+//! Implementation: the lines are sorted once (the sort does not depend on s; a stable radix
+//! sort on the `total_cmp` order) into a matrix of quantile functions, one contiguous row per
+//! line. Each target is a weighted sum of whole neighbouring rows, computed in register blocks
+//! of 32 ranks, so the work vectorises; tied ranks are averaged in place while the row is hot,
+//! and a precomputed per-pixel lookup turns targets into the image. The scan over 17 scales is
+//! 17 weighted sums of sorted lines, one lookup pass and one TV pass each.
 
 use crate::{check_input, Axis, Lines, NucError, Result};
-use photonlab_core::midway::Ranking;
 use photonlab_core::Image;
 use rayon::prelude::*;
 
@@ -59,22 +59,33 @@ impl Scale {
         match *self {
             Scale::Fixed(s) => {
                 if !(s.is_finite() && (0.0..=MAX_SCALE).contains(&s)) {
-                    return Err(NucError::param("s", format!("{s}: use a scale in 0..={MAX_SCALE} lines")));
+                    return Err(NucError::param(
+                        "s",
+                        format!("{s}: use a scale in 0..={MAX_SCALE} lines"),
+                    ));
                 }
                 Ok(vec![s])
             }
             Scale::Auto { s_max, s_step } => {
                 if !(s_max.is_finite() && (0.0..=MAX_SCALE).contains(&s_max)) {
-                    return Err(NucError::param("s-max", format!("{s_max}: use a value in 0..={MAX_SCALE}")));
+                    return Err(NucError::param(
+                        "s-max",
+                        format!("{s_max}: use a value in 0..={MAX_SCALE}"),
+                    ));
                 }
                 if !(s_step.is_finite() && s_step > 0.0) {
-                    return Err(NucError::param("s-step", format!("{s_step}: use a positive step")));
+                    return Err(NucError::param(
+                        "s-step",
+                        format!("{s_step}: use a positive step"),
+                    ));
                 }
                 let count = (s_max / s_step + 1e-9).floor() as usize + 1;
                 if count > MAX_SCALES {
                     return Err(NucError::param(
                         "s-step",
-                        format!("{count} scales from 0 to {s_max} by {s_step}: at most {MAX_SCALES}"),
+                        format!(
+                            "{count} scales from 0 to {s_max} by {s_step}: at most {MAX_SCALES}"
+                        ),
                     ));
                 }
                 Ok((0..count).map(|i| i as f64 * s_step).collect())
@@ -122,7 +133,9 @@ pub fn gaussian_weights(s: f64) -> Vec<f32> {
     if n == 0 {
         return vec![1.0];
     }
-    let raw: Vec<f64> = (0..=n).map(|k| (-((k * k) as f64) / (2.0 * s * s)).exp()).collect();
+    let raw: Vec<f64> = (0..=n)
+        .map(|k| (-((k * k) as f64) / (2.0 * s * s)).exp())
+        .collect();
     let total = raw[0] + 2.0 * raw[1..].iter().sum::<f64>();
     raw.into_iter().map(|g| (g / total) as f32).collect()
 }
@@ -145,18 +158,42 @@ pub fn tv_line_plane(plane: &[f32], width: usize, height: usize, axis: Axis) -> 
     let per_row: Vec<f64> = match axis {
         Axis::Columns => plane
             .par_chunks(width)
-            .map(|row| row.windows(2).map(|p| f64::from((p[1] - p[0]).abs())).sum())
+            .map(|row| abs_diff_sum(&row[..width - 1], &row[1..]))
             .collect(),
         Axis::Rows => (0..height.saturating_sub(1))
             .into_par_iter()
             .map(|i| {
-                let a = &plane[i * width..(i + 1) * width];
-                let b = &plane[(i + 1) * width..(i + 2) * width];
-                a.iter().zip(b).map(|(x, y)| f64::from((y - x).abs())).sum()
+                abs_diff_sum(
+                    &plane[i * width..(i + 1) * width],
+                    &plane[(i + 1) * width..(i + 2) * width],
+                )
             })
             .collect(),
     };
     per_row.iter().sum()
+}
+
+/// Σ |b − a| in a fixed order: eight f32 lanes over blocks of 8 (vectorises), each block's
+/// lanes added into an f64 total, so long rows keep their precision.
+fn abs_diff_sum(a: &[f32], b: &[f32]) -> f64 {
+    let mut total = 0.0f64;
+    let mut ca = a.chunks_exact(64);
+    let mut cb = b.chunks_exact(64);
+    for (x, y) in ca.by_ref().zip(cb.by_ref()) {
+        let mut lanes = [0.0f32; 8];
+        for (xs, ys) in x.chunks_exact(8).zip(y.chunks_exact(8)) {
+            for t in 0..8 {
+                lanes[t] += (ys[t] - xs[t]).abs();
+            }
+        }
+        total += lanes.iter().map(|&v| f64::from(v)).sum::<f64>();
+    }
+    total
+        + ca.remainder()
+            .iter()
+            .zip(cb.remainder())
+            .map(|(x, y)| f64::from((y - x).abs()))
+            .sum::<f64>()
 }
 
 /// TV-line of an image, summed over its planes.
@@ -166,149 +203,247 @@ pub fn tv_line(image: &Image, axis: Axis) -> f64 {
         .sum()
 }
 
-/// One plane ranked once for every scale: the mirror-padded rank-major matrix of sorted lines,
-/// the tie groups and the pixel → target lookup.
+/// A total order on finite `f32` as `u32` (the order of `f32::total_cmp`).
+fn order_key(v: f32) -> u32 {
+    let b = v.to_bits();
+    if b >> 31 == 1 {
+        !b
+    } else {
+        b | 0x8000_0000
+    }
+}
+
+fn from_order_key(k: u32) -> f32 {
+    f32::from_bits(if k >> 31 == 1 { k & 0x7fff_ffff } else { !k })
+}
+
+/// Stable LSD radix sort of `(key << 32 | position)` words by their key (4 passes of 8 bits,
+/// passes where every key shares the byte skipped). The result is the order of the core's
+/// `midway::Ranking` (stable sort by `total_cmp`), at a fraction of the cost for 16-bit data.
+fn radix_sort(words: &mut Vec<u64>, tmp: &mut Vec<u64>) {
+    let n = words.len();
+    tmp.resize(n, 0);
+    // All four byte histograms in one pass.
+    let mut count = [[0u32; 256]; 4];
+    for &w in words.iter() {
+        let k = (w >> 32) as u32;
+        count[0][(k & 0xff) as usize] += 1;
+        count[1][((k >> 8) & 0xff) as usize] += 1;
+        count[2][((k >> 16) & 0xff) as usize] += 1;
+        count[3][(k >> 24) as usize] += 1;
+    }
+    for (pass, hist) in count.iter().enumerate() {
+        if hist.iter().any(|&c| c as usize == n) {
+            continue;
+        }
+        let shift = 32 + 8 * pass;
+        let mut start = [0u32; 256];
+        let mut acc = 0;
+        for (s, &c) in start.iter_mut().zip(hist) {
+            *s = acc;
+            acc += c;
+        }
+        for &w in words.iter() {
+            let b = ((w >> shift) & 0xff) as usize;
+            tmp[start[b] as usize] = w;
+            start[b] += 1;
+        }
+        std::mem::swap(words, tmp);
+    }
+}
+
+/// One plane ranked once for every scale: the sorted lines (line-major: line l's quantile
+/// function is contiguous), the tie groups of each line and the pixel → target lookup.
 pub(crate) struct SortedLines {
     lines: Lines,
     width: usize,
-    /// Lines of mirror padding on each side of every rank row.
-    pad: usize,
-    /// `len` rank rows of `count + 2 pad` values: row r holds the r-th smallest value of every line.
-    padded: Vec<f32>,
-    /// Tie groups of two or more pixels: (line, first rank, number of ranks).
-    groups: Vec<(u32, u32, u32)>,
-    /// For each pixel (row-major), its index in the target buffer `[T (len·count) | group means]`.
+    /// `count` lines of `len` sorted values.
+    sorted: Vec<f32>,
+    /// Tie groups of two or more pixels, line by line: (first rank, number of ranks).
+    groups: Vec<(u32, u32)>,
+    /// Line l's groups are `groups[group_start[l]..group_start[l + 1]]`.
+    group_start: Vec<usize>,
+    /// For each pixel (row-major), its index `l * len + rank` in the target buffer.
     lookup: Vec<u32>,
 }
 
+/// Lines per parallel task.
+const LINES_PER_TASK: usize = 16;
+
 impl SortedLines {
-    /// Ranks every line of `plane` (finite samples) for kernels of up to `pad` lines each side.
-    pub(crate) fn new(plane: &[f32], width: usize, height: usize, axis: Axis, pad: usize) -> Self {
+    /// Ranks every line of `plane` (finite samples).
+    pub(crate) fn new(plane: &[f32], width: usize, height: usize, axis: Axis) -> Self {
         let lines = axis.lines(width, height);
         let (nl, nr) = (lines.count, lines.len);
-        // The sort of each line (the expensive part) does not depend on s.
-        let rankings: Vec<Ranking> = (0..nl)
-            .into_par_iter()
-            .map(|l| Ranking::strided(plane, l * lines.line_stride, lines.pos_stride, nr))
-            .collect();
-        let stride = nl + 2 * pad;
-        let mut padded = vec![0.0f32; nr * stride];
-        padded.par_chunks_mut(stride).enumerate().for_each(|(r, row)| {
-            for (l, ranking) in rankings.iter().enumerate() {
-                row[pad + l] = ranking.sorted()[r];
-            }
-            for m in 0..pad {
-                // Left: index −1−m; right: index nl + m.
-                row[pad - 1 - m] = row[pad + mirror(-1 - m as isize, nl)];
-                row[pad + nl + m] = row[pad + mirror((nl + m) as isize, nl)];
-            }
-        });
-        let mut groups = Vec::new();
-        let mut lookup = vec![0u32; width * height];
-        let base = nr * nl;
-        for (l, ranking) in rankings.iter().enumerate() {
-            let (sorted, order) = (ranking.sorted(), ranking.order());
-            let pixel = |r: usize| l * lines.line_stride + order[r] as usize * lines.pos_stride;
-            let mut r0 = 0;
-            while r0 < nr {
-                let mut r1 = r0 + 1;
-                while r1 < nr && sorted[r1] == sorted[r0] {
-                    r1 += 1;
-                }
-                if r1 - r0 == 1 {
-                    lookup[pixel(r0)] = (r0 * nl + l) as u32;
-                } else {
-                    let g = (base + groups.len()) as u32;
-                    groups.push((l as u32, r0 as u32, (r1 - r0) as u32));
-                    for r in r0..r1 {
-                        lookup[pixel(r)] = g;
+        let mut sorted = vec![0.0f32; nl * nr];
+        // The sort of each line (the expensive part) does not depend on s; one parallel loop
+        // over blocks of lines, each returning its tie groups and (position, rank) pairs.
+        let per_task: Vec<(Vec<(u32, u32)>, Vec<usize>, Vec<u32>)> = sorted
+            .par_chunks_mut(nr * LINES_PER_TASK)
+            .enumerate()
+            .map(|(t, chunk)| {
+                let nq = chunk.len() / nr;
+                let l0 = t * LINES_PER_TASK;
+                // Gather the block's lines position by position: for column lines, each image
+                // row contributes a contiguous run of `nq` samples (cache-friendly).
+                let mut all = vec![0u64; nq * nr];
+                for p in 0..nr {
+                    for q in 0..nq {
+                        let v = plane[(l0 + q) * lines.line_stride + p * lines.pos_stride];
+                        all[q * nr + p] = (u64::from(order_key(v)) << 32) | p as u64;
                     }
                 }
-                r0 = r1;
+                let (mut words, mut tmp) = (Vec::with_capacity(nr), Vec::with_capacity(nr));
+                let mut groups = Vec::new();
+                let mut counts = Vec::new();
+                let mut ranks = vec![0u32; chunk.len()];
+                for (q, line) in chunk.chunks_mut(nr).enumerate() {
+                    words.clear();
+                    words.extend_from_slice(&all[q * nr..(q + 1) * nr]);
+                    radix_sort(&mut words, &mut tmp);
+                    let rk = &mut ranks[q * nr..(q + 1) * nr];
+                    for (r, (&w, v)) in words.iter().zip(line.iter_mut()).enumerate() {
+                        *v = from_order_key((w >> 32) as u32);
+                        rk[(w & 0xffff_ffff) as usize] = r as u32;
+                    }
+                    let before = groups.len();
+                    let mut r0 = 0;
+                    while r0 < nr {
+                        let mut r1 = r0 + 1;
+                        while r1 < nr && line[r1] == line[r0] {
+                            r1 += 1;
+                        }
+                        if r1 - r0 > 1 {
+                            groups.push((r0 as u32, (r1 - r0) as u32));
+                        }
+                        r0 = r1;
+                    }
+                    counts.push(groups.len() - before);
+                }
+                (groups, counts, ranks)
+            })
+            .collect();
+        let mut groups = Vec::new();
+        let mut group_start = vec![0usize];
+        let mut lookup = vec![0u32; width * height];
+        for (t, (g, counts, ranks)) in per_task.into_iter().enumerate() {
+            groups.extend(g);
+            for c in counts {
+                group_start.push(group_start[group_start.len() - 1] + c);
+            }
+            // Position-major over the block's lines: for column lines the writes of one
+            // position are contiguous.
+            let nq = ranks.len() / nr;
+            let l0 = t * LINES_PER_TASK;
+            for p in 0..nr {
+                for q in 0..nq {
+                    let l = l0 + q;
+                    lookup[l * lines.line_stride + p * lines.pos_stride] =
+                        (l * nr) as u32 + ranks[q * nr + p];
+                }
             }
         }
         SortedLines {
             lines,
             width,
-            pad,
-            padded,
+            sorted,
             groups,
+            group_start,
             lookup,
         }
     }
 
     /// The length of the target buffer [`Self::targets`] fills.
     pub(crate) fn buffer_len(&self) -> usize {
-        self.lines.len * self.lines.count + self.groups.len()
+        self.sorted.len()
     }
 
-    /// Fills `buf` with the midway targets `T_j[r]` (rank-major) for the half kernel `g`,
-    /// followed by the mean target of every tie group.
+    /// Fills `buf` (line-major) with the midway targets `T_l[r]` for the half kernel `g`,
+    /// tied ranks replaced by the mean of their targets.
     pub(crate) fn targets(&self, g: &[f32], buf: &mut [f32]) {
         let (nl, nr) = (self.lines.count, self.lines.len);
-        let stride = nl + 2 * self.pad;
-        let n = g.len() - 1;
-        debug_assert!(n <= self.pad && buf.len() == self.buffer_len());
-        let (t, means) = buf.split_at_mut(nr * nl);
-        // Rank rows are independent: one parallel loop over blocks of rows.
-        const ROWS: usize = 8;
-        t.par_chunks_mut(nl * ROWS).enumerate().for_each(|(b, chunk)| {
-            for (q, dst) in chunk.chunks_mut(nl).enumerate() {
-                let r = b * ROWS + q;
-                convolve_row(&self.padded[r * stride..(r + 1) * stride], self.pad, g, dst);
-            }
-        });
-        let t: &[f32] = t;
-        means.par_chunks_mut(1024).enumerate().for_each(|(b, chunk)| {
-            for (k, m) in chunk.iter_mut().enumerate() {
-                let (l, r0, len) = self.groups[b * 1024 + k];
-                let (l, r0, len) = (l as usize, r0 as usize, len as usize);
-                let sum: f64 = (r0..r0 + len).map(|r| f64::from(t[r * nl + l])).sum();
-                *m = (sum / len as f64) as f32;
-            }
-        });
+        debug_assert_eq!(buf.len(), nl * nr);
+        buf.par_chunks_mut(nr * LINES_PER_TASK)
+            .enumerate()
+            .for_each(|(t, chunk)| {
+                let mut taps: Vec<(usize, usize)> = Vec::with_capacity(g.len());
+                for (q, dst) in chunk.chunks_mut(nr).enumerate() {
+                    let l = t * LINES_PER_TASK + q;
+                    taps.clear();
+                    taps.extend((1..g.len()).map(|k| {
+                        (
+                            mirror(l as isize + k as isize, nl),
+                            mirror(l as isize - k as isize, nl),
+                        )
+                    }));
+                    convolve_line(&self.sorted, nr, l, g, &taps, dst);
+                    for &(r0, len) in &self.groups[self.group_start[l]..self.group_start[l + 1]] {
+                        let part = &mut dst[r0 as usize..(r0 + len) as usize];
+                        let sum: f64 = part.iter().map(|&v| f64::from(v)).sum();
+                        part.fill((sum / f64::from(len)) as f32);
+                    }
+                }
+            });
     }
 
     /// Writes the specified plane (row-major) from a target buffer.
+    ///
+    /// Bands of rows in parallel; inside a band, tiles of 16 columns, so that for column lines
+    /// the targets read (16 lines of sorted values) stay in the L1 cache across the band.
     pub(crate) fn render(&self, buf: &[f32], out: &mut [f32]) {
-        out.par_chunks_mut(self.width)
-            .zip(self.lookup.par_chunks(self.width))
+        const ROWS: usize = 32;
+        const TILE: usize = 16;
+        let w = self.width;
+        out.par_chunks_mut(w * ROWS)
+            .zip(self.lookup.par_chunks(w * ROWS))
             .for_each(|(o, idx)| {
-                for (v, &i) in o.iter_mut().zip(idx) {
-                    *v = buf[i as usize];
+                for j0 in (0..w).step_by(TILE) {
+                    let j1 = (j0 + TILE).min(w);
+                    for (orow, irow) in o.chunks_mut(w).zip(idx.chunks(w)) {
+                        for (v, &i) in orow[j0..j1].iter_mut().zip(&irow[j0..j1]) {
+                            *v = buf[i as usize];
+                        }
+                    }
                 }
             });
     }
 }
 
-/// `dst[l] = g[0] x[l] + Σ_{k=1..n} g[k] (x[l+k] + x[l−k])` on the padded row `src` whose
-/// sample l sits at `src[pad + l]`. Blocks of 16 outputs stay in registers over all taps.
-fn convolve_row(src: &[f32], pad: usize, g: &[f32], dst: &mut [f32]) {
-    const B: usize = 16;
-    let nl = dst.len();
-    let n = g.len() - 1;
-    let full = nl - nl % B;
-    for l0 in (0..full).step_by(B) {
+/// `dst[r] = g[0] S_l[r] + Σ_{k=1..n} g[k] (S_{l+k}[r] + S_{l−k}[r])` with the mirrored line
+/// indices `taps[k − 1] = (l + k, l − k)`. Blocks of 32 ranks stay in registers over all taps.
+fn convolve_line(
+    sorted: &[f32],
+    nr: usize,
+    l: usize,
+    g: &[f32],
+    taps: &[(usize, usize)],
+    dst: &mut [f32],
+) {
+    const B: usize = 32;
+    let row = |i: usize| &sorted[i * nr..(i + 1) * nr];
+    let centre = row(l);
+    let full = nr - nr % B;
+    for r0 in (0..full).step_by(B) {
         let mut acc = [0.0f32; B];
-        let c = &src[pad + l0..pad + l0 + B];
+        let c = &centre[r0..r0 + B];
         for t in 0..B {
             acc[t] = g[0] * c[t];
         }
-        for (k, &gk) in g.iter().enumerate().skip(1) {
-            let a = &src[pad + l0 + k..pad + l0 + k + B];
-            let b = &src[pad + l0 - k..pad + l0 - k + B];
+        for (&gk, &(ia, ib)) in g[1..].iter().zip(taps) {
+            let a = &row(ia)[r0..r0 + B];
+            let b = &row(ib)[r0..r0 + B];
             for t in 0..B {
                 acc[t] += gk * (a[t] + b[t]);
             }
         }
-        dst[l0..l0 + B].copy_from_slice(&acc);
+        dst[r0..r0 + B].copy_from_slice(&acc);
     }
-    for l in full..nl {
-        let mut acc = g[0] * src[pad + l];
-        for k in 1..=n {
-            acc += g[k] * (src[pad + l + k] + src[pad + l - k]);
+    for r in full..nr {
+        let mut acc = g[0] * centre[r];
+        for (&gk, &(ia, ib)) in g[1..].iter().zip(taps) {
+            acc += gk * (sorted[ia * nr + r] + sorted[ib * nr + r]);
         }
-        dst[l] = acc;
+        dst[r] = acc;
     }
 }
 
@@ -319,11 +454,10 @@ pub(crate) struct MireScan {
 }
 
 impl MireScan {
-    /// Ranks every plane of `image` for scales up to `s_max`.
-    pub(crate) fn new(image: &Image, axis: Axis, s_max: f64) -> Self {
-        let pad = (4.0 * s_max).floor() as usize;
+    /// Ranks every plane of `image`.
+    pub(crate) fn new(image: &Image, axis: Axis) -> Self {
         let sorted: Vec<SortedLines> = (0..image.channels())
-            .map(|c| SortedLines::new(image.plane(c), image.width(), image.height(), axis, pad))
+            .map(|c| SortedLines::new(image.plane(c), image.width(), image.height(), axis))
             .collect();
         let buffers = sorted.iter().map(|s| vec![0.0; s.buffer_len()]).collect();
         MireScan { sorted, buffers }
@@ -347,9 +481,8 @@ impl MireScan {
 pub fn mire(image: &Image, config: &MireConfig) -> Result<MireResult> {
     check_input(image, config.axis)?;
     let scales = config.scale.scales()?;
-    let s_max = scales.iter().copied().fold(0.0, f64::max);
     let (w, h, axis) = (image.width(), image.height(), config.axis);
-    let mut scan = MireScan::new(image, axis, s_max);
+    let mut scan = MireScan::new(image, axis);
     let tv_before = tv_line(image, axis);
     let mut scratch: Vec<Vec<f32>> = vec![vec![0.0; w * h]; image.channels()];
     let mut planes = scratch.clone();
@@ -384,7 +517,7 @@ pub fn mire(image: &Image, config: &MireConfig) -> Result<MireResult> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use photonlab_core::midway::Ties;
+    use photonlab_core::midway::{Ranking, Ties};
 
     #[test]
     fn weights_are_normalised_and_truncated() {
@@ -410,8 +543,18 @@ mod tests {
         assert_eq!(s.len(), 17);
         assert_eq!((s[0], s[16]), (0.0, 8.0));
         assert!(Scale::Fixed(-1.0).scales().is_err());
-        assert!(Scale::Auto { s_max: 8.0, s_step: 0.0 }.scales().is_err());
-        assert!(Scale::Auto { s_max: 8.0, s_step: 1e-6 }.scales().is_err());
+        assert!(Scale::Auto {
+            s_max: 8.0,
+            s_step: 0.0
+        }
+        .scales()
+        .is_err());
+        assert!(Scale::Auto {
+            s_max: 8.0,
+            s_step: 1e-6
+        }
+        .scales()
+        .is_err());
     }
 
     /// The direct definition: per-column specification onto the weighted midway, through the
@@ -445,7 +588,9 @@ mod tests {
     #[test]
     fn matches_the_direct_definition_with_ties() {
         // 13x11 with many ties (values 0..5) and a column of 3 (narrower than the kernel).
-        let data: Vec<f32> = (0..13 * 11).map(|i| ((i * 7 + i / 13) % 6) as f32).collect();
+        let data: Vec<f32> = (0..13 * 11)
+            .map(|i| ((i * 7 + i / 13) % 6) as f32)
+            .collect();
         let im = Image::grey(13, 11, data).unwrap();
         for s in [0.5, 1.0, 2.5, 8.0] {
             let cfg = MireConfig {
@@ -460,7 +605,10 @@ mod tests {
             axis: Axis::Columns,
             scale: Scale::Fixed(3.0),
         };
-        assert_eq!(mire(&narrow, &cfg).unwrap().image.plane(0), reference(&narrow, 3.0).as_slice());
+        assert_eq!(
+            mire(&narrow, &cfg).unwrap().image.plane(0),
+            reference(&narrow, 3.0).as_slice()
+        );
     }
 
     #[test]
@@ -474,6 +622,8 @@ mod tests {
         };
         assert!(mire(&one_col, &rows).is_ok());
         let nan = Image::grey(2, 2, vec![0.0, f32::NAN, 1.0, 2.0]).unwrap();
-        assert!(mire(&nan, &MireConfig::default()).unwrap_err().is_input_error());
+        assert!(mire(&nan, &MireConfig::default())
+            .unwrap_err()
+            .is_input_error());
     }
 }

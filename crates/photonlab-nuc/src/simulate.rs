@@ -64,21 +64,37 @@ pub struct NuSimulation {
 }
 
 /// Corrupts `clean` (stored as `format`) with a random non-uniformity and noise.
-pub fn simulate_nu(clean: &Image, format: SampleFormat, config: &SimulationConfig) -> Result<NuSimulation> {
+pub fn simulate_nu(
+    clean: &Image,
+    format: SampleFormat,
+    config: &SimulationConfig,
+) -> Result<NuSimulation> {
     check_input(clean, config.axis)?;
     let c = config;
     if !(c.strength.is_finite() && c.strength >= 0.0) {
-        return Err(NucError::param("strength", format!("{}: use a finite value >= 0", c.strength)));
+        return Err(NucError::param(
+            "strength",
+            format!("{}: use a finite value >= 0", c.strength),
+        ));
     }
     if !(c.noise_sigma.is_finite() && c.noise_sigma >= 0.0) {
-        return Err(NucError::param("noise", format!("{}: use a finite value >= 0", c.noise_sigma)));
+        return Err(NucError::param(
+            "noise",
+            format!("{}: use a finite value >= 0", c.noise_sigma),
+        ));
     }
     if !(0.0..1.0).contains(&c.correlation) {
-        return Err(NucError::param("correlation", format!("{}: use a value in [0, 1)", c.correlation)));
+        return Err(NucError::param(
+            "correlation",
+            format!("{}: use a value in [0, 1)", c.correlation),
+        ));
     }
     if let Some(k) = c.photons_per_level {
         if !(k.is_finite() && k > 0.0) {
-            return Err(NucError::param("photons", format!("{k}: use a positive number of photons per grey level")));
+            return Err(NucError::param(
+                "photons",
+                format!("{k}: use a positive number of photons per grey level"),
+            ));
         }
     }
     let (lo, hi) = clean.min_max();
@@ -100,7 +116,8 @@ pub fn simulate_nu(clean: &Image, format: SampleFormat, config: &SimulationConfi
         let bow = (0.3 * c.strength * z[2]).clamp(-0.9, 0.9);
         params.push((gain, offset, bow));
     }
-    let noise = Normal::new(0.0, c.noise_sigma).map_err(|e| NucError::param("noise", e.to_string()))?;
+    let noise =
+        Normal::new(0.0, c.noise_sigma).map_err(|e| NucError::param("noise", e.to_string()))?;
     let max = format.max_value().map(f64::from);
     let mut clipped = 0;
     let mut planes = Vec::with_capacity(clean.channels());
@@ -113,7 +130,8 @@ pub fn simulate_nu(clean: &Image, format: SampleFormat, config: &SimulationConfi
                 if let Some(k) = c.photons_per_level {
                     let lambda = v.max(0.0) * k;
                     v = if lambda > 0.0 {
-                        let d = Poisson::new(lambda).map_err(|e| NucError::param("photons", e.to_string()))?;
+                        let d = Poisson::new(lambda)
+                            .map_err(|e| NucError::param("photons", e.to_string()))?;
                         d.sample(&mut rng) / k
                     } else {
                         0.0
@@ -123,7 +141,11 @@ pub fn simulate_nu(clean: &Image, format: SampleFormat, config: &SimulationConfi
                     v += noise.sample(&mut rng);
                 }
                 let x = (v - a) / span;
-                let phi = a + offset * span + gain * span * (x + bow * (std::f64::consts::PI * x).sin() / std::f64::consts::PI);
+                let phi = a
+                    + offset * span
+                    + gain
+                        * span
+                        * (x + bow * (std::f64::consts::PI * x).sin() / std::f64::consts::PI);
                 out[i] = match max {
                     Some(m) => {
                         let r = phi.round();
@@ -172,7 +194,12 @@ mod tests {
             ..SimulationConfig::default()
         };
         let s = simulate_nu(&ramp(), SampleFormat::F32, &cfg).unwrap();
-        assert_eq!(s.corrupted, simulate_nu(&ramp(), SampleFormat::F32, &cfg).unwrap().corrupted);
+        assert_eq!(
+            s.corrupted,
+            simulate_nu(&ramp(), SampleFormat::F32, &cfg)
+                .unwrap()
+                .corrupted
+        );
         assert_ne!(s.corrupted, ramp());
         // The ramp increases down every column, so must every corrupted column.
         let p = s.corrupted.plane(0);
@@ -181,17 +208,34 @@ mod tests {
                 assert!(p[i * 16 + j] > p[(i - 1) * 16 + j]);
             }
         }
-        let other = simulate_nu(&ramp(), SampleFormat::F32, &SimulationConfig { seed: 8, ..cfg }).unwrap();
+        let other = simulate_nu(
+            &ramp(),
+            SampleFormat::F32,
+            &SimulationConfig { seed: 8, ..cfg },
+        )
+        .unwrap();
         assert_ne!(other.corrupted, s.corrupted);
     }
 
     #[test]
     fn refuses_bad_parameters() {
         for cfg in [
-            SimulationConfig { strength: -1.0, ..Default::default() },
-            SimulationConfig { correlation: 1.0, ..Default::default() },
-            SimulationConfig { photons_per_level: Some(0.0), ..Default::default() },
-            SimulationConfig { noise_sigma: f64::NAN, ..Default::default() },
+            SimulationConfig {
+                strength: -1.0,
+                ..Default::default()
+            },
+            SimulationConfig {
+                correlation: 1.0,
+                ..Default::default()
+            },
+            SimulationConfig {
+                photons_per_level: Some(0.0),
+                ..Default::default()
+            },
+            SimulationConfig {
+                noise_sigma: f64::NAN,
+                ..Default::default()
+            },
         ] {
             assert!(simulate_nu(&ramp(), SampleFormat::U8, &cfg).is_err());
         }

@@ -93,7 +93,10 @@ fn textured(w: usize, h: usize) -> Image {
     let data = (0..w * h)
         .map(|i| {
             let (x, y) = ((i % w) as f32, (i / w) as f32);
-            (100.0 + 40.0 * (x * 0.11).sin() * (y * 0.07).cos() + ((i * 7919) % 23) as f32 + (i % w % 5) as f32 * 3.0)
+            (100.0
+                + 40.0 * (x * 0.11).sin() * (y * 0.07).cos()
+                + ((i * 7919) % 23) as f32
+                + (i % w % 5) as f32 * 3.0)
                 .round()
         })
         .collect();
@@ -104,7 +107,10 @@ fn textured(w: usize, h: usize) -> Image {
 fn results_do_not_depend_on_the_thread_count() {
     let im = textured(150, 140);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let m = mire(&im, &MireConfig::default()).unwrap();
             let a = admire(&im, &AdmireConfig::default()).unwrap();
@@ -120,13 +126,30 @@ fn results_do_not_depend_on_the_thread_count() {
 fn constant_stripes_are_removed_and_a_clean_ramp_is_kept() {
     // A vertical ramp: every column has the same histogram, s* = 0, unchanged. (A horizontal
     // gradient would look like stripes to MIRE: it equalises neighbouring columns' histograms.)
-    let ramp = Image::grey(64, 48, (0..64 * 48).map(|i| (i / 64) as f32 * 1.5).collect()).unwrap();
+    let ramp = Image::grey(
+        64,
+        48,
+        (0..64 * 48).map(|i| (i / 64) as f32 * 1.5).collect(),
+    )
+    .unwrap();
     let r = mire(&ramp, &MireConfig::default()).unwrap();
     assert_eq!(r.s_star, 0.0);
     assert_eq!(r.image, ramp);
     // Column offsets on a horizontally constant scene: MIRE flattens the stripes.
-    let striped = Image::grey(64, 48, (0..64 * 48).map(|i| (i / 64) as f32 + ((i % 64 * 37) % 11) as f32).collect()).unwrap();
+    let striped = Image::grey(
+        64,
+        48,
+        (0..64 * 48)
+            .map(|i| (i / 64) as f32 + ((i % 64 * 37) % 11) as f32)
+            .collect(),
+    )
+    .unwrap();
     let r = mire(&striped, &MireConfig::default()).unwrap();
     assert!(r.s_star > 0.0);
-    assert!(r.tv_after < 0.2 * r.tv_before, "{} -> {}", r.tv_before, r.tv_after);
+    assert!(
+        r.tv_after < 0.2 * r.tv_before,
+        "{} -> {}",
+        r.tv_before,
+        r.tv_after
+    );
 }

@@ -7,8 +7,8 @@ use photonlab_core::io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::{
-    admire, column_statistics, estimate_sigma, mire, simulate_nu, tv_line_correction, AdmireConfig, Axis,
-    MireConfig, SimulationConfig,
+    admire, column_statistics, estimate_sigma, mire, simulate_nu, tv_line_correction, AdmireConfig,
+    Axis, MireConfig, SimulationConfig,
 };
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -29,13 +29,20 @@ fn scores(clean: &Image, strength: f64, noise: f64, seed: u64) -> [f64; 5] {
         noise_sigma: noise,
         ..SimulationConfig::default()
     };
-    let o = simulate_nu(clean, SampleFormat::U8, &cfg).unwrap().corrupted;
+    let o = simulate_nu(clean, SampleFormat::U8, &cfg)
+        .unwrap()
+        .corrupted;
     [
         rmse_ci(clean, &o, 0).unwrap(),
         rmse_ci(clean, &tv_line_correction(&o, Axis::Columns).unwrap(), 0).unwrap(),
         rmse_ci(clean, &column_statistics(&o, Axis::Columns).unwrap(), 0).unwrap(),
         rmse_ci(clean, &mire(&o, &MireConfig::default()).unwrap().image, 0).unwrap(),
-        rmse_ci(clean, &admire(&o, &AdmireConfig::default()).unwrap().image, 0).unwrap(),
+        rmse_ci(
+            clean,
+            &admire(&o, &AdmireConfig::default()).unwrap().image,
+            0,
+        )
+        .unwrap(),
     ]
 }
 
@@ -49,17 +56,29 @@ fn mire_and_admire_beat_the_input_and_the_baselines() {
                 let s = scores(clean, strength, noise, 1);
                 eprintln!("{name} strength {strength} noise {noise}: {s:.2?}");
                 // Per image: both corrections are below the corrupted input.
-                assert!(s[3] < s[0] && s[4] < s[0], "{name} {strength} {noise}: {s:?}");
+                assert!(
+                    s[3] < s[0] && s[4] < s[0],
+                    "{name} {strength} {noise}: {s:?}"
+                );
                 for (m, v) in mean.iter_mut().zip(s) {
                     *m += v / IMAGES.len() as f64;
                 }
             }
             let [corrupted, tvline, colstats, mire, admire] = mean;
             // "Well below" the input: at most 60% of its RMSE^CI on average.
-            assert!(mire < 0.6 * corrupted && admire < 0.6 * corrupted, "{mean:?}");
-            assert!(mire < tvline.min(colstats) && admire < tvline.min(colstats), "{mean:?}");
+            assert!(
+                mire < 0.6 * corrupted && admire < 0.6 * corrupted,
+                "{mean:?}"
+            );
+            assert!(
+                mire < tvline.min(colstats) && admire < tvline.min(colstats),
+                "{mean:?}"
+            );
             if noise > 0.0 {
-                assert!(admire < mire, "with noise, ADMIRE must beat MIRE on average: {mean:?}");
+                assert!(
+                    admire < mire,
+                    "with noise, ADMIRE must beat MIRE on average: {mean:?}"
+                );
             }
         }
     }
@@ -79,7 +98,11 @@ fn a_clean_image_is_left_unchanged() {
         assert!(e < 0.6, "{name}: RMSE {e}");
     }
     for name in ["camera", "moon"] {
-        assert_eq!(mire(&load(name), &MireConfig::default()).unwrap().s_star, 0.0, "{name}");
+        assert_eq!(
+            mire(&load(name), &MireConfig::default()).unwrap().s_star,
+            0.0,
+            "{name}"
+        );
     }
 }
 
@@ -97,7 +120,10 @@ fn the_noise_estimator_is_accurate_for_known_sigma() {
             eprintln!("{name} sigma {sigma}: estimated {est:.2}");
             // Texture biases the estimate upward: within +30% at σ = 5, +15% at σ >= 10.
             let tol = if sigma < 6.0 { 0.3 } else { 0.15 };
-            assert!(est > 0.95 * f64::from(sigma) && est < (1.0 + tol) * f64::from(sigma), "{name}: {est}");
+            assert!(
+                est > 0.95 * f64::from(sigma) && est < (1.0 + tol) * f64::from(sigma),
+                "{name}: {est}"
+            );
         }
     }
     // Column offsets (stripes) do not inflate it: HH cancels them.

@@ -1,0 +1,105 @@
+//! Rough phase timings of MIRE / ADMIRE on the 640x512 bench frame (medians of 15 runs), for
+//! profiling; the reported figures come from the criterion bench `benches/nuc.rs`.
+
+use photonlab_core::io::read_image;
+use photonlab_core::Image;
+use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, DctConfig, MireConfig, Scale};
+use std::path::Path;
+use std::time::Instant;
+
+fn median_ms(mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..15)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    eprint!("[min {:.2}] ", t[0]);
+    t[7]
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
+    let t = read_image(&p)?.image;
+    let (tw, th) = (t.width(), t.height());
+    let m = |i: usize, n: usize| {
+        if i % (2 * n) < n {
+            i % (2 * n)
+        } else {
+            2 * n - 1 - i % (2 * n)
+        }
+    };
+    let (w, h) = (640, 512);
+    let f = Image::grey(
+        w,
+        h,
+        (0..w * h)
+            .map(|i| t.get(0, m(i % w, tw), m(i / w, th)))
+            .collect(),
+    )?;
+    if std::env::args().nth(1).as_deref() == Some("mire-loop") {
+        for _ in 0..200 {
+            drop(mire(&f, &MireConfig::default()));
+        }
+        return Ok(());
+    }
+    if std::env::args().nth(1).as_deref() == Some("admire-loop") {
+        for _ in 0..20 {
+            drop(admire(&f, &AdmireConfig { denoise: false, ..AdmireConfig::default() }));
+        }
+        return Ok(());
+    }
+    if std::env::args().nth(1).as_deref() == Some("s0-loop") {
+        for _ in 0..300 {
+            drop(mire(
+                &f,
+                &MireConfig {
+                    scale: Scale::Fixed(0.0),
+                    ..MireConfig::default()
+                },
+            ));
+        }
+        return Ok(());
+    }
+    let fixed = |s: f64| MireConfig {
+        scale: Scale::Fixed(s),
+        ..MireConfig::default()
+    };
+    println!(
+        "mire s=0 (sort + lookup only): {:.2} ms",
+        median_ms(|| drop(mire(&f, &fixed(0.0))))
+    );
+    println!(
+        "mire s=1: {:.2} ms",
+        median_ms(|| drop(mire(&f, &fixed(1.0))))
+    );
+    println!(
+        "mire s=8: {:.2} ms",
+        median_ms(|| drop(mire(&f, &fixed(8.0))))
+    );
+    println!(
+        "mire auto: {:.2} ms",
+        median_ms(|| drop(mire(&f, &MireConfig::default())))
+    );
+    println!(
+        "admire no denoise: {:.2} ms",
+        median_ms(|| drop(admire(
+            &f,
+            &AdmireConfig {
+                denoise: false,
+                ..AdmireConfig::default()
+            }
+        )))
+    );
+    println!(
+        "admire: {:.2} ms",
+        median_ms(|| drop(admire(&f, &AdmireConfig::default())))
+    );
+    println!(
+        "dct 640x512: {:.2} ms",
+        median_ms(|| drop(dct_denoise(&f, &DctConfig::new(3.0))))
+    );
+    Ok(())
+}
