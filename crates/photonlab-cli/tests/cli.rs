@@ -8,3 +8,5 @@ mod cli_support;
 mod flutter;
 #[path = "cli/nuc.rs"]
 mod nuc;
+#[path = "cli/simulate.rs"]
+mod simulate;
