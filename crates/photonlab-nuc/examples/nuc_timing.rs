@@ -47,7 +47,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if std::env::args().nth(1).as_deref() == Some("admire-loop") {
         for _ in 0..20 {
-            drop(admire(&f, &AdmireConfig { denoise: false, ..AdmireConfig::default() }));
+            drop(admire(
+                &f,
+                &AdmireConfig {
+                    denoise: false,
+                    ..AdmireConfig::default()
+                },
+            ));
         }
         return Ok(());
     }

@@ -96,17 +96,28 @@ fn positions(len: usize, patch: usize, stride: usize) -> Vec<usize> {
 
 /// Box sums of size `bh x bw` of a `dh x dw` map, at every position (f64 running sums), into
 /// `out` (`(dh − bh + 1) x (dw − bw + 1)`), with `horiz` as scratch (reused across scales).
-fn box_sums(d: &[f32], dw: usize, dh: usize, bw: usize, bh: usize, horiz: &mut Vec<f64>, out: &mut Vec<f64>) {
+fn box_sums(
+    d: &[f32],
+    dw: usize,
+    dh: usize,
+    bw: usize,
+    bh: usize,
+    horiz: &mut Vec<f64>,
+    out: &mut Vec<f64>,
+) {
     let ow = dw - bw + 1;
     horiz.resize(dh * ow, 0.0);
-    horiz.par_chunks_mut(ow).zip(d.par_chunks(dw)).for_each(|(hrow, row)| {
-        let mut s: f64 = row[..bw].iter().map(|&v| f64::from(v)).sum();
-        hrow[0] = s;
-        for x in 1..ow {
-            s += f64::from(row[x + bw - 1]) - f64::from(row[x - 1]);
-            hrow[x] = s;
-        }
-    });
+    horiz
+        .par_chunks_mut(ow)
+        .zip(d.par_chunks(dw))
+        .for_each(|(hrow, row)| {
+            let mut s: f64 = row[..bw].iter().map(|&v| f64::from(v)).sum();
+            hrow[0] = s;
+            for x in 1..ow {
+                s += f64::from(row[x + bw - 1]) - f64::from(row[x - 1]);
+                hrow[x] = s;
+            }
+        });
     let oh = dh - bh + 1;
     out.clear();
     out.resize(ow * oh, 0.0);
@@ -118,7 +129,10 @@ fn box_sums(d: &[f32], dw: usize, dh: usize, bw: usize, bh: usize, horiz: &mut V
     for y in 1..oh {
         let (prev, cur) = out.split_at_mut(y * ow);
         let prev = &prev[(y - 1) * ow..];
-        let (add, sub) = (&horiz[(y + bh - 1) * ow..(y + bh) * ow], &horiz[(y - 1) * ow..y * ow]);
+        let (add, sub) = (
+            &horiz[(y + bh - 1) * ow..(y + bh) * ow],
+            &horiz[(y - 1) * ow..y * ow],
+        );
         for x in 0..ow {
             cur[x] = prev[x] + add[x] - sub[x];
         }

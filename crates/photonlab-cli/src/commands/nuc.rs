@@ -8,8 +8,8 @@ use clap::{Args, Subcommand, ValueEnum};
 use photonlab_core::io::{read_image, read_raw, write_image, RawSpec};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::{
-    admire, column_statistics, mire, simulate_nu, tv_line, tv_line_correction, AdmireConfig, Axis, MireConfig,
-    Scale, SimulationConfig,
+    admire, column_statistics, mire, simulate_nu, tv_line, tv_line_correction, AdmireConfig, Axis,
+    MireConfig, Scale, SimulationConfig,
 };
 use std::path::{Path, PathBuf};
 
@@ -237,7 +237,13 @@ pub fn load_input(input: &Path, raw: Option<RawSpec>) -> CliResult<(Image, Sampl
 }
 
 /// Writes the result with the input's depth (or f32 with `--float`) and the optional display view.
-pub fn write_outputs(image: &Image, format: SampleFormat, out: &Path, float: bool, display: Option<&Path>) -> CliResult {
+pub fn write_outputs(
+    image: &Image,
+    format: SampleFormat,
+    out: &Path,
+    float: bool,
+    display: Option<&Path>,
+) -> CliResult {
     let fmt = if float { SampleFormat::F32 } else { format };
     write_image(out, image, fmt)?;
     if let Some(d) = display {
@@ -253,7 +259,11 @@ fn print_scan(tv_by_s: &[(f64, f64)], s_star: f64) {
             vec![
                 format!("{s}"),
                 format!("{tv:.1}"),
-                if s == s_star { "<- s*".into() } else { String::new() },
+                if s == s_star {
+                    "<- s*".into()
+                } else {
+                    String::new()
+                },
             ]
         })
         .collect();
@@ -267,7 +277,13 @@ fn run_mire(a: MireArgs) -> CliResult {
         scale: a.scale.scale(),
     };
     let r = mire(&image, &cfg)?;
-    write_outputs(&r.image, format, &a.io.out, a.io.float, a.io.display.as_deref())?;
+    write_outputs(
+        &r.image,
+        format,
+        &a.io.out,
+        a.io.float,
+        a.io.display.as_deref(),
+    )?;
     if a.io.json {
         return print_json(&r);
     }
@@ -293,7 +309,13 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         ..AdmireConfig::default()
     };
     let r = admire(&image, &cfg)?;
-    write_outputs(&r.image, format, &a.io.out, a.io.float, a.io.display.as_deref())?;
+    write_outputs(
+        &r.image,
+        format,
+        &a.io.out,
+        a.io.float,
+        a.io.display.as_deref(),
+    )?;
     if a.io.json {
         return print_json(&r);
     }
@@ -304,7 +326,11 @@ fn run_admire(a: AdmireArgs) -> CliResult {
     match r.sigma {
         Some(s) => println!(
             "denoised with sigma = {s:.3} ({}), gamma = {}",
-            if r.sigma_estimated { "estimated" } else { "given" },
+            if r.sigma_estimated {
+                "estimated"
+            } else {
+                "given"
+            },
             cfg.gamma
         ),
         None => println!("denoising skipped"),
@@ -363,7 +389,9 @@ fn run_baseline(b: BaselineArgs, method: &'static str) -> CliResult {
 
 /// The default ground-truth path: `dir/stem_truth.ext`.
 fn truth_path(out: &Path) -> PathBuf {
-    let stem = out.file_stem().map_or_else(|| "out".into(), |s| s.to_string_lossy().into_owned());
+    let stem = out
+        .file_stem()
+        .map_or_else(|| "out".into(), |s| s.to_string_lossy().into_owned());
     let name = match out.extension() {
         Some(e) => format!("{stem}_truth.{}", e.to_string_lossy()),
         None => format!("{stem}_truth"),

@@ -69,9 +69,13 @@ pub struct FffInfo {
 
 /// Parses the header and directory and locates the raw thermal record, checking every field.
 pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
-    let bad = |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF frame: {why}"));
+    let bad =
+        |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF frame: {why}"));
     if bytes.len() < HEADER_LEN {
-        return Err(bad(format!("{} bytes, shorter than the 64-byte header", bytes.len())));
+        return Err(bad(format!(
+            "{} bytes, shorter than the 64-byte header",
+            bytes.len()
+        )));
     }
     if &bytes[0..4] != b"FFF\0" {
         return Err(bad("missing the FFF\\0 magic".into()));
@@ -79,12 +83,25 @@ pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
     let creator: String = bytes[4..20]
         .iter()
         .take_while(|&&c| c != 0)
-        .map(|&c| if c.is_ascii_graphic() || c == b' ' { c as char } else { '?' })
+        .map(|&c| {
+            if c.is_ascii_graphic() || c == b' ' {
+                c as char
+            } else {
+                '?'
+            }
+        })
         .collect();
-    let order = match (u32_at(bytes, 20, Order::Little), u32_at(bytes, 20, Order::Big)) {
+    let order = match (
+        u32_at(bytes, 20, Order::Little),
+        u32_at(bytes, 20, Order::Big),
+    ) {
         (Some(100), _) => Order::Little,
         (_, Some(100)) => Order::Big,
-        (Some(v), _) => return Err(bad(format!("format version {v} (expected 100 in either byte order)"))),
+        (Some(v), _) => {
+            return Err(bad(format!(
+                "format version {v} (expected 100 in either byte order)"
+            )))
+        }
         _ => return Err(bad("header truncated".into())),
     };
     let dir_offset = u32_at(bytes, 24, order).unwrap_or(0) as usize;
@@ -117,7 +134,8 @@ pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
         raw = Some((offset, length));
         break;
     }
-    let (raw_offset, raw_length) = raw.ok_or_else(|| bad("no raw thermal image record (type 1) in the directory".into()))?;
+    let (raw_offset, raw_length) =
+        raw.ok_or_else(|| bad("no raw thermal image record (type 1) in the directory".into()))?;
     let fits = raw_offset
         .checked_add(raw_length)
         .is_some_and(|end| end <= bytes.len() && raw_length >= RAW_HEADER_LEN);
@@ -131,7 +149,9 @@ pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
     let width = u16_at(bytes, raw_offset + 2, Order::Little).unwrap_or(0) as usize;
     let height = u16_at(bytes, raw_offset + 4, Order::Little).unwrap_or(0) as usize;
     if width == 0 || height == 0 {
-        return Err(bad(format!("raw record announces a {width}x{height} image")));
+        return Err(bad(format!(
+            "raw record announces a {width}x{height} image"
+        )));
     }
     let needed = width * height * 2 + RAW_HEADER_LEN;
     if needed > raw_length {
@@ -186,8 +206,20 @@ mod tests {
 
     /// A minimal valid FFF file: header, one-entry directory, raw record.
     pub(crate) fn synthetic(w: u16, h: u16, big: bool) -> Vec<u8> {
-        let put32 = |v: u32| if big { v.to_be_bytes() } else { v.to_le_bytes() };
-        let put16 = |v: u16| if big { v.to_be_bytes() } else { v.to_le_bytes() };
+        let put32 = |v: u32| {
+            if big {
+                v.to_be_bytes()
+            } else {
+                v.to_le_bytes()
+            }
+        };
+        let put16 = |v: u16| {
+            if big {
+                v.to_be_bytes()
+            } else {
+                v.to_le_bytes()
+            }
+        };
         let mut b = vec![0u8; 64];
         b[0..4].copy_from_slice(b"FFF\0");
         b[4..8].copy_from_slice(b"TEST");

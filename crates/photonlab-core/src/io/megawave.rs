@@ -12,7 +12,8 @@ const HEADER_LEN: usize = 64;
 
 /// Decodes a MegaWave IM file held in memory; `path` only names errors.
 pub fn decode_megawave(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
-    let bad = |why: String| CoreError::decoding(path, format!("not a readable MegaWave IM image: {why}"));
+    let bad =
+        |why: String| CoreError::decoding(path, format!("not a readable MegaWave IM image: {why}"));
     if bytes.len() < 8 || &bytes[0..2] != b"IM" {
         return Err(bad("missing the IM magic".into()));
     }

@@ -95,15 +95,23 @@ impl std::str::FromStr for RawSpec {
         let bad = |why: &str| {
             CoreError::param(
                 "raw",
-                format!("{s:?}: {why}; expected WIDTHxHEIGHT:u8|u16le|u16be|f32le, e.g. 640x512:u16le"),
+                format!(
+                    "{s:?}: {why}; expected WIDTHxHEIGHT:u8|u16le|u16be|f32le, e.g. 640x512:u16le"
+                ),
             )
         };
         let (dims, ty) = s.split_once(':').ok_or_else(|| bad("missing ':TYPE'"))?;
         let (w, h) = dims
             .split_once(['x', 'X'])
             .ok_or_else(|| bad("missing 'x' between width and height"))?;
-        let width: usize = w.trim().parse().map_err(|_| bad("width is not a positive integer"))?;
-        let height: usize = h.trim().parse().map_err(|_| bad("height is not a positive integer"))?;
+        let width: usize = w
+            .trim()
+            .parse()
+            .map_err(|_| bad("width is not a positive integer"))?;
+        let height: usize = h
+            .trim()
+            .parse()
+            .map_err(|_| bad("height is not a positive integer"))?;
         let sample = match ty.trim().to_ascii_lowercase().as_str() {
             "u8" => RawSample::U8,
             "u16le" | "u16" => RawSample::U16Le,
@@ -123,7 +131,12 @@ impl std::str::FromStr for RawSpec {
 }
 
 /// Decodes a raw frame held in memory; `path` only names errors.
-pub fn decode_raw(path: &Path, bytes: &[u8], spec: RawSpec, limits: DecodeLimits) -> Result<Loaded> {
+pub fn decode_raw(
+    path: &Path,
+    bytes: &[u8],
+    spec: RawSpec,
+    limits: DecodeLimits,
+) -> Result<Loaded> {
     let too_big = || {
         CoreError::Limits(format!(
             "{}: a {spec} frame exceeds the decoding limits ({} pixels per side, {} bytes)",
@@ -142,7 +155,11 @@ pub fn decode_raw(path: &Path, bytes: &[u8], spec: RawSpec, limits: DecodeLimits
     }
     check_size(spec.width, spec.height)?;
     if bytes.len() != expected {
-        let what = if bytes.len() < expected { "truncated" } else { "too long" };
+        let what = if bytes.len() < expected {
+            "truncated"
+        } else {
+            "too long"
+        };
         return Err(CoreError::decoding(
             path,
             format!(
@@ -235,8 +252,18 @@ mod tests {
         let s: RawSpec = "640x512:u16le".parse().unwrap();
         assert_eq!((s.width, s.height, s.sample), (640, 512, RawSample::U16Le));
         assert_eq!(s.to_string(), "640x512:u16le");
-        assert_eq!("3X2:F32LE".parse::<RawSpec>().unwrap().sample, RawSample::F32Le);
-        for bad in ["640x512", "640:u16le", "0x5:u8", "ax5:u8", "4x4:u32", "-1x4:u8"] {
+        assert_eq!(
+            "3X2:F32LE".parse::<RawSpec>().unwrap().sample,
+            RawSample::F32Le
+        );
+        for bad in [
+            "640x512",
+            "640:u16le",
+            "0x5:u8",
+            "ax5:u8",
+            "4x4:u32",
+            "-1x4:u8",
+        ] {
             assert!(bad.parse::<RawSpec>().is_err(), "{bad}");
         }
     }
@@ -251,7 +278,8 @@ mod tests {
                 sample,
             };
             let bytes = encode_raw(&im, sample).unwrap();
-            let back = decode_raw(Path::new("x.raw"), &bytes, spec, DecodeLimits::default()).unwrap();
+            let back =
+                decode_raw(Path::new("x.raw"), &bytes, spec, DecodeLimits::default()).unwrap();
             assert_eq!(back.image, im);
             assert_eq!(back.format, sample.format());
         }
@@ -264,7 +292,10 @@ mod tests {
         let spec: RawSpec = "4x4:u16le".parse().unwrap();
         let l = DecodeLimits::default();
         let e = decode_raw(Path::new("x.raw"), &[0; 31], spec, l).unwrap_err();
-        assert!(e.to_string().contains("truncated") && e.to_string().contains("32"), "{e}");
+        assert!(
+            e.to_string().contains("truncated") && e.to_string().contains("32"),
+            "{e}"
+        );
         assert!(decode_raw(Path::new("x.raw"), &[0; 33], spec, l).is_err());
         let mut f = vec![0u8; 16];
         f[4..8].copy_from_slice(&f32::NAN.to_le_bytes());
@@ -273,7 +304,10 @@ mod tests {
         assert!(e.to_string().contains("NaN"), "{e}");
         // A forged geometry is refused before anything is allocated.
         let huge: RawSpec = "100000x100000:u16le".parse().unwrap();
-        assert!(matches!(decode_raw(Path::new("x.raw"), &[], huge, l), Err(CoreError::Limits(_))));
+        assert!(matches!(
+            decode_raw(Path::new("x.raw"), &[], huge, l),
+            Err(CoreError::Limits(_))
+        ));
     }
 
     proptest! {
