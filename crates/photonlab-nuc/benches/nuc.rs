@@ -9,7 +9,7 @@
 //!
 //! `cargo bench -p photonlab-nuc --bench nuc`
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use photonlab_core::io::read_image;
 use photonlab_core::Image;
 use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, DctConfig, MireConfig};
@@ -71,5 +71,9 @@ fn benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(nuc, benches);
+#[allow(missing_docs)]
+mod group {
+    criterion::criterion_group!(nuc, super::benches);
+}
+use group::nuc;
 criterion_main!(nuc);

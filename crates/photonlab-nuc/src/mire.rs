@@ -267,6 +267,10 @@ pub(crate) struct SortedLines {
     lookup: Vec<u32>,
 }
 
+/// What sorting a block of lines yields: its tie groups, the number of groups of each line,
+/// and the rank of every position (`ranks[q * len + p]`).
+type SortedBlock = (Vec<(u32, u32)>, Vec<usize>, Vec<u32>);
+
 /// Lines per parallel task.
 const LINES_PER_TASK: usize = 16;
 
@@ -278,7 +282,7 @@ impl SortedLines {
         let mut sorted = vec![0.0f32; nl * nr];
         // The sort of each line (the expensive part) does not depend on s; one parallel loop
         // over blocks of lines, each returning its tie groups and (position, rank) pairs.
-        let per_task: Vec<(Vec<(u32, u32)>, Vec<usize>, Vec<u32>)> = sorted
+        let per_task: Vec<SortedBlock> = sorted
             .par_chunks_mut(nr * LINES_PER_TASK)
             .enumerate()
             .map(|(t, chunk)| {

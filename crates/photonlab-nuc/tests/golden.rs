@@ -1,6 +1,7 @@
 //! Golden test: automatic MIRE on the bundled FLIR T420 raw frame (real column stripes).
 //! `REGENERATE=1 cargo test -p photonlab-nuc --test golden` rewrites the golden files after an
 //! intended change; review the new `tests/golden/flir_t420_mire.png` before committing it.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_core::io::{read_image, write_image};
 use photonlab_core::SampleFormat;

@@ -1,6 +1,7 @@
 //! Invariants of MIRE and ADMIRE (proptest): constants and s = 0 are the identity, ties make
 //! the result independent of pixel order, rows are transposed columns, and results do not
 //! depend on the number of threads.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_core::Image;
 use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, Axis, DctConfig, MireConfig, Scale};

@@ -2,6 +2,7 @@
 //! MIRE and ADMIRE bring RMSE^CI well below the corrupted input and below both baselines;
 //! with noticeable noise (σ = 6) ADMIRE beats MIRE on average; a clean image is left alone;
 //! the noise estimator is accurate on images with known σ.
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_core::io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
