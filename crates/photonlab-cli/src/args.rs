@@ -36,6 +36,10 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// RMSE, PSNR and contrast-invariant RMSE^CI / PSNR^CI between two images.
     Metrics(crate::commands::metrics::MetricsArgs),
+    /// Estimate the velocity from a coded image (thesis VIII §4).
+    EstimateVelocity(crate::commands::estimate::EstimateArgs),
+    /// Deblur a coded image, estimating the velocity if asked.
+    Deblur(crate::commands::estimate::DeblurArgs),
 }
 
 // ---- flutter shutter: code, snr, snapshot, mip-camera (issue 2) ----

@@ -4,6 +4,8 @@
 
 #[path = "cli/cli_support.rs"]
 mod cli_support;
+#[path = "cli/estimate.rs"]
+mod estimate;
 #[path = "cli/flutter.rs"]
 mod flutter;
 #[path = "cli/nuc.rs"]

@@ -1,11 +1,13 @@
 //! The camera simulator on the bundled 512x512 camera image: numerical (Agrawal and random
 //! codes) and analog shutters, v = 1, Δt = 1, SNR 100, mirror boundary (no file IO; the
-//! CLI's end-to-end time with PNG IO is measured with hyperfine, see the README).
+//! CLI's end-to-end time with PNG IO is measured with hyperfine, see the README), and the
+//! velocity estimation on its acquisition.
 #![allow(missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use photonlab_core::io::read_image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
+use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
 use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};
 use photonlab_flutter::{BuiltinCode, ShutterKind};
 use std::path::Path;
@@ -42,5 +44,32 @@ fn bench_simulate(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_simulate);
+fn bench_estimate(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images/camera.png");
+    let u = read_image(&path).expect("bundled camera image").image;
+    let cfg = SimulationConfig {
+        code: BuiltinCode::Agrawal.code(1.0).expect("built-in code"),
+        velocity: 1.3,
+        kind: ShutterKind::Numerical,
+        snr: 100.0,
+        seed: 1,
+        direction: Direction::Rows,
+        boundary: Boundary::Mirror,
+        filter: Filter::Inverse,
+        margin: None,
+        interior: None,
+    };
+    let sim = simulate(&u, &cfg).expect("simulation");
+    let mut group = c.benchmark_group("estimate velocity 512x512 agrawal");
+    group.sample_size(20);
+    group.bench_function("range 0.1:3", |b| {
+        b.iter(|| {
+            estimate_velocity(&sim.acquired, &cfg.code, EstimateOptions::default())
+                .expect("estimate")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_simulate, bench_estimate);
 criterion_main!(benches);

@@ -5,7 +5,9 @@
 //! ([`spectrum`], III.18), the SNR of the deconvolved image for numerical and analog
 //! shutters ([`snr`], Thm III.1.3, IV.1.2), the best snapshot ([`snapshot`], Thm V.1.2),
 //! the discretisation of a continuous design ([`discretize`], Thm III.2.1) and the
-//! motion-invariant camera ([`mip`], Thm V.2.1).
+//! motion-invariant camera ([`mip`], Thm V.2.1), optimal codes for a velocity density
+//! ([`density`], [`design`], ch. VII; hardware-feasible ones in [`constrained`]) and the
+//! reverse engineering of a code into its density ([`reverse`], Algorithm 1).
 //!
 //! Units: positions in pixels, velocities in pixels per unit time, `Δt` in that time unit;
 //! the landscape is band-limited to `[-π, π]`.
@@ -14,19 +16,31 @@
 #![deny(missing_docs)]
 
 pub mod code;
+pub mod constrained;
 pub mod deconvolve;
+pub mod density;
+pub mod design;
 pub mod discretize;
 pub mod error;
+pub mod estimate;
 pub mod mip;
+pub mod reverse;
 pub mod simulate;
 pub mod snapshot;
 pub mod snr;
 pub mod spectrum;
 
 pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
+pub use constrained::{ConstrainedDesign, ExpectedNoiseModel};
+pub use density::{DensityKind, VelocityDensity};
+pub use design::{
+    best_snapshot_on_average, design, evaluate, numerical_code, Constraint, Design, DesignConfig,
+    Performance, SnapshotOnAverage,
+};
 pub use discretize::{discretize, sinc_code, SlotPhase};
 pub use error::{FlutterError, Result};
 pub use mip::{mip_camera_report, MipCamera, MipReport};
+pub use reverse::{reverse_engineer, ReverseEngineered};
 pub use snapshot::{best_snapshot, BestSnapshot};
 pub use snr::{gain_vs_best_snapshot, noise_integral, snr_report, ShutterKind, SnrReport};
 pub use spectrum::{abs_alpha_hat, alpha_hat, invertibility, Invertibility};

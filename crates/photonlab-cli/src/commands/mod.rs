@@ -5,6 +5,7 @@ use crate::error::CliResult;
 
 pub mod code;
 pub mod denoise;
+pub mod estimate;
 pub mod metrics;
 pub mod mip_camera;
 pub mod nuc;
@@ -23,5 +24,7 @@ pub fn run(command: Command) -> CliResult {
         Command::Denoise(a) => denoise::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Metrics(a) => metrics::run(a),
+        Command::EstimateVelocity(a) => estimate::run_estimate(a),
+        Command::Deblur(a) => estimate::run_deblur(a),
     }
 }

@@ -227,8 +227,8 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let Some(sim) = first else {
         return Err(CliError::usage("--runs must be at least 1"));
     };
-    // acquired.png: divided by ∫α = ΔtΣα_k so it reads like the landscape; stretched when
-    // the code integrates to (nearly) zero.
+    // acquired.png / acquired.tiff: divided by ∫α = ΔtΣα_k so it reads like the landscape;
+    // stretched when the code integrates to (nearly) zero.
     let integral: f64 = named.code.coeffs().iter().sum::<f64>() * named.code.dt();
     let acquired_view = if integral.abs() > 1e-6 * named.code.l1_norm() {
         let k = (1.0 / integral) as f32;
@@ -238,6 +238,12 @@ pub fn run(a: SimulateArgs) -> CliResult {
         sim.acquired.stretched_to_u8_range()
     };
     write_image(&out.path("acquired.png"), &acquired_view, SampleFormat::U8)?;
+    // The same, unquantised: the input `photonlab deblur` and `estimate-velocity` expect.
+    write_image(
+        &out.path("acquired.tiff"),
+        &acquired_view,
+        SampleFormat::F32,
+    )?;
     write_image(&out.path("restored.png"), &sim.restored, SampleFormat::U8)?;
     let residual = Image::new(
         sim.restored.width(),
