@@ -347,11 +347,10 @@ mod tests {
         let mut c2 = c.clone();
         c2.velocity = e.velocity;
         let restored = crate::deconvolve::deconvolve_rows(
-            &sim.acquired
+            sim.acquired
                 .crop(sim.margin, 0, u.width() - 2 * sim.margin, u.height())
                 .unwrap()
-                .plane(0)
-                .to_vec(),
+                .plane(0),
             u.width() - 2 * sim.margin,
             &c.code,
             e.velocity,
