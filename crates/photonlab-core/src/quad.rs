@@ -101,7 +101,10 @@ fn gk15(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
     let mut gauss = fc * WG[3];
     // Nodes are kept strictly inside (a, b): on tiny intervals next to an end singularity
     // c ± x may round onto the end point itself.
-    let inside = |x: f64| x.clamp(a.next_up(), b.next_down());
+    // An interval one or two ulps wide has no point strictly inside but its centre: use it
+    // (clamp would panic with lo > hi).
+    let (lo, hi) = (a.next_up(), b.next_down());
+    let inside = |x: f64| if lo <= hi { x.clamp(lo, hi) } else { c };
     for j in 0..7 {
         let x = h * XGK[j];
         let s = f(inside(c - x)) + f(inside(c + x));

@@ -1,0 +1,927 @@
+//! Hardware-feasible optimal codes (beyond the thesis): analog codes `α_k ∈ [0, 1]` with the
+//! analog noise `‖α‖₁` (Thm IV.1.2) and binary codes `α_k ∈ {0, 1}` (Agrawal-type shutters).
+//!
+//! Both minimise the expected noise (VII.1) directly, at the numerical design's time step
+//! (same exposure budget `L Δt`):
+//!
+//! `J(α) = ∫ ρ(v) N(α, v) dv = ‖α‖² [ ∫ w(ζ) / |α̂(ζ)|² dζ + 2π ρ({0}) / |α̂(0)|² ]`
+//!
+//! (Fubini, as in (VII.1); `‖α‖² = ‖α‖₁` analog, `‖α‖₂²` numerical/binary). For the search
+//! the `ζ` integral is a fixed composite Gauss–Legendre rule ([`ExpectedNoiseModel`], about
+//! 20 nodes per oscillation of `α̂`, split where `w` jumps, graded at the log singularity of
+//! `w` at 0), so that `J` and its gradient cost `O(L M)` and a bit flip `O(M)`. Every
+//! candidate is then re-evaluated with the adaptive quadrature of [`crate::design::evaluate`],
+//! and the reported code is the best by that accurate value, so a code can never look good
+//! only because the search grid missed a near-zero of `α̂`.
+//!
+//! - Analog: spectral projected gradient (Barzilai–Borwein steps, Armijo backtracking along
+//!   the projection onto `[0, 1]^L`) from the numerical optimum's projection `clip(α, 0, 1)`
+//!   and from seeded random starts.
+//! - Binary: best-improvement bit flips, then first-improvement swaps (one slot closed, one
+//!   opened), from the best thresholding of the numerical optimum, the Agrawal code (when
+//!   `L = 52`) and seeded random starts. Compared with the Agrawal code at the same exposure
+//!   budget and with the best of 1000 random codes with as many open slots.
+//!
+//! Deterministic: random starts and baselines draw from ChaCha8 streams keyed by the seed and
+//! the start's index ([`photonlab_core::poisson::chunk_rng`]), never by a thread.
+
+use crate::code::{BuiltinCode, Code, THESIS_CODE_LEN};
+use crate::density::VelocityDensity;
+use crate::design::{evaluate, Reference, SnapshotOnAverage};
+use crate::error::{FlutterError, Result};
+use crate::snr::ShutterKind;
+use crate::spectrum::sinc;
+use photonlab_core::poisson::chunk_rng;
+use rand::Rng;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// The number of random codes of the binary baseline.
+pub const RANDOM_BASELINE_TRIALS: usize = 1000;
+
+const GL_ORDER: usize = 10;
+
+/// Gauss–Legendre nodes and weights on `[-1, 1]` (Newton on `P_n`).
+pub(crate) fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n {
+        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let pn = if n == 0 { 1.0 } else { p1 };
+            let pn1 = if n == 1 { 1.0 } else { p0 };
+            dp = n as f64 * (z * pn - pn1) / (z * z - 1.0);
+            let dz = pn / dp;
+            z -= dz;
+            if dz.abs() < 1e-16 {
+                break;
+            }
+        }
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+    (x, w)
+}
+
+/// The expected noise `J(α)` (module docs) of codes of a given length and time step, on a
+/// fixed quadrature rule: fast values, gradients and bit flips for the optimisers.
+#[derive(Clone, Debug)]
+pub struct ExpectedNoiseModel {
+    len: usize,
+    dt: f64,
+    /// `g_m`: `∫ w/|α̂|² ≈ Σ_m g_m / |P(x_m)|²`.
+    weights: Vec<f64>,
+    /// `cos(k x_m)`, slot-major: `[k * M + m]`.
+    cos: Vec<f64>,
+    /// `sin(k x_m)`, slot-major.
+    sin: Vec<f64>,
+    /// `2π ρ({0}) / Δt²`, the coefficient of `1 / (Σα)²`.
+    atom0: f64,
+}
+
+impl ExpectedNoiseModel {
+    /// The model for `density`, codes of `len` slots of `dt`.
+    pub fn new(density: &VelocityDensity, len: usize, dt: f64) -> Result<Self> {
+        if len == 0 || !(dt.is_finite() && dt > 0.0) {
+            return Err(FlutterError::param(
+                "length",
+                format!("need a positive length and time step, got {len} and {dt}"),
+            ));
+        }
+        // x = ζΔt on [0, π v_max Δt]; P(x) = Σ α_k e^{-ikx} oscillates with period ≥ 2π/L.
+        let top = PI * density.v_max() * dt;
+        let h = (PI / len as f64).min(top / 8.0);
+        let mut breaks = vec![0.0, top];
+        breaks.extend(
+            density
+                .w_breaks()
+                .iter()
+                .map(|b| b * dt)
+                .filter(|&b| b < top),
+        );
+        if !density.is_atomic() {
+            // Grade towards the log singularity of w at 0.
+            breaks.extend((1..=24).map(|j| h * 0.5f64.powi(j)).filter(|&b| b < top));
+            breaks.push(h.min(top));
+        }
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
+        let (gx, gw) = gauss_legendre(GL_ORDER);
+        let mut xs = Vec::new();
+        let mut ws = Vec::new();
+        for p in breaks.windows(2) {
+            let (a, b) = (p[0], p[1]);
+            if b <= a {
+                continue;
+            }
+            let n = ((b - a) / h).ceil().max(1.0) as usize;
+            let step = (b - a) / n as f64;
+            for i in 0..n {
+                let lo = a + i as f64 * step;
+                for (x, w) in gx.iter().zip(&gw) {
+                    xs.push(lo + 0.5 * step * (x + 1.0));
+                    ws.push(0.5 * step * w);
+                }
+            }
+        }
+        let m = xs.len();
+        let mut weights = Vec::with_capacity(m);
+        for (&x, &w) in xs.iter().zip(&ws) {
+            // 2 ∫_0^X w(x/Δt) / (Δt² sinc²(x/2π) |P(x)|²) dx/Δt
+            let s = sinc(x / (2.0 * PI));
+            weights.push(2.0 * w * density.w(x / dt) / (dt.powi(3) * s * s));
+        }
+        let mut cos = vec![0.0; m * len];
+        let mut sin = vec![0.0; m * len];
+        for k in 0..len {
+            for (i, &x) in xs.iter().enumerate() {
+                let (s, c) = (k as f64 * x).sin_cos();
+                cos[k * m + i] = c;
+                sin[k * m + i] = s;
+            }
+        }
+        Ok(ExpectedNoiseModel {
+            len,
+            dt,
+            weights,
+            cos,
+            sin,
+            atom0: density.w_atom_at_zero() / (dt * dt),
+        })
+    }
+
+    /// The code length `L`.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false (a model has at least one slot).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The number of quadrature nodes.
+    pub fn nodes(&self) -> usize {
+        self.weights.len()
+    }
+
+    fn trig(&self, coeffs: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let m = self.weights.len();
+        let mut c = vec![0.0; m];
+        let mut s = vec![0.0; m];
+        for (k, &a) in coeffs.iter().enumerate().take(self.len) {
+            if a == 0.0 {
+                continue;
+            }
+            let (ck, sk) = (&self.cos[k * m..(k + 1) * m], &self.sin[k * m..(k + 1) * m]);
+            for i in 0..m {
+                c[i] += a * ck[i];
+                s[i] += a * sk[i];
+            }
+        }
+        (c, s)
+    }
+
+    fn noise_norm(&self, coeffs: &[f64], kind: ShutterKind) -> f64 {
+        match kind {
+            ShutterKind::Numerical => self.dt * coeffs.iter().map(|a| a * a).sum::<f64>(),
+            ShutterKind::Analog => self.dt * coeffs.iter().map(|a| a.abs()).sum::<f64>(),
+        }
+    }
+
+    fn band_term(&self, c: &[f64], s: &[f64], sum: f64) -> f64 {
+        let mut b: f64 = self
+            .weights
+            .iter()
+            .zip(c.iter().zip(s))
+            .map(|(g, (c, s))| g / (c * c + s * s))
+            .sum();
+        if self.atom0 > 0.0 {
+            b += self.atom0 / (sum * sum);
+        }
+        b
+    }
+
+    /// `J(α)` (∞ when `α̂` vanishes at a node).
+    pub fn value(&self, coeffs: &[f64], kind: ShutterKind) -> f64 {
+        let (c, s) = self.trig(coeffs);
+        let sum: f64 = coeffs.iter().sum();
+        let v = self.noise_norm(coeffs, kind) * self.band_term(&c, &s, sum);
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            v
+        }
+    }
+
+    /// `J(α)` and its gradient (analog: for `α ≥ 0`, where `‖α‖₁ = Δt Σ α_k`).
+    pub fn value_and_gradient(&self, coeffs: &[f64], kind: ShutterKind, grad: &mut [f64]) -> f64 {
+        let m = self.weights.len();
+        let (c, s) = self.trig(coeffs);
+        let sum: f64 = coeffs.iter().sum();
+        let a = self.noise_norm(coeffs, kind);
+        let b = self.band_term(&c, &s, sum);
+        // ∂B/∂α_k = -Σ_m 2 g_m (C_m cos(k x_m) + S_m sin(k x_m)) / |P_m|⁴ - 2 atom0 / (Σα)³
+        let hc: Vec<f64> = (0..m)
+            .map(|i| {
+                let p2 = c[i] * c[i] + s[i] * s[i];
+                -2.0 * self.weights[i] * c[i] / (p2 * p2)
+            })
+            .collect();
+        let hs: Vec<f64> = (0..m)
+            .map(|i| {
+                let p2 = c[i] * c[i] + s[i] * s[i];
+                -2.0 * self.weights[i] * s[i] / (p2 * p2)
+            })
+            .collect();
+        let atom = if self.atom0 > 0.0 {
+            -2.0 * self.atom0 / sum.powi(3)
+        } else {
+            0.0
+        };
+        for (k, g) in grad.iter_mut().enumerate().take(self.len) {
+            let (ck, sk) = (&self.cos[k * m..(k + 1) * m], &self.sin[k * m..(k + 1) * m]);
+            let db: f64 = (0..m).map(|i| hc[i] * ck[i] + hs[i] * sk[i]).sum::<f64>() + atom;
+            let da = match kind {
+                ShutterKind::Numerical => 2.0 * self.dt * coeffs[k],
+                ShutterKind::Analog => self.dt * coeffs[k].signum(),
+            };
+            *g = da * b + a * db;
+        }
+        let v = a * b;
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            v
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Analog codes
+// ---------------------------------------------------------------------------------------
+
+/// The numerical optimum's projection onto analog codes: `clip(α/max α, 0, 1)`.
+pub fn analog_projection(numerical: &Code) -> Result<Code> {
+    let max = numerical
+        .coeffs()
+        .iter()
+        .fold(f64::NEG_INFINITY, |m, &a| m.max(a));
+    if !(max > 0.0) {
+        return Err(FlutterError::invalid_code(
+            "the numerical code has no positive tap: its analog projection is zero",
+        ));
+    }
+    Code::new(
+        numerical
+            .coeffs()
+            .iter()
+            .map(|a| (a / max).clamp(0.0, 1.0))
+            .collect(),
+        numerical.dt(),
+    )
+}
+
+/// Spectral projected gradient on `[0, 1]^L` for the analog `J`, from `x0`.
+pub fn optimise_analog(model: &ExpectedNoiseModel, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64) {
+    let kind = ShutterKind::Analog;
+    let n = model.len();
+    let mut x: Vec<f64> = x0.iter().map(|a| a.clamp(0.0, 1.0)).collect();
+    let mut g = vec![0.0; n];
+    let mut f = model.value_and_gradient(&x, kind, &mut g);
+    if !f.is_finite() {
+        return (x, f);
+    }
+    let proj_step = |x: &[f64], g: &[f64], lambda: f64| -> Vec<f64> {
+        x.iter()
+            .zip(g)
+            .map(|(xi, gi)| (xi - lambda * gi).clamp(0.0, 1.0) - xi)
+            .collect()
+    };
+    let d0 = proj_step(&x, &g, 1.0);
+    let d0n = d0.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
+    let mut lambda = if d0n > 0.0 {
+        (1.0 / d0n).clamp(1e-20, 1e20)
+    } else {
+        1.0
+    };
+    let mut stall = 0;
+    let mut gn = vec![0.0; n];
+    for _ in 0..max_iter {
+        let d = proj_step(&x, &g, lambda);
+        let dn = d.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
+        if dn < 1e-12 {
+            break;
+        }
+        let gd: f64 = g.iter().zip(&d).map(|(a, b)| a * b).sum();
+        let mut t = 1.0;
+        let mut accepted = None;
+        while t > 1e-14 {
+            let xn: Vec<f64> = x
+                .iter()
+                .zip(&d)
+                .map(|(a, b)| (a + t * b).clamp(0.0, 1.0))
+                .collect();
+            let fnew = model.value_and_gradient(&xn, kind, &mut gn);
+            if fnew.is_finite() && fnew <= f + 1e-4 * t * gd {
+                accepted = Some((xn, fnew));
+                break;
+            }
+            t *= 0.5;
+        }
+        let Some((xn, fnew)) = accepted else { break };
+        let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
+        let sy: f64 = s
+            .iter()
+            .zip(gn.iter().zip(&g))
+            .map(|(s, (a, b))| s * (a - b))
+            .sum();
+        let ss: f64 = s.iter().map(|s| s * s).sum();
+        lambda = if sy > 0.0 {
+            (ss / sy).clamp(1e-20, 1e20)
+        } else {
+            1e20
+        };
+        if f - fnew <= 1e-12 * f.abs() {
+            stall += 1;
+        } else {
+            stall = 0;
+        }
+        x = xn;
+        f = fnew;
+        std::mem::swap(&mut g, &mut gn);
+        if stall >= 5 {
+            break;
+        }
+    }
+    (x, f)
+}
+
+/// A constrained design: the code, the projection it started from, baselines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstrainedDesign {
+    /// The best code found (by the accurate expected noise).
+    pub code: Code,
+    /// The numerical optimum's projection onto the constraint.
+    pub projection: Reference,
+    /// Binary: the Agrawal code and the best random code; analog: empty.
+    pub baselines: Vec<Reference>,
+}
+
+fn accurate(
+    name: &str,
+    code: Code,
+    kind: ShutterKind,
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+) -> Result<Reference> {
+    let performance = evaluate(&code, kind, density, snapshot)?;
+    Ok(Reference {
+        name: name.to_string(),
+        code,
+        performance,
+    })
+}
+
+fn best_accurate(candidates: Vec<Reference>) -> Result<Reference> {
+    candidates
+        .into_iter()
+        .reduce(|a, b| {
+            if b.performance.expected_noise < a.performance.expected_noise {
+                b
+            } else {
+                a
+            }
+        })
+        .ok_or_else(|| FlutterError::invalid_code("no candidate code"))
+}
+
+/// The optimal analog code (module docs), never worse than the projection.
+pub fn design_analog(
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+    numerical: &Code,
+    seed: u64,
+) -> Result<ConstrainedDesign> {
+    let kind = ShutterKind::Analog;
+    let (len, dt) = (numerical.len(), numerical.dt());
+    let model = ExpectedNoiseModel::new(density, len, dt)?;
+    let projection = analog_projection(numerical)?;
+    let mut starts = vec![projection.coeffs().to_vec()];
+    for i in 0..3u64 {
+        let mut rng = chunk_rng(seed, i);
+        starts.push((0..len).map(|_| rng.random_range(0.0..1.0)).collect());
+    }
+    let mut runs: Vec<(Vec<f64>, f64)> = starts
+        .par_iter()
+        .map(|x0| optimise_analog(&model, x0, 400))
+        .collect();
+    // The two best by the search model, re-evaluated accurately with the projection.
+    runs.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let proj_ref = accurate(
+        "projection of the numerical optimum",
+        projection,
+        kind,
+        density,
+        snapshot,
+    )?;
+    let mut candidates = vec![proj_ref.clone()];
+    for (x, f) in runs.into_iter().take(2) {
+        if f.is_finite() && x.iter().any(|&a| a > 0.0) {
+            candidates.push(accurate(
+                "analog",
+                Code::new(x, dt)?,
+                kind,
+                density,
+                snapshot,
+            )?);
+        }
+    }
+    let best = best_accurate(candidates)?;
+    Ok(ConstrainedDesign {
+        code: best.code,
+        projection: proj_ref,
+        baselines: Vec::new(),
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Binary codes
+// ---------------------------------------------------------------------------------------
+
+struct BinaryState<'a> {
+    model: &'a ExpectedNoiseModel,
+    bits: Vec<bool>,
+    c: Vec<f64>,
+    s: Vec<f64>,
+    open: usize,
+    value: f64,
+}
+
+impl<'a> BinaryState<'a> {
+    fn new(model: &'a ExpectedNoiseModel, bits: Vec<bool>) -> Self {
+        let coeffs: Vec<f64> = bits.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
+        let (c, s) = model.trig(&coeffs);
+        let open = bits.iter().filter(|&&b| b).count();
+        let mut st = BinaryState {
+            model,
+            bits,
+            c,
+            s,
+            open,
+            value: f64::INFINITY,
+        };
+        st.value = st.objective_with(&[], &[]);
+        st
+    }
+
+    /// `J` after adding the slot columns `add` and removing `remove` (`‖α‖₂² = Δt · open`).
+    fn objective_with(&self, add: &[usize], remove: &[usize]) -> f64 {
+        let model = self.model;
+        let m = model.weights.len();
+        let open = self.open + add.len() - remove.len();
+        if open == 0 {
+            return f64::INFINITY;
+        }
+        let mut b = 0.0;
+        for i in 0..m {
+            let (mut c, mut s) = (self.c[i], self.s[i]);
+            for &k in add {
+                c += model.cos[k * m + i];
+                s += model.sin[k * m + i];
+            }
+            for &k in remove {
+                c -= model.cos[k * m + i];
+                s -= model.sin[k * m + i];
+            }
+            b += model.weights[i] / (c * c + s * s);
+        }
+        if model.atom0 > 0.0 {
+            b += model.atom0 / (open * open) as f64;
+        }
+        let v = model.dt * open as f64 * b;
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            v
+        }
+    }
+
+    fn apply(&mut self, add: &[usize], remove: &[usize], value: f64) {
+        let m = self.model.weights.len();
+        for &k in add {
+            self.bits[k] = true;
+            for i in 0..m {
+                self.c[i] += self.model.cos[k * m + i];
+                self.s[i] += self.model.sin[k * m + i];
+            }
+        }
+        for &k in remove {
+            self.bits[k] = false;
+            for i in 0..m {
+                self.c[i] -= self.model.cos[k * m + i];
+                self.s[i] -= self.model.sin[k * m + i];
+            }
+        }
+        self.open = self.open + add.len() - remove.len();
+        self.value = value;
+    }
+
+    /// Best-improvement flips, then first-improvement swaps, until a local minimum.
+    fn descend(&mut self) {
+        let len = self.bits.len();
+        for _ in 0..(40 * len) {
+            let tol = 1e-12 * self.value.abs().min(1e300);
+            let mut best: Option<(usize, f64)> = None;
+            for k in 0..len {
+                let v = if self.bits[k] {
+                    self.objective_with(&[], &[k])
+                } else {
+                    self.objective_with(&[k], &[])
+                };
+                if v < self.value - tol && best.is_none_or(|b| v < b.1) {
+                    best = Some((k, v));
+                }
+            }
+            if let Some((k, v)) = best {
+                if self.bits[k] {
+                    self.apply(&[], &[k], v);
+                } else {
+                    self.apply(&[k], &[], v);
+                }
+                continue;
+            }
+            let mut swapped = false;
+            'outer: for i in 0..len {
+                if !self.bits[i] {
+                    continue;
+                }
+                for j in 0..len {
+                    if self.bits[j] {
+                        continue;
+                    }
+                    let v = self.objective_with(&[j], &[i]);
+                    if v < self.value - tol {
+                        self.apply(&[j], &[i], v);
+                        swapped = true;
+                        break 'outer;
+                    }
+                }
+            }
+            if !swapped {
+                break;
+            }
+        }
+    }
+}
+
+fn bits_to_code(bits: &[bool], dt: f64) -> Result<Code> {
+    Code::new(
+        bits.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect(),
+        dt,
+    )
+}
+
+/// The best thresholding `1_{α_k ≥ τ}` of the numerical optimum (by the search model): its
+/// projection onto binary codes.
+pub fn binary_projection(model: &ExpectedNoiseModel, numerical: &Code) -> Result<Vec<bool>> {
+    let mut taus: Vec<f64> = numerical
+        .coeffs()
+        .iter()
+        .copied()
+        .filter(|&a| a > 0.0)
+        .collect();
+    taus.sort_by(f64::total_cmp);
+    taus.dedup();
+    let best = taus
+        .iter()
+        .map(|&t| {
+            let bits: Vec<bool> = numerical.coeffs().iter().map(|&a| a >= t).collect();
+            let v = BinaryState::new(model, bits.clone()).value;
+            (bits, v)
+        })
+        .reduce(|a, b| if b.1 < a.1 { b } else { a });
+    best.map(|b| b.0).ok_or_else(|| {
+        FlutterError::invalid_code("the numerical code has no positive tap: no binary projection")
+    })
+}
+
+/// The Agrawal code at the exposure budget `L Δt` (52 slots of `L Δt / 52`).
+pub fn agrawal_at_budget(len: usize, dt: f64) -> Result<Code> {
+    BuiltinCode::Agrawal.code(len as f64 * dt / THESIS_CODE_LEN as f64)
+}
+
+/// The best (by the search model) of `trials` random binary codes with `open` open slots,
+/// code `i` drawn from stream `(seed, 1_000_000 + i)`.
+pub fn best_random_binary(
+    model: &ExpectedNoiseModel,
+    open: usize,
+    trials: usize,
+    seed: u64,
+) -> Vec<bool> {
+    let len = model.len();
+    let open = open.clamp(1, len);
+    let (bits, _) = (0..trials)
+        .into_par_iter()
+        .map(|i| {
+            let mut rng = chunk_rng(seed, 1_000_000 + i as u64);
+            let mut idx: Vec<usize> = (0..len).collect();
+            for j in 0..open {
+                let r = rng.random_range(j..len);
+                idx.swap(j, r);
+            }
+            let mut bits = vec![false; len];
+            for &k in &idx[..open] {
+                bits[k] = true;
+            }
+            let v = BinaryState::new(model, bits.clone()).value;
+            (bits, v)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold((Vec::new(), f64::INFINITY), |a, b| {
+            if b.1 < a.1 || a.0.is_empty() {
+                b
+            } else {
+                a
+            }
+        });
+    bits
+}
+
+/// The optimal binary code (module docs): at least as good (accurate expected noise) as the
+/// projection, as the Agrawal code when `L = 52`, and as the best random code with as many
+/// open slots (reported in `baselines`).
+pub fn design_binary(
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+    numerical: &Code,
+    seed: u64,
+) -> Result<ConstrainedDesign> {
+    let kind = ShutterKind::Numerical;
+    let (len, dt) = (numerical.len(), numerical.dt());
+    let model = ExpectedNoiseModel::new(density, len, dt)?;
+    let proj_bits = binary_projection(&model, numerical)?;
+    let mut starts = vec![proj_bits.clone()];
+    if len == THESIS_CODE_LEN {
+        starts.push(
+            BuiltinCode::Agrawal
+                .coeffs()?
+                .iter()
+                .map(|&a| a > 0.5)
+                .collect(),
+        );
+    }
+    for i in 0..12u64 {
+        let mut rng = chunk_rng(seed, i);
+        let p: f64 = rng.random_range(0.2..0.8);
+        let mut bits: Vec<bool> = (0..len).map(|_| rng.random_bool(p)).collect();
+        if !bits.iter().any(|&b| b) {
+            bits[len / 2] = true;
+        }
+        starts.push(bits);
+    }
+    let descend = |bits: Vec<bool>| {
+        let mut st = BinaryState::new(&model, bits);
+        st.descend();
+        (st.bits, st.value)
+    };
+    let mut runs: Vec<(Vec<bool>, f64)> = starts.into_par_iter().map(descend).collect();
+    runs.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let proj_ref = accurate(
+        "projection of the numerical optimum",
+        bits_to_code(&proj_bits, dt)?,
+        kind,
+        density,
+        snapshot,
+    )?;
+    let mut candidates = vec![proj_ref.clone()];
+    for (bits, _) in runs.into_iter().take(3) {
+        candidates.push(accurate(
+            "binary",
+            bits_to_code(&bits, dt)?,
+            kind,
+            density,
+            snapshot,
+        )?);
+    }
+    let mut best = best_accurate(candidates)?;
+    let agrawal = accurate(
+        "agrawal (52 slots, same exposure budget)",
+        agrawal_at_budget(len, dt)?,
+        kind,
+        density,
+        snapshot,
+    )?;
+    // The random baseline has as many open slots as the result; if it were better, polish it
+    // and compare again with a baseline for the new number of open slots.
+    let mut random = None;
+    for _round in 0..3 {
+        let open = best.code.coeffs().iter().filter(|&&a| a > 0.5).count();
+        let rb = best_random_binary(&model, open, RANDOM_BASELINE_TRIALS, seed);
+        let r = accurate(
+            &format!("best of {RANDOM_BASELINE_TRIALS} random codes with {open} open slots"),
+            bits_to_code(&rb, dt)?,
+            kind,
+            density,
+            snapshot,
+        )?;
+        if r.performance.expected_noise < best.performance.expected_noise {
+            let (bits, _) = descend(rb);
+            best = best_accurate(vec![
+                best,
+                accurate("binary", bits_to_code(&bits, dt)?, kind, density, snapshot)?,
+                r.clone(),
+            ])?;
+            random = Some(r);
+            continue;
+        }
+        random = Some(r);
+        break;
+    }
+    let mut baselines = vec![agrawal];
+    baselines.extend(random);
+    Ok(ConstrainedDesign {
+        code: best.code,
+        projection: proj_ref,
+        baselines,
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::design::{
+        best_snapshot_on_average, design, design_time_step, numerical_code, Constraint,
+        DesignConfig,
+    };
+    use proptest::prelude::*;
+
+    #[test]
+    fn gauss_legendre_is_exact_for_polynomials() {
+        let (x, w) = gauss_legendre(GL_ORDER);
+        for p in 0..(2 * GL_ORDER) {
+            let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p as i32)).sum();
+            let exact = if p % 2 == 1 {
+                0.0
+            } else {
+                2.0 / (p as f64 + 1.0)
+            };
+            assert!((q - exact).abs() < 1e-14, "degree {p}: {q}");
+        }
+    }
+
+    fn setup(
+        d: &VelocityDensity,
+        len: usize,
+        c: f64,
+    ) -> (SnapshotOnAverage, Code, ExpectedNoiseModel) {
+        let snap = best_snapshot_on_average(d).unwrap();
+        let dt = design_time_step(&snap, len, c).unwrap();
+        let code = numerical_code(d, len, dt).unwrap();
+        let model = ExpectedNoiseModel::new(d, len, dt).unwrap();
+        (snap, code, model)
+    }
+
+    #[test]
+    fn search_model_matches_the_accurate_expected_noise() {
+        for d in [
+            VelocityDensity::gaussian(0.25).unwrap(),
+            VelocityDensity::uniform(1.0).unwrap(),
+            VelocityDensity::trimodal(0.6, 2.0).unwrap(),
+            VelocityDensity::histogram(&[(0.3, 1.0), (0.7, 2.0), (-1.0, 1.0), (0.0, 0.5)]).unwrap(),
+        ] {
+            let (snap, code, model) = setup(&d, 52, 5.0);
+            let fast = model.value(code.coeffs(), ShutterKind::Numerical);
+            let exact = evaluate(&code, ShutterKind::Numerical, &d, &snap)
+                .unwrap()
+                .expected_noise;
+            assert!(
+                ((fast - exact) / exact).abs() < 1e-5,
+                "{}: {fast} vs {exact}",
+                d.label()
+            );
+            let agr = BuiltinCode::Agrawal.code(code.dt()).unwrap();
+            let fast = model.value(agr.coeffs(), ShutterKind::Analog);
+            let exact = evaluate(&agr, ShutterKind::Analog, &d, &snap)
+                .unwrap()
+                .expected_noise;
+            assert!(
+                ((fast - exact) / exact).abs() < 1e-4,
+                "{}: {fast} vs {exact}",
+                d.label()
+            );
+        }
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let d = VelocityDensity::gaussian(0.25).unwrap();
+        let (_, code, model) = setup(&d, 20, 3.0);
+        let x: Vec<f64> = analog_projection(&code)
+            .unwrap()
+            .coeffs()
+            .iter()
+            .map(|a| 0.2 + 0.6 * a)
+            .collect();
+        for kind in [ShutterKind::Numerical, ShutterKind::Analog] {
+            let mut g = vec![0.0; x.len()];
+            let f = model.value_and_gradient(&x, kind, &mut g);
+            assert!((f - model.value(&x, kind)).abs() < 1e-12 * f);
+            for k in [0, 7, 13, 19] {
+                let h = 1e-6;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[k] += h;
+                xm[k] -= h;
+                let fd = (model.value(&xp, kind) - model.value(&xm, kind)) / (2.0 * h);
+                assert!(
+                    (fd - g[k]).abs() < 1e-5 * g[k].abs().max(f),
+                    "{kind:?} {k}: {fd} vs {}",
+                    g[k]
+                );
+            }
+        }
+    }
+
+    fn constrained(d: &VelocityDensity, constraint: Constraint) -> crate::design::Design {
+        design(
+            d,
+            &DesignConfig {
+                length: 52,
+                exposure_factor: 5.0,
+                constraint,
+                seed: 7,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn analog_and_binary_designs_respect_constraints_and_beat_projections() {
+        for d in [
+            VelocityDensity::gaussian(0.25).unwrap(),
+            VelocityDensity::uniform(1.0).unwrap(),
+        ] {
+            let a = constrained(&d, Constraint::Analog);
+            assert!(a.code.is_analog());
+            let pa = a.projection.as_ref().unwrap();
+            assert!(a.performance.expected_noise <= pa.performance.expected_noise);
+            let b = constrained(&d, Constraint::Binary);
+            assert!(b.code.coeffs().iter().all(|&x| x == 0.0 || x == 1.0));
+            let pb = b.projection.as_ref().unwrap();
+            assert!(b.performance.expected_noise <= pb.performance.expected_noise);
+            // At least as good as Agrawal's code and the best of 1000 random codes.
+            assert_eq!(b.baselines.len(), 2);
+            for r in &b.baselines {
+                assert!(
+                    b.performance.expected_noise <= r.performance.expected_noise,
+                    "{}: {} vs {} {}",
+                    d.label(),
+                    b.performance.expected_noise,
+                    r.name,
+                    r.performance.expected_noise
+                );
+            }
+            // Thm IV.2.2 ordering on average: numerical ≥ analog in expected noise gain.
+            let n = constrained(&d, Constraint::Numerical);
+            assert!(n.performance.expected_noise <= a.performance.expected_noise * (1.0 + 1e-6));
+        }
+    }
+
+    #[test]
+    fn binary_design_is_deterministic() {
+        let d = VelocityDensity::uniform(1.0).unwrap();
+        let a = constrained(&d, Constraint::Binary);
+        let b = constrained(&d, Constraint::Binary);
+        assert_eq!(a.code, b.code);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(8))]
+
+        #[test]
+        fn binary_local_search_stays_binary_and_descends(bits in proptest::collection::vec(any::<bool>(), 16)) {
+            prop_assume!(bits.iter().any(|&b| b));
+            let d = VelocityDensity::gaussian(1.0).unwrap();
+            let snap = best_snapshot_on_average(&d).unwrap();
+            let dt = design_time_step(&snap, 16, 4.0).unwrap();
+            let model = ExpectedNoiseModel::new(&d, 16, dt).unwrap();
+            let mut st = BinaryState::new(&model, bits.clone());
+            let before = st.value;
+            st.descend();
+            prop_assert!(st.value <= before);
+            prop_assert_eq!(st.open, st.bits.iter().filter(|&&b| b).count());
+            let coeffs: Vec<f64> = st.bits.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect();
+            let direct = model.value(&coeffs, ShutterKind::Numerical);
+            prop_assert!((direct - st.value).abs() <= 1e-9 * direct.abs().max(1.0));
+        }
+    }
+}

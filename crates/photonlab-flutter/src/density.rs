@@ -1,0 +1,734 @@
+//! Velocity densities `ρ(v)` and the weight `w(ξ)` of the optimal code (thesis ch. VII §1).
+//!
+//! A density is an absolutely continuous part (a truncated Gaussian or a uniform law, with
+//! some mass) plus point masses (Dirac masses `m δ_{v_i}`). Every density here is even in
+//! effect: the noise of a real code at `-v` equals the one at `v` (`|α̂(-ξ)| = |α̂(ξ)|`),
+//! so only `|v|` matters for the design (proof of Thm VII.2.1).
+//!
+//! # Dirac masses in `w`
+//!
+//! (VII.2) `w(ξ) = ∫ ρ(v)/|v| 1_{|ξ| ≤ π|v|} dv`. A mass `m δ_{v_i}`, `v_i ≠ 0`, gives the box
+//! `m/|v_i| · 1_{|ξ| ≤ π|v_i|}` (integral `2πm`). A mass `m δ_0` (a still background) is the
+//! limit of the narrow boxes `m/(2ε) 1_{[-ε, ε]}`, whose weights
+//! `w_ε(ξ) = (m/ε) ln(πε/|ξ|) 1_{|ξ| < πε}` tend to the Dirac mass `2πm δ_0(ξ)`. It is kept
+//! as such ([`VelocityDensity::w_atom_at_zero`]) and enters the expected noise (VII.1)
+//! through `2πm ‖α‖² / |α̂(0)|²`, the `v → 0` limit of `N(α, v)`. Its fourth root, however,
+//! contributes nothing to the code of Cor VII.1.2: `∫ w_ε^{1/4} = O(ε^{3/4}) → 0`, so the
+//! numerical design of a density with a still part is the limit of the designs of the narrow
+//! boxes (checked in `design.rs` tests).
+
+use crate::error::{FlutterError, Result};
+use photonlab_core::quad::{integrate_with, QuadOptions};
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// The largest histogram file read (bytes).
+pub const MAX_HISTOGRAM_FILE_BYTES: u64 = 64 << 20;
+
+/// The largest number of histogram rows accepted.
+pub const MAX_HISTOGRAM_ROWS: usize = 1_000_000;
+
+/// Where a density came from (for reports).
+#[derive(Clone, Debug, PartialEq)]
+pub enum DensityKind {
+    /// `ρ(v) ∝ exp(-v²/2σ²)` on `|v| ≤ 4σ`.
+    Gaussian {
+        /// `σ` (pixels per unit time).
+        sigma: f64,
+    },
+    /// `ρ` uniform on `[-v_max, v_max]`.
+    Uniform {
+        /// `v_max` (pixels per unit time).
+        vmax: f64,
+    },
+    /// `p0 δ_0 + (1-p0)/2 (δ_S + δ_{-S})`.
+    Trimodal {
+        /// The still mass `p0`.
+        p0: f64,
+        /// The speed `S` of the moving objects.
+        speed: f64,
+    },
+    /// A known velocity `δ_S`.
+    Delta {
+        /// `S`.
+        speed: f64,
+    },
+    /// A user histogram: point masses `weight_i δ_{v_i}`, normalised.
+    Histogram {
+        /// The number of rows with a positive weight.
+        rows: usize,
+    },
+    /// A mixture built in code (tests).
+    Mixture,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Shape {
+    /// Truncated Gaussian on `[-4σ, 4σ]`; `norm = ∫_{-4}^{4} e^{-u²/2} du`.
+    Gaussian { sigma: f64, norm: f64 },
+    /// Uniform on `[-h, h]`.
+    Uniform { half_width: f64 },
+}
+
+impl Shape {
+    fn pdf(self, v: f64) -> f64 {
+        match self {
+            Shape::Gaussian { sigma, norm } => {
+                if v.abs() <= 4.0 * sigma {
+                    (-0.5 * (v / sigma).powi(2)).exp() / (sigma * norm)
+                } else {
+                    0.0
+                }
+            }
+            Shape::Uniform { half_width } => {
+                if v.abs() <= half_width {
+                    0.5 / half_width
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    fn support(self) -> f64 {
+        match self {
+            Shape::Gaussian { sigma, .. } => 4.0 * sigma,
+            Shape::Uniform { half_width } => half_width,
+        }
+    }
+
+    /// (VII.2) for the unit-mass shape, in closed form.
+    fn w(self, xi: f64) -> f64 {
+        let a = xi.abs() / PI;
+        if a >= self.support() {
+            return 0.0;
+        }
+        if a == 0.0 {
+            return f64::INFINITY;
+        }
+        match self {
+            // w = 2∫_a^{4σ} e^{-v²/2σ²}/(σ Z v) dv = (E1(a²/2σ²) - E1(8)) / (σ Z).
+            Shape::Gaussian { sigma, norm } => {
+                let t = 0.5 * (a / sigma).powi(2);
+                ((exp_integral_e1(t) - exp_integral_e1(8.0)) / (sigma * norm)).max(0.0)
+            }
+            // w = 2∫_a^h dv/(2h v) = ln(h/a)/h.
+            Shape::Uniform { half_width } => (half_width / a).ln() / half_width,
+        }
+    }
+
+    fn scaled(self, s: f64) -> Shape {
+        match self {
+            Shape::Gaussian { sigma, norm } => Shape::Gaussian {
+                sigma: sigma / s,
+                norm,
+            },
+            Shape::Uniform { half_width } => Shape::Uniform {
+                half_width: half_width / s,
+            },
+        }
+    }
+}
+
+/// The exponential integral `E1(x) = ∫_x^∞ e^{-t}/t dt`, `x > 0` (power series below 1,
+/// continued fraction above; relative accuracy ~1e-15).
+pub fn exp_integral_e1(x: f64) -> f64 {
+    const EULER: f64 = 0.577_215_664_901_532_860_606_512_090_082_402_431;
+    if x.is_nan() || x < 0.0 {
+        return f64::NAN;
+    }
+    if x == 0.0 {
+        return f64::INFINITY;
+    }
+    if x <= 1.0 {
+        // E1(x) = -γ - ln x - Σ_{k≥1} (-x)^k / (k k!)
+        let mut sum = 0.0;
+        let mut term = 1.0;
+        for k in 1..60 {
+            term *= -x / k as f64;
+            let add = term / k as f64;
+            sum += add;
+            if add.abs() < 1e-18 * sum.abs().max(1e-300) {
+                break;
+            }
+        }
+        -EULER - x.ln() - sum
+    } else {
+        // Modified Lentz for e^{-x} / (x + 1 - 1/(x + 3 - 4/(x + 5 - …))).
+        let tiny = 1e-300;
+        let mut b = x + 1.0;
+        let mut c = 1.0 / tiny;
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 1..200 {
+            let an = -((i * i) as f64);
+            b += 2.0;
+            d = 1.0 / (an * d + b);
+            c = b + an / c;
+            let del = c * d;
+            h *= del;
+            if (del - 1.0).abs() < 1e-16 {
+                break;
+            }
+        }
+        h * (-x).exp()
+    }
+}
+
+/// A probability density of velocities: an optional continuous part and point masses.
+///
+/// Invariants (checked by the constructors): total mass 1, some mass at a non-zero velocity,
+/// every parameter finite and positive where it must be.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocityDensity {
+    kind: DensityKind,
+    shape: Option<Shape>,
+    shape_mass: f64,
+    /// `(v_i, m_i)`, `m_i > 0`.
+    atoms: Vec<(f64, f64)>,
+}
+
+fn positive(name: &'static str, x: f64, what: &str) -> Result<()> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(FlutterError::param(
+            name,
+            format!("{what} must be a finite positive number, got {x}"),
+        ))
+    }
+}
+
+impl VelocityDensity {
+    /// `ρ(v) ∝ exp(-v²/2σ²)` truncated to `|v| ≤ 4σ` (`v_max = 4σ`).
+    pub fn gaussian(sigma: f64) -> Result<Self> {
+        positive("sigma", sigma, "the standard deviation sigma")?;
+        let norm = integrate_with(
+            |u| (-0.5 * u * u).exp(),
+            -4.0,
+            4.0,
+            QuadOptions {
+                rel_tol: 1e-15,
+                ..QuadOptions::default()
+            },
+        )?
+        .value;
+        Ok(VelocityDensity {
+            kind: DensityKind::Gaussian { sigma },
+            shape: Some(Shape::Gaussian { sigma, norm }),
+            shape_mass: 1.0,
+            atoms: Vec::new(),
+        })
+    }
+
+    /// `ρ` uniform on `[-v_max, v_max]`.
+    pub fn uniform(vmax: f64) -> Result<Self> {
+        positive("vmax", vmax, "the largest velocity vmax")?;
+        Ok(VelocityDensity {
+            kind: DensityKind::Uniform { vmax },
+            shape: Some(Shape::Uniform { half_width: vmax }),
+            shape_mass: 1.0,
+            atoms: Vec::new(),
+        })
+    }
+
+    /// `p0 δ_0 + (1-p0)/2 (δ_S + δ_{-S})`: a still background with objects at `±S`.
+    pub fn trimodal(p0: f64, speed: f64) -> Result<Self> {
+        if !(p0.is_finite() && (0.0..1.0).contains(&p0)) {
+            return Err(FlutterError::param(
+                "p0",
+                format!(
+                    "the still mass p0 must lie in [0, 1), got {p0} (p0 = 1 is a still scene: \
+                     nothing moves, use a long exposure)"
+                ),
+            ));
+        }
+        if !(speed.is_finite() && speed != 0.0) {
+            return Err(FlutterError::param(
+                "speed",
+                format!("the speed must be a finite non-zero number, got {speed}"),
+            ));
+        }
+        let s = speed.abs();
+        let mut atoms = Vec::new();
+        if p0 > 0.0 {
+            atoms.push((0.0, p0));
+        }
+        atoms.push((-s, 0.5 * (1.0 - p0)));
+        atoms.push((s, 0.5 * (1.0 - p0)));
+        Ok(VelocityDensity {
+            kind: DensityKind::Trimodal { p0, speed: s },
+            shape: None,
+            shape_mass: 0.0,
+            atoms,
+        })
+    }
+
+    /// A known velocity: `δ_S`.
+    pub fn delta(speed: f64) -> Result<Self> {
+        if !(speed.is_finite() && speed != 0.0) {
+            return Err(FlutterError::param(
+                "speed",
+                format!(
+                    "the speed must be a finite non-zero number, got {speed} (a still scene needs \
+                     no flutter shutter)"
+                ),
+            ));
+        }
+        Ok(VelocityDensity {
+            kind: DensityKind::Delta { speed },
+            shape: None,
+            shape_mass: 0.0,
+            atoms: vec![(speed, 1.0)],
+        })
+    }
+
+    /// A histogram: point masses `weight_i δ_{v_i}`, normalised. Weights must be finite and
+    /// non-negative; some mass must sit at a non-zero velocity.
+    pub fn histogram(rows: &[(f64, f64)]) -> Result<Self> {
+        if rows.len() > MAX_HISTOGRAM_ROWS {
+            return Err(FlutterError::param(
+                "density",
+                format!(
+                    "{} histogram rows, at most {MAX_HISTOGRAM_ROWS} are accepted",
+                    rows.len()
+                ),
+            ));
+        }
+        let mut atoms = Vec::new();
+        for (i, &(v, m)) in rows.iter().enumerate() {
+            if !v.is_finite() || !m.is_finite() || m < 0.0 {
+                return Err(FlutterError::param(
+                    "density",
+                    format!(
+                        "histogram row {}: ({v}, {m}); velocities must be finite and weights \
+                         finite and non-negative",
+                        i + 1
+                    ),
+                ));
+            }
+            if m > 0.0 {
+                atoms.push((v, m));
+            }
+        }
+        let total: f64 = atoms.iter().map(|a| a.1).sum();
+        if !(total > 0.0 && total.is_finite()) {
+            return Err(FlutterError::param(
+                "density",
+                "the histogram has no mass (every weight is zero)",
+            ));
+        }
+        let moving: f64 = atoms.iter().filter(|a| a.0 != 0.0).map(|a| a.1).sum();
+        if moving <= 0.0 {
+            return Err(FlutterError::param(
+                "density",
+                "all the histogram's mass is at v = 0: a still scene needs no flutter shutter \
+                 (use a long exposure)",
+            ));
+        }
+        for a in &mut atoms {
+            a.1 /= total;
+        }
+        Ok(VelocityDensity {
+            kind: DensityKind::Histogram { rows: atoms.len() },
+            shape: None,
+            shape_mass: 0.0,
+            atoms,
+        })
+    }
+
+    /// Parses a histogram: two numbers per line (velocity, weight) separated by commas,
+    /// semicolons or white space; `#` starts a comment; one header line of words is allowed
+    /// before the data.
+    pub fn parse_histogram(text: &str) -> Result<Self> {
+        let mut rows = Vec::new();
+        let mut header_seen = false;
+        for (line_no, line) in text.lines().enumerate() {
+            let body = line.split('#').next().unwrap_or("");
+            let fields: Vec<&str> = body
+                .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
+                .filter(|t| !t.is_empty())
+                .collect();
+            if fields.is_empty() {
+                continue;
+            }
+            let nums: Option<Vec<f64>> = fields
+                .iter()
+                .map(|t| t.replace('\u{2212}', "-").parse::<f64>().ok())
+                .collect();
+            match nums {
+                Some(n) if n.len() == 2 => rows.push((n[0], n[1])),
+                None if rows.is_empty() && !header_seen => header_seen = true,
+                _ => {
+                    return Err(FlutterError::param(
+                        "density",
+                        format!(
+                            "histogram line {}: expected two numbers `velocity weight`, got `{}`",
+                            line_no + 1,
+                            body.trim().chars().take(60).collect::<String>()
+                        ),
+                    ))
+                }
+            }
+            if rows.len() > MAX_HISTOGRAM_ROWS {
+                return Err(FlutterError::param(
+                    "density",
+                    format!("more than {MAX_HISTOGRAM_ROWS} histogram rows"),
+                ));
+            }
+        }
+        if rows.is_empty() {
+            return Err(FlutterError::param(
+                "density",
+                "the histogram has no row `velocity weight`",
+            ));
+        }
+        Self::histogram(&rows)
+    }
+
+    /// Reads a histogram file (see [`VelocityDensity::parse_histogram`]). An unreadable file
+    /// is the caller's input error.
+    pub fn read_histogram(path: &Path) -> Result<Self> {
+        let fail = |why: String| {
+            FlutterError::param(
+                "density",
+                format!("cannot read histogram {}: {why}", path.display()),
+            )
+        };
+        let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+        if meta.len() > MAX_HISTOGRAM_FILE_BYTES {
+            return Err(fail(format!(
+                "{} bytes, at most {MAX_HISTOGRAM_FILE_BYTES} are read",
+                meta.len()
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+        let text = String::from_utf8(bytes).map_err(|_| fail("not UTF-8 text".into()))?;
+        Self::parse_histogram(&text).map_err(|e| match e {
+            FlutterError::Parameter { reason, .. } => fail(reason),
+            other => other,
+        })
+    }
+
+    /// A mixture: `shape_mass` of a continuous law plus point masses (normalised together).
+    /// Used to check that Dirac masses are the limit of narrow boxes.
+    #[cfg(test)]
+    pub(crate) fn mixture_uniform(
+        half_width: f64,
+        mass: f64,
+        atoms: Vec<(f64, f64)>,
+    ) -> Result<Self> {
+        positive("vmax", half_width, "the half width")?;
+        let total = mass + atoms.iter().map(|a| a.1).sum::<f64>();
+        Ok(VelocityDensity {
+            kind: DensityKind::Mixture,
+            shape: Some(Shape::Uniform { half_width }),
+            shape_mass: mass / total,
+            atoms: atoms.into_iter().map(|(v, m)| (v, m / total)).collect(),
+        })
+    }
+
+    /// Where the density came from.
+    pub fn kind(&self) -> &DensityKind {
+        &self.kind
+    }
+
+    /// A short description, e.g. `gaussian(sigma=0.25)`.
+    pub fn label(&self) -> String {
+        match &self.kind {
+            DensityKind::Gaussian { sigma } => format!("gaussian(sigma={sigma})"),
+            DensityKind::Uniform { vmax } => format!("uniform(vmax={vmax})"),
+            DensityKind::Trimodal { p0, speed } => format!("trimodal(p0={p0}, speed={speed})"),
+            DensityKind::Delta { speed } => format!("delta(speed={speed})"),
+            DensityKind::Histogram { rows } => format!("histogram({rows} point masses)"),
+            DensityKind::Mixture => "mixture".to_string(),
+        }
+    }
+
+    /// `v_max`: the largest `|v|` carrying mass (`ρ = 0` beyond, ch. VII §1).
+    pub fn v_max(&self) -> f64 {
+        let s = self.shape.map_or(0.0, |s| s.support());
+        self.atoms.iter().fold(s, |m, a| m.max(a.0.abs()))
+    }
+
+    /// The density of the continuous part at `v` (0 for purely atomic densities).
+    pub fn pdf(&self, v: f64) -> f64 {
+        self.shape.map_or(0.0, |s| self.shape_mass * s.pdf(v))
+    }
+
+    /// The mass of the continuous part.
+    pub fn continuous_mass(&self) -> f64 {
+        if self.shape.is_some() {
+            self.shape_mass
+        } else {
+            0.0
+        }
+    }
+
+    /// The upper end of the continuous part's support `[0, s]` in `|v|` (0 if none).
+    pub fn continuous_support(&self) -> f64 {
+        self.shape.map_or(0.0, |s| s.support())
+    }
+
+    /// The point masses `(v_i, m_i)`.
+    pub fn atoms(&self) -> &[(f64, f64)] {
+        &self.atoms
+    }
+
+    /// The mass at `v = 0` (a still background).
+    pub fn mass_at_zero(&self) -> f64 {
+        self.atoms.iter().filter(|a| a.0 == 0.0).map(|a| a.1).sum()
+    }
+
+    /// The distinct non-zero speeds `|v_i|` of the point masses with their total masses,
+    /// increasing.
+    pub fn atom_speeds(&self) -> Vec<(f64, f64)> {
+        let mut s: Vec<(f64, f64)> = self
+            .atoms
+            .iter()
+            .filter(|a| a.0 != 0.0)
+            .map(|a| (a.0.abs(), a.1))
+            .collect();
+        s.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut out: Vec<(f64, f64)> = Vec::with_capacity(s.len());
+        for (v, m) in s {
+            match out.last_mut() {
+                Some(last) if last.0 == v => last.1 += m,
+                _ => out.push((v, m)),
+            }
+        }
+        out
+    }
+
+    /// True when the density is made of point masses only.
+    pub fn is_atomic(&self) -> bool {
+        self.shape.is_none()
+    }
+
+    /// The weight (VII.2) `w(ξ) = ∫ ρ(v)/|v| 1_{|ξ| ≤ π|v|} dv` without the Dirac mass at
+    /// `ξ = 0` of a still background ([`VelocityDensity::w_atom_at_zero`]). Even, zero for
+    /// `|ξ| > π v_max`; `+∞` at `ξ = 0` when there is a continuous part (log singularity).
+    pub fn w(&self, xi: f64) -> f64 {
+        let a = xi.abs();
+        let mut w = match self.shape {
+            Some(s) => self.shape_mass * s.w(a),
+            None => 0.0,
+        };
+        for &(v, m) in &self.atoms {
+            if v != 0.0 && a <= PI * v.abs() {
+                w += m / v.abs();
+            }
+        }
+        w
+    }
+
+    /// The Dirac mass of `w` at `ξ = 0`: `2π · ρ({0})` (module docs).
+    pub fn w_atom_at_zero(&self) -> f64 {
+        2.0 * PI * self.mass_at_zero()
+    }
+
+    /// The places `ξ ≥ 0` where `w` is not smooth: `π|v_i|` for the point masses and `π`
+    /// times the end of the continuous support, increasing, without duplicates.
+    pub fn w_breaks(&self) -> Vec<f64> {
+        let mut b: Vec<f64> = self
+            .atom_speeds()
+            .iter()
+            .map(|a| PI * a.0)
+            .chain(self.shape.map(|s| PI * s.support()))
+            .collect();
+        b.sort_by(f64::total_cmp);
+        b.dedup();
+        b
+    }
+
+    /// `ρ_s(v) = s ρ(sv)` (Thm VII.3.1): every velocity divided by `s > 0`.
+    pub fn scaled(&self, s: f64) -> Result<Self> {
+        positive("scale", s, "the scale")?;
+        let kind = match self.kind {
+            DensityKind::Gaussian { sigma } => DensityKind::Gaussian { sigma: sigma / s },
+            DensityKind::Uniform { vmax } => DensityKind::Uniform { vmax: vmax / s },
+            DensityKind::Trimodal { p0, speed } => DensityKind::Trimodal {
+                p0,
+                speed: speed / s,
+            },
+            DensityKind::Delta { speed } => DensityKind::Delta { speed: speed / s },
+            ref k => k.clone(),
+        };
+        Ok(VelocityDensity {
+            kind,
+            shape: self.shape.map(|sh| sh.scaled(s)),
+            shape_mass: self.shape_mass,
+            atoms: self.atoms.iter().map(|&(v, m)| (v / s, m)).collect(),
+        })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use photonlab_core::quad::integrate;
+    use proptest::prelude::*;
+
+    fn total_w(d: &VelocityDensity) -> f64 {
+        // ∫w over ℝ = 2 ∫_0^∞ w, split at the breaks (w jumps there), + the Dirac mass.
+        let mut pts = vec![0.0];
+        pts.extend(d.w_breaks());
+        let mut t = 0.0;
+        for p in pts.windows(2) {
+            t += integrate_with(
+                |x| d.w(x),
+                p[0],
+                p[1],
+                QuadOptions {
+                    rel_tol: 1e-10,
+                    ..QuadOptions::default()
+                },
+            )
+            .unwrap()
+            .value;
+        }
+        2.0 * t + d.w_atom_at_zero()
+    }
+
+    fn total_mass(d: &VelocityDensity) -> f64 {
+        let s = d.continuous_support();
+        let c = if s > 0.0 {
+            integrate(|v| d.pdf(v), -s, s).unwrap()
+        } else {
+            0.0
+        };
+        c + d.atoms().iter().map(|a| a.1).sum::<f64>()
+    }
+
+    #[test]
+    fn e1_matches_quadrature() {
+        for &x in &[1e-6, 0.01, 0.3, 1.0, 1.5, 4.0, 8.0, 20.0] {
+            let q = integrate(|t: f64| (-t).exp() / t, x, x + 60.0).unwrap();
+            let e = exp_integral_e1(x);
+            assert!(((e - q) / q).abs() < 1e-11, "x = {x}: {e} vs {q}");
+        }
+    }
+
+    #[test]
+    fn closed_form_weights_match_vii_2() {
+        // w(ξ) = 2∫_{|ξ|/π}^{v_max} ρ(v)/v dv by quadrature against the closed forms.
+        for d in [
+            VelocityDensity::gaussian(0.25).unwrap(),
+            VelocityDensity::uniform(2.0).unwrap(),
+        ] {
+            let vmax = d.v_max();
+            for &f in &[0.01, 0.2, 0.5, 0.9] {
+                let xi = f * PI * vmax;
+                let q = 2.0 * integrate(|v| d.pdf(v) / v, xi / PI, vmax).unwrap();
+                assert!(
+                    ((d.w(xi) - q) / q).abs() < 1e-9,
+                    "{}: {} vs {q}",
+                    d.label(),
+                    d.w(xi)
+                );
+            }
+            assert_eq!(d.w(PI * vmax * 1.01), 0.0);
+            assert!((total_w(&d) - 2.0 * PI).abs() < 1e-7, "{}", d.label());
+            assert!((total_mass(&d) - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn atoms_and_dirac_at_zero() {
+        let t = VelocityDensity::trimodal(0.99, -15.0).unwrap();
+        assert_eq!(t.v_max(), 15.0);
+        assert!((t.mass_at_zero() - 0.99).abs() < 1e-15);
+        assert!((t.w(1.0) - 0.01 / 15.0).abs() < 1e-15);
+        assert_eq!(t.w(15.0 * PI + 1e-9), 0.0);
+        assert!((t.w_atom_at_zero() - 2.0 * PI * 0.99).abs() < 1e-14);
+        assert!((total_w(&t) - 2.0 * PI).abs() < 1e-9);
+        let sp = t.atom_speeds();
+        assert_eq!(sp.len(), 1);
+        assert!(sp[0].0 == 15.0 && (sp[0].1 - 0.01).abs() < 1e-15);
+        let d = VelocityDensity::delta(2.0).unwrap();
+        assert!((d.w(1.0) - 0.5).abs() < 1e-15);
+        // Narrow boxes tend to the Dirac mass: ∫_{|ξ|<πε} w_ε = 2π m for every ε.
+        for eps in [1e-1, 1e-3, 1e-5] {
+            let m = VelocityDensity::mixture_uniform(eps, 0.5, vec![(1.0, 0.5)]).unwrap();
+            let q = 2.0 * integrate(|x| m.w(x) - 0.5, 0.0, PI * eps).unwrap();
+            assert!((q - PI).abs() < 1e-8, "eps {eps}: {q}");
+        }
+    }
+
+    #[test]
+    fn bad_densities_are_refused() {
+        assert!(VelocityDensity::gaussian(0.0).is_err());
+        assert!(VelocityDensity::gaussian(-1.0).is_err());
+        assert!(VelocityDensity::gaussian(f64::NAN).is_err());
+        assert!(VelocityDensity::uniform(0.0).is_err());
+        assert!(VelocityDensity::trimodal(1.0, 3.0).is_err());
+        assert!(VelocityDensity::trimodal(0.5, 0.0).is_err());
+        assert!(VelocityDensity::delta(0.0).is_err());
+        assert!(VelocityDensity::histogram(&[(1.0, 0.0), (2.0, 0.0)]).is_err());
+        assert!(VelocityDensity::histogram(&[(0.0, 1.0)]).is_err());
+        assert!(VelocityDensity::histogram(&[(1.0, -1.0)]).is_err());
+        assert!(VelocityDensity::parse_histogram("").is_err());
+        assert!(VelocityDensity::parse_histogram("1 2 3").is_err());
+        assert!(VelocityDensity::parse_histogram("v,w\n1,x").is_err());
+        let e = VelocityDensity::read_histogram(Path::new("/no/such/histogram.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("cannot read histogram"), "{e}");
+    }
+
+    #[test]
+    fn histogram_parsing() {
+        let d =
+            VelocityDensity::parse_histogram("v,weight\n# still\n0, 2\n-1.5 1\n1.5;1\n").unwrap();
+        assert_eq!(d.atoms().len(), 3);
+        assert!((d.mass_at_zero() - 0.5).abs() < 1e-15);
+        assert_eq!(d.v_max(), 1.5);
+        assert_eq!(d.atom_speeds(), vec![(1.5, 0.5)]);
+    }
+
+    #[test]
+    fn scaling_is_thm_vii_3_1s() {
+        // ρ_s(v) = s ρ(sv) and w_s(ξ) = s w(sξ).
+        let d = VelocityDensity::gaussian(0.5).unwrap();
+        let s = 2.5;
+        let ds = d.scaled(s).unwrap();
+        assert!((ds.v_max() - d.v_max() / s).abs() < 1e-15);
+        for &v in &[0.01, 0.1, 0.3] {
+            assert!((ds.pdf(v) - s * d.pdf(s * v)).abs() < 1e-12);
+            assert!((ds.w(v) - s * d.w(s * v)).abs() < 1e-12 * ds.w(v));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        #[test]
+        fn histograms_are_normalised(
+            rows in proptest::collection::vec((-5.0f64..5.0, 0.0f64..10.0), 1..30)
+        ) {
+            prop_assume!(rows.iter().any(|r| r.0 != 0.0 && r.1 > 1e-6));
+            let d = VelocityDensity::histogram(&rows).unwrap();
+            prop_assert!((total_mass(&d) - 1.0).abs() < 1e-12);
+            prop_assert!((total_w(&d) - 2.0 * PI).abs() < 1e-8);
+        }
+
+        #[test]
+        fn parametric_densities_are_normalised(s in 0.01f64..50.0, p0 in 0.0f64..0.999) {
+            for d in [
+                VelocityDensity::gaussian(s).unwrap(),
+                VelocityDensity::uniform(s).unwrap(),
+                VelocityDensity::trimodal(p0, s).unwrap(),
+                VelocityDensity::delta(-s).unwrap(),
+            ] {
+                prop_assert!((total_mass(&d) - 1.0).abs() < 1e-10, "{}", d.label());
+                prop_assert!((total_w(&d) - 2.0 * PI).abs() < 1e-6, "{}", d.label());
+            }
+        }
+
+        #[test]
+        fn histogram_parser_never_panics(s in ".{0,200}") {
+            let _ = VelocityDensity::parse_histogram(&s);
+        }
+    }
+}

@@ -1,0 +1,883 @@
+//! Optimal codes for a velocity density (thesis ch. VII, VIII §3): the best snapshot on
+//! average, the optimal numerical code (Thm VII.1.1, Cor VII.1.2), the efficiency `R(v)`
+//! (VIII.1), its average (VIII.2) and risk (VIII.3), and the expected noise (VII.1).
+//!
+//! # Units and the exposure factor
+//!
+//! The best snapshot on average has exposure `Δt*` (§VII.3); its "best blur on average"
+//! `v_max Δt*` depends only on the shape of the density (Thm VII.3.1). A code of `L` slots
+//! with exposure factor `c` has time step `Δt = c Δt* / L`: it spans `c` times the snapshot's
+//! exposure. Cor VII.1.2 needs `v_max Δt ≤ 1`, i.e. `c · (v_max Δt*) / L ≤ 1`. The expected
+//! noise `∫ ρ(v) N(α, v) dv` of codes is compared at the same exposure budget `L Δt`.
+//!
+//! `R(v)` compares the code at `v` with the best snapshot *on average* (exposure `Δt*` for
+//! every `v`), not with the best snapshot at `v`: for `ρ = δ_S` both coincide and `R(S)` is
+//! the gain of ch. VI, bounded by 1.17 (Cor VI.1.7), approached as `c → ∞` with `c/L → 0`.
+
+use crate::code::Code;
+use crate::constrained;
+use crate::density::VelocityDensity;
+use crate::discretize::{discretize, sinc_beta_hat, SlotPhase};
+use crate::error::{FlutterError, Result};
+use crate::snr::{noise_factor, snr_report, ShutterKind};
+use crate::spectrum::{abs_alpha_hat, INVERTIBILITY_REL_TOL};
+use num_complex::Complex64;
+use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
+use photonlab_core::CoreError;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+/// The longest designed code (a guard for run time, not a theoretical limit).
+pub const MAX_DESIGN_LEN: usize = 4096;
+
+// ---------------------------------------------------------------------------------------
+// The snapshot noise in closed form
+// ---------------------------------------------------------------------------------------
+
+/// `ζ(2k)` for `k = 1..=40` (exact for `k ≤ 4`, direct sums after).
+fn zeta_even() -> &'static [f64; 40] {
+    static Z: std::sync::OnceLock<[f64; 40]> = std::sync::OnceLock::new();
+    Z.get_or_init(|| {
+        let mut z = [0.0; 40];
+        for (i, zi) in z.iter_mut().enumerate() {
+            let k = i as i32 + 1;
+            *zi = match k {
+                1 => PI.powi(2) / 6.0,
+                2 => PI.powi(4) / 90.0,
+                3 => PI.powi(6) / 945.0,
+                4 => PI.powi(8) / 9450.0,
+                // Σ_{n ≤ 60} n^{-2k}: the tail is below 60^{1-2k} < 1e-16 for k ≥ 5.
+                _ => (1..=60).map(|n| (n as f64).powi(-2 * k)).sum(),
+            };
+        }
+        z
+    })
+}
+
+/// The Clausen function `Cl₂(θ) = -∫_0^θ ln|2 sin(t/2)| dt`.
+///
+/// On `(0, π]`: `Cl₂(θ) = θ - θ ln θ + θ Σ_{k≥1} ζ(2k)/(k(2k+1)) (θ/2π)^{2k}`; odd and
+/// `2π`-periodic elsewhere.
+pub fn clausen2(theta: f64) -> f64 {
+    if !theta.is_finite() {
+        return f64::NAN;
+    }
+    let two_pi = 2.0 * PI;
+    let mut t = theta.rem_euclid(two_pi);
+    let mut sign = 1.0;
+    if t > PI {
+        t = two_pi - t;
+        sign = -1.0;
+    }
+    if t == 0.0 {
+        return 0.0;
+    }
+    let r = (t / two_pi).powi(2);
+    let mut p = 1.0;
+    let mut sum = 0.0;
+    for (i, z) in zeta_even().iter().enumerate() {
+        let k = (i + 1) as f64;
+        p *= r;
+        let add = z * p / (k * (2.0 * k + 1.0));
+        sum += add;
+        if add < 1e-18 * sum {
+            break;
+        }
+    }
+    sign * (t - t * t.ln() + t * sum)
+}
+
+/// `G(b) = ∫_{-π}^{π} dξ / sinc²(ξb/2π)` for a slot blur `0 ≤ b < 2` (proof of Thm V.1.2),
+/// in closed form: with `θ = πb/2`, `G = (4/b) ∫_0^θ y²/sin²y dy` and
+/// `∫_0^θ y²/sin²y dy = -θ² cot θ + 2θ ln(2 sin θ) + Cl₂(2θ)`. `G(0) = 2π`; `G → ∞` as
+/// `b → 2` like `8π / (b(2-b))`.
+pub fn inverse_sinc2_band_integral(blur: f64) -> Result<f64> {
+    let b = blur.abs();
+    if !(b < 2.0) {
+        return Err(FlutterError::param(
+            "dt",
+            format!("the snapshot blur |v|dt = {b} must be below 2 pixels"),
+        ));
+    }
+    let theta = 0.5 * PI * b;
+    let f = if theta < 1e-3 {
+        // ∫_0^θ (1 + y²/3 + y⁴/15 + 2y⁶/189) dy
+        let t2 = theta * theta;
+        theta * (1.0 + t2 / 9.0 + t2 * t2 / 75.0 + 2.0 * t2.powi(3) / 1323.0)
+    } else {
+        -theta * theta / theta.tan()
+            + 2.0 * theta * (2.0 * theta.sin()).ln()
+            + clausen2(2.0 * theta)
+    };
+    if b == 0.0 {
+        return Ok(2.0 * PI);
+    }
+    Ok(4.0 * f / b)
+}
+
+/// The noise integral of a snapshot of exposure `dt` at velocity `v` (Thm V.1.1, VII §3):
+/// `N = (1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π) = ∫ ξ²v²Δt / (4 sin²(ξvΔt/2)) dξ`,
+/// `2π/Δt` at `v = 0`.
+pub fn snapshot_noise(velocity: f64, dt: f64) -> Result<f64> {
+    if !(dt.is_finite() && dt > 0.0 && velocity.is_finite()) {
+        return Err(FlutterError::param(
+            "dt",
+            format!("the exposure must be finite and positive, got {dt} (velocity {velocity})"),
+        ));
+    }
+    Ok(inverse_sinc2_band_integral(velocity * dt)? / dt)
+}
+
+// ---------------------------------------------------------------------------------------
+// Expectations over a density
+// ---------------------------------------------------------------------------------------
+
+const EXPECT_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-9,
+    abs_tol: 1e-13,
+    max_intervals: 400,
+};
+
+/// `∫ f(v) ρ(v) dv` for an even `f`: `Σ m_i f(v_i) + 2 ∫_0^s f ρ_c`.
+fn expect_even(
+    density: &VelocityDensity,
+    opts: QuadOptions,
+    mut f: impl FnMut(f64) -> Result<f64>,
+) -> Result<f64> {
+    let mut total = 0.0;
+    for &(v, m) in density.atoms() {
+        total += m * f(v)?;
+    }
+    let s = density.continuous_support();
+    if s > 0.0 {
+        let mut err = None;
+        let q = integrate_with(
+            |v| match f(v) {
+                Ok(x) => x * density.pdf(v),
+                Err(e) => {
+                    err.get_or_insert(e);
+                    f64::NAN
+                }
+            },
+            0.0,
+            s,
+            opts,
+        );
+        if let Some(e) = err {
+            return Err(e);
+        }
+        total += 2.0 * q?.value;
+    }
+    Ok(total)
+}
+
+// ---------------------------------------------------------------------------------------
+// Best snapshot on average (VII §3)
+// ---------------------------------------------------------------------------------------
+
+/// The best snapshot on average for a density (VII §3, Thm VII.3.1).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SnapshotOnAverage {
+    /// `Δt*`, minimising the expected snapshot noise `E(Δt)`.
+    pub best_exposure: f64,
+    /// `v_max Δt*` in pixels (1.514 uniform, 1.997 truncated Gaussian, 1.090 for `δ_v`; the
+    /// thesis prints ≈ 1.44 and ≈ 1.96, see the tests); scale invariant (Thm VII.3.1).
+    pub best_blur_on_average: f64,
+    /// `E(Δt*)`.
+    pub expected_noise: f64,
+    /// The density's `v_max`.
+    pub v_max: f64,
+}
+
+/// `E(Δt) = ∫ ρ(v) ∫_{-π}^{π} ξ²v²Δt / (4 sin²(ξvΔt/2)) dξ dv` (VII §3), for
+/// `0 < Δt < 2/v_max`. The inner integral is in closed form
+/// ([`inverse_sinc2_band_integral`]); the outer one is adaptive (its integrand peaks at
+/// `v_max` as `Δt → 2/v_max`).
+pub fn snapshot_noise_on_average(density: &VelocityDensity, dt: f64) -> Result<f64> {
+    let vmax = density.v_max();
+    if !(dt.is_finite() && dt > 0.0 && vmax * dt < 2.0) {
+        return Err(FlutterError::param(
+            "dt",
+            format!(
+                "the snapshot exposure must lie in (0, 2/v_max) = (0, {}), got {dt}",
+                2.0 / vmax
+            ),
+        ));
+    }
+    expect_even(
+        density,
+        QuadOptions {
+            rel_tol: 1e-12,
+            abs_tol: 1e-300,
+            max_intervals: 2000,
+        },
+        |v| snapshot_noise(v, dt),
+    )
+}
+
+/// The best snapshot on average (VII §3): a scan of `b = v_max Δt` over `(0, 2)` brackets
+/// the minimum of `E`, Brent's method refines it to `1e-10` in `b`.
+pub fn best_snapshot_on_average(density: &VelocityDensity) -> Result<SnapshotOnAverage> {
+    let vmax = density.v_max();
+    let e_of_b = |b: f64| snapshot_noise_on_average(density, b / vmax).unwrap_or(f64::INFINITY);
+    let mut grid: Vec<f64> = (1..64).map(|i| i as f64 / 32.0).collect();
+    grid.extend([1.98, 1.99, 1.995, 1.999, 1.9999]);
+    let values: Vec<f64> = grid.iter().map(|&b| e_of_b(b)).collect();
+    let (i, _) =
+        values.iter().enumerate().fold(
+            (0, f64::INFINITY),
+            |(bi, bv), (i, &v)| if v < bv { (i, v) } else { (bi, bv) },
+        );
+    if !values[i].is_finite() {
+        return Err(FlutterError::param(
+            "density",
+            "the expected snapshot noise is infinite for every exposure",
+        ));
+    }
+    let lo = if i == 0 { 1e-6 } else { grid[i - 1] };
+    let hi = if i + 1 == grid.len() {
+        2.0 - 1e-9
+    } else {
+        grid[i + 1]
+    };
+    let m = minimize(e_of_b, lo, hi, 1e-10)?;
+    let (b, e) = if m.fx <= values[i] {
+        (m.x, m.fx)
+    } else {
+        (grid[i], values[i])
+    };
+    Ok(SnapshotOnAverage {
+        best_exposure: b / vmax,
+        best_blur_on_average: b,
+        expected_noise: e,
+        v_max: vmax,
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Numerical codes (Thm VII.1.1, Cor VII.1.2)
+// ---------------------------------------------------------------------------------------
+
+/// Which codes the hardware can realise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Constraint {
+    /// Any real gains, numerical flutter shutter (ch. III, VII): noise factor `‖α‖₂²`.
+    Numerical,
+    /// Gains in `[0, 1]`, analog flutter shutter (ch. IV): noise factor `‖α‖₁`.
+    Analog,
+    /// Gains in `{0, 1}` (Agrawal-type shutters); `‖α‖₁ = ‖α‖₂²`.
+    Binary,
+}
+
+impl Constraint {
+    /// `"numerical"`, `"analog"` or `"binary"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Constraint::Numerical => "numerical",
+            Constraint::Analog => "analog",
+            Constraint::Binary => "binary",
+        }
+    }
+
+    /// The noise model of the constraint's codes.
+    pub fn shutter_kind(self) -> ShutterKind {
+        match self {
+            Constraint::Numerical | Constraint::Binary => ShutterKind::Numerical,
+            Constraint::Analog => ShutterKind::Analog,
+        }
+    }
+}
+
+/// The optimal transform modulus `|α̂*(ξ)| = w(ξ)^{1/4}` (Thm VII.1.1).
+pub fn ideal_modulus(density: &VelocityDensity, xi: f64) -> f64 {
+    density.w(xi).powf(0.25)
+}
+
+/// Checks `L`, `c` and returns the code's time step `Δt = c Δt*/L` (Cor VII.1.2 needs
+/// `v_max Δt ≤ 1`).
+pub fn design_time_step(
+    snapshot: &SnapshotOnAverage,
+    length: usize,
+    exposure_factor: f64,
+) -> Result<f64> {
+    if length == 0 || length > MAX_DESIGN_LEN {
+        return Err(FlutterError::param(
+            "length",
+            format!("the code length must be in 1..={MAX_DESIGN_LEN}, got {length}"),
+        ));
+    }
+    if !(exposure_factor.is_finite() && exposure_factor > 0.0) {
+        return Err(FlutterError::param(
+            "exposure-factor",
+            format!("must be a finite positive number, got {exposure_factor}"),
+        ));
+    }
+    let dt = exposure_factor * snapshot.best_exposure / length as f64;
+    let blur = snapshot.v_max * dt;
+    if blur > 1.0 + 1e-12 {
+        return Err(FlutterError::param(
+            "exposure-factor",
+            format!(
+                "the slot blur v_max*dt = c*(v_max dt*)/L = {exposure_factor}*{:.6}/{length} = {blur:.6} \
+                 pixels exceeds 1 (Cor VII.1.2 needs v_max*dt <= 1): use --length >= {} or \
+                 --exposure-factor <= {:.4}",
+                snapshot.best_blur_on_average,
+                (exposure_factor * snapshot.best_blur_on_average).ceil(),
+                length as f64 / snapshot.best_blur_on_average
+            ),
+        ));
+    }
+    Ok(dt)
+}
+
+/// The optimal numerical code of length `len` and time step `dt` (Cor VII.1.2): Thm
+/// III.2.1 with `β̂ = w^{1/4}` at velocity `v_max`, slots `k ∈ code_index_range(len)`, the
+/// half-slot phase dropped, normalised so that the largest tap is `+1` (the numerical SNR
+/// is scale invariant).
+///
+/// For a density made of point masses `w^{1/4}` is a staircase; it is discretised exactly
+/// as a sum of boxes ("layer cake"), each by Thm III.2.1 at its own speed, so that no jump
+/// falls inside a quadrature interval.
+pub fn numerical_code(density: &VelocityDensity, len: usize, dt: f64) -> Result<Code> {
+    let vmax = density.v_max();
+    let raw: Vec<f64> = if density.is_atomic() {
+        let speeds = density.atom_speeds();
+        let n = speeds.len();
+        // W_j = Σ_{i ≥ j} m_i / a_i: the value of w on (π a_{j-1}, π a_j].
+        let mut tail = vec![0.0; n + 1];
+        for j in (0..n).rev() {
+            tail[j] = tail[j + 1] + speeds[j].1 / speeds[j].0;
+        }
+        let mut acc = vec![0.0; len];
+        for (j, &(a, _)) in speeds.iter().enumerate() {
+            let h = tail[j].powf(0.25) - tail[j + 1].powf(0.25);
+            if h == 0.0 {
+                continue;
+            }
+            let c = discretize(sinc_beta_hat(a), a, dt, len, SlotPhase::Drop)?;
+            for (s, x) in acc.iter_mut().zip(c.coeffs()) {
+                *s += h * x;
+            }
+        }
+        acc
+    } else {
+        discretize(
+            |xi| Complex64::new(ideal_modulus(density, xi), 0.0),
+            vmax,
+            dt,
+            len,
+            SlotPhase::Drop,
+        )?
+        .coeffs()
+        .to_vec()
+    };
+    let peak = raw
+        .iter()
+        .fold(0.0_f64, |m, &a| if a.abs() > m.abs() { a } else { m });
+    if peak == 0.0 || !peak.is_finite() {
+        return Err(FlutterError::invalid_code("the designed code is zero"));
+    }
+    Code::new(raw.iter().map(|a| a / peak).collect(), dt)
+}
+
+/// `λ` minimising `∫ (λ|α̂| - w^{1/4})²` on `[0, π v_max]` (the code's scale is free): the
+/// factor that puts a code's transform on the ideal one (plots, convergence tests).
+pub fn fit_to_ideal(code: &Code, density: &VelocityDensity, points: usize) -> f64 {
+    let n = points.max(16);
+    let top = PI * density.v_max();
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..n {
+        let xi = top * (i as f64 + 0.5) / n as f64;
+        let a = abs_alpha_hat(code, xi);
+        num += a * ideal_modulus(density, xi);
+        den += a * a;
+    }
+    if den > 0.0 {
+        num / den
+    } else {
+        0.0
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Efficiency (VIII.1–VIII.3) and expected noise (VII.1)
+// ---------------------------------------------------------------------------------------
+
+/// `(R(v), N(α, v))` at one velocity: `R = √(N_snapshot(v, Δt*) / N(α, v))` (VIII.1),
+/// `R = 0` and `N = ∞` where the code is not invertible. At `v = 0`,
+/// `N = 2π ‖α‖² / |α̂(0)|²` (the limit of Thm III.1.3).
+pub fn efficiency_at(
+    code: &Code,
+    kind: ShutterKind,
+    best_exposure: f64,
+    v: f64,
+) -> Result<(f64, f64)> {
+    let snap = snapshot_noise(v, best_exposure)?;
+    let n = if v == 0.0 {
+        let a0 = abs_alpha_hat(code, 0.0);
+        if a0 > INVERTIBILITY_REL_TOL * code.l1_norm() {
+            2.0 * PI * noise_factor(code, kind) / (a0 * a0)
+        } else {
+            f64::INFINITY
+        }
+    } else if v.abs() * code.dt() >= 2.0 {
+        f64::INFINITY
+    } else {
+        match snr_report(code, v, kind) {
+            Ok(r) => r.noise_integral.unwrap_or(f64::INFINITY),
+            // A near-zero of α̂ so deep that the noise integral cannot be resolved to 1e-10
+            // with 4000 intervals: invertible in name only, counted as not invertible.
+            Err(FlutterError::Core(CoreError::Limits(_))) => f64::INFINITY,
+            Err(e) => return Err(e),
+        }
+    };
+    let r = if n.is_finite() {
+        (snap / n).sqrt()
+    } else {
+        0.0
+    };
+    Ok((r, n))
+}
+
+/// A code's performance on a density.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Performance {
+    /// `∫ R(v) ρ(v) dv` (VIII.2).
+    pub average_gain: f64,
+    /// `√(∫ (R(v) - average)² ρ(v) dv)` (VIII.3).
+    pub risk: f64,
+    /// `∫ ρ(v) N(α, v) dv` (VII.1, with the constraint's noise factor); `∞` when the code is
+    /// not invertible at some velocity of the support.
+    pub expected_noise: f64,
+    /// `√(E(Δt*) / expected_noise)`: the gain in expected noise over the best snapshot on
+    /// average.
+    pub expected_noise_gain: f64,
+}
+
+/// The performance of `code` on `density` against the best snapshot on average.
+pub fn evaluate(
+    code: &Code,
+    kind: ShutterKind,
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+) -> Result<Performance> {
+    let mut cache: HashMap<u64, (f64, f64)> = HashMap::new();
+    let mut get = |v: f64| -> Result<(f64, f64)> {
+        let key = v.abs().to_bits();
+        if let Some(&x) = cache.get(&key) {
+            return Ok(x);
+        }
+        let x = efficiency_at(code, kind, snapshot.best_exposure, v.abs())?;
+        cache.insert(key, x);
+        Ok(x)
+    };
+    let mut singular = false;
+    let mean = expect_even(density, EXPECT_QUAD, |v| {
+        let (r, n) = get(v)?;
+        singular |= !n.is_finite();
+        Ok(r)
+    })?;
+    let var = expect_even(density, EXPECT_QUAD, |v| Ok((get(v)?.0 - mean).powi(2)))?;
+    let noise = if singular {
+        f64::INFINITY
+    } else {
+        expect_even(
+            density,
+            QuadOptions {
+                rel_tol: 1e-9,
+                abs_tol: 1e-300,
+                max_intervals: 400,
+            },
+            |v| {
+                let n = get(v)?.1;
+                Ok(if n.is_finite() { n } else { f64::MAX })
+            },
+        )?
+    };
+    Ok(Performance {
+        average_gain: mean,
+        risk: var.max(0.0).sqrt(),
+        expected_noise: noise,
+        expected_noise_gain: (snapshot.expected_noise / noise).sqrt(),
+    })
+}
+
+/// One row of an efficiency table.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct EfficiencyPoint {
+    /// The velocity `v`.
+    pub v: f64,
+    /// `R(v)` (VIII.1).
+    pub efficiency: f64,
+    /// The continuous density `ρ(v)` (0 for point masses).
+    pub density: f64,
+    /// The point mass at `v` (0 on grid rows).
+    pub mass: f64,
+}
+
+/// `R(v)` on `points` equispaced velocities of `[-v_max, v_max]` plus a row per point mass,
+/// sorted by `v` (computed in parallel, identical at any thread count).
+pub fn efficiency_curve(
+    code: &Code,
+    kind: ShutterKind,
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+    points: usize,
+) -> Result<Vec<EfficiencyPoint>> {
+    let vmax = density.v_max();
+    let n = points.max(2);
+    let mut vs: Vec<(f64, f64)> = if density.is_atomic() {
+        Vec::new()
+    } else {
+        (0..n)
+            .map(|i| (-vmax + 2.0 * vmax * i as f64 / (n - 1) as f64, 0.0))
+            .collect()
+    };
+    vs.extend(density.atoms().iter().copied());
+    vs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let rows: Result<Vec<EfficiencyPoint>> = vs
+        .par_iter()
+        .map(|&(v, m)| {
+            let (r, _) = efficiency_at(code, kind, snapshot.best_exposure, v.abs())?;
+            Ok(EfficiencyPoint {
+                v,
+                efficiency: r,
+                density: density.pdf(v),
+                mass: m,
+            })
+        })
+        .collect();
+    rows
+}
+
+// ---------------------------------------------------------------------------------------
+// The design
+// ---------------------------------------------------------------------------------------
+
+/// What to design.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignConfig {
+    /// The code length `L`.
+    pub length: usize,
+    /// The exposure factor `c`: `L Δt = c Δt*`.
+    pub exposure_factor: f64,
+    /// Numerical, analog or binary codes.
+    pub constraint: Constraint,
+    /// The seed of the randomised searches (analog restarts, binary restarts and baselines).
+    pub seed: u64,
+}
+
+/// A reference code and its performance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// What it is.
+    pub name: String,
+    /// The code.
+    pub code: Code,
+    /// Its performance on the density.
+    pub performance: Performance,
+}
+
+/// A designed code with its figures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Design {
+    /// The constraint the code satisfies.
+    pub constraint: Constraint,
+    /// `L`.
+    pub length: usize,
+    /// `c`.
+    pub exposure_factor: f64,
+    /// The best snapshot on average.
+    pub snapshot: SnapshotOnAverage,
+    /// `Δt = c Δt* / L`.
+    pub dt: f64,
+    /// The code (numerical codes: largest tap `+1`).
+    pub code: Code,
+    /// Its performance.
+    pub performance: Performance,
+    /// Analog and binary designs: the numerical optimum's projection onto the constraint,
+    /// the optimiser's starting point.
+    pub projection: Option<Reference>,
+    /// Binary designs: the Agrawal code at the same exposure budget (52 slots of
+    /// `L Δt / 52`) and the best of the random codes with as many open slots.
+    pub baselines: Vec<Reference>,
+}
+
+/// Designs the optimal code for `density` (numerical: Thm VII.1.1 + Cor VII.1.2; analog and
+/// binary: direct minimisation of the expected noise, see [`crate::constrained`]).
+pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design> {
+    let snapshot = best_snapshot_on_average(density)?;
+    let dt = design_time_step(&snapshot, config.length, config.exposure_factor)?;
+    let numerical = numerical_code(density, config.length, dt)?;
+    let (code, projection, baselines) = match config.constraint {
+        Constraint::Numerical => (numerical, None, Vec::new()),
+        Constraint::Analog => {
+            let r = constrained::design_analog(density, &snapshot, &numerical, config.seed)?;
+            (r.code, Some(r.projection), Vec::new())
+        }
+        Constraint::Binary => {
+            let r = constrained::design_binary(density, &snapshot, &numerical, config.seed)?;
+            (r.code, Some(r.projection), r.baselines)
+        }
+    };
+    let performance = evaluate(&code, config.constraint.shutter_kind(), density, &snapshot)?;
+    Ok(Design {
+        constraint: config.constraint,
+        length: config.length,
+        exposure_factor: config.exposure_factor,
+        snapshot,
+        dt,
+        code,
+        performance,
+        projection,
+        baselines,
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::code::BuiltinCode;
+    use crate::discretize::sinc_code;
+    use crate::snapshot::{best_snapshot, snapshot_noise_at_unit_speed};
+    use photonlab_core::quad::integrate;
+
+    fn numerical(d: &VelocityDensity, len: usize, c: f64) -> Design {
+        design(
+            d,
+            &DesignConfig {
+                length: len,
+                exposure_factor: c,
+                constraint: Constraint::Numerical,
+                seed: 0,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn clausen_and_closed_form_snapshot_noise() {
+        for &t in &[1e-4, 0.3, 1.0, 2.0, 3.0, 4.5, 6.0] {
+            let q = -integrate(|x: f64| (2.0 * (x / 2.0).sin()).abs().ln(), 0.0, t).unwrap();
+            assert!(
+                (clausen2(t) - q).abs() < 1e-12,
+                "{t}: {} vs {q}",
+                clausen2(t)
+            );
+        }
+        for &b in &[1e-5, 0.002, 0.3, 1.0, 1.0903, 1.5, 1.9, 1.99, 1.999] {
+            let g = inverse_sinc2_band_integral(b).unwrap();
+            let e = b * snapshot_noise_at_unit_speed(b).unwrap();
+            assert!(((g - e) / e).abs() < 1e-10, "b = {b}: {g} vs {e}");
+        }
+        assert!((inverse_sinc2_band_integral(0.0).unwrap() - 2.0 * PI).abs() < 1e-15);
+        assert!(inverse_sinc2_band_integral(2.0).is_err());
+        assert!((snapshot_noise(0.0, 2.0).unwrap() - PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn best_snapshot_on_average_matches_the_thesis() {
+        // Cor VII.3.2; δ_v: Thm V.1.2
+        // The thesis prints ≈ 1.44 (uniform) and ≈ 1.96 (Gaussian). For the uniform law E(Δt)
+        // computed independently (a brute-force double midpoint sum, 1200 × 600 nodes) has its
+        // minimum at 1.514 (E = 5.6908), as here. For the Gaussian E is flat near 2 (E(1.96)
+        // is only 1.1% above E(1.997)) because ρ(v_max) = e^{-8}ρ(0) makes the divergence at
+        // Δt = 2/v_max weak: the printed values come from the thesis' coarse Simpson scan.
+        let u = best_snapshot_on_average(&VelocityDensity::uniform(1.0).unwrap()).unwrap();
+        assert!((u.best_blur_on_average - 1.5141).abs() < 1e-3, "{u:?}");
+        assert!((u.expected_noise - 5.6908).abs() < 1e-3, "{u:?}");
+        let g = best_snapshot_on_average(&VelocityDensity::gaussian(0.25).unwrap()).unwrap();
+        assert!((g.best_blur_on_average - 1.9972).abs() < 1e-3, "{g:?}");
+        let d = best_snapshot_on_average(&VelocityDensity::delta(3.0).unwrap()).unwrap();
+        let b = best_snapshot(3.0).unwrap();
+        assert!((d.best_blur_on_average - b.best_blur).abs() < 1e-6);
+        assert!(((d.expected_noise - b.noise_integral) / b.noise_integral).abs() < 1e-10);
+        // A real minimum: neighbours are worse.
+        let gd = VelocityDensity::gaussian(0.25).unwrap();
+        for dt in [0.99 * g.best_exposure, 0.5 * (g.best_exposure + 2.0)] {
+            assert!(snapshot_noise_on_average(&gd, dt).unwrap() > g.expected_noise);
+        }
+    }
+
+    #[test]
+    fn best_blur_on_average_is_scale_invariant() {
+        // Thm VII.3.1: ρ_s(v) = sρ(sv) has Δt*_s = sΔt*, so v_max Δt* is constant.
+        for d in [
+            VelocityDensity::gaussian(0.25).unwrap(),
+            VelocityDensity::uniform(1.0).unwrap(),
+            VelocityDensity::trimodal(0.9, 2.0).unwrap(),
+        ] {
+            let b0 = best_snapshot_on_average(&d).unwrap();
+            for s in [0.1, 3.0, 40.0] {
+                let ds = d.scaled(s).unwrap();
+                let bs = best_snapshot_on_average(&ds).unwrap();
+                assert!((bs.best_blur_on_average - b0.best_blur_on_average).abs() < 1e-7);
+                assert!(((bs.best_exposure / b0.best_exposure - s) / s).abs() < 1e-7);
+                // E_s(Δt) = E(Δt/s)/s.
+                assert!(
+                    ((bs.expected_noise * s - b0.expected_noise) / b0.expected_noise).abs() < 1e-9
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn delta_density_gives_the_sinc_code() {
+        // ρ = δ_1, L = 52 and Δt = 1 (c = 52/b*): the thesis' sinc code.
+        let d = VelocityDensity::delta(1.0).unwrap();
+        let b = best_snapshot_on_average(&d).unwrap().best_blur_on_average;
+        let des = numerical(&d, 52, 52.0 / b);
+        assert!((des.dt - 1.0).abs() < 1e-12);
+        let sinc = BuiltinCode::Sinc.coeffs().unwrap();
+        for (a, s) in des.code.coeffs().iter().zip(&sinc) {
+            assert!((a - s).abs() < 1e-9, "{a} vs {s}");
+        }
+        // Any speed and slot blur: the sinc code of that blur.
+        let d2 = VelocityDensity::delta(-2.5).unwrap();
+        let des2 = numerical(&d2, 40, 10.0);
+        let blur = 2.5 * des2.dt;
+        let s = sinc_code(40, blur).unwrap();
+        for (a, x) in des2.code.coeffs().iter().zip(s.coeffs()) {
+            assert!((a - x).abs() < 1e-9);
+        }
+        // Its average gain is the gain over the best snapshot at that speed.
+        let g = crate::snr::gain_vs_best_snapshot(&des2.code, 2.5, ShutterKind::Numerical).unwrap();
+        assert!((des2.performance.average_gain - g).abs() < 1e-9);
+        assert!(des2.performance.risk < 1e-12);
+    }
+
+    #[test]
+    fn delta_gain_tends_to_the_ideal_bound() {
+        // Cor VI.1.7: the gain rises to 1/(2π C) ≈ 1.1715 as c → ∞ with the slot blur c b*/L
+        // → 0 (here L = 8 c b*: blur 1/8).
+        let d = VelocityDensity::delta(1.0).unwrap();
+        let bound = best_snapshot(1.0).unwrap().ideal_flutter_gain;
+        let b = best_snapshot(1.0).unwrap().best_blur;
+        let mut last = 0.0;
+        for c in [2.0, 5.0, 10.0, 40.0] {
+            let len = (8.0 * c * b).ceil() as usize;
+            let g = numerical(&d, len, c).performance.average_gain;
+            assert!(g > last && g <= bound + 1e-9, "c = {c}: {g} (last {last})");
+            last = g;
+        }
+        assert!(last > 1.15, "{last} vs {bound}");
+    }
+
+    #[test]
+    fn designed_transform_converges_to_w_quarter() {
+        // Thm III.2.1: with v_max Δt ≤ 1 fixed, |α̂| → w^{1/4} on the band as L grows.
+        let d = VelocityDensity::gaussian(0.25).unwrap();
+        let snap = best_snapshot_on_average(&d).unwrap();
+        let blur = 0.5;
+        let mut errs = Vec::new();
+        for len in [26, 52, 104, 208] {
+            let c = blur * len as f64 / snap.best_blur_on_average;
+            let des = numerical(&d, len, c);
+            let lambda = fit_to_ideal(&des.code, &d, 400);
+            let top = PI * d.v_max();
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..400 {
+                let xi = top * (0.05 + 0.95 * (i as f64 + 0.5) / 400.0);
+                let ideal = ideal_modulus(&d, xi);
+                num += (lambda * abs_alpha_hat(&des.code, xi) - ideal).powi(2);
+                den += ideal * ideal;
+            }
+            errs.push((num / den).sqrt());
+        }
+        for w in errs.windows(2) {
+            assert!(w[1] < w[0], "{errs:?}");
+        }
+        assert!(errs[3] < 0.02 && errs[3] < errs[0] / 3.0, "{errs:?}");
+    }
+
+    #[test]
+    fn optimal_code_is_scale_invariant() {
+        // Thm VII.3.3: ρ_s(v) = sρ(sv), same L and c: the same normalised code (Δt_s = sΔt),
+        // R_s(v) = R(sv), hence the same average gain and risk.
+        for d in [
+            VelocityDensity::gaussian(0.25).unwrap(),
+            VelocityDensity::uniform(1.0).unwrap(),
+        ] {
+            let a = numerical(&d, 52, 5.0);
+            for s in [0.2, 7.0] {
+                let b = numerical(&d.scaled(s).unwrap(), 52, 5.0);
+                assert!((b.dt / a.dt - s).abs() < 1e-6 * s);
+                for (x, y) in a.code.coeffs().iter().zip(b.code.coeffs()) {
+                    assert!((x - y).abs() < 1e-7, "{x} vs {y}");
+                }
+                let (pa, pb) = (a.performance, b.performance);
+                assert!((pa.average_gain - pb.average_gain).abs() < 1e-7);
+                assert!((pa.risk - pb.risk).abs() < 1e-6);
+                assert!(
+                    ((pa.expected_noise_gain - pb.expected_noise_gain) / pa.expected_noise_gain)
+                        .abs()
+                        < 1e-6
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn designs_beat_the_snapshot_on_average_and_lengthen_with_c() {
+        // Thesis tables A.2/A.3 (L = 52): gains grow with c, Gaussian > uniform.
+        for (d, lo) in [
+            (VelocityDensity::gaussian(0.25).unwrap(), 1.2),
+            (VelocityDensity::uniform(1.0).unwrap(), 1.05),
+        ] {
+            let g5 = numerical(&d, 52, 5.0).performance;
+            let g1 = numerical(&d, 52, 1.0).performance;
+            assert!(
+                g5.average_gain > lo && g5.average_gain > g1.average_gain,
+                "{g5:?} {g1:?}"
+            );
+            assert!(g5.risk > 0.0 && g5.expected_noise.is_finite());
+        }
+    }
+
+    #[test]
+    fn still_background_is_the_limit_of_narrow_boxes() {
+        // ρ = ½δ_0 + ½δ_1 against ½·U[-ε, ε] + ½δ_1: the codes (which differ by the spike of
+        // w_ε^{1/4}, of integral O(ε^{3/4})) and the figures converge as ε → 0.
+        let d = VelocityDensity::histogram(&[(0.0, 0.5), (1.0, 0.5)]).unwrap();
+        let limit = numerical(&d, 52, 20.0);
+        let (mut last_dev, mut last_rel) = (f64::INFINITY, f64::INFINITY);
+        for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+            let box_d = VelocityDensity::mixture_uniform(eps, 0.5, vec![(1.0, 0.5)]).unwrap();
+            let snap = best_snapshot_on_average(&box_d).unwrap();
+            assert!((snap.best_blur_on_average - limit.snapshot.best_blur_on_average).abs() < 1e-4);
+            let dt = design_time_step(&snap, 52, 20.0).unwrap();
+            let c = numerical_code(&box_d, 52, dt).unwrap();
+            let lim_c = numerical_code(&d, 52, dt).unwrap();
+            let dev = c
+                .coeffs()
+                .iter()
+                .zip(lim_c.coeffs())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let p = evaluate(&c, ShutterKind::Numerical, &box_d, &snap).unwrap();
+            let rel = (p.expected_noise / limit.performance.expected_noise - 1.0).abs();
+            assert!(dev < last_dev && rel < last_rel, "eps {eps}: {dev} {rel}");
+            (last_dev, last_rel) = (dev, rel);
+        }
+        assert!(last_dev < 1e-3 && last_rel < 1e-3, "{last_dev} {last_rel}");
+    }
+
+    #[test]
+    fn bad_requests_are_refused() {
+        let d = VelocityDensity::gaussian(0.25).unwrap();
+        let cfg = |length, c| DesignConfig {
+            length,
+            exposure_factor: c,
+            constraint: Constraint::Numerical,
+            seed: 0,
+        };
+        assert!(design(&d, &cfg(0, 5.0)).is_err());
+        assert!(design(&d, &cfg(52, 0.0)).is_err());
+        // c b*/L > 1.
+        let e = design(&d, &cfg(52, 40.0)).unwrap_err().to_string();
+        assert!(e.contains("exceeds 1"), "{e}");
+    }
+}
