@@ -330,22 +330,11 @@ pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
         let (acq, exp) = acquire_plane(plane, w, cfg, (c * h) as u64)?;
         let obs = crop_columns(&acq, w, margin);
         let obs0 = crop_columns(&exp, w, margin);
-        restored.push(deconvolve_rows(
-            &obs,
-            inner,
-            &cfg.code,
-            cfg.velocity,
-            cfg.filter,
-            cfg.boundary,
-        )?);
-        restored_noiseless.push(deconvolve_rows(
-            &obs0,
-            inner,
-            &cfg.code,
-            cfg.velocity,
-            cfg.filter,
-            cfg.boundary,
-        )?);
+        let restore = |o: &[f32]| {
+            deconvolve_rows(o, inner, &cfg.code, cfg.velocity, cfg.filter, cfg.boundary)
+        };
+        restored.push(restore(&obs)?);
+        restored_noiseless.push(restore(&obs0)?);
         truth.push(crop_columns(plane, w, margin));
         acquired.push(acq);
         expected.push(exp);

@@ -7,8 +7,8 @@ use crate::output::print_json;
 use photonlab_core::io::{read_image, write_image};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{deconvolve_rows, min_margin, Boundary, Filter};
-use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
-use photonlab_flutter::resolve_code;
+use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions, VelocityEstimate};
+use photonlab_flutter::{resolve_code, Code};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -28,6 +28,17 @@ fn parse_range(s: &str) -> CliResult<(f64, f64)> {
     } else {
         Err(bad())
     }
+}
+
+/// Runs the estimator over the `--range VMIN:VMAX` flag.
+fn estimate(img: &Image, code: &Code, range: &str) -> CliResult<VelocityEstimate> {
+    let (v_min, v_max) = parse_range(range)?;
+    let opts = EstimateOptions {
+        v_min,
+        v_max,
+        ..Default::default()
+    };
+    Ok(estimate_velocity(img, code, opts)?)
 }
 
 fn along_rows(img: Image, d: DirectionArg) -> Image {
@@ -72,17 +83,8 @@ pub struct EstimateArgs {
 /// Runs `photonlab estimate-velocity`.
 pub fn run_estimate(a: EstimateArgs) -> CliResult {
     let named = resolve_code(&a.code, a.dt)?;
-    let (v_min, v_max) = parse_range(&a.range)?;
     let img = along_rows(read_image(&a.input)?.image, a.direction);
-    let e = estimate_velocity(
-        &img,
-        &named.code,
-        EstimateOptions {
-            v_min,
-            v_max,
-            ..Default::default()
-        },
-    )?;
+    let e = estimate(&img, &named.code, &a.range)?;
     if a.json {
         print_json(&e)?;
     } else {
@@ -150,17 +152,7 @@ pub fn run_deblur(a: DeblurArgs) -> CliResult {
     let loaded = read_image(&a.input)?;
     let img = along_rows(loaded.image, a.direction);
     let (velocity, estimated) = if a.velocity == "auto" {
-        let (v_min, v_max) = parse_range(&a.range)?;
-        let e = estimate_velocity(
-            &img,
-            &named.code,
-            EstimateOptions {
-                v_min,
-                v_max,
-                ..Default::default()
-            },
-        )?;
-        (e.velocity, true)
+        (estimate(&img, &named.code, &a.range)?.velocity, true)
     } else {
         let v: f64 = a.velocity.parse().map_err(|_| {
             CliError::usage(format!(
