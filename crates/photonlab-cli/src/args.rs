@@ -40,6 +40,10 @@ pub enum Command {
     EstimateVelocity(crate::commands::estimate::EstimateArgs),
     /// Deblur a coded image, estimating the velocity if asked.
     Deblur(crate::commands::estimate::DeblurArgs),
+    /// The optimal code for a velocity density (numerical, analog or binary), its gain and risk.
+    Design(crate::commands::design::DesignArgs),
+    /// Reverse engineering: the velocity density a code is optimal for (Algorithm 1).
+    Reverse(crate::commands::reverse::ReverseArgs),
 }
 
 // ---- flutter shutter: code, snr, snapshot, mip-camera (issue 2) ----

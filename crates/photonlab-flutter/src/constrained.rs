@@ -274,7 +274,7 @@ pub fn analog_projection(numerical: &Code) -> Result<Code> {
         .coeffs()
         .iter()
         .fold(f64::NEG_INFINITY, |m, &a| m.max(a));
-    if !(max > 0.0) {
+    if max.is_nan() || max <= 0.0 {
         return Err(FlutterError::invalid_code(
             "the numerical code has no positive tap: its analog projection is zero",
         ));

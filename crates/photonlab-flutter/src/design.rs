@@ -19,8 +19,8 @@ use crate::constrained;
 use crate::density::VelocityDensity;
 use crate::discretize::{discretize, sinc_beta_hat, SlotPhase};
 use crate::error::{FlutterError, Result};
-use crate::snr::{noise_factor, snr_report, ShutterKind};
-use crate::spectrum::{abs_alpha_hat, INVERTIBILITY_REL_TOL};
+use crate::snr::{check_analog, noise_factor, ShutterKind};
+use crate::spectrum::{abs_alpha_hat, invertibility, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
 use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
 use photonlab_core::CoreError;
@@ -94,7 +94,7 @@ pub fn clausen2(theta: f64) -> f64 {
 /// `b → 2` like `8π / (b(2-b))`.
 pub fn inverse_sinc2_band_integral(blur: f64) -> Result<f64> {
     let b = blur.abs();
-    if !(b < 2.0) {
+    if b.is_nan() || b >= 2.0 {
         return Err(FlutterError::param(
             "dt",
             format!("the snapshot blur |v|dt = {b} must be below 2 pixels"),
@@ -133,9 +133,16 @@ pub fn snapshot_noise(velocity: f64, dt: f64) -> Result<f64> {
 // Expectations over a density
 // ---------------------------------------------------------------------------------------
 
-const EXPECT_QUAD: QuadOptions = QuadOptions {
+/// The noise integral of the efficiency: 1e-9 relative is far below the figures' precision.
+const BAND_QUAD: QuadOptions = QuadOptions {
     rel_tol: 1e-9,
-    abs_tol: 1e-13,
+    abs_tol: 1e-300,
+    max_intervals: 600,
+};
+
+const EXPECT_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-8,
+    abs_tol: 1e-11,
     max_intervals: 400,
 };
 
@@ -405,8 +412,15 @@ pub fn fit_to_ideal(code: &Code, density: &VelocityDensity, points: usize) -> f6
 // Efficiency (VIII.1–VIII.3) and expected noise (VII.1)
 // ---------------------------------------------------------------------------------------
 
+/// Below `NEAR_SINGULAR_REL · ‖α‖₁`, `min |α̂(vξ)|` counts as a zero for the efficiency: the
+/// noise is amplified by more than 1e10 at that frequency, `R` is of the order of 1e-3 and
+/// tends to 0 there, and resolving the integral's peak would cost thousands of subdivisions
+/// per velocity (the average gain moves by less than 1e-7).
+pub const NEAR_SINGULAR_REL: f64 = 1e-5;
+
 /// `(R(v), N(α, v))` at one velocity: `R = √(N_snapshot(v, Δt*) / N(α, v))` (VIII.1),
-/// `R = 0` and `N = ∞` where the code is not invertible. At `v = 0`,
+/// `R = 0` and `N = ∞` where the code is not invertible (or nearly: [`NEAR_SINGULAR_REL`]).
+/// At `v = 0`,
 /// `N = 2π ‖α‖² / |α̂(0)|²` (the limit of Thm III.1.3).
 pub fn efficiency_at(
     code: &Code,
@@ -414,6 +428,9 @@ pub fn efficiency_at(
     best_exposure: f64,
     v: f64,
 ) -> Result<(f64, f64)> {
+    if kind == ShutterKind::Analog {
+        check_analog(code)?;
+    }
     let snap = snapshot_noise(v, best_exposure)?;
     let n = if v == 0.0 {
         let a0 = abs_alpha_hat(code, 0.0);
@@ -425,12 +442,42 @@ pub fn efficiency_at(
     } else if v.abs() * code.dt() >= 2.0 {
         f64::INFINITY
     } else {
-        match snr_report(code, v, kind) {
-            Ok(r) => r.noise_integral.unwrap_or(f64::INFINITY),
-            // A near-zero of α̂ so deep that the noise integral cannot be resolved to 1e-10
-            // with 4000 intervals: invertible in name only, counted as not invertible.
-            Err(FlutterError::Core(CoreError::Limits(_))) => f64::INFINITY,
-            Err(e) => return Err(e),
+        let inv = invertibility(code, v)?;
+        if !inv.invertible || inv.min_abs_ft < NEAR_SINGULAR_REL * code.l1_norm() {
+            f64::INFINITY
+        } else {
+            // Thm III.1.3 / IV.1.2: N = ‖α‖² ∫ dξ / |α̂(vξ)|², split at the local minima.
+            // Each peak of 1/|α̂|² at an end of a piece; symmetry |α̂(-ξ)| = |α̂(ξ)|.
+            let mut pts = vec![0.0];
+            pts.extend(
+                inv.local_minima
+                    .iter()
+                    .copied()
+                    .filter(|&b| b > 0.0 && b < PI),
+            );
+            pts.push(PI);
+            let mut total = 0.0;
+            for w in pts.windows(2) {
+                if w[1] <= w[0] {
+                    continue;
+                }
+                let q = integrate_with(
+                    |xi| abs_alpha_hat(code, v * xi).powi(-2),
+                    w[0],
+                    w[1],
+                    BAND_QUAD,
+                );
+                match q {
+                    Ok(q) => total += q.value,
+                    // Not resolved with the budget: a near-zero, invertible in name only.
+                    Err(CoreError::Limits(_)) => {
+                        total = f64::INFINITY;
+                        break;
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            noise_factor(code, kind) * 2.0 * total
         }
     };
     let r = if n.is_finite() {

@@ -5,10 +5,12 @@ use crate::error::CliResult;
 
 pub mod code;
 pub mod denoise;
+pub mod design;
 pub mod estimate;
 pub mod metrics;
 pub mod mip_camera;
 pub mod nuc;
+pub mod reverse;
 pub mod simulate;
 pub mod snapshot;
 pub mod snr;
@@ -26,5 +28,7 @@ pub fn run(command: Command) -> CliResult {
         Command::Metrics(a) => metrics::run(a),
         Command::EstimateVelocity(a) => estimate::run_estimate(a),
         Command::Deblur(a) => estimate::run_deblur(a),
+        Command::Design(a) => design::run(a),
+        Command::Reverse(a) => reverse::run(a),
     }
 }
