@@ -28,6 +28,7 @@ pub mod dct;
 mod error;
 pub mod mire;
 pub mod simulate;
+pub mod video;
 
 pub use admire::{admire, AdmireConfig, AdmireResult};
 pub use baseline::{column_statistics, tv_line_correction};

@@ -18,6 +18,7 @@ pub mod flir;
 pub mod megawave;
 mod png_pnm;
 pub mod raw;
+pub mod stream;
 mod tiff_io;
 
 pub use atomic::{write_atomic, AtomicDir};

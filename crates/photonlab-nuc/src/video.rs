@@ -1,0 +1,579 @@
+//! Video NUC: streaming, flicker-free correction of infrared sequences (thesis Part II, the
+//! temporal midway of Delon's scale-time equalisation).
+//!
+//! Each frame is corrected alone by MIRE (or ADMIRE), which removes the stripes without memory
+//! and so without ghosts. The per-frame contrast then still jumps from frame to frame (camera
+//! gain jitter, a scale s that changes): the temporal midway specifies frame t onto the
+//! Gaussian-weighted midway (mean of quantile functions) of the global histograms of frames
+//! t−W..t+W (only t−W..t with `causal`). Specification is monotone, so it changes no rank:
+//! the stripe correction and the contrast-invariant error of every frame are untouched, and a
+//! sudden scene change is corrected in the very next frame.
+//!
+//! Memory: at most 2W+1 corrected frames are held, whatever the sequence length.
+
+use crate::admire::{admire, AdmireConfig};
+use crate::error::{NucError, Result};
+use crate::mire::{mire, MireConfig, Scale};
+use crate::Axis;
+use photonlab_core::Image;
+use rayon::prelude::*;
+use std::collections::VecDeque;
+
+/// Number of quantile knots of a frame's global histogram.
+pub const KNOTS: usize = 1025;
+/// Samples of a frame used for its quantile knots (a regular subsample of larger frames).
+pub const QUANTILE_SAMPLES: usize = 1 << 16;
+
+/// How the MIRE scale is chosen along the sequence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ScalePolicy {
+    /// The automatic scan on every frame.
+    PerFrame,
+    /// The automatic scan on the first `frames` frames; the median s* is then reused (the
+    /// fast path: one sort and one weighted sum per column and frame).
+    FixedFromFirst {
+        /// Frames scanned before the scale is frozen.
+        frames: usize,
+    },
+    /// A given scale for every frame.
+    Given(f64),
+}
+
+/// Video NUC settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VideoConfig {
+    /// Which lines carry their own transfer function.
+    pub axis: Axis,
+    /// The scan of the automatic scale.
+    pub scan: Scale,
+    /// How the scale is chosen along the sequence.
+    pub policy: ScalePolicy,
+    /// Half-width W of the temporal window (0 disables the temporal midway).
+    pub window: usize,
+    /// Only past frames (live streams): no latency.
+    pub causal: bool,
+    /// ADMIRE (with denoising) instead of MIRE.
+    pub denoise: bool,
+}
+
+impl Default for VideoConfig {
+    fn default() -> Self {
+        VideoConfig {
+            axis: Axis::Columns,
+            scan: Scale::default(),
+            policy: ScalePolicy::PerFrame,
+            window: 8,
+            causal: false,
+            denoise: false,
+        }
+    }
+}
+
+/// One corrected frame.
+#[derive(Clone, Debug)]
+pub struct CorrectedFrame {
+    /// Position in the sequence (0-based).
+    pub index: usize,
+    /// The corrected frame.
+    pub image: Image,
+    /// The MIRE scale used.
+    pub s: f64,
+}
+
+struct Pending {
+    index: usize,
+    image: Image,
+    /// Quantile knots of each plane.
+    knots: Vec<Vec<f32>>,
+    s: f64,
+    /// A scene cut lies between the previous frame and this one.
+    cut_before: bool,
+}
+
+/// The streaming corrector: push frames in order, collect the corrected ones.
+#[derive(Debug)]
+pub struct VideoCorrector {
+    cfg: VideoConfig,
+    frozen: Option<f64>,
+    first_scales: Vec<f64>,
+    buffer: VecDeque<PendingBox>,
+    received: usize,
+    emitted: usize,
+    size: Option<(usize, usize, usize)>,
+    last_knots: Option<Vec<f32>>,
+}
+
+/// Boxed pending frame (keeps `VideoCorrector: Debug` cheap).
+struct PendingBox(Box<Pending>);
+
+impl std::fmt::Debug for PendingBox {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "frame {}", self.0.index)
+    }
+}
+
+/// The quantile knots of `plane` at levels i/(KNOTS−1), from a regular subsample.
+pub fn quantile_knots(plane: &[f32]) -> Vec<f32> {
+    let step = plane.len().div_ceil(QUANTILE_SAMPLES).max(1);
+    let mut sample: Vec<f32> = plane.iter().step_by(step).copied().collect();
+    sample.sort_unstable_by(f32::total_cmp);
+    let n = sample.len();
+    (0..KNOTS)
+        .map(|i| {
+            let t = i as f64 / (KNOTS - 1) as f64 * (n - 1) as f64;
+            let k = t.floor() as usize;
+            let f = (t - k as f64) as f32;
+            if k + 1 < n {
+                sample[k] * (1.0 - f) + sample[k + 1] * f
+            } else {
+                sample[n - 1]
+            }
+        })
+        .collect()
+}
+
+/// The shape distance above which two consecutive frames are different scenes.
+pub const CUT_THRESHOLD: f32 = 0.15;
+
+/// Whether two consecutive frames (quantile knots) belong to different scenes.
+///
+/// Camera gain and offset jitter change a histogram affinely; a scene change changes its
+/// shape. Both quantile functions are standardised (median removed, divided by the 10–90%
+/// spread) and compared in L¹ (the Wasserstein-1 distance of the standardised histograms);
+/// a spread that changes by more than 1.5x also counts as a cut.
+pub fn is_scene_cut(prev: &[f32], next: &[f32]) -> bool {
+    let n = prev.len();
+    let stats = |q: &[f32]| (q[n / 2], q[n * 9 / 10] - q[n / 10]);
+    let ((m0, s0), (m1, s1)) = (stats(prev), stats(next));
+    if s0 <= 0.0 || s1 <= 0.0 {
+        return (s0 <= 0.0) != (s1 <= 0.0);
+    }
+    if s0.max(s1) > 1.5 * s0.min(s1) {
+        return true;
+    }
+    let w1 = prev
+        .iter()
+        .zip(next)
+        .map(|(a, b)| ((a - m0) / s0 - (b - m1) / s1).abs())
+        .sum::<f32>()
+        / n as f32;
+    w1 > CUT_THRESHOLD
+}
+
+/// Specifies `plane` (whose knots are `from`) onto the knots `to`: a monotone piecewise-linear
+/// map, continued by translation outside the knots. Equal knots (ties in integer data) are
+/// merged and their targets averaged, so tied pixels stay tied.
+pub fn specify_by_knots(plane: &mut [f32], from: &[f32], to: &[f32]) {
+    let mut xs: Vec<f32> = Vec::with_capacity(from.len());
+    let mut ys: Vec<f32> = Vec::with_capacity(from.len());
+    let mut i = 0;
+    while i < from.len() {
+        let mut j = i + 1;
+        while j < from.len() && from[j] == from[i] {
+            j += 1;
+        }
+        xs.push(from[i]);
+        ys.push(to[i..j].iter().sum::<f32>() / (j - i) as f32);
+        i = j;
+    }
+    let last = xs.len() - 1;
+    plane.par_chunks_mut(4096).for_each(|chunk| {
+        for v in chunk.iter_mut() {
+            let x = *v;
+            let k = xs.partition_point(|&q| q <= x);
+            *v = if k == 0 {
+                ys[0] + (x - xs[0])
+            } else if k > last {
+                ys[last] + (x - xs[last])
+            } else {
+                let (x0, x1) = (xs[k - 1], xs[k]);
+                let t = (x - x0) / (x1 - x0);
+                ys[k - 1] + t * (ys[k] - ys[k - 1])
+            };
+        }
+    });
+}
+
+impl VideoCorrector {
+    /// A corrector for `cfg`.
+    pub fn new(cfg: VideoConfig) -> Result<Self> {
+        cfg.scan.scales()?;
+        if let ScalePolicy::FixedFromFirst { frames: 0 } = cfg.policy {
+            return Err(NucError::param(
+                "s",
+                "the scale must be chosen on at least one frame",
+            ));
+        }
+        if let ScalePolicy::Given(s) = cfg.policy {
+            Scale::Fixed(s).scales()?;
+        }
+        if cfg.window > 1000 {
+            return Err(NucError::param(
+                "window",
+                format!("{}: at most 1000 frames each side", cfg.window),
+            ));
+        }
+        Ok(VideoCorrector {
+            cfg,
+            frozen: match cfg.policy {
+                ScalePolicy::Given(s) => Some(s),
+                _ => None,
+            },
+            first_scales: Vec::new(),
+            buffer: VecDeque::new(),
+            received: 0,
+            emitted: 0,
+            size: None,
+            last_knots: None,
+        })
+    }
+
+    /// Frames pushed so far.
+    pub fn received(&self) -> usize {
+        self.received
+    }
+
+    fn correct_alone(&mut self, frame: &Image) -> Result<(Image, f64)> {
+        let scale = match self.frozen {
+            Some(s) => Scale::Fixed(s),
+            None => self.cfg.scan,
+        };
+        let (image, s) = if self.cfg.denoise {
+            let r = admire(
+                frame,
+                &AdmireConfig {
+                    axis: self.cfg.axis,
+                    scale,
+                    ..AdmireConfig::default()
+                },
+            )?;
+            (r.image, r.s_star)
+        } else {
+            let r = mire(
+                frame,
+                &MireConfig {
+                    axis: self.cfg.axis,
+                    scale,
+                },
+            )?;
+            (r.image, r.s_star)
+        };
+        if let ScalePolicy::FixedFromFirst { frames } = self.cfg.policy {
+            if self.frozen.is_none() {
+                self.first_scales.push(s);
+                if self.first_scales.len() >= frames {
+                    let mut v = self.first_scales.clone();
+                    v.sort_by(f64::total_cmp);
+                    self.frozen = Some(v[v.len() / 2]);
+                }
+            }
+        }
+        Ok((image, s))
+    }
+
+    /// Corrects the next frame; returns the frames whose temporal window is now complete.
+    pub fn push(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
+        let size = (frame.width(), frame.height(), frame.channels());
+        match self.size {
+            None => self.size = Some(size),
+            Some(s) if s != size => {
+                return Err(NucError::param(
+                    "input",
+                    format!(
+                        "frame {} is {}x{}x{}, the sequence started with {}x{}x{}",
+                        self.received, size.0, size.1, size.2, s.0, s.1, s.2
+                    ),
+                ))
+            }
+            _ => {}
+        }
+        let (image, s) = self.correct_alone(frame)?;
+        let knots: Vec<Vec<f32>> = (0..image.channels())
+            .map(|c| quantile_knots(image.plane(c)))
+            .collect();
+        let cut_before = self
+            .last_knots
+            .as_ref()
+            .is_some_and(|prev| is_scene_cut(prev, &knots[0]));
+        self.last_knots = Some(knots[0].clone());
+        self.buffer.push_back(PendingBox(Box::new(Pending {
+            index: self.received,
+            image,
+            knots,
+            s,
+            cut_before,
+        })));
+        self.received += 1;
+        let mut out = Vec::new();
+        // Non-causal: frame t leaves once t + W is in; causal: at once.
+        let lag = if self.cfg.causal { 0 } else { self.cfg.window };
+        while self.emitted + lag < self.received {
+            out.push(self.emit()?);
+        }
+        Ok(out)
+    }
+
+    /// Flushes the frames still waiting for their future neighbours (end of the stream).
+    pub fn finish(&mut self) -> Result<Vec<CorrectedFrame>> {
+        let mut out = Vec::new();
+        while self.emitted < self.received {
+            out.push(self.emit()?);
+        }
+        Ok(out)
+    }
+
+    fn emit(&mut self) -> Result<CorrectedFrame> {
+        let t = self.emitted;
+        let w = self.cfg.window;
+        let sigma = (w as f64 / 2.0).max(0.5);
+        let front = self.buffer.front().map_or(t, |p| p.0.index);
+        let mut lo = t.saturating_sub(w).max(front);
+        let mut hi = if self.cfg.causal {
+            t
+        } else {
+            (t + w).min(self.received - 1)
+        };
+        // The window never straddles a scene cut: the new scene keeps its own contrast from
+        // its very first frame (no temporal ghost of the previous histogram).
+        if let Some(k) = (lo + 1..=t)
+            .rev()
+            .find(|&k| self.buffer[k - front].0.cut_before)
+        {
+            lo = k;
+        }
+        if let Some(k) = (t + 1..=hi).find(|&k| self.buffer[k - front].0.cut_before) {
+            hi = k - 1;
+        }
+        let pos = t - front;
+        let target_frame = &self.buffer[pos].0;
+        let mut image = target_frame.image.clone();
+        if w > 0 {
+            for c in 0..image.channels() {
+                let mut target = vec![0.0f64; KNOTS];
+                let mut total = 0.0;
+                for k in lo..=hi {
+                    let d = k as f64 - t as f64;
+                    let g = (-d * d / (2.0 * sigma * sigma)).exp();
+                    total += g;
+                    for (a, &q) in target.iter_mut().zip(&self.buffer[k - front].0.knots[c]) {
+                        *a += g * f64::from(q);
+                    }
+                }
+                let target: Vec<f32> = target.iter().map(|&a| (a / total) as f32).collect();
+                specify_by_knots(image.plane_mut(c), &target_frame.knots[c], &target);
+            }
+        }
+        let s = target_frame.s;
+        self.emitted += 1;
+        // Drop what no later frame needs: frames before (t + 1) − W.
+        let keep_from = (t + 1).saturating_sub(w);
+        while self.buffer.front().is_some_and(|p| p.0.index < keep_from) {
+            self.buffer.pop_front();
+        }
+        Ok(CorrectedFrame { index: t, image, s })
+    }
+}
+
+/// A synthetic infrared sequence for tests and benchmarks: a scene panning slowly, per-column
+/// gains and offsets drifting slowly, a global camera gain jittering from frame to frame
+/// (the flicker), Gaussian noise; optionally a cut to another scene at frame `cut`.
+/// Returns (corrupted frames, clean frames).
+pub fn simulate_sequence(
+    scene: &Image,
+    other: Option<&Image>,
+    frames: usize,
+    width: usize,
+    height: usize,
+    cut: Option<usize>,
+    seed: u64,
+) -> Result<(Vec<Image>, Vec<Image>)> {
+    use rand::{Rng, SeedableRng};
+    use rand_distr::{Distribution, Normal};
+    if width + frames / 2 > scene.width() || height > scene.height() {
+        return Err(NucError::param(
+            "scene",
+            "too small for the requested frames and pan",
+        ));
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let gain0: Vec<f32> = (0..width).map(|_| rng.random_range(0.85..1.15)).collect();
+    let off0: Vec<f32> = (0..width).map(|_| rng.random_range(-15.0..15.0)).collect();
+    let drift: Vec<f32> = (0..width).map(|_| rng.random_range(-0.1..0.1)).collect();
+    let noise = Normal::new(0.0f32, 1.5).map_err(|e| NucError::param("noise", e.to_string()))?;
+    let mut corrupted = Vec::with_capacity(frames);
+    let mut clean = Vec::with_capacity(frames);
+    for t in 0..frames {
+        let src = match (cut, other) {
+            (Some(c), Some(o)) if t >= c => o,
+            _ => scene,
+        };
+        let x0 = t / 2; // panning: half a pixel per frame
+        let u = src
+            .to_grey()
+            .crop(x0.min(src.width() - width), 0, width, height)?;
+        let jitter: f32 = 1.0 + 0.04 * rng.random_range(-1.0f32..1.0);
+        let phase = t as f32 / frames.max(1) as f32;
+        let mut o = vec![0.0f32; width * height];
+        for y in 0..height {
+            for x in 0..width {
+                let v = u.plane(0)[y * width + x];
+                let g = gain0[x] * (1.0 + drift[x] * phase);
+                let b = off0[x] * (1.0 + drift[x] * phase);
+                // A mildly nonlinear column response, then the global gain jitter.
+                let r = g * 255.0 * (v / 255.0).max(0.0).powf(0.9 + 0.2 * (gain0[x] - 1.0)) + b;
+                o[y * width + x] = jitter * r + noise.sample(&mut rng);
+            }
+        }
+        corrupted.push(Image::grey(width, height, o)?);
+        clean.push(u);
+    }
+    Ok((corrupted, clean))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use photonlab_core::io::read_image;
+    use photonlab_core::metrics::rmse_ci;
+    use std::path::PathBuf;
+
+    fn asset(name: &str) -> Image {
+        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/images")
+            .join(name);
+        read_image(&p).unwrap().image
+    }
+
+    fn mean_flicker(frames: &[Image]) -> (f64, f64) {
+        // Mean |Δ global mean| and mean over deciles of |Δ percentile|.
+        let stats: Vec<(f64, Vec<f32>)> = frames
+            .iter()
+            .map(|f| (f.mean(0), quantile_knots(f.plane(0))))
+            .collect();
+        let n = (stats.len() - 1) as f64;
+        let dm = stats
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).abs())
+            .sum::<f64>()
+            / n;
+        let dp = stats
+            .windows(2)
+            .map(|w| {
+                (1..10)
+                    .map(|d| {
+                        let i = d * (KNOTS - 1) / 10;
+                        f64::from((w[1].1[i] - w[0].1[i]).abs())
+                    })
+                    .sum::<f64>()
+                    / 9.0
+            })
+            .sum::<f64>()
+            / n;
+        (dm, dp)
+    }
+
+    fn run(cfg: VideoConfig, frames: &[Image]) -> Vec<CorrectedFrame> {
+        let mut v = VideoCorrector::new(cfg).unwrap();
+        let mut out = Vec::new();
+        for f in frames {
+            out.extend(v.push(f).unwrap());
+            // Bounded memory: never more than 2W+1 frames held.
+            assert!(v.buffer.len() <= 2 * cfg.window + 1);
+        }
+        out.extend(v.finish().unwrap());
+        assert_eq!(out.len(), frames.len());
+        assert!(out.iter().enumerate().all(|(i, f)| f.index == i));
+        out
+    }
+
+    #[test]
+    fn temporal_midway_removes_flicker_and_keeps_per_frame_quality() {
+        let scene = asset("camera.png").crop(100, 150, 300, 200).unwrap();
+        let (corrupted, clean) = simulate_sequence(&scene, None, 40, 160, 120, None, 3).unwrap();
+        let alone: Vec<Image> = corrupted
+            .iter()
+            .map(|f| mire(f, &MireConfig::default()).unwrap().image)
+            .collect();
+        let video: Vec<Image> = run(VideoConfig::default(), &corrupted)
+            .into_iter()
+            .map(|f| f.image)
+            .collect();
+        let (m_alone, p_alone) = mean_flicker(&alone);
+        let (m_video, p_video) = mean_flicker(&video);
+        assert!(
+            m_video * 5.0 < m_alone,
+            "mean flicker {m_video} vs per-frame MIRE {m_alone}"
+        );
+        assert!(
+            p_video * 5.0 < p_alone,
+            "percentile flicker {p_video} vs per-frame MIRE {p_alone}"
+        );
+        // RMSE^CI scales with the output's contrast, which the midway moves up and down with
+        // the jitter: compare the mean over the sequence.
+        let n = clean.len() as f64;
+        let a = (0..clean.len())
+            .map(|i| rmse_ci(&clean[i], &alone[i], 0).unwrap())
+            .sum::<f64>()
+            / n;
+        let b = (0..clean.len())
+            .map(|i| rmse_ci(&clean[i], &video[i], 0).unwrap())
+            .sum::<f64>()
+            / n;
+        assert!(b <= a * 1.01, "mean RMSE^CI {b} vs per-frame MIRE {a}");
+    }
+
+    #[test]
+    fn a_scene_cut_is_corrected_in_the_next_frame() {
+        let (a, b) = (
+            asset("camera.png").crop(100, 150, 300, 200).unwrap(),
+            asset("brick.png"),
+        );
+        let (corrupted, clean) =
+            simulate_sequence(&a, Some(&b), 24, 160, 120, Some(12), 5).unwrap();
+        for causal in [false, true] {
+            let cfg = VideoConfig {
+                causal,
+                ..VideoConfig::default()
+            };
+            let video = run(cfg, &corrupted);
+            let alone = mire(&corrupted[12], &MireConfig::default()).unwrap().image;
+            let err_video = rmse_ci(&clean[12], &video[12].image, 0).unwrap();
+            let err_alone = rmse_ci(&clean[12], &alone, 0).unwrap();
+            let err_input = rmse_ci(&clean[12], &corrupted[12], 0).unwrap();
+            assert!(!is_scene_cut(
+                &quantile_knots(video[10].image.plane(0)),
+                &quantile_knots(video[11].image.plane(0))
+            ));
+            assert!(
+                err_video <= err_alone * 1.02 + 1e-3 && err_video < 0.8 * err_input,
+                "causal={causal}: {err_video} vs alone {err_alone}, input {err_input}"
+            );
+        }
+    }
+
+    #[test]
+    fn fixed_scale_is_frozen_and_specification_keeps_ties() {
+        let scene = asset("camera.png");
+        let (corrupted, _) = simulate_sequence(&scene, None, 6, 96, 64, None, 1).unwrap();
+        let cfg = VideoConfig {
+            policy: ScalePolicy::FixedFromFirst { frames: 2 },
+            ..VideoConfig::default()
+        };
+        let out = run(cfg, &corrupted);
+        let s_frozen = out[2].s;
+        assert!(out[2..].iter().all(|f| f.s == s_frozen));
+        // Ties stay ties.
+        let mut p = vec![1.0f32, 1.0, 2.0, 5.0, 5.0, 9.0];
+        let from = quantile_knots(&p);
+        let to: Vec<f32> = from.iter().map(|v| 2.0 * v + 1.0).collect();
+        specify_by_knots(&mut p, &from, &to);
+        assert_eq!(p[0], p[1]);
+        assert_eq!(p[3], p[4]);
+        assert!((p[5] - 19.0).abs() < 1e-4);
+        let bad = Image::grey(10, 10, vec![0.0; 100]).unwrap();
+        let mut v = VideoCorrector::new(VideoConfig::default()).unwrap();
+        v.push(&corrupted[0]).unwrap();
+        assert!(v.push(&bad).is_err());
+    }
+}
