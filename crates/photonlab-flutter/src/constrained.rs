@@ -414,11 +414,26 @@ pub fn design_analog(
     let (len, dt) = (numerical.len(), numerical.dt());
     let model = ExpectedNoiseModel::new(density, len, dt)?;
     let projection = analog_projection(numerical)?;
+    // Starts: the projection, seeded random gains, and the binary local minima (binary codes
+    // are analog codes with the same noise, so the analog design is never worse than them).
     let mut starts = vec![projection.coeffs().to_vec()];
     for i in 0..3u64 {
-        let mut rng = chunk_rng(seed, i);
+        let mut rng = chunk_rng(seed, 100 + i);
         starts.push((0..len).map(|_| rng.random_range(0.0..1.0)).collect());
     }
+    let proj_bits = binary_projection(&model, numerical)?;
+    let bin: Vec<Vec<bool>> = binary_starts(&proj_bits, len, seed, 12)?
+        .into_par_iter()
+        .map(|bits| {
+            let mut st = BinaryState::new(&model, bits);
+            st.descend();
+            st.bits
+        })
+        .collect();
+    starts.extend(
+        bin.iter()
+            .map(|b| b.iter().map(|&x| if x { 1.0 } else { 0.0 }).collect()),
+    );
     let mut runs: Vec<(Vec<f64>, f64)> = starts
         .par_iter()
         .map(|x0| optimise_analog(&model, x0, 400))
@@ -433,7 +448,7 @@ pub fn design_analog(
         snapshot,
     )?;
     let mut candidates = vec![proj_ref.clone()];
-    for (x, f) in runs.into_iter().take(2) {
+    for (x, f) in runs.into_iter().take(3) {
         if f.is_finite() && x.iter().any(|&a| a > 0.0) {
             candidates.push(accurate(
                 "analog",
@@ -656,6 +671,36 @@ pub fn best_random_binary(
     bits
 }
 
+/// The starts of the binary local search: the projection, the Agrawal code (when `L = 52`)
+/// and `random` seeded random codes.
+fn binary_starts(
+    projection: &[bool],
+    len: usize,
+    seed: u64,
+    random: u64,
+) -> Result<Vec<Vec<bool>>> {
+    let mut starts = vec![projection.to_vec()];
+    if len == THESIS_CODE_LEN {
+        starts.push(
+            BuiltinCode::Agrawal
+                .coeffs()?
+                .iter()
+                .map(|&a| a > 0.5)
+                .collect(),
+        );
+    }
+    for i in 0..random {
+        let mut rng = chunk_rng(seed, i);
+        let p: f64 = rng.random_range(0.2..0.8);
+        let mut bits: Vec<bool> = (0..len).map(|_| rng.random_bool(p)).collect();
+        if !bits.iter().any(|&b| b) {
+            bits[len / 2] = true;
+        }
+        starts.push(bits);
+    }
+    Ok(starts)
+}
+
 /// The optimal binary code (module docs): at least as good (accurate expected noise) as the
 /// projection, as the Agrawal code when `L = 52`, and as the best random code with as many
 /// open slots (reported in `baselines`).
@@ -669,30 +714,12 @@ pub fn design_binary(
     let (len, dt) = (numerical.len(), numerical.dt());
     let model = ExpectedNoiseModel::new(density, len, dt)?;
     let proj_bits = binary_projection(&model, numerical)?;
-    let mut starts = vec![proj_bits.clone()];
-    if len == THESIS_CODE_LEN {
-        starts.push(
-            BuiltinCode::Agrawal
-                .coeffs()?
-                .iter()
-                .map(|&a| a > 0.5)
-                .collect(),
-        );
-    }
-    for i in 0..12u64 {
-        let mut rng = chunk_rng(seed, i);
-        let p: f64 = rng.random_range(0.2..0.8);
-        let mut bits: Vec<bool> = (0..len).map(|_| rng.random_bool(p)).collect();
-        if !bits.iter().any(|&b| b) {
-            bits[len / 2] = true;
-        }
-        starts.push(bits);
-    }
     let descend = |bits: Vec<bool>| {
         let mut st = BinaryState::new(&model, bits);
         st.descend();
         (st.bits, st.value)
     };
+    let starts = binary_starts(&proj_bits, len, seed, 12)?;
     let mut runs: Vec<(Vec<bool>, f64)> = starts.into_par_iter().map(descend).collect();
     runs.sort_by(|a, b| a.1.total_cmp(&b.1));
     let proj_ref = accurate(
@@ -890,6 +917,8 @@ mod tests {
                     r.performance.expected_noise
                 );
             }
+            // Binary codes are analog codes: the analog design starts from the binary minima.
+            assert!(a.performance.expected_noise <= b.performance.expected_noise * (1.0 + 1e-4));
             // Thm IV.2.2 ordering on average: numerical ≥ analog in expected noise gain.
             let n = constrained(&d, Constraint::Numerical);
             assert!(n.performance.expected_noise <= a.performance.expected_noise * (1.0 + 1e-6));
