@@ -13,3 +13,13 @@ pub fn bar(len: u64, message: &'static str) -> ProgressBar {
     bar.set_message(message);
     bar
 }
+
+/// A spinner with a count and a rate, for streams of unknown length.
+pub fn spinner(message: &'static str) -> ProgressBar {
+    let bar = ProgressBar::new_spinner();
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg}: {pos} ({per_sec})") {
+        bar.set_style(style);
+    }
+    bar.set_message(message);
+    bar
+}

@@ -10,6 +10,7 @@ pub mod estimate;
 pub mod metrics;
 pub mod mip_camera;
 pub mod nuc;
+pub mod nuc_video;
 pub mod reverse;
 pub mod simulate;
 pub mod snapshot;

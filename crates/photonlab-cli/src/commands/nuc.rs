@@ -41,6 +41,8 @@ pub enum NucAction {
     Colstats(BaselineArgs),
     /// Simulates random monotone per-column nonlinearities plus noise; writes the ground truth too.
     Simulate(SimulateArgs),
+    /// Video: per-frame MIRE/ADMIRE plus a temporal midway against flicker, streamed.
+    Video(crate::commands::nuc_video::VideoArgs),
 }
 
 /// Which lines have their own transfer function.
@@ -223,6 +225,7 @@ pub fn run(a: NucArgs) -> CliResult {
         NucAction::Tvline(b) => run_baseline(b, "tvline"),
         NucAction::Colstats(b) => run_baseline(b, "colstats"),
         NucAction::Simulate(s) => run_simulate(s),
+        NucAction::Video(v) => crate::commands::nuc_video::run(v),
     }
 }
 

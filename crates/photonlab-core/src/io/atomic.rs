@@ -19,12 +19,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(|e| CoreError::io(dir, e))?;
+    // No fsync: the rename makes the file appear whole or not at all to every reader, which
+    // is the guarantee wanted here; durability across a power cut is not, and fsync would
+    // dominate the run time of small outputs.
     tmp.write_all(bytes).map_err(|e| CoreError::io(path, e))?;
-    tmp.as_file()
-        .sync_all()
-        .map_err(|e| CoreError::io(path, e))?;
+    publish_permissions(tmp.as_file(), path)?;
     tmp.persist(path)
         .map_err(|e| CoreError::io(path, e.error))?;
+    Ok(())
+}
+
+/// Gives a temporary file the permissions of an ordinary output (rw-r--r--): tempfile creates
+/// them private (rw-------), which would surprise whoever reads the results.
+pub(crate) fn publish_permissions(file: &std::fs::File, path: &Path) -> Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        file.set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| CoreError::io(path, e))?;
+    }
+    #[cfg(not(unix))]
+    let _ = (file, path);
     Ok(())
 }
 
@@ -79,6 +94,12 @@ impl AtomicDir {
             return Ok(self.target.clone());
         };
         let staged = tmp.keep();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(0o755))
+                .map_err(|e| CoreError::io(&staged, e))?;
+        }
         if self.target.exists() {
             // Swap: move the old directory aside first so the rename cannot fail on a
             // non-empty target, then delete it.

@@ -290,6 +290,7 @@ impl FrameSink {
                 .suffix(".tmp")
                 .tempfile_in(dir)
                 .map_err(|e| CoreError::io(dir, e))?;
+            super::atomic::publish_permissions(tmp.as_file(), path)?;
             let (file, tmp) = tmp.into_parts();
             let enc = tiff::encoder::TiffEncoder::new(BufWriter::new(file))
                 .map_err(|e| CoreError::decoding(path, e.to_string()))?;
