@@ -302,3 +302,29 @@ fn reverse_json_and_round_trip() {
     let e = fails(&["reverse", "--code", "agrawal", "--vmax", "0"], 2);
     assert!(e.contains("vmax"), "{e}");
 }
+
+#[test]
+fn binary_design_is_identical_at_any_thread_count() {
+    let args = |threads: &'static str| {
+        vec![
+            "--threads",
+            threads,
+            "design",
+            "--density",
+            "gaussian",
+            "--sigma",
+            "0.5",
+            "--exposure-factor",
+            "3",
+            "--constraint",
+            "binary",
+            "--seed",
+            "11",
+            "--json",
+        ]
+    };
+    let one = json(&args("1"));
+    let two = json(&args("2"));
+    assert_eq!(one["code"], two["code"]);
+    assert_eq!(one["average_gain"], two["average_gain"]);
+}
