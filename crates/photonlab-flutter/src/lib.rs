@@ -6,7 +6,7 @@
 //! shutters ([`snr`], Thm III.1.3, IV.1.2), the best snapshot ([`snapshot`], Thm V.1.2),
 //! the discretisation of a continuous design ([`discretize`], Thm III.2.1) and the
 //! motion-invariant camera ([`mip`], Thm V.2.1), optimal codes for a velocity density
-//! ([`density`], [`design`], ch. VII; hardware-feasible ones in [`constrained`]) and the
+//! ([`density`], [`design`](mod@design), ch. VII; hardware-feasible ones in [`constrained`]) and the
 //! reverse engineering of a code into its density ([`reverse`], Algorithm 1).
 //!
 //! Units: positions in pixels, velocities in pixels per unit time, `Δt` in that time unit;
