@@ -14,3 +14,5 @@ mod flutter;
 mod nuc;
 #[path = "cli/simulate.rs"]
 mod simulate;
+#[path = "cli/video.rs"]
+mod video;

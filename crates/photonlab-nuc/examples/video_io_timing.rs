@@ -9,23 +9,38 @@ use std::path::Path;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let path = std::env::args().nth(1).unwrap_or_else(|| "/tmp/seq.tiff".into());
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "/tmp/seq.tiff".into());
     let t = Instant::now();
     let frames: Vec<_> = FrameSource::open(Path::new(&path), None, DecodeLimits::default())?
         .collect::<Result<Vec<_>, _>>()?;
     let n = frames.len() as f64;
     println!("read   {:.2} ms/frame", t.elapsed().as_secs_f64() * 1e3 / n);
     let t = Instant::now();
-    let cfg = MireConfig { scale: Scale::Fixed(1.0), ..Default::default() };
-    let out: Vec<_> = frames.iter().map(|f| mire(&f.image, &cfg).map(|r| r.image)).collect::<Result<_, _>>()?;
-    println!("mire s=1 {:.2} ms/frame", t.elapsed().as_secs_f64() * 1e3 / n);
+    let cfg = MireConfig {
+        scale: Scale::Fixed(1.0),
+        ..Default::default()
+    };
+    let out: Vec<_> = frames
+        .iter()
+        .map(|f| mire(&f.image, &cfg).map(|r| r.image))
+        .collect::<Result<_, _>>()?;
+    println!(
+        "mire s=1 {:.2} ms/frame",
+        t.elapsed().as_secs_f64() * 1e3 / n
+    );
     let t = Instant::now();
     for f in &out {
         std::hint::black_box(quantile_knots(f.plane(0)));
     }
     println!("knots  {:.2} ms/frame", t.elapsed().as_secs_f64() * 1e3 / n);
     let t = Instant::now();
-    let mut sink = FrameSink::create(Path::new("/tmp/seq_timing_out.tiff"), SampleFormat::U16, "tiff")?;
+    let mut sink = FrameSink::create(
+        Path::new("/tmp/seq_timing_out.tiff"),
+        SampleFormat::U16,
+        "tiff",
+    )?;
     for f in &out {
         sink.push(f)?;
     }

@@ -14,7 +14,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frames: usize = args.get(2).map_or(Ok(100), |s| s.parse())?;
     let width: usize = args.get(3).map_or(Ok(640), |s| s.parse())?;
     let height: usize = args.get(4).map_or(Ok(512), |s| s.parse())?;
-    let camera = read_image(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images/camera.png"))?.image;
+    let camera =
+        read_image(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images/camera.png"))?
+            .image;
     // A scene wide enough for the pan: the camera image and its mirror image side by side,
     // repeated, scaled into 14-bit-like counts.
     let (cw, ch) = (camera.width(), camera.height());

@@ -1,4 +1,5 @@
 //! `photonlab estimate-velocity` and `photonlab deblur` (issue 5).
+#![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};
 

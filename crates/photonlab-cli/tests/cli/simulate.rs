@@ -1,4 +1,5 @@
 //! `photonlab simulate` and `photonlab metrics` (issue 3).
+#![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};
 
