@@ -15,7 +15,26 @@ mod progress;
 use clap::Parser;
 use std::process::ExitCode;
 
+/// `photonlab … | head` closes the pipe early: stop quietly, as Unix tools do, instead of
+/// reporting the panic that `println!` raises on a broken pipe.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     let cli = args::Cli::parse();
     if let Some(n) = cli.threads {
         // A global pool size; results never depend on it (seeds are per chunk, not per thread).
