@@ -22,7 +22,7 @@ use std::collections::VecDeque;
 /// Number of quantile knots of a frame's global histogram.
 pub const KNOTS: usize = 1025;
 /// Samples of a frame used for its quantile knots (a regular subsample of larger frames).
-pub const QUANTILE_SAMPLES: usize = 1 << 16;
+pub const QUANTILE_SAMPLES: usize = 1 << 14;
 
 /// How the MIRE scale is chosen along the sequence.
 #[derive(Clone, Copy, Debug, PartialEq)]
