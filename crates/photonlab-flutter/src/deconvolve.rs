@@ -176,7 +176,7 @@ pub fn deconvolve_rows(
             let mut out = vec![0.0f32; obs.len()];
             out.par_chunks_mut(width)
                 .zip(obs.par_chunks(width))
-                .for_each(|(dst, src)| solver.solve(src, dst));
+                .for_each(|(dst, src)| solver.solve(src, 0, dst));
             Ok(out)
         }
     }
@@ -242,13 +242,50 @@ impl LsqSolver {
         Ok(LsqSolver { factor, a, offset })
     }
 
-    fn solve(&self, obs: &[f32], dst: &mut [f32]) {
+    /// Solves one row; writes the unknowns `skip..skip + dst.len()` of the observed span.
+    fn solve(&self, obs: &[f32], skip: usize, dst: &mut [f32]) {
         let o = nalgebra::DVector::from_iterator(obs.len(), obs.iter().map(|&v| f64::from(v)));
         let x = self.factor.solve(&(self.a.tr_mul(&o)));
         for (i, d) in dst.iter_mut().enumerate() {
-            *d = x[self.offset + i] as f32;
+            *d = x[self.offset + skip + i] as f32;
         }
     }
+}
+
+/// Least-squares deconvolution that uses *every* observed pixel of the rows (`width` wide) and
+/// returns the restoration of the window `margin..width − margin`.
+///
+/// In a real camera (and in the simulator, whose scene continues beyond the frame) the pixels
+/// next to the frame's edges are valid observations; only a periodic simulation corrupts them.
+/// Using them moves the unseen border — whose guess is what the bias is made of — `margin`
+/// pixels further from the window.
+pub fn deconvolve_rows_lsq_full(
+    obs: &[f32],
+    width: usize,
+    margin: usize,
+    code: &Code,
+    velocity: f64,
+    filter: Filter,
+) -> Result<Vec<f32>> {
+    if width < 2 * margin + 2 || !obs.len().is_multiple_of(width) {
+        return Err(FlutterError::param(
+            "observation",
+            format!(
+                "{} samples in rows of {width} cannot keep a window inside a {margin}-pixel margin",
+                obs.len()
+            ),
+        ));
+    }
+    if filter == Filter::Inverse {
+        check_invertible(code, velocity)?;
+    }
+    let inner = width - 2 * margin;
+    let solver = LsqSolver::new(code, velocity, width, filter)?;
+    let mut out = vec![0.0f32; obs.len() / width * inner];
+    out.par_chunks_mut(inner)
+        .zip(obs.par_chunks(width))
+        .for_each(|(dst, src)| solver.solve(src, margin, dst));
+    Ok(out)
 }
 
 #[cfg(test)]

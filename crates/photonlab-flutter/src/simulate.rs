@@ -18,8 +18,8 @@
 
 use crate::code::Code;
 use crate::deconvolve::{
-    blur_transfer, centred_transfer, centring, check_invertible, deconvolve_rows, min_margin,
-    Boundary, Filter,
+    blur_transfer, centred_transfer, centring, check_invertible, deconvolve_rows,
+    deconvolve_rows_lsq_full, min_margin, Boundary, Filter,
 };
 use crate::error::{FlutterError, Result};
 use crate::snr::{check_analog, noise_integral, ShutterKind};
@@ -330,11 +330,22 @@ pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
         let (acq, exp) = acquire_plane(plane, w, cfg, (c * h) as u64)?;
         let obs = crop_columns(&acq, w, margin);
         let obs0 = crop_columns(&exp, w, margin);
-        let restore = |o: &[f32]| {
-            deconvolve_rows(o, inner, &cfg.code, cfg.velocity, cfg.filter, cfg.boundary)
+        let restore = |full: &[f32], cropped: &[f32]| match cfg.boundary {
+            // Least squares explains every observed pixel; mirror needs the periodic-safe window.
+            Boundary::Lsq => {
+                deconvolve_rows_lsq_full(full, w, margin, &cfg.code, cfg.velocity, cfg.filter)
+            }
+            Boundary::Mirror => deconvolve_rows(
+                cropped,
+                inner,
+                &cfg.code,
+                cfg.velocity,
+                cfg.filter,
+                cfg.boundary,
+            ),
         };
-        restored.push(restore(&obs)?);
-        restored_noiseless.push(restore(&obs0)?);
+        restored.push(restore(&acq, &obs)?);
+        restored_noiseless.push(restore(&exp, &obs0)?);
         truth.push(crop_columns(plane, w, margin));
         acquired.push(acq);
         expected.push(exp);
@@ -535,9 +546,12 @@ mod tests {
     #[test]
     fn least_squares_boundary_has_a_much_smaller_bias_than_mirror() {
         let u = asset("camera.png").crop(0, 200, 512, 64).unwrap();
-        // Measured (interior 16 px): Agrawal v=1 7.76 → 3.25, v=0.5 2.79 → 1.33; the random
-        // code gains less (2.73 → 2.40). The 3x target is not met: see the notes.
-        for (name, v) in [("agrawal", 1.0), ("agrawal", 0.5)] {
+        for (name, v) in [
+            ("agrawal", 1.0),
+            ("agrawal", 0.5),
+            ("random", 1.0),
+            ("mip", 1.0),
+        ] {
             let mut bias = [0.0; 2];
             for (i, b) in [Boundary::Mirror, Boundary::Lsq].into_iter().enumerate() {
                 let mut cfg = config(builtin(name), v, ShutterKind::Numerical, 5);
@@ -546,8 +560,13 @@ mod tests {
                 let sim = simulate(&u, &cfg).unwrap();
                 bias[i] = evaluate(&sim, &cfg).unwrap().bias_rmse;
             }
+            // Least squares on every observed pixel vs mirror on the cropped window, same
+            // interior margin (16 px). Measured: Agrawal v=1 7.76 → 1.37, v=0.5 2.79 → 0.45,
+            // mip 1.87 → 0.23; the random code only 2.73 → 1.46, hence its own bound. (For the
+            // symmetric sinc code the mirror extension is already exact: both ≈ 0.)
+            let factor = if name == "random" { 1.5 } else { 3.0 };
             assert!(
-                bias[1] * 2.0 < bias[0],
+                bias[1] * factor < bias[0],
                 "{name} v={v}: mirror bias {:.3}, lsq bias {:.3}",
                 bias[0],
                 bias[1]
