@@ -34,7 +34,7 @@ pub use admire::{admire, AdmireConfig, AdmireResult};
 pub use baseline::{column_statistics, tv_line_correction};
 pub use dct::{dct_denoise, estimate_sigma, DctConfig};
 pub use error::{NucError, Result};
-pub use mire::{mire, tv_line, MireConfig, MireResult, Scale};
+pub use mire::{mire, mire_at, tv_line, MireConfig, MireResult, Scale};
 pub use simulate::{simulate_nu, NuSimulation, SimulationConfig};
 
 /// The direction of the readout: which lines carry their own transfer function.

@@ -518,10 +518,44 @@ pub fn mire(image: &Image, config: &MireConfig) -> Result<MireResult> {
     })
 }
 
+/// MIRE at one given scale, without the TV-line figures: the fast path of video NUC, where
+/// the scale is frozen and nothing else is reported.
+pub fn mire_at(image: &Image, axis: Axis, s: f64) -> Result<Image> {
+    check_input(image, axis)?;
+    Scale::Fixed(s).scales()?;
+    let (w, h) = (image.width(), image.height());
+    let mut scan = MireScan::new(image, axis);
+    let mut planes = Vec::with_capacity(image.channels());
+    for c in 0..image.channels() {
+        let mut out = vec![0.0; w * h];
+        scan.apply(c, image.plane(c), s, &mut out);
+        planes.push(out);
+    }
+    Ok(Image::new(w, h, planes)?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use photonlab_core::midway::{Ranking, Ties};
+
+    #[test]
+    fn mire_at_equals_mire_with_a_fixed_scale() {
+        let data: Vec<f32> = (0..40 * 30)
+            .map(|i| ((i * 7919) % 251) as f32 + (i % 40) as f32)
+            .collect();
+        let img = Image::grey(40, 30, data).unwrap();
+        for s in [0.0, 1.5, 4.0] {
+            let cfg = MireConfig {
+                axis: Axis::Columns,
+                scale: Scale::Fixed(s),
+            };
+            assert_eq!(
+                mire_at(&img, Axis::Columns, s).unwrap(),
+                mire(&img, &cfg).unwrap().image
+            );
+        }
+    }
 
     #[test]
     fn weights_are_normalised_and_truncated() {

@@ -13,7 +13,7 @@
 
 use crate::admire::{admire, AdmireConfig};
 use crate::error::{NucError, Result};
-use crate::mire::{mire, MireConfig, Scale};
+use crate::mire::{mire, mire_at, MireConfig, Scale};
 use crate::Axis;
 use photonlab_core::Image;
 use rayon::prelude::*;
@@ -82,7 +82,8 @@ pub struct CorrectedFrame {
 
 struct Pending {
     index: usize,
-    image: Image,
+    /// The frame corrected alone; taken when the frame is emitted (only its knots stay).
+    image: Option<Image>,
     /// Quantile knots of each plane.
     knots: Vec<Vec<f32>>,
     s: f64,
@@ -248,6 +249,9 @@ impl VideoCorrector {
                 },
             )?;
             (r.image, r.s_star)
+        } else if let Scale::Fixed(s) = scale {
+            // The fast path: one sort and one weighted sum per column, no TV-line figures.
+            (mire_at(frame, self.cfg.axis, s)?, s)
         } else {
             let r = mire(
                 frame,
@@ -298,7 +302,7 @@ impl VideoCorrector {
         self.last_knots = Some(knots[0].clone());
         self.buffer.push_back(PendingBox(Box::new(Pending {
             index: self.received,
-            image,
+            image: Some(image),
             knots,
             s,
             cut_before,
@@ -345,8 +349,12 @@ impl VideoCorrector {
             hi = k - 1;
         }
         let pos = t - front;
+        let mut image = self.buffer[pos]
+            .0
+            .image
+            .take()
+            .ok_or_else(|| NucError::param("frame", format!("frame {t} was emitted twice")))?;
         let target_frame = &self.buffer[pos].0;
-        let mut image = target_frame.image.clone();
         if w > 0 {
             for c in 0..image.channels() {
                 let mut target = vec![0.0f64; KNOTS];

@@ -107,16 +107,26 @@ pub fn run(a: VideoArgs) -> CliResult {
         denoise: a.denoise,
     };
     let mut corrector = VideoCorrector::new(cfg)?;
-    let mut source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())?;
+    let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())?;
     let started = Instant::now();
     let bar = crate::progress::spinner("frames");
-    let mut sink: Option<FrameSink> = None;
+    // Decoding and encoding run on their own threads, overlapping the correction; the
+    // channels hold two frames each, so memory stays bounded.
+    let (frames_tx, frames_rx) = std::sync::mpsc::sync_channel(2);
+    let reader = std::thread::spawn(move || {
+        for item in source {
+            if frames_tx.send(item).is_err() {
+                break;
+            }
+        }
+    });
+    let mut sink: Option<SinkThread> = None;
     let mut gif: Option<GifOut> = None;
     let (mut means_in, mut means_out, mut s_per_frame) = (Vec::new(), Vec::new(), Vec::new());
     let mut size = (0, 0);
     let mut truncated = None;
     loop {
-        let loaded = match source.next() {
+        let loaded = match frames_rx.recv().ok() {
             None => break,
             Some(Ok(l)) => l,
             Some(Err(StreamError::Truncated {
@@ -134,7 +144,11 @@ pub fn run(a: VideoArgs) -> CliResult {
         if sink.is_none() {
             // Same bit depth as the input: the corrected counts are rounded for integer data.
             size = (loaded.image.width(), loaded.image.height());
-            sink = Some(FrameSink::create(&a.out, loaded.format, &a.frame_ext)?);
+            sink = Some(SinkThread::spawn(FrameSink::create(
+                &a.out,
+                loaded.format,
+                &a.frame_ext,
+            )?));
             if let Some(p) = &a.display_video {
                 gif = Some(GifOut::new(p.clone(), loaded.image.min_max()));
             }
@@ -152,14 +166,15 @@ pub fn run(a: VideoArgs) -> CliResult {
         &mut s_per_frame,
     )?;
     bar.finish_and_clear();
+    drop(frames_rx);
+    let _ = reader.join();
     let Some(sink) = sink else {
         return Err(CliError::usage(format!(
             "{}: the input holds no frame",
             a.input.display()
         )));
     };
-    let frames = sink.written();
-    let out = sink.finish()?;
+    let (out, frames) = sink.finish()?;
     if let Some(g) = gif {
         g.finish()?;
     }
@@ -196,22 +211,60 @@ pub fn run(a: VideoArgs) -> CliResult {
     }
 }
 
+/// The output sink on its own thread.
+struct SinkThread {
+    tx: std::sync::mpsc::SyncSender<Image>,
+    handle: std::thread::JoinHandle<photonlab_core::Result<(PathBuf, usize)>>,
+}
+
+impl SinkThread {
+    fn spawn(mut sink: FrameSink) -> Self {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Image>(2);
+        let handle = std::thread::spawn(move || {
+            for frame in rx {
+                sink.push(&frame)?;
+            }
+            let n = sink.written();
+            Ok((sink.finish()?, n))
+        });
+        SinkThread { tx, handle }
+    }
+
+    /// Queues a frame; a failed writer reports its error here or at `finish`.
+    fn push(&self, frame: Image) -> bool {
+        self.tx.send(frame).is_ok()
+    }
+
+    fn finish(self) -> CliResult<(PathBuf, usize)> {
+        drop(self.tx);
+        match self.handle.join() {
+            Ok(r) => Ok(r?),
+            Err(_) => Err(CliError::Failed("the output thread panicked".into())),
+        }
+    }
+}
+
 fn emit(
     frames: Vec<photonlab_nuc::video::CorrectedFrame>,
-    sink: &mut Option<FrameSink>,
+    sink: &mut Option<SinkThread>,
     gif: &mut Option<GifOut>,
     means: &mut Vec<f64>,
     s: &mut Vec<f64>,
 ) -> CliResult {
     for f in frames {
-        if let Some(sink) = sink.as_mut() {
-            sink.push(&f.image)?;
-        }
         if let Some(g) = gif.as_mut() {
             g.push(&f.image);
         }
         means.push(global_mean(&f.image));
         s.push(f.s);
+        let failed = sink.as_ref().is_some_and(|w| !w.push(f.image));
+        if failed {
+            // The writer stopped on an error: collect it.
+            if let Some(w) = sink.take() {
+                w.finish()?;
+            }
+            return Err(CliError::Failed("the output writer stopped".into()));
+        }
     }
     Ok(())
 }
