@@ -2,13 +2,11 @@
 //! anisotropic for stripe residues (thesis Part II §5.2). Flags live here, referenced from
 //! `args.rs`.
 
-use crate::commands::nuc::{load_input, write_outputs, AxisArg};
+use crate::commands::nuc::{load_input, write_outputs, IoArgs};
 use crate::error::CliResult;
 use crate::output::print_json;
 use clap::{Args, Subcommand};
-use photonlab_core::io::RawSpec;
 use photonlab_nuc::{dct_denoise, estimate_sigma, Axis, DctConfig};
-use std::path::PathBuf;
 
 /// `photonlab denoise`.
 #[derive(Debug, Args)]
@@ -41,27 +39,10 @@ pub struct DctArgs {
     /// Stripe-threshold multiplier γ: coefficients varying only across --axis get γ·3σ.
     #[arg(long, value_name = "GAMMA")]
     pub anisotropic: Option<f32>,
-    /// Stripe direction for --anisotropic.
-    #[arg(long, value_enum, default_value = "columns")]
-    pub axis: AxisArg,
-    /// Input image (.png, .tif/.tiff, .pgm, .fff, .img, or raw with --raw).
-    #[arg(long)]
-    pub input: PathBuf,
-    /// Read --input as a headerless raw frame WIDTHxHEIGHT:u8|u16le|u16be|f32le.
-    #[arg(long, value_name = "WxH:TYPE")]
-    pub raw: Option<RawSpec>,
-    /// Output file, with the input's bit depth and range.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Write 32-bit float samples (TIFF or raw).
-    #[arg(long)]
-    pub float: bool,
-    /// Also write a contrast-stretched 8-bit view (PNG).
-    #[arg(long, value_name = "FILE")]
-    pub display: Option<PathBuf>,
-    /// Print JSON.
-    #[arg(long)]
-    pub json: bool,
+    /// Input, output and axis flags, shared with `photonlab nuc` (the axis is the stripe
+    /// direction for --anisotropic).
+    #[command(flatten)]
+    pub io: IoArgs,
 }
 
 /// Runs `photonlab denoise …`.
@@ -72,12 +53,12 @@ pub fn run(a: DenoiseArgs) -> CliResult {
 }
 
 fn run_dct(a: DctArgs) -> CliResult {
-    let (image, format) = load_input(&a.input, a.raw)?;
+    let (image, format) = load_input(&a.io.input, a.io.raw)?;
     let (sigma, estimated) = match a.sigma {
         Some(s) => (s, false),
         None => (estimate_sigma(&image), true),
     };
-    let axis: Axis = a.axis.into();
+    let axis: Axis = a.io.axis.into();
     let cfg = DctConfig {
         sigma: sigma as f32,
         patch: a.patch,
@@ -85,7 +66,7 @@ fn run_dct(a: DctArgs) -> CliResult {
         ..DctConfig::new(sigma as f32)
     };
     let out = dct_denoise(&image, &cfg)?;
-    write_outputs(&out, format, &a.out, a.float, a.display.as_deref())?;
+    write_outputs(&out, format, &a.io.out, a.io.float, a.io.display.as_deref())?;
     #[derive(serde::Serialize)]
     struct Report {
         sigma: f64,
@@ -109,7 +90,7 @@ fn run_dct(a: DctArgs) -> CliResult {
         height: image.height(),
         channels: image.channels(),
     };
-    if a.json {
+    if a.io.json {
         return print_json(&r);
     }
     println!(
@@ -124,7 +105,7 @@ fn run_dct(a: DctArgs) -> CliResult {
         r.threshold,
         a.anisotropic
             .map_or_else(String::new, |g| format!(", stripes along {axis} x{g}")),
-        a.out.display()
+        a.io.out.display()
     );
     Ok(())
 }
