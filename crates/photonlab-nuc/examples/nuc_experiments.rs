@@ -3,7 +3,10 @@
 //! - `quality`: RMSE^CI of the corrupted input, TV-line, column statistics, MIRE and ADMIRE
 //!   per image, strength, seed and noise level;
 //! - `gamma`: ADMIRE's stripe-threshold multiplier γ swept on simulated NU (σ = 6);
-//! - `sigma`: accuracy of the noise estimator on images with known Gaussian noise.
+//! - `sigma`: accuracy of the noise estimator on images with known Gaussian noise;
+//! - `clean`: how much MIRE and ADMIRE change clean images (the safety check);
+//! - `margin`: ADMIRE's patch margin swept: change of clean images against RMSE^CI on
+//!   simulated NU.
 //!
 //! `cargo run --release -p photonlab-nuc --example nuc_experiments -- [quality|gamma|sigma] [SIZE]`
 //! (SIZE: side of the centre crop, 512 = whole image).
@@ -37,6 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "gamma" => gamma(size),
         "sigma" => sigma(size),
         "clean" => clean_images(size),
+        "margin" => margin(size),
         other => Err(format!("unknown experiment {other}").into()),
     }
 }
@@ -189,6 +193,82 @@ fn clean_images(size: usize) -> Result<(), Box<dyn std::error::Error>> {
             m.tv_by_s[0].1,
             m.tv_by_s[1].1,
             m.tv_by_s[16].1
+        );
+    }
+    Ok(())
+}
+
+/// ADMIRE's patch margin: the RMSE it causes on clean images (adaptive step alone and with
+/// denoising) against its mean RMSE^CI on simulated NU (strengths 0.5/1/2, seeds 1/2).
+fn margin(size: usize) -> Result<(), Box<dyn std::error::Error>> {
+    let images: Vec<Image> = IMAGES
+        .iter()
+        .map(|n| load(n, size))
+        .collect::<Result<_, _>>()?;
+    let mut sims = Vec::new();
+    for noise in [0.0, 6.0] {
+        for (clean, _) in images.iter().zip(IMAGES) {
+            for strength in [0.5, 1.0, 2.0] {
+                for seed in [1u64, 2] {
+                    let cfg = SimulationConfig {
+                        strength,
+                        seed,
+                        noise_sigma: noise,
+                        ..SimulationConfig::default()
+                    };
+                    sims.push((noise, clean, simulate_nu(clean, SampleFormat::U8, &cfg)?));
+                }
+            }
+        }
+    }
+    println!("| margin | clean RMSE, adaptive step (camera/moon/brick/astronaut) | clean RMSE, ADMIRE | RMSE^CI σ=0 | RMSE^CI σ=6 |");
+    println!("|---|---|---|---|---|");
+    for margin in [0.0, 0.01, 0.02, 0.05, 0.1, 0.2] {
+        let mut clean_adaptive = Vec::new();
+        let mut clean_full = Vec::new();
+        for clean in &images {
+            let cfg = AdmireConfig {
+                margin,
+                denoise: false,
+                ..AdmireConfig::default()
+            };
+            let a = admire(clean, &cfg)?;
+            clean_adaptive.push(format!(
+                "{:.2}",
+                photonlab_core::metrics::rmse(clean, &a.image, 0)?
+            ));
+            let d = admire(
+                clean,
+                &AdmireConfig {
+                    margin,
+                    ..AdmireConfig::default()
+                },
+            )?;
+            clean_full.push(format!(
+                "{:.2}",
+                photonlab_core::metrics::rmse(clean, &d.image, 0)?
+            ));
+        }
+        let mut score = [0.0f64; 2];
+        let mut count = [0.0f64; 2];
+        for (noise, clean, sim) in &sims {
+            let k = usize::from(*noise > 0.0);
+            let a = admire(
+                &sim.corrupted,
+                &AdmireConfig {
+                    margin,
+                    ..AdmireConfig::default()
+                },
+            )?;
+            score[k] += rmse_ci(clean, &a.image, 0)?;
+            count[k] += 1.0;
+        }
+        println!(
+            "| {margin} | {} | {} | {:.3} | {:.3} |",
+            clean_adaptive.join(" / "),
+            clean_full.join(" / "),
+            score[0] / count[0],
+            score[1] / count[1]
         );
     }
     Ok(())

@@ -4,7 +4,10 @@
 //!    (8x8 by default, every position unless a stride is given; the last row and column of
 //!    positions are always included, so every pixel is covered) keeps the s whose patch has the
 //!    smallest TV-line (ties to the smaller s); the chosen patches are averaged where they
-//!    overlap.
+//!    overlap. Two safeguards keep the thesis' safety check (Fig. A.3: a clean image gets
+//!    s = 0 everywhere): a patch chooses among the scales up to the global s*
+//!    ([`DEFAULT_CAP_FACTOR`]), and it leaves the identity only for a TV-line decrease of at
+//!    least [`DEFAULT_MARGIN`].
 //! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
 //!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
 //!    `γ T` ([`DEFAULT_GAMMA`], chosen on simulated non-uniformity, see the crate's
@@ -16,6 +19,25 @@ use crate::mire::{tv_line, tv_line_plane, MireScan, Scale};
 use crate::{check_input, Axis, NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
+
+/// The default relative TV-line decrease a patch needs before ADMIRE modifies it.
+///
+/// From the margin sweep (cap 1, same images as [`DEFAULT_CAP_FACTOR`]): margins 0 / 0.02 /
+/// 0.05 / 0.1 change clean brick by 0.39 / 0.25 / 0.15 / 0.04 and astronaut by 0.35 / 0.18 /
+/// 0.09 / 0.02 grey levels RMSE, for a simulated-NU RMSE^CI of 6.939 / 6.939 / 6.942 / 6.958.
+pub const DEFAULT_MARGIN: f64 = 0.05;
+
+/// The default cap on a patch's scale, as a multiple of the global MIRE scale s*.
+///
+/// The non-uniformity is a per-column transfer function, the same over the whole column, so
+/// the global scan measures how far the columns must be mixed; a patch that prefers a larger
+/// scale does so because of its content (equalising the histograms of columns that differ
+/// by nature flattens it), not because of stripes. With the cap, a clean image (s* = 0) is
+/// left unchanged by the adaptive step, and simulated NU is corrected better: mean RMSE^CI
+/// over camera/moon/brick/astronaut 512², strengths 0.5/1/2, seeds 1/2 goes from 7.31 to
+/// 6.94 without noise and from 7.79 to 7.46 at σ = 6 (cap 2: 7.20 / 7.41; uncapped, clean
+/// images change by 2.4–6.7 grey levels RMSE). `examples/nuc_experiments.rs margin`.
+pub const DEFAULT_CAP_FACTOR: f64 = 1.0;
 
 /// The stripe-threshold multiplier γ (`T_j = γ T`), from the γ sweep on simulated NU.
 pub const DEFAULT_GAMMA: f32 = 2.0;
@@ -31,6 +53,12 @@ pub struct AdmireConfig {
     pub patch: usize,
     /// Step between patch positions of the adaptive step (1 = every position).
     pub stride: usize,
+    /// The relative TV-line decrease a patch must show over the identity (s = 0) before it
+    /// is modified: `TV(MIRE_s) < (1 − margin) TV(input)` on the patch (see [`DEFAULT_MARGIN`]).
+    pub margin: f64,
+    /// Patches choose among the scales `s ≤ cap_factor · s*` of the global scan
+    /// (see [`DEFAULT_CAP_FACTOR`]; `f64::INFINITY`: every scale, the thesis' literal rule).
+    pub cap_factor: f64,
     /// Whether to run the denoising step.
     pub denoise: bool,
     /// Noise standard deviation (`None`: estimated after the correction).
@@ -48,6 +76,8 @@ impl Default for AdmireConfig {
             scale: Scale::default(),
             patch: 8,
             stride: 1,
+            margin: DEFAULT_MARGIN,
+            cap_factor: DEFAULT_CAP_FACTOR,
             denoise: true,
             sigma: None,
             gamma: DEFAULT_GAMMA,
@@ -148,6 +178,18 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
             format!("{}: use a patch side >= 2", config.patch),
         ));
     }
+    if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
+        return Err(NucError::param(
+            "margin",
+            format!("{}: use a relative decrease in 0..1", config.margin),
+        ));
+    }
+    if config.cap_factor.is_nan() || config.cap_factor < 0.0 {
+        return Err(NucError::param(
+            "cap-factor",
+            format!("{}: use a factor >= 0 (inf: no cap)", config.cap_factor),
+        ));
+    }
     if config.stride == 0 {
         return Err(NucError::param("stride", "use a stride >= 1"));
     }
@@ -197,11 +239,21 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
         Axis::Rows => (w, h - 1, pw, ph - 1),
     };
     let ow = dw - bw + 1;
+    let identity = scales.iter().position(|&s| s == 0.0);
     let mut best_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
+    let mut identity_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
     let mut choice = vec![0u16; pys.len() * pxs.len()];
     let mut d = vec![0.0f32; dw * dh];
     let (mut horiz, mut sums) = (Vec::new(), Vec::new());
+    let cap = if config.cap_factor.is_infinite() {
+        f64::INFINITY
+    } else {
+        s_star * config.cap_factor
+    };
     for (si, planes) in outputs.iter().enumerate() {
+        if scales[si] > cap + 1e-12 {
+            continue;
+        }
         d.fill(0.0);
         for p in planes {
             d.par_chunks_mut(dw)
@@ -228,10 +280,23 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
                     sums[py * ow + px]
                 };
                 let k = a * pxs.len() + b;
-                if tv < best_tv[k] {
+                if Some(si) == identity {
+                    identity_tv[k] = tv;
+                } else if tv < best_tv[k] {
                     best_tv[k] = tv;
                     choice[k] = si as u16;
                 }
+            }
+        }
+    }
+    // The identity wins unless the best scale lowers the patch's TV-line by the margin
+    // (strictly), so a patch that is already clean keeps s = 0 (the safety check of §4.3,
+    // Fig. A.3): with 16 candidate scales, the least patch TV is otherwise below the input's
+    // by chance alone on textured patches.
+    if let Some(id) = identity {
+        for ((c, &b), &t0) in choice.iter_mut().zip(&best_tv).zip(&identity_tv) {
+            if b >= (1.0 - config.margin) * t0 {
+                *c = id as u16;
             }
         }
     }

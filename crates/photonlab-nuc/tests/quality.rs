@@ -108,6 +108,42 @@ fn a_clean_image_is_left_unchanged() {
 }
 
 #[test]
+fn admire_leaves_a_clean_image_alone() {
+    let no_denoise = AdmireConfig {
+        denoise: false,
+        ..AdmireConfig::default()
+    };
+    for name in IMAGES {
+        let clean = load(name);
+        let a = admire(&clean, &no_denoise).unwrap();
+        let e = rmse(&clean, &a.image, 0).unwrap();
+        eprintln!(
+            "{name}: adaptive step RMSE {e:.3}, s histogram {:?}",
+            a.s_histogram
+        );
+        // Measured 0 / 0 / 0.15 / 0.09 (camera, moon, brick, astronaut).
+        assert!(e < 0.25, "{name}: RMSE {e}");
+        if a.s_star == 0.0 {
+            assert!(
+                e < 1e-4,
+                "{name}: s* = 0 must leave the image as is, RMSE {e}"
+            );
+            assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
+        }
+    }
+    // The thesis' literal rule (every scale for every patch, no margin) fails the safety
+    // check: content-driven patches choose large scales (RMSE 2.4 to 6.7 grey levels).
+    let literal = AdmireConfig {
+        cap_factor: f64::INFINITY,
+        margin: 0.0,
+        ..no_denoise
+    };
+    let clean = load("camera");
+    let e = rmse(&clean, &admire(&clean, &literal).unwrap().image, 0).unwrap();
+    assert!(e > 1.0, "{e}");
+}
+
+#[test]
 fn the_noise_estimator_is_accurate_for_known_sigma() {
     for name in IMAGES {
         let clean = load(name);

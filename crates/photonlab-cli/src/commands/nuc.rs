@@ -169,6 +169,13 @@ pub struct AdmireArgs {
     /// Skip the denoising step (adaptive MIRE only).
     #[arg(long)]
     pub no_denoise: bool,
+    /// Patches choose among scales up to this multiple of the global s* ("inf": every scale,
+    /// the thesis' literal rule, which alters clean images).
+    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_CAP_FACTOR)]
+    pub cap_factor: f64,
+    /// Relative TV-line decrease a patch needs before it leaves the identity (s = 0).
+    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_MARGIN)]
+    pub margin: f64,
 }
 
 /// `photonlab nuc tvline|colstats`.
@@ -309,6 +316,8 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         denoise: !a.no_denoise,
         sigma: a.sigma,
         gamma: a.gamma,
+        cap_factor: a.cap_factor,
+        margin: a.margin,
         ..AdmireConfig::default()
     };
     let r = admire(&image, &cfg)?;
