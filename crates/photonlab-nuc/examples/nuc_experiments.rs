@@ -31,6 +31,22 @@ fn load(name: &str, size: usize) -> Result<Image, Box<dyn std::error::Error>> {
     Ok(im.crop(x0, y0, size, size)?)
 }
 
+/// The 8-bit NU simulation of `clean` at one strength, seed and noise level.
+fn corrupt(
+    clean: &Image,
+    strength: f64,
+    seed: u64,
+    noise_sigma: f64,
+) -> Result<photonlab_nuc::NuSimulation, Box<dyn std::error::Error>> {
+    let cfg = SimulationConfig {
+        strength,
+        seed,
+        noise_sigma,
+        ..SimulationConfig::default()
+    };
+    Ok(simulate_nu(clean, SampleFormat::U8, &cfg)?)
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let what = args.get(1).map_or("quality", String::as_str);
@@ -55,13 +71,7 @@ fn quality(size: usize) -> Result<(), Box<dyn std::error::Error>> {
             let clean = load(name, size)?;
             for strength in [0.5, 1.0, 2.0] {
                 for seed in [1u64, 2] {
-                    let cfg = SimulationConfig {
-                        strength,
-                        seed,
-                        noise_sigma: noise,
-                        ..SimulationConfig::default()
-                    };
-                    let sim = simulate_nu(&clean, SampleFormat::U8, &cfg)?;
+                    let sim = corrupt(&clean, strength, seed, noise)?;
                     let o = &sim.corrupted;
                     let m = mire(o, &MireConfig::default())?;
                     let a = admire(o, &AdmireConfig::default())?;
@@ -108,13 +118,7 @@ fn gamma(size: usize) -> Result<(), Box<dyn std::error::Error>> {
         let mut row = vec![0.0f64; gammas.len()];
         for strength in [0.5, 1.0, 2.0] {
             for seed in [1u64, 2] {
-                let cfg = SimulationConfig {
-                    strength,
-                    seed,
-                    noise_sigma: 6.0,
-                    ..SimulationConfig::default()
-                };
-                let sim = simulate_nu(&clean, SampleFormat::U8, &cfg)?;
+                let sim = corrupt(&clean, strength, seed, 6.0)?;
                 for (k, &g) in gammas.iter().enumerate() {
                     let a = admire(
                         &sim.corrupted,
@@ -210,13 +214,7 @@ fn margin(size: usize) -> Result<(), Box<dyn std::error::Error>> {
         for (clean, _) in images.iter().zip(IMAGES) {
             for strength in [0.5, 1.0, 2.0] {
                 for seed in [1u64, 2] {
-                    let cfg = SimulationConfig {
-                        strength,
-                        seed,
-                        noise_sigma: noise,
-                        ..SimulationConfig::default()
-                    };
-                    sims.push((noise, clean, simulate_nu(clean, SampleFormat::U8, &cfg)?));
+                    sims.push((noise, clean, corrupt(clean, strength, seed, noise)?));
                 }
             }
         }
