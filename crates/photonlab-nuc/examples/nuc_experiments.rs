@@ -106,7 +106,7 @@ fn quality(size: usize) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn gamma(size: usize) -> Result<(), Box<dyn std::error::Error>> {
-    let gammas = [1.0f32, 1.5, 2.0, 3.0, 4.0, 6.0];
+    let gammas = [1.0f32, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 6.0];
     println!("mean RMSE^CI of ADMIRE over images x strengths {{0.5, 1, 2}} x seeds {{1, 2}}, noise σ = 6");
     println!(
         "| image | {} |",

@@ -11,8 +11,8 @@
 //! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
 //!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
 //!    `γ T` ([`DEFAULT_GAMMA`], chosen on simulated non-uniformity, see the crate's
-//!    `examples/gamma_sweep.rs`). σ is given or estimated by [`estimate_sigma`] on the corrected
-//!    image.
+//!    `examples/nuc_experiments.rs gamma`). σ is given or estimated by [`estimate_sigma`] on
+//!    the corrected image.
 
 use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
 use crate::mire::{tv_line, tv_line_plane, MireScan, Scale};
@@ -39,8 +39,12 @@ pub const DEFAULT_MARGIN: f64 = 0.05;
 /// images change by 2.4–6.7 grey levels RMSE). `examples/nuc_experiments.rs margin`.
 pub const DEFAULT_CAP_FACTOR: f64 = 1.0;
 
-/// The stripe-threshold multiplier γ (`T_j = γ T`), from the γ sweep on simulated NU.
-pub const DEFAULT_GAMMA: f32 = 2.0;
+/// The stripe-threshold multiplier γ (`T_j = γ T`), from the γ sweep on simulated NU at
+/// σ = 6 (mean RMSE^CI over camera/moon/brick/astronaut 512², strengths 0.5/1/2, seeds 1/2):
+/// γ = 1 / 2 / 2.5 / 3 / 3.5 / 4 / 6 → 7.626 / 7.459 / 7.423 / 7.413 / 7.426 / 7.458 / 7.695.
+/// γ > 1 pays because stripe residues concentrate in the coefficients that vary only across
+/// the stripes; the textured brick prefers smaller γ (best 1.5), the smooth moon larger (4).
+pub const DEFAULT_GAMMA: f32 = 3.0;
 
 /// ADMIRE's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
