@@ -5,6 +5,8 @@
 //! - `gamma`: ADMIRE's stripe-threshold multiplier γ swept on simulated NU (σ = 6);
 //! - `sigma`: accuracy of the noise estimator on images with known Gaussian noise;
 //! - `clean`: how much MIRE and ADMIRE change clean images (the safety check);
+//! - `decrease`: the relative TV-line decrease at MIRE's s* on clean, simulated-NU and real
+//!   infrared images (what a significance margin on the global scan must stay below);
 //! - `margin`: ADMIRE's patch margin swept: change of clean images against RMSE^CI on
 //!   simulated NU.
 //!
@@ -57,6 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "sigma" => sigma(size),
         "clean" => clean_images(size),
         "margin" => margin(size),
+        "decrease" => decrease(size),
         other => Err(format!("unknown experiment {other}").into()),
     }
 }
@@ -268,6 +271,51 @@ fn margin(size: usize) -> Result<(), Box<dyn std::error::Error>> {
             score[0] / count[0],
             score[1] / count[1]
         );
+    }
+    Ok(())
+}
+
+/// `1 − TV(MIRE_{s*}) / TV(input)` of one image under MIRE's literal argmin.
+fn relative_decrease(image: &Image, axis: Axis) -> Result<(f64, f64), Box<dyn std::error::Error>> {
+    let r = mire(
+        image,
+        &MireConfig {
+            axis,
+            ..MireConfig::default()
+        },
+    )?;
+    Ok((r.s_star, 1.0 - r.tv_after / r.tv_before))
+}
+
+fn decrease(size: usize) -> Result<(), Box<dyn std::error::Error>> {
+    println!("| image | s* | relative TV-line decrease |");
+    println!("|---|---|---|");
+    for name in IMAGES {
+        let (s, d) = relative_decrease(&load(name, size)?, Axis::Columns)?;
+        println!("| {name} (clean) | {s} | {d:.5} |");
+    }
+    let mut smallest = f64::INFINITY;
+    for name in IMAGES {
+        let clean = load(name, size)?;
+        for noise in [0.0, 6.0] {
+            for strength in [0.25, 0.5, 1.0, 2.0] {
+                for seed in [1u64, 2] {
+                    let sim = corrupt(&clean, strength, seed, noise)?;
+                    let (_, d) = relative_decrease(&sim.corrupted, Axis::Columns)?;
+                    smallest = smallest.min(d);
+                }
+            }
+        }
+    }
+    println!("| simulated NU, strengths 0.25–2, σ 0/6 (smallest) | | {smallest:.5} |");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared");
+    for (file, axis) in [
+        ("flir_t420.fff", Axis::Columns),
+        ("megawave_infrared.img", Axis::Rows),
+    ] {
+        let im = read_image(&dir.join(file))?.image;
+        let (s, d) = relative_decrease(&im, axis)?;
+        println!("| {file} | {s} | {d:.5} |");
     }
     Ok(())
 }
