@@ -44,6 +44,42 @@ pub enum Command {
     Design(crate::commands::design::DesignArgs),
     /// Reverse engineering: the velocity density a code is optimal for (Algorithm 1).
     Reverse(crate::commands::reverse::ReverseArgs),
+    /// The tour: everything above on the bundled data, as an offline HTML report with figures.
+    Demo(DemoArgs),
+}
+
+// ---- the demo (issue 8) ----
+
+/// `photonlab demo`.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Runs every part of photonlab on the bundled data (assets/) and writes:
+  DIR/report.html   the visual report: open it in a browser (offline; figures are PNG files next to it)
+  DIR/summary.json  its numbers: codes, simulations, designs, velocity_estimate, infrared
+
+Sections: 1 codes and SNR, 2 simulator, 3 code design, 4 velocity estimation, 5 infrared NUC.
+An existing DIR is replaced whole, so it must be empty or a previous demo's output.
+
+Examples:
+  cargo run --release -- demo                  # from the repository; then open demo-out/report.html
+  photonlab demo --quick --out /tmp/demo       # 256x256 crops and fewer designs: a few seconds
+  photonlab demo --json > summary.json         # the numbers only, no progress bar
+  photonlab demo --assets ~/photonlab/assets   # when run outside the repository"
+)]
+pub struct DemoArgs {
+    /// Output directory (written atomically: it appears complete or not at all).
+    #[arg(long, value_name = "DIR", default_value = "demo-out")]
+    pub out: std::path::PathBuf,
+    /// Smaller images (256x256 crops) and fewer design cases; every section is still there.
+    #[arg(long)]
+    pub quick: bool,
+    /// Print summary.json's content on standard output (and hide the progress bar).
+    #[arg(long)]
+    pub json: bool,
+    /// The bundled data directory [default: the nearest assets/ with a LICENSES.md above the
+    /// current directory, else the source tree's].
+    #[arg(long, value_name = "DIR")]
+    pub assets: Option<std::path::PathBuf>,
 }
 
 // ---- flutter shutter: code, snr, snapshot, mip-camera (issue 2) ----

@@ -81,6 +81,8 @@ pub struct Panel {
     pub y_label: String,
     /// The curves.
     pub series: Vec<Series>,
+    /// Whether the y axis always includes 0 (a flat modulus then looks flat, not like noise).
+    pub y_from_zero: bool,
 }
 
 impl Panel {
@@ -95,7 +97,14 @@ impl Panel {
             x_label: x_label.into(),
             y_label: y_label.into(),
             series: Vec::new(),
+            y_from_zero: false,
         }
+    }
+
+    /// Makes the y axis include 0.
+    pub fn from_zero(mut self) -> Self {
+        self.y_from_zero = true;
+        self
     }
 
     /// Adds a series.
@@ -203,6 +212,9 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
             xs.1 =
                 xs.1.max(s.points[n - 1].0 + (s.points[n - 1].0 - s.points[n - 2].0));
         }
+    }
+    if panel.y_from_zero && ys.0.is_finite() {
+        ys = (ys.0.min(0.0), ys.1.max(0.0));
     }
     let pad = |(lo, hi): (f64, f64), frac: f64| {
         if !(lo.is_finite() && hi.is_finite()) {

@@ -5,7 +5,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::{print_json, print_table};
 use crate::plot::{write_file_atomic, write_plot, Panel, Series};
 use photonlab_flutter::spectrum::{abs_spectrum, invertibility};
-use photonlab_flutter::{resolve_code, BuiltinCode};
+use photonlab_flutter::{resolve_code, BuiltinCode, Code};
 use serde::Serialize;
 use std::path::Path;
 
@@ -80,6 +80,37 @@ pub fn write_spectrum_csv(path: &Path, spectrum: &[(f64, f64)]) -> CliResult {
     write_file_atomic(path, text.as_bytes())
 }
 
+/// The two panels of a code's plot: its gain over time (steps and stems) and
+/// `|alpha_hat(v xi)|` on the band (`spectrum` from [`abs_spectrum`]). Shared with the demo.
+pub fn code_panels(name: &str, code: &Code, velocity: f64, spectrum: &[(f64, f64)]) -> Vec<Panel> {
+    let coeffs: Vec<(f64, f64)> = code
+        .coeffs()
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| (k as f64 * code.dt(), c))
+        .collect();
+    let code_panel = Panel::new(
+        format!("code {name} (L = {}, dt = {})", code.len(), code.dt()),
+        "t (time units)",
+        "gain alpha(t)",
+    )
+    .with(Series::steps("alpha(t)", coeffs.clone()))
+    .with(Series::stems(
+        "alpha_k",
+        coeffs
+            .iter()
+            .map(|&(t, c)| (t + 0.5 * code.dt(), c))
+            .collect(),
+    ));
+    let ft_panel = Panel::new(
+        format!("|alpha_hat(v xi)| at v = {velocity}"),
+        "xi",
+        "|alpha_hat(v xi)|",
+    )
+    .with(Series::line("", spectrum.to_vec()));
+    vec![code_panel, ft_panel]
+}
+
 #[derive(Serialize)]
 struct SpectrumPoint {
     xi: f64,
@@ -115,37 +146,11 @@ fn show(a: CodeShowArgs) -> CliResult {
         write_spectrum_csv(p, &spectrum)?;
     }
     if let Some(p) = &a.plot {
-        let coeffs: Vec<(f64, f64)> = code
-            .coeffs()
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| (k as f64 * code.dt(), c))
-            .collect();
-        let code_panel = Panel::new(
-            format!(
-                "code {} (L = {}, dt = {})",
-                named.name,
-                code.len(),
-                code.dt()
-            ),
-            "t (time units)",
-            "gain alpha(t)",
-        )
-        .with(Series::steps("alpha(t)", coeffs.clone()))
-        .with(Series::stems(
-            "alpha_k",
-            coeffs
-                .iter()
-                .map(|&(t, c)| (t + 0.5 * code.dt(), c))
-                .collect(),
-        ));
-        let ft_panel = Panel::new(
-            format!("|alpha_hat(v xi)| at v = {}", a.velocity),
-            "xi",
-            "|alpha_hat(v xi)|",
-        )
-        .with(Series::line("", spectrum.clone()));
-        write_plot(p, &[code_panel, ft_panel], (900, 380))?;
+        write_plot(
+            p,
+            &code_panels(&named.name, code, a.velocity, &spectrum),
+            (900, 380),
+        )?;
     }
     if a.json {
         return print_json(&ShowJson {

@@ -146,6 +146,48 @@ struct DeblurReport {
     out: String,
 }
 
+/// Deconvolves an acquisition blurred along rows (divided by ∫α, as `simulate` writes it) at
+/// `velocity`; returns the valid window and the margin cropped on each side. Shared with the demo.
+pub fn deblur_rows(
+    img: &Image,
+    code: &Code,
+    velocity: f64,
+    filter: Filter,
+) -> CliResult<(Image, usize)> {
+    let margin = min_margin(code, velocity);
+    let (w, h) = (img.width(), img.height());
+    if w < 2 * margin + 8 {
+        return Err(CliError::usage(format!(
+            "the image is {w} pixels along the blur; v = {velocity:.3} needs {margin} cropped on each side plus 8"
+        )));
+    }
+    let inner = w - 2 * margin;
+    // The acquisition was divided by ∫α for display: undo it so the filter sees ê = ûα̂.
+    let integral: f64 = code.coeffs().iter().sum::<f64>() * code.dt();
+    let scale = if integral.abs() > 1e-9 {
+        integral as f32
+    } else {
+        1.0
+    };
+    let mut planes = Vec::new();
+    for c in 0..img.channels() {
+        let obs: Vec<f32> = img
+            .plane(c)
+            .chunks(w)
+            .flat_map(|row| row[margin..w - margin].iter().map(|v| v * scale))
+            .collect();
+        planes.push(deconvolve_rows(
+            &obs,
+            inner,
+            code,
+            velocity,
+            filter,
+            Boundary::Mirror,
+        )?);
+    }
+    Ok((Image::new(inner, h, planes)?, margin))
+}
+
 /// Runs `photonlab deblur`.
 pub fn run_deblur(a: DeblurArgs) -> CliResult {
     let named = resolve_code(&a.code, a.dt)?;
@@ -162,39 +204,9 @@ pub fn run_deblur(a: DeblurArgs) -> CliResult {
         })?;
         (v, false)
     };
-    let margin = min_margin(&named.code, velocity);
-    let (w, h) = (img.width(), img.height());
-    if w < 2 * margin + 8 {
-        return Err(CliError::usage(format!(
-            "the image is {w} pixels along the blur; v = {velocity:.3} needs {margin} cropped on each side plus 8"
-        )));
-    }
-    let inner = w - 2 * margin;
-    // The acquisition was divided by ∫α for display: undo it so the filter sees ê = ûα̂.
-    let integral: f64 = named.code.coeffs().iter().sum::<f64>() * named.code.dt();
-    let scale = if integral.abs() > 1e-9 {
-        integral as f32
-    } else {
-        1.0
-    };
     let filter = a.wiener.map_or(Filter::Inverse, Filter::Wiener);
-    let mut planes = Vec::new();
-    for c in 0..img.channels() {
-        let obs: Vec<f32> = img
-            .plane(c)
-            .chunks(w)
-            .flat_map(|row| row[margin..w - margin].iter().map(|v| v * scale))
-            .collect();
-        planes.push(deconvolve_rows(
-            &obs,
-            inner,
-            &named.code,
-            velocity,
-            filter,
-            Boundary::Mirror,
-        )?);
-    }
-    let restored = along_rows(Image::new(inner, h, planes)?, a.direction);
+    let (restored, margin) = deblur_rows(&img, &named.code, velocity, filter)?;
+    let restored = along_rows(restored, a.direction);
     let format = match photonlab_core::io::extension(&a.out)?.as_str() {
         "tif" | "tiff" => SampleFormat::F32,
         _ if loaded.format == SampleFormat::F32 => SampleFormat::U16,

@@ -4,6 +4,7 @@ use crate::args::Command;
 use crate::error::CliResult;
 
 pub mod code;
+pub mod demo;
 pub mod denoise;
 pub mod design;
 pub mod estimate;
@@ -31,5 +32,6 @@ pub fn run(command: Command) -> CliResult {
         Command::Deblur(a) => estimate::run_deblur(a),
         Command::Design(a) => design::run(a),
         Command::Reverse(a) => reverse::run(a),
+        Command::Demo(a) => demo::run(a),
     }
 }

@@ -5,7 +5,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::print_json;
 use crate::plot::{write_file_atomic, write_plot, Panel, Series};
 use clap::Args;
-use photonlab_flutter::{resolve_code, reverse_engineer};
+use photonlab_flutter::{resolve_code, reverse_engineer, ReverseEngineered};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -51,6 +51,29 @@ struct ReverseJson<'a> {
     increasing_fraction: f64,
 }
 
+/// The density plot's panels: rho(v) and log(1 + rho(v)) (thesis Fig. A.21). Shared with the demo.
+pub fn density_panels(name: &str, dt: f64, r: &ReverseEngineered) -> Vec<Panel> {
+    // A few thousand points draw the curve exactly; the density grid can be much finer.
+    let step = (r.velocities.len() / 4000).max(1);
+    let pts: Vec<(f64, f64)> = r
+        .velocities
+        .iter()
+        .zip(&r.density)
+        .step_by(step)
+        .map(|(&v, &d)| (v, d))
+        .collect();
+    let log: Vec<(f64, f64)> = pts.iter().map(|&(v, d)| (v, d.ln_1p())).collect();
+    let panel = Panel::new(
+        format!("density for which {name} (dt = {dt}) is optimal (Algorithm 1, VII.5)"),
+        "v (pixels per time unit)",
+        "rho(v)",
+    )
+    .with(Series::line("rho(v)", pts));
+    let log_panel = Panel::new("log(1 + rho(v)) (thesis Fig. A.21)", "v", "log(1 + rho)")
+        .with(Series::line("", log));
+    vec![panel, log_panel]
+}
+
 /// Runs `photonlab reverse`.
 pub fn run(a: ReverseArgs) -> CliResult {
     let named = resolve_code(&a.code, a.dt)?;
@@ -64,27 +87,7 @@ pub fn run(a: ReverseArgs) -> CliResult {
         write_file_atomic(p, text.as_bytes())?;
     }
     if let Some(p) = &a.plot {
-        let step = (r.velocities.len() / 4000).max(1);
-        let pts: Vec<(f64, f64)> = r
-            .velocities
-            .iter()
-            .zip(&r.density)
-            .step_by(step)
-            .map(|(&v, &d)| (v, d))
-            .collect();
-        let log: Vec<(f64, f64)> = pts.iter().map(|&(v, d)| (v, d.ln_1p())).collect();
-        let panel = Panel::new(
-            format!(
-                "density for which {} (dt = {}) is optimal (Algorithm 1, VII.5)",
-                named.name, a.dt
-            ),
-            "v (pixels per time unit)",
-            "rho(v)",
-        )
-        .with(Series::line("rho(v)", pts));
-        let log_panel = Panel::new("log(1 + rho(v)) (thesis Fig. A.21)", "v", "log(1 + rho)")
-            .with(Series::line("", log));
-        write_plot(p, &[panel, log_panel], (900, 340))?;
+        write_plot(p, &density_panels(&named.name, a.dt, &r), (900, 340))?;
     }
     if !r.density.iter().all(|d| d.is_finite()) {
         return Err(CliError::Failed("non-finite density".into()));

@@ -10,9 +10,9 @@ use photonlab_core::io::{
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{
-    evaluate, simulate, Direction, SimulationConfig, SimulationMetrics,
+    evaluate, simulate, Direction, Simulation, SimulationConfig, SimulationMetrics,
 };
-use photonlab_flutter::{resolve_code, ShutterKind};
+use photonlab_flutter::{resolve_code, Code, ShutterKind};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -174,6 +174,33 @@ fn mean_std(all: &[SimulationMetrics]) -> (SimulationMetrics, SimulationMetrics)
     (build(0), build(1))
 }
 
+/// The acquisition as people and `deblur` expect it: divided by ∫α = ΔtΣα_k so it reads like
+/// the landscape; stretched to 0..255 when the code integrates to (nearly) zero.
+pub fn acquired_view(sim: &Simulation, code: &Code) -> CliResult<Image> {
+    let integral: f64 = code.coeffs().iter().sum::<f64>() * code.dt();
+    Ok(if integral.abs() > 1e-6 * code.l1_norm() {
+        let k = (1.0 / integral) as f32;
+        sim.acquired
+            .map_planes(|p| p.iter().map(|v| v * k).collect())?
+    } else {
+        sim.acquired.stretched_to_u8_range()
+    })
+}
+
+/// restored − truth, on the restored window.
+pub fn residual(sim: &Simulation) -> CliResult<Image> {
+    Ok(Image::new(
+        sim.restored.width(),
+        sim.restored.height(),
+        sim.restored
+            .planes()
+            .iter()
+            .zip(sim.truth.planes())
+            .map(|(r, t)| r.iter().zip(t).map(|(a, b)| a - b).collect())
+            .collect(),
+    )?)
+}
+
 /// Runs `photonlab simulate`.
 pub fn run(a: SimulateArgs) -> CliResult {
     if a.runs == 0 {
@@ -227,16 +254,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let Some(sim) = first else {
         return Err(CliError::usage("--runs must be at least 1"));
     };
-    // acquired.png / acquired.tiff: divided by ∫α = ΔtΣα_k so it reads like the landscape;
-    // stretched when the code integrates to (nearly) zero.
-    let integral: f64 = named.code.coeffs().iter().sum::<f64>() * named.code.dt();
-    let acquired_view = if integral.abs() > 1e-6 * named.code.l1_norm() {
-        let k = (1.0 / integral) as f32;
-        sim.acquired
-            .map_planes(|p| p.iter().map(|v| v * k).collect())?
-    } else {
-        sim.acquired.stretched_to_u8_range()
-    };
+    let acquired_view = acquired_view(&sim, &named.code)?;
     write_image(&out.path("acquired.png"), &acquired_view, SampleFormat::U8)?;
     // The same, unquantised: the input `photonlab deblur` and `estimate-velocity` expect.
     write_image(
@@ -245,16 +263,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         SampleFormat::F32,
     )?;
     write_image(&out.path("restored.png"), &sim.restored, SampleFormat::U8)?;
-    let residual = Image::new(
-        sim.restored.width(),
-        sim.restored.height(),
-        sim.restored
-            .planes()
-            .iter()
-            .zip(sim.truth.planes())
-            .map(|(r, t)| r.iter().zip(t).map(|(a, b)| a - b).collect())
-            .collect(),
-    )?;
+    let residual = residual(&sim)?;
     write_image(
         &out.path("residual.png"),
         &residual.stretched_to_u8_range(),

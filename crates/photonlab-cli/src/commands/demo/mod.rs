@@ -1,0 +1,350 @@
+//! `photonlab demo`: everything photonlab does, run on the bundled data, as one offline visual
+//! report (`report.html` with PNG figures next to it) and its numbers (`summary.json`).
+//!
+//! One file per report section; each returns its part of the summary and its HTML. The
+//! libraries are called directly (as every other subcommand does), never the binary.
+
+mod codes;
+mod design;
+mod html;
+mod infrared;
+mod simulator;
+mod velocity;
+
+use crate::args::DemoArgs;
+use crate::error::{CliError, CliResult};
+use crate::output::print_json;
+use crate::plot::{write_plot, Panel};
+use html::Figure;
+use indicatif::{ProgressBar, ProgressDrawTarget};
+use photonlab_core::io::{read_image, write_atomic, write_image, AtomicDir, Loaded};
+use photonlab_core::{Image, SampleFormat};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The bundled files the demo reads, relative to `assets/`.
+const CAMERA: &str = "images/camera.png";
+const FLIR: &str = "infrared/flir_t420.fff";
+const MEGAWAVE: &str = "infrared/megawave_infrared.img";
+const REQUIRED: [&str; 3] = [CAMERA, FLIR, MEGAWAVE];
+
+/// The side of the centred crop of `--quick` (the simulator and the velocity estimation).
+const QUICK_SIDE: usize = 256;
+
+/// The bundled data, decoded and checked before any work or any output.
+pub(crate) struct Assets {
+    dir: PathBuf,
+    camera: Image,
+    flir: Loaded,
+    megawave: Loaded,
+}
+
+/// How to get the bundled data back, appended to every assets error.
+const REMEDY: &str = "the demo runs on the repository's bundled data: run it from a clone of \
+photonlab (restore a damaged file with `git checkout -- assets/`) or pass --assets DIR";
+
+/// Finds `assets/`: `--assets`, else the nearest `assets/LICENSES.md` above the current
+/// directory (a clone moved anywhere still works), else the source tree this binary was built
+/// from (so `cargo run` works from any subdirectory of the workspace).
+fn locate_assets(given: Option<&Path>) -> CliResult<PathBuf> {
+    if let Some(dir) = given {
+        if !dir.is_dir() {
+            return Err(CliError::usage(format!(
+                "--assets {}: not a directory; {REMEDY}",
+                dir.display()
+            )));
+        }
+        return Ok(dir.to_path_buf());
+    }
+    let cwd = std::env::current_dir().ok();
+    if let Some(cwd) = &cwd {
+        for dir in cwd.ancestors() {
+            let candidate = dir.join("assets");
+            if candidate.join("LICENSES.md").is_file() {
+                return Ok(candidate);
+            }
+        }
+    }
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    if built.is_dir() {
+        return Ok(built);
+    }
+    Err(CliError::usage(format!(
+        "cannot find the bundled data directory assets/ (looked above {} and at {}); {REMEDY}",
+        cwd.as_deref().unwrap_or(Path::new(".")).display(),
+        built.display()
+    )))
+}
+
+fn load_assets(given: Option<&Path>) -> CliResult<Assets> {
+    let dir = locate_assets(given)?;
+    // Name the first missing file before decoding anything: the likeliest fault is a partial copy.
+    for rel in REQUIRED {
+        let p = dir.join(rel);
+        if !p.is_file() {
+            return Err(CliError::usage(format!(
+                "bundled file {} is missing; {REMEDY}",
+                p.display()
+            )));
+        }
+    }
+    let read = |rel: &str| -> CliResult<Loaded> {
+        let p = dir.join(rel);
+        let loaded = read_image(&p).map_err(|e| {
+            CliError::usage(format!(
+                "bundled file {} is unreadable ({e}); {REMEDY}",
+                p.display()
+            ))
+        })?;
+        loaded.image.check_finite().map_err(|e| {
+            CliError::usage(format!(
+                "bundled file {} is damaged ({e}); {REMEDY}",
+                p.display()
+            ))
+        })?;
+        Ok(loaded)
+    };
+    let camera = read(CAMERA)?.image.to_grey();
+    let flir = read(FLIR)?;
+    let megawave = read(MEGAWAVE)?;
+    Ok(Assets {
+        dir,
+        camera,
+        flir,
+        megawave,
+    })
+}
+
+/// The output directory, the mode and the progress bar, shared by the sections.
+pub(crate) struct Ctx {
+    out: AtomicDir,
+    quick: bool,
+    bar: ProgressBar,
+}
+
+impl Ctx {
+    /// Announces the step about to run.
+    fn step(&self, what: impl Into<String>) {
+        self.bar.set_message(what.into());
+    }
+
+    /// Marks a step as done.
+    fn done(&self) {
+        self.bar.inc(1);
+    }
+
+    /// Writes a plot `name` (PNG) and returns its figure.
+    fn plot(
+        &self,
+        name: &str,
+        panels: &[Panel],
+        size: (u32, u32),
+        alt: impl Into<String>,
+        caption: impl Into<String>,
+    ) -> CliResult<Figure> {
+        write_plot(&self.out.path(name), panels, size)?;
+        // write_plot's own clamping of the panel size, so the HTML states the real size.
+        let (w, ph) = (size.0.max(200), size.1.max(150));
+        Ok(Figure {
+            src: name.to_string(),
+            width: w,
+            height: ph * panels.len() as u32,
+            alt: alt.into(),
+            caption: caption.into(),
+        })
+    }
+
+    /// Writes an 8-bit PNG of `img` (values already in 0..255, clamped) and returns its figure.
+    fn image(
+        &self,
+        name: &str,
+        img: &Image,
+        alt: impl Into<String>,
+        caption: impl Into<String>,
+    ) -> CliResult<Figure> {
+        write_image(&self.out.path(name), img, SampleFormat::U8)?;
+        Ok(Figure {
+            src: name.to_string(),
+            width: img.width() as u32,
+            height: img.height() as u32,
+            alt: alt.into(),
+            caption: caption.into(),
+        })
+    }
+}
+
+/// `summary.json` (field names fixed by the issue).
+#[derive(Serialize)]
+struct Summary {
+    photonlab_version: &'static str,
+    quick: bool,
+    codes: Vec<codes::CodeRow>,
+    best_snapshot: codes::SnapshotRow,
+    simulations: Vec<simulator::SimRow>,
+    designs: Vec<design::DesignRow>,
+    reverse: design::ReverseRow,
+    velocity_estimate: velocity::VelocityRow,
+    infrared: Vec<infrared::IrRow>,
+}
+
+/// An existing output directory is replaced whole; refuse one that is not a previous demo's
+/// (`--out .` or `--out ~` must never be wiped).
+fn check_out(out: &Path) -> CliResult {
+    if !out.exists() {
+        return Ok(());
+    }
+    if !out.is_dir() {
+        return Err(CliError::usage(format!(
+            "--out {}: exists and is not a directory",
+            out.display()
+        )));
+    }
+    let empty = std::fs::read_dir(out)
+        .map(|mut d| d.next().is_none())
+        .unwrap_or(false);
+    if empty || (out.join("report.html").is_file() && out.join("summary.json").is_file()) {
+        Ok(())
+    } else {
+        Err(CliError::usage(format!(
+            "--out {}: exists and is not a photonlab demo output (no report.html and summary.json); \
+             the demo replaces its output directory whole, so choose a new --out or remove it",
+            out.display()
+        )))
+    }
+}
+
+/// Runs `photonlab demo`.
+pub fn run(a: DemoArgs) -> CliResult {
+    let start = Instant::now();
+    let assets = load_assets(a.assets.as_deref())?;
+    check_out(&a.out)?;
+    let cases = design::cases(a.quick);
+    let steps = codes::STEPS + simulator::STEPS + cases.len() as u64 + 1 + 1 + infrared::STEPS + 1;
+    let bar = crate::progress::bar(steps, "demo");
+    if a.json {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    let ctx = Ctx {
+        out: AtomicDir::new(&a.out)?,
+        quick: a.quick,
+        bar,
+    };
+    let camera = if a.quick {
+        let (w, h) = (assets.camera.width(), assets.camera.height());
+        let side = QUICK_SIDE.min(w).min(h);
+        assets
+            .camera
+            .crop((w - side) / 2, (h - side) / 2, side, side)?
+    } else {
+        assets.camera.clone()
+    };
+
+    let (code_rows, snapshot_row, codes_html) = codes::run(&ctx)?;
+    let (sim_rows, sim_html) = simulator::run(&ctx, &camera)?;
+    let (design_rows, reverse_row, design_html) = design::run(&ctx, &cases)?;
+    let (velocity_row, velocity_html) = velocity::run(&ctx, &camera)?;
+    let (ir_rows, ir_html) = infrared::run(&ctx, &assets.flir, &assets.megawave)?;
+
+    ctx.step("report");
+    let summary = Summary {
+        photonlab_version: env!("CARGO_PKG_VERSION"),
+        quick: a.quick,
+        codes: code_rows,
+        best_snapshot: snapshot_row,
+        simulations: sim_rows,
+        designs: design_rows,
+        reverse: reverse_row,
+        velocity_estimate: velocity_row,
+        infrared: ir_rows,
+    };
+    let json = serde_json::to_string_pretty(&summary)?;
+    write_atomic(&ctx.out.path("summary.json"), json.as_bytes())?;
+    let page = html::page(
+        &[codes_html, sim_html, design_html, velocity_html, ir_html],
+        a.quick,
+        start.elapsed().as_secs_f64(),
+    );
+    write_atomic(&ctx.out.path("report.html"), page.as_bytes())?;
+    ctx.done();
+    ctx.bar.finish_and_clear();
+    let dir = ctx.out.commit()?;
+    if a.json {
+        return print_json(&summary);
+    }
+    print_text(&summary, &dir, &assets.dir, start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn print_text(s: &Summary, dir: &Path, assets: &Path, secs: f64) {
+    println!(
+        "photonlab demo{} on the bundled data in {} ({secs:.1} s)",
+        if s.quick { " --quick" } else { "" },
+        assets.display()
+    );
+    let best = s
+        .codes
+        .iter()
+        .filter_map(|c| c.gain_numerical.map(|g| (g, c.code)))
+        .fold(
+            (f64::NEG_INFINITY, ""),
+            |m, x| if x.0 > m.0 { x } else { m },
+        );
+    println!(
+        "  1. codes: {} built-in codes at v = 1, dt = 1; best numerical gain {:.4} ({}); best snapshot blur {:.4} px",
+        s.codes.len(),
+        best.0,
+        best.1,
+        s.best_snapshot.best_blur
+    );
+    for r in &s.simulations {
+        println!(
+            "  2. simulate {:>10}: RMSE {:.3}, RMSE^CI {:.3}, theory {:.3}",
+            r.code, r.rmse, r.rmse_ci, r.predicted_rmse
+        );
+    }
+    println!(
+        "  3. design: {} optimal codes; Agrawal is optimal for a density with 99% of its mass on [{:.4}, {:.4}]",
+        s.designs.len(),
+        s.reverse.support[0],
+        s.reverse.support[1]
+    );
+    let v = &s.velocity_estimate;
+    println!(
+        "  4. velocity: estimated {:.4} for a true {} ({})",
+        v.estimated_velocity, v.true_velocity, v.code
+    );
+    for r in &s.infrared {
+        println!(
+            "  5. {:>22} {:>7}: TV-line {:.0} -> {:.0}{}",
+            r.image,
+            r.method,
+            r.tv_before,
+            r.tv_after,
+            r.s_star.map_or_else(String::new, |s| format!(", s* = {s}"))
+        );
+    }
+    println!(
+        "wrote {}/report.html (open it in a browser) and {}/summary.json",
+        dir.display(),
+        dir.display()
+    );
+}
+
+/// An affine display stretch of `img` mapping `lo..hi` onto 0..255 (clamped when written).
+pub(crate) fn stretch(img: &Image, lo: f32, hi: f32) -> CliResult<Image> {
+    let k = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
+    Ok(img.map_planes(|p| p.iter().map(|&v| (v - lo) * k).collect())?)
+}
+
+/// The `q` and `1 − q` quantiles of all samples: a display range that a few hot or dead
+/// pixels cannot flatten.
+pub(crate) fn robust_range(img: &Image, q: f64) -> (f32, f32) {
+    let mut v: Vec<f32> = img.planes().iter().flatten().copied().collect();
+    if v.is_empty() {
+        return (0.0, 1.0);
+    }
+    v.sort_by(f32::total_cmp);
+    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    (at(q), at(1.0 - q))
+}
