@@ -102,7 +102,7 @@ impl Panel {
     }
 
     /// Makes the y axis include 0.
-    pub fn from_zero(mut self) -> Self {
+    pub fn with_zero(mut self) -> Self {
         self.y_from_zero = true;
         self
     }

@@ -60,7 +60,7 @@ pub fn run(ctx: &Ctx) -> CliResult<(Vec<CodeRow>, SnapshotRow, Section)> {
         let panels: Vec<Panel> = code_panels(b.name(), &code, VELOCITY, &spectrum)
             .into_iter()
             .enumerate()
-            .map(|(i, p)| if i == 1 { p.from_zero() } else { p })
+            .map(|(i, p)| if i == 1 { p.with_zero() } else { p })
             .collect();
         figs.push(ctx.plot(
             &format!("code_{}.png", b.name()),

@@ -68,7 +68,8 @@ fn locate_assets(given: Option<&Path>) -> CliResult<PathBuf> {
     }
     let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
     if built.is_dir() {
-        return Ok(built);
+        // Shown to the user: `/…/assets`, not `/…/crates/photonlab-cli/../../assets`.
+        return Ok(built.canonicalize().unwrap_or(built));
     }
     Err(CliError::usage(format!(
         "cannot find the bundled data directory assets/ (looked above {} and at {}); {REMEDY}",
