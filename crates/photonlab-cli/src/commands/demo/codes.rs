@@ -192,6 +192,15 @@ pub fn run(ctx: &Ctx) -> CliResult<(Vec<CodeRow>, SnapshotRow, Section)> {
             id: "codes",
             title: "1. Codes and SNR".into(),
             body,
+            highlights: std::iter::once(
+                snapshot_fig.titled("1. best snapshot: noise against blur"),
+            )
+            .chain(
+                figs.iter()
+                    .filter(|f| f.src == "code_agrawal.png")
+                    .map(|f| f.titled("1. the Agrawal code and |α̂|")),
+            )
+            .collect(),
         },
     ))
 }

@@ -316,6 +316,7 @@ pub fn run(ctx: &Ctx, cases: &[Case]) -> CliResult<(Vec<DesignRow>, ReverseRow, 
             id: "design",
             title: "3. Code design".into(),
             body,
+            highlights: vec![eff_figs[0].titled("3. efficiency R(v) of optimal codes")],
         },
     ))
 }

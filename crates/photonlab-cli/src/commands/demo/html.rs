@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 
 /// A figure: a PNG in the output directory and its caption.
+#[derive(Clone)]
 pub struct Figure {
     /// File name, relative to report.html.
     pub src: String,
@@ -25,6 +26,18 @@ pub struct Section {
     pub title: String,
     /// The HTML body (already escaped).
     pub body: String,
+    /// Figures shown again, small, in the overview at the top of the page (pictures first).
+    pub highlights: Vec<Figure>,
+}
+
+impl Figure {
+    /// The same picture with another caption (for the overview).
+    pub fn titled(&self, caption: &str) -> Figure {
+        Figure {
+            caption: caption.to_string(),
+            ..self.clone()
+        }
+    }
 }
 
 /// Escapes text for HTML element content and attribute values.
@@ -167,6 +180,9 @@ th, td { padding: 3px 10px; border-bottom: 1px solid var(--line); text-align: ri
 th { background: var(--soft); font-weight: 600; }
 th:first-child, td:first-child { text-align: left; }
 footer { color: var(--muted); font-size: 13px; border-top: 1px solid var(--line); margin-top: 30px; padding-top: 10px; padding-bottom: 24px; }
+.overview { margin-top: 16px; align-items: end; }
+.overview figure img { max-height: 230px; width: auto; margin: 0 auto; }
+.overview figcaption { text-align: center; }
 #image-check.ok { color: #1b7a36; }
 #image-check.bad { color: #b3261e; font-weight: 600; }
 "#;
@@ -211,6 +227,23 @@ pub fn page(sections: &[Section], quick: bool, seconds: f64) -> String {
         let _ = write!(s, "<a href=\"#{}\">{}</a>", sec.id, esc(&sec.title));
     }
     s.push_str("<a href=\"summary.json\">summary.json</a></nav>\n</header>\n<main>\n");
+    s.push_str("<section id=\"overview\">\n<div class=\"grid c4 overview\">\n");
+    for sec in sections {
+        for f in &sec.highlights {
+            let _ = writeln!(
+                s,
+                "<figure><a href=\"#{id}\"><img src=\"{src}\" width=\"{w}\" height=\"{h}\" alt=\"{alt}\"></a>\
+                 <figcaption>{cap}</figcaption></figure>",
+                id = sec.id,
+                src = esc(&f.src),
+                w = f.width,
+                h = f.height,
+                alt = esc(&f.alt),
+                cap = esc(&f.caption)
+            );
+        }
+    }
+    s.push_str("</div>\n</section>\n");
     for sec in sections {
         let _ = write!(
             s,

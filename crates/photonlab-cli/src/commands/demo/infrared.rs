@@ -54,6 +54,7 @@ pub fn run(ctx: &Ctx, flir: &Loaded, megawave: &Loaded) -> CliResult<(Vec<IrRow>
         },
     ];
     let mut rows = Vec::new();
+    let mut highlights = Vec::new();
     let mut body = html::lead(
         "Uncooled infrared sensors read every column (or row) through its own nonlinear, drifting \
          response, which shows as stripes. MIRE replaces each column's histogram by a \
@@ -201,6 +202,10 @@ pub fn run(ctx: &Ctx, flir: &Loaded, megawave: &Loaded) -> CliResult<(Vec<IrRow>
             html::esc(f.what)
         ));
         body.push_str(&html::grid(&figs, 4));
+        if f.key == "megawave" {
+            highlights.push(figs[0].titled("5. infrared line artefacts"));
+            highlights.push(figs[2].titled("5. … removed by ADMIRE"));
+        }
         body.push_str(&html::side_by_side(&table, &html::figure(&scan)));
         rows.extend(new_rows);
     }
@@ -216,6 +221,7 @@ pub fn run(ctx: &Ctx, flir: &Loaded, megawave: &Loaded) -> CliResult<(Vec<IrRow>
             id: "infrared",
             title: "5. Infrared non-uniformity correction".into(),
             body,
+            highlights: highlights,
         },
     ))
 }

@@ -55,6 +55,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
         ),
     )?;
     let mut skipped = Vec::new();
+    let mut highlights = Vec::new();
     for b in BuiltinCode::ALL {
         ctx.step(format!("simulate {}", b.name()));
         let code = b.code(DT)?;
@@ -119,6 +120,10 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             num(m.noise_rmse)
         );
         blocks.push_str(&html::labelled_row(&label, &figs));
+        if b == BuiltinCode::Agrawal {
+            highlights.push(figs[0].titled("2. simulated Agrawal acquisition"));
+            highlights.push(figs[1].titled("2. … deconvolved"));
+        }
         rows.push(SimRow {
             code: name,
             width: camera.width(),
@@ -186,6 +191,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             id: "simulator",
             title: "2. Simulator".into(),
             body,
+            highlights: highlights,
         },
     ))
 }

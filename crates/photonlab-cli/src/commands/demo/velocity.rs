@@ -140,6 +140,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(VelocityRow, Section)> {
             id: "velocity",
             title: "4. Velocity estimation".into(),
             body,
+            highlights: vec![plot.titled("4. velocity read off a coded image")],
         },
     ))
 }
