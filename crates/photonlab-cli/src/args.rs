@@ -54,7 +54,7 @@ pub enum Command {
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "Runs every part of photonlab on the bundled data (assets/) and writes:
-  DIR/report.html   the visual report: open it in a browser (offline; figures are PNG files next to it)
+  DIR/report.html   the visual report, readable offline (its figures are PNG files beside it)
   DIR/summary.json  its numbers: codes, simulations, designs, velocity_estimate, infrared
 
 Sections: 1 codes and SNR, 2 simulator, 3 code design, 4 velocity estimation, 5 infrared NUC.
