@@ -221,7 +221,7 @@ pub fn run(ctx: &Ctx, flir: &Loaded, megawave: &Loaded) -> CliResult<(Vec<IrRow>
             id: "infrared",
             title: "5. Infrared non-uniformity correction".into(),
             body,
-            highlights: highlights,
+            highlights,
         },
     ))
 }

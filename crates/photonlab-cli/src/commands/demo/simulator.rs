@@ -191,7 +191,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             id: "simulator",
             title: "2. Simulator".into(),
             body,
-            highlights: highlights,
+            highlights,
         },
     ))
 }
