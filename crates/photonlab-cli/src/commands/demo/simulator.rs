@@ -172,14 +172,20 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
          RMSE^CI first equalises the histograms so a contrast change costs nothing.",
         "Thm III.1.3 (prediction), ch. VIII §1.5–1.7 (protocol and RMSE^CI).",
     );
-    let note = if skipped.is_empty() {
-        String::new()
-    } else {
-        html::p(&format!(
+    let mut note = String::new();
+    if !skipped.is_empty() {
+        note.push_str(&html::p(&format!(
             "Not simulated (not invertible at v = {VELOCITY}): {}.",
             skipped.join(", ")
-        ))
-    };
+        )));
+    }
+    if ctx.quick {
+        note.push_str(&html::p(
+            "--quick: on a 256-pixel crop the measured interior is a narrow strip near the \
+             boundary, so the bias dominates RMSE for the long codes; the photon noise still \
+             matches the prediction. The full demo uses the whole 512x512 image.",
+        ));
+    }
     body.push_str(&html::side_by_side(
         &format!("{table}{note}"),
         &html::figure(&landscape),
