@@ -273,6 +273,7 @@ fn json_mode_prints_the_summary_and_replaces_a_previous_report() {
     std::fs::write(out.join("report.html"), "old").unwrap();
     std::fs::write(out.join("summary.json"), "{}").unwrap();
     std::fs::write(out.join("stale.png"), "old").unwrap();
+    std::fs::write(out.join(photonlab_core::io::OUTPUT_MARKER), "").unwrap();
     let run = Command::new(bin())
         .args(["demo", "--quick", "--json", "--out", s(&out)])
         .output()
@@ -356,6 +357,6 @@ fn refuses_to_replace_a_directory_that_is_not_a_demo_output() {
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("precious.txt"), "keep me").unwrap();
     let err = fails(&["demo", "--quick", "--out", s(d.path())], 2);
-    assert!(err.contains("not a photonlab demo output"), "{err}");
+    assert!(err.contains("not a photonlab output"), "{err}");
     assert!(d.path().join("precious.txt").exists());
 }

@@ -93,7 +93,13 @@ fn corrects_a_multipage_tiff_and_reports_the_flicker() {
         "--json",
     ]);
     assert_eq!(num(&v, "frames"), 6.0);
-    assert_eq!(std::fs::read_dir(&out_dir).unwrap().count(), 6);
+    // Six frames and the marker that makes the directory photonlab's to replace.
+    let names: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 7, "{names:?}");
+    assert!(names.iter().any(|n| n == photonlab_core::io::OUTPUT_MARKER));
 }
 
 #[test]

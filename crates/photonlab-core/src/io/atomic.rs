@@ -54,14 +54,34 @@ pub struct AtomicDir {
     tmp: Option<tempfile::TempDir>,
 }
 
+/// The file every committed output directory carries: it tells a later run that the
+/// directory is photonlab's to replace (a directory without it, e.g. `--out .`, is refused).
+pub const OUTPUT_MARKER: &str = ".photonlab-output";
+
 impl AtomicDir {
     /// Prepares the temporary directory for `target`.
+    ///
+    /// The commit replaces `target` whole, so an existing `target` must be empty or a previous
+    /// photonlab output (it holds [`OUTPUT_MARKER`]); anything else is refused, never wiped.
     pub fn new(target: &Path) -> Result<Self> {
         if target.exists() && !target.is_dir() {
             return Err(CoreError::param(
                 "out",
                 format!("{} exists and is not a directory", target.display()),
             ));
+        }
+        if target.is_dir() && !target.join(OUTPUT_MARKER).is_file() {
+            let mut entries = std::fs::read_dir(target).map_err(|e| CoreError::io(target, e))?;
+            if entries.next().is_some() {
+                return Err(CoreError::param(
+                    "out",
+                    format!(
+                        "{} exists, is not empty and is not a photonlab output; the output \
+                         directory is replaced whole, so choose a new one or remove it",
+                        target.display()
+                    ),
+                ));
+            }
         }
         let parent = parent_of(target);
         std::fs::create_dir_all(parent).map_err(|e| CoreError::io(parent, e))?;
@@ -93,6 +113,10 @@ impl AtomicDir {
         let Some(tmp) = self.tmp.take() else {
             return Ok(self.target.clone());
         };
+        write_atomic(
+            &tmp.path().join(OUTPUT_MARKER),
+            b"Written by photonlab: the next run with this output directory replaces it whole.\n",
+        )?;
         let staged = tmp.keep();
         #[cfg(unix)]
         {
@@ -144,5 +168,24 @@ mod tests {
         assert!(!target.join("a.txt").exists());
         assert!(target.join("b.txt").exists());
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_foreign_directory_is_refused_not_wiped() {
+        let root = tempfile::tempdir().unwrap();
+        let precious = root.path().join("home");
+        std::fs::create_dir(&precious).unwrap();
+        std::fs::write(precious.join("thesis.tex"), b"keep").unwrap();
+        let e = AtomicDir::new(&precious).unwrap_err();
+        assert!(e.to_string().contains("not a photonlab output"), "{e}");
+        assert!(precious.join("thesis.tex").exists());
+        // An empty directory is fine, and its output can be replaced by the next run.
+        let empty = root.path().join("empty");
+        std::fs::create_dir(&empty).unwrap();
+        let d = AtomicDir::new(&empty).unwrap();
+        write_atomic(&d.path("a.txt"), b"x").unwrap();
+        d.commit().unwrap();
+        assert!(empty.join(OUTPUT_MARKER).is_file());
+        AtomicDir::new(&empty).unwrap().commit().unwrap();
     }
 }

@@ -21,7 +21,7 @@ pub mod raw;
 pub mod stream;
 mod tiff_io;
 
-pub use atomic::{write_atomic, AtomicDir};
+pub use atomic::{write_atomic, AtomicDir, OUTPUT_MARKER};
 pub use flir::decode_fff;
 pub use megawave::decode_megawave;
 pub use raw::{decode_raw, read_raw, RawSample, RawSpec};

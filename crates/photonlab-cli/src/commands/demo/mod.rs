@@ -189,37 +189,12 @@ struct Summary {
     infrared: Vec<infrared::IrRow>,
 }
 
-/// An existing output directory is replaced whole; refuse one that is not a previous demo's
-/// (`--out .` or `--out ~` must never be wiped).
-fn check_out(out: &Path) -> CliResult {
-    if !out.exists() {
-        return Ok(());
-    }
-    if !out.is_dir() {
-        return Err(CliError::usage(format!(
-            "--out {}: exists and is not a directory",
-            out.display()
-        )));
-    }
-    let empty = std::fs::read_dir(out)
-        .map(|mut d| d.next().is_none())
-        .unwrap_or(false);
-    if empty || (out.join("report.html").is_file() && out.join("summary.json").is_file()) {
-        Ok(())
-    } else {
-        Err(CliError::usage(format!(
-            "--out {}: exists and is not a photonlab demo output (no report.html and summary.json); \
-             the demo replaces its output directory whole, so choose a new --out or remove it",
-            out.display()
-        )))
-    }
-}
-
 /// Runs `photonlab demo`.
 pub fn run(a: DemoArgs) -> CliResult {
     let start = Instant::now();
     let assets = load_assets(a.assets.as_deref())?;
-    check_out(&a.out)?;
+    // Refuses an existing directory that is not a photonlab output before any work.
+    let out = AtomicDir::new(&a.out)?;
     let cases = design::cases(a.quick);
     let steps = codes::STEPS + simulator::STEPS + cases.len() as u64 + 1 + 1 + infrared::STEPS + 1;
     let bar = crate::progress::bar(steps, "demo");
@@ -227,7 +202,7 @@ pub fn run(a: DemoArgs) -> CliResult {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
     let ctx = Ctx {
-        out: AtomicDir::new(&a.out)?,
+        out,
         quick: a.quick,
         bar,
     };
