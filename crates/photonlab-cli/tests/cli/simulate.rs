@@ -220,3 +220,26 @@ fn metrics_compare_images() {
     );
     assert!(e.contains("same size"), "{e}");
 }
+
+#[test]
+fn simulate_refuses_to_replace_a_foreign_directory() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("notes.txt"), "keep").unwrap();
+    let err = fails(
+        &[
+            "simulate",
+            "--input",
+            &asset("camera.png"),
+            "--code",
+            "agrawal",
+            "--out",
+            d.path().to_str().unwrap(),
+        ],
+        2,
+    );
+    assert!(err.contains("not a photonlab output"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("notes.txt")).unwrap(),
+        "keep"
+    );
+}
