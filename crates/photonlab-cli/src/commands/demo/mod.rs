@@ -29,7 +29,7 @@ const FLIR: &str = "infrared/flir_t420.fff";
 const MEGAWAVE: &str = "infrared/megawave_infrared.img";
 const REQUIRED: [&str; 3] = [CAMERA, FLIR, MEGAWAVE];
 
-/// The side of the centred crop of `--quick` (the simulator and the velocity estimation).
+/// The side of the centred crop of `--quick` (the velocity estimation).
 const QUICK_SIDE: usize = 256;
 
 /// The bundled data, decoded and checked before any work or any output.
@@ -117,10 +117,9 @@ fn load_assets(given: Option<&Path>) -> CliResult<Assets> {
     })
 }
 
-/// The output directory, the mode and the progress bar, shared by the sections.
+/// The output directory and the progress bar, shared by the sections.
 pub(crate) struct Ctx {
     out: AtomicDir,
-    quick: bool,
     bar: ProgressBar,
 }
 
@@ -201,11 +200,7 @@ pub fn run(a: DemoArgs) -> CliResult {
     if a.json {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
-    let ctx = Ctx {
-        out,
-        quick: a.quick,
-        bar,
-    };
+    let ctx = Ctx { out, bar };
     let camera = if a.quick {
         let (w, h) = (assets.camera.width(), assets.camera.height());
         let side = QUICK_SIDE.min(w).min(h);
@@ -217,7 +212,7 @@ pub fn run(a: DemoArgs) -> CliResult {
     };
 
     let (code_rows, snapshot_row, codes_html) = codes::run(&ctx)?;
-    let (sim_rows, sim_html) = simulator::run(&ctx, &camera)?;
+    let (sim_rows, sim_html) = simulator::run(&ctx, &assets.camera)?;
     let (design_rows, reverse_row, design_html) = design::run(&ctx, &cases)?;
     let (velocity_row, velocity_html) = velocity::run(&ctx, &camera)?;
     let (ir_rows, ir_html) = infrared::run(&ctx, &assets.flir, &assets.megawave)?;

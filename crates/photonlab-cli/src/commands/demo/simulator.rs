@@ -39,7 +39,8 @@ pub struct SimRow {
     pub bias_rmse: f64,
 }
 
-/// Runs the section on `camera` (grey, already cropped in quick mode).
+/// Runs the section on `camera` (grey, the whole image even in quick mode: on a crop the
+/// measured interior is a narrow strip where the boundary bias dominates the RMSE).
 pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
     let mut rows = Vec::new();
     let mut blocks = String::new();
@@ -48,8 +49,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
         camera,
         "the bundled camera image, the landscape of the simulation",
         format!(
-            "the landscape: assets/images/camera.png{} ({}x{})",
-            if ctx.quick { ", centred crop" } else { "" },
+            "the landscape: assets/images/camera.png ({}x{})",
             camera.width(),
             camera.height()
         ),
@@ -178,13 +178,6 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             "Not simulated (not invertible at v = {VELOCITY}): {}.",
             skipped.join(", ")
         )));
-    }
-    if ctx.quick {
-        note.push_str(&html::p(
-            "--quick: on a 256-pixel crop the measured interior is a narrow strip near the \
-             boundary, so the bias dominates RMSE for the long codes; the photon noise still \
-             matches the prediction. The full demo uses the whole 512x512 image.",
-        ));
     }
     body.push_str(&html::side_by_side(
         &format!("{table}{note}"),
