@@ -39,14 +39,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|i| t.get(0, m(i % w, tw), m(i / w, th)))
             .collect(),
     )?;
+    // `mire-loop N`, `admire-loop N`, `s0-loop N`: N calls (for perf / callgrind).
+    let count = |default: usize| {
+        std::env::args()
+            .nth(2)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    // `auto-min N`: min and median of N automatic MIREs (robust on a shared machine).
+    if std::env::args().nth(1).as_deref() == Some("auto-min") {
+        let mut t: Vec<f64> = (0..count(30))
+            .map(|_| {
+                let s = Instant::now();
+                drop(mire(&f, &MireConfig::default()));
+                s.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        println!(
+            "mire auto: min {:.2} ms, median {:.2} ms",
+            t[0],
+            t[t.len() / 2]
+        );
+        return Ok(());
+    }
     if std::env::args().nth(1).as_deref() == Some("mire-loop") {
-        for _ in 0..200 {
+        for _ in 0..count(200) {
             drop(mire(&f, &MireConfig::default()));
         }
         return Ok(());
     }
     if std::env::args().nth(1).as_deref() == Some("admire-loop") {
-        for _ in 0..20 {
+        for _ in 0..count(20) {
             drop(admire(
                 &f,
                 &AdmireConfig {
@@ -58,7 +82,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     if std::env::args().nth(1).as_deref() == Some("s0-loop") {
-        for _ in 0..300 {
+        for _ in 0..count(300) {
             drop(mire(
                 &f,
                 &MireConfig {

@@ -15,11 +15,16 @@
 //! fitting the perfect parameter"); `s = 0` is the identity, so a clean image is left as is.
 //!
 //! Implementation: the lines are sorted once (the sort does not depend on s; a stable radix
-//! sort on the `total_cmp` order) into a matrix of quantile functions, one contiguous row per
-//! line. Each target is a weighted sum of whole neighbouring rows, computed in register blocks
-//! of 32 ranks, so the work vectorises; tied ranks are averaged in place while the row is hot,
-//! and a precomputed per-pixel lookup turns targets into the image. The scan over 17 scales is
-//! 17 weighted sums of sorted lines, one lookup pass and one TV pass each.
+//! sort on the `total_cmp` order, on keys shortened to the line's own range, so a column of
+//! 16-bit counts takes two small passes) into a matrix of quantile functions, one contiguous
+//! row per line, and a line-major table of ranks (`u16` for lines up to 65536 samples; tied
+//! pixels point to the first rank of their group, which receives the group's mean). Each
+//! target is a weighted sum of whole neighbouring rows, in register blocks of ranks (AVX2
+//! where the CPU has it, without FMA: the same bits as the portable path). The scan over the
+//! 17 scales renders nothing: TV(MIRE_s) is summed straight from the targets and the ranks,
+//! block of lines by block of lines while the targets are in cache, in exactly the order of
+//! [`tv_line_plane`] on the rendered image (so the values are equal, not just close); only
+//! MIRE_{s*} is rendered. [`MireContext`] keeps every buffer across frames for video.
 
 use crate::{check_input, Axis, Lines, NucError, Result};
 use photonlab_core::Image;
@@ -142,6 +147,9 @@ pub fn gaussian_weights(s: f64) -> Vec<f32> {
 
 /// The half-sample symmetric mirror of line index `i` into `0..n`: …, 1, 0 | 0, 1, … | n−1, n−2, …
 pub(crate) fn mirror(i: isize, n: usize) -> usize {
+    if (0..n as isize).contains(&i) {
+        return i as usize;
+    }
     let period = 2 * n as isize;
     let m = i.rem_euclid(period) as usize;
     if m < n {
@@ -174,26 +182,35 @@ pub fn tv_line_plane(plane: &[f32], width: usize, height: usize, axis: Axis) -> 
 }
 
 /// Σ |b − a| in a fixed order: eight f32 lanes over blocks of 8 (vectorises), each block's
-/// lanes added into an f64 total, so long rows keep their precision.
+/// lanes added into an f64 total, so long rows keep their precision. The fused scan of
+/// [`SortedLines::targets_and_tv`] calls the same two pieces in the same order.
 fn abs_diff_sum(a: &[f32], b: &[f32]) -> f64 {
     let mut total = 0.0f64;
     let mut ca = a.chunks_exact(64);
     let mut cb = b.chunks_exact(64);
     for (x, y) in ca.by_ref().zip(cb.by_ref()) {
-        let mut lanes = [0.0f32; 8];
-        for (xs, ys) in x.chunks_exact(8).zip(y.chunks_exact(8)) {
-            for t in 0..8 {
-                lanes[t] += (ys[t] - xs[t]).abs();
-            }
-        }
-        total += lanes.iter().map(|&v| f64::from(v)).sum::<f64>();
+        total += chunk_abs_diff_sum(x, y);
     }
-    total
-        + ca.remainder()
-            .iter()
-            .zip(cb.remainder())
-            .map(|(x, y)| f64::from((y - x).abs()))
-            .sum::<f64>()
+    total + tail_abs_diff_sum(ca.remainder(), cb.remainder())
+}
+
+/// One 64-sample chunk of [`abs_diff_sum`]: eight f32 lanes, then their f64 sum.
+fn chunk_abs_diff_sum(x: &[f32], y: &[f32]) -> f64 {
+    let mut lanes = [0.0f32; 8];
+    for (xs, ys) in x.chunks_exact(8).zip(y.chunks_exact(8)) {
+        for t in 0..8 {
+            lanes[t] += (ys[t] - xs[t]).abs();
+        }
+    }
+    lanes.iter().map(|&v| f64::from(v)).sum::<f64>()
+}
+
+/// The remainder of [`abs_diff_sum`] (fewer than 64 samples), summed in f64.
+fn tail_abs_diff_sum(x: &[f32], y: &[f32]) -> f64 {
+    x.iter()
+        .zip(y)
+        .map(|(x, y)| f64::from((y - x).abs()))
+        .sum::<f64>()
 }
 
 /// TV-line of an image, summed over its planes.
@@ -218,8 +235,7 @@ fn from_order_key(k: u32) -> f32 {
 }
 
 /// Stable LSD radix sort of `(key << 32 | position)` words by their key (4 passes of 8 bits,
-/// passes where every key shares the byte skipped). The result is the order of the core's
-/// `midway::Ranking` (stable sort by `total_cmp`), at a fraction of the cost for 16-bit data.
+/// passes where every key shares the byte skipped): the general path of [`sort_line`].
 fn radix_sort(words: &mut Vec<u64>, tmp: &mut Vec<u64>) {
     let n = words.len();
     tmp.resize(n, 0);
@@ -252,108 +268,252 @@ fn radix_sort(words: &mut Vec<u64>, tmp: &mut Vec<u64>) {
     }
 }
 
+/// Stable LSD radix sort of `(key << 16 | position)` words by keys of `bits` bits (at most
+/// 16), in as few passes of at most 8 bits as possible, the digits balanced (11 bits: two
+/// passes of 6 bits, so the bucket tables stay small next to a 512-sample line).
+fn radix_sort_short(words: &mut Vec<u32>, tmp: &mut Vec<u32>, bits: u32) {
+    if bits == 0 {
+        return;
+    }
+    tmp.resize(words.len(), 0);
+    let passes = bits.div_ceil(8);
+    let digit = bits.div_ceil(passes);
+    let mask = (1u32 << digit) - 1;
+    let mut count = [[0u32; 256]; 2];
+    for &w in words.iter() {
+        let k = w >> 16;
+        count[0][(k & mask) as usize] += 1;
+        if passes == 2 {
+            count[1][((k >> digit) & mask) as usize] += 1;
+        }
+    }
+    for (pass, hist) in count.iter().take(passes as usize).enumerate() {
+        let shift = 16 + digit * pass as u32;
+        let mut start = [0u32; 256];
+        let mut acc = 0;
+        for (s, &c) in start.iter_mut().zip(&hist[..=mask as usize]) {
+            *s = acc;
+            acc += c;
+        }
+        for &w in words.iter() {
+            let b = ((w >> shift) & mask) as usize;
+            tmp[start[b] as usize] = w;
+            start[b] += 1;
+        }
+        std::mem::swap(words, tmp);
+    }
+}
+
+/// The rank of a sample inside its line: `u16` for lines of at most 65536 samples (half the
+/// memory traffic of the scan's gathers), `u32` beyond.
+trait Rank: Copy + Default + Send + Sync {
+    fn new(r: usize) -> Self;
+    fn get(self) -> usize;
+}
+
+impl Rank for u16 {
+    fn new(r: usize) -> Self {
+        r as u16
+    }
+    fn get(self) -> usize {
+        usize::from(self)
+    }
+}
+
+impl Rank for u32 {
+    fn new(r: usize) -> Self {
+        r as u32
+    }
+    fn get(self) -> usize {
+        self as usize
+    }
+}
+
+/// Line-major ranks: `ranks[l * len + p]` is the rank of position p in line l (for tied
+/// pixels, the first rank of their tie group).
+enum Ranks {
+    Short(Vec<u16>),
+    Long(Vec<u32>),
+}
+
+/// Reusable per-task buffers of the sort.
+#[derive(Default)]
+struct SortScratch {
+    keys: Vec<u32>,
+    short: (Vec<u32>, Vec<u32>),
+    long: (Vec<u64>, Vec<u64>),
+}
+
+/// Sorts one line given as `total_cmp` order keys: writes its sorted values, the rank of each
+/// position (the first rank of its tie group) and appends its tie groups. The order is the stable sort by `total_cmp` (that of
+/// the core's `midway::Ranking`), whatever path is taken.
+fn sort_line<R: Rank>(
+    keys: &[u32],
+    sorted: &mut [f32],
+    ranks: &mut [R],
+    groups: &mut Vec<(u32, u32)>,
+    scratch: &mut (Vec<u32>, Vec<u32>),
+    long: &mut (Vec<u64>, Vec<u64>),
+) {
+    let nr = keys.len();
+    let (mut kmin, mut kmax) = (u32::MAX, 0u32);
+    for &k in keys {
+        kmin = kmin.min(k);
+        kmax = kmax.max(k);
+    }
+    // 16-bit counts stored as f32 share their exponent bytes and low mantissa bits: the keys
+    // minus the line's minimum, shifted by their common trailing zeros, are an order-preserving
+    // bijection onto a short range (about 11 bits for a column of raw infrared counts).
+    let spread = keys.iter().fold(0u32, |acc, &k| acc | (k - kmin));
+    let shift = if spread == 0 {
+        0
+    } else {
+        spread.trailing_zeros()
+    };
+    let bits = 32 - ((kmax - kmin) >> shift).leading_zeros();
+    if nr <= 1 << 16 && bits <= 16 {
+        let (words, tmp) = scratch;
+        words.clear();
+        words.extend(
+            keys.iter()
+                .enumerate()
+                .map(|(p, &k)| (((k - kmin) >> shift) << 16) | p as u32),
+        );
+        radix_sort_short(words, tmp, bits);
+        for (r, (&w, v)) in words.iter().zip(sorted.iter_mut()).enumerate() {
+            *v = from_order_key(kmin + ((w >> 16) << shift));
+            ranks[(w & 0xffff) as usize] = R::new(r);
+        }
+        record_ties(sorted, |r| (words[r] & 0xffff) as usize, ranks, groups);
+    } else {
+        let (words, tmp) = long;
+        words.clear();
+        words.extend(
+            keys.iter()
+                .enumerate()
+                .map(|(p, &k)| (u64::from(k) << 32) | p as u64),
+        );
+        radix_sort(words, tmp);
+        for (r, (&w, v)) in words.iter().zip(sorted.iter_mut()).enumerate() {
+            *v = from_order_key((w >> 32) as u32);
+            ranks[(w & 0xffff_ffff) as usize] = R::new(r);
+        }
+        record_ties(sorted, |r| (words[r] & 0xffff_ffff) as usize, ranks, groups);
+    }
+}
+
+/// Appends the tie groups of a sorted line, (first rank, count) for runs of two or more
+/// equal values, and points the ranks of all their pixels to the group's first rank: only
+/// that target receives the group's mean, so the averaging writes one value per group.
+fn record_ties<R: Rank>(
+    sorted: &[f32],
+    position: impl Fn(usize) -> usize,
+    ranks: &mut [R],
+    groups: &mut Vec<(u32, u32)>,
+) {
+    let nr = sorted.len();
+    let mut r0 = 0;
+    while r0 < nr {
+        let mut r1 = r0 + 1;
+        while r1 < nr && sorted[r1] == sorted[r0] {
+            r1 += 1;
+        }
+        if r1 - r0 > 1 {
+            groups.push((r0 as u32, (r1 - r0) as u32));
+            for r in r0 + 1..r1 {
+                ranks[position(r)] = R::new(r0);
+            }
+        }
+        r0 = r1;
+    }
+}
+
 /// One plane ranked once for every scale: the sorted lines (line-major: line l's quantile
-/// function is contiguous), the tie groups of each line and the pixel → target lookup.
+/// function is contiguous), the tie groups of each line and the rank of every pixel.
 pub(crate) struct SortedLines {
     lines: Lines,
     width: usize,
-    /// `count` lines of `len` sorted values.
+    height: usize,
+    /// Distance between consecutive lines in `sorted` and in the target buffers: the line
+    /// length padded by 16 samples, so that the same ranks of neighbouring lines do not all
+    /// fall into the same few L1 cache sets (a 512-sample line is 2 KiB, a power of two).
+    pitch: usize,
+    /// `count` lines of `len` sorted values, `pitch` apart.
     sorted: Vec<f32>,
     /// Tie groups of two or more pixels, line by line: (first rank, number of ranks).
     groups: Vec<(u32, u32)>,
     /// Line l's groups are `groups[group_start[l]..group_start[l + 1]]`.
     group_start: Vec<usize>,
-    /// For each pixel (row-major), its index `l * len + rank` in the target buffer.
-    lookup: Vec<u32>,
+    /// Line-major ranks, so that the sort writes them in parallel and the scan's blocks of
+    /// lines read them contiguously.
+    ranks: Ranks,
 }
 
-/// What sorting a block of lines yields: its tie groups, the number of groups of each line,
-/// and the rank of every position (`ranks[q * len + p]`).
-type SortedBlock = (Vec<(u32, u32)>, Vec<usize>, Vec<u32>);
-
-/// Lines per parallel task.
+/// Lines per parallel task of the sort and of the targets.
 const LINES_PER_TASK: usize = 16;
+/// Columns per task of the fused TV scan: one 64-difference chunk of [`abs_diff_sum`], so the
+/// fused sum reproduces its order exactly.
+const TV_CHUNK: usize = 64;
 
 impl SortedLines {
+    /// An empty ranking, filled by [`Self::rank`] (its buffers are kept across frames).
+    pub(crate) fn empty() -> Self {
+        SortedLines {
+            lines: Axis::Columns.lines(0, 0),
+            width: 0,
+            height: 0,
+            pitch: 0,
+            sorted: Vec::new(),
+            groups: Vec::new(),
+            group_start: Vec::new(),
+            ranks: Ranks::Short(Vec::new()),
+        }
+    }
+
     /// Ranks every line of `plane` (finite samples).
     pub(crate) fn new(plane: &[f32], width: usize, height: usize, axis: Axis) -> Self {
+        let mut s = Self::empty();
+        s.rank(plane, width, height, axis);
+        s
+    }
+
+    /// Ranks every line of `plane` (finite samples), reusing the buffers.
+    pub(crate) fn rank(&mut self, plane: &[f32], width: usize, height: usize, axis: Axis) {
         let lines = axis.lines(width, height);
-        let (nl, nr) = (lines.count, lines.len);
-        let mut sorted = vec![0.0f32; nl * nr];
-        // The sort of each line (the expensive part) does not depend on s; one parallel loop
-        // over blocks of lines, each returning its tie groups and (position, rank) pairs.
-        let per_task: Vec<SortedBlock> = sorted
-            .par_chunks_mut(nr * LINES_PER_TASK)
-            .enumerate()
-            .map(|(t, chunk)| {
-                let nq = chunk.len() / nr;
-                let l0 = t * LINES_PER_TASK;
-                // Gather the block's lines position by position: for column lines, each image
-                // row contributes a contiguous run of `nq` samples (cache-friendly).
-                let mut all = vec![0u64; nq * nr];
-                for p in 0..nr {
-                    for q in 0..nq {
-                        let v = plane[(l0 + q) * lines.line_stride + p * lines.pos_stride];
-                        all[q * nr + p] = (u64::from(order_key(v)) << 32) | p as u64;
-                    }
-                }
-                let (mut words, mut tmp) = (Vec::with_capacity(nr), Vec::with_capacity(nr));
-                let mut groups = Vec::new();
-                let mut counts = Vec::new();
-                let mut ranks = vec![0u32; chunk.len()];
-                for (q, line) in chunk.chunks_mut(nr).enumerate() {
-                    words.clear();
-                    words.extend_from_slice(&all[q * nr..(q + 1) * nr]);
-                    radix_sort(&mut words, &mut tmp);
-                    let rk = &mut ranks[q * nr..(q + 1) * nr];
-                    for (r, (&w, v)) in words.iter().zip(line.iter_mut()).enumerate() {
-                        *v = from_order_key((w >> 32) as u32);
-                        rk[(w & 0xffff_ffff) as usize] = r as u32;
-                    }
-                    let before = groups.len();
-                    let mut r0 = 0;
-                    while r0 < nr {
-                        let mut r1 = r0 + 1;
-                        while r1 < nr && line[r1] == line[r0] {
-                            r1 += 1;
-                        }
-                        if r1 - r0 > 1 {
-                            groups.push((r0 as u32, (r1 - r0) as u32));
-                        }
-                        r0 = r1;
-                    }
-                    counts.push(groups.len() - before);
-                }
-                (groups, counts, ranks)
-            })
-            .collect();
-        let mut groups = Vec::new();
-        let mut group_start = vec![0usize];
-        let mut lookup = vec![0u32; width * height];
-        for (t, (g, counts, ranks)) in per_task.into_iter().enumerate() {
-            groups.extend(g);
+        let n = lines.count * lines.len;
+        self.lines = lines;
+        self.width = width;
+        self.height = height;
+        self.pitch = lines.len.next_multiple_of(16) + 16;
+        self.sorted.resize(lines.count * self.pitch, 0.0);
+        let per_task = if lines.len <= 1 << 16 {
+            if !matches!(self.ranks, Ranks::Short(_)) {
+                self.ranks = Ranks::Short(Vec::new());
+            }
+            let Ranks::Short(r) = &mut self.ranks else {
+                unreachable!()
+            };
+            r.resize(n, 0);
+            sort_lines(plane, lines, self.pitch, &mut self.sorted, r)
+        } else {
+            if !matches!(self.ranks, Ranks::Long(_)) {
+                self.ranks = Ranks::Long(Vec::new());
+            }
+            let Ranks::Long(r) = &mut self.ranks else {
+                unreachable!()
+            };
+            r.resize(n, 0);
+            sort_lines(plane, lines, self.pitch, &mut self.sorted, r)
+        };
+        self.groups.clear();
+        self.group_start.clear();
+        self.group_start.push(0);
+        for (g, counts) in per_task {
+            self.groups.extend(g);
             for c in counts {
-                group_start.push(group_start[group_start.len() - 1] + c);
+                let last = self.group_start[self.group_start.len() - 1];
+                self.group_start.push(last + c);
             }
-            // Position-major over the block's lines: for column lines the writes of one
-            // position are contiguous.
-            let nq = ranks.len() / nr;
-            let l0 = t * LINES_PER_TASK;
-            for p in 0..nr {
-                for q in 0..nq {
-                    let l = l0 + q;
-                    lookup[l * lines.line_stride + p * lines.pos_stride] =
-                        (l * nr) as u32 + ranks[q * nr + p];
-                }
-            }
-        }
-        SortedLines {
-            lines,
-            width,
-            sorted,
-            groups,
-            group_start,
-            lookup,
         }
     }
 
@@ -362,92 +522,529 @@ impl SortedLines {
         self.sorted.len()
     }
 
+    /// The targets `T_l[r]` of the consecutive lines `l0, l0 + 1, …` into `dsts` (one slice
+    /// per line) for the half kernel `g`, the first rank of each tie group holding the mean of
+    /// the group's targets.
+    fn target_lines(&self, l0: usize, g: &[f32], dsts: &mut [&mut [f32]]) {
+        let nl = self.lines.count;
+        let taps: Vec<(usize, usize)> = (l0..l0 + dsts.len())
+            .flat_map(|l| {
+                (1..g.len()).map(move |k| {
+                    (
+                        mirror(l as isize + k as isize, nl),
+                        mirror(l as isize - k as isize, nl),
+                    )
+                })
+            })
+            .collect();
+        let groups: Vec<&[(u32, u32)]> = (l0..l0 + dsts.len())
+            .map(|l| &self.groups[self.group_start[l]..self.group_start[l + 1]])
+            .collect();
+        target_lines(
+            &self.sorted,
+            self.pitch,
+            self.lines.len,
+            l0,
+            g,
+            &taps,
+            &groups,
+            dsts,
+        );
+    }
+
     /// Fills `buf` (line-major) with the midway targets `T_l[r]` for the half kernel `g`,
-    /// tied ranks replaced by the mean of their targets.
+    /// the first rank of each tie group holding the mean of the group's targets (the other
+    /// ranks of a group are read by no pixel).
     pub(crate) fn targets(&self, g: &[f32], buf: &mut [f32]) {
-        let (nl, nr) = (self.lines.count, self.lines.len);
-        debug_assert_eq!(buf.len(), nl * nr);
-        buf.par_chunks_mut(nr * LINES_PER_TASK)
+        let pitch = self.pitch;
+        debug_assert_eq!(buf.len(), self.sorted.len());
+        buf.par_chunks_mut(pitch * LINES_PER_TASK)
             .enumerate()
             .for_each(|(t, chunk)| {
-                let mut taps: Vec<(usize, usize)> = Vec::with_capacity(g.len());
-                for (q, dst) in chunk.chunks_mut(nr).enumerate() {
-                    let l = t * LINES_PER_TASK + q;
-                    taps.clear();
-                    taps.extend((1..g.len()).map(|k| {
-                        (
-                            mirror(l as isize + k as isize, nl),
-                            mirror(l as isize - k as isize, nl),
-                        )
-                    }));
-                    convolve_line(&self.sorted, nr, l, g, &taps, dst);
-                    for &(r0, len) in &self.groups[self.group_start[l]..self.group_start[l + 1]] {
-                        let part = &mut dst[r0 as usize..(r0 + len) as usize];
-                        let sum: f64 = part.iter().map(|&v| f64::from(v)).sum();
-                        part.fill((sum / f64::from(len)) as f32);
-                    }
-                }
+                let mut dsts: Vec<&mut [f32]> = chunk.chunks_mut(pitch).collect();
+                self.target_lines(t * LINES_PER_TASK, g, &mut dsts);
             });
     }
 
     /// Writes the specified plane (row-major) from a target buffer.
-    ///
-    /// Bands of rows in parallel; inside a band, tiles of 16 columns, so that for column lines
-    /// the targets read (16 lines of sorted values) stay in the L1 cache across the band.
     pub(crate) fn render(&self, buf: &[f32], out: &mut [f32]) {
-        const ROWS: usize = 32;
-        const TILE: usize = 16;
-        let w = self.width;
-        out.par_chunks_mut(w * ROWS)
-            .zip(self.lookup.par_chunks(w * ROWS))
-            .for_each(|(o, idx)| {
-                for j0 in (0..w).step_by(TILE) {
-                    let j1 = (j0 + TILE).min(w);
-                    for (orow, irow) in o.chunks_mut(w).zip(idx.chunks(w)) {
-                        for (v, &i) in orow[j0..j1].iter_mut().zip(&irow[j0..j1]) {
-                            *v = buf[i as usize];
+        match &self.ranks {
+            Ranks::Short(r) => self.render_with(r, buf, out),
+            Ranks::Long(r) => self.render_with(r, buf, out),
+        }
+    }
+
+    fn render_with<R: Rank>(&self, ranks: &[R], buf: &[f32], out: &mut [f32]) {
+        let (w, h, pitch) = (self.width, self.height, self.pitch);
+        match self.lines.pos_stride {
+            // Rows: pixel (i, p) reads rank (i, p) and target (i, rank), all in row i.
+            1 => out.par_chunks_mut(w).enumerate().for_each(|(i, o)| {
+                let (t, rk) = (&buf[i * pitch..][..w], &ranks[i * w..(i + 1) * w]);
+                for (v, &r) in o.iter_mut().zip(rk) {
+                    *v = t[r.get()];
+                }
+            }),
+            // Columns: bands of rows, tiles of 16 columns, so that the ranks and targets read
+            // (16 lines) stay in the L1 cache across the band.
+            _ => {
+                const ROWS: usize = 32;
+                const TILE: usize = 16;
+                out.par_chunks_mut(w * ROWS).enumerate().for_each(|(b, o)| {
+                    let i0 = b * ROWS;
+                    for j0 in (0..w).step_by(TILE) {
+                        for (di, orow) in o.chunks_mut(w).enumerate() {
+                            let i = i0 + di;
+                            for (j, v) in
+                                orow.iter_mut().enumerate().take(w.min(j0 + TILE)).skip(j0)
+                            {
+                                *v = buf[j * pitch + ranks[j * h + i].get()];
+                            }
+                        }
+                    }
+                });
+            }
+        }
+    }
+
+    /// Fills `buf` like [`Self::targets`] and returns the TV-line of the plane [`Self::render`]
+    /// would write, without writing it (thesis §4.3: the scan only needs TV(MIRE_s)).
+    ///
+    /// The sum is fused with the targets while they are in cache, and it is the very sum of
+    /// [`tv_line_plane`] on the rendered plane, term by term and in the same order (same
+    /// 64-column f32 chunks for columns, same per-pair sums for rows), so it is equal to it
+    /// bit for bit and does not depend on the thread count.
+    pub(crate) fn targets_and_tv(&self, g: &[f32], buf: &mut [f32]) -> f64 {
+        match &self.ranks {
+            Ranks::Short(r) => self.targets_and_tv_with(r, g, buf),
+            Ranks::Long(r) => self.targets_and_tv_with(r, g, buf),
+        }
+    }
+
+    fn targets_and_tv_with<R: Rank>(&self, ranks: &[R], g: &[f32], buf: &mut [f32]) -> f64 {
+        let (nl, nr, pitch) = (self.lines.count, self.lines.len, self.pitch);
+        if self.lines.pos_stride == 1 {
+            // Rows: pair (l, l + 1) is one `abs_diff_sum` of two gathered rows.
+            let per_pair: Vec<Vec<f64>> = buf
+                .par_chunks_mut(pitch * LINES_PER_TASK)
+                .enumerate()
+                .map_init(TvScratch::default, |scratch, (t, chunk)| {
+                    let l0 = t * LINES_PER_TASK;
+                    let own = chunk.len() / pitch;
+                    let TvScratch { next, vals, row } = scratch;
+                    next.resize(pitch, 0.0);
+                    {
+                        let mut dsts: Vec<&mut [f32]> = chunk.chunks_mut(pitch).collect();
+                        if l0 + own < nl {
+                            dsts.push(next);
+                        }
+                        self.target_lines(l0, g, &mut dsts);
+                    }
+                    let render = |t: &[f32], l: usize, row: &mut [f32]| {
+                        for (v, &r) in row.iter_mut().zip(&ranks[l * nr..(l + 1) * nr]) {
+                            *v = t[r.get()];
+                        }
+                    };
+                    let (a, b) = (vals, row);
+                    a.resize(nr, 0.0);
+                    b.resize(nr, 0.0);
+                    render(&chunk[..nr], l0, a);
+                    let mut sums = Vec::with_capacity(own);
+                    for q in 0..own {
+                        let l = l0 + q;
+                        if l + 1 >= nl {
+                            break;
+                        }
+                        let t = if q + 1 < own {
+                            &chunk[(q + 1) * pitch..][..nr]
+                        } else {
+                            &next[..]
+                        };
+                        render(t, l + 1, b);
+                        sums.push(abs_diff_sum(a, b));
+                        std::mem::swap(a, b);
+                    }
+                    sums
+                })
+                .collect();
+            return per_pair.iter().flatten().sum();
+        }
+        // Columns: task b owns lines 64b..64b+64 and returns, for every row, the f64 sum of
+        // its chunk of differences 64b..64b+63 (lines up to 64b+64: one extra target line);
+        // the last task returns the per-row sums of the remainder, added last as in
+        // `abs_diff_sum`.
+        let h = nr;
+        let diffs = nl - 1;
+        let full = diffs / TV_CHUNK;
+        let per_block: Vec<Vec<f64>> = buf
+            .par_chunks_mut(pitch * TV_CHUNK)
+            .enumerate()
+            .map_init(TvScratch::default, |scratch, (b, chunk)| {
+                let l0 = b * TV_CHUNK;
+                let own = chunk.len() / pitch;
+                let next = &mut scratch.next;
+                next.resize(pitch, 0.0);
+                {
+                    let mut dsts: Vec<&mut [f32]> = chunk.chunks_mut(pitch).collect();
+                    if l0 + own < nl {
+                        dsts.push(next);
+                    }
+                    self.target_lines(l0, g, &mut dsts);
+                }
+                // The rendered values of lines l0..=l0 + m (the last one may be the extra
+                // line), for bands of rows, transposed to rows of `m + 1` (a few KiB that stay
+                // in L1): each line's ranks are read in order.
+                const BAND: usize = 32;
+                let m = if b < full { TV_CHUNK } else { diffs - l0 };
+                let stride = m + 1;
+                let mut vals = [0.0f32; BAND * (TV_CHUNK + 1)];
+                let mut sums = vec![0.0f64; h];
+                for i0 in (0..h).step_by(BAND) {
+                    let nb = BAND.min(h - i0);
+                    for q in 0..stride {
+                        let t = if q < own {
+                            &chunk[q * pitch..][..h]
+                        } else {
+                            &next[..]
+                        };
+                        let rk = &ranks[(l0 + q) * h + i0..][..nb];
+                        for (v, &r) in vals[q..].iter_mut().step_by(stride).zip(rk) {
+                            *v = t[r.get()];
+                        }
+                    }
+                    let rows = vals[..nb * stride].chunks_exact(stride);
+                    if b < full {
+                        for (s, row) in sums[i0..].iter_mut().zip(rows) {
+                            *s = chunk_abs_diff_sum(&row[..m], &row[1..]);
+                        }
+                    } else {
+                        for (s, row) in sums[i0..].iter_mut().zip(rows) {
+                            *s = tail_abs_diff_sum(&row[..m], &row[1..]);
                         }
                     }
                 }
-            });
+                sums
+            })
+            .collect();
+        (0..h)
+            .map(|i| {
+                let mut total = 0.0f64;
+                for block in &per_block[..full] {
+                    total += block[i];
+                }
+                match per_block.get(full) {
+                    Some(tail) => total + tail[i],
+                    None => total,
+                }
+            })
+            .sum()
     }
 }
 
-/// `dst[r] = g[0] S_l[r] + Σ_{k=1..n} g[k] (S_{l+k}[r] + S_{l−k}[r])` with the mirrored line
-/// indices `taps[k − 1] = (l + k, l − k)`. Blocks of 32 ranks stay in registers over all taps.
-fn convolve_line(
+/// Per-thread buffers of the fused TV scan: the extra target line of a block, and the
+/// rendered values (a transposed block for columns, two rows for rows).
+#[derive(Default)]
+struct TvScratch {
+    next: Vec<f32>,
+    vals: Vec<f32>,
+    row: Vec<f32>,
+}
+
+/// The tie groups of a block of lines and the number of groups of each of its lines.
+type BlockTies = (Vec<(u32, u32)>, Vec<usize>);
+
+/// Sorts every line of `plane` into `sorted` and `ranks` (line-major), in parallel blocks of
+/// lines; returns each block's tie groups and the number of groups of each of its lines.
+fn sort_lines<R: Rank>(
+    plane: &[f32],
+    lines: Lines,
+    pitch: usize,
+    sorted: &mut [f32],
+    ranks: &mut [R],
+) -> Vec<BlockTies> {
+    let nr = lines.len;
+    sorted
+        .par_chunks_mut(pitch * LINES_PER_TASK)
+        .zip(ranks.par_chunks_mut(nr * LINES_PER_TASK))
+        .enumerate()
+        .map_init(SortScratch::default, |scratch, (t, (chunk, rk))| {
+            let nq = rk.len() / nr;
+            let l0 = t * LINES_PER_TASK;
+            let keys = &mut scratch.keys;
+            keys.resize(nq * nr, 0);
+            let at =
+                |q: usize, p: usize| plane[(l0 + q) * lines.line_stride + p * lines.pos_stride];
+            if lines.pos_stride == 1 {
+                for q in 0..nq {
+                    for p in 0..nr {
+                        keys[q * nr + p] = order_key(at(q, p));
+                    }
+                }
+            } else {
+                // Column lines: each image row contributes a contiguous run of `nq` samples.
+                for p in 0..nr {
+                    for q in 0..nq {
+                        keys[q * nr + p] = order_key(at(q, p));
+                    }
+                }
+            }
+            let mut groups = Vec::new();
+            let mut counts = Vec::with_capacity(nq);
+            for q in 0..nq {
+                let before = groups.len();
+                sort_line(
+                    &scratch.keys[q * nr..(q + 1) * nr],
+                    &mut chunk[q * pitch..q * pitch + nr],
+                    &mut rk[q * nr..(q + 1) * nr],
+                    &mut groups,
+                    &mut scratch.short,
+                    &mut scratch.long,
+                );
+                counts.push(groups.len() - before);
+            }
+            (groups, counts)
+        })
+        .collect()
+}
+
+/// For each line l = l0 + q: `dsts[q][r] = g[0] S_l[r] + Σ_{k=1..n} g[k] (S_{l+k}[r] + S_{l−k}[r])`
+/// with the mirrored line indices `taps[q n + k − 1] = (l + k, l − k)` (thesis Part II §4.3,
+/// step 2), then the ranks of each tie group `groups[q]` = (first rank, count) replaced by
+/// the mean of their targets (step 3).
+///
+/// The AVX2 build of the same code runs where the CPU has it: eight lanes instead of four,
+/// and without FMA, so every lane performs the very operations of the portable path in the
+/// same order and both give the same bits (tested).
+fn target_lines(
     sorted: &[f32],
+    pitch: usize,
     nr: usize,
-    l: usize,
+    l0: usize,
     g: &[f32],
     taps: &[(usize, usize)],
-    dst: &mut [f32],
+    groups: &[&[(u32, u32)]],
+    dsts: &mut [&mut [f32]],
 ) {
-    const B: usize = 32;
-    let row = |i: usize| &sorted[i * nr..(i + 1) * nr];
-    let centre = row(l);
-    let full = nr - nr % B;
-    for r0 in (0..full).step_by(B) {
-        let mut acc = [0.0f32; B];
-        let c = &centre[r0..r0 + B];
-        for t in 0..B {
-            acc[t] = g[0] * c[t];
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: `target_lines_avx2` only needs AVX2, which the CPU was just found to have.
+        #[allow(unsafe_code)]
+        unsafe {
+            target_lines_avx2(sorted, pitch, nr, l0, g, taps, groups, dsts);
         }
-        for (&gk, &(ia, ib)) in g[1..].iter().zip(taps) {
-            let a = &row(ia)[r0..r0 + B];
-            let b = &row(ib)[r0..r0 + B];
+        return;
+    }
+    target_lines_portable(sorted, pitch, nr, l0, g, taps, groups, dsts);
+}
+
+/// [`target_lines`] for any CPU.
+fn target_lines_portable(
+    sorted: &[f32],
+    pitch: usize,
+    nr: usize,
+    l0: usize,
+    g: &[f32],
+    taps: &[(usize, usize)],
+    groups: &[&[(u32, u32)]],
+    dsts: &mut [&mut [f32]],
+) {
+    convolve_lines::<32>(sorted, pitch, nr, l0, g, taps, dsts);
+    for (gr, dst) in groups.iter().zip(dsts.iter_mut()) {
+        average_ties(gr, dst);
+    }
+}
+
+/// [`target_lines`] compiled for AVX2 (no FMA: no contraction, identical results).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn target_lines_avx2(
+    sorted: &[f32],
+    pitch: usize,
+    nr: usize,
+    l0: usize,
+    g: &[f32],
+    taps: &[(usize, usize)],
+    groups: &[&[(u32, u32)]],
+    dsts: &mut [&mut [f32]],
+) {
+    convolve_lines::<64>(sorted, pitch, nr, l0, g, taps, dsts);
+    for (gr, dst) in groups.iter().zip(dsts.iter_mut()) {
+        average_ties(gr, dst);
+    }
+}
+
+/// Puts the mean of the targets of each tie group `(first rank, count)` at its first rank
+/// (an f64 sum in rank order divided by the count, as the core's `Ranking::specify_with`);
+/// the pixels of the group all point to that rank (see [`record_ties`]).
+#[inline(always)]
+fn average_ties(groups: &[(u32, u32)], dst: &mut [f32]) {
+    for &(r0, len) in groups {
+        let sum: f64 = dst[r0 as usize..(r0 + len) as usize]
+            .iter()
+            .map(|&v| f64::from(v))
+            .sum();
+        dst[r0 as usize] = (sum / f64::from(len)) as f32;
+    }
+}
+
+/// The weighted sums of [`target_lines`], line by line: a block of `B` ranks stays in
+/// registers over all taps while the input lines stream through in order (the hardware
+/// prefetchers follow them; looping over the lines of a block inside each rank block was
+/// measured slower). The block size changes the speed, not the operations of any one rank.
+#[inline(always)]
+fn convolve_lines<const B: usize>(
+    sorted: &[f32],
+    pitch: usize,
+    nr: usize,
+    l0: usize,
+    g: &[f32],
+    taps: &[(usize, usize)],
+    dsts: &mut [&mut [f32]],
+) {
+    let n = g.len() - 1;
+    let full = nr - nr % B;
+    for (q, dst) in dsts.iter_mut().enumerate() {
+        let taps = &taps[q * n..(q + 1) * n];
+        for r0 in (0..full).step_by(B) {
+            let c = &sorted[(l0 + q) * pitch + r0..][..B];
+            let mut acc = [0.0f32; B];
             for t in 0..B {
-                acc[t] += gk * (a[t] + b[t]);
+                acc[t] = g[0] * c[t];
+            }
+            for (&gk, &(ia, ib)) in g[1..].iter().zip(taps) {
+                let a = &sorted[ia * pitch + r0..][..B];
+                let b = &sorted[ib * pitch + r0..][..B];
+                for t in 0..B {
+                    acc[t] += gk * (a[t] + b[t]);
+                }
+            }
+            dst[r0..r0 + B].copy_from_slice(&acc);
+        }
+    }
+    for (q, dst) in dsts.iter_mut().enumerate() {
+        let l = l0 + q;
+        for r in full..nr {
+            let mut acc = g[0] * sorted[l * pitch + r];
+            for (&gk, &(ia, ib)) in g[1..].iter().zip(&taps[q * n..(q + 1) * n]) {
+                acc += gk * (sorted[ia * pitch + r] + sorted[ib * pitch + r]);
+            }
+            dst[r] = acc;
+        }
+    }
+}
+
+/// The rankings of every plane of an image and the target buffers of the scan: everything
+/// MIRE allocates, kept across frames by video NUC (no per-frame allocation but the output).
+#[derive(Default)]
+pub struct MireContext {
+    sorted: Vec<SortedLines>,
+    buffers: Vec<Vec<f32>>,
+    best: Vec<Vec<f32>>,
+}
+
+impl std::fmt::Debug for MireContext {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MireContext({} planes)", self.sorted.len())
+    }
+}
+
+impl MireContext {
+    /// An empty context; its buffers grow to the first image's size.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Ranks every plane of `image` along `axis`, reusing the buffers.
+    fn rank(&mut self, image: &Image, axis: Axis) {
+        let ch = image.channels();
+        self.sorted.truncate(ch);
+        while self.sorted.len() < ch {
+            self.sorted.push(SortedLines::empty());
+        }
+        self.buffers.resize_with(ch, Vec::new);
+        self.best.resize_with(ch, Vec::new);
+        for c in 0..ch {
+            let s = &mut self.sorted[c];
+            s.rank(image.plane(c), image.width(), image.height(), axis);
+            self.buffers[c].resize(s.buffer_len(), 0.0);
+            self.best[c].resize(s.buffer_len(), 0.0);
+        }
+    }
+
+    /// [`mire`] with this context's buffers.
+    pub fn mire(&mut self, image: &Image, config: &MireConfig) -> Result<MireResult> {
+        check_input(image, config.axis)?;
+        let scales = config.scale.scales()?;
+        let (w, h, axis) = (image.width(), image.height(), config.axis);
+        self.rank(image, axis);
+        let tv_before = tv_line(image, axis);
+        // (s, TV, identity): s = 0 (and s < 1/4, a one-tap kernel) is the identity, whose TV
+        // is the input's.
+        let mut best: Option<(f64, f64, bool)> = None;
+        let mut tv_by_s = Vec::with_capacity(scales.len());
+        for &s in &scales {
+            let g = gaussian_weights(s);
+            let identity = g.len() == 1;
+            let tv = if identity {
+                tv_before
+            } else {
+                let mut tv = 0.0;
+                for (sl, buf) in self.sorted.iter().zip(self.buffers.iter_mut()) {
+                    tv += sl.targets_and_tv(&g, buf);
+                }
+                tv
+            };
+            tv_by_s.push((s, tv));
+            // Strictly smaller: ties go to the smaller scale (s = 0 on a constant image).
+            if best.is_none_or(|(_, b, _)| tv < b) {
+                if !identity {
+                    std::mem::swap(&mut self.buffers, &mut self.best);
+                }
+                best = Some((s, tv, identity));
             }
         }
-        dst[r0..r0 + B].copy_from_slice(&acc);
+        let (s_star, tv_after, identity) =
+            best.ok_or_else(|| NucError::param("s", "no scale to try"))?;
+        let planes = (0..image.channels())
+            .map(|c| {
+                if identity {
+                    image.plane(c).to_vec()
+                } else {
+                    let mut out = vec![0.0; w * h];
+                    self.sorted[c].render(&self.best[c], &mut out);
+                    out
+                }
+            })
+            .collect();
+        Ok(MireResult {
+            image: Image::new(w, h, planes)?,
+            s_star,
+            tv_before,
+            tv_after,
+            tv_by_s,
+            axis,
+            width: w,
+            height: h,
+        })
     }
-    for r in full..nr {
-        let mut acc = g[0] * centre[r];
-        for (&gk, &(ia, ib)) in g[1..].iter().zip(taps) {
-            acc += gk * (sorted[ia * nr + r] + sorted[ib * nr + r]);
+
+    /// [`mire_at`] with this context's buffers.
+    pub fn mire_at(&mut self, image: &Image, axis: Axis, s: f64) -> Result<Image> {
+        check_input(image, axis)?;
+        Scale::Fixed(s).scales()?;
+        let (w, h) = (image.width(), image.height());
+        let g = gaussian_weights(s);
+        if g.len() == 1 {
+            return Ok(image.clone());
         }
-        dst[r] = acc;
+        self.rank(image, axis);
+        let mut planes = Vec::with_capacity(image.channels());
+        for c in 0..image.channels() {
+            let mut out = vec![0.0; w * h];
+            self.sorted[c].targets(&g, &mut self.buffers[c]);
+            self.sorted[c].render(&self.buffers[c], &mut out);
+            planes.push(out);
+        }
+        Ok(Image::new(w, h, planes)?)
     }
 }
 
@@ -481,57 +1078,17 @@ impl MireScan {
 
 /// MIRE: corrects the stripes of `image` (each plane separately, one common scale).
 ///
-/// Fails on non-finite samples and on images with fewer than two lines along the axis.
+/// The scan computes TV(MIRE_s) straight from the targets and the ranks and renders only
+/// MIRE_{s*}. Fails on non-finite samples and on images with fewer than two lines along the
+/// axis.
 pub fn mire(image: &Image, config: &MireConfig) -> Result<MireResult> {
-    check_input(image, config.axis)?;
-    let scales = config.scale.scales()?;
-    let (w, h, axis) = (image.width(), image.height(), config.axis);
-    let mut scan = MireScan::new(image, axis);
-    let tv_before = tv_line(image, axis);
-    let mut scratch: Vec<Vec<f32>> = vec![vec![0.0; w * h]; image.channels()];
-    let mut planes = scratch.clone();
-    let mut best: Option<(f64, f64)> = None;
-    let mut tv_by_s = Vec::with_capacity(scales.len());
-    for &s in &scales {
-        let mut tv = 0.0;
-        for (c, out) in scratch.iter_mut().enumerate() {
-            scan.apply(c, image.plane(c), s, out);
-            tv += tv_line_plane(out, w, h, axis);
-        }
-        tv_by_s.push((s, tv));
-        // Strictly smaller: ties go to the smaller scale (s = 0 on a constant image).
-        if best.is_none_or(|(_, b)| tv < b) {
-            std::mem::swap(&mut scratch, &mut planes);
-            best = Some((s, tv));
-        }
-    }
-    let (s_star, tv_after) = best.ok_or_else(|| NucError::param("s", "no scale to try"))?;
-    Ok(MireResult {
-        image: Image::new(w, h, planes)?,
-        s_star,
-        tv_before,
-        tv_after,
-        tv_by_s,
-        axis,
-        width: w,
-        height: h,
-    })
+    MireContext::new().mire(image, config)
 }
 
 /// MIRE at one given scale, without the TV-line figures: the fast path of video NUC, where
 /// the scale is frozen and nothing else is reported.
 pub fn mire_at(image: &Image, axis: Axis, s: f64) -> Result<Image> {
-    check_input(image, axis)?;
-    Scale::Fixed(s).scales()?;
-    let (w, h) = (image.width(), image.height());
-    let mut scan = MireScan::new(image, axis);
-    let mut planes = Vec::with_capacity(image.channels());
-    for c in 0..image.channels() {
-        let mut out = vec![0.0; w * h];
-        scan.apply(c, image.plane(c), s, &mut out);
-        planes.push(out);
-    }
-    Ok(Image::new(w, h, planes)?)
+    MireContext::new().mire_at(image, axis, s)
 }
 
 #[cfg(test)]
@@ -647,6 +1204,152 @@ mod tests {
             mire(&narrow, &cfg).unwrap().image.plane(0),
             reference(&narrow, 3.0).as_slice()
         );
+    }
+
+    /// A 16-bit-like frame with stripes and ties, `w` x `h`.
+    fn striped(w: usize, h: usize, levels: usize) -> Image {
+        let data = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                (17000 + ((x * 37 + y * 11 + (x * y) % 7) % levels) + 3 * (x % 5)) as f32
+            })
+            .collect();
+        Image::grey(w, h, data).unwrap()
+    }
+
+    #[test]
+    fn fused_tv_equals_the_tv_of_the_rendered_image() {
+        // Widths around the 64-difference chunks (full chunks, a remainder, none), both axes.
+        for (w, h) in [(130, 40), (129, 33), (65, 17), (200, 70), (3, 5)] {
+            let img = striped(w, h, 300);
+            for axis in [Axis::Columns, Axis::Rows] {
+                let plane = img.plane(0);
+                let sl = SortedLines::new(plane, w, h, axis);
+                let mut buf = vec![0.0; sl.buffer_len()];
+                let mut out = vec![0.0; w * h];
+                for s in [0.5, 1.0, 3.5, 8.0] {
+                    let g = gaussian_weights(s);
+                    let tv = sl.targets_and_tv(&g, &mut buf);
+                    sl.render(&buf, &mut out);
+                    let direct = tv_line_plane(&out, w, h, axis);
+                    // The same terms in the same order: equal, not just close.
+                    assert_eq!(tv, direct, "{w}x{h} {axis} s = {s}");
+                    assert!((tv - direct).abs() <= 1e-9 * direct.abs());
+                    let mut again = vec![0.0; w * h];
+                    let mut scan = MireScan::new(&img, axis);
+                    scan.apply(0, plane, s, &mut again);
+                    assert_eq!(again, out);
+                }
+                let cfg = MireConfig {
+                    axis,
+                    scale: Scale::default(),
+                };
+                let r = mire(&img, &cfg).unwrap();
+                assert_eq!(tv_line(&r.image, axis), r.tv_after);
+                for &(s, tv) in &r.tv_by_s {
+                    let one = mire_at(&img, axis, s).unwrap();
+                    assert_eq!(tv_line(&one, axis), tv, "{w}x{h} {axis} s = {s}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rows_equal_columns_of_the_transpose() {
+        let img = striped(70, 45, 200);
+        let t = img.transpose();
+        for s in [0.0, 1.5, 6.0] {
+            let rows = mire_at(&t, Axis::Rows, s).unwrap();
+            let cols = mire_at(&img, Axis::Columns, s).unwrap();
+            assert_eq!(rows, cols.transpose(), "s = {s}");
+        }
+        let cfg = |axis| MireConfig {
+            axis,
+            scale: Scale::default(),
+        };
+        let (r, c) = (
+            mire(&t, &cfg(Axis::Rows)).unwrap(),
+            mire(&img, &cfg(Axis::Columns)).unwrap(),
+        );
+        assert_eq!(r.s_star, c.s_star);
+        assert_eq!(r.image, c.image.transpose());
+    }
+
+    #[test]
+    fn avx2_and_portable_targets_agree_bit_for_bit() {
+        let img = striped(90, 77, 500);
+        let sl = SortedLines::new(img.plane(0), 90, 77, Axis::Columns);
+        for s in [0.5, 2.0, 8.0] {
+            let g = gaussian_weights(s);
+            let n = g.len() - 1;
+            let count = 90;
+            let taps: Vec<(usize, usize)> = (0..count)
+                .flat_map(|l| {
+                    (1..=n).map(move |k| {
+                        (
+                            mirror(l as isize + k as isize, count),
+                            mirror(l as isize - k as isize, count),
+                        )
+                    })
+                })
+                .collect();
+            let groups: Vec<&[(u32, u32)]> = (0..count)
+                .map(|l| &sl.groups[sl.group_start[l]..sl.group_start[l + 1]])
+                .collect();
+            let mut a = vec![0.0f32; count * sl.pitch];
+            let mut b = a.clone();
+            let mut da: Vec<&mut [f32]> = a.chunks_mut(sl.pitch).collect();
+            target_lines_portable(&sl.sorted, sl.pitch, 77, 0, &g, &taps, &groups, &mut da);
+            let mut db: Vec<&mut [f32]> = b.chunks_mut(sl.pitch).collect();
+            target_lines(&sl.sorted, sl.pitch, 77, 0, &g, &taps, &groups, &mut db);
+            assert_eq!(a, b, "s = {s}");
+        }
+    }
+
+    #[test]
+    fn wide_keys_and_long_lines_take_the_general_sort() {
+        // Float data with many exponents (keys wider than 16 bits) and negative values.
+        let data: Vec<f32> = (0..23 * 19)
+            .map(|i| ((i * 7919) % 1013) as f32 * 0.37 - 150.0 + (i % 3) as f32 * 1e-3)
+            .collect();
+        let img = Image::grey(23, 19, data).unwrap();
+        for s in [0.5, 2.5] {
+            let cfg = MireConfig {
+                axis: Axis::Columns,
+                scale: Scale::Fixed(s),
+            };
+            assert_eq!(
+                mire(&img, &cfg).unwrap().image.plane(0),
+                reference(&img, s).as_slice()
+            );
+        }
+        // A line longer than 65536 samples: u32 ranks.
+        let long =
+            Image::grey(3, 70_000, (0..210_000).map(|i| (i % 4099) as f32).collect()).unwrap();
+        let r = mire_at(&long, Axis::Columns, 1.0).unwrap();
+        assert_eq!(r, reference_image(&long, 1.0));
+    }
+
+    fn reference_image(image: &Image, s: f64) -> Image {
+        Image::grey(image.width(), image.height(), reference(image, s)).unwrap()
+    }
+
+    #[test]
+    fn a_reused_context_gives_the_same_results() {
+        let mut ctx = MireContext::new();
+        let a = striped(64, 40, 100);
+        let b = striped(50, 33, 250);
+        for img in [&a, &b, &a] {
+            let cfg = MireConfig::default();
+            let fresh = mire(img, &cfg).unwrap();
+            let reused = ctx.mire(img, &cfg).unwrap();
+            assert_eq!(fresh.image, reused.image);
+            assert_eq!(fresh.tv_by_s, reused.tv_by_s);
+            assert_eq!(
+                ctx.mire_at(img, Axis::Rows, 2.0).unwrap(),
+                mire_at(img, Axis::Rows, 2.0).unwrap()
+            );
+        }
     }
 
     #[test]
