@@ -210,12 +210,15 @@ impl Image {
 
     /// Interleaved 16-bit samples, rounded and clamped to 0..=65535.
     pub fn to_u16_interleaved(&self) -> Vec<u16> {
-        self.interleave(|v| v.round().clamp(0.0, 65535.0) as u16)
+        self.interleave(round_to_u16)
     }
 
     fn interleave<T>(&self, conv: impl Fn(f32) -> T) -> Vec<T> {
         let n = self.len();
         let ch = self.channels();
+        if ch == 1 {
+            return self.planes[0].iter().map(|&v| conv(v)).collect();
+        }
         let mut out = Vec::with_capacity(n * ch);
         for i in 0..n {
             for p in &self.planes {
@@ -324,9 +327,55 @@ pub fn check_size(width: usize, height: usize) -> Result<()> {
     }
 }
 
+/// `v.round().clamp(0.0, 65535.0) as u16` (halves away from zero, NaN to 0) without the
+/// libm `roundf` call that baseline x86-64 makes of `f32::round` (video output writes every
+/// frame through this). The clamp comes first, which changes nothing for integer bounds; the
+/// fraction `c − ⌊c⌋` is exact in f32.
+#[inline]
+fn round_to_u16(v: f32) -> u16 {
+    let c = v.clamp(0.0, 65535.0);
+    let i = c as u16;
+    i + u16::from(c - f32::from(i) >= 0.5)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn round_to_u16_is_round_then_clamp() {
+        let probes = [
+            -1e9,
+            -70000.5,
+            -1.5,
+            -0.7,
+            -0.5,
+            -0.49999997,
+            -0.0,
+            0.0,
+            0.49999997,
+            0.5,
+            0.50000006,
+            1.5,
+            2.5,
+            17899.5,
+            17899.499,
+            65534.5,
+            65535.0,
+            65535.4,
+            65535.5,
+            70000.0,
+            1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+        ];
+        let steps = (0..200_000).map(|i| i as f32 * 0.337 - 50.0);
+        for v in probes.into_iter().chain(steps) {
+            assert_eq!(round_to_u16(v), v.round().clamp(0.0, 65535.0) as u16, "{v}");
+        }
+    }
 
     #[test]
     fn rejects_mismatched_planes() {

@@ -13,7 +13,7 @@
 
 use crate::admire::{admire, AdmireConfig};
 use crate::error::{NucError, Result};
-use crate::mire::{mire, mire_at, MireConfig, Scale};
+use crate::mire::{MireConfig, MireContext, Scale};
 use crate::Axis;
 use photonlab_core::Image;
 use rayon::prelude::*;
@@ -102,6 +102,8 @@ pub struct VideoCorrector {
     emitted: usize,
     size: Option<(usize, usize, usize)>,
     last_knots: Option<Vec<f32>>,
+    /// MIRE's buffers (sorted lines, ranks, targets), kept from frame to frame.
+    mire: MireContext,
 }
 
 /// Boxed pending frame (keeps `VideoCorrector: Debug` cheap).
@@ -178,10 +180,11 @@ pub fn specify_by_knots(plane: &mut [f32], from: &[f32], to: &[f32]) {
         i = j;
     }
     let last = xs.len() - 1;
+    let index = KnotIndex::new(&xs);
     plane.par_chunks_mut(4096).for_each(|chunk| {
         for v in chunk.iter_mut() {
             let x = *v;
-            let k = xs.partition_point(|&q| q <= x);
+            let k = index.count_le(&xs, x);
             *v = if k == 0 {
                 ys[0] + (x - xs[0])
             } else if k > last {
@@ -193,6 +196,61 @@ pub fn specify_by_knots(plane: &mut [f32], from: &[f32], to: &[f32]) {
             };
         }
     });
+}
+
+/// A bucket table over the value range of strictly increasing knots, to find the number of
+/// knots `<= x` (`partition_point(|q| q <= x)`) without a binary search per pixel: the
+/// bucket of x gives a first guess, corrected by a short walk, so the answer is exact
+/// whatever the rounding of the bucket arithmetic.
+struct KnotIndex {
+    x0: f32,
+    scale: f32,
+    /// `start[b]`: the number of knots `<=` the lower edge of bucket b.
+    start: Vec<u16>,
+}
+
+impl KnotIndex {
+    const BUCKETS: usize = 4096;
+
+    fn new(xs: &[f32]) -> Self {
+        let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+        let span = x1 - x0;
+        let scale = if span > 0.0 && span.is_finite() {
+            Self::BUCKETS as f32 / span
+        } else {
+            0.0
+        };
+        let mut start = Vec::with_capacity(Self::BUCKETS);
+        let mut k = 0;
+        for b in 0..Self::BUCKETS {
+            let edge = x0 + b as f32 / scale.max(f32::MIN_POSITIVE);
+            while k < xs.len() && xs[k] <= edge {
+                k += 1;
+            }
+            start.push(k.min(usize::from(u16::MAX)) as u16);
+        }
+        KnotIndex { x0, scale, start }
+    }
+
+    /// The number of knots `<= x` (exact: the guess is only where the walk starts).
+    #[inline]
+    fn count_le(&self, xs: &[f32], x: f32) -> usize {
+        let b = ((x - self.x0) * self.scale).clamp(0.0, (Self::BUCKETS - 1) as f32) as usize;
+        let lo = usize::from(self.start[b]);
+        let hi = self
+            .start
+            .get(b + 1)
+            .map_or(xs.len(), |&e| usize::from(e))
+            .max(lo);
+        let mut k = lo + xs[lo..hi].partition_point(|&q| q <= x);
+        while k > 0 && xs[k - 1] > x {
+            k -= 1;
+        }
+        while k < xs.len() && xs[k] <= x {
+            k += 1;
+        }
+        k
+    }
 }
 
 impl VideoCorrector {
@@ -226,6 +284,7 @@ impl VideoCorrector {
             emitted: 0,
             size: None,
             last_knots: None,
+            mire: MireContext::new(),
         })
     }
 
@@ -251,9 +310,9 @@ impl VideoCorrector {
             (r.image, r.s_star)
         } else if let Scale::Fixed(s) = scale {
             // The fast path: one sort and one weighted sum per column, no TV-line figures.
-            (mire_at(frame, self.cfg.axis, s)?, s)
+            (self.mire.mire_at(frame, self.cfg.axis, s)?, s)
         } else {
-            let r = mire(
+            let r = self.mire.mire(
                 frame,
                 &MireConfig {
                     axis: self.cfg.axis,
@@ -442,6 +501,7 @@ pub fn simulate_sequence(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use crate::mire::mire;
     use photonlab_core::io::read_image;
     use photonlab_core::metrics::rmse_ci;
     use std::path::PathBuf;
@@ -557,6 +617,37 @@ mod tests {
                 err_video <= err_alone * 1.02 + 1e-3 && err_video < 0.8 * err_input,
                 "causal={causal}: {err_video} vs alone {err_alone}, input {err_input}"
             );
+        }
+    }
+
+    #[test]
+    fn knot_index_counts_like_a_binary_search() {
+        let knot_sets: Vec<Vec<f32>> = vec![
+            (0..1025).map(|i| 8000.0 + (i as f32).powf(1.3)).collect(),
+            // Crowded knots with an outlier: most fall into the first bucket.
+            (0..1024)
+                .map(|i| 100.0 + i as f32 * 1e-3)
+                .chain([1e9])
+                .collect(),
+            vec![5.0],
+            vec![-3.0, -2.5, 7.0],
+        ];
+        for xs in &knot_sets {
+            let index = KnotIndex::new(xs);
+            let (a, b) = (xs[0], xs[xs.len() - 1]);
+            let probes = (0..5000)
+                .map(|i| a - 10.0 + (b - a + 20.0) * i as f32 / 4999.0)
+                .chain(xs.iter().copied())
+                .chain(xs.iter().map(|&v| v.next_up()))
+                .chain(xs.iter().map(|&v| v.next_down()))
+                .chain([f32::NEG_INFINITY, f32::INFINITY, f32::MAX, f32::MIN]);
+            for x in probes {
+                assert_eq!(
+                    index.count_le(xs, x),
+                    xs.partition_point(|&q| q <= x),
+                    "x = {x}"
+                );
+            }
         }
     }
 
