@@ -3,7 +3,7 @@
 use photonlab_core::io::stream::{FrameSink, FrameSource};
 use photonlab_core::io::DecodeLimits;
 use photonlab_core::SampleFormat;
-use photonlab_nuc::video::quantile_knots;
+use photonlab_nuc::video::{quantile_knots, specify_by_knots};
 use photonlab_nuc::{mire, MireConfig, Scale};
 use std::path::Path;
 use std::time::Instant;
@@ -35,6 +35,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         std::hint::black_box(quantile_knots(f.plane(0)));
     }
     println!("knots  {:.2} ms/frame", t.elapsed().as_secs_f64() * 1e3 / n);
+    // The temporal step: each frame specified onto the knots of its successor.
+    let knots: Vec<Vec<f32>> = out.iter().map(|f| quantile_knots(f.plane(0))).collect();
+    let mut planes: Vec<Vec<f32>> = out.iter().map(|f| f.plane(0).to_vec()).collect();
+    let t = Instant::now();
+    for (i, p) in planes.iter_mut().enumerate() {
+        specify_by_knots(p, &knots[i], &knots[(i + 1) % knots.len()]);
+    }
+    println!(
+        "specify {:.2} ms/frame",
+        t.elapsed().as_secs_f64() * 1e3 / n
+    );
+    std::hint::black_box(&planes);
     let t = Instant::now();
     let mut sink = FrameSink::create(
         Path::new("/tmp/seq_timing_out.tiff"),

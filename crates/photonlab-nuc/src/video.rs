@@ -210,7 +210,9 @@ struct KnotIndex {
 }
 
 impl KnotIndex {
-    const BUCKETS: usize = 4096;
+    /// Sixteen times the knots: a bucket rarely holds more than one knot, so the search is
+    /// a table look-up and one or two predictable comparisons (32 KiB of table).
+    const BUCKETS: usize = 16 * KNOTS;
 
     fn new(xs: &[f32]) -> Self {
         let (x0, x1) = (xs[0], xs[xs.len() - 1]);
@@ -242,7 +244,10 @@ impl KnotIndex {
             .get(b + 1)
             .map_or(xs.len(), |&e| usize::from(e))
             .max(lo);
-        let mut k = lo + xs[lo..hi].partition_point(|&q| q <= x);
+        let mut k = lo;
+        while k < hi && xs[k] <= x {
+            k += 1;
+        }
         while k > 0 && xs[k - 1] > x {
             k -= 1;
         }
