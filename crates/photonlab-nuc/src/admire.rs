@@ -15,7 +15,7 @@
 //!    the corrected image.
 
 use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
-use crate::mire::{tv_line, tv_line_plane, MireScan, Scale};
+use crate::mire::{margin_keeps_identity, tv_line, tv_line_plane, MireScan, Scale};
 use crate::{check_input, Axis, NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
@@ -60,6 +60,8 @@ pub struct AdmireConfig {
     /// The relative TV-line decrease a patch must show over the identity (s = 0) before it
     /// is modified: `TV(MIRE_s) < (1 − margin) TV(input)` on the patch (see [`DEFAULT_MARGIN`]).
     pub margin: f64,
+    /// The global scan's margin, as [`crate::MireConfig::margin`].
+    pub scan_margin: f64,
     /// Patches choose among the scales `s ≤ cap_factor · s*` of the global scan
     /// (see [`DEFAULT_CAP_FACTOR`]; `f64::INFINITY`: every scale, the thesis' literal rule).
     pub cap_factor: f64,
@@ -82,6 +84,7 @@ impl Default for AdmireConfig {
             stride: 1,
             margin: DEFAULT_MARGIN,
             cap_factor: DEFAULT_CAP_FACTOR,
+            scan_margin: crate::mire::DEFAULT_MARGIN,
             denoise: true,
             sigma: None,
             gamma: DEFAULT_GAMMA,
@@ -182,6 +185,12 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
             format!("{}: use a patch side >= 2", config.patch),
         ));
     }
+    if !(config.scan_margin.is_finite() && (0.0..1.0).contains(&config.scan_margin)) {
+        return Err(NucError::param(
+            "scan-margin",
+            format!("{}: use a relative decrease in 0..1", config.scan_margin),
+        ));
+    }
     if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
         return Err(NucError::param(
             "margin",
@@ -225,13 +234,18 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
         outputs.push(planes);
     }
     drop(scan);
-    let s_star = tv_by_s
+    let tv_before = tv_line(image, axis);
+    let (mut s_star, tv_star) = tv_by_s
         .iter()
         .fold(None, |best: Option<(f64, f64)>, &(s, tv)| match best {
             Some((_, b)) if tv >= b => best,
             _ => Some((s, tv)),
         })
-        .map_or(0.0, |b| b.0);
+        .unwrap_or((0.0, tv_before));
+    // The global scan keeps MIRE's margin, so both agree on s* (and on a clean image).
+    if let Some(s0) = margin_keeps_identity(&tv_by_s, tv_star, tv_before, config.scan_margin) {
+        s_star = s0;
+    }
 
     // §5.1: per patch, the scale of least patch TV-line.
     let (pw, ph) = (config.patch.min(w), config.patch.min(h));
@@ -397,7 +411,7 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     };
     Ok(AdmireResult {
         tv_after: tv_line(&image_out, axis),
-        tv_before: tv_line(image, axis),
+        tv_before,
         image: image_out,
         s_star,
         tv_by_s,
@@ -455,6 +469,7 @@ mod tests {
             &crate::MireConfig {
                 axis: Axis::Columns,
                 scale: Scale::Fixed(2.0),
+                ..crate::MireConfig::default()
             },
         )
         .unwrap();

@@ -99,13 +99,53 @@ impl Scale {
     }
 }
 
+/// The default relative TV-line decrease the automatic scan needs to leave the identity.
+///
+/// Measured (`examples/nuc_experiments.rs decrease`): clean brick and astronaut 512² reach
+/// their least TV-line at s = 0.5 with decreases of 0.17% and 0.066%, which would change them
+/// by 0.53 and 0.55 grey levels RMSE for nothing; the weakest simulated NU (strength 0.25,
+/// every image, seed and noise level) decreases it by 4.5% at least, the real FLIR T420 frame
+/// by 3.8% and the MegaWave line-artefact image by 20%. 0.5% sits well between.
+pub const DEFAULT_MARGIN: f64 = 0.005;
+
+/// The margin rule of [`MireConfig::margin`]: the identity scale of the scan (`s < 1/4`, a
+/// one-tap kernel) when there is one and the least TV-line `tv_star` is not below
+/// `(1 − margin)` times the input's.
+pub(crate) fn margin_keeps_identity(
+    tv_by_s: &[(f64, f64)],
+    tv_star: f64,
+    tv_before: f64,
+    margin: f64,
+) -> Option<f64> {
+    let s0 = tv_by_s
+        .iter()
+        .map(|&(s, _)| s)
+        .find(|&s| gaussian_weights(s).len() == 1)?;
+    (tv_star >= (1.0 - margin) * tv_before).then_some(s0)
+}
+
 /// MIRE's parameters.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MireConfig {
     /// Which lines carry their own transfer function.
     pub axis: Axis,
     /// The scale, fixed or automatic.
     pub scale: Scale,
+    /// The relative TV-line decrease `1 − TV(MIRE_{s*}) / TV(input)` below which the
+    /// automatic scan keeps the identity (s = 0): the safety check of §4.3 (Fig. A.3) made
+    /// robust to textures whose TV-line dips by a fraction of a percent at a small scale.
+    /// 0 is the thesis' literal argmin. A fixed scale is always applied.
+    pub margin: f64,
+}
+
+impl Default for MireConfig {
+    fn default() -> Self {
+        MireConfig {
+            axis: Axis::default(),
+            scale: Scale::default(),
+            margin: DEFAULT_MARGIN,
+        }
+    }
 }
 
 /// The corrected image and the scale scan (the JSON field names of the CLI).
@@ -973,6 +1013,12 @@ impl MireContext {
     /// [`mire`] with this context's buffers.
     pub fn mire(&mut self, image: &Image, config: &MireConfig) -> Result<MireResult> {
         check_input(image, config.axis)?;
+        if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
+            return Err(NucError::param(
+                "margin",
+                format!("{}: use a relative decrease in 0..1", config.margin),
+            ));
+        }
         let scales = config.scale.scales()?;
         let (w, h, axis) = (image.width(), image.height(), config.axis);
         self.rank(image, axis);
@@ -1002,8 +1048,13 @@ impl MireContext {
                 best = Some((s, tv, identity));
             }
         }
-        let (s_star, tv_after, identity) =
+        let (mut s_star, mut tv_after, mut identity) =
             best.ok_or_else(|| NucError::param("s", "no scale to try"))?;
+        if !identity {
+            if let Some(s0) = margin_keeps_identity(&tv_by_s, tv_after, tv_before, config.margin) {
+                (s_star, tv_after, identity) = (s0, tv_before, true);
+            }
+        }
         let planes = (0..image.channels())
             .map(|c| {
                 if identity {
@@ -1106,6 +1157,7 @@ mod tests {
             let cfg = MireConfig {
                 axis: Axis::Columns,
                 scale: Scale::Fixed(s),
+                ..MireConfig::default()
             };
             assert_eq!(
                 mire_at(&img, Axis::Columns, s).unwrap(),
@@ -1191,6 +1243,7 @@ mod tests {
             let cfg = MireConfig {
                 axis: Axis::Columns,
                 scale: Scale::Fixed(s),
+                ..MireConfig::default()
             };
             let got = mire(&im, &cfg).unwrap();
             assert_eq!(got.image.plane(0), reference(&im, s).as_slice(), "s = {s}");
@@ -1199,6 +1252,7 @@ mod tests {
         let cfg = MireConfig {
             axis: Axis::Columns,
             scale: Scale::Fixed(3.0),
+            ..MireConfig::default()
         };
         assert_eq!(
             mire(&narrow, &cfg).unwrap().image.plane(0),
@@ -1243,6 +1297,7 @@ mod tests {
                 let cfg = MireConfig {
                     axis,
                     scale: Scale::default(),
+                    ..MireConfig::default()
                 };
                 let r = mire(&img, &cfg).unwrap();
                 assert_eq!(tv_line(&r.image, axis), r.tv_after);
@@ -1266,6 +1321,7 @@ mod tests {
         let cfg = |axis| MireConfig {
             axis,
             scale: Scale::default(),
+            ..MireConfig::default()
         };
         let (r, c) = (
             mire(&t, &cfg(Axis::Rows)).unwrap(),
@@ -1317,6 +1373,7 @@ mod tests {
             let cfg = MireConfig {
                 axis: Axis::Columns,
                 scale: Scale::Fixed(s),
+                ..MireConfig::default()
             };
             assert_eq!(
                 mire(&img, &cfg).unwrap().image.plane(0),

@@ -322,6 +322,7 @@ impl VideoCorrector {
                 &MireConfig {
                     axis: self.cfg.axis,
                     scale,
+                    ..MireConfig::default()
                 },
             )?;
             (r.image, r.s_star)

@@ -8,7 +8,11 @@ use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, Axis, DctConfig, Mi
 use proptest::prelude::*;
 
 fn cfg(axis: Axis, scale: Scale) -> MireConfig {
-    MireConfig { axis, scale }
+    MireConfig {
+        axis,
+        scale,
+        ..MireConfig::default()
+    }
 }
 
 /// Integer-valued images (many ties, like raw data) of 2..12 x 2..12 pixels.

@@ -90,20 +90,28 @@ fn a_clean_image_is_left_unchanged() {
     for name in IMAGES {
         let clean = load(name);
         let r = mire(&clean, &MireConfig::default()).unwrap();
-        let e = rmse(&clean, &r.image, 0).unwrap();
-        eprintln!("{name}: s* = {}, RMSE = {e:.3}", r.s_star);
-        if r.s_star == 0.0 {
-            assert_eq!(r.image, clean);
-        }
-        // Target 0.5 grey level; brick and astronaut reach s* = 0.5 with 0.53 and 0.55.
-        assert!(e < 0.6, "{name}: RMSE {e}");
+        eprintln!("{name}: s* = {}", r.s_star);
+        assert_eq!(r.s_star, 0.0, "{name}");
+        assert_eq!(r.image, clean, "{name}");
+        assert_eq!(r.tv_after, r.tv_before);
     }
-    for name in ["camera", "moon"] {
-        assert_eq!(
-            mire(&load(name), &MireConfig::default()).unwrap().s_star,
-            0.0,
-            "{name}"
+    // The literal argmin (margin 0) moves brick and astronaut to s = 0.5 for a TV-line
+    // decrease of a fraction of a percent, changing them by about half a grey level.
+    let literal = MireConfig {
+        margin: 0.0,
+        ..MireConfig::default()
+    };
+    for name in ["brick", "astronaut"] {
+        let clean = load(name);
+        let r = mire(&clean, &literal).unwrap();
+        let e = rmse(&clean, &r.image, 0).unwrap();
+        let decrease = 1.0 - r.tv_after / r.tv_before;
+        assert_eq!(r.s_star, 0.5, "{name}");
+        assert!(
+            decrease > 0.0 && decrease < 0.5 * photonlab_nuc::mire::DEFAULT_MARGIN,
+            "{name}: {decrease}"
         );
+        assert!(e > 0.4 && e < 0.6, "{name}: RMSE {e}");
     }
 }
 
@@ -121,7 +129,7 @@ fn admire_leaves_a_clean_image_alone() {
             "{name}: adaptive step RMSE {e:.3}, s histogram {:?}",
             a.s_histogram
         );
-        // Measured 0 / 0 / 0.15 / 0.09 (camera, moon, brick, astronaut).
+        // With the global margin every one of them has s* = 0, so the cap leaves them as is.
         assert!(e < 0.25, "{name}: RMSE {e}");
         if a.s_star == 0.0 {
             assert!(
@@ -136,6 +144,7 @@ fn admire_leaves_a_clean_image_alone() {
     let literal = AdmireConfig {
         cap_factor: f64::INFINITY,
         margin: 0.0,
+        scan_margin: 0.0,
         ..no_denoise
     };
     let clean = load("camera");

@@ -143,6 +143,10 @@ pub struct MireArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub scale: ScaleArgs,
+    /// Relative TV-line decrease the automatic scan needs to leave the identity (s = 0);
+    /// 0 is the thesis' literal argmin.
+    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN)]
+    pub margin: f64,
 }
 
 /// `photonlab nuc admire`.
@@ -176,6 +180,10 @@ pub struct AdmireArgs {
     /// Relative TV-line decrease a patch needs before it leaves the identity (s = 0).
     #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_MARGIN)]
     pub margin: f64,
+    /// Relative TV-line decrease the global scan needs to leave the identity (as `nuc mire
+    /// --margin`; 0 is the thesis' literal argmin).
+    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN)]
+    pub scan_margin: f64,
 }
 
 /// `photonlab nuc tvline|colstats`.
@@ -285,6 +293,7 @@ fn run_mire(a: MireArgs) -> CliResult {
     let cfg = MireConfig {
         axis: a.io.axis.into(),
         scale: a.scale.scale(),
+        margin: a.margin,
     };
     let r = mire(&image, &cfg)?;
     write_outputs(
@@ -318,6 +327,7 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         gamma: a.gamma,
         cap_factor: a.cap_factor,
         margin: a.margin,
+        scan_margin: a.scan_margin,
         ..AdmireConfig::default()
     };
     let r = admire(&image, &cfg)?;
