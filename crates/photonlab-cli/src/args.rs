@@ -58,11 +58,11 @@ pub enum Command {
   DIR/summary.json  its numbers: codes, simulations, designs, velocity_estimate, infrared
 
 Sections: 1 codes and SNR, 2 simulator, 3 code design, 4 velocity estimation, 5 infrared NUC.
-An existing DIR is replaced whole, so it must be empty or a previous demo's output.
+An existing DIR is replaced whole, so it must be empty or a previous photonlab output.
 
 Examples:
   cargo run --release -- demo                  # from the repository; then open demo-out/report.html
-  photonlab demo --quick --out /tmp/demo       # 256x256 crops and fewer designs: a few seconds
+  photonlab demo --quick --out /tmp/demo       # a 256x256 velocity crop, fewer designs: ~2 s
   photonlab demo --json > summary.json         # the numbers only, no progress bar
   photonlab demo --assets ~/photonlab/assets   # when run outside the repository"
 )]
@@ -70,7 +70,8 @@ pub struct DemoArgs {
     /// Output directory (written atomically: it appears complete or not at all).
     #[arg(long, value_name = "DIR", default_value = "demo-out")]
     pub out: std::path::PathBuf,
-    /// Smaller images (256x256 crops) and fewer design cases; every section is still there.
+    /// A 256x256 crop for the velocity estimation and fewer design cases; every section is
+    /// still there.
     #[arg(long)]
     pub quick: bool,
     /// Print summary.json's content on standard output (and hide the progress bar).
