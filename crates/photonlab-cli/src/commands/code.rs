@@ -107,7 +107,10 @@ pub fn code_panels(name: &str, code: &Code, velocity: f64, spectrum: &[(f64, f64
         "xi",
         "|alpha_hat(v xi)|",
     )
-    .with(Series::line("", spectrum.to_vec()));
+    .with(Series::line("", spectrum.to_vec()))
+    // From 0: how far |α̂| stays from zero is what invertibility and the SNR depend on, and
+    // an autoscaled axis makes a flat spectrum (sinc) look like noise.
+    .with_zero();
     vec![code_panel, ft_panel]
 }
 

@@ -57,11 +57,7 @@ pub fn run(ctx: &Ctx) -> CliResult<(Vec<CodeRow>, SnapshotRow, Section)> {
         };
         let spectrum = abs_spectrum(&code, VELOCITY, 513)?;
         // |α̂| from 0, so that a nearly flat modulus (sinc) does not look like noise.
-        let panels: Vec<Panel> = code_panels(b.name(), &code, VELOCITY, &spectrum)
-            .into_iter()
-            .enumerate()
-            .map(|(i, p)| if i == 1 { p.with_zero() } else { p })
-            .collect();
+        let panels: Vec<Panel> = code_panels(b.name(), &code, VELOCITY, &spectrum);
         figs.push(ctx.plot(
             &format!("code_{}.png", b.name()),
             &panels,
