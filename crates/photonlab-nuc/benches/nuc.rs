@@ -1,5 +1,6 @@
 //! Benchmarks of the speed targets (medians are what the documentation reports):
-//! - automatic MIRE (17 scales) on a 640x512 16-bit frame, whole pipeline in memory;
+//! - automatic MIRE (17 scales) on a 640x512 16-bit frame, whole pipeline in memory: one call
+//!   of `mire` (fresh buffers) and frame after frame with a reused `MireContext`;
 //! - ADMIRE on the same frame;
 //! - `denoise dct` (8x8, grey 512x512), to compare with OpenCV's `xphoto.dctDenoising`
 //!   (`bench/dct_vs_opencv.py`).
@@ -51,6 +52,15 @@ fn benches(c: &mut Criterion) {
     g.sample_size(30);
     g.bench_function("mire_auto_640x512_u16", |b| {
         b.iter(|| mire(black_box(&f), &MireConfig::default()).map(|r| r.s_star))
+    });
+    // Frame after frame, as a camera pipeline (and video NUC) runs it: the rankings and
+    // target buffers are reused, so no page is faulted in per frame.
+    let mut ctx = photonlab_nuc::mire::MireContext::new();
+    g.bench_function("mire_auto_640x512_u16_per_frame", |b| {
+        b.iter(|| {
+            ctx.mire(black_box(&f), &MireConfig::default())
+                .map(|r| r.s_star)
+        })
     });
     g.bench_function("admire_640x512_u16", |b| {
         b.iter(|| admire(black_box(&f), &AdmireConfig::default()).map(|r| r.s_star))

@@ -63,6 +63,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
+    // `ctx-min N`: the same with one reused `MireContext` (as video NUC runs it).
+    if std::env::args().nth(1).as_deref() == Some("ctx-min") {
+        let mut ctx = photonlab_nuc::mire::MireContext::new();
+        let mut t: Vec<f64> = (0..count(30))
+            .map(|_| {
+                let s = Instant::now();
+                drop(ctx.mire(&f, &MireConfig::default()));
+                s.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        println!(
+            "mire auto, reused context: min {:.2} ms, median {:.2} ms",
+            t[0],
+            t[t.len() / 2]
+        );
+        return Ok(());
+    }
     if std::env::args().nth(1).as_deref() == Some("mire-loop") {
         for _ in 0..count(200) {
             drop(mire(&f, &MireConfig::default()));
