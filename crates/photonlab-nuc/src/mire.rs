@@ -580,16 +580,16 @@ impl SortedLines {
         let groups: Vec<&[(u32, u32)]> = (l0..l0 + dsts.len())
             .map(|l| &self.groups[self.group_start[l]..self.group_start[l + 1]])
             .collect();
-        target_lines(
-            &self.sorted,
-            self.pitch,
-            self.lines.len,
+        let job = LineJob {
+            sorted: &self.sorted,
+            pitch: self.pitch,
+            nr: self.lines.len,
             l0,
             g,
-            &taps,
-            &groups,
-            dsts,
-        );
+            taps: &taps,
+            groups: &groups,
+        };
+        target_lines(&job, dsts);
     }
 
     /// Fills `buf` (line-major) with the midway targets `T_l[r]` for the half kernel `g`,
@@ -854,62 +854,56 @@ fn sort_lines<R: Rank>(
 /// The AVX2 build of the same code runs where the CPU has it: eight lanes instead of four,
 /// and without FMA, so every lane performs the very operations of the portable path in the
 /// same order and both give the same bits (tested).
-fn target_lines(
-    sorted: &[f32],
-    pitch: usize,
-    nr: usize,
-    l0: usize,
-    g: &[f32],
-    taps: &[(usize, usize)],
-    groups: &[&[(u32, u32)]],
-    dsts: &mut [&mut [f32]],
-) {
+fn target_lines(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: `target_lines_avx2` only needs AVX2, which the CPU was just found to have.
         #[allow(unsafe_code)]
         unsafe {
-            target_lines_avx2(sorted, pitch, nr, l0, g, taps, groups, dsts);
+            target_lines_avx2(job, dsts);
         }
         return;
     }
-    target_lines_portable(sorted, pitch, nr, l0, g, taps, groups, dsts);
+    target_lines_portable(job, dsts);
+}
+
+/// The inputs of [`target_lines`] for a run of consecutive lines `l0, l0 + 1, …`.
+struct LineJob<'a> {
+    /// The sorted lines, `pitch` apart.
+    sorted: &'a [f32],
+    pitch: usize,
+    /// Samples per line.
+    nr: usize,
+    l0: usize,
+    /// The half kernel.
+    g: &'a [f32],
+    /// `taps[q n + k − 1] = (l + k, l − k)`, mirrored.
+    taps: &'a [(usize, usize)],
+    /// The tie groups of each line.
+    groups: &'a [&'a [(u32, u32)]],
+}
+
+impl LineJob<'_> {
+    /// The weighted sums in blocks of `B` ranks, then the tie means.
+    #[inline(always)]
+    fn run<const B: usize>(&self, dsts: &mut [&mut [f32]]) {
+        convolve_lines::<B>(self, dsts);
+        for (gr, dst) in self.groups.iter().zip(dsts.iter_mut()) {
+            average_ties(gr, dst);
+        }
+    }
 }
 
 /// [`target_lines`] for any CPU.
-fn target_lines_portable(
-    sorted: &[f32],
-    pitch: usize,
-    nr: usize,
-    l0: usize,
-    g: &[f32],
-    taps: &[(usize, usize)],
-    groups: &[&[(u32, u32)]],
-    dsts: &mut [&mut [f32]],
-) {
-    convolve_lines::<32>(sorted, pitch, nr, l0, g, taps, dsts);
-    for (gr, dst) in groups.iter().zip(dsts.iter_mut()) {
-        average_ties(gr, dst);
-    }
+fn target_lines_portable(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
+    job.run::<32>(dsts);
 }
 
 /// [`target_lines`] compiled for AVX2 (no FMA: no contraction, identical results).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn target_lines_avx2(
-    sorted: &[f32],
-    pitch: usize,
-    nr: usize,
-    l0: usize,
-    g: &[f32],
-    taps: &[(usize, usize)],
-    groups: &[&[(u32, u32)]],
-    dsts: &mut [&mut [f32]],
-) {
-    convolve_lines::<64>(sorted, pitch, nr, l0, g, taps, dsts);
-    for (gr, dst) in groups.iter().zip(dsts.iter_mut()) {
-        average_ties(gr, dst);
-    }
+fn target_lines_avx2(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
+    job.run::<64>(dsts);
 }
 
 /// Puts the mean of the targets of each tie group `(first rank, count)` at its first rank
@@ -931,15 +925,16 @@ fn average_ties(groups: &[(u32, u32)], dst: &mut [f32]) {
 /// prefetchers follow them; looping over the lines of a block inside each rank block was
 /// measured slower). The block size changes the speed, not the operations of any one rank.
 #[inline(always)]
-fn convolve_lines<const B: usize>(
-    sorted: &[f32],
-    pitch: usize,
-    nr: usize,
-    l0: usize,
-    g: &[f32],
-    taps: &[(usize, usize)],
-    dsts: &mut [&mut [f32]],
-) {
+fn convolve_lines<const B: usize>(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
+    let LineJob {
+        sorted,
+        pitch,
+        nr,
+        l0,
+        g,
+        taps,
+        ..
+    } = *job;
     let n = g.len() - 1;
     let full = nr - nr % B;
     for (q, dst) in dsts.iter_mut().enumerate() {
@@ -1355,9 +1350,18 @@ mod tests {
             let mut a = vec![0.0f32; count * sl.pitch];
             let mut b = a.clone();
             let mut da: Vec<&mut [f32]> = a.chunks_mut(sl.pitch).collect();
-            target_lines_portable(&sl.sorted, sl.pitch, 77, 0, &g, &taps, &groups, &mut da);
+            let job = LineJob {
+                sorted: &sl.sorted,
+                pitch: sl.pitch,
+                nr: 77,
+                l0: 0,
+                g: &g,
+                taps: &taps,
+                groups: &groups,
+            };
+            target_lines_portable(&job, &mut da);
             let mut db: Vec<&mut [f32]> = b.chunks_mut(sl.pitch).collect();
-            target_lines(&sl.sorted, sl.pitch, 77, 0, &g, &taps, &groups, &mut db);
+            target_lines(&job, &mut db);
             assert_eq!(a, b, "s = {s}");
         }
     }
