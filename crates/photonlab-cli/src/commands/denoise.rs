@@ -66,7 +66,7 @@ fn run_dct(a: DctArgs) -> CliResult {
         ..DctConfig::new(sigma as f32)
     };
     let out = dct_denoise(&image, &cfg)?;
-    write_outputs(&out, format, &a.io.out, a.io.float, a.io.display.as_deref())?;
+    write_outputs(&out, format, &a.io)?;
     #[derive(serde::Serialize)]
     struct Report {
         sigma: f64,

@@ -255,16 +255,10 @@ pub fn load_input(input: &Path, raw: Option<RawSpec>) -> CliResult<(Image, Sampl
 }
 
 /// Writes the result with the input's depth (or f32 with `--float`) and the optional display view.
-pub fn write_outputs(
-    image: &Image,
-    format: SampleFormat,
-    out: &Path,
-    float: bool,
-    display: Option<&Path>,
-) -> CliResult {
-    let fmt = if float { SampleFormat::F32 } else { format };
-    write_image(out, image, fmt)?;
-    if let Some(d) = display {
+pub fn write_outputs(image: &Image, format: SampleFormat, io: &IoArgs) -> CliResult {
+    let fmt = if io.float { SampleFormat::F32 } else { format };
+    write_image(&io.out, image, fmt)?;
+    if let Some(d) = &io.display {
         write_image(d, &image.stretched_to_u8_range(), SampleFormat::U8)?;
     }
     Ok(())
@@ -296,13 +290,7 @@ fn run_mire(a: MireArgs) -> CliResult {
         margin: a.margin,
     };
     let r = mire(&image, &cfg)?;
-    write_outputs(
-        &r.image,
-        format,
-        &a.io.out,
-        a.io.float,
-        a.io.display.as_deref(),
-    )?;
+    write_outputs(&r.image, format, &a.io)?;
     if a.io.json {
         return print_json(&r);
     }
@@ -331,13 +319,7 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         ..AdmireConfig::default()
     };
     let r = admire(&image, &cfg)?;
-    write_outputs(
-        &r.image,
-        format,
-        &a.io.out,
-        a.io.float,
-        a.io.display.as_deref(),
-    )?;
+    write_outputs(&r.image, format, &a.io)?;
     if a.io.json {
         return print_json(&r);
     }
@@ -385,7 +367,7 @@ fn run_baseline(b: BaselineArgs, method: &'static str) -> CliResult {
         "tvline" => tv_line_correction(&image, axis)?,
         _ => column_statistics(&image, axis)?,
     };
-    write_outputs(&out, format, &b.io.out, b.io.float, b.io.display.as_deref())?;
+    write_outputs(&out, format, &b.io)?;
     let r = BaselineReport {
         method,
         tv_before: tv_line(&image, axis),
