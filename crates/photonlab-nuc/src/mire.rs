@@ -21,8 +21,10 @@
 //! pixels point to the first rank of their group, which receives the group's mean). Each
 //! target is a weighted sum of whole neighbouring rows, in register blocks of ranks (AVX2
 //! where the CPU has it, without FMA: the same bits as the portable path). The scan over the
-//! 17 scales renders nothing: TV(MIRE_s) is summed straight from the targets and the ranks,
-//! block of lines by block of lines while the targets are in cache, in exactly the order of
+//! 17 scales renders nothing: line by line, the targets of 16 scales are computed together
+//! (the pair sums `S_{l+k} + S_{l−k}` are shared by all the kernels, and one rank's targets
+//! at every scale fill one cache line), so that each pixel's values at all the scales are
+//! one gather, and TV(MIRE_s) is summed for all of them at once, in exactly the order of
 //! [`tv_line_plane`] on the rendered image (so the values are equal, not just close); only
 //! MIRE_{s*} is rendered. [`MireContext`] keeps every buffer across frames for video.
 
@@ -199,65 +201,55 @@ pub(crate) fn mirror(i: isize, n: usize) -> usize {
     }
 }
 
+/// Line differences summed in f32 before they join the f64 total of TV-line (the order of
+/// [`tv_line_plane`], which the fused scan reproduces).
+const TV_RUN: usize = 8;
+
 /// TV-line of one plane: Σ |I(i, j+1) − I(i, j)| across the lines of `axis` (thesis §4.3);
-/// for [`Axis::Rows`] the differences are between consecutive rows. Deterministic: rows are
-/// summed in order whatever the thread count.
+/// for [`Axis::Rows`] the differences are between consecutive rows.
+///
+/// The order of the sum is fixed, whatever the thread count, and shared with the fused scan
+/// of MIRE (so both give the same bits): the line differences are taken in runs of
+/// [`TV_RUN`] consecutive ones; at each position along the lines a run is summed in f32, in
+/// line order; the run's total is the f64 sum of these over the positions, in order; TV-line
+/// is the f64 sum of the runs' totals, in order. A run of 8 f32 terms keeps f32 precision;
+/// the long sums are in f64.
 pub fn tv_line_plane(plane: &[f32], width: usize, height: usize, axis: Axis) -> f64 {
-    let per_row: Vec<f64> = match axis {
-        Axis::Columns => plane
-            .par_chunks(width)
-            .map(|row| abs_diff_sum(&row[..width - 1], &row[1..]))
-            .collect(),
-        Axis::Rows => (0..height.saturating_sub(1))
-            .into_par_iter()
-            .map(|i| {
-                abs_diff_sum(
-                    &plane[i * width..(i + 1) * width],
-                    &plane[(i + 1) * width..(i + 2) * width],
-                )
-            })
-            .collect(),
-    };
-    per_row.iter().sum()
-}
-
-/// Σ |b − a| in a fixed order: eight f32 lanes over blocks of 8 (vectorises), each block's
-/// lanes added into an f64 total, so long rows keep their precision. The fused scan of
-/// [`SortedLines::targets_and_tv`] calls the same two pieces in the same order.
-fn abs_diff_sum(a: &[f32], b: &[f32]) -> f64 {
-    let mut total = 0.0f64;
-    let mut ca = a.chunks_exact(64);
-    let mut cb = b.chunks_exact(64);
-    for (x, y) in ca.by_ref().zip(cb.by_ref()) {
-        total += chunk_abs_diff_sum(x, y);
-    }
-    total + tail_abs_diff_sum(ca.remainder(), cb.remainder())
-}
-
-/// One 64-sample chunk of [`abs_diff_sum`]: eight f32 lanes, then their f64 sum.
-fn chunk_abs_diff_sum(x: &[f32], y: &[f32]) -> f64 {
-    let mut lanes = [0.0f32; 8];
-    for (xs, ys) in x.chunks_exact(8).zip(y.chunks_exact(8)) {
-        for t in 0..8 {
-            lanes[t] += (ys[t] - xs[t]).abs();
-        }
-    }
-    lanes.iter().map(|&v| f64::from(v)).sum::<f64>()
-}
-
-/// The remainder of [`abs_diff_sum`] (fewer than 64 samples), summed in f64.
-fn tail_abs_diff_sum(x: &[f32], y: &[f32]) -> f64 {
-    x.iter()
-        .zip(y)
-        .map(|(x, y)| f64::from((y - x).abs()))
-        .sum::<f64>()
+    let lines = axis.lines(width, height);
+    let diffs = lines.count.saturating_sub(1);
+    let per_run: Vec<f64> = (0..diffs.div_ceil(TV_RUN))
+        .into_par_iter()
+        .map(|b| {
+            let (d0, d1) = (b * TV_RUN, ((b + 1) * TV_RUN).min(diffs));
+            match axis {
+                // Rows are the lines: each position's run is a lane of a vector sum.
+                Axis::Rows => {
+                    let mut acc = vec![0.0f32; width];
+                    for d in d0..d1 {
+                        let (a, b) = (&plane[d * width..][..width], &plane[(d + 1) * width..]);
+                        for ((s, x), y) in acc.iter_mut().zip(a).zip(b) {
+                            *s += (y - x).abs();
+                        }
+                    }
+                    acc.iter().fold(0.0f64, |t, &v| t + f64::from(v))
+                }
+                // Columns are the lines: a run is a few neighbours inside one row.
+                Axis::Columns => plane.chunks_exact(width).fold(0.0f64, |t, row| {
+                    let run = &row[d0..=d1];
+                    let s = run.windows(2).fold(0.0f32, |s, p| s + (p[1] - p[0]).abs());
+                    t + f64::from(s)
+                }),
+            }
+        })
+        .collect();
+    per_run.iter().fold(0.0, |t, &v| t + v)
 }
 
 /// TV-line of an image, summed over its planes.
 pub fn tv_line(image: &Image, axis: Axis) -> f64 {
     (0..image.channels())
         .map(|c| tv_line_plane(image.plane(c), image.width(), image.height(), axis))
-        .sum()
+        .fold(0.0, |t, v| t + v)
 }
 
 /// A total order on finite `f32` as `u32` (the order of `f32::total_cmp`).
@@ -491,9 +483,6 @@ pub(crate) struct SortedLines {
 
 /// Lines per parallel task of the sort and of the targets.
 const LINES_PER_TASK: usize = 16;
-/// Columns per task of the fused TV scan: one 64-difference chunk of [`abs_diff_sum`], so the
-/// fused sum reproduces its order exactly.
-const TV_CHUNK: usize = 64;
 
 impl SortedLines {
     /// An empty ranking, filled by [`Self::rank`] (its buffers are kept across frames).
@@ -646,147 +635,144 @@ impl SortedLines {
         }
     }
 
-    /// Fills `buf` like [`Self::targets`] and returns the TV-line of the plane [`Self::render`]
-    /// would write, without writing it (thesis §4.3: the scan only needs TV(MIRE_s)).
+    /// TV-line of MIRE_s for every half kernel of `kernels` (at most [`GROUP`], each of two
+    /// taps or more), without rendering any of them (thesis §4.3: the scan only needs
+    /// TV(MIRE_s)).
     ///
-    /// The sum is fused with the targets while they are in cache, and it is the very sum of
-    /// [`tv_line_plane`] on the rendered plane, term by term and in the same order (same
-    /// 64-column f32 chunks for columns, same per-pair sums for rows), so it is equal to it
-    /// bit for bit and does not depend on the thread count.
-    pub(crate) fn targets_and_tv(&self, g: &[f32], buf: &mut [f32]) -> f64 {
+    /// Line by line, the targets of all the scales are computed together (the pair sums
+    /// `S_{l+k} + S_{l−k}` are shared) into one cache line per rank, so that each pixel's
+    /// values at every scale are one gather; the differences with the previous line are
+    /// summed at once. The per-scale operations are those of [`Self::targets`] and the sum is
+    /// that of [`tv_line_plane`] on the rendered plane, term by term and in the same order, so
+    /// the values are equal to it bit for bit, whatever the thread count.
+    pub(crate) fn tv_scan(&self, kernels: &[Vec<f32>], scratch: &mut Vec<ScanScratch>) -> Vec<f64> {
         match &self.ranks {
-            Ranks::Short(r) => self.targets_and_tv_with(r, g, buf),
-            Ranks::Long(r) => self.targets_and_tv_with(r, g, buf),
+            Ranks::Short(r) => self.tv_scan_with(r, kernels, scratch),
+            Ranks::Long(r) => self.tv_scan_with(r, kernels, scratch),
         }
     }
 
-    fn targets_and_tv_with<R: Rank>(&self, ranks: &[R], g: &[f32], buf: &mut [f32]) -> f64 {
-        let (nl, nr, pitch) = (self.lines.count, self.lines.len, self.pitch);
-        if self.lines.pos_stride == 1 {
-            // Rows: pair (l, l + 1) is one `abs_diff_sum` of two gathered rows.
-            let per_pair: Vec<Vec<f64>> = buf
-                .par_chunks_mut(pitch * LINES_PER_TASK)
-                .enumerate()
-                .map_init(TvScratch::default, |scratch, (t, chunk)| {
-                    let l0 = t * LINES_PER_TASK;
-                    let own = chunk.len() / pitch;
-                    let TvScratch { next, vals, row } = scratch;
-                    next.resize(pitch, 0.0);
-                    {
-                        let mut dsts: Vec<&mut [f32]> = chunk.chunks_mut(pitch).collect();
-                        if l0 + own < nl {
-                            dsts.push(next);
-                        }
-                        self.target_lines(l0, g, &mut dsts);
-                    }
-                    let render = |t: &[f32], l: usize, row: &mut [f32]| {
-                        for (v, &r) in row.iter_mut().zip(&ranks[l * nr..(l + 1) * nr]) {
-                            *v = t[r.get()];
-                        }
-                    };
-                    let (a, b) = (vals, row);
-                    a.resize(nr, 0.0);
-                    b.resize(nr, 0.0);
-                    render(&chunk[..nr], l0, a);
-                    let mut sums = Vec::with_capacity(own);
-                    for q in 0..own {
-                        let l = l0 + q;
-                        if l + 1 >= nl {
-                            break;
-                        }
-                        let t = if q + 1 < own {
-                            &chunk[(q + 1) * pitch..][..nr]
-                        } else {
-                            &next[..]
-                        };
-                        render(t, l + 1, b);
-                        sums.push(abs_diff_sum(a, b));
-                        std::mem::swap(a, b);
-                    }
-                    sums
-                })
-                .collect();
-            return per_pair.iter().flatten().sum();
-        }
-        // Columns: task b owns lines 64b..64b+64 and returns, for every row, the f64 sum of
-        // its chunk of differences 64b..64b+63 (lines up to 64b+64: one extra target line);
-        // the last task returns the per-row sums of the remainder, added last as in
-        // `abs_diff_sum`.
-        let h = nr;
+    fn tv_scan_with<R: Rank>(
+        &self,
+        ranks: &[R],
+        kernels: &[Vec<f32>],
+        scratch: &mut Vec<ScanScratch>,
+    ) -> Vec<f64> {
+        debug_assert!(kernels.len() <= GROUP && kernels.iter().all(|g| g.len() > 1));
+        let (nl, nr) = (self.lines.count, self.lines.len);
         let diffs = nl - 1;
-        let full = diffs / TV_CHUNK;
-        let per_block: Vec<Vec<f64>> = buf
-            .par_chunks_mut(pitch * TV_CHUNK)
+        // Task t owns the differences `span t..` (whole runs of TV_RUN) and returns the f64
+        // total of each of its runs, per scale; the runs are added in order, so the split,
+        // sized to the thread count (each task computes one line more than it owns, and
+        // keeps buffers of three lines), does not change the result.
+        let runs = diffs.div_ceil(TV_RUN);
+        let span =
+            runs.div_ceil(runs.min(TASKS_PER_THREAD * rayon::current_num_threads())) * TV_RUN;
+        let tasks = diffs.div_ceil(span);
+        if scratch.len() < tasks {
+            scratch.resize_with(tasks, ScanScratch::default);
+        }
+        let per_task: Vec<Vec<[f64; GROUP]>> = scratch[..tasks]
+            .par_iter_mut()
             .enumerate()
-            .map_init(TvScratch::default, |scratch, (b, chunk)| {
-                let l0 = b * TV_CHUNK;
-                let own = chunk.len() / pitch;
-                let next = &mut scratch.next;
-                next.resize(pitch, 0.0);
-                {
-                    let mut dsts: Vec<&mut [f32]> = chunk.chunks_mut(pitch).collect();
-                    if l0 + own < nl {
-                        dsts.push(next);
-                    }
-                    self.target_lines(l0, g, &mut dsts);
+            .map(|(t, sc)| {
+                let (d0, d1) = (t * span, ((t + 1) * span).min(diffs));
+                sc.slot.resize(nr, Lanes::default());
+                sc.prev.resize(nr, Lanes::default());
+                sc.acc.clear();
+                sc.acc.resize(nr, Lanes::default());
+                self.multi_targets(d0, kernels, sc);
+                for (p, &r) in sc.prev.iter_mut().zip(&ranks[d0 * nr..][..nr]) {
+                    *p = sc.slot[r.get()];
                 }
-                // The rendered values of lines l0..=l0 + m (the last one may be the extra
-                // line), for bands of rows, transposed to rows of `m + 1` (a few KiB that stay
-                // in L1): each line's ranks are read in order.
-                const BAND: usize = 32;
-                let m = if b < full { TV_CHUNK } else { diffs - l0 };
-                let stride = m + 1;
-                let mut vals = [0.0f32; BAND * (TV_CHUNK + 1)];
-                let mut sums = vec![0.0f64; h];
-                for i0 in (0..h).step_by(BAND) {
-                    let nb = BAND.min(h - i0);
-                    for q in 0..stride {
-                        let t = if q < own {
-                            &chunk[q * pitch..][..h]
-                        } else {
-                            &next[..]
-                        };
-                        let rk = &ranks[(l0 + q) * h + i0..][..nb];
-                        for (v, &r) in vals[q..].iter_mut().step_by(stride).zip(rk) {
-                            *v = t[r.get()];
+                let mut totals = Vec::with_capacity((d1 - d0).div_ceil(TV_RUN));
+                for l in d0 + 1..=d1 {
+                    self.multi_targets(l, kernels, sc);
+                    let ScanScratch {
+                        slot, prev, acc, ..
+                    } = sc;
+                    let rk = &ranks[l * nr..][..nr];
+                    for ((pv, a), &r) in prev.iter_mut().zip(acc.iter_mut()).zip(rk) {
+                        let v = slot[r.get()];
+                        for s in 0..GROUP {
+                            a.0[s] += (v.0[s] - pv.0[s]).abs();
                         }
+                        *pv = v;
                     }
-                    let rows = vals[..nb * stride].chunks_exact(stride);
-                    if b < full {
-                        for (s, row) in sums[i0..].iter_mut().zip(rows) {
-                            *s = chunk_abs_diff_sum(&row[..m], &row[1..]);
+                    // Difference l − 1 ends a run.
+                    if l % TV_RUN == 0 || l == diffs {
+                        let mut total = [0.0f64; GROUP];
+                        for a in acc.iter_mut() {
+                            for s in 0..GROUP {
+                                total[s] += f64::from(a.0[s]);
+                            }
+                            *a = Lanes::default();
                         }
-                    } else {
-                        for (s, row) in sums[i0..].iter_mut().zip(rows) {
-                            *s = tail_abs_diff_sum(&row[..m], &row[1..]);
-                        }
+                        totals.push(total);
                     }
                 }
-                sums
+                totals
             })
             .collect();
-        (0..h)
-            .map(|i| {
-                let mut total = 0.0f64;
-                for block in &per_block[..full] {
-                    total += block[i];
-                }
-                match per_block.get(full) {
-                    Some(tail) => total + tail[i],
-                    None => total,
-                }
-            })
-            .sum()
+        let mut tv = vec![0.0f64; kernels.len()];
+        for total in per_task.iter().flatten() {
+            for (t, &v) in tv.iter_mut().zip(total) {
+                *t += v;
+            }
+        }
+        tv
+    }
+
+    /// The targets of line `l` for every kernel of `kernels` into `sc.slot` (lane s of rank r
+    /// is `T_l[r]` at scale s), tie groups averaged.
+    fn multi_targets(&self, l: usize, kernels: &[Vec<f32>], sc: &mut ScanScratch) {
+        let nl = self.lines.count;
+        let n = kernels.iter().map(|g| g.len() - 1).max().unwrap_or(0);
+        sc.taps.clear();
+        sc.taps.extend((1..=n).map(|k| {
+            (
+                mirror(l as isize + k as isize, nl),
+                mirror(l as isize - k as isize, nl),
+            )
+        }));
+        let job = ScalesJob {
+            sorted: &self.sorted,
+            pitch: self.pitch,
+            nr: self.lines.len,
+            l,
+            kernels,
+            taps: &sc.taps,
+        };
+        run_kernel(Kernel::Scales(&job, &mut sc.pairs, &mut sc.slot));
+        let groups = &self.groups[self.group_start[l]..self.group_start[l + 1]];
+        average_tie_lanes(groups, &mut sc.slot);
     }
 }
 
-/// Per-thread buffers of the fused TV scan: the extra target line of a block, and the
-/// rendered values (a transposed block for columns, two rows for rows).
+/// The number of scales the fused scan computes together: the targets of one rank at every
+/// scale fill one 64-byte cache line, so one gather per pixel reads them all.
+pub(crate) const GROUP: usize = 16;
+/// Tasks per thread of the fused scan (load balance against one redundant line per task).
+const TASKS_PER_THREAD: usize = 4;
+
+/// The targets of one rank at the [`GROUP`] scales of a scan (one cache line).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct Lanes([f32; GROUP]);
+
+/// Per-task buffers of the fused scan, kept across frames by [`MireContext`].
 #[derive(Default)]
-struct TvScratch {
-    next: Vec<f32>,
-    vals: Vec<f32>,
-    row: Vec<f32>,
+pub(crate) struct ScanScratch {
+    /// The mirrored neighbour lines `(l + k, l − k)` of the current line.
+    taps: Vec<(usize, usize)>,
+    /// The pair sums of a block of ranks.
+    pairs: Vec<f32>,
+    /// The targets of the current line.
+    slot: Vec<Lanes>,
+    /// The rendered values of the previous line, per position.
+    prev: Vec<Lanes>,
+    /// The running f32 sums of the current run of differences, per position.
+    acc: Vec<Lanes>,
 }
 
 /// The tie groups of a block of lines and the number of groups of each of its lines.
@@ -850,21 +836,56 @@ fn sort_lines<R: Rank>(
 /// with the mirrored line indices `taps[q n + k − 1] = (l + k, l − k)` (thesis Part II §4.3,
 /// step 2), then the ranks of each tie group `groups[q]` = (first rank, count) replaced by
 /// the mean of their targets (step 3).
-///
-/// The AVX2 build of the same code runs where the CPU has it: eight lanes instead of four,
-/// and without FMA, so every lane performs the very operations of the portable path in the
-/// same order and both give the same bits (tested).
 fn target_lines(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
+    run_kernel(Kernel::Lines(job, dsts));
+}
+
+/// One call of a target kernel: a run of lines at one scale, or one line at a group of
+/// scales.
+enum Kernel<'j, 'a, 'd, 'e> {
+    /// [`convolve_lines`] and the tie means of each line.
+    Lines(&'j LineJob<'a>, &'d mut [&'e mut [f32]]),
+    /// [`convolve_scales`]: the job, the pair-sum buffer and the line's targets.
+    Scales(&'j ScalesJob<'a>, &'d mut Vec<f32>, &'d mut [Lanes]),
+}
+
+/// Runs a target kernel, in its AVX2 build where the CPU has it: eight lanes instead of four,
+/// and without FMA, so every lane performs the very operations of the portable build in the
+/// same order and both give the same bits (tested).
+fn run_kernel(kernel: Kernel<'_, '_, '_, '_>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: `target_lines_avx2` only needs AVX2, which the CPU was just found to have.
+        // SAFETY: `run_kernel_avx2` only needs AVX2, which the CPU was just found to have.
         #[allow(unsafe_code)]
         unsafe {
-            target_lines_avx2(job, dsts);
+            run_kernel_avx2(kernel);
         }
         return;
     }
-    target_lines_portable(job, dsts);
+    run_kernel_portable(kernel);
+}
+
+/// [`run_kernel`] for any CPU.
+fn run_kernel_portable(kernel: Kernel<'_, '_, '_, '_>) {
+    match kernel {
+        Kernel::Lines(job, dsts) => job.run::<32>(dsts),
+        Kernel::Scales(job, pairs, slot) => {
+            convolve_scales::<16>(job, pairs, slot, transpose_tile::<16>)
+        }
+    }
+}
+
+/// [`run_kernel`] compiled for AVX2 (no FMA: no contraction, identical results).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_kernel_avx2(kernel: Kernel<'_, '_, '_, '_>) {
+    match kernel {
+        Kernel::Lines(job, dsts) => job.run::<64>(dsts),
+        // The closure inherits AVX2, so the shuffles are safe to call in it.
+        Kernel::Scales(job, pairs, slot) => {
+            convolve_scales::<32>(job, pairs, slot, |tile, out| transpose_tile_avx2(tile, out))
+        }
+    }
 }
 
 /// The inputs of [`target_lines`] for a run of consecutive lines `l0, l0 + 1, …`.
@@ -894,16 +915,156 @@ impl LineJob<'_> {
     }
 }
 
-/// [`target_lines`] for any CPU.
-fn target_lines_portable(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
-    job.run::<32>(dsts);
+/// The inputs of [`convolve_scales`]: one line at up to [`GROUP`] scales.
+struct ScalesJob<'a> {
+    /// The sorted lines, `pitch` apart.
+    sorted: &'a [f32],
+    pitch: usize,
+    /// Samples per line.
+    nr: usize,
+    /// The line.
+    l: usize,
+    /// The half kernels, each of two taps or more.
+    kernels: &'a [Vec<f32>],
+    /// `taps[k − 1] = (l + k, l − k)`, mirrored, up to the longest kernel.
+    taps: &'a [(usize, usize)],
 }
 
-/// [`target_lines`] compiled for AVX2 (no FMA: no contraction, identical results).
+/// The targets of line l at every scale of `job`: `slot[r].0[s]` gets exactly the value
+/// [`convolve_lines`] computes for rank r with kernel s (the same operations in the same
+/// order), but the pair sums `S_{l+k}[r] + S_{l−k}[r]` of a block of `B` ranks are computed
+/// once for all the scales, and the neighbouring lines are read once.
+/// `store` writes a block of targets, scale-major (`tile[s][t]`: scale s, rank r0 + t), into
+/// the rank-major `slot[r0..r0 + B]`: a transposition, plain or in AVX2 shuffles.
+#[inline(always)]
+fn convolve_scales<const B: usize>(
+    job: &ScalesJob<'_>,
+    pairs: &mut Vec<f32>,
+    slot: &mut [Lanes],
+    store: impl Fn(&[[f32; B]; GROUP], &mut [Lanes]),
+) {
+    let ScalesJob {
+        sorted,
+        pitch,
+        nr,
+        l,
+        kernels,
+        taps,
+    } = *job;
+    pairs.resize(taps.len() * B, 0.0);
+    let full = nr - nr % B;
+    let centre = &sorted[l * pitch..][..nr];
+    for r0 in (0..full).step_by(B) {
+        let (pair_blocks, _) = pairs.as_chunks_mut::<B>();
+        for (p, &(ia, ib)) in pair_blocks.iter_mut().zip(taps) {
+            let a = &sorted[ia * pitch + r0..][..B];
+            let b = &sorted[ib * pitch + r0..][..B];
+            // A local array: written straight into `p`, the sums were not vectorised.
+            let mut sum = [0.0f32; B];
+            for t in 0..B {
+                sum[t] = a[t] + b[t];
+            }
+            *p = sum;
+        }
+        let c = &centre[r0..r0 + B];
+        let mut tile = [[0.0f32; B]; GROUP];
+        for (row, g) in tile.iter_mut().zip(kernels) {
+            let mut acc = [0.0f32; B];
+            for t in 0..B {
+                acc[t] = g[0] * c[t];
+            }
+            for (&gk, p) in g[1..].iter().zip(pair_blocks.iter()) {
+                for t in 0..B {
+                    acc[t] += gk * p[t];
+                }
+            }
+            *row = acc;
+        }
+        store(&tile, &mut slot[r0..r0 + B]);
+    }
+    for r in full..nr {
+        for (s, g) in kernels.iter().enumerate() {
+            let mut acc = g[0] * centre[r];
+            for (&gk, &(ia, ib)) in g[1..].iter().zip(taps) {
+                acc += gk * (sorted[ia * pitch + r] + sorted[ib * pitch + r]);
+            }
+            slot[r].0[s] = acc;
+        }
+    }
+}
+
+/// `out[t].0[s] = tile[s][t]`, lane by lane.
+#[inline(always)]
+fn transpose_tile<const B: usize>(tile: &[[f32; B]; GROUP], out: &mut [Lanes]) {
+    for (t, o) in out.iter_mut().enumerate().take(B) {
+        for s in 0..GROUP {
+            o.0[s] = tile[s][t];
+        }
+    }
+}
+
+/// [`transpose_tile`] in 8x8 blocks of AVX2 shuffles (data movement only: the same bits).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn target_lines_avx2(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
-    job.run::<64>(dsts);
+fn transpose_tile_avx2(tile: &[[f32; 32]; GROUP], out: &mut [Lanes]) {
+    use std::arch::x86_64::{
+        __m256, _mm256_permute2f128_ps, _mm256_shuffle_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps,
+    };
+    for c in 0..4 {
+        for h in 0..GROUP / 8 {
+            let row =
+                |i: usize| -> __m256 { bytemuck::cast(tile[h * 8 + i].as_chunks::<8>().0[c]) };
+            let r: [__m256; 8] = std::array::from_fn(row);
+            // Interleave pairs of rows, then pairs of pairs, then swap 128-bit halves.
+            let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+            let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+            let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+            let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+            let t4 = _mm256_unpacklo_ps(r[4], r[5]);
+            let t5 = _mm256_unpackhi_ps(r[4], r[5]);
+            let t6 = _mm256_unpacklo_ps(r[6], r[7]);
+            let t7 = _mm256_unpackhi_ps(r[6], r[7]);
+            let u0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+            let u1 = _mm256_shuffle_ps::<0xee>(t0, t2);
+            let u2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+            let u3 = _mm256_shuffle_ps::<0xee>(t1, t3);
+            let u4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+            let u5 = _mm256_shuffle_ps::<0xee>(t4, t6);
+            let u6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+            let u7 = _mm256_shuffle_ps::<0xee>(t5, t7);
+            let cols = [
+                _mm256_permute2f128_ps::<0x20>(u0, u4),
+                _mm256_permute2f128_ps::<0x20>(u1, u5),
+                _mm256_permute2f128_ps::<0x20>(u2, u6),
+                _mm256_permute2f128_ps::<0x20>(u3, u7),
+                _mm256_permute2f128_ps::<0x31>(u0, u4),
+                _mm256_permute2f128_ps::<0x31>(u1, u5),
+                _mm256_permute2f128_ps::<0x31>(u2, u6),
+                _mm256_permute2f128_ps::<0x31>(u3, u7),
+            ];
+            for (t, col) in cols.into_iter().enumerate() {
+                let v: [f32; 8] = bytemuck::cast(col);
+                out[c * 8 + t].0[h * 8..h * 8 + 8].copy_from_slice(&v);
+            }
+        }
+    }
+}
+
+/// [`average_ties`] for every scale of a line's targets: the same f64 sums in rank order.
+fn average_tie_lanes(groups: &[(u32, u32)], slot: &mut [Lanes]) {
+    for &(r0, len) in groups {
+        let (r0, r1) = (r0 as usize, (r0 + len) as usize);
+        // −0.0: the neutral element `Sum for f64` starts from.
+        let mut sum = [-0.0f64; GROUP];
+        for v in &slot[r0..r1] {
+            for s in 0..GROUP {
+                sum[s] += f64::from(v.0[s]);
+            }
+        }
+        for s in 0..GROUP {
+            slot[r0].0[s] = (sum[s] / f64::from(len)) as f32;
+        }
+    }
 }
 
 /// Puts the mean of the targets of each tie group `(first rank, count)` at its first rank
@@ -973,7 +1134,7 @@ fn convolve_lines<const B: usize>(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
 pub struct MireContext {
     sorted: Vec<SortedLines>,
     buffers: Vec<Vec<f32>>,
-    best: Vec<Vec<f32>>,
+    scan: Vec<ScanScratch>,
 }
 
 impl std::fmt::Debug for MireContext {
@@ -996,12 +1157,10 @@ impl MireContext {
             self.sorted.push(SortedLines::empty());
         }
         self.buffers.resize_with(ch, Vec::new);
-        self.best.resize_with(ch, Vec::new);
         for c in 0..ch {
             let s = &mut self.sorted[c];
             s.rank(image.plane(c), image.width(), image.height(), axis);
             self.buffers[c].resize(s.buffer_len(), 0.0);
-            self.best[c].resize(s.buffer_len(), 0.0);
         }
     }
 
@@ -1018,45 +1177,48 @@ impl MireContext {
         let (w, h, axis) = (image.width(), image.height(), config.axis);
         self.rank(image, axis);
         let tv_before = tv_line(image, axis);
-        // (s, TV, identity): s = 0 (and s < 1/4, a one-tap kernel) is the identity, whose TV
-        // is the input's.
-        let mut best: Option<(f64, f64, bool)> = None;
-        let mut tv_by_s = Vec::with_capacity(scales.len());
-        for &s in &scales {
-            let g = gaussian_weights(s);
-            let identity = g.len() == 1;
-            let tv = if identity {
-                tv_before
-            } else {
-                let mut tv = 0.0;
-                for (sl, buf) in self.sorted.iter().zip(self.buffers.iter_mut()) {
-                    tv += sl.targets_and_tv(&g, buf);
+        // s = 0 (and s < 1/4, a one-tap kernel) is the identity, whose TV is the input's; the
+        // other scales are scanned GROUP at a time, their TV summed over the planes in order.
+        let mut tv_by_s: Vec<(f64, f64)> = scales.iter().map(|&s| (s, tv_before)).collect();
+        let scanned: Vec<(usize, Vec<f32>)> = scales
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (i, gaussian_weights(s)))
+            .filter(|(_, g)| g.len() > 1)
+            .collect();
+        for group in scanned.chunks(GROUP) {
+            let kernels: Vec<Vec<f32>> = group.iter().map(|(_, g)| g.clone()).collect();
+            let mut tv = vec![0.0f64; kernels.len()];
+            for sl in &self.sorted {
+                for (t, v) in tv.iter_mut().zip(sl.tv_scan(&kernels, &mut self.scan)) {
+                    *t += v;
                 }
-                tv
-            };
-            tv_by_s.push((s, tv));
-            // Strictly smaller: ties go to the smaller scale (s = 0 on a constant image).
-            if best.is_none_or(|(_, b, _)| tv < b) {
-                if !identity {
-                    std::mem::swap(&mut self.buffers, &mut self.best);
-                }
-                best = Some((s, tv, identity));
+            }
+            for (&(i, _), v) in group.iter().zip(tv) {
+                tv_by_s[i].1 = v;
             }
         }
-        let (mut s_star, mut tv_after, mut identity) =
-            best.ok_or_else(|| NucError::param("s", "no scale to try"))?;
-        if !identity {
+        // Strictly smaller: ties go to the smaller scale (s = 0 on a constant image).
+        let (mut s_star, mut tv_after) = tv_by_s
+            .iter()
+            .copied()
+            .reduce(|best, cur| if cur.1 < best.1 { cur } else { best })
+            .ok_or_else(|| NucError::param("s", "no scale to try"))?;
+        let mut g = gaussian_weights(s_star);
+        if g.len() > 1 {
             if let Some(s0) = margin_keeps_identity(&tv_by_s, tv_after, tv_before, config.margin) {
-                (s_star, tv_after, identity) = (s0, tv_before, true);
+                (s_star, tv_after, g) = (s0, tv_before, vec![1.0]);
             }
         }
+        // Only MIRE_{s*} is rendered (its targets again: one scale of the scan's work).
         let planes = (0..image.channels())
             .map(|c| {
-                if identity {
+                if g.len() == 1 {
                     image.plane(c).to_vec()
                 } else {
                     let mut out = vec![0.0; w * h];
-                    self.sorted[c].render(&self.best[c], &mut out);
+                    self.sorted[c].targets(&g, &mut self.buffers[c]);
+                    self.sorted[c].render(&self.buffers[c], &mut out);
                     out
                 }
             })
@@ -1268,7 +1430,8 @@ mod tests {
 
     #[test]
     fn fused_tv_equals_the_tv_of_the_rendered_image() {
-        // Widths around the 64-difference chunks (full chunks, a remainder, none), both axes.
+        // Line counts around the runs of 8 differences and the tasks of 32 (full, a remainder,
+        // a single run), both axes.
         for (w, h) in [(130, 40), (129, 33), (65, 17), (200, 70), (3, 5)] {
             let img = striped(w, h, 300);
             for axis in [Axis::Columns, Axis::Rows] {
@@ -1276,9 +1439,12 @@ mod tests {
                 let sl = SortedLines::new(plane, w, h, axis);
                 let mut buf = vec![0.0; sl.buffer_len()];
                 let mut out = vec![0.0; w * h];
-                for s in [0.5, 1.0, 3.5, 8.0] {
+                let scales = [0.5, 1.0, 3.5, 8.0];
+                let kernels: Vec<Vec<f32>> = scales.iter().map(|&s| gaussian_weights(s)).collect();
+                let tvs = sl.tv_scan(&kernels, &mut Vec::new());
+                for (&s, &tv) in scales.iter().zip(&tvs) {
                     let g = gaussian_weights(s);
-                    let tv = sl.targets_and_tv(&g, &mut buf);
+                    sl.targets(&g, &mut buf);
                     sl.render(&buf, &mut out);
                     let direct = tv_line_plane(&out, w, h, axis);
                     // The same terms in the same order: equal, not just close.
@@ -1359,11 +1525,82 @@ mod tests {
                 taps: &taps,
                 groups: &groups,
             };
-            target_lines_portable(&job, &mut da);
+            run_kernel_portable(Kernel::Lines(&job, &mut da));
             let mut db: Vec<&mut [f32]> = b.chunks_mut(sl.pitch).collect();
             target_lines(&job, &mut db);
             assert_eq!(a, b, "s = {s}");
         }
+    }
+
+    #[test]
+    fn the_scales_kernel_gives_the_targets_of_each_scale() {
+        // 77 ranks: two full blocks of 32 (AVX2), four of 16 (portable) and a remainder.
+        for axis in [Axis::Columns, Axis::Rows] {
+            let img = striped(90, 77, 500);
+            let sl = SortedLines::new(img.plane(0), 90, 77, axis);
+            let nr = sl.lines.len;
+            let scales = [0.5, 1.0, 2.0, 3.5, 8.0, 30.0];
+            let kernels: Vec<Vec<f32>> = scales.iter().map(|&s| gaussian_weights(s)).collect();
+            let mut bufs: Vec<Vec<f32>> = Vec::new();
+            for g in &kernels {
+                let mut buf = vec![0.0; sl.buffer_len()];
+                sl.targets(g, &mut buf);
+                bufs.push(buf);
+            }
+            let mut sc = ScanScratch::default();
+            sc.slot.resize(nr, Lanes::default());
+            for l in 0..sl.lines.count {
+                sl.multi_targets(l, &kernels, &mut sc);
+                for (s, buf) in bufs.iter().enumerate() {
+                    for r in 0..nr {
+                        assert_eq!(
+                            sc.slot[r].0[s].to_bits(),
+                            buf[l * sl.pitch + r].to_bits(),
+                            "{axis} line {l} rank {r} s = {}",
+                            scales[s]
+                        );
+                    }
+                }
+                // The portable build gives the same bits as the dispatched one.
+                let job = ScalesJob {
+                    sorted: &sl.sorted,
+                    pitch: sl.pitch,
+                    nr,
+                    l,
+                    kernels: &kernels,
+                    taps: &sc.taps,
+                };
+                let mut slot = vec![Lanes::default(); nr];
+                let mut pairs = Vec::new();
+                run_kernel_portable(Kernel::Scales(&job, &mut pairs, &mut slot));
+                let mut again = vec![Lanes::default(); nr];
+                run_kernel(Kernel::Scales(&job, &mut pairs, &mut again));
+                assert_eq!(slot, again, "{axis} line {l}");
+            }
+        }
+    }
+
+    #[test]
+    fn scans_of_many_scales_take_several_groups() {
+        // 41 scales: three groups of the fused scan; each TV is that of the rendered image.
+        let img = striped(50, 30, 400);
+        let cfg = MireConfig {
+            scale: Scale::Auto {
+                s_max: 10.0,
+                s_step: 0.25,
+            },
+            margin: 0.0,
+            ..MireConfig::default()
+        };
+        let r = mire(&img, &cfg).unwrap();
+        assert_eq!(r.tv_by_s.len(), 41);
+        for &(s, tv) in &r.tv_by_s {
+            let one = mire_at(&img, Axis::Columns, s).unwrap();
+            assert_eq!(tv_line(&one, Axis::Columns), tv, "s = {s}");
+        }
+        let best = r.tv_by_s.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        assert_eq!(r.tv_after, best);
+        assert!(r.tv_after < r.tv_before);
     }
 
     #[test]

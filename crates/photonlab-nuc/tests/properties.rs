@@ -118,9 +118,14 @@ fn results_do_not_depend_on_the_thread_count() {
             .unwrap();
         pool.install(|| {
             let m = mire(&im, &MireConfig::default()).unwrap();
+            let rows = MireConfig {
+                axis: Axis::Rows,
+                ..MireConfig::default()
+            };
+            let r = mire(&im, &rows).unwrap();
             let a = admire(&im, &AdmireConfig::default()).unwrap();
             let d = dct_denoise(&im, &DctConfig::new(5.0)).unwrap();
-            (m.image, m.tv_by_s, a.image, a.sigma, d)
+            (m.image, m.tv_by_s, r.tv_by_s, a.image, a.sigma, d)
         })
     };
     assert_eq!(run(1), run(2));
