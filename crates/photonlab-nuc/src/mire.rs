@@ -205,6 +205,17 @@ pub(crate) fn mirror(i: isize, n: usize) -> usize {
 /// [`tv_line_plane`], which the fused scan reproduces).
 const TV_RUN: usize = 8;
 
+/// The mirrored neighbours `(l + k, l − k)`, k = 1..=n, of line l among `nl` lines: the taps of
+/// a half kernel of n + 1 weights.
+fn neighbour_pairs(l: usize, n: usize, nl: usize) -> impl Iterator<Item = (usize, usize)> {
+    (1..=n).map(move |k| {
+        (
+            mirror(l as isize + k as isize, nl),
+            mirror(l as isize - k as isize, nl),
+        )
+    })
+}
+
 /// TV-line of one plane: Σ |I(i, j+1) − I(i, j)| across the lines of `axis` (thesis §4.3);
 /// for [`Axis::Rows`] the differences are between consecutive rows.
 ///
@@ -557,14 +568,7 @@ impl SortedLines {
     fn target_lines(&self, l0: usize, g: &[f32], dsts: &mut [&mut [f32]]) {
         let nl = self.lines.count;
         let taps: Vec<(usize, usize)> = (l0..l0 + dsts.len())
-            .flat_map(|l| {
-                (1..g.len()).map(move |k| {
-                    (
-                        mirror(l as isize + k as isize, nl),
-                        mirror(l as isize - k as isize, nl),
-                    )
-                })
-            })
+            .flat_map(|l| neighbour_pairs(l, g.len() - 1, nl))
             .collect();
         let groups: Vec<&[(u32, u32)]> = (l0..l0 + dsts.len())
             .map(|l| &self.groups[self.group_start[l]..self.group_start[l + 1]])
@@ -729,12 +733,7 @@ impl SortedLines {
         let nl = self.lines.count;
         let n = kernels.iter().map(|g| g.len() - 1).max().unwrap_or(0);
         sc.taps.clear();
-        sc.taps.extend((1..=n).map(|k| {
-            (
-                mirror(l as isize + k as isize, nl),
-                mirror(l as isize - k as isize, nl),
-            )
-        }));
+        sc.taps.extend(neighbour_pairs(l, n, nl));
         let job = ScalesJob {
             sorted: &self.sorted,
             pitch: self.pitch,
@@ -1006,11 +1005,12 @@ fn transpose_tile<const B: usize>(tile: &[[f32; B]; GROUP], out: &mut [Lanes]) {
 /// [`transpose_tile`] in 8x8 blocks of AVX2 shuffles (data movement only: the same bits).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn transpose_tile_avx2(tile: &[[f32; 32]; GROUP], out: &mut [Lanes]) {
+fn transpose_tile_avx2<const B: usize>(tile: &[[f32; B]; GROUP], out: &mut [Lanes]) {
     use std::arch::x86_64::{
         __m256, _mm256_permute2f128_ps, _mm256_shuffle_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps,
     };
-    for c in 0..4 {
+    const { assert!(B.is_multiple_of(8)) };
+    for c in 0..B / 8 {
         for h in 0..GROUP / 8 {
             let row =
                 |i: usize| -> __m256 { bytemuck::cast(tile[h * 8 + i].as_chunks::<8>().0[c]) };
@@ -1432,7 +1432,16 @@ mod tests {
     fn fused_tv_equals_the_tv_of_the_rendered_image() {
         // Line counts around the runs of 8 differences and the tasks of 32 (full, a remainder,
         // a single run), both axes.
-        for (w, h) in [(130, 40), (129, 33), (65, 17), (200, 70), (3, 5)] {
+        for (w, h) in [
+            (130, 40),
+            (129, 33),
+            (65, 17),
+            (200, 70),
+            (3, 5),
+            (2, 2),
+            (9, 2),
+            (2, 9),
+        ] {
             let img = striped(w, h, 300);
             for axis in [Axis::Columns, Axis::Rows] {
                 let plane = img.plane(0);
@@ -1501,14 +1510,7 @@ mod tests {
             let n = g.len() - 1;
             let count = 90;
             let taps: Vec<(usize, usize)> = (0..count)
-                .flat_map(|l| {
-                    (1..=n).map(move |k| {
-                        (
-                            mirror(l as isize + k as isize, count),
-                            mirror(l as isize - k as isize, count),
-                        )
-                    })
-                })
+                .flat_map(|l| neighbour_pairs(l, n, count))
                 .collect();
             let groups: Vec<&[(u32, u32)]> = (0..count)
                 .map(|l| &sl.groups[sl.group_start[l]..sl.group_start[l + 1]])
@@ -1626,6 +1628,43 @@ mod tests {
             Image::grey(3, 70_000, (0..210_000).map(|i| (i % 4099) as f32).collect()).unwrap();
         let r = mire_at(&long, Axis::Columns, 1.0).unwrap();
         assert_eq!(r, reference_image(&long, 1.0));
+        // The fused scan on u32 ranks: each TV is that of the rendered image.
+        let cfg = MireConfig {
+            scale: Scale::Auto {
+                s_max: 1.0,
+                s_step: 0.5,
+            },
+            ..MireConfig::default()
+        };
+        let scan = mire(&long, &cfg).unwrap();
+        for &(s, tv) in &scan.tv_by_s[1..] {
+            assert_eq!(
+                tv_line(&mire_at(&long, Axis::Columns, s).unwrap(), Axis::Columns),
+                tv
+            );
+        }
+    }
+
+    #[test]
+    fn the_scan_of_a_colour_image_adds_its_planes() {
+        let grey = striped(41, 23, 250);
+        let planes = (0..3)
+            .map(|c| {
+                grey.plane(0)
+                    .iter()
+                    .map(|&v| v * (1.0 + 0.1 * c as f32))
+                    .collect()
+            })
+            .collect();
+        let img = Image::new(41, 23, planes).unwrap();
+        let r = mire(&img, &MireConfig::default()).unwrap();
+        assert_eq!(tv_line(&r.image, Axis::Columns), r.tv_after);
+        for &(s, tv) in &r.tv_by_s {
+            assert_eq!(
+                tv_line(&mire_at(&img, Axis::Columns, s).unwrap(), Axis::Columns),
+                tv
+            );
+        }
     }
 
     fn reference_image(image: &Image, s: f64) -> Image {
