@@ -2,7 +2,7 @@
 //! rows processed in parallel (rayon). Transforms run in `f64`: the inverse filters of the
 //! flutter shutter amplify rounding errors by 1/min|α̂|, and f32 would show.
 //!
-//! Convention: `forward` gives X[k] = Σ_x x[x] e^{−2iπkx/N} for k = 0..=N/2 (frequency
+//! Convention: `forward` gives `X[k] = Σ_x x[x] e^{−2iπkx/N}` for k = 0..=N/2 (frequency
 //! ξ_k = 2πk/N in radians per pixel); `inverse` includes the 1/N normalisation, so
 //! `inverse(forward(x)) = x`.
 

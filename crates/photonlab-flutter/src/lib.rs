@@ -4,7 +4,7 @@
 //! of the flutter shutter": codes ([`code`]), their Fourier transform and invertibility
 //! ([`spectrum`], III.18), the SNR of the deconvolved image for numerical and analog
 //! shutters ([`snr`], Thm III.1.3, IV.1.2), the best snapshot ([`snapshot`], Thm V.1.2),
-//! the discretisation of a continuous design ([`discretize`], Thm III.2.1) and the
+//! the discretisation of a continuous design ([`discretize`](mod@discretize), Thm III.2.1) and the
 //! motion-invariant camera ([`mip`], Thm V.2.1), optimal codes for a velocity density
 //! ([`density`], [`design`](mod@design), ch. VII; hardware-feasible ones in [`constrained`]) and the
 //! reverse engineering of a code into its density ([`reverse`], Algorithm 1).

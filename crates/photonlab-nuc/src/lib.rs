@@ -5,11 +5,11 @@
 //! nonlinear, drifting transfer function, `o(i,j) = φ_j(u(i,j) + η(i,j))` (Part II, I.1), which
 //! shows as stripes. This crate corrects them from one frame:
 //!
-//! - [`mire`]: the midway infrared equalisation (§4.3): every column's histogram is specified
+//! - [`mire`](mod@mire): the midway infrared equalisation (§4.3): every column's histogram is specified
 //!   onto the Gaussian-weighted midway of its neighbours' histograms, with the scale chosen
 //!   automatically by minimising the line total variation. No parameter, no model of φ_j, no
 //!   ghosts; `s = 0` is the identity, so a clean image is left unchanged.
-//! - [`admire`]: the locally adaptive variant (§5.1, one scale per sliding 8x8 patch) followed
+//! - [`admire`](mod@admire): the locally adaptive variant (§5.1, one scale per sliding 8x8 patch) followed
 //!   by the anisotropic sliding-DCT denoiser (§5.2) of [`dct`].
 //! - [`baseline`]: the TV-line correction (§6.1, MegaWave `resthline`) and constant-statistics
 //!   column equalisation, for comparison.

@@ -220,8 +220,8 @@ fn neighbour_pairs(l: usize, n: usize, nl: usize) -> impl Iterator<Item = (usize
 /// for [`Axis::Rows`] the differences are between consecutive rows.
 ///
 /// The order of the sum is fixed, whatever the thread count, and shared with the fused scan
-/// of MIRE (so both give the same bits): the line differences are taken in runs of
-/// [`TV_RUN`] consecutive ones; at each position along the lines a run is summed in f32, in
+/// of MIRE (so both give the same bits): the line differences are taken in runs of 8
+/// consecutive ones; at each position along the lines a run is summed in f32, in
 /// line order; the run's total is the f64 sum of these over the positions, in order; TV-line
 /// is the f64 sum of the runs' totals, in order. A run of 8 f32 terms keeps f32 precision;
 /// the long sums are in f64.
