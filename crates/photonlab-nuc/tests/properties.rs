@@ -84,7 +84,11 @@ proptest! {
 
     #[test]
     fn admire_rows_is_the_transposed_columns_result(im in small_image()) {
-        let c = AdmireConfig { sigma: Some(1.0), ..AdmireConfig::default() };
+        // The two orientations round differently (1e-6), which flips a hard-threshold decision
+        // when a DCT coefficient sits exactly on T: with σ = 1, T = 3 is a coefficient that
+        // small integer images do produce (a 2x2 patch [[3.5, 3.5], [0.5, 0.5]] has one of
+        // exactly 3; proptest found it, see properties.proptest-regressions). T = 3.111 is not.
+        let c = AdmireConfig { sigma: Some(1.037), ..AdmireConfig::default() };
         let cols = admire(&im, &c).unwrap();
         let rows = admire(&im.transpose(), &AdmireConfig { axis: Axis::Rows, ..c }).unwrap();
         for (a, b) in rows.image.plane(0).iter().zip(cols.image.transpose().plane(0)) {
