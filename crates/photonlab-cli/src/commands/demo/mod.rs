@@ -253,19 +253,23 @@ fn print_text(s: &Summary, dir: &Path, assets: &Path, secs: f64) {
         if s.quick { " --quick" } else { "" },
         assets.display()
     );
-    let best = s
+    let gains: Vec<(f64, &str)> = s
         .codes
         .iter()
         .filter_map(|c| c.gain_numerical.map(|g| (g, c.code)))
-        .fold(
-            (f64::NEG_INFINITY, ""),
-            |m, x| if x.0 > m.0 { x } else { m },
-        );
+        .collect();
+    let best = gains.iter().map(|g| g.0).fold(f64::NEG_INFINITY, f64::max);
+    // Every code that prints as the best (snapshot and sinc tie at 0.9950).
+    let leaders: Vec<&str> = gains
+        .iter()
+        .filter(|g| best - g.0 < 5e-5)
+        .map(|g| g.1)
+        .collect();
     println!(
         "  1. codes: {} built-in codes at v = 1, dt = 1; best numerical gain {:.4} ({}); best snapshot blur {:.4} px",
         s.codes.len(),
-        best.0,
-        best.1,
+        best,
+        leaders.join(", "),
         s.best_snapshot.best_blur
     );
     for r in &s.simulations {
