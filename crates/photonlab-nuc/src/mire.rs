@@ -379,6 +379,23 @@ enum Ranks {
     Long(Vec<u32>),
 }
 
+impl Ranks {
+    /// The table resized to `n` ranks, `u16` if `short` (lines of at most 65536 samples) and
+    /// `u32` otherwise; the buffer is kept when the width does not change.
+    fn sized(&mut self, n: usize, short: bool) -> &mut Self {
+        match (&*self, short) {
+            (Ranks::Short(_), true) | (Ranks::Long(_), false) => {}
+            (_, true) => *self = Ranks::Short(Vec::new()),
+            (_, false) => *self = Ranks::Long(Vec::new()),
+        }
+        match self {
+            Ranks::Short(r) => r.resize(n, 0),
+            Ranks::Long(r) => r.resize(n, 0),
+        }
+        self
+    }
+}
+
 /// Reusable per-task buffers of the sort.
 #[derive(Default)]
 struct SortScratch {
@@ -526,24 +543,9 @@ impl SortedLines {
         self.height = height;
         self.pitch = lines.len.next_multiple_of(16) + 16;
         self.sorted.resize(lines.count * self.pitch, 0.0);
-        let per_task = if lines.len <= 1 << 16 {
-            if !matches!(self.ranks, Ranks::Short(_)) {
-                self.ranks = Ranks::Short(Vec::new());
-            }
-            let Ranks::Short(r) = &mut self.ranks else {
-                unreachable!()
-            };
-            r.resize(n, 0);
-            sort_lines(plane, lines, self.pitch, &mut self.sorted, r)
-        } else {
-            if !matches!(self.ranks, Ranks::Long(_)) {
-                self.ranks = Ranks::Long(Vec::new());
-            }
-            let Ranks::Long(r) = &mut self.ranks else {
-                unreachable!()
-            };
-            r.resize(n, 0);
-            sort_lines(plane, lines, self.pitch, &mut self.sorted, r)
+        let per_task = match self.ranks.sized(n, lines.len <= 1 << 16) {
+            Ranks::Short(r) => sort_lines(plane, lines, self.pitch, &mut self.sorted, r),
+            Ranks::Long(r) => sort_lines(plane, lines, self.pitch, &mut self.sorted, r),
         };
         self.groups.clear();
         self.group_start.clear();
