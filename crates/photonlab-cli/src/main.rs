@@ -3,16 +3,20 @@
 //! results as tables for people or JSON (`--json`) for programs.
 //!
 //! Exit codes: 0 success, 2 usage or input error (bad flag, bad file, a request the theory
-//! says is undefined), 1 any other failure (I/O).
+//! says is undefined), 1 any other failure (I/O), 130 interrupted. Every error is one line on
+//! standard error.
 
-mod args;
+mod cli;
 mod commands;
+mod common;
+mod demo;
 mod error;
+mod figures;
 mod output;
-mod plot;
+mod print;
 mod progress;
 
-use clap::Parser;
+use clap::FromArgMatches;
 use std::process::ExitCode;
 
 /// `photonlab … | head` closes the pipe early: stop quietly, as Unix tools do, instead of
@@ -33,24 +37,49 @@ fn quiet_on_broken_pipe() {
     }));
 }
 
+/// Prints one error line and returns the exit code.
+fn fail(message: &str, code: u8) -> ExitCode {
+    // One line, always: a library message never spans lines on the terminal.
+    let line: Vec<&str> = message.split_whitespace().collect();
+    eprintln!("photonlab: error: {}", line.join(" "));
+    ExitCode::from(code)
+}
+
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
-    let cli = args::Cli::parse();
+    let matches = match cli::command().try_get_matches() {
+        Ok(m) => m,
+        Err(e) => return parse_failure(&e),
+    };
+    let cli = match cli::Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => return parse_failure(&e),
+    };
     if let Some(n) = cli.threads {
         // A global pool size; results never depend on it (seeds are per chunk, not per thread).
         if let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()
         {
-            eprintln!("photonlab: error: cannot set {n} threads: {e}");
-            return ExitCode::from(2);
+            return fail(&format!("cannot start --threads {n}: {e}"), 1);
         }
     }
+    output::install_signal_handler();
     match commands::run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("photonlab: error: {e}");
-            ExitCode::from(e.exit_code())
+        Err(e) => fail(&e.to_string(), e.exit_code()),
+    }
+}
+
+/// Help and version go to standard output (exit 0); a usage error becomes one line naming
+/// what is wrong and where the help is (exit 2).
+fn parse_failure(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            let _ = e.print();
+            ExitCode::SUCCESS
         }
+        _ => fail(&cli::one_line(e), 2),
     }
 }

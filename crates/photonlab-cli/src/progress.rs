@@ -23,3 +23,18 @@ pub fn spinner(message: &'static str) -> ProgressBar {
     bar.set_message(message);
     bar
 }
+
+/// A spinner for work of unknown length (hidden when `hide`, e.g. with `--json`), ticking on
+/// its own thread so that a long library call still shows life.
+pub fn spinner_unless(hide: bool, message: &'static str) -> ProgressBar {
+    if hide {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new_spinner();
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+        bar.set_style(style);
+    }
+    bar.set_message(message);
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}

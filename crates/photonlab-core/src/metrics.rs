@@ -23,7 +23,8 @@ fn check_pair(a: &Image, b: &Image, border: usize) -> Result<()> {
             ),
         ));
     }
-    if 2 * border >= a.width() || 2 * border >= a.height() {
+    let twice = border.saturating_mul(2);
+    if twice >= a.width() || twice >= a.height() {
         return Err(CoreError::param(
             "border",
             format!(
@@ -117,6 +118,16 @@ pub struct Metrics {
 
 /// Computes [`Metrics`] on the interior with the given peak.
 pub fn compare(reference: &Image, estimate: &Image, border: usize, peak: f64) -> Result<Metrics> {
+    if !(peak.is_finite() && peak > 0.0) {
+        return Err(CoreError::param(
+            "peak",
+            format!("{peak}: the PSNR peak must be a positive number (255 for 8-bit data)"),
+        ));
+    }
+    // A NaN or an infinity would make every metric NaN: refuse it, naming the pixel.
+    check_pair(reference, estimate, border)?;
+    reference.check_finite()?;
+    estimate.check_finite()?;
     let rmse = rmse(reference, estimate, border)?;
     let rmse_ci = rmse_ci(reference, estimate, border)?;
     Ok(Metrics {
@@ -149,6 +160,20 @@ mod tests {
         assert!(rmse(&a, &c, 0).unwrap() > 100.0);
         assert!(rmse(&a, &c, 3).is_err());
         assert!(rmse(&a, &img(5, 5, |_, _| 0.0), 0).is_err());
+    }
+
+    #[test]
+    fn compare_refuses_bad_peaks_non_finite_samples_and_huge_borders() {
+        let a = img(6, 5, |x, y| (x + y) as f32);
+        for peak in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(compare(&a, &a, 0, peak).is_err(), "{peak}");
+        }
+        let mut b = a.clone();
+        b.plane_mut(0)[7] = f32::NAN;
+        let e = compare(&a, &b, 0, 255.0).unwrap_err();
+        assert!(e.to_string().contains("x=1, y=1"), "{e}");
+        assert!(compare(&a, &a, usize::MAX, 255.0).is_err());
+        assert_eq!(compare(&a, &a, 0, 255.0).unwrap().rmse, 0.0);
     }
 
     #[test]

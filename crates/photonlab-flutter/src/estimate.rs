@@ -139,6 +139,21 @@ pub fn estimate_velocity(
             format!("{w} pixels along the blur: at least 32 are needed"),
         ));
     }
+    // A blur longer than the line leaves nothing of the line to read the code from, and the
+    // score of such candidates is numerical noise: the search stops at a blur of w pixels.
+    let longest = code.len() as f64 * opts.v_max * code.dt();
+    if longest > w as f64 {
+        return Err(FlutterError::param(
+            "range",
+            format!(
+                "{}:{}: the largest candidate blurs over L vmax dt = {longest:.3e} pixels, more \
+                 than the {w} pixels of a line; use vmax <= {:.4}",
+                opts.v_min,
+                opts.v_max,
+                w as f64 / (code.len() as f64 * code.dt())
+            ),
+        ));
+    }
     let grey = acquired.to_grey();
     let fft = Fft1d::new(w)?;
     let bins = fft.bins();

@@ -17,6 +17,7 @@
 
 pub mod code;
 pub mod constrained;
+pub mod deblur;
 pub mod deconvolve;
 pub mod density;
 pub mod design;
@@ -32,6 +33,7 @@ pub mod spectrum;
 
 pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
 pub use constrained::{ConstrainedDesign, ExpectedNoiseModel};
+pub use deblur::{deblur, DeblurConfig, Deblurred};
 pub use density::{DensityKind, VelocityDensity};
 pub use design::{
     best_snapshot_on_average, design, evaluate, numerical_code, Constraint, Design, DesignConfig,

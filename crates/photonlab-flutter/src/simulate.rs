@@ -121,9 +121,8 @@ impl SimulationConfig {
         if self.kind == ShutterKind::Analog {
             check_analog(&self.code)?;
         }
-        if self.filter == Filter::Inverse {
-            check_invertible(&self.code, self.velocity)?;
-        }
+        // Cheap size checks before the invertibility scan, whose cost grows with L.
+        // |v|Δt < 2 and L ≤ MAX_CODE_LENGTH bound the blur support, so this cannot overflow.
         let min = min_margin(&self.code, self.velocity);
         let margin = self.margin.unwrap_or(min);
         if margin < min {
@@ -137,20 +136,54 @@ impl SimulationConfig {
             Direction::Columns => height,
         };
         let interior = self.interior.unwrap_or(margin);
-        if along < 2 * (margin + interior) + 8 {
+        let needed = margin
+            .checked_add(interior)
+            .and_then(|m| m.checked_mul(2))
+            .and_then(|m| m.checked_add(8));
+        if needed.is_none_or(|n| along < n) {
             return Err(FlutterError::param(
                 "input",
                 format!(
                     "the image is {along} pixels along the blur, but the blur support needs a \
                      margin of {margin} pixels on each side, {interior} more for the measured \
                      interior, plus at least 8 to restore; use a larger image, a lower velocity, \
-                     a shorter code or a smaller --interior"
+                     a shorter code or a smaller interior margin"
                 ),
             ));
         }
+        if self.filter == Filter::Inverse {
+            check_invertible(&self.code, self.velocity)?;
+        }
         Ok((margin, interior))
     }
+
+    /// Refuses a photon scale whose counts leave the range the simulator represents exactly:
+    /// the brightest pixel of `u` (`max_value`), with the shutter open for the whole code
+    /// (L Δt), must collect at most [`MAX_EXPECTED_PHOTONS`] photons on average.
+    pub fn check_photon_scale(&self, max_value: f64) -> Result<()> {
+        let open = self.code.len() as f64 * self.code.dt();
+        let count = photons_per_unit(self.snr) * max_value.max(0.0) * open;
+        if count.is_finite() && count <= MAX_EXPECTED_PHOTONS {
+            return Ok(());
+        }
+        let k_max = (100.0 * MAX_EXPECTED_PHOTONS / (max_value.max(1e-300) * open)).sqrt();
+        Err(FlutterError::param(
+            "snr",
+            format!(
+                "{}: the brightest pixel ({max_value}) would collect {count:.3e} photons, above \
+                 the {MAX_EXPECTED_PHOTONS:e} the simulator represents exactly (f32 images keep \
+                 the photon noise resolved up to there); use snr <= {:.0}",
+                self.snr,
+                k_max.floor()
+            ),
+        ))
+    }
 }
+
+/// The largest mean photon count of one pixel over the whole exposure that the simulator
+/// accepts: the acquired image is stored as `f32`, whose rounding (2⁻²⁴ relative) stays below
+/// 6% of the Poisson standard deviation up to there; rand_distr's exact sampler reaches 1.8e19.
+pub const MAX_EXPECTED_PHOTONS: f64 = 1e12;
 
 /// The photon scale λ² = K²/100 of `--snr K`.
 pub fn photons_per_unit(snr: f64) -> f64 {
@@ -314,6 +347,7 @@ fn crop_columns(plane: &[f32], width: usize, margin: usize) -> Vec<f32> {
 pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
     u.check_finite()?;
     let (margin, interior) = cfg.validate(u.width(), u.height())?;
+    cfg.check_photon_scale(f64::from(u.min_max().1))?;
     // Work along rows; a column blur is a row blur of the transposed image.
     let rows_image = match cfg.direction {
         Direction::Rows => u.clone(),

@@ -1,13 +1,75 @@
 //! `photonlab code list|show`: the built-in codes; one code's coefficients, norms and spectrum.
 
-use crate::args::{CodeAction, CodeArgs, CodeShowArgs};
-use crate::error::{CliError, CliResult};
-use crate::output::{print_json, print_table};
-use crate::plot::{write_file_atomic, write_plot, Panel, Series};
+use crate::common::{code_input, DURATION, VELOCITY};
+use crate::error::CliResult;
+use crate::figures::{code_panels, write_plot};
+use crate::output::{Kind, OutFile, Outputs};
+use crate::print::{print_json, print_table, spectrum_csv};
+use clap::Subcommand;
 use photonlab_flutter::spectrum::{abs_spectrum, invertibility};
-use photonlab_flutter::{resolve_code, BuiltinCode, Code};
+use photonlab_flutter::{resolve_code, BuiltinCode};
 use serde::Serialize;
-use std::path::Path;
+use std::path::PathBuf;
+
+/// `photonlab code`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  photonlab code list
+  photonlab code show agrawal --plot agrawal.png --spectrum agrawal.csv
+  photonlab code show 1,0,1,1,0,1 --dt 0.5 --velocity 2 --json")]
+pub struct CodeArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub action: CodeAction,
+}
+
+/// `photonlab code list|show`.
+#[derive(Debug, Subcommand)]
+pub enum CodeAction {
+    /// List the built-in codes (name, length, description).
+    #[command(after_help = "Examples:
+  photonlab code list
+  photonlab code list --json")]
+    List {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Show a code: coefficients, norms and |alpha_hat(v xi)| on [-pi, pi].
+    Show(CodeShowArgs),
+}
+
+/// `photonlab code show`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  photonlab code show sinc --plot sinc.svg
+  photonlab code show my_code.txt --dt 0.5 --spectrum spectrum.csv
+  photonlab code show 1,0,1,1 --json")]
+pub struct CodeShowArgs {
+    /// A built-in name (see `code list`), a text file of numbers, or an inline list `1,0,1,1`
+    /// (at most 4096 slots).
+    #[arg(value_name = "NAME|FILE|LIST", allow_hyphen_values = true)]
+    pub code: String,
+    /// Slot length dt, in (0, 1e6] time units.
+    #[arg(long, default_value_t = 1.0, value_parser = DURATION)]
+    pub dt: f64,
+    /// Velocity v at which the spectrum |alpha_hat(v xi)| is shown, pixels per time unit,
+    /// 0 < |v| <= 1e6.
+    #[arg(long, default_value_t = 1.0, value_parser = VELOCITY)]
+    pub velocity: f64,
+    /// Write a plot of the code and of its spectrum (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// Write the spectrum as CSV (columns xi,abs_ft).
+    #[arg(long, value_name = "FILE")]
+    pub spectrum: Option<PathBuf>,
+    /// Number of spectrum samples on [-pi, pi], 2 to 1000000.
+    #[arg(long, default_value_t = 513, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
+    pub points: u32,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Runs `photonlab code`.
 pub fn run(args: CodeArgs) -> CliResult {
@@ -70,50 +132,6 @@ fn print_left_table(header: &[&str], rows: &[Vec<String>]) {
     }
 }
 
-/// Writes `(xi, abs_ft)` rows as CSV.
-pub fn write_spectrum_csv(path: &Path, spectrum: &[(f64, f64)]) -> CliResult {
-    let mut text = String::with_capacity(32 * spectrum.len() + 16);
-    text.push_str("xi,abs_ft\n");
-    for (xi, m) in spectrum {
-        text.push_str(&format!("{xi:.12e},{m:.12e}\n"));
-    }
-    write_file_atomic(path, text.as_bytes())
-}
-
-/// The two panels of a code's plot: its gain over time (steps and stems) and
-/// `|alpha_hat(v xi)|` on the band (`spectrum` from [`abs_spectrum`]). Shared with the demo.
-pub fn code_panels(name: &str, code: &Code, velocity: f64, spectrum: &[(f64, f64)]) -> Vec<Panel> {
-    let coeffs: Vec<(f64, f64)> = code
-        .coeffs()
-        .iter()
-        .enumerate()
-        .map(|(k, &c)| (k as f64 * code.dt(), c))
-        .collect();
-    let code_panel = Panel::new(
-        format!("code {name} (L = {}, dt = {})", code.len(), code.dt()),
-        "t (time units)",
-        "gain alpha(t)",
-    )
-    .with(Series::steps("alpha(t)", coeffs.clone()))
-    .with(Series::stems(
-        "alpha_k",
-        coeffs
-            .iter()
-            .map(|&(t, c)| (t + 0.5 * code.dt(), c))
-            .collect(),
-    ));
-    let ft_panel = Panel::new(
-        format!("|alpha_hat(v xi)| at v = {velocity}"),
-        "xi",
-        "|alpha_hat(v xi)|",
-    )
-    .with(Series::line("", spectrum.to_vec()))
-    // From 0: how far |α̂| stays from zero is what invertibility and the SNR depend on, and
-    // an autoscaled axis makes a flat spectrum (sinc) look like noise.
-    .with_zero();
-    vec![code_panel, ft_panel]
-}
-
 #[derive(Serialize)]
 struct SpectrumPoint {
     xi: f64,
@@ -135,26 +153,35 @@ struct ShowJson<'a> {
 }
 
 fn show(a: CodeShowArgs) -> CliResult {
-    if a.points < 2 || a.points > 1_000_000 {
-        return Err(CliError::usage(format!(
-            "--points {} is out of range: use 2..=1000000 samples",
-            a.points
-        )));
-    }
+    let mut outputs = Outputs::new();
+    code_input(&mut outputs, &a.code);
+    let spectrum_out: Option<OutFile> = a
+        .spectrum
+        .as_ref()
+        .map(|p| outputs.file("--spectrum", p, Kind::Text))
+        .transpose()?;
+    let plot_out: Option<OutFile> = a
+        .plot
+        .as_ref()
+        .map(|p| outputs.file("--plot", p, Kind::Plot))
+        .transpose()?;
     let named = resolve_code(&a.code, a.dt)?;
     let code = &named.code;
     let inv = invertibility(code, a.velocity)?;
-    let spectrum = abs_spectrum(code, a.velocity, a.points)?;
-    if let Some(p) = &a.spectrum {
-        write_spectrum_csv(p, &spectrum)?;
+    let spectrum = abs_spectrum(code, a.velocity, a.points as usize)?;
+    if let Some(f) = spectrum_out {
+        outputs.write(f, spectrum_csv(&spectrum).as_bytes())?;
     }
-    if let Some(p) = &a.plot {
+    if let (Some(f), Some(p)) = (plot_out, &a.plot) {
         write_plot(
+            &outputs,
+            f,
             p,
             &code_panels(&named.name, code, a.velocity, &spectrum),
             (900, 380),
         )?;
     }
+    outputs.commit()?;
     if a.json {
         return print_json(&ShowJson {
             code: &named.name,

@@ -2,9 +2,10 @@
 //! anisotropic for stripe residues (thesis Part II §5.2). Flags live here, referenced from
 //! `args.rs`.
 
-use crate::commands::nuc::{load_input, write_outputs, IoArgs};
+use crate::commands::nuc::IoArgs;
+use crate::common::closed;
 use crate::error::CliResult;
-use crate::output::print_json;
+use crate::print::print_json;
 use clap::{Args, Subcommand};
 use photonlab_nuc::{dct_denoise, estimate_sigma, Axis, DctConfig};
 
@@ -13,7 +14,7 @@ use photonlab_nuc::{dct_denoise, estimate_sigma, Axis, DctConfig};
 #[command(after_help = "Examples:
   photonlab denoise dct --sigma 20 --input noisy.png --out denoised.png
   photonlab denoise dct --sigma 6 --patch 16 --input noisy.tiff --out denoised.tiff --json
-  photonlab denoise dct --anisotropic 2 --axis columns --input mire.png --out clean.png   (sigma estimated)")]
+  photonlab denoise dct --anisotropic 2 --axis columns --input nu.png --out clean.png")]
 pub struct DenoiseArgs {
     /// The denoiser.
     #[command(subcommand)]
@@ -24,21 +25,29 @@ pub struct DenoiseArgs {
 #[derive(Debug, Subcommand)]
 pub enum DenoiseAction {
     /// Sliding-patch DCT hard thresholding at 3σ (colour through the orthonormal 3-point transform).
+    #[command(after_help = "Examples:
+  photonlab denoise dct --sigma 20 --input noisy.png --out denoised.png
+  photonlab denoise dct --sigma 6 --patch 16 --input noisy.tiff --out denoised.tiff --json
+  photonlab denoise dct --anisotropic 2 --axis columns --input nu.png --out clean.png
+
+Without --sigma the noise level is estimated from the image.")]
     Dct(DctArgs),
 }
 
 /// `photonlab denoise dct`.
 #[derive(Debug, Args)]
 pub struct DctArgs {
-    /// Noise standard deviation in the data's units (default: estimated, median |HH| / 0.6745).
-    #[arg(long)]
+    /// Noise standard deviation in the data's units, in [0, 1e9] (default: estimated, median
+    /// |HH| / 0.6745).
+    #[arg(long, value_parser = closed(0.0, 1e9))]
     pub sigma: Option<f64>,
-    /// Patch side.
-    #[arg(long, default_value_t = 8, value_name = "8|16")]
+    /// Patch side: 8 or 16.
+    #[arg(long, default_value_t = 8, value_name = "8|16", value_parser = parse_patch)]
     pub patch: usize,
-    /// Stripe-threshold multiplier γ: coefficients varying only across --axis get γ·3σ.
-    #[arg(long, value_name = "GAMMA")]
-    pub anisotropic: Option<f32>,
+    /// Stripe-threshold multiplier γ in [0, 1000]: coefficients varying only across --axis
+    /// get γ·3σ.
+    #[arg(long, value_name = "GAMMA", value_parser = closed(0.0, 1000.0))]
+    pub anisotropic: Option<f64>,
     /// Input, output and axis flags, shared with `photonlab nuc` (the axis is the stripe
     /// direction for --anisotropic).
     #[command(flatten)]
@@ -52,8 +61,16 @@ pub fn run(a: DenoiseArgs) -> CliResult {
     }
 }
 
+fn parse_patch(s: &str) -> Result<usize, String> {
+    match s.trim() {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err("expected 8 or 16".into()),
+    }
+}
+
 fn run_dct(a: DctArgs) -> CliResult {
-    let (image, format) = load_input(&a.io.input, a.io.raw)?;
+    let (image, planned) = a.io.open()?;
     let (sigma, estimated) = match a.sigma {
         Some(s) => (s, false),
         None => (estimate_sigma(&image), true),
@@ -62,18 +79,18 @@ fn run_dct(a: DctArgs) -> CliResult {
     let cfg = DctConfig {
         sigma: sigma as f32,
         patch: a.patch,
-        anisotropy: a.anisotropic.map(|g| (axis, g)),
+        anisotropy: a.anisotropic.map(|g| (axis, g as f32)),
         ..DctConfig::new(sigma as f32)
     };
     let out = dct_denoise(&image, &cfg)?;
-    write_outputs(&out, format, &a.io)?;
+    planned.write(&out)?;
     #[derive(serde::Serialize)]
     struct Report {
         sigma: f64,
         sigma_estimated: bool,
         threshold: f64,
         patch: usize,
-        anisotropic: Option<f32>,
+        anisotropic: Option<f64>,
         axis: Option<Axis>,
         width: usize,
         height: usize,

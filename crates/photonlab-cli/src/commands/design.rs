@@ -2,9 +2,11 @@
 //! VIII §3), numerical or hardware-feasible (analog, binary), with its efficiency against the
 //! best snapshot on average.
 
+use crate::common::{closed, open_closed, SPEED};
 use crate::error::{CliError, CliResult};
-use crate::output::{print_json, print_table};
-use crate::plot::{write_file_atomic, write_plot, Panel, Series};
+use crate::figures::{write_plot, Panel, Series};
+use crate::output::{Kind, OutFile, Outputs};
+use crate::print::{print_json, print_table};
 use clap::{Args, ValueEnum};
 use photonlab_flutter::design::{efficiency_curve, fit_to_ideal, ideal_modulus, EfficiencyPoint};
 use photonlab_flutter::spectrum::abs_alpha_hat;
@@ -33,23 +35,26 @@ pub struct DesignArgs {
     /// delta (--speed) or file:PATH (a histogram).
     #[arg(long, value_name = "gaussian|uniform|trimodal|delta|file:PATH")]
     pub density: String,
-    /// Standard deviation of the Gaussian density (truncated at 4 sigma), pixels per time unit.
-    #[arg(long, allow_negative_numbers = true)]
+    /// Standard deviation of the Gaussian density (truncated at 4 sigma), in [1e-6, 1e6]
+    /// pixels per time unit.
+    #[arg(long, value_parser = SPEED)]
     pub sigma: Option<f64>,
-    /// Largest velocity of the uniform density.
-    #[arg(long, allow_negative_numbers = true)]
+    /// Largest velocity of the uniform density, in [1e-6, 1e6].
+    #[arg(long, value_parser = SPEED)]
     pub vmax: Option<f64>,
-    /// Still mass of the trimodal density, in [0, 1).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Still mass of the trimodal density, in [0, 0.999].
+    #[arg(long, value_parser = closed(0.0, 0.999))]
     pub p0: Option<f64>,
-    /// Speed of the trimodal or delta density.
-    #[arg(long, allow_negative_numbers = true)]
+    /// Speed of the trimodal or delta density, in [1e-6, 1e6].
+    #[arg(long, value_parser = SPEED)]
     pub speed: Option<f64>,
-    /// Code length L (number of slots).
-    #[arg(long, default_value_t = 52)]
-    pub length: usize,
-    /// Exposure factor c: the code spans c times the best snapshot on average.
-    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    /// Code length L (number of slots): 1 to 4096 (numerical), 1 to 1024 (analog, binary:
+    /// their iterative searches cost about L² per step).
+    #[arg(long, default_value_t = 52, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub length: u32,
+    /// Exposure factor c in (0, 1e6]: the code spans c times the best snapshot on average
+    /// (Cor VII.1.2 also needs c v_max dt* <= L).
+    #[arg(long, default_value_t = 5.0, value_parser = open_closed(0.0, 1e6))]
     pub exposure_factor: f64,
     /// Which codes the shutter can realise.
     #[arg(long, value_enum, default_value_t = ConstraintArg::Numerical)]
@@ -66,9 +71,9 @@ pub struct DesignArgs {
     /// Plot the code, |alpha_hat| against w^(1/4), and R(v) over rho(v) (.png or .svg).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
-    /// Number of velocities of the efficiency table and plot.
-    #[arg(long, default_value_t = 201)]
-    pub points: usize,
+    /// Number of velocities of the efficiency table and plot, 2 to 100000.
+    #[arg(long, default_value_t = 201, value_parser = clap::value_parser!(u32).range(2..=100_000))]
+    pub points: u32,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -165,25 +170,46 @@ struct DesignJson<'a> {
     risk: f64,
 }
 
+/// The largest code of the iterative (analog, binary) designs.
+const MAX_ITERATIVE_LENGTH: u32 = 1024;
+
 /// Runs `photonlab design`.
 pub fn run(a: DesignArgs) -> CliResult {
-    if a.points < 2 || a.points > 100_000 {
+    if a.constraint != ConstraintArg::Numerical && a.length > MAX_ITERATIVE_LENGTH {
         return Err(CliError::usage(format!(
-            "--points {} is out of range: use 2..=100000",
-            a.points
+            "invalid --length {}: --constraint {} searches iteratively at a cost of about L² \
+             per step; use --length <= {MAX_ITERATIVE_LENGTH} (or --constraint numerical)",
+            a.length,
+            Constraint::from(a.constraint).name()
         )));
     }
+    let mut outputs = Outputs::new();
+    if let Some(path) = a.density.trim().strip_prefix("file:") {
+        outputs.input("--density", Path::new(path));
+    }
+    let plan = |o: &mut Outputs, flag, p: &Option<PathBuf>, kind| -> CliResult<Option<OutFile>> {
+        p.as_ref().map(|p| o.file(flag, p, kind)).transpose()
+    };
+    let code_out = plan(&mut outputs, "--out", &a.out, Kind::Text)?;
+    let eff_out = plan(&mut outputs, "--efficiency", &a.efficiency, Kind::Text)?;
+    let plot_out = plan(&mut outputs, "--plot", &a.plot, Kind::Plot)?;
     let density = build_density(&a)?;
     let config = DesignConfig {
-        length: a.length,
+        length: a.length as usize,
         exposure_factor: a.exposure_factor,
         constraint: a.constraint.into(),
         seed: a.seed,
     };
-    let d = design(&density, &config)?;
+    let bar = crate::progress::spinner_unless(
+        a.json || a.constraint == ConstraintArg::Numerical,
+        "designing",
+    );
+    let d = design(&density, &config);
+    bar.finish_and_clear();
+    let d = d?;
     let kind = d.constraint.shutter_kind();
-    if let Some(p) = &a.out {
-        write_code(p, &a, &density, &d)?;
+    if let Some(f) = code_out {
+        outputs.write(f, code_text(&a, &density, &d).as_bytes())?;
     }
     let curve = if a.efficiency.is_some() || a.plot.is_some() {
         Some(efficiency_curve(
@@ -191,12 +217,12 @@ pub fn run(a: DesignArgs) -> CliResult {
             kind,
             &density,
             &d.snapshot,
-            a.points,
+            a.points as usize,
         )?)
     } else {
         None
     };
-    if let (Some(p), Some(c)) = (&a.efficiency, &curve) {
+    if let (Some(f), Some(c)) = (eff_out, &curve) {
         let mut text = String::from("v,efficiency,density,mass\n");
         for r in c {
             text.push_str(&format!(
@@ -204,11 +230,12 @@ pub fn run(a: DesignArgs) -> CliResult {
                 r.v, r.efficiency, r.density, r.mass
             ));
         }
-        write_file_atomic(p, text.as_bytes())?;
+        outputs.write(f, text.as_bytes())?;
     }
-    if let (Some(p), Some(c)) = (&a.plot, &curve) {
-        plot(p, &density, &d, c)?;
+    if let (Some(f), Some(p), Some(c)) = (plot_out, &a.plot, &curve) {
+        plot(&outputs, f, p, &density, &d, c)?;
     }
+    outputs.commit()?;
     if a.json {
         return print_json(&DesignJson {
             density: a.density.trim(),
@@ -227,7 +254,7 @@ pub fn run(a: DesignArgs) -> CliResult {
     Ok(())
 }
 
-fn write_code(path: &Path, a: &DesignArgs, density: &VelocityDensity, d: &Design) -> CliResult {
+fn code_text(a: &DesignArgs, density: &VelocityDensity, d: &Design) -> String {
     let mut text = format!(
         "# photonlab design: density {} ({}), constraint {}, L = {}, exposure factor {}\n\
          # dt = {} (pass --dt {} with --code), best snapshot on average dt* = {}\n\
@@ -246,7 +273,7 @@ fn write_code(path: &Path, a: &DesignArgs, density: &VelocityDensity, d: &Design
     for c in d.code.coeffs() {
         text.push_str(&format!("{c}\n"));
     }
-    write_file_atomic(path, text.as_bytes())
+    text
 }
 
 fn pct_lower(ours: f64, theirs: f64) -> String {
@@ -335,6 +362,8 @@ fn print_text(a: &DesignArgs, density: &VelocityDensity, d: &Design) {
 }
 
 fn plot(
+    outputs: &Outputs,
+    file: OutFile,
     path: &Path,
     density: &VelocityDensity,
     d: &Design,
@@ -419,5 +448,11 @@ fn plot(
                 atoms.iter().map(|r| (r.v, r.mass * scale)).collect(),
             ));
     }
-    write_plot(path, &[code_panel, ft_panel, eff_panel], (900, 360))
+    write_plot(
+        outputs,
+        file,
+        path,
+        &[code_panel, ft_panel, eff_panel],
+        (900, 360),
+    )
 }

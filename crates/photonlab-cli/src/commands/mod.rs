@@ -1,10 +1,11 @@
-//! One module per subcommand: validate the flags, call the library, print or write.
+//! One module per subcommand: its own clap flags, then validate, call the library, print or
+//! write.
 
-use crate::args::Command;
+use crate::cli::Command;
 use crate::error::CliResult;
 
 pub mod code;
-pub mod demo;
+pub mod deblur;
 pub mod denoise;
 pub mod design;
 pub mod estimate;
@@ -28,10 +29,10 @@ pub fn run(command: Command) -> CliResult {
         Command::Denoise(a) => denoise::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Metrics(a) => metrics::run(a),
-        Command::EstimateVelocity(a) => estimate::run_estimate(a),
-        Command::Deblur(a) => estimate::run_deblur(a),
+        Command::EstimateVelocity(a) => estimate::run(a),
+        Command::Deblur(a) => deblur::run(a),
         Command::Design(a) => design::run(a),
         Command::Reverse(a) => reverse::run(a),
-        Command::Demo(a) => demo::run(a),
+        Command::Demo(a) => crate::demo::run(a),
     }
 }

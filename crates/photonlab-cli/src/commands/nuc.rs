@@ -1,16 +1,19 @@
-//! `photonlab nuc mire|admire|tvline|colstats|simulate`: single-frame infrared non-uniformity
-//! correction (thesis Part II) and its simulator. The flags live here (referenced from
-//! `args.rs`) so that the subcommand's flags and their validation stay together.
+//! `photonlab nuc mire|admire|tvline|colstats|simulate|video`: single-frame infrared
+//! non-uniformity correction (thesis Part II), its simulator, and video NUC.
 
-use crate::error::{CliError, CliResult};
-use crate::output::{print_json, print_table};
+use crate::common::{closed, load_image, open_closed, MARGIN};
+use crate::error::CliResult;
+use crate::output::{Kind, OutFile, Outputs};
+use crate::print::{print_json, print_table};
 use clap::{Args, Subcommand, ValueEnum};
-use photonlab_core::io::{read_image, read_raw, write_image, RawSpec};
+use photonlab_core::io::RawSpec;
 use photonlab_core::{Image, SampleFormat};
+use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{
     admire, column_statistics, mire, simulate_nu, tv_line, tv_line_correction, AdmireConfig, Axis,
     MireConfig, Scale, SimulationConfig,
 };
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// `photonlab nuc`.
@@ -32,14 +35,31 @@ pub struct NucArgs {
 #[derive(Debug, Subcommand)]
 pub enum NucAction {
     /// MIRE (thesis §4.3): per-column midway equalisation, scale chosen by least TV-line.
+    #[command(after_help = "Examples:
+  photonlab nuc mire --input assets/infrared/flir_t420.fff --out t420_mire.png --display t420_view.png
+  photonlab nuc mire --input assets/infrared/megawave_infrared.img --axis rows --out mw.png --json
+  photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff")]
     Mire(MireArgs),
     /// ADMIRE (thesis §5): locally adaptive MIRE + anisotropic DCT denoising.
+    #[command(after_help = "Examples:
+  photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json
+  photonlab nuc admire --input nu.png --sigma 6 --out nu_admire.png --display nu_admire_view.png
+  photonlab nuc admire --input assets/infrared/flir_t420.fff --no-denoise --stride 4 --out t420_fast.tiff")]
     Admire(AdmireArgs),
     /// Baseline: TV-line correction (thesis §6.1, MegaWave resthline), one offset per column.
+    #[command(after_help = "Examples:
+  photonlab nuc tvline --input assets/infrared/flir_t420.fff --out t420_tv.png
+  photonlab nuc tvline --input assets/infrared/megawave_infrared.img --axis rows --out mw_tv.png --json")]
     Tvline(BaselineArgs),
     /// Baseline: constant-statistics equalisation of every column's mean and standard deviation.
+    #[command(after_help = "Examples:
+  photonlab nuc colstats --input assets/infrared/flir_t420.fff --out t420_cs.tiff
+  photonlab nuc colstats --input nu.png --out nu_cs.png --json")]
     Colstats(BaselineArgs),
     /// Simulates random monotone per-column nonlinearities plus noise; writes the ground truth too.
+    #[command(after_help = "Examples:
+  photonlab nuc simulate --input assets/images/camera.png --strength 1 --seed 3 --noise 6 --out nu.png
+  photonlab nuc simulate --input assets/images/moon.png --strength 0.5 --photons 20 --out moon_nu.png --truth moon_truth.png --json")]
     Simulate(SimulateArgs),
     /// Video: per-frame MIRE/ADMIRE plus a temporal midway against flicker, streamed.
     Video(crate::commands::nuc_video::VideoArgs),
@@ -90,22 +110,75 @@ pub struct IoArgs {
     pub json: bool,
 }
 
+/// The planned files of a correction.
+pub struct Planned {
+    outputs: Outputs,
+    out: OutFile,
+    display: Option<OutFile>,
+    format: SampleFormat,
+}
+
+impl IoArgs {
+    /// Declares the input, plans `--out` and `--display` (all checked before any work), then
+    /// reads the input and checks that `--out` can hold the samples to be written.
+    pub fn open(&self) -> CliResult<(Image, Planned)> {
+        let mut outputs = Outputs::new();
+        outputs.input("--input", &self.input);
+        let out = outputs.file("--out", &self.out, Kind::Image)?;
+        let display = self
+            .display
+            .as_ref()
+            .map(|p| outputs.file("--display", p, Kind::Image))
+            .transpose()?;
+        let (image, input_format) = load_image("--input", &self.input, self.raw)?;
+        let format = if self.float {
+            SampleFormat::F32
+        } else {
+            input_format
+        };
+        crate::common::check_holds("--out", &self.out, format, self.float)?;
+        Ok((
+            image,
+            Planned {
+                outputs,
+                out,
+                display,
+                format,
+            },
+        ))
+    }
+}
+
+impl Planned {
+    /// Writes the result with the planned depth and the optional display view, all or none.
+    pub fn write(self, image: &Image) -> CliResult {
+        self.outputs.write_image(self.out, image, self.format)?;
+        if let Some(d) = self.display {
+            self.outputs
+                .write_image(d, &image.stretched_to_u8_range(), SampleFormat::U8)?;
+        }
+        self.outputs.commit()
+    }
+}
+
 /// Scale flags of MIRE and ADMIRE.
 #[derive(Debug, Args)]
 pub struct ScaleArgs {
-    /// `auto` (scan 0, s-step, …, s-max and keep the least TV-line) or a fixed scale in lines.
+    /// `auto` (scan 0, s-step, …, s-max and keep the least TV-line) or a fixed scale in lines,
+    /// 0 to 1024.
     #[arg(long, default_value = "auto", value_parser = parse_scale, value_name = "auto|S")]
     pub s: ScaleValue,
-    /// Largest scale of the automatic scan.
-    #[arg(long, default_value_t = 8.0)]
+    /// Largest scale of the automatic scan, in (0, 1024] lines.
+    #[arg(long, default_value_t = 8.0, value_parser = open_closed(0.0, MAX_SCALE))]
     pub s_max: f64,
-    /// Step of the automatic scan.
-    #[arg(long, default_value_t = 0.5)]
+    /// Step of the automatic scan, in (0, 1024] lines (at most 1000 scales).
+    #[arg(long, default_value_t = 0.5, value_parser = open_closed(0.0, MAX_SCALE))]
     pub s_step: f64,
 }
 
 impl ScaleArgs {
-    fn scale(&self) -> Scale {
+    /// The library's scale choice.
+    pub fn scale(&self) -> Scale {
         match self.s {
             ScaleValue::Fixed(v) => Scale::Fixed(v),
             ScaleValue::Auto => Scale::Auto {
@@ -126,12 +199,15 @@ pub enum ScaleValue {
 }
 
 fn parse_scale(s: &str) -> Result<ScaleValue, String> {
-    if s.eq_ignore_ascii_case("auto") {
+    if s.trim().eq_ignore_ascii_case("auto") {
         return Ok(ScaleValue::Auto);
     }
-    s.parse::<f64>()
+    let bad = || format!("expected `auto` or a scale in [0, {MAX_SCALE}] lines, e.g. 2.5");
+    let v: f64 = s.trim().parse().map_err(|_| bad())?;
+    closed(0.0, MAX_SCALE)
+        .check(v)
         .map(ScaleValue::Fixed)
-        .map_err(|_| format!("{s:?}: use `auto` or a scale in lines, e.g. 2.5"))
+        .map_err(|_| bad())
 }
 
 /// `photonlab nuc mire`.
@@ -143,9 +219,9 @@ pub struct MireArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub scale: ScaleArgs,
-    /// Relative TV-line decrease the automatic scan needs to leave the identity (s = 0);
-    /// 0 is the thesis' literal argmin.
-    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN)]
+    /// Relative TV-line decrease the automatic scan needs to leave the identity (s = 0),
+    /// in [0, 0.99]; 0 is the thesis' literal argmin.
+    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN, value_parser = MARGIN)]
     pub margin: f64,
 }
 
@@ -158,32 +234,44 @@ pub struct AdmireArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub scale: ScaleArgs,
-    /// Noise standard deviation for the denoiser, in the data's units (default: estimated).
-    #[arg(long)]
+    /// Noise standard deviation for the denoiser, in the data's units, in [0, 1e9]
+    /// (default: estimated).
+    #[arg(long, value_parser = closed(0.0, 1e9))]
     pub sigma: Option<f64>,
-    /// Stripe-threshold multiplier γ of the anisotropic denoiser (T_j = γ·3σ).
-    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_GAMMA)]
-    pub gamma: f32,
-    /// Patch side of the adaptive step.
-    #[arg(long, default_value_t = 8)]
-    pub patch: usize,
-    /// Step between patch positions of the adaptive step (larger is faster, 1 is best).
-    #[arg(long, default_value_t = 1)]
-    pub stride: usize,
+    /// Stripe-threshold multiplier γ of the anisotropic denoiser (T_j = γ·3σ), in [0, 1000].
+    #[arg(long, default_value_t = f64::from(photonlab_nuc::admire::DEFAULT_GAMMA), value_parser = closed(0.0, 1000.0))]
+    pub gamma: f64,
+    /// Patch side of the adaptive step, 2 to 64 pixels.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=64))]
+    pub patch: u32,
+    /// Step between patch positions of the adaptive step, 1 to the patch side (larger is
+    /// faster, 1 is best; a larger step would leave pixels uncovered).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub stride: u32,
     /// Skip the denoising step (adaptive MIRE only).
     #[arg(long)]
     pub no_denoise: bool,
-    /// Patches choose among scales up to this multiple of the global s* ("inf": every scale,
-    /// the thesis' literal rule, which alters clean images).
-    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_CAP_FACTOR)]
+    /// Patches choose among scales up to this multiple of the global s*, in [0, 1e6] or `inf`
+    /// (every scale, the thesis' literal rule, which alters clean images).
+    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_CAP_FACTOR, value_parser = parse_cap)]
     pub cap_factor: f64,
-    /// Relative TV-line decrease a patch needs before it leaves the identity (s = 0).
-    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_MARGIN)]
+    /// Relative TV-line decrease a patch needs before it leaves the identity (s = 0), in
+    /// [0, 0.99].
+    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_MARGIN, value_parser = MARGIN)]
     pub margin: f64,
     /// Relative TV-line decrease the global scan needs to leave the identity (as `nuc mire
-    /// --margin`; 0 is the thesis' literal argmin).
-    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN)]
+    /// --margin`), in [0, 0.99]; 0 is the thesis' literal argmin.
+    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN, value_parser = MARGIN)]
     pub scan_margin: f64,
+}
+
+fn parse_cap(s: &str) -> Result<f64, String> {
+    if matches!(s.trim(), "inf" | "infinity") {
+        return Ok(f64::INFINITY);
+    }
+    let bad = || "expected a factor in [0, 1e6] or `inf`".to_string();
+    let v: f64 = s.trim().parse().map_err(|_| bad())?;
+    closed(0.0, 1e6).check(v).map_err(|_| bad())
 }
 
 /// `photonlab nuc tvline|colstats`.
@@ -203,20 +291,21 @@ pub struct SimulateArgs {
     /// Read --input as a headerless raw frame WIDTHxHEIGHT:u8|u16le|u16be|f32le.
     #[arg(long, value_name = "WxH:TYPE")]
     pub raw: Option<RawSpec>,
-    /// Strength of the non-uniformity (0 = none, 1 = clearly visible).
-    #[arg(long, default_value_t = 1.0)]
+    /// Strength of the non-uniformity, in [0, 10] (0 = none, 1 = clearly visible).
+    #[arg(long, default_value_t = 1.0, value_parser = closed(0.0, 10.0))]
     pub strength: f64,
     /// Random seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Gaussian noise standard deviation, in grey levels.
-    #[arg(long, default_value_t = 0.0)]
+    /// Gaussian noise standard deviation, in grey levels, in [0, 1e6].
+    #[arg(long, default_value_t = 0.0, value_parser = closed(0.0, 1e6))]
     pub noise: f64,
-    /// Poisson shot noise with this many photons per grey level.
-    #[arg(long)]
+    /// Poisson shot noise with this many photons per grey level, in (0, 1e9] (the brightest
+    /// pixel's mean count must stay below 1e12).
+    #[arg(long, value_parser = open_closed(0.0, 1e9))]
     pub photons: Option<f64>,
-    /// Correlation of the transfer functions of neighbouring lines, in [0, 1).
-    #[arg(long, default_value_t = 0.0)]
+    /// Correlation of the transfer functions of neighbouring lines, in [0, 0.99].
+    #[arg(long, default_value_t = 0.0, value_parser = closed(0.0, 0.99))]
     pub correlation: f64,
     /// Which lines get their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
@@ -237,31 +326,11 @@ pub fn run(a: NucArgs) -> CliResult {
     match a.action {
         NucAction::Mire(m) => run_mire(m),
         NucAction::Admire(m) => run_admire(m),
-        NucAction::Tvline(b) => run_baseline(b, "tvline"),
-        NucAction::Colstats(b) => run_baseline(b, "colstats"),
+        NucAction::Tvline(b) => run_baseline(b, Baseline::TvLine),
+        NucAction::Colstats(b) => run_baseline(b, Baseline::ColumnStatistics),
         NucAction::Simulate(s) => run_simulate(s),
         NucAction::Video(v) => crate::commands::nuc_video::run(v),
     }
-}
-
-/// Reads `--input` (by extension, or raw with `--raw`) and refuses NaN/Inf samples.
-pub fn load_input(input: &Path, raw: Option<RawSpec>) -> CliResult<(Image, SampleFormat)> {
-    let loaded = match raw {
-        Some(spec) => read_raw(input, spec)?,
-        None => read_image(input)?,
-    };
-    loaded.image.check_finite()?;
-    Ok((loaded.image, loaded.format))
-}
-
-/// Writes the result with the input's depth (or f32 with `--float`) and the optional display view.
-pub fn write_outputs(image: &Image, format: SampleFormat, io: &IoArgs) -> CliResult {
-    let fmt = if io.float { SampleFormat::F32 } else { format };
-    write_image(&io.out, image, fmt)?;
-    if let Some(d) = &io.display {
-        write_image(d, &image.stretched_to_u8_range(), SampleFormat::U8)?;
-    }
-    Ok(())
 }
 
 fn print_scan(tv_by_s: &[(f64, f64)], s_star: f64) {
@@ -282,17 +351,28 @@ fn print_scan(tv_by_s: &[(f64, f64)], s_star: f64) {
     print_table(&["s", "TV-line", ""], &rows);
 }
 
+/// A library result with the method that produced it (every `nuc` JSON has `method`).
+#[derive(Serialize)]
+struct WithMethod<'a, T: Serialize> {
+    method: &'static str,
+    #[serde(flatten)]
+    result: &'a T,
+}
+
 fn run_mire(a: MireArgs) -> CliResult {
-    let (image, format) = load_input(&a.io.input, a.io.raw)?;
+    let (image, planned) = a.io.open()?;
     let cfg = MireConfig {
         axis: a.io.axis.into(),
         scale: a.scale.scale(),
         margin: a.margin,
     };
     let r = mire(&image, &cfg)?;
-    write_outputs(&r.image, format, &a.io)?;
+    planned.write(&r.image)?;
     if a.io.json {
-        return print_json(&r);
+        return print_json(&WithMethod {
+            method: "mire",
+            result: &r,
+        });
     }
     println!(
         "MIRE along {} on {}x{}: s* = {}, TV-line {:.1} -> {:.1}",
@@ -304,24 +384,27 @@ fn run_mire(a: MireArgs) -> CliResult {
 }
 
 fn run_admire(a: AdmireArgs) -> CliResult {
-    let (image, format) = load_input(&a.io.input, a.io.raw)?;
+    let (image, planned) = a.io.open()?;
     let cfg = AdmireConfig {
         axis: a.io.axis.into(),
         scale: a.scale.scale(),
-        patch: a.patch,
-        stride: a.stride,
+        patch: a.patch as usize,
+        stride: a.stride as usize,
         denoise: !a.no_denoise,
         sigma: a.sigma,
-        gamma: a.gamma,
+        gamma: a.gamma as f32,
         cap_factor: a.cap_factor,
         margin: a.margin,
         scan_margin: a.scan_margin,
         ..AdmireConfig::default()
     };
     let r = admire(&image, &cfg)?;
-    write_outputs(&r.image, format, &a.io)?;
+    planned.write(&r.image)?;
     if a.io.json {
-        return print_json(&r);
+        return print_json(&WithMethod {
+            method: "admire",
+            result: &r,
+        });
     }
     println!(
         "ADMIRE along {} on {}x{}: global s* = {}, TV-line {:.1} -> {:.1}",
@@ -349,10 +432,27 @@ fn run_admire(a: AdmireArgs) -> CliResult {
     Ok(())
 }
 
-/// The JSON of the baselines.
-#[derive(serde::Serialize)]
+/// The two baselines.
+#[derive(Clone, Copy, Debug)]
+enum Baseline {
+    TvLine,
+    ColumnStatistics,
+}
+
+impl Baseline {
+    fn name(self) -> &'static str {
+        match self {
+            Baseline::TvLine => "tvline",
+            Baseline::ColumnStatistics => "colstats",
+        }
+    }
+}
+
+/// The JSON of the baselines (the fields of `mire`'s, `s_star` null: no scale).
+#[derive(Serialize)]
 struct BaselineReport {
     method: &'static str,
+    s_star: Option<f64>,
     tv_before: f64,
     tv_after: f64,
     axis: Axis,
@@ -360,27 +460,29 @@ struct BaselineReport {
     height: usize,
 }
 
-fn run_baseline(b: BaselineArgs, method: &'static str) -> CliResult {
-    let (image, format) = load_input(&b.io.input, b.io.raw)?;
+fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
+    let (image, planned) = b.io.open()?;
     let axis: Axis = b.io.axis.into();
     let out = match method {
-        "tvline" => tv_line_correction(&image, axis)?,
-        _ => column_statistics(&image, axis)?,
+        Baseline::TvLine => tv_line_correction(&image, axis)?,
+        Baseline::ColumnStatistics => column_statistics(&image, axis)?,
     };
-    write_outputs(&out, format, &b.io)?;
     let r = BaselineReport {
-        method,
+        method: method.name(),
+        s_star: None,
         tv_before: tv_line(&image, axis),
         tv_after: tv_line(&out, axis),
         axis,
         width: image.width(),
         height: image.height(),
     };
+    planned.write(&out)?;
     if b.io.json {
         return print_json(&r);
     }
     println!(
-        "{method} along {} on {}x{}: TV-line {:.1} -> {:.1}; wrote {}",
+        "{} along {} on {}x{}: TV-line {:.1} -> {:.1}; wrote {}",
+        r.method,
         r.axis,
         r.width,
         r.height,
@@ -404,7 +506,14 @@ fn truth_path(out: &Path) -> PathBuf {
 }
 
 fn run_simulate(a: SimulateArgs) -> CliResult {
-    let (image, format) = load_input(&a.input, a.raw)?;
+    let mut outputs = Outputs::new();
+    outputs.input("--input", &a.input);
+    let truth = a.truth.clone().unwrap_or_else(|| truth_path(&a.out));
+    let out = outputs.file("--out", &a.out, Kind::Image)?;
+    let truth_out = outputs.file("--truth", &truth, Kind::Image)?;
+    let (image, format) = load_image("--input", &a.input, a.raw)?;
+    crate::common::check_holds("--out", &a.out, format, false)?;
+    crate::common::check_holds("--truth", &truth, format, false)?;
     let cfg = SimulationConfig {
         strength: a.strength,
         seed: a.seed,
@@ -414,13 +523,10 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
         correlation: a.correlation,
     };
     let sim = simulate_nu(&image, format, &cfg)?;
-    let truth = a.truth.clone().unwrap_or_else(|| truth_path(&a.out));
-    if truth == a.out {
-        return Err(CliError::usage("--truth must differ from --out"));
-    }
-    write_image(&a.out, &sim.corrupted, format)?;
-    write_image(&truth, &sim.truth, format)?;
-    #[derive(serde::Serialize)]
+    outputs.write_image(out, &sim.corrupted, format)?;
+    outputs.write_image(truth_out, &sim.truth, format)?;
+    outputs.commit()?;
+    #[derive(Serialize)]
     struct Report<'a> {
         corrupted: &'a Path,
         truth: &'a Path,

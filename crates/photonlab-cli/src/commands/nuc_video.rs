@@ -1,8 +1,10 @@
 //! `photonlab nuc video`: streaming, flicker-free NUC of infrared sequences.
 
 use crate::commands::nuc::AxisArg;
+use crate::common::closed;
 use crate::error::{CliError, CliResult};
-use crate::output::print_json;
+use crate::output::{Kind, OutDir, OutFile, Outputs};
+use crate::print::print_json;
 use photonlab_core::io::stream::{FrameSink, FrameSource, StreamError};
 use photonlab_core::io::{DecodeLimits, RawSpec};
 use photonlab_core::Image;
@@ -35,19 +37,20 @@ pub struct VideoArgs {
     /// Output: a multi-page .tif/.tiff, or a directory of frames (see --frame-ext).
     #[arg(long)]
     pub out: PathBuf,
-    /// File type of directory output frames.
-    #[arg(long, default_value = "tiff")]
+    /// File type of directory output frames: png, tif/tiff, pgm or raw.
+    #[arg(long, default_value = "tiff", value_parser = ["png", "tif", "tiff", "pgm", "raw"])]
     pub frame_ext: String,
     /// Which lines carry their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
     pub axis: AxisArg,
     /// `auto` (scan every frame), `fixed` (scan the first frame, reuse its s*: the fast path)
-    /// or a scale value.
-    #[arg(long, default_value = "auto")]
-    pub s: String,
-    /// Half-width W of the temporal window, in frames (0: no temporal midway).
-    #[arg(long, default_value_t = 8)]
-    pub window: usize,
+    /// or a scale value in [0, 1024] lines.
+    #[arg(long, default_value = "auto", value_parser = parse_policy, value_name = "auto|fixed|S")]
+    pub s: ScalePolicy,
+    /// Half-width W of the temporal window, 0 to 1000 frames (0: no temporal midway; 2W+1
+    /// frames are held in memory).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub window: u32,
     /// Use past frames only (live streams, no latency).
     #[arg(long)]
     pub causal: bool,
@@ -87,27 +90,55 @@ fn global_mean(img: &Image) -> f64 {
     (0..img.channels()).map(|c| img.mean(c)).sum::<f64>() / img.channels() as f64
 }
 
+fn parse_policy(s: &str) -> Result<ScalePolicy, String> {
+    match s.trim() {
+        "auto" => Ok(ScalePolicy::PerFrame),
+        "fixed" => Ok(ScalePolicy::FixedFromFirst { frames: 1 }),
+        v => v
+            .parse::<f64>()
+            .ok()
+            .and_then(|x| closed(0.0, photonlab_nuc::mire::MAX_SCALE).check(x).ok())
+            .map(ScalePolicy::Given)
+            .ok_or_else(|| "expected auto, fixed or a scale in [0, 1024] lines, e.g. 2.5".into()),
+    }
+}
+
+/// Where the corrected frames go: a staged multi-page TIFF or a staged directory.
+#[derive(Clone, Copy)]
+enum Target {
+    File(OutFile),
+    Dir(OutDir),
+}
+
 /// Runs `photonlab nuc video`.
 pub fn run(a: VideoArgs) -> CliResult {
-    let policy = match a.s.as_str() {
-        "auto" => ScalePolicy::PerFrame,
-        "fixed" => ScalePolicy::FixedFromFirst { frames: 1 },
-        v => ScalePolicy::Given(v.parse().map_err(|_| {
-            CliError::usage(format!(
-                "invalid --s {v}: auto, fixed or a scale such as 2.5"
-            ))
-        })?),
-    };
     let cfg = VideoConfig {
         axis: a.axis.into(),
         scan: Scale::default(),
-        policy,
-        window: a.window,
+        policy: a.s,
+        window: a.window as usize,
         causal: a.causal,
         denoise: a.denoise,
     };
     let mut corrector = VideoCorrector::new(cfg)?;
-    let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())?;
+    let mut outputs = Outputs::new();
+    outputs.input("--input", &a.input);
+    let is_tiff = matches!(
+        photonlab_core::io::extension(&a.out).as_deref(),
+        Ok("tif" | "tiff")
+    );
+    let target = if is_tiff {
+        Target::File(outputs.file("--out", &a.out, Kind::Image)?)
+    } else {
+        Target::Dir(outputs.dir("--out", &a.out)?)
+    };
+    let gif_out = a
+        .display_video
+        .as_ref()
+        .map(|p| outputs.file("--display-video", p, Kind::Gif))
+        .transpose()?;
+    let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())
+        .map_err(|e| CliError::from(e).context("--input"))?;
     let started = Instant::now();
     let bar = crate::progress::spinner("frames");
     // Decoding and encoding run on their own threads, overlapping the correction; the
@@ -144,13 +175,18 @@ pub fn run(a: VideoArgs) -> CliResult {
         if sink.is_none() {
             // Same bit depth as the input: the corrected counts are rounded for integer data.
             size = (loaded.image.width(), loaded.image.height());
-            sink = Some(SinkThread::spawn(FrameSink::create(
+            let staging = match target {
+                Target::File(f) => outputs.staging(f),
+                Target::Dir(d) => outputs.dir_path(d),
+            };
+            sink = Some(SinkThread::spawn(FrameSink::create_staged(
                 &a.out,
+                staging,
                 loaded.format,
                 &a.frame_ext,
             )?));
-            if let Some(p) = &a.display_video {
-                gif = Some(GifOut::new(p.clone(), loaded.image.min_max()));
+            if gif_out.is_some() {
+                gif = Some(GifOut::new(loaded.image.min_max()));
             }
         }
         means_in.push(global_mean(&loaded.image));
@@ -174,16 +210,18 @@ pub fn run(a: VideoArgs) -> CliResult {
             a.input.display()
         )));
     };
-    let (out, frames) = sink.finish()?;
-    if let Some(g) = gif {
-        g.finish()?;
+    let (_, frames) = sink.finish()?;
+    if let (Some(g), Some(f)) = (gif, gif_out) {
+        outputs.write(f, &g.finish()?)?;
     }
+    outputs.commit()?;
+    let out = &a.out;
     let elapsed = started.elapsed().as_secs_f64();
     let report = Report {
         frames,
         width: size.0,
         height: size.1,
-        window: a.window,
+        window: a.window as usize,
         s_per_frame,
         fps: frames as f64 / elapsed.max(1e-9),
         flicker_before: flicker(&means_in),
@@ -271,15 +309,13 @@ fn emit(
 
 /// An animated GIF of the corrected frames, for people.
 struct GifOut {
-    path: PathBuf,
     range: (f32, f32),
     frames: Vec<image::Frame>,
 }
 
 impl GifOut {
-    fn new(path: PathBuf, range: (f32, f32)) -> Self {
+    fn new(range: (f32, f32)) -> Self {
         GifOut {
-            path,
             range,
             frames: Vec::new(),
         }
@@ -303,7 +339,7 @@ impl GifOut {
         }
     }
 
-    fn finish(self) -> CliResult {
+    fn finish(self) -> CliResult<Vec<u8>> {
         let mut bytes = Vec::new();
         {
             let mut enc = image::codecs::gif::GifEncoder::new(&mut bytes);
@@ -312,7 +348,6 @@ impl GifOut {
             enc.encode_frames(self.frames)
                 .map_err(|e| CliError::Failed(format!("gif: {e}")))?;
         }
-        photonlab_core::io::write_atomic(&self.path, &bytes)?;
-        Ok(())
+        Ok(bytes)
     }
 }

@@ -1,11 +1,13 @@
 //! `photonlab reverse`: the velocity density a code is optimal for (thesis VII §2,
 //! Algorithm 1 with (VII.5)).
 
+use crate::common::{code_input, open_closed, DURATION, MAX_SPEED};
 use crate::error::{CliError, CliResult};
-use crate::output::print_json;
-use crate::plot::{write_file_atomic, write_plot, Panel, Series};
+use crate::figures::{density_panels, write_plot};
+use crate::output::{Kind, Outputs};
+use crate::print::print_json;
 use clap::Args;
-use photonlab_flutter::{resolve_code, reverse_engineer, ReverseEngineered};
+use photonlab_flutter::{resolve_code, reverse_engineer};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -25,11 +27,12 @@ pub struct ReverseArgs {
     /// A built-in name, a text file of numbers, or an inline list `1,0,1,1`.
     #[arg(long, value_name = "NAME|FILE|LIST", allow_hyphen_values = true)]
     pub code: String,
-    /// Slot length dt (time units).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    /// Slot length dt, in (0, 1e6] time units.
+    #[arg(long, default_value_t = 1.0, value_parser = DURATION)]
     pub dt: f64,
-    /// Analysed velocities |v| <= vmax [default: 2/dt].
-    #[arg(long, allow_negative_numbers = true)]
+    /// Analysed velocities |v| <= vmax, with 0 < vmax <= 2/dt (beyond it no code is
+    /// invertible) [default: 2/dt].
+    #[arg(long, value_parser = open_closed(0.0, MAX_SPEED))]
     pub vmax: Option<f64>,
     /// Write the density as CSV (columns v,rho).
     #[arg(long, value_name = "FILE")]
@@ -51,47 +54,53 @@ struct ReverseJson<'a> {
     increasing_fraction: f64,
 }
 
-/// The density plot's panels: rho(v) and log(1 + rho(v)) (thesis Fig. A.21). Shared with the demo.
-pub fn density_panels(name: &str, dt: f64, r: &ReverseEngineered) -> Vec<Panel> {
-    // A few thousand points draw the curve exactly; the density grid can be much finer.
-    let step = (r.velocities.len() / 4000).max(1);
-    let pts: Vec<(f64, f64)> = r
-        .velocities
-        .iter()
-        .zip(&r.density)
-        .step_by(step)
-        .map(|(&v, &d)| (v, d))
-        .collect();
-    let log: Vec<(f64, f64)> = pts.iter().map(|&(v, d)| (v, d.ln_1p())).collect();
-    let panel = Panel::new(
-        format!("density for which {name} (dt = {dt}) is optimal (Algorithm 1, VII.5)"),
-        "v (pixels per time unit)",
-        "rho(v)",
-    )
-    .with(Series::line("rho(v)", pts));
-    let log_panel = Panel::new("log(1 + rho(v)) (thesis Fig. A.21)", "v", "log(1 + rho)")
-        .with(Series::line("", log));
-    vec![panel, log_panel]
-}
-
 /// Runs `photonlab reverse`.
 pub fn run(a: ReverseArgs) -> CliResult {
+    if let Some(v) = a.vmax {
+        if v * a.dt > 2.0 {
+            return Err(CliError::usage(format!(
+                "invalid --vmax {v}: above 2/dt = {} no code is invertible (the slot blur |v|dt \
+                 reaches 2); use --vmax <= {}",
+                2.0 / a.dt,
+                2.0 / a.dt
+            )));
+        }
+    }
+    let mut outputs = Outputs::new();
+    code_input(&mut outputs, &a.code);
+    let density_out = a
+        .out
+        .as_ref()
+        .map(|p| outputs.file("--out", p, Kind::Text))
+        .transpose()?;
+    let plot_out = a
+        .plot
+        .as_ref()
+        .map(|p| outputs.file("--plot", p, Kind::Plot))
+        .transpose()?;
     let named = resolve_code(&a.code, a.dt)?;
     let r = reverse_engineer(&named.code, a.vmax)?;
-    if let Some(p) = &a.out {
+    if !r.density.iter().all(|d| d.is_finite()) {
+        return Err(CliError::Failed("non-finite density".into()));
+    }
+    if let Some(f) = density_out {
         let mut text = String::with_capacity(40 * r.velocities.len() + 8);
         text.push_str("v,rho\n");
         for (v, d) in r.velocities.iter().zip(&r.density) {
             text.push_str(&format!("{v:.12e},{d:.12e}\n"));
         }
-        write_file_atomic(p, text.as_bytes())?;
+        outputs.write(f, text.as_bytes())?;
     }
-    if let Some(p) = &a.plot {
-        write_plot(p, &density_panels(&named.name, a.dt, &r), (900, 340))?;
+    if let (Some(f), Some(p)) = (plot_out, &a.plot) {
+        write_plot(
+            &outputs,
+            f,
+            p,
+            &density_panels(&named.name, a.dt, &r),
+            (900, 340),
+        )?;
     }
-    if !r.density.iter().all(|d| d.is_finite()) {
-        return Err(CliError::Failed("non-finite density".into()));
-    }
+    outputs.commit()?;
     if a.json {
         return print_json(&ReverseJson {
             code: &named.name,

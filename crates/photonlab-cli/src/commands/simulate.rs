@@ -1,16 +1,18 @@
 //! `photonlab simulate`: a flutter-shutter acquisition of an image with exact Poisson photons,
 //! its deconvolution, and the error measured against the truth and the theory.
 
-use crate::error::{CliError, CliResult};
-use crate::output::print_json;
-use clap::ValueEnum;
-use photonlab_core::io::{
-    decode_image, read_image, write_atomic, write_image, AtomicDir, DecodeLimits,
+use crate::common::{
+    closed, code_input, load_image, open_closed, DirectionArg, DURATION, VELOCITY,
 };
+use crate::error::{CliError, CliResult};
+use crate::output::Outputs;
+use crate::print::print_json;
+use clap::ValueEnum;
+use photonlab_core::io::{decode_image, encode_image, DecodeLimits};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{
-    evaluate, simulate, Direction, Simulation, SimulationConfig, SimulationMetrics,
+    evaluate, simulate, Simulation, SimulationConfig, SimulationMetrics,
 };
 use photonlab_flutter::{resolve_code, Code, ShutterKind};
 use serde::Serialize;
@@ -18,15 +20,6 @@ use std::path::{Path, PathBuf};
 
 /// The bundled default landscape (scikit-image's `camera`, CC0; see assets/LICENSES.md).
 const DEFAULT_IMAGE: &[u8] = include_bytes!("../../../../assets/images/camera.png");
-
-/// Blur direction flag.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum DirectionArg {
-    /// Motion along rows (horizontal).
-    Rows,
-    /// Motion along columns (vertical).
-    Columns,
-}
 
 /// Boundary flag.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -50,20 +43,24 @@ Examples:
   photonlab simulate --code agrawal --analog --runs 5 --seed 10 --out sim"
 )]
 pub struct SimulateArgs {
-    /// Landscape image (PNG, TIFF, PGM; grey or RGB). Default: the bundled camera image.
+    /// Landscape image (PNG, TIFF, PGM; grey or RGB; 8/16-bit or float). Default: the bundled
+    /// camera image.
     #[arg(long)]
     pub input: Option<PathBuf>,
-    /// A built-in code name, a text file of numbers, or an inline list `1,0,1,1`.
+    /// A built-in code name, a text file of numbers, or an inline list `1,0,1,1` (at most 4096
+    /// slots).
     #[arg(long, allow_hyphen_values = true)]
     pub code: String,
-    /// Velocity v in pixels per unit time (the sign gives the direction of motion).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    /// Velocity v in pixels per unit time, 0 < |v| <= 1e6 (the sign gives the direction of
+    /// motion; |v| dt must be below 2).
+    #[arg(long, default_value_t = 1.0, value_parser = VELOCITY)]
     pub velocity: f64,
-    /// Slot length Δt in time units.
-    #[arg(long, default_value_t = 1.0)]
+    /// Slot length Δt, in (0, 1e6] time units.
+    #[arg(long, default_value_t = 1.0, value_parser = DURATION)]
     pub dt: f64,
-    /// SNR of a grey level 100 seen during one unit of time (photon scale λ² = K²/100).
-    #[arg(long, default_value_t = 100.0)]
+    /// SNR of a grey level 100 seen during one unit of time (photon scale λ² = K²/100), in
+    /// (0, 1e9]; the brightest pixel may collect at most 1e12 photons.
+    #[arg(long, default_value_t = 100.0, value_parser = open_closed(0.0, 1e9))]
     pub snr: f64,
     /// Analog flutter shutter (gains in [0, 1], one Poisson draw per pixel) instead of numerical.
     #[arg(long)]
@@ -74,20 +71,23 @@ pub struct SimulateArgs {
     /// Seed of the photon noise (the output is identical for a seed, whatever --threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Wiener regularisation K (relative to ‖α‖₁²) instead of the plain inverse filter.
-    #[arg(long)]
+    /// Wiener regularisation K (relative to ‖α‖₁²), in [0, 1e6], instead of the plain inverse
+    /// filter.
+    #[arg(long, value_parser = closed(0.0, 1e6))]
     pub wiener: Option<f64>,
     /// Boundary treatment of the deconvolution.
     #[arg(long, value_enum, default_value = "mirror")]
     pub boundary: BoundaryArg,
-    /// Pixels cropped on each side along the blur (at least ⌈L|v|Δt⌉, the default).
+    /// Pixels cropped on each side along the blur (at least ⌈L|v|Δt⌉, the default; the image
+    /// must keep 8 pixels plus the interior margins).
     #[arg(long)]
     pub margin: Option<usize>,
     /// Further pixels excluded from the error measurement on each side (default: the margin).
     #[arg(long)]
     pub interior: Option<usize>,
-    /// Repeat with seeds seed..seed+N−1 and report the mean and standard deviation.
-    #[arg(long, default_value_t = 1)]
+    /// Repeat with seeds seed..seed+N−1, 1 to 10000 runs, and report the mean and standard
+    /// deviation.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub runs: u64,
     /// Output directory (written atomically: it appears complete or not at all).
     #[arg(long)]
@@ -124,18 +124,20 @@ struct Report {
     std: Option<SimulationMetrics>,
 }
 
-fn load_input(input: &Option<PathBuf>) -> CliResult<(Image, String)> {
+fn load_input(input: &Option<PathBuf>) -> CliResult<(Image, SampleFormat, String)> {
     match input {
-        Some(p) => Ok((read_image(p)?.image, p.display().to_string())),
-        None => Ok((
-            decode_image(
+        Some(p) => {
+            let (image, format) = load_image("--input", p, None)?;
+            Ok((image, format, p.display().to_string()))
+        }
+        None => {
+            let l = decode_image(
                 Path::new("camera.png"),
                 DEFAULT_IMAGE,
                 DecodeLimits::default(),
-            )?
-            .image,
-            "bundled:camera.png".to_string(),
-        )),
+            )?;
+            Ok((l.image, l.format, "bundled:camera.png".to_string()))
+        }
     }
 }
 
@@ -203,11 +205,14 @@ pub fn residual(sim: &Simulation) -> CliResult<Image> {
 
 /// Runs `photonlab simulate`.
 pub fn run(a: SimulateArgs) -> CliResult {
-    if a.runs == 0 {
-        return Err(CliError::usage("--runs must be at least 1"));
+    let mut outputs = Outputs::new();
+    if let Some(p) = &a.input {
+        outputs.input("--input", p);
     }
+    code_input(&mut outputs, &a.code);
+    let out = outputs.dir("--out", &a.out)?;
     let named = resolve_code(&a.code, a.dt)?;
-    let (u, input) = load_input(&a.input)?;
+    let (u, format, input) = load_input(&a.input)?;
     let cfg = SimulationConfig {
         code: named.code.clone(),
         velocity: a.velocity,
@@ -218,10 +223,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         },
         snr: a.snr,
         seed: a.seed,
-        direction: match a.direction {
-            DirectionArg::Rows => Direction::Rows,
-            DirectionArg::Columns => Direction::Columns,
-        },
+        direction: a.direction.into(),
         boundary: match a.boundary {
             BoundaryArg::Mirror => Boundary::Mirror,
             BoundaryArg::Lsq => Boundary::Lsq,
@@ -232,7 +234,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     };
     // Refuse everything the theory or the image size forbids before any work or any file.
     cfg.validate(u.width(), u.height())?;
-    let out = AtomicDir::new(&a.out)?;
+    cfg.check_photon_scale(f64::from(u.min_max().1))?;
     let bar = (a.runs > 1).then(|| crate::progress::bar(a.runs, "simulating"));
     let mut all = Vec::new();
     let mut first = None;
@@ -254,22 +256,30 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let Some(sim) = first else {
         return Err(CliError::usage("--runs must be at least 1"));
     };
+    // PNG views at the input's depth: a 16-bit landscape keeps 16-bit pictures (8-bit PNGs
+    // would clip it to 255); a float landscape is shown as 16-bit.
+    let png = match format {
+        SampleFormat::U8 => SampleFormat::U8,
+        SampleFormat::U16 | SampleFormat::F32 => SampleFormat::U16,
+    };
+    let dir = outputs.dir_path(out).to_path_buf();
+    let put = |name: &str, img: &Image, fmt: SampleFormat| -> CliResult {
+        let p = dir.join(name);
+        let bytes = encode_image(&p, img, fmt)?;
+        std::fs::write(&p, bytes).map_err(|e| CliError::Failed(format!("{}: {e}", p.display())))
+    };
     let acquired_view = acquired_view(&sim, &named.code)?;
-    write_image(&out.path("acquired.png"), &acquired_view, SampleFormat::U8)?;
+    put("acquired.png", &acquired_view, png)?;
     // The same, unquantised: the input `photonlab deblur` and `estimate-velocity` expect.
-    write_image(
-        &out.path("acquired.tiff"),
-        &acquired_view,
-        SampleFormat::F32,
-    )?;
-    write_image(&out.path("restored.png"), &sim.restored, SampleFormat::U8)?;
+    put("acquired.tiff", &acquired_view, SampleFormat::F32)?;
+    put("restored.png", &sim.restored, png)?;
     let residual = residual(&sim)?;
-    write_image(
-        &out.path("residual.png"),
+    put(
+        "residual.png",
         &residual.stretched_to_u8_range(),
         SampleFormat::U8,
     )?;
-    write_image(&out.path("restored.tiff"), &sim.restored, SampleFormat::F32)?;
+    put("restored.tiff", &sim.restored, SampleFormat::F32)?;
     let (mean, std) = mean_std(&all);
     let report = Report {
         input,
@@ -294,13 +304,23 @@ pub fn run(a: SimulateArgs) -> CliResult {
         runs: a.runs,
         std: (a.runs > 1).then_some(std),
     };
-    write_atomic(
-        &out.path("report.json"),
+    std::fs::write(
+        dir.join("report.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
-    )?;
-    let dir = out.commit()?;
+    )
+    .map_err(|e| CliError::Failed(format!("report.json: {e}")))?;
+    outputs.commit()?;
+    let dir = &a.out;
     if a.json {
         print_json(&report)?;
+    } else if let Some(sd) = &report.std {
+        println!(
+            "{} ({}) v={} dt={} SNR {}, mean ± standard deviation over {} runs (seeds {}..{}): RMSE {:.3} ± {:.3} (PSNR {:.2} ± {:.2} dB), RMSE^CI {:.3} ± {:.3}; photon noise {:.3} ± {:.3} vs theory {:.3}; bias {:.3} ± {:.3}",
+            report.code, report.kind.name(), report.velocity, report.dt, report.snr, report.runs,
+            a.seed, a.seed.wrapping_add(a.runs - 1),
+            report.rmse, sd.rmse, report.psnr, sd.psnr, report.rmse_ci, sd.rmse_ci,
+            report.noise_rmse, sd.noise_rmse, report.predicted_rmse, report.bias_rmse, sd.bias_rmse
+        );
     } else {
         println!(
             "{} ({}) v={} dt={} SNR {}: RMSE {:.3} (PSNR {:.2} dB), RMSE^CI {:.3}; photon noise {:.3} vs theory {:.3}; bias {:.3}",
@@ -308,10 +328,15 @@ pub fn run(a: SimulateArgs) -> CliResult {
             report.rmse, report.psnr, report.rmse_ci, report.noise_rmse, report.predicted_rmse, report.bias_rmse
         );
         println!(
-            "margins: {} px cropped, {} px interior border; wrote {}",
+            "margins: {} px cropped, {} px interior border; wrote {}{}",
             report.margin,
             report.interior_margin,
-            dir.display()
+            dir.display(),
+            if a.runs > 1 {
+                " (the images are those of the first run)"
+            } else {
+                ""
+            }
         );
     }
     Ok(())

@@ -1,9 +1,23 @@
 //! `photonlab snapshot`: the best snapshot (Thm V.1.2) and the ideal flutter gain (Cor VI.1.7).
 
-use crate::args::SnapshotArgs;
+use crate::common::VELOCITY;
 use crate::error::CliResult;
-use crate::output::print_json;
+use crate::print::print_json;
 use photonlab_flutter::best_snapshot;
+
+/// `photonlab snapshot`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  photonlab snapshot
+  photonlab snapshot --velocity 2.5 --json")]
+pub struct SnapshotArgs {
+    /// Velocity v, pixels per time unit, 0 < |v| <= 1e6.
+    #[arg(long, default_value_t = 1.0, value_parser = VELOCITY)]
+    pub velocity: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Runs `photonlab snapshot`.
 pub fn run(a: SnapshotArgs) -> CliResult {

@@ -1,14 +1,54 @@
 //! `photonlab snr`: SNR of the deconvolved image for one code or every built-in code,
 //! relative to the best snapshot (Thm III.1.3, IV.1.2, V.1.2).
 
-use crate::args::SnrArgs;
-use crate::commands::code::write_spectrum_csv;
+use crate::common::{code_input, DURATION, VELOCITY};
 use crate::error::{CliError, CliResult};
-use crate::output::{print_json, print_table};
+use crate::output::{Kind, Outputs};
+use crate::print::{print_json, print_table, spectrum_csv};
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::{abs_spectrum, check_slot_blur, invertibility};
 use photonlab_flutter::{best_snapshot, resolve_code, snr_report, BuiltinCode, Code, ShutterKind};
 use serde::Serialize;
+use std::path::PathBuf;
+
+/// `photonlab snr`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  photonlab snr --all --velocity 1 --dt 1
+  photonlab snr --code agrawal --analog --json
+  photonlab snr --code my_code.txt --dt 0.5 --spectrum spectrum.csv
+
+The gain is sqrt(N_best_snapshot(v) / N(code, v)), N the noise integral of the deconvolved
+image (Thm III.1.3 numerical, Thm IV.1.2 analog); above 1 the code beats the best snapshot.")]
+pub struct SnrArgs {
+    /// A built-in name, a text file of numbers, or an inline list `1,0,1,1` (at most 4096 slots).
+    #[arg(
+        long,
+        value_name = "NAME|FILE|LIST",
+        allow_hyphen_values = true,
+        required_unless_present = "all",
+        conflicts_with = "all"
+    )]
+    pub code: Option<String>,
+    /// A table of every built-in code.
+    #[arg(long)]
+    pub all: bool,
+    /// Velocity v, pixels per time unit, 0 < |v| <= 1e6.
+    #[arg(long, default_value_t = 1.0, value_parser = VELOCITY)]
+    pub velocity: f64,
+    /// Slot length dt, in (0, 1e6] time units; |v| dt must be below 2.
+    #[arg(long, default_value_t = 1.0, value_parser = DURATION)]
+    pub dt: f64,
+    /// Analog shutter (gains in [0, 1], noise factor ||alpha||_1) instead of numerical.
+    #[arg(long)]
+    pub analog: bool,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write |alpha_hat(v xi)| on [-pi, pi] as CSV (columns xi,abs_ft).
+    #[arg(long, value_name = "FILE", conflicts_with = "all")]
+    pub spectrum: Option<PathBuf>,
+}
 
 /// One row of the output (JSON field names fixed by the issue).
 #[derive(Serialize)]
@@ -72,21 +112,19 @@ pub fn run(a: SnrArgs) -> CliResult {
     } else {
         ShutterKind::Numerical
     };
-    if !(a.dt.is_finite() && a.dt > 0.0) {
-        return Err(CliError::usage(format!(
-            "invalid --dt {}: the slot length must be a finite positive number",
-            a.dt
-        )));
-    }
     check_slot_blur(a.velocity, a.dt)?;
     if a.all {
         return run_all(&a, kind);
     }
     let spec = a.code.as_deref().unwrap_or_default();
+    let mut outputs = Outputs::new();
+    code_input(&mut outputs, spec);
+    let spectrum_out = a
+        .spectrum
+        .as_ref()
+        .map(|p| outputs.file("--spectrum", p, Kind::Text))
+        .transpose()?;
     let named = resolve_code(spec, a.dt)?;
-    if let Some(p) = &a.spectrum {
-        write_spectrum_csv(p, &abs_spectrum(&named.code, a.velocity, 513)?)?;
-    }
     if kind == ShutterKind::Analog {
         check_analog(&named.code)
             .map_err(|e| CliError::usage(format!("code `{}` cannot be analog: {e}", named.name)))?;
@@ -99,6 +137,14 @@ pub fn run(a: SnrArgs) -> CliResult {
             r.code, a.velocity, a.dt, r.min_abs_ft
         )));
     }
+    // Written only for an answer: a refused code leaves no file behind.
+    if let Some(f) = spectrum_out {
+        outputs.write(
+            f,
+            spectrum_csv(&abs_spectrum(&named.code, a.velocity, 513)?).as_bytes(),
+        )?;
+    }
+    outputs.commit()?;
     if a.json {
         return print_json(&r);
     }

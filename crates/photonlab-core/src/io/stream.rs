@@ -255,6 +255,15 @@ enum SinkKind {
         dir: AtomicDir,
         ext: String,
     },
+    /// Written straight into a caller's staging file; the caller moves it into place.
+    StagedTiff {
+        enc: tiff::encoder::TiffEncoder<BufWriter<File>>,
+    },
+    /// Written straight into a caller's staging directory.
+    StagedDirectory {
+        dir: PathBuf,
+        ext: String,
+    },
 }
 
 /// A destination of frames: a multi-page TIFF (by extension) or a directory of numbered frames
@@ -309,13 +318,56 @@ impl FrameSink {
         })
     }
 
+    /// Creates a sink for `target` (a multi-page `.tif/.tiff`, else a directory of frames)
+    /// that writes straight into `staging` — an existing file, or an existing empty
+    /// directory — for callers that stage their outputs and move them into place together.
+    /// [`FrameSink::finish`] then only flushes.
+    pub fn create_staged(
+        target: &Path,
+        staging: &Path,
+        format: SampleFormat,
+        frame_ext: &str,
+    ) -> Result<Self> {
+        let is_tiff = matches!(extension(target).as_deref(), Ok("tif" | "tiff"));
+        let kind = if is_tiff {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .truncate(true)
+                .open(staging)
+                .map_err(|e| CoreError::io(target, e))?;
+            let enc = tiff::encoder::TiffEncoder::new(BufWriter::new(file))
+                .map_err(|e| CoreError::decoding(target, e.to_string()))?;
+            SinkKind::StagedTiff { enc }
+        } else {
+            SinkKind::StagedDirectory {
+                dir: staging.to_path_buf(),
+                ext: frame_ext.to_string(),
+            }
+        };
+        Ok(FrameSink {
+            kind,
+            path: target.to_path_buf(),
+            format,
+            written: 0,
+        })
+    }
+
     /// Appends a frame.
     pub fn push(&mut self, frame: &Image) -> Result<()> {
+        let name = format!("frame_{:05}", self.written);
         match &mut self.kind {
-            SinkKind::Tiff { enc, .. } => tiff_io::write_page(&self.path, enc, frame, self.format)?,
+            SinkKind::Tiff { enc, .. } | SinkKind::StagedTiff { enc } => {
+                tiff_io::write_page(&self.path, enc, frame, self.format)?
+            }
             SinkKind::Directory { dir, ext } => {
-                let p = dir.path(&format!("frame_{:05}.{ext}", self.written));
+                let p = dir.path(&format!("{name}.{ext}"));
                 super::write_image(&p, frame, self.format)?;
+            }
+            SinkKind::StagedDirectory { dir, ext } => {
+                // The directory itself is staged: its files need no rename of their own.
+                let p = dir.join(format!("{name}.{ext}"));
+                let bytes = super::encode_image(&p, frame, self.format)?;
+                std::fs::write(&p, bytes).map_err(|e| CoreError::io(&p, e))?;
             }
         }
         self.written += 1;
@@ -338,6 +390,12 @@ impl FrameSink {
                 Ok(self.path)
             }
             SinkKind::Directory { dir, .. } => dir.commit(),
+            SinkKind::StagedTiff { enc } => {
+                // Dropping the encoder flushes the buffered tail of the last page.
+                drop(enc);
+                Ok(self.path)
+            }
+            SinkKind::StagedDirectory { .. } => Ok(self.path),
         }
     }
 }

@@ -4,9 +4,9 @@
 
 use super::html::{self, num, Section};
 use super::Ctx;
-use crate::commands::reverse::density_panels;
 use crate::error::CliResult;
-use crate::plot::{Panel, Series};
+use crate::figures::density_panels;
+use crate::figures::{Panel, Series};
 use photonlab_flutter::design::efficiency_curve;
 use photonlab_flutter::{
     design, reverse_engineer, BuiltinCode, Constraint, DensityKind, Design, DesignConfig,

@@ -3,10 +3,9 @@
 
 use super::html::{self, num, Section};
 use super::Ctx;
-use crate::commands::estimate::deblur_rows;
 use crate::commands::simulate::acquired_view;
 use crate::error::CliResult;
-use crate::plot::{Panel, Series};
+use crate::figures::{Panel, Series};
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
@@ -52,7 +51,11 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(VelocityRow, Section)> {
     let acquired = acquired_view(&sim, &code)?;
     let opts = EstimateOptions::default();
     let e = estimate_velocity(&acquired, &code, opts)?;
-    let (deblurred, margin) = deblur_rows(&acquired, &code, e.velocity, Filter::Inverse)?;
+    let restored = photonlab_flutter::deblur(
+        &acquired,
+        &photonlab_flutter::DeblurConfig::new(code.clone(), e.velocity),
+    )?;
+    let (deblurred, margin) = (restored.image, restored.margin);
 
     let curve: Vec<(f64, f64)> = e.curve.iter().map(|p| (p[0], p[1])).collect();
     // Vertical marker lines spanning the curve (stems from 0 would flatten it).

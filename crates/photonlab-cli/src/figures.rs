@@ -4,14 +4,15 @@
 //! ```ignore
 //! let panel = Panel::new("spectrum", "xi", "|alpha_hat|")
 //!     .with(Series::line("agrawal", points));
-//! write_plot(Path::new("out.png"), &[panel], (900, 400))?;
+//! let png = render_plot(Path::new("out.png"), &[panel], (900, 400))?;
 //! ```
 
 use crate::error::{CliError, CliResult};
+use crate::output::{OutFile, Outputs};
+use photonlab_flutter::{Code, ReverseEngineered};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use std::io::Write;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -125,9 +126,9 @@ fn register_font() -> CliResult {
     }
 }
 
-/// Writes `panels` stacked vertically to `path` (`.png` or `.svg`), `size` = (width, height
-/// of one panel) in pixels. The file is written atomically.
-pub fn write_plot(path: &Path, panels: &[Panel], size: (u32, u32)) -> CliResult {
+/// Renders `panels` stacked vertically as the bytes of a `.png` or `.svg` file (by `path`'s
+/// extension), `size` = (width, height of one panel) in pixels.
+pub fn render_plot(path: &Path, panels: &[Panel], size: (u32, u32)) -> CliResult<Vec<u8>> {
     if panels.is_empty() {
         return Err(CliError::usage("nothing to plot"));
     }
@@ -140,7 +141,7 @@ pub fn write_plot(path: &Path, panels: &[Panel], size: (u32, u32)) -> CliResult 
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     let fail = |e: String| CliError::Failed(format!("cannot draw {}: {e}", path.display()));
-    let bytes = match ext.as_str() {
+    Ok(match ext.as_str() {
         "png" => {
             let mut buf = vec![255u8; (w as usize) * (h as usize) * 3];
             {
@@ -165,8 +166,18 @@ pub fn write_plot(path: &Path, panels: &[Panel], size: (u32, u32)) -> CliResult 
                 path.display()
             )))
         }
-    };
-    write_file_atomic(path, &bytes)
+    })
+}
+
+/// Renders a plot into a planned output file.
+pub fn write_plot(
+    outputs: &Outputs,
+    file: OutFile,
+    path: &Path,
+    panels: &[Panel],
+    size: (u32, u32),
+) -> CliResult {
+    outputs.write(file, &render_plot(path, panels, size)?)
 }
 
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> CliResult<Vec<u8>> {
@@ -176,20 +187,6 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> CliResult<Vec<u8>> {
         .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
         .map_err(|e| CliError::Failed(format!("cannot encode PNG: {e}")))?;
     Ok(out)
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, renamed.
-pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> CliResult {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let io = |e: std::io::Error| CliError::Failed(format!("cannot write {}: {e}", path.display()));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    tmp.flush().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
 }
 
 fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
@@ -324,25 +321,78 @@ mod tests {
 
     #[test]
     fn png_and_svg() {
-        let dir = tempfile::tempdir().unwrap();
         let p = Panel::new("t", "x", "y")
             .with(Series::line("a", vec![(0.0, 1.0), (1.0, 2.0), (2.0, 0.5)]))
             .with(Series::steps("b", vec![(0.0, 1.0), (1.0, -1.0)]))
             .with(Series::stems("", vec![(0.5, 0.3)]));
-        let png = dir.path().join("a.png");
-        write_plot(&png, &[p.clone(), p.clone()], (400, 300)).unwrap();
-        let bytes = std::fs::read(&png).unwrap();
+        let bytes = render_plot(Path::new("a.png"), &[p.clone(), p.clone()], (400, 300)).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         let img = image::load_from_memory(&bytes).unwrap();
         assert_eq!((img.width(), img.height()), (400, 600));
-        let svg = dir.path().join("a.svg");
-        write_plot(&svg, std::slice::from_ref(&p), (400, 300)).unwrap();
-        let text = std::fs::read_to_string(&svg).unwrap();
+        let svg = render_plot(Path::new("a.svg"), std::slice::from_ref(&p), (400, 300)).unwrap();
+        let text = String::from_utf8(svg).unwrap();
         assert!(text.contains("<svg") && text.contains("polyline"));
-        assert!(write_plot(&dir.path().join("a.jpg"), &[p], (400, 300)).is_err());
+        assert!(render_plot(Path::new("a.jpg"), &[p], (400, 300)).is_err());
         assert_eq!(
             step_path(&[(0.0, 1.0), (1.0, 2.0)]),
             vec![(0.0, 1.0), (1.0, 1.0), (1.0, 2.0), (2.0, 2.0)]
         );
     }
+}
+
+/// The two panels of a code's plot: its gain over time (steps and stems) and
+/// `|alpha_hat(v xi)|` on the band (`spectrum` from `photonlab_flutter::spectrum::abs_spectrum`). Shared with the demo.
+pub fn code_panels(name: &str, code: &Code, velocity: f64, spectrum: &[(f64, f64)]) -> Vec<Panel> {
+    let coeffs: Vec<(f64, f64)> = code
+        .coeffs()
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| (k as f64 * code.dt(), c))
+        .collect();
+    let code_panel = Panel::new(
+        format!("code {name} (L = {}, dt = {})", code.len(), code.dt()),
+        "t (time units)",
+        "gain alpha(t)",
+    )
+    .with(Series::steps("alpha(t)", coeffs.clone()))
+    .with(Series::stems(
+        "alpha_k",
+        coeffs
+            .iter()
+            .map(|&(t, c)| (t + 0.5 * code.dt(), c))
+            .collect(),
+    ));
+    let ft_panel = Panel::new(
+        format!("|alpha_hat(v xi)| at v = {velocity}"),
+        "xi",
+        "|alpha_hat(v xi)|",
+    )
+    .with(Series::line("", spectrum.to_vec()))
+    // From 0: how far |α̂| stays from zero is what invertibility and the SNR depend on, and
+    // an autoscaled axis makes a flat spectrum (sinc) look like noise.
+    .with_zero();
+    vec![code_panel, ft_panel]
+}
+
+/// The density plot's panels: rho(v) and log(1 + rho(v)) (thesis Fig. A.21). Shared with the demo.
+pub fn density_panels(name: &str, dt: f64, r: &ReverseEngineered) -> Vec<Panel> {
+    // A few thousand points draw the curve exactly; the density grid can be much finer.
+    let step = (r.velocities.len() / 4000).max(1);
+    let pts: Vec<(f64, f64)> = r
+        .velocities
+        .iter()
+        .zip(&r.density)
+        .step_by(step)
+        .map(|(&v, &d)| (v, d))
+        .collect();
+    let log: Vec<(f64, f64)> = pts.iter().map(|&(v, d)| (v, d.ln_1p())).collect();
+    let panel = Panel::new(
+        format!("density for which {name} (dt = {dt}) is optimal (Algorithm 1, VII.5)"),
+        "v (pixels per time unit)",
+        "rho(v)",
+    )
+    .with(Series::line("rho(v)", pts));
+    let log_panel = Panel::new("log(1 + rho(v)) (thesis Fig. A.21)", "v", "log(1 + rho)")
+        .with(Series::line("", log));
+    vec![panel, log_panel]
 }

@@ -11,17 +11,50 @@ mod infrared;
 mod simulator;
 mod velocity;
 
-use crate::args::DemoArgs;
 use crate::error::{CliError, CliResult};
-use crate::output::print_json;
-use crate::plot::{write_plot, Panel};
+use crate::figures::{render_plot, Panel};
+use crate::output::Outputs;
+use crate::print::print_json;
 use html::Figure;
 use indicatif::{ProgressBar, ProgressDrawTarget};
-use photonlab_core::io::{read_image, write_atomic, write_image, AtomicDir, Loaded};
+use photonlab_core::io::{encode_image, read_image, Loaded};
 use photonlab_core::{Image, SampleFormat};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// `photonlab demo`.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Runs every part of photonlab on the bundled data (assets/) and writes:
+  DIR/report.html   the visual report, readable offline (its figures are PNG files beside it)
+  DIR/summary.json  its numbers: codes, simulations, designs, velocity_estimate, infrared
+
+Sections: 1 codes and SNR, 2 simulator, 3 code design, 4 velocity estimation, 5 infrared NUC.
+An existing DIR is replaced whole, so it must be empty or a previous photonlab output.
+
+Examples:
+  cargo run --release -- demo                  # from the repository; then open demo-out/report.html
+  photonlab demo --quick --out /tmp/demo       # a 256x256 velocity crop, fewer designs: ~2 s
+  photonlab demo --json > summary.json         # the numbers only, no progress bar
+  photonlab demo --assets ~/photonlab/assets   # when run outside the repository"
+)]
+pub struct DemoArgs {
+    /// Output directory (written atomically: it appears complete or not at all).
+    #[arg(long, value_name = "DIR", default_value = "demo-out")]
+    pub out: std::path::PathBuf,
+    /// A 256x256 crop for the velocity estimation and fewer design cases; every section is
+    /// still there.
+    #[arg(long)]
+    pub quick: bool,
+    /// Print summary.json's content on standard output (and hide the progress bar).
+    #[arg(long)]
+    pub json: bool,
+    /// The bundled data directory [default: the nearest assets/ with a LICENSES.md above the
+    /// current directory, else the source tree's].
+    #[arg(long, value_name = "DIR")]
+    pub assets: Option<std::path::PathBuf>,
+}
 
 /// The bundled files the demo reads, relative to `assets/`.
 const CAMERA: &str = "images/camera.png";
@@ -117,9 +150,9 @@ fn load_assets(given: Option<&Path>) -> CliResult<Assets> {
     })
 }
 
-/// The output directory and the progress bar, shared by the sections.
+/// The (staged) output directory and the progress bar, shared by the sections.
 pub(crate) struct Ctx {
-    out: AtomicDir,
+    dir: PathBuf,
     bar: ProgressBar,
 }
 
@@ -134,6 +167,13 @@ impl Ctx {
         self.bar.inc(1);
     }
 
+    /// Writes `bytes` as the file `name` of the staged directory.
+    fn write(&self, name: &str, bytes: &[u8]) -> CliResult {
+        let p = self.dir.join(name);
+        std::fs::write(&p, bytes)
+            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", p.display())))
+    }
+
     /// Writes a plot `name` (PNG) and returns its figure.
     fn plot(
         &self,
@@ -143,7 +183,7 @@ impl Ctx {
         alt: impl Into<String>,
         caption: impl Into<String>,
     ) -> CliResult<Figure> {
-        write_plot(&self.out.path(name), panels, size)?;
+        self.write(name, &render_plot(Path::new(name), panels, size)?)?;
         // write_plot's own clamping of the panel size, so the HTML states the real size.
         let (w, ph) = (size.0.max(200), size.1.max(150));
         Ok(Figure {
@@ -163,7 +203,7 @@ impl Ctx {
         alt: impl Into<String>,
         caption: impl Into<String>,
     ) -> CliResult<Figure> {
-        write_image(&self.out.path(name), img, SampleFormat::U8)?;
+        self.write(name, &encode_image(Path::new(name), img, SampleFormat::U8)?)?;
         Ok(Figure {
             src: name.to_string(),
             width: img.width() as u32,
@@ -193,14 +233,19 @@ pub fn run(a: DemoArgs) -> CliResult {
     let start = Instant::now();
     let assets = load_assets(a.assets.as_deref())?;
     // Refuses an existing directory that is not a photonlab output before any work.
-    let out = AtomicDir::new(&a.out)?;
+    let mut outputs = Outputs::new();
+    outputs.input("--assets", &assets.dir);
+    let out = outputs.dir("--out", &a.out)?;
     let cases = design::cases(a.quick);
     let steps = codes::STEPS + simulator::STEPS + cases.len() as u64 + 1 + 1 + infrared::STEPS + 1;
     let bar = crate::progress::bar(steps, "demo");
     if a.json {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
-    let ctx = Ctx { out, bar };
+    let ctx = Ctx {
+        dir: outputs.dir_path(out).to_path_buf(),
+        bar,
+    };
     let camera = if a.quick {
         let (w, h) = (assets.camera.width(), assets.camera.height());
         let side = QUICK_SIDE.min(w).min(h);
@@ -230,16 +275,17 @@ pub fn run(a: DemoArgs) -> CliResult {
         infrared: ir_rows,
     };
     let json = serde_json::to_string_pretty(&summary)?;
-    write_atomic(&ctx.out.path("summary.json"), json.as_bytes())?;
+    ctx.write("summary.json", json.as_bytes())?;
     let page = html::page(
         &[codes_html, sim_html, design_html, velocity_html, ir_html],
         a.quick,
         start.elapsed().as_secs_f64(),
     );
-    write_atomic(&ctx.out.path("report.html"), page.as_bytes())?;
+    ctx.write("report.html", page.as_bytes())?;
     ctx.done();
     ctx.bar.finish_and_clear();
-    let dir = ctx.out.commit()?;
+    outputs.commit()?;
+    let dir = a.out.clone();
     if a.json {
         return print_json(&summary);
     }

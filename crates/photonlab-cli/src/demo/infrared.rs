@@ -4,7 +4,7 @@
 use super::html::{self, num, Section};
 use super::{robust_range, stretch, Ctx};
 use crate::error::CliResult;
-use crate::plot::{Panel, Series};
+use crate::figures::{Panel, Series};
 use photonlab_core::io::Loaded;
 use photonlab_nuc::{admire, mire, tv_line, tv_line_correction, AdmireConfig, Axis, MireConfig};
 use serde::Serialize;

@@ -3,9 +3,9 @@
 
 use super::html::{self, num, opt, Section};
 use super::Ctx;
-use crate::commands::code::code_panels;
 use crate::error::CliResult;
-use crate::plot::{Panel, Series};
+use crate::figures::code_panels;
+use crate::figures::{Panel, Series};
 use photonlab_flutter::snapshot::snapshot_noise_at_unit_speed;
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::abs_spectrum;

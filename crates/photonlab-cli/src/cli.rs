@@ -1,0 +1,100 @@
+//! The top level of the command line: the global flags, the list of subcommands (each
+//! defines its own flags in `commands/<name>.rs`), and how clap is configured.
+
+use crate::commands;
+use clap::{CommandFactory, Parser, Subcommand};
+
+/// photonlab: photon-limited imaging. Flutter-shutter (coded exposure) SNR theory, code
+/// design, camera simulation and velocity estimation; infrared non-uniformity correction.
+#[derive(Debug, Parser)]
+#[command(name = "photonlab", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// Number of worker threads, 1 to 4 per available core (results are identical whatever
+    /// the number) [default: one per core].
+    #[arg(long, global = true, value_name = "N", value_parser = crate::common::parse_threads)]
+    pub threads: Option<usize>,
+
+    /// The subcommand to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Flutter-shutter codes: list the built-in ones, or show one with its spectrum.
+    Code(commands::code::CodeArgs),
+    /// SNR of a flutter-shutter code after deconvolution, relative to the best snapshot.
+    Snr(commands::snr::SnrArgs),
+    /// The best snapshot (Thm V.1.2): optimal exposure, SNR constant, ideal flutter gain.
+    Snapshot(commands::snapshot::SnapshotArgs),
+    /// A motion-invariant (accelerating) camera, analysed as an analog flutter shutter.
+    MipCamera(commands::mip_camera::MipCameraArgs),
+    /// Infrared non-uniformity correction from one frame: MIRE, ADMIRE, baselines, simulator.
+    Nuc(commands::nuc::NucArgs),
+    /// Image denoising: sliding-patch DCT thresholding.
+    Denoise(commands::denoise::DenoiseArgs),
+    /// Simulate a flutter-shutter camera (exact Poisson photons), deconvolve, measure the error.
+    Simulate(commands::simulate::SimulateArgs),
+    /// RMSE, PSNR and contrast-invariant RMSE^CI / PSNR^CI between two images.
+    Metrics(commands::metrics::MetricsArgs),
+    /// Estimate the velocity from a coded image (thesis VIII §4).
+    EstimateVelocity(commands::estimate::EstimateArgs),
+    /// Deblur a coded image, estimating the velocity if asked.
+    Deblur(commands::deblur::DeblurArgs),
+    /// The optimal code for a velocity density (numerical, analog or binary), its gain and risk.
+    Design(commands::design::DesignArgs),
+    /// Reverse engineering: the velocity density a code is optimal for (Algorithm 1).
+    Reverse(commands::reverse::ReverseArgs),
+    /// The tour: everything above on the bundled data, as an offline HTML report with figures.
+    Demo(crate::demo::DemoArgs),
+}
+
+/// Lets every flag that takes a value accept a negative number after a space (`--s -1`),
+/// so that a bad value is refused by its range check, not misread as an unknown flag.
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_action().takes_values() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(negative_numbers)
+}
+
+/// The clap command as photonlab runs it: negative numbers allowed, and help printed with
+/// its source line breaks (never re-wrapped, so a pasted example stays one command).
+pub fn command() -> clap::Command {
+    negative_numbers(Cli::command()).term_width(0)
+}
+
+/// A clap error as one line: what is wrong, clap's tip if any, and which `--help` to read.
+pub fn one_line(e: &clap::Error) -> String {
+    let rendered = e.render().to_string();
+    let mut parts = Vec::new();
+    let mut help = "photonlab --help".to_string();
+    for line in rendered.lines() {
+        let line = line.trim();
+        if let Some(usage) = line.strip_prefix("Usage:") {
+            // "Usage: photonlab nuc mire [OPTIONS] --input <INPUT>": the command path.
+            let path: Vec<&str> = usage
+                .split_whitespace()
+                .take_while(|w| !w.starts_with(['-', '[', '<']))
+                .collect();
+            if !path.is_empty() {
+                help = format!("{} --help", path.join(" "));
+            }
+            break;
+        }
+        if line.is_empty() || line.starts_with("For more information") {
+            continue;
+        }
+        parts.push(line.strip_prefix("error: ").unwrap_or(line).to_string());
+    }
+    let mut text = parts.join(" ");
+    if text.ends_with(':') {
+        text.pop();
+    }
+    format!("{text} (see `{help}`)")
+}

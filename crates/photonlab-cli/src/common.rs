@@ -1,0 +1,221 @@
+//! What the subcommands share: numeric flag parsers with documented ranges, the value enums
+//! derived from the libraries' own enums, and input loading.
+
+use crate::error::{CliError, CliResult};
+use crate::output::Outputs;
+use clap::builder::TypedValueParser;
+use clap::error::ErrorKind;
+use photonlab_core::io::{read_image, read_raw, RawSpec};
+use photonlab_core::{Image, SampleFormat};
+use photonlab_flutter::simulate::Direction;
+use std::ffi::OsStr;
+use std::path::Path;
+
+/// A finite `f64` flag restricted to an interval (optionally excluding zero). The message of a
+/// refused value names the flag, the value and the range; `--help` states the same range.
+#[derive(Clone, Copy, Debug)]
+pub struct Num {
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+    nonzero: bool,
+}
+
+/// Values in `[lo, hi]`.
+pub const fn closed(lo: f64, hi: f64) -> Num {
+    Num {
+        lo,
+        hi,
+        lo_open: false,
+        nonzero: false,
+    }
+}
+
+/// Values in `(lo, hi]`.
+pub const fn open_closed(lo: f64, hi: f64) -> Num {
+    Num {
+        lo,
+        hi,
+        lo_open: true,
+        nonzero: false,
+    }
+}
+
+/// Values in `[lo, hi]` other than 0.
+pub const fn nonzero(lo: f64, hi: f64) -> Num {
+    Num {
+        lo,
+        hi,
+        lo_open: false,
+        nonzero: true,
+    }
+}
+
+impl Num {
+    fn describe(&self) -> String {
+        let l = if self.lo_open { "(" } else { "[" };
+        let z = if self.nonzero { " other than 0" } else { "" };
+        format!("a number in {l}{}, {}]{z}", g(self.lo), g(self.hi))
+    }
+
+    /// Checks `v` against the range; the error text is the range.
+    pub fn check(&self, v: f64) -> Result<f64, String> {
+        let above = if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        };
+        if v.is_finite() && above && v <= self.hi && !(self.nonzero && v == 0.0) {
+            Ok(v)
+        } else {
+            Err(format!("expected {}", self.describe()))
+        }
+    }
+}
+
+/// A number as people write it: 1e6, 0.5, 1000.
+fn g(x: f64) -> String {
+    if x.abs() >= 1e5 && x.is_finite() {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+impl TypedValueParser for Num {
+    type Value = f64;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<f64, clap::Error> {
+        let flag = arg
+            .and_then(clap::Arg::get_long)
+            .map_or_else(|| "value".to_string(), |l| format!("--{l}"));
+        let text = value.to_string_lossy();
+        let parsed: Result<f64, String> = text
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| format!("expected {}", self.describe()))
+            .and_then(|v| self.check(v));
+        parsed.map_err(|why| {
+            let mut e = clap::Error::raw(
+                ErrorKind::ValueValidation,
+                format!("invalid {flag} {text}: {why}\n"),
+            );
+            e = e.with_cmd(cmd);
+            e
+        })
+    }
+}
+
+/// Largest speed (pixels per time unit) and slot length accepted anywhere: far beyond any
+/// camera, and well inside the range where the spectra and quadratures stay accurate.
+pub const MAX_SPEED: f64 = 1e6;
+
+/// A velocity flag: finite, non-zero, |v| ≤ 1e6 pixels per time unit.
+pub const VELOCITY: Num = nonzero(-MAX_SPEED, MAX_SPEED);
+/// A slot length or exposure: (0, 1e6] time units.
+pub const DURATION: Num = open_closed(0.0, MAX_SPEED);
+/// A speed scale (density parameters): [1e-6, 1e6] pixels per time unit.
+pub const SPEED: Num = closed(1e-6, MAX_SPEED);
+/// A relative TV-line margin: [0, 0.99].
+pub const MARGIN: Num = closed(0.0, 0.99);
+
+/// The default thread cap: four workers per available core (rayon gains nothing beyond the
+/// core count; far larger pools only cost memory and scheduling).
+pub fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+}
+
+/// `--threads N`: 1 ≤ N ≤ 4 × the available cores.
+pub fn parse_threads(s: &str) -> Result<usize, String> {
+    let cap = max_threads();
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=cap).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "expected a whole number of threads in 1..={cap} (4 per available core)"
+        )),
+    }
+}
+
+/// Reads an input image (by extension, or raw with `--raw`) and refuses NaN/Inf samples.
+/// Errors name the flag.
+pub fn load_image(
+    flag: &'static str,
+    input: &Path,
+    raw: Option<RawSpec>,
+) -> CliResult<(Image, SampleFormat)> {
+    let loaded = match raw {
+        Some(spec) => read_raw(input, spec),
+        None => read_image(input),
+    }
+    .map_err(|e| CliError::from(e).context(flag))?;
+    loaded
+        .image
+        .check_finite()
+        .map_err(|e| CliError::from(e).context(flag))?;
+    Ok((loaded.image, loaded.format))
+}
+
+/// Refuses, before any work, an output whose file type cannot hold `format` (PNG and PGM
+/// hold 8/16-bit integers only).
+pub fn check_holds(flag: &str, path: &Path, format: SampleFormat, asked: bool) -> CliResult {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    let integer_only = matches!(ext.as_str(), "png" | "pgm" | "ppm" | "pnm");
+    if format == SampleFormat::F32 && integer_only {
+        let why = if asked {
+            "--float asks for 32-bit float samples"
+        } else {
+            "the input holds 32-bit float samples"
+        };
+        return Err(CliError::usage(format!(
+            "{flag} {}: .{ext} cannot hold floats and {why}; write .tif/.tiff or .raw",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Declares a `--code` value that names a file as an input (built-in names and inline lists
+/// are not files).
+pub fn code_input(outputs: &mut Outputs, spec: &str) {
+    let p = Path::new(spec);
+    if p.is_file() {
+        outputs.input("--code", p);
+    }
+}
+
+/// Blur direction flag (the library's [`Direction`]).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum DirectionArg {
+    /// Motion along rows (horizontal).
+    Rows,
+    /// Motion along columns (vertical).
+    Columns,
+}
+
+impl From<DirectionArg> for Direction {
+    fn from(d: DirectionArg) -> Direction {
+        match d {
+            DirectionArg::Rows => Direction::Rows,
+            DirectionArg::Columns => Direction::Columns,
+        }
+    }
+}
+
+impl DirectionArg {
+    /// The image with the blur along its rows (a column blur is a row blur of the transpose).
+    pub fn along_rows(self, img: Image) -> Image {
+        match self {
+            DirectionArg::Rows => img,
+            DirectionArg::Columns => img.transpose(),
+        }
+    }
+}

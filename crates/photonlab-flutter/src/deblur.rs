@@ -1,0 +1,229 @@
+//! Deblurring a coded acquisition at a known velocity: the restoration step of the simulator
+//! (crop the blur support, deconvolve every row of every plane) as a function of its own, for
+//! real coded images and for `photonlab deblur`.
+//!
+//! Acquisitions are taken as the simulator writes them: divided by ∫α = Δt Σ α_k, so that they
+//! read like the landscape (thesis VIII §1.7 step 3 shows them that way).
+
+use crate::code::Code;
+use crate::deconvolve::{
+    check_invertible, deconvolve_rows, deconvolve_rows_lsq_full, min_margin, Boundary, Filter,
+};
+use crate::error::{FlutterError, Result};
+use crate::simulate::Direction;
+use crate::spectrum::check_slot_blur;
+use photonlab_core::Image;
+
+/// What [`deblur`] needs besides the image.
+#[derive(Clone, Debug)]
+pub struct DeblurConfig {
+    /// The code the camera used (coefficients and Δt).
+    pub code: Code,
+    /// The velocity in pixels per unit time (the sign is the direction of motion).
+    pub velocity: f64,
+    /// The blur direction.
+    pub direction: Direction,
+    /// The restoration filter.
+    pub filter: Filter,
+    /// The boundary treatment.
+    pub boundary: Boundary,
+}
+
+impl DeblurConfig {
+    /// The inverse filter with the thesis' mirror boundary, blur along rows.
+    pub fn new(code: Code, velocity: f64) -> Self {
+        DeblurConfig {
+            code,
+            velocity,
+            direction: Direction::Rows,
+            filter: Filter::Inverse,
+            boundary: Boundary::Mirror,
+        }
+    }
+}
+
+/// The restored valid window.
+#[derive(Clone, Debug)]
+pub struct Deblurred {
+    /// The restoration: the input without `margin` pixels on both sides along the blur.
+    pub image: Image,
+    /// Pixels cropped on each side along the blur: ⌈L|v|Δt⌉.
+    pub margin: usize,
+}
+
+/// The factor that turns an acquisition into landscape units for display: 1/∫α, or `None`
+/// when the code integrates to (numerically) zero and no such normalisation exists.
+pub fn display_scale(code: &Code) -> Option<f64> {
+    let integral: f64 = code.coeffs().iter().sum::<f64>() * code.dt();
+    (integral.abs() > 1e-6 * code.l1_norm()).then(|| 1.0 / integral)
+}
+
+/// Deblurs an acquisition (divided by ∫α) at `config.velocity`.
+///
+/// Every size derived from the velocity is checked against the image before anything is
+/// allocated: |v|Δt < 2 (else no code is invertible), and the image must keep at least 8
+/// pixels between the two margins.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_flutter::deblur::{deblur, DeblurConfig};
+/// use photonlab_flutter::BuiltinCode;
+///
+/// let code = BuiltinCode::Agrawal.code(1.0)?;
+/// let flat = Image::constant(160, 4, 100.0)?;
+/// let out = deblur(&flat, &DeblurConfig::new(code, 1.0))?;
+/// assert_eq!(out.margin, 52);
+/// assert_eq!(out.image.width(), 160 - 2 * 52);
+/// // A flat acquisition is a flat landscape.
+/// assert!(out.image.plane(0).iter().all(|v| (v - 100.0).abs() < 1e-2));
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn deblur(acquired: &Image, config: &DeblurConfig) -> Result<Deblurred> {
+    acquired.check_finite()?;
+    let code = &config.code;
+    check_slot_blur(config.velocity, code.dt())?;
+    if let Filter::Wiener(k) = config.filter {
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(FlutterError::param(
+                "wiener",
+                format!("{k}: must be a finite K >= 0"),
+            ));
+        }
+    }
+    let rows = match config.direction {
+        Direction::Rows => acquired.clone(),
+        Direction::Columns => acquired.transpose(),
+    };
+    let (w, h) = (rows.width(), rows.height());
+    // |v|Δt < 2 and the code-length cap bound this, but stay checked.
+    let margin = min_margin(code, config.velocity);
+    let needed = margin.checked_mul(2).and_then(|m| m.checked_add(8));
+    if needed.is_none_or(|n| w < n) {
+        return Err(FlutterError::param(
+            "velocity",
+            format!(
+                "{}: the image is {w} pixels along the blur, but the blur support ⌈L|v|Δt⌉ = \
+                 {margin} pixels must be cropped on each side and 8 kept; use a larger image, a \
+                 lower velocity or a shorter code",
+                config.velocity
+            ),
+        ));
+    }
+    if config.filter == Filter::Inverse {
+        check_invertible(code, config.velocity)?;
+    }
+    let inner = w - 2 * margin;
+    // Undo the display normalisation so the filter sees ê = û α̂.
+    let scale = display_scale(code).map_or(1.0, |k| (1.0 / k) as f32);
+    let mut planes = Vec::with_capacity(rows.channels());
+    for plane in rows.planes() {
+        let scaled: Vec<f32> = plane.iter().map(|v| v * scale).collect();
+        let restored = match config.boundary {
+            Boundary::Mirror => {
+                let obs: Vec<f32> = scaled
+                    .chunks(w)
+                    .flat_map(|row| row[margin..w - margin].iter().copied())
+                    .collect();
+                deconvolve_rows(
+                    &obs,
+                    inner,
+                    code,
+                    config.velocity,
+                    config.filter,
+                    Boundary::Mirror,
+                )?
+            }
+            Boundary::Lsq => {
+                deconvolve_rows_lsq_full(&scaled, w, margin, code, config.velocity, config.filter)?
+            }
+        };
+        planes.push(restored);
+    }
+    let image = Image::new(inner, h, planes)?;
+    Ok(Deblurred {
+        image: match config.direction {
+            Direction::Rows => image,
+            Direction::Columns => image.transpose(),
+        },
+        margin,
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::code::BuiltinCode;
+    use crate::simulate::{simulate, SimulationConfig};
+    use crate::ShutterKind;
+
+    fn agrawal() -> Code {
+        BuiltinCode::Agrawal.code(1.0).unwrap()
+    }
+
+    #[test]
+    fn huge_velocities_are_refused_not_overflowed() {
+        let img = Image::constant(300, 3, 1.0).unwrap();
+        for v in [1e30, f64::INFINITY, 3.6e17, -1e300] {
+            let e = deblur(&img, &DeblurConfig::new(agrawal(), v)).unwrap_err();
+            assert!(matches!(e, FlutterError::Parameter { .. }), "{v}: {e}");
+        }
+        let mut cfg = DeblurConfig::new(agrawal(), 1.9);
+        assert!(
+            deblur(&img, &cfg).is_err(),
+            "blur support exceeds the image"
+        );
+        cfg.velocity = 1.0;
+        assert!(deblur(&img, &cfg).is_ok());
+    }
+
+    /// The noiseless acquisition of the simulator, divided by ∫α, deblurs to the simulator's
+    /// own noiseless restoration, in both directions.
+    #[test]
+    fn deblurring_the_simulators_acquisition_gives_its_restoration() {
+        let u = Image::grey(
+            200,
+            40,
+            (0..200 * 40)
+                .map(|i| (((i % 200) as f32) * 0.3).sin() * 50.0 + 100.0 + (i / 200) as f32)
+                .collect(),
+        )
+        .unwrap();
+        for direction in [Direction::Rows, Direction::Columns] {
+            let u = match direction {
+                Direction::Rows => u.clone(),
+                Direction::Columns => u.transpose(),
+            };
+            let cfg = SimulationConfig {
+                code: agrawal(),
+                velocity: 1.0,
+                kind: ShutterKind::Numerical,
+                snr: 100.0,
+                seed: 1,
+                direction,
+                boundary: Boundary::Mirror,
+                filter: Filter::Inverse,
+                margin: None,
+                interior: None,
+            };
+            let sim = simulate(&u, &cfg).unwrap();
+            let k = display_scale(&cfg.code).unwrap() as f32;
+            let view = sim
+                .expected
+                .map_planes(|p| p.iter().map(|v| v * k).collect())
+                .unwrap();
+            let mut d = DeblurConfig::new(cfg.code.clone(), 1.0);
+            d.direction = direction;
+            let out = deblur(&view, &d).unwrap();
+            assert_eq!(out.margin, sim.margin);
+            let worst = out
+                .image
+                .plane(0)
+                .iter()
+                .zip(sim.restored_noiseless.plane(0))
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-3, "{direction:?}: {worst}");
+        }
+    }
+}
