@@ -69,22 +69,43 @@ pub fn command() -> clap::Command {
     negative_numbers(Cli::command()).term_width(0)
 }
 
+/// The subcommand path the arguments name (`photonlab nuc mire`), for the help pointer.
+fn command_path(args: &[String]) -> (String, clap::Command) {
+    let mut cmd = command();
+    let mut path = vec!["photonlab".to_string()];
+    for a in args.iter().skip(1) {
+        let next = cmd.find_subcommand(a).cloned();
+        match next {
+            Some(sub) => {
+                path.push(a.clone());
+                cmd = sub;
+            }
+            None if a.starts_with('-') => continue,
+            None => {}
+        }
+    }
+    (path.join(" "), cmd)
+}
+
 /// A clap error as one line: what is wrong, clap's tip if any, and which `--help` to read.
-pub fn one_line(e: &clap::Error) -> String {
+pub fn one_line(e: &clap::Error, args: &[String]) -> String {
+    let (path, cmd) = command_path(args);
+    if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        let names: Vec<&str> = cmd
+            .get_subcommands()
+            .map(clap::Command::get_name)
+            .filter(|n| *n != "help")
+            .collect();
+        return format!(
+            "`{path}` needs a subcommand: {} (see `{path} --help`)",
+            names.join(", ")
+        );
+    }
     let rendered = e.render().to_string();
     let mut parts = Vec::new();
-    let mut help = "photonlab --help".to_string();
     for line in rendered.lines() {
         let line = line.trim();
-        if let Some(usage) = line.strip_prefix("Usage:") {
-            // "Usage: photonlab nuc mire [OPTIONS] --input <INPUT>": the command path.
-            let path: Vec<&str> = usage
-                .split_whitespace()
-                .take_while(|w| !w.starts_with(['-', '[', '<']))
-                .collect();
-            if !path.is_empty() {
-                help = format!("{} --help", path.join(" "));
-            }
+        if line.starts_with("Usage:") {
             break;
         }
         if line.is_empty() || line.starts_with("For more information") {
@@ -96,5 +117,5 @@ pub fn one_line(e: &clap::Error) -> String {
     if text.ends_with(':') {
         text.pop();
     }
-    format!("{text} (see `{help}`)")
+    format!("{text} (see `{path} --help`)")
 }

@@ -47,13 +47,16 @@ fn fail(message: &str, code: u8) -> ExitCode {
 
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
-    let matches = match cli::command().try_get_matches() {
+    let args: Vec<String> = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let matches = match cli::command().try_get_matches_from(std::env::args_os()) {
         Ok(m) => m,
-        Err(e) => return parse_failure(&e),
+        Err(e) => return parse_failure(&e, &args),
     };
     let cli = match cli::Cli::from_arg_matches(&matches) {
         Ok(c) => c,
-        Err(e) => return parse_failure(&e),
+        Err(e) => return parse_failure(&e, &args),
     };
     if let Some(n) = cli.threads {
         // A global pool size; results never depend on it (seeds are per chunk, not per thread).
@@ -73,13 +76,13 @@ fn main() -> ExitCode {
 
 /// Help and version go to standard output (exit 0); a usage error becomes one line naming
 /// what is wrong and where the help is (exit 2).
-fn parse_failure(e: &clap::Error) -> ExitCode {
+fn parse_failure(e: &clap::Error, args: &[String]) -> ExitCode {
     use clap::error::ErrorKind;
     match e.kind() {
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
             let _ = e.print();
             ExitCode::SUCCESS
         }
-        _ => fail(&cli::one_line(e), 2),
+        _ => fail(&cli::one_line(e, args), 2),
     }
 }

@@ -228,10 +228,10 @@ impl Outputs {
     /// Resolves an output path: its parent must exist and be a directory.
     fn resolve(flag: &str, path: &Path) -> CliResult<PathBuf> {
         let Some(name) = path.file_name() else {
-            return Err(CliError::usage(format!(
-                "{flag} {}: not a file name",
-                path.display()
-            )));
+            // `.`, `..` or `/`: an existing directory, resolved whole.
+            return path.canonicalize().map_err(|_| {
+                CliError::usage(format!("{flag} {}: not a file name", path.display()))
+            });
         };
         let parent = parent_of(path);
         let parent = parent.canonicalize().map_err(|_| {
@@ -309,13 +309,14 @@ impl Outputs {
     /// photonlab output (it holds the marker file), and it may contain neither the current
     /// directory nor an input.
     pub fn dir(&mut self, flag: &'static str, path: &Path) -> CliResult<OutDir> {
+        let target = Self::resolve(flag, path)?;
+        self.check_against_inputs(flag, path, &target)?;
         if path.exists() && !path.is_dir() {
             return Err(CliError::usage(format!(
                 "{flag} {}: exists and is not a directory",
                 path.display()
             )));
         }
-        let target = Self::resolve(flag, path)?;
         if let Ok(cwd) = std::env::current_dir().and_then(|c| c.canonicalize()) {
             if cwd.starts_with(&target) {
                 return Err(CliError::usage(format!(

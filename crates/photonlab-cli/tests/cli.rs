@@ -12,6 +12,8 @@ mod design;
 mod estimate;
 #[path = "cli/flutter.rs"]
 mod flutter;
+#[path = "cli/hostile.rs"]
+mod hostile;
 #[path = "cli/nuc.rs"]
 mod nuc;
 #[path = "cli/simulate.rs"]

@@ -81,7 +81,14 @@ pub fn display_scale(code: &Code) -> Option<f64> {
 pub fn deblur(acquired: &Image, config: &DeblurConfig) -> Result<Deblurred> {
     acquired.check_finite()?;
     let code = &config.code;
-    check_slot_blur(config.velocity, code.dt())?;
+    // The velocity is what a deblurring user chooses: name it when the slot blur is too long.
+    check_slot_blur(config.velocity, code.dt()).map_err(|e| match e {
+        FlutterError::Parameter { reason, .. } => FlutterError::param(
+            "velocity",
+            format!("{} with dt = {}: {reason}", config.velocity, code.dt()),
+        ),
+        other => other,
+    })?;
     if let Filter::Wiener(k) = config.filter {
         if !(k.is_finite() && k >= 0.0) {
             return Err(FlutterError::param(
@@ -163,7 +170,7 @@ mod tests {
 
     #[test]
     fn huge_velocities_are_refused_not_overflowed() {
-        let img = Image::constant(300, 3, 1.0).unwrap();
+        let img = Image::constant(150, 3, 1.0).unwrap();
         for v in [1e30, f64::INFINITY, 3.6e17, -1e300] {
             let e = deblur(&img, &DeblurConfig::new(agrawal(), v)).unwrap_err();
             assert!(matches!(e, FlutterError::Parameter { .. }), "{v}: {e}");
@@ -204,7 +211,7 @@ mod tests {
                 boundary: Boundary::Mirror,
                 filter: Filter::Inverse,
                 margin: None,
-                interior: None,
+                interior: Some(0),
             };
             let sim = simulate(&u, &cfg).unwrap();
             let k = display_scale(&cfg.code).unwrap() as f32;

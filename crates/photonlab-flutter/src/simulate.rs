@@ -141,8 +141,16 @@ impl SimulationConfig {
             .and_then(|m| m.checked_mul(2))
             .and_then(|m| m.checked_add(8));
         if needed.is_none_or(|n| along < n) {
+            // Name what the user chose: an explicit margin or interior, else the image.
+            let name = if self.interior.is_some() {
+                "interior"
+            } else if self.margin.is_some() {
+                "margin"
+            } else {
+                "input"
+            };
             return Err(FlutterError::param(
-                "input",
+                name,
                 format!(
                     "the image is {along} pixels along the blur, but the blur support needs a \
                      margin of {margin} pixels on each side, {interior} more for the measured \

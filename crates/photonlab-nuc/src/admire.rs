@@ -203,8 +203,16 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
             format!("{}: use a factor >= 0 (inf: no cap)", config.cap_factor),
         ));
     }
-    if config.stride == 0 {
-        return Err(NucError::param("stride", "use a stride >= 1"));
+    // A stride beyond the patch side would leave pixels that no patch covers.
+    if config.stride == 0 || config.stride > config.patch {
+        return Err(NucError::param(
+            "stride",
+            format!(
+                "{}: use a stride from 1 to the patch side {} (a larger one leaves pixels \
+                 that no patch covers)",
+                config.stride, config.patch
+            ),
+        ));
     }
     if let Some(s) = config.sigma {
         if !(s.is_finite() && s >= 0.0) {

@@ -48,7 +48,7 @@ pub struct DesignArgs {
     /// Speed of the trimodal or delta density, in [1e-6, 1e6].
     #[arg(long, value_parser = SPEED)]
     pub speed: Option<f64>,
-    /// Code length L (number of slots): 1 to 4096 (numerical), 1 to 1024 (analog, binary:
+    /// Code length L (number of slots): 1 to 4096 (numerical), 1 to 512 (analog, binary:
     /// their iterative searches cost about L² per step).
     #[arg(long, default_value_t = 52, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub length: u32,
@@ -171,7 +171,7 @@ struct DesignJson<'a> {
 }
 
 /// The largest code of the iterative (analog, binary) designs.
-const MAX_ITERATIVE_LENGTH: u32 = 1024;
+const MAX_ITERATIVE_LENGTH: u32 = 512;
 
 /// Runs `photonlab design`.
 pub fn run(a: DesignArgs) -> CliResult {

@@ -14,33 +14,41 @@ fn parent_of(path: &Path) -> &Path {
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = parent_of(path);
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".photonlab-")
-        .suffix(".tmp")
+    let mut tmp = temp_builder(".photonlab-", ".tmp", FILE_MODE)
         .tempfile_in(dir)
-        .map_err(|e| CoreError::io(dir, e))?;
+        .map_err(|e| CoreError::io(path, e))?;
     // No fsync: the rename makes the file appear whole or not at all to every reader, which
     // is the guarantee wanted here; durability across a power cut is not, and fsync would
     // dominate the run time of small outputs.
     tmp.write_all(bytes).map_err(|e| CoreError::io(path, e))?;
-    publish_permissions(tmp.as_file(), path)?;
     tmp.persist(path)
         .map_err(|e| CoreError::io(path, e.error))?;
     Ok(())
 }
 
-/// Gives a temporary file the permissions of an ordinary output (rw-r--r--): tempfile creates
-/// them private (rw-------), which would surprise whoever reads the results.
-pub(crate) fn publish_permissions(file: &std::fs::File, path: &Path) -> Result<()> {
+/// The mode of a new output file before the umask (as any program's `creat`).
+pub(crate) const FILE_MODE: u32 = 0o666;
+/// The mode of a new output directory before the umask.
+pub(crate) const DIR_MODE: u32 = 0o777;
+
+/// A tempfile builder whose files get the ordinary permissions of an output — `mode` masked
+/// by the process umask — instead of tempfile's private rw-------, which would surprise
+/// whoever reads (or is sent) the results.
+pub(crate) fn temp_builder<'a>(
+    prefix: &'a str,
+    suffix: &'a str,
+    mode: u32,
+) -> tempfile::Builder<'a, 'a> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(prefix).suffix(suffix);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        file.set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(|e| CoreError::io(path, e))?;
+        b.permissions(std::fs::Permissions::from_mode(mode));
     }
     #[cfg(not(unix))]
-    let _ = (file, path);
-    Ok(())
+    let _ = mode;
+    b
 }
 
 /// An output directory that appears only when [`AtomicDir::commit`] is called.
@@ -85,8 +93,7 @@ impl AtomicDir {
         }
         let parent = parent_of(target);
         std::fs::create_dir_all(parent).map_err(|e| CoreError::io(parent, e))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(".photonlab-out-")
+        let tmp = temp_builder(".photonlab-out-", "", DIR_MODE)
             .tempdir_in(parent)
             .map_err(|e| CoreError::io(parent, e))?;
         Ok(AtomicDir {
@@ -118,12 +125,6 @@ impl AtomicDir {
             b"Written by photonlab: the next run with this output directory replaces it whole.\n",
         )?;
         let staged = tmp.keep();
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(0o755))
-                .map_err(|e| CoreError::io(&staged, e))?;
-        }
         if self.target.exists() {
             // Swap: move the old directory aside first so the rename cannot fail on a
             // non-empty target, then delete it.

@@ -294,12 +294,9 @@ impl FrameSink {
                 Some(p) if !p.as_os_str().is_empty() => p,
                 _ => Path::new("."),
             };
-            let tmp = tempfile::Builder::new()
-                .prefix(".photonlab-")
-                .suffix(".tmp")
+            let tmp = super::atomic::temp_builder(".photonlab-", ".tmp", super::atomic::FILE_MODE)
                 .tempfile_in(dir)
                 .map_err(|e| CoreError::io(dir, e))?;
-            super::atomic::publish_permissions(tmp.as_file(), path)?;
             let (file, tmp) = tmp.into_parts();
             let enc = tiff::encoder::TiffEncoder::new(BufWriter::new(file))
                 .map_err(|e| CoreError::decoding(path, e.to_string()))?;
