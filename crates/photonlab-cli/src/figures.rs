@@ -314,32 +314,6 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel]) -> 
     Ok(())
 }
 
-#[cfg(test)]
-#[allow(clippy::unwrap_used)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn png_and_svg() {
-        let p = Panel::new("t", "x", "y")
-            .with(Series::line("a", vec![(0.0, 1.0), (1.0, 2.0), (2.0, 0.5)]))
-            .with(Series::steps("b", vec![(0.0, 1.0), (1.0, -1.0)]))
-            .with(Series::stems("", vec![(0.5, 0.3)]));
-        let bytes = render_plot(Path::new("a.png"), &[p.clone(), p.clone()], (400, 300)).unwrap();
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-        let img = image::load_from_memory(&bytes).unwrap();
-        assert_eq!((img.width(), img.height()), (400, 600));
-        let svg = render_plot(Path::new("a.svg"), std::slice::from_ref(&p), (400, 300)).unwrap();
-        let text = String::from_utf8(svg).unwrap();
-        assert!(text.contains("<svg") && text.contains("polyline"));
-        assert!(render_plot(Path::new("a.jpg"), &[p], (400, 300)).is_err());
-        assert_eq!(
-            step_path(&[(0.0, 1.0), (1.0, 2.0)]),
-            vec![(0.0, 1.0), (1.0, 1.0), (1.0, 2.0), (2.0, 2.0)]
-        );
-    }
-}
-
 /// The two panels of a code's plot: its gain over time (steps and stems) and
 /// `|alpha_hat(v xi)|` on the band (`spectrum` from `photonlab_flutter::spectrum::abs_spectrum`). Shared with the demo.
 pub fn code_panels(name: &str, code: &Code, velocity: f64, spectrum: &[(f64, f64)]) -> Vec<Panel> {
@@ -395,4 +369,30 @@ pub fn density_panels(name: &str, dt: f64, r: &ReverseEngineered) -> Vec<Panel> 
     let log_panel = Panel::new("log(1 + rho(v)) (thesis Fig. A.21)", "v", "log(1 + rho)")
         .with(Series::line("", log));
     vec![panel, log_panel]
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn png_and_svg() {
+        let p = Panel::new("t", "x", "y")
+            .with(Series::line("a", vec![(0.0, 1.0), (1.0, 2.0), (2.0, 0.5)]))
+            .with(Series::steps("b", vec![(0.0, 1.0), (1.0, -1.0)]))
+            .with(Series::stems("", vec![(0.5, 0.3)]));
+        let bytes = render_plot(Path::new("a.png"), &[p.clone(), p.clone()], (400, 300)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        let img = image::load_from_memory(&bytes).unwrap();
+        assert_eq!((img.width(), img.height()), (400, 600));
+        let svg = render_plot(Path::new("a.svg"), std::slice::from_ref(&p), (400, 300)).unwrap();
+        let text = String::from_utf8(svg).unwrap();
+        assert!(text.contains("<svg") && text.contains("polyline"));
+        assert!(render_plot(Path::new("a.jpg"), &[p], (400, 300)).is_err());
+        assert_eq!(
+            step_path(&[(0.0, 1.0), (1.0, 2.0)]),
+            vec![(0.0, 1.0), (1.0, 1.0), (1.0, 2.0), (2.0, 2.0)]
+        );
+    }
 }

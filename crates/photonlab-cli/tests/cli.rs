@@ -16,6 +16,8 @@ mod flutter;
 mod hostile;
 #[path = "cli/nuc.rs"]
 mod nuc;
+#[path = "cli/readme.rs"]
+mod readme;
 #[path = "cli/simulate.rs"]
 mod simulate;
 #[path = "cli/video.rs"]

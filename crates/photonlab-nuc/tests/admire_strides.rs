@@ -1,5 +1,6 @@
 //! ADMIRE's patch stride: every accepted stride covers every pixel (issue 13: strides 9–12
 //! used to leave NaN pixels), and a stride beyond the patch side is refused.
+#![allow(clippy::unwrap_used)]
 
 use photonlab_core::Image;
 use photonlab_nuc::{admire, AdmireConfig};

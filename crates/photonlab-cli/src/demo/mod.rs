@@ -35,9 +35,9 @@ An existing DIR is replaced whole, so it must be empty or a previous photonlab o
 
 Examples:
   cargo run --release -- demo                  # from the repository; then open demo-out/report.html
-  photonlab demo --quick --out /tmp/demo       # a 256x256 velocity crop, fewer designs: ~2 s
+  photonlab demo --quick --out quick-demo      # a 256x256 velocity crop, fewer designs: ~2 s
   photonlab demo --json > summary.json         # the numbers only, no progress bar
-  photonlab demo --assets ~/photonlab/assets   # when run outside the repository"
+  photonlab demo --quick --assets assets --out demo-b   # --assets: when run outside the repository"
 )]
 pub struct DemoArgs {
     /// Output directory (written atomically: it appears complete or not at all).
@@ -319,9 +319,11 @@ fn print_text(s: &Summary, dir: &Path, assets: &Path, secs: f64) {
         s.best_snapshot.best_blur
     );
     for r in &s.simulations {
+        // The theory predicts the photon noise alone: print it beside the measured noise, and
+        // the deterministic (boundary) error separately.
         println!(
-            "  2. simulate {:>10}: RMSE {:.3}, RMSE^CI {:.3}, theory {:.3}",
-            r.code, r.rmse, r.rmse_ci, r.predicted_rmse
+            "  2. simulate {:>10}: RMSE {:.3}: photon noise {:.3} (theory {:.3}), bias {:.3}; RMSE^CI {:.3}",
+            r.code, r.rmse, r.noise_rmse, r.predicted_rmse, r.bias_rmse, r.rmse_ci
         );
     }
     println!(

@@ -237,14 +237,17 @@ fn quick_demo_writes_a_complete_report_that_renders() {
     let siblings: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
     assert_eq!(siblings.len(), 1, "temporary files left beside the output");
 
-    let Some(chromium) = on_path("chromium") else {
-        if std::env::var_os("CI").is_some_and(|v| !v.is_empty()) {
-            panic!("chromium is required: apt-get install chromium");
-        }
-        eprintln!(
-            "note: chromium not found; the report was checked without a browser \
-             (apt-get install chromium for the full test)"
+    // A missing browser fails the test: only an explicit opt-out skips the rendering.
+    let found = ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .find_map(|n| on_path(n));
+    let Some(chromium) = found else {
+        assert!(
+            std::env::var_os("PHOTONLAB_SKIP_BROWSER").is_some_and(|v| v == "1"),
+            "no chromium, chromium-browser or google-chrome on PATH: install one \
+             (apt-get install chromium) or set PHOTONLAB_SKIP_BROWSER=1 to skip the rendering"
         );
+        eprintln!("SKIPPED: the report was not rendered (PHOTONLAB_SKIP_BROWSER=1)");
         return;
     };
     let dom = render(&chromium, &out.join("report.html"), d.path());

@@ -1,6 +1,7 @@
 //! photonlab used as a hostile user would (issue 13): output paths that collide with inputs,
 //! outputs that cannot all be written, extreme numbers, interrupted runs. Every refusal exits
 //! 2 with exactly one stderr line, no panic, and no file created or modified.
+#![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{bin, fails, json, ok};
 use std::collections::BTreeMap;
@@ -749,7 +750,7 @@ fn an_interrupted_run_leaves_nothing_behind() {
     let p = d.path();
     let before = listing(p);
     for signal in ["INT", "TERM"] {
-        let mut child = Command::new(bin())
+        let child = Command::new(bin())
             .args([
                 "simulate", "--code", "random", "--runs", "200", "--out", "sim",
             ])
@@ -781,7 +782,7 @@ fn an_interrupted_run_leaves_nothing_behind() {
         .unwrap();
     }
     let before = listing(p);
-    let mut child = Command::new(bin())
+    let child = Command::new(bin())
         .args([
             "--threads",
             "1",
