@@ -32,6 +32,15 @@ pub enum CoreError {
     /// A valid file or request that photonlab does not handle.
     #[error("unsupported: {0}")]
     Unsupported(String),
+    /// A thermal file that carries no radiometric calibration (no FLIR camera-info record, or
+    /// one too short to hold the Planck constants), so its counts cannot become temperatures.
+    #[error("{path}: no radiometric calibration: {reason}")]
+    NoCalibration {
+        /// The file that lacks it.
+        path: PathBuf,
+        /// What is missing.
+        reason: String,
+    },
     /// The operating system refused a read or write.
     #[error("{path}: {source}")]
     Io {

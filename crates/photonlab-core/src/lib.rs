@@ -4,7 +4,8 @@
 //! bit-depth-preserving IO ([`image`], [`io`]), row/column FFTs ([`fft`]), exact Poisson
 //! photon sampling reproducible at any thread count ([`poisson`]), quantile functions and
 //! midway histograms ([`midway`]), image-quality metrics ([`metrics`]) and numerical
-//! quadrature with a bounded minimiser ([`quad`]).
+//! quadrature with a bounded minimiser ([`quad`]), and the FLIR radiometric model turning
+//! thermal counts into temperatures ([`radiometry`]).
 //!
 //! The crate never prints and never exits: every failure is a [`CoreError`].
 #![deny(missing_docs)]
@@ -17,6 +18,7 @@ pub mod metrics;
 pub mod midway;
 pub mod poisson;
 pub mod quad;
+pub mod radiometry;
 
 pub use error::{CoreError, Result};
 pub use image::{Image, SampleFormat};

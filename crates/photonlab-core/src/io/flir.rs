@@ -1,4 +1,6 @@
-//! FLIR FFF radiometric frames (`.fff`): the raw thermal block, as 16-bit counts.
+//! FLIR FFF radiometric frames (`.fff`): the raw thermal block, as 16-bit counts; and, through
+//! [`read_flir`] / [`read_seq`], whole FLIR files (`.fff`, radiometric `.jpg`, `.seq`) with
+//! their calibration and metadata ([`super::flir_meta`]).
 //!
 //! Layout (read off the bundled T420 file, see `assets/LICENSES.md`):
 //! - file header, 64 bytes: magic `FFF\0`, a 16-byte creator string, then u32 format version
@@ -14,6 +16,10 @@
 //! Every offset and length is checked against the file size, and width·height·2 against the
 //! record length, before anything is allocated.
 
+pub use super::flir_file::{
+    decode_flir, read_flir, read_flir_with, read_seq, FlirContainer, FlirFile, FlirMetadata,
+    SeqReader,
+};
 use super::{DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
 use crate::image::{check_size, Image, SampleFormat};

@@ -6,6 +6,7 @@
 //! | `.tif`, `.tiff` | 8/16-bit and 32-bit float grey, 8/16-bit RGB (first page) | same |
 //! | `.pgm`, `.ppm`, `.pnm` | binary P5/P6, 8/16-bit | P5/P6 8/16-bit |
 //! | `.fff` | FLIR radiometric frame: the raw 16-bit thermal block ([`flir`]) | - |
+//! | `.jpg`, `.jpeg` | FLIR radiometric JPEG: the 16-bit thermal counts ([`rjpeg`]); a plain JPEG: 8-bit grey or RGB | - |
 //! | `.img` | MegaWave IM, 8-bit grey ([`megawave`]) | - |
 //! | any (`--raw WxH:TYPE`) | headerless u8/u16le/u16be/f32le ([`raw`]) | [`raw::encode_raw`] |
 //!
@@ -15,9 +16,12 @@
 
 mod atomic;
 pub mod flir;
+mod flir_file;
+pub mod flir_meta;
 pub mod megawave;
 mod png_pnm;
 pub mod raw;
+pub mod rjpeg;
 pub mod stream;
 mod tiff_io;
 
@@ -85,7 +89,7 @@ pub fn read_image_with(path: &Path, limits: DecodeLimits) -> Result<Loaded> {
 
 fn check_extension(path: &Path) -> Result<()> {
     match extension(path)?.as_str() {
-        "png" | "pgm" | "ppm" | "pnm" | "tif" | "tiff" | "fff" | "img" => Ok(()),
+        "png" | "pgm" | "ppm" | "pnm" | "tif" | "tiff" | "fff" | "img" | "jpg" | "jpeg" => Ok(()),
         other => Err(CoreError::Unsupported(format!(
             "{}: unknown image extension .{other}; use .png, .tif/.tiff or .pgm",
             path.display()
@@ -100,6 +104,7 @@ pub fn decode_image(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<L
         "tif" | "tiff" => tiff_io::decode(path, bytes, limits),
         "fff" => flir::decode_fff(path, bytes, limits),
         "img" => megawave::decode_megawave(path, bytes, limits),
+        "jpg" | "jpeg" => rjpeg::decode(path, bytes, limits),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
     }
 }
@@ -117,8 +122,8 @@ pub fn encode_image(path: &Path, image: &Image, format: SampleFormat) -> Result<
         "png" | "pgm" | "ppm" | "pnm" => png_pnm::encode(path, image, format),
         "tif" | "tiff" => tiff_io::encode(path, image, format),
         "raw" | "bin" => raw::encode_raw(image, RawSample::for_format(format)),
-        "fff" | "img" => Err(CoreError::Unsupported(format!(
-            "{}: .fff and .img are read-only; write .tiff, .png or .raw",
+        "fff" | "img" | "jpg" | "jpeg" => Err(CoreError::Unsupported(format!(
+            "{}: .fff, .img and .jpg are read-only; write .tiff, .png or .raw",
             path.display()
         ))),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
