@@ -89,7 +89,7 @@ impl Calibration {
         // The f32 values of the record, widened exactly (see the test that reads the file).
         Calibration {
             planck_r1: f64::from(16125.788_f32),
-            planck_r2: f64::from(0.010_903_412_f32),
+            planck_r2: f64::from(0.010_903_412_476_181_984_f32),
             planck_b: f64::from(1420.1_f32),
             planck_f: 1.0,
             planck_o: -5588.0,
@@ -165,7 +165,10 @@ impl Calibration {
         ];
         for (name, v) in finite {
             if !v.is_finite() {
-                return Err(CoreError::param(name, format!("{v} is not a finite number")));
+                return Err(CoreError::param(
+                    name,
+                    format!("{v} is not a finite number"),
+                ));
             }
         }
         for (name, v) in [
@@ -550,7 +553,10 @@ fn single_plane<'a>(image: &'a Image, name: &'static str) -> Result<&'a [f32]> {
     if image.channels() != 1 {
         return Err(CoreError::param(
             name,
-            format!("a thermal image has one plane, this one has {}", image.channels()),
+            format!(
+                "a thermal image has one plane, this one has {}",
+                image.channels()
+            ),
         ));
     }
     Ok(image.plane(0))
@@ -742,27 +748,45 @@ mod tests {
         let cal = Calibration::example_t420();
         let cases: [(TemperatureOptions, &str); 6] = [
             (
-                TemperatureOptions { emissivity: Some(1.5), ..Default::default() },
+                TemperatureOptions {
+                    emissivity: Some(1.5),
+                    ..Default::default()
+                },
                 "emissivity",
             ),
             (
-                TemperatureOptions { object_distance: Some(-1.0), ..Default::default() },
+                TemperatureOptions {
+                    object_distance: Some(-1.0),
+                    ..Default::default()
+                },
                 "object_distance",
             ),
             (
-                TemperatureOptions { relative_humidity: Some(50.0), ..Default::default() },
+                TemperatureOptions {
+                    relative_humidity: Some(50.0),
+                    ..Default::default()
+                },
                 "relative_humidity",
             ),
             (
-                TemperatureOptions { reflected_temperature: Some(-300.0), ..Default::default() },
+                TemperatureOptions {
+                    reflected_temperature: Some(-300.0),
+                    ..Default::default()
+                },
                 "reflected_temperature",
             ),
             (
-                TemperatureOptions { ir_window_transmission: Some(0.0), ..Default::default() },
+                TemperatureOptions {
+                    ir_window_transmission: Some(0.0),
+                    ..Default::default()
+                },
                 "ir_window_transmission",
             ),
             (
-                TemperatureOptions { atmospheric_temperature: Some(f64::NAN), ..Default::default() },
+                TemperatureOptions {
+                    atmospheric_temperature: Some(f64::NAN),
+                    ..Default::default()
+                },
                 "atmospheric_temperature",
             ),
         ];
@@ -786,6 +810,39 @@ mod tests {
         assert!(t.image.get(0, 0, 0).is_nan() && t.image.get(0, 1, 0).is_finite());
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+        // The inverse is exact for any valid parameter set: counts(T(S)) = S.
+        #[test]
+        fn the_inverse_is_exact_for_any_parameters(
+            e in 0.3f64..=1.0,
+            d in 0.0f64..200.0,
+            rh in 0.0f64..=1.0,
+            t_atm in -30.0f64..45.0,
+            t_refl in -40.0f64..80.0,
+            t_win in -20.0f64..60.0,
+            tau_w in 0.4f64..=1.0,
+            s in 12000.0f64..40000.0,
+        ) {
+            let o = TemperatureOptions {
+                emissivity: Some(e),
+                object_distance: Some(d),
+                relative_humidity: Some(rh),
+                atmospheric_temperature: Some(t_atm),
+                reflected_temperature: Some(t_refl),
+                ir_window_temperature: Some(t_win),
+                ir_window_transmission: Some(tau_w),
+                unit: TemperatureUnit::Kelvin,
+            };
+            let m = RadiometricModel::new(&Calibration::example_t420(), &o).unwrap();
+            let t = m.temperature_kelvin(s);
+            // Counts below what the surroundings alone give have no temperature; proptest
+            // fails if too many cases are rejected, so the test cannot pass vacuously.
+            proptest::prop_assume!(t.is_finite());
+            proptest::prop_assert!((m.counts(t) - s).abs() < 1e-6 * s, "{} -> {} -> {}", s, t, m.counts(t));
+        }
+    }
+
     #[test]
     fn overrides_are_reported_with_the_values_used() {
         let o = TemperatureOptions {
@@ -795,7 +852,10 @@ mod tests {
         };
         let counts = Image::grey(1, 1, vec![18000.0]).unwrap();
         let t = counts_to_temperature(&counts, &Calibration::example_t420(), &o).unwrap();
-        assert_eq!(t.parameters.overridden, vec!["object_distance", "relative_humidity"]);
+        assert_eq!(
+            t.parameters.overridden,
+            vec!["object_distance", "relative_humidity"]
+        );
         assert_eq!(t.parameters.object_distance, 12.0);
         assert_eq!(t.parameters.relative_humidity, 0.3);
         assert_eq!(t.parameters.emissivity as f32, 0.95);

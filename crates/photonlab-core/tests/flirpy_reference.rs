@@ -157,5 +157,8 @@ fn the_inverse_round_trips_every_pixel_within_half_a_count() {
         worst = worst.max(max_err);
         assert!(max_err <= 0.5, "{opts:?}: {max_err}");
     }
-    eprintln!("inverse round trip: max |dS| = {worst:.3e} counts over {} parameter sets", sets.len());
+    eprintln!(
+        "inverse round trip: max |dS| = {worst:.3e} counts over {} parameter sets",
+        sets.len()
+    );
 }

@@ -92,10 +92,14 @@ impl FlirFile {
                 path: self.path.clone(),
                 reason: "the FFF has no camera-info record (type 32)".into(),
             }),
-            Some(c) => c.calibration.as_ref().ok_or_else(|| CoreError::NoCalibration {
-                path: self.path.clone(),
-                reason: "the camera-info record is too short to hold the Planck constants".into(),
-            }),
+            Some(c) => c
+                .calibration
+                .as_ref()
+                .ok_or_else(|| CoreError::NoCalibration {
+                    path: self.path.clone(),
+                    reason: "the camera-info record is too short to hold the Planck constants"
+                        .into(),
+                }),
         }
     }
 
@@ -144,7 +148,9 @@ pub(crate) fn decode_fff_bytes(
     let hint = camera.as_ref().and_then(|c| c.raw_value_median);
     let thermal = decode_raw_record(path, dir.data(bytes, raw), hint, limits)?;
     let visible = match (visible, dir.find(RECORD_EMBEDDED_IMAGE)) {
-        (Visible::Decode, Some(r)) => decode_embedded_image_record(path, dir.data(bytes, r), limits)?,
+        (Visible::Decode, Some(r)) => {
+            decode_embedded_image_record(path, dir.data(bytes, r), limits)?
+        }
         _ => None,
     };
     Ok(FlirFile {
@@ -372,8 +378,13 @@ impl SeqReader {
         if got < extent {
             return Err(truncated(got, extent));
         }
-        let mut frame =
-            decode_fff_bytes(&path, &buf, FlirContainer::SeqFrame, Visible::Decode, limits)?;
+        let mut frame = decode_fff_bytes(
+            &path,
+            &buf,
+            FlirContainer::SeqFrame,
+            Visible::Decode,
+            limits,
+        )?;
         frame.metadata.frame_index = Some(self.index);
         self.offset += extent as u64;
         Ok(Some(frame))
@@ -468,8 +479,13 @@ mod tests {
 
     #[test]
     fn seq_frames_keep_their_own_calibration() {
-        let counts = Image::from_u16(5, 4, 1, &(0..20).map(|i| 18000 + i * 10).collect::<Vec<u16>>())
-            .unwrap();
+        let counts = Image::from_u16(
+            5,
+            4,
+            1,
+            &(0..20).map(|i| 18000 + i * 10).collect::<Vec<u16>>(),
+        )
+        .unwrap();
         let base = Calibration::example_t420();
         let mut hot = base.clone();
         hot.emissivity = 0.7;
@@ -506,7 +522,10 @@ mod tests {
                 .fold(0.0f32, f32::max);
             assert!(d < 1e-3, "frame {i}: {d}");
         }
-        assert!(got[1].temperatures(&opts).unwrap().image.mean(0) != got[0].temperatures(&opts).unwrap().image.mean(0));
+        assert!(
+            got[1].temperatures(&opts).unwrap().image.mean(0)
+                != got[0].temperatures(&opts).unwrap().image.mean(0)
+        );
         // A truncated sequence delivers the complete frames, then one error.
         let cut = &seq[..seq.len() - 7];
         let mut r = SeqReader::new(
@@ -526,7 +545,12 @@ mod tests {
     fn seq_reader_ignores_the_magic_inside_pixels() {
         // Counts spelling "FFF\0" (0x4646, 0x0046 little-endian) inside the raw data.
         let counts = Image::from_u16(4, 1, 1, &[0x4646, 0x0046, 0x4646, 0x0046]).unwrap();
-        let one = frame(Some(Calibration::example_t420()), &counts, RawEncoding::U16Le, false);
+        let one = frame(
+            Some(Calibration::example_t420()),
+            &counts,
+            RawEncoding::U16Le,
+            false,
+        );
         let seq = [one.clone(), one].concat();
         let r = SeqReader::new(
             Path::new("m.seq"),
@@ -536,6 +560,39 @@ mod tests {
         let got: Vec<FlirFile> = r.collect::<Result<_>>().unwrap();
         assert_eq!(got.len(), 2);
         assert_eq!(got[1].counts, counts);
+    }
+
+    #[test]
+    fn read_seq_reads_a_file_frame_by_frame() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("two.seq");
+        let one = std::fs::read(t420_path()).unwrap();
+        std::fs::write(&p, [one.clone(), one].concat()).unwrap();
+        let frames: Vec<FlirFile> = read_seq(&p).unwrap().collect::<Result<_>>().unwrap();
+        assert_eq!(frames.len(), 2);
+        assert_eq!(frames[1].metadata.container, FlirContainer::SeqFrame);
+        assert_eq!(frames[1].counts.min_max(), (17899.0, 19192.0));
+    }
+
+    #[test]
+    fn metadata_serialises_with_snake_case_names() {
+        let f = read_flir(&t420_path()).unwrap();
+        let v = serde_json::to_value(&f.metadata).unwrap();
+        assert_eq!(v["container"], "fff");
+        assert_eq!(v["raw_encoding"], "u16_le");
+        assert_eq!(v["camera"]["camera_model"], "FLIR T420 (with SC");
+        assert_eq!(v["camera"]["calibration"]["planck_o"], -5588.0);
+        assert_eq!(
+            v["camera"]["date_time_original"]["iso8601"],
+            "2024-08-23T14:29:24.092+00:00"
+        );
+        let t = f.temperatures(&TemperatureOptions::default()).unwrap();
+        let p = serde_json::to_value(&t.parameters).unwrap();
+        assert_eq!(p["atmospheric_transmission"], 1.0);
+        assert_eq!(
+            serde_json::to_value(TemperatureUnit::Fahrenheit).unwrap(),
+            "F"
+        );
     }
 
     #[test]

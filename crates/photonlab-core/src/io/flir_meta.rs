@@ -14,7 +14,7 @@
 //! - every record's own u16 fields start with a byte-order marker that reads 2 in the
 //!   record's order (the hidden ExifTool `CameraInfoByteOrder` field; flirpy checks it too),
 //!   so a record's order may differ from the directory's.
-//! - raw and embedded-image records: u16 [1] width, [2] height (ExifTool "Index2" 1 and 2),
+//! - raw and embedded-image records: u16 `[1]` width, `[2]` height (ExifTool "Index2" 1 and 2),
 //!   then the data from byte 32 (Index2 16): raw 16-bit samples in the record's order, or a
 //!   PNG (`\x89PNG`), or for the embedded image usually a JPEG.
 //! - camera-info record: byte offsets from the ExifTool "FLIR CameraInfo Tags" table (its
@@ -207,7 +207,8 @@ pub(crate) fn has_fff_magic(bytes: &[u8]) -> bool {
 
 /// Reads the 64-byte header: (creator, version, order, directory offset, entries).
 fn parse_header(path: &Path, bytes: &[u8]) -> Result<(String, u32, Order, usize, usize)> {
-    let bad = |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF file: {why}"));
+    let bad =
+        |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF file: {why}"));
     if bytes.len() < FFF_HEADER_LEN {
         return Err(bad(format!(
             "{} bytes, shorter than the 64-byte header",
@@ -264,13 +265,19 @@ pub(crate) fn announced_extent(path: &Path, bytes: &[u8]) -> Result<usize> {
             u32_at(bytes, at + 16, order),
         );
         let (Some(ty), Some(off), Some(len)) = (ty, off, len) else {
-            return Err(CoreError::decoding(path, "FFF directory runs past the data read"));
+            return Err(CoreError::decoding(
+                path,
+                "FFF directory runs past the data read",
+            ));
         };
         if ty == 0 {
             continue;
         }
         let end = (off as usize).checked_add(len as usize).ok_or_else(|| {
-            CoreError::decoding(path, format!("FFF record at offset {off} of length {len} overflows"))
+            CoreError::decoding(
+                path,
+                format!("FFF record at offset {off} of length {len} overflows"),
+            )
         })?;
         extent = extent.max(end);
     }
@@ -291,7 +298,8 @@ pub(crate) fn announced_extent(path: &Path, bytes: &[u8]) -> Result<usize> {
 /// ```
 pub fn parse_fff_directory(path: &Path, bytes: &[u8]) -> Result<FffDirectory> {
     let (creator, version, order, dir_offset, entries) = parse_header(path, bytes)?;
-    let bad = |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF file: {why}"));
+    let bad =
+        |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF file: {why}"));
     let dir_end = announced_directory_end(path, bytes)?;
     if dir_end > bytes.len() {
         return Err(bad(format!(
@@ -539,11 +547,9 @@ pub fn parse_camera_info(path: &Path, data: &[u8]) -> Result<CameraInfo> {
         u32_at(data, 904, o),
         u16_at(data, 908, o),
     ) {
-        (Some(s), Some(ms), Some(tz)) if s != 0 => Some(FlirDateTime::from_fields(
-            s,
-            ms & 0xffff,
-            tz as i16,
-        )),
+        (Some(s), Some(ms), Some(tz)) if s != 0 => {
+            Some(FlirDateTime::from_fields(s, ms & 0xffff, tz as i16))
+        }
         _ => None,
     };
     Ok(CameraInfo {
@@ -660,9 +666,8 @@ pub fn encode_camera_info(info: &CameraInfo, big_endian: bool) -> Result<Vec<u8>
         }
     }
     if let Some(d) = &info.date_time_original {
-        let secs = u32::try_from(d.unix_seconds).map_err(|_| {
-            CoreError::param("date_time_original", "before 1970 or after 2106")
-        })?;
+        let secs = u32::try_from(d.unix_seconds)
+            .map_err(|_| CoreError::param("date_time_original", "before 1970 or after 2106"))?;
         put_u32(&mut r, 900, secs, o);
         put_u32(&mut r, 904, u32::from(d.milliseconds), o);
         put_u16(&mut r, 908, (-d.utc_offset_minutes) as i16 as u16, o);
@@ -924,7 +929,10 @@ pub fn encode_raw_record(counts: &Image, encoding: RawEncoding) -> Result<Vec<u8
     if counts.channels() != 1 {
         return Err(CoreError::param(
             "counts",
-            format!("a thermal image has one plane, this one has {}", counts.channels()),
+            format!(
+                "a thermal image has one plane, this one has {}",
+                counts.channels()
+            ),
         ));
     }
     let (w, h) = (counts.width(), counts.height());
@@ -964,7 +972,11 @@ pub fn encode_raw_record(counts: &Image, encoding: RawEncoding) -> Result<Vec<u8
 /// assert_eq!(rec.len(), 34);
 /// # Ok::<(), photonlab_core::CoreError>(())
 /// ```
-pub fn encode_embedded_image_record(width: usize, height: usize, encoded: &[u8]) -> Result<Vec<u8>> {
+pub fn encode_embedded_image_record(
+    width: usize,
+    height: usize,
+    encoded: &[u8],
+) -> Result<Vec<u8>> {
     let mut r = image_record_header(width, height, Order::Little)?;
     r.extend_from_slice(encoded);
     Ok(r)
@@ -1112,7 +1124,10 @@ mod tests {
             (info.raw_value_range_min, info.raw_value_range_max),
             (Some(7481), Some(59029))
         );
-        assert_eq!((info.raw_value_median, info.raw_value_range), (Some(18044), Some(784)));
+        assert_eq!(
+            (info.raw_value_median, info.raw_value_range),
+            (Some(18044), Some(784))
+        );
         assert_eq!(
             info.date_time_original.unwrap().iso8601,
             "2024-08-23T14:29:24.092+00:00"
@@ -1127,8 +1142,8 @@ mod tests {
         let b = t420();
         let p = Path::new("t420.fff");
         let dir = parse_fff_directory(p, &b).unwrap();
-        let mut info = parse_camera_info(p, dir.data(&b, dir.find(RECORD_CAMERA_INFO).unwrap()))
-            .unwrap();
+        let mut info =
+            parse_camera_info(p, dir.data(&b, dir.find(RECORD_CAMERA_INFO).unwrap())).unwrap();
         info.date_time_original = Some(FlirDateTime::from_fields(1_700_000_000, 5, -120));
         for big in [false, true] {
             let rec = encode_camera_info(&info, big).unwrap();
@@ -1144,7 +1159,8 @@ mod tests {
         let rec = encode_camera_info(&info, false).unwrap();
         let back = parse_camera_info(Path::new("x"), &rec).unwrap();
         assert_eq!(back.calibration.unwrap().relative_humidity, 0.45);
-        let short = parse_camera_info(Path::new("x"), &rec[..CAMERA_INFO_CALIBRATION_LEN - 1]).unwrap();
+        let short =
+            parse_camera_info(Path::new("x"), &rec[..CAMERA_INFO_CALIBRATION_LEN - 1]).unwrap();
         assert!(short.calibration.is_none());
         assert!(parse_camera_info(Path::new("x"), &[7, 7, 7]).is_err());
     }

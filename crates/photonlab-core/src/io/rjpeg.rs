@@ -43,7 +43,10 @@ fn scan<'a>(path: &Path, bytes: &'a [u8]) -> (Vec<FlirSegment<'a>>, Option<CoreE
     let mut found = Vec::new();
     let bad = |why: String| Some(CoreError::decoding(path, why));
     if !bytes.starts_with(&[0xFF, 0xD8]) {
-        return (found, bad("not a JPEG: missing the FF D8 start marker".into()));
+        return (
+            found,
+            bad("not a JPEG: missing the FF D8 start marker".into()),
+        );
     }
     let mut pos = 2;
     loop {
@@ -73,14 +76,24 @@ fn scan<'a>(path: &Path, bytes: &'a [u8]) -> (Vec<FlirSegment<'a>>, Option<CoreE
                 pos = m + 1;
                 continue;
             }
-            0xD8 => return (found, bad(format!("JPEG: a second start marker at byte {m}"))),
+            0xD8 => {
+                return (
+                    found,
+                    bad(format!("JPEG: a second start marker at byte {m}")),
+                )
+            }
             _ => {}
         }
         let Some(len) = bytes
             .get(m + 1..m + 3)
             .map(|s| usize::from(u16::from_be_bytes([s[0], s[1]])))
         else {
-            return (found, bad(format!("truncated JPEG: segment at byte {pos} has no length")));
+            return (
+                found,
+                bad(format!(
+                    "truncated JPEG: segment at byte {pos} has no length"
+                )),
+            );
         };
         let end = m + 1 + len;
         if len < 2 || end > bytes.len() {
@@ -97,7 +110,9 @@ fn scan<'a>(path: &Path, bytes: &'a [u8]) -> (Vec<FlirSegment<'a>>, Option<CoreE
             if payload.len() < 8 {
                 return (
                     found,
-                    bad(format!("FLIR segment at byte {pos} is shorter than its 8-byte header")),
+                    bad(format!(
+                        "FLIR segment at byte {pos} is shorter than its 8-byte header"
+                    )),
                 );
             }
             found.push(FlirSegment {
@@ -244,10 +259,7 @@ pub fn encode_jpeg(image: &Image, quality: u8) -> Result<Vec<u8>> {
             ))
         }
     };
-    let (w, h) = (
-        u16::try_from(image.width()),
-        u16::try_from(image.height()),
-    );
+    let (w, h) = (u16::try_from(image.width()), u16::try_from(image.height()));
     let (Ok(w), Ok(h)) = (w, h) else {
         return Err(CoreError::param(
             "image",
@@ -289,10 +301,7 @@ pub fn insert_flir_segments(jpeg: &[u8], fff: &[u8], max_chunk: usize) -> Result
     let p = Path::new("jpeg");
     // The carrier must be a well-formed JPEG without FLIR data of its own.
     if !flir_segments(p, jpeg)?.is_empty() {
-        return Err(CoreError::param(
-            "jpeg",
-            "already carries FLIR segments",
-        ));
+        return Err(CoreError::param("jpeg", "already carries FLIR segments"));
     }
     let chunks: Vec<&[u8]> = fff.chunks(max_chunk).collect();
     if chunks.is_empty() || chunks.len() > 256 {
