@@ -461,10 +461,12 @@ mod tests {
         let old = super::super::decode_fff(&t420_path(), &bytes, DecodeLimits::default()).unwrap();
         assert_eq!(old.image, f.counts);
         let t = f.temperatures(&TemperatureOptions::default()).unwrap();
-        // FORMATS.md: 22.94..29.50 °C, mean 23.576 °C.
+        // FORMATS.md: 22.94..29.50 °C, mean 23.576 °C (flirpy's reading, whose 273.14
+        // conversion lowers it by 5e-4); with the file's values exactly: 23.576966 °C
+        // (tests/flirpy_reference.rs).
         let (lo, hi) = t.image.min_max();
         assert!((lo - 22.94).abs() < 0.005 && (hi - 29.50).abs() < 0.005);
-        assert!((t.image.mean(0) - 23.576).abs() < 0.001);
+        assert!((t.image.mean(0) - 23.576966).abs() < 1e-5, "{}", t.image.mean(0));
     }
 
     #[test]
