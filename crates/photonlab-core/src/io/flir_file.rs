@@ -466,7 +466,11 @@ mod tests {
         // (tests/flirpy_reference.rs).
         let (lo, hi) = t.image.min_max();
         assert!((lo - 22.94).abs() < 0.005 && (hi - 29.50).abs() < 0.005);
-        assert!((t.image.mean(0) - 23.576966).abs() < 1e-5, "{}", t.image.mean(0));
+        assert!(
+            (t.image.mean(0) - 23.576966).abs() < 1e-5,
+            "{}",
+            t.image.mean(0)
+        );
     }
 
     #[test]
