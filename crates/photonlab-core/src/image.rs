@@ -228,18 +228,23 @@ impl Image {
         out
     }
 
-    /// An affine contrast stretch of all planes jointly onto 0..=255 (for display only).
+    /// An affine contrast stretch of all planes jointly onto 0..=255 (for display only; see
+    /// [`crate::display`]).
     pub fn stretched_to_u8_range(&self) -> Image {
-        let (lo, hi) = self.min_max();
-        let scale = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
-        let planes = self
-            .planes
-            .iter()
-            .map(|p| p.iter().map(|&v| (v - lo) * scale).collect())
-            .collect();
+        crate::display::stretch_full(self)
+    }
+
+    /// An image from planes the caller has built with the right size (crate-internal: the
+    /// public constructors check it).
+    pub(crate) fn from_planes_unchecked(
+        width: usize,
+        height: usize,
+        planes: Vec<Vec<f32>>,
+    ) -> Image {
+        debug_assert!(planes.iter().all(|p| p.len() == width * height));
         Image {
-            width: self.width,
-            height: self.height,
+            width,
+            height,
             planes,
         }
     }

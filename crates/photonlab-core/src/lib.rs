@@ -5,11 +5,13 @@
 //! photon sampling reproducible at any thread count ([`poisson`]), quantile functions and
 //! midway histograms ([`midway`]), image-quality metrics ([`metrics`]) and numerical
 //! quadrature with a bounded minimiser ([`quad`]), and the FLIR radiometric model turning
-//! thermal counts into temperatures ([`radiometry`]).
+//! thermal counts into temperatures ([`radiometry`]); contrast stretches for the pictures
+//! people look at ([`display`]).
 //!
 //! The crate never prints and never exits: every failure is a [`CoreError`].
 #![deny(missing_docs)]
 
+pub mod display;
 pub mod error;
 pub mod fft;
 pub mod image;

@@ -29,6 +29,7 @@ mod error;
 pub mod mire;
 pub mod simulate;
 pub mod video;
+pub mod video_stream;
 
 pub use admire::{admire, AdmireConfig, AdmireResult};
 pub use baseline::{column_statistics, tv_line_correction};

@@ -5,13 +5,16 @@ use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutDir, OutFile, Outputs};
 use crate::print::print_json;
-use photonlab_core::io::stream::{FrameSink, FrameSource, StreamError};
-use photonlab_core::io::{DecodeLimits, RawSpec};
-use photonlab_core::Image;
-use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector};
+use photonlab_core::io::gif::GifWriter;
+use photonlab_core::io::stream::{FrameSink, FrameSource};
+use photonlab_core::io::{DecodeLimits, Loaded, RawSpec};
+use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
+use photonlab_nuc::video_stream::{correct_stream, FrameConsumer};
 use photonlab_nuc::Scale;
 use serde::Serialize;
-use std::path::PathBuf;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// `photonlab nuc video`.
@@ -79,17 +82,6 @@ struct Report {
     truncated: Option<String>,
 }
 
-fn flicker(means: &[f64]) -> f64 {
-    if means.len() < 2 {
-        return 0.0;
-    }
-    means.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>() / (means.len() - 1) as f64
-}
-
-fn global_mean(img: &Image) -> f64 {
-    (0..img.channels()).map(|c| img.mean(c)).sum::<f64>() / img.channels() as f64
-}
-
 fn parse_policy(s: &str) -> Result<ScalePolicy, String> {
     match s.trim() {
         "auto" => Ok(ScalePolicy::PerFrame),
@@ -110,6 +102,53 @@ enum Target {
     Dir(OutDir),
 }
 
+/// Encodes the corrected frames into the staged outputs (the frames at the input's depth; the
+/// GIF preview stretched with the first frame's range).
+struct Writers<'a> {
+    out: &'a Path,
+    staging: PathBuf,
+    frame_ext: &'a str,
+    gif_staging: Option<PathBuf>,
+    sink: Option<FrameSink>,
+    gif: Option<GifWriter<BufWriter<File>>>,
+    bar: indicatif::ProgressBar,
+}
+
+impl FrameConsumer for Writers<'_> {
+    fn start(&mut self, first: &Loaded) -> photonlab_nuc::Result<()> {
+        self.sink = Some(FrameSink::create_staged(
+            self.out,
+            &self.staging,
+            first.format,
+            self.frame_ext,
+        )?);
+        if let Some(p) = &self.gif_staging {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .truncate(true)
+                .open(p)
+                .map_err(|e| photonlab_core::CoreError::io(p, e))?;
+            self.gif = Some(GifWriter::new(
+                BufWriter::new(file),
+                first.image.min_max(),
+                p,
+            )?);
+        }
+        Ok(())
+    }
+
+    fn frame(&mut self, f: &CorrectedFrame) -> photonlab_nuc::Result<()> {
+        if let Some(sink) = self.sink.as_mut() {
+            sink.push(&f.image)?;
+        }
+        if let Some(g) = self.gif.as_mut() {
+            g.push(&f.image)?;
+        }
+        self.bar.inc(1);
+        Ok(())
+    }
+}
+
 /// Runs `photonlab nuc video`.
 pub fn run(a: VideoArgs) -> CliResult {
     let cfg = VideoConfig {
@@ -120,7 +159,6 @@ pub fn run(a: VideoArgs) -> CliResult {
         causal: a.causal,
         denoise: a.denoise,
     };
-    let mut corrector = VideoCorrector::new(cfg)?;
     let mut outputs = Outputs::new();
     outputs.input("--input", &a.input);
     let is_tiff = matches!(
@@ -140,214 +178,65 @@ pub fn run(a: VideoArgs) -> CliResult {
     let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())
         .map_err(|e| CliError::from(e).context("--input"))?;
     let started = Instant::now();
-    let bar = crate::progress::spinner("frames");
-    // Decoding and encoding run on their own threads, overlapping the correction; the
-    // channels hold two frames each, so memory stays bounded.
-    let (frames_tx, frames_rx) = std::sync::mpsc::sync_channel(2);
-    let reader = std::thread::spawn(move || {
-        for item in source {
-            if frames_tx.send(item).is_err() {
-                break;
-            }
-        }
-    });
-    let mut sink: Option<SinkThread> = None;
-    let mut gif: Option<GifOut> = None;
-    let (mut means_in, mut means_out, mut s_per_frame) = (Vec::new(), Vec::new(), Vec::new());
-    let mut size = (0, 0);
-    let mut truncated = None;
-    loop {
-        let loaded = match frames_rx.recv().ok() {
-            None => break,
-            Some(Ok(l)) => l,
-            Some(Err(StreamError::Truncated {
-                complete,
-                extra,
-                frame_bytes,
-            })) => {
-                truncated = Some(format!(
-                    "the stream ends inside frame {complete}: {extra} of {frame_bytes} bytes"
-                ));
-                break;
-            }
-            Some(Err(StreamError::Core(e))) => return Err(e.into()),
-        };
-        if sink.is_none() {
-            // Same bit depth as the input: the corrected counts are rounded for integer data.
-            size = (loaded.image.width(), loaded.image.height());
-            let staging = match target {
-                Target::File(f) => outputs.staging(f),
-                Target::Dir(d) => outputs.dir_path(d),
-            };
-            sink = Some(SinkThread::spawn(FrameSink::create_staged(
-                &a.out,
-                staging,
-                loaded.format,
-                &a.frame_ext,
-            )?));
-            if gif_out.is_some() {
-                gif = Some(GifOut::new(loaded.image.min_max()));
-            }
-        }
-        means_in.push(global_mean(&loaded.image));
-        let ready = corrector.push(&loaded.image)?;
-        emit(ready, &mut sink, &mut gif, &mut means_out, &mut s_per_frame)?;
-        bar.inc(1);
-    }
-    emit(
-        corrector.finish()?,
-        &mut sink,
-        &mut gif,
-        &mut means_out,
-        &mut s_per_frame,
-    )?;
-    bar.finish_and_clear();
-    drop(frames_rx);
-    let _ = reader.join();
-    let Some(sink) = sink else {
-        return Err(CliError::usage(format!(
-            "{}: the input holds no frame",
-            a.input.display()
-        )));
+    let mut writers = Writers {
+        out: &a.out,
+        staging: match target {
+            Target::File(f) => outputs.staging(f).to_path_buf(),
+            Target::Dir(d) => outputs.dir_path(d).to_path_buf(),
+        },
+        frame_ext: &a.frame_ext,
+        gif_staging: gif_out.map(|f| outputs.staging(f).to_path_buf()),
+        sink: None,
+        gif: None,
+        bar: crate::progress::spinner("frames"),
     };
-    let (_, frames) = sink.finish()?;
-    if let (Some(g), Some(f)) = (gif, gif_out) {
-        outputs.write(f, &g.finish()?)?;
+    let outcome = correct_stream(source, cfg, &mut writers, &mut |_| {}).map_err(|e| match e {
+        photonlab_nuc::NucError::Parameter {
+            name: "input",
+            reason,
+        } => CliError::usage(format!("--input {}: {reason}", a.input.display())),
+        other => other.into(),
+    })?;
+    writers.bar.finish_and_clear();
+    if let Some(sink) = writers.sink.take() {
+        sink.finish()?;
+    }
+    if let Some(g) = writers.gif.take() {
+        g.finish()?;
     }
     outputs.commit()?;
-    let out = &a.out;
     let elapsed = started.elapsed().as_secs_f64();
+    let truncated = outcome.truncated.as_ref().map(|t| t.reason.clone());
     let report = Report {
-        frames,
-        width: size.0,
-        height: size.1,
+        frames: outcome.frames,
+        width: outcome.width,
+        height: outcome.height,
         window: a.window as usize,
-        s_per_frame,
-        fps: frames as f64 / elapsed.max(1e-9),
-        flicker_before: flicker(&means_in),
-        flicker_after: flicker(&means_out),
+        s_per_frame: outcome.s_per_frame,
+        fps: outcome.frames as f64 / elapsed.max(1e-9),
+        flicker_before: outcome.flicker_before,
+        flicker_after: outcome.flicker_after,
         truncated: truncated.clone(),
     };
     if a.json {
         print_json(&report)?;
     } else {
         println!(
-            "{frames} frames {}x{} at {:.1} fps; flicker |Δ mean| {:.3} -> {:.3}; wrote {}",
-            size.0,
-            size.1,
+            "{} frames {}x{} at {:.1} fps; flicker |Δ mean| {:.3} -> {:.3}; wrote {}",
+            report.frames,
+            report.width,
+            report.height,
             report.fps,
             report.flicker_before,
             report.flicker_after,
-            out.display()
+            a.out.display()
         );
     }
     match truncated {
         Some(t) => Err(CliError::Failed(format!(
-            "{t}; the {frames} complete frames were corrected and written"
+            "{t}; the {} complete frames were corrected and written",
+            report.frames
         ))),
         None => Ok(()),
-    }
-}
-
-/// The output sink on its own thread.
-struct SinkThread {
-    tx: std::sync::mpsc::SyncSender<Image>,
-    handle: std::thread::JoinHandle<photonlab_core::Result<(PathBuf, usize)>>,
-}
-
-impl SinkThread {
-    fn spawn(mut sink: FrameSink) -> Self {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Image>(2);
-        let handle = std::thread::spawn(move || {
-            for frame in rx {
-                sink.push(&frame)?;
-            }
-            let n = sink.written();
-            Ok((sink.finish()?, n))
-        });
-        SinkThread { tx, handle }
-    }
-
-    /// Queues a frame; a failed writer reports its error here or at `finish`.
-    fn push(&self, frame: Image) -> bool {
-        self.tx.send(frame).is_ok()
-    }
-
-    fn finish(self) -> CliResult<(PathBuf, usize)> {
-        drop(self.tx);
-        match self.handle.join() {
-            Ok(r) => Ok(r?),
-            Err(_) => Err(CliError::Failed("the output thread panicked".into())),
-        }
-    }
-}
-
-fn emit(
-    frames: Vec<photonlab_nuc::video::CorrectedFrame>,
-    sink: &mut Option<SinkThread>,
-    gif: &mut Option<GifOut>,
-    means: &mut Vec<f64>,
-    s: &mut Vec<f64>,
-) -> CliResult {
-    for f in frames {
-        if let Some(g) = gif.as_mut() {
-            g.push(&f.image);
-        }
-        means.push(global_mean(&f.image));
-        s.push(f.s);
-        let failed = sink.as_ref().is_some_and(|w| !w.push(f.image));
-        if failed {
-            // The writer stopped on an error: collect it.
-            if let Some(w) = sink.take() {
-                w.finish()?;
-            }
-            return Err(CliError::Failed("the output writer stopped".into()));
-        }
-    }
-    Ok(())
-}
-
-/// An animated GIF of the corrected frames, for people.
-struct GifOut {
-    range: (f32, f32),
-    frames: Vec<image::Frame>,
-}
-
-impl GifOut {
-    fn new(range: (f32, f32)) -> Self {
-        GifOut {
-            range,
-            frames: Vec::new(),
-        }
-    }
-
-    fn push(&mut self, img: &Image) {
-        let (lo, hi) = self.range;
-        let k = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
-        let grey = img.to_grey();
-        let rgba: Vec<u8> = grey
-            .plane(0)
-            .iter()
-            .flat_map(|&v| {
-                let g = ((v - lo) * k).round().clamp(0.0, 255.0) as u8;
-                [g, g, g, 255]
-            })
-            .collect();
-        if let Some(buf) = image::RgbaImage::from_raw(img.width() as u32, img.height() as u32, rgba)
-        {
-            self.frames.push(image::Frame::new(buf));
-        }
-    }
-
-    fn finish(self) -> CliResult<Vec<u8>> {
-        let mut bytes = Vec::new();
-        {
-            let mut enc = image::codecs::gif::GifEncoder::new(&mut bytes);
-            enc.set_repeat(image::codecs::gif::Repeat::Infinite)
-                .map_err(|e| CliError::Failed(format!("gif: {e}")))?;
-            enc.encode_frames(self.frames)
-                .map_err(|e| CliError::Failed(format!("gif: {e}")))?;
-        }
-        Ok(bytes)
     }
 }

@@ -9,6 +9,7 @@
 //! | `.jpg`, `.jpeg` | FLIR radiometric JPEG: the 16-bit thermal counts ([`rjpeg`]); a plain JPEG: 8-bit grey or RGB | - |
 //! | `.img` | MegaWave IM, 8-bit grey ([`megawave`]) | - |
 //! | any (`--raw WxH:TYPE`) | headerless u8/u16le/u16be/f32le ([`raw`]) | [`raw::encode_raw`] |
+//! | `.gif` | - | animated grey previews of frame streams ([`gif`]) |
 //!
 //! Decoders run under [`DecodeLimits`] so a forged header cannot make photonlab allocate
 //! gigabytes; writers go through [`write_atomic`] (temporary file + rename), so a failure
@@ -18,6 +19,7 @@ mod atomic;
 pub mod flir;
 mod flir_file;
 pub mod flir_meta;
+pub mod gif;
 pub mod megawave;
 mod png_pnm;
 pub mod raw;
