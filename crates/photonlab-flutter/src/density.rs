@@ -19,10 +19,12 @@
 //!
 //! The consequence is worth knowing: at finite `L` the code of Cor VII.1.2 does not exploit a
 //! still background (a narrow box's spike of `w^{1/4}` near `ξ = 0` is what would buy a large
-//! `|α̂(0)|`), so for `trimodal(0.99, 15)`, `L = 52`, `c = 9` the numerical design gains only
-//! 0.73 on average, while the analog and binary designs of [`crate::constrained`], which
-//! minimise the expected noise itself, gain 2.49 and 2.48 (the thesis prints 2.74, from a
-//! discretised `w`).
+//! `|α̂(0)|`), so for `trimodal(0.99, 15)`, `L = 52`, `c = 9` the closed-form code
+//! ([`crate::design::numerical_code`]) gains only 0.73 on average, while the analog and
+//! binary designs of [`crate::constrained`], which minimise the expected noise itself, gain
+//! 2.49 and 2.48, and the real-gain minimisation of [`crate::real_gain`], which
+//! [`crate::design::design`] uses for such densities, 2.62 (the thesis prints 2.7360;
+//! `docs/fidelity.md`).
 
 use crate::error::{FlutterError, Result};
 use photonlab_core::quad::{integrate_with, QuadOptions};
@@ -58,6 +60,14 @@ pub enum DensityKind {
     /// A known velocity `δ_S`.
     Delta {
         /// `S`.
+        speed: f64,
+    },
+    /// `(1-ε) δ_0 + ε δ_{v_0}`: a still background and a fraction `ε` moving at `v_0`
+    /// (thesis ch. VII §1, cause 3: "the background is static, the observed vehicles move").
+    StillMixture {
+        /// The moving fraction `ε`.
+        epsilon: f64,
+        /// The speed `v_0` of the moving fraction.
         speed: f64,
     },
     /// A user histogram: point masses `weight_i δ_{v_i}`, normalised.
@@ -271,6 +281,38 @@ impl VelocityDensity {
         })
     }
 
+    /// `(1-ε) δ_0 + ε δ_{v_0}`: a still background with a fraction `ε ∈ (0, 1]` of the scene
+    /// moving at `v_0 ≠ 0` (the setting in which ch. VII compares the flutter shutter with a
+    /// registered burst, [`crate::burst`]). Only `|v_0|` matters for the noise.
+    pub fn still_mixture(epsilon: f64, speed: f64) -> Result<Self> {
+        if !(epsilon.is_finite() && epsilon > 0.0 && epsilon <= 1.0) {
+            return Err(FlutterError::param(
+                "epsilon",
+                format!(
+                    "the moving fraction epsilon must lie in (0, 1], got {epsilon} (epsilon = 0 \
+                     is a still scene: nothing moves, use a long exposure)"
+                ),
+            ));
+        }
+        if !(speed.is_finite() && speed != 0.0) {
+            return Err(FlutterError::param(
+                "speed",
+                format!("the speed must be a finite non-zero number, got {speed}"),
+            ));
+        }
+        let mut atoms = Vec::new();
+        if epsilon < 1.0 {
+            atoms.push((0.0, 1.0 - epsilon));
+        }
+        atoms.push((speed, epsilon));
+        Ok(VelocityDensity {
+            kind: DensityKind::StillMixture { epsilon, speed },
+            shape: None,
+            shape_mass: 0.0,
+            atoms,
+        })
+    }
+
     /// A known velocity: `δ_S`.
     pub fn delta(speed: f64) -> Result<Self> {
         if !(speed.is_finite() && speed != 0.0) {
@@ -447,6 +489,9 @@ impl VelocityDensity {
             DensityKind::Uniform { vmax } => format!("uniform(vmax={vmax})"),
             DensityKind::Trimodal { p0, speed } => format!("trimodal(p0={p0}, speed={speed})"),
             DensityKind::Delta { speed } => format!("delta(speed={speed})"),
+            DensityKind::StillMixture { epsilon, speed } => {
+                format!("still-mixture(epsilon={epsilon}, speed={speed})")
+            }
             DensityKind::Histogram { rows } => format!("histogram({rows} point masses)"),
             DensityKind::Mixture => "mixture".to_string(),
         }
@@ -559,6 +604,10 @@ impl VelocityDensity {
                 speed: speed / s,
             },
             DensityKind::Delta { speed } => DensityKind::Delta { speed: speed / s },
+            DensityKind::StillMixture { epsilon, speed } => DensityKind::StillMixture {
+                epsilon,
+                speed: speed / s,
+            },
             ref k => k.clone(),
         };
         Ok(VelocityDensity {

@@ -19,6 +19,7 @@ use crate::constrained;
 use crate::density::VelocityDensity;
 use crate::discretize::{discretize, sinc_beta_hat, SlotPhase};
 use crate::error::{FlutterError, Result};
+use crate::real_gain;
 use crate::snr::{check_analog, noise_factor, ShutterKind};
 use crate::spectrum::{abs_alpha_hat, invertibility, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
@@ -650,16 +651,43 @@ pub struct Design {
     /// Binary designs: the Agrawal code at the same exposure budget (52 slots of
     /// `L Δt / 52`) and the best of the random codes with as many open slots.
     pub baselines: Vec<Reference>,
+    /// Numerical designs: whether the code is the closed form of Cor VII.1.2 or the direct
+    /// minimisation of the expected noise ([`crate::real_gain`]); `None` for analog and
+    /// binary designs.
+    pub numerical_method: Option<real_gain::NumericalMethod>,
+    /// Numerical designs up to [`real_gain::MAX_OPTIMISED_LEN`] slots: the closed-form code
+    /// of Cor VII.1.2 and its performance (the thesis' design), whichever code was kept.
+    pub closed_form: Option<Reference>,
 }
 
-/// Designs the optimal code for `density` (numerical: Thm VII.1.1 + Cor VII.1.2; analog and
-/// binary: direct minimisation of the expected noise, see [`crate::constrained`]).
+/// Designs the optimal code for `density` (numerical: Thm VII.1.1 + Cor VII.1.2, replaced by
+/// the direct minimisation of the expected noise of [`crate::real_gain`] when the density
+/// has a point mass at `v = 0` or when that is better by more than
+/// [`real_gain::OPTIMISED_MIN_GAIN`], see [`Design::numerical_method`]; analog and binary:
+/// direct minimisation of the expected noise, see [`crate::constrained`]).
 pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design> {
     let snapshot = best_snapshot_on_average(density)?;
     let dt = design_time_step(&snapshot, config.length, config.exposure_factor)?;
     let numerical = numerical_code(density, config.length, dt)?;
+    let mut numerical_method = None;
+    let mut closed_form = None;
     let (code, projection, baselines) = match config.constraint {
-        Constraint::Numerical => (numerical, None, Vec::new()),
+        Constraint::Numerical if config.length <= real_gain::MAX_OPTIMISED_LEN => {
+            // The closed form, or the direct minimisation of the expected noise when the
+            // density has a still part or when it is better (crate::real_gain).
+            let r = real_gain::design_real(density, &snapshot, &numerical, config.seed)?;
+            numerical_method = Some(r.method);
+            closed_form = Some(Reference {
+                name: "closed form (Cor VII.1.2)".to_string(),
+                code: numerical,
+                performance: r.closed_form,
+            });
+            (r.code, None, Vec::new())
+        }
+        Constraint::Numerical => {
+            numerical_method = Some(real_gain::NumericalMethod::ClosedForm);
+            (numerical, None, Vec::new())
+        }
         Constraint::Analog => {
             let r = constrained::design_analog(density, &snapshot, &numerical, config.seed)?;
             (r.code, Some(r.projection), Vec::new())
@@ -671,6 +699,8 @@ pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design
     };
     let performance = evaluate(&code, config.constraint.shutter_kind(), density, &snapshot)?;
     Ok(Design {
+        numerical_method,
+        closed_form,
         constraint: config.constraint,
         length: config.length,
         exposure_factor: config.exposure_factor,
@@ -779,7 +809,10 @@ mod tests {
         let des = numerical(&d, 52, 52.0 / b);
         assert!((des.dt - 1.0).abs() < 1e-12);
         let sinc = BuiltinCode::Sinc.coeffs().unwrap();
-        for (a, s) in des.code.coeffs().iter().zip(&sinc) {
+        // The closed form (Cor VII.1.2); the design keeps the optimised code, 1.9% lower in
+        // expected noise at L = 52 (crate::real_gain).
+        let closed = des.closed_form.as_ref().unwrap();
+        for (a, s) in closed.code.coeffs().iter().zip(&sinc) {
             assert!((a - s).abs() < 1e-9, "{a} vs {s}");
         }
         // Any speed and slot blur: the sinc code of that blur.
@@ -787,7 +820,8 @@ mod tests {
         let des2 = numerical(&d2, 40, 10.0);
         let blur = 2.5 * des2.dt;
         let s = sinc_code(40, blur).unwrap();
-        for (a, x) in des2.code.coeffs().iter().zip(s.coeffs()) {
+        let closed2 = des2.closed_form.as_ref().unwrap();
+        for (a, x) in closed2.code.coeffs().iter().zip(s.coeffs()) {
             assert!((a - x).abs() < 1e-9);
         }
         // Its average gain is the gain over the best snapshot at that speed.
@@ -848,10 +882,14 @@ mod tests {
             VelocityDensity::gaussian(0.25).unwrap(),
             VelocityDensity::uniform(1.0).unwrap(),
         ] {
-            let a = numerical(&d, 52, 5.0);
+            // Thm VII.3.3 is about the closed form (Cor VII.1.2).
+            let ad = numerical(&d, 52, 5.0);
+            let dt_a = ad.dt;
+            let a = ad.closed_form.unwrap();
             for s in [0.2, 7.0] {
-                let b = numerical(&d.scaled(s).unwrap(), 52, 5.0);
-                assert!((b.dt / a.dt - s).abs() < 1e-6 * s);
+                let bd = numerical(&d.scaled(s).unwrap(), 52, 5.0);
+                assert!((bd.dt / dt_a - s).abs() < 1e-6 * s);
+                let b = bd.closed_form.unwrap();
                 for (x, y) in a.code.coeffs().iter().zip(b.code.coeffs()) {
                     assert!((x - y).abs() < 1e-7, "{x} vs {y}");
                 }
@@ -889,12 +927,17 @@ mod tests {
         // ρ = ½δ_0 + ½δ_1 against ½·U[-ε, ε] + ½δ_1: the codes (which differ by the spike of
         // w_ε^{1/4}, of integral O(ε^{3/4})) and the figures converge as ε → 0.
         let d = VelocityDensity::histogram(&[(0.0, 0.5), (1.0, 0.5)]).unwrap();
-        let limit = numerical(&d, 52, 20.0);
+        let limit_design = numerical(&d, 52, 20.0);
+        // The limit of the closed forms (the design itself keeps the optimised code).
+        let limit = limit_design.closed_form.clone().unwrap();
         let (mut last_dev, mut last_rel) = (f64::INFINITY, f64::INFINITY);
         for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
             let box_d = VelocityDensity::mixture_uniform(eps, 0.5, vec![(1.0, 0.5)]).unwrap();
             let snap = best_snapshot_on_average(&box_d).unwrap();
-            assert!((snap.best_blur_on_average - limit.snapshot.best_blur_on_average).abs() < 1e-4);
+            assert!(
+                (snap.best_blur_on_average - limit_design.snapshot.best_blur_on_average).abs()
+                    < 1e-4
+            );
             let dt = design_time_step(&snap, 52, 20.0).unwrap();
             let c = numerical_code(&box_d, 52, dt).unwrap();
             let lim_c = numerical_code(&d, 52, dt).unwrap();

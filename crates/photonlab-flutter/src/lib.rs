@@ -7,7 +7,13 @@
 //! the discretisation of a continuous design ([`discretize`](mod@discretize), Thm III.2.1) and the
 //! motion-invariant camera ([`mip`], Thm V.2.1), optimal codes for a velocity density
 //! ([`density`], [`design`](mod@design), ch. VII; hardware-feasible ones in [`constrained`]) and the
-//! reverse engineering of a code into its density ([`reverse`], Algorithm 1).
+//! reverse engineering of a code into its density ([`reverse`], Algorithm 1); real-gain
+//! codes minimising the expected noise directly ([`real_gain`]); any code against a density
+//! ([`code_eval`], VIII.1–VIII.3); the accelerating camera for any sweep and the grid of
+//! Table V.A.1 ([`mip_analytic`]); the still scene, the registered burst and the still
+//! background with a moving fraction ([`burst`], Thm II.5.1, II.7.1); the truncated ideal
+//! shutter of Cor VI.1.8 ([`paradox`]). `docs/fidelity.md` compares every printed number of
+//! the thesis' flutter chapters with these functions.
 //!
 //! Units: positions in pixels, velocities in pixels per unit time, `Δt` in that time unit;
 //! the landscape is band-limited to `[-π, π]`.
@@ -15,7 +21,9 @@
 //! The crate never prints and never exits: every failure is a [`FlutterError`].
 #![deny(missing_docs)]
 
+pub mod burst;
 pub mod code;
+pub mod code_eval;
 pub mod constrained;
 pub mod deconvolve;
 pub mod density;
@@ -24,13 +32,24 @@ pub mod discretize;
 pub mod error;
 pub mod estimate;
 pub mod mip;
+pub mod mip_analytic;
+pub mod paradox;
+pub mod real_gain;
 pub mod reverse;
 pub mod simulate;
 pub mod snapshot;
 pub mod snr;
 pub mod spectrum;
 
+pub use burst::{
+    burst_report, compare_still_mixture, still_scene_report, Burst, BurstReport,
+    StillMixtureComparison, StillSceneReport,
+};
 pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
+pub use code_eval::{
+    evaluate_code_against, evaluate_code_on_density, snapshot_on_average_at, CodeEvaluation,
+    CodeTiming,
+};
 pub use constrained::{ConstrainedDesign, ExpectedNoiseModel};
 pub use density::{DensityKind, VelocityDensity};
 pub use design::{
@@ -40,6 +59,11 @@ pub use design::{
 pub use discretize::{discretize, sinc_code, SlotPhase};
 pub use error::{FlutterError, Result};
 pub use mip::{mip_camera_report, MipCamera, MipReport};
+pub use mip_analytic::{
+    mip_camera_report_analytic, mip_camera_table, MipIntegration, MipTableCell,
+    MipTableParametrisation,
+};
+pub use real_gain::{design_real, NumericalMethod, RealDesign};
 pub use reverse::{reverse_engineer, ReverseEngineered};
 pub use snapshot::{best_snapshot, BestSnapshot};
 pub use snr::{gain_vs_best_snapshot, noise_integral, snr_report, ShutterKind, SnrReport};

@@ -15,8 +15,9 @@ pub const MAX_PIECES: usize = 200_000;
 /// The largest grid used to search the transform's minimum on `[0, π]`.
 pub const MAX_GRID: usize = 20_000;
 
-/// The longest path `∫|p'(t)| dt` (pixels) [`mip_camera_report`] accepts: the cost of the
-/// quadrature grows like its square, and such kernels have negligible gains (Lemma V.2.3).
+/// The longest path `∫|p'(t)| dt` (pixels) for which [`mip_camera_report`] integrates the
+/// transform [`MipCamera::kernel_ft`] directly (its cost grows like the square of the path);
+/// longer sweeps use the closed form of [`crate::mip_analytic`], which has no limit.
 pub const MAX_PATH_LENGTH: f64 = 256.0;
 
 /// A motion-invariant camera: relative position `p(t) = a t²/2 + v t`, `t ∈ [-T/2, T/2]`
@@ -138,14 +139,8 @@ pub struct MipReport {
 pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<MipReport> {
     check_velocity(reference_velocity)?;
     if camera.path_length() > MAX_PATH_LENGTH {
-        return Err(FlutterError::param(
-            "accel",
-            format!(
-                "the camera sweeps {:.0} pixels (more than {MAX_PATH_LENGTH}): too long for the \
-                 quadrature; reduce |a| T^2 or T (such kernels have negligible gains, Lemma V.2.3)",
-                camera.path_length()
-            ),
-        ));
+        // Longer sweeps: the closed-form (Fresnel) transform, no image and no limit.
+        return Ok(crate::mip_analytic::mip_camera_report_analytic(camera, reference_velocity)?.0);
     }
     // |K̂(-ξ)| = |K̂(ξ)| (real kernel). Grid: ~32 points per oscillation of K̂, whose
     // "frequency" in ξ is the kernel's support, at most the path length.
@@ -244,8 +239,9 @@ mod tests {
 
     #[test]
     fn refusals() {
+        // A long sweep is no longer refused (closed-form transform, crate::mip_analytic).
         let far = MipCamera::new(1000.0, 10.0, 1.0).unwrap();
-        assert!(mip_camera_report(&far, 1.0).is_err());
+        assert!(mip_camera_report(&far, 1.0).unwrap().invertible);
         assert!(MipCamera::new(1.0, 0.0, 0.0).is_err());
         assert!(MipCamera::new(f64::NAN, 1.0, 0.0).is_err());
         assert!(MipCamera::new(1.0, 1.0, f64::INFINITY).is_err());

@@ -1,0 +1,652 @@
+//! The motion-invariant camera's transform in closed form (Fresnel integrals), its noise
+//! integral for any sweep, and the thesis' grid of Table V.A.1.
+//!
+//! # The transform
+//!
+//! With `p(t) = a t²/2 + v t` on `[-T/2, T/2]` (V.7) and `s = t + v/a`,
+//! `K̂(ξ) = ∫ e^{-iξp(t)} dt = e^{iξv²/2a} ∫_{s₁}^{s₂} e^{-iξa s²/2} ds`, `s₁,₂ = ∓T/2 + v/a`.
+//! The substitution `x = s √(|ξa|/π)` turns it into Fresnel integrals:
+//! `|K̂(ξ)| = √(π/|ξa|) |Φ(x₂) - Φ(x₁)|`, `Φ(x) = ∫_0^x e^{-iπu²/2} du`. For `x ≥ 0`,
+//! `Φ(x) = c - e^{-iθ} h(x)` with `c = (1 - i)/2`, `θ = πx²/2` and the slowly varying
+//! envelope `h(x) = e^{-iπ/4} erfc(e^{iπ/4}√(π/2) x) e^{iθ} / √2 ≈ -i/(πx)` (power series
+//! of `Φ` below [`SERIES_LIMIT`], continued fraction of `erfc` above). The phases are formed
+//! as `θ_j = ξ f_j` with the endpoint frequencies `f_j = |a| s_j²/2` (the distance in pixels
+//! from the kernel's fold, where `p' = 0`, to its ends), never from `x²`, so that they stay
+//! exact for sweeps of `10¹¹` pixels.
+//!
+//! # The noise integral for any sweep
+//!
+//! `N = T ∫_{-π}^{π} dξ / |K̂(ξ)|²` (Thm IV.1.2 with `‖K‖₁ = T`). When the fold is inside
+//! the exposure (`|v/a| < T/2`, the camera passes through the landscape's velocity),
+//! `Φ(x₂) - Φ(x₁) = 2c - e^{-iθ₂}h₂ - e^{-iθ₁}h₁`: the integrand oscillates with the
+//! frequencies `f₁`, `f₂` (up to the sweep, `10¹¹` cycles for the thesis' largest cell)
+//! around a smooth mean. Below [`EXACT_CYCLES`] cycles it is integrated exactly (adaptive
+//! Gauss–Kronrod on quarter periods). Beyond, the fast phases are averaged out where they
+//! have made more than [`AVERAGE_AFTER_CYCLES`] turns, with the closed forms
+//! `⟨1/|w - h e^{-iθ}|²⟩_θ = 1/(|w|² - |h|²)` (one phase) and
+//! `⟨1/(P - Q cos θ)⟩_θ = 1/√(P² - Q²)` (a second, independent phase): the common phase
+//! `(θ₁ + θ₂)/2` when the two are locked (`|f₂ - f₁| = |v|T` small against them), the faster
+//! one when they are far apart, both otherwise. The error of an average over a phase that
+//! has turned `K` times is `O(|h|/K)` relative (integration by parts), below `1e-6` here;
+//! `tests/mip_table.rs` compares the averaged and the exact integrals where both can run.
+//! When the fold is outside the exposure `Φ(x₂) - Φ(x₁) = ±(e^{-iθ₁}h₁ - e^{-iθ₂}h₂)`
+//! only depends on `θ₂ - θ₁ = ξ|v|T` (the kernel's support), integrated exactly up to
+//! [`EXACT_CYCLES`] cycles and averaged beyond.
+
+use crate::error::{FlutterError, Result};
+use crate::mip::{MipCamera, MipReport};
+use crate::snapshot::best_snapshot_noise;
+use crate::spectrum::{check_velocity, INVERTIBILITY_REL_TOL};
+use num_complex::Complex64;
+use photonlab_core::quad::{integrate_with, QuadOptions};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Below this `|x|` the Fresnel integral is summed as a power series (terms below `1e4`,
+/// about 12 exact digits), above it through the continued fraction of `erfc`.
+pub const SERIES_LIMIT: f64 = 2.5;
+
+/// The largest number of oscillations of `1/|K̂|²` on `[0, π]` integrated exactly.
+pub const EXACT_CYCLES: f64 = 3000.0;
+
+/// A phase is averaged out only beyond the point where it has turned this many times.
+pub const AVERAGE_AFTER_CYCLES: f64 = 200.0;
+
+const C_HALF: Complex64 = Complex64::new(0.5, -0.5);
+
+/// `Φ(x) = ∫_0^x e^{-iπu²/2} du` by its power series (for `|x| ≤ SERIES_LIMIT`).
+fn fresnel_series(x: f64) -> Complex64 {
+    // Σ_n (-iπ/2)^n x^{2n+1} / (n! (2n+1))
+    let z = Complex64::new(0.0, -PI / 2.0 * x * x);
+    let mut term = Complex64::new(x, 0.0); // (-iπ/2)^n x^{2n+1} / n!
+    let mut sum = term;
+    for n in 1..200 {
+        term = term * z / n as f64;
+        let add = term / (2 * n + 1) as f64;
+        sum += add;
+        if add.norm() < 1e-17 * sum.norm().max(1e-300) {
+            break;
+        }
+    }
+    sum
+}
+
+/// `1 / K(z)` with `K` the continued fraction of `erfc(z) = e^{-z²}/√π · 1/K(z)`,
+/// `K(z) = z + (1/2)/(z + 1/(z + (3/2)/(z + …)))` (modified Lentz), for `Re z > 0`.
+fn erfc_cf_reciprocal(z: Complex64) -> Complex64 {
+    let tiny = 1e-300;
+    let mut f = z;
+    if f.norm() < tiny {
+        f = Complex64::new(tiny, 0.0);
+    }
+    let mut c = f;
+    let mut d = Complex64::new(0.0, 0.0);
+    for n in 1..5000 {
+        let an = n as f64 / 2.0;
+        d = z + an * d;
+        if d.norm() < tiny {
+            d = Complex64::new(tiny, 0.0);
+        }
+        c = z + an / c;
+        if c.norm() < tiny {
+            c = Complex64::new(tiny, 0.0);
+        }
+        d = 1.0 / d;
+        let delta = c * d;
+        f *= delta;
+        if (delta - 1.0).norm() < 1e-16 {
+            break;
+        }
+    }
+    1.0 / f
+}
+
+/// The envelope `h(x) = (c - Φ(x)) e^{iπx²/2}` for `x ≥ 0` (module docs):
+/// `h(0) = c`, `h(x) ≈ -i/(πx)` for large `x`.
+pub fn fresnel_envelope(x: f64) -> Complex64 {
+    let x = x.abs();
+    if x <= SERIES_LIMIT {
+        (C_HALF - fresnel_series(x)) * Complex64::from_polar(1.0, PI / 2.0 * x * x)
+    } else {
+        // c - Φ(x) = ∫_x^∞ e^{-iπu²/2} du = e^{-iπ/4} erfc(z)/√2, z = e^{iπ/4}√(π/2) x,
+        // and erfc(z) = e^{-z²} /(√π K(z)) with e^{-z²} = e^{-iπx²/2}.
+        let z = Complex64::from_polar((PI / 2.0).sqrt() * x, PI / 4.0);
+        Complex64::from_polar(1.0 / (2.0 * PI).sqrt(), -PI / 4.0) * erfc_cf_reciprocal(z)
+    }
+}
+
+/// `Φ(x) = ∫_0^x e^{-iπu²/2} du` (odd), for any real `x`.
+pub fn fresnel(x: f64) -> Complex64 {
+    let s = x.signum();
+    let ax = x.abs();
+    if ax <= SERIES_LIMIT {
+        fresnel_series(ax) * s
+    } else {
+        (C_HALF - fresnel_envelope(ax) * Complex64::from_polar(1.0, -PI / 2.0 * ax * ax)) * s
+    }
+}
+
+/// The geometry of a camera's kernel that the transform depends on.
+#[derive(Clone, Copy, Debug)]
+struct Geometry {
+    /// `|a|`.
+    abs_a: f64,
+    /// `s₁ = -T/2 + v/a`, `s₂ = T/2 + v/a`.
+    s1: f64,
+    s2: f64,
+    /// `f_j = |a| s_j² / 2`.
+    f1: f64,
+    f2: f64,
+    /// `|f₂ - f₁| = |v| T`, computed without cancellation.
+    df: f64,
+    /// The fold `s = 0` lies inside `(s₁, s₂)`.
+    fold_inside: bool,
+}
+
+impl Geometry {
+    fn new(cam: &MipCamera) -> Option<Geometry> {
+        if cam.accel == 0.0 {
+            return None;
+        }
+        let r = cam.velocity / cam.accel;
+        let (s1, s2) = (-cam.exposure / 2.0 + r, cam.exposure / 2.0 + r);
+        let abs_a = cam.accel.abs();
+        Some(Geometry {
+            abs_a,
+            s1,
+            s2,
+            f1: abs_a * s1 * s1 / 2.0,
+            f2: abs_a * s2 * s2 / 2.0,
+            df: (cam.velocity * cam.exposure).abs(),
+            fold_inside: s1 < 0.0 && s2 > 0.0,
+        })
+    }
+
+    /// `x_j = s_j √(ξ|a|/π)`.
+    fn xs(&self, xi: f64) -> (f64, f64) {
+        let mu = (xi * self.abs_a / PI).sqrt();
+        (self.s1 * mu, self.s2 * mu)
+    }
+
+    /// `|Φ(x₂) - Φ(x₁)|²` at `ξ > 0`, exactly (phases from the frequencies).
+    fn g_abs_sq(&self, xi: f64) -> f64 {
+        let (x1, x2) = self.xs(xi);
+        let (a1, a2) = (x1.abs(), x2.abs());
+        if a1 <= SERIES_LIMIT && a2 <= SERIES_LIMIT {
+            return (fresnel_series(x2) - fresnel_series(x1)).norm_sqr();
+        }
+        // Φ(±|x|) = ±(c - e^{-iθ} h(|x|)), θ = ξ f.
+        let tail = |ax: f64, f: f64| {
+            if ax <= SERIES_LIMIT {
+                C_HALF - fresnel_series(ax)
+            } else {
+                fresnel_envelope(ax) * Complex64::from_polar(1.0, -(xi * f).rem_euclid(2.0 * PI))
+            }
+        };
+        if !self.fold_inside && a1 > SERIES_LIMIT && a2 > SERIES_LIMIT {
+            // ±(e^{-iθ₁}h₁ - e^{-iθ₂}h₂): only the relative phase ξ|f₂ - f₁| = ξ|v|T counts.
+            let (h_lo, h_hi) = if self.f1 <= self.f2 {
+                (fresnel_envelope(a1), fresnel_envelope(a2))
+            } else {
+                (fresnel_envelope(a2), fresnel_envelope(a1))
+            };
+            let rel = Complex64::from_polar(1.0, -(xi * self.df).rem_euclid(2.0 * PI));
+            return (h_lo - h_hi * rel).norm_sqr();
+        }
+        let (t1, t2) = (tail(a1, self.f1), tail(a2, self.f2));
+        let g = if self.fold_inside {
+            // x₁ < 0 < x₂: Φ(x₂) + Φ(|x₁|).
+            C_HALF * 2.0 - t1 - t2
+        } else if x1 >= 0.0 {
+            t1 - t2
+        } else {
+            t2 - t1
+        };
+        g.norm_sqr()
+    }
+}
+
+/// `|K̂(ξ)|` of the camera, in closed form (module docs); `T` at `ξ = 0`.
+pub fn kernel_ft_abs_analytic(cam: &MipCamera, xi: f64) -> f64 {
+    let xi = xi.abs();
+    match Geometry::new(cam) {
+        None => {
+            // a = 0: the snapshot of exposure T at velocity v.
+            cam.exposure
+                * crate::spectrum::sinc(xi * cam.velocity * cam.exposure / (2.0 * PI)).abs()
+        }
+        Some(g) => {
+            if xi == 0.0 {
+                return cam.exposure;
+            }
+            (g.g_abs_sq(xi) * PI / (xi * g.abs_a)).sqrt()
+        }
+    }
+}
+
+/// How the band integral of one camera was computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MipIntegration {
+    /// Every oscillation resolved.
+    Exact,
+    /// The common phase of the two ends averaged out beyond the split (locked ends).
+    CommonPhase,
+    /// The faster end's phase averaged out beyond the split.
+    FasterEnd,
+    /// Both phases averaged out beyond the split.
+    BothEnds,
+    /// The fold outside the exposure: the relative phase averaged out beyond the split.
+    RelativePhase,
+}
+
+/// The band integral `∫_0^π dξ / |K̂(ξ)|²`, the minimum of `|K̂|` on `[0, π]` (a lower
+/// bound of the envelope where phases are averaged) and the method.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct MipBandIntegral {
+    /// `∫_0^π dξ / |K̂(ξ)|²`.
+    pub half_band_integral: f64,
+    /// `min_{ξ∈[0,π]} |K̂(ξ)|` over the evaluation nodes (exact part) and a lower bound of
+    /// the envelope (averaged part).
+    pub min_abs_ft: f64,
+    /// How the oscillations were handled.
+    pub integration: MipIntegration,
+    /// Where the averaging starts (`π` when exact).
+    pub split: f64,
+}
+
+const PANEL_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-10,
+    abs_tol: 1e-300,
+    max_intervals: 400,
+};
+
+/// The thresholds of [`mip_band_integral_with`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MipIntegrationOptions {
+    /// Integrate exactly when the integrand makes at most this many oscillations on `[0, π]`.
+    pub exact_cycles: f64,
+    /// Average a phase out only beyond the `ξ` where it has turned this many times.
+    pub average_after_cycles: f64,
+}
+
+impl Default for MipIntegrationOptions {
+    fn default() -> Self {
+        MipIntegrationOptions {
+            exact_cycles: EXACT_CYCLES,
+            average_after_cycles: AVERAGE_AFTER_CYCLES,
+        }
+    }
+}
+
+/// The largest number of quadrature panels of one band integral.
+pub const MAX_PANELS: usize = 2_000_000;
+
+/// `∫_a^b f` on panels no wider than `width` (and a geometric grading from `a > 0` so that a
+/// smooth `ξ`-scale envelope is resolved), each adaptive; also returns the smallest of
+/// `lower` on 8 points per panel.
+fn panel_integral(
+    f: &(dyn Fn(f64) -> f64 + Sync),
+    lower: &(dyn Fn(f64) -> f64 + Sync),
+    a: f64,
+    b: f64,
+    width: f64,
+) -> Result<(f64, f64)> {
+    if b <= a {
+        return Ok((0.0, f64::INFINITY));
+    }
+    let mut edges = vec![a];
+    let mut x = a;
+    while x < b {
+        let step = width
+            .min(if x > 0.0 { x / 4.0 } else { width })
+            .max((b - a) * 1e-9);
+        x = (x + step).min(b);
+        edges.push(x);
+        if edges.len() > MAX_PANELS {
+            return Err(FlutterError::param(
+                "accel",
+                format!(
+                    "the camera's transform needs more than {MAX_PANELS} quadrature panels \
+                     (report this camera)"
+                ),
+            ));
+        }
+    }
+    let parts: Vec<Result<(f64, f64)>> = edges
+        .par_windows(2)
+        .map(|w| {
+            let q = integrate_with(f, w[0], w[1], PANEL_QUAD)?;
+            let m = (0..=8)
+                .map(|k| lower(w[0] + (w[1] - w[0]) * k as f64 / 8.0))
+                .fold(f64::INFINITY, f64::min);
+            Ok((q.value, m))
+        })
+        .collect();
+    let mut total = 0.0;
+    let mut min = f64::INFINITY;
+    for p in parts {
+        let (v, m) = p?;
+        total += v;
+        min = min.min(m);
+    }
+    Ok((total, min))
+}
+
+/// `∫_0^π dξ / |K̂(ξ)|²` for any sweep (module docs), default thresholds.
+pub fn mip_band_integral(cam: &MipCamera) -> Result<MipBandIntegral> {
+    mip_band_integral_with(cam, &MipIntegrationOptions::default())
+}
+
+/// [`mip_band_integral`] with explicit thresholds (to compare the averaged and the exact
+/// integrals where both can run).
+pub fn mip_band_integral_with(
+    cam: &MipCamera,
+    options: &MipIntegrationOptions,
+) -> Result<MipBandIntegral> {
+    let Some(g) = Geometry::new(cam) else {
+        // a = 0: the snapshot 1/(T² sinc²(ξvT/2π)); invertible only for |v|T < 2.
+        let b = (cam.velocity * cam.exposure).abs();
+        if b >= 2.0 {
+            return Ok(MipBandIntegral {
+                half_band_integral: f64::INFINITY,
+                min_abs_ft: 0.0,
+                integration: MipIntegration::Exact,
+                split: PI,
+            });
+        }
+        let full = crate::design::inverse_sinc2_band_integral(b)?;
+        let min = cam.exposure * crate::spectrum::sinc(b / 2.0);
+        return Ok(MipBandIntegral {
+            half_band_integral: full / (2.0 * cam.exposure * cam.exposure),
+            min_abs_ft: min,
+            integration: MipIntegration::Exact,
+            split: PI,
+        });
+    };
+    let (f_lo, f_hi) = if g.f1 <= g.f2 {
+        (g.f1, g.f2)
+    } else {
+        (g.f2, g.f1)
+    };
+    let (s_lo, s_hi) = if g.f1 <= g.f2 {
+        (g.s1, g.s2)
+    } else {
+        (g.s2, g.s1)
+    };
+    let k = options.average_after_cycles;
+    let after = |f: f64| {
+        if f > 0.0 {
+            (2.0 * PI * k / f).min(PI)
+        } else {
+            PI
+        }
+    };
+    let exact_freq = if g.fold_inside { f_hi } else { g.df };
+    // The plan: (start, end, method, the frequency the region must resolve).
+    use MipIntegration::*;
+    let plan: Vec<(f64, f64, MipIntegration, f64)> =
+        if exact_freq * PI / (2.0 * PI) <= options.exact_cycles {
+            vec![(0.0, PI, Exact, exact_freq)]
+        } else if !g.fold_inside {
+            let a = after(g.df);
+            vec![(0.0, a, Exact, g.df), (a, PI, RelativePhase, 0.0)]
+        } else {
+            let fbar = 0.5 * (f_lo + f_hi);
+            if fbar >= 50.0 * g.df {
+                let (a, b) = (after(fbar), after(g.df));
+                vec![
+                    (0.0, a, Exact, f_hi),
+                    (a, b, CommonPhase, g.df),
+                    (b, PI, BothEnds, 0.0),
+                ]
+            } else if f_hi >= 50.0 * f_lo {
+                let (a, b) = (after(f_hi), after(f_lo));
+                vec![
+                    (0.0, a, Exact, f_hi),
+                    (a, b, FasterEnd, f_lo),
+                    (b, PI, BothEnds, 0.0),
+                ]
+            } else {
+                let a = after(f_lo.min(g.df));
+                vec![(0.0, a, Exact, f_hi), (a, PI, BothEnds, 0.0)]
+            }
+        };
+    let two_c = C_HALF * 2.0;
+    let mu2 = |xi: f64| xi * g.abs_a / PI;
+    let env = |xi: f64| {
+        let mu = mu2(xi).sqrt();
+        (fresnel_envelope(s_lo * mu), fresnel_envelope(s_hi * mu))
+    };
+    // Lower bound of |K̂|² where the phases are averaged: |G| ≥ √2 - |h₁| - |h₂| with the
+    // fold inside, ≥ ||h₂| - |h₁|| outside.
+    let envelope_lower = |xi: f64| {
+        if xi == 0.0 {
+            return cam.exposure * cam.exposure;
+        }
+        let (h_lo, h_hi) = env(xi);
+        let m = if g.fold_inside {
+            (two_c.norm() - h_lo.norm() - h_hi.norm()).max(0.0)
+        } else {
+            (h_hi.norm() - h_lo.norm()).abs()
+        };
+        m * m / mu2(xi)
+    };
+    let exact_sq = |xi: f64| {
+        if xi == 0.0 {
+            cam.exposure * cam.exposure
+        } else {
+            g.g_abs_sq(xi) / mu2(xi)
+        }
+    };
+    let mut total = 0.0;
+    let mut min_sq = f64::INFINITY;
+    let mut integration = Exact;
+    let mut split = PI;
+    for &(a, b, method, resolve) in &plan {
+        if b <= a {
+            continue;
+        }
+        if method != Exact && integration == Exact {
+            integration = method;
+            split = a;
+        }
+        // ⟨1/|G|²⟩ over the averaged phases, times ξ|a|/π (module docs).
+        let integrand = |xi: f64| -> f64 {
+            if xi == 0.0 {
+                return 1.0 / (cam.exposure * cam.exposure);
+            }
+            match method {
+                Exact => 1.0 / exact_sq(xi),
+                CommonPhase => {
+                    // G = 2c - e^{-iθ̄}β, |β| = |h_hi e^{-iΔ} + h_lo|, Δ = ξ|v|T.
+                    let (h_lo, h_hi) = env(xi);
+                    let delta = (xi * g.df).rem_euclid(2.0 * PI);
+                    let beta = (h_hi * Complex64::from_polar(1.0, -delta) + h_lo).norm_sqr();
+                    mu2(xi) / (two_c.norm_sqr() - beta)
+                }
+                FasterEnd => {
+                    let (h_lo, h_hi) = env(xi);
+                    let th = (xi * f_lo).rem_euclid(2.0 * PI);
+                    let w = two_c - h_lo * Complex64::from_polar(1.0, -th);
+                    mu2(xi) / (w.norm_sqr() - h_hi.norm_sqr())
+                }
+                BothEnds => {
+                    let (h_lo, h_hi) = env(xi);
+                    let p = two_c.norm_sqr() + h_lo.norm_sqr() - h_hi.norm_sqr();
+                    let q = 2.0 * two_c.norm() * h_lo.norm();
+                    mu2(xi) / (p * p - q * q).sqrt()
+                }
+                RelativePhase => {
+                    let (h_lo, h_hi) = env(xi);
+                    mu2(xi) / (h_hi.norm_sqr() - h_lo.norm_sqr()).abs()
+                }
+            }
+        };
+        let width = if resolve > 0.0 {
+            (0.25 * 2.0 * PI / resolve).min(PI / 64.0)
+        } else {
+            PI / 64.0
+        };
+        let lower: &(dyn Fn(f64) -> f64 + Sync) = if method == Exact {
+            &exact_sq
+        } else {
+            &envelope_lower
+        };
+        let (part, m) = panel_integral(&integrand, lower, a, b, width)?;
+        if !(part.is_finite() && part >= 0.0) {
+            return Err(FlutterError::param(
+                "accel",
+                "the averaged noise integrand is not positive: the phases are not separated \
+                 enough for the averaging (report this camera)",
+            ));
+        }
+        total += part;
+        min_sq = min_sq.min(m);
+    }
+    Ok(MipBandIntegral {
+        half_band_integral: total,
+        min_abs_ft: min_sq.max(0.0).sqrt(),
+        integration,
+        split,
+    })
+}
+
+/// [`crate::mip::mip_camera_report`] for any sweep: the same figures from the closed-form
+/// transform (module docs), with the method used.
+pub fn mip_camera_report_analytic(
+    camera: &MipCamera,
+    reference_velocity: f64,
+) -> Result<(MipReport, MipBandIntegral)> {
+    check_velocity(reference_velocity)?;
+    let b = mip_band_integral(camera)?;
+    let threshold = INVERTIBILITY_REL_TOL * camera.l1_norm();
+    let invertible = b.min_abs_ft > threshold && b.half_band_integral.is_finite();
+    let (noise, gain) = if invertible {
+        // Thm IV.1.2: N = ‖K‖₁ ∫_{-π}^{π} dξ/|K̂|², ‖K‖₁ = T; |K̂| is even.
+        let n = camera.l1_norm() * 2.0 * b.half_band_integral;
+        (
+            Some(n),
+            Some((best_snapshot_noise(reference_velocity)? / n).sqrt()),
+        )
+    } else {
+        (None, None)
+    };
+    Ok((
+        MipReport {
+            camera: *camera,
+            reference_velocity,
+            invertible,
+            min_abs_ft: b.min_abs_ft,
+            l1_norm: camera.l1_norm(),
+            noise_integral: noise,
+            gain_vs_best_snapshot: gain,
+        },
+        b,
+    ))
+}
+
+// ---------------------------------------------------------------------------------------
+// Table V.A.1
+// ---------------------------------------------------------------------------------------
+
+/// The exposures `T` of the rows of Table V.A.1.
+pub const THESIS_MIP_EXPOSURES: [f64; 5] = [1.0, 10.0, 100.0, 1000.0, 10000.0];
+
+/// The ratios `|v/a|` of the columns of Table V.A.1.
+pub const THESIS_MIP_RATIOS: [f64; 5] = [1.0, 0.1, 0.01, 1e-3, 1e-4];
+
+/// Table V.A.1 as printed: the gain of the motion-invariant camera over the best snapshot,
+/// rows `T = 1 … 10⁴`, columns `|v/a| = 1 … 10⁻⁴`. The `T = 1, |v/a| = 1` cell is also the
+/// MIP row of Table VI.A.2.
+pub const THESIS_TABLE_V_A_1: [[f64; 5]; 5] = [
+    [0.6233, 0.4538, 0.1743, 0.1451, 0.0550],
+    [0.0812, 0.1080, 0.0338, 0.0157, 0.0017],
+    [6.8270e-2, 8.9420e-3, 3.9406e-4, 2.9002e-4, 4.7470e-6],
+    [4.4610e-3, 6.0796e-4, 4.6485e-5, 6.9466e-6, 1.3826e-6],
+    [1.7162e-4, 3.9338e-6, 7.3618e-8, 1.3089e-9, 2.4434e-11],
+];
+
+/// Which of `v` and `a` a table keeps fixed (the thesis does not say; both are tried in
+/// `docs/fidelity.md`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MipTableParametrisation {
+    /// `v` fixed, `a = v / ratio` (the landscape's speed given, the camera accelerates more
+    /// for smaller ratios); the best snapshot is tuned for `|v|`.
+    FixedVelocity {
+        /// `v`.
+        velocity: f64,
+    },
+    /// `a` fixed, `v = a · ratio`; the best snapshot is tuned for `|v|`.
+    FixedAccel {
+        /// `a`.
+        accel: f64,
+    },
+}
+
+/// One cell of a motion-invariant camera table.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MipTableCell {
+    /// The exposure `T`.
+    pub exposure: f64,
+    /// `|v/a|`.
+    pub ratio: f64,
+    /// The report (gain over the best snapshot at `|v|`).
+    pub report: MipReport,
+    /// How its band integral was computed.
+    pub integration: MipIntegration,
+    /// The swept path `∫|p'| dt` in pixels.
+    pub path_length: f64,
+}
+
+/// The grid of [`mip_camera_report_analytic`] over `exposures × ratios` (rows × columns),
+/// Table V.A.1 for the thesis' values ([`THESIS_MIP_EXPOSURES`], [`THESIS_MIP_RATIOS`]).
+pub fn mip_camera_table(
+    exposures: &[f64],
+    ratios: &[f64],
+    parametrisation: MipTableParametrisation,
+) -> Result<Vec<Vec<MipTableCell>>> {
+    for &r in ratios {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(FlutterError::param(
+                "ratio",
+                format!("|v/a| must be finite and positive, got {r}"),
+            ));
+        }
+    }
+    exposures
+        .iter()
+        .map(|&t| {
+            ratios
+                .iter()
+                .map(|&r| {
+                    let (a, v) = match parametrisation {
+                        MipTableParametrisation::FixedVelocity { velocity } => {
+                            check_velocity(velocity)?;
+                            (velocity.abs() / r, velocity)
+                        }
+                        MipTableParametrisation::FixedAccel { accel } => {
+                            if !(accel.is_finite() && accel != 0.0) {
+                                return Err(FlutterError::param(
+                                    "accel",
+                                    format!("must be finite and non-zero, got {accel}"),
+                                ));
+                            }
+                            (accel, accel.abs() * r)
+                        }
+                    };
+                    let cam = MipCamera::new(a, t, v)?;
+                    let (report, b) = mip_camera_report_analytic(&cam, v.abs())?;
+                    Ok(MipTableCell {
+                        exposure: t,
+                        ratio: r,
+                        report,
+                        integration: b.integration,
+                        path_length: cam.path_length(),
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
