@@ -64,6 +64,26 @@ fn snapshot_section() -> R<()> {
         "Cor VI.1.8 truncated sinc  thesis 1.04     photonlab {g:.4}   (squared ratio {:.4})",
         g * g
     );
+    // The printed 1.0909 against coarse rules for ∫dξ/sinc²(ξb/2π) (Simpson, n intervals).
+    for n in [8usize, 16, 20, 50] {
+        let mut best = (0.0, f64::INFINITY);
+        for i in 9000..13000 {
+            let blur = i as f64 * 1e-4;
+            let e = simpson(
+                &|xi: f64| photonlab_flutter::spectrum::sinc(xi * blur / (2.0 * PI)).powi(-2),
+                -PI,
+                PI,
+                n,
+            ) / blur;
+            if e < best.1 {
+                best = (blur, e);
+            }
+        }
+        println!(
+            "  Simpson with {n:>2} intervals in xi: best blur {:.4}",
+            best.0
+        );
+    }
     let e1 = snapshot_noise(1.0, 1.0)?;
     println!(
         "E(1) = 4 pi ln 2           {:.6} vs {:.6}",
@@ -143,6 +163,39 @@ fn codes_section() -> R<()> {
         pct(mip, 0.6233),
         gain(&BuiltinCode::MipIdeal.code(1.0)?, ShutterKind::Numerical)?.unwrap_or(0.0)
     );
+    // 1000-point Riemann sums of both noise integrals (the thesis' Algorithm 2, step 5).
+    let mip_code = BuiltinCode::Mip.code(1.0)?;
+    let b = best_snapshot(1.0)?;
+    for (label, nodes) in [
+        ("midpoints", 1000usize),
+        ("1001 nodes with both ends", 1001),
+    ] {
+        let h = 2.0 * PI / 1000.0;
+        let xs: Vec<f64> = (0..nodes)
+            .map(|i| {
+                if nodes == 1000 {
+                    -PI + (i as f64 + 0.5) * h
+                } else {
+                    -PI + i as f64 * h
+                }
+            })
+            .collect();
+        let n_code: f64 = mip_code.l2_norm_sq()
+            * xs.iter()
+                .map(|&x| h / photonlab_flutter::abs_alpha_hat(&mip_code, x).powi(2))
+                .sum::<f64>();
+        let n_snap: f64 = xs
+            .iter()
+            .map(|&x| {
+                h / (b.best_exposure
+                    * photonlab_flutter::spectrum::sinc(x * b.best_blur / (2.0 * PI)).powi(2))
+            })
+            .sum();
+        println!(
+            "  coded mip, 1000-point Riemann sums ({label}): {:.4}",
+            (n_snap / n_code).sqrt()
+        );
+    }
     let cam = mip_camera_report(&MipCamera::new(1.0, 1.0, 1.0)?, 1.0)?;
     println!(
         "  accelerating camera a = 1, T = 1, v = 1: {:.4}",
@@ -260,18 +313,36 @@ fn table_rows(
     d: &VelocityDensity,
     snap: &SnapshotOnAverage,
     factors: &[f64],
-    optimise: bool,
 ) -> R<Vec<(f64, f64, f64)>> {
     let mut out = Vec::new();
     for &c in factors {
         let dt = design_time_step(snap, 52, c)?;
         let cf = numerical_code(d, 52, dt)?;
-        let p = if optimise {
-            design_real(d, snap, &cf, 0)?.optimised
-        } else {
-            evaluate(&cf, ShutterKind::Numerical, d, snap)?
-        };
+        let p = evaluate(&cf, ShutterKind::Numerical, d, snap)?;
         out.push((p.average_gain, p.risk, p.variance()));
+    }
+    Ok(out)
+}
+
+/// What `design` returns (numerical, L = 52): gain, variance and the method kept.
+fn design_rows(d: &VelocityDensity, factors: &[f64]) -> R<Vec<(f64, f64, &'static str)>> {
+    let mut out = Vec::new();
+    for &c in factors {
+        let des = design(
+            d,
+            &DesignConfig {
+                length: 52,
+                exposure_factor: c,
+                constraint: Constraint::Numerical,
+                seed: 0,
+            },
+        )?;
+        let method = des.numerical_method.map_or("-", |m| m.name());
+        out.push((
+            des.performance.average_gain,
+            des.performance.variance(),
+            method,
+        ));
     }
     Ok(out)
 }
@@ -298,16 +369,16 @@ fn tables_section() -> R<()> {
     for (name, d, gains, risks, thesis_blur) in cases {
         let ours = best_snapshot_on_average(&d)?;
         let theirs = snapshot_on_average_at(&d, thesis_blur / d.v_max())?;
-        let a = table_rows(&d, &ours, &factors, false)?;
-        let b = table_rows(&d, &theirs, &factors, false)?;
-        let o = table_rows(&d, &ours, &factors, true)?;
+        let a = table_rows(&d, &ours, &factors)?;
+        let b = table_rows(&d, &theirs, &factors)?;
+        let o = design_rows(&d, &factors)?;
         println!(
             "{name}: best blur photonlab {:.4}, thesis {thesis_blur}",
             ours.best_blur_on_average
         );
         for (i, c) in factors.iter().enumerate() {
             println!(
-                "  c = {c:>2}: thesis gain {:.4} risk {:.4} | closed form, dt* ours: gain {:.4} ({}) std {:.4} var {:.5} | closed form, thesis dt*: gain {:.4} ({}) std {:.4} var {:.5} ({}) | optimised, dt* ours: gain {:.4} var {:.5}",
+                "  c = {c:>2}: thesis gain {:.4} risk {:.4} | closed form, dt* ours: gain {:.4} ({}) std {:.4} var {:.5} | closed form, thesis dt*: gain {:.4} ({}) std {:.4} var {:.5} ({}) | design(): gain {:.4} var {:.5} ({})",
                 gains[i],
                 risks[i],
                 a[i].0,
@@ -320,6 +391,7 @@ fn tables_section() -> R<()> {
                 b[i].2,
                 pct(b[i].2, risks[i]),
                 o[i].0,
+                o[i].1,
                 o[i].2
             );
         }
@@ -471,6 +543,47 @@ fn trimodal_section() -> R<()> {
             "  supremum of the average gain (the accumulation limit, R(15) -> 0): 0.99 sqrt(c) = {:.4}",
             0.99 * c.sqrt()
         );
+        // The still mass as a narrow box of w, height 0.99/eps on |xi| <= pi eps, discretised
+        // with the rest of w^{1/4} (layer cake, Thm III.2.1): the best gain over eps.
+        let mut best = (0.0, 0.0);
+        for i in 0..=35 {
+            let eps = 10f64.powf(-6.0 + i as f64 * 0.2);
+            if eps * dt > 1.0 {
+                break;
+            }
+            let hs = (0.99 / eps + 0.01 / 15.0).powf(0.25) - (0.01f64 / 15.0).powf(0.25);
+            let hb = (0.01f64 / 15.0).powf(0.25);
+            let a = discretize(
+                photonlab_flutter::discretize::sinc_beta_hat(eps),
+                eps,
+                dt,
+                52,
+                SlotPhase::Drop,
+            )?;
+            let bx = discretize(
+                photonlab_flutter::discretize::sinc_beta_hat(15.0),
+                15.0,
+                dt,
+                52,
+                SlotPhase::Drop,
+            )?;
+            let code = Code::new(
+                a.coeffs()
+                    .iter()
+                    .zip(bx.coeffs())
+                    .map(|(x, y)| hs * x + hb * y)
+                    .collect(),
+                dt,
+            )?;
+            let g = evaluate(&code, ShutterKind::Numerical, &d, &snap)?.average_gain;
+            if g > best.1 {
+                best = (eps, g);
+            }
+        }
+        println!(
+            "  still mass as a box of w of half-width pi eps: best gain {:.4} at eps = {:.3}",
+            best.1, best.0
+        );
     }
     Ok(())
 }
@@ -481,6 +594,15 @@ fn mip_section() -> R<()> {
         // Large-T limit: |K̂|² → 2π/(|a|ξ), N → T|a|π/2, gain → √(2 N*(v)/(π T |a|)).
         Ok((2.0 * best_snapshot(1.0)?.noise_integral * r / (PI * t)).sqrt())
     };
+    // Thm V.2.1's kernel assumes T/2 ≥ |v/a|; applied at T = 1, |v/a| = 1 (a = v = 1) it is
+    // the kernel of p(s) = s²/2 on s ∈ [-1/2, 3/2]: a camera a = 1, T = 2, v = 1/2 (mass 2).
+    let h1 = mip_camera_report(&MipCamera::new(1.0, 2.0, 0.5)?, 1.0)?
+        .gain_vs_best_snapshot
+        .unwrap_or(0.0);
+    println!(
+        "T = 1, |v/a| = 1 with Thm V.2.1 beyond its validity: {h1:.4} (with ||K||_1 taken as T = 1: {:.4}); printed 0.6233",
+        h1 * 2f64.sqrt()
+    );
     for (label, par) in [
         (
             "v = 1, a = 1/ratio",

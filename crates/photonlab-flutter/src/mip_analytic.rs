@@ -27,8 +27,9 @@
 //! `⟨1/(P - Q cos θ)⟩_θ = 1/√(P² - Q²)` (a second, independent phase): the common phase
 //! `(θ₁ + θ₂)/2` when the two are locked (`|f₂ - f₁| = |v|T` small against them), the faster
 //! one when they are far apart, both otherwise. The error of an average over a phase that
-//! has turned `K` times is `O(|h|/K)` relative (integration by parts), below `1e-6` here;
-//! `tests/mip_table.rs` compares the averaged and the exact integrals where both can run.
+//! has turned `K` times is `O(|h|/K)` relative (integration by parts); `tests/mip_table.rs`
+//! compares the averaged and the exact integrals of every regime where both can run (within
+//! `1e-5` after only 100 turns).
 //! When the fold is outside the exposure `Φ(x₂) - Φ(x₁) = ±(e^{-iθ₁}h₁ - e^{-iθ₂}h₂)`
 //! only depends on `θ₂ - θ₁ = ξ|v|T` (the kernel's support), integrated exactly up to
 //! [`EXACT_CYCLES`] cycles and averaged beyond.
