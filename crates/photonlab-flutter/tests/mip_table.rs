@@ -154,3 +154,22 @@ fn long_sweeps_are_no_longer_refused_and_decrease_with_the_exposure() {
     assert_eq!(b.integration, MipIntegration::CommonPhase);
     assert!(b.half_band_integral.is_finite());
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(16))]
+
+    #[test]
+    fn band_integral_never_panics_and_is_positive(
+        log_a in -3.0f64..6.0,
+        sign in proptest::bool::ANY,
+        log_t in -1.0f64..3.0,
+        v in -50.0f64..50.0,
+    ) {
+        let a = if sign { 10f64.powf(log_a) } else { -(10f64.powf(log_a)) };
+        let cam = MipCamera::new(a, 10f64.powf(log_t), v).unwrap();
+        if let Ok(b) = mip_band_integral(&cam) {
+            proptest::prop_assert!(b.half_band_integral > 0.0);
+            proptest::prop_assert!(b.min_abs_ft >= 0.0 && b.min_abs_ft <= cam.exposure * (1.0 + 1e-9));
+        }
+    }
+}
