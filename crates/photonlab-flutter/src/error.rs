@@ -28,6 +28,20 @@ pub enum FlutterError {
         /// Why it is refused and what would be accepted.
         reason: String,
     },
+    /// An estimator's score curve has no clear minimum (velocity estimation): the least score
+    /// sits at an end of the searched range, or not far enough below the rest of the curve.
+    /// The data do not determine the quantity; no number is returned.
+    #[error("no clear minimum along the {axis} (score contrast {contrast:.4} < {threshold}): {reason}")]
+    NoClearMinimum {
+        /// The axis (or axes) that were scored.
+        axis: &'static str,
+        /// The contrast of the least score (see `estimate::score_contrast`).
+        contrast: f64,
+        /// The contrast required.
+        threshold: f64,
+        /// What the curve showed and what to change.
+        reason: String,
+    },
     /// A failure of the shared numerics or IO.
     #[error(transparent)]
     Core(#[from] CoreError),

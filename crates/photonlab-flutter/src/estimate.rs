@@ -6,14 +6,20 @@
 //! average) log-spectrum of the scene. The score of v is the total variation of `D_v ∗ G`
 //! (G a small Gaussian), summed over the lines before the argmin (a single line's spectrum
 //! is too noisy to be trusted alone); the spread of the per-line argmins is reported as a
-//! confidence figure. The sign of v does not matter (|α̂(−ξ)| = |α̂(ξ)| for a real code).
+//! confidence figure. The sign of v does not matter to the score (|α̂(−ξ)| = |α̂(ξ)| for a
+//! real code); [`estimate_motion`] reads it off the phase, and the blur axis off the two
+//! axes' score curves, with the [`score_contrast`] of the minimum as the confidence.
 //!
 //! Only the frequencies where the scene dominates the photon noise are used: the noise floor
 //! is read off the highest frequencies of the mean line spectrum.
 
 use crate::code::Code;
-use crate::deconvolve::centred_transfer;
+use crate::deconvolve::{
+    centred_transfer, check_invertible, deconvolve_rows, min_margin, Boundary, Filter,
+};
+use crate::density::VelocityDensity;
 use crate::error::{FlutterError, Result};
+use crate::simulate::Direction;
 use photonlab_core::fft::Fft1d;
 use photonlab_core::quad::minimize;
 use photonlab_core::Image;
@@ -107,13 +113,60 @@ fn total_variation(a: &[f64], b: &[f64]) -> f64 {
     tv
 }
 
-/// Estimates |v| from an image acquired with `code`, blurred along its rows (transpose a
-/// column-blurred image first).
-pub fn estimate_velocity(
+/// The per-line scores of an image: everything [`estimate_velocity`] and the per-line and
+/// direction estimates share.
+struct LineScores<'a> {
+    code: &'a Code,
+    smoothing: f64,
+    fft: Fft1d,
+    band: std::ops::Range<usize>,
+    /// The log-grid of candidates.
+    grid: Vec<f64>,
+    /// The smoothed log-spectra of the lines used, on the band.
+    logs: Vec<Vec<f64>>,
+    /// The image line of each entry of `logs`.
+    lines: Vec<usize>,
+    /// `scores[line][candidate]`: the total variation of `D_v ∗ G`.
+    scores: Vec<Vec<f64>>,
+}
+
+impl LineScores<'_> {
+    fn code_log(&self, v: f64) -> Vec<f64> {
+        let l: Vec<f64> = self
+            .band
+            .clone()
+            .map(|k| {
+                let a = centred_transfer(self.code, v, self.fft.frequency(k)).norm();
+                (a / self.code.l1_norm()).max(1e-6).ln()
+            })
+            .collect();
+        gaussian_smooth(&l, self.smoothing)
+    }
+
+    /// The mean score over the lines `which` (indices into `logs`) at `v`.
+    fn score(&self, which: &[usize], v: f64) -> f64 {
+        let c = self.code_log(v);
+        which
+            .iter()
+            .map(|&i| total_variation(&self.logs[i], &c))
+            .sum::<f64>()
+            / which.len() as f64
+    }
+
+    /// The mean grid scores over the lines `which`.
+    fn combined(&self, which: &[usize]) -> Vec<f64> {
+        let n = which.len() as f64;
+        (0..self.grid.len())
+            .map(|j| which.iter().map(|&i| self.scores[i][j]).sum::<f64>() / n)
+            .collect()
+    }
+}
+
+fn line_scores<'a>(
     acquired: &Image,
-    code: &Code,
+    code: &'a Code,
     opts: EstimateOptions,
-) -> Result<VelocityEstimate> {
+) -> Result<LineScores<'a>> {
     acquired.check_finite()?;
     let osc = spectral_oscillation(code);
     if osc < MIN_OSCILLATION {
@@ -130,6 +183,12 @@ pub fn estimate_velocity(
         return Err(FlutterError::param(
             "range",
             format!("{}:{} must satisfy 0 < vmin < vmax", opts.v_min, opts.v_max),
+        ));
+    }
+    if opts.grid < 2 {
+        return Err(FlutterError::param(
+            "grid",
+            format!("{} candidates: at least 2 are needed", opts.grid),
         ));
     }
     let (w, h) = (acquired.width(), acquired.height());
@@ -182,48 +241,64 @@ pub fn estimate_velocity(
         ));
     }
     // Lines with signal above the noise in the band.
-    let logs: Vec<Vec<f64>> = spectra
+    let (lines, logs): (Vec<usize>, Vec<Vec<f64>>) = spectra
         .iter()
-        .filter(|p| p[band.clone()].iter().sum::<f64>() > 4.0 * floor * band.len() as f64)
-        .map(|p| {
+        .enumerate()
+        .filter(|(_, p)| p[band.clone()].iter().sum::<f64>() > 4.0 * floor * band.len() as f64)
+        .map(|(y, p)| {
             let l: Vec<f64> = p[band.clone()]
                 .iter()
                 .map(|&q| 0.5 * q.max(1e-300).ln())
                 .collect();
-            gaussian_smooth(&l, opts.smoothing)
+            (y, gaussian_smooth(&l, opts.smoothing))
         })
-        .collect();
+        .unzip();
     if logs.is_empty() {
         return Err(FlutterError::param(
             "input",
             "no line carries enough signal to estimate a velocity",
         ));
     }
-    let code_log = |v: f64| -> Vec<f64> {
-        let l: Vec<f64> = band
-            .clone()
-            .map(|k| {
-                let a = centred_transfer(code, v, fft.frequency(k)).norm();
-                (a / code.l1_norm()).max(1e-6).ln()
-            })
-            .collect();
-        gaussian_smooth(&l, opts.smoothing)
-    };
     // Coarse grid, log-spaced.
     let ratio = (opts.v_max / opts.v_min).ln();
     let grid: Vec<f64> = (0..opts.grid)
         .map(|i| opts.v_min * (ratio * i as f64 / (opts.grid - 1) as f64).exp())
         .collect();
-    let code_logs: Vec<Vec<f64>> = grid.par_iter().map(|&v| code_log(v)).collect();
-    // scores[line][candidate]
-    let scores: Vec<Vec<f64>> = logs
+    let mut ls = LineScores {
+        code,
+        smoothing: opts.smoothing,
+        fft,
+        band,
+        grid,
+        logs,
+        lines,
+        scores: Vec::new(),
+    };
+    let code_logs: Vec<Vec<f64>> = ls.grid.par_iter().map(|&v| ls.code_log(v)).collect();
+    ls.scores = ls
+        .logs
         .par_iter()
         .map(|l| code_logs.iter().map(|c| total_variation(l, c)).collect())
         .collect();
-    let n_lines = scores.len() as f64;
-    let combined: Vec<f64> = (0..grid.len())
-        .map(|j| scores.iter().map(|s| s[j]).sum::<f64>() / n_lines)
-        .collect();
+    Ok(ls)
+}
+
+/// Estimates |v| from an image acquired with `code`, blurred along its rows (transpose a
+/// column-blurred image first). This never fails on a flat score curve (it then returns an
+/// end of the range); [`estimate_velocity_checked`] and [`estimate_motion`] refuse those.
+pub fn estimate_velocity(
+    acquired: &Image,
+    code: &Code,
+    opts: EstimateOptions,
+) -> Result<VelocityEstimate> {
+    let ls = line_scores(acquired, code, opts)?;
+    velocity_from_scores(&ls)
+}
+
+fn velocity_from_scores(ls: &LineScores<'_>) -> Result<VelocityEstimate> {
+    let grid = &ls.grid;
+    let all: Vec<usize> = (0..ls.logs.len()).collect();
+    let combined = ls.combined(&all);
     let best = (0..grid.len())
         .min_by(|&a, &b| combined[a].total_cmp(&combined[b]))
         .unwrap_or(0);
@@ -231,11 +306,7 @@ pub fn estimate_velocity(
     let lo = grid[best.saturating_sub(1)];
     let hi = grid[(best + 1).min(grid.len() - 1)];
     let velocity = if hi > lo {
-        let score = |v: f64| {
-            let c = code_log(v);
-            logs.iter().map(|l| total_variation(l, &c)).sum::<f64>() / n_lines
-        };
-        let m = minimize(score, lo, hi, 1e-4 * hi)?;
+        let m = minimize(|v| ls.score(&all, v), lo, hi, 1e-4 * hi)?;
         if m.fx <= combined[best] {
             m.x
         } else {
@@ -244,7 +315,8 @@ pub fn estimate_velocity(
     } else {
         grid[best]
     };
-    let mut per_line: Vec<f64> = scores
+    let mut per_line: Vec<f64> = ls
+        .scores
         .iter()
         .map(|s| {
             let j = (0..s.len())
@@ -261,9 +333,424 @@ pub fn estimate_velocity(
     Ok(VelocityEstimate {
         velocity,
         spread,
-        lines_used: logs.len(),
+        lines_used: ls.logs.len(),
         curve: grid.iter().zip(&combined).map(|(&v, &s)| [v, s]).collect(),
     })
+}
+
+/// Candidates closer than this relative distance to the minimum belong to its basin and do
+/// not compete with it in [`score_contrast`] (`|ln(v/v*)| ≤ 0.1`).
+pub const CONTRAST_EXCLUSION: f64 = 0.1;
+
+/// The smallest [`score_contrast`] accepted as a clear minimum.
+///
+/// Measured on simulated acquisitions (camera and brick, Agrawal and random codes,
+/// v ∈ {0.5, 1, 1.3}, SNR 100): along the true axis the contrast is 0.008 (brick, random,
+/// v = 0.5) to 0.14; along the wrong axis it is at most 0.0018.
+pub const MIN_CONTRAST: f64 = 0.004;
+
+/// The score contrast of the minimum of a score curve `(v, score)` (the curve of
+/// [`VelocityEstimate`]): `1 − S(v*)/min{S(v) : |ln(v/v*)| > 0.1}`, how much lower the minimum
+/// is than the best candidate outside its basin. Returns the index of the minimum and the
+/// contrast; the contrast is 0 when nothing lies outside the basin (a range narrower than
+/// ±10% around the minimum cannot tell a minimum from a slope).
+pub fn score_contrast(curve: &[[f64; 2]]) -> (usize, f64) {
+    let Some((best, &[vb, sb])) = curve
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1[1].total_cmp(&b.1[1]))
+    else {
+        return (0, 0.0);
+    };
+    let rival = curve
+        .iter()
+        .filter(|c| (c[0] / vb).ln().abs() > CONTRAST_EXCLUSION)
+        .map(|c| c[1])
+        .fold(f64::INFINITY, f64::min);
+    let contrast = if rival.is_finite() && rival > 0.0 {
+        (1.0 - sb / rival).max(0.0)
+    } else {
+        0.0
+    };
+    (best, contrast)
+}
+
+/// Refuses a score curve without a clear minimum: the minimum at an end of the range (the
+/// true velocity may lie outside it, or the blur is along the other axis) or a contrast
+/// below [`MIN_CONTRAST`].
+fn check_minimum(curve: &[[f64; 2]], axis: &'static str) -> Result<f64> {
+    let (best, contrast) = score_contrast(curve);
+    let at_end = best == 0 || best + 1 == curve.len();
+    if at_end || contrast < MIN_CONTRAST {
+        let v = curve.get(best).map_or(f64::NAN, |c| c[0]);
+        return Err(FlutterError::NoClearMinimum {
+            axis,
+            contrast,
+            threshold: MIN_CONTRAST,
+            reason: if at_end {
+                format!(
+                    "the score is least at the end of the range (v = {v:.4}): the velocity is \
+                     outside the range, or the blur is not along the {axis}"
+                )
+            } else {
+                format!(
+                    "the least score (v = {v:.4}) is only {:.2}% below the best candidate \
+                     outside its basin: the blur is not along the {axis}, or the image carries \
+                     too little signal",
+                    100.0 * contrast
+                )
+            },
+        });
+    }
+    Ok(contrast)
+}
+
+/// [`estimate_velocity`] that refuses a score curve without a clear minimum
+/// ([`FlutterError::NoClearMinimum`]); returns the estimate and its [`score_contrast`].
+pub fn estimate_velocity_checked(
+    acquired: &Image,
+    code: &Code,
+    opts: EstimateOptions,
+) -> Result<(VelocityEstimate, f64)> {
+    let e = estimate_velocity(acquired, code, opts)?;
+    let contrast = check_minimum(&e.curve, "rows")?;
+    Ok((e, contrast))
+}
+
+/// The motion read off a coded image whose direction may be unknown ([`estimate_motion`]).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MotionEstimate {
+    /// The blur axis.
+    pub direction: Direction,
+    /// The signed velocity along that axis (positive: towards increasing column, or row,
+    /// index, the convention of [`crate::simulate::SimulationConfig::velocity`]). Positive
+    /// when the sign is not determined.
+    pub velocity: f64,
+    /// The |v| estimate along `direction` (score curve, spread, lines used).
+    pub speed: VelocityEstimate,
+    /// The [`score_contrast`] of the minimum along `direction`.
+    pub contrast: f64,
+    /// The score contrast along the other axis (`None` when the axis was given, or when the
+    /// other axis could not be scored at all).
+    pub other_contrast: Option<f64>,
+    /// The relative total-variation excess of the image deconvolved with the rejected sign:
+    /// `TV(−v)/TV(v) − 1` along the blur. 0 for a symmetric code, whose blur is the same at
+    /// ±v.
+    pub sign_contrast: f64,
+    /// Whether the sign was determined (`sign_contrast ≥ MIN_SIGN_CONTRAST`).
+    pub sign_determined: bool,
+}
+
+/// The smallest [`MotionEstimate::sign_contrast`] taken as a determined sign.
+pub const MIN_SIGN_CONTRAST: f64 = 0.01;
+
+/// Estimates the blur axis, the speed and the sign of the motion from one coded image.
+///
+/// - Axis: with `axis = None` both the rows and the columns are scored; the axis whose curve
+///   has the clearer minimum ([`score_contrast`]) wins. An axis whose curve has no clear
+///   minimum (least score at an end of the range, or a contrast below [`MIN_CONTRAST`]) is
+///   never chosen; when neither has one the result is [`FlutterError::NoClearMinimum`].
+/// - Speed: [`estimate_velocity`] along that axis.
+/// - Sign: |α̂(−ξ)| = |α̂(ξ)|, so the spectrum's modulus cannot tell ±v apart; the phase can.
+///   Deconvolving with the wrong sign multiplies the scene by the all-pass filter
+///   `α̂(vξ)/α̂(−vξ)`, which scatters every edge into the code's echoes, so the total
+///   variation along the blur grows. The sign whose restoration (inverse filter, mirror
+///   boundary) has the smaller total variation is kept. A code whose centred kernel is even
+///   (a palindromic code) blurs ±v alike: the sign is then reported undetermined (and does
+///   not matter for deblurring).
+pub fn estimate_motion(
+    acquired: &Image,
+    code: &Code,
+    opts: EstimateOptions,
+    axis: Option<Direction>,
+) -> Result<MotionEstimate> {
+    let rows_of = |d: Direction| match d {
+        Direction::Rows => acquired.clone(),
+        Direction::Columns => acquired.transpose(),
+    };
+    let axis_name = |d: Direction| match d {
+        Direction::Rows => "rows",
+        Direction::Columns => "columns",
+    };
+    let score_axis = |d: Direction| -> Result<(VelocityEstimate, f64)> {
+        let e = estimate_velocity(&rows_of(d), code, opts)?;
+        let c = check_minimum(&e.curve, axis_name(d))?;
+        Ok((e, c))
+    };
+    let (direction, speed, contrast, other_contrast) = match axis {
+        Some(d) => {
+            let (e, c) = score_axis(d)?;
+            (d, e, c, None)
+        }
+        None => {
+            let r = score_axis(Direction::Rows);
+            let c = score_axis(Direction::Columns);
+            // The contrast of a refused curve, for the report.
+            let raw = |x: &Result<(VelocityEstimate, f64)>| match x {
+                Ok((_, c)) => Some(*c),
+                Err(FlutterError::NoClearMinimum { contrast, .. }) => Some(*contrast),
+                Err(_) => None,
+            };
+            let (rc, cc) = (raw(&r), raw(&c));
+            match (r, c) {
+                (Ok(a), Ok(b)) => {
+                    if a.1 >= b.1 {
+                        (Direction::Rows, a.0, a.1, Some(b.1))
+                    } else {
+                        (Direction::Columns, b.0, b.1, Some(a.1))
+                    }
+                }
+                (Ok(a), Err(_)) => (Direction::Rows, a.0, a.1, cc),
+                (Err(_), Ok(b)) => (Direction::Columns, b.0, b.1, rc),
+                (Err(ea), Err(eb)) => {
+                    // Neither axis: report the error of the axis that came closer.
+                    let pick_a = rc.unwrap_or(-1.0) >= cc.unwrap_or(-1.0);
+                    return Err(match (pick_a, ea, eb) {
+                        (true, FlutterError::NoClearMinimum { reason, .. }, _)
+                        | (false, _, FlutterError::NoClearMinimum { reason, .. }) => {
+                            FlutterError::NoClearMinimum {
+                                axis: "rows or columns",
+                                contrast: rc.unwrap_or(0.0).max(cc.unwrap_or(0.0)),
+                                threshold: MIN_CONTRAST,
+                                reason: format!(
+                                    "neither axis has a clear minimum (contrast rows {}, \
+                                     columns {}); {reason}",
+                                    fmt_contrast(rc),
+                                    fmt_contrast(cc)
+                                ),
+                            }
+                        }
+                        (true, e, _) | (false, _, e) => e,
+                    });
+                }
+            }
+        }
+    };
+    let (sign, sign_contrast) = motion_sign(&rows_of(direction), code, speed.velocity)?;
+    let sign_determined = sign_contrast >= MIN_SIGN_CONTRAST;
+    Ok(MotionEstimate {
+        direction,
+        velocity: if sign_determined {
+            sign * speed.velocity
+        } else {
+            speed.velocity
+        },
+        speed,
+        contrast,
+        other_contrast,
+        sign_contrast,
+        sign_determined,
+    })
+}
+
+fn fmt_contrast(c: Option<f64>) -> String {
+    c.map_or_else(|| "-".to_string(), |c| format!("{c:.4}"))
+}
+
+/// Mean |first difference| along the rows of `plane` (rows of `width`), `skip` pixels left
+/// out at both ends of every row.
+fn row_tv(plane: &[f32], width: usize, skip: usize) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for row in plane.chunks(width) {
+        let r = &row[skip..width - skip];
+        for p in r.windows(2) {
+            s += f64::from((p[1] - p[0]).abs());
+            n += 1;
+        }
+    }
+    s / n.max(1) as f64
+}
+
+/// `(sign, TV(wrong)/TV(right) − 1)` for a row-blurred image and a speed (see
+/// [`estimate_motion`]).
+fn motion_sign(rows: &Image, code: &Code, speed: f64) -> Result<(f64, f64)> {
+    let grey = rows.to_grey();
+    let (w, h) = (grey.width(), grey.height());
+    let margin = min_margin(code, speed);
+    if w < 4 * margin + 8 {
+        return Err(FlutterError::param(
+            "input",
+            format!(
+                "{w} pixels along the blur cannot hold the 2 x {margin}-pixel margins of a \
+                 {speed:.3} px blur and a window to read its sign from"
+            ),
+        ));
+    }
+    let inner = w - 2 * margin;
+    let window = grey.crop(margin, 0, inner, h)?;
+    // The inverse filter where it exists; a light Wiener filter where the speed puts a zero
+    // of the code on the band (the comparison only needs the two signs treated alike).
+    let filter = if check_invertible(code, speed).is_ok() {
+        Filter::Inverse
+    } else {
+        Filter::Wiener(1e-3)
+    };
+    let tv = |v: f64| -> Result<f64> {
+        let r = deconvolve_rows(window.plane(0), inner, code, v, filter, Boundary::Mirror)?;
+        Ok(row_tv(&r, inner, margin))
+    };
+    let (plus, minus) = (tv(speed)?, tv(-speed)?);
+    Ok(if plus <= minus {
+        (1.0, minus / plus.max(f64::MIN_POSITIVE) - 1.0)
+    } else {
+        (-1.0, plus / minus.max(f64::MIN_POSITIVE) - 1.0)
+    })
+}
+
+/// A velocity read off a band of consecutive lines ([`estimate_velocity_per_line`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LineVelocity {
+    /// The first image line (row of the row-blurred image) of the band.
+    pub first_line: usize,
+    /// The lines of the band.
+    pub lines: usize,
+    /// Its lines that carried enough signal to be scored (at least 1).
+    pub lines_used: usize,
+    /// The estimated |v| (the grid minimum of the band's mean score, refined by a parabola
+    /// in ln v through it and its two neighbours).
+    pub velocity: f64,
+    /// The [`score_contrast`] of the band's minimum (0 at an end of the range).
+    pub contrast: f64,
+}
+
+/// One velocity estimate per band of `lines_per_region` consecutive lines (1: per line) of a
+/// row-blurred image: the data from which a velocity density ρ(v) is learned (thesis ch. VII
+/// designs a code for ρ; [`velocity_histogram`] turns these estimates into one). Bands none
+/// of whose lines carries signal above the noise are left out. A single line's estimate is
+/// noisy (VIII §4); bands of 8–32 lines are reliable on 512-pixel lines.
+pub fn estimate_velocity_per_line(
+    acquired: &Image,
+    code: &Code,
+    opts: EstimateOptions,
+    lines_per_region: usize,
+) -> Result<Vec<LineVelocity>> {
+    if lines_per_region == 0 {
+        return Err(FlutterError::param(
+            "lines_per_region",
+            "a region must hold at least one line",
+        ));
+    }
+    let ls = line_scores(acquired, code, opts)?;
+    let grid = &ls.grid;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < ls.lines.len() {
+        let region = ls.lines[i] / lines_per_region;
+        let which: Vec<usize> = (i..ls.lines.len())
+            .take_while(|&k| ls.lines[k] / lines_per_region == region)
+            .collect();
+        i += which.len();
+        let combined = ls.combined(&which);
+        let curve: Vec<[f64; 2]> = grid.iter().zip(&combined).map(|(&v, &s)| [v, s]).collect();
+        let (best, mut contrast) = score_contrast(&curve);
+        let velocity = if best == 0 || best + 1 == grid.len() {
+            contrast = 0.0;
+            grid[best]
+        } else {
+            // Parabola through the three grid points around the minimum, in ln v (the grid
+            // is uniform there): vertex offset δ = (s₋ − s₊) / (2(s₋ − 2s₀ + s₊)) steps.
+            let (sm, s0, sp) = (combined[best - 1], combined[best], combined[best + 1]);
+            let curv = sm - 2.0 * s0 + sp;
+            let delta = if curv > 0.0 {
+                (0.5 * (sm - sp) / curv).clamp(-0.5, 0.5)
+            } else {
+                0.0
+            };
+            let step = (grid[best + 1] / grid[best]).ln();
+            grid[best] * (delta * step).exp()
+        };
+        let first_line = region * lines_per_region;
+        out.push(LineVelocity {
+            first_line,
+            lines: lines_per_region.min(acquired.height() - first_line),
+            lines_used: which.len(),
+            velocity,
+            contrast,
+        });
+    }
+    Ok(out)
+}
+
+/// A histogram of per-band velocity estimates: rows `(v, weight)` in the density-file format
+/// of [`VelocityDensity::parse_histogram`] (the format `design --density file:` reads).
+///
+/// Each band whose contrast reaches `min_contrast` adds its line count to the bin
+/// `round(|v|/bin_width)·bin_width`; bins are returned in increasing `v`, empty ones left
+/// out. The round trip:
+///
+/// ```
+/// # use photonlab_flutter::estimate::{velocity_histogram, histogram_text, LineVelocity};
+/// # use photonlab_flutter::VelocityDensity;
+/// let bands = [
+///     LineVelocity { first_line: 0, lines: 16, lines_used: 16, velocity: 0.52, contrast: 0.05 },
+///     LineVelocity { first_line: 16, lines: 16, lines_used: 16, velocity: 1.21, contrast: 0.04 },
+/// ];
+/// let rows = velocity_histogram(&bands, 0.05, 0.004).unwrap();
+/// let file = histogram_text(&rows); // write it to lines.csv
+/// let rho = VelocityDensity::parse_histogram(&file).unwrap(); // = design --density file:lines.csv
+/// assert_eq!(rho.atoms(), VelocityDensity::histogram(&rows).unwrap().atoms());
+/// ```
+pub fn velocity_histogram(
+    estimates: &[LineVelocity],
+    bin_width: f64,
+    min_contrast: f64,
+) -> Result<Vec<(f64, f64)>> {
+    if !(bin_width.is_finite() && bin_width > 0.0) {
+        return Err(FlutterError::param(
+            "bin_width",
+            format!("{bin_width}: must be a finite positive velocity"),
+        ));
+    }
+    if !min_contrast.is_finite() {
+        return Err(FlutterError::param(
+            "min_contrast",
+            format!("{min_contrast}: must be a finite number"),
+        ));
+    }
+    let mut bins: std::collections::BTreeMap<u64, f64> = std::collections::BTreeMap::new();
+    for e in estimates {
+        if !(e.velocity.is_finite() && e.contrast >= min_contrast) {
+            continue;
+        }
+        let k = (e.velocity.abs() / bin_width).round();
+        if k > 1e15 {
+            return Err(FlutterError::param(
+                "bin_width",
+                format!("{bin_width} is too small for a velocity of {}", e.velocity),
+            ));
+        }
+        *bins.entry(k as u64).or_insert(0.0) += e.lines as f64;
+    }
+    if bins.is_empty() {
+        return Err(FlutterError::param(
+            "min_contrast",
+            format!("no band reaches the contrast {min_contrast}: nothing to build a density from"),
+        ));
+    }
+    Ok(bins
+        .into_iter()
+        .map(|(k, w)| (k as f64 * bin_width, w))
+        .collect())
+}
+
+/// The text of a histogram density file: a `velocity,weight` header and one `v,w` row per
+/// bin, numbers printed so that they read back exactly.
+pub fn histogram_text(rows: &[(f64, f64)]) -> String {
+    let mut s = String::from("velocity,weight\n");
+    for (v, w) in rows {
+        s.push_str(&format!("{v},{w}\n"));
+    }
+    s
+}
+
+/// The velocity density learned from per-band estimates: [`velocity_histogram`] read as
+/// [`VelocityDensity::histogram`].
+pub fn density_from_line_estimates(
+    estimates: &[LineVelocity],
+    bin_width: f64,
+    min_contrast: f64,
+) -> Result<VelocityDensity> {
+    VelocityDensity::histogram(&velocity_histogram(estimates, bin_width, min_contrast)?)
 }
 
 #[cfg(test)]

@@ -18,8 +18,8 @@
 
 use crate::code::Code;
 use crate::deconvolve::{
-    blur_transfer, centred_transfer, centring, check_invertible, deconvolve_rows,
-    deconvolve_rows_lsq_full, min_margin, Boundary, Filter,
+    blur_transfer, centred_transfer, centring, check_invertible, deconvolve_rows, min_margin,
+    Boundary, Filter, LsqPlan,
 };
 use crate::error::{FlutterError, Result};
 use crate::snr::{check_analog, noise_integral, ShutterKind};
@@ -310,6 +310,64 @@ fn crop_columns(plane: &[f32], width: usize, margin: usize) -> Vec<f32> {
         .collect()
 }
 
+/// An acquisition without restoration ([`acquire`]).
+#[derive(Clone, Debug)]
+pub struct Acquisition {
+    /// The noisy observation, full size, in landscape units (photon counts / λ²).
+    pub acquired: Image,
+    /// The noiseless expected observation, full size, same units.
+    pub expected: Image,
+}
+
+/// Simulates the acquisition of `u` alone, with any code: the photon counts of
+/// [`simulate`] (same model, same seeds, so `acquire(u, cfg).acquired ==
+/// simulate(u, cfg)?.acquired` whenever `simulate` accepts `cfg`), without the deconvolution
+/// and hence without its requirements: the code need not be invertible (the accumulation
+/// code, a long exposure, is the companion image of the two-image scheme of ch. VIII §4,
+/// whose spectrum's zeros reveal the velocity), nor the image wide enough for the margins.
+/// `boundary`, `filter`, `margin` and `interior` are ignored; the velocity must be non-zero,
+/// the slot blur `|v|Δt` below 2 pixels and an analog shutter's gains in [0, 1].
+pub fn acquire(u: &Image, cfg: &SimulationConfig) -> Result<Acquisition> {
+    u.check_finite()?;
+    check_velocity(cfg.velocity)?;
+    check_slot_blur(cfg.velocity, cfg.code.dt())?;
+    if !(cfg.snr.is_finite() && cfg.snr > 0.0) {
+        return Err(FlutterError::param(
+            "snr",
+            format!("{}: must be a positive number", cfg.snr),
+        ));
+    }
+    if cfg.kind == ShutterKind::Analog {
+        check_analog(&cfg.code)?;
+    }
+    let rows_image = match cfg.direction {
+        Direction::Rows => u.clone(),
+        Direction::Columns => u.transpose(),
+    };
+    let (w, h) = (rows_image.width(), rows_image.height());
+    if w < 2 {
+        return Err(FlutterError::param(
+            "input",
+            format!("the image is {w} pixel(s) along the blur: at least 2 are needed"),
+        ));
+    }
+    let mut acquired = Vec::new();
+    let mut expected = Vec::new();
+    for (c, plane) in rows_image.planes().iter().enumerate() {
+        let (acq, exp) = acquire_plane(plane, w, cfg, (c * h) as u64)?;
+        acquired.push(acq);
+        expected.push(exp);
+    }
+    let orient = |img: Image| match cfg.direction {
+        Direction::Rows => img,
+        Direction::Columns => img.transpose(),
+    };
+    Ok(Acquisition {
+        acquired: orient(Image::new(w, h, acquired)?),
+        expected: orient(Image::new(w, h, expected)?),
+    })
+}
+
 /// Runs the simulation of `cfg` on the landscape `u` (grey or colour; channels independent).
 pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
     u.check_finite()?;
@@ -326,16 +384,26 @@ pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {
     let mut restored = Vec::new();
     let mut restored_noiseless = Vec::new();
     let mut truth = Vec::new();
+    // Least squares explains every observed pixel; one plan serves every plane and both the
+    // noisy and the noiseless acquisitions.
+    let lsq = match cfg.boundary {
+        Boundary::Lsq => Some(LsqPlan::new(
+            &cfg.code,
+            cfg.velocity,
+            w,
+            margin,
+            cfg.filter,
+        )?),
+        Boundary::Mirror => None,
+    };
     for (c, plane) in rows_image.planes().iter().enumerate() {
         let (acq, exp) = acquire_plane(plane, w, cfg, (c * h) as u64)?;
         let obs = crop_columns(&acq, w, margin);
         let obs0 = crop_columns(&exp, w, margin);
-        let restore = |full: &[f32], cropped: &[f32]| match cfg.boundary {
-            // Least squares explains every observed pixel; mirror needs the periodic-safe window.
-            Boundary::Lsq => {
-                deconvolve_rows_lsq_full(full, w, margin, &cfg.code, cfg.velocity, cfg.filter)
-            }
-            Boundary::Mirror => deconvolve_rows(
+        let restore = |full: &[f32], cropped: &[f32]| match &lsq {
+            Some(plan) => plan.restore(full),
+            // Mirror needs the periodic-safe window.
+            None => deconvolve_rows(
                 cropped,
                 inner,
                 &cfg.code,
