@@ -23,9 +23,17 @@ fn bench_simulate(c: &mut Criterion) {
     // Each lsq case is benchmarked right after its mirror twin, so that the ratio lsq/mirror
     // is measured under the same load (the machine is shared).
     for (name, kind, boundary) in [
-        (BuiltinCode::Agrawal, ShutterKind::Numerical, Boundary::Mirror),
+        (
+            BuiltinCode::Agrawal,
+            ShutterKind::Numerical,
+            Boundary::Mirror,
+        ),
         (BuiltinCode::Agrawal, ShutterKind::Numerical, Boundary::Lsq),
-        (BuiltinCode::Random, ShutterKind::Numerical, Boundary::Mirror),
+        (
+            BuiltinCode::Random,
+            ShutterKind::Numerical,
+            Boundary::Mirror,
+        ),
         (BuiltinCode::Random, ShutterKind::Numerical, Boundary::Lsq),
         (BuiltinCode::Agrawal, ShutterKind::Analog, Boundary::Mirror),
         (BuiltinCode::Agrawal, ShutterKind::Analog, Boundary::Lsq),

@@ -114,8 +114,8 @@ fn main() {
                         filter: Filter::Inverse,
                         margin: None,
                         interior: interior_factor.map(|k| {
-                            (k * photonlab_flutter::deconvolve::min_margin(&code, v) as f64)
-                                .round() as usize
+                            (k * photonlab_flutter::deconvolve::min_margin(&code, v) as f64).round()
+                                as usize
                         }),
                     };
                     let sim = if which == "reference" {
@@ -142,7 +142,11 @@ fn main() {
                         m.bias_rmse,
                         m.predicted_rmse,
                         ratio,
-                        if (ratio - 1.0).abs() > 0.05 { "  *" } else { "" }
+                        if (ratio - 1.0).abs() > 0.05 {
+                            "  *"
+                        } else {
+                            ""
+                        }
                     );
                 }
             }

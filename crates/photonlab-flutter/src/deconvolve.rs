@@ -18,8 +18,8 @@ use crate::error::{FlutterError, Result};
 use crate::spectrum::{alpha_hat, invertibility};
 use num_complex::Complex64;
 use photonlab_core::fft::Fft1d;
-use std::sync::Arc;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// How the cropped observation is extended before deconvolution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -29,6 +29,19 @@ pub enum Boundary {
     Mirror,
     /// Least-squares deconvolution of the valid window (conjugate gradients).
     Lsq,
+}
+
+impl Boundary {
+    /// The boundary used when none is asked for. Mirror for now (the thesis' method); the
+    /// least-squares boundary, whose total RMSE agrees with the theory (issue 16 §3), is to
+    /// become the default with the library-first CLI, by changing this one line.
+    pub const DEFAULT: Boundary = Boundary::Mirror;
+}
+
+impl Default for Boundary {
+    fn default() -> Self {
+        Boundary::DEFAULT
+    }
 }
 
 /// The restoration filter.
@@ -442,8 +455,7 @@ impl PeriodicLsq {
         let tzo = DMatrix::from_fn(gap, width, |a, i| tmat(width + a, i));
         let factor = tzz.cholesky().ok_or_else(|| FlutterError::NotInvertible {
             min_abs_ft: 0.0,
-            reason: "the least-squares border system is singular; use the mirror boundary"
-                .into(),
+            reason: "the least-squares border system is singular; use the mirror boundary".into(),
         })?;
         // F = −T_zz⁻¹ T_zo through the explicit g × g inverse and one matrix product: 10x
         // faster than g-by-g column solves for 512 right-hand sides, and T_zz (condition
@@ -500,8 +512,7 @@ impl PeriodicLsq {
         let gap = self.fill.nrows();
         // Column r of `z` is the border of row r.
         let z: nalgebra::DMatrix<f64> = if exact {
-            let o =
-                nalgebra::DMatrix::from_fn(width, rows, |i, r| f64::from(src[r * width + i]));
+            let o = nalgebra::DMatrix::from_fn(width, rows, |i, r| f64::from(src[r * width + i]));
             &self.fill64 * o
         } else {
             let o = nalgebra::DMatrixView::from_slice(src, width, rows);
@@ -512,7 +523,11 @@ impl PeriodicLsq {
             let second = r + 1 < rows;
             let row_a = &src[r * width..(r + 1) * width];
             for (i, d) in s.buf[..width].iter_mut().enumerate() {
-                let b = if second { src[(r + 1) * width + i] } else { 0.0 };
+                let b = if second {
+                    src[(r + 1) * width + i]
+                } else {
+                    0.0
+                };
                 *d = Complex64::new(f64::from(row_a[i]), f64::from(b));
             }
             for (a, d) in s.buf[width..width + gap].iter_mut().enumerate() {

@@ -31,7 +31,9 @@ pub enum FlutterError {
     /// An estimator's score curve has no clear minimum (velocity estimation): the least score
     /// sits at an end of the searched range, or not far enough below the rest of the curve.
     /// The data do not determine the quantity; no number is returned.
-    #[error("no clear minimum along the {axis} (score contrast {contrast:.4} < {threshold}): {reason}")]
+    #[error(
+        "no clear minimum along the {axis} (score contrast {contrast:.4} < {threshold}): {reason}"
+    )]
     NoClearMinimum {
         /// The axis (or axes) that were scored.
         axis: &'static str,

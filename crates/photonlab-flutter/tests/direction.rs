@@ -6,8 +6,8 @@ use photonlab_core::io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{
-    estimate_motion, estimate_velocity, estimate_velocity_checked, score_contrast,
-    EstimateOptions, MIN_CONTRAST, MIN_SIGN_CONTRAST,
+    estimate_motion, estimate_velocity, estimate_velocity_checked, score_contrast, EstimateOptions,
+    MIN_CONTRAST, MIN_SIGN_CONTRAST,
 };
 use photonlab_flutter::simulate::{acquire as acquire_only, Direction, SimulationConfig};
 use photonlab_flutter::{BuiltinCode, Code, FlutterError, ShutterKind};
@@ -93,7 +93,10 @@ fn the_wrong_axis_is_an_error_not_the_bottom_of_the_range() {
         "{e:?}"
     );
     let e = estimate_motion(&acq, &c, EstimateOptions::default(), Some(Direction::Rows));
-    assert!(matches!(e, Err(FlutterError::NoClearMinimum { .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(FlutterError::NoClearMinimum { .. })),
+        "{e:?}"
+    );
     // The camera image's wrong axis has an interior minimum, but a flat one.
     let acq = acquire(&asset("camera.png"), &c, 1.3, Direction::Rows, 4).transpose();
     let curve = estimate_velocity(&acq, &c, EstimateOptions::default())
@@ -121,7 +124,13 @@ fn an_unblurred_image_is_refused() {
     let c = builtin("random");
     let e = estimate_motion(&asset("brick.png"), &c, EstimateOptions::default(), None);
     assert!(
-        matches!(e, Err(FlutterError::NoClearMinimum { axis: "rows or columns", .. })),
+        matches!(
+            e,
+            Err(FlutterError::NoClearMinimum {
+                axis: "rows or columns",
+                ..
+            })
+        ),
         "{e:?}"
     );
 }
@@ -140,6 +149,10 @@ fn a_palindromic_code_has_no_sign() {
     assert_eq!(m.direction, Direction::Columns);
     assert!((m.velocity.abs() - 1.0).abs() < 0.02, "{}", m.velocity);
     assert!(!m.sign_determined, "sign contrast {}", m.sign_contrast);
-    assert!(m.sign_contrast < 0.1 * MIN_SIGN_CONTRAST, "{}", m.sign_contrast);
+    assert!(
+        m.sign_contrast < 0.1 * MIN_SIGN_CONTRAST,
+        "{}",
+        m.sign_contrast
+    );
     assert!(m.velocity > 0.0);
 }

@@ -101,7 +101,11 @@ fn two_image_scheme_end_to_end() {
     let companion = config(BuiltinCode::Accumulation, v, 22);
     let acc = acquire(&u, &companion).unwrap();
     let e = estimate_velocity(&acc.acquired, &companion.code, EstimateOptions::default()).unwrap();
-    assert!((e.velocity - v).abs() < 0.005 * v, "estimated {}", e.velocity);
+    assert!(
+        (e.velocity - v).abs() < 0.005 * v,
+        "estimated {}",
+        e.velocity
+    );
     // Deblur image 1 with the estimate: within 10% of the RMSE with the true velocity
     // (measured: 1.452 at v̂ = 0.9990 against 1.343).
     let (w, m) = (u.width(), sim.margin);
@@ -137,6 +141,12 @@ fn two_image_scheme_end_to_end() {
             .fold(f64::INFINITY, f64::min)
     };
     let (with_truth, with_estimate) = (restore(v), restore(e.velocity));
-    eprintln!("v̂ = {:.4}: RMSE {with_estimate:.4} vs {with_truth:.4}", e.velocity);
-    assert!(with_estimate < 1.1 * with_truth, "{with_estimate} vs {with_truth}");
+    eprintln!(
+        "v̂ = {:.4}: RMSE {with_estimate:.4} vs {with_truth:.4}",
+        e.velocity
+    );
+    assert!(
+        with_estimate < 1.1 * with_truth,
+        "{with_estimate} vs {with_truth}"
+    );
 }
