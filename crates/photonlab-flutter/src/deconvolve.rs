@@ -424,7 +424,7 @@ impl PeriodicLsq {
         }
         let fft = Fft1d::new(period)?;
         let h = blur_transfer(code, velocity, period);
-        if let Some(z) = h.iter().find(|z| !(z.norm() > 0.0)) {
+        if let Some(z) = h.iter().find(|z| z.norm().is_nan() || z.norm() <= 0.0) {
             return Err(FlutterError::NotInvertible {
                 min_abs_ft: z.norm(),
                 reason: "the blur kernel vanishes on the least-squares grid".into(),
