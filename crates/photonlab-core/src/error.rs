@@ -7,8 +7,14 @@ use std::path::PathBuf;
 ///
 /// The variants are grouped as in the `image` crate: a bad file (`Decoding`), a bad
 /// argument (`Parameter`), a refusal to allocate (`Limits`), a valid but unsupported
-/// feature (`Unsupported`) and the operating system (`Io`).
+/// feature (`Unsupported`), an input path that names no readable file (`InputPath`), a
+/// multi-page TIFF read as one image (`MultiPage`) and the operating system (`Io`).
+///
+/// Whose fault it is decides the exit code of a command-line front end, and
+/// [`CoreError::is_input_error`] is the one place that says so: match on it rather than on
+/// the variants (the enum is `#[non_exhaustive]`; new variants will come).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CoreError {
     /// The file exists but its content is not a valid image of the announced format.
     #[error("cannot decode {path}: {reason}")]
@@ -32,7 +38,29 @@ pub enum CoreError {
     /// A valid file or request that photonlab does not handle.
     #[error("unsupported: {0}")]
     Unsupported(String),
-    /// The operating system refused a read or write.
+    /// An input path that does not name a readable regular file: it does not exist, it is a
+    /// directory where a file is expected, or it is a device, pipe or socket (which may never
+    /// end). The user's mistake, unlike [`CoreError::Io`].
+    #[error("{path}: {reason}")]
+    InputPath {
+        /// The path as given.
+        path: PathBuf,
+        /// What it is instead of a file (e.g. "does not exist").
+        reason: String,
+    },
+    /// A multi-page TIFF read as a single image: which page is meant must be said.
+    #[error(
+        "{path} is a multi-page TIFF ({pages} pages): choose one page, or read the file as a \
+         frame stream"
+    )]
+    MultiPage {
+        /// The file.
+        path: PathBuf,
+        /// Its number of pages (at least 2).
+        pages: usize,
+    },
+    /// The operating system refused a read or write of a file that exists (permission
+    /// denied, disk full, a device error).
     #[error("{path}: {source}")]
     Io {
         /// The path involved.
@@ -68,8 +96,20 @@ impl CoreError {
         }
     }
 
-    /// True when the failure is the user's (bad file, bad argument, limits, unsupported):
-    /// command-line front ends map these to exit code 2.
+    /// Builds a [`CoreError::InputPath`].
+    pub fn input_path(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
+        CoreError::InputPath {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// True when the failure is the user's (a bad or missing input file, a bad argument, a
+    /// limit, an unsupported feature): command-line front ends map these to exit code 2.
+    ///
+    /// Only [`CoreError::Io`], the operating system failing on a file that exists, is not:
+    /// decoding failures of every format are input errors, including those the decoders
+    /// report as I/O (an unexpected end of file while decoding bytes already in memory).
     pub fn is_input_error(&self) -> bool {
         !matches!(self, CoreError::Io { .. })
     }

@@ -11,6 +11,31 @@ fn parent_of(path: &Path) -> &Path {
     }
 }
 
+/// The I/O error of a temporary file or directory, reported against the user's path.
+///
+/// `tempfile` attaches the temporary's own name (`.photonlab-XXXX.tmp`) to its errors; the
+/// user never chose that name and it no longer exists, so only the operating system's
+/// reason is kept.
+pub(crate) fn temp_error(path: &Path, e: std::io::Error) -> CoreError {
+    CoreError::io(path, without_temp_name(e))
+}
+
+fn without_temp_name(e: std::io::Error) -> std::io::Error {
+    if e.get_ref().is_none() {
+        // A bare operating-system error: no path in it.
+        return e;
+    }
+    let kind = e.kind();
+    // tempfile's wrapper displays as "<reason> at path <temporary>" and hides the
+    // operating system's error from `source()`: keep the reason, drop the path.
+    let text = e.to_string();
+    match text.rsplit_once(" at path ") {
+        Some((reason, _)) => std::io::Error::new(kind, reason.to_string()),
+        None if text.contains(".photonlab") => std::io::Error::from(kind),
+        None => e,
+    }
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = parent_of(path);
@@ -18,14 +43,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .prefix(".photonlab-")
         .suffix(".tmp")
         .tempfile_in(dir)
-        .map_err(|e| CoreError::io(dir, e))?;
+        .map_err(|e| temp_error(path, e))?;
     // No fsync: the rename makes the file appear whole or not at all to every reader, which
     // is the guarantee wanted here; durability across a power cut is not, and fsync would
     // dominate the run time of small outputs.
-    tmp.write_all(bytes).map_err(|e| CoreError::io(path, e))?;
+    tmp.write_all(bytes).map_err(|e| temp_error(path, e))?;
     publish_permissions(tmp.as_file(), path)?;
-    tmp.persist(path)
-        .map_err(|e| CoreError::io(path, e.error))?;
+    tmp.persist(path).map_err(|e| temp_error(path, e.error))?;
     Ok(())
 }
 
@@ -88,7 +112,7 @@ impl AtomicDir {
         let tmp = tempfile::Builder::new()
             .prefix(".photonlab-out-")
             .tempdir_in(parent)
-            .map_err(|e| CoreError::io(parent, e))?;
+            .map_err(|e| temp_error(target, e))?;
         Ok(AtomicDir {
             target: target.to_path_buf(),
             tmp: Some(tmp),
@@ -122,7 +146,7 @@ impl AtomicDir {
         {
             use std::os::unix::fs::PermissionsExt;
             std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(0o755))
-                .map_err(|e| CoreError::io(&staged, e))?;
+                .map_err(|e| CoreError::io(&self.target, e))?;
         }
         if self.target.exists() {
             // Swap: move the old directory aside first so the rename cannot fail on a
@@ -147,6 +171,18 @@ impl AtomicDir {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn errors_name_the_users_path_not_the_temporary() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("missing").join("x.png");
+        let e = write_atomic(&target, b"x").unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, CoreError::Io { .. }), "{msg}");
+        assert!(msg.contains("missing/x.png"), "{msg}");
+        assert!(!msg.contains(".photonlab"), "{msg}");
+        assert!(!msg.contains("at path"), "{msg}");
+    }
 
     #[test]
     fn directory_appears_only_on_commit() {

@@ -67,6 +67,81 @@ pub struct FffInfo {
     pub height: usize,
 }
 
+/// The byte order of a 64-byte FFF header and the span of its directory:
+/// `(order, directory offset, entries, directory end)`; the end is not checked against any
+/// file size. Errors are reasons, for the caller to attach to a file.
+fn directory_span(header: &[u8]) -> std::result::Result<(Order, usize, usize, usize), String> {
+    let order = match (
+        u32_at(header, 20, Order::Little),
+        u32_at(header, 20, Order::Big),
+    ) {
+        (Some(100), _) => Order::Little,
+        (_, Some(100)) => Order::Big,
+        (Some(v), _) => {
+            return Err(format!(
+                "format version {v} (expected 100 in either byte order)"
+            ))
+        }
+        _ => return Err("header truncated".into()),
+    };
+    let dir_offset = u32_at(header, 24, order).unwrap_or(0) as usize;
+    let entries = u32_at(header, 28, order).unwrap_or(0) as usize;
+    if dir_offset < HEADER_LEN {
+        return Err(format!(
+            "directory offset {dir_offset} lies inside the 64-byte header"
+        ));
+    }
+    let dir_end = entries
+        .checked_mul(ENTRY_LEN)
+        .and_then(|n| n.checked_add(dir_offset))
+        .ok_or_else(|| format!("directory of {entries} entries at offset {dir_offset} overflows"))?;
+    Ok((order, dir_offset, entries, dir_end))
+}
+
+/// How much of a stream an FFF frame occupies, read from its own header and directory
+/// (frames of a FLIR `.seq` follow each other with nothing in between).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum FffExtent {
+    /// The header or the directory is not complete yet: at least this many bytes are needed
+    /// to say how long the frame is.
+    NeedAtLeast(usize),
+    /// The frame's length in bytes: the end of its directory or of its furthest record.
+    Frame(usize),
+}
+
+/// The extent of the FFF frame at the start of `bytes` (a prefix of the stream). Errors are
+/// reasons (a bad magic, version or directory), for the caller to attach to a frame.
+pub(crate) fn fff_extent(bytes: &[u8]) -> std::result::Result<FffExtent, String> {
+    let magic = b"FFF\0";
+    let n = bytes.len().min(magic.len());
+    if bytes[..n] != magic[..n] {
+        return Err("missing the FFF\\0 magic".into());
+    }
+    if bytes.len() < HEADER_LEN {
+        return Ok(FffExtent::NeedAtLeast(HEADER_LEN));
+    }
+    let (order, dir_offset, _, dir_end) = directory_span(bytes)?;
+    if bytes.len() < dir_end {
+        return Ok(FffExtent::NeedAtLeast(dir_end));
+    }
+    let mut end = dir_end;
+    for at in (dir_offset..dir_end).step_by(ENTRY_LEN) {
+        let ty = u16_at(bytes, at, order).unwrap_or(0);
+        if ty == 0 {
+            // Unused entry.
+            continue;
+        }
+        let offset = u32_at(bytes, at + 12, order).unwrap_or(0) as usize;
+        let length = u32_at(bytes, at + 16, order).unwrap_or(0) as usize;
+        // u32 + u32 always fits in a 64-bit usize; checked for narrower targets.
+        let record_end = offset.checked_add(length).ok_or_else(|| {
+            format!("record of type {ty} at offset {offset}, length {length} overflows")
+        })?;
+        end = end.max(record_end);
+    }
+    Ok(FffExtent::Frame(end))
+}
+
 /// Parses the header and directory and locates the raw thermal record, checking every field.
 pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
     let bad =
@@ -91,31 +166,13 @@ pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
             }
         })
         .collect();
-    let order = match (
-        u32_at(bytes, 20, Order::Little),
-        u32_at(bytes, 20, Order::Big),
-    ) {
-        (Some(100), _) => Order::Little,
-        (_, Some(100)) => Order::Big,
-        (Some(v), _) => {
-            return Err(bad(format!(
-                "format version {v} (expected 100 in either byte order)"
-            )))
-        }
-        _ => return Err(bad("header truncated".into())),
-    };
-    let dir_offset = u32_at(bytes, 24, order).unwrap_or(0) as usize;
-    let entries = u32_at(bytes, 28, order).unwrap_or(0) as usize;
-    let dir_end = entries
-        .checked_mul(ENTRY_LEN)
-        .and_then(|n| n.checked_add(dir_offset))
-        .filter(|&end| end <= bytes.len() && dir_offset >= HEADER_LEN)
-        .ok_or_else(|| {
-            bad(format!(
-                "directory of {entries} entries at offset {dir_offset} does not fit in the {}-byte file",
-                bytes.len()
-            ))
-        })?;
+    let (order, dir_offset, entries, dir_end) = directory_span(bytes).map_err(bad)?;
+    if dir_end > bytes.len() {
+        return Err(bad(format!(
+            "directory of {entries} entries at offset {dir_offset} does not fit in the {}-byte file",
+            bytes.len()
+        )));
+    }
     let mut raw = None;
     for at in (dir_offset..dir_end).step_by(ENTRY_LEN) {
         let ty = u16_at(bytes, at, order).unwrap_or(0);
@@ -153,10 +210,13 @@ pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
             "raw record announces a {width}x{height} image"
         )));
     }
+    // Exactly: a record longer than its samples would mean a wrong width or height, and
+    // the image would be read with rows shifted.
     let needed = width * height * 2 + RAW_HEADER_LEN;
-    if needed > raw_length {
+    if needed != raw_length {
         return Err(bad(format!(
-            "raw record announces {width}x{height} (needs {needed} bytes) but is {raw_length} bytes long"
+            "raw record announces {width}x{height} (32 + {} bytes = {needed}) but is {raw_length} bytes long",
+            width * height * 2
         )));
     }
     Ok(FffInfo {

@@ -1,7 +1,12 @@
 //! MegaWave "IM" images (`.img`): 8-bit grey, as in MegaWave's public data.
 //!
 //! Layout: 2 bytes `IM`, u16 LE comment length, u16 LE width, u16 LE height; the comment
-//! starts at byte 64 and the pixels (u8, row by row) at byte 64 + comment length.
+//! starts at byte 64 and the pixels (u8, row by row) at byte 64 + comment length, to the end
+//! of the file.
+//!
+//! The format has no checksum, so the header is checked against the file size: the file must
+//! hold exactly `64 + comment + width·height` bytes. A comment length off by one would
+//! otherwise shift every row by a pixel and read the image misaligned, silently.
 
 use super::{DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
@@ -34,9 +39,15 @@ pub fn decode_megawave(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Resul
     check_size(width, height)?;
     let start = HEADER_LEN + comment;
     let end = start + width * height;
-    if bytes.len() < end {
+    if bytes.len() != end {
+        let what = if bytes.len() < end {
+            "truncated, or a wrong size or comment length in the header"
+        } else {
+            "a wrong size or comment length in the header, or data appended"
+        };
         return Err(bad(format!(
-            "{width}x{height} pixels after a {comment}-byte comment need {end} bytes, the file has {} (truncated)",
+            "the header announces {width}x{height} pixels after a {comment}-byte comment, \
+             {end} bytes in all, but the file has {} ({what})",
             bytes.len()
         )));
     }
@@ -72,6 +83,25 @@ mod tests {
         b.push(6);
         let l = decode_megawave(Path::new("x.img"), &b, DecodeLimits::default()).unwrap();
         assert_eq!(l.image.plane(0), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        // One byte too many is refused as well: it would shift the rows.
+        b.push(7);
+        let e = decode_megawave(Path::new("x.img"), &b, DecodeLimits::default()).unwrap_err();
+        assert!(e.to_string().contains("70 bytes in all, but the file has 71"), "{e}");
+    }
+
+    #[test]
+    fn a_comment_length_off_by_one_is_refused_not_read_misaligned() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/megawave_infrared.img");
+        let good = std::fs::read(&p).unwrap();
+        let comment = u16::from_le_bytes([good[2], good[3]]);
+        for forged in [comment - 1, comment + 1] {
+            let mut b = good.clone();
+            b[2..4].copy_from_slice(&forged.to_le_bytes());
+            let e = decode_megawave(&p, &b, DecodeLimits::default()).unwrap_err();
+            assert!(matches!(e, CoreError::Decoding { .. }), "{e}");
+            let msg = e.to_string();
+            assert!(msg.contains("megawave_infrared.img") && msg.contains("103225"), "{msg}");
+        }
     }
 
     proptest! {

@@ -3,13 +3,15 @@
 //! | extension | read | write |
 //! |---|---|---|
 //! | `.png` | 8/16-bit grey, grey+alpha, RGB, RGBA (alpha dropped) | 8/16-bit grey or RGB |
-//! | `.tif`, `.tiff` | 8/16-bit and 32-bit float grey, 8/16-bit RGB (first page) | same |
-//! | `.pgm`, `.ppm`, `.pnm` | binary P5/P6, 8/16-bit | P5/P6 8/16-bit |
+//! | `.tif`, `.tiff` | 8/16-bit and 32-bit float grey, 8/16-bit RGB; one page ([`read_image_page`]) | same |
+//! | `.pgm`, `.ppm`, `.pnm` | binary P5/P6 (and PAM), 8/16-bit | binary P5 (grey) / P6 (RGB), 8/16-bit big-endian |
 //! | `.fff` | FLIR radiometric frame: the raw 16-bit thermal block ([`flir`]) | - |
 //! | `.img` | MegaWave IM, 8-bit grey ([`megawave`]) | - |
 //! | any (`--raw WxH:TYPE`) | headerless u8/u16le/u16be/f32le ([`raw`]) | [`raw::encode_raw`] |
 //!
-//! Decoders run under [`DecodeLimits`] so a forged header cannot make photonlab allocate
+//! Inputs are read only from regular files ([`check_input_file`]): a missing path, a directory
+//! or a device is refused as the user's mistake ([`CoreError::InputPath`]), before anything is
+//! read. Decoders run under [`DecodeLimits`] so a forged header cannot make photonlab allocate
 //! gigabytes; writers go through [`write_atomic`] (temporary file + rename), so a failure
 //! never leaves a half-written file behind.
 
@@ -22,6 +24,7 @@ pub mod stream;
 mod tiff_io;
 
 pub use atomic::{write_atomic, AtomicDir, OUTPUT_MARKER};
+pub use tiff_io::count_tiff_pages;
 pub use flir::decode_fff;
 pub use megawave::decode_megawave;
 pub use raw::{decode_raw, read_raw, RawSample, RawSpec};
@@ -40,7 +43,7 @@ pub struct Loaded {
 }
 
 /// Safety limits applied by every decoder.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct DecodeLimits {
     /// The largest width or height accepted.
     pub max_dimension: u32,
@@ -70,17 +73,140 @@ pub fn extension(path: &Path) -> Result<String> {
         })
 }
 
+/// How [`read_image_with_options`] reads a file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// The decoder's safety limits.
+    pub limits: DecodeLimits,
+    /// The page of a multi-page TIFF to read, counted from 0. `None` reads files that hold
+    /// one image and refuses a multi-page TIFF with [`CoreError::MultiPage`] rather than pick
+    /// a page silently; `Some(0)` is also accepted for single-image files of every format.
+    pub page: Option<usize>,
+}
+
+impl ReadOptions {
+    /// The default limits and page `page` (counted from 0).
+    pub fn page(page: usize) -> Self {
+        ReadOptions {
+            limits: DecodeLimits::default(),
+            page: Some(page),
+        }
+    }
+}
+
 /// Reads an image, choosing the decoder by extension, under the default limits.
+///
+/// A multi-page TIFF is refused with [`CoreError::MultiPage`] (it says how many pages there
+/// are): use [`read_image_page`] to choose one, or [`stream::FrameSource`] to read them all.
 pub fn read_image(path: &Path) -> Result<Loaded> {
-    read_image_with(path, DecodeLimits::default())
+    read_image_with_options(path, ReadOptions::default())
+}
+
+/// Reads page `page` (counted from 0) of an image file: any page of a multi-page TIFF, or
+/// page 0 of a single-image file.
+pub fn read_image_page(path: &Path, page: usize) -> Result<Loaded> {
+    read_image_with_options(path, ReadOptions::page(page))
 }
 
 /// Reads an image, choosing the decoder by extension, under `limits`.
 pub fn read_image_with(path: &Path, limits: DecodeLimits) -> Result<Loaded> {
+    read_image_with_options(path, ReadOptions { limits, page: None })
+}
+
+/// Reads an image, choosing the decoder by extension, as `options` say.
+///
+/// A path that names no regular file (missing, a directory, a device or pipe) is refused
+/// with [`CoreError::InputPath`] before anything is read, and a file larger than
+/// `options.limits.max_bytes` with [`CoreError::Limits`].
+pub fn read_image_with_options(path: &Path, options: ReadOptions) -> Result<Loaded> {
     // Refuse an unknown extension before touching the file system.
     check_extension(path)?;
-    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
-    decode_image(path, &bytes, limits)
+    let bytes = read_input_file(path, options.limits.max_bytes)?;
+    decode_image_with_options(path, &bytes, options)
+}
+
+/// Checks that `path` names an existing regular file, the only kind of input photonlab
+/// reads whole, and returns its metadata (symbolic links are followed).
+///
+/// A missing path, a directory, a device, a pipe or a socket is the user's mistake
+/// ([`CoreError::InputPath`]); the operating system refusing to look (e.g. permission
+/// denied) is [`CoreError::Io`].
+pub fn check_input_file(path: &Path) -> Result<std::fs::Metadata> {
+    let meta = std::fs::metadata(path).map_err(|e| open_error(path, e))?;
+    let ty = meta.file_type();
+    if ty.is_file() {
+        return Ok(meta);
+    }
+    let what = if ty.is_dir() {
+        "is a directory, not a file"
+    } else {
+        special_file_kind(&ty)
+    };
+    Err(CoreError::input_path(path, what))
+}
+
+#[cfg(unix)]
+fn special_file_kind(ty: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if ty.is_fifo() {
+        "is a named pipe, not a regular file (inputs are read from regular files)"
+    } else if ty.is_char_device() || ty.is_block_device() {
+        "is a device, not a regular file (inputs are read from regular files)"
+    } else if ty.is_socket() {
+        "is a socket, not a regular file (inputs are read from regular files)"
+    } else {
+        "is not a regular file (inputs are read from regular files)"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_file_kind(_: &std::fs::FileType) -> &'static str {
+    "is not a regular file (inputs are read from regular files)"
+}
+
+/// Classifies a failure to open or stat an input: a path that names nothing is the
+/// user's mistake, anything else the operating system's.
+pub(crate) fn open_error(path: &Path, e: std::io::Error) -> CoreError {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => CoreError::input_path(path, "does not exist"),
+        std::io::ErrorKind::NotADirectory => CoreError::input_path(
+            path,
+            "does not exist (a component of the path is a file, not a directory)",
+        ),
+        std::io::ErrorKind::IsADirectory => {
+            CoreError::input_path(path, "is a directory, not a file")
+        }
+        _ => CoreError::io(path, e),
+    }
+}
+
+/// Reads a whole input file, refusing anything but a regular file (see
+/// [`check_input_file`]) and more than `max_bytes` bytes.
+///
+/// The cap holds even when the size the file system reports is wrong (files of `/proc`
+/// report 0): at most `max_bytes + 1` bytes are ever read.
+pub fn read_input_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let too_big = || {
+        CoreError::Limits(format!(
+            "{}: larger than the {max_bytes}-byte limit for this input",
+            path.display()
+        ))
+    };
+    let meta = check_input_file(path)?;
+    if meta.len() > max_bytes {
+        return Err(too_big());
+    }
+    let file = std::fs::File::open(path).map_err(|e| open_error(path, e))?;
+    // The reported length sizes the buffer (bounded by the cap); `take` enforces the cap.
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| CoreError::io(path, e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big());
+    }
+    Ok(bytes)
 }
 
 fn check_extension(path: &Path) -> Result<()> {
@@ -94,34 +220,88 @@ fn check_extension(path: &Path) -> Result<()> {
 }
 
 /// Decodes in-memory file content; `path` only chooses the format and names errors.
+///
+/// A multi-page TIFF is refused with [`CoreError::MultiPage`]; see
+/// [`decode_image_with_options`] to choose a page.
 pub fn decode_image(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
-    match extension(path)?.as_str() {
+    decode_image_with_options(path, bytes, ReadOptions { limits, page: None })
+}
+
+/// Decodes in-memory file content as `options` say; `path` only chooses the format and
+/// names errors.
+pub fn decode_image_with_options(path: &Path, bytes: &[u8], options: ReadOptions) -> Result<Loaded> {
+    let limits = options.limits;
+    let ext = extension(path)?;
+    if matches!(ext.as_str(), "tif" | "tiff") {
+        return tiff_io::decode(path, bytes, limits, options.page);
+    }
+    if let Some(page) = options.page.filter(|&p| p > 0) {
+        return Err(CoreError::param(
+            "page",
+            format!(
+                "{} holds a single image (page 0); there is no page {page}",
+                path.display()
+            ),
+        ));
+    }
+    match ext.as_str() {
         "png" | "pgm" | "ppm" | "pnm" => png_pnm::decode(path, bytes, limits),
-        "tif" | "tiff" => tiff_io::decode(path, bytes, limits),
         "fff" => flir::decode_fff(path, bytes, limits),
         "img" => megawave::decode_megawave(path, bytes, limits),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
     }
 }
 
-/// Encodes `image` as `format` in the file type given by `path`'s extension.
-pub fn encode_image(path: &Path, image: &Image, format: SampleFormat) -> Result<Vec<u8>> {
-    if !matches!(image.channels(), 1 | 3) {
+/// Checks, before anything is computed, that an image of `channels` planes can be written
+/// as `format` to `path` (by its extension): the checks [`encode_image`] makes.
+pub fn check_encodable(path: &Path, channels: usize, format: SampleFormat) -> Result<()> {
+    if !matches!(channels, 1 | 3) {
         return Err(CoreError::Unsupported(format!(
-            "{}: cannot write an image with {} planes (1 or 3 only)",
-            path.display(),
-            image.channels()
+            "{}: cannot write an image with {channels} planes (1 or 3 only)",
+            path.display()
         )));
     }
-    match extension(path)?.as_str() {
-        "png" | "pgm" | "ppm" | "pnm" => png_pnm::encode(path, image, format),
-        "tif" | "tiff" => tiff_io::encode(path, image, format),
-        "raw" | "bin" => raw::encode_raw(image, RawSample::for_format(format)),
+    let ext = extension(path)?;
+    match ext.as_str() {
+        "png" | "pgm" | "ppm" | "pnm" if format == SampleFormat::F32 => {
+            Err(CoreError::Unsupported(format!(
+                "{}: PNG and PGM/PPM hold integers only; write float data as .tiff",
+                path.display()
+            )))
+        }
+        "pgm" if channels != 1 => Err(CoreError::Unsupported(format!(
+            "{}: a PGM holds grey images and this one has 3 channels; write .ppm, .png or .tiff",
+            path.display()
+        ))),
+        "ppm" if channels != 3 => Err(CoreError::Unsupported(format!(
+            "{}: a PPM holds colour images and this one is grey; write .pgm, .png or .tiff",
+            path.display()
+        ))),
+        "raw" | "bin" if channels != 1 => Err(CoreError::Unsupported(format!(
+            "{}: raw frames hold one grey plane, this image has {channels}",
+            path.display()
+        ))),
+        "png" | "pgm" | "ppm" | "pnm" | "tif" | "tiff" | "raw" | "bin" => Ok(()),
         "fff" | "img" => Err(CoreError::Unsupported(format!(
             "{}: .fff and .img are read-only; write .tiff, .png or .raw",
             path.display()
         ))),
-        _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
+        other => Err(CoreError::Unsupported(format!(
+            "{}: unknown image extension .{other}; use .png, .tif/.tiff or .pgm",
+            path.display()
+        ))),
+    }
+}
+
+/// Encodes `image` as `format` in the file type given by `path`'s extension (refusals as in
+/// [`check_encodable`]).
+pub fn encode_image(path: &Path, image: &Image, format: SampleFormat) -> Result<Vec<u8>> {
+    check_encodable(path, image.channels(), format)?;
+    match extension(path)?.as_str() {
+        "png" => png_pnm::encode_png(path, image, format),
+        "pgm" | "ppm" | "pnm" => png_pnm::encode_pnm(path, image, format),
+        "tif" | "tiff" => tiff_io::encode(path, image, format),
+        _ => raw::encode_raw(image, RawSample::for_format(format)),
     }
 }
 
@@ -166,6 +346,9 @@ mod tests {
             ("i.pgm", SampleFormat::U8, 1, 1.0),
             ("j.pgm", SampleFormat::U16, 1, 250.0),
             ("k.ppm", SampleFormat::U8, 3, 1.0),
+            ("l.ppm", SampleFormat::U16, 3, 250.0),
+            ("m.pnm", SampleFormat::U16, 1, 250.0),
+            ("n.pnm", SampleFormat::U8, 3, 1.0),
         ];
         for (name, fmt, ch, scale) in cases {
             let im = ramp(7, 5, ch, scale);
@@ -194,7 +377,7 @@ mod tests {
         assert!(matches!(read_image(&p), Err(CoreError::Decoding { .. })));
         assert!(matches!(
             read_image(&dir.path().join("missing.png")),
-            Err(CoreError::Io { .. })
+            Err(CoreError::InputPath { .. })
         ));
         assert!(matches!(
             read_image(&dir.path().join("x.bmp")),

@@ -3,13 +3,20 @@
 //! (multi-page TIFF or a directory) that appear atomically when finished.
 //!
 //! A source never holds more than one frame: memory is bounded whatever the stream length.
-//! A stream that ends inside a frame yields every complete frame, then
-//! [`StreamError::Truncated`].
+//! Every frame must have the size, channel count and sample format of the first: a stream
+//! that changes is refused at the first frame that differs, never converted silently.
+//!
+//! Two ways a stream can be wrong are told apart:
+//! - it ends inside a frame (the last frame is cut short): every complete frame is
+//!   delivered, then [`StreamError::Truncated`] says how many bytes that frame has and how
+//!   many it needs (for a `.seq`, from the frame's own header);
+//! - a frame is corrupt (its header or directory is invalid): a [`CoreError::Decoding`]
+//!   naming the frame's index and byte offset.
 
+use super::flir::{fff_extent, FffExtent};
 use super::raw::RawSpec;
-use super::{
-    decode_fff, decode_image, decode_raw, extension, tiff_io, AtomicDir, DecodeLimits, Loaded,
-};
+use super::tiff_io::{self, Backing};
+use super::{decode_fff, decode_image, decode_raw, extension, AtomicDir, DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
 use crate::image::{Image, SampleFormat};
 use std::fs::File;
@@ -20,13 +27,18 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum StreamError {
     /// The stream ended inside a frame: the complete frames before were delivered.
-    #[error("truncated stream: {extra} bytes after frame {complete} do not make a whole frame of {frame_bytes} bytes")]
+    #[error(
+        "truncated stream: frame {complete} (counted from 0) has {extra} of the {frame_bytes} \
+         bytes it needs"
+    )]
     Truncated {
-        /// Complete frames delivered before the truncation.
+        /// Complete frames delivered before the truncation (the index of the cut frame).
         complete: usize,
-        /// Bytes left over.
+        /// The bytes of the cut frame that are present.
         extra: usize,
-        /// The size of one frame.
+        /// The bytes that frame needs: the raw frame size, or for a `.seq` the size its own
+        /// header and directory announce (when even those are cut short, the bytes needed
+        /// to read them, a lower bound).
         frame_bytes: usize,
     },
     /// Any other failure.
@@ -46,9 +58,47 @@ enum Kind {
         buf: Vec<u8>,
     },
     Seq {
-        bytes: Vec<u8>,
-        pos: usize,
+        reader: Box<dyn Read + Send>,
+        /// Byte offset of the next frame in the stream.
+        pos: u64,
+        buf: Vec<u8>,
     },
+}
+
+/// What every frame of a stream must share with the first.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Layout {
+    width: usize,
+    height: usize,
+    channels: usize,
+    format: SampleFormat,
+}
+
+impl Layout {
+    fn of(l: &Loaded) -> Self {
+        Layout {
+            width: l.image.width(),
+            height: l.image.height(),
+            channels: l.image.channels(),
+            format: l.format,
+        }
+    }
+}
+
+impl std::fmt::Display for Layout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let depth = match self.format {
+            SampleFormat::U8 => "8-bit",
+            SampleFormat::U16 => "16-bit",
+            SampleFormat::F32 => "32-bit float",
+        };
+        let colour = match self.channels {
+            1 => "grey".to_string(),
+            3 => "RGB".to_string(),
+            n => format!("{n}-channel"),
+        };
+        write!(f, "{}x{} {depth} {colour}", self.width, self.height)
+    }
 }
 
 /// A source of frames.
@@ -58,6 +108,10 @@ pub struct FrameSource {
     limits: DecodeLimits,
     delivered: usize,
     done: bool,
+    /// The first frame's layout, and where it came from.
+    first: Option<(Layout, String)>,
+    /// The file of the frame being read, for a directory.
+    current: Option<PathBuf>,
 }
 
 impl std::fmt::Debug for FrameSource {
@@ -75,30 +129,28 @@ impl FrameSource {
     /// Opens `path`: a directory (its image files in name order), a `.tif/.tiff` (every page),
     /// a `.seq` (FLIR FFF frames back to back), or — with `raw` — a raw stream (`-` for
     /// standard input).
+    ///
+    /// A path that does not exist, a directory with no image file, or a `.tif`/`.seq` that is
+    /// not a regular file is refused with [`CoreError::InputPath`].
     pub fn open(path: &Path, raw: Option<RawSpec>, limits: DecodeLimits) -> Result<Self> {
-        let kind = if let Some(spec) = raw {
+        if let Some(spec) = raw {
             let reader: Box<dyn Read + Send> = if path == Path::new("-") {
                 Box::new(std::io::stdin())
             } else {
+                // Pipes and devices are fine for a raw stream (memory is bounded per frame);
+                // a directory or a missing path is not.
+                let meta = std::fs::metadata(path).map_err(|e| super::open_error(path, e))?;
+                if meta.is_dir() {
+                    return Err(CoreError::input_path(path, "is a directory, not a raw stream"));
+                }
                 Box::new(BufReader::new(
-                    File::open(path).map_err(|e| CoreError::io(path, e))?,
+                    File::open(path).map_err(|e| super::open_error(path, e))?,
                 ))
             };
-            let frame = spec
-                .byte_len()
-                .ok_or_else(|| CoreError::Limits(format!("{spec}: frame size overflows")))?;
-            if frame as u64 > limits.max_bytes {
-                return Err(CoreError::Limits(format!(
-                    "{spec}: a frame exceeds {} bytes",
-                    limits.max_bytes
-                )));
-            }
-            Kind::Raw {
-                reader,
-                spec,
-                buf: vec![0; frame],
-            }
-        } else if path.is_dir() {
+            return Self::raw_reader(path, reader, spec, limits);
+        }
+        let meta = std::fs::metadata(path).map_err(|e| super::open_error(path, e))?;
+        let kind = if meta.is_dir() {
             let mut files: Vec<PathBuf> = std::fs::read_dir(path)
                 .map_err(|e| CoreError::io(path, e))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
@@ -109,21 +161,37 @@ impl FrameSource {
                             .unwrap_or(false)
                 })
                 .collect();
+            if files.is_empty() {
+                return Err(CoreError::input_path(
+                    path,
+                    format!(
+                        "the directory holds no frame (no .{} file)",
+                        FRAME_EXTENSIONS.join(", .")
+                    ),
+                ));
+            }
             files.sort();
             Kind::Directory(files.into_iter())
         } else {
             match extension(path)?.as_str() {
                 "tif" | "tiff" => {
-                    let f = File::open(path).map_err(|e| CoreError::io(path, e))?;
+                    super::check_input_file(path)?;
+                    let f = File::open(path).map_err(|e| super::open_error(path, e))?;
                     Kind::Tiff {
-                        dec: Box::new(tiff_io::open(path, BufReader::new(f), limits)?),
+                        dec: Box::new(tiff_io::open(
+                            path,
+                            BufReader::new(f),
+                            limits,
+                            Backing::File,
+                        )?),
                         first: true,
                     }
                 }
-                "seq" => Kind::Seq {
-                    bytes: std::fs::read(path).map_err(|e| CoreError::io(path, e))?,
-                    pos: 0,
-                },
+                "seq" => {
+                    super::check_input_file(path)?;
+                    let f = File::open(path).map_err(|e| super::open_error(path, e))?;
+                    return Ok(Self::seq_reader(path, Box::new(BufReader::new(f)), limits));
+                }
                 other => {
                     return Err(CoreError::Unsupported(format!(
                         "{}: .{other} is not a frame stream; use a multi-page .tiff, a directory of frames, a FLIR .seq or --raw",
@@ -132,13 +200,55 @@ impl FrameSource {
                 }
             }
         };
-        Ok(FrameSource {
+        Ok(Self::with_kind(kind, path, limits))
+    }
+
+    /// A raw stream of `spec` frames read from `reader`; `name` only names errors.
+    pub fn raw_reader(
+        name: &Path,
+        reader: Box<dyn Read + Send>,
+        spec: RawSpec,
+        limits: DecodeLimits,
+    ) -> Result<Self> {
+        let frame = spec
+            .byte_len()
+            .ok_or_else(|| CoreError::Limits(format!("{spec}: frame size overflows")))?;
+        if frame as u64 > limits.max_bytes {
+            return Err(CoreError::Limits(format!(
+                "{spec}: a frame exceeds {} bytes",
+                limits.max_bytes
+            )));
+        }
+        let kind = Kind::Raw {
+            reader,
+            spec,
+            buf: vec![0; frame],
+        };
+        Ok(Self::with_kind(kind, name, limits))
+    }
+
+    /// A FLIR `.seq` stream (FFF frames back to back) read from `reader`; `name` only names
+    /// errors. Each frame's length is read from its own header and directory (the end of
+    /// its furthest record), and the next frame must start right after it.
+    pub fn seq_reader(name: &Path, reader: Box<dyn Read + Send>, limits: DecodeLimits) -> Self {
+        let kind = Kind::Seq {
+            reader,
+            pos: 0,
+            buf: Vec::new(),
+        };
+        Self::with_kind(kind, name, limits)
+    }
+
+    fn with_kind(kind: Kind, path: &Path, limits: DecodeLimits) -> Self {
+        FrameSource {
             kind,
             path: path.to_path_buf(),
             limits,
             delivered: 0,
             done: false,
-        })
+            first: None,
+            current: None,
+        }
     }
 
     /// Frames delivered so far.
@@ -149,6 +259,7 @@ impl FrameSource {
     fn next_frame(&mut self) -> std::result::Result<Option<Loaded>, StreamError> {
         let limits = self.limits;
         let path = self.path.clone();
+        let index = self.delivered;
         match &mut self.kind {
             Kind::Tiff { dec, first } => {
                 if !*first {
@@ -156,20 +267,23 @@ impl FrameSource {
                         return Ok(None);
                     }
                     dec.next_image()
-                        .map_err(|e| CoreError::decoding(&path, e.to_string()))?;
+                        .map_err(|e| in_frame(&path, index, None, tiff_io::map_error(&path, e, Backing::File)))?;
                 }
                 *first = false;
-                Ok(Some(tiff_io::decode_page(&path, dec, limits)?))
+                let l = tiff_io::decode_page(&path, dec, limits, Backing::File)
+                    .map_err(|e| in_frame(&path, index, None, e))?;
+                Ok(Some(l))
             }
             Kind::Directory(files) => match files.next() {
                 None => Ok(None),
                 Some(p) => {
-                    let bytes = std::fs::read(&p).map_err(|e| CoreError::io(&p, e))?;
+                    let bytes = super::read_input_file(&p, limits.max_bytes)?;
                     let loaded = match extension(&p)?.as_str() {
                         "fff" => decode_fff(&p, &bytes, limits)?,
                         "img" => super::decode_megawave(&p, &bytes, limits)?,
                         _ => decode_image(&p, &bytes, limits)?,
                     };
+                    self.current = Some(p);
                     Ok(Some(loaded))
                 }
             },
@@ -188,37 +302,114 @@ impl FrameSource {
                 }
                 if got < buf.len() {
                     return Err(StreamError::Truncated {
-                        complete: self.delivered,
+                        complete: index,
                         extra: got,
                         frame_bytes: buf.len(),
                     });
                 }
                 Ok(Some(decode_raw(&path, buf, *spec, limits)?))
             }
-            Kind::Seq { bytes, pos } => {
-                if *pos >= bytes.len() {
-                    return Ok(None);
-                }
-                // The next frame starts at the next `FFF\0` magic after this one.
+            Kind::Seq { reader, pos, buf } => {
                 let start = *pos;
-                let end = bytes[start + 4.min(bytes.len() - start)..]
-                    .windows(4)
-                    .position(|w| w == b"FFF\0")
-                    .map_or(bytes.len(), |i| start + 4 + i);
-                *pos = end;
-                match decode_fff(&path, &bytes[start..end], limits) {
-                    Ok(l) => Ok(Some(l)),
-                    Err(_) if self.delivered > 0 && end == bytes.len() => {
-                        Err(StreamError::Truncated {
-                            complete: self.delivered,
-                            extra: end - start,
-                            frame_bytes: 0,
-                        })
+                buf.clear();
+                // Read the header, then the directory, then the records: each step says how
+                // many bytes the frame needs, so a cut frame is told apart from a bad one.
+                let mut need = 64;
+                let len = loop {
+                    let missing = (need - buf.len()) as u64;
+                    reader
+                        .by_ref()
+                        .take(missing)
+                        .read_to_end(buf)
+                        .map_err(|e| CoreError::io(&path, e))?;
+                    if buf.is_empty() {
+                        return Ok(None);
                     }
-                    Err(e) => Err(e.into()),
-                }
+                    let ended = buf.len() < need;
+                    match fff_extent(buf) {
+                        Err(reason) => {
+                            return Err(in_frame(
+                                &path,
+                                index,
+                                Some(start),
+                                CoreError::decoding(
+                                    &path,
+                                    format!("not a readable FLIR FFF frame: {reason}"),
+                                ),
+                            )
+                            .into())
+                        }
+                        Ok(FffExtent::Frame(n)) if n <= buf.len() => break n,
+                        Ok(FffExtent::NeedAtLeast(n) | FffExtent::Frame(n)) => {
+                            if ended {
+                                return Err(StreamError::Truncated {
+                                    complete: index,
+                                    extra: buf.len(),
+                                    frame_bytes: n,
+                                });
+                            }
+                            if n as u64 > limits.max_bytes {
+                                return Err(in_frame(
+                                    &path,
+                                    index,
+                                    Some(start),
+                                    CoreError::Limits(format!(
+                                        "its header announces {n} bytes, more than the {}-byte limit",
+                                        limits.max_bytes
+                                    )),
+                                )
+                                .into());
+                            }
+                            need = n;
+                        }
+                    }
+                };
+                let l = decode_fff(&path, &buf[..len], limits)
+                    .map_err(|e| in_frame(&path, index, Some(start), e))?;
+                *pos = start + len as u64;
+                Ok(Some(l))
             }
         }
+    }
+
+    /// Refuses a frame whose layout differs from the first frame's.
+    fn check_layout(&mut self, l: &Loaded) -> Result<()> {
+        let here = Layout::of(l);
+        let origin = match &self.current {
+            Some(p) => p.display().to_string(),
+            None => format!("{}, frame {} (counted from 0)", self.path.display(), self.delivered),
+        };
+        match &self.first {
+            None => {
+                self.first = Some((here, origin));
+                Ok(())
+            }
+            Some((first, first_origin)) if *first != here => Err(CoreError::Unsupported(format!(
+                "{origin} is {here}, unlike the first frame ({first_origin}: {first}); every frame \
+                 of a stream must have the same size, channels and bit depth"
+            ))),
+            Some(_) => Ok(()),
+        }
+    }
+}
+
+/// Attaches a frame's index (and byte offset, for a `.seq`) to an error about it.
+fn in_frame(path: &Path, index: usize, offset: Option<u64>, e: CoreError) -> CoreError {
+    let at = match offset {
+        Some(o) => format!("frame {index} (counted from 0) at byte offset {o}"),
+        None => format!("frame {index} (counted from 0)"),
+    };
+    // Messages of the other variants start with the path: keep it first.
+    let prefix = format!("{}: ", path.display());
+    let place = |m: String| match m.strip_prefix(&prefix) {
+        Some(rest) => format!("{prefix}{at}: {rest}"),
+        None => format!("{prefix}{at}: {m}"),
+    };
+    match e {
+        CoreError::Decoding { reason, .. } => CoreError::decoding(path, format!("{at}: {reason}")),
+        CoreError::Limits(m) => CoreError::Limits(place(m)),
+        CoreError::Unsupported(m) => CoreError::Unsupported(place(m)),
+        other => other,
     }
 }
 
@@ -229,7 +420,14 @@ impl Iterator for FrameSource {
         if self.done {
             return None;
         }
-        match self.next_frame() {
+        let frame = self.next_frame().and_then(|f| match f {
+            Some(l) => {
+                self.check_layout(&l)?;
+                Ok(Some(l))
+            }
+            None => Ok(None),
+        });
+        match frame {
             Ok(Some(l)) => {
                 self.delivered += 1;
                 Some(Ok(l))
@@ -289,11 +487,11 @@ impl FrameSink {
                 .prefix(".photonlab-")
                 .suffix(".tmp")
                 .tempfile_in(dir)
-                .map_err(|e| CoreError::io(dir, e))?;
+                .map_err(|e| super::atomic::temp_error(path, e))?;
             super::atomic::publish_permissions(tmp.as_file(), path)?;
             let (file, tmp) = tmp.into_parts();
             let enc = tiff::encoder::TiffEncoder::new(BufWriter::new(file))
-                .map_err(|e| CoreError::decoding(path, e.to_string()))?;
+                .map_err(|e| tiff_io::encode_error(path, e))?;
             SinkKind::Tiff { enc, tmp }
         } else {
             SinkKind::Directory {
@@ -334,7 +532,7 @@ impl FrameSink {
                 // Dropping the encoder flushes the buffered tail of the last page.
                 drop(enc);
                 tmp.persist(&self.path)
-                    .map_err(|e| CoreError::io(&self.path, e.error))?;
+                    .map_err(|e| super::atomic::temp_error(&self.path, e.error))?;
                 Ok(self.path)
             }
             SinkKind::Directory { dir, .. } => dir.commit(),
