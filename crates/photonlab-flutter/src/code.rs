@@ -6,11 +6,17 @@ use crate::error::{FlutterError, Result};
 use photonlab_core::CoreError;
 use std::path::Path;
 
-/// The longest code accepted (a guard against absurd inputs, not a theoretical limit).
-pub const MAX_CODE_LEN: usize = 1 << 20;
+/// The longest code accepted, in slots: the cap of the code design (`design::MAX_DESIGN_LEN`).
+///
+/// Not a theoretical limit but a bound on the cost of what follows: the SNR of a code is an
+/// integral of `|α̂|⁻²` over the band (Thm III.1.3), whose evaluation grows about with the
+/// square of `L` (L = 10 000 took 26 s), so every accepted code is evaluated in seconds.
+/// Enforced wherever a [`Code`] is built ([`Code::new`], [`parse_coeffs`], [`resolve_code`]).
+pub const MAX_CODE_LENGTH: usize = 4096;
 
-/// The largest code file read (bytes).
-pub const MAX_CODE_FILE_BYTES: u64 = 64 << 20;
+/// The largest code file read, in bytes (16 MiB): far more than [`MAX_CODE_LENGTH`]
+/// coefficients need with comments, and a bound on what a device or a runaway file costs.
+pub const MAX_CODE_FILE_BYTES: u64 = 16 << 20;
 
 /// A numerical (or analog) flutter-shutter code: gains `α_0..α_{L-1}` applied on consecutive
 /// time slots of length `Δt` (time in the unit in which velocities are pixels per unit).
@@ -105,11 +111,8 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
     if coeffs.is_empty() {
         return Err(FlutterError::invalid_code("the code has no coefficient"));
     }
-    if coeffs.len() > MAX_CODE_LEN {
-        return Err(FlutterError::invalid_code(format!(
-            "{} coefficients, at most {MAX_CODE_LEN} are accepted",
-            coeffs.len()
-        )));
+    if coeffs.len() > MAX_CODE_LENGTH {
+        return Err(FlutterError::invalid_code(too_long(&coeffs.len().to_string())));
     }
     if let Some((k, a)) = coeffs.iter().enumerate().find(|(_, a)| !a.is_finite()) {
         return Err(FlutterError::invalid_code(format!(
@@ -124,9 +127,39 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
     Ok(())
 }
 
+fn too_long(count: &str) -> String {
+    format!(
+        "{count} coefficients; a code has at most {MAX_CODE_LENGTH} (the cost of its SNR grows \
+         with the square of its length)"
+    )
+}
+
+/// Parses one number of a text input, with the reason it is refused: not a number, or not
+/// finite (`nan`, `inf`, or out of the range of a double such as `1e400`).
+pub(crate) fn parse_finite(token: &str) -> std::result::Result<f64, String> {
+    let shown = truncate(token, 40);
+    let value: f64 = token
+        .replace('\u{2212}', "-")
+        .parse()
+        .map_err(|_| format!("`{shown}` is not a number"))?;
+    if value.is_finite() {
+        return Ok(value);
+    }
+    let lower = token.to_ascii_lowercase();
+    if value.is_infinite() && !lower.contains("inf") {
+        Err(format!(
+            "`{shown}` is out of the range of a double (magnitude at most {:e})",
+            f64::MAX
+        ))
+    } else {
+        Err(format!("`{shown}` is not a finite number"))
+    }
+}
+
 /// Parses a list of coefficients: numbers separated by whitespace, commas, semicolons or
 /// newlines; `#` starts a comment running to the end of the line. The Unicode minus sign
-/// `−` is accepted. Never panics, whatever the input.
+/// `−` is accepted. At most [`MAX_CODE_LENGTH`] numbers; every one finite, not all zero.
+/// Never panics, whatever the input; stops at the first number past the cap.
 pub fn parse_coeffs(text: &str) -> Result<Vec<f64>> {
     let mut out = Vec::new();
     for (line_no, line) in text.lines().enumerate() {
@@ -135,18 +168,13 @@ pub fn parse_coeffs(text: &str) -> Result<Vec<f64>> {
             .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
             .filter(|t| !t.is_empty())
         {
-            let normalised = token.replace('\u{2212}', "-");
-            let value: f64 = normalised.parse().map_err(|_| {
-                FlutterError::invalid_code(format!(
-                    "line {}: `{}` is not a number",
-                    line_no + 1,
-                    truncate(token, 40)
-                ))
+            let value = parse_finite(token).map_err(|why| {
+                FlutterError::invalid_code(format!("line {}: {why}", line_no + 1))
             })?;
-            if out.len() == MAX_CODE_LEN {
-                return Err(FlutterError::invalid_code(format!(
-                    "more than {MAX_CODE_LEN} coefficients"
-                )));
+            if out.len() == MAX_CODE_LENGTH {
+                return Err(FlutterError::invalid_code(too_long(&format!(
+                    "more than {MAX_CODE_LENGTH}"
+                ))));
             }
             out.push(value);
         }
@@ -320,7 +348,9 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
         });
     }
     let path = Path::new(spec);
-    if !spec.trim().is_empty() && path.is_file() {
+    // Anything that exists is meant as a file: a directory or a device is refused as such,
+    // not parsed as a list of numbers.
+    if !spec.trim().is_empty() && path.exists() {
         let coeffs = read_code_file(path)?;
         return Ok(NamedCode {
             name: spec.to_string(),
@@ -341,18 +371,21 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
     })
 }
 
-/// Reads and parses a code file.
+/// Reads and parses a code file (see [`parse_coeffs`]): a regular file of at most
+/// [`MAX_CODE_FILE_BYTES`] bytes and [`MAX_CODE_LENGTH`] coefficients. A missing path, a
+/// directory, a device or a pipe is refused before anything is read.
 pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
-    let meta = std::fs::metadata(path).map_err(|e| CoreError::io(path, e))?;
-    if meta.len() > MAX_CODE_FILE_BYTES {
-        return Err(CoreError::Limits(format!(
-            "{}: {} bytes, code files are limited to {MAX_CODE_FILE_BYTES}",
-            path.display(),
-            meta.len()
-        ))
-        .into());
-    }
-    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
+    let bytes = photonlab_core::io::read_input_file(path, MAX_CODE_FILE_BYTES).map_err(|e| {
+        match e {
+            CoreError::Limits(_) => CoreError::Limits(format!(
+                "{}: larger than {} MiB, the limit for a code file (a code has at most \
+                 {MAX_CODE_LENGTH} coefficients)",
+                path.display(),
+                MAX_CODE_FILE_BYTES >> 20
+            )),
+            other => other,
+        }
+    })?;
     let text = String::from_utf8(bytes)
         .map_err(|_| FlutterError::invalid_code(format!("{}: not UTF-8 text", path.display())))?;
     parse_coeffs(&text).map_err(|e| match e {

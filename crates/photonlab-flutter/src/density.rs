@@ -29,11 +29,13 @@ use photonlab_core::quad::{integrate_with, QuadOptions};
 use std::f64::consts::PI;
 use std::path::Path;
 
-/// The largest histogram file read (bytes).
-pub const MAX_HISTOGRAM_FILE_BYTES: u64 = 64 << 20;
+/// The largest histogram file read, in bytes (16 MiB): room for [`MAX_HISTOGRAM_ROWS`] rows
+/// with comments, and a bound on what a device or a runaway file costs.
+pub const MAX_HISTOGRAM_FILE_BYTES: u64 = 16 << 20;
 
-/// The largest number of histogram rows accepted.
-pub const MAX_HISTOGRAM_ROWS: usize = 1_000_000;
+/// The largest number of histogram rows accepted (100 000): the design's cost grows with
+/// the number of point masses (a 200 000-row histogram took a minute to design).
+pub const MAX_HISTOGRAM_ROWS: usize = 100_000;
 
 /// Where a density came from (for reports).
 #[derive(Clone, Debug, PartialEq)]
@@ -302,7 +304,7 @@ impl VelocityDensity {
                 ),
             ));
         }
-        let mut atoms = Vec::new();
+        let mut atoms: Vec<(f64, f64)> = Vec::new();
         for (i, &(v, m)) in rows.iter().enumerate() {
             if !v.is_finite() || !m.is_finite() || m < 0.0 {
                 return Err(FlutterError::param(
@@ -318,13 +320,22 @@ impl VelocityDensity {
                 atoms.push((v, m));
             }
         }
-        let total: f64 = atoms.iter().map(|a| a.1).sum();
-        if !(total > 0.0 && total.is_finite()) {
+        // Weights are relative: divide by the largest before summing, so weights near the
+        // top of the double range (1e308) do not overflow the total.
+        let largest = atoms.iter().fold(0.0_f64, |m, a| m.max(a.1));
+        if largest == 0.0 {
             return Err(FlutterError::param(
                 "density",
                 "the histogram has no mass (every weight is zero)",
             ));
         }
+        for a in &mut atoms {
+            a.1 /= largest;
+        }
+        // A weight below ~1e-308 of the largest underflows to zero: it carries no mass.
+        atoms.retain(|a| a.1 > 0.0);
+        // 1 <= total <= rows: finite.
+        let total: f64 = atoms.iter().map(|a| a.1).sum();
         let moving: f64 = atoms.iter().filter(|a| a.0 != 0.0).map(|a| a.1).sum();
         if moving <= 0.0 {
             return Err(FlutterError::param(
@@ -346,7 +357,8 @@ impl VelocityDensity {
 
     /// Parses a histogram: two numbers per line (velocity, weight) separated by commas,
     /// semicolons or white space; `#` starts a comment; one header line of words is allowed
-    /// before the data.
+    /// before the data. At most [`MAX_HISTOGRAM_ROWS`] rows (parsing stops at the first row
+    /// past the cap); every number finite.
     pub fn parse_histogram(text: &str) -> Result<Self> {
         let mut rows = Vec::new();
         let mut header_seen = false;
@@ -364,7 +376,28 @@ impl VelocityDensity {
                 .map(|t| t.replace('\u{2212}', "-").parse::<f64>().ok())
                 .collect();
             match nums {
-                Some(n) if n.len() == 2 => rows.push((n[0], n[1])),
+                Some(n) if n.len() == 2 => {
+                    // Words are a header; numbers that are not finite are an error here,
+                    // named by their line.
+                    for t in &fields {
+                        crate::code::parse_finite(t).map_err(|why| {
+                            FlutterError::param(
+                                "density",
+                                format!("histogram line {}: {why}", line_no + 1),
+                            )
+                        })?;
+                    }
+                    if rows.len() == MAX_HISTOGRAM_ROWS {
+                        return Err(FlutterError::param(
+                            "density",
+                            format!(
+                                "more than {MAX_HISTOGRAM_ROWS} histogram rows; merge neighbouring \
+                                 velocities into fewer bins"
+                            ),
+                        ));
+                    }
+                    rows.push((n[0], n[1]));
+                }
                 None if rows.is_empty() && !header_seen => header_seen = true,
                 _ => {
                     return Err(FlutterError::param(
@@ -377,12 +410,6 @@ impl VelocityDensity {
                     ))
                 }
             }
-            if rows.len() > MAX_HISTOGRAM_ROWS {
-                return Err(FlutterError::param(
-                    "density",
-                    format!("more than {MAX_HISTOGRAM_ROWS} histogram rows"),
-                ));
-            }
         }
         if rows.is_empty() {
             return Err(FlutterError::param(
@@ -393,8 +420,10 @@ impl VelocityDensity {
         Self::histogram(&rows)
     }
 
-    /// Reads a histogram file (see [`VelocityDensity::parse_histogram`]). An unreadable file
-    /// is the caller's input error.
+    /// Reads a histogram file (see [`VelocityDensity::parse_histogram`]): a regular file of
+    /// at most [`MAX_HISTOGRAM_FILE_BYTES`] bytes. A missing path, a directory, a device or a
+    /// pipe is refused before anything is read (an input error); the operating system failing
+    /// to read a file that exists is an I/O error.
     pub fn read_histogram(path: &Path) -> Result<Self> {
         let fail = |why: String| {
             FlutterError::param(
@@ -402,14 +431,17 @@ impl VelocityDensity {
                 format!("cannot read histogram {}: {why}", path.display()),
             )
         };
-        let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
-        if meta.len() > MAX_HISTOGRAM_FILE_BYTES {
-            return Err(fail(format!(
-                "{} bytes, at most {MAX_HISTOGRAM_FILE_BYTES} are read",
-                meta.len()
-            )));
-        }
-        let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+        let bytes = photonlab_core::io::read_input_file(path, MAX_HISTOGRAM_FILE_BYTES).map_err(
+            |e| match e {
+                photonlab_core::CoreError::InputPath { reason, .. } => fail(reason),
+                photonlab_core::CoreError::Limits(_) => fail(format!(
+                    "larger than {} MiB, the limit for a histogram file (at most \
+                     {MAX_HISTOGRAM_ROWS} rows; merge neighbouring velocities into fewer bins)",
+                    MAX_HISTOGRAM_FILE_BYTES >> 20
+                )),
+                other => other.into(),
+            },
+        )?;
         let text = String::from_utf8(bytes).map_err(|_| fail("not UTF-8 text".into()))?;
         Self::parse_histogram(&text).map_err(|e| match e {
             FlutterError::Parameter { reason, .. } => fail(reason),

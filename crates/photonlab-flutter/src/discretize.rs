@@ -95,12 +95,12 @@ pub fn discretize(
             format!("Thm III.2.1 needs |v|dt <= 1 pixel, got {blur}"),
         ));
     }
-    if len == 0 || len > crate::code::MAX_CODE_LEN {
+    if len == 0 || len > crate::code::MAX_CODE_LENGTH {
         return Err(FlutterError::param(
             "length",
             format!(
                 "the code length must be in 1..={}",
-                crate::code::MAX_CODE_LEN
+                crate::code::MAX_CODE_LENGTH
             ),
         ));
     }

@@ -30,7 +30,9 @@ pub mod snapshot;
 pub mod snr;
 pub mod spectrum;
 
-pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
+pub use code::{
+    parse_coeffs, read_code_file, resolve_code, BuiltinCode, Code, NamedCode, MAX_CODE_LENGTH,
+};
 pub use constrained::{ConstrainedDesign, ExpectedNoiseModel};
 pub use density::{DensityKind, VelocityDensity};
 pub use design::{

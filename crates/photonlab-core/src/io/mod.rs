@@ -60,6 +60,33 @@ impl Default for DecodeLimits {
     }
 }
 
+/// Refuses, from a header alone, an image whose `f32` planes would exceed `limits`
+/// (`width · height · planes · 4` bytes against [`DecodeLimits::max_bytes`], each side against
+/// [`DecodeLimits::max_dimension`]): a forged header must not make photonlab allocate.
+pub(crate) fn check_decoded_size(
+    path: &Path,
+    width: usize,
+    height: usize,
+    planes: usize,
+    limits: DecodeLimits,
+) -> Result<()> {
+    let bytes = width
+        .checked_mul(height)
+        .and_then(|n| n.checked_mul(planes))
+        .and_then(|n| n.checked_mul(4));
+    let side = limits.max_dimension as usize;
+    if width > side || height > side || bytes.is_none_or(|b| b as u64 > limits.max_bytes) {
+        return Err(CoreError::Limits(format!(
+            "{}: a {width}x{height} image of {planes} plane{} exceeds the decoding limits \
+             ({side} pixels per side, {} bytes decoded)",
+            path.display(),
+            if planes == 1 { "" } else { "s" },
+            limits.max_bytes
+        )));
+    }
+    Ok(())
+}
+
 /// The lower-case extension of `path`, or an error naming the supported ones.
 pub fn extension(path: &Path) -> Result<String> {
     path.extension()
@@ -232,6 +259,10 @@ pub fn decode_image(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<L
 pub fn decode_image_with_options(path: &Path, bytes: &[u8], options: ReadOptions) -> Result<Loaded> {
     let limits = options.limits;
     let ext = extension(path)?;
+    if bytes.is_empty() {
+        check_extension(path)?;
+        return Err(CoreError::decoding(path, "the file is empty"));
+    }
     if matches!(ext.as_str(), "tif" | "tiff") {
         return tiff_io::decode(path, bytes, limits, options.page);
     }

@@ -4,7 +4,7 @@
 use super::{DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
 use crate::image::{Image, SampleFormat};
-use image::{DynamicImage, ImageBuffer, ImageError, ImageFormat, Luma, Rgb};
+use image::{DynamicImage, ImageBuffer, ImageDecoder, ImageError, ImageFormat, Luma, Rgb};
 use std::io::Cursor;
 use std::path::Path;
 
@@ -45,7 +45,13 @@ pub(super) fn decode(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<
     l.max_image_height = Some(limits.max_dimension);
     l.max_alloc = Some(limits.max_bytes);
     reader.limits(l);
-    let decoded = reader.decode().map_err(|e| decode_error(path, e))?;
+    let decoder = reader.into_decoder().map_err(|e| decode_error(path, e))?;
+    // The decoder's own limit bounds its buffer; the f32 planes it is converted to take
+    // up to four times more: check those against the limit too, from the header alone.
+    let (w, h) = decoder.dimensions();
+    let planes = if decoder.color_type().has_color() { 3 } else { 1 };
+    super::check_decoded_size(path, w as usize, h as usize, planes, limits)?;
+    let decoded = DynamicImage::from_decoder(decoder).map_err(|e| decode_error(path, e))?;
     let (w, h) = (decoded.width() as usize, decoded.height() as usize);
     let (image, format) = match decoded {
         DynamicImage::ImageLuma8(b) => (Image::from_u8(w, h, 1, b.as_raw())?, SampleFormat::U8),

@@ -133,6 +133,7 @@ pub(crate) fn decode_page<R: Read + Seek>(
             )))
         }
     };
+    super::check_decoded_size(path, w, h, channels, limits)?;
     let data = dec.read_image().map_err(map_error)?;
     let wrong = |n: usize| {
         CoreError::decoding(
