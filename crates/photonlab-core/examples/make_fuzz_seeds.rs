@@ -69,27 +69,90 @@ fn main() -> std::io::Result<()> {
     });
 
     // PNG.
-    put(&root, "png", "grey8.png", &encode("a.png", &grey, SampleFormat::U8))?;
-    put(&root, "png", "grey16.png", &encode("a.png", &grey16, SampleFormat::U16))?;
-    put(&root, "png", "rgb8.png", &encode("a.png", &colour, SampleFormat::U8))?;
+    put(
+        &root,
+        "png",
+        "grey8.png",
+        &encode("a.png", &grey, SampleFormat::U8),
+    )?;
+    put(
+        &root,
+        "png",
+        "grey16.png",
+        &encode("a.png", &grey16, SampleFormat::U16),
+    )?;
+    put(
+        &root,
+        "png",
+        "rgb8.png",
+        &encode("a.png", &colour, SampleFormat::U8),
+    )?;
     let px: Vec<u16> = (0..12).map(|i| i * 5000).collect();
-    put(&root, "png", "stored16.png", &synth::png_grey(4, 3, 16, &px, None))?;
+    put(
+        &root,
+        "png",
+        "stored16.png",
+        &synth::png_grey(4, 3, 16, &px, None),
+    )?;
     // TIFF.
-    put(&root, "tiff", "grey8.tiff", &encode("a.tiff", &grey, SampleFormat::U8))?;
-    put(&root, "tiff", "grey16.tiff", &encode("a.tiff", &grey16, SampleFormat::U16))?;
-    put(&root, "tiff", "float.tiff", &encode("a.tiff", &float, SampleFormat::F32))?;
-    put(&root, "tiff", "rgb16.tiff", &encode("a.tiff", &colour, SampleFormat::U16))?;
+    put(
+        &root,
+        "tiff",
+        "grey8.tiff",
+        &encode("a.tiff", &grey, SampleFormat::U8),
+    )?;
+    put(
+        &root,
+        "tiff",
+        "grey16.tiff",
+        &encode("a.tiff", &grey16, SampleFormat::U16),
+    )?;
+    put(
+        &root,
+        "tiff",
+        "float.tiff",
+        &encode("a.tiff", &float, SampleFormat::F32),
+    )?;
+    put(
+        &root,
+        "tiff",
+        "rgb16.tiff",
+        &encode("a.tiff", &colour, SampleFormat::U16),
+    )?;
     put(
         &root,
         "tiff",
         "two_pages.tiff",
-        &synth::tiff(&[synth::tiff_u16_page(4, 3, &px), synth::tiff_u16_page(4, 3, &px)]),
+        &synth::tiff(&[
+            synth::tiff_u16_page(4, 3, &px),
+            synth::tiff_u16_page(4, 3, &px),
+        ]),
     )?;
     // PNM.
-    put(&root, "pnm", "grey8.pgm", &encode("a.pgm", &grey, SampleFormat::U8))?;
-    put(&root, "pnm", "grey16.pgm", &encode("a.pgm", &grey16, SampleFormat::U16))?;
-    put(&root, "pnm", "rgb8.ppm", &encode("a.ppm", &colour, SampleFormat::U8))?;
-    put(&root, "pnm", "ascii.pgm", b"P2\n3 2\n255\n0 10 20\n30 40 255\n")?;
+    put(
+        &root,
+        "pnm",
+        "grey8.pgm",
+        &encode("a.pgm", &grey, SampleFormat::U8),
+    )?;
+    put(
+        &root,
+        "pnm",
+        "grey16.pgm",
+        &encode("a.pgm", &grey16, SampleFormat::U16),
+    )?;
+    put(
+        &root,
+        "pnm",
+        "rgb8.ppm",
+        &encode("a.ppm", &colour, SampleFormat::U8),
+    )?;
+    put(
+        &root,
+        "pnm",
+        "ascii.pgm",
+        b"P2\n3 2\n255\n0 10 20\n30 40 255\n",
+    )?;
     put(
         &root,
         "pnm",
@@ -104,7 +167,12 @@ fn main() -> std::io::Result<()> {
     put(&root, "fff", "small_le.fff", &small_le)?;
     put(&root, "fff", "small_be.fff", &small_be)?;
     put(&root, "seq", "one.seq", &small_le)?;
-    put(&root, "seq", "three.seq", &[small_le.clone(), small_be, small_le].concat())?;
+    put(
+        &root,
+        "seq",
+        "three.seq",
+        &[small_le.clone(), small_be, small_le].concat(),
+    )?;
     // MegaWave.
     put(
         &root,
@@ -113,16 +181,29 @@ fn main() -> std::io::Result<()> {
         &std::fs::read(assets.join("infrared/megawave_infrared.img"))?,
     )?;
     let pixels: Vec<u8> = (0..48).map(|i| (i * 5) as u8).collect();
-    put(&root, "megawave", "small.img", &synth::megawave(8, 6, b"seed", &pixels))?;
+    put(
+        &root,
+        "megawave",
+        "small.img",
+        &synth::megawave(8, 6, b"seed", &pixels),
+    )?;
     // Raw: the spec on the first line for the spec parser, the samples after it.
     let mut raw = b"8x6:u16le\n".to_vec();
     raw.extend((0..48u16).flat_map(|v| (v * 1000).to_le_bytes()));
     put(&root, "raw", "u16le.raw", &raw)?;
-    put(&root, "raw", "f32.raw", &[b"3x2:f32le\n".as_slice(), &[0u8; 24]].concat())?;
+    put(
+        &root,
+        "raw",
+        "f32.raw",
+        &[b"3x2:f32le\n".as_slice(), &[0u8; 24]].concat(),
+    )?;
     // Text inputs.
     for (name, text) in [
         ("agrawal.txt", "1,0,1,0,0,0,0,1,1,1,0,0,0,0,0,1,0,1\n"),
-        ("floats.txt", "# random code\n0.5491 -0.4903; 0.9568\t−0.2\n3e-1\n"),
+        (
+            "floats.txt",
+            "# random code\n0.5491 -0.4903; 0.9568\t−0.2\n3e-1\n",
+        ),
         ("inline.txt", "1 0 1 1"),
     ] {
         put(&root, "code_text", name, text.as_bytes())?;

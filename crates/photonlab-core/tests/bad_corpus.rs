@@ -28,7 +28,11 @@ fn files(root: &Path) -> BTreeMap<String, Vec<u8>> {
             if p.is_dir() {
                 stack.push(p);
             } else {
-                let rel = p.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
+                let rel = p
+                    .strip_prefix(root)
+                    .unwrap()
+                    .to_string_lossy()
+                    .replace('\\', "/");
                 out.insert(rel, std::fs::read(&p).unwrap());
             }
         }
@@ -60,7 +64,10 @@ fn the_committed_corpus_is_what_the_generator_writes() {
         );
     }
     let total: usize = have.values().map(Vec::len).sum();
-    assert!(total < 100_000, "the corpus is {total} bytes; keep it small");
+    assert!(
+        total < 100_000,
+        "the corpus is {total} bytes; keep it small"
+    );
 }
 
 #[test]

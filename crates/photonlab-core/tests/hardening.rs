@@ -41,7 +41,10 @@ fn a_missing_input_is_an_input_error_that_says_so() {
     // A path through a file ("a file is not a directory") names nothing either.
     std::fs::write(dir.path().join("f"), b"x").unwrap();
     let e = read_image(&dir.path().join("f/x.png")).unwrap_err();
-    assert!(matches!(e, CoreError::InputPath { .. }) && e.is_input_error(), "{e:?}");
+    assert!(
+        matches!(e, CoreError::InputPath { .. }) && e.is_input_error(),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -50,7 +53,10 @@ fn a_directory_or_a_device_as_input_file_is_an_input_error() {
     let d = dir.path().join("dir.png");
     std::fs::create_dir(&d).unwrap();
     let e = read_image(&d).unwrap_err();
-    assert!(matches!(e, CoreError::InputPath { .. }) && e.is_input_error(), "{e:?}");
+    assert!(
+        matches!(e, CoreError::InputPath { .. }) && e.is_input_error(),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("is a directory"), "{e}");
     // A device never ends: it is refused before anything is read (a link named .png to
     // /dev/zero used to be read until memory ran out).
@@ -73,7 +79,10 @@ fn input_files_are_read_with_a_byte_cap() {
     std::fs::write(&p, vec![b'1'; 1000]).unwrap();
     assert_eq!(read_input_file(&p, 1000).unwrap().len(), 1000);
     let e = read_input_file(&p, 999).unwrap_err();
-    assert!(matches!(e, CoreError::Limits(_)) && e.is_input_error(), "{e:?}");
+    assert!(
+        matches!(e, CoreError::Limits(_)) && e.is_input_error(),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("999-byte limit"), "{e}");
     assert!(check_input_file(&p).unwrap().is_file());
 }
@@ -96,8 +105,8 @@ fn truncated_files_of_every_format_are_decoding_errors() {
         // A PNG cut inside its final IEND chunk may still hold every row: cut in the data.
         let tail = if name.ends_with("png") { 30 } else { 1 };
         for cut in [bytes.len() / 2, bytes.len() - tail] {
-            let e = decode_image(Path::new(name), &bytes[..cut], DecodeLimits::default())
-                .unwrap_err();
+            let e =
+                decode_image(Path::new(name), &bytes[..cut], DecodeLimits::default()).unwrap_err();
             assert!(
                 matches!(e, CoreError::Decoding { .. }) && e.is_input_error(),
                 "{name} cut at {cut}: {e:?}"
@@ -214,7 +223,10 @@ fn a_multipage_tiff_is_refused_unless_a_page_is_chosen() {
     let b: Vec<u16> = (100..112).collect();
     std::fs::write(
         &p,
-        synth::tiff(&[synth::tiff_u16_page(4, 3, &a), synth::tiff_u16_page(4, 3, &b)]),
+        synth::tiff(&[
+            synth::tiff_u16_page(4, 3, &a),
+            synth::tiff_u16_page(4, 3, &b),
+        ]),
     )
     .unwrap();
     let e = read_image(&p).unwrap_err();
@@ -286,7 +298,10 @@ fn a_directory_mixing_bit_depths_sizes_or_channels_is_refused_at_the_first_diffe
         };
         assert!(e.is_input_error(), "{what}: {e:?}");
         let msg = e.to_string();
-        assert!(msg.contains("f2.png") && msg.contains("f0.png"), "{what}: {msg}");
+        assert!(
+            msg.contains("f2.png") && msg.contains("f0.png"),
+            "{what}: {msg}"
+        );
         assert!(msg.contains("6x4 8-bit grey"), "{what}: {msg}");
     }
     let msg = {
@@ -303,12 +318,12 @@ fn a_directory_mixing_bit_depths_sizes_or_channels_is_refused_at_the_first_diffe
 #[test]
 fn opening_a_missing_stream_says_it_does_not_exist() {
     let dir = tempfile::tempdir().unwrap();
-    let e = FrameSource::open(&dir.path().join("nope/"), None, DecodeLimits::default())
-        .unwrap_err();
+    let e =
+        FrameSource::open(&dir.path().join("nope/"), None, DecodeLimits::default()).unwrap_err();
     assert!(matches!(e, CoreError::InputPath { .. }), "{e:?}");
     assert!(e.to_string().contains("does not exist"), "{e}");
-    let e = FrameSource::open(&dir.path().join("nope.seq"), None, DecodeLimits::default())
-        .unwrap_err();
+    let e =
+        FrameSource::open(&dir.path().join("nope.seq"), None, DecodeLimits::default()).unwrap_err();
     assert!(e.to_string().contains("does not exist"), "{e}");
     // An empty directory holds no frame: refused at once.
     let e = FrameSource::open(dir.path(), None, DecodeLimits::default()).unwrap_err();
@@ -432,4 +447,27 @@ fn an_fff_record_longer_than_its_samples_is_refused() {
     let e = decode_image(Path::new("x.fff"), &b, DecodeLimits::default()).unwrap_err();
     assert!(matches!(e, CoreError::Decoding { .. }), "{e:?}");
     assert!(e.to_string().contains("5x4"), "{e}");
+}
+
+#[test]
+fn a_missing_or_directory_raw_input_is_an_input_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec: photonlab_core::io::RawSpec = "4x4:u8".parse().unwrap();
+    for p in [dir.path().join("missing.raw"), dir.path().to_path_buf()] {
+        let e = photonlab_core::io::read_raw(&p, spec).unwrap_err();
+        assert!(matches!(e, CoreError::InputPath { .. }), "{e:?}");
+        let e = FrameSource::open(&p, Some(spec), DecodeLimits::default()).unwrap_err();
+        assert!(matches!(e, CoreError::InputPath { .. }), "{e:?}");
+    }
+}
+
+#[test]
+fn an_empty_image_file_says_it_is_empty() {
+    for name in ["e.png", "e.tiff", "e.pgm", "e.fff", "e.img"] {
+        let e = decode_image(Path::new(name), &[], DecodeLimits::default()).unwrap_err();
+        assert!(
+            matches!(e, CoreError::Decoding { .. }) && e.to_string().contains(name),
+            "{e:?}"
+        );
+    }
 }

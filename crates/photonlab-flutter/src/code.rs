@@ -112,7 +112,9 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
         return Err(FlutterError::invalid_code("the code has no coefficient"));
     }
     if coeffs.len() > MAX_CODE_LENGTH {
-        return Err(FlutterError::invalid_code(too_long(&coeffs.len().to_string())));
+        return Err(FlutterError::invalid_code(too_long(
+            &coeffs.len().to_string(),
+        )));
     }
     if let Some((k, a)) = coeffs.iter().enumerate().find(|(_, a)| !a.is_finite()) {
         return Err(FlutterError::invalid_code(format!(
@@ -375,8 +377,8 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
 /// [`MAX_CODE_FILE_BYTES`] bytes and [`MAX_CODE_LENGTH`] coefficients. A missing path, a
 /// directory, a device or a pipe is refused before anything is read.
 pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
-    let bytes = photonlab_core::io::read_input_file(path, MAX_CODE_FILE_BYTES).map_err(|e| {
-        match e {
+    let bytes =
+        photonlab_core::io::read_input_file(path, MAX_CODE_FILE_BYTES).map_err(|e| match e {
             CoreError::Limits(_) => CoreError::Limits(format!(
                 "{}: larger than {} MiB, the limit for a code file (a code has at most \
                  {MAX_CODE_LENGTH} coefficients)",
@@ -384,8 +386,7 @@ pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
                 MAX_CODE_FILE_BYTES >> 20
             )),
             other => other,
-        }
-    })?;
+        })?;
     let text = String::from_utf8(bytes)
         .map_err(|_| FlutterError::invalid_code(format!("{}: not UTF-8 text", path.display())))?;
     parse_coeffs(&text).map_err(|e| match e {

@@ -28,20 +28,28 @@ fn codes_are_capped_at_max_code_length_wherever_they_are_built() {
     assert!(e.to_string().contains("at most 4096"), "{e}");
     assert_eq!(parse_coeffs(&numbers(4096)).unwrap().len(), 4096);
     let e = parse_coeffs(&numbers(5000)).unwrap_err().to_string();
-    assert!(e.contains("more than 4096") && e.contains("at most 4096"), "{e}");
+    assert!(
+        e.contains("more than 4096") && e.contains("at most 4096"),
+        "{e}"
+    );
     let e = resolve_code(&numbers(5000).replace(' ', ","), 1.0).unwrap_err();
     assert!(e.to_string().contains("4096"), "{e}");
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("long.txt");
     std::fs::write(&p, numbers(5000)).unwrap();
-    let e = resolve_code(p.to_str().unwrap(), 1.0).unwrap_err().to_string();
+    let e = resolve_code(p.to_str().unwrap(), 1.0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("long.txt") && e.contains("4096"), "{e}");
 }
 
 #[test]
 fn non_finite_coefficients_are_named_with_their_line() {
     for (text, want) in [
-        ("1\n1e400", "line 2: `1e400` is out of the range of a double"),
+        (
+            "1\n1e400",
+            "line 2: `1e400` is out of the range of a double",
+        ),
         ("nan", "line 1: `nan` is not a finite number"),
         ("1 -inf", "line 1: `-inf` is not a finite number"),
         ("1 x", "line 1: `x` is not a number"),
@@ -59,7 +67,10 @@ fn code_files_must_be_regular_files_of_bounded_size() {
     assert!(e.is_input_error(), "{e:?}");
     assert!(e.to_string().contains("missing.txt: does not exist"), "{e}");
     let e = read_code_file(dir.path()).unwrap_err();
-    assert!(e.is_input_error() && e.to_string().contains("is a directory"), "{e}");
+    assert!(
+        e.is_input_error() && e.to_string().contains("is a directory"),
+        "{e}"
+    );
     // Through resolve_code too: an existing directory is not parsed as a list of numbers.
     let e = resolve_code(dir.path().to_str().unwrap(), 1.0).unwrap_err();
     assert!(e.to_string().contains("is a directory"), "{e}");
@@ -97,12 +108,17 @@ fn histogram_files_must_be_regular_files_of_bounded_size() {
     {
         // `design --density file:/dev/zero` read 1 GB before failing.
         let e = VelocityDensity::read_histogram(Path::new("/dev/zero")).unwrap_err();
-        assert!(e.is_input_error() && e.to_string().contains("is a device"), "{e}");
+        assert!(
+            e.is_input_error() && e.to_string().contains("is a device"),
+            "{e}"
+        );
     }
     let big = dir.path().join("big.csv");
     let f = std::fs::File::create(&big).unwrap();
     f.set_len(MAX_HISTOGRAM_FILE_BYTES + 1).unwrap();
-    let msg = VelocityDensity::read_histogram(&big).unwrap_err().to_string();
+    let msg = VelocityDensity::read_histogram(&big)
+        .unwrap_err()
+        .to_string();
     assert!(
         msg.contains("big.csv") && msg.contains("16 MiB") && msg.contains("100000 rows"),
         "{msg}"
@@ -140,11 +156,19 @@ fn histogram_weights_are_relative_even_near_the_top_of_the_double_range() {
 #[test]
 fn non_finite_histogram_numbers_are_named_with_their_line() {
     for (text, want) in [
-        ("v w\n1 1\nnan 1\n", "histogram line 3: `nan` is not a finite number"),
-        ("1 1e400\n", "histogram line 1: `1e400` is out of the range of a double"),
+        (
+            "v w\n1 1\nnan 1\n",
+            "histogram line 3: `nan` is not a finite number",
+        ),
+        (
+            "1 1e400\n",
+            "histogram line 1: `1e400` is out of the range of a double",
+        ),
         ("1 -1\n", "finite and non-negative"),
     ] {
-        let e = VelocityDensity::parse_histogram(text).unwrap_err().to_string();
+        let e = VelocityDensity::parse_histogram(text)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(want), "{text:?}: {e}");
     }
     let dir = tempfile::tempdir().unwrap();

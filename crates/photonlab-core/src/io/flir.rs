@@ -94,7 +94,9 @@ fn directory_span(header: &[u8]) -> std::result::Result<(Order, usize, usize, us
     let dir_end = entries
         .checked_mul(ENTRY_LEN)
         .and_then(|n| n.checked_add(dir_offset))
-        .ok_or_else(|| format!("directory of {entries} entries at offset {dir_offset} overflows"))?;
+        .ok_or_else(|| {
+            format!("directory of {entries} entries at offset {dir_offset} overflows")
+        })?;
     Ok((order, dir_offset, entries, dir_end))
 }
 

@@ -86,12 +86,17 @@ mod tests {
         // One byte too many is refused as well: it would shift the rows.
         b.push(7);
         let e = decode_megawave(Path::new("x.img"), &b, DecodeLimits::default()).unwrap_err();
-        assert!(e.to_string().contains("70 bytes in all, but the file has 71"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("70 bytes in all, but the file has 71"),
+            "{e}"
+        );
     }
 
     #[test]
     fn a_comment_length_off_by_one_is_refused_not_read_misaligned() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/megawave_infrared.img");
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/infrared/megawave_infrared.img");
         let good = std::fs::read(&p).unwrap();
         let comment = u16::from_le_bytes([good[2], good[3]]);
         for forged in [comment - 1, comment + 1] {
@@ -100,7 +105,10 @@ mod tests {
             let e = decode_megawave(&p, &b, DecodeLimits::default()).unwrap_err();
             assert!(matches!(e, CoreError::Decoding { .. }), "{e}");
             let msg = e.to_string();
-            assert!(msg.contains("megawave_infrared.img") && msg.contains("103225"), "{msg}");
+            assert!(
+                msg.contains("megawave_infrared.img") && msg.contains("103225"),
+                "{msg}"
+            );
         }
     }
 

@@ -24,10 +24,10 @@ pub mod stream;
 mod tiff_io;
 
 pub use atomic::{write_atomic, AtomicDir, OUTPUT_MARKER};
-pub use tiff_io::count_tiff_pages;
 pub use flir::decode_fff;
 pub use megawave::decode_megawave;
 pub use raw::{decode_raw, read_raw, RawSample, RawSpec};
+pub use tiff_io::count_tiff_pages;
 
 use crate::error::{CoreError, Result};
 use crate::image::{Image, SampleFormat};
@@ -256,7 +256,11 @@ pub fn decode_image(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<L
 
 /// Decodes in-memory file content as `options` say; `path` only chooses the format and
 /// names errors.
-pub fn decode_image_with_options(path: &Path, bytes: &[u8], options: ReadOptions) -> Result<Loaded> {
+pub fn decode_image_with_options(
+    path: &Path,
+    bytes: &[u8],
+    options: ReadOptions,
+) -> Result<Loaded> {
     let limits = options.limits;
     let ext = extension(path)?;
     if bytes.is_empty() {

@@ -49,7 +49,11 @@ pub(super) fn decode(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<
     // The decoder's own limit bounds its buffer; the f32 planes it is converted to take
     // up to four times more: check those against the limit too, from the header alone.
     let (w, h) = decoder.dimensions();
-    let planes = if decoder.color_type().has_color() { 3 } else { 1 };
+    let planes = if decoder.color_type().has_color() {
+        3
+    } else {
+        1
+    };
     super::check_decoded_size(path, w as usize, h as usize, planes, limits)?;
     let decoded = DynamicImage::from_decoder(decoder).map_err(|e| decode_error(path, e))?;
     let (w, h) = (decoded.width() as usize, decoded.height() as usize);

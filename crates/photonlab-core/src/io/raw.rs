@@ -201,10 +201,11 @@ pub fn decode_raw(
 }
 
 /// Reads a raw frame from disk under the default limits (the file size is checked against the
-/// spec before the file is read).
+/// spec before the file is read; a missing path, a directory or a device is refused as in
+/// [`super::check_input_file`]).
 pub fn read_raw(path: &Path, spec: RawSpec) -> Result<Loaded> {
     let limits = DecodeLimits::default();
-    let meta = std::fs::metadata(path).map_err(|e| CoreError::io(path, e))?;
+    let meta = super::check_input_file(path)?;
     if let Some(expected) = spec.byte_len() {
         if meta.len() != expected as u64 {
             return Err(CoreError::decoding(
@@ -216,7 +217,7 @@ pub fn read_raw(path: &Path, spec: RawSpec) -> Result<Loaded> {
             ));
         }
     }
-    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
+    let bytes = super::read_input_file(path, limits.max_bytes)?;
     decode_raw(path, &bytes, spec, limits)
 }
 

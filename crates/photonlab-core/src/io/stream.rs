@@ -141,7 +141,10 @@ impl FrameSource {
                 // a directory or a missing path is not.
                 let meta = std::fs::metadata(path).map_err(|e| super::open_error(path, e))?;
                 if meta.is_dir() {
-                    return Err(CoreError::input_path(path, "is a directory, not a raw stream"));
+                    return Err(CoreError::input_path(
+                        path,
+                        "is a directory, not a raw stream",
+                    ));
                 }
                 Box::new(BufReader::new(
                     File::open(path).map_err(|e| super::open_error(path, e))?,
@@ -266,8 +269,14 @@ impl FrameSource {
                     if !dec.more_images() {
                         return Ok(None);
                     }
-                    dec.next_image()
-                        .map_err(|e| in_frame(&path, index, None, tiff_io::map_error(&path, e, Backing::File)))?;
+                    dec.next_image().map_err(|e| {
+                        in_frame(
+                            &path,
+                            index,
+                            None,
+                            tiff_io::map_error(&path, e, Backing::File),
+                        )
+                    })?;
                 }
                 *first = false;
                 let l = tiff_io::decode_page(&path, dec, limits, Backing::File)
@@ -377,7 +386,11 @@ impl FrameSource {
         let here = Layout::of(l);
         let origin = match &self.current {
             Some(p) => p.display().to_string(),
-            None => format!("{}, frame {} (counted from 0)", self.path.display(), self.delivered),
+            None => format!(
+                "{}, frame {} (counted from 0)",
+                self.path.display(),
+                self.delivered
+            ),
         };
         match &self.first {
             None => {

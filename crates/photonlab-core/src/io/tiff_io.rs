@@ -60,7 +60,11 @@ pub(crate) fn open<R: Read + Seek>(
 
 /// The number of pages of an open decoder, walking the chain of directories from the
 /// current one without decoding any image (a loop in the chain is a decoding error).
-fn page_count<R: Read + Seek>(path: &Path, dec: &mut Decoder<R>, backing: Backing) -> Result<usize> {
+fn page_count<R: Read + Seek>(
+    path: &Path,
+    dec: &mut Decoder<R>,
+    backing: Backing,
+) -> Result<usize> {
     let Some(first) = dec.ifd_pointer() else {
         return Ok(1);
     };

@@ -247,7 +247,13 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
     // A directory of frames mixing 8- and 16-bit.
     put(
         "mixed_depth/frame_000.png",
-        &synth::png_grey(4, 3, 8, &ramp16(12).iter().map(|v| v % 256).collect::<Vec<_>>(), None),
+        &synth::png_grey(
+            4,
+            3,
+            8,
+            &ramp16(12).iter().map(|v| v % 256).collect::<Vec<_>>(),
+            None,
+        ),
         "frame 0 of mixed_depth/: 4x3 8-bit grey",
         FRAMES,
         "2 (as part of mixed_depth/)",
@@ -282,22 +288,36 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
     const CODE: &str = "code file (`--code FILE`)";
     let codes: [(&'static str, String, &'static str); 8] = [
         ("code_nan.txt", "1 0 NaN 1\n".into(), "a NaN coefficient"),
-        ("code_inf.txt", "1 0 inf 1\n".into(), "an infinite coefficient"),
+        (
+            "code_inf.txt",
+            "1 0 inf 1\n".into(),
+            "an infinite coefficient",
+        ),
         (
             "code_1e400.txt",
             "1 0 1e400 1\n".into(),
             "1e400: out of the range of a double",
         ),
-        ("code_empty.txt", String::new(), "empty file: no coefficient"),
+        (
+            "code_empty.txt",
+            String::new(),
+            "empty file: no coefficient",
+        ),
         (
             "code_only_comments.txt",
             "# a code file\n# with comments only\n".into(),
             "comments only: no coefficient",
         ),
-        ("code_zeros.txt", "0 0 0 0 0\n".into(), "all coefficients zero"),
+        (
+            "code_zeros.txt",
+            "0 0 0 0 0\n".into(),
+            "all coefficients zero",
+        ),
         (
             "code_5000.txt",
-            (0..5000).map(|k| if k % 3 == 0 { "1\n" } else { "0\n" }).collect(),
+            (0..5000)
+                .map(|k| if k % 3 == 0 { "1\n" } else { "0\n" })
+                .collect(),
             "5000 coefficients: more than the 4096 a code may have",
         ),
         (
@@ -351,7 +371,13 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
         "0",
     )?;
     let nan: Vec<f32> = (0..32 * 24)
-        .map(|i| if i % 17 == 5 { f32::NAN } else { i as f32 * 0.25 })
+        .map(|i| {
+            if i % 17 == 5 {
+                f32::NAN
+            } else {
+                i as f32 * 0.25
+            }
+        })
         .collect();
     put(
         "nan.tiff",

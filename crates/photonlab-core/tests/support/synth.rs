@@ -12,8 +12,20 @@
 ///
 /// `samples.len()` need not be `w·h`: a forged file can announce another size.
 pub fn fff(w: u16, h: u16, samples: &[u16], big: bool) -> Vec<u8> {
-    let put32 = |v: u32| if big { v.to_be_bytes() } else { v.to_le_bytes() };
-    let put16 = |v: u16| if big { v.to_be_bytes() } else { v.to_le_bytes() };
+    let put32 = |v: u32| {
+        if big {
+            v.to_be_bytes()
+        } else {
+            v.to_le_bytes()
+        }
+    };
+    let put16 = |v: u16| {
+        if big {
+            v.to_be_bytes()
+        } else {
+            v.to_le_bytes()
+        }
+    };
     let mut b = vec![0u8; 64];
     b[0..4].copy_from_slice(b"FFF\0");
     b[4..14].copy_from_slice(b"photonlab\0");
@@ -44,7 +56,11 @@ pub fn fff(w: u16, h: u16, samples: &[u16], big: bool) -> Vec<u8> {
 /// The samples of frame `k` of a test sequence: a ramp offset by `1000 k`.
 pub fn ramp_samples(w: u16, h: u16, k: u16) -> Vec<u16> {
     (0..u32::from(w) * u32::from(h))
-        .map(|i| (i as u16).wrapping_mul(7).wrapping_add(1000u16.wrapping_mul(k)))
+        .map(|i| {
+            (i as u16)
+                .wrapping_mul(7)
+                .wrapping_add(1000u16.wrapping_mul(k))
+        })
         .collect()
 }
 
@@ -89,7 +105,11 @@ fn crc32(bytes: &[u8]) -> u32 {
     for &b in bytes {
         c ^= u32::from(b);
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -134,7 +154,13 @@ fn zlib_stored(data: &[u8]) -> Vec<u8> {
 /// A grey PNG of bit depth 8 or 16, written chunk by chunk (stored deflate blocks, filter 0).
 /// `announce` overrides the IHDR width and height (a decompression bomb announces more
 /// than the data holds).
-pub fn png_grey(w: u32, h: u32, depth: u8, samples: &[u16], announce: Option<(u32, u32)>) -> Vec<u8> {
+pub fn png_grey(
+    w: u32,
+    h: u32,
+    depth: u8,
+    samples: &[u16],
+    announce: Option<(u32, u32)>,
+) -> Vec<u8> {
     let mut raw = Vec::new();
     for y in 0..h as usize {
         raw.push(0); // filter type None
