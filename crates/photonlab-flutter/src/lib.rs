@@ -46,7 +46,9 @@ pub use burst::{
     burst_report, compare_still_mixture, still_scene_report, Burst, BurstReport,
     StillMixtureComparison, StillSceneReport,
 };
-pub use code::{parse_coeffs, resolve_code, BuiltinCode, Code, NamedCode};
+pub use code::{
+    parse_coeffs, read_code_file, resolve_code, BuiltinCode, Code, NamedCode, MAX_CODE_LENGTH,
+};
 pub use code_eval::{
     evaluate_code_against, evaluate_code_on_density, snapshot_on_average_at, CodeEvaluation,
     CodeTiming,
