@@ -5,8 +5,8 @@ use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
 use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
-use photonlab_core::io::{read_image, read_raw, RawSpec};
-use photonlab_core::{Image, SampleFormat};
+use photonlab_core::io::{check_encodable, read_image, read_image_page, read_raw, RawSpec};
+use photonlab_core::{CoreError, Image, SampleFormat};
 use photonlab_flutter::simulate::Direction;
 use std::ffi::OsStr;
 use std::path::Path;
@@ -148,11 +148,30 @@ pub fn load_image(
     input: &Path,
     raw: Option<RawSpec>,
 ) -> CliResult<(Image, SampleFormat)> {
-    let loaded = match raw {
-        Some(spec) => read_raw(input, spec),
-        None => read_image(input),
+    load_image_page(flag, input, raw, None)
+}
+
+/// [`load_image`] with the page of a multi-page TIFF (`--page`, counted from 0).
+pub fn load_image_page(
+    flag: &'static str,
+    input: &Path,
+    raw: Option<RawSpec>,
+    page: Option<usize>,
+) -> CliResult<(Image, SampleFormat)> {
+    let loaded = match (raw, page) {
+        (Some(spec), _) => read_raw(input, spec),
+        (None, Some(p)) => read_image_page(input, p),
+        (None, None) => read_image(input),
     }
-    .map_err(|e| CliError::from(e).context(flag))?;
+    .map_err(|e| match e {
+        CoreError::MultiPage { pages, .. } => CliError::usage(format!(
+            "{flag} {} is a multi-page TIFF ({pages} pages): correct one page with --page N \
+             (0 to {}), or the whole sequence with `photonlab nuc video`",
+            input.display(),
+            pages - 1
+        )),
+        other => CliError::from(other).context(flag),
+    })?;
     loaded
         .image
         .check_finite()
@@ -160,27 +179,10 @@ pub fn load_image(
     Ok((loaded.image, loaded.format))
 }
 
-/// Refuses, before any work, an output whose file type cannot hold `format` (PNG and PGM
-/// hold 8/16-bit integers only).
-pub fn check_holds(flag: &str, path: &Path, format: SampleFormat, asked: bool) -> CliResult {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    let integer_only = matches!(ext.as_str(), "png" | "pgm" | "ppm" | "pnm");
-    if format == SampleFormat::F32 && integer_only {
-        let why = if asked {
-            "--float asks for 32-bit float samples"
-        } else {
-            "the input holds 32-bit float samples"
-        };
-        return Err(CliError::usage(format!(
-            "{flag} {}: .{ext} cannot hold floats and {why}; write .tif/.tiff or .raw",
-            path.display()
-        )));
-    }
-    Ok(())
+/// Refuses, before any work, an output whose file type cannot hold an image of `channels`
+/// planes as `format` (PNG and PGM hold integers only, PGM grey, PPM colour).
+pub fn check_holds(flag: &str, path: &Path, channels: usize, format: SampleFormat) -> CliResult {
+    check_encodable(path, channels, format).map_err(|e| CliError::from(e).context(flag))
 }
 
 /// Declares a `--code` value that names a file as an input (built-in names and inline lists

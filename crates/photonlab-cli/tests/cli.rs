@@ -4,6 +4,8 @@
 
 #[path = "cli/cli_support.rs"]
 mod cli_support;
+#[path = "cli/corpus.rs"]
+mod corpus;
 #[path = "cli/demo.rs"]
 mod demo;
 #[path = "cli/design.rs"]

@@ -30,7 +30,7 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 /// The longest designed code (a guard for run time, not a theoretical limit).
-pub const MAX_DESIGN_LEN: usize = 4096;
+pub const MAX_DESIGN_LEN: usize = crate::code::MAX_CODE_LENGTH;
 
 // ---------------------------------------------------------------------------------------
 // The snapshot noise in closed form

@@ -22,6 +22,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, Poisson, StandardNormal};
 
+/// The largest mean photon count of one pixel the shot-noise model accepts.
+pub const MAX_PHOTONS: f64 = 1e12;
+
 /// The simulator's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationConfig {
@@ -98,6 +101,21 @@ pub fn simulate_nu(
         }
     }
     let (lo, hi) = clean.min_max();
+    if let Some(k) = c.photons_per_level {
+        // Beyond this, f32 samples no longer resolve the shot noise (2⁻²⁴ relative rounding
+        // against a 1/√N relative noise), and rand_distr's exact sampler ends at 1.8e19.
+        let peak = f64::from(hi).max(0.0) * k;
+        if peak > MAX_PHOTONS {
+            return Err(NucError::param(
+                "photons",
+                format!(
+                    "{k}: the brightest pixel ({hi}) would collect {peak:.3e} photons, above the \
+                     {MAX_PHOTONS:e} the simulator represents exactly; use photons <= {:.3e}",
+                    MAX_PHOTONS / f64::from(hi).max(1.0)
+                ),
+            ));
+        }
+    }
     let (a, span) = (f64::from(lo), f64::from(hi - lo).max(1.0));
     let lines = c.axis.lines(clean.width(), clean.height());
     let mut rng = ChaCha8Rng::seed_from_u64(c.seed);

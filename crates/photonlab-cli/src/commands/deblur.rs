@@ -102,7 +102,7 @@ pub fn run(a: DeblurArgs) -> CliResult {
         _ if input_format == SampleFormat::F32 => SampleFormat::U16,
         _ => input_format,
     };
-    check_holds("--out", &a.out, format, false)?;
+    check_holds("--out", &a.out, img.channels(), format)?;
     let (velocity, estimated) = match a.velocity {
         VelocityArg::Given(v) => (v, false),
         VelocityArg::Auto => {

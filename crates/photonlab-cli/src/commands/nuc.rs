@@ -1,7 +1,7 @@
 //! `photonlab nuc mire|admire|tvline|colstats|simulate|video`: single-frame infrared
 //! non-uniformity correction (thesis Part II), its simulator, and video NUC.
 
-use crate::common::{closed, load_image, open_closed, MARGIN};
+use crate::common::{closed, load_image, load_image_page, open_closed, MARGIN};
 use crate::error::CliResult;
 use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table};
@@ -93,6 +93,10 @@ pub struct IoArgs {
     /// Read --input as a headerless raw frame WIDTHxHEIGHT:u8|u16le|u16be|f32le.
     #[arg(long, value_name = "WxH:TYPE")]
     pub raw: Option<RawSpec>,
+    /// The page of a multi-page TIFF --input to correct, counted from 0 (the whole sequence:
+    /// `photonlab nuc video`).
+    #[arg(long, value_name = "N", conflicts_with = "raw")]
+    pub page: Option<usize>,
     /// Output file (.png, .tif/.tiff, .pgm, .raw), written with the input's bit depth and range.
     #[arg(long)]
     pub out: PathBuf,
@@ -130,13 +134,16 @@ impl IoArgs {
             .as_ref()
             .map(|p| outputs.file("--display", p, Kind::Image))
             .transpose()?;
-        let (image, input_format) = load_image("--input", &self.input, self.raw)?;
+        let (image, input_format) = load_image_page("--input", &self.input, self.raw, self.page)?;
         let format = if self.float {
             SampleFormat::F32
         } else {
             input_format
         };
-        crate::common::check_holds("--out", &self.out, format, self.float)?;
+        crate::common::check_holds("--out", &self.out, image.channels(), format)?;
+        if let Some(d) = &self.display {
+            crate::common::check_holds("--display", d, image.channels(), SampleFormat::U8)?;
+        }
         Ok((
             image,
             Planned {
@@ -512,8 +519,8 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
     let out = outputs.file("--out", &a.out, Kind::Image)?;
     let truth_out = outputs.file("--truth", &truth, Kind::Image)?;
     let (image, format) = load_image("--input", &a.input, a.raw)?;
-    crate::common::check_holds("--out", &a.out, format, false)?;
-    crate::common::check_holds("--truth", &truth, format, false)?;
+    crate::common::check_holds("--out", &a.out, image.channels(), format)?;
+    crate::common::check_holds("--truth", &truth, image.channels(), format)?;
     let cfg = SimulationConfig {
         strength: a.strength,
         seed: a.seed,

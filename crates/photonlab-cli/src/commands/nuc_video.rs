@@ -233,7 +233,9 @@ pub fn run(a: VideoArgs) -> CliResult {
         );
     }
     match truncated {
-        Some(t) => Err(CliError::Failed(format!(
+        // The input's fault (exit 2); the complete frames are kept: the one documented
+        // exception to "all outputs or none", as a stream cut short is still worth its frames.
+        Some(t) => Err(CliError::Usage(format!(
             "{t}; the {} complete frames were corrected and written",
             report.frames
         ))),

@@ -128,8 +128,8 @@ fn raw_streams_truncation_and_empty_input() {
     ]);
     assert_eq!(
         o.status.code(),
-        Some(1),
-        "a truncated stream must exit non-zero"
+        Some(2),
+        "a truncated stream is the input's fault: exit 2"
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
