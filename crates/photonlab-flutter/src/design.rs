@@ -771,23 +771,76 @@ mod tests {
         }
     }
 
+    /// The sinc code by its defining integral, computed independently of [`discretize`]:
+    /// Thm III.2.1 with β̂ = 1 on the band |s| ≤ πb (b = |v|Δt, half-slot phase dropped) gives
+    /// α_k ∝ ∫_{-πb}^{πb} e^{iks} / sinc(s/2π) ds = 2 ∫_0^{πb} cos(ks) (s/2) / sin(s/2) ds, an
+    /// integrand smooth on [0, πb] (b ≤ 1), here by composite Simpson on 20000 intervals
+    /// (error below 1e-12 for |k| ≤ 26). Slots k = -⌊L/2⌋..L-1-⌊L/2⌋, centre tap 1.
+    fn sinc_code_by_quadrature(len: usize, blur: f64) -> Vec<f64> {
+        let top = PI * blur;
+        let f = |k: f64, s: f64| {
+            let kernel = if s == 0.0 {
+                1.0
+            } else {
+                (s / 2.0) / (s / 2.0).sin()
+            };
+            (k * s).cos() * kernel
+        };
+        let n = 20_000;
+        let h = top / n as f64;
+        let simpson = |k: f64| {
+            let mut acc = f(k, 0.0) + f(k, top);
+            for i in 1..n {
+                acc += if i % 2 == 1 { 4.0 } else { 2.0 } * f(k, i as f64 * h);
+            }
+            acc * h / 3.0
+        };
+        let half = (len / 2) as i64;
+        let raw: Vec<f64> = (-half..len as i64 - half)
+            .map(|k| simpson(k as f64))
+            .collect();
+        let centre = raw[len / 2];
+        raw.iter().map(|a| a / centre).collect()
+    }
+
     #[test]
     fn delta_density_gives_the_sinc_code() {
-        // ρ = δ_1, L = 52 and Δt = 1 (c = 52/b*): the thesis' sinc code.
+        // ρ = δ_1, L = 52 and Δt = 1 (c = 52/b*): the thesis' sinc code, checked against its
+        // defining integral computed independently.
         let d = VelocityDensity::delta(1.0).unwrap();
         let b = best_snapshot_on_average(&d).unwrap().best_blur_on_average;
         let des = numerical(&d, 52, 52.0 / b);
         assert!((des.dt - 1.0).abs() < 1e-12);
-        let sinc = BuiltinCode::Sinc.coeffs().unwrap();
-        for (a, s) in des.code.coeffs().iter().zip(&sinc) {
-            assert!((a - s).abs() < 1e-9, "{a} vs {s}");
+        let want = sinc_code_by_quadrature(52, 1.0);
+        // The published taps (thesis VIII §1.9) from the centre: the reference is the code.
+        for (j, p) in [1.0, -0.0917, 0.0296, -0.0141, 0.0082, -0.0053]
+            .iter()
+            .enumerate()
+        {
+            assert!((want[26 + j] - p).abs() < 5e-5, "tap {j}: {}", want[26 + j]);
+        }
+        for (k, (a, x)) in des.code.coeffs().iter().zip(&want).enumerate() {
+            assert!((a - x).abs() < 1e-9, "k = {k}: {a} vs {x}");
         }
         // Any speed and slot blur: the sinc code of that blur.
         let d2 = VelocityDensity::delta(-2.5).unwrap();
         let des2 = numerical(&d2, 40, 10.0);
         let blur = 2.5 * des2.dt;
-        let s = sinc_code(40, blur).unwrap();
-        for (a, x) in des2.code.coeffs().iter().zip(s.coeffs()) {
+        assert!(
+            blur < 1.0 && (blur - 10.0 * b / 40.0).abs() < 1e-6,
+            "{blur}"
+        );
+        let want = sinc_code_by_quadrature(40, blur);
+        for (k, (a, x)) in des2.code.coeffs().iter().zip(&want).enumerate() {
+            assert!((a - x).abs() < 1e-9, "k = {k}: {a} vs {x}");
+        }
+        // The built-in sinc code and `sinc_code` are that code too.
+        let builtin = BuiltinCode::Sinc.coeffs().unwrap();
+        let by_fn = sinc_code(40, blur).unwrap();
+        for (a, x) in builtin.iter().zip(&sinc_code_by_quadrature(52, 1.0)) {
+            assert!((a - x).abs() < 1e-9);
+        }
+        for (a, x) in by_fn.coeffs().iter().zip(&want) {
             assert!((a - x).abs() < 1e-9);
         }
         // Its average gain is the gain over the best snapshot at that speed.

@@ -299,27 +299,106 @@ mod tests {
         }
     }
 
+    /// The coarse grid of [`estimate_velocity`] with `opts` (log-spaced), rebuilt here.
+    fn coarse_grid(opts: EstimateOptions) -> Vec<f64> {
+        let ratio = (opts.v_max / opts.v_min).ln();
+        (0..opts.grid)
+            .map(|i| opts.v_min * (ratio * i as f64 / (opts.grid - 1) as f64).exp())
+            .collect()
+    }
+
     #[test]
-    fn estimates_within_five_percent() {
-        for img in ["camera.png", "brick.png"] {
+    fn estimates_to_the_precision_the_fine_search_achieves() {
+        // The velocities: round ones, the demo's 1.3, and three in the middle between two
+        // points of the coarse grid (1.43% apart), where the nearest grid point is 0.71% off:
+        // an estimator without its fine search cannot meet the bound there.
+        let opts = EstimateOptions::default();
+        let grid = coarse_grid(opts);
+        let mid = |i: usize| (grid[i] * grid[i + 1]).sqrt();
+        let tol = 0.005;
+        let mids = [mid(136), mid(180), mid(196)];
+        for &v in &mids {
+            let coarse = grid
+                .iter()
+                .map(|g| (g - v).abs() / v)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                coarse > 1.4 * tol,
+                "{v}: a grid point is only {coarse} away"
+            );
+        }
+        let mut worst: (f64, String) = (0.0, String::new());
+        let cases: Vec<(&str, &str, f64)> = [
+            ("camera.png", "agrawal", 1.3),
+            ("camera.png", "agrawal", 0.5),
+            ("camera.png", "agrawal", 1.0),
+            ("camera.png", "agrawal", 1.7),
+            ("brick.png", "agrawal", 1.0),
+            ("camera.png", "random", 1.0),
+            ("brick.png", "random", 0.5),
+        ]
+        .into_iter()
+        .chain(mids.iter().map(|&v| ("camera.png", "agrawal", v)))
+        .chain([("brick.png", "random", mids[1])])
+        .collect();
+        for (img, code, v) in cases {
             let u = asset(img);
-            for code in ["agrawal", "random"] {
-                for v in [0.5, 1.0, 1.7] {
-                    let c = cfg(code, v);
-                    let sim = simulate(&u, &c).unwrap();
-                    let e = estimate_velocity(&sim.acquired, &c.code, EstimateOptions::default())
-                        .unwrap();
-                    eprintln!(
-                        "{img} {code} v={v}: {:.4} spread {:.3} lines {}",
-                        e.velocity, e.spread, e.lines_used
-                    );
-                    assert!(
-                        (e.velocity - v).abs() < 0.05 * v,
-                        "{img} {code} v={v}: estimated {}",
-                        e.velocity
-                    );
-                }
+            let c = cfg(code, v);
+            let sim = simulate(&u, &c).unwrap();
+            let e = estimate_velocity(&sim.acquired, &c.code, opts).unwrap();
+            let err = (e.velocity - v).abs() / v;
+            eprintln!(
+                "{img} {code} v={v:.5}: {:.5} ({:.3}%) spread {:.4} lines {}",
+                e.velocity,
+                100.0 * err,
+                e.spread,
+                e.lines_used
+            );
+            if err > worst.0 {
+                worst = (err, format!("{img} {code} v={v}"));
             }
+            assert!(
+                err < tol,
+                "{img} {code} v={v}: estimated {} ({:.3}%)",
+                e.velocity,
+                100.0 * err
+            );
+            assert!(
+                e.lines_used > u.height() / 2,
+                "{img} {code} v={v}: {} lines",
+                e.lines_used
+            );
+            // The reported curve is the coarse grid with its combined score, minimal near v.
+            assert_eq!(e.curve.len(), opts.grid);
+            let best = e.curve.iter().min_by(|a, b| a[1].total_cmp(&b[1])).unwrap()[0];
+            assert!((best - v).abs() / v < 0.015, "coarse argmin {best} for {v}");
+        }
+        eprintln!("worst relative error {:.4}% ({})", 100.0 * worst.0, worst.1);
+    }
+
+    #[test]
+    fn identical_at_any_thread_count() {
+        let u = asset("camera.png").crop(0, 0, 512, 160).unwrap();
+        let c = cfg("agrawal", 1.3);
+        let sim = simulate(&u, &c).unwrap();
+        let runs: Vec<VelocityEstimate> = [1, 2, 3]
+            .into_iter()
+            .map(|t| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap()
+                    .install(|| {
+                        estimate_velocity(&sim.acquired, &c.code, EstimateOptions::default())
+                            .unwrap()
+                    })
+            })
+            .collect();
+        for r in &runs[1..] {
+            assert_eq!(r.velocity.to_bits(), runs[0].velocity.to_bits());
+            assert_eq!(r.spread.to_bits(), runs[0].spread.to_bits());
+            assert_eq!(r.lines_used, runs[0].lines_used);
+            assert_eq!(r.curve, runs[0].curve);
         }
     }
 

@@ -462,15 +462,40 @@ mod tests {
                     assert!((a - b).abs() < 1e-3, "{name}: {a} vs {b}");
                 }
             }
-            // ...and the inverse filter (III.15) undoes it to 1e-4 of the dynamic range.
-            let inv: Vec<Complex64> = h.iter().map(|z| 1.0 / z).collect();
-            let back = photonlab_core::fft::filter_rows(&blurred, 400, &inv).unwrap();
+        }
+        // The production deconvolution undoes it. With an even kernel (the snapshot's box,
+        // centred) the blur of a mirror-symmetric row is mirror-symmetric, so the mirror
+        // boundary of `deconvolve_rows` is exact on the uncropped acquisition: it must give
+        // the scene back. (For the other codes `deconvolve_rows` is checked against a dense
+        // circulant solve in `deconvolve::tests`.)
+        for v in [0.7, 1.0, 1.3] {
+            let cfg = config(builtin("snapshot"), v, ShutterKind::Numerical, 0);
+            let (_, expected) = acquire_plane(u.plane(0), 200, &cfg, 0).unwrap();
+            let back = deconvolve_rows(
+                &expected,
+                200,
+                &cfg.code,
+                v,
+                Filter::Inverse,
+                Boundary::Mirror,
+            )
+            .unwrap();
             let err = back
                 .iter()
-                .zip(&ext)
+                .zip(u.plane(0))
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0f32, f32::max);
-            assert!(err < 1e-4 * 255.0, "{name}: max error {err}");
+            assert!(err < 1e-4 * 255.0, "snapshot v={v}: max error {err}");
+            // Not trivially: the acquisition is blurred (a box of v pixels).
+            let blur = expected
+                .iter()
+                .zip(u.plane(0))
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(
+                blur > 1.0,
+                "snapshot v={v}: blur changes the image by only {blur}"
+            );
         }
     }
 
@@ -482,11 +507,25 @@ mod tests {
         let (_, expected) = acquire_plane(u.plane(0), 96, &cfg, 0).unwrap();
         let got = Image::grey(96, 48, expected).unwrap();
         let path = root().join("crates/photonlab-flutter/tests/golden/expected_agrawal_v1.tiff");
-        if std::env::var_os("REGENERATE").is_some() {
+        // `REGENERATE_FLUTTER_GOLDEN=1 cargo test -p photonlab-flutter --release golden`
+        // rewrites the file after an intended change, and fails so that a regenerating run can
+        // never pass (in CI or anywhere): rerun without the variable, review, commit.
+        if std::env::var_os("REGENERATE_FLUTTER_GOLDEN").is_some() {
             std::fs::create_dir_all(path.parent().unwrap()).unwrap();
             write_image(&path, &got, SampleFormat::F32).unwrap();
+            panic!(
+                "regenerated {}; rerun without REGENERATE_FLUTTER_GOLDEN",
+                path.display()
+            );
         }
-        let golden = read_image(&path).unwrap().image;
+        let loaded = read_image(&path).unwrap();
+        assert_eq!(loaded.format, SampleFormat::F32);
+        let golden = loaded.image;
+        assert_eq!(
+            (golden.width(), golden.height(), golden.channels()),
+            (got.width(), got.height(), got.channels()),
+            "the golden image has another size"
+        );
         let err = metrics::rmse(&golden, &got, 0).unwrap();
         assert!(
             err < 1e-4,
@@ -497,50 +536,152 @@ mod tests {
         assert!((got.mean(0) - 26.0 * u.mean(0)).abs() < 2e-2 * 26.0 * u.mean(0));
     }
 
-    #[test]
-    fn photon_noise_after_deconvolution_matches_the_theory() {
-        // Thm III.1.3 / IV.1.2: mean noise_rmse over seeds within 3% of predicted_rmse, for
-        // every invertible built-in code, both shutters, v ∈ {0.5, 1, 1.5}, on two images.
-        let images = [asset("camera.png"), asset("moon.png")];
-        let seeds = [11u64, 12];
-        let mut worst: f64 = 0.0;
-        for name in [
-            "snapshot",
-            "agrawal",
-            "random",
-            "mip",
-            "sinc",
-            "accumulation",
-        ] {
+    /// Every (code, shutter, velocity) of the theory test: each invertible built-in code at
+    /// v ∈ {0.5, 1, 1.5}, numerical, and analog where its gains lie in [0, 1]. Pinned, so that
+    /// a case that silently drops out (a code that stops being invertible, an analog check
+    /// that starts refusing) fails the test instead of shrinking it.
+    /// Every (code, shutter, velocity) of the theory test: each invertible built-in code at
+    /// v ∈ {0.5, 1, 1.5}, numerical, and analog where its gains lie in [0, 1] (the
+    /// accumulation code is invertible at none of them). Pinned, so that a case that silently
+    /// drops out (a code that stops being invertible, an analog check that starts refusing)
+    /// fails the test instead of shrinking it.
+    const THEORY_CASES: [(&str, ShutterKind, f64); 24] = [
+        ("snapshot", ShutterKind::Numerical, 0.5),
+        ("snapshot", ShutterKind::Numerical, 1.0),
+        ("snapshot", ShutterKind::Numerical, 1.5),
+        ("snapshot", ShutterKind::Analog, 0.5),
+        ("snapshot", ShutterKind::Analog, 1.0),
+        ("snapshot", ShutterKind::Analog, 1.5),
+        ("agrawal", ShutterKind::Numerical, 0.5),
+        ("agrawal", ShutterKind::Numerical, 1.0),
+        ("agrawal", ShutterKind::Numerical, 1.5),
+        ("agrawal", ShutterKind::Analog, 0.5),
+        ("agrawal", ShutterKind::Analog, 1.0),
+        ("agrawal", ShutterKind::Analog, 1.5),
+        ("random", ShutterKind::Numerical, 0.5),
+        ("random", ShutterKind::Numerical, 1.0),
+        ("random", ShutterKind::Numerical, 1.5),
+        ("mip", ShutterKind::Numerical, 0.5),
+        ("mip", ShutterKind::Numerical, 1.0),
+        ("mip", ShutterKind::Numerical, 1.5),
+        ("sinc", ShutterKind::Numerical, 0.5),
+        ("sinc", ShutterKind::Numerical, 1.0),
+        ("sinc", ShutterKind::Numerical, 1.5),
+        ("mip-ideal", ShutterKind::Numerical, 0.5),
+        ("mip-ideal", ShutterKind::Numerical, 1.0),
+        ("mip-ideal", ShutterKind::Numerical, 1.5),
+    ];
+
+    /// The invertible, realisable (code, shutter, velocity) cases, in the order of
+    /// [`BuiltinCode::ALL`].
+    fn theory_cases() -> Vec<(&'static str, ShutterKind, f64)> {
+        let mut cases = Vec::new();
+        for code in BuiltinCode::ALL {
+            let c = code.code(1.0).unwrap();
             for kind in [ShutterKind::Numerical, ShutterKind::Analog] {
-                let code = builtin(name);
-                if kind == ShutterKind::Analog && check_analog(&code).is_err() {
+                if kind == ShutterKind::Analog && check_analog(&c).is_err() {
                     continue;
                 }
                 for v in [0.5, 1.0, 1.5] {
-                    if check_invertible(&code, v).is_err() {
-                        continue;
+                    if check_invertible(&c, v).is_ok() {
+                        cases.push((code.name(), kind, v));
                     }
-                    let mut ratio = 0.0;
-                    for u in &images {
-                        for &seed in &seeds {
-                            let cfg = config(code.clone(), v, kind, seed);
-                            let sim = simulate(u, &cfg).unwrap();
-                            let m = evaluate(&sim, &cfg).unwrap();
-                            ratio += m.noise_rmse
-                                / m.predicted_rmse
-                                / (seeds.len() * images.len()) as f64;
-                        }
-                    }
-                    worst = worst.max((ratio - 1.0).abs());
-                    assert!(
-                        (ratio - 1.0).abs() < 0.03,
-                        "{name} {kind:?} v={v}: measured/predicted = {ratio:.4}"
-                    );
                 }
             }
         }
-        assert!(worst > 0.0);
+        cases
+    }
+
+    /// The bands of the theory test: 128 full-width rows (the whole extent along the blur) of
+    /// camera and moon.
+    fn theory_images() -> [(&'static str, Image); 2] {
+        let band = |name: &str| asset(name).crop(0, 0, 512, 128).unwrap();
+        [("camera", band("camera.png")), ("moon", band("moon.png"))]
+    }
+
+    /// measured / predicted photon noise of one case, averaged over `seeds`.
+    fn noise_ratio(
+        u: &Image,
+        name: &str,
+        kind: ShutterKind,
+        v: f64,
+        boundary: Boundary,
+        seeds: &[u64],
+    ) -> f64 {
+        seeds
+            .iter()
+            .map(|&seed| {
+                let mut cfg = config(builtin(name), v, kind, seed);
+                cfg.boundary = boundary;
+                let sim = simulate(u, &cfg).unwrap();
+                let m = evaluate(&sim, &cfg).unwrap();
+                m.noise_rmse / m.predicted_rmse
+            })
+            .sum::<f64>()
+            / seeds.len() as f64
+    }
+
+    #[test]
+    fn photon_noise_after_deconvolution_matches_the_theory() {
+        // Thm III.1.3 / IV.1.2: noise_rmse within 3% of predicted_rmse in every single case,
+        // each (code, shutter, velocity) of the pinned list on each image, mirror boundary,
+        // the mean of seeds 1 and 2. Measured (per-seed spread ≤ 1.2%): worst 1.6%, agrawal
+        // numerical v = 1.5 on camera. On the whole 512x512 camera image the codes with long
+        // inverse kernels see more of the frame than the interior whose mean the prediction
+        // uses: mip at v = 1.5 measures 5.5% below the prediction there.
+        assert_eq!(theory_cases(), THEORY_CASES, "the list of cases changed");
+        let mut worst = (0.0_f64, String::new());
+        for (iname, u) in &theory_images() {
+            for &(name, kind, v) in &THEORY_CASES {
+                let ratio = noise_ratio(u, name, kind, v, Boundary::Mirror, &[1, 2]);
+                let case = format!("{name} {kind:?} v={v} {iname}");
+                if (ratio - 1.0).abs() > worst.0 {
+                    worst = ((ratio - 1.0).abs(), case.clone());
+                }
+                assert!(
+                    (ratio - 1.0).abs() < 0.03,
+                    "{case}: measured/predicted = {ratio:.4}"
+                );
+            }
+        }
+        eprintln!(
+            "worst |measured/predicted - 1| = {:.4} ({})",
+            worst.0, worst.1
+        );
+    }
+
+    #[test]
+    fn least_squares_photon_noise_matches_the_theory() {
+        // The least-squares boundary restores the window with the inverse filter's noise too
+        // (one seed, camera band; measured worst 1.7%, random v = 1.5), except for the nearly
+        // singular mip code (min |α̂| = 0.018 at v = 1), whose weakest frequencies the
+        // first-difference prior damps: 7% (v = 1) and 11.5% (v = 1.5) less noise than the
+        // inverse filter, pinned here as the only exclusions.
+        let excluded = [("mip", 1.0), ("mip", 1.5)];
+        let [(_, camera), _] = theory_images();
+        let mut worst = (0.0_f64, String::new());
+        for &(name, kind, v) in &THEORY_CASES {
+            let ratio = noise_ratio(&camera, name, kind, v, Boundary::Lsq, &[1]);
+            let case = format!("{name} {kind:?} v={v}");
+            if excluded.contains(&(name, v)) {
+                assert!(
+                    ratio < 0.95,
+                    "{case}: the prior no longer damps the noise ({ratio:.4})"
+                );
+                continue;
+            }
+            if (ratio - 1.0).abs() > worst.0 {
+                worst = ((ratio - 1.0).abs(), case.clone());
+            }
+            assert!(
+                (ratio - 1.0).abs() < 0.03,
+                "{case}: measured/predicted = {ratio:.4}"
+            );
+        }
+        eprintln!(
+            "lsq: worst |measured/predicted - 1| = {:.4} ({})",
+            worst.0, worst.1
+        );
     }
 
     #[test]
@@ -574,48 +715,170 @@ mod tests {
         }
     }
 
+    /// Runs `f` on a rayon pool of exactly `threads` workers.
+    fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(f)
+    }
+
     #[test]
     fn identical_at_any_thread_count_and_column_direction_is_the_transpose() {
-        let u = asset("camera.png").crop(64, 64, 240, 240).unwrap();
-        let cfg = config(builtin("random"), 0.8, ShutterKind::Numerical, 9);
-        let run = |threads: usize, img: &Image, cfg: &SimulationConfig| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| simulate(img, cfg).unwrap())
-        };
-        let a = run(1, &u, &cfg);
-        let b = run(2, &u, &cfg);
-        assert_eq!(a.acquired, b.acquired);
-        assert_eq!(a.restored, b.restored);
+        // Explicit pools of 1, 2 and 3 workers (not the machine's default, which is 1 on a
+        // one-core runner): numerical and analog shutters, mirror and least-squares boundaries.
+        let u = asset("camera.png").crop(64, 64, 240, 200).unwrap();
+        let mut cases = Vec::new();
+        for (name, kind, boundary) in [
+            ("random", ShutterKind::Numerical, Boundary::Mirror),
+            ("agrawal", ShutterKind::Analog, Boundary::Mirror),
+            ("agrawal", ShutterKind::Numerical, Boundary::Lsq),
+            ("mip", ShutterKind::Numerical, Boundary::Lsq),
+        ] {
+            let mut cfg = config(builtin(name), 0.8, kind, 9);
+            cfg.boundary = boundary;
+            cases.push(cfg);
+        }
+        for cfg in &cases {
+            let runs: Vec<Simulation> = [1, 2, 3]
+                .into_iter()
+                .map(|t| on_threads(t, || simulate(&u, cfg).unwrap()))
+                .collect();
+            for r in &runs[1..] {
+                assert_eq!(
+                    r.acquired, runs[0].acquired,
+                    "{:?} {:?}",
+                    cfg.kind, cfg.boundary
+                );
+                assert_eq!(
+                    r.restored, runs[0].restored,
+                    "{:?} {:?}",
+                    cfg.kind, cfg.boundary
+                );
+                assert_eq!(r.restored_noiseless, runs[0].restored_noiseless);
+            }
+            let m: Vec<SimulationMetrics> =
+                runs.iter().map(|r| evaluate(r, cfg).unwrap()).collect();
+            assert!(m.iter().all(|x| x.rmse.to_bits() == m[0].rmse.to_bits()));
+        }
+        let cfg = &cases[0];
+        let a = on_threads(1, || simulate(&u, cfg).unwrap());
         let mut cols = cfg.clone();
         cols.direction = Direction::Columns;
-        let t = run(2, &u.transpose(), &cols);
+        let t = on_threads(2, || simulate(&u.transpose(), &cols).unwrap());
         assert_eq!(t.acquired.transpose(), a.acquired);
         assert_eq!(t.restored.transpose(), a.restored);
     }
 
+    /// `∫_{-π}^{π} ‖α‖₁ / |α̂(vξ)|² dξ` (Thm IV.1.2) by a plain midpoint sum of the
+    /// definition (III.18), independent of the library's adaptive quadrature.
+    fn analog_noise_by_midpoint(code: &Code, v: f64) -> f64 {
+        let n = 200_000;
+        let h = 2.0 * std::f64::consts::PI / n as f64;
+        let l1: f64 = code.coeffs().iter().map(|a| a.abs()).sum::<f64>() * code.dt();
+        (0..n)
+            .map(|i| {
+                let xi = -std::f64::consts::PI + (i as f64 + 0.5) * h;
+                let x = v * xi * code.dt();
+                let sum: Complex64 = code
+                    .coeffs()
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &a)| a * Complex64::from_polar(1.0, -(k as f64) * x))
+                    .sum();
+                let s = if x == 0.0 {
+                    1.0
+                } else {
+                    (x / 2.0).sin() / (x / 2.0)
+                };
+                let m = code.dt() * s.abs() * sum.norm();
+                l1 / (m * m) * h
+            })
+            .sum()
+    }
+
     #[test]
     fn colour_channels_are_independent_and_predicted_per_channel() {
-        let u = asset("astronaut.png").crop(0, 0, 256, 32).unwrap();
-        assert_eq!(u.channels(), 3);
+        // Three different grey images as the channels (means ≈ 118, 55, 25). Blur and noise
+        // act along rows and every row has its own photon stream (channel c, row y: stream
+        // c·h + y), so each channel must be, bit for bit, the grey simulation of the three
+        // images stacked vertically, rows c·h..(c+1)·h: any mixing of channels, or a stream
+        // shared between them, breaks the equality.
+        let (w, h) = (512usize, 40usize);
+        let planes: Vec<Vec<f32>> = [
+            ("camera.png", 1.0f32),
+            ("moon.png", 0.5),
+            ("brick.png", 0.2),
+        ]
+        .iter()
+        .map(|&(name, k)| {
+            let g = asset(name).to_grey().crop(0, 100, w, h).unwrap();
+            g.plane(0).iter().map(|v| v * k).collect()
+        })
+        .collect();
+        let colour = Image::new(w, h, planes.clone()).unwrap();
+        let stacked = Image::grey(w, 3 * h, planes.concat()).unwrap();
+        for kind in [ShutterKind::Analog, ShutterKind::Numerical] {
+            let cfg = config(builtin("agrawal"), 1.0, kind, 2);
+            let sc = simulate(&colour, &cfg).unwrap();
+            let sg = simulate(&stacked, &cfg).unwrap();
+            let iw = sc.restored.width();
+            for c in 0..3 {
+                let rows = c * h * iw..(c + 1) * h * iw;
+                assert_eq!(
+                    sc.restored.plane(c),
+                    &sg.restored.plane(0)[rows.clone()],
+                    "{kind:?} channel {c}"
+                );
+                assert_eq!(
+                    sc.restored_noiseless.plane(c),
+                    &sg.restored_noiseless.plane(0)[rows],
+                    "{kind:?} channel {c}"
+                );
+                let full = c * h * w..(c + 1) * h * w;
+                assert_eq!(
+                    sc.acquired.plane(c),
+                    &sg.acquired.plane(0)[full],
+                    "{kind:?} channel {c}"
+                );
+            }
+        }
+        // The prediction is per channel, from that channel's mean: Thm IV.1.2 with the noise
+        // integral summed directly, sqrt(mean_c (100/K²) N / 2π), averaged over the channels.
         let cfg = config(builtin("agrawal"), 1.0, ShutterKind::Analog, 2);
-        let sim = simulate(&u, &cfg).unwrap();
+        let sim = simulate(&colour, &cfg).unwrap();
         let m = evaluate(&sim, &cfg).unwrap();
+        let n = analog_noise_by_midpoint(&cfg.code, 1.0);
         let b = sim.interior;
-        let truth = sim.truth.crop(b, 0, sim.truth.width() - 2 * b, 32).unwrap();
-        let mean_pred: f64 = (0..3)
+        let truth = sim.truth.crop(b, 0, sim.truth.width() - 2 * b, h).unwrap();
+        let per: Vec<f64> = (0..3)
             .map(|c| {
-                predicted_rmse(&cfg.code, 1.0, ShutterKind::Analog, 100.0, truth.mean(c)).unwrap()
+                (truth.mean(c) * 100.0 / (100.0 * 100.0) * n / (2.0 * std::f64::consts::PI)).sqrt()
             })
-            .sum::<f64>()
-            / 3.0;
+            .collect();
+        assert!(per[0] > 1.5 * per[1] && per[1] > 1.3 * per[2], "{per:?}");
+        let mean_pred = per.iter().sum::<f64>() / 3.0;
         assert!(
-            (m.predicted_rmse - mean_pred).abs() < 1e-9,
+            (m.predicted_rmse - mean_pred).abs() < 1e-6 * mean_pred,
             "{} vs {mean_pred}",
             m.predicted_rmse
         );
+        // And each channel's measured photon noise follows its own prediction.
+        for c in 0..3 {
+            let crop = |img: &Image| {
+                let p = Image::grey(img.width(), h, img.plane(c).to_vec()).unwrap();
+                p.crop(b, 0, p.width() - 2 * b, h).unwrap()
+            };
+            let noise =
+                metrics::rmse(&crop(&sim.restored_noiseless), &crop(&sim.restored), 0).unwrap();
+            eprintln!("channel {c}: noise {noise:.4}, predicted {:.4}", per[c]);
+            assert!(
+                (noise / per[c] - 1.0).abs() < 0.03,
+                "channel {c}: {noise} vs {}",
+                per[c]
+            );
+        }
     }
 
     #[test]

@@ -301,7 +301,13 @@ mod tests {
         ));
         assert!(invertibility(&c, 0.0).is_err());
         assert!(invertibility(&c, f64::NAN).is_err());
-        assert!(invertibility(&c, -0.9).is_ok());
+        // |α̂(−vξ)| = |α̂(vξ)| for a real code: the sign of the velocity changes nothing.
+        let (minus, plus) = (
+            invertibility(&c, -0.9).unwrap(),
+            invertibility(&c, 0.9).unwrap(),
+        );
+        assert!(minus.invertible && plus.invertible);
+        assert!((minus.min_abs_ft - plus.min_abs_ft).abs() <= 1e-12 * plus.min_abs_ft);
     }
 
     #[test]

@@ -15,6 +15,9 @@
 //!   column equalisation, for comparison.
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
+//! - [`simd`]: the CPU level of the MIRE kernels (portable or AVX2, same bits), detected once
+//!   and overridable by [`simd::set_level`] or the `PHOTONLAB_SIMD` environment variable, the
+//!   only environment variable the library reads.
 //!
 //! Everything works on [`photonlab_core::Image`] planes in their own range (raw 14/16-bit counts
 //! or floats are never rescaled). Parallel loops (rayon) are confined to a few named helpers
@@ -27,6 +30,7 @@ pub mod baseline;
 pub mod dct;
 mod error;
 pub mod mire;
+pub mod simd;
 pub mod simulate;
 pub mod video;
 

@@ -28,6 +28,7 @@
 //! [`tv_line_plane`] on the rendered image (so the values are equal, not just close); only
 //! MIRE_{s*} is rendered. [`MireContext`] keeps every buffer across frames for video.
 
+use crate::simd::SimdLevel;
 use crate::{check_input, Axis, Lines, NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
@@ -850,20 +851,29 @@ enum Kernel<'j, 'a, 'd, 'e> {
     Scales(&'j ScalesJob<'a>, &'d mut Vec<f32>, &'d mut [Lanes]),
 }
 
-/// Runs a target kernel, in its AVX2 build where the CPU has it: eight lanes instead of four,
-/// and without FMA, so every lane performs the very operations of the portable build in the
-/// same order and both give the same bits (tested).
+/// Runs a target kernel at the process' [`simd::level`](crate::simd::level) (detected once,
+/// not per call): the AVX2 build where the CPU has it, eight lanes instead of four and without
+/// FMA, so every lane performs the very operations of the portable build in the same order
+/// and both give the same bits (tested).
 fn run_kernel(kernel: Kernel<'_, '_, '_, '_>) {
+    run_kernel_at(crate::simd::level(), kernel);
+}
+
+/// Runs a target kernel in the build `level`; returns the build that ran (the portable one
+/// when AVX2 is asked for on a CPU without it).
+fn run_kernel_at(level: SimdLevel, kernel: Kernel<'_, '_, '_, '_>) -> SimdLevel {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: `run_kernel_avx2` only needs AVX2, which the CPU was just found to have.
+    if level == SimdLevel::Avx2 && crate::simd::avx2_available() {
+        // SAFETY: `run_kernel_avx2` only needs AVX2, which the CPU was found to have.
         #[allow(unsafe_code)]
         unsafe {
             run_kernel_avx2(kernel);
         }
-        return;
+        return SimdLevel::Avx2;
     }
+    let _ = level;
     run_kernel_portable(kernel);
+    SimdLevel::Portable
 }
 
 /// [`run_kernel`] for any CPU.
@@ -1503,42 +1513,94 @@ mod tests {
         assert_eq!(r.image, c.image.transpose());
     }
 
+    /// True when the AVX2 build can be tested here. A CPU without AVX2 fails the test that
+    /// asks, unless `PHOTONLAB_ALLOW_NO_AVX2=1`: then the skip is written straight to standard
+    /// error (past the test harness' capture) with a `PHOTONLAB-SKIPPED` tag to count.
+    fn avx2_or_skip(test: &str) -> bool {
+        if crate::simd::avx2_available() {
+            return true;
+        }
+        if std::env::var("PHOTONLAB_ALLOW_NO_AVX2").as_deref() == Ok("1") {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "PHOTONLAB-SKIPPED {test}: this CPU has no AVX2 (PHOTONLAB_ALLOW_NO_AVX2=1)"
+            );
+            return false;
+        }
+        panic!(
+            "{test}: this CPU has no AVX2, so the AVX2 kernels cannot be compared with the \
+             portable ones; set PHOTONLAB_ALLOW_NO_AVX2=1 to skip (the skip is printed)"
+        );
+    }
+
+    /// The line kernel's targets of every line of `sl` at scale `s`, in the build `level`;
+    /// returns them with the build that ran.
+    fn line_targets_at(sl: &SortedLines, s: f64, level: SimdLevel) -> (Vec<f32>, SimdLevel) {
+        let g = gaussian_weights(s);
+        let n = g.len() - 1;
+        let count = sl.lines.count;
+        let taps: Vec<(usize, usize)> = (0..count)
+            .flat_map(|l| neighbour_pairs(l, n, count))
+            .collect();
+        let groups: Vec<&[(u32, u32)]> = (0..count)
+            .map(|l| &sl.groups[sl.group_start[l]..sl.group_start[l + 1]])
+            .collect();
+        let mut out = vec![0.0f32; count * sl.pitch];
+        let mut dsts: Vec<&mut [f32]> = out.chunks_mut(sl.pitch).collect();
+        let job = LineJob {
+            sorted: &sl.sorted,
+            pitch: sl.pitch,
+            nr: sl.lines.len,
+            l0: 0,
+            g: &g,
+            taps: &taps,
+            groups: &groups,
+        };
+        let ran = run_kernel_at(level, Kernel::Lines(&job, &mut dsts));
+        (out, ran)
+    }
+
     #[test]
-    fn avx2_and_portable_targets_agree_bit_for_bit() {
+    fn the_portable_line_kernel_is_the_direct_definition() {
+        // 77 ranks: two full blocks of 32 (portable) and a remainder; ties everywhere.
         let img = striped(90, 77, 500);
         let sl = SortedLines::new(img.plane(0), 90, 77, Axis::Columns);
         for s in [0.5, 2.0, 8.0] {
-            let g = gaussian_weights(s);
-            let n = g.len() - 1;
-            let count = 90;
-            let taps: Vec<(usize, usize)> = (0..count)
-                .flat_map(|l| neighbour_pairs(l, n, count))
-                .collect();
-            let groups: Vec<&[(u32, u32)]> = (0..count)
-                .map(|l| &sl.groups[sl.group_start[l]..sl.group_start[l + 1]])
-                .collect();
-            let mut a = vec![0.0f32; count * sl.pitch];
-            let mut b = a.clone();
-            let mut da: Vec<&mut [f32]> = a.chunks_mut(sl.pitch).collect();
-            let job = LineJob {
-                sorted: &sl.sorted,
-                pitch: sl.pitch,
-                nr: 77,
-                l0: 0,
-                g: &g,
-                taps: &taps,
-                groups: &groups,
-            };
-            run_kernel_portable(Kernel::Lines(&job, &mut da));
-            let mut db: Vec<&mut [f32]> = b.chunks_mut(sl.pitch).collect();
-            target_lines(&job, &mut db);
-            assert_eq!(a, b, "s = {s}");
+            let (targets, ran) = line_targets_at(&sl, s, SimdLevel::Portable);
+            assert_eq!(ran, SimdLevel::Portable);
+            let mut out = vec![0.0; 90 * 77];
+            sl.render(&targets, &mut out);
+            assert_eq!(out, reference(&img, s), "s = {s}");
+        }
+    }
+
+    #[test]
+    fn avx2_and_portable_targets_agree_bit_for_bit() {
+        if !avx2_or_skip("avx2_and_portable_targets_agree_bit_for_bit") {
+            return;
+        }
+        // 77 ranks: one full block of 64 (AVX2), two of 32 (portable) and remainders.
+        for axis in [Axis::Columns, Axis::Rows] {
+            let img = striped(90, 77, 500);
+            let sl = SortedLines::new(img.plane(0), 90, 77, axis);
+            for s in [0.5, 2.0, 8.0] {
+                let (portable, p) = line_targets_at(&sl, s, SimdLevel::Portable);
+                let (avx2, a) = line_targets_at(&sl, s, SimdLevel::Avx2);
+                assert_eq!((p, a), (SimdLevel::Portable, SimdLevel::Avx2));
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&portable), bits(&avx2), "{axis} s = {s}");
+            }
         }
     }
 
     #[test]
     fn the_scales_kernel_gives_the_targets_of_each_scale() {
         // 77 ranks: two full blocks of 32 (AVX2), four of 16 (portable) and a remainder.
+        let mut levels = vec![SimdLevel::Portable];
+        if avx2_or_skip("the_scales_kernel_gives_the_targets_of_each_scale (AVX2 part)") {
+            levels.push(SimdLevel::Avx2);
+        }
         for axis in [Axis::Columns, Axis::Rows] {
             let img = striped(90, 77, 500);
             let sl = SortedLines::new(img.plane(0), 90, 77, axis);
@@ -1565,7 +1627,7 @@ mod tests {
                         );
                     }
                 }
-                // The portable build gives the same bits as the dispatched one.
+                // Each build, called explicitly, gives the bits of the per-scale line kernel.
                 let job = ScalesJob {
                     sorted: &sl.sorted,
                     pitch: sl.pitch,
@@ -1574,12 +1636,24 @@ mod tests {
                     kernels: &kernels,
                     taps: &sc.taps,
                 };
-                let mut slot = vec![Lanes::default(); nr];
-                let mut pairs = Vec::new();
-                run_kernel_portable(Kernel::Scales(&job, &mut pairs, &mut slot));
-                let mut again = vec![Lanes::default(); nr];
-                run_kernel(Kernel::Scales(&job, &mut pairs, &mut again));
-                assert_eq!(slot, again, "{axis} line {l}");
+                for &level in &levels {
+                    let mut slot = vec![Lanes::default(); nr];
+                    let mut pairs = Vec::new();
+                    let ran = run_kernel_at(level, Kernel::Scales(&job, &mut pairs, &mut slot));
+                    assert_eq!(ran, level);
+                    let groups = &sl.groups[sl.group_start[l]..sl.group_start[l + 1]];
+                    average_tie_lanes(groups, &mut slot);
+                    for (s, buf) in bufs.iter().enumerate() {
+                        for r in 0..nr {
+                            assert_eq!(
+                                slot[r].0[s].to_bits(),
+                                buf[l * sl.pitch + r].to_bits(),
+                                "{level} {axis} line {l} rank {r} s = {}",
+                                scales[s]
+                            );
+                        }
+                    }
+                }
             }
         }
     }
@@ -1700,7 +1774,8 @@ mod tests {
             axis: Axis::Rows,
             ..MireConfig::default()
         };
-        assert!(mire(&one_col, &rows).is_ok());
+        // Along rows the same image has five lines of one pixel: nothing to equalise.
+        assert_eq!(mire(&one_col, &rows).unwrap().image, one_col);
         let nan = Image::grey(2, 2, vec![0.0, f32::NAN, 1.0, 2.0]).unwrap();
         assert!(mire(&nan, &MireConfig::default())
             .unwrap_err()

@@ -562,6 +562,48 @@ mod tests {
     }
 
     #[test]
+    fn identical_at_any_thread_count() {
+        // Explicit pools of 1, 2 and 3 workers; MIRE per frame with the temporal midway, the
+        // frozen-scale fast path (causal), and ADMIRE.
+        let scene = asset("camera.png").crop(100, 150, 300, 200).unwrap();
+        let (frames, _) = simulate_sequence(&scene, None, 10, 96, 72, None, 5).unwrap();
+        for cfg in [
+            VideoConfig {
+                window: 3,
+                ..VideoConfig::default()
+            },
+            VideoConfig {
+                window: 2,
+                causal: true,
+                policy: ScalePolicy::FixedFromFirst { frames: 3 },
+                ..VideoConfig::default()
+            },
+            VideoConfig {
+                window: 2,
+                denoise: true,
+                ..VideoConfig::default()
+            },
+        ] {
+            let runs: Vec<Vec<CorrectedFrame>> = [1, 2, 3]
+                .into_iter()
+                .map(|t| {
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(t)
+                        .build()
+                        .unwrap()
+                        .install(|| run(cfg, &frames))
+                })
+                .collect();
+            for r in &runs[1..] {
+                for (a, b) in r.iter().zip(&runs[0]) {
+                    assert_eq!(a.image, b.image, "{cfg:?} frame {}", a.index);
+                    assert_eq!(a.s.to_bits(), b.s.to_bits(), "{cfg:?} frame {}", a.index);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn temporal_midway_removes_flicker_and_keeps_per_frame_quality() {
         let scene = asset("camera.png").crop(100, 150, 300, 200).unwrap();
         let (corrupted, clean) = simulate_sequence(&scene, None, 40, 160, 120, None, 3).unwrap();

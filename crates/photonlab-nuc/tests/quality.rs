@@ -1,7 +1,8 @@
 //! Quality targets on simulated non-uniformity (committed clean images, several strengths):
 //! MIRE and ADMIRE bring RMSE^CI well below the corrupted input and below both baselines;
-//! with noticeable noise (σ = 6) ADMIRE beats MIRE on average; a clean image is left alone;
-//! the noise estimator is accurate on images with known σ.
+//! with noticeable noise (σ = 6) ADMIRE beats MIRE on every case; a clean image is left alone
+//! (exactly, without the denoiser); the weakest NU is still corrected; the noise estimator is
+//! accurate on images with known σ.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_core::io::read_image;
@@ -49,20 +50,35 @@ fn scores(clean: &Image, strength: f64, noise: f64, seed: u64) -> [f64; 5] {
 
 #[test]
 fn mire_and_admire_beat_the_input_and_the_baselines() {
+    // σ = 0: strengths 1 and 2, seed 1. σ = 6: the README's table cases, strengths 0.5/1/2
+    // and seeds 1/2, where ADMIRE must beat MIRE on every single case, not only on average.
     let images: Vec<Image> = IMAGES.iter().map(|n| load(n)).collect();
-    for noise in [0.0, 6.0] {
-        for strength in [1.0, 2.0] {
+    for (noise, strengths, seeds) in [
+        (0.0, &[1.0, 2.0][..], &[1u64][..]),
+        (6.0, &[0.5, 1.0, 2.0][..], &[1u64, 2][..]),
+    ] {
+        for &strength in strengths {
             let mut mean = [0.0; 5];
+            let cases = (IMAGES.len() * seeds.len()) as f64;
             for (name, clean) in IMAGES.iter().zip(&images) {
-                let s = scores(clean, strength, noise, 1);
-                eprintln!("{name} strength {strength} noise {noise}: {s:.2?}");
-                // Per image: both corrections are below the corrupted input.
-                assert!(
-                    s[3] < s[0] && s[4] < s[0],
-                    "{name} {strength} {noise}: {s:?}"
-                );
-                for (m, v) in mean.iter_mut().zip(s) {
-                    *m += v / IMAGES.len() as f64;
+                for &seed in seeds {
+                    let s = scores(clean, strength, noise, seed);
+                    eprintln!("{name} strength {strength} noise {noise} seed {seed}: {s:.2?}");
+                    // Per case: both corrections are below the corrupted input.
+                    assert!(
+                        s[3] < s[0] && s[4] < s[0],
+                        "{name} {strength} {noise} seed {seed}: {s:?}"
+                    );
+                    if noise > 0.0 {
+                        assert!(
+                            s[4] < s[3],
+                            "with noise, ADMIRE must beat MIRE: {name} strength {strength} \
+                             seed {seed}: {s:?}"
+                        );
+                    }
+                    for (m, v) in mean.iter_mut().zip(s) {
+                        *m += v / cases;
+                    }
                 }
             }
             let [corrupted, tvline, colstats, mire, admire] = mean;
@@ -75,12 +91,43 @@ fn mire_and_admire_beat_the_input_and_the_baselines() {
                 mire < tvline.min(colstats) && admire < tvline.min(colstats),
                 "{mean:?}"
             );
-            if noise > 0.0 {
-                assert!(
-                    admire < mire,
-                    "with noise, ADMIRE must beat MIRE on average: {mean:?}"
-                );
-            }
+        }
+    }
+}
+
+#[test]
+fn the_weakest_simulated_nu_is_still_corrected() {
+    // The other side of MIRE's margin: NU of strength 0.25 (the weakest of the experiments)
+    // must still be detected (s* > 0) and corrected (RMSE^CI decreases), on every image and
+    // seed, while clean images stay at s* = 0 (a_clean_image_is_left_unchanged).
+    for name in IMAGES {
+        let clean = load(name);
+        for seed in [1u64, 2] {
+            let cfg = SimulationConfig {
+                strength: 0.25,
+                seed,
+                ..SimulationConfig::default()
+            };
+            let o = simulate_nu(&clean, SampleFormat::U8, &cfg)
+                .unwrap()
+                .corrupted;
+            let r = mire(&o, &MireConfig::default()).unwrap();
+            let (before, after) = (
+                rmse_ci(&clean, &o, 0).unwrap(),
+                rmse_ci(&clean, &r.image, 0).unwrap(),
+            );
+            let decrease = 1.0 - r.tv_after / r.tv_before;
+            eprintln!(
+                "{name} seed {seed}: s* = {}, TV-line -{:.1}%, RMSE^CI {before:.3} -> {after:.3}",
+                r.s_star,
+                100.0 * decrease
+            );
+            assert!(r.s_star > 0.0, "{name} seed {seed}: s* = 0");
+            assert!(
+                decrease >= photonlab_nuc::mire::DEFAULT_MARGIN,
+                "{name} seed {seed}: TV-line decrease {decrease}"
+            );
+            assert!(after < before, "{name} seed {seed}: {before} -> {after}");
         }
     }
 }
@@ -124,20 +171,12 @@ fn admire_leaves_a_clean_image_alone() {
     for name in IMAGES {
         let clean = load(name);
         let a = admire(&clean, &no_denoise).unwrap();
-        let e = rmse(&clean, &a.image, 0).unwrap();
-        eprintln!(
-            "{name}: adaptive step RMSE {e:.3}, s histogram {:?}",
-            a.s_histogram
-        );
-        // With the global margin every one of them has s* = 0, so the cap leaves them as is.
-        assert!(e < 0.25, "{name}: RMSE {e}");
-        if a.s_star == 0.0 {
-            assert!(
-                e < 1e-4,
-                "{name}: s* = 0 must leave the image as is, RMSE {e}"
-            );
-            assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
-        }
+        eprintln!("{name}: s* = {}, s histogram {:?}", a.s_star, a.s_histogram);
+        // The adaptive step alone (`--no-denoise`): exactly the input, every patch at s = 0.
+        assert_eq!(a.image, clean, "{name}");
+        assert_eq!(a.s_star, 0.0, "{name}");
+        assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
+        assert_eq!(a.tv_after, a.tv_before);
     }
     // The thesis' literal rule (every scale for every patch, no margin) fails the safety
     // check: content-driven patches choose large scales (RMSE 2.4 to 6.7 grey levels).
@@ -150,6 +189,32 @@ fn admire_leaves_a_clean_image_alone() {
     let clean = load("camera");
     let e = rmse(&clean, &admire(&clean, &literal).unwrap().image, 0).unwrap();
     assert!(e > 1.0, "{e}");
+}
+
+#[test]
+fn admire_denoiser_changes_clean_images_as_measured() {
+    // With denoising (the default) a clean image changes as under any denoiser, by an amount
+    // set by the estimated σ. Measured (grey conversions of the bundled images), pinned to
+    // ±0.02: σ̂ and RMSE change.
+    let measured = [
+        ("camera", 1.48, 0.94),
+        ("moon", 0.0, 0.0),
+        ("brick", 0.74, 0.60),
+        ("astronaut", 1.73, 1.32),
+    ];
+    for (name, sigma, change) in measured {
+        let clean = load(name);
+        let a = admire(&clean, &AdmireConfig::default()).unwrap();
+        let e = rmse(&clean, &a.image, 0).unwrap();
+        let s = a.sigma.unwrap_or(f64::NAN);
+        eprintln!("{name}: estimated sigma {s:.4}, RMSE change {e:.4}");
+        assert!(a.sigma_estimated, "{name}");
+        assert!((s - sigma).abs() < 0.02, "{name}: sigma {s} vs {sigma}");
+        assert!((e - change).abs() < 0.02, "{name}: change {e} vs {change}");
+        if sigma == 0.0 {
+            assert_eq!(a.image, clean, "{name}: σ̂ = 0 must leave the image as is");
+        }
+    }
 }
 
 #[test]

@@ -274,26 +274,114 @@ fn json_mode_prints_the_summary_and_replaces_a_previous_report() {
     std::fs::write(out.join("summary.json"), "{}").unwrap();
     std::fs::write(out.join("stale.png"), "old").unwrap();
     std::fs::write(out.join(photonlab_core::io::OUTPUT_MARKER), "").unwrap();
-    let run = Command::new(bin())
-        .args(["demo", "--quick", "--json", "--out", s(&out)])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert!(
-        run.stderr.is_empty(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let printed: Value = serde_json::from_slice(&run.stdout).expect("stdout is JSON");
+    let demo = |threads: &str, out: &Path| {
+        let run = Command::new(bin())
+            .args([
+                "--threads",
+                threads,
+                "demo",
+                "--quick",
+                "--json",
+                "--out",
+                s(out),
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        assert!(
+            run.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        run.stdout
+    };
+    let stdout = demo("1", &out);
+    let printed: Value = serde_json::from_slice(&stdout).expect("stdout is JSON");
     let written: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(printed, written);
     check_summary(&printed);
+    check_gains_against_the_library(&printed);
     assert!(!out.join("stale.png").exists());
+    // Bit-identical whatever the thread count: explicit counts 1, 2 and 3 (the default is 1
+    // on a one-core runner). Every output but the page, which shows the run time.
+    fn walk(root: &Path, dir: &Path, acc: &mut Vec<(String, Vec<u8>)>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(root, &p, acc);
+            } else if p.file_name().is_some_and(|n| n != "report.html") {
+                let name = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                acc.push((name, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    let files = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v = Vec::new();
+        walk(dir, dir, &mut v);
+        v.sort();
+        v
+    };
+    let reference = files(&out);
+    assert!(reference.len() > 40, "{} files", reference.len());
+    for threads in ["2", "3"] {
+        let other = d.path().join(format!("demo{threads}"));
+        assert_eq!(
+            demo(threads, &other),
+            stdout,
+            "summary with {threads} threads"
+        );
+        let got = files(&other);
+        assert_eq!(got.len(), reference.len());
+        for ((na, a), (nb, b)) in reference.iter().zip(&got) {
+            assert_eq!(na, nb);
+            assert!(a == b, "{na} differs with {threads} threads");
+        }
+    }
+}
+
+/// The code table of the summary against the library: the numerical gain of every invertible
+/// code, and the analog gain only for codes whose gains lie in [0, 1] — `null` for the codes
+/// with negative gains (random, mip, sinc, mip-ideal), which an analog shutter cannot realise.
+fn check_gains_against_the_library(v: &Value) {
+    use photonlab_flutter::code::BuiltinCode;
+    use photonlab_flutter::snr::{gain_vs_best_snapshot, ShutterKind};
+    let codes = array(v, "codes");
+    let mut negative = Vec::new();
+    for c in codes {
+        let name = field(c, "code").as_str().unwrap();
+        let code = BuiltinCode::from_name(name).unwrap().code(1.0).unwrap();
+        let has_negative = code.coeffs().iter().any(|&a| a < 0.0);
+        let invertible = field(c, "invertible").as_bool().unwrap();
+        let close = |got: &Value, want: f64| {
+            let g = got
+                .as_f64()
+                .unwrap_or_else(|| panic!("{name}: {got} is not a number"));
+            assert!((g - want).abs() < 1e-9 * want, "{name}: {g} vs {want}");
+        };
+        if invertible {
+            close(
+                field(c, "gain_numerical"),
+                gain_vs_best_snapshot(&code, 1.0, ShutterKind::Numerical).unwrap(),
+            );
+        }
+        if has_negative {
+            negative.push(name.to_string());
+            assert!(field(c, "gain_analog").is_null(), "{name}: {c}");
+        } else if invertible {
+            close(
+                field(c, "gain_analog"),
+                gain_vs_best_snapshot(&code, 1.0, ShutterKind::Analog).unwrap(),
+            );
+        } else {
+            assert!(field(c, "gain_analog").is_null(), "{name}: {c}");
+        }
+    }
+    assert_eq!(negative, ["random", "mip", "sinc", "mip-ideal"]);
 }
 
 #[test]

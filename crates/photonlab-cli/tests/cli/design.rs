@@ -167,7 +167,21 @@ fn delta_trimodal_and_histogram_densities() {
         "3",
         "--json",
     ]);
-    assert!(num(&t, "average_gain") > 0.0);
+    // The library's design of the same density (the CLI's defaults: L = 52, c = 5, seed 0).
+    let lib = photonlab_flutter::design::design(
+        &photonlab_flutter::VelocityDensity::trimodal(0.9, 3.0).unwrap(),
+        &photonlab_flutter::design::DesignConfig {
+            length: 52,
+            exposure_factor: 5.0,
+            constraint: photonlab_flutter::design::Constraint::Numerical,
+            seed: 0,
+        },
+    )
+    .unwrap();
+    assert_eq!(num(&t, "average_gain"), lib.performance.average_gain, "{t}");
+    assert_eq!(num(&t, "risk"), lib.performance.risk, "{t}");
+    assert_eq!(num(&t, "dt"), lib.dt, "{t}");
+    assert!(num(&t, "average_gain") > 1.0, "{t}");
     let dir = tempfile::tempdir().expect("tempdir");
     let h = dir.path().join("h.csv");
     std::fs::write(&h, "v,weight\n0,0.9\n3,0.05\n-3,0.05\n").expect("write");
@@ -323,8 +337,9 @@ fn binary_design_is_identical_at_any_thread_count() {
             "--json",
         ]
     };
+    // Explicit counts (the default is 1 on a one-core runner).
     let one = json(&args("1"));
-    let two = json(&args("2"));
-    assert_eq!(one["code"], two["code"]);
-    assert_eq!(one["average_gain"], two["average_gain"]);
+    for t in ["2", "3"] {
+        assert_eq!(json(&args(t)), one, "{t} threads");
+    }
 }

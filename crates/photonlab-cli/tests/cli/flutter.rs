@@ -207,9 +207,17 @@ fn mip_camera() {
         "--json",
     ]);
     assert_eq!(v["invertible"], true);
+    // The library's figures for the same camera.
+    let lib = photonlab_flutter::mip_camera_report(
+        &photonlab_flutter::MipCamera::new(1.0, 1.0, 1.0).unwrap(),
+        1.0,
+    )
+    .unwrap();
     let g = num(&v, "gain_vs_best_snapshot");
+    assert_eq!(Some(g), lib.gain_vs_best_snapshot);
     assert!(g > 0.0 && g < 1.0, "{g}");
-    assert!(num(&v, "min_abs_ft") > 0.0);
+    assert_eq!(num(&v, "min_abs_ft"), lib.min_abs_ft);
+    assert!(lib.min_abs_ft > 1e-3 * lib.l1_norm, "{}", lib.min_abs_ft);
     let v0 = json(&["mip-camera", "--accel", "2", "--exposure", "1", "--json"]);
     assert_eq!(num(&v0, "reference_velocity"), 1.0);
     fails(&["mip-camera", "--accel", "1", "--exposure", "0"], 2);

@@ -81,7 +81,8 @@ fn rows_axis_on_the_megawave_image_and_a_fixed_scale() {
         "--json",
     ]);
     assert_eq!(v["axis"], "rows");
-    assert!(num(&v, "s_star") > 0.0);
+    // The README's figure for this image.
+    assert_eq!(num(&v, "s_star"), 2.5);
     assert!(num(&v, "tv_after") < 0.9 * num(&v, "tv_before"));
     let v = json(&[
         "nuc",
@@ -114,7 +115,18 @@ fn admire_reports_sigma_and_the_patch_histogram() {
         s(&out),
         "--json",
     ]);
-    assert!(num(&v, "sigma") > 0.0);
+    // σ̂ is the library's estimate (median |HH| / 0.6745 of the corrected frame), and the
+    // frame is noisy: σ̂ well above zero.
+    let frame = read_image(Path::new(&asset("infrared/flir_t420.fff")))
+        .unwrap()
+        .image;
+    let lib = photonlab_nuc::admire(&frame, &photonlab_nuc::AdmireConfig::default()).unwrap();
+    assert_eq!(Some(num(&v, "sigma")), lib.sigma);
+    assert!(num(&v, "sigma") > 1.0, "{v}");
+    assert_eq!(
+        read_image(&out).unwrap().image.to_u16_interleaved(),
+        lib.image.to_u16_interleaved()
+    );
     let hist = v["s_histogram"].as_array().unwrap();
     assert_eq!(hist.len(), 17);
     let patches: f64 = hist.iter().map(|p| p[1].as_f64().unwrap()).sum();

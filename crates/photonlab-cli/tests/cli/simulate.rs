@@ -2,6 +2,9 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};
+use photonlab_core::io::{read_image, write_image};
+use photonlab_core::SampleFormat;
+use std::path::Path;
 
 const REPORT_FIELDS: [&str; 18] = [
     "input",
@@ -55,60 +58,151 @@ fn simulate_writes_every_output_and_agrees_with_the_theory() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["rmse"], v["rmse"]);
-    // Same seed, same output, whatever the thread count.
-    let out2 = dir.path().join("sim2");
-    let w = json(&[
-        "--threads",
-        "1",
-        "simulate",
-        "--code",
-        "agrawal",
-        "--seed",
-        "3",
-        "--out",
-        out2.to_str().unwrap(),
-        "--json",
-    ]);
-    assert_eq!(v["rmse"], w["rmse"]);
-    assert_eq!(
-        std::fs::read(out.join("restored.tiff")).unwrap(),
-        std::fs::read(out2.join("restored.tiff")).unwrap()
+    // Same seed, same output, whatever the thread count: explicit counts 1, 2 and 3 (the
+    // default is 1 on a one-core runner).
+    let run_with = |threads: &str| {
+        let o = dir.path().join(format!("sim_t{threads}"));
+        let w = json(&[
+            "--threads",
+            threads,
+            "simulate",
+            "--code",
+            "agrawal",
+            "--seed",
+            "3",
+            "--out",
+            o.to_str().unwrap(),
+            "--json",
+        ]);
+        (w, o)
+    };
+    let (one, out1) = run_with("1");
+    assert_eq!(one, v);
+    for t in ["2", "3"] {
+        let (w, o) = run_with(t);
+        assert_eq!(w, one, "report with {t} threads");
+        for f in ["restored.tiff", "acquired.tiff", "report.json"] {
+            assert!(
+                std::fs::read(out1.join(f)).unwrap() == std::fs::read(o.join(f)).unwrap(),
+                "{f} differs with {t} threads"
+            );
+        }
+    }
+    // `metrics` reproduces the report's errors from the files: the restored window against
+    // the scene on the same pixels (the interior along the blur, here the rows).
+    let (margin, interior) = (
+        num(&v, "margin") as usize,
+        num(&v, "interior_margin") as usize,
     );
-    // The metrics subcommand reproduces the restored image's error on the same pixels.
+    let restored = read_image(&out.join("restored.tiff")).unwrap().image;
+    let scene = read_image(Path::new(&asset("camera.png"))).unwrap().image;
+    let (w, h) = (restored.width(), restored.height());
+    assert_eq!(w, 512 - 2 * margin);
+    let inner = w - 2 * interior;
+    let reference = dir.path().join("reference.tiff");
+    let estimate = dir.path().join("estimate.tiff");
+    write_image(
+        &reference,
+        &scene.crop(margin + interior, 0, inner, h).unwrap(),
+        SampleFormat::F32,
+    )
+    .unwrap();
+    write_image(
+        &estimate,
+        &restored.crop(interior, 0, inner, h).unwrap(),
+        SampleFormat::F32,
+    )
+    .unwrap();
     let m = json(&[
         "metrics",
         "--reference",
-        out.join("restored.tiff").to_str().unwrap(),
+        reference.to_str().unwrap(),
         "--estimate",
-        out2.join("restored.tiff").to_str().unwrap(),
+        estimate.to_str().unwrap(),
         "--json",
     ]);
-    assert_eq!(num(&m, "rmse"), 0.0);
+    for k in ["rmse", "psnr", "rmse_ci", "psnr_ci"] {
+        let (got, want) = (num(&m, k), num(&v, k));
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{k}: metrics {got}, report {want}"
+        );
+    }
+    assert!(num(&m, "rmse") > 1.0, "{m}");
 }
 
 #[test]
-fn simulate_runs_report_mean_and_spread() {
+fn simulate_runs_report_the_mean_of_the_single_runs() {
+    // `--runs 3 --seed 5` is the mean (and sample standard deviation) of the single runs with
+    // seeds 5, 6 and 7, run here one by one. A 256x64 crop of the moon keeps the least-squares
+    // boundary cheap.
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("runs");
-    let v = json(&[
-        "simulate",
-        "--input",
-        &asset("moon.png"),
-        "--code",
-        "random",
-        "--velocity",
-        "0.5",
-        "--runs",
-        "3",
-        "--boundary",
-        "lsq",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    assert_eq!(num(&v, "runs"), 3.0);
-    assert!(num(&v["std"], "noise_rmse") > 0.0);
-    assert_eq!(v["boundary"], "lsq");
+    let input = dir.path().join("moon.png");
+    let moon = read_image(Path::new(&asset("moon.png"))).unwrap().image;
+    write_image(
+        &input,
+        &moon.crop(100, 200, 256, 64).unwrap(),
+        SampleFormat::U8,
+    )
+    .unwrap();
+    let args = |seed: &str, runs: &str, out: &str| -> Vec<String> {
+        [
+            "simulate",
+            "--input",
+            input.to_str().unwrap(),
+            "--code",
+            "agrawal",
+            "--boundary",
+            "lsq",
+            "--snr",
+            "50",
+            "--seed",
+            seed,
+            "--runs",
+            runs,
+            "--out",
+            out,
+            "--json",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let call = |a: Vec<String>| json(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let mean = call(args("5", "3", dir.path().join("runs").to_str().unwrap()));
+    assert_eq!(num(&mean, "runs"), 3.0);
+    assert_eq!(mean["boundary"], "lsq");
+    let singles: Vec<serde_json::Value> = (5..8)
+        .map(|seed| {
+            let o = dir.path().join(format!("seed{seed}"));
+            call(args(&seed.to_string(), "1", o.to_str().unwrap()))
+        })
+        .collect();
+    for k in [
+        "rmse",
+        "psnr",
+        "rmse_ci",
+        "psnr_ci",
+        "predicted_rmse",
+        "noise_rmse",
+        "bias_rmse",
+    ] {
+        let x: Vec<f64> = singles.iter().map(|s| num(s, k)).collect();
+        let m = x.iter().sum::<f64>() / 3.0;
+        let sd = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / 2.0).sqrt();
+        let (got, got_sd) = (num(&mean, k), num(&mean["std"], k));
+        assert!(
+            (got - m).abs() <= 1e-12 * m.abs(),
+            "{k}: {got} vs the mean {m} of {x:?}"
+        );
+        assert!(
+            (got_sd - sd).abs() <= 1e-9 * sd.abs().max(1e-300),
+            "{k}: std {got_sd} vs {sd}"
+        );
+    }
+    // The photon noise differs from seed to seed; the bias (noiseless) does not.
+    assert!(num(&mean["std"], "noise_rmse") > 0.0);
+    assert!(num(&mean["std"], "bias_rmse") <= 1e-12 * num(&mean, "bias_rmse"));
 }
 
 #[test]
@@ -145,7 +239,7 @@ fn simulate_refuses_bad_requests_and_writes_nothing() {
         ],
         2,
     );
-    assert!(!e.is_empty());
+    assert!(e.contains("slot blur") && e.contains(">= 2"), "{e}");
     let bad = dir.path().join("bad.png");
     std::fs::write(&bad, b"not an image").unwrap();
     fails(

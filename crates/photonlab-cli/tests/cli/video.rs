@@ -1,7 +1,7 @@
 //! `photonlab nuc video` (issue 7).
 #![allow(clippy::unwrap_used)]
 
-use crate::cli_support::{fails, json, num, run};
+use crate::cli_support::{bin, fails, json, num, run};
 use photonlab_core::io::read_image;
 use photonlab_core::io::stream::FrameSink;
 use photonlab_core::{Image, SampleFormat};
@@ -156,4 +156,169 @@ fn raw_streams_truncation_and_empty_input() {
         2,
     );
     assert!(e.contains("no frame"), "{e}");
+}
+
+/// Three FLIR frames back to back, as a FLIR `.seq` holds them: copies of the bundled `.fff`,
+/// frame k with `k·(5 + 3·(x mod 4))` counts added to column x of the raw thermal block (so
+/// the frames differ and gain stripes). Returns the bytes and the three expected images.
+fn flir_seq() -> (Vec<u8>, Vec<Image>) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
+    let bytes = std::fs::read(&path).unwrap();
+    let info = photonlab_core::io::flir::inspect_fff(&path, &bytes).unwrap();
+    let original = read_image(&path).unwrap().image;
+    let (w, h) = (info.width, info.height);
+    assert_eq!((w, h), (original.width(), original.height()));
+    let start = info.raw_offset + 32;
+    let mut seq = Vec::new();
+    let mut expected = Vec::new();
+    for k in 0..3u16 {
+        let mut b = bytes.clone();
+        let mut data = Vec::with_capacity(w * h);
+        for i in 0..w * h {
+            let at = start + 2 * i;
+            let v = u16::from_le_bytes([b[at], b[at + 1]]) + k * (5 + 3 * (i % w % 4) as u16);
+            b[at..at + 2].copy_from_slice(&v.to_le_bytes());
+            data.push(v);
+        }
+        seq.extend_from_slice(&b);
+        expected.push(Image::from_u16(w, h, 1, &data).unwrap());
+    }
+    assert_ne!(expected[0], expected[1]);
+    assert_eq!(expected[0], original);
+    (seq, expected)
+}
+
+#[test]
+fn reads_a_flir_seq_through_frame_source_and_nuc_video() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bytes, expected) = flir_seq();
+    let seq = dir.path().join("three.seq");
+    std::fs::write(&seq, &bytes).unwrap();
+    let frames: Vec<_> =
+        photonlab_core::io::stream::FrameSource::open(&seq, None, Default::default())
+            .unwrap()
+            .collect::<Result<Vec<_>, _>>()
+            .unwrap();
+    assert_eq!(frames.len(), 3);
+    for (k, (f, e)) in frames.iter().zip(&expected).enumerate() {
+        assert_eq!(f.format, SampleFormat::U16, "frame {k}");
+        assert_eq!(&f.image, e, "frame {k}");
+    }
+    // Without the temporal midway each output frame is MIRE of that frame alone.
+    let out = dir.path().join("out.tiff");
+    let v = json(&[
+        "nuc",
+        "video",
+        "--input",
+        seq.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--window",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(
+        (num(&v, "frames"), num(&v, "width"), num(&v, "height")),
+        (3.0, 320.0, 240.0)
+    );
+    let written: Vec<_> =
+        photonlab_core::io::stream::FrameSource::open(&out, None, Default::default())
+            .unwrap()
+            .collect::<Result<Vec<_>, _>>()
+            .unwrap();
+    assert_eq!(written.len(), 3);
+    for (k, (got, e)) in written.iter().zip(&expected).enumerate() {
+        let r = photonlab_nuc::mire(e, &photonlab_nuc::MireConfig::default()).unwrap();
+        assert_eq!(v["s_per_frame"][k].as_f64(), Some(r.s_star), "frame {k}");
+        assert_eq!(got.format, SampleFormat::U16);
+        assert_eq!(
+            got.image.to_u16_interleaved(),
+            r.image.to_u16_interleaved(),
+            "frame {k}"
+        );
+    }
+    assert_ne!(written[0].image, written[2].image);
+}
+
+#[test]
+fn reads_a_raw_stream_from_standard_input() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let frames = sequence(&dir.path().join("unused.tiff"), 5);
+    let mut bytes = Vec::new();
+    for f in &frames {
+        for v in f.to_u16_interleaved() {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let args = |input: &str, out: &Path| {
+        vec![
+            "nuc".to_string(),
+            "video".into(),
+            "--input".into(),
+            input.into(),
+            "--raw".into(),
+            "128x96:u16le".into(),
+            "--causal".into(),
+            "--window".into(),
+            "2".into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+            "--json".into(),
+        ]
+    };
+    let piped = dir.path().join("piped.tiff");
+    let mut child = Command::new(bin())
+        .args(args("-", &piped))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Fed in uneven chunks, as a pipe delivers them.
+    let mut stdin = child.stdin.take().unwrap();
+    let feeder = std::thread::spawn(move || {
+        for chunk in bytes.chunks(10_007) {
+            stdin.write_all(chunk).unwrap();
+        }
+    });
+    let out = child.wait_with_output().unwrap();
+    feeder.join().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(num(&v, "frames"), 5.0);
+    // The same stream from a file gives the same corrected frames, bit for bit.
+    let raw = dir.path().join("s.raw");
+    let mut all = Vec::new();
+    for f in &frames {
+        for x in f.to_u16_interleaved() {
+            all.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    std::fs::write(&raw, &all).unwrap();
+    let from_file = dir.path().join("file.tiff");
+    let w = json(
+        &args(raw.to_str().unwrap(), &from_file)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(w["s_per_frame"], v["s_per_frame"]);
+    let read = |p: &Path| -> Vec<Image> {
+        photonlab_core::io::stream::FrameSource::open(p, None, Default::default())
+            .unwrap()
+            .map(|f| f.unwrap().image)
+            .collect()
+    };
+    let (a, b) = (read(&piped), read(&from_file));
+    assert_eq!(a.len(), 5);
+    assert_eq!(a, b);
+    // And the input really arrived: corrected frames, not the input, and not all the same.
+    assert_ne!(a[0], frames[0]);
+    assert_ne!(a[0], a[4]);
 }
