@@ -136,7 +136,10 @@ fn the_weakest_simulated_nu_is_still_corrected() {
                 // Measured: the NU is detected (s* = 3.5 and 3) but correcting it costs more
                 // of brick's texture than the NU did: RMSE^CI 2.72 -> 5.38 and 2.87 -> 4.78.
                 // Pinned; when MIRE improves, move brick to the corrected images.
-                assert!(after > before, "brick seed {seed} is now corrected ({before} -> {after}): update this test");
+                assert!(
+                    after > before,
+                    "brick seed {seed} is now corrected ({before} -> {after}): update this test"
+                );
             } else {
                 assert!(after < before, "{name} seed {seed}: {before} -> {after}");
             }

@@ -331,8 +331,8 @@ fn json_mode_prints_the_summary_and_replaces_a_previous_report() {
     for threads in ["2", "3"] {
         let other = d.path().join(format!("demo{threads}"));
         assert_eq!(
-            demo(threads, &other),
-            stdout,
+            String::from_utf8_lossy(&demo(threads, &other)),
+            String::from_utf8_lossy(&stdout),
             "summary with {threads} threads"
         );
         let got = files(&other);
@@ -347,6 +347,7 @@ fn json_mode_prints_the_summary_and_replaces_a_previous_report() {
 /// The code table of the summary against the library: the numerical gain of every invertible
 /// code, and the analog gain only for codes whose gains lie in [0, 1] — `null` for the codes
 /// with negative gains (random, mip, sinc, mip-ideal), which an analog shutter cannot realise.
+#[allow(clippy::unwrap_used)] // a test helper
 fn check_gains_against_the_library(v: &Value) {
     use photonlab_flutter::code::BuiltinCode;
     use photonlab_flutter::snr::{gain_vs_best_snapshot, ShutterKind};

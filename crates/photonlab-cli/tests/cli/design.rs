@@ -180,7 +180,10 @@ fn delta_trimodal_and_histogram_densities() {
     .unwrap();
     // (To 1e-9: the binary and this test may be built with other optimisations.)
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
-    assert!(close(num(&t, "average_gain"), lib.performance.average_gain), "{t}");
+    assert!(
+        close(num(&t, "average_gain"), lib.performance.average_gain),
+        "{t}"
+    );
     assert!(close(num(&t, "risk"), lib.performance.risk), "{t}");
     assert!(close(num(&t, "dt"), lib.dt), "{t}");
 

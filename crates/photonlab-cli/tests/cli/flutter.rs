@@ -216,9 +216,15 @@ fn mip_camera() {
     // (To 1e-12: the binary and this test may be built with other optimisations.)
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
     let g = num(&v, "gain_vs_best_snapshot");
-    assert!(close(g, lib.gain_vs_best_snapshot.unwrap()), "{g} vs {lib:?}");
+    assert!(
+        close(g, lib.gain_vs_best_snapshot.unwrap()),
+        "{g} vs {lib:?}"
+    );
     assert!(g > 0.0 && g < 1.0, "{g}");
-    assert!(close(num(&v, "min_abs_ft"), lib.min_abs_ft), "{v} vs {lib:?}");
+    assert!(
+        close(num(&v, "min_abs_ft"), lib.min_abs_ft),
+        "{v} vs {lib:?}"
+    );
     assert!(lib.min_abs_ft > 1e-3 * lib.l1_norm, "{}", lib.min_abs_ft);
     let v0 = json(&["mip-camera", "--accel", "2", "--exposure", "1", "--json"]);
     assert_eq!(num(&v0, "reference_velocity"), 1.0);

@@ -122,7 +122,10 @@ fn admire_reports_sigma_and_the_patch_histogram() {
         .image;
     let lib = photonlab_nuc::admire(&frame, &photonlab_nuc::AdmireConfig::default()).unwrap();
     let sigma = lib.sigma.unwrap();
-    assert!((num(&v, "sigma") - sigma).abs() <= 1e-9 * sigma, "{v} vs {sigma}");
+    assert!(
+        (num(&v, "sigma") - sigma).abs() <= 1e-9 * sigma,
+        "{v} vs {sigma}"
+    );
     assert!(num(&v, "sigma") > 1.0, "{v}");
     assert_eq!(
         read_image(&out).unwrap().image.to_u16_interleaved(),

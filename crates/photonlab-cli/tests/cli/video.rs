@@ -278,18 +278,20 @@ fn reads_a_raw_stream_from_standard_input() {
         .unwrap();
     // Fed in uneven chunks, as a pipe delivers them.
     let mut stdin = child.stdin.take().unwrap();
-    let feeder = std::thread::spawn(move || {
+    let feeder = std::thread::spawn(move || -> std::io::Result<()> {
         for chunk in bytes.chunks(10_007) {
-            stdin.write_all(chunk).unwrap();
+            stdin.write_all(chunk)?;
         }
+        Ok(())
     });
     let out = child.wait_with_output().unwrap();
-    feeder.join().unwrap();
+    let fed = feeder.join().unwrap();
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    fed.unwrap();
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(num(&v, "frames"), 5.0);
     // The same stream from a file gives the same corrected frames, bit for bit.
