@@ -184,8 +184,10 @@ mod tests {
     #[test]
     fn the_detected_level_follows_the_environment() {
         // The CI runs the suite with PHOTONLAB_SIMD=portable and without it: check that the
-        // kernels really took the level that was asked for.
-        let expected = match env_request().unwrap() {
+        // kernels really took the level that was asked for (and fail on a misspelt value,
+        // which the kernels would silently ignore).
+        let request = env_request().expect("PHOTONLAB_SIMD must be portable, avx2 or auto");
+        let expected = match request {
             Some(SimdLevel::Portable) => SimdLevel::Portable,
             _ => best_available(),
         };
