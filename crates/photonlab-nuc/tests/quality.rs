@@ -1,7 +1,8 @@
 //! Quality targets on simulated non-uniformity (committed clean images, several strengths):
 //! MIRE and ADMIRE bring RMSE^CI well below the corrupted input and below both baselines;
-//! with noticeable noise (σ = 6) ADMIRE beats MIRE on average; a clean image is left alone;
-//! the noise estimator is accurate on images with known σ.
+//! with noticeable noise (σ = 6) ADMIRE beats MIRE on every case; a clean image is left alone
+//! (exactly, without the denoiser); the weakest NU is still corrected; the noise estimator is
+//! accurate on images with known σ.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_core::io::read_image;
@@ -49,37 +50,98 @@ fn scores(clean: &Image, strength: f64, noise: f64, seed: u64) -> [f64; 5] {
 
 #[test]
 fn mire_and_admire_beat_the_input_and_the_baselines() {
+    // σ = 0: strengths 1 and 2, seed 1. σ = 6: the README's table cases, strengths 0.5/1/2
+    // and seeds 1/2, where ADMIRE must beat MIRE on every single case, not only on average.
     let images: Vec<Image> = IMAGES.iter().map(|n| load(n)).collect();
-    for noise in [0.0, 6.0] {
-        for strength in [1.0, 2.0] {
+    for (noise, strengths, seeds) in [
+        (0.0, &[1.0, 2.0][..], &[1u64][..]),
+        (6.0, &[0.5, 1.0, 2.0][..], &[1u64, 2][..]),
+    ] {
+        for &strength in strengths {
             let mut mean = [0.0; 5];
+            let cases = (IMAGES.len() * seeds.len()) as f64;
             for (name, clean) in IMAGES.iter().zip(&images) {
-                let s = scores(clean, strength, noise, 1);
-                eprintln!("{name} strength {strength} noise {noise}: {s:.2?}");
-                // Per image: both corrections are below the corrupted input.
-                assert!(
-                    s[3] < s[0] && s[4] < s[0],
-                    "{name} {strength} {noise}: {s:?}"
-                );
-                for (m, v) in mean.iter_mut().zip(s) {
-                    *m += v / IMAGES.len() as f64;
+                for &seed in seeds {
+                    let s = scores(clean, strength, noise, seed);
+                    eprintln!("{name} strength {strength} noise {noise} seed {seed}: {s:.2?}");
+                    // Per case: both corrections are below the corrupted input.
+                    assert!(
+                        s[3] < s[0] && s[4] < s[0],
+                        "{name} {strength} {noise} seed {seed}: {s:?}"
+                    );
+                    if noise > 0.0 {
+                        assert!(
+                            s[4] < s[3],
+                            "with noise, ADMIRE must beat MIRE: {name} strength {strength} \
+                             seed {seed}: {s:?}"
+                        );
+                    }
+                    for (m, v) in mean.iter_mut().zip(s) {
+                        *m += v / cases;
+                    }
                 }
             }
             let [corrupted, tvline, colstats, mire, admire] = mean;
-            // "Well below" the input: at most 60% of its RMSE^CI on average.
-            assert!(
-                mire < 0.6 * corrupted && admire < 0.6 * corrupted,
-                "{mean:?}"
-            );
+            // "Well below" the input for NU of strength 1 and 2: at most 60% of its RMSE^CI on
+            // average (at strength 0.5 and σ = 6 the noise dominates: MIRE 7.20 against 10.62).
+            if strength >= 1.0 {
+                assert!(
+                    mire < 0.6 * corrupted && admire < 0.6 * corrupted,
+                    "{mean:?}"
+                );
+            }
             assert!(
                 mire < tvline.min(colstats) && admire < tvline.min(colstats),
                 "{mean:?}"
             );
-            if noise > 0.0 {
+        }
+    }
+}
+
+#[test]
+fn the_weakest_simulated_nu_is_still_corrected() {
+    // The other side of MIRE's margin: NU of strength 0.25 (the weakest of the experiments)
+    // must still be detected (s* > 0, TV-line decreasing by 20.8% to 80.1%, far above the
+    // margin) on every image and seed, while clean images stay at s* = 0
+    // (a_clean_image_is_left_unchanged); and corrected (RMSE^CI decreases) on camera, moon and
+    // astronaut.
+    for name in IMAGES {
+        let clean = load(name);
+        for seed in [1u64, 2] {
+            let cfg = SimulationConfig {
+                strength: 0.25,
+                seed,
+                ..SimulationConfig::default()
+            };
+            let o = simulate_nu(&clean, SampleFormat::U8, &cfg)
+                .unwrap()
+                .corrupted;
+            let r = mire(&o, &MireConfig::default()).unwrap();
+            let (before, after) = (
+                rmse_ci(&clean, &o, 0).unwrap(),
+                rmse_ci(&clean, &r.image, 0).unwrap(),
+            );
+            let decrease = 1.0 - r.tv_after / r.tv_before;
+            eprintln!(
+                "{name} seed {seed}: s* = {}, TV-line -{:.1}%, RMSE^CI {before:.3} -> {after:.3}",
+                r.s_star,
+                100.0 * decrease
+            );
+            assert!(r.s_star > 0.0, "{name} seed {seed}: s* = 0");
+            assert!(
+                decrease >= photonlab_nuc::mire::DEFAULT_MARGIN,
+                "{name} seed {seed}: TV-line decrease {decrease}"
+            );
+            if name == "brick" {
+                // Measured: the NU is detected (s* = 3.5 and 3) but correcting it costs more
+                // of brick's texture than the NU did: RMSE^CI 2.72 -> 5.38 and 2.87 -> 4.78.
+                // Pinned; when MIRE improves, move brick to the corrected images.
                 assert!(
-                    admire < mire,
-                    "with noise, ADMIRE must beat MIRE on average: {mean:?}"
+                    after > before,
+                    "brick seed {seed} is now corrected ({before} -> {after}): update this test"
                 );
+            } else {
+                assert!(after < before, "{name} seed {seed}: {before} -> {after}");
             }
         }
     }
@@ -124,20 +186,26 @@ fn admire_leaves_a_clean_image_alone() {
     for name in IMAGES {
         let clean = load(name);
         let a = admire(&clean, &no_denoise).unwrap();
-        let e = rmse(&clean, &a.image, 0).unwrap();
-        eprintln!(
-            "{name}: adaptive step RMSE {e:.3}, s histogram {:?}",
-            a.s_histogram
-        );
-        // With the global margin every one of them has s* = 0, so the cap leaves them as is.
-        assert!(e < 0.25, "{name}: RMSE {e}");
-        if a.s_star == 0.0 {
-            assert!(
-                e < 1e-4,
-                "{name}: s* = 0 must leave the image as is, RMSE {e}"
-            );
-            assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
+        eprintln!("{name}: s* = {}, s histogram {:?}", a.s_star, a.s_histogram);
+        // The adaptive step alone (`--no-denoise`): every patch at s = 0 and the input back,
+        // exactly for the integer images; the grey astronaut (fractional values) comes back
+        // within one f32 rounding of the patch average (measured 1.53e-5).
+        if name == "astronaut" {
+            let d = a
+                .image
+                .plane(0)
+                .iter()
+                .zip(clean.plane(0))
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f32, f32::max);
+            assert!(d <= 2.0 * 255.0 * f32::EPSILON, "{name}: max change {d}");
+            assert!((a.tv_after - a.tv_before).abs() <= 1e-9 * a.tv_before);
+        } else {
+            assert_eq!(a.image, clean, "{name}");
+            assert_eq!(a.tv_after, a.tv_before);
         }
+        assert_eq!(a.s_star, 0.0, "{name}");
+        assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
     }
     // The thesis' literal rule (every scale for every patch, no margin) fails the safety
     // check: content-driven patches choose large scales (RMSE 2.4 to 6.7 grey levels).
@@ -150,6 +218,33 @@ fn admire_leaves_a_clean_image_alone() {
     let clean = load("camera");
     let e = rmse(&clean, &admire(&clean, &literal).unwrap().image, 0).unwrap();
     assert!(e > 1.0, "{e}");
+}
+
+#[test]
+fn admire_denoiser_changes_clean_images_as_measured() {
+    // With denoising (the default) a clean image changes as under any denoiser, by an amount
+    // set by the estimated σ. Measured on the grey conversions of the bundled images (σ̂,
+    // RMSE change), pinned to ±0.002.
+    let measured = [
+        ("camera", 1.4826, 0.9396),
+        ("moon", 0.0, 0.0),
+        ("brick", 0.7413, 0.6005),
+        ("astronaut", 1.7297, 1.3231),
+    ];
+    for (name, sigma, change) in measured {
+        let clean = load(name);
+        let a = admire(&clean, &AdmireConfig::default()).unwrap();
+        let e = rmse(&clean, &a.image, 0).unwrap();
+        let s = a.sigma.unwrap_or(f64::NAN);
+        eprintln!("{name}: estimated sigma {s:.4}, RMSE change {e:.4}");
+        assert!(a.sigma_estimated, "{name}");
+        assert!((s - sigma).abs() < 0.002, "{name}: sigma {s} vs {sigma}");
+        assert!((e - change).abs() < 0.002, "{name}: change {e} vs {change}");
+        if sigma == 0.0 {
+            // σ̂ = 0: the thresholds are 0 and the DCT round trip leaves f32 rounding only.
+            assert!(e < 1e-4, "{name}: σ̂ = 0 changes the image by {e}");
+        }
+    }
 }
 
 #[test]
