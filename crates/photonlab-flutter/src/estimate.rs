@@ -330,6 +330,9 @@ fn velocity_from_scores(ls: &LineScores<'_>) -> Result<VelocityEstimate> {
     } else {
         grid[best]
     };
+    // Each line's own argmin, refined between grid points: the bare grid argmins are
+    // quantised to the grid step (1.7% at the default 240 candidates over 0.1..5), so on a
+    // clean blur every line lands on the same candidate and the spread would read 0.
     let mut per_line: Vec<f64> = ls
         .scores
         .iter()
@@ -337,7 +340,7 @@ fn velocity_from_scores(ls: &LineScores<'_>) -> Result<VelocityEstimate> {
             let j = (0..s.len())
                 .min_by(|&a, &b| s[a].total_cmp(&s[b]))
                 .unwrap_or(0);
-            grid[j]
+            refine_on_log_grid(grid, s, j)
         })
         .collect();
     per_line.sort_by(f64::total_cmp);
@@ -351,6 +354,25 @@ fn velocity_from_scores(ls: &LineScores<'_>) -> Result<VelocityEstimate> {
         lines_used: ls.logs.len(),
         curve: grid.iter().zip(&combined).map(|(&v, &s)| [v, s]).collect(),
     })
+}
+
+/// The minimum of `scores` (sampled on the log-spaced `grid`) near its grid argmin `best`: the
+/// vertex of the parabola through the three grid points around it, in ln v where the grid is
+/// uniform (offset δ = (s₋ − s₊) / (2(s₋ − 2s₀ + s₊)) steps, kept within half a step). At either
+/// end of the grid, or where the three points are not convex, the grid point itself.
+fn refine_on_log_grid(grid: &[f64], scores: &[f64], best: usize) -> f64 {
+    if best == 0 || best + 1 >= grid.len() || best + 1 >= scores.len() {
+        return grid[best];
+    }
+    let (sm, s0, sp) = (scores[best - 1], scores[best], scores[best + 1]);
+    let curv = sm - 2.0 * s0 + sp;
+    let delta = if curv > 0.0 && curv.is_finite() {
+        (0.5 * (sm - sp) / curv).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    let step = (grid[best + 1] / grid[best]).ln();
+    grid[best] * (delta * step).exp()
 }
 
 /// Candidates closer than this relative distance to the minimum belong to its basin and do
@@ -658,22 +680,10 @@ pub fn estimate_velocity_per_line(
         let combined = ls.combined(&which);
         let curve: Vec<[f64; 2]> = grid.iter().zip(&combined).map(|(&v, &s)| [v, s]).collect();
         let (best, mut contrast) = score_contrast(&curve);
-        let velocity = if best == 0 || best + 1 == grid.len() {
+        if best == 0 || best + 1 == grid.len() {
             contrast = 0.0;
-            grid[best]
-        } else {
-            // Parabola through the three grid points around the minimum, in ln v (the grid
-            // is uniform there): vertex offset δ = (s₋ − s₊) / (2(s₋ − 2s₀ + s₊)) steps.
-            let (sm, s0, sp) = (combined[best - 1], combined[best], combined[best + 1]);
-            let curv = sm - 2.0 * s0 + sp;
-            let delta = if curv > 0.0 {
-                (0.5 * (sm - sp) / curv).clamp(-0.5, 0.5)
-            } else {
-                0.0
-            };
-            let step = (grid[best + 1] / grid[best]).ln();
-            grid[best] * (delta * step).exp()
-        };
+        }
+        let velocity = refine_on_log_grid(grid, &combined, best);
         let first_line = region * lines_per_region;
         out.push(LineVelocity {
             first_line,
@@ -772,6 +782,23 @@ pub fn density_from_line_estimates(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_log_parabola_finds_the_vertex_between_grid_points() {
+        // A score quadratic in ln v is refined exactly; the ends and a flat triple stay put.
+        let grid: Vec<f64> = (0..20).map(|i| 0.1 * (0.2 * i as f64).exp()).collect();
+        for v0 in [0.37, 0.41, 1.05, 2.2] {
+            let s: Vec<f64> = grid.iter().map(|g| (g / v0).ln().powi(2) + 3.0).collect();
+            let best = (0..s.len()).min_by(|&a, &b| s[a].total_cmp(&s[b])).unwrap();
+            let r = refine_on_log_grid(&grid, &s, best);
+            assert!((r - v0).abs() < 1e-12 * v0, "{v0}: {r}");
+        }
+        let s: Vec<f64> = grid.iter().map(|g| *g).collect();
+        assert_eq!(refine_on_log_grid(&grid, &s, 0), grid[0]);
+        assert_eq!(refine_on_log_grid(&grid, &s, 19), grid[19]);
+        let flat = vec![1.0; 20];
+        assert_eq!(refine_on_log_grid(&grid, &flat, 5), grid[5]);
+    }
     use crate::code::BuiltinCode;
     use crate::deconvolve::{Boundary, Filter};
     use crate::simulate::{evaluate, simulate, Direction, SimulationConfig};
@@ -864,6 +891,14 @@ mod tests {
                 "{img} {code} v={v}: estimated {} ({:.3}%)",
                 e.velocity,
                 100.0 * err
+            );
+            // The per-line spread is a real dispersion: positive (the lines do not all land
+            // on one grid candidate) and below 1.5 v (measured 0.013-0.63; single lines are
+            // unreliable at low speed and on brick).
+            assert!(
+                e.spread > 0.0 && e.spread < 1.5 * v,
+                "{img} {code} v={v}: spread {}",
+                e.spread
             );
             assert!(
                 e.lines_used > u.height() / 2,
