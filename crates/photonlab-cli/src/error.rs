@@ -51,16 +51,46 @@ pub fn flag_of(parameter: &str) -> String {
     format!("--{}", parameter.replace('_', "-"))
 }
 
+/// The libraries' messages name other parameters in backticks (`` use `boundary` mirror ``);
+/// each backticked snake_case name becomes its flag (`use --boundary mirror`). Anything else in
+/// backticks (`` `velocity weight` ``, `` `photonlab snr` ``) is left as written.
+pub fn flags_in(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(open) = rest.find('`') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        match after.find('`') {
+            Some(close) if is_parameter_name(&after[..close]) => {
+                out.push_str(&flag_of(&after[..close]));
+                rest = &after[close + 1..];
+            }
+            _ => {
+                out.push('`');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+fn is_parameter_name(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_lowercase())
+        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+}
+
 /// "invalid --flag: reason", for the libraries' parameter errors.
 fn parameter_message(name: &str, reason: &str) -> String {
-    format!("invalid {}: {reason}", flag_of(name))
+    format!("invalid {}: {}", flag_of(name), flags_in(reason))
 }
 
 impl From<CoreError> for CliError {
     fn from(e: CoreError) -> Self {
         let msg = match &e {
             CoreError::Parameter { name, reason } => parameter_message(name, reason),
-            other => other.to_string(),
+            other => flags_in(&other.to_string()),
         };
         CliError::classify(e.is_input_error(), msg)
     }
@@ -72,7 +102,7 @@ impl From<photonlab_flutter::FlutterError> for CliError {
         match e {
             F::Core(c) => c.into(),
             F::Parameter { name, reason } => CliError::Usage(parameter_message(name, &reason)),
-            other => CliError::classify(other.is_input_error(), other.to_string()),
+            other => CliError::classify(other.is_input_error(), flags_in(&other.to_string())),
         }
     }
 }
@@ -83,7 +113,7 @@ impl From<photonlab_nuc::NucError> for CliError {
         match e {
             N::Core(c) => c.into(),
             N::Parameter { name, reason } => CliError::Usage(parameter_message(name, &reason)),
-            other => CliError::classify(other.is_input_error(), other.to_string()),
+            other => CliError::classify(other.is_input_error(), flags_in(&other.to_string())),
         }
     }
 }
@@ -115,5 +145,24 @@ mod tests {
         assert_eq!(e.exit_code(), 2);
         let e: CliError = photonlab_nuc::NucError::param("s_max", "2000: too large").into();
         assert_eq!(e.to_string(), "invalid --s-max: 2000: too large");
+    }
+
+    #[test]
+    fn parameters_named_in_messages_become_flags() {
+        assert_eq!(
+            flags_in("use `length` >= 3 or `exposure_factor` <= 2 (see `photonlab snr`)"),
+            "use --length >= 3 or --exposure-factor <= 2 (see `photonlab snr`)"
+        );
+        assert_eq!(
+            flags_in("a `velocity weight` row, `"),
+            "a `velocity weight` row, `"
+        );
+        let e: CliError = photonlab_nuc::NucError::TooFewLines {
+            axis: photonlab_nuc::Axis::Columns,
+            width: 1,
+            height: 5,
+        }
+        .into();
+        assert!(e.to_string().contains("use --axis rows"), "{e}");
     }
 }

@@ -60,6 +60,13 @@ fn rmse_samples(a: &[f32], b: &[f32]) -> f64 {
 
 /// Root mean square error between `reference` and `estimate` on the interior (a frame of
 /// `border` pixels excluded), averaged over planes.
+///
+/// ```
+/// use photonlab_core::{metrics::rmse, Image};
+/// let a = Image::grey(2, 2, vec![0.0, 0.0, 0.0, 0.0]).unwrap();
+/// let b = Image::grey(2, 2, vec![1.0, -1.0, 1.0, -1.0]).unwrap();
+/// assert_eq!(rmse(&a, &b, 0).unwrap(), 1.0);
+/// ```
 pub fn rmse(reference: &Image, estimate: &Image, border: usize) -> Result<f64> {
     check_pair(reference, estimate, border)?;
     let total: f64 = (0..reference.channels())
@@ -79,12 +86,28 @@ pub fn psnr_from_rmse(rmse: f64, peak: f64) -> f64 {
 }
 
 /// PSNR on the interior with the given peak (255 for 8-bit data).
+///
+/// ```
+/// use photonlab_core::{metrics::psnr, Image};
+/// let a = Image::grey(2, 1, vec![0.0, 0.0]).unwrap();
+/// let b = Image::grey(2, 1, vec![2.55, -2.55]).unwrap();
+/// // RMSE 2.55 against a peak of 255: 20 log10(100) = 40 dB.
+/// assert!((psnr(&a, &b, 0, 255.0).unwrap() - 40.0).abs() < 1e-9);
+/// ```
 pub fn psnr(reference: &Image, estimate: &Image, border: usize, peak: f64) -> Result<f64> {
     Ok(psnr_from_rmse(rmse(reference, estimate, border)?, peak))
 }
 
 /// Contrast-invariant RMSE (thesis VIII §1.5): on the interior of each plane, both images are
 /// specified onto their midway histogram (ties broken by position), then compared.
+///
+/// ```
+/// use photonlab_core::{metrics::rmse_ci, Image};
+/// // A contrast change is not an error for RMSE^CI: both images get the same histogram first.
+/// let a = Image::grey(3, 1, vec![0.0, 1.0, 2.0]).unwrap();
+/// let b = Image::grey(3, 1, vec![10.0, 30.0, 50.0]).unwrap();
+/// assert!(rmse_ci(&a, &b, 0).unwrap() < 1e-6);
+/// ```
 pub fn rmse_ci(reference: &Image, estimate: &Image, border: usize) -> Result<f64> {
     check_pair(reference, estimate, border)?;
     let mut total = 0.0;

@@ -158,6 +158,14 @@ pub fn resample_quantiles(q: &[f32], n: usize) -> Result<Vec<f32>> {
 }
 
 /// The weighted midway of quantile functions of equal length: Σ w_i q_i / Σ w_i, rank by rank.
+///
+/// ```
+/// use photonlab_core::midway::{quantiles, weighted_midway};
+/// // The midway of two histograms averages their quantile functions (thesis Part II §3).
+/// let a = quantiles(&[0.0, 2.0, 4.0]);
+/// let b = quantiles(&[10.0, 12.0, 14.0]);
+/// assert_eq!(weighted_midway(&[&a, &b], &[1.0, 1.0]).unwrap(), vec![5.0, 7.0, 9.0]);
+/// ```
 pub fn weighted_midway(quantile_functions: &[&[f32]], weights: &[f64]) -> Result<Vec<f32>> {
     if quantile_functions.is_empty() || quantile_functions.len() != weights.len() {
         return Err(CoreError::param(

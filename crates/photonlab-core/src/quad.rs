@@ -341,9 +341,63 @@ pub fn minimize(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> Resu
     Ok(Minimum { x, fx, evaluations })
 }
 
+/// Gauss–Legendre nodes and weights on `[-1, 1]`: the `n`-point rule, exact for polynomials
+/// of degree up to `2n − 1` (nodes by Newton's iteration on the Legendre polynomial `P_n`,
+/// weights `2 / ((1 − x²) P_n'(x)²)`). Used where a fixed rule is needed (fast, smooth
+/// objectives and their gradients) rather than the adaptive [`integrate`].
+///
+/// ```
+/// use photonlab_core::quad::gauss_legendre;
+/// let (x, w) = gauss_legendre(5);
+/// // ∫_{-1}^{1} x⁴ dx = 2/5, exactly for a 5-point rule.
+/// let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(4)).sum();
+/// assert!((q - 0.4).abs() < 1e-14);
+/// ```
+pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n {
+        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let pn = if n == 0 { 1.0 } else { p1 };
+            let pn1 = if n == 1 { 1.0 } else { p0 };
+            dp = n as f64 * (z * pn - pn1) / (z * z - 1.0);
+            let dz = pn / dp;
+            z -= dz;
+            if dz.abs() < 1e-16 {
+                break;
+            }
+        }
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+    (x, w)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gauss_legendre_is_exact_for_polynomials() {
+        let (x, w) = gauss_legendre(10);
+        for p in 0..20 {
+            let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p as i32)).sum();
+            let exact = if p % 2 == 1 {
+                0.0
+            } else {
+                2.0 / (p as f64 + 1.0)
+            };
+            assert!((q - exact).abs() < 1e-14, "degree {p}: {q}");
+        }
+    }
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()

@@ -134,7 +134,7 @@ impl Burst {
         }
         if !(frame_exposure.is_finite() && frame_exposure > 0.0) {
             return Err(FlutterError::param(
-                "frame-exposure",
+                "frame_exposure",
                 format!("must be a finite positive time, got {frame_exposure}"),
             ));
         }

@@ -31,6 +31,13 @@ pub struct Code {
 
 impl Code {
     /// Builds a code from its coefficients and its time step `Δt`.
+    ///
+    /// ```
+    /// use photonlab_flutter::Code;
+    /// let c = Code::new(vec![1.0, 0.0, 1.0, 1.0], 0.5).unwrap();
+    /// assert_eq!((c.coeffs().len(), c.dt()), (4, 0.5));
+    /// assert!(Code::new(vec![], 1.0).is_err());
+    /// ```
     pub fn new(coeffs: Vec<f64>, dt: f64) -> Result<Self> {
         check_dt(dt)?;
         check_coeffs(&coeffs)?;

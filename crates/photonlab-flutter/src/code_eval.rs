@@ -104,7 +104,7 @@ pub fn evaluate_code_against(
         CodeTiming::ExposureFactor(c) => {
             if !(c.is_finite() && c > 0.0) {
                 return Err(FlutterError::param(
-                    "exposure-factor",
+                    "exposure_factor",
                     format!("must be a finite positive number, got {c}"),
                 ));
             }

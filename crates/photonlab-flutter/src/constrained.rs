@@ -32,6 +32,7 @@ use crate::error::{FlutterError, Result};
 use crate::snr::ShutterKind;
 use crate::spectrum::sinc;
 use photonlab_core::poisson::chunk_rng;
+use photonlab_core::quad::gauss_legendre;
 use rand::Rng;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -40,35 +41,6 @@ use std::f64::consts::PI;
 pub const RANDOM_BASELINE_TRIALS: usize = 1000;
 
 const GL_ORDER: usize = 10;
-
-/// Gauss–Legendre nodes and weights on `[-1, 1]` (Newton on `P_n`).
-pub(crate) fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut x = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for i in 0..n {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let pn = if n == 0 { 1.0 } else { p1 };
-            let pn1 = if n == 1 { 1.0 } else { p0 };
-            dp = n as f64 * (z * pn - pn1) / (z * z - 1.0);
-            let dz = pn / dp;
-            z -= dz;
-            if dz.abs() < 1e-16 {
-                break;
-            }
-        }
-        x[i] = z;
-        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-    }
-    (x, w)
-}
 
 /// The expected noise `J(α)` (module docs) of codes of a given length and time step, on a
 /// fixed quadrature rule: fast values, gradients and bit flips for the optimisers.
@@ -815,20 +787,6 @@ mod tests {
     };
     use proptest::prelude::*;
     use rand::Rng;
-
-    #[test]
-    fn gauss_legendre_is_exact_for_polynomials() {
-        let (x, w) = gauss_legendre(GL_ORDER);
-        for p in 0..(2 * GL_ORDER) {
-            let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p as i32)).sum();
-            let exact = if p % 2 == 1 {
-                0.0
-            } else {
-                2.0 / (p as f64 + 1.0)
-            };
-            assert!((q - exact).abs() < 1e-14, "degree {p}: {q}");
-        }
-    }
 
     fn setup(
         d: &VelocityDensity,

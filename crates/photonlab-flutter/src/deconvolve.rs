@@ -608,7 +608,7 @@ impl LsqSolver {
             .cholesky()
             .ok_or_else(|| FlutterError::NotInvertible {
                 min_abs_ft: 0.0,
-                reason: "the least-squares normal matrix is singular; use --boundary mirror".into(),
+                reason: "the least-squares normal matrix is singular; use `boundary` mirror".into(),
             })?;
         Ok(LsqSolver { factor, a, offset })
     }

@@ -220,6 +220,12 @@ fn positive(name: &'static str, x: f64, what: &str) -> Result<()> {
 
 impl VelocityDensity {
     /// `ρ(v) ∝ exp(-v²/2σ²)` truncated to `|v| ≤ 4σ` (`v_max = 4σ`).
+    ///
+    /// ```
+    /// use photonlab_flutter::VelocityDensity;
+    /// assert!(VelocityDensity::gaussian(0.25).is_ok());
+    /// assert!(VelocityDensity::gaussian(-1.0).is_err()); // a ValueError-like parameter error
+    /// ```
     pub fn gaussian(sigma: f64) -> Result<Self> {
         positive("sigma", sigma, "the standard deviation sigma")?;
         let norm = integrate_with(

@@ -226,6 +226,13 @@ pub fn snapshot_noise_on_average(density: &VelocityDensity, dt: f64) -> Result<f
 
 /// The best snapshot on average (VII §3): a scan of `b = v_max Δt` over `(0, 2)` brackets
 /// the minimum of `E`, Brent's method refines it to `1e-10` in `b`.
+///
+/// ```
+/// use photonlab_flutter::{best_snapshot_on_average, VelocityDensity};
+/// let d = VelocityDensity::uniform(1.0).unwrap();
+/// let s = best_snapshot_on_average(&d).unwrap();
+/// assert!((s.best_blur_on_average - 1.514).abs() < 1e-3); // README, Code design
+/// ```
 pub fn best_snapshot_on_average(density: &VelocityDensity) -> Result<SnapshotOnAverage> {
     let vmax = density.v_max();
     let e_of_b = |b: f64| snapshot_noise_on_average(density, b / vmax).unwrap_or(f64::INFINITY);
@@ -318,7 +325,7 @@ pub fn design_time_step(
     }
     if !(exposure_factor.is_finite() && exposure_factor > 0.0) {
         return Err(FlutterError::param(
-            "exposure-factor",
+            "exposure_factor",
             format!("must be a finite positive number, got {exposure_factor}"),
         ));
     }
@@ -326,11 +333,11 @@ pub fn design_time_step(
     let blur = snapshot.v_max * dt;
     if blur > 1.0 + 1e-12 {
         return Err(FlutterError::param(
-            "exposure-factor",
+            "exposure_factor",
             format!(
                 "the slot blur v_max*dt = c*(v_max dt*)/L = {exposure_factor}*{:.6}/{length} = {blur:.6} \
-                 pixels exceeds 1 (Cor VII.1.2 needs v_max*dt <= 1): use --length >= {} or \
-                 --exposure-factor <= {:.4}",
+                 pixels exceeds 1 (Cor VII.1.2 needs v_max*dt <= 1): use `length` >= {} or \
+                 `exposure_factor` <= {:.4}",
                 snapshot.best_blur_on_average,
                 (exposure_factor * snapshot.best_blur_on_average).ceil(),
                 length as f64 / snapshot.best_blur_on_average
@@ -665,6 +672,16 @@ pub struct Design {
 /// has a point mass at `v = 0` or when that is better by more than
 /// [`real_gain::OPTIMISED_MIN_GAIN`], see [`Design::numerical_method`]; analog and binary:
 /// direct minimisation of the expected noise, see [`crate::constrained`]).
+///
+/// ```
+/// use photonlab_flutter::{design, Constraint, DesignConfig, VelocityDensity};
+/// let density = VelocityDensity::gaussian(0.25).unwrap();
+/// let cfg = DesignConfig { length: 52, exposure_factor: 2.0, constraint: Constraint::Numerical, seed: 0 };
+/// let d = design(&density, &cfg).unwrap();
+/// assert_eq!(d.code.coeffs().len(), 52);
+/// // README: numerical average gain 1.193 at c = 2.
+/// assert!((d.performance.average_gain - 1.193).abs() < 1e-3);
+/// ```
 pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design> {
     let snapshot = best_snapshot_on_average(density)?;
     let dt = design_time_step(&snapshot, config.length, config.exposure_factor)?;

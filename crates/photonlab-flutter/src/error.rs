@@ -4,6 +4,7 @@ use photonlab_core::CoreError;
 
 /// Every failure `photonlab-flutter` can report.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum FlutterError {
     /// The code's coefficients are unusable (empty, not numbers, not finite, all zero).
     #[error("invalid code: {reason}")]

@@ -175,7 +175,7 @@ fn line_scores<'a>(
             format!(
                 "its spectrum is too smooth to read a velocity from (oscillation {osc:.2} nats < {MIN_OSCILLATION}); \
                  smooth codes such as sinc cannot be used for estimation: acquire a companion image with the \
-                 accumulation code or give --velocity"
+                 accumulation code or give `velocity`"
             ),
         ));
     }
@@ -301,6 +301,23 @@ fn line_scores<'a>(
 /// Estimates |v| from an image acquired with `code`, blurred along its rows (transpose a
 /// column-blurred image first). This never fails on a flat score curve (it then returns an
 /// end of the range); [`estimate_velocity_checked`] and [`estimate_motion`] refuse those.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
+/// use photonlab_flutter::simulate::{simulate, SimulationConfig};
+/// use photonlab_flutter::BuiltinCode;
+/// // A textured scene blurred at v = 1.3 by the Agrawal code, then estimated.
+/// let (w, h) = (256, 24);
+/// let scene: Vec<f32> = (0..w * h)
+///     .map(|i| 100.0 + 60.0 * (((i % w) * 7919 + (i / w) * 104729) % 97) as f32 / 97.0)
+///     .collect();
+/// let scene = Image::grey(w, h, scene).unwrap();
+/// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
+/// let sim = simulate(&scene, &SimulationConfig::new(code.clone(), 1.3).with_snr(1000.0)).unwrap();
+/// let e = estimate_velocity(&sim.acquired, &code, &EstimateOptions::default()).unwrap();
+/// assert!((e.velocity - 1.3).abs() < 0.05, "{}", e.velocity);
+/// ```
 pub fn estimate_velocity(
     acquired: &Image,
     code: &Code,

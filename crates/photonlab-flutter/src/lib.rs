@@ -19,6 +19,28 @@
 //! the landscape is band-limited to `[-π, π]`.
 //!
 //! The crate never prints and never exits: every failure is a [`FlutterError`].
+//!
+//! ## A worked example
+//!
+//! The SNR of the Agrawal code at v = 1 against the best snapshot (Thm III.1.3), then one
+//! simulated acquisition and its restoration, whose noise matches that theory:
+//!
+//! ```
+//! use photonlab_core::Image;
+//! use photonlab_flutter::simulate::{evaluate, simulate, SimulationConfig};
+//! use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, ShutterKind};
+//!
+//! let code = BuiltinCode::Agrawal.code(1.0)?;
+//! let gain = gain_vs_best_snapshot(&code, 1.0, ShutterKind::Numerical)?;
+//! assert!((gain - 0.5638).abs() < 1e-3); // the README's `snr --all` table
+//!
+//! let scene = Image::grey(160, 16, (0..160 * 16).map(|i| 100.0 + (i % 7) as f32).collect())?;
+//! let cfg = SimulationConfig::new(code, 1.0).with_seed(3);
+//! let sim = simulate(&scene, &cfg)?;
+//! let m = evaluate(&sim, &cfg)?;
+//! assert!(m.noise_rmse > 0.0 && m.predicted_rmse > 0.0);
+//! # Ok::<(), photonlab_flutter::FlutterError>(())
+//! ```
 #![deny(missing_docs)]
 
 pub mod burst;

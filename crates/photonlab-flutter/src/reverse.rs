@@ -70,6 +70,14 @@ pub fn abs_sq_and_derivative(code: &Code, xi: f64) -> (f64, f64) {
 }
 
 /// Algorithm 1 with (VII.5) on `|v| ≤ v_max` (default `2/Δt`).
+///
+/// ```
+/// use photonlab_flutter::{reverse_engineer, BuiltinCode};
+/// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
+/// let r = reverse_engineer(&code, None).unwrap();
+/// assert_eq!(r.velocities.len(), r.density.len());
+/// assert!(r.density.iter().all(|&p| p >= 0.0));
+/// ```
 pub fn reverse_engineer(code: &Code, v_max: Option<f64>) -> Result<ReverseEngineered> {
     let dt = code.dt();
     let vmax = v_max.unwrap_or(2.0 / dt);

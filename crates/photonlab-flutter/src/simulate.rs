@@ -107,6 +107,77 @@ pub struct SimulationMetrics {
 }
 
 impl SimulationConfig {
+    /// The default SNR of a grey level 100 seen for one time unit (the CLI's `--snr`).
+    pub const DEFAULT_SNR: f64 = 100.0;
+
+    /// A simulation of `code` at `velocity` pixels per time unit with every other setting at
+    /// its default: numerical shutter, SNR [`Self::DEFAULT_SNR`], seed 0, blur along the rows,
+    /// [`Boundary::DEFAULT`], the inverse filter, the minimal margin and an interior border
+    /// equal to it (thesis VIII §1.7). Change a field or use the `with_*` setters.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
+    /// use photonlab_flutter::BuiltinCode;
+    ///
+    /// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
+    /// let cfg = SimulationConfig::new(code, 1.0).with_snr(50.0).with_seed(7);
+    /// let scene = Image::grey(96, 8, (0..96 * 8).map(|i| (i % 96) as f32).collect()).unwrap();
+    /// let sim = simulate(&scene, &cfg).unwrap();
+    /// assert_eq!(sim.acquired.width(), 96);
+    /// assert!(sim.restored.width() < 96); // the valid window, margins removed
+    /// ```
+    pub fn new(code: Code, velocity: f64) -> Self {
+        SimulationConfig {
+            code,
+            velocity,
+            kind: ShutterKind::Numerical,
+            snr: Self::DEFAULT_SNR,
+            seed: 0,
+            direction: Direction::Rows,
+            boundary: Boundary::DEFAULT,
+            filter: Filter::Inverse,
+            margin: None,
+            interior: None,
+        }
+    }
+
+    /// The same configuration with the shutter `kind`.
+    pub fn with_kind(mut self, kind: ShutterKind) -> Self {
+        self.kind = kind;
+        self
+    }
+
+    /// The same configuration with the SNR `snr`.
+    pub fn with_snr(mut self, snr: f64) -> Self {
+        self.snr = snr;
+        self
+    }
+
+    /// The same configuration with the noise seed `seed`.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The same configuration with the blur `direction`.
+    pub fn with_direction(mut self, direction: Direction) -> Self {
+        self.direction = direction;
+        self
+    }
+
+    /// The same configuration with the deconvolution `boundary`.
+    pub fn with_boundary(mut self, boundary: Boundary) -> Self {
+        self.boundary = boundary;
+        self
+    }
+
+    /// The same configuration with the restoration `filter`.
+    pub fn with_filter(mut self, filter: Filter) -> Self {
+        self.filter = filter;
+        self
+    }
+
     /// Checks the configuration against an image size; returns the margin and the interior
     /// border to use.
     pub fn validate(&self, width: usize, height: usize) -> Result<(usize, usize)> {

@@ -84,6 +84,16 @@ fn unit_speed_optimum() -> Result<(f64, f64)> {
 
 /// The best snapshot for `velocity` (Thm V.1.2): `Δt*` minimising
 /// `(1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π)` over `0 < Δt < 2/|v|`.
+///
+/// ```
+/// use photonlab_flutter::best_snapshot;
+/// // Thm V.1.2: the best snapshot's blur |v|Δt* is the same at every speed (1.0903 px).
+/// let b1 = best_snapshot(1.0).unwrap();
+/// let b3 = best_snapshot(3.0).unwrap();
+/// assert!((b1.best_blur - 1.0903).abs() < 1e-3);
+/// assert!((b3.best_blur - b1.best_blur).abs() < 1e-9);
+/// assert!((b3.best_exposure - b1.best_exposure / 3.0).abs() < 1e-9);
+/// ```
 pub fn best_snapshot(velocity: f64) -> Result<BestSnapshot> {
     check_velocity(velocity)?;
     let (b, e) = unit_speed_optimum()?;

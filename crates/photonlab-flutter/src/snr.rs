@@ -42,7 +42,7 @@ pub fn check_analog(code: &Code) -> Result<()> {
             "code",
             format!(
                 "an analog shutter only realises gains in [0, 1], but coefficient {k} is {a}; \
-                 use the numerical shutter (drop --analog) or rescale the code into [0, 1]"
+                 use the numerical shutter (drop `analog`) or rescale the code into [0, 1]"
             ),
         ));
     }
@@ -114,6 +114,14 @@ fn not_invertible(code: &Code, velocity: f64) -> FlutterError {
 }
 
 /// The gain over the best snapshot, `√(N*_snapshot(v) / N(α, v))` (Thm V.1.2, ch. VI).
+///
+/// ```
+/// use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, ShutterKind};
+/// // The 52-tap motion-invariant code at v = 1, Δt = 1 (README `snr --all`).
+/// let mip = BuiltinCode::Mip.code(1.0).unwrap();
+/// let g = gain_vs_best_snapshot(&mip, 1.0, ShutterKind::Numerical).unwrap();
+/// assert!((g - 0.6185).abs() < 1e-3);
+/// ```
 pub fn gain_vs_best_snapshot(code: &Code, velocity: f64, kind: ShutterKind) -> Result<f64> {
     snr_report(code, velocity, kind)?
         .gain_vs_best_snapshot
@@ -141,6 +149,14 @@ pub struct SnrReport {
 
 /// The SNR report of a code at a velocity. A non-invertible code is not an error here: its
 /// report has `invertible: false` and no noise integral or gain.
+///
+/// ```
+/// use photonlab_flutter::{snr_report, BuiltinCode, ShutterKind};
+/// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
+/// let r = snr_report(&code, 1.0, ShutterKind::Numerical).unwrap();
+/// assert!(r.invertible);
+/// assert!((r.gain_vs_best_snapshot.unwrap() - 0.5638).abs() < 1e-3);
+/// ```
 pub fn snr_report(code: &Code, velocity: f64, kind: ShutterKind) -> Result<SnrReport> {
     if kind == ShutterKind::Analog {
         check_analog(code)?;

@@ -186,6 +186,15 @@ pub struct Invertibility {
 /// it for the deconvolution to exist). Refuses `|v|Δt ≥ 2` (never invertible).
 ///
 /// Uses `|α̂(-ξ)| = |α̂(ξ)|` (real code) to search `[0, π]` only.
+///
+/// ```
+/// use photonlab_flutter::{invertibility, BuiltinCode};
+/// // The accumulation code (a long open shutter) has zeros on the band; Agrawal's does not.
+/// let acc = BuiltinCode::Accumulation.code(1.0).unwrap();
+/// let agrawal = BuiltinCode::Agrawal.code(1.0).unwrap();
+/// assert!(!invertibility(&acc, 1.0).unwrap().invertible);
+/// assert!(invertibility(&agrawal, 1.0).unwrap().invertible);
+/// ```
 pub fn invertibility(code: &Code, velocity: f64) -> Result<Invertibility> {
     check_slot_blur(velocity, code.dt())?;
     let m = band_minima(

@@ -177,6 +177,20 @@ fn box_sums(
 }
 
 /// ADMIRE: locally adaptive MIRE followed by anisotropic DCT denoising.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{admire, AdmireConfig};
+/// // A smooth ramp with a fixed offset on every third column: vertical stripes.
+/// let (w, h) = (48, 32);
+/// let data: Vec<f32> = (0..w * h)
+///     .map(|i| (i / w) as f32 * 2.0 + (i % w) as f32 + if i % w % 3 == 0 { 12.0 } else { 0.0 })
+///     .collect();
+/// let frame = Image::grey(w, h, data).unwrap();
+/// let r = admire(&frame, &AdmireConfig::default()).unwrap();
+/// assert_eq!((r.image.width(), r.image.height()), (48, 32));
+/// assert!(r.tv_after < r.tv_before);
+/// ```
 pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     check_input(image, config.axis)?;
     if config.patch < 2 {
@@ -187,7 +201,7 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     }
     if !(config.scan_margin.is_finite() && (0.0..1.0).contains(&config.scan_margin)) {
         return Err(NucError::param(
-            "scan-margin",
+            "scan_margin",
             format!("{}: use a relative decrease in 0..1", config.scan_margin),
         ));
     }
@@ -199,7 +213,7 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     }
     if config.cap_factor.is_nan() || config.cap_factor < 0.0 {
         return Err(NucError::param(
-            "cap-factor",
+            "cap_factor",
             format!("{}: use a factor >= 0 (inf: no cap)", config.cap_factor),
         ));
     }

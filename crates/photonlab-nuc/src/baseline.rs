@@ -26,6 +26,19 @@ fn at(lines: &Lines, l: usize, p: usize) -> usize {
 ///
 /// Each plane is corrected separately. The offsets accumulate along the image, which is the
 /// known weakness of the method (streaks below strong horizontal edges, thesis Fig. A.8).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{tv_line, tv_line_correction, Axis};
+/// // A smooth ramp with a fixed offset on every third column: vertical stripes.
+/// let (w, h) = (48, 32);
+/// let data: Vec<f32> = (0..w * h)
+///     .map(|i| (i / w) as f32 * 2.0 + (i % w) as f32 + if i % w % 3 == 0 { 12.0 } else { 0.0 })
+///     .collect();
+/// let frame = Image::grey(w, h, data).unwrap();
+/// let out = tv_line_correction(&frame, Axis::Columns).unwrap();
+/// assert!(tv_line(&out, Axis::Columns) < tv_line(&frame, Axis::Columns));
+/// ```
 pub fn tv_line_correction(image: &Image, axis: Axis) -> Result<Image> {
     check_input(image, axis)?;
     let lines = axis.lines(image.width(), image.height());
@@ -55,6 +68,16 @@ pub fn tv_line_correction(image: &Image, axis: Axis) -> Result<Image> {
 /// Constant-statistics equalisation inside one frame: every column gets the mean and standard
 /// deviation of the whole image, `(o − m_j) σ / σ_j + m` (a column of zero spread is only
 /// shifted). Assumes every column sees the same scene statistics, which natural images violate.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{column_statistics, Axis};
+/// // Two columns with the same content but different gain and offset become equal.
+/// let img = Image::grey(2, 3, vec![1.0, 12.0, 2.0, 14.0, 3.0, 16.0]).unwrap();
+/// let out = column_statistics(&img, Axis::Columns).unwrap();
+/// let p = out.plane(0);
+/// assert!((p[0] - p[1]).abs() < 1e-4 && (p[4] - p[5]).abs() < 1e-4);
+/// ```
 pub fn column_statistics(image: &Image, axis: Axis) -> Result<Image> {
     check_input(image, axis)?;
     let lines = axis.lines(image.width(), image.height());

@@ -254,6 +254,15 @@ const COLOUR: [[f32; 3]; 3] = [
 ];
 
 /// Denoises an image: grey planes directly, RGB through the orthonormal colour transform.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{dct_denoise, DctConfig};
+/// // A constant image is a fixed point of the denoiser.
+/// let img = Image::grey(24, 24, vec![50.0; 24 * 24]).unwrap();
+/// let out = dct_denoise(&img, &DctConfig::new(5.0)).unwrap();
+/// assert!(out.plane(0).iter().all(|&v| (v - 50.0).abs() < 1e-3));
+/// ```
 pub fn dct_denoise(image: &Image, config: &DctConfig) -> Result<Image> {
     config.validate()?;
     image.check_finite()?;
@@ -322,6 +331,14 @@ pub fn estimate_sigma_plane(plane: &[f32], width: usize, height: usize) -> f64 {
 
 /// Robust noise estimate of an image: the mean of its planes' [`estimate_sigma_plane`]
 /// (for RGB, of the orthonormal colour-transformed planes, which keep white noise's σ).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::estimate_sigma;
+/// // A noiseless smooth image has (almost) no high-frequency energy.
+/// let img = Image::grey(32, 32, (0..32 * 32).map(|i| (i % 32) as f32).collect()).unwrap();
+/// assert!(estimate_sigma(&img) < 0.5);
+/// ```
 pub fn estimate_sigma(image: &Image) -> f64 {
     let (w, h) = (image.width(), image.height());
     let est: Vec<f64> = if image.channels() == 3 {

@@ -5,6 +5,7 @@ use photonlab_core::CoreError;
 
 /// Every failure `photonlab-nuc` can report.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum NucError {
     /// A failure of the core library (IO, decoding, a non-finite sample, limits).
     #[error(transparent)]
@@ -12,7 +13,7 @@ pub enum NucError {
     /// The image has fewer than two lines along the correction axis: nothing to equalise.
     #[error(
         "the image is {width}x{height}: correcting along {axis} needs at least 2 {axis} \
-         (use --axis {other} if the stripes run the other way)",
+         (use `axis` {other} if the stripes run the other way)",
         other = match axis { Axis::Columns => "rows", Axis::Rows => "columns" }
     )]
     TooFewLines {

@@ -67,6 +67,18 @@ pub struct NuSimulation {
 }
 
 /// Corrupts `clean` (stored as `format`) with a random non-uniformity and noise.
+///
+/// ```
+/// use photonlab_core::{Image, SampleFormat};
+/// use photonlab_nuc::simulate::{simulate_nu, SimulationConfig};
+/// let clean = Image::grey(40, 30, (0..40 * 30).map(|i| (i % 200) as f32).collect()).unwrap();
+/// let cfg = SimulationConfig { strength: 1.0, seed: 4, ..SimulationConfig::default() };
+/// let nu = simulate_nu(&clean, SampleFormat::U8, &cfg).unwrap();
+/// assert_eq!(nu.truth, clean);
+/// assert_ne!(nu.corrupted, clean);
+/// // The same seed gives the same frame.
+/// assert_eq!(simulate_nu(&clean, SampleFormat::U8, &cfg).unwrap().corrupted, nu.corrupted);
+/// ```
 pub fn simulate_nu(
     clean: &Image,
     format: SampleFormat,

@@ -66,6 +66,13 @@ pub fn global_mean(img: &Image) -> f64 {
 /// assert_eq!(flicker(&[10.0, 12.0, 11.0]), 1.5);
 /// assert_eq!(flicker(&[5.0]), 0.0);
 /// ```
+///
+/// ```
+/// use photonlab_nuc::video_stream::flicker;
+/// // A steady sequence does not flicker.
+/// assert_eq!(flicker(&[10.0, 10.0, 10.0]), 0.0);
+/// assert!(flicker(&[10.0, 12.0, 10.0, 12.0]) > 0.0);
+/// ```
 pub fn flicker(means: &[f64]) -> f64 {
     if means.len() < 2 {
         return 0.0;

@@ -351,6 +351,18 @@ pub fn encode_image(path: &Path, image: &Image, format: SampleFormat) -> Result<
 ///
 /// Integer formats round and clamp (callers that want to preserve data check the range
 /// first); PNG and PGM cannot hold floats and refuse [`SampleFormat::F32`].
+///
+/// ```
+/// use photonlab_core::io::{read_image, write_image};
+/// use photonlab_core::{Image, SampleFormat};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("frame.tiff");
+/// let img = Image::grey(3, 2, vec![0.0, 1000.0, 65535.0, 7.0, 8.0, 9.0]).unwrap();
+/// write_image(&path, &img, SampleFormat::U16).unwrap();
+/// // 16-bit samples come back as they were, never rescaled.
+/// let back = read_image(&path).unwrap();
+/// assert_eq!((back.image, back.format), (img, SampleFormat::U16));
+/// ```
 pub fn write_image(path: &Path, image: &Image, format: SampleFormat) -> Result<()> {
     let bytes = encode_image(path, image, format)?;
     write_atomic(path, &bytes)

@@ -197,7 +197,7 @@ impl FrameSource {
                 }
                 other => {
                     return Err(CoreError::Unsupported(format!(
-                        "{}: .{other} is not a frame stream; use a multi-page .tiff, a directory of frames, a FLIR .seq or --raw",
+                        "{}: .{other} is not a frame stream; use a multi-page .tiff, a directory of frames, a FLIR .seq or raw samples (`raw`)",
                         path.display()
                     )))
                 }
