@@ -1,31 +1,58 @@
-//! ADMIRE, the adaptive and denoising midway equalisation (thesis Part II §5).
+//! ADMIRE, the adaptive and denoising midway equalisation (thesis Part II §5), with the
+//! adaptive rule of issue 17.
 //!
-//! 1. Locally adaptive MIRE (§5.1): MIRE_s for every s of the scan; every sliding patch
-//!    (8x8 by default, every position unless a stride is given; the last row and column of
-//!    positions are always included, so every pixel is covered) keeps the s whose patch has the
-//!    smallest TV-line (ties to the smaller s); the chosen patches are averaged where they
-//!    overlap. Two safeguards keep the thesis' safety check (Fig. A.3: a clean image gets
-//!    s = 0 everywhere): a patch chooses among the scales up to the global s*
-//!    ([`DEFAULT_CAP_FACTOR`]), and it leaves the identity only for a TV-line decrease of at
-//!    least [`DEFAULT_MARGIN`].
+//! 1. Locally adaptive MIRE (§5.1). The thesis keeps, for every sliding 8x8 patch, the scale
+//!    s of least patch TV-line among the MIRE_s of the scan and averages the overlapping
+//!    patches ([`AdmireConfig::thesis`]). Measured over 486 simulated cases (9 scenes, 6 NU
+//!    families, 3 strengths, σ 0/2/6; `examples/nuc_experiments.rs adaptive`) that rule is
+//!    9% *worse* than one global scale on average and up to 3x worse on textured scenes,
+//!    and it alters clean images: an 8x8 patch holds 56 column differences, too few for its
+//!    TV-line to tell stripes from content, so textured patches choose scales by chance and
+//!    content-rich ones large scales that flatten them. The issue-6 safeguards (scales
+//!    s ≤ s*, the identity unless a patch gains 5%; [`AdmireConfig::issue6`]) fix clean
+//!    images and gain 2.1% on average, but lose up to 14% on textured cases (132 of 486
+//!    cases above +2%): on texture the 5% margin keeps the identity, leaving the stripes.
+//!
+//!    The default rule, **column-strip ADMIRE** (a variant of the thesis, named as such):
+//!    the non-uniformity is one transfer function per column, so the patches are strips
+//!    [`DEFAULT_PATCH`] lines wide and as long as the lines ([`AdmireConfig::patch_along`]),
+//!    every position; a strip keeps the global s* unless a scale s ≤ s* lowers its TV-line
+//!    by [`DEFAULT_MARGIN`] ([`Anchor::Global`]); each line averages the scales of the
+//!    strips that cover it. Over the same cases it is 1.6% better than MIRE on average and
+//!    at most 1.5% worse on any case. Every output line is a convex combination of the
+//!    MIRE_s of that line, each a non-decreasing map of the input line, so the output is a
+//!    non-decreasing, tie-keeping map of every input line: no seam can appear (no edge the
+//!    input line does not have), and a clean image (s* = 0) is returned unchanged.
 //! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
 //!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
 //!    `γ T` ([`DEFAULT_GAMMA`], chosen on simulated non-uniformity, see the crate's
-//!    `examples/nuc_experiments.rs gamma`). σ is given or estimated by [`estimate_sigma`] on
-//!    the corrected image.
+//!    `examples/nuc_experiments.rs gamma`). σ is given or estimated on the corrected image
+//!    by [`estimate_sigma`] (the texture- and stripe-robust estimator of [`crate::noise`]).
 
 use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
-use crate::mire::{margin_keeps_identity, tv_line, tv_line_plane, MireScan, Scale};
+use crate::mire::{tv_line, MireConfig, MireContext, MireScan, Scale};
 use crate::{check_input, Axis, NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
 
-/// The default relative TV-line decrease a patch needs before ADMIRE modifies it.
+/// The default relative TV-line decrease a patch needs before it leaves its anchor (the
+/// global s*, [`Anchor::Global`]).
 ///
-/// From the margin sweep (cap 1, same images as [`DEFAULT_CAP_FACTOR`]): margins 0 / 0.02 /
-/// 0.05 / 0.1 change clean brick by 0.39 / 0.25 / 0.15 / 0.04 and astronaut by 0.35 / 0.18 /
-/// 0.09 / 0.02 grey levels RMSE, for a simulated-NU RMSE^CI of 6.939 / 6.939 / 6.942 / 6.958.
-pub const DEFAULT_MARGIN: f64 = 0.05;
+/// From the adaptive study (486 cases, strips of 32 lines, s ≤ s*): margins 0 / 0.005 mean
+/// 0.9812 / 0.9841 of MIRE's RMSE^CI, worst case 1.0266 / 1.0147 (5 / 0 cases above +2%);
+/// 0.02 with 16-line strips: 0.9847, worst 1.0230. Issue 6 used 0.05 with the identity as
+/// anchor and 8x8 patches ([`AdmireConfig::issue6`]).
+pub const DEFAULT_MARGIN: f64 = 0.005;
+
+/// The default width of the adaptive step's strips, in lines (columns for
+/// [`Axis::Columns`]); along the lines they span the whole image ([`DEFAULT_PATCH_ALONG`]).
+/// 24 / 32 / 48 lines (no margin): mean 0.9795 / 0.9812 / 0.9834 of MIRE's RMSE^CI, worst
+/// 1.042 / 1.027 / 1.026; 8x8 squares: 0.9710, worst 1.059; 32x32 squares: 0.9837, worst
+/// 1.0099 (with a 2% margin).
+pub const DEFAULT_PATCH: usize = 32;
+
+/// The default patch extent along the lines: the whole line (strips).
+pub const DEFAULT_PATCH_ALONG: usize = usize::MAX;
 
 /// The default cap on a patch's scale, as a multiple of the global MIRE scale s*.
 ///
@@ -33,10 +60,8 @@ pub const DEFAULT_MARGIN: f64 = 0.05;
 /// the global scan measures how far the columns must be mixed; a patch that prefers a larger
 /// scale does so because of its content (equalising the histograms of columns that differ
 /// by nature flattens it), not because of stripes. With the cap, a clean image (s* = 0) is
-/// left unchanged by the adaptive step, and simulated NU is corrected better: mean RMSE^CI
-/// over camera/moon/brick/astronaut 512², strengths 0.5/1/2, seeds 1/2 goes from 7.31 to
-/// 6.94 without noise and from 7.79 to 7.46 at σ = 6 (cap 2: 7.20 / 7.41; uncapped, clean
-/// images change by 2.4–6.7 grey levels RMSE). `examples/nuc_experiments.rs margin`.
+/// left unchanged by the adaptive step. Without it, 32-line strips lose 1.3% to MIRE on
+/// average and up to 2.3x on brick (adaptive study, 486 cases); with it they gain 1.9%.
 pub const DEFAULT_CAP_FACTOR: f64 = 1.0;
 
 /// The stripe-threshold multiplier γ (`T_j = γ T`), from the γ sweep on simulated NU at
@@ -46,6 +71,19 @@ pub const DEFAULT_CAP_FACTOR: f64 = 1.0;
 /// the stripes; the textured brick prefers smaller γ (best 1.5), the smooth moon larger (4).
 pub const DEFAULT_GAMMA: f32 = 3.0;
 
+/// The scale a patch of the adaptive step falls back to when no scale is clearly better.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Anchor {
+    /// The identity s = 0 (when the scan has it): a patch is corrected only if that lowers
+    /// its TV-line by the margin (issue 6).
+    Identity,
+    /// The global MIRE scale s*: a patch departs from MIRE only if another scale lowers its
+    /// TV-line by the margin relative to s* (the default).
+    #[default]
+    Global,
+}
+
 /// ADMIRE's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdmireConfig {
@@ -53,8 +91,15 @@ pub struct AdmireConfig {
     pub axis: Axis,
     /// The scales of the scan (a fixed scale makes the adaptive step plain MIRE).
     pub scale: Scale,
-    /// Patch side of the adaptive step.
+    /// Patch side of the adaptive step (across the lines, and along them unless
+    /// [`AdmireConfig::patch_along`] says otherwise).
     pub patch: usize,
+    /// Patch extent along the lines (down the columns for [`Axis::Columns`]); `None`: square
+    /// patches of side [`AdmireConfig::patch`], as the thesis. `Some(usize::MAX)`: strips
+    /// as long as the lines.
+    pub patch_along: Option<usize>,
+    /// The scale a patch keeps unless another lowers its TV-line by [`AdmireConfig::margin`].
+    pub anchor: Anchor,
     /// Step between patch positions of the adaptive step (1 = every position).
     pub stride: usize,
     /// The relative TV-line decrease a patch must show over the identity (s = 0) before it
@@ -80,7 +125,9 @@ impl Default for AdmireConfig {
         AdmireConfig {
             axis: Axis::Columns,
             scale: Scale::default(),
-            patch: 8,
+            patch: DEFAULT_PATCH,
+            patch_along: Some(DEFAULT_PATCH_ALONG),
+            anchor: Anchor::Global,
             stride: 1,
             margin: DEFAULT_MARGIN,
             cap_factor: DEFAULT_CAP_FACTOR,
@@ -89,6 +136,39 @@ impl Default for AdmireConfig {
             sigma: None,
             gamma: DEFAULT_GAMMA,
             dct_patch: 8,
+        }
+    }
+}
+
+impl AdmireConfig {
+    /// The thesis' literal adaptive rule (§5.1) with the other fields of `self`: 8x8 patches,
+    /// every scale of the scan, the least patch TV-line wins, no margin on the patches nor on
+    /// the global scan. It alters clean images (content-driven patches choose large scales)
+    /// and loses to MIRE on textured scenes (`examples/nuc_experiments.rs adaptive`).
+    pub fn thesis(self) -> Self {
+        AdmireConfig {
+            patch: 8,
+            patch_along: None,
+            anchor: Anchor::Identity,
+            margin: 0.0,
+            scan_margin: 0.0,
+            cap_factor: f64::INFINITY,
+            ..self
+        }
+    }
+
+    /// The issue-6 rule with the other fields of `self`: 8x8 patches, scales up to s*, the
+    /// identity unless a scale lowers the patch TV-line by 5%. It leaves stripes in textured
+    /// patches, where the TV-line of 8x8 patches does not tell the scales apart.
+    pub fn issue6(self) -> Self {
+        AdmireConfig {
+            patch: 8,
+            patch_along: None,
+            anchor: Anchor::Identity,
+            margin: 0.05,
+            scan_margin: crate::mire::DEFAULT_MARGIN,
+            cap_factor: 1.0,
+            ..self
         }
     }
 }
@@ -206,6 +286,12 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     if config.stride == 0 {
         return Err(NucError::param("stride", "use a stride >= 1"));
     }
+    if config.patch_along == Some(0) || config.patch_along == Some(1) {
+        return Err(NucError::param(
+            "patch-along",
+            "use a patch length >= 2 along the lines",
+        ));
+    }
     if let Some(s) = config.sigma {
         if !(s.is_finite() && s >= 0.0) {
             return Err(NucError::param(
@@ -216,39 +302,65 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     }
     let scales = config.scale.scales()?;
     let (w, h, axis, ch) = (image.width(), image.height(), config.axis, image.channels());
-    let mut scan = MireScan::new(image, axis);
 
-    // All MIRE_s, and the global scan as in MIRE.
-    let mut outputs: Vec<Vec<Vec<f32>>> = Vec::with_capacity(scales.len());
-    let mut tv_by_s = Vec::with_capacity(scales.len());
-    for &s in &scales {
-        let mut planes = Vec::with_capacity(ch);
-        let mut tv = 0.0;
-        for c in 0..ch {
-            let mut out = vec![0.0f32; w * h];
-            scan.apply(c, image.plane(c), s, &mut out);
-            tv += tv_line_plane(&out, w, h, axis);
-            planes.push(out);
+    // The global scan, exactly MIRE's (same TV sums, same margin): both agree on s*, and on
+    // a clean image.
+    let global = MireContext::new().mire(
+        image,
+        &MireConfig {
+            axis,
+            scale: config.scale,
+            margin: config.scan_margin,
+        },
+    )?;
+    let (s_star, tv_by_s, tv_before) = (global.s_star, global.tv_by_s, global.tv_before);
+    let cap = if config.cap_factor.is_infinite() {
+        f64::INFINITY
+    } else {
+        s_star * config.cap_factor
+    };
+    let anchor = match config.anchor {
+        Anchor::Identity => scales.iter().position(|&s| s == 0.0),
+        Anchor::Global => scales.iter().position(|&s| s == s_star),
+    };
+    // A patch with no allowed scale (a cap below every scale of a fixed list) keeps s*.
+    let star = scales.iter().position(|&s| s == s_star);
+    // MIRE_s for the scales a patch may choose (s ≤ cap), the anchor and s*; MIRE_{s*} is the
+    // global result already rendered.
+    let allowed: Vec<bool> = scales.iter().map(|&s| s <= cap + 1e-12).collect();
+    let mut scan: Option<MireScan> = None;
+    let mut global_image = Some(global.image);
+    let mut outputs: Vec<Option<Vec<Vec<f32>>>> = Vec::with_capacity(scales.len());
+    for (si, &s) in scales.iter().enumerate() {
+        if !allowed[si] && Some(si) != anchor && Some(si) != star {
+            outputs.push(None);
+            continue;
         }
-        tv_by_s.push((s, tv));
-        outputs.push(planes);
+        if s == s_star {
+            if let Some(g) = global_image.take() {
+                outputs.push(Some(g.into_planes()));
+                continue;
+            }
+        }
+        let scan = scan.get_or_insert_with(|| MireScan::new(image, axis));
+        let planes = (0..ch)
+            .map(|c| {
+                let mut out = vec![0.0f32; w * h];
+                scan.apply(c, image.plane(c), s, &mut out);
+                out
+            })
+            .collect();
+        outputs.push(Some(planes));
     }
     drop(scan);
-    let tv_before = tv_line(image, axis);
-    let (mut s_star, tv_star) = tv_by_s
-        .iter()
-        .fold(None, |best: Option<(f64, f64)>, &(s, tv)| match best {
-            Some((_, b)) if tv >= b => best,
-            _ => Some((s, tv)),
-        })
-        .unwrap_or((0.0, tv_before));
-    // The global scan keeps MIRE's margin, so both agree on s* (and on a clean image).
-    if let Some(s0) = margin_keeps_identity(&tv_by_s, tv_star, tv_before, config.scan_margin) {
-        s_star = s0;
-    }
 
     // §5.1: per patch, the scale of least patch TV-line.
-    let (pw, ph) = (config.patch.min(w), config.patch.min(h));
+    let across = config.patch;
+    let along = config.patch_along.unwrap_or(config.patch);
+    let (pw, ph) = match axis {
+        Axis::Columns => (across.min(w), along.min(h)),
+        Axis::Rows => (along.min(w), across.min(h)),
+    };
     let pys = positions(h, ph, config.stride);
     let pxs = positions(w, pw, config.stride);
     // The differences map D and the box of differences inside a patch.
@@ -257,21 +369,17 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
         Axis::Rows => (w, h - 1, pw, ph - 1),
     };
     let ow = dw - bw + 1;
-    let identity = scales.iter().position(|&s| s == 0.0);
     let mut best_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
-    let mut identity_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
-    let mut choice = vec![0u16; pys.len() * pxs.len()];
+    let mut anchor_tv = vec![f64::INFINITY; pys.len() * pxs.len()];
+    let mut choice = vec![star.unwrap_or(0) as u16; pys.len() * pxs.len()];
     let mut d = vec![0.0f32; dw * dh];
     let (mut horiz, mut sums) = (Vec::new(), Vec::new());
-    let cap = if config.cap_factor.is_infinite() {
-        f64::INFINITY
-    } else {
-        s_star * config.cap_factor
-    };
     for (si, planes) in outputs.iter().enumerate() {
-        if scales[si] > cap + 1e-12 {
+        let Some(planes) = planes else {
             continue;
-        }
+        };
+        let is_anchor = Some(si) == anchor;
+        let allowed = allowed[si];
         d.fill(0.0);
         for p in planes {
             d.par_chunks_mut(dw)
@@ -298,21 +406,22 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
                     sums[py * ow + px]
                 };
                 let k = a * pxs.len() + b;
-                if Some(si) == identity {
-                    identity_tv[k] = tv;
-                } else if tv < best_tv[k] {
+                if is_anchor {
+                    anchor_tv[k] = tv;
+                }
+                if allowed && tv < best_tv[k] {
                     best_tv[k] = tv;
                     choice[k] = si as u16;
                 }
             }
         }
     }
-    // The identity wins unless the best scale lowers the patch's TV-line by the margin
+    // The anchor wins unless the best scale lowers the patch's TV-line by the margin
     // (strictly), so a patch that is already clean keeps s = 0 (the safety check of §4.3,
-    // Fig. A.3): with 16 candidate scales, the least patch TV is otherwise below the input's
+    // Fig. A.3): with 16 candidate scales, the least patch TV is otherwise below the anchor's
     // by chance alone on textured patches.
-    if let Some(id) = identity {
-        for ((c, &b), &t0) in choice.iter_mut().zip(&best_tv).zip(&identity_tv) {
+    if let Some(id) = anchor {
+        for ((c, &b), &t0) in choice.iter_mut().zip(&best_tv).zip(&anchor_tv) {
             if b >= (1.0 - config.margin) * t0 {
                 *c = id as u16;
             }
@@ -377,7 +486,10 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
                 *c = run as f32;
             }
             for (c, row) in rows.iter_mut().enumerate() {
-                let src = &outputs[s][c][i * w..(i + 1) * w];
+                let Some(out) = &outputs[s] else {
+                    continue;
+                };
+                let src = &out[c][i * w..(i + 1) * w];
                 for ((o, &v), &k) in row.iter_mut().zip(src).zip(&cs) {
                     *o += k * v;
                 }
@@ -476,6 +588,7 @@ mod tests {
         for (x, y) in a.image.plane(0).iter().zip(m.image.plane(0)) {
             assert!((x - y).abs() < 1e-3);
         }
-        assert_eq!(a.s_histogram, vec![(2.0, 33 * 23)]);
+        // One scale, every strip position (32-column strips as long as the columns).
+        assert_eq!(a.s_histogram, vec![(2.0, 40 - 32 + 1)]);
     }
 }

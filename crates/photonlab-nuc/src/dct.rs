@@ -1,5 +1,5 @@
 //! Sliding-patch DCT denoising (Yu & Sapiro 2011) and its anisotropic variant for stripe
-//! residues (thesis Part II §5.2), plus a robust noise estimator.
+//! residues (thesis Part II §5.2), and the noise-σ entry points of the denoiser.
 //!
 //! Every `N x N` patch (N = 8 or 16, all positions, so every pixel is covered) goes through an
 //! orthonormal 2-D DCT-II; coefficients with `|c| ≤ T` are set to zero (hard threshold,
@@ -14,6 +14,7 @@
 //! transforms are done per patch, and the inverse skips thresholded coefficients.
 
 use crate::mire::mirror;
+use crate::noise::NoiseConfig;
 use crate::{Axis, NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
@@ -294,13 +295,50 @@ pub fn dct_denoise(image: &Image, config: &DctConfig) -> Result<Image> {
     Ok(Image::new(w, h, planes)?)
 }
 
-/// Robust noise estimate of one plane: `σ = median |HH| / 0.6745`, with `HH = (a − b − c + d)/2`
-/// the finest diagonal Haar wavelet coefficient of each disjoint 2x2 block (Donoho's MAD
-/// estimator). The diagonal band is orthonormal, so white noise of variance σ² gives HH of
-/// variance σ²; it cancels constant column and row offsets, so stripe residues do not inflate
-/// it; the median ignores the few large coefficients of edges. Returns 0 for planes smaller
-/// than 2x2. Texture biases it upward (see the tests for measured accuracy).
+/// The planes the denoiser and the noise estimators work on: grey planes as they are, RGB
+/// through the orthonormal colour transform (which keeps white noise's σ).
+pub(crate) fn decorrelated_planes(image: &Image) -> Vec<Vec<f32>> {
+    let (w, h) = (image.width(), image.height());
+    if image.channels() == 3 {
+        let p = image.planes();
+        COLOUR
+            .iter()
+            .map(|m| {
+                (0..w * h)
+                    .map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i])
+                    .collect()
+            })
+            .collect()
+    } else {
+        image.planes().to_vec()
+    }
+}
+
+/// The noise σ of one plane, by the texture- and stripe-robust estimator of
+/// [`crate::noise`] with its default parameters (0 for planes smaller than a 6x6 patch).
+/// The plane must be finite (see [`crate::noise::estimate_noise_plane`] for a checked call).
 pub fn estimate_sigma_plane(plane: &[f32], width: usize, height: usize) -> f64 {
+    crate::noise::estimate_noise_plane(plane, width, height, &NoiseConfig::default())
+        .map_or(f64::NAN, |e| e.sigma)
+}
+
+/// The noise σ of an image, by the texture- and stripe-robust estimator of [`crate::noise`]
+/// (default parameters): the mean over its planes (for RGB, the orthonormal colour-transformed
+/// planes). Before issue 17 this was [`estimate_sigma_mad`], which reads texture as noise.
+pub fn estimate_sigma(image: &Image) -> f64 {
+    if image.check_finite().is_err() {
+        return f64::NAN;
+    }
+    crate::noise::estimate_image(image, &NoiseConfig::default()).sigma
+}
+
+/// Donoho's MAD estimate of one plane: `σ = median |HH| / 0.6745`, with `HH = (a − b − c + d)/2`
+/// the finest diagonal Haar wavelet coefficient of each disjoint 2x2 block. The diagonal band
+/// is orthonormal, so white noise of variance σ² gives HH of variance σ²; it cancels constant
+/// column and row offsets, but not the texture of the scene, which it reads as noise (11.7
+/// for a true σ = 2 on grass, issue 17). Returns 0 for planes smaller than 2x2. Kept for
+/// comparison; [`estimate_sigma_plane`] is the estimator to use.
+pub fn estimate_sigma_mad_plane(plane: &[f32], width: usize, height: usize) -> f64 {
     let mut hh: Vec<f32> = Vec::with_capacity((width / 2) * (height / 2));
     for y in (0..height.saturating_sub(1)).step_by(2) {
         for x in (0..width.saturating_sub(1)).step_by(2) {
@@ -320,28 +358,13 @@ pub fn estimate_sigma_plane(plane: &[f32], width: usize, height: usize) -> f64 {
     f64::from(m) / 0.674_489_750_196_081_7
 }
 
-/// Robust noise estimate of an image: the mean of its planes' [`estimate_sigma_plane`]
-/// (for RGB, of the orthonormal colour-transformed planes, which keep white noise's σ).
-pub fn estimate_sigma(image: &Image) -> f64 {
+/// [`estimate_sigma_mad_plane`] averaged over the planes of an image (RGB: colour-transformed).
+pub fn estimate_sigma_mad(image: &Image) -> f64 {
     let (w, h) = (image.width(), image.height());
-    let est: Vec<f64> = if image.channels() == 3 {
-        let p = image.planes();
-        COLOUR
-            .iter()
-            .map(|m| {
-                let q: Vec<f32> = (0..w * h)
-                    .map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i])
-                    .collect();
-                estimate_sigma_plane(&q, w, h)
-            })
-            .collect()
-    } else {
-        image
-            .planes()
-            .iter()
-            .map(|q| estimate_sigma_plane(q, w, h))
-            .collect()
-    };
+    let est: Vec<f64> = decorrelated_planes(image)
+        .iter()
+        .map(|q| estimate_sigma_mad_plane(q, w, h))
+        .collect();
     est.iter().sum::<f64>() / est.len() as f64
 }
 

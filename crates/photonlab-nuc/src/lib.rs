@@ -13,6 +13,9 @@
 //!   by the anisotropic sliding-DCT denoiser (§5.2) of [`dct`].
 //! - [`baseline`]: the TV-line correction (§6.1, MegaWave `resthline`) and constant-statistics
 //!   column equalisation, for comparison.
+//! - [`noise`]: a noise-σ estimator robust to texture and to stripes (weak-texture patches,
+//!   smallest eigenvalues of their covariance, line patterns projected out).
+//! - [`metrics`]: a no-reference stripe index for real frames (the spectral stripe ratio).
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
 //!
@@ -26,16 +29,20 @@ pub mod admire;
 pub mod baseline;
 pub mod dct;
 mod error;
+pub mod metrics;
 pub mod mire;
+pub mod noise;
 pub mod simulate;
 pub mod video;
 
-pub use admire::{admire, AdmireConfig, AdmireResult};
+pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
 pub use baseline::{column_statistics, tv_line_correction};
-pub use dct::{dct_denoise, estimate_sigma, DctConfig};
+pub use dct::{dct_denoise, estimate_sigma, estimate_sigma_mad, DctConfig};
 pub use error::{NucError, Result};
+pub use metrics::stripe_index;
 pub use mire::{mire, mire_at, tv_line, MireConfig, MireResult, Scale};
-pub use simulate::{simulate_nu, NuSimulation, SimulationConfig};
+pub use noise::{estimate_noise, NoiseConfig, NoiseEstimate};
+pub use simulate::{simulate_nu, simulate_nu_family, NuFamily, NuSimulation, SimulationConfig};
 
 /// The direction of the readout: which lines carry their own transfer function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, Default)]

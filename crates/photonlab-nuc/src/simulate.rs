@@ -15,12 +15,232 @@
 //! shot noise (`photons_per_level` photons per grey level) plus Gaussian readout noise of
 //! standard deviation `noise_sigma` grey levels. An integer input is quantised and clipped to
 //! its own bit depth, as a sensor's ADC would.
+//!
+//! That model is [`NuFamily::Bowed`], the default of [`simulate_nu`]. [`simulate_nu_family`]
+//! draws from other families of transfer functions, for benchmarks that do not favour one
+//! shape of non-uniformity (see [`NuFamily`] for each formula): offsets only, gain and offset,
+//! a per-line gamma, and a slow drift across the lines. Rows readout is the same call with
+//! [`Axis::Rows`].
 
 use crate::{check_input, Axis, NucError, Result};
 use photonlab_core::{Image, SampleFormat};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, Poisson, StandardNormal};
+
+/// The shape of the per-line transfer functions φ_j. With `a`, `span` the clean range,
+/// `x = (v − a)/span`, X the strength and `z`, `z'` standard normal AR(1) sequences along the
+/// lines (coefficient [`SimulationConfig::correlation`]), drawn from the seed:
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NuFamily {
+    /// The model of the module documentation: gain `exp(0.05 X z₁)`, offset `0.03 X z₂`
+    /// and bowing `clamp(0.3 X z₃, ±0.9)` (a gamma-like mid-tone shift). The default, and
+    /// the only model of [`simulate_nu`].
+    #[default]
+    Bowed,
+    /// Offsets only: `φ_j(v) = v + 0.03 X z span`, the textbook fixed-pattern noise.
+    Offset,
+    /// Gain and offset: `φ_j(v) = a + 0.03 X z span + exp(0.05 X z') (v − a)`.
+    GainOffset,
+    /// Per-line gamma, fixing black and white: `φ_j = a + span G_j(x)` with
+    /// `G_j(x) = ((x + ε)^γ_j − ε^γ_j) / ((1 + ε)^γ_j − ε^γ_j)`, `γ_j = exp(0.15 X z)`,
+    /// `ε = 0.1` (which bounds the slope at black), extended linearly outside `[0, 1]` so
+    /// noise below black or above white stays monotone.
+    Gamma,
+    /// A slow drift across the lines: offset `0.05 X d(j)` and gain `exp(0.03 X d'(j))`,
+    /// with `d`, `d'` smooth random curves of unit RMS (sums of four sinusoids of periods
+    /// `n`, `n/2`, `n/3`, `n/4` lines with random phases and N(0,1) amplitudes, `n` the
+    /// number of lines), plus a small white offset `0.005 X z`. Low-frequency
+    /// non-uniformity, which single-frame methods cannot tell from the scene.
+    Drift,
+}
+
+impl NuFamily {
+    /// Every family, in the order of the benchmark tables.
+    pub const ALL: [NuFamily; 5] = [
+        NuFamily::Offset,
+        NuFamily::GainOffset,
+        NuFamily::Gamma,
+        NuFamily::Bowed,
+        NuFamily::Drift,
+    ];
+
+    /// The family's name: `bowed`, `offset`, `gain-offset`, `gamma` or `drift`.
+    pub fn name(self) -> &'static str {
+        match self {
+            NuFamily::Bowed => "bowed",
+            NuFamily::Offset => "offset",
+            NuFamily::GainOffset => "gain-offset",
+            NuFamily::Gamma => "gamma",
+            NuFamily::Drift => "drift",
+        }
+    }
+}
+
+impl std::fmt::Display for NuFamily {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for NuFamily {
+    type Err = NucError;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "bowed" | "default" => Ok(NuFamily::Bowed),
+            "offset" => Ok(NuFamily::Offset),
+            "gain-offset" | "gain_offset" | "gainoffset" => Ok(NuFamily::GainOffset),
+            "gamma" => Ok(NuFamily::Gamma),
+            "drift" => Ok(NuFamily::Drift),
+            _ => Err(NucError::param(
+                "family",
+                format!("{s:?}: use bowed, offset, gain-offset, gamma or drift"),
+            )),
+        }
+    }
+}
+
+/// One line's transfer function.
+#[derive(Clone, Copy, Debug)]
+enum Transfer {
+    /// `o + g (x + β sin(π x) / π)`.
+    Bowed { gain: f64, offset: f64, bow: f64 },
+    /// `o + g x` (offset only is `g = 1`).
+    Linear { gain: f64, offset: f64 },
+    /// The ε-shifted gamma curve of [`NuFamily::Gamma`].
+    Gamma { gamma: f64 },
+}
+
+/// ε of [`NuFamily::Gamma`].
+const GAMMA_EPS: f64 = 0.1;
+
+impl Transfer {
+    /// `φ_j(v)` for the clean range `[a, a + span]`.
+    fn apply(self, v: f64, a: f64, span: f64) -> f64 {
+        let x = (v - a) / span;
+        match self {
+            // The historical expression, operation for operation, so that the default model's
+            // outputs stay bit-identical.
+            Transfer::Bowed { gain, offset, bow } => {
+                a + offset * span
+                    + gain
+                        * span
+                        * (x + bow * (std::f64::consts::PI * x).sin() / std::f64::consts::PI)
+            }
+            Transfer::Linear { gain, offset } => a + span * (offset + gain * x),
+            Transfer::Gamma { gamma } => {
+                let e = GAMMA_EPS;
+                let e0 = e.powf(gamma);
+                let norm = (1.0 + e).powf(gamma) - e0;
+                let slope = |x: f64| gamma * (x + e).powf(gamma - 1.0) / norm;
+                let t = if x < 0.0 {
+                    slope(0.0) * x
+                } else if x > 1.0 {
+                    1.0 + slope(1.0) * (x - 1.0)
+                } else {
+                    ((x + e).powf(gamma) - e0) / norm
+                };
+                a + span * t
+            }
+        }
+    }
+}
+
+/// AR(1) sequences of standard normals along `n` lines, `k` of them interleaved per line.
+fn ar1<const K: usize>(rng: &mut ChaCha8Rng, n: usize, rho: f64) -> Vec<[f64; K]> {
+    let innov = (1.0 - rho * rho).sqrt();
+    let mut z = [0.0f64; K];
+    let mut out = Vec::with_capacity(n);
+    for l in 0..n {
+        for zk in z.iter_mut() {
+            let e: f64 = StandardNormal.sample(rng);
+            *zk = if l == 0 { e } else { rho * *zk + innov * e };
+        }
+        out.push(z);
+    }
+    out
+}
+
+/// A smooth random curve over `n` lines: four sinusoids of periods n, n/2, n/3, n/4 lines with
+/// N(0, 1) amplitudes and uniform phases, divided by √2 so that `E[d(j)²] = 1`.
+fn smooth_curve(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
+    let mut terms = [(0.0f64, 0.0f64); 4];
+    for t in terms.iter_mut() {
+        let amp: f64 = StandardNormal.sample(rng);
+        let phase = rand::Rng::random::<f64>(rng) * std::f64::consts::TAU;
+        *t = (amp, phase);
+    }
+    // Each term has E[amp² sin²] = 1/2: the sum of four has variance 2, hence the √2.
+    (0..n)
+        .map(|j| {
+            let u = j as f64 / n.max(1) as f64;
+            terms
+                .iter()
+                .enumerate()
+                .map(|(k, &(amp, ph))| {
+                    amp * (std::f64::consts::TAU * (k + 1) as f64 * u + ph).sin()
+                })
+                .sum::<f64>()
+                / std::f64::consts::SQRT_2
+        })
+        .collect()
+}
+
+/// The transfer functions of `n` lines of `family`.
+fn transfers(
+    family: NuFamily,
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    strength: f64,
+    rho: f64,
+) -> Vec<Transfer> {
+    let x = strength;
+    match family {
+        // The historical draw order (three normals per line), so existing outputs do not move.
+        NuFamily::Bowed => ar1::<3>(rng, n, rho)
+            .into_iter()
+            .map(|z| Transfer::Bowed {
+                gain: (0.05 * x * z[0]).exp(),
+                offset: 0.03 * x * z[1],
+                bow: (0.3 * x * z[2]).clamp(-0.9, 0.9),
+            })
+            .collect(),
+        NuFamily::Offset => ar1::<1>(rng, n, rho)
+            .into_iter()
+            .map(|z| Transfer::Linear {
+                gain: 1.0,
+                offset: 0.03 * x * z[0],
+            })
+            .collect(),
+        NuFamily::GainOffset => ar1::<2>(rng, n, rho)
+            .into_iter()
+            .map(|z| Transfer::Linear {
+                gain: (0.05 * x * z[1]).exp(),
+                offset: 0.03 * x * z[0],
+            })
+            .collect(),
+        NuFamily::Gamma => ar1::<1>(rng, n, rho)
+            .into_iter()
+            .map(|z| Transfer::Gamma {
+                gamma: (0.15 * x * z[0]).exp(),
+            })
+            .collect(),
+        NuFamily::Drift => {
+            let d = smooth_curve(rng, n);
+            let dg = smooth_curve(rng, n);
+            ar1::<1>(rng, n, rho)
+                .into_iter()
+                .enumerate()
+                .map(|(j, z)| Transfer::Linear {
+                    gain: (0.03 * x * dg[j]).exp(),
+                    offset: 0.05 * x * d[j] + 0.005 * x * z[0],
+                })
+                .collect()
+        }
+    }
+}
 
 /// The simulator's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,11 +283,22 @@ pub struct NuSimulation {
     pub clipped: usize,
 }
 
-/// Corrupts `clean` (stored as `format`) with a random non-uniformity and noise.
+/// Corrupts `clean` (stored as `format`) with a random non-uniformity and noise
+/// ([`NuFamily::Bowed`]).
 pub fn simulate_nu(
     clean: &Image,
     format: SampleFormat,
     config: &SimulationConfig,
+) -> Result<NuSimulation> {
+    simulate_nu_family(clean, format, config, NuFamily::Bowed)
+}
+
+/// Corrupts `clean` (stored as `format`) with a random non-uniformity of `family` and noise.
+pub fn simulate_nu_family(
+    clean: &Image,
+    format: SampleFormat,
+    config: &SimulationConfig,
+    family: NuFamily,
 ) -> Result<NuSimulation> {
     check_input(clean, config.axis)?;
     let c = config;
@@ -101,21 +332,7 @@ pub fn simulate_nu(
     let (a, span) = (f64::from(lo), f64::from(hi - lo).max(1.0));
     let lines = c.axis.lines(clean.width(), clean.height());
     let mut rng = ChaCha8Rng::seed_from_u64(c.seed);
-    // Per-line parameters: AR(1) sequences of standard normals.
-    let rho = c.correlation;
-    let innov = (1.0 - rho * rho).sqrt();
-    let mut z = [0.0f64; 3];
-    let mut params = Vec::with_capacity(lines.count);
-    for l in 0..lines.count {
-        for zk in z.iter_mut() {
-            let e: f64 = StandardNormal.sample(&mut rng);
-            *zk = if l == 0 { e } else { rho * *zk + innov * e };
-        }
-        let gain = (0.05 * c.strength * z[0]).exp();
-        let offset = 0.03 * c.strength * z[1];
-        let bow = (0.3 * c.strength * z[2]).clamp(-0.9, 0.9);
-        params.push((gain, offset, bow));
-    }
+    let params = transfers(family, &mut rng, lines.count, c.strength, c.correlation);
     let noise =
         Normal::new(0.0, c.noise_sigma).map_err(|e| NucError::param("noise", e.to_string()))?;
     let max = format.max_value().map(f64::from);
@@ -123,7 +340,7 @@ pub fn simulate_nu(
     let mut planes = Vec::with_capacity(clean.channels());
     for p in clean.planes() {
         let mut out = vec![0.0f32; p.len()];
-        for (l, &(gain, offset, bow)) in params.iter().enumerate() {
+        for (l, &phi) in params.iter().enumerate() {
             for q in 0..lines.len {
                 let i = l * lines.line_stride + q * lines.pos_stride;
                 let mut v = f64::from(p[i]);
@@ -140,12 +357,7 @@ pub fn simulate_nu(
                 if c.noise_sigma > 0.0 {
                     v += noise.sample(&mut rng);
                 }
-                let x = (v - a) / span;
-                let phi = a
-                    + offset * span
-                    + gain
-                        * span
-                        * (x + bow * (std::f64::consts::PI * x).sin() / std::f64::consts::PI);
+                let phi = phi.apply(v, a, span);
                 out[i] = match max {
                     Some(m) => {
                         let r = phi.round();

@@ -139,14 +139,10 @@ fn admire_leaves_a_clean_image_alone() {
             assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
         }
     }
-    // The thesis' literal rule (every scale for every patch, no margin) fails the safety
-    // check: content-driven patches choose large scales (RMSE 2.4 to 6.7 grey levels).
-    let literal = AdmireConfig {
-        cap_factor: f64::INFINITY,
-        margin: 0.0,
-        scan_margin: 0.0,
-        ..no_denoise
-    };
+    // The thesis' literal rule (8x8 patches, every scale for every patch, no margin) fails
+    // the safety check: content-driven patches choose large scales (RMSE 2.4 to 6.7 grey
+    // levels).
+    let literal = no_denoise.thesis();
     let clean = load("camera");
     let e = rmse(&clean, &admire(&clean, &literal).unwrap().image, 0).unwrap();
     assert!(e > 1.0, "{e}");
