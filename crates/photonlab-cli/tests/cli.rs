@@ -4,6 +4,8 @@
 
 #[path = "cli/cli_support.rs"]
 mod cli_support;
+#[path = "cli/corpus.rs"]
+mod corpus;
 #[path = "cli/demo.rs"]
 mod demo;
 #[path = "cli/design.rs"]
@@ -12,8 +14,12 @@ mod design;
 mod estimate;
 #[path = "cli/flutter.rs"]
 mod flutter;
+#[path = "cli/hostile.rs"]
+mod hostile;
 #[path = "cli/nuc.rs"]
 mod nuc;
+#[path = "cli/readme.rs"]
+mod readme;
 #[path = "cli/simulate.rs"]
 mod simulate;
 #[path = "cli/video.rs"]

@@ -6,11 +6,17 @@ use crate::error::{FlutterError, Result};
 use photonlab_core::CoreError;
 use std::path::Path;
 
-/// The longest code accepted (a guard against absurd inputs, not a theoretical limit).
-pub const MAX_CODE_LEN: usize = 1 << 20;
+/// The longest code accepted, in slots: the cap of the code design (`design::MAX_DESIGN_LEN`).
+///
+/// Not a theoretical limit but a bound on the cost of what follows: the SNR of a code is an
+/// integral of `|α̂|⁻²` over the band (Thm III.1.3), whose evaluation grows about with the
+/// square of `L` (L = 10 000 took 26 s), so every accepted code is evaluated in seconds.
+/// Enforced wherever a [`Code`] is built ([`Code::new`], [`parse_coeffs`], [`resolve_code`]).
+pub const MAX_CODE_LENGTH: usize = 4096;
 
-/// The largest code file read (bytes).
-pub const MAX_CODE_FILE_BYTES: u64 = 64 << 20;
+/// The largest code file read, in bytes (16 MiB): far more than [`MAX_CODE_LENGTH`]
+/// coefficients need with comments, and a bound on what a device or a runaway file costs.
+pub const MAX_CODE_FILE_BYTES: u64 = 16 << 20;
 
 /// A numerical (or analog) flutter-shutter code: gains `α_0..α_{L-1}` applied on consecutive
 /// time slots of length `Δt` (time in the unit in which velocities are pixels per unit).
@@ -105,10 +111,9 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
     if coeffs.is_empty() {
         return Err(FlutterError::invalid_code("the code has no coefficient"));
     }
-    if coeffs.len() > MAX_CODE_LEN {
-        return Err(FlutterError::invalid_code(format!(
-            "{} coefficients, at most {MAX_CODE_LEN} are accepted",
-            coeffs.len()
+    if coeffs.len() > MAX_CODE_LENGTH {
+        return Err(FlutterError::invalid_code(too_long(
+            &coeffs.len().to_string(),
         )));
     }
     if let Some((k, a)) = coeffs.iter().enumerate().find(|(_, a)| !a.is_finite()) {
@@ -124,9 +129,39 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
     Ok(())
 }
 
+fn too_long(count: &str) -> String {
+    format!(
+        "{count} coefficients; a code has at most {MAX_CODE_LENGTH} (the cost of its SNR grows \
+         with the square of its length)"
+    )
+}
+
+/// Parses one number of a text input, with the reason it is refused: not a number, or not
+/// finite (`nan`, `inf`, or out of the range of a double such as `1e400`).
+pub(crate) fn parse_finite(token: &str) -> std::result::Result<f64, String> {
+    let shown = truncate(token, 40);
+    let value: f64 = token
+        .replace('\u{2212}', "-")
+        .parse()
+        .map_err(|_| format!("`{shown}` is not a number"))?;
+    if value.is_finite() {
+        return Ok(value);
+    }
+    let lower = token.to_ascii_lowercase();
+    if value.is_infinite() && !lower.contains("inf") {
+        Err(format!(
+            "`{shown}` is out of the range of a double (magnitude at most {:e})",
+            f64::MAX
+        ))
+    } else {
+        Err(format!("`{shown}` is not a finite number"))
+    }
+}
+
 /// Parses a list of coefficients: numbers separated by whitespace, commas, semicolons or
 /// newlines; `#` starts a comment running to the end of the line. The Unicode minus sign
-/// `−` is accepted. Never panics, whatever the input.
+/// `−` is accepted. At most [`MAX_CODE_LENGTH`] numbers; every one finite, not all zero.
+/// Never panics, whatever the input; stops at the first number past the cap.
 pub fn parse_coeffs(text: &str) -> Result<Vec<f64>> {
     let mut out = Vec::new();
     for (line_no, line) in text.lines().enumerate() {
@@ -135,18 +170,13 @@ pub fn parse_coeffs(text: &str) -> Result<Vec<f64>> {
             .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
             .filter(|t| !t.is_empty())
         {
-            let normalised = token.replace('\u{2212}', "-");
-            let value: f64 = normalised.parse().map_err(|_| {
-                FlutterError::invalid_code(format!(
-                    "line {}: `{}` is not a number",
-                    line_no + 1,
-                    truncate(token, 40)
-                ))
+            let value = parse_finite(token).map_err(|why| {
+                FlutterError::invalid_code(format!("line {}: {why}", line_no + 1))
             })?;
-            if out.len() == MAX_CODE_LEN {
-                return Err(FlutterError::invalid_code(format!(
-                    "more than {MAX_CODE_LEN} coefficients"
-                )));
+            if out.len() == MAX_CODE_LENGTH {
+                return Err(FlutterError::invalid_code(too_long(&format!(
+                    "more than {MAX_CODE_LENGTH}"
+                ))));
             }
             out.push(value);
         }
@@ -175,7 +205,9 @@ pub enum BuiltinCode {
     Agrawal,
     /// The thesis' random code, uniform on `[-1, 1]`, L = 52.
     Random,
-    /// The thesis' tabulated motion-invariant code (L = 51: the published table has 51 values).
+    /// The thesis' motion-invariant code, L = 52 (ch. VIII §1.9, code 5 of the IPOL 2012
+    /// simulator): the printed table's 51 values with the peak tap 1 restored at index 26
+    /// (see [`MIP_RESTORED_INDEX`]).
     Mip,
     /// The sinc code generated by Thm III.2.1 for `|v|Δt = 1`, L = 52, centre tap 1.
     Sinc,
@@ -194,8 +226,18 @@ const RANDOM: [f64; 52] = [
     -0.3262, 0.4367, -0.9771, -0.2120, 0.1160, 0.6648, 0.9446, 0.0590,
 ];
 
-// The thesis prints 51 values for this "52-tap" code (ch. VIII §1.9); none is invented here.
-const MIP: [f64; 51] = [
+/// Where the peak tap of the motion-invariant code sits: the thesis' table (ch. VIII §1.9)
+/// prints 51 values for this 52-tap code; the reference simulator published with it (IPOL
+/// 2012, "Flutter shutter camera simulator", code 5) has the same values with a `1` between
+/// `0.21912` and `0.29949`. The `1` is the `k = 0` tap of Thm III.2.1 (III.22) applied to
+/// the ideal motion-invariant transform `|ξ|^{-1/2} e^{-iπ/4 sign ξ}` (Lemma V.2.2) at
+/// `v = 1`, `Δt = 1`, slots `k = -26..=25` with the half-slot phase kept, normalised by that
+/// tap: the same construction reproduces every printed value to its 5 digits (checked in
+/// `tests/thesis_mip.rs`).
+pub const MIP_RESTORED_INDEX: usize = 26;
+
+// The 51 printed values (ch. VIII §1.9); the restored peak is inserted by `mip_coeffs`.
+const MIP_PRINTED: [f64; 51] = [
     -0.0072629, 0.0075565, -0.0078763, 0.0082229, -0.0086028, 0.0090181, -0.0094769, 0.0099834,
     -0.010549, 0.01118, -0.011893, 0.012702, -0.01363, 0.014703, -0.015961, 0.017451, -0.01925,
     0.021458, -0.024239, 0.027842, -0.032697, 0.03958, -0.050083, 0.067993, -0.10493, 0.21912,
@@ -203,6 +245,14 @@ const MIP: [f64; 51] = [
     0.13904, 0.16419, 0.12953, 0.15143, 0.12177, 0.14119, 0.11529, 0.13274, 0.10976, 0.12561,
     0.10498, 0.11949, 0.10078, 0.11418, 0.097058,
 ];
+
+/// The 52 taps of the motion-invariant code: the printed 51 with the peak `1` at
+/// [`MIP_RESTORED_INDEX`].
+fn mip_coeffs() -> Vec<f64> {
+    let mut c = MIP_PRINTED.to_vec();
+    c.insert(MIP_RESTORED_INDEX, 1.0);
+    c
+}
 
 /// The length of the thesis' codes.
 pub const THESIS_CODE_LEN: usize = 52;
@@ -239,7 +289,9 @@ impl BuiltinCode {
             BuiltinCode::Accumulation => "(1, ..., 1): a long exposure of 52 dt",
             BuiltinCode::Agrawal => "binary code of Agrawal-Raskar-Tumblin (2006)",
             BuiltinCode::Random => "random gains, uniform on [-1, 1] (thesis table)",
-            BuiltinCode::Mip => "motion-invariant code, thesis table (51 published values)",
+            BuiltinCode::Mip => {
+                "motion-invariant code, thesis table + its lost peak tap 1 at index 26 (IPOL code 5)"
+            }
             BuiltinCode::Sinc => "sinc code, Thm III.2.1 for |v|dt = 1 (near-optimal, Thm VI.1.4)",
             BuiltinCode::MipIdeal => "ideal motion-invariant code, Thm III.2.1 for |v|dt = 1",
         }
@@ -266,7 +318,7 @@ impl BuiltinCode {
                 .map(|b| if b == b'1' { 1.0 } else { 0.0 })
                 .collect(),
             BuiltinCode::Random => RANDOM.to_vec(),
-            BuiltinCode::Mip => MIP.to_vec(),
+            BuiltinCode::Mip => mip_coeffs(),
             BuiltinCode::Sinc => {
                 // Thm III.2.1 with β̂ = 1 on [-π|v|, π|v|], |v|Δt = 1; centre tap normalised to 1.
                 let c = discretize(
@@ -320,7 +372,9 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
         });
     }
     let path = Path::new(spec);
-    if !spec.trim().is_empty() && path.is_file() {
+    // Anything that exists is meant as a file: a directory or a device is refused as such,
+    // not parsed as a list of numbers.
+    if !spec.trim().is_empty() && path.exists() {
         let coeffs = read_code_file(path)?;
         return Ok(NamedCode {
             name: spec.to_string(),
@@ -341,18 +395,20 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
     })
 }
 
-/// Reads and parses a code file.
+/// Reads and parses a code file (see [`parse_coeffs`]): a regular file of at most
+/// [`MAX_CODE_FILE_BYTES`] bytes and [`MAX_CODE_LENGTH`] coefficients. A missing path, a
+/// directory, a device or a pipe is refused before anything is read.
 pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
-    let meta = std::fs::metadata(path).map_err(|e| CoreError::io(path, e))?;
-    if meta.len() > MAX_CODE_FILE_BYTES {
-        return Err(CoreError::Limits(format!(
-            "{}: {} bytes, code files are limited to {MAX_CODE_FILE_BYTES}",
-            path.display(),
-            meta.len()
-        ))
-        .into());
-    }
-    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
+    let bytes =
+        photonlab_core::io::read_input_file(path, MAX_CODE_FILE_BYTES).map_err(|e| match e {
+            CoreError::Limits(_) => CoreError::Limits(format!(
+                "{}: larger than {} MiB, the limit for a code file (a code has at most \
+                 {MAX_CODE_LENGTH} coefficients)",
+                path.display(),
+                MAX_CODE_FILE_BYTES >> 20
+            )),
+            other => other,
+        })?;
     let text = String::from_utf8(bytes)
         .map_err(|_| FlutterError::invalid_code(format!("{}: not UTF-8 text", path.display())))?;
     parse_coeffs(&text).map_err(|e| match e {
@@ -373,9 +429,10 @@ mod tests {
     fn tables_have_the_published_lengths() {
         for b in BuiltinCode::ALL {
             let n = b.coeffs().unwrap().len();
-            let expected = if b == BuiltinCode::Mip { 51 } else { 52 };
-            assert_eq!(n, expected, "{}", b.name());
+            assert_eq!(n, THESIS_CODE_LEN, "{}", b.name());
         }
+        let m = BuiltinCode::Mip.coeffs().unwrap();
+        assert_eq!(&m[24..29], &[-0.10493, 0.21912, 1.0, 0.29949, 0.40839]);
         let a = BuiltinCode::Agrawal.coeffs().unwrap();
         assert_eq!(a.iter().sum::<f64>(), 26.0);
         assert_eq!(&a[..4], &[1.0, 0.0, 1.0, 0.0]);

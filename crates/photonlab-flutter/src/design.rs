@@ -19,6 +19,7 @@ use crate::constrained;
 use crate::density::VelocityDensity;
 use crate::discretize::{discretize, sinc_beta_hat, SlotPhase};
 use crate::error::{FlutterError, Result};
+use crate::real_gain;
 use crate::snr::{check_analog, noise_factor, ShutterKind};
 use crate::spectrum::{abs_alpha_hat, invertibility, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
@@ -29,7 +30,7 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 /// The longest designed code (a guard for run time, not a theoretical limit).
-pub const MAX_DESIGN_LEN: usize = 4096;
+pub const MAX_DESIGN_LEN: usize = crate::code::MAX_CODE_LENGTH;
 
 // ---------------------------------------------------------------------------------------
 // The snapshot noise in closed form
@@ -650,16 +651,43 @@ pub struct Design {
     /// Binary designs: the Agrawal code at the same exposure budget (52 slots of
     /// `L Δt / 52`) and the best of the random codes with as many open slots.
     pub baselines: Vec<Reference>,
+    /// Numerical designs: whether the code is the closed form of Cor VII.1.2 or the direct
+    /// minimisation of the expected noise ([`crate::real_gain`]); `None` for analog and
+    /// binary designs.
+    pub numerical_method: Option<real_gain::NumericalMethod>,
+    /// Numerical designs up to [`real_gain::MAX_OPTIMISED_LEN`] slots: the closed-form code
+    /// of Cor VII.1.2 and its performance (the thesis' design), whichever code was kept.
+    pub closed_form: Option<Reference>,
 }
 
-/// Designs the optimal code for `density` (numerical: Thm VII.1.1 + Cor VII.1.2; analog and
-/// binary: direct minimisation of the expected noise, see [`crate::constrained`]).
+/// Designs the optimal code for `density` (numerical: Thm VII.1.1 + Cor VII.1.2, replaced by
+/// the direct minimisation of the expected noise of [`crate::real_gain`] when the density
+/// has a point mass at `v = 0` or when that is better by more than
+/// [`real_gain::OPTIMISED_MIN_GAIN`], see [`Design::numerical_method`]; analog and binary:
+/// direct minimisation of the expected noise, see [`crate::constrained`]).
 pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design> {
     let snapshot = best_snapshot_on_average(density)?;
     let dt = design_time_step(&snapshot, config.length, config.exposure_factor)?;
     let numerical = numerical_code(density, config.length, dt)?;
+    let mut numerical_method = None;
+    let mut closed_form = None;
     let (code, projection, baselines) = match config.constraint {
-        Constraint::Numerical => (numerical, None, Vec::new()),
+        Constraint::Numerical if config.length <= real_gain::MAX_OPTIMISED_LEN => {
+            // The closed form, or the direct minimisation of the expected noise when the
+            // density has a still part or when it is better (crate::real_gain).
+            let r = real_gain::design_real(density, &snapshot, &numerical, config.seed)?;
+            numerical_method = Some(r.method);
+            closed_form = Some(Reference {
+                name: "closed form (Cor VII.1.2)".to_string(),
+                code: numerical,
+                performance: r.closed_form,
+            });
+            (r.code, None, Vec::new())
+        }
+        Constraint::Numerical => {
+            numerical_method = Some(real_gain::NumericalMethod::ClosedForm);
+            (numerical, None, Vec::new())
+        }
         Constraint::Analog => {
             let r = constrained::design_analog(density, &snapshot, &numerical, config.seed)?;
             (r.code, Some(r.projection), Vec::new())
@@ -671,6 +699,8 @@ pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design
     };
     let performance = evaluate(&code, config.constraint.shutter_kind(), density, &snapshot)?;
     Ok(Design {
+        numerical_method,
+        closed_form,
         constraint: config.constraint,
         length: config.length,
         exposure_factor: config.exposure_factor,
@@ -771,23 +801,80 @@ mod tests {
         }
     }
 
+    /// The sinc code by its defining integral, computed independently of [`discretize`]:
+    /// Thm III.2.1 with β̂ = 1 on the band |s| ≤ πb (b = |v|Δt, half-slot phase dropped) gives
+    /// α_k ∝ ∫_{-πb}^{πb} e^{iks} / sinc(s/2π) ds = 2 ∫_0^{πb} cos(ks) (s/2) / sin(s/2) ds, an
+    /// integrand smooth on [0, πb] (b ≤ 1), here by composite Simpson on 20000 intervals
+    /// (error below 1e-12 for |k| ≤ 26). Slots k = -⌊L/2⌋..L-1-⌊L/2⌋, centre tap 1.
+    fn sinc_code_by_quadrature(len: usize, blur: f64) -> Vec<f64> {
+        let top = PI * blur;
+        let f = |k: f64, s: f64| {
+            let kernel = if s == 0.0 {
+                1.0
+            } else {
+                (s / 2.0) / (s / 2.0).sin()
+            };
+            (k * s).cos() * kernel
+        };
+        let n = 20_000;
+        let h = top / n as f64;
+        let simpson = |k: f64| {
+            let mut acc = f(k, 0.0) + f(k, top);
+            for i in 1..n {
+                acc += if i % 2 == 1 { 4.0 } else { 2.0 } * f(k, i as f64 * h);
+            }
+            acc * h / 3.0
+        };
+        let half = (len / 2) as i64;
+        let raw: Vec<f64> = (-half..len as i64 - half)
+            .map(|k| simpson(k as f64))
+            .collect();
+        let centre = raw[len / 2];
+        raw.iter().map(|a| a / centre).collect()
+    }
+
     #[test]
     fn delta_density_gives_the_sinc_code() {
-        // ρ = δ_1, L = 52 and Δt = 1 (c = 52/b*): the thesis' sinc code.
+        // ρ = δ_1, L = 52 and Δt = 1 (c = 52/b*): the thesis' sinc code, checked against its
+        // defining integral computed independently.
         let d = VelocityDensity::delta(1.0).unwrap();
         let b = best_snapshot_on_average(&d).unwrap().best_blur_on_average;
         let des = numerical(&d, 52, 52.0 / b);
         assert!((des.dt - 1.0).abs() < 1e-12);
-        let sinc = BuiltinCode::Sinc.coeffs().unwrap();
-        for (a, s) in des.code.coeffs().iter().zip(&sinc) {
-            assert!((a - s).abs() < 1e-9, "{a} vs {s}");
+        let want = sinc_code_by_quadrature(52, 1.0);
+        // The published taps (thesis VIII §1.9) from the centre: the reference is the code.
+        for (j, p) in [1.0, -0.0917, 0.0296, -0.0141, 0.0082, -0.0053]
+            .iter()
+            .enumerate()
+        {
+            assert!((want[26 + j] - p).abs() < 5e-5, "tap {j}: {}", want[26 + j]);
+        }
+        // The closed form (Cor VII.1.2) is that code; the design keeps the optimised code, 1.9%
+        // lower in expected noise at L = 52 (crate::real_gain).
+        let closed = des.closed_form.as_ref().unwrap();
+        for (k, (a, x)) in closed.code.coeffs().iter().zip(&want).enumerate() {
+            assert!((a - x).abs() < 1e-9, "k = {k}: {a} vs {x}");
         }
         // Any speed and slot blur: the sinc code of that blur.
         let d2 = VelocityDensity::delta(-2.5).unwrap();
         let des2 = numerical(&d2, 40, 10.0);
         let blur = 2.5 * des2.dt;
-        let s = sinc_code(40, blur).unwrap();
-        for (a, x) in des2.code.coeffs().iter().zip(s.coeffs()) {
+        assert!(
+            blur < 1.0 && (blur - 10.0 * b / 40.0).abs() < 1e-6,
+            "{blur}"
+        );
+        let want = sinc_code_by_quadrature(40, blur);
+        let closed2 = des2.closed_form.as_ref().unwrap();
+        for (k, (a, x)) in closed2.code.coeffs().iter().zip(&want).enumerate() {
+            assert!((a - x).abs() < 1e-9, "k = {k}: {a} vs {x}");
+        }
+        // The built-in sinc code and `sinc_code` are that code too.
+        let builtin = BuiltinCode::Sinc.coeffs().unwrap();
+        let by_fn = sinc_code(40, blur).unwrap();
+        for (a, x) in builtin.iter().zip(&sinc_code_by_quadrature(52, 1.0)) {
+            assert!((a - x).abs() < 1e-9);
+        }
+        for (a, x) in by_fn.coeffs().iter().zip(&want) {
             assert!((a - x).abs() < 1e-9);
         }
         // Its average gain is the gain over the best snapshot at that speed.
@@ -848,10 +935,14 @@ mod tests {
             VelocityDensity::gaussian(0.25).unwrap(),
             VelocityDensity::uniform(1.0).unwrap(),
         ] {
-            let a = numerical(&d, 52, 5.0);
+            // Thm VII.3.3 is about the closed form (Cor VII.1.2).
+            let ad = numerical(&d, 52, 5.0);
+            let dt_a = ad.dt;
+            let a = ad.closed_form.unwrap();
             for s in [0.2, 7.0] {
-                let b = numerical(&d.scaled(s).unwrap(), 52, 5.0);
-                assert!((b.dt / a.dt - s).abs() < 1e-6 * s);
+                let bd = numerical(&d.scaled(s).unwrap(), 52, 5.0);
+                assert!((bd.dt / dt_a - s).abs() < 1e-6 * s);
+                let b = bd.closed_form.unwrap();
                 for (x, y) in a.code.coeffs().iter().zip(b.code.coeffs()) {
                     assert!((x - y).abs() < 1e-7, "{x} vs {y}");
                 }
@@ -889,12 +980,17 @@ mod tests {
         // ρ = ½δ_0 + ½δ_1 against ½·U[-ε, ε] + ½δ_1: the codes (which differ by the spike of
         // w_ε^{1/4}, of integral O(ε^{3/4})) and the figures converge as ε → 0.
         let d = VelocityDensity::histogram(&[(0.0, 0.5), (1.0, 0.5)]).unwrap();
-        let limit = numerical(&d, 52, 20.0);
+        let limit_design = numerical(&d, 52, 20.0);
+        // The limit of the closed forms (the design itself keeps the optimised code).
+        let limit = limit_design.closed_form.clone().unwrap();
         let (mut last_dev, mut last_rel) = (f64::INFINITY, f64::INFINITY);
         for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
             let box_d = VelocityDensity::mixture_uniform(eps, 0.5, vec![(1.0, 0.5)]).unwrap();
             let snap = best_snapshot_on_average(&box_d).unwrap();
-            assert!((snap.best_blur_on_average - limit.snapshot.best_blur_on_average).abs() < 1e-4);
+            assert!(
+                (snap.best_blur_on_average - limit_design.snapshot.best_blur_on_average).abs()
+                    < 1e-4
+            );
             let dt = design_time_step(&snap, 52, 20.0).unwrap();
             let c = numerical_code(&box_d, 52, dt).unwrap();
             let lim_c = numerical_code(&d, 52, dt).unwrap();

@@ -18,6 +18,9 @@
 //! - [`metrics`]: a no-reference stripe index for real frames (the spectral stripe ratio).
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
+//! - [`simd`]: the CPU level of the MIRE kernels (portable or AVX2, same bits), detected once
+//!   and overridable by [`simd::set_level`] or the `PHOTONLAB_SIMD` environment variable, the
+//!   only environment variable the library reads.
 //!
 //! Everything works on [`photonlab_core::Image`] planes in their own range (raw 14/16-bit counts
 //! or floats are never rescaled). Parallel loops (rayon) are confined to a few named helpers
@@ -32,8 +35,10 @@ mod error;
 pub mod metrics;
 pub mod mire;
 pub mod noise;
+pub mod simd;
 pub mod simulate;
 pub mod video;
+pub mod video_stream;
 
 pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
 pub use baseline::{column_statistics, tv_line_correction};

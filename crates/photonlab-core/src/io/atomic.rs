@@ -11,36 +11,68 @@ fn parent_of(path: &Path) -> &Path {
     }
 }
 
+/// The I/O error of a temporary file or directory, reported against the user's path.
+///
+/// `tempfile` attaches the temporary's own name (`.photonlab-XXXX.tmp`) to its errors; the
+/// user never chose that name and it no longer exists, so only the operating system's
+/// reason is kept.
+pub(crate) fn temp_error(path: &Path, e: std::io::Error) -> CoreError {
+    CoreError::io(path, without_temp_name(e))
+}
+
+fn without_temp_name(e: std::io::Error) -> std::io::Error {
+    if e.get_ref().is_none() {
+        // A bare operating-system error: no path in it.
+        return e;
+    }
+    let kind = e.kind();
+    // tempfile's wrapper displays as "<reason> at path <temporary>" and hides the
+    // operating system's error from `source()`: keep the reason, drop the path.
+    let text = e.to_string();
+    match text.rsplit_once(" at path ") {
+        Some((reason, _)) => std::io::Error::new(kind, reason.to_string()),
+        None if text.contains(".photonlab") => std::io::Error::from(kind),
+        None => e,
+    }
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = parent_of(path);
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".photonlab-")
-        .suffix(".tmp")
+    let mut tmp = temp_builder(".photonlab-", ".tmp", FILE_MODE)
         .tempfile_in(dir)
-        .map_err(|e| CoreError::io(dir, e))?;
+        .map_err(|e| temp_error(path, e))?;
     // No fsync: the rename makes the file appear whole or not at all to every reader, which
     // is the guarantee wanted here; durability across a power cut is not, and fsync would
     // dominate the run time of small outputs.
-    tmp.write_all(bytes).map_err(|e| CoreError::io(path, e))?;
-    publish_permissions(tmp.as_file(), path)?;
-    tmp.persist(path)
-        .map_err(|e| CoreError::io(path, e.error))?;
+    tmp.write_all(bytes).map_err(|e| temp_error(path, e))?;
+    tmp.persist(path).map_err(|e| temp_error(path, e.error))?;
     Ok(())
 }
 
-/// Gives a temporary file the permissions of an ordinary output (rw-r--r--): tempfile creates
-/// them private (rw-------), which would surprise whoever reads the results.
-pub(crate) fn publish_permissions(file: &std::fs::File, path: &Path) -> Result<()> {
+/// The mode of a new output file before the umask (as any program's `creat`).
+pub(crate) const FILE_MODE: u32 = 0o666;
+/// The mode of a new output directory before the umask.
+pub(crate) const DIR_MODE: u32 = 0o777;
+
+/// A tempfile builder whose files get the ordinary permissions of an output — `mode` masked
+/// by the process umask — instead of tempfile's private rw-------, which would surprise
+/// whoever reads (or is sent) the results.
+pub(crate) fn temp_builder<'a>(
+    prefix: &'a str,
+    suffix: &'a str,
+    mode: u32,
+) -> tempfile::Builder<'a, 'a> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(prefix).suffix(suffix);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        file.set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(|e| CoreError::io(path, e))?;
+        b.permissions(std::fs::Permissions::from_mode(mode));
     }
     #[cfg(not(unix))]
-    let _ = (file, path);
-    Ok(())
+    let _ = mode;
+    b
 }
 
 /// An output directory that appears only when [`AtomicDir::commit`] is called.
@@ -85,10 +117,9 @@ impl AtomicDir {
         }
         let parent = parent_of(target);
         std::fs::create_dir_all(parent).map_err(|e| CoreError::io(parent, e))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(".photonlab-out-")
+        let tmp = temp_builder(".photonlab-out-", "", DIR_MODE)
             .tempdir_in(parent)
-            .map_err(|e| CoreError::io(parent, e))?;
+            .map_err(|e| temp_error(target, e))?;
         Ok(AtomicDir {
             target: target.to_path_buf(),
             tmp: Some(tmp),
@@ -118,12 +149,6 @@ impl AtomicDir {
             b"Written by photonlab: the next run with this output directory replaces it whole.\n",
         )?;
         let staged = tmp.keep();
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            std::fs::set_permissions(&staged, std::fs::Permissions::from_mode(0o755))
-                .map_err(|e| CoreError::io(&staged, e))?;
-        }
         if self.target.exists() {
             // Swap: move the old directory aside first so the rename cannot fail on a
             // non-empty target, then delete it.
@@ -147,6 +172,18 @@ impl AtomicDir {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn errors_name_the_users_path_not_the_temporary() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("missing").join("x.png");
+        let e = write_atomic(&target, b"x").unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, CoreError::Io { .. }), "{msg}");
+        assert!(msg.contains("missing/x.png"), "{msg}");
+        assert!(!msg.contains(".photonlab"), "{msg}");
+        assert!(!msg.contains("at path"), "{msg}");
+    }
 
     #[test]
     fn directory_appears_only_on_commit() {
