@@ -1,7 +1,7 @@
 //! Benchmarks of the speed targets (medians are what the documentation reports):
 //! - automatic MIRE (17 scales) on a 640x512 16-bit frame, whole pipeline in memory: one call
 //!   of `mire` (fresh buffers) and frame after frame with a reused `MireContext`;
-//! - ADMIRE on the same frame;
+//! - ADMIRE on the same frame, and its adaptive step and noise estimate alone;
 //! - `denoise dct` (8x8, grey 512x512), to compare with OpenCV's `xphoto.dctDenoising`
 //!   (`bench/dct_vs_opencv.py`).
 //!
@@ -64,6 +64,17 @@ fn benches(c: &mut Criterion) {
     });
     g.bench_function("admire_640x512_u16", |b| {
         b.iter(|| admire(black_box(&f), &AdmireConfig::default()).map(|r| r.s_star))
+    });
+    // ADMIRE's two other phases alone: the adaptive step, and the noise estimate.
+    let adaptive = AdmireConfig {
+        denoise: false,
+        ..AdmireConfig::default()
+    };
+    g.bench_function("admire_adaptive_step_640x512_u16", |b| {
+        b.iter(|| admire(black_box(&f), &adaptive).map(|r| r.s_star))
+    });
+    g.bench_function("estimate_sigma_640x512_u16", |b| {
+        b.iter(|| photonlab_nuc::estimate_sigma(black_box(&f)))
     });
     let t420 = asset("infrared/flir_t420.fff");
     g.bench_function("mire_auto_t420_320x240", |b| {

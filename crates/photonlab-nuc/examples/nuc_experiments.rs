@@ -185,6 +185,7 @@ fn main() -> Res<()> {
     match what {
         "sigma" if rest.first().map(String::as_str) == Some("--sweep") => sigma_sweep(),
         "sigma" => sigma_table(),
+        "adaptive" if rest.first().map(String::as_str) == Some("--grid") => adaptive_grid(),
         "adaptive" => adaptive(rest),
         "quality" => quality(rest),
         "legacy" => legacy_quality(size()?),
@@ -214,7 +215,9 @@ fn sigma_table() -> Res<()> {
     let bowed = FAMILIES[3];
     let gain = FAMILIES[1];
     for sc in scenes()? {
-        let rows: [(&str, Option<(Family, f64)>, bool, bool); 6] = [
+        // (label, NU family and strength, estimate after MIRE, old MAD estimator)
+        type SigmaRow = (&'static str, Option<(Family, f64)>, bool, bool);
+        let rows: [SigmaRow; 6] = [
             ("clean + noise", None, false, false),
             ("NU bowed 1, raw", Some((bowed, 1.0)), false, false),
             ("NU gain-offset 2, raw", Some((gain, 2.0)), false, false),
@@ -372,16 +375,8 @@ fn variants() -> Vec<(&'static str, AdmireConfig)> {
     };
     let col = Some(usize::MAX);
     vec![
-        ("issue-6 (8x8, s<=s*, identity +5%)", base),
-        (
-            "thesis literal (8x8, all s, no margin)",
-            AdmireConfig {
-                cap_factor: f64::INFINITY,
-                margin: 0.0,
-                scan_margin: 0.0,
-                ..base
-            },
-        ),
+        ("issue-6 (8x8, s<=s*, identity +5%)", base.issue6()),
+        ("thesis literal (8x8, all s, no margin)", base.thesis()),
         ("8x8, all s, anchor s* +5%", g(8, None, 0.05, f64::INFINITY)),
         (
             "32 x column, all s, no margin",
@@ -393,6 +388,10 @@ fn variants() -> Vec<(&'static str, AdmireConfig)> {
         ("24 x column, s<=s*, no margin", c(24, col, 0.0)),
         ("32 x column, s<=s*, no margin", c(32, col, 0.0)),
         ("32 x column, s<=s*, anchor s* +0.5%", c(32, col, 0.005)),
+        (
+            "32 x column, s<=s*, anchor s* +2% (default)",
+            c(32, col, 0.02),
+        ),
         ("48 x column, s<=s*, no margin", c(48, col, 0.0)),
     ]
 }
@@ -438,6 +437,7 @@ fn adaptive(args: &[String]) -> Res<()> {
                         per_scene[k] += r;
                         seams[k] += order_violations(&o, &a.image, axis);
                         if k == 0 {
+                            // The issue-6 rule: how often a patch keeps the identity.
                             let total: usize = a.s_histogram.iter().map(|h| h.1).sum();
                             zero_share += a.s_histogram[0].1 as f64 / total as f64;
                         }
@@ -513,6 +513,82 @@ fn adaptive(args: &[String]) -> Res<()> {
                 .map(|r| format!("{:.4}", r[k]))
                 .collect::<Vec<_>>()
                 .join(" | ")
+        );
+    }
+    Ok(())
+}
+
+/// Candidate default rules on the whole benchmark grid (every scene, family, strength,
+/// noise level and seed of `quality`): RMSE^CI of the adaptive step / MIRE's, mean, worst,
+/// cases above +2%.
+fn adaptive_grid() -> Res<()> {
+    let base = AdmireConfig {
+        denoise: false,
+        ..AdmireConfig::default()
+    };
+    let strip = |patch, margin| AdmireConfig {
+        patch,
+        margin,
+        ..base
+    };
+    let vs: Vec<(String, AdmireConfig)> = vec![
+        ("32 x column, +0.5%".into(), strip(32, 0.005)),
+        ("32 x column, +1%".into(), strip(32, 0.01)),
+        ("32 x column, +2%".into(), strip(32, 0.02)),
+        ("48 x column, +1%".into(), strip(48, 0.01)),
+        ("64 x column, +1%".into(), strip(64, 0.01)),
+        ("64 x column, +2%".into(), strip(64, 0.02)),
+        (
+            "32x32, +2%".into(),
+            AdmireConfig {
+                patch_along: None,
+                ..strip(32, 0.02)
+            },
+        ),
+    ];
+    let mut ratio = vec![Vec::new(); vs.len()];
+    let mut worst = vec![(0.0f64, String::new()); vs.len()];
+    for sc in scenes()? {
+        for f in FAMILIES {
+            for x in STRENGTHS {
+                for noise in NOISES {
+                    for seed in [1u64, 2] {
+                        let o = simulate(&sc.image, f, x, seed, noise)?;
+                        let axis = f.axis;
+                        let m = mire(
+                            &o,
+                            &MireConfig {
+                                axis,
+                                ..MireConfig::default()
+                            },
+                        )?;
+                        let rm = rmse_ci(&sc.image, &m.image, 0)?;
+                        for (k, (_, cfg)) in vs.iter().enumerate() {
+                            let a = admire(&o, &AdmireConfig { axis, ..*cfg })?;
+                            let r = rmse_ci(&sc.image, &a.image, 0)? / rm;
+                            ratio[k].push(r);
+                            if r > worst[k].0 {
+                                worst[k] =
+                                    (r, format!("{}_{}_x{x}_n{noise}_s{seed}", sc.name, f.name));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        eprintln!("{} done", sc.name);
+    }
+    println!("| rule (s <= s*, anchor s*) | mean | worst (case) | cases > +2% | cases > +1% |");
+    println!("|---|---|---|---|---|");
+    for (k, (name, _)) in vs.iter().enumerate() {
+        let r = &ratio[k];
+        println!(
+            "| {name} | {:.4} | {:.4} ({}) | {} | {} |",
+            r.iter().sum::<f64>() / r.len() as f64,
+            worst[k].0,
+            worst[k].1,
+            r.iter().filter(|&&v| v > 1.02).count(),
+            r.iter().filter(|&&v| v > 1.01).count()
         );
     }
     Ok(())
@@ -962,7 +1038,11 @@ fn write_csv<'a>(path: &Path, rows: impl Iterator<Item = &'a Row>) -> Res<()> {
 
 /// Per scene and axis: RMSE (grey levels, not CI) of MIRE, the ADMIRE adaptive step and full
 /// ADMIRE on the clean scene.
-fn clean_table(scenes: &[Scene]) -> Res<Vec<(String, Axis, [f64; 3], f64)>> {
+/// One row of the clean-scene table: scene, axis, RMSE of [MIRE, adaptive step, ADMIRE],
+/// ADMIRE's estimated σ.
+type CleanRow = (String, Axis, [f64; 3], f64);
+
+fn clean_table(scenes: &[Scene]) -> Res<Vec<CleanRow>> {
     let mut out = Vec::new();
     for sc in scenes {
         for axis in [Axis::Columns, Axis::Rows] {
@@ -1016,7 +1096,7 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 fn report(
     rows: &[Row],
     real: &[Row],
-    clean: &[(String, Axis, [f64; 3], f64)],
+    clean: &[CleanRow],
     q: &QualityArgs,
     ncases: usize,
     peers: &[String],
@@ -1079,10 +1159,14 @@ fn report(
                 mean(rs.iter().filter_map(|r| ratio(r))),
                 worst_ratio.map_or("—".into(), |(x, r)| format!("{x:.3} ({})", r.case)),
                 worst_abs.map_or("—".into(), |(x, r)| format!("{x:.2} ({})", r.case)),
-                mean(rs.iter().filter_map(|r| r.ms))
-                    .is_nan()
-                    .then(|| "—".to_string())
-                    .unwrap_or_else(|| format!("{:.1}", mean(rs.iter().filter_map(|r| r.ms)))),
+                {
+                    let ms = mean(rs.iter().filter_map(|r| r.ms));
+                    if ms.is_nan() {
+                        "—".to_string()
+                    } else {
+                        format!("{ms:.1}")
+                    }
+                },
             );
         }
         md.push('\n');

@@ -149,5 +149,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "dct 640x512: {:.2} ms",
         median_ms(|| drop(dct_denoise(&f, &DctConfig::new(3.0))))
     );
+    println!(
+        "noise estimate 640x512: {:.2} ms",
+        median_ms(|| {
+            std::hint::black_box(photonlab_nuc::estimate_sigma(&f));
+        })
+    );
     Ok(())
 }

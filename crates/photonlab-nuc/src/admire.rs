@@ -18,11 +18,14 @@
 //!    [`DEFAULT_PATCH`] lines wide and as long as the lines ([`AdmireConfig::patch_along`]),
 //!    every position; a strip keeps the global s* unless a scale s ≤ s* lowers its TV-line
 //!    by [`DEFAULT_MARGIN`] ([`Anchor::Global`]); each line averages the scales of the
-//!    strips that cover it. Over the same cases it is 1.6% better than MIRE on average and
-//!    at most 1.5% worse on any case. Every output line is a convex combination of the
+//!    strips that cover it. Over the 2592 cases of the benchmark (docs/nuc_benchmark.md) it
+//!    is 0.6% better than MIRE on average and at most 1.56% worse on any case, where the
+//!    thesis rule is 13.9% worse on average (up to 4.6x) and the issue-6 rule 3.0% better
+//!    on average but up to 14.5% worse. Every output line is a convex combination of the
 //!    MIRE_s of that line, each a non-decreasing map of the input line, so the output is a
-//!    non-decreasing, tie-keeping map of every input line: no seam can appear (no edge the
-//!    input line does not have), and a clean image (s* = 0) is returned unchanged.
+//!    non-decreasing, tie-keeping map of every input line: no seam can appear along a line,
+//!    across the lines the weights move by at most 1/32 from one line to the next, and a
+//!    clean image (s* = 0) is returned unchanged.
 //! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
 //!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
 //!    `γ T` ([`DEFAULT_GAMMA`], chosen on simulated non-uniformity, see the crate's
@@ -38,17 +41,19 @@ use rayon::prelude::*;
 /// The default relative TV-line decrease a patch needs before it leaves its anchor (the
 /// global s*, [`Anchor::Global`]).
 ///
-/// From the adaptive study (486 cases, strips of 32 lines, s ≤ s*): margins 0 / 0.005 mean
-/// 0.9812 / 0.9841 of MIRE's RMSE^CI, worst case 1.0266 / 1.0147 (5 / 0 cases above +2%);
-/// 0.02 with 16-line strips: 0.9847, worst 1.0230. Issue 6 used 0.05 with the identity as
+/// Chosen on the whole benchmark grid (2592 cases, `examples/nuc_experiments.rs adaptive
+/// --grid`; RMSE^CI of the adaptive step / MIRE's, mean, worst, cases above +2%), 32-line
+/// strips, s ≤ s*: margin 0.005 → 0.9857, 1.0311, 4 cases; 0.01 → 0.9891, 1.0210, 2;
+/// **0.02 → 0.9940, 1.0156, 0**. Wider strips are not safer (64 lines, 0.02: 0.9973, 1.0211,
+/// 1); 32x32 squares at 0.02: 0.9857, 1.0389, 2. Issue 6 used 0.05 with the identity as
 /// anchor and 8x8 patches ([`AdmireConfig::issue6`]).
-pub const DEFAULT_MARGIN: f64 = 0.005;
+pub const DEFAULT_MARGIN: f64 = 0.02;
 
 /// The default width of the adaptive step's strips, in lines (columns for
 /// [`Axis::Columns`]); along the lines they span the whole image ([`DEFAULT_PATCH_ALONG`]).
-/// 24 / 32 / 48 lines (no margin): mean 0.9795 / 0.9812 / 0.9834 of MIRE's RMSE^CI, worst
-/// 1.042 / 1.027 / 1.026; 8x8 squares: 0.9710, worst 1.059; 32x32 squares: 0.9837, worst
-/// 1.0099 (with a 2% margin).
+/// From the adaptive study (486 cases, no margin): 24 / 32 / 48 lines → mean 0.9795 /
+/// 0.9812 / 0.9834 of MIRE's RMSE^CI, worst 1.042 / 1.027 / 1.026; 8x8 squares anchored at
+/// s* (5% margin): 0.9710, worst 1.059.
 pub const DEFAULT_PATCH: usize = 32;
 
 /// The default patch extent along the lines: the whole line (strips).
@@ -91,19 +96,20 @@ pub struct AdmireConfig {
     pub axis: Axis,
     /// The scales of the scan (a fixed scale makes the adaptive step plain MIRE).
     pub scale: Scale,
-    /// Patch side of the adaptive step (across the lines, and along them unless
-    /// [`AdmireConfig::patch_along`] says otherwise).
+    /// Patch side of the adaptive step across the lines ([`DEFAULT_PATCH`]), and along them
+    /// unless [`AdmireConfig::patch_along`] says otherwise.
     pub patch: usize,
-    /// Patch extent along the lines (down the columns for [`Axis::Columns`]); `None`: square
-    /// patches of side [`AdmireConfig::patch`], as the thesis. `Some(usize::MAX)`: strips
-    /// as long as the lines.
+    /// Patch extent along the lines (down the columns for [`Axis::Columns`]), clamped to the
+    /// image; `None`: square patches of side [`AdmireConfig::patch`], as the thesis.
+    /// `Some(usize::MAX)` (the default): strips as long as the lines.
     pub patch_along: Option<usize>,
     /// The scale a patch keeps unless another lowers its TV-line by [`AdmireConfig::margin`].
     pub anchor: Anchor,
     /// Step between patch positions of the adaptive step (1 = every position).
     pub stride: usize,
-    /// The relative TV-line decrease a patch must show over the identity (s = 0) before it
-    /// is modified: `TV(MIRE_s) < (1 − margin) TV(input)` on the patch (see [`DEFAULT_MARGIN`]).
+    /// The relative TV-line decrease a patch must show over its anchor's before it takes
+    /// another scale: `TV(MIRE_s) < (1 − margin) TV(MIRE_anchor)` on the patch (see
+    /// [`DEFAULT_MARGIN`]).
     pub margin: f64,
     /// The global scan's margin, as [`crate::MireConfig::margin`].
     pub scan_margin: f64,
@@ -441,6 +447,8 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     }
 
     // Aggregation: every pixel is the mean of the chosen MIRE_s over the patches covering it.
+    // (A convex combination per pixel; with strips as long as the lines the weights depend
+    // on the line only, so every output line is a non-decreasing map of its input line.)
     let count_along = |pos: &[usize], len: usize, p: usize| {
         let mut n = vec![0u32; len];
         for &q in pos {
@@ -488,10 +496,13 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
                 diff[px] += n;
                 diff[px + pw] -= n;
             }
+            // The weight of MIRE_s at every column: its share of the covering patches
+            // (exactly 1 where all of them chose s, so a pixel whose patches agree is that
+            // MIRE_s value bit for bit).
             let mut run = 0i64;
-            for (c, &d) in cs.iter_mut().zip(&diff) {
+            for ((c, &d), &n) in cs.iter_mut().zip(&diff).zip(&cx) {
                 run += d;
-                *c = run as f32;
+                *c = run as f32 / (n * cy[i]) as f32;
             }
             for (c, row) in rows.iter_mut().enumerate() {
                 let Some(out) = &outputs[s] else {
@@ -501,11 +512,6 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
                 for ((o, &v), &k) in row.iter_mut().zip(src).zip(&cs) {
                     *o += k * v;
                 }
-            }
-        }
-        for row in rows.iter_mut() {
-            for (o, &n) in row.iter_mut().zip(&cx) {
-                *o /= (n * cy[i]) as f32;
             }
         }
     });

@@ -9,8 +9,10 @@
 //!   onto the Gaussian-weighted midway of its neighbours' histograms, with the scale chosen
 //!   automatically by minimising the line total variation. No parameter, no model of φ_j, no
 //!   ghosts; `s = 0` is the identity, so a clean image is left unchanged.
-//! - [`admire`](mod@admire): the locally adaptive variant (§5.1, one scale per sliding 8x8 patch) followed
-//!   by the anisotropic sliding-DCT denoiser (§5.2) of [`dct`].
+//! - [`admire`](mod@admire): the locally adaptive variant (§5.1) followed by the anisotropic
+//!   sliding-DCT denoiser (§5.2) of [`dct`]. The default adaptive rule is column-strip ADMIRE
+//!   (issue 17: strips as long as the lines, anchored at MIRE's s*), which never loses more
+//!   than 2% to MIRE on the benchmark; the thesis' 8x8 rule is [`AdmireConfig::thesis`].
 //! - [`baseline`]: the TV-line correction (§6.1, MegaWave `resthline`) and constant-statistics
 //!   column equalisation, for comparison.
 //! - [`noise`]: a noise-σ estimator robust to texture and to stripes (weak-texture patches,

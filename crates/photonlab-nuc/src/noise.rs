@@ -66,7 +66,7 @@ impl Default for NoiseConfig {
         NoiseConfig {
             patch: 6,
             step: 2,
-            max_patches: 40_000,
+            max_patches: 20_000,
             confidence: 0.95,
             max_iterations: 10,
         }
@@ -102,7 +102,8 @@ impl NoiseConfig {
 pub struct NoiseEstimate {
     /// The noise standard deviation, in the image's units.
     pub sigma: f64,
-    /// Patches examined.
+    /// Patches examined (those with some detail: exactly flat patches carry no noise and are
+    /// left out).
     pub patches: usize,
     /// Patches judged texture-free at the final σ (the ones σ was computed from).
     pub selected: usize,
@@ -237,6 +238,7 @@ fn collect_patches(plane: &[f32], w: usize, h: usize, n: usize, step: usize) -> 
             let mut coef = Vec::with_capacity(xs.len() * dim);
             let mut xi = Vec::with_capacity(xs.len());
             for &x in &xs {
+                let start = coef.len();
                 let mut e = 0.0;
                 for k in 1..n {
                     let vk = &v[(k - 1) * w + x..(k - 1) * w + x + n];
@@ -247,7 +249,20 @@ fn collect_patches(plane: &[f32], w: usize, h: usize, n: usize, step: usize) -> 
                         coef.push(c);
                     }
                 }
-                xi.push(e);
+                // A patch with no detail (saturated, clipped or synthetic, possibly with line
+                // offsets: a sum of a row and a column pattern) holds no noise: left in, such
+                // patches are the most texture-free of all and drag the selection down to
+                // σ = 0. Its kept coefficients are zero up to rounding (~1e-16 of the values),
+                // far below this relative floor, which any real detail exceeds.
+                let energy: f64 = (0..n)
+                    .flat_map(|m| &plane[(y + m) * w + x..(y + m) * w + x + n])
+                    .map(|&p| f64::from(p) * f64::from(p))
+                    .sum();
+                if e > 1e-20 * energy * (n * n) as f64 {
+                    xi.push(e);
+                } else {
+                    coef.truncate(start);
+                }
             }
             (coef, xi)
         })
@@ -527,6 +542,44 @@ mod tests {
         // Two signal eigenvalues on top of a flat noise floor are left out.
         let ev = [90.0, 30.0, 4.2, 4.1, 4.0, 3.9, 3.8];
         assert!((noise_eigen_mean(&ev) - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn clipped_flat_regions_do_not_pull_it_to_zero() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        // 120x80: the left half saturated (constant), the right half white noise σ = 2.
+        let (w, h) = (120, 80);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let noise = Normal::new(0.0f32, 2.0).unwrap_or_else(|e| panic!("{e}"));
+        let plane: Vec<f32> = (0..w * h)
+            .map(|i| {
+                if i % w < w / 2 {
+                    255.0
+                } else {
+                    100.0 + noise.sample(&mut rng)
+                }
+            })
+            .collect();
+        let e = estimate_noise_plane(&plane, w, h, &NoiseConfig::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!((e.sigma - 2.0).abs() < 0.2, "{e:?}");
+        // The same with column offsets on the saturated half (stripes on a clipped area):
+        // row-plus-column patterns have no kept coefficient either.
+        let striped: Vec<f32> = plane
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                if i % w < w / 2 {
+                    v - (i % w % 7) as f32
+                } else {
+                    v
+                }
+            })
+            .collect();
+        let e = estimate_noise_plane(&striped, w, h, &NoiseConfig::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!((e.sigma - 2.0).abs() < 0.2, "{e:?}");
     }
 
     #[test]

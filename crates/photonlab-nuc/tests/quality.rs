@@ -220,20 +220,30 @@ fn admire_leaves_a_clean_image_alone() {
 fn admire_denoiser_changes_clean_images_as_measured() {
     // With denoising (the default) a clean image changes as under any denoiser, by an amount
     // set by the estimated σ. Measured on the grey conversions of the bundled images (σ̂,
-    // RMSE change), pinned to ±0.002.
+    // RMSE change), pinned to ±0.002. Issue 17's texture-robust estimator reads these clean
+    // 8-bit photographs at σ̂ ≈ 0.4-0.5 (their own rounding and sensor noise), where the
+    // issue-6 MAD estimator read texture as noise (camera 1.48, brick 0.74, astronaut 1.73;
+    // RMSE changes 0.94, 0.60, 1.32).
     let measured = [
-        ("camera", 1.4826, 0.9396),
+        ("camera", 0.4656, 0.3421),
         ("moon", 0.0, 0.0),
-        ("brick", 0.7413, 0.6005),
-        ("astronaut", 1.7297, 1.3231),
+        ("brick", 0.4084, 0.3417),
+        ("astronaut", 0.4887, 0.3049),
     ];
-    for (name, sigma, change) in measured {
-        let clean = load(name);
-        let a = admire(&clean, &AdmireConfig::default()).unwrap();
-        let e = rmse(&clean, &a.image, 0).unwrap();
-        let s = a.sigma.unwrap_or(f64::NAN);
-        eprintln!("{name}: estimated sigma {s:.4}, RMSE change {e:.4}");
-        assert!(a.sigma_estimated, "{name}");
+    // Every image first, then the checks, so a failure shows all the measured values.
+    let got: Vec<(f64, f64, bool)> = measured
+        .iter()
+        .map(|&(name, _, _)| {
+            let clean = load(name);
+            let a = admire(&clean, &AdmireConfig::default()).unwrap();
+            let e = rmse(&clean, &a.image, 0).unwrap();
+            let s = a.sigma.unwrap_or(f64::NAN);
+            eprintln!("{name}: estimated sigma {s:.4}, RMSE change {e:.4}");
+            (s, e, a.sigma_estimated)
+        })
+        .collect();
+    for ((name, sigma, change), (s, e, estimated)) in measured.into_iter().zip(got) {
+        assert!(estimated, "{name}");
         assert!((s - sigma).abs() < 0.002, "{name}: sigma {s} vs {sigma}");
         assert!((e - change).abs() < 0.002, "{name}: change {e} vs {change}");
         if sigma == 0.0 {
@@ -255,10 +265,10 @@ fn the_noise_estimator_is_accurate_for_known_sigma() {
                 .unwrap();
             let est = estimate_sigma(&noisy);
             eprintln!("{name} sigma {sigma}: estimated {est:.2}");
-            // Texture biases the estimate upward: within +30% at σ = 5, +15% at σ >= 10.
-            let tol = if sigma < 6.0 { 0.3 } else { 0.15 };
+            // Issue 17's estimator: within 7% (measured 0.967..1.008; the issue-6 MAD
+            // estimator read texture as noise, +28% on camera at σ = 5).
             assert!(
-                est > 0.95 * f64::from(sigma) && est < (1.0 + tol) * f64::from(sigma),
+                est > 0.93 * f64::from(sigma) && est < 1.07 * f64::from(sigma),
                 "{name}: {est}"
             );
         }

@@ -134,7 +134,10 @@ fn admire_reports_sigma_and_the_patch_histogram() {
     let hist = v["s_histogram"].as_array().unwrap();
     assert_eq!(hist.len(), 17);
     let patches: f64 = hist.iter().map(|p| p[1].as_f64().unwrap()).sum();
-    assert_eq!(patches, (313 * 233) as f64);
+    // Issue 17: the adaptive step's patches are strips as long as the columns, every
+    // position across them (320 - patch + 1 with the CLI's --patch 8; issue 6 had 313 x 233
+    // square 8x8 patches).
+    assert_eq!(patches, (320 - 8 + 1) as f64);
     assert_eq!(read_image(&out).unwrap().format, SampleFormat::U16);
     let v = json(&[
         "nuc",
