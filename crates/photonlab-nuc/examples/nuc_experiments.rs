@@ -764,6 +764,8 @@ struct QualityArgs {
     md: PathBuf,
     seeds: Vec<u64>,
     quick: bool,
+    /// Run every Nth case only.
+    every: usize,
 }
 
 fn quality_args(args: &[String]) -> Res<QualityArgs> {
@@ -775,6 +777,7 @@ fn quality_args(args: &[String]) -> Res<QualityArgs> {
         md: root.join("docs/nuc_benchmark.md"),
         seeds: vec![1, 2],
         quick: false,
+        every: 1,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -791,6 +794,8 @@ fn quality_args(args: &[String]) -> Res<QualityArgs> {
                     .collect::<Result<_, _>>()?
             }
             "--quick" => q.quick = true,
+            // Every Nth case only (a spot check of a stored CSV against the current code).
+            "--every" => q.every = val()?.parse::<usize>()?.max(1),
             other => return Err(format!("unknown option {other}").into()),
         }
     }
@@ -854,6 +859,7 @@ fn quality(args: &[String]) -> Res<()> {
             }
         }
     }
+    let cases: Vec<Case> = cases.into_iter().step_by(q.every).collect();
     let cases_dir = q.work.join("cases");
     std::fs::create_dir_all(&cases_dir)?;
     let mut manifest = String::from("case,file,axis\n");

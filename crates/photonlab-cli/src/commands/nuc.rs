@@ -1,5 +1,6 @@
-//! `photonlab nuc mire|admire|tvline|colstats|simulate|video`: single-frame infrared
-//! non-uniformity correction (thesis Part II), its simulator, and video NUC.
+//! `photonlab nuc mire|admire|tvline|colstats|simulate|sigma|stripes|video`: single-frame
+//! infrared non-uniformity correction (thesis Part II), its simulator, the no-reference
+//! measures (noise σ, stripe index), and video NUC.
 
 use crate::common::{closed, load_image, load_image_page, open_closed, MARGIN};
 use crate::error::CliResult;
@@ -10,8 +11,9 @@ use photonlab_core::io::RawSpec;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{
-    admire, column_statistics, mire, simulate_nu, tv_line, tv_line_correction, AdmireConfig, Axis,
-    MireConfig, Scale, SimulationConfig,
+    admire, column_statistics, estimate_noise, estimate_sigma_mad, mire, simulate_nu_family,
+    stripe_index, tv_line, tv_line_correction, AdmireConfig, AdmireResult, Anchor, Axis,
+    MireConfig, NoiseConfig, NoiseEstimate, NuFamily, Scale, SimulationConfig,
 };
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -24,7 +26,9 @@ use std::path::{Path, PathBuf};
   photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff
   photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json
   photonlab nuc tvline --input assets/infrared/flir_t420.fff --out t420_tv.png
-  photonlab nuc simulate --input assets/images/camera.png --strength 1 --seed 3 --noise 6 --out nu.png")]
+  photonlab nuc simulate --input assets/images/camera.png --strength 1 --seed 3 --noise 6 --out nu.png
+  photonlab nuc sigma --input nu.png --json
+  photonlab nuc stripes --input assets/infrared/flir_t420.fff --json")]
 pub struct NucArgs {
     /// The correction or the simulator.
     #[command(subcommand)]
@@ -40,11 +44,15 @@ pub enum NucAction {
   photonlab nuc mire --input assets/infrared/megawave_infrared.img --axis rows --out mw.png --json
   photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff")]
     Mire(MireArgs),
-    /// ADMIRE (thesis §5): locally adaptive MIRE + anisotropic DCT denoising.
+    /// ADMIRE (thesis §5): locally adaptive MIRE + anisotropic DCT denoising. The default
+    /// adaptive rule is column-strip ADMIRE (issue 17, a variant of the thesis'); `--rule
+    /// thesis` is §5.1 as written.
     #[command(after_help = "Examples:
   photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json
   photonlab nuc admire --input nu.png --sigma 6 --out nu_admire.png --display nu_admire_view.png
-  photonlab nuc admire --input assets/infrared/flir_t420.fff --no-denoise --stride 4 --out t420_fast.tiff")]
+  photonlab nuc admire --input assets/infrared/flir_t420.fff --no-denoise --stride 4 --out t420_fast.tiff
+  photonlab nuc admire --input nu.png --rule thesis --no-denoise --out nu_thesis.png --json
+  photonlab nuc admire --input nu.png --patch 48 --margin 0.01 --out nu_a48.png")]
     Admire(AdmireArgs),
     /// Baseline: TV-line correction (thesis §6.1, MegaWave resthline), one offset per column.
     #[command(after_help = "Examples:
@@ -59,8 +67,22 @@ pub enum NucAction {
     /// Simulates random monotone per-column nonlinearities plus noise; writes the ground truth too.
     #[command(after_help = "Examples:
   photonlab nuc simulate --input assets/images/camera.png --strength 1 --seed 3 --noise 6 --out nu.png
-  photonlab nuc simulate --input assets/images/moon.png --strength 0.5 --photons 20 --out moon_nu.png --truth moon_truth.png --json")]
+  photonlab nuc simulate --input assets/images/moon.png --strength 0.5 --photons 20 --out moon_nu.png --truth moon_truth.png --json
+  photonlab nuc simulate --input assets/images/camera.png --family drift --strength 2 --noise 4 --out nu_drift.png --json")]
     Simulate(SimulateArgs),
+    /// Noise σ of one frame, robust to texture and to stripes (weak-texture patches, noise
+    /// eigenvalues of their covariance, stripe directions projected out).
+    #[command(after_help = "Examples:
+  photonlab nuc sigma --input nu.png
+  photonlab nuc sigma --input assets/infrared/flir_t420.fff --json
+  photonlab nuc sigma --input noisy.png --patch 7 --confidence 0.99 --json")]
+    Sigma(SigmaArgs),
+    /// No-reference stripe measures of one frame: TV-line and the spectral stripe index (dB,
+    /// about 0 without stripes), for frames that have no ground truth.
+    #[command(after_help = "Examples:
+  photonlab nuc stripes --input assets/infrared/flir_t420.fff
+  photonlab nuc stripes --input assets/infrared/megawave_infrared.img --axis rows --json")]
+    Stripes(StripesArgs),
     /// Video: per-frame MIRE/ADMIRE plus a temporal midway against flicker, streamed.
     Video(crate::commands::nuc_video::VideoArgs),
 }
@@ -248,28 +270,120 @@ pub struct AdmireArgs {
     /// Stripe-threshold multiplier γ of the anisotropic denoiser (T_j = γ·3σ), in [0, 1000].
     #[arg(long, default_value_t = f64::from(photonlab_nuc::admire::DEFAULT_GAMMA), value_parser = closed(0.0, 1000.0))]
     pub gamma: f64,
-    /// Patch side of the adaptive step, 2 to 64 pixels.
-    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=64))]
-    pub patch: u32,
+    /// The adaptive rule: `column-strip` (issue 17: strips 32 lines wide and as long as the
+    /// lines, scales s ≤ s*, s* kept unless another scale lowers the strip's TV-line by 2%),
+    /// `thesis` (§5.1 as written: 8x8 patches, every scale, least patch TV-line, no margins)
+    /// or `issue6` (8x8 patches, s ≤ s*, the identity unless a 5% decrease). The flags below
+    /// override the rule's values.
+    #[arg(long, value_enum, default_value = "column-strip")]
+    pub rule: RuleArg,
+    /// Patch side of the adaptive step across the lines, 2 to 256 pixels (default: the
+    /// rule's, 32 for column-strip, 8 otherwise).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=256))]
+    pub patch: Option<u32>,
+    /// Patch extent along the lines: `full` (strips as long as the lines), `square` (the
+    /// patch side) or 2 to 1000000 pixels (default: the rule's, full for column-strip).
+    #[arg(long, value_parser = parse_patch_along, value_name = "full|square|N")]
+    pub patch_along: Option<PatchAlong>,
+    /// The scale a patch keeps unless another lowers its TV-line by --margin: `global` (the
+    /// global s*) or `identity` (s = 0) (default: the rule's, global for column-strip).
+    #[arg(long, value_enum)]
+    pub anchor: Option<AnchorArg>,
     /// Step between patch positions of the adaptive step, 1 to the patch side (larger is
     /// faster, 1 is best; a larger step would leave pixels uncovered).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub stride: u32,
     /// Skip the denoising step (adaptive MIRE only).
     #[arg(long)]
     pub no_denoise: bool,
     /// Patches choose among scales up to this multiple of the global s*, in [0, 1e6] or `inf`
-    /// (every scale, the thesis' literal rule, which alters clean images).
-    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_CAP_FACTOR, value_parser = parse_cap)]
-    pub cap_factor: f64,
-    /// Relative TV-line decrease a patch needs before it leaves the identity (s = 0), in
-    /// [0, 0.99].
-    #[arg(long, default_value_t = photonlab_nuc::admire::DEFAULT_MARGIN, value_parser = MARGIN)]
-    pub margin: f64,
+    /// (every scale, which alters clean images) (default: the rule's, 1 except for thesis).
+    #[arg(long, value_parser = parse_cap)]
+    pub cap_factor: Option<f64>,
+    /// Relative TV-line decrease a patch needs before it leaves its anchor, in [0, 0.99]
+    /// (default: the rule's, 0.02 for column-strip).
+    #[arg(long, value_parser = MARGIN)]
+    pub margin: Option<f64>,
     /// Relative TV-line decrease the global scan needs to leave the identity (as `nuc mire
-    /// --margin`), in [0, 0.99]; 0 is the thesis' literal argmin.
-    #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN, value_parser = MARGIN)]
-    pub scan_margin: f64,
+    /// --margin`), in [0, 0.99]; 0 is the thesis' literal argmin (default: the rule's, 0.005
+    /// except for thesis).
+    #[arg(long, value_parser = MARGIN)]
+    pub scan_margin: Option<f64>,
+}
+
+/// `nuc admire --rule`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum RuleArg {
+    /// Column-strip ADMIRE (issue 17), the library default.
+    #[value(name = "column-strip")]
+    ColumnStrip,
+    /// The thesis' §5.1 rule as written.
+    #[value(name = "thesis")]
+    Thesis,
+    /// The issue-6 rule.
+    #[value(name = "issue6")]
+    Issue6,
+}
+
+impl RuleArg {
+    fn name(self) -> &'static str {
+        match self {
+            RuleArg::ColumnStrip => "column-strip",
+            RuleArg::Thesis => "thesis",
+            RuleArg::Issue6 => "issue6",
+        }
+    }
+
+    /// The library configuration of the rule, with the library's other defaults.
+    fn config(self) -> AdmireConfig {
+        let d = AdmireConfig::default();
+        match self {
+            RuleArg::ColumnStrip => d,
+            RuleArg::Thesis => d.thesis(),
+            RuleArg::Issue6 => d.issue6(),
+        }
+    }
+}
+
+/// `nuc admire --anchor`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum AnchorArg {
+    /// The global MIRE scale s*.
+    Global,
+    /// The identity s = 0.
+    Identity,
+}
+
+impl From<AnchorArg> for Anchor {
+    fn from(a: AnchorArg) -> Anchor {
+        match a {
+            AnchorArg::Global => Anchor::Global,
+            AnchorArg::Identity => Anchor::Identity,
+        }
+    }
+}
+
+/// The value of `--patch-along`.
+#[derive(Clone, Copy, Debug)]
+pub enum PatchAlong {
+    /// As long as the lines.
+    Full,
+    /// Square patches.
+    Square,
+    /// This many pixels.
+    Pixels(usize),
+}
+
+fn parse_patch_along(s: &str) -> Result<PatchAlong, String> {
+    match s.trim() {
+        "full" => return Ok(PatchAlong::Full),
+        "square" => return Ok(PatchAlong::Square),
+        _ => {}
+    }
+    match s.trim().parse::<usize>() {
+        Ok(n) if (2..=1_000_000).contains(&n) => Ok(PatchAlong::Pixels(n)),
+        _ => Err("expected `full`, `square` or a whole number of pixels in 2..=1000000".into()),
+    }
 }
 
 fn parse_cap(s: &str) -> Result<f64, String> {
@@ -317,6 +431,11 @@ pub struct SimulateArgs {
     /// Which lines get their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
     pub axis: AxisArg,
+    /// The family of transfer functions: `bowed` (gain, offset and a gamma-like bowing),
+    /// `offset`, `gain-offset`, `gamma` (per-line gamma fixing black and white) or `drift`
+    /// (slow gain and offset drift across the lines).
+    #[arg(long, value_enum, default_value = "bowed")]
+    pub family: FamilyArg,
     /// The corrupted frame (quantised to the input's bit depth).
     #[arg(long)]
     pub out: PathBuf,
@@ -328,6 +447,87 @@ pub struct SimulateArgs {
     pub json: bool,
 }
 
+/// `nuc simulate --family` (the library's [`NuFamily`]).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum FamilyArg {
+    /// Gain, offset and bowing (the default model).
+    Bowed,
+    /// Offsets only.
+    Offset,
+    /// Gain and offset.
+    GainOffset,
+    /// Per-line gamma.
+    Gamma,
+    /// Slow drift across the lines.
+    Drift,
+}
+
+impl From<FamilyArg> for NuFamily {
+    fn from(f: FamilyArg) -> NuFamily {
+        match f {
+            FamilyArg::Bowed => NuFamily::Bowed,
+            FamilyArg::Offset => NuFamily::Offset,
+            FamilyArg::GainOffset => NuFamily::GainOffset,
+            FamilyArg::Gamma => NuFamily::Gamma,
+            FamilyArg::Drift => NuFamily::Drift,
+        }
+    }
+}
+
+/// Input flags of the measures (no output image).
+#[derive(Debug, Args)]
+pub struct MeasureInput {
+    /// Input frame: .png, .tif/.tiff, .pgm, .fff (FLIR raw thermal block), .img (MegaWave), or any
+    /// file with --raw.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Read --input as a headerless raw frame WIDTHxHEIGHT:u8|u16le|u16be|f32le.
+    #[arg(long, value_name = "WxH:TYPE")]
+    pub raw: Option<RawSpec>,
+    /// The page of a multi-page TIFF --input, counted from 0.
+    #[arg(long, value_name = "N", conflicts_with = "raw")]
+    pub page: Option<usize>,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl MeasureInput {
+    fn load(&self) -> CliResult<Image> {
+        Ok(load_image_page("--input", &self.input, self.raw, self.page)?.0)
+    }
+}
+
+/// `photonlab nuc sigma`.
+#[derive(Debug, Args)]
+pub struct SigmaArgs {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub input: MeasureInput,
+    /// Patch side N of the estimator, 3 to 16 pixels.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(3..=16))]
+    pub patch: u32,
+    /// Step between patch positions, 1 to 64 (it grows on large frames so that at most
+    /// 20000 patches are examined).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub step: u32,
+    /// Quantile of the pure-noise gradient energy above which a patch counts as textured, in
+    /// [0.51, 0.999].
+    #[arg(long, default_value_t = 0.95, value_parser = closed(0.51, 0.999))]
+    pub confidence: f64,
+}
+
+/// `photonlab nuc stripes`.
+#[derive(Debug, Args)]
+pub struct StripesArgs {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub input: MeasureInput,
+    /// Which lines carry their own transfer function.
+    #[arg(long, value_enum, default_value = "columns")]
+    pub axis: AxisArg,
+}
+
 /// Runs `photonlab nuc …`.
 pub fn run(a: NucArgs) -> CliResult {
     match a.action {
@@ -336,6 +536,8 @@ pub fn run(a: NucArgs) -> CliResult {
         NucAction::Tvline(b) => run_baseline(b, Baseline::TvLine),
         NucAction::Colstats(b) => run_baseline(b, Baseline::ColumnStatistics),
         NucAction::Simulate(s) => run_simulate(s),
+        NucAction::Sigma(s) => run_sigma(s),
+        NucAction::Stripes(s) => run_stripes(s),
         NucAction::Video(v) => crate::commands::nuc_video::run(v),
     }
 }
@@ -392,30 +594,62 @@ fn run_mire(a: MireArgs) -> CliResult {
 
 fn run_admire(a: AdmireArgs) -> CliResult {
     let (image, planned) = a.io.open()?;
+    let base = a.rule.config();
+    let patch = a.patch.map_or(base.patch, |p| p as usize);
     let cfg = AdmireConfig {
         axis: a.io.axis.into(),
         scale: a.scale.scale(),
-        patch: a.patch as usize,
+        patch,
+        patch_along: match a.patch_along {
+            None => base.patch_along,
+            Some(PatchAlong::Full) => Some(usize::MAX),
+            Some(PatchAlong::Square) => None,
+            Some(PatchAlong::Pixels(n)) => Some(n),
+        },
+        anchor: a.anchor.map_or(base.anchor, Anchor::from),
         stride: a.stride as usize,
         denoise: !a.no_denoise,
         sigma: a.sigma,
         gamma: a.gamma as f32,
-        cap_factor: a.cap_factor,
-        margin: a.margin,
-        scan_margin: a.scan_margin,
-        ..AdmireConfig::default()
+        cap_factor: a.cap_factor.unwrap_or(base.cap_factor),
+        margin: a.margin.unwrap_or(base.margin),
+        scan_margin: a.scan_margin.unwrap_or(base.scan_margin),
+        ..base
     };
     let r = admire(&image, &cfg)?;
     planned.write(&r.image)?;
+    // The patch in pixels (clamped to the frame, as the library does).
+    let (across_len, along_len) = match cfg.axis {
+        Axis::Columns => (r.width, r.height),
+        Axis::Rows => (r.height, r.width),
+    };
+    let report = AdmireReport {
+        method: "admire",
+        rule: a.rule.name(),
+        patch: cfg.patch.min(across_len),
+        patch_along: cfg.patch_along.unwrap_or(cfg.patch).min(along_len),
+        anchor: cfg.anchor,
+        margin: cfg.margin,
+        cap_factor: cfg.cap_factor.is_finite().then_some(cfg.cap_factor),
+        result: &r,
+    };
     if a.io.json {
-        return print_json(&WithMethod {
-            method: "admire",
-            result: &r,
-        });
+        return print_json(&report);
     }
     println!(
         "ADMIRE along {} on {}x{}: global s* = {}, TV-line {:.1} -> {:.1}",
         r.axis, r.width, r.height, r.s_star, r.tv_before, r.tv_after
+    );
+    println!(
+        "adaptive rule {}: {}x{} patches (across x along the lines), anchor {}, margin {}",
+        report.rule,
+        report.patch,
+        report.patch_along,
+        match cfg.anchor {
+            Anchor::Global => "s*",
+            Anchor::Identity => "s = 0",
+        },
+        cfg.margin
     );
     match r.sigma {
         Some(s) => println!(
@@ -437,6 +671,23 @@ fn run_admire(a: AdmireArgs) -> CliResult {
     print_table(&["s", "patches"], &rows);
     println!("wrote {}", a.io.out.display());
     Ok(())
+}
+
+/// The JSON of `nuc admire`: the rule actually run, then the library's result.
+#[derive(Serialize)]
+struct AdmireReport<'a> {
+    method: &'static str,
+    rule: &'static str,
+    /// Patch side across the lines, in pixels (clamped to the frame).
+    patch: usize,
+    /// Patch extent along the lines, in pixels (clamped to the frame).
+    patch_along: usize,
+    anchor: Anchor,
+    margin: f64,
+    /// `null`: no cap (every scale).
+    cap_factor: Option<f64>,
+    #[serde(flatten)]
+    result: &'a AdmireResult,
 }
 
 /// The two baselines.
@@ -529,7 +780,8 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
         photons_per_level: a.photons,
         correlation: a.correlation,
     };
-    let sim = simulate_nu(&image, format, &cfg)?;
+    let family: NuFamily = a.family.into();
+    let sim = simulate_nu_family(&image, format, &cfg, family)?;
     outputs.write_image(out, &sim.corrupted, format)?;
     outputs.write_image(truth_out, &sim.truth, format)?;
     outputs.commit()?;
@@ -541,6 +793,7 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
         seed: u64,
         noise: f64,
         axis: Axis,
+        family: &'static str,
         clipped: usize,
         width: usize,
         height: usize,
@@ -552,6 +805,7 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
         seed: a.seed,
         noise: a.noise,
         axis: cfg.axis,
+        family: family.name(),
         clipped: sim.clipped,
         width: image.width(),
         height: image.height(),
@@ -560,7 +814,8 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
         return print_json(&r);
     }
     println!(
-        "simulated NU (strength {}, seed {}, noise {}) along {}: wrote {} and ground truth {} ({} samples clipped)",
+        "simulated {} NU (strength {}, seed {}, noise {}) along {}: wrote {} and ground truth {} ({} samples clipped)",
+        r.family,
         a.strength,
         a.seed,
         a.noise,
@@ -568,6 +823,77 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
         a.out.display(),
         truth.display(),
         sim.clipped
+    );
+    Ok(())
+}
+
+fn run_sigma(a: SigmaArgs) -> CliResult {
+    let image = a.input.load()?;
+    let cfg = NoiseConfig {
+        patch: a.patch as usize,
+        step: a.step as usize,
+        confidence: a.confidence,
+        ..NoiseConfig::default()
+    };
+    let e = estimate_noise(&image, &cfg)?;
+    #[derive(Serialize)]
+    struct Report {
+        method: &'static str,
+        #[serde(flatten)]
+        estimate: NoiseEstimate,
+        /// The issue-6 estimator (median |HH| / 0.6745), which reads texture as noise.
+        sigma_mad: f64,
+        width: usize,
+        height: usize,
+        channels: usize,
+    }
+    let r = Report {
+        method: "sigma",
+        estimate: e,
+        sigma_mad: estimate_sigma_mad(&image),
+        width: image.width(),
+        height: image.height(),
+        channels: image.channels(),
+    };
+    if a.input.json {
+        return print_json(&r);
+    }
+    println!(
+        "noise sigma = {:.4} on {}x{} ({} of {} patches texture-free, {} iterations); \
+         median |HH| / 0.6745 gives {:.4}",
+        e.sigma, r.width, r.height, e.selected, e.patches, e.iterations, r.sigma_mad
+    );
+    Ok(())
+}
+
+fn run_stripes(a: StripesArgs) -> CliResult {
+    let image = a.input.load()?;
+    let axis: Axis = a.axis.into();
+    let index = stripe_index(&image, axis)?;
+    #[derive(Serialize)]
+    struct Report {
+        method: &'static str,
+        axis: Axis,
+        /// The spectral stripe ratio, dB (≈ 0 without stripes).
+        stripe_index_db: f64,
+        tv_line: f64,
+        width: usize,
+        height: usize,
+    }
+    let r = Report {
+        method: "stripes",
+        axis,
+        stripe_index_db: index,
+        tv_line: tv_line(&image, axis),
+        width: image.width(),
+        height: image.height(),
+    };
+    if a.input.json {
+        return print_json(&r);
+    }
+    println!(
+        "stripes along {} on {}x{}: stripe index {:.2} dB (about 0 without stripes), TV-line {:.1}",
+        r.axis, r.width, r.height, r.stripe_index_db, r.tv_line
     );
     Ok(())
 }

@@ -66,6 +66,8 @@ fn image_commands() -> Vec<Vec<&'static str>> {
         vec!["nuc", "tvline", "--input", "F", "--out", "o.tiff"],
         vec!["nuc", "colstats", "--input", "F", "--out", "o.tiff"],
         vec!["nuc", "simulate", "--input", "F", "--out", "o.tiff"],
+        vec!["nuc", "sigma", "--input", "F"],
+        vec!["nuc", "stripes", "--input", "F"],
         vec!["denoise", "dct", "--input", "F", "--out", "o.tiff"],
         vec![
             "simulate", "--input", "F", "--code", "agrawal", "--out", "sim",

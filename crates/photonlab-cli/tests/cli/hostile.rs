@@ -517,7 +517,7 @@ fn numbers_from_the_user_never_panic_or_overflow() {
         ),
         (
             vec![
-                "nuc", "admire", "--input", "a.png", "--stride", "9", "--out", "x.tiff",
+                "nuc", "admire", "--input", "a.png", "--stride", "33", "--out", "x.tiff",
             ],
             "--stride",
         ),

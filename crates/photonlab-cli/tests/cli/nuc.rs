@@ -1,4 +1,5 @@
-//! `photonlab nuc mire|admire|tvline|colstats|simulate` and `photonlab denoise dct` (issue 6).
+//! `photonlab nuc mire|admire|tvline|colstats|simulate|sigma|stripes` and `photonlab denoise dct`
+//! (issues 6 and 17).
 
 use crate::cli_support::{fails, json, num, ok};
 use photonlab_core::io::{read_image, write_image};
@@ -134,10 +135,15 @@ fn admire_reports_sigma_and_the_patch_histogram() {
     let hist = v["s_histogram"].as_array().unwrap();
     assert_eq!(hist.len(), 17);
     let patches: f64 = hist.iter().map(|p| p[1].as_f64().unwrap()).sum();
-    // Issue 17: the adaptive step's patches are strips as long as the columns, every
-    // position across them (320 - patch + 1 with the CLI's --patch 8; issue 6 had 313 x 233
-    // square 8x8 patches).
-    assert_eq!(patches, (320 - 8 + 1) as f64);
+    // Issue 17: the adaptive step's patches are strips 32 columns wide and as long as the
+    // columns, every position across them (320 - 32 + 1; issue 6 had 313 x 233 square 8x8
+    // patches).
+    assert_eq!(patches, (320 - 32 + 1) as f64);
+    assert_eq!(v["rule"], "column-strip");
+    assert_eq!(num(&v, "patch"), 32.0);
+    assert_eq!(num(&v, "patch_along"), 240.0);
+    assert_eq!(v["anchor"], "global");
+    assert_eq!(num(&v, "margin"), photonlab_nuc::admire::DEFAULT_MARGIN);
     assert_eq!(read_image(&out).unwrap().format, SampleFormat::U16);
     let v = json(&[
         "nuc",
@@ -363,4 +369,346 @@ fn denoise_dct_grey_and_colour() {
     assert_eq!(v["sigma_estimated"], true);
     assert_eq!(num(&v, "channels"), 3.0);
     assert_eq!(read_image(&out).unwrap().image.channels(), 3);
+}
+
+/// A grey f32 frame: `base(x, y)` plus Gaussian noise of standard deviation `sigma` (a fixed
+/// generator, so the frame is the same on every run).
+fn noisy_frame(w: usize, h: usize, sigma: f64, base: impl Fn(usize, usize) -> f64) -> Image {
+    // splitmix64 uniforms, Box–Muller normals.
+    let mut state = 17u64;
+    let mut uniform = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let data = (0..w * h)
+        .map(|i| {
+            let (u1, u2) = (1.0 - uniform(), uniform());
+            let n = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+            (base(i % w, i / w) + sigma * n) as f32
+        })
+        .collect();
+    Image::grey(w, h, data).unwrap()
+}
+
+#[test]
+fn sigma_reports_the_library_estimate_and_reads_known_noise() {
+    let d = tempfile::tempdir().unwrap();
+    let input = tmp(&d, "noise.tiff");
+    // σ = 3 on a ramp with strong column offsets: the stripes must not enter the estimate.
+    let frame = noisy_frame(200, 160, 3.0, |x, y| {
+        100.0 + 0.2 * y as f64 + 12.0 * ((x * 7919) % 13) as f64
+    });
+    write_image(&input, &frame, SampleFormat::F32).unwrap();
+    let v = json(&["nuc", "sigma", "--input", s(&input), "--json"]);
+    assert_eq!(v["method"], "sigma");
+    let lib =
+        photonlab_nuc::estimate_noise(&frame, &photonlab_nuc::NoiseConfig::default()).unwrap();
+    assert_close(num(&v, "sigma"), lib.sigma);
+    assert_eq!(num(&v, "patches"), lib.patches as f64);
+    assert_eq!(num(&v, "selected"), lib.selected as f64);
+    assert!((num(&v, "sigma") - 3.0).abs() < 0.15, "{v}");
+    assert_close(
+        num(&v, "sigma_mad"),
+        photonlab_nuc::estimate_sigma_mad(&frame),
+    );
+    // Parameters reach the library.
+    let v = json(&[
+        "nuc",
+        "sigma",
+        "--input",
+        s(&input),
+        "--patch",
+        "8",
+        "--confidence",
+        "0.99",
+        "--json",
+    ]);
+    let cfg = photonlab_nuc::NoiseConfig {
+        patch: 8,
+        confidence: 0.99,
+        ..photonlab_nuc::NoiseConfig::default()
+    };
+    let lib = photonlab_nuc::estimate_noise(&frame, &cfg).unwrap();
+    assert_close(num(&v, "sigma"), lib.sigma);
+    let text = ok(&["nuc", "sigma", "--input", s(&input)]);
+    assert!(
+        text.contains(&format!("{:.4}", lib_default(&frame))),
+        "{text}"
+    );
+    for (args, flag) in [
+        (vec!["--confidence", "2"], "--confidence"),
+        (vec!["--patch", "2"], "--patch"),
+        (vec!["--step", "0"], "--step"),
+    ] {
+        let mut a = vec!["nuc", "sigma", "--input", s(&input)];
+        a.extend(args);
+        let e = fails(&a, 2);
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        assert!(e.contains(flag), "{flag}: {e}");
+    }
+}
+
+/// Equal up to the last bit JSON's decimal round trip may lose.
+fn assert_close(json: f64, lib: f64) {
+    assert!(
+        (json - lib).abs() <= 1e-12 * lib.abs().max(1e-300),
+        "JSON {json} vs library {lib}"
+    );
+}
+
+fn lib_default(frame: &Image) -> f64 {
+    photonlab_nuc::estimate_noise(frame, &photonlab_nuc::NoiseConfig::default())
+        .unwrap()
+        .sigma
+}
+
+#[test]
+fn stripes_scores_striped_frames_above_clean_ones() {
+    let d = tempfile::tempdir().unwrap();
+    let (clean_p, striped_p) = (tmp(&d, "clean.tiff"), tmp(&d, "striped.tiff"));
+    let clean = noisy_frame(128, 96, 1.0, |x, y| {
+        100.0 + 20.0 * ((x as f64 / 9.0).sin() * (y as f64 / 7.0).cos())
+    });
+    let striped = clean
+        .map_planes(|p| {
+            p.iter()
+                .enumerate()
+                .map(|(i, v)| v + 4.0 * ((i % 128 * 31) % 7) as f32)
+                .collect()
+        })
+        .unwrap();
+    write_image(&clean_p, &clean, SampleFormat::F32).unwrap();
+    write_image(&striped_p, &striped, SampleFormat::F32).unwrap();
+    let c = json(&["nuc", "stripes", "--input", s(&clean_p), "--json"]);
+    let st = json(&["nuc", "stripes", "--input", s(&striped_p), "--json"]);
+    assert_eq!(c["method"], "stripes");
+    assert_close(
+        num(&st, "stripe_index_db"),
+        photonlab_nuc::stripe_index(&striped, photonlab_nuc::Axis::Columns).unwrap(),
+    );
+    assert_close(
+        num(&st, "tv_line"),
+        photonlab_nuc::tv_line(&striped, photonlab_nuc::Axis::Columns),
+    );
+    assert!(num(&c, "stripe_index_db").abs() < 3.0, "{c}");
+    assert!(num(&st, "stripe_index_db") > 10.0, "{st}");
+    // Column stripes are not row stripes.
+    let r = json(&[
+        "nuc",
+        "stripes",
+        "--input",
+        s(&striped_p),
+        "--axis",
+        "rows",
+        "--json",
+    ]);
+    assert_eq!(r["axis"], "rows");
+    assert!(num(&r, "stripe_index_db").abs() < 3.0, "{r}");
+    let e = fails(
+        &[
+            "nuc",
+            "stripes",
+            "--input",
+            s(&striped_p),
+            "--axis",
+            "diagonal",
+        ],
+        2,
+    );
+    assert!(e.contains("--axis"), "{e}");
+}
+
+#[test]
+fn simulate_families_are_the_librarys() {
+    let d = tempfile::tempdir().unwrap();
+    let camera = read_image(Path::new(&asset("images/camera.png")))
+        .unwrap()
+        .image;
+    let mut seen = Vec::new();
+    for (flag, family) in [
+        ("offset", photonlab_nuc::NuFamily::Offset),
+        ("gain-offset", photonlab_nuc::NuFamily::GainOffset),
+        ("gamma", photonlab_nuc::NuFamily::Gamma),
+        ("drift", photonlab_nuc::NuFamily::Drift),
+        ("bowed", photonlab_nuc::NuFamily::Bowed),
+    ] {
+        let out = tmp(&d, &format!("{flag}.png"));
+        let v = json(&[
+            "nuc",
+            "simulate",
+            "--input",
+            &asset("images/camera.png"),
+            "--family",
+            flag,
+            "--strength",
+            "1.5",
+            "--seed",
+            "2",
+            "--noise",
+            "1",
+            "--out",
+            s(&out),
+            "--json",
+        ]);
+        assert_eq!(v["family"], flag);
+        let cfg = photonlab_nuc::SimulationConfig {
+            strength: 1.5,
+            seed: 2,
+            noise_sigma: 1.0,
+            ..photonlab_nuc::SimulationConfig::default()
+        };
+        let lib =
+            photonlab_nuc::simulate_nu_family(&camera, SampleFormat::U8, &cfg, family).unwrap();
+        let got = read_image(&out).unwrap().image;
+        assert_eq!(got, lib.corrupted, "{flag}");
+        assert_eq!(num(&v, "clipped"), lib.clipped as f64);
+        seen.push(got);
+    }
+    // Five different frames.
+    for i in 0..seen.len() {
+        for j in 0..i {
+            assert_ne!(seen[i], seen[j], "families {i} and {j}");
+        }
+    }
+    // The default family is the bowed model of `simulate_nu`.
+    let def = tmp(&d, "default.png");
+    ok(&[
+        "nuc",
+        "simulate",
+        "--input",
+        &asset("images/camera.png"),
+        "--strength",
+        "1.5",
+        "--seed",
+        "2",
+        "--noise",
+        "1",
+        "--out",
+        s(&def),
+    ]);
+    assert_eq!(read_image(&def).unwrap().image, seen[4]);
+    let e = fails(
+        &[
+            "nuc",
+            "simulate",
+            "--input",
+            &asset("images/camera.png"),
+            "--family",
+            "sine",
+            "--out",
+            s(&def),
+        ],
+        2,
+    );
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(e.contains("--family") && e.contains("sine"), "{e}");
+}
+
+#[test]
+fn admire_rules_and_patch_flags_reach_the_library() {
+    let d = tempfile::tempdir().unwrap();
+    let (nu, out) = (tmp(&d, "nu.png"), tmp(&d, "a.tiff"));
+    ok(&[
+        "nuc",
+        "simulate",
+        "--input",
+        &asset("images/camera.png"),
+        "--family",
+        "gamma",
+        "--seed",
+        "5",
+        "--out",
+        s(&nu),
+    ]);
+    let frame = read_image(&nu).unwrap().image;
+    let base = photonlab_nuc::AdmireConfig {
+        denoise: false,
+        ..photonlab_nuc::AdmireConfig::default()
+    };
+    let cases: Vec<(Vec<&str>, photonlab_nuc::AdmireConfig, &str, usize, usize)> = vec![
+        (vec!["--rule", "thesis"], base.thesis(), "thesis", 8, 8),
+        (vec!["--rule", "issue6"], base.issue6(), "issue6", 8, 8),
+        (
+            vec!["--patch", "48", "--margin", "0.01"],
+            photonlab_nuc::AdmireConfig {
+                patch: 48,
+                margin: 0.01,
+                ..base
+            },
+            "column-strip",
+            48,
+            512,
+        ),
+        (
+            vec!["--patch-along", "64", "--anchor", "identity"],
+            photonlab_nuc::AdmireConfig {
+                patch_along: Some(64),
+                anchor: photonlab_nuc::Anchor::Identity,
+                ..base
+            },
+            "column-strip",
+            32,
+            64,
+        ),
+        (
+            vec!["--rule", "thesis", "--patch", "16", "--cap-factor", "1"],
+            photonlab_nuc::AdmireConfig {
+                patch: 16,
+                cap_factor: 1.0,
+                ..base.thesis()
+            },
+            "thesis",
+            16,
+            16,
+        ),
+    ];
+    for (flags, cfg, rule, patch, along) in cases {
+        let mut a = vec![
+            "nuc",
+            "admire",
+            "--input",
+            s(&nu),
+            "--no-denoise",
+            "--float",
+            "--out",
+            s(&out),
+            "--json",
+        ];
+        a.extend(flags.iter().copied());
+        let v = json(&a);
+        let lib = photonlab_nuc::admire(&frame, &cfg).unwrap();
+        assert_eq!(v["rule"], rule, "{flags:?}");
+        assert_eq!(num(&v, "patch"), patch as f64, "{flags:?}");
+        assert_eq!(num(&v, "patch_along"), along as f64, "{flags:?}");
+        let hist: Vec<usize> = v["s_histogram"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p[1].as_u64().unwrap() as usize)
+            .collect();
+        let want: Vec<usize> = lib.s_histogram.iter().map(|h| h.1).collect();
+        assert_eq!(hist, want, "{flags:?}");
+        assert_eq!(read_image(&out).unwrap().image, lib.image, "{flags:?}");
+        if rule == "thesis" && patch == 8 {
+            assert!(v["cap_factor"].is_null(), "{v}");
+            assert_eq!(v["anchor"], "identity");
+        }
+    }
+    for (args, flag) in [
+        (vec!["--patch-along", "1"], "--patch-along"),
+        (vec!["--patch-along", "long"], "--patch-along"),
+        (vec!["--rule", "best"], "--rule"),
+        (vec!["--anchor", "zero"], "--anchor"),
+        (vec!["--patch", "300"], "--patch"),
+        (vec!["--stride", "40"], "--stride"),
+    ] {
+        let mut a = vec!["nuc", "admire", "--input", s(&nu), "--out", s(&out)];
+        a.extend(args.iter().copied());
+        let e = fails(&a, 2);
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        assert!(e.contains(flag), "{args:?}: {e}");
+    }
 }
