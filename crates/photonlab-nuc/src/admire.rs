@@ -23,8 +23,9 @@
 //!    thesis rule is 13.9% worse on average (up to 4.6x) and the issue-6 rule 3.0% better
 //!    on average but up to 14.5% worse. Every output line is a convex combination of the
 //!    MIRE_s of that line, each a non-decreasing map of the input line, so the output is a
-//!    non-decreasing, tie-keeping map of every input line: no seam can appear along a line,
-//!    across the lines the weights move by at most 1/32 from one line to the next, and a
+//!    non-decreasing, tie-keeping map of every input line: no seam can appear along a line;
+//!    across the lines, away from the first and last 31, the weights move by at most 1/32
+//!    from one line to the next (each strip position enters or leaves one at a time); and a
 //!    clean image (s* = 0) is returned unchanged.
 //! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
 //!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
