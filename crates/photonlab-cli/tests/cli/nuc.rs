@@ -390,7 +390,7 @@ fn noisy_frame(w: usize, h: usize, sigma: f64, base: impl Fn(usize, usize) -> f6
             (base(i % w, i / w) + sigma * n) as f32
         })
         .collect();
-    Image::grey(w, h, data).unwrap()
+    Image::grey(w, h, data).expect("a w x h frame")
 }
 
 #[test]
@@ -461,7 +461,7 @@ fn assert_close(json: f64, lib: f64) {
 
 fn lib_default(frame: &Image) -> f64 {
     photonlab_nuc::estimate_noise(frame, &photonlab_nuc::NoiseConfig::default())
-        .unwrap()
+        .expect("a finite frame")
         .sigma
 }
 
