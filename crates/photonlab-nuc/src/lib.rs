@@ -9,10 +9,15 @@
 //!   onto the Gaussian-weighted midway of its neighbours' histograms, with the scale chosen
 //!   automatically by minimising the line total variation. No parameter, no model of φ_j, no
 //!   ghosts; `s = 0` is the identity, so a clean image is left unchanged.
-//! - [`admire`](mod@admire): the locally adaptive variant (§5.1, one scale per sliding 8x8 patch) followed
-//!   by the anisotropic sliding-DCT denoiser (§5.2) of [`dct`].
+//! - [`admire`](mod@admire): the locally adaptive variant (§5.1) followed by the anisotropic
+//!   sliding-DCT denoiser (§5.2) of [`dct`]. The default adaptive rule is column-strip ADMIRE
+//!   (issue 17: strips as long as the lines, anchored at MIRE's s*), which never loses more
+//!   than 2% to MIRE on the benchmark; the thesis' 8x8 rule is [`AdmireConfig::thesis`].
 //! - [`baseline`]: the TV-line correction (§6.1, MegaWave `resthline`) and constant-statistics
 //!   column equalisation, for comparison.
+//! - [`noise`]: a noise-σ estimator robust to texture and to stripes (weak-texture patches,
+//!   smallest eigenvalues of their covariance, line patterns projected out).
+//! - [`metrics`]: a no-reference stripe index for real frames (the spectral stripe ratio).
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
 //! - [`simd`]: the CPU level of the MIRE kernels (portable or AVX2, same bits), detected once
@@ -29,18 +34,22 @@ pub mod admire;
 pub mod baseline;
 pub mod dct;
 mod error;
+pub mod metrics;
 pub mod mire;
+pub mod noise;
 pub mod simd;
 pub mod simulate;
 pub mod video;
 pub mod video_stream;
 
-pub use admire::{admire, AdmireConfig, AdmireResult};
+pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
 pub use baseline::{column_statistics, tv_line_correction};
-pub use dct::{dct_denoise, estimate_sigma, DctConfig};
+pub use dct::{dct_denoise, estimate_sigma, estimate_sigma_mad, DctConfig};
 pub use error::{NucError, Result};
+pub use metrics::stripe_index;
 pub use mire::{mire, mire_at, tv_line, MireConfig, MireResult, Scale};
-pub use simulate::{simulate_nu, NuSimulation, SimulationConfig};
+pub use noise::{estimate_noise, NoiseConfig, NoiseEstimate};
+pub use simulate::{simulate_nu, simulate_nu_family, NuFamily, NuSimulation, SimulationConfig};
 
 /// The direction of the readout: which lines carry their own transfer function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, Default)]
