@@ -1,0 +1,380 @@
+//! numpy <-> [`Image`] conversion, error mapping, the GIL-free compute wrapper and the
+//! per-thread-count rayon pools. No algorithm lives here.
+
+use numpy::ndarray::{ArrayViewD, Axis as NdAxis, IxDyn};
+use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use photonlab_core::{CoreError, Image, SampleFormat};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+pyo3::create_exception!(
+    _native,
+    Error,
+    PyValueError,
+    "Invalid input or parameter for a photonlab function (a ValueError); the message is the library's."
+);
+
+/// The numpy dtype of an input, kept for the output (NUC never rescales, like the CLI).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dtype {
+    /// uint8
+    U8,
+    /// uint16
+    U16,
+    /// float32
+    F32,
+    /// float64 (computed in f32 like every photonlab image, returned as float64)
+    F64,
+}
+
+impl Dtype {
+    /// The on-disk format of this dtype (f64 is stored as f32).
+    pub fn format(self) -> SampleFormat {
+        match self {
+            Dtype::U8 => SampleFormat::U8,
+            Dtype::U16 => SampleFormat::U16,
+            Dtype::F32 | Dtype::F64 => SampleFormat::F32,
+        }
+    }
+
+    /// The dtype of a sample format.
+    pub fn of_format(f: SampleFormat) -> Dtype {
+        match f {
+            SampleFormat::U8 => Dtype::U8,
+            SampleFormat::U16 => Dtype::U16,
+            SampleFormat::F32 => Dtype::F32,
+        }
+    }
+
+    /// The numpy name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Dtype::U8 => "uint8",
+            Dtype::U16 => "uint16",
+            Dtype::F32 => "float32",
+            Dtype::F64 => "float64",
+        }
+    }
+}
+
+/// A borrowed numpy array of one of the accepted dtypes, any strides. `Send`, so it can be
+/// read with the GIL released.
+pub enum View<'a> {
+    /// uint8
+    U8(ArrayViewD<'a, u8>),
+    /// uint16
+    U16(ArrayViewD<'a, u16>),
+    /// float32
+    F32(ArrayViewD<'a, f32>),
+    /// float64
+    F64(ArrayViewD<'a, f64>),
+}
+
+/// The owner of the borrow behind a [`View`] (keeps numpy's read-only borrow alive).
+pub enum Held<'py> {
+    /// uint8
+    U8(PyReadonlyArrayDyn<'py, u8>),
+    /// uint16
+    U16(PyReadonlyArrayDyn<'py, u16>),
+    /// float32
+    F32(PyReadonlyArrayDyn<'py, f32>),
+    /// float64
+    F64(PyReadonlyArrayDyn<'py, f64>),
+}
+
+impl<'py> Held<'py> {
+    /// Accepts a numpy array of dtype u8, u16, f32 or f64 (anything else is a ValueError).
+    pub fn extract(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Self> {
+        if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, u16>>() {
+            return Ok(Held::U16(a));
+        }
+        if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, u8>>() {
+            return Ok(Held::U8(a));
+        }
+        if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, f32>>() {
+            return Ok(Held::F32(a));
+        }
+        if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
+            return Ok(Held::F64(a));
+        }
+        let what = match obj.getattr("dtype") {
+            Ok(d) => format!("a numpy array of dtype {d}"),
+            Err(_) => format!("a {}", obj.get_type().name()?),
+        };
+        Err(Error::new_err(format!(
+            "invalid {name}: expected a numpy array of dtype uint8, uint16, float32 or float64, got {what}"
+        )))
+    }
+
+    /// The borrowed view.
+    pub fn view(&self) -> View<'_> {
+        match self {
+            Held::U8(a) => View::U8(a.as_array()),
+            Held::U16(a) => View::U16(a.as_array()),
+            Held::F32(a) => View::F32(a.as_array()),
+            Held::F64(a) => View::F64(a.as_array()),
+        }
+    }
+
+    /// The dtype.
+    pub fn dtype(&self) -> Dtype {
+        match self {
+            Held::U8(_) => Dtype::U8,
+            Held::U16(_) => Dtype::U16,
+            Held::F32(_) => Dtype::F32,
+            Held::F64(_) => Dtype::F64,
+        }
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> Vec<usize> {
+        match self {
+            Held::U8(a) => a.shape().to_vec(),
+            Held::U16(a) => a.shape().to_vec(),
+            Held::F32(a) => a.shape().to_vec(),
+            Held::F64(a) => a.shape().to_vec(),
+        }
+    }
+}
+
+fn planes_of<T: Copy>(v: &ArrayViewD<'_, T>, conv: impl Fn(T) -> f32) -> Result<Image, String> {
+    match v.ndim() {
+        // `iter` walks the logical (row-major) order whatever the strides: one pass, the only
+        // copy (the library works on f32 planes).
+        2 => {
+            let (h, w) = (v.shape()[0], v.shape()[1]);
+            Image::grey(w, h, v.iter().map(|&x| conv(x)).collect()).map_err(|e| e.to_string())
+        }
+        3 => {
+            let (h, w, c) = (v.shape()[0], v.shape()[1], v.shape()[2]);
+            let planes = (0..c)
+                .map(|k| v.index_axis(NdAxis(2), k).iter().map(|&x| conv(x)).collect())
+                .collect();
+            Image::new(w, h, planes).map_err(|e| e.to_string())
+        }
+        n => Err(format!(
+            "expected a 2-D (H x W) or 3-D (H x W x C) array, got {n} dimensions"
+        )),
+    }
+}
+
+impl View<'_> {
+    /// The image (one plane per channel), or the library's reason for refusing it.
+    pub fn image(&self, name: &str) -> PyResult<Image> {
+        match self {
+            View::U8(v) => planes_of(v, f32::from),
+            View::U16(v) => planes_of(v, f32::from),
+            View::F32(v) => planes_of(v, |x| x),
+            View::F64(v) => planes_of(v, |x| x as f32),
+        }
+        .map_err(|reason| Error::new_err(format!("invalid {name}: {reason}")))
+    }
+
+    /// Frame `t` of a stack (frames first), as an image.
+    pub fn frame(&self, name: &str, t: usize) -> PyResult<Image> {
+        fn sub<'b, T>(v: &'b ArrayViewD<'_, T>, t: usize) -> ArrayViewD<'b, T> {
+            v.index_axis(NdAxis(0), t)
+        }
+        match self {
+            View::U8(v) => View::U8(sub(v, t)).image(name),
+            View::U16(v) => View::U16(sub(v, t)).image(name),
+            View::F32(v) => View::F32(sub(v, t)).image(name),
+            View::F64(v) => View::F64(sub(v, t)).image(name),
+        }
+    }
+}
+
+/// The samples of `image` interleaved (H x W x C order) as `dtype`, rounded and clamped for
+/// integers exactly as the CLI writes them.
+pub enum Samples {
+    /// uint8
+    U8(Vec<u8>),
+    /// uint16
+    U16(Vec<u16>),
+    /// float32
+    F32(Vec<f32>),
+    /// float64
+    F64(Vec<f64>),
+}
+
+fn interleaved_f32(image: &Image) -> Vec<f32> {
+    if image.channels() == 1 {
+        return image.plane(0).to_vec();
+    }
+    let mut out = Vec::with_capacity(image.len() * image.channels());
+    for i in 0..image.len() {
+        for p in image.planes() {
+            out.push(p[i]);
+        }
+    }
+    out
+}
+
+impl Samples {
+    /// Converts `image` to `dtype`.
+    pub fn of(image: &Image, dtype: Dtype) -> Samples {
+        match dtype {
+            Dtype::U8 => Samples::U8(image.to_u8_interleaved()),
+            Dtype::U16 => Samples::U16(image.to_u16_interleaved()),
+            Dtype::F32 => Samples::F32(interleaved_f32(image)),
+            Dtype::F64 => Samples::F64(
+                interleaved_f32(image)
+                    .into_iter()
+                    .map(f64::from)
+                    .collect(),
+            ),
+        }
+    }
+
+    /// Appends to a stack buffer of the same variant.
+    pub fn append(self, to: &mut Samples) {
+        match (self, to) {
+            (Samples::U8(a), Samples::U8(b)) => b.extend(a),
+            (Samples::U16(a), Samples::U16(b)) => b.extend(a),
+            (Samples::F32(a), Samples::F32(b)) => b.extend(a),
+            (Samples::F64(a), Samples::F64(b)) => b.extend(a),
+            _ => {}
+        }
+    }
+
+    /// An empty buffer of `dtype` with room for `n` samples.
+    pub fn with_capacity(dtype: Dtype, n: usize) -> Samples {
+        match dtype {
+            Dtype::U8 => Samples::U8(Vec::with_capacity(n)),
+            Dtype::U16 => Samples::U16(Vec::with_capacity(n)),
+            Dtype::F32 => Samples::F32(Vec::with_capacity(n)),
+            Dtype::F64 => Samples::F64(Vec::with_capacity(n)),
+        }
+    }
+
+    /// An owned numpy array of `shape`.
+    pub fn into_py(self, py: Python<'_>, shape: &[usize]) -> PyResult<PyObject> {
+        fn arr<T: numpy::Element>(
+            py: Python<'_>,
+            v: Vec<T>,
+            shape: &[usize],
+        ) -> PyResult<PyObject> {
+            let a = numpy::ndarray::Array::from_shape_vec(IxDyn(shape), v)
+                .map_err(|e| PyRuntimeError::new_err(format!("photonlab internal error: {e}")))?;
+            Ok(a.into_pyarray(py).into_any().unbind())
+        }
+        match self {
+            Samples::U8(v) => arr(py, v, shape),
+            Samples::U16(v) => arr(py, v, shape),
+            Samples::F32(v) => arr(py, v, shape),
+            Samples::F64(v) => arr(py, v, shape),
+        }
+    }
+}
+
+/// The numpy shape of `image`: H x W for grey when `grey_2d`, else H x W x C.
+pub fn shape_of(image: &Image, grey_2d: bool) -> Vec<usize> {
+    if grey_2d && image.channels() == 1 {
+        vec![image.height(), image.width()]
+    } else {
+        vec![image.height(), image.width(), image.channels()]
+    }
+}
+
+/// `image` as an owned numpy array of `dtype`, 2-D when `grey_2d` and it has one plane.
+pub fn to_py(py: Python<'_>, image: &Image, dtype: Dtype, grey_2d: bool) -> PyResult<PyObject> {
+    Samples::of(image, dtype).into_py(py, &shape_of(image, grey_2d))
+}
+
+/// A float32 numpy array of the image (simulations, restorations, temperatures).
+pub fn to_py_f32(py: Python<'_>, image: &Image) -> PyResult<PyObject> {
+    to_py(py, image, Dtype::F32, true)
+}
+
+/// Maps a core error: an I/O failure is an `OSError` (`FileNotFoundError` for a missing
+/// file), everything else a `photonlab.Error` (a `ValueError`) with the library's message.
+pub fn core_err(e: CoreError) -> PyErr {
+    let msg = e.to_string();
+    match &e {
+        CoreError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(msg)
+        }
+        CoreError::Io { .. } | CoreError::InputPath { .. } => PyOSError::new_err(msg),
+        _ => Error::new_err(msg),
+    }
+}
+
+/// Maps a NUC error.
+pub fn nuc_err(e: photonlab_nuc::NucError) -> PyErr {
+    match e {
+        photonlab_nuc::NucError::Core(c) => core_err(c),
+        other => Error::new_err(other.to_string()),
+    }
+}
+
+/// Maps a flutter error.
+pub fn flutter_err(e: photonlab_flutter::FlutterError) -> PyErr {
+    match e {
+        photonlab_flutter::FlutterError::Core(c) => core_err(c),
+        other => Error::new_err(other.to_string()),
+    }
+}
+
+/// A JSON report (the library's serde form) as a string for the Python layer.
+pub fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+    serde_json::to_string(v)
+        .map_err(|e| PyRuntimeError::new_err(format!("photonlab internal error: {e}")))
+}
+
+/// The largest `threads=` accepted.
+const MAX_THREADS: usize = 1024;
+
+fn pool(n: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut map = pools
+        .lock()
+        .map_err(|_| PyRuntimeError::new_err("photonlab internal error: thread pool lock"))?;
+    if let Some(p) = map.get(&n) {
+        return Ok(Arc::clone(p));
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} threads: {e}")))?,
+    );
+    map.insert(n, Arc::clone(&p));
+    Ok(p)
+}
+
+/// Runs `f` with the GIL released, on a rayon pool of `threads` threads (the global pool when
+/// `None`), turning a Rust panic into a `RuntimeError` instead of aborting the interpreter.
+pub fn compute<T, F>(py: Python<'_>, threads: Option<usize>, f: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> PyResult<T> + Send,
+{
+    let pool = match threads {
+        None => None,
+        Some(n) if (1..=MAX_THREADS).contains(&n) => Some(pool(n)?),
+        Some(n) => {
+            return Err(Error::new_err(format!(
+                "invalid threads: {n}: use 1 to {MAX_THREADS} (or None for all cores)"
+            )))
+        }
+    };
+    py.allow_threads(move || {
+        let run = std::panic::AssertUnwindSafe(move || match &pool {
+            Some(p) => p.install(f),
+            None => f(),
+        });
+        std::panic::catch_unwind(run).unwrap_or_else(|p| {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(PyRuntimeError::new_err(format!(
+                "photonlab internal error (please report): {msg}"
+            )))
+        })
+    })
+}

@@ -1,0 +1,400 @@
+//! Flutter-shutter bindings (thesis chapters III–VIII): thin calls of `photonlab_flutter`.
+
+use crate::conv::{compute, core_err, flutter_err, json, to_py_f32, Error, Held};
+use photonlab_core::Image;
+use photonlab_flutter::deconvolve::{Boundary, Filter};
+use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
+use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};
+use photonlab_flutter::spectrum::abs_spectrum;
+use photonlab_flutter::{
+    best_snapshot, deblur, design, resolve_code, reverse_engineer, snr_report, BuiltinCode, Code,
+    Constraint, DeblurConfig, DesignConfig, ShutterKind, VelocityDensity,
+};
+use pyo3::prelude::*;
+use serde::Serialize;
+
+fn code(coeffs: Vec<f64>, dt: f64) -> PyResult<Code> {
+    Code::new(coeffs, dt).map_err(flutter_err)
+}
+
+fn kind(analog: bool) -> ShutterKind {
+    if analog {
+        ShutterKind::Analog
+    } else {
+        ShutterKind::Numerical
+    }
+}
+
+fn direction(d: &str) -> PyResult<Direction> {
+    match d.to_ascii_lowercase().as_str() {
+        "rows" | "row" => Ok(Direction::Rows),
+        "columns" | "column" | "cols" => Ok(Direction::Columns),
+        other => Err(Error::new_err(format!(
+            "invalid direction: {other:?}: use rows or columns"
+        ))),
+    }
+}
+
+/// `[(name, description, coeffs)]` of the built-in codes.
+#[pyfunction]
+pub fn codes_py() -> PyResult<Vec<(String, String, Vec<f64>)>> {
+    BuiltinCode::ALL
+        .iter()
+        .map(|c| {
+            Ok((
+                c.name().to_string(),
+                c.description().to_string(),
+                c.coeffs().map_err(flutter_err)?,
+            ))
+        })
+        .collect()
+}
+
+/// `(name, coeffs)` of a code given by name, coefficient list or file (as `--code`).
+#[pyfunction]
+pub fn resolve_code_py(spec: &str, dt: f64) -> PyResult<(String, Vec<f64>)> {
+    let named = resolve_code(spec, dt).map_err(flutter_err)?;
+    Ok((named.name, named.code.coeffs().to_vec()))
+}
+
+/// Validates coefficients and Δt (the library's `Code::new`).
+#[pyfunction]
+pub fn check_code_py(coeffs: Vec<f64>, dt: f64) -> PyResult<()> {
+    code(coeffs, dt).map(|_| ())
+}
+
+/// `[(ξ, |α̂(vξ)|)]` on `n` points of `[-π, π]` (III.18).
+#[pyfunction]
+pub fn spectrum_py(coeffs: Vec<f64>, dt: f64, velocity: f64, n: usize) -> PyResult<Vec<(f64, f64)>> {
+    abs_spectrum(&code(coeffs, dt)?, velocity, n).map_err(flutter_err)
+}
+
+/// The SNR report of a code (Thm III.1.3, IV.1.2) as JSON.
+#[pyfunction]
+pub fn snr_py(coeffs: Vec<f64>, dt: f64, velocity: f64, analog: bool) -> PyResult<String> {
+    json(&snr_report(&code(coeffs, dt)?, velocity, kind(analog)).map_err(flutter_err)?)
+}
+
+/// The best snapshot (Thm V.1.2) as JSON.
+#[pyfunction]
+pub fn best_snapshot_py(velocity: f64) -> PyResult<String> {
+    json(&best_snapshot(velocity).map_err(flutter_err)?)
+}
+
+#[derive(Serialize)]
+struct SimInfo {
+    #[serde(flatten)]
+    metrics: photonlab_flutter::simulate::SimulationMetrics,
+    margin: usize,
+    interior: usize,
+}
+
+/// `(acquired, expected, restored, residual, truth, report_json)` of one simulated camera.
+#[pyfunction]
+#[pyo3(signature = (image, coeffs, dt, velocity, snr, analog, direction_name, seed, boundary, wiener, margin, interior, threads))]
+pub fn simulate_py(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    coeffs: Vec<f64>,
+    dt: f64,
+    velocity: f64,
+    snr: f64,
+    analog: bool,
+    direction_name: &str,
+    seed: u64,
+    boundary: &str,
+    wiener: Option<f64>,
+    margin: Option<usize>,
+    interior: Option<usize>,
+    threads: Option<usize>,
+) -> PyResult<(PyObject, PyObject, PyObject, PyObject, PyObject, String)> {
+    let held = Held::extract("image", image)?;
+    let cfg = SimulationConfig {
+        code: code(coeffs, dt)?,
+        velocity,
+        kind: kind(analog),
+        snr,
+        seed,
+        direction: direction(direction_name)?,
+        boundary: match boundary {
+            "mirror" => Boundary::Mirror,
+            "lsq" => Boundary::Lsq,
+            other => {
+                return Err(Error::new_err(format!(
+                    "invalid boundary: {other:?}: use mirror or lsq"
+                )))
+            }
+        },
+        filter: wiener.map_or(Filter::Inverse, Filter::Wiener),
+        margin,
+        interior,
+    };
+    let view = held.view();
+    let (sim, residual, info) = compute(py, threads, || {
+        let u = view.image("image")?;
+        // The CLI's order of checks: everything the theory or the size forbids, first.
+        cfg.validate(u.width(), u.height()).map_err(flutter_err)?;
+        cfg.check_photon_scale(f64::from(u.min_max().1))
+            .map_err(flutter_err)?;
+        let sim = simulate(&u, &cfg).map_err(flutter_err)?;
+        let metrics = evaluate(&sim, &cfg).map_err(flutter_err)?;
+        // restored − truth on the restored window (the CLI's residual.png before stretching).
+        let residual = Image::new(
+            sim.restored.width(),
+            sim.restored.height(),
+            sim.restored
+                .planes()
+                .iter()
+                .zip(sim.truth.planes())
+                .map(|(r, t)| r.iter().zip(t).map(|(a, b)| a - b).collect())
+                .collect(),
+        )
+        .map_err(core_err)?;
+        let info = json(&SimInfo {
+            metrics,
+            margin: sim.margin,
+            interior: sim.interior,
+        })?;
+        Ok((sim, residual, info))
+    })?;
+    Ok((
+        to_py_f32(py, &sim.acquired)?,
+        to_py_f32(py, &sim.expected)?,
+        to_py_f32(py, &sim.restored)?,
+        to_py_f32(py, &residual)?,
+        to_py_f32(py, &sim.truth)?,
+        info,
+    ))
+}
+
+fn along_rows(img: Image, d: Direction) -> Image {
+    match d {
+        Direction::Rows => img,
+        Direction::Columns => img.transpose(),
+    }
+}
+
+/// The velocity read off a coded image (VIII §4) as JSON.
+#[pyfunction]
+#[pyo3(signature = (image, coeffs, dt, v_min, v_max, direction_name, threads))]
+pub fn estimate_velocity_py(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    coeffs: Vec<f64>,
+    dt: f64,
+    v_min: f64,
+    v_max: f64,
+    direction_name: &str,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    let held = Held::extract("image", image)?;
+    let c = code(coeffs, dt)?;
+    let d = direction(direction_name)?;
+    let view = held.view();
+    compute(py, threads, || {
+        let img = along_rows(view.image("image")?, d);
+        let opts = EstimateOptions {
+            v_min,
+            v_max,
+            ..Default::default()
+        };
+        json(&estimate_velocity(&img, &c, opts).map_err(flutter_err)?)
+    })
+}
+
+#[derive(Serialize)]
+struct DeblurInfo {
+    velocity: f64,
+    estimated: bool,
+    margin: usize,
+    width: usize,
+    height: usize,
+}
+
+/// `(restored, info_json)`: deblurring at a given or estimated velocity (`deblur` command).
+#[pyfunction]
+#[pyo3(signature = (image, coeffs, dt, velocity, v_min, v_max, direction_name, wiener, threads))]
+pub fn deblur_py(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    coeffs: Vec<f64>,
+    dt: f64,
+    velocity: Option<f64>,
+    v_min: f64,
+    v_max: f64,
+    direction_name: &str,
+    wiener: Option<f64>,
+    threads: Option<usize>,
+) -> PyResult<(PyObject, String)> {
+    let held = Held::extract("image", image)?;
+    let c = code(coeffs, dt)?;
+    let d = direction(direction_name)?;
+    let view = held.view();
+    let (restored, info) = compute(py, threads, || {
+        let img = view.image("image")?;
+        let (velocity, estimated) = match velocity {
+            Some(v) => (v, false),
+            None => {
+                let opts = EstimateOptions {
+                    v_min,
+                    v_max,
+                    ..Default::default()
+                };
+                let rows = along_rows(img.clone(), d);
+                (
+                    estimate_velocity(&rows, &c, opts)
+                        .map_err(flutter_err)?
+                        .velocity,
+                    true,
+                )
+            }
+        };
+        let mut cfg = DeblurConfig::new(c.clone(), velocity);
+        cfg.direction = d;
+        cfg.filter = wiener.map_or(Filter::Inverse, Filter::Wiener);
+        let r = deblur(&img, &cfg).map_err(flutter_err)?;
+        let info = DeblurInfo {
+            velocity,
+            estimated,
+            margin: r.margin,
+            width: r.image.width(),
+            height: r.image.height(),
+        };
+        Ok((r.image, json(&info)?))
+    })?;
+    Ok((to_py_f32(py, &restored)?, info))
+}
+
+#[derive(Serialize)]
+struct DesignInfo {
+    constraint: Constraint,
+    length: usize,
+    exposure_factor: f64,
+    best_snapshot_dt: f64,
+    best_blur_on_average: f64,
+    dt: f64,
+    code: Vec<f64>,
+    average_gain: f64,
+}
+
+/// An optimal code for a velocity density (ch. VII) as JSON.
+#[pyfunction]
+#[pyo3(signature = (density, sigma, vmax, p0, speed, length, exposure_factor, constraint, seed, threads))]
+pub fn design_py(
+    py: Python<'_>,
+    density: &str,
+    sigma: Option<f64>,
+    vmax: Option<f64>,
+    p0: Option<f64>,
+    speed: Option<f64>,
+    length: usize,
+    exposure_factor: f64,
+    constraint: &str,
+    seed: u64,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    let need = |v: Option<f64>, name: &str| {
+        v.ok_or_else(|| Error::new_err(format!("invalid {name}: density {density:?} needs {name}=")))
+    };
+    let dens = match density.to_ascii_lowercase().as_str() {
+        "gaussian" => VelocityDensity::gaussian(need(sigma, "sigma")?),
+        "uniform" => VelocityDensity::uniform(need(vmax, "vmax")?),
+        "trimodal" => VelocityDensity::trimodal(need(p0, "p0")?, need(speed, "speed")?),
+        "delta" => VelocityDensity::delta(need(speed, "speed")?),
+        other => match other.strip_prefix("file:") {
+            Some(p) => VelocityDensity::read_histogram(std::path::Path::new(p)),
+            None => {
+                return Err(Error::new_err(format!(
+                    "invalid density: {other:?}: use gaussian, uniform, trimodal, delta or file:PATH"
+                )))
+            }
+        },
+    }
+    .map_err(flutter_err)?;
+    let constraint = match constraint {
+        "numerical" => Constraint::Numerical,
+        "analog" => Constraint::Analog,
+        "binary" => Constraint::Binary,
+        other => {
+            return Err(Error::new_err(format!(
+                "invalid constraint: {other:?}: use numerical, analog or binary"
+            )))
+        }
+    };
+    let cfg = DesignConfig {
+        length,
+        exposure_factor,
+        constraint,
+        seed,
+    };
+    compute(py, threads, || {
+        let d = design(&dens, &cfg).map_err(flutter_err)?;
+        json(&DesignInfo {
+            constraint: d.constraint,
+            length: d.length,
+            exposure_factor: d.exposure_factor,
+            best_snapshot_dt: d.snapshot.best_exposure,
+            best_blur_on_average: d.snapshot.best_blur_on_average,
+            dt: d.dt,
+            code: d.code.coeffs().to_vec(),
+            average_gain: d.performance.average_gain,
+        })
+    })
+}
+
+#[derive(Serialize)]
+struct ReverseInfo {
+    dt: f64,
+    v_max: f64,
+    velocities: Vec<f64>,
+    density: Vec<f64>,
+    support: [f64; 2],
+    mass_near_zero: f64,
+    increasing_fraction: f64,
+    dropped_fraction: f64,
+}
+
+/// The velocity density a code is optimal for (Algorithm 1, ch. VII) as JSON.
+#[pyfunction]
+#[pyo3(signature = (coeffs, dt, vmax))]
+pub fn reverse_py(coeffs: Vec<f64>, dt: f64, vmax: Option<f64>) -> PyResult<String> {
+    let r = reverse_engineer(&code(coeffs, dt)?, vmax).map_err(flutter_err)?;
+    json(&ReverseInfo {
+        dt: r.dt,
+        v_max: r.v_max,
+        velocities: r.velocities,
+        density: r.density,
+        support: r.support,
+        mass_near_zero: r.mass_near_zero,
+        increasing_fraction: r.increasing_fraction,
+        dropped_fraction: r.dropped_fraction,
+    })
+}
+
+/// RMSE, PSNR and their contrast-invariant versions (`metrics` command) as JSON.
+#[pyfunction]
+#[pyo3(signature = (reference, estimate, border, peak))]
+pub fn metrics_py(
+    py: Python<'_>,
+    reference: &Bound<'_, PyAny>,
+    estimate: &Bound<'_, PyAny>,
+    border: usize,
+    peak: f64,
+) -> PyResult<String> {
+    let r = Held::extract("reference", reference)?;
+    let e = Held::extract("estimate", estimate)?;
+    let (rv, ev) = (r.view(), e.view());
+    compute(py, None, || {
+        let (a, b) = (rv.image("reference")?, ev.image("estimate")?);
+        if (a.width(), a.height()) != (b.width(), b.height()) {
+            return Err(Error::new_err(format!(
+                "invalid estimate: reference is {}x{} but estimate is {}x{}",
+                a.width(),
+                a.height(),
+                b.width(),
+                b.height()
+            )));
+        }
+        json(&photonlab_core::metrics::compare(&a, &b, border, peak).map_err(core_err)?)
+    })
+}

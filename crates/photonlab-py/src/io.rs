@@ -1,0 +1,185 @@
+//! File bindings: `photonlab_core::io` readers and writers, the frame streams, and the FLIR
+//! radiometric model (counts -> temperatures).
+
+use crate::conv::{compute, core_err, json, to_py, to_py_f32, Dtype, Error, Held};
+use photonlab_core::io::flir::decode_flir;
+use photonlab_core::io::stream::{FrameSource, StreamError};
+use photonlab_core::io::{
+    decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
+    RawSpec, ReadOptions,
+};
+use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_core::{Image, SampleFormat};
+use pyo3::prelude::*;
+use std::path::{Path, PathBuf};
+
+fn raw_spec(raw: Option<&str>) -> PyResult<Option<RawSpec>> {
+    raw.map(|r| r.parse::<RawSpec>().map_err(core_err)).transpose()
+}
+
+fn lower_ext(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// `(array, format, metadata_json_or_None)`: one image in the file's own dtype; FLIR files
+/// (`.fff`, radiometric JPEG) carry their metadata (calibration, camera, lens, date).
+#[pyfunction]
+#[pyo3(signature = (path, raw, page))]
+pub fn read_py(
+    py: Python<'_>,
+    path: PathBuf,
+    raw: Option<&str>,
+    page: Option<usize>,
+) -> PyResult<(PyObject, &'static str, Option<String>)> {
+    let spec = raw_spec(raw)?;
+    let (image, format, meta) = compute(py, None, || {
+        if let Some(spec) = spec {
+            let l = read_raw(&path, spec).map_err(core_err)?;
+            return Ok((l.image, l.format, None));
+        }
+        let ext = lower_ext(&path);
+        if page.is_none() && matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+            let limits = DecodeLimits::default();
+            let bytes = read_input_file(&path, limits.max_bytes).map_err(core_err)?;
+            if ext == "fff" || rjpeg::is_radiometric_jpeg(&bytes) {
+                let f = decode_flir(&path, &bytes, limits).map_err(core_err)?;
+                let meta = json(&f.metadata)?;
+                return Ok((f.counts, SampleFormat::U16, Some(meta)));
+            }
+            let l = decode_image_with_options(
+                &path,
+                &bytes,
+                ReadOptions {
+                    limits,
+                    ..ReadOptions::default()
+                },
+            )
+            .map_err(core_err)?;
+            return Ok((l.image, l.format, None));
+        }
+        let opts = match page {
+            Some(p) => ReadOptions::page(p),
+            None => ReadOptions::default(),
+        };
+        let l = photonlab_core::io::read_image_with_options(&path, opts).map_err(core_err)?;
+        Ok((l.image, l.format, None))
+    })?;
+    let dtype = Dtype::of_format(format);
+    Ok((to_py(py, &image, dtype, true)?, dtype.name(), meta))
+}
+
+/// Writes an array with the file's encoder, at the array's depth (float64 as float32), or
+/// at `format` (`uint8`, `uint16`, `float32`).
+#[pyfunction]
+#[pyo3(signature = (path, array, format))]
+pub fn write_py(
+    py: Python<'_>,
+    path: PathBuf,
+    array: &Bound<'_, PyAny>,
+    format: Option<&str>,
+) -> PyResult<()> {
+    let held = Held::extract("array", array)?;
+    let fmt = match format {
+        None => held.dtype().format(),
+        Some("uint8" | "u8") => SampleFormat::U8,
+        Some("uint16" | "u16") => SampleFormat::U16,
+        Some("float32" | "f32") => SampleFormat::F32,
+        Some(other) => {
+            return Err(Error::new_err(format!(
+                "invalid format: {other:?}: use uint8, uint16 or float32"
+            )))
+        }
+    };
+    let view = held.view();
+    compute(py, None, || {
+        let img = view.image("array")?;
+        write_image(&path, &img, fmt).map_err(core_err)
+    })
+}
+
+/// Iterator over the frames of a multi-page TIFF, a FLIR `.seq`, a directory of frames or a
+/// raw stream.
+#[pyclass(module = "photonlab._native", name = "Frames", unsendable)]
+pub struct PyFrames {
+    source: Option<FrameSource>,
+}
+
+#[pymethods]
+impl PyFrames {
+    #[new]
+    #[pyo3(signature = (path, raw))]
+    fn new(path: PathBuf, raw: Option<&str>) -> PyResult<Self> {
+        let spec = raw_spec(raw)?;
+        let source = FrameSource::open(&path, spec, DecodeLimits::default()).map_err(core_err)?;
+        Ok(PyFrames {
+            source: Some(source),
+        })
+    }
+
+    fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// `(array, format)` of the next frame; a truncated stream raises `photonlab.Error` after
+    /// the complete frames.
+    fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<(PyObject, &'static str)>> {
+        let Some(src) = self.source.as_mut() else {
+            return Ok(None);
+        };
+        match src.next() {
+            None => {
+                self.source = None;
+                Ok(None)
+            }
+            Some(Ok(l)) => {
+                let dtype = Dtype::of_format(l.format);
+                Ok(Some((to_py(py, &l.image, dtype, true)?, dtype.name())))
+            }
+            Some(Err(e)) => {
+                self.source = None;
+                Err(match e {
+                    StreamError::Core(c) => core_err(c),
+                    t @ StreamError::Truncated { .. } => Error::new_err(t.to_string()),
+                })
+            }
+        }
+    }
+}
+
+/// `(temperatures_f32, info_json)`: FLIR counts to object temperatures with a calibration
+/// (JSON of the library's `Calibration`) and options (JSON of `TemperatureOptions`).
+#[pyfunction]
+#[pyo3(signature = (counts, calibration, options))]
+pub fn temperature_py(
+    py: Python<'_>,
+    counts: &Bound<'_, PyAny>,
+    calibration: &str,
+    options: &str,
+) -> PyResult<(PyObject, String)> {
+    let cal: Calibration = serde_json::from_str(calibration)
+        .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
+    let opts: TemperatureOptions = serde_json::from_str(options)
+        .map_err(|e| Error::new_err(format!("invalid options: {e}")))?;
+    let held = Held::extract("counts", counts)?;
+    let view = held.view();
+    let (t, info): (Image, String) = compute(py, None, || {
+        let img = view.image("counts")?;
+        let t = counts_to_temperature(&img, &cal, &opts).map_err(core_err)?;
+        #[derive(serde::Serialize)]
+        struct Info<'a> {
+            unit: &'a photonlab_core::radiometry::TemperatureUnit,
+            parameters: &'a photonlab_core::radiometry::UsedParameters,
+            undefined_pixels: usize,
+        }
+        let info = json(&Info {
+            unit: &t.unit,
+            parameters: &t.parameters,
+            undefined_pixels: t.undefined_pixels,
+        })?;
+        Ok((t.image, info))
+    })?;
+    Ok((to_py_f32(py, &t)?, info))
+}
