@@ -1,0 +1,186 @@
+"""Dask scale-out: NUC of frame stacks larger than memory, and Monte-Carlo sweeps of the
+flutter-shutter simulator, as Dask tasks (``pip install photonlab[dask]``).
+
+Stacks are ``dask.array`` arrays of frames x H x W (or frames x H x W x C) chunked along time
+(whole frames per chunk; spatial chunks are merged first). Every NUC function is lazy and
+returns a dask array of the input's dtype, bit-identical to the single-process functions of
+:mod:`photonlab.nuc` (and to ``photonlab nuc video``) whatever the chunking and the scheduler.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+try:
+    import dask
+    import dask.array as da
+except ImportError as e:  # pragma: no cover - exercised only without dask
+    raise ImportError(
+        "photonlab.dask needs dask: pip install 'photonlab[dask]' (dask[array])") from e
+
+from . import _native
+from . import flutter as _flutter
+from . import nuc as _nuc
+
+__all__ = ["mire", "admire", "correct_video", "simulate_sweep"]
+
+
+def _whole_frames(stack: Any) -> "da.Array":
+    stack = stack if isinstance(stack, da.Array) else da.asarray(stack)
+    if stack.ndim not in (3, 4):
+        raise _native.Error(
+            f"invalid stack: expected frames x H x W (or frames x H x W x C), got {stack.ndim} "
+            "dimensions")
+    if any(len(c) > 1 for c in stack.chunks[1:]):
+        stack = stack.rechunk({i: -1 for i in range(1, stack.ndim)})
+    return stack
+
+
+def _frames_block(block: np.ndarray, *, method: str, axis: str, s: Any,
+                  kwargs: Dict[str, Any]) -> np.ndarray:
+    fn = _nuc.mire if method == "mire" else _nuc.admire
+    out = np.empty_like(block)
+    for t in range(block.shape[0]):
+        out[t] = fn(block[t], axis, s, **kwargs)[0]
+    return out
+
+
+def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: Any) -> "da.Array":
+    """:func:`photonlab.nuc.mire` (thesis Part II §4.3) on every frame (``map_blocks``),
+    lazily; the keyword arguments are those of :func:`photonlab.nuc.mire`."""
+    stack = _whole_frames(stack)
+    return stack.map_blocks(_frames_block, method="mire", axis=axis, s=s, kwargs=kwargs,
+                            dtype=stack.dtype)
+
+
+def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
+           **kwargs: Any) -> "da.Array":
+    """:func:`photonlab.nuc.admire` (thesis Part II §5) on every frame (``map_blocks``),
+    lazily; the keyword arguments are those of :func:`photonlab.nuc.admire`."""
+    stack = _whole_frames(stack)
+    return stack.map_blocks(_frames_block, method="admire", axis=axis, s=s, kwargs=kwargs,
+                            dtype=stack.dtype)
+
+
+def _first_scale(frame: np.ndarray, axis: str, denoise: bool, s_max: float,
+                 s_step: float) -> float:
+    # The scale the streaming corrector freezes with s="fixed": the automatic scan of the
+    # first frame with the library's default settings (VideoCorrector::correct_alone).
+    if denoise:
+        return float(_nuc.admire(frame, axis, "auto", s_max=s_max, s_step=s_step)[1].s_star)
+    return float(_nuc.mire(frame, axis, "auto", s_max=s_max, s_step=s_step)[1].s_star)
+
+
+def _video_block(block: np.ndarray, s_star: Optional[float] = None, *, window: int,
+                 causal: bool, policy: str, given: Optional[float], axis: str, denoise: bool,
+                 s_max: float, s_step: float, threads: Optional[int],
+                 block_id=None, block_info=None) -> np.ndarray:
+    i = block_id[0]
+    n = block_info[None]["num-chunks"][0]
+    # map_overlap added `window` frames on each side, except at the ends of the stack.
+    left = 0 if i == 0 else window
+    right = 0 if i == n - 1 else window
+    if policy == "fixed" and i > 0:
+        # Only the first block sees frame 0 first; the others use the scale it freezes.
+        policy, given = "given", s_star
+    out, _ = _native.correct_video_py(block, window, causal, policy, given, axis, denoise,
+                                      s_max, s_step, left, block.shape[0] - right, threads)
+    return out
+
+
+def _min_chunks(chunks: Sequence[int], minimum: int) -> tuple:
+    # Merge neighbouring time chunks until each holds at least `minimum` frames (the overlap
+    # depth); the results do not depend on the chunking.
+    out: List[int] = []
+    for c in chunks:
+        if out and out[-1] < minimum:
+            out[-1] += c
+        else:
+            out.append(c)
+    if len(out) > 1 and out[-1] < minimum:
+        last = out.pop()
+        out[-1] += last
+    return tuple(out)
+
+
+def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Scale = "fixed",
+                  *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
+                  s_step: float = 0.5, threads: Optional[int] = 1) -> "da.Array":
+    """Video NUC (:class:`photonlab.nuc.VideoCorrector`, thesis Part II temporal midway) of a
+    dask stack, lazily: ``map_overlap`` with depth ``window`` along time, so every frame sees
+    the frames t−W..t+W it needs (scene cuts inside them handled as the streaming corrector
+    does). With ``s="fixed"`` the scale is scanned once on frame 0 (a small task every block
+    depends on). Bit-identical to ``photonlab nuc video`` whatever the chunking.
+
+    ``threads`` is per task (default 1: one task per Dask worker thread).
+    """
+    policy, given = _nuc._policy(s)
+    w = int(window)
+    if not 0 <= w <= 1000:
+        raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
+    stack = _whole_frames(stack)
+    # Validate the settings now rather than in a worker.
+    _native.VideoCorrector(w, bool(causal), policy, given, axis, bool(denoise), float(s_max),
+                           float(s_step))
+    time_chunks = _min_chunks(stack.chunks[0], max(w, 1))
+    if time_chunks != stack.chunks[0]:
+        stack = stack.rechunk({0: time_chunks})
+    kwargs = dict(window=w, causal=bool(causal), policy=policy, given=given, axis=axis,
+                  denoise=bool(denoise), s_max=float(s_max), s_step=float(s_step),
+                  threads=threads)
+    s_star = None
+    if policy == "fixed" and stack.numblocks[0] > 1:
+        s_star = dask.delayed(_first_scale, pure=True)(
+            stack[0], axis, bool(denoise), float(s_max), float(s_step))
+    depth = {0: w}
+    depth.update({i: 0 for i in range(1, stack.ndim)})
+    return da.map_overlap(_video_block, stack, s_star=s_star, depth=depth, boundary="none",
+                          trim=False, chunks=stack.chunks, dtype=stack.dtype, **kwargs)
+
+
+_METRICS = ("rmse", "psnr", "rmse_ci", "psnr_ci", "predicted_rmse", "noise_rmse", "bias_rmse",
+            "margin", "interior")
+
+
+def _one_simulation(image: np.ndarray, code: Any, velocity: float, seed: int,
+                    kwargs: Dict[str, Any]) -> Dict[str, Any]:
+    c = code if isinstance(code, _flutter.Code) else _flutter.Code(code, kwargs.get("dt", 1.0))
+    kw = {k: v for k, v in kwargs.items() if k != "dt"}
+    r = _flutter.simulate(image, c, velocity=velocity, seed=seed, **kw)
+    rec: Dict[str, Any] = {"code": c.name if isinstance(code, (str, _flutter.Code)) else "custom",
+                           "velocity": float(velocity), "seed": int(seed)}
+    rec.update({k: r[k] for k in _METRICS})
+    return rec
+
+
+def simulate_sweep(image: np.ndarray, codes: Sequence[Any] = ("agrawal",),
+                   velocities: Sequence[float] = (1.0,), seeds: Sequence[int] = (0,), *,
+                   as_frame: Optional[bool] = None, scheduler: Any = None,
+                   **kwargs: Any):
+    """A Monte-Carlo grid of :func:`photonlab.simulate` (thesis ch. III/VIII: measured RMSE
+    against the theory's) over ``codes`` x ``velocities`` x ``seeds``, one Dask task per
+    simulation (on the active ``dask.distributed`` client if any).
+
+    The other keyword arguments go to :func:`photonlab.simulate` (``snr``, ``analog``,
+    ``direction``, ``boundary``, ``dt``, ``threads`` …). Returns one record per simulation in
+    grid order (``code, velocity, seed, rmse, psnr, rmse_ci, psnr_ci, predicted_rmse,
+    noise_rmse, bias_rmse, margin, interior``), identical to sequential runs: a pandas
+    DataFrame when pandas is installed (``as_frame=None``) or asked for, else a list of dicts.
+    """
+    img = dask.delayed(np.asarray(image), pure=True)
+    tasks = [dask.delayed(_one_simulation, pure=True)(img, c, float(v), int(s), kwargs)
+             for c, v, s in itertools.product(codes, velocities, seeds)]
+    records = list(dask.compute(*tasks, scheduler=scheduler))
+    if as_frame is False:
+        return records
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_frame:
+            raise
+        return records
+    return pd.DataFrame.from_records(records)

@@ -1,0 +1,200 @@
+"""Flutter-shutter (coded exposure) cameras, after Y. Tendero's thesis, chapters III–VIII.
+
+Units: positions in pixels, velocities in pixels per unit time, ``dt`` (the slot Δt) in that
+time unit; the landscape is band-limited to [-π, π].
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._report import Report
+
+__all__ = [
+    "Code",
+    "Simulation",
+    "codes",
+    "snr",
+    "best_snapshot",
+    "simulate",
+    "design",
+    "reverse",
+    "estimate_velocity",
+    "deblur",
+    "metrics",
+]
+
+
+class Code:
+    """A flutter-shutter code: gains α₀…α_{L-1} of L slots of duration ``dt``.
+
+    ``Code("agrawal")`` takes a built-in code (see :func:`codes`), a comma-separated list or
+    a code file, like the CLI's ``--code``; ``Code([1, 0, 1, 1], dt=0.5)`` takes coefficients.
+    """
+
+    __slots__ = ("name", "_coeffs", "dt")
+
+    def __init__(self, name_or_coeffs: Union[str, Sequence[float]], dt: float = 1.0) -> None:
+        dt = float(dt)
+        if isinstance(name_or_coeffs, str):
+            name, coeffs = _native.resolve_code_py(name_or_coeffs, dt)
+        else:
+            coeffs = [float(c) for c in np.asarray(name_or_coeffs, dtype=np.float64).ravel()]
+            _native.check_code_py(coeffs, dt)
+            name = "custom"
+        self.name: str = name
+        self._coeffs: List[float] = list(coeffs)
+        self.dt: float = dt
+
+    @property
+    def coeffs(self) -> np.ndarray:
+        """The gains α_k (a new float64 array)."""
+        return np.array(self._coeffs, dtype=np.float64)
+
+    def __len__(self) -> int:
+        return len(self._coeffs)
+
+    def spectrum(self, velocity: float = 1.0, n: int = 1024) -> np.ndarray:
+        """|α̂(vξ)| on ``n`` points of [-π, π] as an ``(n, 2)`` array of ``(ξ, |α̂(vξ)|)``.
+
+        α̂(ξ) = Δt sinc(ξΔt/2π) e^{-iξΔt/2} Σ α_k e^{-ikξΔt} (thesis III.18); the code is
+        invertible at ``velocity`` iff this never vanishes.
+        """
+        return np.array(_native.spectrum_py(self._coeffs, self.dt, float(velocity), int(n)))
+
+    def __repr__(self) -> str:
+        return f"Code({self.name!r}, L={len(self)}, dt={self.dt})"
+
+
+def _code(code: Union[Code, str, Sequence[float]], dt: float = 1.0) -> Code:
+    return code if isinstance(code, Code) else Code(code, dt)
+
+
+def codes() -> List[Dict[str, Any]]:
+    """The built-in codes: ``[{"name", "description", "coeffs"}]`` (``photonlab code list``)."""
+    return [
+        {"name": n, "description": d, "coeffs": np.array(c)} for n, d, c in _native.codes_py()
+    ]
+
+
+def snr(code: Union[Code, str, Sequence[float]], velocity: float = 1.0, dt: float = 1.0,
+        analog: bool = False) -> Report:
+    """The SNR of the deconvolved image of a code at a velocity (``photonlab snr``).
+
+    Noise N = ∫ ‖α‖² / |α̂(vξ)|² dξ with ‖α‖₂² for a numerical shutter (thesis Thm III.1.3)
+    and ‖α‖₁ for an analog one (Thm IV.1.2); the gain over the best snapshot is
+    √(N_snapshot / N). Fields: ``kind, invertible, min_abs_ft, l1_norm, l2_norm_sq,
+    noise_integral, gain_vs_best_snapshot``. ``dt`` is used when ``code`` is a name/list.
+    """
+    c = _code(code, dt)
+    return Report._from_json("SnrReport", _native.snr_py(c._coeffs, c.dt, float(velocity), bool(analog)))
+
+
+def best_snapshot(velocity: float = 1.0) -> Report:
+    """The best snapshot at a velocity (thesis Thm V.1.2): blur |v|Δt* ≈ 1.0903 px.
+
+    Fields: ``velocity, best_blur, best_exposure, noise_integral, snr_constant,
+    ideal_flutter_gain`` (Cor VI.1.7: no flutter shutter beats it by more than ≈ 1.17).
+    """
+    return Report._from_json("BestSnapshot", _native.best_snapshot_py(float(velocity)))
+
+
+class Simulation(Report):
+    """A simulated acquisition and restoration: numpy ``acquired``, ``expected``,
+    ``restored``, ``residual`` (restored − truth), ``truth`` (float32) and the report fields
+    ``rmse, psnr, rmse_ci, psnr_ci, predicted_rmse, noise_rmse, bias_rmse, margin, interior``."""
+
+    __slots__ = ()
+
+
+def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agrawal", *,
+             velocity: float = 1.0, dt: float = 1.0, snr: float = 100.0, analog: bool = False,
+             direction: str = "rows", seed: int = 0, boundary: str = "mirror",
+             wiener: Optional[float] = None, margin: Optional[int] = None,
+             interior: Optional[int] = None, threads: Optional[int] = None) -> Simulation:
+    """Simulates a flutter-shutter camera on a landscape (``photonlab simulate``).
+
+    Exact Poisson photon counts of the coded, motion-blurred landscape (thesis ch. II–III),
+    then the inverse filter 1/α̂(vξ) (III.15) or a Wiener filter, mirror or least-squares
+    boundary; the measured RMSE is compared with the theory's (Thm III.1.3 / IV.1.2).
+    ``snr`` is that of a grey level 100 seen during one unit of time; results depend only on
+    ``seed`` (not on ``threads``).
+    """
+    c = _code(code, dt)
+    acq, exp, res, resid, truth, info = _native.simulate_py(
+        image, c._coeffs, c.dt, float(velocity), float(snr), bool(analog), direction, int(seed),
+        boundary, wiener, margin, interior, threads)
+    fields = {"acquired": acq, "expected": exp, "restored": res, "residual": resid,
+              "truth": truth}
+    import json
+
+    fields.update(json.loads(info))
+    return Simulation("Simulation", fields)
+
+
+def estimate_velocity(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
+                      dt: float = 1.0, range: Tuple[float, float] = (0.1, 3.0),
+                      direction: str = "rows", threads: Optional[int] = None) -> Report:
+    """Reads |v| off a coded image (thesis VIII §4; ``photonlab estimate-velocity``).
+
+    The code must oscillate in frequency (agrawal, random, binary designs). Fields:
+    ``velocity, spread, lines_used, curve``.
+    """
+    c = _code(code, dt)
+    lo, hi = range
+    return Report._from_json("VelocityEstimate", _native.estimate_velocity_py(
+        image, c._coeffs, c.dt, float(lo), float(hi), direction, threads))
+
+
+def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
+           velocity: Optional[float] = None, dt: float = 1.0,
+           range: Tuple[float, float] = (0.1, 3.0), direction: str = "rows",
+           wiener: Optional[float] = None,
+           threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+    """Deblurs a coded acquisition (``photonlab deblur``): ``(restored_f32, info)``.
+
+    ``velocity=None`` estimates it first (VIII §4). The inverse filter (III.15) with the
+    thesis' mirror boundary; ``margin`` pixels are cropped on each side along the blur.
+    """
+    c = _code(code, dt)
+    lo, hi = range
+    out, info = _native.deblur_py(image, c._coeffs, c.dt, velocity, float(lo), float(hi),
+                                  direction, wiener, threads)
+    return out, Report._from_json("Deblurred", info)
+
+
+def design(density: str = "gaussian", *, sigma: Optional[float] = None,
+           vmax: Optional[float] = None, p0: Optional[float] = None,
+           speed: Optional[float] = None, length: int = 52, exposure_factor: float = 1.0,
+           constraint: str = "numerical", seed: int = 0,
+           threads: Optional[int] = None) -> Report:
+    """An optimal code for a velocity density (thesis ch. VII; ``photonlab design``).
+
+    The optimal |α̂| is w^{1/4} (Thm VII.1.1) discretised by Thm III.2.1; analog and binary
+    constraints are searched. Fields: ``constraint, length, exposure_factor,
+    best_snapshot_dt, best_blur_on_average, dt, code, average_gain``.
+    """
+    return Report._from_json("Design", _native.design_py(
+        density, sigma, vmax, p0, speed, int(length), float(exposure_factor), constraint,
+        int(seed), threads))
+
+
+def reverse(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
+            vmax: Optional[float] = None) -> Report:
+    """The velocity density a code is optimal for (thesis ch. VII, Algorithm 1;
+    ``photonlab reverse``). Fields: ``dt, v_max, velocities, density, support,
+    mass_near_zero, increasing_fraction, dropped_fraction``."""
+    c = _code(code, dt)
+    return Report._from_json("ReverseEngineered", _native.reverse_py(c._coeffs, c.dt, vmax))
+
+
+def metrics(reference: np.ndarray, estimate: np.ndarray, *, border: int = 0,
+            peak: float = 255.0) -> Report:
+    """RMSE, PSNR and their contrast-invariant versions (``photonlab metrics``).
+
+    Fields ``rmse, psnr, rmse_ci, psnr_ci``; ``border`` pixels are ignored on each side.
+    """
+    return Report._from_json("Metrics", _native.metrics_py(reference, estimate, int(border), float(peak)))

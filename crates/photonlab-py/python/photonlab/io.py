@@ -1,0 +1,62 @@
+"""Reading and writing images and frame streams with their own bit depth (thesis data: FLIR
+``.fff`` and radiometric JPEG thermal counts, MegaWave ``.img``, 16-bit TIFF/PNG/PGM, raw).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, Iterator, Optional, Tuple, Union
+import os
+
+import numpy as np
+
+from . import _native
+
+__all__ = ["read", "frames", "write", "Image"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+class Image(np.ndarray):
+    """A numpy array read from a file, with ``format`` (the file's sample type) and
+    ``metadata`` (FLIR: container, creator, camera info with the radiometric ``calibration``,
+    records; ``None`` for other files)."""
+
+    format: str
+    metadata: Optional[Dict[str, Any]]
+
+    def __array_finalize__(self, obj: Any) -> None:
+        self.format = getattr(obj, "format", str(self.dtype))
+        self.metadata = getattr(obj, "metadata", None)
+
+
+def read(path: PathLike, raw: Optional[str] = None, *, page: Optional[int] = None) -> Image:
+    """Reads one image in the file's dtype (uint8, uint16 or float32; grey H x W, colour
+    H x W x 3). ``raw="640x512:u16le"`` reads a headerless frame (u8|u16le|u16be|f32le);
+    ``page`` picks a page of a multi-page TIFF. FLIR files return the raw 16-bit thermal
+    counts with ``.metadata`` (see :func:`photonlab.ir.temperature`).
+
+    Raises ``OSError`` (``FileNotFoundError``) for files that cannot be read and
+    :class:`photonlab.Error` for files that cannot be decoded.
+    """
+    arr, fmt, meta = _native.read_py(os.fspath(path), raw, page)
+    out = arr.view(Image)
+    out.format = fmt
+    out.metadata = json.loads(meta) if meta is not None else None
+    return out
+
+
+def frames(path: PathLike, raw: Optional[str] = None) -> Iterator[np.ndarray]:
+    """Iterates over the frames of a multi-page TIFF, a FLIR ``.seq``, a directory of numbered
+    frames or (with ``raw``) a raw stream, one numpy array per frame in the file's dtype. Every
+    frame must share the first one's size and type; a stream cut inside a frame raises
+    :class:`photonlab.Error` after the complete frames."""
+    for arr, _fmt in _native.Frames(os.fspath(path), raw):
+        yield arr
+
+
+def write(path: PathLike, array: np.ndarray, *, format: Optional[str] = None) -> None:
+    """Writes an array (.png, .tif/.tiff, .pgm, .raw, …) at its own depth (float64 as
+    float32), or at ``format`` (``"uint8"``, ``"uint16"``, ``"float32"``); integer formats
+    round and clamp. The file is written atomically."""
+    _native.write_py(os.fspath(path), array, format)

@@ -1,0 +1,44 @@
+"""Thermography: FLIR raw counts to object temperatures (the FLIR radiometric model of
+``photonlab_core::radiometry``: Planck constants R1, R2, B, F, O, emissivity, reflected and
+atmospheric temperatures, humidity, distance, IR window)."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+import numpy as np
+
+from . import _native
+from ._report import Report
+
+__all__ = ["temperature"]
+
+
+def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
+                emissivity: Optional[float] = None, object_distance: Optional[float] = None,
+                reflected_temperature: Optional[float] = None,
+                atmospheric_temperature: Optional[float] = None,
+                relative_humidity: Optional[float] = None,
+                ir_window_temperature: Optional[float] = None,
+                ir_window_transmission: Optional[float] = None,
+                unit: str = "C") -> Tuple[np.ndarray, Report]:
+    """Object temperatures (float32, NaN where the model is undefined) from FLIR counts.
+
+    ``calibration`` is the file's calibration, e.g.
+    ``photonlab.io.read("x.fff").metadata["camera"]["calibration"]``; the keyword arguments
+    override its object parameters (°C, metres, humidity in [0, 1]); ``unit`` is ``"C"``,
+    ``"K"`` or ``"F"``. Returns ``(temperatures, info)`` with the parameters used.
+    """
+    opts = {
+        "emissivity": emissivity,
+        "object_distance": object_distance,
+        "reflected_temperature": reflected_temperature,
+        "atmospheric_temperature": atmospheric_temperature,
+        "relative_humidity": relative_humidity,
+        "ir_window_temperature": ir_window_temperature,
+        "ir_window_transmission": ir_window_transmission,
+        "unit": unit,
+    }
+    t, info = _native.temperature_py(counts, json.dumps(dict(calibration)), json.dumps(opts))
+    return t, Report._from_json("Temperatures", info)

@@ -1,0 +1,215 @@
+"""Infrared non-uniformity correction (NUC), after Y. Tendero's thesis, Part II.
+
+Uncooled infrared sensors read each column (or row) through its own unknown, nonlinear,
+drifting transfer function, o(i,j) = φ_j(u(i,j) + η(i,j)) (Part II, I.1), which shows as
+stripes. Every function takes a 2-D (H x W) or H x W x C numpy array of dtype uint8, uint16,
+float32 or float64, C- or F-ordered or strided, and returns a new array of the same dtype and
+shape (integer results rounded and clamped exactly as ``photonlab nuc`` writes them; 16-bit
+counts are never rescaled). ``threads=`` sets the number of threads (results do not depend on
+it); the GIL is released during the computation.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._report import Report
+
+__all__ = [
+    "mire",
+    "admire",
+    "tvline",
+    "colstats",
+    "tv_line",
+    "simulate_nu",
+    "denoise_dct",
+    "VideoCorrector",
+    "correct_video",
+]
+
+Scale = Union[str, float]
+
+
+def _scale(s: Scale) -> Optional[float]:
+    if isinstance(s, str):
+        if s.strip().lower() == "auto":
+            return None
+        try:
+            return float(s)
+        except ValueError:
+            raise _native.Error(
+                f"invalid s: {s!r}: expected 'auto' or a scale in [0, 1024] lines") from None
+    return float(s)
+
+
+def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
+         s_step: float = 0.5, margin: float = 0.005,
+         threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+    """MIRE, the midway infrared equalisation (thesis Part II §4.3; ``photonlab nuc mire``).
+
+    Every column's (``axis="rows"``: row's) histogram is specified onto the Gaussian-weighted
+    midway of its neighbours' histograms; the scale s (in lines) is the one of least TV-line
+    among 0, s_step, …, s_max (``s="auto"``) unless given. ``s = 0`` is the identity. The scan
+    leaves the identity only for a relative TV-line decrease of at least ``margin`` (0 is the
+    thesis' literal argmin).
+
+    Returns ``(corrected, info)``: the corrected frame in the input's dtype and a report with
+    ``s_star, tv_before, tv_after, tv_by_s, axis, width, height``.
+
+    >>> import numpy as np, photonlab
+    >>> f = (np.arange(64 * 64, dtype=np.uint16).reshape(64, 64) % 251) * 7
+    >>> out, info = photonlab.nuc.mire(f)
+    >>> out.dtype, out.shape
+    (dtype('uint16'), (64, 64))
+    """
+    out, info = _native.mire_py(frame, axis, _scale(s), float(s_max), float(s_step),
+                                float(margin), threads)
+    return out, Report._from_json("MireInfo", info)
+
+
+def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
+           s_step: float = 0.5, sigma: Optional[float] = None, gamma: float = 3.0,
+           patch: int = 8, stride: int = 1, denoise: bool = True, cap_factor: float = 1.0,
+           margin: float = 0.05, scan_margin: float = 0.005,
+           threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+    """ADMIRE (thesis Part II §5; ``photonlab nuc admire``): MIRE with one scale per sliding
+    ``patch`` x ``patch`` window (§5.1), capped at ``cap_factor`` times the global s*, then
+    the anisotropic sliding-DCT denoiser (§5.2; stripe threshold γ·3σ, σ estimated when
+    ``sigma`` is None). Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after,
+    tv_by_s, sigma, sigma_estimated, s_histogram``.
+    """
+    out, info = _native.admire_py(frame, axis, _scale(s), float(s_max), float(s_step), sigma,
+                                  float(gamma), int(patch), int(stride), bool(denoise),
+                                  float(cap_factor), float(margin), float(scan_margin), threads)
+    return out, Report._from_json("AdmireInfo", info)
+
+
+def tvline(frame: np.ndarray, axis: str = "columns", *,
+           threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+    """Baseline: the TV-line correction (thesis Part II §6.1, MegaWave ``resthline``), one
+    offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``."""
+    out, info = _native.baseline_py(frame, "tvline", axis, threads)
+    return out, Report._from_json("BaselineInfo", info)
+
+
+def colstats(frame: np.ndarray, axis: str = "columns", *,
+             threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+    """Baseline: constant-statistics equalisation of every column's mean and standard
+    deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``."""
+    out, info = _native.baseline_py(frame, "colstats", axis, threads)
+    return out, Report._from_json("BaselineInfo", info)
+
+
+def tv_line(frame: np.ndarray, axis: str = "columns") -> float:
+    """The TV-line of a frame: Σ |u(i, j+1) − u(i, j)| across the lines (thesis Part II §4.3,
+    the criterion MIRE's scale minimises)."""
+    return _native.tv_line_py(frame, axis)
+
+
+def simulate_nu(clean: np.ndarray, *, strength: float = 1.0, seed: int = 0, noise: float = 0.0,
+                photons: Optional[float] = None, correlation: float = 0.0,
+                axis: str = "columns",
+                threads: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray, Report]:
+    """Simulates random monotone per-column transfer functions φ_j plus noise (the model of
+    Part II, I.1; ``photonlab nuc simulate``). Returns ``(corrupted, truth, info)``, the
+    corrupted frame quantised to the input's dtype; ``info.clipped`` counts clipped samples."""
+    a, b, info = _native.simulate_nu_py(clean, float(strength), int(seed), float(noise), photons,
+                                        float(correlation), axis, threads)
+    return a, b, Report._from_json("NuSimulation", info)
+
+
+def denoise_dct(image: np.ndarray, sigma: Optional[float] = None, *, patch: int = 8,
+                anisotropic: Optional[float] = None, axis: str = "columns",
+                threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+    """Sliding-DCT denoising (Yu & Sapiro; thesis Part II §5.2; ``photonlab denoise dct``).
+
+    Hard thresholding at 3σ of the DCT coefficients of every ``patch`` x ``patch`` window (8
+    or 16), aggregated; σ is estimated when None. ``anisotropic=γ`` thresholds the stripe
+    coefficients along ``axis`` at γ·3σ. Returns ``(denoised, info)``.
+    """
+    out, info = _native.denoise_dct_py(image, sigma, int(patch), anisotropic, axis, threads)
+    return out, Report._from_json("DctInfo", info)
+
+
+def _policy(s: Scale) -> Tuple[str, Optional[float]]:
+    if isinstance(s, str):
+        k = s.strip().lower()
+        if k in ("auto", "fixed"):
+            return k, None
+        try:
+            return "given", float(s)
+        except ValueError:
+            raise _native.Error(
+                f"invalid s: {s!r}: use 'auto', 'fixed' or a scale in [0, 1024] lines") from None
+    return "given", float(s)
+
+
+class VideoCorrector:
+    """Streaming, flicker-free NUC of an infrared sequence (``photonlab nuc video``).
+
+    Each frame is corrected alone by MIRE (ADMIRE with ``denoise=True``), which removes the
+    stripes without ghosts, then specified onto the Gaussian-weighted midway of the global
+    histograms of frames t−W..t+W (t−W..t with ``causal=True``): the temporal midway of
+    thesis Part II, which removes the flicker. The window never straddles a scene cut. At most
+    2W+1 frames are held. ``s``: ``"auto"`` (scan every frame), ``"fixed"`` (scan the first
+    frame and reuse its s*, the fast path) or a scale.
+
+    ``push(frame)`` returns the list of frames whose window is complete (frame t leaves once
+    t+W is in; at once when causal), ``finish()`` the rest. The outputs are bit-identical to
+    ``photonlab nuc video`` on the same frames.
+    """
+
+    def __init__(self, window: int = 8, causal: bool = False, s: Scale = "fixed", *,
+                 axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
+                 s_step: float = 0.5) -> None:
+        policy, given = _policy(s)
+        if int(window) < 0:
+            raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
+        self._inner = _native.VideoCorrector(int(window), bool(causal), policy, given, axis,
+                                             bool(denoise), float(s_max), float(s_step))
+        self.window = int(window)
+        self.causal = bool(causal)
+        self.scales: List[float] = []
+
+    def push(self, frame: np.ndarray, *, threads: Optional[int] = None) -> List[np.ndarray]:
+        """Corrects the next frame; returns the corrected frames now complete, in order."""
+        out = self._inner.push(frame, threads)
+        self.scales.extend(s for _, _, s in out)
+        return [f for _, f, _ in out]
+
+    def finish(self, *, threads: Optional[int] = None) -> List[np.ndarray]:
+        """Flushes the frames still waiting for their future neighbours (end of the stream)."""
+        out = self._inner.finish(threads)
+        self.scales.extend(s for _, _, s in out)
+        return [f for _, f, _ in out]
+
+    @property
+    def received(self) -> int:
+        """Frames pushed so far."""
+        return self._inner.received
+
+    def __repr__(self) -> str:
+        return (f"VideoCorrector(window={self.window}, causal={self.causal}, "
+                f"received={self.received})")
+
+
+def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: Scale = "fixed",
+                  *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
+                  s_step: float = 0.5, info: bool = False, threads: Optional[int] = None):
+    """Video NUC of a whole stack (frames x H x W, or frames x H x W x C) in one call: the
+    :class:`VideoCorrector` over every frame (same bits as ``photonlab nuc video``).
+
+    Returns the corrected stack in the input's dtype, or ``(stack, report)`` with
+    ``info=True`` (``frames, s_per_frame, flicker_before, flicker_after``).
+    """
+    policy, given = _policy(s)
+    if int(window) < 0:
+        raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
+    out, rep = _native.correct_video_py(stack, int(window), bool(causal), policy, given, axis,
+                                        bool(denoise), float(s_max), float(s_step), 0, None,
+                                        threads)
+    return (out, Report._from_json("VideoInfo", rep)) if info else out
