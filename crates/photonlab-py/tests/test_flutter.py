@@ -1,0 +1,105 @@
+"""The flutter-shutter half against the CLI and the thesis' closed forms."""
+
+import numpy as np
+import pytest
+
+import photonlab
+
+
+@pytest.fixture(scope="module")
+def camera(assets):
+    return photonlab.io.read(assets / "images" / "camera.png")
+
+
+def test_codes_and_code(cli):
+    names = [c["name"] for c in photonlab.codes()]
+    assert len(names) == 7 and "agrawal" in names and "snapshot" in names
+    a = photonlab.Code("agrawal")
+    assert len(a) == 52 and a.coeffs.sum() == 26.0  # README: ‖α‖₁ = 26
+    custom = photonlab.Code([1.0, 0.0, 1.0, 1.0], dt=0.5)
+    assert custom.coeffs.tolist() == [1.0, 0.0, 1.0, 1.0]
+    # |α̂(0)| = Δt |Σ α_k| (III.18 at ξ = 0, sinc(0) = 1).
+    sp = custom.spectrum(velocity=1.0, n=1001)
+    mid = sp[len(sp) // 2]
+    assert mid[0] == pytest.approx(0.0, abs=1e-12)
+    assert mid[1] == pytest.approx(0.5 * 3.0, rel=1e-12)
+    with pytest.raises(photonlab.Error):
+        photonlab.Code("no-such-code")
+    with pytest.raises(photonlab.Error):
+        photonlab.Code([1.0, 1.0], dt=-1.0)
+
+
+def test_snr_and_best_snapshot_equal_cli(cli):
+    r = photonlab.snr("agrawal", velocity=1.0)
+    c = cli("snr", "--code", "agrawal", "--velocity", "1", "--json")
+    for k in ("invertible", "min_abs_ft", "l1_norm", "l2_norm_sq", "noise_integral",
+              "gain_vs_best_snapshot"):
+        assert r[k] == c[k], k
+    assert round(r.gain_vs_best_snapshot, 4) == 0.5638  # README table
+    a = photonlab.snr("agrawal", velocity=1.0, analog=True)
+    assert a.kind == "analog" and a.noise_integral != r.noise_integral
+    b = photonlab.best_snapshot()
+    cb = cli("snapshot", "--json")
+    assert b.best_blur == cb["best_blur"] and round(b.best_blur, 4) == 1.0903  # Thm V.1.2
+    assert round(b.ideal_flutter_gain, 4) == 1.1715
+
+
+def test_simulate_equals_cli(cli, camera, tmp_path):
+    sim = photonlab.simulate(camera, "agrawal", velocity=1.0, snr=100, seed=0)
+    rep = cli("simulate", "--code", "agrawal", "--out", tmp_path / "sim", "--json")
+    assert round(sim.rmse, 3) == 3.219  # README
+    for k in ("rmse", "psnr", "rmse_ci", "psnr_ci", "predicted_rmse", "noise_rmse", "bias_rmse"):
+        got = rep[k] if k in rep else rep["metrics"][k]
+        assert sim[k] == got, k
+    acq = np.asarray(photonlab.io.read(tmp_path / "sim" / "acquired.tiff"))
+    res = np.asarray(photonlab.io.read(tmp_path / "sim" / "restored.tiff"))
+    assert sim.acquired.dtype == np.float32
+    assert sim.acquired.tobytes() == acq.tobytes()
+    assert sim.restored.tobytes() == res.tobytes()
+    np.testing.assert_array_equal(sim.residual, sim.restored - sim.truth)
+    assert "rmse=" in repr(sim)
+
+
+def test_simulate_is_thread_independent_and_seeded(camera):
+    crop = np.asarray(camera)[:128, :160]
+    a = photonlab.simulate(crop, "agrawal", seed=3, threads=1)
+    b = photonlab.simulate(crop, "agrawal", seed=3, threads=2)
+    c = photonlab.simulate(crop, "agrawal", seed=4, threads=2)
+    assert a.acquired.tobytes() == b.acquired.tobytes() and a.rmse == b.rmse
+    assert a.acquired.tobytes() != c.acquired.tobytes()
+
+
+def test_estimate_deblur_metrics_equal_cli(cli, camera, tmp_path):
+    rep = cli("simulate", "--code", "agrawal", "--velocity", "1.3", "--out", tmp_path / "s",
+              "--json")
+    acq_path = tmp_path / "s" / "acquired.tiff"
+    acq = photonlab.io.read(acq_path)
+    e = photonlab.estimate_velocity(acq, "agrawal")
+    ce = cli("estimate-velocity", "--input", acq_path, "--code", "agrawal", "--json")
+    assert e.velocity == ce["velocity"] and abs(e.velocity - 1.3) < 0.05
+    out, info = photonlab.deblur(acq, "agrawal")
+    cd = cli("deblur", "--input", acq_path, "--code", "agrawal", "--out", tmp_path / "d.tiff",
+             "--json")
+    assert info.velocity == cd["velocity"] and info.estimated and info.margin == cd["margin"]
+    assert out.tobytes() == np.asarray(photonlab.io.read(tmp_path / "d.tiff")).tobytes()
+    ref = tmp_path / "s" / "restored.tiff"
+    m = photonlab.metrics(photonlab.io.read(ref), photonlab.io.read(tmp_path / "s" / "restored.png"),
+                          border=8)
+    cm = cli("metrics", "--reference", ref, "--estimate", tmp_path / "s" / "restored.png",
+             "--border", "8", "--json")
+    assert dict(m) == {k: cm[k] for k in ("rmse", "psnr", "rmse_ci", "psnr_ci")}
+    with pytest.raises(photonlab.Error, match="estimate"):
+        photonlab.metrics(np.zeros((8, 8), np.float32), np.zeros((8, 9), np.float32))
+
+
+def test_design_and_reverse_equal_cli(cli, tmp_path):
+    d = photonlab.design("gaussian", sigma=0.25, length=52, exposure_factor=5)
+    cd = cli("design", "--density", "gaussian", "--sigma", "0.25", "--length", "52",
+             "--exposure-factor", "5", "--json")
+    assert d.code == cd["code"] and d.dt == cd["dt"] and d.average_gain == cd["average_gain"]
+    r = photonlab.reverse("agrawal")
+    cr = cli("reverse", "--code", "agrawal", "--json")
+    assert [round(x, 4) for x in r.support] == [-1.1164, 1.1164]  # README
+    assert r.support == cr["support"] and r.mass_near_zero == cr["mass_near_zero"]
+    with pytest.raises(photonlab.Error, match="sigma"):
+        photonlab.design("gaussian")

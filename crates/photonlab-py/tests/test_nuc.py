@@ -1,0 +1,223 @@
+"""photonlab.nuc against the CLI (same bytes, same figures), dtype and layout rules, errors."""
+
+import json
+import threading
+
+import numpy as np
+import pytest
+
+import photonlab
+from photonlab import nuc
+
+from conftest import ir_sequence
+
+
+@pytest.fixture(scope="module")
+def flir(assets):
+    return photonlab.io.read(assets / "infrared" / "flir_t420.fff")
+
+
+def test_mire_equals_cli_on_flir(cli, assets, flir, tmp_path):
+    out, info = nuc.mire(flir)
+    rep = cli("nuc", "mire", "--input", assets / "infrared" / "flir_t420.fff",
+              "--out", tmp_path / "t.tiff", "--json")
+    # README: s* = 1, TV-line 267998 -> 257826.
+    assert info.s_star == rep["s_star"] == 1.0
+    assert round(info.tv_before) == 267998 and round(info.tv_after) == 257826
+    assert info.tv_after == rep["tv_after"] and info.tv_by_s == rep["tv_by_s"]
+    written = photonlab.io.read(tmp_path / "t.tiff")
+    assert out.dtype == np.uint16 == written.dtype
+    assert out.tobytes() == np.asarray(written).tobytes()
+
+
+def test_mire_rows_megawave_equals_cli(cli, assets, tmp_path):
+    src = assets / "infrared" / "megawave_infrared.img"
+    img = photonlab.io.read(src)
+    out, info = nuc.mire(img, axis="rows")
+    rep = cli("nuc", "mire", "--input", src, "--axis", "rows", "--out", tmp_path / "m.tiff",
+              "--float", "--json")
+    assert info.s_star == rep["s_star"] == 2.5
+    assert info.axis == "rows"
+    written = np.asarray(photonlab.io.read(tmp_path / "m.tiff"))
+    assert written.dtype == np.float32
+    np.testing.assert_array_equal(out.astype(np.float32), written)
+
+
+@pytest.mark.parametrize("method,flags", [
+    ("admire", []), ("tvline", []), ("colstats", []),
+])
+def test_other_corrections_equal_cli(cli, assets, flir, tmp_path, method, flags):
+    fn = getattr(nuc, method)
+    out, info = fn(flir)
+    rep = cli("nuc", method, "--input", assets / "infrared" / "flir_t420.fff", *flags,
+              "--out", tmp_path / "o.tiff", "--json")
+    written = np.asarray(photonlab.io.read(tmp_path / "o.tiff"))
+    assert out.tobytes() == written.tobytes()
+    assert info.tv_before == pytest.approx(rep["tv_before"], rel=1e-12)
+    if method == "admire":
+        assert info.s_star == rep["s_star"] and info.sigma == rep["sigma"]
+        assert info.tv_after == rep["tv_after"]
+
+
+def test_rgb_hxwxc_equals_cli(cli, assets, tmp_path):
+    rgb = photonlab.io.read(assets / "images" / "astronaut.png")
+    assert rgb.shape == (512, 512, 3) and rgb.dtype == np.uint8
+    out, info = nuc.mire(rgb, s=1.5)
+    cli("nuc", "mire", "--input", assets / "images" / "astronaut.png", "--s", "1.5",
+        "--out", tmp_path / "a.png", "--json")
+    written = np.asarray(photonlab.io.read(tmp_path / "a.png"))
+    assert out.shape == rgb.shape and out.dtype == np.uint8
+    assert out.tobytes() == written.tobytes()
+
+
+def test_simulate_nu_and_denoise_equal_cli(cli, assets, tmp_path):
+    cam = photonlab.io.read(assets / "images" / "camera.png")
+    corrupted, truth, info = nuc.simulate_nu(cam, strength=1.0, seed=1, noise=6.0)
+    rep = cli("nuc", "simulate", "--input", assets / "images" / "camera.png", "--strength", "1",
+              "--seed", "1", "--noise", "6", "--out", tmp_path / "nu.png", "--json")
+    assert info.clipped == rep["clipped"]
+    assert corrupted.tobytes() == np.asarray(photonlab.io.read(tmp_path / "nu.png")).tobytes()
+    assert truth.tobytes() == np.asarray(cam).tobytes()
+    assert not np.array_equal(corrupted, cam)
+
+    den, dinfo = photonlab.denoise_dct(corrupted, 10.0)
+    cli("denoise", "dct", "--sigma", "10", "--input", tmp_path / "nu.png",
+        "--out", tmp_path / "d.png", "--json")
+    assert den.tobytes() == np.asarray(photonlab.io.read(tmp_path / "d.png")).tobytes()
+    assert dinfo.threshold == 30.0 and dinfo.sigma_estimated is False
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16, np.float32, np.float64])
+def test_dtype_is_kept(flir, dtype):
+    f = np.asarray(flir)
+    if dtype == np.uint8:
+        f = (f // 64).astype(np.uint8)
+    else:
+        f = f.astype(dtype)
+    for fn in (nuc.mire, nuc.admire, nuc.tvline, nuc.colstats):
+        out, _ = fn(f)
+        assert out.dtype == np.dtype(dtype) and out.shape == f.shape
+        assert out.flags.owndata or out.base is not None
+    out, _ = nuc.mire(f)
+    if dtype == np.uint16:
+        # 16-bit counts are never rescaled to 8 bits.
+        assert out.max() > 255 and abs(int(out.mean()) - int(f.mean())) < 200
+    if dtype in (np.float32, np.float64):
+        # The float path equals the f32 computation.
+        ref, _ = nuc.mire(f.astype(np.float32))
+        np.testing.assert_array_equal(out.astype(np.float32), ref)
+
+
+def test_strided_and_fortran_inputs(flir):
+    f = np.asarray(flir)
+    ref, _ = nuc.mire(f)
+    fortran = np.asfortranarray(f)
+    assert not fortran.flags.c_contiguous
+    assert nuc.mire(fortran)[0].tobytes() == ref.tobytes()
+    big = np.zeros((f.shape[0] * 2, f.shape[1] * 3), dtype=f.dtype)
+    big[::2, ::3] = f
+    view = big[::2, ::3]
+    assert not view.flags.c_contiguous
+    assert nuc.mire(view)[0].tobytes() == ref.tobytes()
+    # A transposed view corrects the rows of the original along the other axis.
+    t_out, _ = nuc.mire(f.T, axis="rows")
+    np.testing.assert_array_equal(t_out, ref.T)
+    # Nothing was written into the input.
+    assert np.array_equal(view, f)
+
+
+def test_threads_do_not_change_results(flir):
+    a = nuc.mire(flir, threads=1)[0]
+    b = nuc.mire(flir, threads=2)[0]
+    c = nuc.admire(flir, threads=1)[0]
+    d = nuc.admire(flir, threads=3)[0]
+    assert a.tobytes() == b.tobytes() and c.tobytes() == d.tobytes()
+
+
+def test_errors_are_value_errors_with_the_library_message(flir, tmp_path):
+    assert issubclass(photonlab.Error, ValueError)
+    with pytest.raises(photonlab.Error, match="axis"):
+        nuc.mire(flir, axis="diagonal")
+    with pytest.raises(ValueError, match="dtype"):
+        nuc.mire(np.zeros((8, 8), dtype=np.int32))
+    with pytest.raises(photonlab.Error, match="2-D"):
+        nuc.mire(np.zeros(16, dtype=np.float32))
+    with pytest.raises(photonlab.Error):
+        nuc.mire(flir, s=5000)
+    bad = np.asarray(flir).astype(np.float32)
+    bad[3, 4] = np.nan
+    with pytest.raises(photonlab.Error):
+        nuc.mire(bad)
+    with pytest.raises(photonlab.Error, match="at least 2"):
+        nuc.mire(np.zeros((5, 1), dtype=np.float32))
+    with pytest.raises(photonlab.Error, match="threads"):
+        nuc.mire(flir, threads=0)
+    with pytest.raises(photonlab.Error, match="window"):
+        nuc.VideoCorrector(window=5000)
+    with pytest.raises(FileNotFoundError):
+        photonlab.io.read(tmp_path / "missing.png")
+    with pytest.raises(OSError):
+        photonlab.io.read(tmp_path / "missing.fff")
+    (tmp_path / "junk.png").write_bytes(b"not a png")
+    with pytest.raises(photonlab.Error):
+        photonlab.io.read(tmp_path / "junk.png")
+
+
+def test_gil_is_released(flir):
+    # A second Python thread runs while the native call computes: with the GIL held it could
+    # not count at all between the start and the end of the call.
+    big = np.tile(np.asarray(flir), (3, 3))
+    started, done, count = threading.Event(), threading.Event(), [0]
+
+    def spin():
+        started.set()
+        while not done.is_set():
+            count[0] += 1
+
+    t = threading.Thread(target=spin)
+    t.start()
+    started.wait()
+    before = count[0]
+    for _ in range(3):
+        nuc.admire(big, threads=1)
+    during = count[0] - before
+    done.set()
+    t.join()
+    assert during > 1000
+
+
+def _video_cli(cli, stack, tmp_path, *flags):
+    raw = tmp_path / "in.raw"
+    raw.write_bytes(stack.astype("<u2").tobytes())
+    outdir = tmp_path / "cli_out"
+    h, w = stack.shape[1:]
+    rep = cli("nuc", "video", "--input", raw, "--raw", f"{w}x{h}:u16le", "--out", outdir,
+              "--frame-ext", "raw", *flags, "--json")
+    files = sorted(outdir.glob("*.raw"))
+    assert len(files) == stack.shape[0]
+    return rep, np.stack([np.frombuffer(p.read_bytes(), dtype="<u2").reshape(h, w)
+                          for p in files])
+
+
+@pytest.mark.parametrize("window,causal,s", [(4, False, "fixed"), (3, True, "auto"),
+                                             (0, False, "1.5")])
+def test_video_corrector_equals_correct_video_and_cli(cli, tmp_path, window, causal, s):
+    stack = ir_sequence(36, 96, 128, cut=20)
+    vc = nuc.VideoCorrector(window=window, causal=causal, s=s)
+    got = []
+    for f in stack:
+        out = vc.push(f)
+        if causal:
+            assert len(out) == 1
+        got.extend(out)
+    got.extend(vc.finish())
+    streamed = np.stack(got)
+    whole, info = nuc.correct_video(stack, window=window, causal=causal, s=s, info=True)
+    flags = ["--window", str(window), "--s", s] + (["--causal"] if causal else [])
+    rep, cli_frames = _video_cli(cli, stack, tmp_path, *flags)
+    assert streamed.dtype == whole.dtype == np.uint16
+    assert streamed.tobytes() == whole.tobytes() == cli_frames.astype(np.uint16).tobytes()
+    assert info.s_per_frame == rep["s_per_frame"] == vc.scales
+    assert info.flicker_after == pytest.approx(rep["flicker_after"], rel=1e-12)
+    if window > 0:
+        assert info.flicker_after < info.flicker_before

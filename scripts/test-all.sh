@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The one test command: the Rust workspace's tests, then the Python package's (photonlab-py).
+#
+# Makes a venv in target/py-venv, installs ./crates/photonlab-py[test] into it (maturin, numpy,
+# dask, distributed, zarr, pytest from PyPI; the extension is built from these sources), runs
+# `cargo test --workspace --release --locked`, then pytest on crates/photonlab-py/tests against
+# the CLI binary built from the same tree. Fails if pytest collects no test (exit 5).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+
+PYTHON=${PYTHON:-python3}
+VENV="$ROOT/target/py-venv"
+
+echo "== cargo test --workspace --release --locked"
+cargo test --workspace --release --locked
+
+echo "== the CLI the Python tests compare with"
+cargo build --release --locked -p photonlab-cli
+
+echo "== Python venv ($VENV) and pip install ./crates/photonlab-py[test]"
+if [ ! -x "$VENV/bin/python" ]; then
+  "$PYTHON" -m venv "$VENV"
+fi
+"$VENV/bin/python" -m pip install --quiet --upgrade pip
+# --force-reinstall of the package only (not its dependencies): the wheel always matches the
+# sources being tested.
+"$VENV/bin/python" -m pip install --quiet "$ROOT/crates/photonlab-py[test]"
+"$VENV/bin/python" -m pip install --quiet --force-reinstall --no-deps "$ROOT/crates/photonlab-py"
+
+echo "== pytest crates/photonlab-py/tests"
+cd "$ROOT/crates/photonlab-py"
+set +e
+PHOTONLAB_BIN="$ROOT/target/release/photonlab" "$VENV/bin/python" -m pytest -q -p no:cacheprovider tests
+status=$?
+set -e
+if [ "$status" -eq 5 ]; then
+  echo "pytest collected no tests: failing (the Python tests must run)" >&2
+  exit 1
+fi
+exit "$status"
