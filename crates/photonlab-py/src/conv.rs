@@ -296,6 +296,7 @@ pub fn core_err(e: CoreError) -> PyErr {
         CoreError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(msg)
         }
+        CoreError::InputPath { path, .. } if !path.exists() => PyFileNotFoundError::new_err(msg),
         CoreError::Io { .. } | CoreError::InputPath { .. } => PyOSError::new_err(msg),
         _ => Error::new_err(msg),
     }

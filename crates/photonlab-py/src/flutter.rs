@@ -89,7 +89,8 @@ struct SimInfo {
     interior: usize,
 }
 
-/// `(acquired, expected, restored, residual, truth, report_json)` of one simulated camera.
+/// `(acquired_view, acquired_counts, restored, residual, truth, report_json)` of one simulated
+/// camera.
 #[pyfunction]
 #[pyo3(signature = (image, coeffs, dt, velocity, snr, analog, direction_name, seed, boundary, wiener, margin, interior, threads))]
 pub fn simulate_py(
@@ -130,7 +131,7 @@ pub fn simulate_py(
         interior,
     };
     let view = held.view();
-    let (sim, residual, info) = compute(py, threads, || {
+    let (sim, view, residual, info) = compute(py, threads, || {
         let u = view.image("image")?;
         // The CLI's order of checks: everything the theory or the size forbids, first.
         cfg.validate(u.width(), u.height()).map_err(flutter_err)?;
@@ -150,17 +151,29 @@ pub fn simulate_py(
                 .collect(),
         )
         .map_err(core_err)?;
+        // The acquisition as `deblur` and `estimate_velocity` expect it (and as the CLI writes
+        // acquired.tiff): divided by ∫α = ΔtΣα_k, so it reads like the landscape; stretched to
+        // 0..255 when the code integrates to (nearly) zero.
+        let view = match photonlab_flutter::deblur::display_scale(&cfg.code) {
+            Some(k) => {
+                let k = k as f32;
+                sim.acquired
+                    .map_planes(|p| p.iter().map(|v| v * k).collect())
+                    .map_err(core_err)?
+            }
+            None => sim.acquired.stretched_to_u8_range(),
+        };
         let info = json(&SimInfo {
             metrics,
             margin: sim.margin,
             interior: sim.interior,
         })?;
-        Ok((sim, residual, info))
+        Ok((sim, view, residual, info))
     })?;
     Ok((
+        to_py_f32(py, &view)?,
         to_py_f32(py, &sim.acquired)?,
-        to_py_f32(py, &sim.expected)?,
-        to_py_f32(py, &sim.restored)?,
+                to_py_f32(py, &sim.restored)?,
         to_py_f32(py, &residual)?,
         to_py_f32(py, &sim.truth)?,
         info,

@@ -36,8 +36,13 @@ def test_snr_and_best_snapshot_equal_cli(cli):
               "gain_vs_best_snapshot"):
         assert r[k] == c[k], k
     assert round(r.gain_vs_best_snapshot, 4) == 0.5638  # README table
+    # Agrawal is binary (‖α‖₁ = ‖α‖₂²): both shutters agree; a non-binary code differs.
     a = photonlab.snr("agrawal", velocity=1.0, analog=True)
-    assert a.kind == "analog" and a.noise_integral != r.noise_integral
+    assert a.kind == "analog" and a.noise_integral == pytest.approx(r.noise_integral, rel=1e-12)
+    gains = [1.0, 0.5, 0.25, 1.0, 0.75]
+    rn, ra = photonlab.snr(gains, dt=0.25), photonlab.snr(gains, dt=0.25, analog=True)
+    ca = cli("snr", "--code", "1,0.5,0.25,1,0.75", "--dt", "0.25", "--analog", "--json")
+    assert ra.noise_integral == ca["noise_integral"] != rn.noise_integral
     b = photonlab.best_snapshot()
     cb = cli("snapshot", "--json")
     assert b.best_blur == cb["best_blur"] and round(b.best_blur, 4) == 1.0903  # Thm V.1.2
@@ -57,11 +62,17 @@ def test_simulate_equals_cli(cli, camera, tmp_path):
     assert sim.acquired.tobytes() == acq.tobytes()
     assert sim.restored.tobytes() == res.tobytes()
     np.testing.assert_array_equal(sim.residual, sim.restored - sim.truth)
+    np.testing.assert_array_equal(sim.acquired,
+                                  sim.acquired_counts * np.float32(1 / (sim_code_integral())))
     assert "rmse=" in repr(sim)
 
 
+def sim_code_integral():
+    return float(photonlab.Code("agrawal").coeffs.sum()) * 1.0
+
+
 def test_simulate_is_thread_independent_and_seeded(camera):
-    crop = np.asarray(camera)[:128, :160]
+    crop = np.asarray(camera)[:96, :320]
     a = photonlab.simulate(crop, "agrawal", seed=3, threads=1)
     b = photonlab.simulate(crop, "agrawal", seed=3, threads=2)
     c = photonlab.simulate(crop, "agrawal", seed=4, threads=2)

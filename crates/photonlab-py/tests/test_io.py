@@ -25,7 +25,7 @@ def test_read_dtypes_and_write_roundtrip(assets, tmp_path):
     cam = photonlab.io.read(assets / "images" / "camera.png")
     assert cam.dtype == np.uint8 and cam.shape == (512, 512) and cam.metadata is None
     mw = photonlab.io.read(assets / "infrared" / "megawave_infrared.img")
-    assert mw.dtype == np.float32
+    assert mw.dtype == np.uint8 and mw.shape == (288, 358)
     x = (np.arange(60 * 70, dtype=np.uint32).reshape(60, 70) * 13 % 65536).astype(np.uint16)
     photonlab.io.write(tmp_path / "x.tiff", x)
     back = photonlab.io.read(tmp_path / "x.tiff")

@@ -35,12 +35,16 @@ def test_mire_rows_megawave_equals_cli(cli, assets, tmp_path):
     img = photonlab.io.read(src)
     out, info = nuc.mire(img, axis="rows")
     rep = cli("nuc", "mire", "--input", src, "--axis", "rows", "--out", tmp_path / "m.tiff",
-              "--float", "--json")
-    assert info.s_star == rep["s_star"] == 2.5
-    assert info.axis == "rows"
+              "--json")
+    assert info.s_star == rep["s_star"] == 2.5  # README
+    assert info.axis == "rows" and img.dtype == out.dtype == np.uint8
     written = np.asarray(photonlab.io.read(tmp_path / "m.tiff"))
-    assert written.dtype == np.float32
-    np.testing.assert_array_equal(out.astype(np.float32), written)
+    assert out.tobytes() == written.tobytes()
+    # The float path equals the CLI's --float output.
+    fout, _ = nuc.mire(np.asarray(img, dtype=np.float32), axis="rows")
+    cli("nuc", "mire", "--input", src, "--axis", "rows", "--out", tmp_path / "f.tiff", "--float",
+        "--json")
+    assert fout.tobytes() == np.asarray(photonlab.io.read(tmp_path / "f.tiff")).tobytes()
 
 
 @pytest.mark.parametrize("method,flags", [

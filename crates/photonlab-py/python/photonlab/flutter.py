@@ -103,8 +103,10 @@ def best_snapshot(velocity: float = 1.0) -> Report:
 
 
 class Simulation(Report):
-    """A simulated acquisition and restoration: numpy ``acquired``, ``expected``,
-    ``restored``, ``residual`` (restored − truth), ``truth`` (float32) and the report fields
+    """A simulated acquisition and restoration, float32 numpy images: ``acquired`` (divided by
+    ∫α = ΔtΣα_k so it reads like the landscape, the input :func:`deblur` and
+    :func:`estimate_velocity` expect, the CLI's ``acquired.tiff``), ``acquired_counts`` (the
+    photon counts), ``restored``, ``residual`` (restored − truth), ``truth``; and the fields
     ``rmse, psnr, rmse_ci, psnr_ci, predicted_rmse, noise_rmse, bias_rmse, margin, interior``."""
 
     __slots__ = ()
@@ -124,10 +126,10 @@ def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agraw
     ``seed`` (not on ``threads``).
     """
     c = _code(code, dt)
-    acq, exp, res, resid, truth, info = _native.simulate_py(
+    acq, counts, res, resid, truth, info = _native.simulate_py(
         image, c._coeffs, c.dt, float(velocity), float(snr), bool(analog), direction, int(seed),
         boundary, wiener, margin, interior, threads)
-    fields = {"acquired": acq, "expected": exp, "restored": res, "residual": resid,
+    fields = {"acquired": acq, "acquired_counts": counts, "restored": res, "residual": resid,
               "truth": truth}
     import json
 
