@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 pyo3::create_exception!(
-    _native,
+    photonlab,
     Error,
     PyValueError,
     "Invalid input or parameter for a photonlab function (a ValueError); the message is the library's."

@@ -39,7 +39,9 @@ def stack():
 @pytest.fixture(scope="module")
 def zarr_in(stack, tmp_path_factory):
     path = str(tmp_path_factory.mktemp("zarr") / "in.zarr")
-    da.from_array(stack, chunks=(25, H, W)).to_zarr(path)
+    # Written in this process (not shipped to the cluster as a 125 MiB graph).
+    with dask.config.set(scheduler="synchronous"):
+        da.from_array(stack, chunks=(25, H, W)).to_zarr(path)
     return path
 
 
@@ -69,11 +71,19 @@ def test_correct_video_equals_single_process_and_cli(client, cli, stack, zarr_in
     assert got.astype("<u2").tobytes() == cli_bytes
 
 
-@pytest.mark.parametrize("chunks", [(WINDOW, 50, 70, 72), (64,), (3,), (FRAMES,)])
-def test_correct_video_is_chunking_independent(client, zarr_in, single, chunks):
-    x = da.from_zarr(zarr_in).rechunk({0: chunks})
+@pytest.fixture(scope="module")
+def short(stack):
+    # 70 frames across the scene cut at 130 (a smaller crop keeps the test quick).
+    part = np.ascontiguousarray(stack[90:160, :192, :256])
+    return part, nuc.correct_video(part, window=WINDOW, s="fixed")
+
+
+@pytest.mark.parametrize("chunks", [(WINDOW, 20, 13, 29), 16, 3, 70])
+def test_correct_video_is_chunking_independent(client, short, chunks):
+    part, ref = short
+    x = da.from_array(part, chunks=(5, 192, 256)).rechunk({0: chunks})
     got = photonlab.dask.correct_video(x, window=WINDOW, s="fixed").compute()
-    assert got.dtype == np.uint16 and got.tobytes() == single.tobytes()
+    assert got.dtype == np.uint16 and got.tobytes() == ref.tobytes()
 
 
 def test_causal_and_auto_on_a_short_stack(client, stack):
@@ -97,7 +107,7 @@ def test_mire_and_admire_per_frame(client, stack):
 
 
 def test_simulate_sweep_equals_sequential_runs(client, assets):
-    cam = np.asarray(photonlab.io.read(assets / "images" / "camera.png"))[:96, :128]
+    cam = np.asarray(photonlab.io.read(assets / "images" / "camera.png"))[:64, :320]
     codes, velocities, seeds = ["agrawal", "random"], [0.7, 1.3], [0, 1]
     table = photonlab.dask.simulate_sweep(cam, codes=codes, velocities=velocities, seeds=seeds,
                                           snr=50, as_frame=False)
