@@ -150,7 +150,12 @@ fn planes_of<T: Copy>(v: &ArrayViewD<'_, T>, conv: impl Fn(T) -> f32) -> Result<
         3 => {
             let (h, w, c) = (v.shape()[0], v.shape()[1], v.shape()[2]);
             let planes = (0..c)
-                .map(|k| v.index_axis(NdAxis(2), k).iter().map(|&x| conv(x)).collect())
+                .map(|k| {
+                    v.index_axis(NdAxis(2), k)
+                        .iter()
+                        .map(|&x| conv(x))
+                        .collect()
+                })
                 .collect();
             Image::new(w, h, planes).map_err(|e| e.to_string())
         }
@@ -219,12 +224,7 @@ impl Samples {
             Dtype::U8 => Samples::U8(image.to_u8_interleaved()),
             Dtype::U16 => Samples::U16(image.to_u16_interleaved()),
             Dtype::F32 => Samples::F32(interleaved_f32(image)),
-            Dtype::F64 => Samples::F64(
-                interleaved_f32(image)
-                    .into_iter()
-                    .map(f64::from)
-                    .collect(),
-            ),
+            Dtype::F64 => Samples::F64(interleaved_f32(image).into_iter().map(f64::from).collect()),
         }
     }
 

@@ -65,7 +65,12 @@ pub fn check_code_py(coeffs: Vec<f64>, dt: f64) -> PyResult<()> {
 
 /// `[(ξ, |α̂(vξ)|)]` on `n` points of `[-π, π]` (III.18).
 #[pyfunction]
-pub fn spectrum_py(coeffs: Vec<f64>, dt: f64, velocity: f64, n: usize) -> PyResult<Vec<(f64, f64)>> {
+pub fn spectrum_py(
+    coeffs: Vec<f64>,
+    dt: f64,
+    velocity: f64,
+    n: usize,
+) -> PyResult<Vec<(f64, f64)>> {
     abs_spectrum(&code(coeffs, dt)?, velocity, n).map_err(flutter_err)
 }
 
@@ -173,7 +178,7 @@ pub fn simulate_py(
     Ok((
         to_py_f32(py, &view)?,
         to_py_f32(py, &sim.acquired)?,
-                to_py_f32(py, &sim.restored)?,
+        to_py_f32(py, &sim.restored)?,
         to_py_f32(py, &residual)?,
         to_py_f32(py, &sim.truth)?,
         info,
@@ -307,7 +312,9 @@ pub fn design_py(
     threads: Option<usize>,
 ) -> PyResult<String> {
     let need = |v: Option<f64>, name: &str| {
-        v.ok_or_else(|| Error::new_err(format!("invalid {name}: density {density:?} needs {name}=")))
+        v.ok_or_else(|| {
+            Error::new_err(format!("invalid {name}: density {density:?} needs {name}="))
+        })
     };
     let dens = match density.to_ascii_lowercase().as_str() {
         "gaussian" => VelocityDensity::gaussian(need(sigma, "sigma")?),
@@ -316,11 +323,9 @@ pub fn design_py(
         "delta" => VelocityDensity::delta(need(speed, "speed")?),
         other => match other.strip_prefix("file:") {
             Some(p) => VelocityDensity::read_histogram(std::path::Path::new(p)),
-            None => {
-                return Err(Error::new_err(format!(
-                    "invalid density: {other:?}: use gaussian, uniform, trimodal, delta or file:PATH"
-                )))
-            }
+            None => return Err(Error::new_err(format!(
+                "invalid density: {other:?}: use gaussian, uniform, trimodal, delta or file:PATH"
+            ))),
         },
     }
     .map_err(flutter_err)?;

@@ -14,7 +14,8 @@ use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 
 fn raw_spec(raw: Option<&str>) -> PyResult<Option<RawSpec>> {
-    raw.map(|r| r.parse::<RawSpec>().map_err(core_err)).transpose()
+    raw.map(|r| r.parse::<RawSpec>().map_err(core_err))
+        .transpose()
 }
 
 fn lower_ext(path: &Path) -> String {

@@ -104,6 +104,9 @@ pub fn admire_py(
     Ok((out.into_py(py, &held.shape())?, info))
 }
 
+/// A baseline correction of the library.
+type Baseline = fn(&Image, Axis) -> photonlab_nuc::Result<Image>;
+
 #[derive(Serialize)]
 struct BaselineInfo {
     method: &'static str,
@@ -126,16 +129,15 @@ pub fn baseline_py(
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let ax = axis(axis_name)?;
-    let (method, f): (&'static str, fn(&Image, Axis) -> photonlab_nuc::Result<Image>) =
-        match method {
-            "tvline" => ("tvline", tv_line_correction),
-            "colstats" => ("colstats", column_statistics),
-            other => {
-                return Err(Error::new_err(format!(
-                    "invalid method: {other:?}: use tvline or colstats"
-                )))
-            }
-        };
+    let (method, f): (&'static str, Baseline) = match method {
+        "tvline" => ("tvline", tv_line_correction),
+        "colstats" => ("colstats", column_statistics),
+        other => {
+            return Err(Error::new_err(format!(
+                "invalid method: {other:?}: use tvline or colstats"
+            )))
+        }
+    };
     let view = held.view();
     let dtype = held.dtype();
     let (out, info) = compute(py, threads, || {

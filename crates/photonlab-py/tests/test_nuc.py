@@ -2,6 +2,7 @@
 
 import json
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -168,26 +169,26 @@ def test_errors_are_value_errors_with_the_library_message(flir, tmp_path):
 
 
 def test_gil_is_released(flir):
-    # A second Python thread runs while the native call computes: with the GIL held it could
-    # not count at all between the start and the end of the call.
+    # Another Python thread runs in the middle of a long native call: with the GIL held it
+    # could not execute a single bytecode between the call's entry and its return.
     big = np.tile(np.asarray(flir), (3, 3))
-    started, done, count = threading.Event(), threading.Event(), [0]
+    stamps, done = [], threading.Event()
 
     def spin():
-        started.set()
         while not done.is_set():
-            count[0] += 1
+            stamps.append(time.perf_counter())
+            time.sleep(0.001)
 
     t = threading.Thread(target=spin)
     t.start()
-    started.wait()
-    before = count[0]
-    for _ in range(3):
-        nuc.admire(big, threads=1)
-    during = count[0] - before
+    time.sleep(0.01)
+    t0 = time.perf_counter()
+    nuc.admire(big, threads=1)
+    t1 = time.perf_counter()
     done.set()
     t.join()
-    assert during > 1000
+    lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+    assert any(lo < s < hi for s in stamps), (t1 - t0, len(stamps))
 
 
 def _video_cli(cli, stack, tmp_path, *flags):
