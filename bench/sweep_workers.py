@@ -19,13 +19,13 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 def main():
     cam = np.asarray(photonlab.io.read(ROOT / "assets/images/camera.png"))
-    grid = dict(codes=["agrawal", "snapshot"], velocities=[0.5, 1.0, 1.5, 2.0],
+    grid = dict(codes=["agrawal", "snapshot"], velocities=[0.5, 0.8, 1.1, 1.4],
                 seeds=list(range(8)))
     tables = {}
     for workers in (1, 2):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                           dashboard_address=None) as cluster, Client(cluster):
-            photonlab.dask.simulate_sweep(cam[:64, :64], codes=["agrawal"], as_frame=False)
+            photonlab.dask.simulate_sweep(cam[:64, :256], codes=["agrawal"], as_frame=False)
             s = time.perf_counter()
             tables[workers] = photonlab.dask.simulate_sweep(cam, threads=1, as_frame=False,
                                                             **grid)
