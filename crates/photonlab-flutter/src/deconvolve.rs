@@ -27,15 +27,15 @@ use std::sync::Arc;
 pub enum Boundary {
     /// Half-sample mirror extension (thesis VIII §1).
     Mirror,
-    /// Least-squares deconvolution of the valid window (conjugate gradients).
+    /// Least-squares deconvolution of the valid window ([`LsqPlan`]); the default.
     Lsq,
 }
 
 impl Boundary {
-    /// The boundary used when none is asked for. Mirror for now (the thesis' method); the
-    /// least-squares boundary, whose total RMSE agrees with the theory (issue 16 §3), is to
-    /// become the default with the library-first CLI, by changing this one line.
-    pub const DEFAULT: Boundary = Boundary::Mirror;
+    /// The boundary used when none is asked for: the least-squares one, whose total RMSE is
+    /// the photon noise the theory predicts (Thm III.1.3; issue 16 §3). [`Boundary::Mirror`]
+    /// stays available as the thesis' method (ch. VIII §1), whose boundary bias adds to it.
+    pub const DEFAULT: Boundary = Boundary::Lsq;
 }
 
 impl Default for Boundary {

@@ -12,7 +12,7 @@ use photonlab_core::io::{decode_image, encode_image, DecodeLimits};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{
-    evaluate, simulate, Simulation, SimulationConfig, SimulationMetrics,
+    acquire, evaluate, simulate, Direction, Simulation, SimulationConfig, SimulationMetrics,
 };
 use photonlab_flutter::{resolve_code, Code, ShutterKind};
 use serde::Serialize;
@@ -24,9 +24,11 @@ const DEFAULT_IMAGE: &[u8] = include_bytes!("../../../../assets/images/camera.pn
 /// Boundary flag.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum BoundaryArg {
-    /// Half-sample mirror extension of the cropped observation (the thesis' method).
+    /// Half-sample mirror extension of the cropped observation (the thesis' method; its
+    /// boundary bias adds to the photon noise).
     Mirror,
-    /// Least-squares deconvolution of the valid window (smaller boundary error).
+    /// Least-squares deconvolution of the valid window (the default: the RMSE is the photon
+    /// noise the theory predicts).
     Lsq,
 }
 
@@ -37,10 +39,20 @@ pub enum BoundaryArg {
 along the blur before deconvolution; errors are then measured on the interior, a further --interior pixels \
 (default: the margin) away from each side. Both are reported in report.json (margin, interior_margin).
 
+The default boundary is lsq: the rows are restored by least squares on the window they see, so the
+RMSE is the photon noise of the theory (Thm III.1.3, `predicted_rmse`); --boundary mirror is the
+thesis' half-sample mirror extension, whose boundary bias adds to it.
+
+--acquire-only writes the acquisition alone (acquired.png, acquired.tiff, expected.tiff and
+report.json) for any code, invertible or not: the accumulation companion of the two-image
+scheme (ch. VIII §4) included.
+
 Examples:
   photonlab simulate --code agrawal --velocity 1 --out sim/
-  photonlab simulate --input assets/images/moon.png --code random --snr 50 --boundary lsq --out sim --json
-  photonlab simulate --code agrawal --analog --runs 5 --seed 10 --out sim"
+  photonlab simulate --input assets/images/moon.png --code random --snr 50 --out sim --json
+  photonlab simulate --code agrawal --boundary mirror --out sim
+  photonlab simulate --code agrawal --analog --runs 5 --seed 10 --out sim
+  photonlab simulate --code accumulation --acquire-only --out acc"
 )]
 pub struct SimulateArgs {
     /// Landscape image (PNG, TIFF, PGM; grey or RGB; 8/16-bit or float). Default: the bundled
@@ -76,7 +88,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = closed(0.0, 1e6))]
     pub wiener: Option<f64>,
     /// Boundary treatment of the deconvolution.
-    #[arg(long, value_enum, default_value = "mirror")]
+    #[arg(long, value_enum, default_value = "lsq")]
     pub boundary: BoundaryArg,
     /// Pixels cropped on each side along the blur (at least ⌈L|v|Δt⌉, the default; the image
     /// must keep 8 pixels plus the interior margins).
@@ -89,6 +101,9 @@ pub struct SimulateArgs {
     /// deviation.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub runs: u64,
+    /// Simulate the acquisition only (no deconvolution): any code, e.g. accumulation.
+    #[arg(long, conflicts_with_all = ["wiener", "margin", "interior", "boundary"])]
+    pub acquire_only: bool,
     /// Output directory (written atomically: it appears complete or not at all).
     #[arg(long)]
     pub out: PathBuf,
@@ -141,6 +156,80 @@ fn load_input(input: &Option<PathBuf>) -> CliResult<(Image, SampleFormat, String
     }
 }
 
+/// The PNG depth of the views: the input's (8 or 16 bits; a float landscape as 16-bit).
+fn png_format(format: SampleFormat) -> SampleFormat {
+    match format {
+        SampleFormat::U8 => SampleFormat::U8,
+        SampleFormat::U16 | SampleFormat::F32 => SampleFormat::U16,
+    }
+}
+
+/// `--acquire-only`: one library call ([`acquire`]).
+#[allow(clippy::too_many_arguments)]
+fn run_acquire(
+    a: &SimulateArgs,
+    cfg: &SimulationConfig,
+    u: &Image,
+    format: SampleFormat,
+    input: String,
+    outputs: Outputs,
+    out: crate::output::OutDir,
+    code_name: String,
+) -> CliResult {
+    if a.runs > 1 {
+        return Err(CliError::usage(
+            "--runs with --acquire-only: the runs average error metrics, which an acquisition \
+             alone has none of; pass --seed for another draw",
+        ));
+    }
+    cfg.check_photon_scale(f64::from(u.min_max().1))?;
+    let acq = acquire(u, cfg)?;
+    let dir = outputs.dir_path(out).to_path_buf();
+    let put = |name: &str, img: &Image, fmt: SampleFormat| -> CliResult {
+        let p = dir.join(name);
+        let bytes = encode_image(&p, img, fmt)?;
+        std::fs::write(&p, bytes).map_err(|e| CliError::Failed(format!("{}: {e}", p.display())))
+    };
+    let view = acquired_view(&acq.acquired, &cfg.code)?;
+    put("acquired.png", &view, png_format(format))?;
+    put("acquired.tiff", &view, SampleFormat::F32)?;
+    put("expected.tiff", &acquired_view(&acq.expected, &cfg.code)?, SampleFormat::F32)?;
+    let report = AcquireReport {
+        input,
+        width: u.width(),
+        height: u.height(),
+        code: code_name,
+        kind: cfg.kind,
+        velocity: a.velocity,
+        dt: a.dt,
+        snr: a.snr,
+        seed: a.seed,
+        direction: cfg.direction,
+        acquire_only: true,
+        alpha_integral: cfg.code.coeffs().iter().sum::<f64>() * cfg.code.dt(),
+    };
+    std::fs::write(
+        dir.join("report.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )
+    .map_err(|e| CliError::Failed(format!("report.json: {e}")))?;
+    outputs.commit()?;
+    if a.json {
+        return print_json(&report);
+    }
+    println!(
+        "{} ({}) v={} dt={} SNR {}: acquisition only (no deconvolution); wrote {} \
+         (acquired.png, acquired.tiff, expected.tiff, report.json)",
+        report.code,
+        report.kind.name(),
+        report.velocity,
+        report.dt,
+        report.snr,
+        a.out.display()
+    );
+    Ok(())
+}
+
 fn mean_std(all: &[SimulationMetrics]) -> (SimulationMetrics, SimulationMetrics) {
     let n = all.len() as f64;
     let pick: [fn(&SimulationMetrics) -> f64; 7] = [
@@ -178,15 +267,32 @@ fn mean_std(all: &[SimulationMetrics]) -> (SimulationMetrics, SimulationMetrics)
 
 /// The acquisition as people and `deblur` expect it: divided by ∫α = ΔtΣα_k so it reads like
 /// the landscape; stretched to 0..255 when the code integrates to (nearly) zero.
-pub fn acquired_view(sim: &Simulation, code: &Code) -> CliResult<Image> {
+pub fn acquired_view(acquired: &Image, code: &Code) -> CliResult<Image> {
     let integral: f64 = code.coeffs().iter().sum::<f64>() * code.dt();
     Ok(if integral.abs() > 1e-6 * code.l1_norm() {
         let k = (1.0 / integral) as f32;
-        sim.acquired
-            .map_planes(|p| p.iter().map(|v| v * k).collect())?
+        acquired.map_planes(|p| p.iter().map(|v| v * k).collect())?
     } else {
-        sim.acquired.stretched_to_u8_range()
+        acquired.stretched_to_u8_range()
     })
+}
+
+/// `report.json` of `--acquire-only`.
+#[derive(Serialize)]
+struct AcquireReport {
+    input: String,
+    width: usize,
+    height: usize,
+    code: String,
+    kind: ShutterKind,
+    velocity: f64,
+    dt: f64,
+    snr: f64,
+    seed: u64,
+    direction: Direction,
+    acquire_only: bool,
+    /// ∫α = Δt Σ α_k: the acquired view is the acquisition divided by it.
+    alpha_integral: f64,
 }
 
 /// restored − truth, on the restored window.
@@ -232,6 +338,9 @@ pub fn run(a: SimulateArgs) -> CliResult {
         margin: a.margin,
         interior: a.interior,
     };
+    if a.acquire_only {
+        return run_acquire(&a, &cfg, &u, format, input, outputs, out, named.name);
+    }
     // Refuse everything the theory or the image size forbids before any work or any file.
     cfg.validate(u.width(), u.height())?;
     cfg.check_photon_scale(f64::from(u.min_max().1))?;
@@ -258,17 +367,14 @@ pub fn run(a: SimulateArgs) -> CliResult {
     };
     // PNG views at the input's depth: a 16-bit landscape keeps 16-bit pictures (8-bit PNGs
     // would clip it to 255); a float landscape is shown as 16-bit.
-    let png = match format {
-        SampleFormat::U8 => SampleFormat::U8,
-        SampleFormat::U16 | SampleFormat::F32 => SampleFormat::U16,
-    };
+    let png = png_format(format);
     let dir = outputs.dir_path(out).to_path_buf();
     let put = |name: &str, img: &Image, fmt: SampleFormat| -> CliResult {
         let p = dir.join(name);
         let bytes = encode_image(&p, img, fmt)?;
         std::fs::write(&p, bytes).map_err(|e| CliError::Failed(format!("{}: {e}", p.display())))
     };
-    let acquired_view = acquired_view(&sim, &named.code)?;
+    let acquired_view = acquired_view(&sim.acquired, &named.code)?;
     put("acquired.png", &acquired_view, png)?;
     // The same, unquantised: the input `photonlab deblur` and `estimate-velocity` expect.
     put("acquired.tiff", &acquired_view, SampleFormat::F32)?;

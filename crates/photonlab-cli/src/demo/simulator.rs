@@ -71,7 +71,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             snr: SNR,
             seed: 0,
             direction: Direction::Rows,
-            boundary: Boundary::Mirror,
+            boundary: Boundary::DEFAULT,
             filter: Filter::Inverse,
             margin: None,
             interior: None,
@@ -82,7 +82,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
         let res = residual(&sim)?
             .map_planes(|p| p.iter().map(|&r| 127.5 + RESIDUAL_GAIN * r).collect())?;
         // The acquisition shown on the restored window, so the three pictures align.
-        let acquired = acquired_view(&sim, &code)?.crop(
+        let acquired = acquired_view(&sim.acquired, &code)?.crop(
             sim.margin,
             0,
             sim.restored.width(),

@@ -48,7 +48,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(VelocityRow, Section)> {
         interior: Some(0),
     };
     let sim = simulate(camera, &cfg)?;
-    let acquired = acquired_view(&sim, &code)?;
+    let acquired = acquired_view(&sim.acquired, &code)?;
     let opts = EstimateOptions::default();
     let e = estimate_velocity(&acquired, &code, opts)?;
     let restored = photonlab_flutter::deblur(
