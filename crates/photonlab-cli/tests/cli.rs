@@ -22,5 +22,7 @@ mod nuc;
 mod readme;
 #[path = "cli/simulate.rs"]
 mod simulate;
+#[path = "cli/thesis16.rs"]
+mod thesis16;
 #[path = "cli/video.rs"]
 mod video;

@@ -52,7 +52,10 @@ moving part blurred over the L frames), as ch. VII frames it.")]
 pub struct DesignArgs {
     /// The velocity density: gaussian (--sigma), uniform (--vmax), trimodal (--p0, --speed),
     /// delta (--speed), still-mixture (--epsilon, --speed) or file:PATH (a histogram).
-    #[arg(long, value_name = "gaussian|uniform|trimodal|delta|still-mixture|file:PATH")]
+    #[arg(
+        long,
+        value_name = "gaussian|uniform|trimodal|delta|still-mixture|file:PATH"
+    )]
     pub density: String,
     /// Standard deviation of the Gaussian density (truncated at 4 sigma), in [1e-6, 1e6]
     /// pixels per time unit.
@@ -72,7 +75,12 @@ pub struct DesignArgs {
     pub epsilon: Option<f64>,
     /// Evaluate this code (built-in name, file or inline list) against the density instead of
     /// designing one.
-    #[arg(long, value_name = "NAME|FILE|LIST", allow_hyphen_values = true, conflicts_with = "out")]
+    #[arg(
+        long,
+        value_name = "NAME|FILE|LIST",
+        allow_hyphen_values = true,
+        conflicts_with = "out"
+    )]
     pub evaluate: Option<String>,
     /// With --evaluate: the code's slot length dt in (0, 1e6] (default: c dt*/L).
     #[arg(long, value_parser = DURATION, requires = "evaluate")]
@@ -394,6 +402,19 @@ fn print_text(a: &DesignArgs, density: &VelocityDensity, d: &Design) {
             pct_lower(p.expected_noise, r.performance.expected_noise)
         );
     }
+    if let Some(r) = d
+        .closed_form
+        .as_ref()
+        .filter(|_| d.numerical_method == Some(photonlab_flutter::NumericalMethod::Optimised))
+    {
+        println!(
+            "{}: average gain {:.4}, expected noise {:.6e} ({})",
+            r.name,
+            r.performance.average_gain,
+            r.performance.expected_noise,
+            pct_lower(p.expected_noise, r.performance.expected_noise)
+        );
+    }
     for r in &d.baselines {
         println!(
             "{}: average gain {:.4}, expected noise {:.6e} ({})",
@@ -572,16 +593,15 @@ fn run_evaluate(
     eff_out: Option<OutFile>,
     plot_out: Option<OutFile>,
 ) -> CliResult {
-    let kind = match a.constraint {
-        ConstraintArg::Numerical => ShutterKind::Numerical,
-        ConstraintArg::Analog => ShutterKind::Analog,
-        ConstraintArg::Binary => {
-            return Err(CliError::usage(
+    let kind =
+        match a.constraint {
+            ConstraintArg::Numerical => ShutterKind::Numerical,
+            ConstraintArg::Analog => ShutterKind::Analog,
+            ConstraintArg::Binary => return Err(CliError::usage(
                 "--constraint binary with --evaluate: a given code is evaluated as numerical or \
                  analog (--constraint numerical|analog)",
-            ))
-        }
-    };
+            )),
+        };
     let named = resolve_code(spec, a.dt.unwrap_or(1.0))?;
     let timing = if a.dt.is_some() {
         CodeTiming::AsGiven
@@ -809,7 +829,13 @@ fn run_still_mixture(a: &DesignArgs) -> CliResult {
         ],
     ];
     print_table(
-        &["strategy", "average gain", "R(0)", "R(speed)", "expected noise"],
+        &[
+            "strategy",
+            "average gain",
+            "R(0)",
+            "R(speed)",
+            "expected noise",
+        ],
         &rows,
     );
     println!();

@@ -4,7 +4,9 @@
 use crate::common::{closed, open_closed, DURATION, MAX_SPEED, VELOCITY};
 use crate::error::{CliError, CliResult};
 use crate::print::{opt, print_json, print_table};
-use photonlab_flutter::mip_analytic::{THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1};
+use photonlab_flutter::mip_analytic::{
+    THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1,
+};
 use photonlab_flutter::{
     mip_camera_report, mip_camera_table, MipCamera, MipIntegration, MipTableParametrisation,
 };
@@ -76,7 +78,9 @@ pub fn run(a: MipCameraArgs) -> CliResult {
         return run_table(&a);
     }
     let (Some(accel), Some(exposure)) = (a.accel, a.exposure) else {
-        return Err(CliError::usage("--accel and --exposure are needed without --table"));
+        return Err(CliError::usage(
+            "--accel and --exposure are needed without --table",
+        ));
     };
     let cam = MipCamera::new(accel, exposure, a.velocity)?;
     let reference = a.reference_velocity.unwrap_or(if a.velocity != 0.0 {

@@ -193,7 +193,11 @@ fn run_acquire(
     let view = acquired_view(&acq.acquired, &cfg.code)?;
     put("acquired.png", &view, png_format(format))?;
     put("acquired.tiff", &view, SampleFormat::F32)?;
-    put("expected.tiff", &acquired_view(&acq.expected, &cfg.code)?, SampleFormat::F32)?;
+    put(
+        "expected.tiff",
+        &acquired_view(&acq.expected, &cfg.code)?,
+        SampleFormat::F32,
+    )?;
     let report = AcquireReport {
         input,
         width: u.width(),

@@ -146,7 +146,10 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
         .with_zero()
         .with(Series::line("measured RMSE", xy(|q| q.rmse)))
         .with(Series::line("measured photon noise", xy(|q| q.noise_rmse)))
-        .with(Series::line("theory (Thm III.1.3)", xy(|q| q.predicted_rmse)));
+        .with(Series::line(
+            "theory (Thm III.1.3)",
+            xy(|q| q.predicted_rmse),
+        ));
         let e = Panel::new(
             "E(b): the snapshot noise at unit speed (Fig. V.A.2)",
             "blur b (pixels)",
@@ -184,17 +187,18 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
         })
         .collect();
     print_table(
-        &["blur", "E(b)", "theory RMSE", "RMSE", "photon noise", "bias"],
+        &[
+            "blur",
+            "E(b)",
+            "theory RMSE",
+            "RMSE",
+            "photon noise",
+            "bias",
+        ],
         &cells,
     );
-    if let Some(q) = points
-        .iter()
-        .min_by(|x, y| x.rmse.total_cmp(&y.rmse))
-    {
-        println!(
-            "least measured RMSE {:.3} at blur {:.4} px",
-            q.rmse, q.blur
-        );
+    if let Some(q) = points.iter().min_by(|x, y| x.rmse.total_cmp(&y.rmse)) {
+        println!("least measured RMSE {:.3} at blur {:.4} px", q.rmse, q.blur);
     }
     if let Some(p) = &a.plot {
         println!("plot written to {}", p.display());

@@ -5,9 +5,9 @@ use crate::common::{closed, code_input, DURATION, MAX_SPEED};
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table, spectrum_csv};
+use photonlab_flutter::burst::MAX_FRAMES;
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::{abs_spectrum, check_slot_blur, invertibility};
-use photonlab_flutter::burst::MAX_FRAMES;
 use photonlab_flutter::{
     best_snapshot, burst_report, resolve_code, snr_report, still_scene_report, BuiltinCode, Burst,
     Code, ShutterKind,
@@ -280,7 +280,15 @@ fn run_still(a: &SnrArgs, kind: ShutterKind) -> CliResult {
         "s = sqrt(dt (sum alpha)^2 / sum alpha^2) numerical, sqrt(dt sum alpha) analog; the accumulation of the same exposure L dt has s = sqrt(L dt)"
     );
     println!();
-    let header = ["code", "L", "alpha_hat(0)", "noise N", "s", "accumulation s", "gain vs accumulation"];
+    let header = [
+        "code",
+        "L",
+        "alpha_hat(0)",
+        "noise N",
+        "s",
+        "accumulation s",
+        "gain vs accumulation",
+    ];
     let dash = |x: Option<f64>| x.map_or_else(|| "-".into(), num);
     let cells: Vec<Vec<String>> = rows
         .iter()

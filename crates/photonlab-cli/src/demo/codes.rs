@@ -9,7 +9,7 @@ use crate::figures::{Panel, Series};
 use photonlab_flutter::snapshot::snapshot_noise_at_unit_speed;
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::abs_spectrum;
-use photonlab_flutter::{best_snapshot, snr_report, BuiltinCode, ShutterKind};
+use photonlab_flutter::{best_snapshot, burst_report, snr_report, BuiltinCode, Burst, ShutterKind};
 use serde::Serialize;
 
 /// Progress steps of this section: one per code and the snapshot curve.
@@ -133,6 +133,22 @@ pub fn run(ctx: &Ctx) -> CliResult<(Vec<CodeRow>, SnapshotRow, Section)> {
             ]
         })
         .collect();
+    // The burst strategy beside the codes (Thm II.7.1): L registered best snapshots fused.
+    let mut cells = cells;
+    for frames in [4, 52] {
+        let burst = burst_report(&Burst::best_for(frames, VELOCITY)?, VELOCITY)?;
+        let gain = burst
+            .gain_vs_best_snapshot
+            .map_or_else(|| "–".to_string(), num);
+        cells.push(vec![
+            format!("burst of {frames} snapshots (Thm II.7.1)"),
+            frames.to_string(),
+            "yes".to_string(),
+            "–".to_string(),
+            gain.clone(),
+            gain,
+        ]);
+    }
     let table = html::table(
         "SNR gain over the best snapshot at v = 1 px per time unit, dt = 1",
         &[
@@ -157,7 +173,8 @@ pub fn run(ctx: &Ctx) -> CliResult<(Vec<CodeRow>, SnapshotRow, Section)> {
         "{table}{}{}",
         html::p(
             "–: not invertible (a zero of α̂ on the band, the SNR is 0); n/a: the code has \
-             negative gains, which an analog shutter cannot realise."
+             negative gains, which an analog shutter cannot realise. A burst fuses L registered \
+             best snapshots: √L when the registration is perfect (Thm II.7.1)."
         ),
         html::p(&format!(
             "Best snapshot at v = 1: blur |v|Δt* = {} px, noise integral {}. No flutter shutter \

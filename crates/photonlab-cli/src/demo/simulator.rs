@@ -167,9 +167,11 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
     let mut body = html::lead(
         "The simulator takes the bundled image as a landscape moving at v = 1 px per time unit, \
          counts every photon of every open slot as an exact Poisson draw, and deconvolves with the \
-         inverse filter. The theory predicts the RMSE of the photon noise in the restored image \
-         (the ‘photon noise’ column should match ‘predicted RMSE’); RMSE adds the boundary bias, and \
-         RMSE^CI first equalises the histograms so a contrast change costs nothing.",
+         inverse filter and the least-squares boundary (the default; the thesis' mirror extension \
+         is `--boundary mirror`). The theory predicts the RMSE of the photon noise in the restored \
+         image (the ‘photon noise’ column should match ‘predicted RMSE’); RMSE adds the small \
+         boundary bias that remains, so it matches the prediction too, and RMSE^CI first \
+         equalises the histograms so a contrast change costs nothing.",
         "Thm III.1.3 (prediction), ch. VIII §1.5–1.7 (protocol and RMSE^CI).",
     );
     let mut note = String::new();
