@@ -30,14 +30,15 @@ pub struct DeblurConfig {
 }
 
 impl DeblurConfig {
-    /// The inverse filter with the thesis' mirror boundary, blur along rows.
+    /// The inverse filter with the default (least-squares) boundary, blur along rows, as the
+    /// simulator restores by default.
     pub fn new(code: Code, velocity: f64) -> Self {
         DeblurConfig {
             code,
             velocity,
             direction: Direction::Rows,
             filter: Filter::Inverse,
-            boundary: Boundary::Mirror,
+            boundary: Boundary::DEFAULT,
         }
     }
 }

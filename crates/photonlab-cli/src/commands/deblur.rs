@@ -19,11 +19,13 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "The restored image is the valid window: ⌈L|v|Δt⌉ pixels are cropped on each side along \
-the blur (the FFT periodises), exactly as `photonlab simulate` does.
+the blur (the FFT periodises), exactly as `photonlab simulate` does, with the same default boundary
+(lsq; --boundary mirror is the thesis' mirror extension).
 
 Examples:
   photonlab deblur --input sim/acquired.png --code agrawal --out restored.png
-  photonlab deblur --input sim/acquired.tiff --code agrawal --velocity 1.3 --wiener 1e-4 --out restored.tiff --json"
+  photonlab deblur --input sim/acquired.tiff --code agrawal --velocity 1.3 --wiener 1e-4 --out restored.tiff --json
+  photonlab deblur --input sim/acquired.tiff --code agrawal --boundary mirror --out restored_mirror.png"
 )]
 pub struct DeblurArgs {
     /// The acquired image divided by ∫α (as `simulate` writes acquired.tiff / acquired.png).
@@ -48,6 +50,9 @@ pub struct DeblurArgs {
     /// Blur direction.
     #[arg(long, value_enum, default_value = "rows")]
     pub direction: DirectionArg,
+    /// Boundary treatment of the deconvolution.
+    #[arg(long, value_enum, default_value = "lsq")]
+    pub boundary: crate::commands::simulate::BoundaryArg,
     /// Output image (same bit depth as the input for integer formats; .tiff keeps floats).
     #[arg(long)]
     pub out: PathBuf,
@@ -116,6 +121,7 @@ pub fn run(a: DeblurArgs) -> CliResult {
     let mut cfg = DeblurConfig::new(named.code.clone(), velocity);
     cfg.direction = a.direction.into();
     cfg.filter = a.wiener.map_or(Filter::Inverse, Filter::Wiener);
+    cfg.boundary = a.boundary.into();
     let restored = deblur(&img, &cfg).map_err(|e| match e {
         photonlab_flutter::FlutterError::Parameter {
             name: "velocity",

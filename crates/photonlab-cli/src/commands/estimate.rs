@@ -58,16 +58,15 @@ pub struct EstimateArgs {
     /// Estimate one |v| per band of lines and write their histogram (velocity,weight) here.
     #[arg(long, value_name = "FILE")]
     pub per_line: Option<PathBuf>,
-    /// Lines per band of --per-line, 1 to 100000.
-    #[arg(long, default_value_t = 16, requires = "per_line",
-          value_parser = clap::value_parser!(u32).range(1..=100_000))]
-    pub lines_per_region: u32,
-    /// Histogram bin of --per-line, in [1e-6, 1e6] pixels per time unit.
-    #[arg(long, default_value_t = 0.05, requires = "per_line", value_parser = closed(1e-6, 1e6))]
-    pub bin_width: f64,
-    /// Least contrast of a band kept by --per-line, in [0, 1].
-    #[arg(long, default_value_t = MIN_CONTRAST, requires = "per_line", value_parser = closed(0.0, 1.0))]
-    pub min_contrast: f64,
+    /// Lines per band of --per-line, 1 to 100000 [default: 16].
+    #[arg(long, requires = "per_line", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub lines_per_region: Option<u32>,
+    /// Histogram bin of --per-line, in [1e-6, 1e6] pixels per time unit [default: 0.05].
+    #[arg(long, requires = "per_line", value_parser = closed(1e-6, 1e6))]
+    pub bin_width: Option<f64>,
+    /// Least contrast of a band kept by --per-line, in [0, 1] [default: 0.004].
+    #[arg(long, requires = "per_line", value_parser = closed(0.0, 1.0))]
+    pub min_contrast: Option<f64>,
     /// Print JSON (velocity, speed, direction, contrast, sign, spread, lines_used, curve; with
     /// --per-line: bands, histogram).
     #[arg(long)]
@@ -148,23 +147,26 @@ pub fn run(a: EstimateArgs) -> CliResult {
     let named = resolve_code(&a.code, a.dt)?;
     let (img, _) = load_image("--input", &a.input, None)?;
     if let (Some(f), Some(path)) = (per_line_out, &a.per_line) {
+        let lines_per_region = a.lines_per_region.unwrap_or(16);
+        let bin_width = a.bin_width.unwrap_or(0.05);
+        let min_contrast = a.min_contrast.unwrap_or(MIN_CONTRAST);
         let dir = a.direction.unwrap_or(DirectionArg::Rows);
         let rows = dir.along_rows(img);
         let bands = estimate_velocity_per_line(
             &rows,
             &named.code,
             options(a.range),
-            a.lines_per_region as usize,
+            lines_per_region as usize,
         )?;
-        let hist = velocity_histogram(&bands, a.bin_width, a.min_contrast)?;
+        let hist = velocity_histogram(&bands, bin_width, min_contrast)?;
         outputs.write(f, histogram_text(&hist).as_bytes())?;
         outputs.commit()?;
         if a.json {
             return print_json(&PerLineJson {
                 direction: dir.into(),
-                lines_per_region: a.lines_per_region,
-                bin_width: a.bin_width,
-                min_contrast: a.min_contrast,
+                lines_per_region,
+                bin_width,
+                min_contrast,
                 bands: &bands,
                 histogram: hist.iter().map(|&(v, w)| [v, w]).collect(),
                 density_file: path.display().to_string(),
@@ -172,7 +174,7 @@ pub fn run(a: EstimateArgs) -> CliResult {
         }
         println!(
             "|v| per band of {} lines along the {} ({} bands; contrast = confidence)",
-            a.lines_per_region,
+            lines_per_region,
             axis_name(dir.into()),
             bands.len()
         );
@@ -193,8 +195,8 @@ pub fn run(a: EstimateArgs) -> CliResult {
             "histogram ({} bins of {}, bands with contrast >= {}) written to {}: use it with \
              `photonlab design --density file:{}`",
             hist.len(),
-            a.bin_width,
-            a.min_contrast,
+            bin_width,
+            min_contrast,
             path.display(),
             path.display()
         );

@@ -41,9 +41,9 @@ pub struct MipCameraArgs {
     /// The 5x5 grid of Table V.A.1 beside the printed values.
     #[arg(long)]
     pub table: bool,
-    /// Which of v and a the table keeps at 1.
-    #[arg(long, value_enum, default_value = "velocity", requires = "table")]
-    pub fixed: FixedArg,
+    /// Which of v and a the table keeps at 1 [default: velocity].
+    #[arg(long, value_enum)]
+    pub fixed: Option<FixedArg>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -76,6 +76,16 @@ struct CellJson {
 pub fn run(a: MipCameraArgs) -> CliResult {
     if a.table {
         return run_table(&a);
+    }
+    if let Some(f) = a.fixed {
+        return Err(CliError::usage(format!(
+            "--fixed {} is a parameter of --table (the 5x5 grid); one camera takes --accel, \
+             --exposure and --velocity",
+            match f {
+                FixedArg::Velocity => "velocity",
+                FixedArg::Accel => "accel",
+            }
+        )));
     }
     let (Some(accel), Some(exposure)) = (a.accel, a.exposure) else {
         return Err(CliError::usage(
@@ -123,7 +133,8 @@ fn run_table(a: &MipCameraArgs) -> CliResult {
             "--velocity with --table: the table keeps v = 1 or a = 1 (choose with --fixed)",
         ));
     }
-    let param = match a.fixed {
+    let fixed = a.fixed.unwrap_or(FixedArg::Velocity);
+    let param = match fixed {
         FixedArg::Velocity => MipTableParametrisation::FixedVelocity { velocity: 1.0 },
         FixedArg::Accel => MipTableParametrisation::FixedAccel { accel: 1.0 },
     };
@@ -151,7 +162,7 @@ fn run_table(a: &MipCameraArgs) -> CliResult {
     println!(
         "Table V.A.1: gain of the accelerating camera over the best snapshot at |v| ({}), \
          photonlab (thesis)",
-        match a.fixed {
+        match fixed {
             FixedArg::Velocity => "v = 1, a = 1/ratio",
             FixedArg::Accel => "a = 1, v = ratio",
         }

@@ -32,6 +32,15 @@ pub enum BoundaryArg {
     Lsq,
 }
 
+impl From<BoundaryArg> for Boundary {
+    fn from(b: BoundaryArg) -> Boundary {
+        match b {
+            BoundaryArg::Mirror => Boundary::Mirror,
+            BoundaryArg::Lsq => Boundary::Lsq,
+        }
+    }
+}
+
 /// `photonlab simulate`.
 #[derive(Debug, clap::Args)]
 #[command(
@@ -334,10 +343,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
         snr: a.snr,
         seed: a.seed,
         direction: a.direction.into(),
-        boundary: match a.boundary {
-            BoundaryArg::Mirror => Boundary::Mirror,
-            BoundaryArg::Lsq => Boundary::Lsq,
-        },
+        boundary: a.boundary.into(),
         filter: a.wiener.map_or(Filter::Inverse, Filter::Wiener),
         margin: a.margin,
         interior: a.interior,

@@ -34,19 +34,19 @@ pub struct SnapshotArgs {
     /// Blur sweep BMIN:BMAX (pixels, 0 < BMIN < BMAX < 2) measured on --input.
     #[arg(long, value_name = "BMIN:BMAX", value_parser = parse_sweep)]
     pub sweep: Option<(f64, f64)>,
-    /// Blurs of the sweep, 2 to 200.
-    #[arg(long, default_value_t = 16, requires = "sweep",
-          value_parser = clap::value_parser!(u32).range(2..=200))]
-    pub points: u32,
+    /// Blurs of the sweep, 2 to 200 [default: 16].
+    #[arg(long, requires = "sweep", value_parser = clap::value_parser!(u32).range(2..=200))]
+    pub points: Option<u32>,
     /// Landscape of the sweep (PNG, TIFF, PGM). Default: the bundled camera image.
     #[arg(long, requires = "sweep")]
     pub input: Option<PathBuf>,
-    /// SNR of a grey level 100 seen during one unit of time, in (0, 1e9] (sweep only).
-    #[arg(long, default_value_t = 100.0, requires = "sweep", value_parser = open_closed(0.0, 1e9))]
-    pub snr: f64,
-    /// Seed of the photon noise, the same at every blur (sweep only).
-    #[arg(long, default_value_t = 0, requires = "sweep")]
-    pub seed: u64,
+    /// SNR of a grey level 100 seen during one unit of time, in (0, 1e9] (sweep only)
+    /// [default: 100].
+    #[arg(long, requires = "sweep", value_parser = open_closed(0.0, 1e9))]
+    pub snr: Option<f64>,
+    /// Seed of the photon noise, the same at every blur (sweep only) [default: 0].
+    #[arg(long, requires = "sweep")]
+    pub seed: Option<u64>,
     /// Plot the measured and predicted RMSE and E(b) against the blur (.png or .svg).
     #[arg(long, value_name = "FILE", requires = "sweep")]
     pub plot: Option<PathBuf>,
@@ -107,6 +107,11 @@ pub fn run(a: SnapshotArgs) -> CliResult {
 }
 
 fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
+    let (points, snr, seed) = (
+        a.points.unwrap_or(16),
+        a.snr.unwrap_or(100.0),
+        a.seed.unwrap_or(0),
+    );
     let mut outputs = Outputs::new();
     if let Some(p) = &a.input {
         outputs.input("--input", p);
@@ -129,8 +134,8 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
         ),
     };
     let best = best_snapshot(a.velocity)?;
-    let blurs = blur_range(b_min, b_max, a.points as usize)?;
-    let points = snapshot_blur_sweep(&u, &blurs, a.velocity, a.snr, a.seed)?;
+    let blurs = blur_range(b_min, b_max, points as usize)?;
+    let points = snapshot_blur_sweep(&u, &blurs, a.velocity, snr, seed)?;
     if let (Some(f), Some(p)) = (plot_out, &a.plot) {
         let xy = |g: fn(&BlurSweepPoint) -> f64| -> Vec<(f64, f64)> {
             points.iter().map(|q| (q.blur, g(q))).collect()
@@ -138,7 +143,7 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
         let rmse = Panel::new(
             format!(
                 "snapshot RMSE on {input}, v = {}, SNR {} (best blur {:.3} px)",
-                a.velocity, a.snr, best.best_blur
+                a.velocity, snr, best.best_blur
             ),
             "blur |v| dt (pixels)",
             "RMSE",
@@ -163,15 +168,15 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
         return print_json(&SweepJson {
             input,
             velocity: a.velocity,
-            snr: a.snr,
-            seed: a.seed,
+            snr,
+            seed,
             best: &best,
             points: &points,
         });
     }
     println!(
         "snapshot blur sweep on {input} at v = {}, SNR {}, seed {} (Fig. V.A.2; best blur {:.4} px)",
-        a.velocity, a.snr, a.seed, best.best_blur
+        a.velocity, snr, seed, best.best_blur
     );
     let cells: Vec<Vec<String>> = points
         .iter()

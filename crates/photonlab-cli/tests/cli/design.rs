@@ -2,7 +2,7 @@
 
 use crate::cli_support::{fails, json, num, ok};
 
-const DESIGN_FIELDS: [&str; 10] = [
+const DESIGN_FIELDS: [&str; 13] = [
     "density",
     "constraint",
     "length",
@@ -13,6 +13,9 @@ const DESIGN_FIELDS: [&str; 10] = [
     "code",
     "average_gain",
     "risk",
+    "variance",
+    "expected_noise",
+    "numerical_method",
 ];
 
 fn keys(v: &serde_json::Value) -> Vec<String> {

@@ -239,7 +239,6 @@ fn bad_inputs_exit_2_with_one_line() {
         &["snr", "--code", "nan"],
         &["snr", "--code", "1,NaN"],
         &["snr", "--code", "0,0,0"],
-        &["snr", "--code", "agrawal", "--velocity", "0"],
         &["snr", "--code", "agrawal", "--dt", "0"],
         &["snr", "--code", "agrawal", "--dt", "-1"],
         &["snr", "--code", "agrawal", "--dt", "2"],

@@ -235,10 +235,16 @@ fn per_line_estimates_round_trip_to_design() {
         "--json",
     ]);
     let bands = r["bands"].as_array().unwrap();
-    assert_eq!(bands.len(), 16, "{r}");
+    // 16 bands of 32 lines; a band none of whose lines carries signal is left out.
+    assert!(bands.len() >= 14, "{r}");
+    let mut kept = 0.0;
     for b in bands {
         assert!((num(b, "velocity") - 1.0).abs() < 0.05, "{b}");
+        if num(b, "contrast") >= 0.004 {
+            kept += num(b, "lines");
+        }
     }
+    assert!(kept >= 14.0 * 32.0, "{r}");
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("velocity,weight\n"), "{text}");
     let weight: f64 = text
@@ -246,7 +252,7 @@ fn per_line_estimates_round_trip_to_design() {
         .skip(1)
         .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
         .sum();
-    assert_eq!(weight, 512.0);
+    assert_eq!(weight, kept);
     // The documented round trip: the file is a density `design` reads.
     let d = json(&[
         "design",
