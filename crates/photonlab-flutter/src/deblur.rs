@@ -222,6 +222,7 @@ mod tests {
                 .unwrap();
             let mut d = DeblurConfig::new(cfg.code.clone(), 1.0);
             d.direction = direction;
+            d.boundary = cfg.boundary;
             let out = deblur(&view, &d).unwrap();
             assert_eq!(out.margin, sim.margin);
             let worst = out
