@@ -263,7 +263,10 @@ fn per_line_estimates_round_trip_to_design() {
         "--json",
     ]);
     assert!(num(&d, "average_gain") > 1.0, "{d}");
-    assert!((num(&d, "best_blur_on_average") - 1.09).abs() < 0.05, "{d}");
+    // Every mass lies in [0.95, 1.05]: the best snapshot on average is that of v ≈ 1,
+    // b*/v with b* = 1.0903 (Thm V.1.2).
+    let dt_star = num(&d, "best_snapshot_dt");
+    assert!(dt_star > 1.0903 / 1.06 && dt_star < 1.0903 / 0.99, "{d}");
 }
 
 #[test]
