@@ -763,23 +763,14 @@ mod tests {
     #[test]
     fn least_squares_photon_noise_matches_the_theory() {
         // The least-squares boundary restores the window with the inverse filter's noise too
-        // (one seed, camera band; measured worst 1.7%, random v = 1.5), except for the nearly
-        // singular mip code (min |α̂| = 0.018 at v = 1), whose weakest frequencies the
-        // first-difference prior damps: 7% (v = 1) and 11.5% (v = 1.5) less noise than the
-        // inverse filter, pinned here as the only exclusions.
-        let excluded = [("mip", 1.0), ("mip", 1.5)];
+        // (one seed, camera band). The 51-value mip code, nearly singular (min |α̂| = 0.018 at
+        // v = 1), was excluded here; the 52-tap `mip` (min |α̂| = 0.34) is not, and its lsq
+        // noise is 0.5% below the theory on camera at v = 1 (`simulate --json`).
         let [(_, camera), _] = theory_images();
         let mut worst = (0.0_f64, String::new());
         for &(name, kind, v) in &THEORY_CASES {
             let ratio = noise_ratio(&camera, name, kind, v, Boundary::Lsq, &[1]);
             let case = format!("{name} {kind:?} v={v}");
-            if excluded.contains(&(name, v)) {
-                assert!(
-                    ratio < 0.95,
-                    "{case}: the prior no longer damps the noise ({ratio:.4})"
-                );
-                continue;
-            }
             if (ratio - 1.0).abs() > worst.0 {
                 worst = ((ratio - 1.0).abs(), case.clone());
             }
