@@ -834,9 +834,9 @@ mod tests {
     #[test]
     fn least_squares_photon_noise_matches_the_theory() {
         // The least-squares boundary restores the window with the inverse filter's noise too
-        // (one seed, camera band). Every case is held to 3%, the 52-tap mip included: with the
-        // 51-tap code (min |α̂| = 0.018 at v = 1) the first-difference prior damped its weakest
-        // frequencies 7-11% below the inverse filter's noise; the 52-tap code is not that singular.
+        // (one seed, camera band). The 51-value mip code, nearly singular (min |α̂| = 0.018 at
+        // v = 1), was excluded here; the 52-tap `mip` (min |α̂| = 0.34) is not, and its lsq
+        // noise is 0.5% below the theory on camera at v = 1 (`simulate --json`).
         let [(_, camera), _] = theory_images();
         let mut worst = (0.0_f64, String::new());
         for &(name, kind, v) in &THEORY_CASES {

@@ -71,7 +71,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             snr: SNR,
             seed: 0,
             direction: Direction::Rows,
-            boundary: Boundary::Mirror,
+            boundary: Boundary::DEFAULT,
             filter: Filter::Inverse,
             margin: None,
             interior: None,
@@ -82,7 +82,7 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
         let res = residual(&sim)?
             .map_planes(|p| p.iter().map(|&r| 127.5 + RESIDUAL_GAIN * r).collect())?;
         // The acquisition shown on the restored window, so the three pictures align.
-        let acquired = acquired_view(&sim, &code)?.crop(
+        let acquired = acquired_view(&sim.acquired, &code)?.crop(
             sim.margin,
             0,
             sim.restored.width(),
@@ -167,9 +167,11 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
     let mut body = html::lead(
         "The simulator takes the bundled image as a landscape moving at v = 1 px per time unit, \
          counts every photon of every open slot as an exact Poisson draw, and deconvolves with the \
-         inverse filter. The theory predicts the RMSE of the photon noise in the restored image \
-         (the ‘photon noise’ column should match ‘predicted RMSE’); RMSE adds the boundary bias, and \
-         RMSE^CI first equalises the histograms so a contrast change costs nothing.",
+         inverse filter and the least-squares boundary (the default; the thesis' mirror extension \
+         is `--boundary mirror`). The theory predicts the RMSE of the photon noise in the restored \
+         image (the ‘photon noise’ column should match ‘predicted RMSE’); RMSE adds the small \
+         boundary bias that remains, so it matches the prediction too, and RMSE^CI first \
+         equalises the histograms so a contrast change costs nothing.",
         "Thm III.1.3 (prediction), ch. VIII §1.5–1.7 (protocol and RMSE^CI).",
     );
     let mut note = String::new();
