@@ -389,7 +389,7 @@ mod tests {
     fn gauss_legendre_is_exact_for_polynomials() {
         let (x, w) = gauss_legendre(10);
         for p in 0..20 {
-            let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p as i32)).sum();
+            let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p)).sum();
             let exact = if p % 2 == 1 {
                 0.0
             } else {

@@ -810,7 +810,7 @@ mod tests {
             let r = refine_on_log_grid(&grid, &s, best);
             assert!((r - v0).abs() < 1e-12 * v0, "{v0}: {r}");
         }
-        let s: Vec<f64> = grid.iter().map(|g| *g).collect();
+        let s: Vec<f64> = grid.to_vec();
         assert_eq!(refine_on_log_grid(&grid, &s, 0), grid[0]);
         assert_eq!(refine_on_log_grid(&grid, &s, 19), grid[19]);
         let flat = vec![1.0; 20];
