@@ -6,11 +6,12 @@
 //! midway histograms ([`midway`]), image-quality metrics ([`metrics`]) and numerical
 //! quadrature with a bounded minimiser ([`quad`]), and the FLIR radiometric model turning
 //! thermal counts into temperatures ([`radiometry`]); contrast stretches for the pictures
-//! people look at ([`display`]).
+//! people look at ([`display`]); a parallel runner over folders of files ([`batch`]).
 //!
 //! The crate never prints and never exits: every failure is a [`CoreError`].
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod display;
 pub mod error;
 pub mod fft;
