@@ -15,6 +15,8 @@
 //!   column equalisation, for comparison.
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
+//! - [`thermal`]: NUC in the radiometric chain (correct the raw counts, then convert them to
+//!   temperatures; never destripe temperatures).
 //! - [`simd`]: the CPU level of the MIRE kernels (portable or AVX2, same bits), detected once
 //!   and overridable by [`simd::set_level`] or the `PHOTONLAB_SIMD` environment variable, the
 //!   only environment variable the library reads.
@@ -32,6 +34,7 @@ mod error;
 pub mod mire;
 pub mod simd;
 pub mod simulate;
+pub mod thermal;
 pub mod video;
 pub mod video_stream;
 
