@@ -32,6 +32,8 @@ pub enum Command {
     MipCamera(commands::mip_camera::MipCameraArgs),
     /// Infrared non-uniformity correction from one frame: MIRE, ADMIRE, baselines, simulator.
     Nuc(commands::nuc::NucArgs),
+    /// Thermal cameras: a FLIR file's calibration, and its counts as temperatures.
+    Ir(commands::ir::IrArgs),
     /// Image denoising: sliding-patch DCT thresholding.
     Denoise(commands::denoise::DenoiseArgs),
     /// Simulate a flutter-shutter camera (exact Poisson photons), deconvolve, measure the error.

@@ -6,6 +6,7 @@
 //! says is undefined), 1 any other failure (I/O), 130 interrupted. Every error is one line on
 //! standard error.
 
+mod batch;
 mod cli;
 mod commands;
 mod common;

@@ -7,6 +7,7 @@ use crate::common::closed;
 use crate::error::CliResult;
 use crate::print::print_json;
 use clap::{Args, Subcommand};
+use photonlab_core::Image;
 use photonlab_nuc::{dct_denoise, estimate_sigma, Axis, DctConfig};
 
 /// `photonlab denoise`.
@@ -29,6 +30,7 @@ pub enum DenoiseAction {
   photonlab denoise dct --sigma 20 --input noisy.png --out denoised.png
   photonlab denoise dct --sigma 6 --patch 16 --input noisy.tiff --out denoised.tiff --json
   photonlab denoise dct --anisotropic 2 --axis columns --input nu.png --out clean.png
+  photonlab denoise dct --sigma 3 --input 'frames/*.png' --out denoised --jobs 2 --json
 
 Without --sigma the noise level is estimated from the image.")]
     Dct(DctArgs),
@@ -69,11 +71,25 @@ fn parse_patch(s: &str) -> Result<usize, String> {
     }
 }
 
-fn run_dct(a: DctArgs) -> CliResult {
-    let (image, planned) = a.io.open()?;
+/// The JSON of one denoised image.
+#[derive(serde::Serialize)]
+struct Report {
+    sigma: f64,
+    sigma_estimated: bool,
+    threshold: f64,
+    patch: usize,
+    anisotropic: Option<f64>,
+    axis: Option<Axis>,
+    width: usize,
+    height: usize,
+    channels: usize,
+}
+
+/// Denoises one image (σ estimated from it unless given).
+fn dct_one(image: &Image, a: &DctArgs) -> CliResult<(Image, Report)> {
     let (sigma, estimated) = match a.sigma {
         Some(s) => (s, false),
-        None => (estimate_sigma(&image), true),
+        None => (estimate_sigma(image), true),
     };
     let axis: Axis = a.io.axis.into();
     let cfg = DctConfig {
@@ -82,20 +98,7 @@ fn run_dct(a: DctArgs) -> CliResult {
         anisotropy: a.anisotropic.map(|g| (axis, g as f32)),
         ..DctConfig::new(sigma as f32)
     };
-    let out = dct_denoise(&image, &cfg)?;
-    planned.write(&out)?;
-    #[derive(serde::Serialize)]
-    struct Report {
-        sigma: f64,
-        sigma_estimated: bool,
-        threshold: f64,
-        patch: usize,
-        anisotropic: Option<f64>,
-        axis: Option<Axis>,
-        width: usize,
-        height: usize,
-        channels: usize,
-    }
+    let out = dct_denoise(image, &cfg)?;
     let r = Report {
         sigma,
         sigma_estimated: estimated,
@@ -107,9 +110,23 @@ fn run_dct(a: DctArgs) -> CliResult {
         height: image.height(),
         channels: image.channels(),
     };
+    Ok((out, r))
+}
+
+fn run_dct(a: DctArgs) -> CliResult {
+    if crate::batch::is_batch(&a.io.input) {
+        return a.io.run_batch("dct", None, |image, _| {
+            let (out, r) = dct_one(image, &a)?;
+            Ok((out, serde_json::to_value(&r)?))
+        });
+    }
+    let (image, planned) = a.io.open(None)?;
+    let (out, r) = dct_one(&image, &a)?;
+    planned.write(&out)?;
     if a.io.json {
         return print_json(&r);
     }
+    let axis: Axis = a.io.axis.into();
     println!(
         "DCT denoising {}x{} ({} plane(s)), {}x{} patches, sigma = {:.3} ({}), threshold {:.3}{}; wrote {}",
         r.width,
@@ -117,8 +134,8 @@ fn run_dct(a: DctArgs) -> CliResult {
         r.channels,
         a.patch,
         a.patch,
-        sigma,
-        if estimated { "estimated" } else { "given" },
+        r.sigma,
+        if r.sigma_estimated { "estimated" } else { "given" },
         r.threshold,
         a.anisotropic
             .map_or_else(String::new, |g| format!(", stripes along {axis} x{g}")),

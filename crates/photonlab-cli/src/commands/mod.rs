@@ -9,6 +9,7 @@ pub mod deblur;
 pub mod denoise;
 pub mod design;
 pub mod estimate;
+pub mod ir;
 pub mod metrics;
 pub mod mip_camera;
 pub mod nuc;
@@ -26,6 +27,7 @@ pub fn run(command: Command) -> CliResult {
         Command::Snapshot(a) => snapshot::run(a),
         Command::MipCamera(a) => mip_camera::run(a),
         Command::Nuc(a) => nuc::run(a),
+        Command::Ir(a) => ir::run(a),
         Command::Denoise(a) => denoise::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Metrics(a) => metrics::run(a),

@@ -1,12 +1,17 @@
 //! `photonlab nuc mire|admire|tvline|colstats|simulate|video`: single-frame infrared
 //! non-uniformity correction (thesis Part II), its simulator, and video NUC.
 
+use crate::batch::{is_batch, Batch, BatchArgs};
+use crate::commands::ir::{
+    corrected_temperatures, read_radiometric, RadiometryArgs, TemperatureReport, ThermalInput,
+};
 use crate::common::{closed, load_image, load_image_page, open_closed, MARGIN};
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table};
 use clap::{Args, Subcommand, ValueEnum};
 use photonlab_core::io::RawSpec;
+use photonlab_core::radiometry::TemperatureOptions;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{
@@ -14,6 +19,7 @@ use photonlab_nuc::{
     MireConfig, Scale, SimulationConfig,
 };
 use serde::Serialize;
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// `photonlab nuc`.
@@ -86,8 +92,9 @@ impl From<AxisArg> for Axis {
 /// Input and output flags shared by every correction.
 #[derive(Debug, Args)]
 pub struct IoArgs {
-    /// Input frame: .png, .tif/.tiff, .pgm, .fff (FLIR raw thermal block), .img (MegaWave), or any
-    /// file with --raw.
+    /// Input frame: .png, .tif/.tiff, .pgm, .fff (FLIR raw thermal block), .jpg (FLIR
+    /// radiometric JPEG counts, or a plain JPEG), .img (MegaWave), or any file with --raw; or a
+    /// folder of them (a directory, or a pattern such as 'frames/*.fff').
     #[arg(long)]
     pub input: PathBuf,
     /// Read --input as a headerless raw frame WIDTHxHEIGHT:u8|u16le|u16be|f32le.
@@ -97,7 +104,8 @@ pub struct IoArgs {
     /// `photonlab nuc video`).
     #[arg(long, value_name = "N", conflicts_with = "raw")]
     pub page: Option<usize>,
-    /// Output file (.png, .tif/.tiff, .pgm, .raw), written with the input's bit depth and range.
+    /// Output file (.png, .tif/.tiff, .pgm, .raw), written with the input's bit depth and range;
+    /// with a folder --input, a directory (outputs named after the inputs).
     #[arg(long)]
     pub out: PathBuf,
     /// Write 32-bit float samples (TIFF or raw) instead of the input's integer depth.
@@ -109,9 +117,45 @@ pub struct IoArgs {
     /// Which lines carry their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
     pub axis: AxisArg,
-    /// Print JSON instead of a table.
+    /// Print JSON instead of a table (one line per file with a folder --input).
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub batch: BatchArgs,
+}
+
+/// `--temperature` and the radiometric overrides of `nuc mire|admire`.
+#[derive(Debug, Args)]
+pub struct ThermalArgs {
+    /// Correct the raw counts of a FLIR file (.fff or radiometric .jpg), then write object
+    /// temperatures (float32 .tif/.tiff or .raw) with the file's calibration: the correction
+    /// works on counts, never on temperatures.
+    #[arg(long)]
+    pub temperature: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub radiometry: RadiometryArgs,
+}
+
+impl ThermalArgs {
+    /// The options when `--temperature` is given; refuses overrides without it.
+    pub fn options(&self) -> CliResult<Option<TemperatureOptions>> {
+        if self.temperature {
+            return Ok(Some(self.radiometry.options()));
+        }
+        if let Some(flag) = self.radiometry.first_override() {
+            return Err(CliError::usage(format!(
+                "{flag} applies to temperatures: add --temperature"
+            )));
+        }
+        if !matches!(self.radiometry.unit, crate::commands::ir::UnitArg::C) {
+            return Err(CliError::usage(
+                "--unit applies to temperatures: add --temperature",
+            ));
+        }
+        Ok(None)
+    }
 }
 
 /// The planned files of a correction.
@@ -120,12 +164,136 @@ pub struct Planned {
     out: OutFile,
     display: Option<OutFile>,
     format: SampleFormat,
+    /// The calibration of the frame, with `--temperature`.
+    pub thermal: Option<ThermalInput>,
+}
+
+/// Reads one input frame: an image, or with `thermal` options a FLIR frame's counts and
+/// calibration (its format is then float32, for temperatures).
+fn load_frame(
+    io: &IoArgs,
+    input: &Path,
+    thermal: Option<&TemperatureOptions>,
+) -> CliResult<(Image, SampleFormat, Option<ThermalInput>)> {
+    match thermal {
+        None => {
+            let (image, format) = load_image_page("--input", input, io.raw, io.page)?;
+            let format = if io.float { SampleFormat::F32 } else { format };
+            Ok((image, format, None))
+        }
+        Some(opts) => {
+            if io.raw.is_some() || io.page.is_some() {
+                return Err(CliError::usage(
+                    "--temperature reads a FLIR file's counts and calibration; drop --raw and --page",
+                ));
+            }
+            let file = read_radiometric(input)?;
+            let t = ThermalInput::of(&file, opts)?;
+            Ok((file.counts, SampleFormat::F32, Some(t)))
+        }
+    }
+}
+
+/// Corrects `image` with `correct` (which also returns the method's report); with
+/// `thermal`, corrects the counts and returns their temperatures.
+fn correct_frame<R>(
+    image: &Image,
+    thermal: Option<&ThermalInput>,
+    correct: impl FnOnce(&Image) -> photonlab_nuc::Result<(Image, R)>,
+) -> CliResult<(Image, R, Option<TemperatureReport>)> {
+    let mut report = None;
+    let run = |c: &Image| {
+        let (out, r) = correct(c)?;
+        report = Some(r);
+        Ok(out)
+    };
+    let (out, t) = match thermal {
+        Some(th) => {
+            let (img, t) = corrected_temperatures(image, th, run)?;
+            (img, Some(t))
+        }
+        None => (run(image)?, None),
+    };
+    let r = report.ok_or_else(|| CliError::Failed("the correction returned no report".into()))?;
+    Ok((out, r, t))
+}
+
+/// A correction's JSON: its report with `method`, and `temperature` when converted.
+fn report_value<T: Serialize>(
+    method: &'static str,
+    result: &T,
+    temperature: Option<&TemperatureReport>,
+) -> CliResult<Value> {
+    let mut v = serde_json::to_value(WithMethod { method, result })?;
+    if let (Some(t), Some(map)) = (temperature, v.as_object_mut()) {
+        map.insert("temperature".into(), serde_json::to_value(t)?);
+    }
+    Ok(v)
+}
+
+impl IoArgs {
+    /// Runs a correction on every file of a folder `--input` into the `--out` directory.
+    /// `one` corrects a loaded frame (counts with `--temperature`) and returns the image to
+    /// write and its JSON report.
+    pub fn run_batch<F>(
+        &self,
+        label: &'static str,
+        thermal: Option<TemperatureOptions>,
+        one: F,
+    ) -> CliResult
+    where
+        F: Fn(&Image, Option<&ThermalInput>) -> CliResult<(Image, Value)> + Sync,
+    {
+        for (flag, set) in [
+            ("--raw", self.raw.is_some()),
+            ("--page", self.page.is_some()),
+            ("--display", self.display.is_some()),
+        ] {
+            if set {
+                return Err(CliError::usage(format!(
+                    "{flag} is not available with a folder --input"
+                )));
+            }
+        }
+        if thermal.is_some()
+            && self
+                .batch
+                .format
+                .as_deref()
+                .is_some_and(|f| !matches!(f, "tif" | "tiff" | "raw"))
+        {
+            return Err(CliError::usage(
+                "--format: temperatures are float32; use tiff or raw",
+            ));
+        }
+        let inputs: &[&str] = if thermal.is_some() {
+            &["fff", "jpg", "jpeg"]
+        } else {
+            &crate::batch::IMAGE_INPUTS
+        };
+        Batch {
+            input: &self.input,
+            out: &self.out,
+            inputs,
+            fixed_format: thermal.as_ref().map(|_| "tiff"),
+            args: &self.batch,
+            json: self.json,
+            label,
+        }
+        .run(|input, output| {
+            let (image, format, th) = load_frame(self, input, thermal.as_ref())?;
+            let (out, v) = one(&image, th.as_ref())?;
+            crate::batch::write_one(input, output, &out, format)?;
+            Ok(v)
+        })
+    }
 }
 
 impl IoArgs {
     /// Declares the input, plans `--out` and `--display` (all checked before any work), then
     /// reads the input and checks that `--out` can hold the samples to be written.
-    pub fn open(&self) -> CliResult<(Image, Planned)> {
+    pub fn open(&self, thermal: Option<&TemperatureOptions>) -> CliResult<(Image, Planned)> {
+        self.batch.refuse_single()?;
         let mut outputs = Outputs::new();
         outputs.input("--input", &self.input);
         let out = outputs.file("--out", &self.out, Kind::Image)?;
@@ -134,12 +302,7 @@ impl IoArgs {
             .as_ref()
             .map(|p| outputs.file("--display", p, Kind::Image))
             .transpose()?;
-        let (image, input_format) = load_image_page("--input", &self.input, self.raw, self.page)?;
-        let format = if self.float {
-            SampleFormat::F32
-        } else {
-            input_format
-        };
+        let (image, format, thermal) = load_frame(self, &self.input, thermal)?;
         crate::common::check_holds("--out", &self.out, image.channels(), format)?;
         if let Some(d) = &self.display {
             crate::common::check_holds("--display", d, image.channels(), SampleFormat::U8)?;
@@ -151,6 +314,7 @@ impl IoArgs {
                 out,
                 display,
                 format,
+                thermal,
             },
         ))
     }
@@ -230,6 +394,9 @@ pub struct MireArgs {
     /// in [0, 0.99]; 0 is the thesis' literal argmin.
     #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN, value_parser = MARGIN)]
     pub margin: f64,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub thermal: ThermalArgs,
 }
 
 /// `photonlab nuc admire`.
@@ -270,6 +437,9 @@ pub struct AdmireArgs {
     /// --margin`), in [0, 0.99]; 0 is the thesis' literal argmin.
     #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN, value_parser = MARGIN)]
     pub scan_margin: f64,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub thermal: ThermalArgs,
 }
 
 fn parse_cap(s: &str) -> Result<f64, String> {
@@ -367,31 +537,56 @@ struct WithMethod<'a, T: Serialize> {
 }
 
 fn run_mire(a: MireArgs) -> CliResult {
-    let (image, planned) = a.io.open()?;
+    let thermal = a.thermal.options()?;
     let cfg = MireConfig {
         axis: a.io.axis.into(),
         scale: a.scale.scale(),
         margin: a.margin,
     };
-    let r = mire(&image, &cfg)?;
-    planned.write(&r.image)?;
-    if a.io.json {
-        return print_json(&WithMethod {
-            method: "mire",
-            result: &r,
+    let one = |image: &Image, th: Option<&ThermalInput>| {
+        correct_frame(image, th, |c| {
+            let r = mire(c, &cfg)?;
+            Ok((r.image.clone(), r))
+        })
+    };
+    if is_batch(&a.io.input) {
+        return a.io.run_batch("mire", thermal, |image, th| {
+            let (out, r, t) = one(image, th)?;
+            Ok((out, report_value("mire", &r, t.as_ref())?))
         });
+    }
+    let (image, planned) = a.io.open(thermal.as_ref())?;
+    let (out, r, t) = one(&image, planned.thermal.as_ref())?;
+    planned.write(&out)?;
+    if a.io.json {
+        return print_json(&report_value("mire", &r, t.as_ref())?);
     }
     println!(
         "MIRE along {} on {}x{}: s* = {}, TV-line {:.1} -> {:.1}",
         r.axis, r.width, r.height, r.s_star, r.tv_before, r.tv_after
     );
     print_scan(&r.tv_by_s, r.s_star);
+    print_temperature(t.as_ref());
     println!("wrote {}", a.io.out.display());
     Ok(())
 }
 
+/// The temperature line of a `--temperature` run.
+fn print_temperature(t: Option<&TemperatureReport>) {
+    if let Some(t) = t {
+        println!(
+            "temperatures of the corrected counts: {} .. {} {} (emissivity {}, distance {} m)",
+            crate::print::opt(t.min, 3),
+            crate::print::opt(t.max, 3),
+            t.unit,
+            t.parameters.emissivity,
+            t.parameters.object_distance
+        );
+    }
+}
+
 fn run_admire(a: AdmireArgs) -> CliResult {
-    let (image, planned) = a.io.open()?;
+    let thermal = a.thermal.options()?;
     let cfg = AdmireConfig {
         axis: a.io.axis.into(),
         scale: a.scale.scale(),
@@ -405,13 +600,23 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         scan_margin: a.scan_margin,
         ..AdmireConfig::default()
     };
-    let r = admire(&image, &cfg)?;
-    planned.write(&r.image)?;
-    if a.io.json {
-        return print_json(&WithMethod {
-            method: "admire",
-            result: &r,
+    let one = |image: &Image, th: Option<&ThermalInput>| {
+        correct_frame(image, th, |c| {
+            let r = admire(c, &cfg)?;
+            Ok((r.image.clone(), r))
+        })
+    };
+    if is_batch(&a.io.input) {
+        return a.io.run_batch("admire", thermal, |image, th| {
+            let (out, r, t) = one(image, th)?;
+            Ok((out, report_value("admire", &r, t.as_ref())?))
         });
+    }
+    let (image, planned) = a.io.open(thermal.as_ref())?;
+    let (out, r, t) = one(&image, planned.thermal.as_ref())?;
+    planned.write(&out)?;
+    if a.io.json {
+        return print_json(&report_value("admire", &r, t.as_ref())?);
     }
     println!(
         "ADMIRE along {} on {}x{}: global s* = {}, TV-line {:.1} -> {:.1}",
@@ -435,6 +640,7 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         .map(|&(s, n)| vec![format!("{s}"), n.to_string()])
         .collect();
     print_table(&["s", "patches"], &rows);
+    print_temperature(t.as_ref());
     println!("wrote {}", a.io.out.display());
     Ok(())
 }
@@ -467,22 +673,33 @@ struct BaselineReport {
     height: usize,
 }
 
-fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
-    let (image, planned) = b.io.open()?;
-    let axis: Axis = b.io.axis.into();
+fn baseline_one(image: &Image, axis: Axis, method: Baseline) -> CliResult<(Image, BaselineReport)> {
     let out = match method {
-        Baseline::TvLine => tv_line_correction(&image, axis)?,
-        Baseline::ColumnStatistics => column_statistics(&image, axis)?,
+        Baseline::TvLine => tv_line_correction(image, axis)?,
+        Baseline::ColumnStatistics => column_statistics(image, axis)?,
     };
     let r = BaselineReport {
         method: method.name(),
         s_star: None,
-        tv_before: tv_line(&image, axis),
+        tv_before: tv_line(image, axis),
         tv_after: tv_line(&out, axis),
         axis,
         width: image.width(),
         height: image.height(),
     };
+    Ok((out, r))
+}
+
+fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
+    let axis: Axis = b.io.axis.into();
+    if is_batch(&b.io.input) {
+        return b.io.run_batch(method.name(), None, |image, _| {
+            let (out, r) = baseline_one(image, axis, method)?;
+            Ok((out, serde_json::to_value(&r)?))
+        });
+    }
+    let (image, planned) = b.io.open(None)?;
+    let (out, r) = baseline_one(&image, axis, method)?;
     planned.write(&out)?;
     if b.io.json {
         return print_json(&r);

@@ -1,0 +1,222 @@
+//! Folders of files: the flags of a batch (`--jobs`, `--skip-existing`, `--format`), and the
+//! driver that runs the library's [`photonlab_core::batch::run_batch`] with one progress bar
+//! and one line (or JSON line) per file. The per-file work is the command's own closure.
+
+use crate::error::{CliError, CliResult};
+use crate::output::{Kind, Outputs};
+use photonlab_core::batch::{collect_inputs, has_wildcard, plan_batch, run_batch, BatchOptions};
+use photonlab_core::batch::{BatchSummary, Outcome};
+use photonlab_core::{Image, SampleFormat};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// The extensions photonlab writes images in; other inputs (.fff, .jpg, .img) become TIFF.
+const WRITABLE: [&str; 6] = ["png", "tif", "tiff", "pgm", "ppm", "pnm"];
+
+/// The image inputs a batch reads.
+pub const IMAGE_INPUTS: [&str; 10] = [
+    "png", "tif", "tiff", "pgm", "ppm", "pnm", "fff", "img", "jpg", "jpeg",
+];
+
+/// Flags of a command that accepts a folder as `--input`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BatchArgs {
+    /// With a folder --input: files processed at the same time, 1 to 4 per core [default: one
+    /// per core]. Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = crate::common::parse_threads)]
+    pub jobs: Option<usize>,
+    /// With a folder --input: leave the files whose output already exists (to resume).
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// With a folder --input: the file type of the outputs, png, tiff, pgm or raw [default:
+    /// the input's own, TIFF for inputs photonlab does not write, such as .fff and .jpg].
+    #[arg(long, value_name = "EXT", value_parser = parse_format)]
+    pub format: Option<String>,
+}
+
+fn parse_format(s: &str) -> Result<String, String> {
+    let e = s.trim().trim_start_matches('.').to_ascii_lowercase();
+    match e.as_str() {
+        "png" | "tif" | "tiff" | "pgm" | "ppm" | "pnm" | "raw" => Ok(e),
+        _ => Err("expected png, tiff, pgm, ppm or raw".into()),
+    }
+}
+
+/// True when `--input` names a folder (a directory, or a file-name pattern with `*` or `?`).
+pub fn is_batch(input: &Path) -> bool {
+    input.is_dir() || has_wildcard(&input.to_string_lossy())
+}
+
+impl BatchArgs {
+    /// Refuses batch flags on a single-file run.
+    pub fn refuse_single(&self) -> CliResult {
+        let used = [
+            ("--jobs", self.jobs.is_some()),
+            ("--skip-existing", self.skip_existing),
+            ("--format", self.format.is_some()),
+        ];
+        for (flag, set) in used {
+            if set {
+                return Err(CliError::usage(format!(
+                    "{flag} applies to a folder --input (a directory or a pattern such as \
+                     'frames/*.fff'); with one file, --out names the output"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The output extension of `input`: `--format`, else `fixed` if given, else the input's
+    /// own when photonlab writes it, else TIFF.
+    fn extension(&self, input: &Path, fixed: Option<&str>) -> String {
+        if let Some(f) = &self.format {
+            return f.clone();
+        }
+        if let Some(f) = fixed {
+            return f.to_string();
+        }
+        let ext = input
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        if WRITABLE.contains(&ext.as_str()) {
+            ext
+        } else {
+            "tiff".into()
+        }
+    }
+}
+
+/// Writes one batch output through the all-or-none plan (staged, checked against the input,
+/// renamed into place).
+pub fn write_one(input: &Path, output: &Path, image: &Image, format: SampleFormat) -> CliResult {
+    let mut outputs = Outputs::new();
+    outputs.input("--input", input);
+    let f = outputs.file("--out", output, Kind::Image)?;
+    crate::common::check_holds("--out", output, image.channels(), format)?;
+    outputs.write_image(f, image, format)?;
+    outputs.commit()
+}
+
+/// What one batch run needs besides the per-file work.
+pub struct Batch<'a> {
+    /// The folder `--input`.
+    pub input: &'a Path,
+    /// The `--out` directory.
+    pub out: &'a Path,
+    /// Extensions of the inputs to collect.
+    pub inputs: &'a [&'a str],
+    /// An output extension that replaces the input's own (e.g. `tiff` for temperatures).
+    pub fixed_format: Option<&'a str>,
+    /// The batch flags.
+    pub args: &'a BatchArgs,
+    /// One JSON line per file instead of text.
+    pub json: bool,
+    /// The progress bar's message.
+    pub label: &'static str,
+}
+
+fn out_dir(out: &Path) -> CliResult<PathBuf> {
+    if out.exists() && !out.is_dir() {
+        return Err(CliError::usage(format!(
+            "--out {}: with a folder --input, --out is a directory, and this is a file",
+            out.display()
+        )));
+    }
+    if !out.exists() {
+        let parent = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !parent.is_dir() {
+            return Err(CliError::usage(format!(
+                "--out {}: the directory {} does not exist; create it first",
+                out.display(),
+                parent.display()
+            )));
+        }
+        std::fs::create_dir(out)
+            .map_err(|e| CliError::Failed(format!("--out {}: {e}", out.display())))?;
+    }
+    Ok(out.to_path_buf())
+}
+
+impl Batch<'_> {
+    /// Runs `work(input, output)` on every file (it writes `output` and returns its report),
+    /// prints one line per file in input order, and fails with the summary if any file failed.
+    pub fn run<W>(self, work: W) -> CliResult
+    where
+        W: Fn(&Path, &Path) -> CliResult<Value> + Sync,
+    {
+        let files = collect_inputs(self.input, self.inputs).map_err(|e| {
+            CliError::from(e).context("--input")
+        })?;
+        let dir = out_dir(self.out)?;
+        let plan = plan_batch(&files, &dir, |p| self.args.extension(p, self.fixed_format))
+            .map_err(CliError::from)?;
+        let options = BatchOptions {
+            jobs: self.args.jobs.unwrap_or(0),
+            skip_existing: self.args.skip_existing,
+        };
+        let bar = crate::progress::bar(plan.len() as u64, self.label);
+        let json = self.json;
+        let reports = run_batch(
+            &plan,
+            options,
+            |i, o| work(i, o).map_err(|e| e.to_string()),
+            |r| {
+                let (status, result, error) = match &r.outcome {
+                    Outcome::Done(v) => ("done", v.clone(), Value::Null),
+                    Outcome::Skipped => ("skipped", Value::Null, Value::Null),
+                    Outcome::Failed(e) => ("failed", Value::Null, json!(e)),
+                };
+                let line = if json {
+                    json!({
+                        "input": r.item.input,
+                        "output": r.item.output,
+                        "status": status,
+                        "result": result,
+                        "error": error,
+                    })
+                    .to_string()
+                } else {
+                    match &r.outcome {
+                        Outcome::Failed(e) => format!("failed {}: {e}", r.item.input.display()),
+                        _ => format!(
+                            "{status} {} -> {}",
+                            r.item.input.display(),
+                            r.item.output.display()
+                        ),
+                    }
+                };
+                bar.suspend(|| println!("{line}"));
+                bar.inc(1);
+            },
+        )
+        .map_err(CliError::from)?;
+        bar.finish_and_clear();
+        let s = BatchSummary::of(&reports);
+        let mut summary = format!("{} done, {} failed", s.done, s.failed);
+        if s.skipped > 0 {
+            summary.push_str(&format!(", {} skipped (output exists)", s.skipped));
+        }
+        if s.failed == 0 {
+            if !json {
+                println!("{summary}; outputs in {}", dir.display());
+            }
+            return Ok(());
+        }
+        let failures: Vec<String> = reports
+            .iter()
+            .filter_map(|r| match &r.outcome {
+                Outcome::Failed(e) => Some(format!("{} ({e})", r.item.input.display())),
+                _ => None,
+            })
+            .collect();
+        Err(CliError::Failed(format!(
+            "{summary}: {}",
+            failures.join("; ")
+        )))
+    }
+}

@@ -1,0 +1,549 @@
+//! `photonlab ir info|temperature`: what a FLIR file says about itself (calibration, object
+//! parameters, camera, lens, date), and its raw counts as object temperatures.
+
+use crate::batch::{is_batch, Batch, BatchArgs};
+use crate::common::{closed, open_closed};
+use crate::error::{CliError, CliResult};
+use crate::output::{Kind, Outputs};
+use crate::print::{opt, print_json};
+use clap::{Args, Subcommand, ValueEnum};
+use photonlab_core::io::flir::{read_flir, read_seq, FlirFile};
+use photonlab_core::io::stream::FrameSink;
+use photonlab_core::radiometry::{
+    Calibration, TemperatureOptions, TemperatureUnit, Temperatures, UsedParameters,
+};
+use photonlab_core::{Image, SampleFormat};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// `photonlab ir`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  photonlab ir info --input assets/infrared/flir_t420.fff
+  photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_celsius.tiff --json
+  photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_k.tiff --unit K --emissivity 0.9 --distance 3")]
+pub struct IrArgs {
+    /// What to do with the thermal file.
+    #[command(subcommand)]
+    pub action: IrAction,
+}
+
+/// The `ir` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum IrAction {
+    /// Every calibration and object parameter of a FLIR file, camera, lens, frame size, date.
+    #[command(after_help = "Examples:
+  photonlab ir info --input assets/infrared/flir_t420.fff
+  photonlab ir info --input assets/infrared/flir_t420.fff --json")]
+    Info(InfoArgs),
+    /// Raw counts to object temperatures (float32), with the file's calibration and overrides.
+    #[command(after_help = "Examples:
+  photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_celsius.tiff --json
+  photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_f.tiff --unit F --emissivity 0.9 --distance 3 --humidity 0.6
+  photonlab ir temperature --input 'assets/infrared/*.fff' --out temperatures --jobs 2
+
+A .seq is converted frame by frame, each with its own calibration, into a multi-page
+float TIFF. Overriding temperatures (--reflected, --atmosphere, --window-temperature) are
+in degrees Celsius whatever --unit is; --humidity is a fraction (0.5 = 50 %).")]
+    Temperature(TemperatureArgs),
+}
+
+/// `photonlab ir info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// A FLIR file: .fff, radiometric .jpg, or .seq (the first frame is described).
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The unit flag.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum UnitArg {
+    /// Degrees Celsius.
+    #[value(name = "C")]
+    C,
+    /// Kelvin.
+    #[value(name = "K")]
+    K,
+    /// Degrees Fahrenheit.
+    #[value(name = "F")]
+    F,
+}
+
+impl From<UnitArg> for TemperatureUnit {
+    fn from(u: UnitArg) -> Self {
+        match u {
+            UnitArg::C => TemperatureUnit::Celsius,
+            UnitArg::K => TemperatureUnit::Kelvin,
+            UnitArg::F => TemperatureUnit::Fahrenheit,
+        }
+    }
+}
+
+/// The output unit and the overrides of the object parameters stored in the file.
+#[derive(Debug, Clone, Args)]
+pub struct RadiometryArgs {
+    /// Unit of the temperatures written.
+    #[arg(long, value_enum, ignore_case = true, default_value = "C")]
+    pub unit: UnitArg,
+    /// Emissivity of the object, in (0, 1] [default: the file's].
+    #[arg(long, value_parser = open_closed(0.0, 1.0))]
+    pub emissivity: Option<f64>,
+    /// Distance to the object in metres, in [0, 1e5] [default: the file's].
+    #[arg(long, value_name = "M", value_parser = closed(0.0, 1e5))]
+    pub distance: Option<f64>,
+    /// Reflected apparent temperature in °C, in [-200, 2000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    pub reflected: Option<f64>,
+    /// Atmospheric temperature in °C, in [-200, 2000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    pub atmosphere: Option<f64>,
+    /// Relative humidity as a fraction, in [0, 1] (0.5 = 50 %) [default: the file's].
+    #[arg(long, value_name = "FRACTION", value_parser = closed(0.0, 1.0))]
+    pub humidity: Option<f64>,
+    /// External IR window temperature in °C, in [-200, 2000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    pub window_temperature: Option<f64>,
+    /// External IR window transmission, in (0, 1] (1 = no window) [default: the file's].
+    #[arg(long, value_parser = open_closed(0.0, 1.0))]
+    pub window_transmission: Option<f64>,
+}
+
+impl RadiometryArgs {
+    /// The library's options.
+    pub fn options(&self) -> TemperatureOptions {
+        TemperatureOptions {
+            emissivity: self.emissivity,
+            object_distance: self.distance,
+            reflected_temperature: self.reflected,
+            atmospheric_temperature: self.atmosphere,
+            relative_humidity: self.humidity,
+            ir_window_temperature: self.window_temperature,
+            ir_window_transmission: self.window_transmission,
+            unit: self.unit.into(),
+        }
+    }
+
+    /// The first override flag given, if any (for commands where they need another flag).
+    pub fn first_override(&self) -> Option<&'static str> {
+        [
+            ("--emissivity", self.emissivity.is_some()),
+            ("--distance", self.distance.is_some()),
+            ("--reflected", self.reflected.is_some()),
+            ("--atmosphere", self.atmosphere.is_some()),
+            ("--humidity", self.humidity.is_some()),
+            ("--window-temperature", self.window_temperature.is_some()),
+            ("--window-transmission", self.window_transmission.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(f, set)| set.then_some(f))
+    }
+}
+
+/// `photonlab ir temperature`.
+#[derive(Debug, Args)]
+pub struct TemperatureArgs {
+    /// A FLIR file (.fff, radiometric .jpg, .seq), or a folder of them (a directory, or a
+    /// pattern such as 'flight/*.jpg').
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Output: a float32 .tif/.tiff or .raw (a .seq needs .tif/.tiff, one page per frame);
+    /// with a folder --input, a directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub radiometry: RadiometryArgs,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub batch: BatchArgs,
+    /// Print JSON instead of a summary (one line per file with a folder --input).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `photonlab ir …`.
+pub fn run(a: IrArgs) -> CliResult {
+    match a.action {
+        IrAction::Info(i) => run_info(i),
+        IrAction::Temperature(t) => run_temperature(t),
+    }
+}
+
+/// A FLIR frame read for its calibration, with the error a user understands when the file
+/// cannot hold one.
+pub fn read_radiometric(input: &Path) -> CliResult<FlirFile> {
+    let ext = input
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+        return Err(CliError::usage(format!(
+            "--input {}: temperatures need a FLIR file with its calibration (.fff, radiometric \
+             .jpg, or .seq with `photonlab ir temperature`); a .{ext} file has none",
+            input.display()
+        )));
+    }
+    read_flir(input).map_err(|e| CliError::from(e).context("--input"))
+}
+
+/// The calibration of one frame, with the overrides to apply.
+#[derive(Clone, Debug)]
+pub struct ThermalInput {
+    /// The frame's calibration.
+    pub calibration: Calibration,
+    /// Overrides and unit.
+    pub options: TemperatureOptions,
+}
+
+impl ThermalInput {
+    /// The frame's calibration, or an exit-2 error naming the file.
+    pub fn of(file: &FlirFile, options: &TemperatureOptions) -> CliResult<Self> {
+        let calibration = file
+            .calibration()
+            .map_err(|e| CliError::from(e).context("--input"))?
+            .clone();
+        Ok(ThermalInput {
+            calibration,
+            options: options.clone(),
+        })
+    }
+}
+
+/// What a temperature image holds: unit, parameters used, range (finite pixels), NaNs.
+#[derive(Clone, Debug, Serialize)]
+pub struct TemperatureReport {
+    /// Unit of the temperatures.
+    pub unit: TemperatureUnit,
+    /// The object parameters actually used.
+    pub parameters: UsedParameters,
+    /// Lowest finite temperature.
+    pub min: Option<f64>,
+    /// Highest finite temperature.
+    pub max: Option<f64>,
+    /// Pixels where the model is undefined (written as NaN).
+    pub undefined_pixels: usize,
+}
+
+impl TemperatureReport {
+    /// The report of `t`.
+    pub fn of(t: &Temperatures) -> Self {
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for &v in t.image.plane(0) {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        let finite = lo <= hi;
+        TemperatureReport {
+            unit: t.unit,
+            parameters: t.parameters.clone(),
+            min: finite.then_some(f64::from(lo)),
+            max: finite.then_some(f64::from(hi)),
+            undefined_pixels: t.undefined_pixels,
+        }
+    }
+}
+
+fn is_seq(p: &Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
+}
+
+#[derive(Serialize)]
+struct InfoReport<'a> {
+    input: &'a Path,
+    /// Frames of a .seq (1 for a single frame).
+    frames: usize,
+    #[serde(flatten)]
+    metadata: &'a photonlab_core::io::flir::FlirMetadata,
+    counts_min: f32,
+    counts_max: f32,
+    visible_photo: Option<(usize, usize)>,
+}
+
+fn run_info(a: InfoArgs) -> CliResult {
+    let (file, frames) = if is_seq(&a.input) {
+        let mut first = None;
+        let mut n = 0usize;
+        for f in read_seq(&a.input).map_err(|e| CliError::from(e).context("--input"))? {
+            let f = f.map_err(|e| CliError::from(e).context("--input"))?;
+            n += 1;
+            if first.is_none() {
+                first = Some(f);
+            }
+        }
+        let first = first.ok_or_else(|| {
+            CliError::usage(format!("--input {}: the .seq holds no frame", a.input.display()))
+        })?;
+        (first, n)
+    } else {
+        let ext = a
+            .input
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+            return Err(CliError::usage(format!(
+                "--input {}: not a FLIR file; use .fff, a radiometric .jpg or .seq",
+                a.input.display()
+            )));
+        }
+        (
+            read_flir(&a.input).map_err(|e| CliError::from(e).context("--input"))?,
+            1,
+        )
+    };
+    let (counts_min, counts_max) = file.counts.min_max();
+    let r = InfoReport {
+        input: &a.input,
+        frames,
+        metadata: &file.metadata,
+        counts_min,
+        counts_max,
+        visible_photo: file.visible.as_ref().map(|v| (v.width(), v.height())),
+    };
+    if a.json {
+        return print_json(&r);
+    }
+    let m = &file.metadata;
+    let mut rows: Vec<(&str, String)> = vec![
+        ("container", format!("{:?}", m.container)),
+        ("frames", frames.to_string()),
+        ("size", format!("{}x{}", m.width, m.height)),
+        ("raw encoding", format!("{:?}", m.raw_encoding)),
+        ("counts", format!("{counts_min} .. {counts_max}")),
+        ("creator", m.creator.clone()),
+        (
+            "visible photo",
+            r.visible_photo
+                .map_or_else(|| "-".into(), |(w, h)| format!("{w}x{h}")),
+        ),
+    ];
+    let s = |v: &Option<String>| v.clone().unwrap_or_else(|| "-".into());
+    match &m.camera {
+        None => rows.push(("calibration", "none (no camera-info record)".into())),
+        Some(c) => {
+            rows.push(("camera", s(&c.camera_model)));
+            rows.push(("camera serial", s(&c.camera_serial_number)));
+            rows.push(("lens", s(&c.lens_model)));
+            rows.push(("field of view (deg)", opt(c.field_of_view, 1)));
+            rows.push((
+                "date",
+                c.date_time_original
+                    .as_ref()
+                    .map_or_else(|| "-".into(), |d| d.iso8601.clone()),
+            ));
+            match &c.calibration {
+                None => rows.push(("calibration", "none (record too short)".into())),
+                Some(k) => {
+                    let num = |v: f64| format!("{v}");
+                    rows.extend([
+                        ("Planck R1", num(k.planck_r1)),
+                        ("Planck R2", num(k.planck_r2)),
+                        ("Planck B", num(k.planck_b)),
+                        ("Planck F", num(k.planck_f)),
+                        ("Planck O", num(k.planck_o)),
+                        ("emissivity", num(k.emissivity)),
+                        ("object distance (m)", num(k.object_distance)),
+                        ("reflected temperature (C)", num(k.reflected_temperature)),
+                        ("atmospheric temperature (C)", num(k.atmospheric_temperature)),
+                        ("relative humidity", num(k.relative_humidity)),
+                        ("IR window temperature (C)", num(k.ir_window_temperature)),
+                        ("IR window transmission", num(k.ir_window_transmission)),
+                        ("atm. alpha1", num(k.atmospheric_trans_alpha1)),
+                        ("atm. alpha2", num(k.atmospheric_trans_alpha2)),
+                        ("atm. beta1", num(k.atmospheric_trans_beta1)),
+                        ("atm. beta2", num(k.atmospheric_trans_beta2)),
+                        ("atm. X", num(k.atmospheric_trans_x)),
+                    ]);
+                }
+            }
+        }
+    }
+    let w = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+    println!("{}", a.input.display());
+    for (k, v) in rows {
+        println!("  {k:<w$}  {v}");
+    }
+    Ok(())
+}
+
+/// The JSON of one converted file.
+#[derive(Serialize)]
+struct FileTemperatures {
+    input: PathBuf,
+    output: PathBuf,
+    width: usize,
+    height: usize,
+    frames: usize,
+    /// One report per frame (one for a single frame).
+    per_frame: Vec<TemperatureReport>,
+}
+
+/// Converts one FLIR file (a frame, or a .seq frame by frame) to float temperatures in
+/// `output`, through the all-or-none output plan.
+fn temperature_file(
+    input: &Path,
+    output: &Path,
+    opts: &TemperatureOptions,
+) -> CliResult<FileTemperatures> {
+    let mut outputs = Outputs::new();
+    outputs.input("--input", input);
+    let f = outputs.file("--out", output, Kind::Image)?;
+    crate::common::check_holds("--out", output, 1, SampleFormat::F32)?;
+    if is_seq(input) {
+        let tiff = output
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| matches!(e.to_ascii_lowercase().as_str(), "tif" | "tiff"));
+        if !tiff {
+            return Err(CliError::usage(format!(
+                "--out {}: a .seq holds many frames; write them to a multi-page .tif/.tiff",
+                output.display()
+            )));
+        }
+        let mut sink = FrameSink::create_staged(output, outputs.staging(f), SampleFormat::F32, "tiff")
+            .map_err(|e| CliError::from(e).context("--out"))?;
+        let mut per_frame = Vec::new();
+        let (mut w, mut h) = (0, 0);
+        for frame in read_seq(input).map_err(|e| CliError::from(e).context("--input"))? {
+            let frame = frame.map_err(|e| CliError::from(e).context("--input"))?;
+            let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
+            // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
+            let t = frame.temperatures(opts).map_err(|e| {
+                CliError::from(e).context(&format!("--input frame {index}"))
+            })?;
+            (w, h) = (t.image.width(), t.image.height());
+            sink.push(&t.image)
+                .map_err(|e| CliError::from(e).context("--out"))?;
+            per_frame.push(TemperatureReport::of(&t));
+        }
+        if per_frame.is_empty() {
+            return Err(CliError::usage(format!(
+                "--input {}: the .seq holds no frame",
+                input.display()
+            )));
+        }
+        sink.finish().map_err(|e| CliError::from(e).context("--out"))?;
+        outputs.commit()?;
+        return Ok(FileTemperatures {
+            input: input.to_path_buf(),
+            output: output.to_path_buf(),
+            width: w,
+            height: h,
+            frames: per_frame.len(),
+            per_frame,
+        });
+    }
+    let file = read_radiometric(input)?;
+    let thermal = ThermalInput::of(&file, opts)?;
+    let t = photonlab_core::radiometry::counts_to_temperature(
+        &file.counts,
+        &thermal.calibration,
+        &thermal.options,
+    )?;
+    outputs.write_image(f, &t.image, SampleFormat::F32)?;
+    outputs.commit()?;
+    Ok(FileTemperatures {
+        input: input.to_path_buf(),
+        output: output.to_path_buf(),
+        width: t.image.width(),
+        height: t.image.height(),
+        frames: 1,
+        per_frame: vec![TemperatureReport::of(&t)],
+    })
+}
+
+fn run_temperature(a: TemperatureArgs) -> CliResult {
+    let opts = a.radiometry.options();
+    if is_batch(&a.input) {
+        if a.batch.format.as_deref().is_some_and(|f| !matches!(f, "tif" | "tiff" | "raw")) {
+            return Err(CliError::usage(
+                "--format: temperatures are float32; use tiff or raw",
+            ));
+        }
+        return Batch {
+            input: &a.input,
+            out: &a.out,
+            inputs: &["fff", "jpg", "jpeg", "seq"],
+            fixed_format: Some("tiff"),
+            args: &a.batch,
+            json: a.json,
+            label: "temperatures",
+        }
+        .run(|i, o| Ok(serde_json::to_value(temperature_file(i, o, &opts)?)?));
+    }
+    a.batch.refuse_single()?;
+    let r = temperature_file(&a.input, &a.out, &opts)?;
+    if a.json {
+        return print_json(&r);
+    }
+    let unit = opts.unit.symbol();
+    let p0 = &r.per_frame[0];
+    println!(
+        "{} ({}x{}, {} frame(s)) -> {} in {unit}",
+        r.input.display(),
+        r.width,
+        r.height,
+        r.frames,
+        r.output.display()
+    );
+    for (i, f) in r.per_frame.iter().enumerate() {
+        println!(
+            "  frame {i}: {} .. {} {unit}{}",
+            opt(f.min, 3),
+            opt(f.max, 3),
+            if f.undefined_pixels > 0 {
+                format!(" ({} undefined pixels, NaN)", f.undefined_pixels)
+            } else {
+                String::new()
+            }
+        );
+    }
+    let p = &p0.parameters;
+    println!(
+        "  emissivity {}, distance {} m, reflected {} C, atmosphere {} C, humidity {}, window {} C / {}; atmospheric transmission {:.6}{}",
+        p.emissivity,
+        p.object_distance,
+        p.reflected_temperature,
+        p.atmospheric_temperature,
+        p.relative_humidity,
+        p.ir_window_temperature,
+        p.ir_window_transmission,
+        p.atmospheric_transmission,
+        if p.overridden.is_empty() {
+            String::new()
+        } else {
+            format!(" (overridden: {})", p.overridden.join(", "))
+        }
+    );
+    Ok(())
+}
+
+/// Temperatures of `image` (corrected counts) for the `nuc --temperature` path: correct the
+/// counts with `correct`, then convert ([`photonlab_nuc::thermal::correct_then_temperature`]).
+pub fn corrected_temperatures<F>(
+    image: &Image,
+    thermal: &ThermalInput,
+    correct: F,
+) -> CliResult<(Image, TemperatureReport)>
+where
+    F: FnOnce(&Image) -> photonlab_nuc::Result<Image>,
+{
+    let r = photonlab_nuc::thermal::correct_then_temperature(
+        image,
+        &thermal.calibration,
+        &thermal.options,
+        correct,
+    )?;
+    let report = TemperatureReport::of(&r.temperatures);
+    Ok((r.temperatures.image, report))
+}
