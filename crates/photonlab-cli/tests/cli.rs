@@ -16,6 +16,8 @@ mod estimate;
 mod flutter;
 #[path = "cli/hostile.rs"]
 mod hostile;
+#[path = "cli/ir.rs"]
+mod ir;
 #[path = "cli/nuc.rs"]
 mod nuc;
 #[path = "cli/readme.rs"]

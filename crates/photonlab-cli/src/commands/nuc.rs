@@ -44,18 +44,26 @@ pub enum NucAction {
     #[command(after_help = "Examples:
   photonlab nuc mire --input assets/infrared/flir_t420.fff --out t420_mire.png --display t420_view.png
   photonlab nuc mire --input assets/infrared/megawave_infrared.img --axis rows --out mw.png --json
-  photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff")]
+  photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff
+  photonlab nuc mire --input assets/infrared/flir_t420.fff --temperature --out t420_mire_celsius.tiff
+  photonlab nuc mire --input frames --out frames_mire --jobs 2
+
+With --temperature the raw counts are corrected, then converted with the file's
+calibration: stripes are a property of the counts, never destripe temperatures.
+With a folder --input (a directory or a pattern), --out is a directory.")]
     Mire(MireArgs),
     /// ADMIRE (thesis §5): locally adaptive MIRE + anisotropic DCT denoising.
     #[command(after_help = "Examples:
   photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json
   photonlab nuc admire --input nu.png --sigma 6 --out nu_admire.png --display nu_admire_view.png
-  photonlab nuc admire --input assets/infrared/flir_t420.fff --no-denoise --stride 4 --out t420_fast.tiff")]
+  photonlab nuc admire --input assets/infrared/flir_t420.fff --no-denoise --stride 4 --out t420_fast.tiff
+  photonlab nuc admire --input assets/infrared/flir_t420.fff --temperature --unit K --emissivity 0.9 --out t420_admire_k.tiff --json")]
     Admire(AdmireArgs),
     /// Baseline: TV-line correction (thesis §6.1, MegaWave resthline), one offset per column.
     #[command(after_help = "Examples:
   photonlab nuc tvline --input assets/infrared/flir_t420.fff --out t420_tv.png
-  photonlab nuc tvline --input assets/infrared/megawave_infrared.img --axis rows --out mw_tv.png --json")]
+  photonlab nuc tvline --input assets/infrared/megawave_infrared.img --axis rows --out mw_tv.png --json
+  photonlab nuc tvline --input 'frames/f0*.png' --out tv_frames --skip-existing --json")]
     Tvline(BaselineArgs),
     /// Baseline: constant-statistics equalisation of every column's mean and standard deviation.
     #[command(after_help = "Examples:
