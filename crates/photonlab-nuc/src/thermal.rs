@@ -12,10 +12,17 @@
 //! works on the data its model is about; the test below measures the difference.
 
 use crate::error::Result;
+use crate::video::CorrectedFrame;
+use crate::video_stream::FrameConsumer;
+use photonlab_core::io::flir::FlirFile;
+use photonlab_core::io::stream::StreamError;
+use photonlab_core::io::Loaded;
 use photonlab_core::radiometry::{
-    counts_to_temperature, Calibration, TemperatureOptions, Temperatures,
+    counts_to_temperature, Calibration, TemperatureOptions, Temperatures, UsedParameters,
 };
-use photonlab_core::Image;
+use photonlab_core::{Image, SampleFormat};
+use std::collections::VecDeque;
+use std::sync::mpsc::{channel, Receiver};
 
 /// A corrected thermal frame: the corrected counts and their temperatures.
 #[derive(Clone, Debug)]
@@ -61,6 +68,111 @@ where
         counts: corrected,
         temperatures,
     })
+}
+
+/// The frames of a FLIR sequence (e.g. [`photonlab_core::io::flir::read_seq`]) as raw counts
+/// for [`crate::video_stream::correct_stream`], each frame's calibration sent in order to the
+/// returned receiver, for a [`TemperatureConsumer`]: video NUC corrects the counts and the
+/// consumer converts every corrected frame with its own frame's calibration.
+///
+/// A frame without calibration ends the stream with [`photonlab_core::CoreError::NoCalibration`].
+pub fn calibrated_frames<I>(
+    frames: I,
+) -> (
+    impl Iterator<Item = std::result::Result<Loaded, StreamError>> + Send,
+    Receiver<Calibration>,
+)
+where
+    I: Iterator<Item = photonlab_core::Result<FlirFile>> + Send,
+{
+    let (tx, rx) = channel();
+    let mut failed = false;
+    let source = frames.map_while(move |f| {
+        if failed {
+            return None;
+        }
+        let item = f.and_then(|f| {
+            let cal = f.calibration()?.clone();
+            // The receiver outlives the stream in correct use; a dropped one only loses
+            // the conversion, which the consumer then reports.
+            let _ = tx.send(cal);
+            Ok(Loaded {
+                image: f.counts,
+                format: SampleFormat::U16,
+            })
+        });
+        failed = item.is_err();
+        Some(item.map_err(StreamError::from))
+    });
+    (source, rx)
+}
+
+/// A [`FrameConsumer`] that converts every corrected frame (counts) to temperatures with the
+/// calibration of the same input frame (from [`calibrated_frames`]) and hands float32
+/// temperature frames to `inner`.
+pub struct TemperatureConsumer<C> {
+    inner: C,
+    calibrations: Receiver<Calibration>,
+    waiting: VecDeque<Calibration>,
+    options: TemperatureOptions,
+    /// The parameters used for each frame, in order.
+    pub parameters: Vec<UsedParameters>,
+    /// Undefined (NaN) pixels of each frame.
+    pub undefined_pixels: Vec<usize>,
+}
+
+impl<C: FrameConsumer> TemperatureConsumer<C> {
+    /// Wraps `inner`; `calibrations` is the receiver of [`calibrated_frames`].
+    pub fn new(inner: C, calibrations: Receiver<Calibration>, options: TemperatureOptions) -> Self {
+        TemperatureConsumer {
+            inner,
+            calibrations,
+            waiting: VecDeque::new(),
+            options,
+            parameters: Vec::new(),
+            undefined_pixels: Vec::new(),
+        }
+    }
+
+    /// The wrapped consumer.
+    pub fn into_inner(self) -> C {
+        self.inner
+    }
+
+    fn next_calibration(&mut self) -> Result<Calibration> {
+        if let Some(c) = self.waiting.pop_front() {
+            return Ok(c);
+        }
+        self.calibrations.recv().map_err(|_| {
+            crate::NucError::param("calibration", "a frame arrived without its calibration")
+        })
+    }
+}
+
+impl<C: FrameConsumer> FrameConsumer for TemperatureConsumer<C> {
+    fn start(&mut self, first: &Loaded) -> Result<()> {
+        // The inner consumer sees float temperatures of the first frame (its range sizes
+        // previews); the calibration is kept for that frame's turn.
+        let cal = self.next_calibration()?;
+        let t = counts_to_temperature(&first.image, &cal, &self.options)?;
+        self.waiting.push_front(cal);
+        self.inner.start(&Loaded {
+            image: t.image,
+            format: SampleFormat::F32,
+        })
+    }
+
+    fn frame(&mut self, frame: &CorrectedFrame) -> Result<()> {
+        let cal = self.next_calibration()?;
+        let t = counts_to_temperature(&frame.image, &cal, &self.options)?;
+        self.parameters.push(t.parameters);
+        self.undefined_pixels.push(t.undefined_pixels);
+        self.inner.frame(&CorrectedFrame {
+            index: frame.index,
+            image: t.image,
+            s: frame.s,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -112,7 +224,7 @@ mod tests {
         let wrong = tv_line_correction(&t_striped.image, Axis::Columns).unwrap();
         let wrong_err = max_error(&wrong, &truth);
         assert!(right_err < 0.01, "counts first: max error {right_err} °C");
-        // 150 counts are ~0.9 °C at 0 °C and ~0.3 °C at 120 °C on the T420 calibration, so
+        // 150 counts are 1.0 °C at 0 °C and 0.4 °C at 120 °C on the T420 calibration, so
         // one offset per column in °C leaves stripes of a few tenths of a degree.
         assert!(wrong_err > 0.1, "temperatures first: max error {wrong_err} °C");
     }
@@ -132,5 +244,72 @@ mod tests {
         .unwrap_err();
         assert!(!ran);
         assert!(e.to_string().contains("emissivity"), "{e}");
+    }
+
+    #[test]
+    fn video_temperatures_use_each_frames_calibration() {
+        use crate::video::VideoConfig;
+        use crate::video_stream::correct_stream;
+        struct Keep(Vec<Image>, Option<SampleFormat>);
+        impl FrameConsumer for Keep {
+            fn start(&mut self, first: &Loaded) -> Result<()> {
+                self.1 = Some(first.format);
+                Ok(())
+            }
+            fn frame(&mut self, f: &CorrectedFrame) -> Result<()> {
+                self.0.push(f.image.clone());
+                Ok(())
+            }
+        }
+        let path = std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/infrared/flir_t420.fff"
+        ));
+        let base = photonlab_core::io::flir::read_flir(path).unwrap();
+        let frames: Vec<FlirFile> = [0.95, 0.6, 0.95]
+            .iter()
+            .map(|&e| {
+                let mut f = base.clone();
+                if let Some(c) = f.metadata.camera.as_mut() {
+                    if let Some(k) = c.calibration.as_mut() {
+                        k.emissivity = e;
+                    }
+                }
+                f
+            })
+            .collect();
+        let (source, rx) = calibrated_frames(frames.clone().into_iter().map(Ok));
+        let cfg = VideoConfig {
+            window: 0,
+            ..VideoConfig::default()
+        };
+        let opts = TemperatureOptions::default();
+        let mut tc = TemperatureConsumer::new(Keep(Vec::new(), None), rx, opts.clone());
+        correct_stream(source, cfg, &mut tc, &mut |_| {}).unwrap();
+        let params: Vec<f64> = tc.parameters.iter().map(|p| p.emissivity).collect();
+        assert_eq!(params, vec![0.95, 0.6, 0.95]);
+        let got = tc.into_inner();
+        assert_eq!(got.1, Some(SampleFormat::F32));
+        // Each frame: the video correction of its counts, converted with its own calibration.
+        let mut plain = Keep(Vec::new(), None);
+        let counts = frames.iter().map(|f| {
+            Ok(Loaded {
+                image: f.counts.clone(),
+                format: SampleFormat::U16,
+            })
+        });
+        correct_stream(counts, cfg, &mut plain, &mut |_| {}).unwrap();
+        for (k, f) in frames.iter().enumerate() {
+            let want = counts_to_temperature(&plain.0[k], f.calibration().unwrap(), &opts).unwrap();
+            assert_eq!(max_error(&got.0[k], &want.image), 0.0, "frame {k}");
+        }
+        assert!(max_error(&got.0[0], &got.0[1]) > 1.0);
+        // A frame without calibration stops the stream with an error.
+        let mut bare = base.clone();
+        bare.metadata.camera = None;
+        let (source, rx) = calibrated_frames(vec![Ok(base.clone()), Ok(bare)].into_iter());
+        let mut tc = TemperatureConsumer::new(Keep(Vec::new(), None), rx, opts);
+        let e = correct_stream(source, VideoConfig::default(), &mut tc, &mut |_| {}).unwrap_err();
+        assert!(e.to_string().contains("no radiometric calibration"), "{e}");
     }
 }
