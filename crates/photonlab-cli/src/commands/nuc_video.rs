@@ -27,7 +27,8 @@ never straddles a scene cut. At most 2W+1 frames are held in memory.
 Examples:
   photonlab nuc video --input seq.tiff --out seq_nuc.tiff --window 8
   photonlab nuc video --input frames/ --out corrected/ --s fixed --json
-  cat stream.raw | photonlab nuc video --input - --raw 640x512:u16le --causal --out live.tiff"
+  cat stream.raw | photonlab nuc video --input - --raw 640x512:u16le --causal --out live.tiff
+  photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json"
 )]
 pub struct VideoArgs {
     /// Input: multi-page .tif/.tiff, a directory of numbered frames, a FLIR .seq, or with --raw a
@@ -66,6 +67,10 @@ pub struct VideoArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// With a FLIR .seq: correct the raw counts, then write float32 temperatures, each frame
+    /// converted with its own calibration (the correction never sees temperatures).
+    #[command(flatten)]
+    pub thermal: crate::commands::nuc::ThermalArgs,
 }
 
 #[derive(Serialize)]
@@ -80,6 +85,16 @@ struct Report {
     flicker_after: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     truncated: Option<String>,
+    /// With --temperature: the unit and the parameters used for each frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    temperature: Option<VideoTemperature>,
+}
+
+#[derive(Serialize)]
+struct VideoTemperature {
+    unit: photonlab_core::radiometry::TemperatureUnit,
+    per_frame: Vec<photonlab_core::radiometry::UsedParameters>,
+    undefined_pixels: Vec<usize>,
 }
 
 fn parse_policy(s: &str) -> Result<ScalePolicy, String> {
@@ -175,10 +190,9 @@ pub fn run(a: VideoArgs) -> CliResult {
         .as_ref()
         .map(|p| outputs.file("--display-video", p, Kind::Gif))
         .transpose()?;
-    let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())
-        .map_err(|e| CliError::from(e).context("--input"))?;
+    let thermal = a.thermal.options()?;
     let started = Instant::now();
-    let mut writers = Writers {
+    let writers = Writers {
         out: &a.out,
         staging: match target {
             Target::File(f) => outputs.staging(f).to_path_buf(),
@@ -190,13 +204,55 @@ pub fn run(a: VideoArgs) -> CliResult {
         gif: None,
         bar: crate::progress::spinner("frames"),
     };
-    let outcome = correct_stream(source, cfg, &mut writers, &mut |_| {}).map_err(|e| match e {
+    let input_error = |e: photonlab_nuc::NucError| match e {
         photonlab_nuc::NucError::Parameter {
             name: "input",
             reason,
         } => CliError::usage(format!("--input {}: {reason}", a.input.display())),
-        other => other.into(),
-    })?;
+        other => CliError::from(other).context("--input"),
+    };
+    let (outcome, mut writers, temperature) = match &thermal {
+        None => {
+            let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())
+                .map_err(|e| CliError::from(e).context("--input"))?;
+            let mut writers = writers;
+            let outcome =
+                correct_stream(source, cfg, &mut writers, &mut |_| {}).map_err(input_error)?;
+            (outcome, writers, None)
+        }
+        Some(opts) => {
+            let is_seq = a
+                .input
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("seq"));
+            if !is_seq || a.raw.is_some() {
+                return Err(CliError::usage(format!(
+                    "--input {}: --temperature needs a FLIR .seq (its frames carry their \
+                     calibration); for one frame use `photonlab nuc mire --temperature`",
+                    a.input.display()
+                )));
+            }
+            if matches!(a.frame_ext.as_str(), "png" | "pgm") && !is_tiff {
+                return Err(CliError::usage(
+                    "--frame-ext: temperatures are float32; use tiff or raw",
+                ));
+            }
+            let frames = photonlab_core::io::flir::read_seq(&a.input)
+                .map_err(|e| CliError::from(e).context("--input"))?;
+            let (source, calibrations) = photonlab_nuc::thermal::calibrated_frames(frames);
+            let mut consumer =
+                photonlab_nuc::thermal::TemperatureConsumer::new(writers, calibrations, opts.clone());
+            let outcome =
+                correct_stream(source, cfg, &mut consumer, &mut |_| {}).map_err(input_error)?;
+            let t = VideoTemperature {
+                unit: opts.unit,
+                per_frame: std::mem::take(&mut consumer.parameters),
+                undefined_pixels: std::mem::take(&mut consumer.undefined_pixels),
+            };
+            (outcome, consumer.into_inner(), Some(t))
+        }
+    };
     writers.bar.finish_and_clear();
     if let Some(sink) = writers.sink.take() {
         sink.finish()?;
@@ -217,6 +273,7 @@ pub fn run(a: VideoArgs) -> CliResult {
         flicker_before: outcome.flicker_before,
         flicker_after: outcome.flicker_after,
         truncated: truncated.clone(),
+        temperature,
     };
     if a.json {
         print_json(&report)?;

@@ -649,3 +649,54 @@ fn ir_temperature_and_denoise_take_folders() {
         std::fs::read(dn.join("d.png")).unwrap()
     );
 }
+
+#[test]
+fn nuc_video_temperature_converts_each_corrected_frame_with_its_calibration() {
+    let d = tempfile::tempdir().unwrap();
+    let seq = d.path().join("f.seq");
+    let plain = std::fs::read(t420()).unwrap();
+    std::fs::write(&seq, [plain.clone(), t420_with_emissivity(0.6), plain].concat()).unwrap();
+    let (temps, counts) = (d.path().join("t.tiff"), d.path().join("c.tiff"));
+    let v = json(&[
+        "nuc", "video", "--input", s(&seq), "--temperature", "--window", "1", "--out",
+        s(&temps), "--json",
+    ]);
+    let e: Vec<f64> = v["temperature"]["per_frame"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (num(p, "emissivity") * 1e6).round() / 1e6)
+        .collect();
+    assert_eq!(e, vec![0.95, 0.6, 0.95]);
+    // The same correction written as (rounded) counts, converted here: equal within the
+    // rounding of the counts (half a count is a few mK).
+    ok(&[
+        "nuc", "video", "--input", s(&seq), "--window", "1", "--out", s(&counts),
+    ]);
+    let file = read_flir(&t420()).unwrap();
+    for (k, emissivity) in [(0usize, None), (1, Some(0.6)), (2, None)] {
+        let got = read_image_page(&temps, k).unwrap();
+        assert_eq!(got.format, photonlab_core::SampleFormat::F32);
+        let c = read_image_page(&counts, k).unwrap().image;
+        let opts = TemperatureOptions {
+            emissivity,
+            ..Default::default()
+        };
+        let want = counts_to_temperature(&c, file.calibration().unwrap(), &opts).unwrap();
+        let diff = max_diff(&got.image, &want.image);
+        assert!(diff < 0.01, "frame {k}: {diff} C");
+    }
+    let e = fails(
+        &[
+            "nuc",
+            "video",
+            "--input",
+            s(&t420()),
+            "--temperature",
+            "--out",
+            s(&d.path().join("x.tiff")),
+        ],
+        2,
+    );
+    assert!(e.contains(".seq"), "{e}");
+}

@@ -56,6 +56,9 @@ impl Fixture {
             sink.push(f).unwrap();
         }
         sink.finish().unwrap();
+        // A FLIR sequence: the T420 frame three times.
+        let t420 = std::fs::read(assets.join("infrared/flir_t420.fff")).unwrap();
+        std::fs::write(p.join("flight.seq"), [&t420[..], &t420, &t420].concat()).unwrap();
         std::fs::create_dir(p.join("frames")).unwrap();
         for (k, f) in frames.iter().take(5).enumerate() {
             write_image(&p.join(format!("frames/f{k:02}.png")), f, SampleFormat::U16).unwrap();
