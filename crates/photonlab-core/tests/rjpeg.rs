@@ -204,3 +204,21 @@ proptest! {
         let _ = decode_flir(Path::new("f.jpg"), &b, DecodeLimits::default());
     }
 }
+
+#[test]
+fn a_directory_of_rjpegs_is_a_frame_stream_of_counts() {
+    use photonlab_core::io::stream::FrameSource;
+    let d = tempfile::tempdir().unwrap();
+    std::fs::copy(data("t420_raw.jpg"), d.path().join("f0.jpg")).unwrap();
+    std::fs::copy(data("t420_png.jpg"), d.path().join("f1.jpeg")).unwrap();
+    let frames: Vec<_> = FrameSource::open(d.path(), None, DecodeLimits::default())
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(frames.len(), 2);
+    let want = t420().counts;
+    for f in &frames {
+        assert_eq!(f.format, SampleFormat::U16);
+        assert_eq!(f.image.plane(0), want.plane(0));
+    }
+}

@@ -123,7 +123,9 @@ impl std::fmt::Debug for FrameSource {
     }
 }
 
-const FRAME_EXTENSIONS: [&str; 8] = ["png", "tif", "tiff", "pgm", "ppm", "pnm", "fff", "img"];
+const FRAME_EXTENSIONS: [&str; 10] = [
+    "png", "tif", "tiff", "pgm", "ppm", "pnm", "fff", "img", "jpg", "jpeg",
+];
 
 impl FrameSource {
     /// Opens `path`: a directory (its image files in name order), a `.tif/.tiff` (every page),
