@@ -149,9 +149,8 @@ impl Batch<'_> {
     where
         W: Fn(&Path, &Path) -> CliResult<Value> + Sync,
     {
-        let files = collect_inputs(self.input, self.inputs).map_err(|e| {
-            CliError::from(e).context("--input")
-        })?;
+        let files = collect_inputs(self.input, self.inputs)
+            .map_err(|e| CliError::from(e).context("--input"))?;
         let dir = out_dir(self.out)?;
         let plan = plan_batch(&files, &dir, |p| self.args.extension(p, self.fixed_format))
             .map_err(CliError::from)?;

@@ -189,7 +189,8 @@ pub fn plan_batch(
                 } else {
                     d
                 };
-                d.canonicalize().map_or_else(|_| p.to_path_buf(), |d| d.join(n))
+                d.canonicalize()
+                    .map_or_else(|_| p.to_path_buf(), |d| d.join(n))
             }
             _ => p.to_path_buf(),
         }

@@ -187,11 +187,13 @@ mod tests {
         let cal = Calibration::example_t420();
         let (w, h) = (16usize, 64usize);
         let truth: Vec<f32> = (0..h)
-            .flat_map(|y| std::iter::repeat(120.0 * y as f32 / (h - 1) as f32).take(w))
+            .flat_map(|y| std::iter::repeat_n(120.0 * y as f32 / (h - 1) as f32, w))
             .collect();
         let truth = Image::grey(w, h, truth).unwrap();
         let clean = temperature_to_counts(&truth, &cal, &TemperatureOptions::default()).unwrap();
-        let offsets: Vec<f32> = (0..w).map(|x| if x % 2 == 0 { 150.0 } else { -150.0 }).collect();
+        let offsets: Vec<f32> = (0..w)
+            .map(|x| if x % 2 == 0 { 150.0 } else { -150.0 })
+            .collect();
         let striped: Vec<f32> = clean
             .plane(0)
             .iter()
@@ -226,7 +228,10 @@ mod tests {
         assert!(right_err < 0.01, "counts first: max error {right_err} °C");
         // 150 counts are 1.0 °C at 0 °C and 0.4 °C at 120 °C on the T420 calibration, so
         // one offset per column in °C leaves stripes of a few tenths of a degree.
-        assert!(wrong_err > 0.1, "temperatures first: max error {wrong_err} °C");
+        assert!(
+            wrong_err > 0.1,
+            "temperatures first: max error {wrong_err} °C"
+        );
     }
 
     #[test]

@@ -280,7 +280,10 @@ fn run_info(a: InfoArgs) -> CliResult {
             }
         }
         let first = first.ok_or_else(|| {
-            CliError::usage(format!("--input {}: the .seq holds no frame", a.input.display()))
+            CliError::usage(format!(
+                "--input {}: the .seq holds no frame",
+                a.input.display()
+            ))
         })?;
         (first, n)
     } else {
@@ -354,7 +357,10 @@ fn run_info(a: InfoArgs) -> CliResult {
                         ("emissivity", num(k.emissivity)),
                         ("object distance (m)", num(k.object_distance)),
                         ("reflected temperature (C)", num(k.reflected_temperature)),
-                        ("atmospheric temperature (C)", num(k.atmospheric_temperature)),
+                        (
+                            "atmospheric temperature (C)",
+                            num(k.atmospheric_temperature),
+                        ),
                         ("relative humidity", num(k.relative_humidity)),
                         ("IR window temperature (C)", num(k.ir_window_temperature)),
                         ("IR window transmission", num(k.ir_window_transmission)),
@@ -410,17 +416,18 @@ fn temperature_file(
                 output.display()
             )));
         }
-        let mut sink = FrameSink::create_staged(output, outputs.staging(f), SampleFormat::F32, "tiff")
-            .map_err(|e| CliError::from(e).context("--out"))?;
+        let mut sink =
+            FrameSink::create_staged(output, outputs.staging(f), SampleFormat::F32, "tiff")
+                .map_err(|e| CliError::from(e).context("--out"))?;
         let mut per_frame = Vec::new();
         let (mut w, mut h) = (0, 0);
         for frame in read_seq(input).map_err(|e| CliError::from(e).context("--input"))? {
             let frame = frame.map_err(|e| CliError::from(e).context("--input"))?;
             let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
             // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
-            let t = frame.temperatures(opts).map_err(|e| {
-                CliError::from(e).context(&format!("--input frame {index}"))
-            })?;
+            let t = frame
+                .temperatures(opts)
+                .map_err(|e| CliError::from(e).context(&format!("--input frame {index}")))?;
             (w, h) = (t.image.width(), t.image.height());
             sink.push(&t.image)
                 .map_err(|e| CliError::from(e).context("--out"))?;
@@ -432,7 +439,8 @@ fn temperature_file(
                 input.display()
             )));
         }
-        sink.finish().map_err(|e| CliError::from(e).context("--out"))?;
+        sink.finish()
+            .map_err(|e| CliError::from(e).context("--out"))?;
         outputs.commit()?;
         return Ok(FileTemperatures {
             input: input.to_path_buf(),
@@ -465,7 +473,11 @@ fn temperature_file(
 fn run_temperature(a: TemperatureArgs) -> CliResult {
     let opts = a.radiometry.options();
     if is_batch(&a.input) {
-        if a.batch.format.as_deref().is_some_and(|f| !matches!(f, "tif" | "tiff" | "raw")) {
+        if a.batch
+            .format
+            .as_deref()
+            .is_some_and(|f| !matches!(f, "tif" | "tiff" | "raw"))
+        {
             return Err(CliError::usage(
                 "--format: temperatures are float32; use tiff or raw",
             ));

@@ -241,8 +241,11 @@ pub fn run(a: VideoArgs) -> CliResult {
             let frames = photonlab_core::io::flir::read_seq(&a.input)
                 .map_err(|e| CliError::from(e).context("--input"))?;
             let (source, calibrations) = photonlab_nuc::thermal::calibrated_frames(frames);
-            let mut consumer =
-                photonlab_nuc::thermal::TemperatureConsumer::new(writers, calibrations, opts.clone());
+            let mut consumer = photonlab_nuc::thermal::TemperatureConsumer::new(
+                writers,
+                calibrations,
+                opts.clone(),
+            );
             let outcome =
                 correct_stream(source, cfg, &mut consumer, &mut |_| {}).map_err(input_error)?;
             let t = VideoTemperature {

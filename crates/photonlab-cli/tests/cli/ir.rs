@@ -33,10 +33,10 @@ fn s(p: &Path) -> &str {
 /// The T420 frame with the emissivity of its camera-info record replaced (a `.seq` whose
 /// frames carry different calibrations).
 fn t420_with_emissivity(e: f32) -> Vec<u8> {
-    let mut bytes = std::fs::read(t420()).unwrap();
-    let dir = parse_fff_directory(&t420(), &bytes).unwrap();
+    let mut bytes = std::fs::read(t420()).expect("test step");
+    let dir = parse_fff_directory(&t420(), &bytes).expect("test step");
     assert!(!dir.big_endian);
-    let r = dir.find(RECORD_CAMERA_INFO).unwrap();
+    let r = dir.find(RECORD_CAMERA_INFO).expect("test step");
     // Camera-info offset 32: emissivity, f32 in the file's byte order (docs/formats.md).
     bytes[r.offset + 32..r.offset + 36].copy_from_slice(&e.to_le_bytes());
     bytes
@@ -44,9 +44,9 @@ fn t420_with_emissivity(e: f32) -> Vec<u8> {
 
 /// An FFF with the T420's raw record and no camera-info record: counts, no calibration.
 fn uncalibrated_fff() -> Vec<u8> {
-    let bytes = std::fs::read(t420()).unwrap();
-    let dir = parse_fff_directory(&t420(), &bytes).unwrap();
-    let raw = dir.find(RECORD_RAW).unwrap();
+    let bytes = std::fs::read(t420()).expect("test step");
+    let dir = parse_fff_directory(&t420(), &bytes).expect("test step");
+    let raw = dir.find(RECORD_RAW).expect("test step");
     build_fff(
         "photonlab",
         false,
@@ -57,7 +57,7 @@ fn uncalibrated_fff() -> Vec<u8> {
             data: dir.data(&bytes, raw).to_vec(),
         }],
     )
-    .unwrap()
+    .expect("test step")
 }
 
 fn max_diff(a: &Image, b: &Image) -> f32 {
@@ -111,12 +111,15 @@ fn info_reports_calibration_camera_and_date_of_fff_and_rjpeg() {
     let v = json(&["ir", "info", "--input", s(&rjpeg()), "--json"]);
     assert_eq!(v["container"], "radiometric_jpeg");
     let text = ok(&["ir", "info", "--input", s(&t420())]);
-    assert!(text.contains("Planck R1") && text.contains("FOL10"), "{text}");
+    assert!(
+        text.contains("Planck R1") && text.contains("FOL10"),
+        "{text}"
+    );
 }
 
 #[test]
 fn temperature_writes_the_library_temperatures_as_float_tiff() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let out = d.path().join("t.tiff");
     let v = json(&[
         "ir",
@@ -127,15 +130,15 @@ fn temperature_writes_the_library_temperatures_as_float_tiff() {
         s(&out),
         "--json",
     ]);
-    let written = read_image(&out).unwrap();
+    let written = read_image(&out).expect("test step");
     assert_eq!(written.format, photonlab_core::SampleFormat::F32);
-    let f = read_flir(&t420()).unwrap();
+    let f = read_flir(&t420()).expect("test step");
     let want = counts_to_temperature(
         &f.counts,
-        f.calibration().unwrap(),
+        f.calibration().expect("test step"),
         &TemperatureOptions::default(),
     )
-    .unwrap();
+    .expect("test step");
     assert_eq!(max_diff(&written.image, &want.image), 0.0);
     let frame = &v["per_frame"][0];
     assert_eq!(frame["unit"], "C");
@@ -152,12 +155,15 @@ fn temperature_writes_the_library_temperatures_as_float_tiff() {
         "--out",
         s(&out2),
     ]);
-    assert_eq!(max_diff(&read_image(&out2).unwrap().image, &want.image), 0.0);
+    assert_eq!(
+        max_diff(&read_image(&out2).expect("test step").image, &want.image),
+        0.0
+    );
 }
 
 #[test]
 fn overrides_and_units_are_applied_and_reported() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let (c, k, f) = (
         d.path().join("c.tiff"),
         d.path().join("k.tiff"),
@@ -212,9 +218,9 @@ fn overrides_and_units_are_applied_and_reported() {
         ])
     );
     let (ic, ik, if_) = (
-        read_image(&c).unwrap().image,
-        read_image(&k).unwrap().image,
-        read_image(&f).unwrap().image,
+        read_image(&c).expect("test step").image,
+        read_image(&k).expect("test step").image,
+        read_image(&f).expect("test step").image,
     );
     for i in 0..ic.plane(0).len() {
         let (tc, tk, tf) = (ic.plane(0)[i], ik.plane(0)[i], if_.plane(0)[i]);
@@ -222,7 +228,7 @@ fn overrides_and_units_are_applied_and_reported() {
         assert!((tf - (tc * 1.8 + 32.0)).abs() < 1e-3, "{tf} F vs {tc} C");
     }
     // Against the library with the same overrides.
-    let file = read_flir(&t420()).unwrap();
+    let file = read_flir(&t420()).expect("test step");
     let opts = TemperatureOptions {
         emissivity: Some(0.8),
         object_distance: Some(30.0),
@@ -231,28 +237,29 @@ fn overrides_and_units_are_applied_and_reported() {
         reflected_temperature: Some(10.0),
         ..Default::default()
     };
-    let want = counts_to_temperature(&file.counts, file.calibration().unwrap(), &opts).unwrap();
+    let want = counts_to_temperature(&file.counts, file.calibration().expect("test step"), &opts)
+        .expect("test step");
     assert_eq!(max_diff(&ic, &want.image), 0.0);
     // And the default differs: the overrides are not ignored.
     let plain = counts_to_temperature(
         &file.counts,
-        file.calibration().unwrap(),
+        file.calibration().expect("test step"),
         &TemperatureOptions::default(),
     )
-    .unwrap();
+    .expect("test step");
     assert!(max_diff(&ic, &plain.image) > 0.5);
 }
 
 #[test]
 fn a_seq_becomes_a_multi_page_tiff_with_per_frame_calibration() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let seq = d.path().join("flight.seq");
     let half = t420_with_emissivity(0.5);
     std::fs::write(
         &seq,
-        [std::fs::read(t420()).unwrap(), half.clone()].concat(),
+        [std::fs::read(t420()).expect("test step"), half.clone()].concat(),
     )
-    .unwrap();
+    .expect("test step");
     let out = d.path().join("flight.tiff");
     let v = json(&[
         "ir",
@@ -266,17 +273,17 @@ fn a_seq_becomes_a_multi_page_tiff_with_per_frame_calibration() {
     assert_eq!(v["frames"], 2);
     assert!((num(&v["per_frame"][0]["parameters"], "emissivity") - 0.95).abs() < 1e-6);
     assert_eq!(num(&v["per_frame"][1]["parameters"], "emissivity"), 0.5);
-    let p0 = read_image_page(&out, 0).unwrap().image;
-    let p1 = read_image_page(&out, 1).unwrap().image;
+    let p0 = read_image_page(&out, 0).expect("test step").image;
+    let p1 = read_image_page(&out, 1).expect("test step").image;
     let single = d.path().join("half.fff");
-    std::fs::write(&single, &half).unwrap();
-    let f = read_flir(&single).unwrap();
+    std::fs::write(&single, &half).expect("test step");
+    let f = read_flir(&single).expect("test step");
     let want1 = counts_to_temperature(
         &f.counts,
-        f.calibration().unwrap(),
+        f.calibration().expect("test step"),
         &TemperatureOptions::default(),
     )
-    .unwrap();
+    .expect("test step");
     assert_eq!(max_diff(&p1, &want1.image), 0.0);
     // Emissivity 0.5 makes the same counts a hotter object.
     assert!(max_diff(&p0, &p1) > 1.0);
@@ -296,9 +303,9 @@ fn a_seq_becomes_a_multi_page_tiff_with_per_frame_calibration() {
 
 #[test]
 fn files_without_calibration_are_refused_with_exit_2() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let bare = d.path().join("bare.fff");
-    std::fs::write(&bare, uncalibrated_fff()).unwrap();
+    std::fs::write(&bare, uncalibrated_fff()).expect("test step");
     let out = d.path().join("t.tiff");
     for cmd in [
         vec!["ir", "temperature", "--input", s(&bare), "--out", s(&out)],
@@ -334,7 +341,7 @@ fn files_without_calibration_are_refused_with_exit_2() {
 
 #[test]
 fn bad_radiometric_flags_name_the_flag() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let out = d.path().join("t.tiff");
     let input = t420();
     let base = ["ir", "temperature", "--input", s(&input), "--out", s(&out)];
@@ -363,14 +370,17 @@ fn bad_radiometric_flags_name_the_flag() {
         ],
         2,
     );
-    assert!(e.contains("--emissivity") && e.contains("--temperature"), "{e}");
+    assert!(
+        e.contains("--emissivity") && e.contains("--temperature"),
+        "{e}"
+    );
     let e = fails(&[&base[..], &["--jobs", "2"]].concat(), 2);
     assert!(e.contains("--jobs"), "{e}");
 }
 
 #[test]
 fn nuc_temperature_corrects_counts_then_converts() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let out = d.path().join("m.tiff");
     let v = json(&[
         "nuc",
@@ -384,16 +394,17 @@ fn nuc_temperature_corrects_counts_then_converts() {
     ]);
     assert_eq!(v["method"], "mire");
     assert_eq!(v["temperature"]["unit"], "C");
-    let f = read_flir(&t420()).unwrap();
-    let cal = f.calibration().unwrap();
-    let corrected = mire(&f.counts, &MireConfig::default()).unwrap();
-    let want =
-        counts_to_temperature(&corrected.image, cal, &TemperatureOptions::default()).unwrap();
-    let got = read_image(&out).unwrap().image;
+    let f = read_flir(&t420()).expect("test step");
+    let cal = f.calibration().expect("test step");
+    let corrected = mire(&f.counts, &MireConfig::default()).expect("test step");
+    let want = counts_to_temperature(&corrected.image, cal, &TemperatureOptions::default())
+        .expect("test step");
+    let got = read_image(&out).expect("test step").image;
     assert_eq!(max_diff(&got, &want.image), 0.0);
     // Not the same as destriping temperatures.
-    let t = counts_to_temperature(&f.counts, cal, &TemperatureOptions::default()).unwrap();
-    let wrong = mire(&t.image, &MireConfig::default()).unwrap();
+    let t =
+        counts_to_temperature(&f.counts, cal, &TemperatureOptions::default()).expect("test step");
+    let wrong = mire(&t.image, &MireConfig::default()).expect("test step");
     assert!(max_diff(&got, &wrong.image) > 0.0);
     // ADMIRE too, with an override, from the R-JPEG.
     let out = d.path().join("a.tiff");
@@ -432,24 +443,24 @@ fn nuc_temperature_corrects_counts_then_converts() {
 /// A folder of inputs: two FLIR frames, the R-JPEG, a PNG, and a damaged PNG.
 fn folder(d: &Path) -> PathBuf {
     let dir = d.join("in");
-    std::fs::create_dir(&dir).unwrap();
-    std::fs::copy(t420(), dir.join("a.fff")).unwrap();
-    std::fs::write(dir.join("b.fff"), t420_with_emissivity(0.7)).unwrap();
-    std::fs::copy(rjpeg(), dir.join("c.jpg")).unwrap();
-    std::fs::copy(asset("infrared/megawave_infrared.png"), dir.join("d.png")).unwrap();
-    std::fs::write(dir.join("e.png"), b"not a png").unwrap();
-    std::fs::write(dir.join("notes.txt"), b"ignored").unwrap();
+    std::fs::create_dir(&dir).expect("test step");
+    std::fs::copy(t420(), dir.join("a.fff")).expect("test step");
+    std::fs::write(dir.join("b.fff"), t420_with_emissivity(0.7)).expect("test step");
+    std::fs::copy(rjpeg(), dir.join("c.jpg")).expect("test step");
+    std::fs::copy(asset("infrared/megawave_infrared.png"), dir.join("d.png")).expect("test step");
+    std::fs::write(dir.join("e.png"), b"not a png").expect("test step");
+    std::fs::write(dir.join("notes.txt"), b"ignored").expect("test step");
     dir
 }
 
 fn read_all(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
+        .expect("test step")
         .map(|e| {
-            let e = e.unwrap();
+            let e = e.expect("test step");
             (
                 e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
+                std::fs::read(e.path()).expect("test step"),
             )
         })
         .collect();
@@ -459,29 +470,43 @@ fn read_all(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn a_folder_batch_equals_one_by_one_whatever_the_jobs() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let input = folder(d.path());
     let (o1, o2) = (d.path().join("o1"), d.path().join("o2"));
     let mut lines = Vec::new();
     for (out, jobs) in [(&o1, "1"), (&o2, "3")] {
         let r = run(&[
-            "nuc", "mire", "--input", s(&input), "--out", s(out), "--jobs", jobs, "--json",
+            "nuc",
+            "mire",
+            "--input",
+            s(&input),
+            "--out",
+            s(out),
+            "--jobs",
+            jobs,
+            "--json",
         ]);
         assert_eq!(r.status.code(), Some(1));
         let err = String::from_utf8_lossy(&r.stderr);
-        assert!(err.contains("4 done, 1 failed") && err.contains("e.png"), "{err}");
+        assert!(
+            err.contains("4 done, 1 failed") && err.contains("e.png"),
+            "{err}"
+        );
         assert_eq!(err.lines().count(), 1, "{err}");
         lines = String::from_utf8(r.stdout)
-            .unwrap()
+            .expect("test step")
             .lines()
-            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("test step"))
             .collect::<Vec<_>>();
     }
     assert_eq!(read_all(&o1), read_all(&o2));
     let names: Vec<String> = read_all(&o1).into_iter().map(|(n, _)| n).collect();
     assert_eq!(names, ["a.tiff", "b.tiff", "c.tiff", "d.png"]);
     // One JSON line per file, in input order.
-    let inputs: Vec<&str> = lines.iter().map(|l| l["input"].as_str().unwrap()).collect();
+    let inputs: Vec<&str> = lines
+        .iter()
+        .map(|l| l["input"].as_str().expect("test step"))
+        .collect();
     assert_eq!(inputs.len(), 5);
     assert!(inputs[0].ends_with("a.fff") && inputs[4].ends_with("e.png"));
     assert_eq!(lines[4]["status"], "failed");
@@ -498,25 +523,25 @@ fn a_folder_batch_equals_one_by_one_whatever_the_jobs() {
             s(&single),
         ]);
         assert_eq!(
-            std::fs::read(&single).unwrap(),
-            std::fs::read(o1.join(name)).unwrap(),
+            std::fs::read(&single).expect("test step"),
+            std::fs::read(o1.join(name)).expect("test step"),
             "{inp}"
         );
     }
     // The input depth is kept: the PNG stays a PNG of the same depth.
-    let dpng = read_image(&o1.join("d.png")).unwrap();
-    let src = read_image(&input.join("d.png")).unwrap();
+    let dpng = read_image(&o1.join("d.png")).expect("test step");
+    let src = read_image(&input.join("d.png")).expect("test step");
     assert_eq!(dpng.format, src.format);
 }
 
 #[test]
 fn skip_existing_resumes_and_inputs_are_never_overwritten() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let input = folder(d.path());
-    std::fs::remove_file(input.join("e.png")).unwrap();
+    std::fs::remove_file(input.join("e.png")).expect("test step");
     let out = d.path().join("out");
-    std::fs::create_dir(&out).unwrap();
-    std::fs::write(out.join("a.tiff"), b"previous run").unwrap();
+    std::fs::create_dir(&out).expect("test step");
+    std::fs::write(out.join("a.tiff"), b"previous run").expect("test step");
     let stdout = ok(&[
         "nuc",
         "tvline",
@@ -529,15 +554,21 @@ fn skip_existing_resumes_and_inputs_are_never_overwritten() {
     ]);
     let lines: Vec<serde_json::Value> = stdout
         .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
+        .map(|l| serde_json::from_str(l).expect("test step"))
         .collect();
     assert_eq!(lines.len(), 4);
     assert_eq!(lines[0]["status"], "skipped");
     assert_eq!(lines[1]["status"], "done");
-    assert_eq!(std::fs::read(out.join("a.tiff")).unwrap(), b"previous run");
+    assert_eq!(
+        std::fs::read(out.join("a.tiff")).expect("test step"),
+        b"previous run"
+    );
     // Without --skip-existing the output is replaced.
     ok(&["nuc", "tvline", "--input", s(&input), "--out", s(&out)]);
-    assert_ne!(std::fs::read(out.join("a.tiff")).unwrap(), b"previous run");
+    assert_ne!(
+        std::fs::read(out.join("a.tiff")).expect("test step"),
+        b"previous run"
+    );
     // Writing into the input folder with the inputs' own format would overwrite them.
     let before = read_all(&input);
     let e = fails(
@@ -584,7 +615,7 @@ fn skip_existing_resumes_and_inputs_are_never_overwritten() {
 
 #[test]
 fn ir_temperature_and_denoise_take_folders() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let input = folder(d.path());
     let out = d.path().join("t");
     let r = run(&[
@@ -601,13 +632,18 @@ fn ir_temperature_and_denoise_take_folders() {
     let names: Vec<String> = read_all(&out).into_iter().map(|(n, _)| n).collect();
     assert_eq!(names, ["a.tiff", "b.tiff", "c.tiff"]);
     let lines: Vec<serde_json::Value> = String::from_utf8(r.stdout)
-        .unwrap()
+        .expect("test step")
         .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
+        .map(|l| serde_json::from_str(l).expect("test step"))
         .collect();
     // Each file with its own calibration.
     assert!(
-        (num(&lines[1]["result"]["per_frame"][0]["parameters"], "emissivity") - 0.7).abs() < 1e-6
+        (num(
+            &lines[1]["result"]["per_frame"][0]["parameters"],
+            "emissivity"
+        ) - 0.7)
+            .abs()
+            < 1e-6
     );
     let single = d.path().join("b.tiff");
     ok(&[
@@ -619,8 +655,8 @@ fn ir_temperature_and_denoise_take_folders() {
         s(&single),
     ]);
     assert_eq!(
-        std::fs::read(&single).unwrap(),
-        std::fs::read(out.join("b.tiff")).unwrap()
+        std::fs::read(&single).expect("test step"),
+        std::fs::read(out.join("b.tiff")).expect("test step")
     );
     // denoise dct: estimated sigma per file, same as one by one.
     let dn = d.path().join("dn");
@@ -645,25 +681,37 @@ fn ir_temperature_and_denoise_take_folders() {
         s(&single),
     ]);
     assert_eq!(
-        std::fs::read(&single).unwrap(),
-        std::fs::read(dn.join("d.png")).unwrap()
+        std::fs::read(&single).expect("test step"),
+        std::fs::read(dn.join("d.png")).expect("test step")
     );
 }
 
 #[test]
 fn nuc_video_temperature_converts_each_corrected_frame_with_its_calibration() {
-    let d = tempfile::tempdir().unwrap();
+    let d = tempfile::tempdir().expect("test step");
     let seq = d.path().join("f.seq");
-    let plain = std::fs::read(t420()).unwrap();
-    std::fs::write(&seq, [plain.clone(), t420_with_emissivity(0.6), plain].concat()).unwrap();
+    let plain = std::fs::read(t420()).expect("test step");
+    std::fs::write(
+        &seq,
+        [plain.clone(), t420_with_emissivity(0.6), plain].concat(),
+    )
+    .expect("test step");
     let (temps, counts) = (d.path().join("t.tiff"), d.path().join("c.tiff"));
     let v = json(&[
-        "nuc", "video", "--input", s(&seq), "--temperature", "--window", "1", "--out",
-        s(&temps), "--json",
+        "nuc",
+        "video",
+        "--input",
+        s(&seq),
+        "--temperature",
+        "--window",
+        "1",
+        "--out",
+        s(&temps),
+        "--json",
     ]);
     let e: Vec<f64> = v["temperature"]["per_frame"]
         .as_array()
-        .unwrap()
+        .expect("test step")
         .iter()
         .map(|p| (num(p, "emissivity") * 1e6).round() / 1e6)
         .collect();
@@ -671,18 +719,26 @@ fn nuc_video_temperature_converts_each_corrected_frame_with_its_calibration() {
     // The same correction written as (rounded) counts, converted here: equal within the
     // rounding of the counts (half a count is a few mK).
     ok(&[
-        "nuc", "video", "--input", s(&seq), "--window", "1", "--out", s(&counts),
+        "nuc",
+        "video",
+        "--input",
+        s(&seq),
+        "--window",
+        "1",
+        "--out",
+        s(&counts),
     ]);
-    let file = read_flir(&t420()).unwrap();
+    let file = read_flir(&t420()).expect("test step");
     for (k, emissivity) in [(0usize, None), (1, Some(0.6)), (2, None)] {
-        let got = read_image_page(&temps, k).unwrap();
+        let got = read_image_page(&temps, k).expect("test step");
         assert_eq!(got.format, photonlab_core::SampleFormat::F32);
-        let c = read_image_page(&counts, k).unwrap().image;
+        let c = read_image_page(&counts, k).expect("test step").image;
         let opts = TemperatureOptions {
             emissivity,
             ..Default::default()
         };
-        let want = counts_to_temperature(&c, file.calibration().unwrap(), &opts).unwrap();
+        let want = counts_to_temperature(&c, file.calibration().expect("test step"), &opts)
+            .expect("test step");
         let diff = max_diff(&got.image, &want.image);
         assert!(diff < 0.01, "frame {k}: {diff} C");
     }
