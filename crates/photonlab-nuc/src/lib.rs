@@ -20,6 +20,8 @@
 //! - [`metrics`]: a no-reference stripe index for real frames (the spectral stripe ratio).
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
+//! - [`thermal`]: NUC in the radiometric chain (correct the raw counts, then convert them to
+//!   temperatures; never destripe temperatures).
 //! - [`simd`]: the CPU level of the MIRE kernels (portable or AVX2, same bits), detected once
 //!   and overridable by [`simd::set_level`] or the `PHOTONLAB_SIMD` environment variable, the
 //!   only environment variable the library reads.
@@ -39,6 +41,7 @@ pub mod mire;
 pub mod noise;
 pub mod simd;
 pub mod simulate;
+pub mod thermal;
 pub mod video;
 pub mod video_stream;
 
