@@ -92,7 +92,7 @@ pub fn psnr_from_rmse(rmse: f64, peak: f64) -> f64 {
 /// let a = Image::grey(2, 1, vec![0.0, 0.0]).unwrap();
 /// let b = Image::grey(2, 1, vec![2.55, -2.55]).unwrap();
 /// // RMSE 2.55 against a peak of 255: 20 log10(100) = 40 dB.
-/// assert!((psnr(&a, &b, 0, 255.0).unwrap() - 40.0).abs() < 1e-9);
+/// assert!((psnr(&a, &b, 0, 255.0).unwrap() - 40.0).abs() < 1e-5); // 2.55 is not exact in f32
 /// ```
 pub fn psnr(reference: &Image, estimate: &Image, border: usize, peak: f64) -> Result<f64> {
     Ok(psnr_from_rmse(rmse(reference, estimate, border)?, peak))

@@ -308,14 +308,14 @@ fn line_scores<'a>(
 /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
 /// use photonlab_flutter::BuiltinCode;
 /// // A textured scene blurred at v = 1.3 by the Agrawal code, then estimated.
-/// let (w, h) = (256, 24);
+/// let (w, h) = (400, 24); // margins of ⌈52 × 1.3⌉ = 68 px, twice on each side
 /// let scene: Vec<f32> = (0..w * h)
 ///     .map(|i| 100.0 + 60.0 * (((i % w) * 7919 + (i / w) * 104729) % 97) as f32 / 97.0)
 ///     .collect();
 /// let scene = Image::grey(w, h, scene).unwrap();
 /// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
 /// let sim = simulate(&scene, &SimulationConfig::new(code.clone(), 1.3).with_snr(1000.0)).unwrap();
-/// let e = estimate_velocity(&sim.acquired, &code, &EstimateOptions::default()).unwrap();
+/// let e = estimate_velocity(&sim.acquired, &code, EstimateOptions::default()).unwrap();
 /// assert!((e.velocity - 1.3).abs() < 0.05, "{}", e.velocity);
 /// ```
 pub fn estimate_velocity(

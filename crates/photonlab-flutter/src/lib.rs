@@ -34,7 +34,8 @@
 //! let gain = gain_vs_best_snapshot(&code, 1.0, ShutterKind::Numerical)?;
 //! assert!((gain - 0.5638).abs() < 1e-3); // the README's `snr --all` table
 //!
-//! let scene = Image::grey(160, 16, (0..160 * 16).map(|i| 100.0 + (i % 7) as f32).collect())?;
+//! // 256 px along the blur: a 52 px margin each side, as much again for the measured interior.
+//! let scene = Image::grey(256, 16, (0..256 * 16).map(|i| 100.0 + (i % 7) as f32).collect())?;
 //! let cfg = SimulationConfig::new(code, 1.0).with_seed(3);
 //! let sim = simulate(&scene, &cfg)?;
 //! let m = evaluate(&sim, &cfg)?;

@@ -122,10 +122,10 @@ impl SimulationConfig {
     ///
     /// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
     /// let cfg = SimulationConfig::new(code, 1.0).with_snr(50.0).with_seed(7);
-    /// let scene = Image::grey(96, 8, (0..96 * 8).map(|i| (i % 96) as f32).collect()).unwrap();
+    /// let scene = Image::grey(256, 8, (0..256 * 8).map(|i| (i % 96) as f32).collect()).unwrap();
     /// let sim = simulate(&scene, &cfg).unwrap();
-    /// assert_eq!(sim.acquired.width(), 96);
-    /// assert!(sim.restored.width() < 96); // the valid window, margins removed
+    /// assert_eq!(sim.acquired.width(), 256);
+    /// assert_eq!(sim.restored.width(), 256 - 2 * sim.margin); // the valid window
     /// ```
     pub fn new(code: Code, velocity: f64) -> Self {
         SimulationConfig {

@@ -80,6 +80,52 @@ pub fn snr_py(coeffs: Vec<f64>, dt: f64, velocity: f64, analog: bool) -> PyResul
     json(&snr_report(&code(coeffs, dt)?, velocity, kind(analog)).map_err(flutter_err)?)
 }
 
+/// A burst of `frames` registered exposures fused (Thm II.7.1) at `velocity`, as JSON. Each
+/// frame is the best snapshot at that speed, or lasts `frame_exposure` when given (required at
+/// v = 0, where the best snapshot's exposure is unbounded).
+#[pyfunction]
+#[pyo3(signature = (frames, velocity, frame_exposure))]
+pub fn burst_py(frames: usize, velocity: f64, frame_exposure: Option<f64>) -> PyResult<String> {
+    let burst = match frame_exposure {
+        Some(t) => photonlab_flutter::Burst::new(frames, t),
+        None => photonlab_flutter::Burst::best_for(frames, velocity),
+    }
+    .map_err(flutter_err)?;
+    json(&photonlab_flutter::burst_report(&burst, velocity).map_err(flutter_err)?)
+}
+
+/// The still-scene (v = 0) figures of a code (Thm II.5.1) as JSON.
+#[pyfunction]
+pub fn still_scene_py(coeffs: Vec<f64>, dt: f64, analog: bool) -> PyResult<String> {
+    let c = code(coeffs, dt)?;
+    json(&photonlab_flutter::still_scene_report(&c, kind(analog)).map_err(flutter_err)?)
+}
+
+/// The accelerating-camera grid of Table V.A.1 (`mip-camera --table`) as JSON: rows over the
+/// exposures T, columns over |v/a|, with `v` (`fixed = "velocity"`) or `a` (`"accel"`) = 1.
+#[pyfunction]
+#[pyo3(signature = (exposures, ratios, fixed))]
+pub fn mip_camera_table_py(
+    py: Python<'_>,
+    exposures: Vec<f64>,
+    ratios: Vec<f64>,
+    fixed: &str,
+) -> PyResult<String> {
+    use photonlab_flutter::MipTableParametrisation as P;
+    let param = match fixed {
+        "velocity" => P::FixedVelocity { velocity: 1.0 },
+        "accel" => P::FixedAccel { accel: 1.0 },
+        other => {
+            return Err(Error::new_err(format!(
+                "invalid fixed: {other:?}: use \"velocity\" or \"accel\""
+            )))
+        }
+    };
+    compute(py, None, || {
+        json(&photonlab_flutter::mip_camera_table(&exposures, &ratios, param).map_err(flutter_err)?)
+    })
+}
+
 /// The best snapshot (Thm V.1.2) as JSON.
 #[pyfunction]
 pub fn best_snapshot_py(velocity: f64) -> PyResult<String> {
@@ -122,15 +168,7 @@ pub fn simulate_py(
         snr,
         seed,
         direction: direction(direction_name)?,
-        boundary: match boundary {
-            "mirror" => Boundary::Mirror,
-            "lsq" => Boundary::Lsq,
-            other => {
-                return Err(Error::new_err(format!(
-                    "invalid boundary: {other:?}: use mirror or lsq"
-                )))
-            }
-        },
+        boundary: boundary_of(boundary)?,
         filter: wiener.map_or(Filter::Inverse, Filter::Wiener),
         margin,
         interior,
@@ -229,9 +267,20 @@ struct DeblurInfo {
     height: usize,
 }
 
+/// The deconvolution boundary named `boundary` (`lsq`, the default, or the thesis' `mirror`).
+fn boundary_of(boundary: &str) -> PyResult<Boundary> {
+    match boundary {
+        "mirror" => Ok(Boundary::Mirror),
+        "lsq" => Ok(Boundary::Lsq),
+        other => Err(Error::new_err(format!(
+            "invalid boundary: {other:?}: use \"lsq\" or \"mirror\""
+        ))),
+    }
+}
+
 /// `(restored, info_json)`: deblurring at a given or estimated velocity (`deblur` command).
 #[pyfunction]
-#[pyo3(signature = (image, coeffs, dt, velocity, v_min, v_max, direction_name, wiener, threads))]
+#[pyo3(signature = (image, coeffs, dt, velocity, v_min, v_max, direction_name, boundary, wiener, threads))]
 pub fn deblur_py(
     py: Python<'_>,
     image: &Bound<'_, PyAny>,
@@ -241,12 +290,14 @@ pub fn deblur_py(
     v_min: f64,
     v_max: f64,
     direction_name: &str,
+    boundary: &str,
     wiener: Option<f64>,
     threads: Option<usize>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("image", image)?;
     let c = code(coeffs, dt)?;
     let d = direction(direction_name)?;
+    let b = boundary_of(boundary)?;
     let view = held.view();
     let (restored, info) = compute(py, threads, || {
         let img = view.image("image")?;
@@ -269,6 +320,7 @@ pub fn deblur_py(
         };
         let mut cfg = DeblurConfig::new(c.clone(), velocity);
         cfg.direction = d;
+        cfg.boundary = b;
         cfg.filter = wiener.map_or(Filter::Inverse, Filter::Wiener);
         let r = deblur(&img, &cfg).map_err(flutter_err)?;
         let info = DeblurInfo {

@@ -21,6 +21,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<conv::Error>())?;
     m.add_function(wrap_pyfunction!(nuc::mire_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::admire_py, m)?)?;
+    m.add_function(wrap_pyfunction!(nuc::estimate_noise_py, m)?)?;
+    m.add_function(wrap_pyfunction!(nuc::stripe_index_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::baseline_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::tv_line_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::simulate_nu_py, m)?)?;
@@ -33,6 +35,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flutter::spectrum_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::snr_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::best_snapshot_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::burst_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::still_scene_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::mip_camera_table_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::simulate_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::estimate_velocity_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::deblur_py, m)?)?;

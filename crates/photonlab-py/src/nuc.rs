@@ -5,7 +5,7 @@ use crate::conv::{compute, json, nuc_err, to_py, Dtype, Error, Held, Samples};
 use photonlab_core::Image;
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
-    admire, column_statistics, dct_denoise, estimate_sigma, mire, simulate_nu, tv_line,
+    admire, estimate_noise, stripe_index, Anchor, NoiseConfig, column_statistics, dct_denoise, estimate_sigma, mire, simulate_nu, tv_line,
     tv_line_correction, AdmireConfig, Axis, DctConfig, MireConfig, Scale, SimulationConfig,
 };
 use pyo3::prelude::*;
@@ -60,9 +60,10 @@ fn held_dtype(v: &crate::conv::View<'_>) -> Dtype {
     }
 }
 
-/// `(corrected, info_json)` of ADMIRE (§5.1 + §5.2).
+/// `(corrected, info_json)` of ADMIRE (§5.1 + §5.2). `rule` picks the library's rule
+/// (`column-strip`, the default; `thesis`; `issue6`); the `None` parameters keep the rule's.
 #[pyfunction]
-#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, patch, stride, denoise, cap_factor, margin, scan_margin, threads))]
+#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride, denoise, cap_factor, margin, scan_margin, threads))]
 pub fn admire_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
@@ -72,27 +73,63 @@ pub fn admire_py(
     s_step: f64,
     sigma: Option<f64>,
     gamma: f64,
-    patch: usize,
+    rule: &str,
+    patch: Option<usize>,
+    patch_along: Option<&str>,
+    anchor: Option<&str>,
     stride: usize,
     denoise: bool,
-    cap_factor: f64,
-    margin: f64,
-    scan_margin: f64,
+    cap_factor: Option<f64>,
+    margin: Option<f64>,
+    scan_margin: Option<f64>,
     threads: Option<usize>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
+    let d = AdmireConfig::default();
+    let base = match rule {
+        "column-strip" => d,
+        "thesis" => d.thesis(),
+        "issue6" => d.issue6(),
+        other => {
+            return Err(Error::new_err(format!(
+                "invalid rule: {other:?}: use \"column-strip\", \"thesis\" or \"issue6\""
+            )))
+        }
+    };
+    let patch_along = match patch_along {
+        None => base.patch_along,
+        Some("full") => Some(usize::MAX),
+        Some("square") => None,
+        Some(n) => Some(n.parse::<usize>().ok().filter(|&n| n >= 2).ok_or_else(|| {
+            Error::new_err(format!(
+                "invalid patch_along: {n:?}: use \"full\", \"square\" or a number of pixels >= 2"
+            ))
+        })?),
+    };
+    let anchor = match anchor {
+        None => base.anchor,
+        Some("global") => Anchor::Global,
+        Some("identity") => Anchor::Identity,
+        Some(other) => {
+            return Err(Error::new_err(format!(
+                "invalid anchor: {other:?}: use \"global\" or \"identity\""
+            )))
+        }
+    };
     let cfg = AdmireConfig {
         axis: axis(axis_name)?,
         scale: scale(s, s_max, s_step),
-        patch,
+        patch: patch.unwrap_or(base.patch),
+        patch_along,
+        anchor,
         stride,
         denoise,
         sigma,
         gamma: gamma as f32,
-        cap_factor,
-        margin,
-        scan_margin,
-        ..AdmireConfig::default()
+        cap_factor: cap_factor.unwrap_or(base.cap_factor),
+        margin: margin.unwrap_or(base.margin),
+        scan_margin: scan_margin.unwrap_or(base.scan_margin),
+        ..base
     };
     let view = held.view();
     let dtype = held.dtype();
@@ -102,6 +139,37 @@ pub fn admire_py(
         Ok((Samples::of(&r.image, dtype), json(&r)?))
     })?;
     Ok((out.into_py(py, &held.shape())?, info))
+}
+
+/// The noise σ of a frame (`photonlab nuc sigma`): weak-texture patches, stripes projected
+/// out (`photonlab_nuc::noise`); the JSON of the library's estimate.
+#[pyfunction]
+#[pyo3(signature = (frame, threads))]
+pub fn estimate_noise_py(
+    py: Python<'_>,
+    frame: &Bound<'_, PyAny>,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    let held = Held::extract("frame", frame)?;
+    let view = held.view();
+    compute(py, threads, || {
+        let img = view.image("frame")?;
+        let r = estimate_noise(&img, &NoiseConfig::default()).map_err(nuc_err)?;
+        json(&r)
+    })
+}
+
+/// The spectral stripe index of a frame in dB (`photonlab nuc stripes`).
+#[pyfunction]
+#[pyo3(signature = (frame, axis_name))]
+pub fn stripe_index_py(py: Python<'_>, frame: &Bound<'_, PyAny>, axis_name: &str) -> PyResult<f64> {
+    let held = Held::extract("frame", frame)?;
+    let ax = axis(axis_name)?;
+    let view = held.view();
+    compute(py, None, || {
+        let img = view.image("frame")?;
+        stripe_index(&img, ax).map_err(nuc_err)
+    })
 }
 
 /// A baseline correction of the library.

@@ -52,7 +52,9 @@ def test_snr_and_best_snapshot_equal_cli(cli):
 def test_simulate_equals_cli(cli, camera, tmp_path):
     sim = photonlab.simulate(camera, "agrawal", velocity=1.0, snr=100, seed=0)
     rep = cli("simulate", "--code", "agrawal", "--out", tmp_path / "sim", "--json")
-    assert round(sim.rmse, 3) == 3.219  # README
+    assert round(sim.rmse, 3) == 2.357  # README (the lsq boundary, the default)
+    mirror = photonlab.simulate(camera, "agrawal", velocity=1.0, snr=100, seed=0, boundary="mirror")
+    assert round(mirror.rmse, 3) == 3.219  # README, the thesis' mirror boundary
     for k in ("rmse", "psnr", "rmse_ci", "psnr_ci", "predicted_rmse", "noise_rmse", "bias_rmse"):
         got = rep[k] if k in rep else rep["metrics"][k]
         assert sim[k] == got, k
@@ -114,3 +116,23 @@ def test_design_and_reverse_equal_cli(cli, tmp_path):
     assert r.support == cr["support"] and r.mass_near_zero == cr["mass_near_zero"]
     with pytest.raises(photonlab.Error, match="sigma"):
         photonlab.design("gaussian")
+
+
+def test_burst_still_scene_and_mip_table_equal_cli(cli):
+    """The thesis' comparisons (issue 16) from Python: the numbers of the CLI, and the theory."""
+    b = photonlab.burst(16, velocity=1.0)
+    rep = cli("snr", "--burst", "16", "--velocity", "1", "--json")
+    assert b.gain_vs_best_snapshot == rep["gain_vs_best_snapshot"]
+    assert abs(b.gain_vs_best_snapshot - 4.0) < 1e-9  # Thm II.7.1: sqrt(L)
+    s = photonlab.still_scene("agrawal")
+    rep = cli("snr", "--code", "agrawal", "--velocity", "0", "--json")
+    assert s.gain_vs_best_snapshot is None  # undefined at v = 0 (Thm II.5.1)
+    assert s.gain_vs_accumulation == pytest.approx(2 ** -0.5, abs=1e-9)  # 26 of 52 slots open
+    assert s.gain_vs_accumulation == rep["gain_vs_accumulation"]
+    grid = photonlab.mip_camera_table([1.0, 10.0], [1.0, 0.1])
+    assert len(grid) == 2 and len(grid[0]) == 2
+    assert grid[0][0]["report"]["gain_vs_best_snapshot"] == pytest.approx(0.99296, abs=1e-5)
+    with pytest.raises(photonlab.Error, match="fixed"):
+        photonlab.mip_camera_table(fixed="time")
+    with pytest.raises(photonlab.Error, match="frames"):
+        photonlab.burst(0)

@@ -226,3 +226,21 @@ def test_video_corrector_equals_correct_video_and_cli(cli, tmp_path, window, cau
     assert info.flicker_after == pytest.approx(rep["flicker_after"], rel=1e-12)
     if window > 0:
         assert info.flicker_after < info.flicker_before
+
+
+def test_noise_estimate_and_stripe_index_match_the_cli(cli, assets, flir):
+    """nuc.estimate_noise / nuc.stripe_index give the numbers of `photonlab nuc sigma|stripes`."""
+    src = assets / "infrared" / "flir_t420.fff"
+    est = nuc.estimate_noise(flir)
+    rep = cli("nuc", "sigma", "--input", src, "--json")
+    assert est.sigma == pytest.approx(rep["sigma"], rel=1e-12)
+    assert est.sigma > 0
+    idx = nuc.stripe_index(flir)
+    rep = cli("nuc", "stripes", "--input", src, "--json")
+    assert idx == pytest.approx(rep["stripe_index_db"], rel=1e-12)
+    with pytest.raises(photonlab.Error):
+        nuc.admire(flir, rule="nonsense")
+    # The rule's defaults are the CLI's: --rule thesis gives the same bytes.
+    out, _ = nuc.admire(flir, rule="thesis", denoise=False)
+    out2, _ = nuc.admire(flir, rule="thesis", denoise=False, patch=8)
+    assert np.array_equal(out, out2)

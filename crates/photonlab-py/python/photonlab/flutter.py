@@ -19,6 +19,9 @@ __all__ = [
     "codes",
     "snr",
     "best_snapshot",
+    "burst",
+    "still_scene",
+    "mip_camera_table",
     "simulate",
     "design",
     "reverse",
@@ -102,6 +105,37 @@ def best_snapshot(velocity: float = 1.0) -> Report:
     return Report._from_json("BestSnapshot", _native.best_snapshot_py(float(velocity)))
 
 
+def burst(frames: int, velocity: float = 1.0, *,
+          frame_exposure: Optional[float] = None) -> Report:
+    """A burst of ``frames`` registered short exposures fused (thesis Thm II.7.1; ``photonlab
+    snr --burst``): with perfect registration it gains √L over the best snapshot. Each frame is
+    the best snapshot at ``velocity`` unless ``frame_exposure`` is given (needed at v = 0)."""
+    return Report._from_json("BurstReport", _native.burst_py(int(frames), float(velocity),
+                                                             frame_exposure))
+
+
+def still_scene(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
+                analog: bool = False) -> Report:
+    """The still-scene figures of a code, v = 0 (thesis Thm II.5.1; ``photonlab snr --velocity
+    0``): its SNR and gain over the accumulation; the gains over the best snapshot are ``None``
+    (its exposure is unbounded at v = 0)."""
+    c = _code(code, dt)
+    return Report._from_json("StillSceneReport", _native.still_scene_py(c._coeffs, c.dt,
+                                                                        bool(analog)))
+
+
+def mip_camera_table(exposures: Sequence[float] = (1.0, 10.0, 100.0, 1000.0, 10000.0),
+                     ratios: Sequence[float] = (1.0, 0.1, 0.01, 1e-3, 1e-4), *,
+                     fixed: str = "velocity") -> List[List[Dict[str, Any]]]:
+    """The accelerating (motion-invariant) camera's gain over the best snapshot on a grid of
+    exposures T x ratios |v/a| (thesis Table V.A.1, Thm V.2.1; ``photonlab mip-camera
+    --table``), the analytic kernel; ``fixed`` keeps ``"velocity"`` or ``"accel"`` at 1."""
+    import json
+
+    return json.loads(_native.mip_camera_table_py([float(t) for t in exposures],
+                                                  [float(r) for r in ratios], fixed))
+
+
 class Simulation(Report):
     """A simulated acquisition and restoration, float32 numpy images: ``acquired`` (divided by
     ∫α = ΔtΣα_k so it reads like the landscape, the input :func:`deblur` and
@@ -114,14 +148,14 @@ class Simulation(Report):
 
 def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agrawal", *,
              velocity: float = 1.0, dt: float = 1.0, snr: float = 100.0, analog: bool = False,
-             direction: str = "rows", seed: int = 0, boundary: str = "mirror",
+             direction: str = "rows", seed: int = 0, boundary: str = "lsq",
              wiener: Optional[float] = None, margin: Optional[int] = None,
              interior: Optional[int] = None, threads: Optional[int] = None) -> Simulation:
     """Simulates a flutter-shutter camera on a landscape (``photonlab simulate``).
 
     Exact Poisson photon counts of the coded, motion-blurred landscape (thesis ch. II–III),
-    then the inverse filter 1/α̂(vξ) (III.15) or a Wiener filter, mirror or least-squares
-    boundary; the measured RMSE is compared with the theory's (Thm III.1.3 / IV.1.2).
+    then the inverse filter 1/α̂(vξ) (III.15) or a Wiener filter, with the least-squares
+    boundary (``"lsq"``, the default, as the CLI's) or the thesis' ``"mirror"``; the measured RMSE is compared with the theory's (Thm III.1.3 / IV.1.2).
     ``snr`` is that of a grey level 100 seen during one unit of time; results depend only on
     ``seed`` (not on ``threads``).
     """
@@ -154,17 +188,17 @@ def estimate_velocity(image: np.ndarray, code: Union[Code, str, Sequence[float]]
 def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
            velocity: Optional[float] = None, dt: float = 1.0,
            range: Tuple[float, float] = (0.1, 3.0), direction: str = "rows",
-           wiener: Optional[float] = None,
+           boundary: str = "lsq", wiener: Optional[float] = None,
            threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
     """Deblurs a coded acquisition (``photonlab deblur``): ``(restored_f32, info)``.
 
     ``velocity=None`` estimates it first (VIII §4). The inverse filter (III.15) with the
-    thesis' mirror boundary; ``margin`` pixels are cropped on each side along the blur.
+    least-squares boundary (``"lsq"``, the CLI's default) or the thesis' ``"mirror"``; ``margin`` pixels are cropped on each side along the blur.
     """
     c = _code(code, dt)
     lo, hi = range
     out, info = _native.deblur_py(image, c._coeffs, c.dt, velocity, float(lo), float(hi),
-                                  direction, wiener, threads)
+                                  direction, boundary, wiener, threads)
     return out, Report._from_json("Deblurred", info)
 
 

@@ -22,6 +22,8 @@ from ._report import Report
 __all__ = [
     "mire",
     "admire",
+    "estimate_noise",
+    "stripe_index",
     "tvline",
     "colstats",
     "tv_line",
@@ -73,19 +75,40 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
 
 def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
            s_step: float = 0.5, sigma: Optional[float] = None, gamma: float = 3.0,
-           patch: int = 8, stride: int = 1, denoise: bool = True, cap_factor: float = 1.0,
-           margin: float = 0.05, scan_margin: float = 0.005,
+           rule: str = "column-strip", patch: Optional[int] = None,
+           patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
+           stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
+           margin: Optional[float] = None, scan_margin: Optional[float] = None,
            threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
-    """ADMIRE (thesis Part II §5; ``photonlab nuc admire``): MIRE with one scale per sliding
-    ``patch`` x ``patch`` window (§5.1), capped at ``cap_factor`` times the global s*, then
-    the anisotropic sliding-DCT denoiser (§5.2; stripe threshold γ·3σ, σ estimated when
-    ``sigma`` is None). Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after,
-    tv_by_s, sigma, sigma_estimated, s_histogram``.
+    """ADMIRE (thesis Part II §5; ``photonlab nuc admire``): MIRE with one scale per patch
+    (§5.1), then the anisotropic sliding-DCT denoiser (§5.2; stripe threshold γ·3σ, σ
+    estimated when ``sigma`` is None). ``rule`` is the adaptive rule: ``"column-strip"`` (the
+    default, a variant of the thesis: strips 32 lines wide and as long as the lines),
+    ``"thesis"`` (§5.1 as written, 8x8 patches) or ``"issue6"``; ``patch``, ``patch_along``
+    (``"full"``, ``"square"`` or pixels), ``anchor`` (``"global"`` or ``"identity"``),
+    ``cap_factor``, ``margin`` and ``scan_margin`` override the rule's values when given, like
+    the CLI flags. Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after, tv_by_s,
+    sigma, sigma_estimated, s_histogram``.
     """
+    pa = None if patch_along is None else str(patch_along)
     out, info = _native.admire_py(frame, axis, _scale(s), float(s_max), float(s_step), sigma,
-                                  float(gamma), int(patch), int(stride), bool(denoise),
-                                  float(cap_factor), float(margin), float(scan_margin), threads)
+                                  float(gamma), str(rule), patch, pa, anchor, int(stride),
+                                  bool(denoise), cap_factor, margin, scan_margin, threads)
     return out, Report._from_json("AdmireInfo", info)
+
+
+def estimate_noise(frame: np.ndarray, *, threads: Optional[int] = None) -> Report:
+    """The noise standard deviation of a frame (``photonlab nuc sigma``): weak-texture patches,
+    σ² from the smallest eigenvalues of their covariance, column and row stripes projected out,
+    so neither texture nor stripes read as noise. Returns ``sigma, patches, selected,
+    iterations``."""
+    return Report._from_json("NoiseEstimate", _native.estimate_noise_py(frame, threads))
+
+
+def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
+    """The no-reference spectral stripe index of a frame in dB (``photonlab nuc stripes``):
+    ≈ 0 without stripes along ``axis``."""
+    return float(_native.stripe_index_py(frame, axis))
 
 
 def tvline(frame: np.ndarray, axis: str = "columns", *,
