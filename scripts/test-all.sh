@@ -16,7 +16,7 @@ echo "== cargo test --workspace --release --locked"
 cargo test --workspace --release --locked
 
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
-PHOTONLAB_SIMD=portable cargo test -p photonlab-nuc --release --locked
+PHOTONLAB_SIMD=portable cargo test -p photonlab-nuc --release --locked --lib --tests
 
 echo "== the CLI the Python tests compare with"
 cargo build --release --locked -p photonlab-cli

@@ -303,20 +303,17 @@ fn line_scores<'a>(
 /// end of the range); [`estimate_velocity_checked`] and [`estimate_motion`] refuse those.
 ///
 /// ```
-/// use photonlab_core::Image;
+/// use photonlab_core::io::read_image;
 /// use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
 /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
 /// use photonlab_flutter::BuiltinCode;
-/// // A textured scene blurred at v = 1.3 by the Agrawal code, then estimated.
-/// let (w, h) = (400, 24); // margins of ⌈52 × 1.3⌉ = 68 px, twice on each side
-/// let scene: Vec<f32> = (0..w * h)
-///     .map(|i| 100.0 + 60.0 * (((i % w) * 7919 + (i / w) * 104729) % 97) as f32 / 97.0)
-///     .collect();
-/// let scene = Image::grey(w, h, scene).unwrap();
+/// // The bundled camera image blurred at v = 1.3 by the Agrawal code, then estimated.
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/images/camera.png");
+/// let scene = read_image(std::path::Path::new(path)).unwrap().image;
 /// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
-/// let sim = simulate(&scene, &SimulationConfig::new(code.clone(), 1.3).with_snr(1000.0)).unwrap();
+/// let sim = simulate(&scene, &SimulationConfig::new(code.clone(), 1.3)).unwrap();
 /// let e = estimate_velocity(&sim.acquired, &code, EstimateOptions::default()).unwrap();
-/// assert!((e.velocity - 1.3).abs() < 0.05, "{}", e.velocity);
+/// assert!((e.velocity - 1.3).abs() < 0.01, "{}", e.velocity);
 /// ```
 pub fn estimate_velocity(
     acquired: &Image,

@@ -122,7 +122,10 @@ pub fn mip_camera_table_py(
         }
     };
     compute(py, None, || {
-        json(&photonlab_flutter::mip_camera_table(&exposures, &ratios, param).map_err(flutter_err)?)
+        json(
+            &photonlab_flutter::mip_camera_table(&exposures, &ratios, param)
+                .map_err(flutter_err)?,
+        )
     })
 }
 
@@ -375,9 +378,11 @@ pub fn design_py(
         "delta" => VelocityDensity::delta(need(speed, "speed")?),
         other => match other.strip_prefix("file:") {
             Some(p) => VelocityDensity::read_histogram(std::path::Path::new(p)),
-            None => return Err(Error::new_err(format!(
+            None => {
+                return Err(Error::new_err(format!(
                 "invalid density: {other:?}: use gaussian, uniform, trimodal, delta or file:PATH"
-            ))),
+            )))
+            }
         },
     }
     .map_err(flutter_err)?;

@@ -5,8 +5,9 @@ use crate::conv::{compute, json, nuc_err, to_py, Dtype, Error, Held, Samples};
 use photonlab_core::Image;
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
-    admire, estimate_noise, stripe_index, Anchor, NoiseConfig, column_statistics, dct_denoise, estimate_sigma, mire, simulate_nu, tv_line,
-    tv_line_correction, AdmireConfig, Axis, DctConfig, MireConfig, Scale, SimulationConfig,
+    admire, column_statistics, dct_denoise, estimate_noise, estimate_sigma, mire, simulate_nu,
+    stripe_index, tv_line, tv_line_correction, AdmireConfig, Anchor, Axis, DctConfig, MireConfig,
+    NoiseConfig, Scale, SimulationConfig,
 };
 use pyo3::prelude::*;
 use serde::Serialize;
