@@ -18,8 +18,13 @@ cargo test --workspace --release --locked
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
 PHOTONLAB_SIMD=portable cargo test -p photonlab-nuc --release --locked --lib --tests
 
-echo "== the CLI the Python tests compare with"
-cargo build --release --locked -p photonlab-cli
+# The CLI the Python tests compare with: `cargo test` above built it for the CLI's integration
+# tests (a separate `cargo build -p photonlab-cli` would resolve features differently and
+# rebuild the whole tree).
+if [ ! -x "$ROOT/target/release/photonlab" ]; then
+  echo "target/release/photonlab is missing after cargo test" >&2
+  exit 1
+fi
 
 echo "== Python venv ($VENV) and pip install ./crates/photonlab-py[test]"
 if [ ! -x "$VENV/bin/python" ]; then

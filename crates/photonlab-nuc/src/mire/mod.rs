@@ -104,11 +104,13 @@ impl Scale {
 
 /// The default relative TV-line decrease the automatic scan needs to leave the identity.
 ///
-/// Measured (`examples/nuc_experiments.rs decrease`): clean brick and astronaut 512² reach
-/// their least TV-line at s = 0.5 with decreases of 0.17% and 0.066%, which would change them
-/// by 0.53 and 0.55 grey levels RMSE for nothing; the weakest simulated NU (strength 0.25,
-/// every image, seed and noise level) decreases it by 4.5% at least, the real FLIR T420 frame
-/// by 3.8% and the MegaWave line-artefact image by 20%. 0.5% sits well between.
+/// Measured with `photonlab nuc mire --json` (`tv_by_s`) on the bundled images: of the clean
+/// camera, moon, brick and astronaut only brick has its least TV-line away from the identity,
+/// at s = 0.5 with a decrease of 0.17% that would change it by 0.54 grey levels RMSE for
+/// nothing; the weakest simulated NU (`nuc simulate --strength 0.25`, seeds 1 and 2, no noise)
+/// decreases it by 20.6–80.1% and the real FLIR T420 frame by 3.8%
+/// (`examples/nuc_experiments.rs decrease` measures the noisy cases too). 0.5% sits well
+/// below all of them.
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
 /// The margin rule of [`MireConfig::margin`]: the identity scale of the scan (`s < 1/4`, a
