@@ -525,7 +525,12 @@ mod tests {
             o.dir("--dir", &d.path().join("sim")).unwrap();
         }
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
-        assert!(staged_lock().is_empty());
+        // The registry the signal handler cleans is process-wide and other tests run in
+        // parallel: none of this plan's temporaries may be left in it.
+        let root = d.path().canonicalize().unwrap();
+        assert!(!staged_lock()
+            .iter()
+            .any(|p| p.starts_with(&root) || p.starts_with(d.path())));
     }
 
     #[test]
