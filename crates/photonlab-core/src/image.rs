@@ -213,11 +213,23 @@ impl Image {
         self.interleave(round_to_u16)
     }
 
-    fn interleave<T>(&self, conv: impl Fn(f32) -> T) -> Vec<T> {
+    fn interleave<T: Send>(&self, conv: impl Fn(f32) -> T + Sync) -> Vec<T> {
+        use rayon::prelude::*;
         let n = self.len();
         let ch = self.channels();
         if ch == 1 {
-            return self.planes[0].iter().map(|&v| conv(v)).collect();
+            // A sample-wise map, so splitting it over threads gives the same bytes; worth it
+            // from a quarter megapixel (about a third of the Python overhead of a MIRE call
+            // on a 640x512 frame was this loop).
+            let p = &self.planes[0];
+            if n >= 1 << 18 {
+                return p
+                    .par_iter()
+                    .with_min_len(1 << 15)
+                    .map(|&v| conv(v))
+                    .collect();
+            }
+            return p.iter().map(|&v| conv(v)).collect();
         }
         let mut out = Vec::with_capacity(n * ch);
         for i in 0..n {
@@ -346,6 +358,22 @@ fn round_to_u16(v: f32) -> u16 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_threaded_conversion_of_large_planes_is_the_sample_wise_one() {
+        let (w, h) = (640, 512); // above the threading threshold
+        let v: Vec<f32> = (0..w * h)
+            .map(|i| ((i as f32) * 0.37).sin() * 40000.0 + 20000.5)
+            .collect();
+        let img = Image::grey(w, h, v.clone()).unwrap();
+        let serial: Vec<u16> = v.iter().map(|&x| round_to_u16(x)).collect();
+        assert_eq!(img.to_u16_interleaved(), serial);
+        let serial8: Vec<u8> = v
+            .iter()
+            .map(|&x| x.round().clamp(0.0, 255.0) as u8)
+            .collect();
+        assert_eq!(img.to_u8_interleaved(), serial8);
+    }
 
     #[test]
     fn round_to_u16_is_round_then_clamp() {

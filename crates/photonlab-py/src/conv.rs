@@ -140,23 +140,59 @@ impl<'py> Held<'py> {
 }
 
 fn planes_of<T: Copy>(v: &ArrayViewD<'_, T>, conv: impl Fn(T) -> f32) -> Result<Image, String> {
+    use numpy::ndarray::{Ix2, Ix3};
+    // Dynamic-dimension iteration costs an index computation per sample (about a third of a
+    // MIRE call on a 640x512 frame), so C-contiguous arrays, the common case, are read as one
+    // slice and the others through a fixed-dimension view, row by row.
     match v.ndim() {
-        // `iter` walks the logical (row-major) order whatever the strides: one pass, the only
-        // copy (the library works on f32 planes).
         2 => {
             let (h, w) = (v.shape()[0], v.shape()[1]);
-            Image::grey(w, h, v.iter().map(|&x| conv(x)).collect()).map_err(|e| e.to_string())
+            let samples: Vec<f32> = match v.as_slice() {
+                Some(s) => s.iter().map(|&x| conv(x)).collect(),
+                None => {
+                    let v2 = v
+                        .view()
+                        .into_dimensionality::<Ix2>()
+                        .map_err(|e| e.to_string())?;
+                    let mut out = Vec::with_capacity(h * w);
+                    for row in v2.rows() {
+                        out.extend(row.iter().map(|&x| conv(x)));
+                    }
+                    out
+                }
+            };
+            Image::grey(w, h, samples).map_err(|e| e.to_string())
         }
         3 => {
             let (h, w, c) = (v.shape()[0], v.shape()[1], v.shape()[2]);
-            let planes = (0..c)
-                .map(|k| {
-                    v.index_axis(NdAxis(2), k)
-                        .iter()
-                        .map(|&x| conv(x))
+            let planes = match v.as_slice() {
+                // H x W x C interleaved: plane k is every c-th sample from k.
+                Some(s) => (0..c)
+                    .map(|k| {
+                        s.iter()
+                            .skip(k)
+                            .step_by(c.max(1))
+                            .map(|&x| conv(x))
+                            .collect()
+                    })
+                    .collect(),
+                None => {
+                    let v3 = v
+                        .view()
+                        .into_dimensionality::<Ix3>()
+                        .map_err(|e| e.to_string())?;
+                    (0..c)
+                        .map(|k| {
+                            let plane = v3.index_axis(NdAxis(2), k);
+                            let mut out = Vec::with_capacity(h * w);
+                            for row in plane.rows() {
+                                out.extend(row.iter().map(|&x| conv(x)));
+                            }
+                            out
+                        })
                         .collect()
-                })
-                .collect();
+                }
+            };
             Image::new(w, h, planes).map_err(|e| e.to_string())
         }
         n => Err(format!(

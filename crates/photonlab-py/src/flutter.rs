@@ -350,9 +350,44 @@ struct DesignInfo {
     average_gain: f64,
 }
 
+/// The velocity density named like the CLI's `--density` with its parameters.
+fn density_of(
+    density: &str,
+    sigma: Option<f64>,
+    vmax: Option<f64>,
+    p0: Option<f64>,
+    speed: Option<f64>,
+    epsilon: Option<f64>,
+) -> PyResult<VelocityDensity> {
+    let need = |v: Option<f64>, name: &str| {
+        v.ok_or_else(|| {
+            Error::new_err(format!("invalid {name}: density {density:?} needs {name}="))
+        })
+    };
+    match density.to_ascii_lowercase().as_str() {
+        "gaussian" => VelocityDensity::gaussian(need(sigma, "sigma")?),
+        "uniform" => VelocityDensity::uniform(need(vmax, "vmax")?),
+        "trimodal" => VelocityDensity::trimodal(need(p0, "p0")?, need(speed, "speed")?),
+        "delta" => VelocityDensity::delta(need(speed, "speed")?),
+        "still-mixture" | "still_mixture" => {
+            VelocityDensity::still_mixture(need(epsilon, "epsilon")?, need(speed, "speed")?)
+        }
+        other => match other.strip_prefix("file:") {
+            Some(p) => VelocityDensity::read_histogram(std::path::Path::new(p)),
+            None => {
+                return Err(Error::new_err(format!(
+                    "invalid density: {other:?}: use gaussian, uniform, trimodal, delta, \
+                     still-mixture or file:PATH"
+                )))
+            }
+        },
+    }
+    .map_err(flutter_err)
+}
+
 /// An optimal code for a velocity density (ch. VII) as JSON.
 #[pyfunction]
-#[pyo3(signature = (density, sigma, vmax, p0, speed, length, exposure_factor, constraint, seed, threads))]
+#[pyo3(signature = (density, sigma, vmax, p0, speed, epsilon, length, exposure_factor, constraint, seed, threads))]
 pub fn design_py(
     py: Python<'_>,
     density: &str,
@@ -360,32 +395,14 @@ pub fn design_py(
     vmax: Option<f64>,
     p0: Option<f64>,
     speed: Option<f64>,
+    epsilon: Option<f64>,
     length: usize,
     exposure_factor: f64,
     constraint: &str,
     seed: u64,
     threads: Option<usize>,
 ) -> PyResult<String> {
-    let need = |v: Option<f64>, name: &str| {
-        v.ok_or_else(|| {
-            Error::new_err(format!("invalid {name}: density {density:?} needs {name}="))
-        })
-    };
-    let dens = match density.to_ascii_lowercase().as_str() {
-        "gaussian" => VelocityDensity::gaussian(need(sigma, "sigma")?),
-        "uniform" => VelocityDensity::uniform(need(vmax, "vmax")?),
-        "trimodal" => VelocityDensity::trimodal(need(p0, "p0")?, need(speed, "speed")?),
-        "delta" => VelocityDensity::delta(need(speed, "speed")?),
-        other => match other.strip_prefix("file:") {
-            Some(p) => VelocityDensity::read_histogram(std::path::Path::new(p)),
-            None => {
-                return Err(Error::new_err(format!(
-                "invalid density: {other:?}: use gaussian, uniform, trimodal, delta or file:PATH"
-            )))
-            }
-        },
-    }
-    .map_err(flutter_err)?;
+    let dens = density_of(density, sigma, vmax, p0, speed, epsilon)?;
     let constraint = match constraint {
         "numerical" => Constraint::Numerical,
         "analog" => Constraint::Analog,
@@ -471,5 +488,251 @@ pub fn metrics_py(
             )));
         }
         json(&photonlab_core::metrics::compare(&a, &b, border, peak).map_err(core_err)?)
+    })
+}
+
+/// A given code evaluated against a velocity density (ch. VIII §1–2; `design --evaluate`) as
+/// JSON with the CLI's `--evaluate --json` fields (`density` is the name the caller gave).
+#[pyfunction]
+#[pyo3(signature = (coeffs, name, dt, dt_given, density, sigma, vmax, p0, speed, epsilon, exposure_factor, analog, points, threads))]
+pub fn evaluate_code_py(
+    py: Python<'_>,
+    coeffs: Vec<f64>,
+    name: String,
+    dt: f64,
+    dt_given: bool,
+    density: &str,
+    sigma: Option<f64>,
+    vmax: Option<f64>,
+    p0: Option<f64>,
+    speed: Option<f64>,
+    epsilon: Option<f64>,
+    exposure_factor: f64,
+    analog: bool,
+    points: usize,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    use photonlab_flutter::{evaluate_code_on_density, CodeTiming};
+    let dens = density_of(density, sigma, vmax, p0, speed, epsilon)?;
+    let c = code(coeffs, dt)?;
+    // As the CLI: a code given with its dt is evaluated as is, otherwise stretched to the
+    // exposure factor c (L dt = c dt*, ch. VIII §3).
+    let timing = if dt_given {
+        CodeTiming::AsGiven
+    } else {
+        CodeTiming::ExposureFactor(exposure_factor)
+    };
+    let k = kind(analog);
+    let density_name = density.trim().to_string();
+    compute(py, threads, || {
+        let e = evaluate_code_on_density(&c, k, &dens, timing, points).map_err(flutter_err)?;
+        let p = &e.performance;
+        Ok(serde_json::json!({
+            "density": density_name,
+            "code": name,
+            "kind": e.kind,
+            "length": e.code.len(),
+            "dt": e.code.dt(),
+            "exposure_factor": e.exposure_factor,
+            "best_snapshot_dt": e.snapshot.best_exposure,
+            "best_blur_on_average": e.snapshot.best_blur_on_average,
+            "average_gain": p.average_gain,
+            "risk": p.risk,
+            "variance": e.variance,
+            "expected_noise": p.expected_noise,
+            "expected_noise_gain": p.expected_noise_gain,
+            "curve": e.curve,
+        })
+        .to_string())
+    })
+}
+
+/// The flutter shutter designed for a still background plus a moving fraction against a
+/// burst of as many frames (ch. VII–VIII; `design --density still-mixture`) as JSON with the
+/// CLI's fields.
+#[pyfunction]
+#[pyo3(signature = (epsilon, speed, length, exposure_factor, seed, threads))]
+pub fn still_mixture_py(
+    py: Python<'_>,
+    epsilon: f64,
+    speed: f64,
+    length: usize,
+    exposure_factor: f64,
+    seed: u64,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    compute(py, threads, || {
+        let c =
+            photonlab_flutter::compare_still_mixture(epsilon, speed, length, exposure_factor, seed)
+                .map_err(flutter_err)?;
+        let f = c.flutter_performance();
+        Ok(serde_json::json!({
+            "epsilon": c.epsilon,
+            "speed": c.speed,
+            "length": c.flutter.length,
+            "exposure_factor": c.flutter.exposure_factor,
+            "dt": c.flutter.dt,
+            "best_snapshot_dt": c.snapshot.best_exposure,
+            "best_blur_on_average": c.snapshot.best_blur_on_average,
+            "numerical_method": c.flutter.numerical_method.map(|m| m.name()),
+            "flutter_average_gain": c.flutter_average_gain,
+            "flutter_risk": f.risk,
+            "flutter_expected_noise": f.expected_noise,
+            "flutter_still": c.flutter_still,
+            "flutter_moving": c.flutter_moving,
+            "burst_still": c.burst_still,
+            "burst_moving_registered": c.burst_moving_registered,
+            "burst_moving_blurred": c.burst_moving_blurred,
+            "burst_average_gain_registered": c.burst_average_gain_registered,
+            "burst_average_gain_blurred": c.burst_average_gain_blurred,
+            "burst_expected_noise_registered": c.burst_expected_noise_registered,
+            "burst_expected_noise_blurred": c.burst_expected_noise_blurred,
+            "snapshot_expected_noise": c.snapshot.expected_noise,
+            "code": c.flutter.code.coeffs(),
+        })
+        .to_string())
+    })
+}
+
+/// The snapshot simulated at several blurs `b = |v|Δt` (Thm V.1.2's optimum checked by
+/// Monte Carlo; `snapshot --sweep`) as JSON: `{best, points}` with the CLI's fields.
+#[pyfunction]
+#[pyo3(signature = (image, b_min, b_max, points, velocity, snr, seed, threads))]
+pub fn snapshot_sweep_py(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    b_min: f64,
+    b_max: f64,
+    points: usize,
+    velocity: f64,
+    snr: f64,
+    seed: u64,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    use photonlab_flutter::snapshot::{blur_range, snapshot_blur_sweep};
+    let held = Held::extract("image", image)?;
+    let blurs = blur_range(b_min, b_max, points).map_err(flutter_err)?;
+    let best = best_snapshot(velocity).map_err(flutter_err)?;
+    let view = held.view();
+    compute(py, threads, || {
+        let u = view.image("image")?;
+        let pts = snapshot_blur_sweep(&u, &blurs, velocity, snr, seed).map_err(flutter_err)?;
+        Ok(serde_json::json!({
+            "velocity": velocity,
+            "snr": snr,
+            "seed": seed,
+            "best": best,
+            "points": pts,
+        })
+        .to_string())
+    })
+}
+
+/// One accelerating (motion-invariant) camera analysed as an analog flutter shutter (Thm
+/// V.2.1; `mip-camera --accel --exposure --velocity`) as JSON.
+#[pyfunction]
+#[pyo3(signature = (accel, exposure, velocity, reference_velocity))]
+pub fn mip_camera_py(
+    py: Python<'_>,
+    accel: f64,
+    exposure: f64,
+    velocity: f64,
+    reference_velocity: f64,
+) -> PyResult<String> {
+    let cam = photonlab_flutter::MipCamera::new(accel, exposure, velocity).map_err(flutter_err)?;
+    compute(py, None, || {
+        json(&photonlab_flutter::mip_camera_report(&cam, reference_velocity).map_err(flutter_err)?)
+    })
+}
+
+/// The motion read off a coded image (VIII §4; `estimate-velocity` without `--per-line`):
+/// the blur axis when `direction_name` is None, the speed and the sign, as JSON.
+#[pyfunction]
+#[pyo3(signature = (image, coeffs, dt, v_min, v_max, direction_name, threads))]
+pub fn estimate_motion_py(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    coeffs: Vec<f64>,
+    dt: f64,
+    v_min: f64,
+    v_max: f64,
+    direction_name: Option<&str>,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    let held = Held::extract("image", image)?;
+    let c = code(coeffs, dt)?;
+    let axis = direction_name.map(direction).transpose()?;
+    let view = held.view();
+    compute(py, threads, || {
+        let img = view.image("image")?;
+        let opts = EstimateOptions {
+            v_min,
+            v_max,
+            ..Default::default()
+        };
+        let m = photonlab_flutter::estimate::estimate_motion(&img, &c, opts, axis)
+            .map_err(flutter_err)?;
+        Ok(serde_json::json!({
+            "velocity": m.velocity,
+            "speed": m.speed.velocity,
+            "direction": m.direction,
+            "direction_estimated": axis.is_none(),
+            "contrast": m.contrast,
+            "other_contrast": m.other_contrast,
+            "sign_contrast": m.sign_contrast,
+            "sign_determined": m.sign_determined,
+            "spread": m.speed.spread,
+            "lines_used": m.speed.lines_used,
+            "curve": m.speed.curve,
+        })
+        .to_string())
+    })
+}
+
+/// One speed per band of `lines_per_region` lines and their histogram (VIII §4, the data a
+/// velocity density is learned from, ch. VII; `estimate-velocity --per-line`) as JSON.
+#[pyfunction]
+#[pyo3(signature = (image, coeffs, dt, v_min, v_max, direction_name, lines_per_region, bin_width, min_contrast, threads))]
+pub fn estimate_per_line_py(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    coeffs: Vec<f64>,
+    dt: f64,
+    v_min: f64,
+    v_max: f64,
+    direction_name: &str,
+    lines_per_region: usize,
+    bin_width: f64,
+    min_contrast: Option<f64>,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    use photonlab_flutter::estimate::{
+        estimate_velocity_per_line, velocity_histogram, MIN_CONTRAST,
+    };
+    let min_contrast = min_contrast.unwrap_or(MIN_CONTRAST);
+    let held = Held::extract("image", image)?;
+    let c = code(coeffs, dt)?;
+    let d = direction(direction_name)?;
+    let view = held.view();
+    compute(py, threads, || {
+        let img = along_rows(view.image("image")?, d);
+        let opts = EstimateOptions {
+            v_min,
+            v_max,
+            ..Default::default()
+        };
+        let bands =
+            estimate_velocity_per_line(&img, &c, opts, lines_per_region).map_err(flutter_err)?;
+        let hist = velocity_histogram(&bands, bin_width, min_contrast).map_err(flutter_err)?;
+        let histogram: Vec<[f64; 2]> = hist.iter().map(|&(v, w)| [v, w]).collect();
+        Ok(serde_json::json!({
+            "direction": d,
+            "lines_per_region": lines_per_region,
+            "bin_width": bin_width,
+            "min_contrast": min_contrast,
+            "bands": bands,
+            "histogram": histogram,
+        })
+        .to_string())
     })
 }

@@ -3,6 +3,7 @@
 
 use crate::conv::{compute, core_err, json, to_py, to_py_f32, Dtype, Error, Held};
 use photonlab_core::io::flir::decode_flir;
+use photonlab_core::io::megawave::{decode_megawave, megawave_header};
 use photonlab_core::io::stream::{FrameSource, StreamError};
 use photonlab_core::io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
@@ -26,7 +27,8 @@ fn lower_ext(path: &Path) -> String {
 }
 
 /// `(array, format, metadata_json_or_None)`: one image in the file's own dtype; FLIR files
-/// (`.fff`, radiometric JPEG) carry their metadata (calibration, camera, lens, date).
+/// (`.fff`, radiometric JPEG) carry their metadata (calibration, camera, lens, date), MegaWave
+/// `.img` files their size and comment.
 #[pyfunction]
 #[pyo3(signature = (path, raw, page))]
 pub fn read_py(
@@ -42,6 +44,15 @@ pub fn read_py(
             return Ok((l.image, l.format, None));
         }
         let ext = lower_ext(&path);
+        if page.is_none() && ext == "img" {
+            // MegaWave IM: the comment holds the history of the modules that made the file.
+            let limits = DecodeLimits::default();
+            let bytes = read_input_file(&path, limits.max_bytes).map_err(core_err)?;
+            let header = megawave_header(&path, &bytes).map_err(core_err)?;
+            let l = decode_megawave(&path, &bytes, limits).map_err(core_err)?;
+            let meta = serde_json::json!({ "format": "megawave", "megawave": header });
+            return Ok((l.image, l.format, Some(meta.to_string())));
+        }
         if page.is_none() && matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
             let limits = DecodeLimits::default();
             let bytes = read_input_file(&path, limits.max_bytes).map_err(core_err)?;

@@ -44,6 +44,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flutter::design_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::reverse_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::metrics_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::evaluate_code_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::still_mixture_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::snapshot_sweep_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::mip_camera_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::estimate_motion_py, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter::estimate_per_line_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::write_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::temperature_py, m)?)?;

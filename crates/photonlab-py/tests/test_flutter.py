@@ -136,3 +136,65 @@ def test_burst_still_scene_and_mip_table_equal_cli(cli):
         photonlab.mip_camera_table(fixed="time")
     with pytest.raises(photonlab.Error, match="frames"):
         photonlab.burst(0)
+
+
+def test_evaluate_and_still_mixture_equal_cli(cli):
+    """``design --evaluate`` and ``--density still-mixture`` from Python (ch. VII-VIII)."""
+    e = photonlab.evaluate("agrawal", "gaussian", sigma=0.25, exposure_factor=5)
+    ce = cli("design", "--density", "gaussian", "--sigma", "0.25", "--evaluate", "agrawal",
+             "--exposure-factor", "5", "--json")
+    for k in ("code", "kind", "length", "dt", "exposure_factor", "best_snapshot_dt",
+              "average_gain", "risk", "variance", "expected_noise", "expected_noise_gain",
+              "curve"):
+        assert e[k] == ce[k], k
+    assert e.exposure_factor == pytest.approx(5.0, rel=1e-12)  # L dt = c dt* (VIII §3)
+    assert len(e.curve) >= 201
+    g = photonlab.evaluate("agrawal", "uniform", vmax=1.0, dt=0.05, analog=True, points=50)
+    cg = cli("design", "--density", "uniform", "--vmax", "1", "--evaluate", "agrawal", "--dt",
+             "0.05", "--constraint", "analog", "--points", "50", "--json")
+    assert g.dt == 0.05 and g.kind == cg["kind"] == "analog"
+    assert g.average_gain == cg["average_gain"] and g.curve == cg["curve"]
+    m = photonlab.still_mixture(0.01, 15.0, exposure_factor=9)
+    cm = cli("design", "--density", "still-mixture", "--epsilon", "0.01", "--speed", "15",
+             "--exposure-factor", "9", "--json")
+    assert {k: m[k] for k in cm} == cm
+    # The registered burst's still part is sqrt(L dt / dt*) = sqrt(c) (Thm II.7.1).
+    assert m.burst_still == pytest.approx(3.0, rel=1e-9)
+    d = photonlab.design("still-mixture", epsilon=0.01, speed=15.0, exposure_factor=9)
+    assert d.code == m.code
+    with pytest.raises(photonlab.Error, match="epsilon"):
+        photonlab.evaluate("agrawal", "still-mixture", speed=15.0)
+
+
+def test_snapshot_sweep_mip_camera_and_motion_equal_cli(cli, camera, tmp_path, assets):
+    s = photonlab.snapshot_sweep(camera, (0.5, 1.5), points=3, snr=50.0, seed=4)
+    cs = cli("snapshot", "--sweep", "0.5:1.5", "--points", "3", "--snr", "50", "--seed", "4",
+             "--input", assets / "images" / "camera.png", "--json")
+    assert s.points == cs["points"] and s.best == cs["best"]
+    assert [p["blur"] for p in s.points] == [0.5, 1.0, 1.5]
+    with pytest.raises(photonlab.Error, match="sweep"):
+        photonlab.snapshot_sweep(camera, (1.5, 0.5))
+    m = photonlab.mip_camera(1.0, 1.0, velocity=1.0)
+    cm = cli("mip-camera", "--accel", "1", "--exposure", "1", "--velocity", "1", "--json")
+    assert dict(m) == cm
+    with pytest.raises(photonlab.Error, match="exposure"):
+        photonlab.mip_camera(1.0, -1.0)
+    cli("simulate", "--code", "agrawal", "--velocity", "-1.3", "--direction", "columns",
+        "--out", tmp_path / "s", "--json")
+    acq_path = tmp_path / "s" / "acquired.tiff"
+    acq = photonlab.io.read(acq_path)
+    mo = photonlab.estimate_motion(acq, "agrawal")
+    cmo = cli("estimate-velocity", "--input", acq_path, "--code", "agrawal", "--json")
+    assert dict(mo) == cmo
+    assert mo.direction == "columns" and mo.direction_estimated and abs(mo.speed - 1.3) < 0.05
+    pl = photonlab.estimate_velocity_per_line(acq, "agrawal", direction="columns",
+                                              lines_per_region=64, bin_width=0.1)
+    cpl = cli("estimate-velocity", "--input", acq_path, "--code", "agrawal", "--direction",
+              "columns", "--per-line", tmp_path / "h.txt", "--lines-per-region", "64",
+              "--bin-width", "0.1", "--json")
+    assert pl.bands == cpl["bands"] and pl.histogram == cpl["histogram"]
+    assert len(pl.bands) == 8  # 512 columns in bands of 64
+    # Each kept band weighs its lines (the histogram counts lines, not bands).
+    kept = [b for b in pl.bands if b["contrast"] >= pl.min_contrast]
+    assert sum(w for _, w in pl.histogram) == sum(b["lines"] for b in kept)
+    assert all(abs(b["velocity"] - 1.3) < 0.2 for b in kept)

@@ -26,6 +26,11 @@ def test_read_dtypes_and_write_roundtrip(assets, tmp_path):
     assert cam.dtype == np.uint8 and cam.shape == (512, 512) and cam.metadata is None
     mw = photonlab.io.read(assets / "infrared" / "megawave_infrared.img")
     assert mw.dtype == np.uint8 and mw.shape == (288, 358)
+    assert mw.metadata == {"format": "megawave", "megawave": {
+        "width": 358, "height": 288,
+        "comment": "[extract_img Vers. 1.2] Extrait de l'image \"Saved by Xv\""}}
+    png = photonlab.io.read(assets / "infrared" / "megawave_infrared.png")
+    assert png.tobytes() == mw.tobytes()
     x = (np.arange(60 * 70, dtype=np.uint32).reshape(60, 70) * 13 % 65536).astype(np.uint16)
     photonlab.io.write(tmp_path / "x.tiff", x)
     back = photonlab.io.read(tmp_path / "x.tiff")

@@ -15,6 +15,45 @@ use std::path::Path;
 
 const HEADER_LEN: usize = 64;
 
+/// The header of a MegaWave IM file: its size and the free-text comment MegaWave modules
+/// append their history to (e.g. `[extract_img Vers. 1.2] ...`).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct MegaWaveHeader {
+    /// Image width in pixels.
+    pub width: usize,
+    /// Image height in pixels.
+    pub height: usize,
+    /// The comment, decoded as Latin-1 (MegaWave wrote 8-bit text), trailing NULs and spaces
+    /// removed.
+    pub comment: String,
+}
+
+/// The header of a MegaWave IM file held in memory, checked like [`decode_megawave`] checks
+/// it (magic, non-zero size, file length); `path` only names errors.
+///
+/// ```
+/// use photonlab_core::io::megawave::megawave_header;
+/// use std::path::Path;
+/// let mut file = b"IM\x05\x00\x02\x00\x01\x00".to_vec();
+/// file.resize(64, 0);
+/// file.extend_from_slice(b"hello");
+/// file.extend_from_slice(&[7, 9]);
+/// let h = megawave_header(Path::new("x.img"), &file).unwrap();
+/// assert_eq!((h.width, h.height, h.comment.as_str()), (2, 1, "hello"));
+/// ```
+pub fn megawave_header(path: &Path, bytes: &[u8]) -> Result<MegaWaveHeader> {
+    let l = decode_megawave(path, bytes, DecodeLimits::default())?;
+    let comment_len = usize::from(u16::from_le_bytes([bytes[2], bytes[3]]));
+    let raw = &bytes[HEADER_LEN..HEADER_LEN + comment_len];
+    // Latin-1 maps each byte to the code point of the same value.
+    let comment: String = raw.iter().map(|&b| char::from(b)).collect();
+    Ok(MegaWaveHeader {
+        width: l.image.width(),
+        height: l.image.height(),
+        comment: comment.trim_end_matches(['\0', ' ']).to_string(),
+    })
+}
+
 /// Decodes a MegaWave IM file held in memory; `path` only names errors.
 pub fn decode_megawave(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
     let bad =
@@ -70,6 +109,21 @@ mod tests {
         assert_eq!((l.image.width(), l.image.height()), (358, 288));
         let png = crate::io::read_image(&dir.join("megawave_infrared.png")).unwrap();
         assert_eq!(png.image.to_grey(), l.image);
+    }
+
+    #[test]
+    fn the_bundled_header_carries_its_history() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/infrared/megawave_infrared.img");
+        let h = megawave_header(&p, &std::fs::read(&p).unwrap()).unwrap();
+        assert_eq!((h.width, h.height), (358, 288));
+        assert_eq!(
+            h.comment,
+            "[extract_img Vers. 1.2] Extrait de l'image \"Saved by Xv\""
+        );
+        let mut cut = std::fs::read(&p).unwrap();
+        cut.pop();
+        assert!(megawave_header(&p, &cut).is_err());
     }
 
     #[test]

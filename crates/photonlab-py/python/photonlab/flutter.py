@@ -22,6 +22,12 @@ __all__ = [
     "burst",
     "still_scene",
     "mip_camera_table",
+    "mip_camera",
+    "snapshot_sweep",
+    "evaluate",
+    "still_mixture",
+    "estimate_motion",
+    "estimate_velocity_per_line",
     "simulate",
     "design",
     "reverse",
@@ -204,18 +210,23 @@ def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
 
 def design(density: str = "gaussian", *, sigma: Optional[float] = None,
            vmax: Optional[float] = None, p0: Optional[float] = None,
-           speed: Optional[float] = None, length: int = 52, exposure_factor: float = 1.0,
+           speed: Optional[float] = None, epsilon: Optional[float] = None,
+           length: int = 52, exposure_factor: float = 1.0,
            constraint: str = "numerical", seed: int = 0,
            threads: Optional[int] = None) -> Report:
     """An optimal code for a velocity density (thesis ch. VII; ``photonlab design``).
 
     The optimal |α̂| is w^{1/4} (Thm VII.1.1) discretised by Thm III.2.1; analog and binary
-    constraints are searched. Fields: ``constraint, length, exposure_factor,
+    constraints are searched. ``density`` is ``"gaussian"`` (``sigma``), ``"uniform"``
+    (``vmax``), ``"trimodal"`` (``p0``, ``speed``), ``"delta"`` (``speed``),
+    ``"still-mixture"`` (``epsilon``, ``speed``: (1-ε)δ₀ + εδ_speed; :func:`still_mixture`
+    compares its design with a burst, as ``photonlab design --density still-mixture`` does) or
+    ``"file:PATH"`` (a histogram). Fields: ``constraint, length, exposure_factor,
     best_snapshot_dt, best_blur_on_average, dt, code, average_gain``.
     """
     return Report._from_json("Design", _native.design_py(
-        density, sigma, vmax, p0, speed, int(length), float(exposure_factor), constraint,
-        int(seed), threads))
+        density, sigma, vmax, p0, speed, epsilon, int(length), float(exposure_factor),
+        constraint, int(seed), threads))
 
 
 def reverse(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
@@ -234,3 +245,101 @@ def metrics(reference: np.ndarray, estimate: np.ndarray, *, border: int = 0,
     Fields ``rmse, psnr, rmse_ci, psnr_ci``; ``border`` pixels are ignored on each side.
     """
     return Report._from_json("Metrics", _native.metrics_py(reference, estimate, int(border), float(peak)))
+
+
+def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian", *,
+             sigma: Optional[float] = None, vmax: Optional[float] = None,
+             p0: Optional[float] = None, speed: Optional[float] = None,
+             epsilon: Optional[float] = None, dt: Optional[float] = None,
+             exposure_factor: float = 1.0, analog: bool = False, points: int = 201,
+             threads: Optional[int] = None) -> Report:
+    """A given code against a velocity density (thesis ch. VIII; ``photonlab design
+    --evaluate``): its efficiency R(v) (VIII.1), average gain (VIII.2), risk (VIII.3) and
+    expected noise (VII.1) against the best snapshot on average.
+
+    The density is named as in :func:`design`. With ``dt`` the code keeps that slot length;
+    without it (even for a :class:`Code` that has one, as the CLI's ``--evaluate`` without
+    ``--dt``) the code is stretched so that L dt = ``exposure_factor`` · dt* (ch. VIII §3).
+    Fields: ``density, code, kind, length, dt, exposure_factor, best_snapshot_dt,
+    best_blur_on_average, average_gain, risk, variance, expected_noise, expected_noise_gain,
+    curve`` (``[{"v", "efficiency", "density", "mass"}]`` on ``points`` velocities).
+    """
+    c = _code(code, 1.0 if dt is None else dt)
+    if dt is not None and float(dt) != c.dt:
+        c = Code(c._coeffs, dt)
+    given = dt is not None
+    return Report._from_json("CodeEvaluation", _native.evaluate_code_py(
+        c._coeffs, c.name, c.dt, bool(given), density, sigma, vmax, p0, speed, epsilon,
+        float(exposure_factor), bool(analog), int(points), threads))
+
+
+def still_mixture(epsilon: float, speed: float, *, length: int = 52,
+                  exposure_factor: float = 1.0, seed: int = 0,
+                  threads: Optional[int] = None) -> Report:
+    """A still background with a moving fraction, ρ = (1-ε)δ₀ + εδ_speed: the flutter
+    shutter designed for ρ against a burst of ``length`` frames of the same dt, registered on
+    the background only or on every object (Thm II.7.1; ``photonlab design --density
+    still-mixture``). Fields as the CLI's ``--json`` plus ``code`` (the designed gains)."""
+    return Report._from_json("StillMixtureComparison", _native.still_mixture_py(
+        float(epsilon), float(speed), int(length), float(exposure_factor), int(seed), threads))
+
+
+def snapshot_sweep(image: np.ndarray, sweep: Tuple[float, float] = (0.3, 1.8),
+                   *, points: int = 16, velocity: float = 1.0, snr: float = 100.0,
+                   seed: int = 0, threads: Optional[int] = None) -> Report:
+    """Simulated snapshots at ``points`` blurs b = |v|Δt in ``sweep`` (``photonlab snapshot
+    --sweep``): Poisson photons at ``snr``, inverse filter, mirror boundary; the measured RMSE
+    against the prediction, to check the optimum b* ≈ 1.0903 of Thm V.1.2 (the CLI's default
+    image is the bundled ``assets/images/camera.png``). Fields: ``velocity, snr, seed, best`` (the
+    :func:`best_snapshot` report) and ``points`` (``[{"blur", "noise_at_unit_speed",
+    "predicted_rmse", "rmse", ...}]``)."""
+    lo, hi = sweep
+    return Report._from_json("SnapshotSweep", _native.snapshot_sweep_py(
+        image, float(lo), float(hi), int(points), float(velocity), float(snr), int(seed),
+        threads))
+
+
+def mip_camera(accel: float, exposure: float, *, velocity: float = 0.0,
+               reference_velocity: Optional[float] = None) -> Report:
+    """One accelerating (motion-invariant) camera analysed as an analog flutter shutter
+    (thesis ch. V §2, Thm V.2.1; ``photonlab mip-camera``): its gain over the best snapshot
+    tuned for ``reference_velocity`` (default |velocity|, or 1 when it is 0)."""
+    ref = reference_velocity
+    if ref is None:
+        ref = abs(float(velocity)) if float(velocity) != 0.0 else 1.0
+    return Report._from_json("MipReport", _native.mip_camera_py(
+        float(accel), float(exposure), float(velocity), float(ref)))
+
+
+def estimate_motion(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
+                    dt: float = 1.0, range: Tuple[float, float] = (0.1, 3.0),
+                    direction: Optional[str] = None,
+                    threads: Optional[int] = None) -> Report:
+    """The motion read off a coded image (thesis VIII §4; ``photonlab estimate-velocity``):
+    the blur axis (estimated when ``direction`` is None), the speed and the sign. Fields:
+    ``velocity`` (signed), ``speed, direction, direction_estimated, contrast,
+    other_contrast, sign_contrast, sign_determined, spread, lines_used, curve``."""
+    c = _code(code, dt)
+    lo, hi = range
+    return Report._from_json("MotionEstimate", _native.estimate_motion_py(
+        image, c._coeffs, c.dt, float(lo), float(hi), direction, threads))
+
+
+def estimate_velocity_per_line(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
+                               dt: float = 1.0, range: Tuple[float, float] = (0.1, 3.0),
+                               direction: str = "rows", lines_per_region: int = 16,
+                               bin_width: float = 0.05, min_contrast: Optional[float] = None,
+                               threads: Optional[int] = None) -> Report:
+    """One speed per band of ``lines_per_region`` lines and their histogram (thesis VIII §4,
+    the data a velocity density is learned from, ch. VII; ``photonlab estimate-velocity
+    --per-line``). Fields: ``direction, lines_per_region, bin_width, min_contrast, bands``
+    (``[{"first_line", "lines", "lines_used", "velocity", "contrast", ...}]``) and
+    ``histogram`` (``[[v, weight]]``, the ``--per-line`` file, a density :func:`design`
+    reads as ``"file:PATH"``). ``min_contrast=None`` keeps the CLI's default."""
+    c = _code(code, dt)
+    lo, hi = range
+    mc = None if min_contrast is None else float(min_contrast)
+    return Report._from_json("LineVelocities", _native.estimate_per_line_py(
+        image, c._coeffs, c.dt, float(lo), float(hi), direction, int(lines_per_region),
+        float(bin_width), mc, threads))
+

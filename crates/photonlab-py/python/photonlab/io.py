@@ -34,7 +34,9 @@ def read(path: PathLike, raw: Optional[str] = None, *, page: Optional[int] = Non
     """Reads one image in the file's dtype (uint8, uint16 or float32; grey H x W, colour
     H x W x 3). ``raw="640x512:u16le"`` reads a headerless frame (u8|u16le|u16be|f32le);
     ``page`` picks a page of a multi-page TIFF. FLIR files return the raw 16-bit thermal
-    counts with ``.metadata`` (see :func:`photonlab.ir.temperature`).
+    counts with ``.metadata`` (see :func:`photonlab.ir.temperature`); MegaWave ``.img`` files
+    have ``.metadata == {"format": "megawave", "megawave": {"width", "height", "comment"}}``
+    (the comment is the history MegaWave modules wrote); other files ``.metadata is None``.
 
     Raises ``OSError`` (``FileNotFoundError``) for files that cannot be read and
     :class:`photonlab.Error` for files that cannot be decoded.
