@@ -7,7 +7,8 @@ use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
 use photonlab_core::io::{check_encodable, read_image, read_image_page, read_raw, RawSpec};
 use photonlab_core::{CoreError, Image, SampleFormat};
-use photonlab_flutter::simulate::Direction;
+use photonlab_flutter::deconvolve::Boundary;
+use photonlab_flutter::Direction;
 use std::ffi::OsStr;
 use std::path::Path;
 
@@ -194,30 +195,45 @@ pub fn code_input(outputs: &mut Outputs, spec: &str) {
     }
 }
 
-/// Blur direction flag (the library's [`Direction`]).
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum DirectionArg {
-    /// Motion along rows (horizontal).
-    Rows,
-    /// Motion along columns (vertical).
-    Columns,
+/// The values of a flag that is one of a library enum: its names and one-line descriptions
+/// (the `--help` list), parsed back with the enum's own `FromStr`.
+fn library_enum<T>(
+    values: impl IntoIterator<Item = (&'static str, &'static str)>,
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::error::Error + Send + Sync + 'static,
+{
+    use clap::builder::{PossibleValue, PossibleValuesParser};
+    PossibleValuesParser::new(
+        values
+            .into_iter()
+            .map(|(name, help)| PossibleValue::new(name).help(help)),
+    )
+    .try_map(|s| s.parse::<T>())
 }
 
-impl From<DirectionArg> for Direction {
-    fn from(d: DirectionArg) -> Direction {
-        match d {
-            DirectionArg::Rows => Direction::Rows,
-            DirectionArg::Columns => Direction::Columns,
-        }
-    }
+/// The blur direction flag: the library's [`Direction`] (`rows`, `columns`).
+pub fn direction_parser() -> impl clap::builder::TypedValueParser<Value = Direction> {
+    library_enum(Direction::ALL.map(|d| (d.name(), d.description())))
 }
 
-impl DirectionArg {
-    /// The image with the blur along its rows (a column blur is a row blur of the transpose).
-    pub fn along_rows(self, img: Image) -> Image {
-        match self {
-            DirectionArg::Rows => img,
-            DirectionArg::Columns => img.transpose(),
-        }
+/// The deconvolution boundary flag: the library's [`Boundary`] (`mirror`, `lsq`).
+pub fn boundary_parser() -> impl clap::builder::TypedValueParser<Value = Boundary> {
+    library_enum(Boundary::ALL.map(|b| (b.name(), b.description())))
+}
+
+/// `--range VMIN:VMAX` of the velocity search: `0 < VMIN < VMAX <= 1e6`.
+pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let bad = || "expected VMIN:VMAX with 0 < VMIN < VMAX <= 1e6, e.g. 0.1:3".to_string();
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if a > 0.0 && b > a && b <= MAX_SPEED {
+        Ok((a, b))
+    } else {
+        Err(bad())
     }
 }

@@ -74,6 +74,17 @@ pub struct StillSceneReport {
 
 /// The still-scene figures of a code (module docs). Analog use of a code outside `[0, 1]`
 /// is refused, as for moving scenes.
+///
+/// ```
+/// use photonlab_flutter::{still_scene_report, BuiltinCode, ShutterKind};
+/// // A still scene: the accumulation of the same exposure is best (Thm II.5.1); the Agrawal
+/// // code keeps 26 of 52 slots, so its SNR is √(26/52) of it.
+/// let r = still_scene_report(&BuiltinCode::Agrawal.code(1.0)?, ShutterKind::Numerical)?;
+/// assert!((r.accumulation_snr_per_sqrt_intensity - 52f64.sqrt()).abs() < 1e-12);
+/// assert!((r.gain_vs_accumulation.unwrap() - 0.5f64.sqrt()).abs() < 1e-12);
+/// assert_eq!(r.gain_vs_best_snapshot, None);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn still_scene_report(code: &Code, kind: ShutterKind) -> Result<StillSceneReport> {
     if kind == ShutterKind::Analog {
         check_analog(code)?;
@@ -185,6 +196,14 @@ pub struct BurstReport {
 
 /// The burst at `velocity` (module docs). `velocity = 0` is allowed (a still scene: the
 /// burst is the accumulation of `L Δt_f`, and the gain over the best snapshot is `None`).
+///
+/// ```
+/// use photonlab_flutter::{burst_report, Burst};
+/// // Registering and averaging 4 frames divides the noise by 4: twice the SNR (Thm II.7.1).
+/// let r = burst_report(&Burst::best_for(4, 1.0)?, 1.0)?;
+/// assert!((r.gain_vs_frame - 2.0).abs() < 1e-9);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn burst_report(burst: &Burst, velocity: f64) -> Result<BurstReport> {
     if !velocity.is_finite() {
         return Err(FlutterError::param(

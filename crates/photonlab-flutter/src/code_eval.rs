@@ -14,7 +14,7 @@
 
 use crate::code::Code;
 use crate::density::VelocityDensity;
-use crate::design::{
+use crate::evaluation::{
     best_snapshot_on_average, efficiency_curve, evaluate, snapshot_noise_on_average,
     EfficiencyPoint, Performance, SnapshotOnAverage,
 };
@@ -31,6 +31,17 @@ impl Performance {
 
 /// The best snapshot "on average" forced to an exposure `Δt` (for instance the thesis'
 /// printed best blurs 1.44 and 1.96, Cor VII.3.2): `E(Δt)` (VII §3) at that exposure.
+///
+/// ```
+/// use photonlab_flutter::{best_snapshot_on_average, snapshot_on_average_at, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let best = best_snapshot_on_average(&rho)?;
+/// let at = snapshot_on_average_at(&rho, best.best_exposure)?;
+/// assert!((at.expected_noise / best.expected_noise - 1.0).abs() < 1e-9);
+/// // Any other exposure is worse on average (VII §3).
+/// assert!(snapshot_on_average_at(&rho, 2.0 * best.best_exposure)?.expected_noise > best.expected_noise);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn snapshot_on_average_at(
     density: &VelocityDensity,
     exposure: f64,

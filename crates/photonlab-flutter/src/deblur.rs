@@ -10,7 +10,7 @@ use crate::deconvolve::{
     check_invertible, deconvolve_rows, deconvolve_rows_lsq_full, min_margin, Boundary, Filter,
 };
 use crate::error::{FlutterError, Result};
-use crate::simulate::Direction;
+use crate::direction::Direction;
 use crate::spectrum::check_slot_blur;
 use photonlab_core::Image;
 
@@ -54,9 +54,47 @@ pub struct Deblurred {
 
 /// The factor that turns an acquisition into landscape units for display: 1/∫α, or `None`
 /// when the code integrates to (numerically) zero and no such normalisation exists.
+///
+/// ```
+/// use photonlab_flutter::deblur::display_scale;
+/// use photonlab_flutter::{BuiltinCode, Code};
+/// // Agrawal: 26 open slots of Δt = 0.5, ∫α = 13.
+/// let agrawal = BuiltinCode::Agrawal.code(0.5).unwrap();
+/// assert_eq!(display_scale(&agrawal), Some(1.0 / 13.0));
+/// // A zero-mean code has no such normalisation.
+/// assert_eq!(display_scale(&Code::new(vec![1.0, -1.0], 1.0).unwrap()), None);
+/// ```
 pub fn display_scale(code: &Code) -> Option<f64> {
-    let integral: f64 = code.coeffs().iter().sum::<f64>() * code.dt();
+    let integral = code.integral();
     (integral.abs() > 1e-6 * code.l1_norm()).then(|| 1.0 / integral)
+}
+
+/// The acquisition as people and [`deblur`] expect it: multiplied by [`display_scale`]
+/// (divided by `∫α = Δt Σ α_k`, III.3) so that it reads like the landscape; stretched to
+/// `0..=255` ([`Image::stretched_to_u8_range`]) when the code integrates to (nearly) zero.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_flutter::deblur::acquired_view;
+/// use photonlab_flutter::{BuiltinCode, Code};
+/// // A flat landscape of 100 acquired through the Agrawal code (∫α = 26) reads 100 again.
+/// let code = BuiltinCode::Agrawal.code(1.0)?;
+/// let view = acquired_view(&Image::constant(4, 2, 2600.0)?, &code)?;
+/// assert!(view.plane(0).iter().all(|&v| (v - 100.0).abs() < 1e-3));
+/// // A zero-mean code: the view is the stretched acquisition.
+/// let zero = Code::new(vec![1.0, -1.0], 1.0)?;
+/// let img = Image::grey(2, 1, vec![-1.0, 3.0])?;
+/// assert_eq!(acquired_view(&img, &zero)?.plane(0), &[0.0, 255.0]);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn acquired_view(acquired: &Image, code: &Code) -> Result<Image> {
+    Ok(match display_scale(code) {
+        Some(scale) => {
+            let k = scale as f32;
+            acquired.map_planes(|p| p.iter().map(|v| v * k).collect())?
+        }
+        None => acquired.stretched_to_u8_range(),
+    })
 }
 
 /// Deblurs an acquisition (divided by ∫α) at `config.velocity`.
@@ -157,11 +195,11 @@ pub fn deblur(acquired: &Image, config: &DeblurConfig) -> Result<Deblurred> {
     })
 }
 
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
-    use crate::code::BuiltinCode;
+    use crate::catalog::BuiltinCode;
     use crate::simulate::{simulate, SimulationConfig};
     use crate::ShutterKind;
 

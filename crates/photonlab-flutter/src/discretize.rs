@@ -52,6 +52,17 @@ pub fn mip_ideal_beta_hat(accel: f64) -> impl Fn(f64) -> Complex64 {
 ///
 /// As `blur → 0` with `len·blur → ∞` its gain tends to the ideal 1.17 (Cor VI.1.7); at
 /// `blur = 1` the infinite code has exactly the noise of a one-pixel snapshot (Parseval).
+///
+/// ```
+/// use photonlab_flutter::discretize::sinc_code;
+/// use photonlab_flutter::{gain_vs_best_snapshot, ShutterKind};
+/// // The sinc code nearly reaches the ideal flutter shutter's gain of 1.17 (Thm VI.1.4).
+/// let c = sinc_code(52, 1.0)?;
+/// assert_eq!(c.len(), 52);
+/// let g = gain_vs_best_snapshot(&c, 1.0 / c.dt(), ShutterKind::Numerical)?;
+/// assert!(g > 1.0 && g < 1.171);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn sinc_code(len: usize, blur: f64) -> Result<Code> {
     let c = discretize(sinc_beta_hat(1.0), 1.0, blur, len, SlotPhase::Drop)?;
     let centre = c.coeffs()[len / 2];
@@ -74,6 +85,17 @@ pub const MAX_REL_IMAG: f64 = 1e-7;
 ///
 /// Returns the real part; fails if the imaginary part is not negligible (`β̂` not
 /// Hermitian) or if the quadrature fails.
+///
+/// ```
+/// use photonlab_flutter::discretize::{discretize, sinc_beta_hat};
+/// use photonlab_flutter::{BuiltinCode, SlotPhase};
+/// // The built-in sinc code is Thm III.2.1 applied to β̂ = 1 on the band at |v|Δt = 1.
+/// let c = discretize(sinc_beta_hat(1.0), 1.0, 1.0, 52, SlotPhase::Drop)?;
+/// let centre = c.coeffs()[26];
+/// let normalised: Vec<f64> = c.coeffs().iter().map(|a| a / centre).collect();
+/// assert_eq!(normalised, BuiltinCode::Sinc.coeffs()?);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn discretize(
     beta_hat: impl Fn(f64) -> Complex64,
     velocity: f64,
@@ -157,8 +179,8 @@ pub fn discretize(
     Code::new(re, dt)
 }
 
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::spectrum::{abs_alpha_hat, alpha_hat};

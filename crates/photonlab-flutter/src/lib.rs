@@ -45,6 +45,7 @@
 #![deny(missing_docs)]
 
 pub mod burst;
+pub mod catalog;
 pub mod code;
 pub mod code_eval;
 pub mod constrained;
@@ -52,16 +53,20 @@ pub mod deblur;
 pub mod deconvolve;
 pub mod density;
 pub mod design;
+pub mod direction;
 pub mod discretize;
 pub mod error;
+pub mod evaluation;
 pub mod estimate;
 pub mod mip;
 pub mod mip_analytic;
+pub mod mip_camera;
 pub mod paradox;
 pub mod real_gain;
 pub mod reverse;
 pub mod simulate;
 pub mod snapshot;
+pub mod snapshot_sweep;
 pub mod snr;
 pub mod spectrum;
 
@@ -69,20 +74,20 @@ pub use burst::{
     burst_report, compare_still_mixture, still_scene_report, Burst, BurstReport,
     StillMixtureComparison, StillSceneReport,
 };
-pub use code::{
-    parse_coeffs, read_code_file, resolve_code, BuiltinCode, Code, NamedCode, MAX_CODE_LENGTH,
-};
+pub use catalog::{read_code_file, resolve_code, BuiltinCode, NamedCode};
+pub use code::{parse_coeffs, Code, MAX_CODE_LENGTH};
 pub use code_eval::{
     evaluate_code_against, evaluate_code_on_density, snapshot_on_average_at, CodeEvaluation,
     CodeTiming,
 };
 pub use constrained::{ConstrainedDesign, ExpectedNoiseModel};
-pub use deblur::{deblur, DeblurConfig, Deblurred};
+pub use deblur::{acquired_view, deblur, DeblurConfig, Deblurred};
 pub use density::{DensityKind, VelocityDensity};
 pub use design::{
     best_snapshot_on_average, design, evaluate, numerical_code, Constraint, Design, DesignConfig,
     Performance, SnapshotOnAverage,
 };
+pub use direction::Direction;
 pub use discretize::{discretize, sinc_code, SlotPhase};
 pub use error::{FlutterError, Result};
 pub use mip::{mip_camera_report, MipCamera, MipReport};
@@ -93,5 +98,7 @@ pub use mip_analytic::{
 pub use real_gain::{design_real, NumericalMethod, RealDesign};
 pub use reverse::{reverse_engineer, ReverseEngineered};
 pub use snapshot::{best_snapshot, BestSnapshot};
+pub use snapshot_sweep::{snapshot_blur_sweep, BlurSweepPoint};
+pub use simulate::{simulate_runs, RunStatistics};
 pub use snr::{gain_vs_best_snapshot, noise_integral, snr_report, ShutterKind, SnrReport};
 pub use spectrum::{abs_alpha_hat, alpha_hat, invertibility, Invertibility};

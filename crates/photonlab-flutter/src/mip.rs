@@ -1,16 +1,12 @@
 //! The motion-invariant photography camera (Levin et al.), analysed as an analog flutter
 //! shutter (Thm V.2.1): a camera accelerating at `a` during the exposure `T`.
 
-use crate::error::{FlutterError, Result};
+use crate::error::Result;
 use crate::snapshot::best_snapshot_noise;
 use crate::snr::band_integral_of_inverse;
 use crate::spectrum::{band_minima, check_velocity, INVERTIBILITY_REL_TOL};
-use num_complex::Complex64;
-use photonlab_core::quad::{integrate_with, QuadOptions};
 
-/// The largest number of sub-intervals used for one transform value (bounds the cost of
-/// extreme `|a|T²`).
-pub const MAX_PIECES: usize = 200_000;
+pub use crate::mip_camera::{MipCamera, MipReport, MAX_PIECES};
 
 /// The largest grid used to search the transform's minimum on `[0, π]`.
 pub const MAX_GRID: usize = 20_000;
@@ -20,122 +16,19 @@ pub const MAX_GRID: usize = 20_000;
 /// longer sweeps use the closed form of [`crate::mip_analytic`], which has no limit.
 pub const MAX_PATH_LENGTH: f64 = 256.0;
 
-/// A motion-invariant camera: relative position `p(t) = a t²/2 + v t`, `t ∈ [-T/2, T/2]`
-/// (V.7), `a` in pixels per unit time², `v` in pixels per unit time.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct MipCamera {
-    /// The acceleration `a`.
-    pub accel: f64,
-    /// The exposure time `T`.
-    pub exposure: f64,
-    /// The landscape's velocity `v` relative to the camera at mid-exposure.
-    pub velocity: f64,
-}
-
-impl MipCamera {
-    /// Checks the parameters: `a`, `v` finite, `T` finite and positive.
-    pub fn new(accel: f64, exposure: f64, velocity: f64) -> Result<Self> {
-        if !accel.is_finite() {
-            return Err(FlutterError::param(
-                "accel",
-                format!("must be finite, got {accel}"),
-            ));
-        }
-        if !(exposure.is_finite() && exposure > 0.0) {
-            return Err(FlutterError::param(
-                "exposure",
-                format!("must be a finite positive time, got {exposure}"),
-            ));
-        }
-        if !velocity.is_finite() {
-            return Err(FlutterError::param(
-                "velocity",
-                format!("must be finite, got {velocity}"),
-            ));
-        }
-        Ok(MipCamera {
-            accel,
-            exposure,
-            velocity,
-        })
-    }
-
-    /// The relative position `p(t) = a t²/2 + v t` (pixels).
-    pub fn position(&self, t: f64) -> f64 {
-        0.5 * self.accel * t * t + self.velocity * t
-    }
-
-    /// `∫_{-T/2}^{T/2} |p'(t)| dt`, the length of the path swept (pixels).
-    pub fn path_length(&self) -> f64 {
-        let (a, v, h) = (self.accel, self.velocity, self.exposure / 2.0);
-        // ∫ |a t + v| dt: split at the turning point t0 = -v/a when it is inside.
-        let prim = |t: f64| 0.5 * a * t * t + v * t;
-        if a != 0.0 {
-            let t0 = -v / a;
-            if t0 > -h && t0 < h {
-                return (prim(t0) - prim(-h)).abs() + (prim(h) - prim(t0)).abs();
-            }
-        }
-        (prim(h) - prim(-h)).abs()
-    }
-
-    /// `‖K‖₁ = T`: the analog noise factor (Thm IV.1.2), every photon being kept.
-    pub fn l1_norm(&self) -> f64 {
-        self.exposure
-    }
-
-    /// The transform of the camera's kernel (Thm V.2.1):
-    /// `K̂(ξ) = ∫_{-T/2}^{T/2} e^{-iξ p(t)} dt`.
-    ///
-    /// Oscillatory: `[-T/2, T/2]` is cut into pieces over which the phase `ξ p(t)` turns by
-    /// at most one radian, each integrated by the adaptive rule.
-    pub fn kernel_ft(&self, xi: f64) -> Result<Complex64> {
-        let h = self.exposure / 2.0;
-        let turns = (xi.abs() * self.path_length()).ceil();
-        let pieces = (turns as usize).clamp(1, MAX_PIECES);
-        let width = self.exposure / pieces as f64;
-        // |piece| ≤ width: an absolute tolerance relative to it bounds the total error by
-        // 1e-13·T (a relative one fails on pieces whose integral cancels).
-        let o = QuadOptions {
-            rel_tol: 1e-12,
-            abs_tol: 1e-13 * width,
-            max_intervals: 200,
-        };
-        let mut re = 0.0;
-        let mut im = 0.0;
-        for j in 0..pieces {
-            let a = -h + j as f64 * width;
-            let b = if j + 1 == pieces { h } else { a + width };
-            re += integrate_with(|t| (xi * self.position(t)).cos(), a, b, o)?.value;
-            im -= integrate_with(|t| (xi * self.position(t)).sin(), a, b, o)?.value;
-        }
-        Ok(Complex64::new(re, im))
-    }
-}
-
-/// The SNR of a motion-invariant camera compared to the best snapshot.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct MipReport {
-    /// The camera.
-    #[serde(flatten)]
-    pub camera: MipCamera,
-    /// The speed the best snapshot is tuned for.
-    pub reference_velocity: f64,
-    /// Whether `|K̂(ξ)| > 0` on `[-π, π]` (relative threshold as for codes).
-    pub invertible: bool,
-    /// `min_{ξ∈[-π,π]} |K̂(ξ)|`.
-    pub min_abs_ft: f64,
-    /// `‖K‖₁ = T`.
-    pub l1_norm: f64,
-    /// `T ∫_{-π}^{π} dξ / |K̂(ξ)|²` (analog noise, Thm IV.1.2); `None` if not invertible.
-    pub noise_integral: Option<f64>,
-    /// `√(N*_snapshot(v_ref) / noise_integral)`; `None` if not invertible.
-    pub gain_vs_best_snapshot: Option<f64>,
-}
-
 /// Analyses a motion-invariant camera (Thm V.2.1) as an analog flutter shutter with
 /// `‖α‖₁ = T`: gain `√(N*_snapshot(v_ref) / (T ∫_{-π}^{π} dξ / |K̂(ξ)|²))`, where the
 /// reference snapshot is the best one for speed `reference_velocity` (usually `|v|`).
+///
+/// ```
+/// use photonlab_flutter::snapshot::{best_snapshot_noise, snapshot_noise_integral};
+/// use photonlab_flutter::{mip_camera_report, MipCamera};
+/// // No acceleration: the camera is a snapshot of exposure T (Thm V.2.1 with a = 0).
+/// let r = mip_camera_report(&MipCamera::new(0.0, 1.0, 1.0)?, 1.0)?;
+/// let expected = (best_snapshot_noise(1.0)? / snapshot_noise_integral(1.0, 1.0)?).sqrt();
+/// assert!((r.gain_vs_best_snapshot.unwrap() / expected - 1.0).abs() < 1e-6);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<MipReport> {
     check_velocity(reference_velocity)?;
     if camera.path_length() > MAX_PATH_LENGTH {
@@ -171,13 +64,14 @@ pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<
     })
 }
 
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::snapshot::best_snapshot;
     use crate::spectrum::sinc;
     use std::f64::consts::PI;
+    use num_complex::Complex64;
 
     #[test]
     fn no_acceleration_is_a_snapshot() {

@@ -35,7 +35,7 @@
 //! [`EXACT_CYCLES`] cycles and averaged beyond.
 
 use crate::error::{FlutterError, Result};
-use crate::mip::{MipCamera, MipReport};
+use crate::mip_camera::{MipCamera, MipReport};
 use crate::snapshot::best_snapshot_noise;
 use crate::spectrum::{check_velocity, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
@@ -356,7 +356,7 @@ pub fn mip_band_integral_with(
                 split: PI,
             });
         }
-        let full = crate::design::inverse_sinc2_band_integral(b)?;
+        let full = crate::evaluation::inverse_sinc2_band_integral(b)?;
         let min = cam.exposure * crate::spectrum::sinc(b / 2.0);
         return Ok(MipBandIntegral {
             half_band_integral: full / (2.0 * cam.exposure * cam.exposure),
@@ -513,8 +513,19 @@ pub fn mip_band_integral_with(
     })
 }
 
-/// [`crate::mip::mip_camera_report`] for any sweep: the same figures from the closed-form
+/// [`mip_camera_report`](crate::mip_camera_report) for any sweep: the same figures from the closed-form
 /// transform (module docs), with the method used.
+///
+/// ```
+/// use photonlab_flutter::{mip_camera_report, mip_camera_report_analytic, MipCamera};
+/// // The closed form agrees with the direct integration of K̂ on a short sweep.
+/// let cam = MipCamera::new(2.0, 1.0, 0.5)?;
+/// let (closed, _) = mip_camera_report_analytic(&cam, 0.5)?;
+/// let direct = mip_camera_report(&cam, 0.5)?;
+/// let (a, b) = (closed.gain_vs_best_snapshot.unwrap(), direct.gain_vs_best_snapshot.unwrap());
+/// assert!((a / b - 1.0).abs() < 1e-5, "{a} vs {b}");
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn mip_camera_report_analytic(
     camera: &MipCamera,
     reference_velocity: f64,

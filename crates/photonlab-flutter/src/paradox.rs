@@ -23,6 +23,15 @@ const Q: QuadOptions = QuadOptions {
 
 /// The gain over the best snapshot of the ideal flutter shutter truncated to a span of blur
 /// `blur = |v| S` pixels (module docs); Cor VI.1.8 at `blur = b*`.
+///
+/// ```
+/// use photonlab_flutter::paradox::truncated_sinc_gain;
+/// // Truncating the ideal shutter to a longer span loses less (Cor VI.1.8).
+/// let (short, long) = (truncated_sinc_gain(2.0)?, truncated_sinc_gain(50.0)?);
+/// assert!(short > 0.0 && short < long);
+/// assert!(truncated_sinc_gain(0.0).is_err());
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn truncated_sinc_gain(blur: f64) -> Result<f64> {
     if !(blur.is_finite() && blur > 0.0 && blur <= 4096.0) {
         return Err(FlutterError::param(

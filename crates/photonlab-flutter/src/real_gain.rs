@@ -21,14 +21,14 @@
 //!
 //! Starts: the closed-form code (Cor VII.1.2), the constant code (the accumulation, the
 //! optimum of the still part alone, Thm II.5.1), and seeded random codes. Every candidate is
-//! re-evaluated with the adaptive quadrature of [`crate::design::evaluate`], and the best by
+//! re-evaluated with the adaptive quadrature of [`crate::evaluation::evaluate`], and the best by
 //! that accurate expected noise is kept, so a code never looks good only because the search
 //! grid missed a near-zero of `α̂`.
 
 use crate::code::Code;
 use crate::constrained::ExpectedNoiseModel;
 use crate::density::VelocityDensity;
-use crate::design::{evaluate, Performance, SnapshotOnAverage};
+use crate::evaluation::{evaluate, Performance, SnapshotOnAverage};
 use crate::error::{FlutterError, Result};
 use crate::snr::ShutterKind;
 use photonlab_core::poisson::chunk_rng;
@@ -247,7 +247,7 @@ pub fn optimise_real_code(
     Ok((code, r))
 }
 
-/// How the numerical code of a [`crate::design::Design`] was obtained.
+/// How the numerical code of a [`Design`](crate::Design) was obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum NumericalMethod {
@@ -290,7 +290,7 @@ pub struct RealDesign {
     pub iterations: usize,
 }
 
-/// The longest numerical design [`crate::design::design`] optimises (longer ones keep the
+/// The longest numerical [`Design`](crate::Design) that is optimised (longer ones keep the
 /// closed form): the search model stores `O(L²)` trigonometric values and each gradient
 /// costs `O(L²)`.
 pub const MAX_OPTIMISED_LEN: usize = 128;

@@ -168,11 +168,11 @@ pub fn reverse_engineer(code: &Code, v_max: Option<f64>) -> Result<ReverseEngine
     })
 }
 
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
-    use crate::code::BuiltinCode;
+    use crate::catalog::BuiltinCode;
     use crate::density::VelocityDensity;
     use crate::design::{design, Constraint, DesignConfig};
     use crate::spectrum::abs_alpha_hat;

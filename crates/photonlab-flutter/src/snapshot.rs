@@ -38,6 +38,17 @@ pub fn snapshot_noise_at_unit_speed(blur: f64) -> Result<f64> {
 
 /// The noise integral `N = (1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π) = |v| E(|v|Δt)` of a
 /// snapshot of exposure `dt` at velocity `velocity` (Thm V.1.1, V.6).
+///
+/// ```
+/// use photonlab_flutter::snapshot::{snapshot_noise_at_unit_speed, snapshot_noise_integral};
+/// use std::f64::consts::PI;
+/// // One pixel of blur: E(1) = ∫ dξ / sinc²(ξ/2π) = 4π ln 2 (proof of Thm V.1.2).
+/// let e1 = snapshot_noise_at_unit_speed(1.0)?;
+/// assert!((e1 - 4.0 * PI * 2f64.ln()).abs() < 1e-9);
+/// // N = |v| E(|v|Δt): the same blur at twice the speed costs twice the noise.
+/// assert!((snapshot_noise_integral(-2.0, 0.5)? - 2.0 * e1).abs() < 1e-9);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn snapshot_noise_integral(velocity: f64, dt: f64) -> Result<f64> {
     check_velocity(velocity)?;
     Ok(velocity.abs() * snapshot_noise_at_unit_speed(velocity.abs() * dt)?)
@@ -109,14 +120,31 @@ pub fn best_snapshot(velocity: f64) -> Result<BestSnapshot> {
 }
 
 /// `N*_snapshot(v)`, the noise integral of the best snapshot (Thm V.1.2).
+///
+/// ```
+/// use photonlab_flutter::best_snapshot;
+/// use photonlab_flutter::snapshot::{best_snapshot_noise, snapshot_noise_integral};
+/// // Thm V.1.2: no exposure does better than Δt* = b*/|v|.
+/// let best = best_snapshot_noise(2.0)?;
+/// assert_eq!(best, best_snapshot(2.0)?.noise_integral);
+/// assert!(best <= snapshot_noise_integral(2.0, 0.5)?);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn best_snapshot_noise(velocity: f64) -> Result<f64> {
     Ok(best_snapshot(velocity)?.noise_integral)
 }
 
-/// The largest number of blurs in a [`snapshot_blur_sweep`] or [`snapshot_noise_curve`].
+/// The largest number of blurs in a [`snapshot_blur_sweep`](crate::snapshot_blur_sweep) or [`snapshot_noise_curve`].
 pub const MAX_SWEEP_POINTS: usize = 10_000;
 
 /// `n` equispaced blurs from `b_min` to `b_max` (both included), `0 < b_min < b_max < 2`.
+///
+/// ```
+/// use photonlab_flutter::snapshot::blur_range;
+/// assert_eq!(blur_range(0.5, 1.5, 3)?, vec![0.5, 1.0, 1.5]);
+/// assert!(blur_range(0.5, 2.0, 3).is_err()); // b = 2 is not invertible
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn blur_range(b_min: f64, b_max: f64, n: usize) -> Result<Vec<f64>> {
     if !(b_min > 0.0 && b_max > b_min && b_max < 2.0) {
         return Err(FlutterError::param(
@@ -136,6 +164,13 @@ pub fn blur_range(b_min: f64, b_max: f64, n: usize) -> Result<Vec<f64>> {
 }
 
 /// `(b, E(b))` for every blur `b` (the curve of Fig. V.A.2, minimum at b* ≈ 1.09).
+///
+/// ```
+/// use photonlab_flutter::snapshot::{snapshot_noise_at_unit_speed, snapshot_noise_curve};
+/// let curve = snapshot_noise_curve(&[0.5, 1.0])?;
+/// assert_eq!(curve[1], (1.0, snapshot_noise_at_unit_speed(1.0)?));
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn snapshot_noise_curve(blurs: &[f64]) -> Result<Vec<(f64, f64)>> {
     if blurs.len() > MAX_SWEEP_POINTS {
         return Err(FlutterError::param(
@@ -149,77 +184,8 @@ pub fn snapshot_noise_curve(blurs: &[f64]) -> Result<Vec<(f64, f64)>> {
         .collect()
 }
 
-/// One blur of a [`snapshot_blur_sweep`].
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct BlurSweepPoint {
-    /// The blur `b = |v|Δt` in pixels.
-    pub blur: f64,
-    /// `E(b)` ([`snapshot_noise_at_unit_speed`]).
-    pub noise_at_unit_speed: f64,
-    /// The theory's RMSE of the restored snapshot (Thm III.1.3, `N = |v| E(b)`).
-    pub predicted_rmse: f64,
-    /// The measured RMSE of the restoration against the landscape.
-    pub rmse: f64,
-    /// The measured photon noise (restored noisy − restored noiseless).
-    pub noise_rmse: f64,
-    /// The measured deterministic error (restored noiseless − landscape).
-    pub bias_rmse: f64,
-}
-
-/// The snapshot blur sweep of Fig. V.A.2 on an image: at each blur `b`, a snapshot of
-/// exposure `Δt = b/|v|` (the one-slot code) is simulated at `velocity` and SNR `snr`
-/// (photon noise seeded by `seed`, the same seed at every blur) and deconvolved (inverse
-/// filter, mirror boundary: the snapshot's kernel is even, so the mirror extension adds no
-/// bias); the measured RMSE is reported beside `E(b)` and the theory's RMSE. A longer
-/// exposure gathers more photons but blurs more: the measured RMSE follows `√E(b)` and is
-/// least near b* ≈ 1.09 px (Thm V.1.2).
-pub fn snapshot_blur_sweep(
-    u: &photonlab_core::Image,
-    blurs: &[f64],
-    velocity: f64,
-    snr: f64,
-    seed: u64,
-) -> Result<Vec<BlurSweepPoint>> {
-    use crate::deconvolve::{Boundary, Filter};
-    use crate::simulate::{evaluate, simulate, Direction, SimulationConfig};
-    check_velocity(velocity)?;
-    if blurs.is_empty() || blurs.len() > MAX_SWEEP_POINTS {
-        return Err(FlutterError::param(
-            "points",
-            format!("{} blurs: a sweep has 1 to {MAX_SWEEP_POINTS}", blurs.len()),
-        ));
-    }
-    blurs
-        .iter()
-        .map(|&b| {
-            let e = snapshot_noise_at_unit_speed(b)?;
-            let cfg = SimulationConfig {
-                code: crate::code::Code::new(vec![1.0], b / velocity.abs())?,
-                velocity,
-                kind: crate::snr::ShutterKind::Numerical,
-                snr,
-                seed,
-                direction: Direction::Rows,
-                boundary: Boundary::Mirror,
-                filter: Filter::Inverse,
-                margin: None,
-                interior: None,
-            };
-            let m = evaluate(&simulate(u, &cfg)?, &cfg)?;
-            Ok(BlurSweepPoint {
-                blur: b,
-                noise_at_unit_speed: e,
-                predicted_rmse: m.predicted_rmse,
-                rmse: m.rmse,
-                noise_rmse: m.noise_rmse,
-                bias_rmse: m.bias_rmse,
-            })
-        })
-        .collect()
-}
-
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
 

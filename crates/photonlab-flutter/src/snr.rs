@@ -96,6 +96,19 @@ pub(crate) fn band_integral_of_inverse(
 ///
 /// Fails with [`FlutterError::NotInvertible`] when `α̂(vξ)` vanishes on the band, and
 /// refuses analog codes outside `[0, 1]` and `|v|Δt ≥ 2`.
+///
+/// ```
+/// use photonlab_flutter::snapshot::snapshot_noise_integral;
+/// use photonlab_flutter::{noise_integral, Code, ShutterKind};
+/// // The one-slot code is a snapshot: the same noise as Thm V.1.2's closed form.
+/// let snap = Code::new(vec![1.0], 1.0)?;
+/// let n = noise_integral(&snap, 1.0, ShutterKind::Numerical)?;
+/// assert!((n / snapshot_noise_integral(1.0, 1.0)? - 1.0).abs() < 1e-8);
+/// // The accumulation code is not invertible at |v|Δt = 1.
+/// let acc = photonlab_flutter::BuiltinCode::Accumulation.code(1.0)?;
+/// assert!(noise_integral(&acc, 1.0, ShutterKind::Numerical).is_err());
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn noise_integral(code: &Code, velocity: f64, kind: ShutterKind) -> Result<f64> {
     snr_report(code, velocity, kind)?
         .noise_integral
@@ -184,11 +197,11 @@ pub fn snr_report(code: &Code, velocity: f64, kind: ShutterKind) -> Result<SnrRe
     })
 }
 
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
-    use crate::code::BuiltinCode;
+    use crate::catalog::BuiltinCode;
     use crate::discretize::sinc_code;
     use crate::snapshot::{best_snapshot, snapshot_noise_integral};
     use proptest::prelude::*;

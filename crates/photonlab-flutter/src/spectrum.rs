@@ -16,6 +16,14 @@ use std::f64::consts::PI;
 pub const INVERTIBILITY_REL_TOL: f64 = 1e-9;
 
 /// `sinc(x) = sin(πx) / (πx)`, with `sinc(0) = 1`.
+///
+/// ```
+/// use photonlab_flutter::spectrum::sinc;
+/// use std::f64::consts::PI;
+/// assert_eq!(sinc(0.0), 1.0);
+/// assert!(sinc(1.0).abs() < 1e-15);
+/// assert!((sinc(0.5) - 2.0 / PI).abs() < 1e-15);
+/// ```
 pub fn sinc(x: f64) -> f64 {
     let y = PI * x;
     if y.abs() < 1e-4 {
@@ -39,6 +47,16 @@ fn trig_poly(coeffs: &[f64], x: f64) -> Complex64 {
 /// `α̂(ξ) = Δt sinc(ξΔt/2π) e^{-iξΔt/2} Σ_k α_k e^{-ikξΔt}`.
 ///
 /// Not the DFT of the coefficients: the factor `Δt sinc(ξΔt/2π)` is the blur inside each slot.
+///
+/// ```
+/// use photonlab_flutter::{alpha_hat, Code};
+/// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 0.5)?;
+/// // α̂(0) = ∫α (III.18), and |α̂| never exceeds ‖α‖₁.
+/// assert!((alpha_hat(&code, 0.0).re - code.integral()).abs() < 1e-15);
+/// assert!(alpha_hat(&code, 0.0).im.abs() < 1e-15);
+/// assert!(alpha_hat(&code, 2.0).norm() <= code.l1_norm() + 1e-15);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn alpha_hat(code: &Code, xi: f64) -> Complex64 {
     let x = xi * code.dt();
     // (III.18)
@@ -85,6 +103,16 @@ pub fn check_slot_blur(velocity: f64, dt: f64) -> Result<()> {
 }
 
 /// `(ξ, |α̂(vξ)|)` on `n` equispaced points of `[-π, π]` (n ≥ 2).
+///
+/// ```
+/// use photonlab_flutter::spectrum::abs_spectrum;
+/// use photonlab_flutter::BuiltinCode;
+/// let code = BuiltinCode::Agrawal.code(1.0)?;
+/// let s = abs_spectrum(&code, 1.0, 65)?;
+/// assert_eq!(s.len(), 65);
+/// assert!(s.iter().all(|&(_, m)| m >= 0.0 && m <= code.l1_norm() + 1e-12));
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn abs_spectrum(code: &Code, velocity: f64, n: usize) -> Result<Vec<(f64, f64)>> {
     check_velocity(velocity)?;
     if n < 2 {
@@ -211,11 +239,11 @@ pub fn invertibility(code: &Code, velocity: f64) -> Result<Invertibility> {
     })
 }
 
-#[cfg(test)]
 #[allow(clippy::unwrap_used)]
+#[cfg(test)]
 mod tests {
     use super::*;
-    use crate::code::BuiltinCode;
+    use crate::catalog::BuiltinCode;
     use photonlab_core::quad::{integrate_with, QuadOptions};
 
     #[test]

@@ -3,7 +3,7 @@
 //! and against the thesis' own figures.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_flutter::code::MIP_RESTORED_INDEX;
+use photonlab_flutter::catalog::MIP_RESTORED_INDEX;
 use photonlab_flutter::discretize::{discretize, mip_ideal_beta_hat};
 use photonlab_flutter::{snr_report, BuiltinCode, Code, ShutterKind, SlotPhase};
 

@@ -1,17 +1,17 @@
 //! `photonlab deblur`: deconvolve a coded image exactly as the simulator does, at a given or
 //! an estimated velocity.
 
-use crate::commands::estimate::{options, parse_range};
 use crate::common::{
-    check_holds, closed, code_input, load_image, DirectionArg, DURATION, VELOCITY,
+    boundary_parser, check_holds, closed, code_input, direction_parser, load_image, parse_range,
+    DURATION, VELOCITY,
 };
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::print_json;
 use photonlab_core::SampleFormat;
-use photonlab_flutter::deconvolve::Filter;
-use photonlab_flutter::estimate::estimate_velocity;
-use photonlab_flutter::{deblur, resolve_code, DeblurConfig};
+use photonlab_flutter::deconvolve::{Boundary, Filter};
+use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
+use photonlab_flutter::{deblur, resolve_code, DeblurConfig, Direction};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -48,11 +48,11 @@ pub struct DeblurArgs {
     #[arg(long, value_parser = closed(0.0, 1e6))]
     pub wiener: Option<f64>,
     /// Blur direction.
-    #[arg(long, value_enum, default_value = "rows")]
-    pub direction: DirectionArg,
+    #[arg(long, default_value = "rows", value_parser = direction_parser())]
+    pub direction: Direction,
     /// Boundary treatment of the deconvolution.
-    #[arg(long, value_enum, default_value = "lsq")]
-    pub boundary: crate::commands::simulate::BoundaryArg,
+    #[arg(long, default_value = "lsq", value_parser = boundary_parser())]
+    pub boundary: Boundary,
     /// Output image (same bit depth as the input for integer formats; .tiff keeps floats).
     #[arg(long)]
     pub out: PathBuf,
@@ -113,15 +113,15 @@ pub fn run(a: DeblurArgs) -> CliResult {
         VelocityArg::Auto => {
             let rows = a.direction.along_rows(img.clone());
             (
-                estimate_velocity(&rows, &named.code, options(a.range))?.velocity,
+                estimate_velocity(&rows, &named.code, EstimateOptions::with_range(a.range.0, a.range.1))?.velocity,
                 true,
             )
         }
     };
     let mut cfg = DeblurConfig::new(named.code.clone(), velocity);
-    cfg.direction = a.direction.into();
+    cfg.direction = a.direction;
     cfg.filter = a.wiener.map_or(Filter::Inverse, Filter::Wiener);
-    cfg.boundary = a.boundary.into();
+    cfg.boundary = a.boundary;
     let restored = deblur(&img, &cfg).map_err(|e| match e {
         photonlab_flutter::FlutterError::Parameter {
             name: "velocity",

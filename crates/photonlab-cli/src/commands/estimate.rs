@@ -2,7 +2,9 @@
 //! axis, the speed and the sign, or one speed per band of lines (the data a velocity density
 //! is learned from, ch. VII).
 
-use crate::common::{closed, code_input, load_image, DirectionArg, DURATION};
+use crate::common::{
+    closed, code_input, direction_parser, load_image, parse_range, DURATION,
+};
 use crate::error::CliResult;
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
@@ -10,8 +12,7 @@ use photonlab_flutter::estimate::{
     estimate_motion, estimate_velocity_per_line, histogram_text, velocity_histogram,
     EstimateOptions, LineVelocity, MIN_CONTRAST,
 };
-use photonlab_flutter::resolve_code;
-use photonlab_flutter::simulate::Direction;
+use photonlab_flutter::{resolve_code, Direction};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -53,8 +54,8 @@ pub struct EstimateArgs {
     #[arg(long, default_value = "0.1:3", value_parser = parse_range, value_name = "VMIN:VMAX")]
     pub range: (f64, f64),
     /// Blur direction [default: estimated from the image].
-    #[arg(long, value_enum)]
-    pub direction: Option<DirectionArg>,
+    #[arg(long, value_parser = direction_parser())]
+    pub direction: Option<Direction>,
     /// Estimate one |v| per band of lines and write their histogram (velocity,weight) here.
     #[arg(long, value_name = "FILE")]
     pub per_line: Option<PathBuf>,
@@ -73,31 +74,6 @@ pub struct EstimateArgs {
     pub json: bool,
 }
 
-/// `--range VMIN:VMAX`.
-pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
-    let bad = || "expected VMIN:VMAX with 0 < VMIN < VMAX <= 1e6, e.g. 0.1:3".to_string();
-    let (a, b) = s.split_once(':').ok_or_else(bad)?;
-    let (a, b): (f64, f64) = (
-        a.trim().parse().map_err(|_| bad())?,
-        b.trim().parse().map_err(|_| bad())?,
-    );
-    if a > 0.0 && b > a && b <= crate::common::MAX_SPEED {
-        Ok((a, b))
-    } else {
-        Err(bad())
-    }
-}
-
-/// The estimator's options for `--range`.
-pub fn options(range: (f64, f64)) -> EstimateOptions {
-    EstimateOptions {
-        v_min: range.0,
-        v_max: range.1,
-        ..Default::default()
-    }
-}
-
-/// The `--json` output (stable field names).
 #[derive(Serialize)]
 struct MotionJson<'a> {
     /// Signed velocity along `direction`.
@@ -127,13 +103,6 @@ struct PerLineJson<'a> {
     density_file: String,
 }
 
-fn axis_name(d: Direction) -> &'static str {
-    match d {
-        Direction::Rows => "rows",
-        Direction::Columns => "columns",
-    }
-}
-
 /// Runs `photonlab estimate-velocity`.
 pub fn run(a: EstimateArgs) -> CliResult {
     let mut outputs = Outputs::new();
@@ -150,12 +119,12 @@ pub fn run(a: EstimateArgs) -> CliResult {
         let lines_per_region = a.lines_per_region.unwrap_or(16);
         let bin_width = a.bin_width.unwrap_or(0.05);
         let min_contrast = a.min_contrast.unwrap_or(MIN_CONTRAST);
-        let dir = a.direction.unwrap_or(DirectionArg::Rows);
+        let dir = a.direction.unwrap_or(Direction::Rows);
         let rows = dir.along_rows(img);
         let bands = estimate_velocity_per_line(
             &rows,
             &named.code,
-            options(a.range),
+            EstimateOptions::with_range(a.range.0, a.range.1),
             lines_per_region as usize,
         )?;
         let hist = velocity_histogram(&bands, bin_width, min_contrast)?;
@@ -163,7 +132,7 @@ pub fn run(a: EstimateArgs) -> CliResult {
         outputs.commit()?;
         if a.json {
             return print_json(&PerLineJson {
-                direction: dir.into(),
+                direction: dir,
                 lines_per_region,
                 bin_width,
                 min_contrast,
@@ -175,7 +144,7 @@ pub fn run(a: EstimateArgs) -> CliResult {
         println!(
             "|v| per band of {} lines along the {} ({} bands; contrast = confidence)",
             lines_per_region,
-            axis_name(dir.into()),
+            dir.name(),
             bands.len()
         );
         let cells: Vec<Vec<String>> = bands
@@ -206,8 +175,8 @@ pub fn run(a: EstimateArgs) -> CliResult {
     let e = estimate_motion(
         &img,
         &named.code,
-        options(a.range),
-        a.direction.map(Direction::from),
+        EstimateOptions::with_range(a.range.0, a.range.1),
+        a.direction,
     )?;
     if a.json {
         return print_json(&MotionJson {
@@ -230,7 +199,7 @@ pub fn run(a: EstimateArgs) -> CliResult {
     );
     println!(
         "direction {} ({}), contrast {:.4}{}",
-        axis_name(e.direction),
+        e.direction.name(),
         if a.direction.is_none() {
             "estimated"
         } else {

@@ -2,44 +2,24 @@
 //! its deconvolution, and the error measured against the truth and the theory.
 
 use crate::common::{
-    closed, code_input, load_image, open_closed, DirectionArg, DURATION, VELOCITY,
+    boundary_parser, closed, code_input, direction_parser, load_image, open_closed, DURATION,
+    VELOCITY,
 };
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
 use crate::print::print_json;
-use clap::ValueEnum;
 use photonlab_core::io::{decode_image, encode_image, DecodeLimits};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{
-    acquire, evaluate, simulate, Direction, Simulation, SimulationConfig, SimulationMetrics,
+    acquire, simulate_runs, Direction, SimulationConfig, SimulationMetrics,
 };
-use photonlab_flutter::{resolve_code, Code, ShutterKind};
+use photonlab_flutter::{acquired_view, resolve_code, ShutterKind};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// The bundled default landscape (scikit-image's `camera`, CC0; see assets/LICENSES.md).
 const DEFAULT_IMAGE: &[u8] = include_bytes!("../../../../assets/images/camera.png");
-
-/// Boundary flag.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum BoundaryArg {
-    /// Half-sample mirror extension of the cropped observation (the thesis' method; its
-    /// boundary bias adds to the photon noise).
-    Mirror,
-    /// Least-squares deconvolution of the valid window (the default: the RMSE is the photon
-    /// noise the theory predicts).
-    Lsq,
-}
-
-impl From<BoundaryArg> for Boundary {
-    fn from(b: BoundaryArg) -> Boundary {
-        match b {
-            BoundaryArg::Mirror => Boundary::Mirror,
-            BoundaryArg::Lsq => Boundary::Lsq,
-        }
-    }
-}
 
 /// `photonlab simulate`.
 #[derive(Debug, clap::Args)]
@@ -87,8 +67,8 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub analog: bool,
     /// Blur direction.
-    #[arg(long, value_enum, default_value = "rows")]
-    pub direction: DirectionArg,
+    #[arg(long, default_value = "rows", value_parser = direction_parser())]
+    pub direction: Direction,
     /// Seed of the photon noise (the output is identical for a seed, whatever --threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -97,8 +77,8 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = closed(0.0, 1e6))]
     pub wiener: Option<f64>,
     /// Boundary treatment of the deconvolution.
-    #[arg(long, value_enum, default_value = "lsq")]
-    pub boundary: BoundaryArg,
+    #[arg(long, default_value = "lsq", value_parser = boundary_parser())]
+    pub boundary: Boundary,
     /// Pixels cropped on each side along the blur (at least ⌈L|v|Δt⌉, the default; the image
     /// must keep 8 pixels plus the interior margins).
     #[arg(long)]
@@ -219,7 +199,7 @@ fn run_acquire(
         seed: a.seed,
         direction: cfg.direction,
         acquire_only: true,
-        alpha_integral: cfg.code.coeffs().iter().sum::<f64>() * cfg.code.dt(),
+        alpha_integral: cfg.code.integral(),
     };
     std::fs::write(
         dir.join("report.json"),
@@ -243,53 +223,6 @@ fn run_acquire(
     Ok(())
 }
 
-fn mean_std(all: &[SimulationMetrics]) -> (SimulationMetrics, SimulationMetrics) {
-    let n = all.len() as f64;
-    let pick: [fn(&SimulationMetrics) -> f64; 7] = [
-        |m| m.rmse,
-        |m| m.psnr,
-        |m| m.rmse_ci,
-        |m| m.psnr_ci,
-        |m| m.predicted_rmse,
-        |m| m.noise_rmse,
-        |m| m.bias_rmse,
-    ];
-    let stats: Vec<(f64, f64)> = pick
-        .iter()
-        .map(|f| {
-            let mean = all.iter().map(f).sum::<f64>() / n;
-            let var = if all.len() > 1 {
-                all.iter().map(|m| (f(m) - mean).powi(2)).sum::<f64>() / (n - 1.0)
-            } else {
-                0.0
-            };
-            (mean, var.sqrt())
-        })
-        .collect();
-    let build = |i: usize| SimulationMetrics {
-        rmse: if i == 0 { stats[0].0 } else { stats[0].1 },
-        psnr: if i == 0 { stats[1].0 } else { stats[1].1 },
-        rmse_ci: if i == 0 { stats[2].0 } else { stats[2].1 },
-        psnr_ci: if i == 0 { stats[3].0 } else { stats[3].1 },
-        predicted_rmse: if i == 0 { stats[4].0 } else { stats[4].1 },
-        noise_rmse: if i == 0 { stats[5].0 } else { stats[5].1 },
-        bias_rmse: if i == 0 { stats[6].0 } else { stats[6].1 },
-    };
-    (build(0), build(1))
-}
-
-/// The acquisition as people and `deblur` expect it: divided by ∫α = ΔtΣα_k so it reads like
-/// the landscape; stretched to 0..255 when the code integrates to (nearly) zero.
-pub fn acquired_view(acquired: &Image, code: &Code) -> CliResult<Image> {
-    let integral: f64 = code.coeffs().iter().sum::<f64>() * code.dt();
-    Ok(if integral.abs() > 1e-6 * code.l1_norm() {
-        let k = (1.0 / integral) as f32;
-        acquired.map_planes(|p| p.iter().map(|v| v * k).collect())?
-    } else {
-        acquired.stretched_to_u8_range()
-    })
-}
-
 /// `report.json` of `--acquire-only`.
 #[derive(Serialize)]
 struct AcquireReport {
@@ -306,20 +239,6 @@ struct AcquireReport {
     acquire_only: bool,
     /// ∫α = Δt Σ α_k: the acquired view is the acquisition divided by it.
     alpha_integral: f64,
-}
-
-/// restored − truth, on the restored window.
-pub fn residual(sim: &Simulation) -> CliResult<Image> {
-    Ok(Image::new(
-        sim.restored.width(),
-        sim.restored.height(),
-        sim.restored
-            .planes()
-            .iter()
-            .zip(sim.truth.planes())
-            .map(|(r, t)| r.iter().zip(t).map(|(a, b)| a - b).collect())
-            .collect(),
-    )?)
 }
 
 /// Runs `photonlab simulate`.
@@ -342,8 +261,8 @@ pub fn run(a: SimulateArgs) -> CliResult {
         },
         snr: a.snr,
         seed: a.seed,
-        direction: a.direction.into(),
-        boundary: a.boundary.into(),
+        direction: a.direction,
+        boundary: a.boundary,
         filter: a.wiener.map_or(Filter::Inverse, Filter::Wiener),
         margin: a.margin,
         interior: a.interior,
@@ -355,26 +274,16 @@ pub fn run(a: SimulateArgs) -> CliResult {
     cfg.validate(u.width(), u.height())?;
     cfg.check_photon_scale(f64::from(u.min_max().1))?;
     let bar = (a.runs > 1).then(|| crate::progress::bar(a.runs, "simulating"));
-    let mut all = Vec::new();
-    let mut first = None;
-    for r in 0..a.runs {
-        let mut c = cfg.clone();
-        c.seed = a.seed.wrapping_add(r);
-        let sim = simulate(&u, &c)?;
-        all.push(evaluate(&sim, &c)?);
-        if first.is_none() {
-            first = Some(sim);
-        }
+    let tick = |done: u64| {
         if let Some(b) = &bar {
-            b.inc(1);
+            b.set_position(done);
         }
-    }
+    };
+    let stats = simulate_runs(&u, &cfg, a.runs, Some(&tick))?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let Some(sim) = first else {
-        return Err(CliError::usage("--runs must be at least 1"));
-    };
+    let sim = &stats.first;
     // PNG views at the input's depth: a 16-bit landscape keeps 16-bit pictures (8-bit PNGs
     // would clip it to 255); a float landscape is shown as 16-bit.
     let png = png_format(format);
@@ -389,14 +298,14 @@ pub fn run(a: SimulateArgs) -> CliResult {
     // The same, unquantised: the input `photonlab deblur` and `estimate-velocity` expect.
     put("acquired.tiff", &acquired_view, SampleFormat::F32)?;
     put("restored.png", &sim.restored, png)?;
-    let residual = residual(&sim)?;
+    let residual = sim.residual()?;
     put(
         "residual.png",
         &residual.stretched_to_u8_range(),
         SampleFormat::U8,
     )?;
     put("restored.tiff", &sim.restored, SampleFormat::F32)?;
-    let (mean, std) = mean_std(&all);
+    let (mean, std) = (stats.mean, stats.std);
     let report = Report {
         input,
         width: u.width(),

@@ -4,13 +4,11 @@
 use super::codes::{DT, VELOCITY};
 use super::html::{self, num, Section};
 use super::Ctx;
-use crate::commands::simulate::{acquired_view, residual};
 use crate::error::CliResult;
 use photonlab_core::Image;
-use photonlab_flutter::deconvolve::{Boundary, Filter};
-use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};
+use photonlab_flutter::simulate::{evaluate, simulate, SimulationConfig};
 use photonlab_flutter::spectrum::invertibility;
-use photonlab_flutter::{BuiltinCode, ShutterKind};
+use photonlab_flutter::{acquired_view, BuiltinCode};
 use serde::Serialize;
 
 /// Progress steps: one per built-in code (the non-invertible ones are skipped at once).
@@ -64,22 +62,13 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(Vec<SimRow>, Section)> {
             ctx.done();
             continue;
         }
-        let cfg = SimulationConfig {
-            code: code.clone(),
-            velocity: VELOCITY,
-            kind: ShutterKind::Numerical,
-            snr: SNR,
-            seed: 0,
-            direction: Direction::Rows,
-            boundary: Boundary::DEFAULT,
-            filter: Filter::Inverse,
-            margin: None,
-            interior: None,
-        };
+        // Numerical shutter, seed 0, rows, the default boundary and the inverse filter.
+        let cfg = SimulationConfig::new(code.clone(), VELOCITY).with_snr(SNR);
         let sim = simulate(camera, &cfg)?;
         let m = evaluate(&sim, &cfg)?;
         let name = b.name();
-        let res = residual(&sim)?
+        let res = sim
+            .residual()?
             .map_planes(|p| p.iter().map(|&r| 127.5 + RESIDUAL_GAIN * r).collect())?;
         // The acquisition shown on the restored window, so the three pictures align.
         let acquired = acquired_view(&sim.acquired, &code)?.crop(

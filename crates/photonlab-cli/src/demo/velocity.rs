@@ -3,14 +3,13 @@
 
 use super::html::{self, num, Section};
 use super::Ctx;
-use crate::commands::simulate::acquired_view;
 use crate::error::CliResult;
 use crate::figures::{Panel, Series};
 use photonlab_core::Image;
-use photonlab_flutter::deconvolve::{Boundary, Filter};
+use photonlab_flutter::deconvolve::Boundary;
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
-use photonlab_flutter::simulate::{simulate, Direction, SimulationConfig};
-use photonlab_flutter::{BuiltinCode, ShutterKind};
+use photonlab_flutter::simulate::{simulate, SimulationConfig};
+use photonlab_flutter::{acquired_view, BuiltinCode};
 use serde::Serialize;
 
 /// The true velocity of the simulated acquisition (not 1, the velocity of the other sections,
@@ -33,20 +32,13 @@ pub fn run(ctx: &Ctx, camera: &Image) -> CliResult<(VelocityRow, Section)> {
     ctx.step("velocity estimation");
     let b = BuiltinCode::Agrawal;
     let code = b.code(1.0)?;
-    let cfg = SimulationConfig {
-        code: code.clone(),
-        velocity: TRUE_VELOCITY,
-        kind: ShutterKind::Numerical,
-        snr: 100.0,
-        seed: 1,
-        direction: Direction::Rows,
-        boundary: Boundary::Mirror,
-        filter: Filter::Inverse,
-        margin: None,
-        // Nothing is measured against the truth here: no interior border is needed, which
-        // keeps the 256-pixel crop of --quick wide enough at this velocity.
-        interior: Some(0),
-    };
+    // Numerical shutter, SNR 100, rows, the inverse filter, the minimal margin.
+    let mut cfg = SimulationConfig::new(code.clone(), TRUE_VELOCITY)
+        .with_seed(1)
+        .with_boundary(Boundary::Mirror);
+    // Nothing is measured against the truth here: no interior border is needed, which
+    // keeps the 256-pixel crop of --quick wide enough at this velocity.
+    cfg.interior = Some(0);
     let sim = simulate(camera, &cfg)?;
     let acquired = acquired_view(&sim.acquired, &code)?;
     let opts = EstimateOptions::default();

@@ -352,7 +352,7 @@ fn json_mode_prints_the_summary_and_replaces_a_previous_report() {
 /// with negative gains (random, mip, sinc, mip-ideal), which an analog shutter cannot realise.
 #[allow(clippy::unwrap_used)] // a test helper
 fn check_gains_against_the_library(v: &Value) {
-    use photonlab_flutter::code::BuiltinCode;
+    use photonlab_flutter::catalog::BuiltinCode;
     use photonlab_flutter::snr::{gain_vs_best_snapshot, ShutterKind};
     let codes = array(v, "codes");
     let mut negative = Vec::new();

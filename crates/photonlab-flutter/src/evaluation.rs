@@ -1,0 +1,514 @@
+//! The evaluation of codes against a velocity density (thesis ch. VII, VIII §1–§3): the
+//! snapshot noise in closed form, the best snapshot on average (VII §3, Thm VII.3.1), the
+//! efficiency `R(v)` (VIII.1), its average (VIII.2) and risk (VIII.3), and the expected noise
+//! (VII.1).
+//!
+//! This is the layer below the designs: the modules `constrained`, `real_gain`, `design`,
+//! `code_eval` and `burst` all evaluate their codes here, and nothing here depends on them.
+//! `R(v)` compares the code at `v` with the best snapshot *on average* (exposure `Δt*` for
+//! every `v`), see the units section of the `design` module.
+
+use crate::code::Code;
+use crate::density::VelocityDensity;
+use crate::error::{FlutterError, Result};
+use crate::snr::{check_analog, noise_factor, ShutterKind};
+use crate::spectrum::{abs_alpha_hat, invertibility, INVERTIBILITY_REL_TOL};
+use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
+use photonlab_core::CoreError;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+// ---------------------------------------------------------------------------------------
+// The snapshot noise in closed form
+// ---------------------------------------------------------------------------------------
+
+/// `ζ(2k)` for `k = 1..=40` (exact for `k ≤ 4`, direct sums after).
+fn zeta_even() -> &'static [f64; 40] {
+    static Z: std::sync::OnceLock<[f64; 40]> = std::sync::OnceLock::new();
+    Z.get_or_init(|| {
+        let mut z = [0.0; 40];
+        for (i, zi) in z.iter_mut().enumerate() {
+            let k = i as i32 + 1;
+            *zi = match k {
+                1 => PI.powi(2) / 6.0,
+                2 => PI.powi(4) / 90.0,
+                3 => PI.powi(6) / 945.0,
+                4 => PI.powi(8) / 9450.0,
+                // Σ_{n ≤ 60} n^{-2k}: the tail is below 60^{1-2k} < 1e-16 for k ≥ 5.
+                _ => (1..=60).map(|n| (n as f64).powi(-2 * k)).sum(),
+            };
+        }
+        z
+    })
+}
+
+/// The Clausen function `Cl₂(θ) = -∫_0^θ ln|2 sin(t/2)| dt`.
+///
+/// On `(0, π]`: `Cl₂(θ) = θ - θ ln θ + θ Σ_{k≥1} ζ(2k)/(k(2k+1)) (θ/2π)^{2k}`; odd and
+/// `2π`-periodic elsewhere.
+pub fn clausen2(theta: f64) -> f64 {
+    if !theta.is_finite() {
+        return f64::NAN;
+    }
+    let two_pi = 2.0 * PI;
+    let mut t = theta.rem_euclid(two_pi);
+    let mut sign = 1.0;
+    if t > PI {
+        t = two_pi - t;
+        sign = -1.0;
+    }
+    if t == 0.0 {
+        return 0.0;
+    }
+    let r = (t / two_pi).powi(2);
+    let mut p = 1.0;
+    let mut sum = 0.0;
+    for (i, z) in zeta_even().iter().enumerate() {
+        let k = (i + 1) as f64;
+        p *= r;
+        let add = z * p / (k * (2.0 * k + 1.0));
+        sum += add;
+        if add < 1e-18 * sum {
+            break;
+        }
+    }
+    sign * (t - t * t.ln() + t * sum)
+}
+
+/// `G(b) = ∫_{-π}^{π} dξ / sinc²(ξb/2π)` for a slot blur `0 ≤ b < 2` (proof of Thm V.1.2),
+/// in closed form: with `θ = πb/2`, `G = (4/b) ∫_0^θ y²/sin²y dy` and
+/// `∫_0^θ y²/sin²y dy = -θ² cot θ + 2θ ln(2 sin θ) + Cl₂(2θ)`. `G(0) = 2π`; `G → ∞` as
+/// `b → 2` like `8π / (b(2-b))`.
+///
+/// ```
+/// use photonlab_flutter::design::inverse_sinc2_band_integral;
+/// use std::f64::consts::PI;
+/// assert!((inverse_sinc2_band_integral(0.0)? - 2.0 * PI).abs() < 1e-12);
+/// assert!((inverse_sinc2_band_integral(1.0)? - 4.0 * PI * 2f64.ln()).abs() < 1e-10);
+/// assert!(inverse_sinc2_band_integral(2.0).is_err());
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn inverse_sinc2_band_integral(blur: f64) -> Result<f64> {
+    let b = blur.abs();
+    if b.is_nan() || b >= 2.0 {
+        return Err(FlutterError::param(
+            "dt",
+            format!("the snapshot blur |v|dt = {b} must be below 2 pixels"),
+        ));
+    }
+    let theta = 0.5 * PI * b;
+    let f = if theta < 1e-3 {
+        // ∫_0^θ (1 + y²/3 + y⁴/15 + 2y⁶/189) dy
+        let t2 = theta * theta;
+        theta * (1.0 + t2 / 9.0 + t2 * t2 / 75.0 + 2.0 * t2.powi(3) / 1323.0)
+    } else {
+        -theta * theta / theta.tan()
+            + 2.0 * theta * (2.0 * theta.sin()).ln()
+            + clausen2(2.0 * theta)
+    };
+    if b == 0.0 {
+        return Ok(2.0 * PI);
+    }
+    Ok(4.0 * f / b)
+}
+
+/// The noise integral of a snapshot of exposure `dt` at velocity `v` (Thm V.1.1, VII §3):
+/// `N = (1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π) = ∫ ξ²v²Δt / (4 sin²(ξvΔt/2)) dξ`,
+/// `2π/Δt` at `v = 0`.
+///
+/// ```
+/// use photonlab_flutter::design::snapshot_noise;
+/// use photonlab_flutter::snapshot::snapshot_noise_integral;
+/// use std::f64::consts::PI;
+/// // The closed form (Clausen function) agrees with the quadrature of Thm V.1.2.
+/// let (v, dt) = (1.5, 0.6);
+/// assert!((snapshot_noise(v, dt)? / snapshot_noise_integral(v, dt)? - 1.0).abs() < 1e-8);
+/// assert!((snapshot_noise(0.0, 0.5)? - 4.0 * PI).abs() < 1e-12); // 2π/Δt at v = 0
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn snapshot_noise(velocity: f64, dt: f64) -> Result<f64> {
+    if !(dt.is_finite() && dt > 0.0 && velocity.is_finite()) {
+        return Err(FlutterError::param(
+            "dt",
+            format!("the exposure must be finite and positive, got {dt} (velocity {velocity})"),
+        ));
+    }
+    Ok(inverse_sinc2_band_integral(velocity * dt)? / dt)
+}
+
+// ---------------------------------------------------------------------------------------
+// Expectations over a density
+// ---------------------------------------------------------------------------------------
+
+/// The noise integral of the efficiency: 1e-9 relative is far below the figures' precision.
+const BAND_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-9,
+    abs_tol: 1e-300,
+    max_intervals: 600,
+};
+
+const EXPECT_QUAD: QuadOptions = QuadOptions {
+    rel_tol: 1e-8,
+    abs_tol: 1e-11,
+    max_intervals: 400,
+};
+
+/// `∫ f(v) ρ(v) dv` for an even `f`: `Σ m_i f(v_i) + 2 ∫_0^s f ρ_c`.
+fn expect_even(
+    density: &VelocityDensity,
+    opts: QuadOptions,
+    mut f: impl FnMut(f64) -> Result<f64>,
+) -> Result<f64> {
+    let mut total = 0.0;
+    for &(v, m) in density.atoms() {
+        total += m * f(v)?;
+    }
+    let s = density.continuous_support();
+    if s > 0.0 {
+        let mut err = None;
+        let q = integrate_with(
+            |v| match f(v) {
+                Ok(x) => x * density.pdf(v),
+                Err(e) => {
+                    err.get_or_insert(e);
+                    f64::NAN
+                }
+            },
+            0.0,
+            s,
+            opts,
+        );
+        if let Some(e) = err {
+            return Err(e);
+        }
+        total += 2.0 * q?.value;
+    }
+    Ok(total)
+}
+
+// ---------------------------------------------------------------------------------------
+// Best snapshot on average (VII §3)
+// ---------------------------------------------------------------------------------------
+
+/// The best snapshot on average for a density (VII §3, Thm VII.3.1).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SnapshotOnAverage {
+    /// `Δt*`, minimising the expected snapshot noise `E(Δt)`.
+    pub best_exposure: f64,
+    /// `v_max Δt*` in pixels (1.514 uniform, 1.997 truncated Gaussian, 1.090 for `δ_v`; the
+    /// thesis prints ≈ 1.44 and ≈ 1.96, see the tests); scale invariant (Thm VII.3.1).
+    pub best_blur_on_average: f64,
+    /// `E(Δt*)`.
+    pub expected_noise: f64,
+    /// The density's `v_max`.
+    pub v_max: f64,
+}
+
+/// `E(Δt) = ∫ ρ(v) ∫_{-π}^{π} ξ²v²Δt / (4 sin²(ξvΔt/2)) dξ dv` (VII §3), for
+/// `0 < Δt < 2/v_max`. The inner integral is in closed form
+/// ([`inverse_sinc2_band_integral`]); the outer one is adaptive (its integrand peaks at
+/// `v_max` as `Δt → 2/v_max`).
+pub fn snapshot_noise_on_average(density: &VelocityDensity, dt: f64) -> Result<f64> {
+    let vmax = density.v_max();
+    if !(dt.is_finite() && dt > 0.0 && vmax * dt < 2.0) {
+        return Err(FlutterError::param(
+            "dt",
+            format!(
+                "the snapshot exposure must lie in (0, 2/v_max) = (0, {}), got {dt}",
+                2.0 / vmax
+            ),
+        ));
+    }
+    expect_even(
+        density,
+        QuadOptions {
+            rel_tol: 1e-12,
+            abs_tol: 1e-300,
+            max_intervals: 2000,
+        },
+        |v| snapshot_noise(v, dt),
+    )
+}
+
+/// The best snapshot on average (VII §3): a scan of `b = v_max Δt` over `(0, 2)` brackets
+/// the minimum of `E`, Brent's method refines it to `1e-10` in `b`.
+///
+/// ```
+/// use photonlab_flutter::{best_snapshot_on_average, VelocityDensity};
+/// let d = VelocityDensity::uniform(1.0).unwrap();
+/// let s = best_snapshot_on_average(&d).unwrap();
+/// assert!((s.best_blur_on_average - 1.514).abs() < 1e-3); // README, Code design
+/// ```
+///
+/// ```
+/// use photonlab_flutter::{best_snapshot, best_snapshot_on_average, VelocityDensity};
+/// // For a point mass at S the best snapshot on average is the best snapshot at S (Thm V.1.2).
+/// let s = best_snapshot_on_average(&VelocityDensity::delta(2.0)?)?;
+/// assert!((s.best_exposure / best_snapshot(2.0)?.best_exposure - 1.0).abs() < 1e-6);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn best_snapshot_on_average(density: &VelocityDensity) -> Result<SnapshotOnAverage> {
+    let vmax = density.v_max();
+    let e_of_b = |b: f64| snapshot_noise_on_average(density, b / vmax).unwrap_or(f64::INFINITY);
+    let mut grid: Vec<f64> = (1..64).map(|i| i as f64 / 32.0).collect();
+    grid.extend([1.98, 1.99, 1.995, 1.999, 1.9999]);
+    let values: Vec<f64> = grid.iter().map(|&b| e_of_b(b)).collect();
+    let (i, _) =
+        values.iter().enumerate().fold(
+            (0, f64::INFINITY),
+            |(bi, bv), (i, &v)| if v < bv { (i, v) } else { (bi, bv) },
+        );
+    if !values[i].is_finite() {
+        return Err(FlutterError::param(
+            "density",
+            "the expected snapshot noise is infinite for every exposure",
+        ));
+    }
+    let lo = if i == 0 { 1e-6 } else { grid[i - 1] };
+    let hi = if i + 1 == grid.len() {
+        2.0 - 1e-9
+    } else {
+        grid[i + 1]
+    };
+    let m = minimize(e_of_b, lo, hi, 1e-10)?;
+    let (b, e) = if m.fx <= values[i] {
+        (m.x, m.fx)
+    } else {
+        (grid[i], values[i])
+    };
+    Ok(SnapshotOnAverage {
+        best_exposure: b / vmax,
+        best_blur_on_average: b,
+        expected_noise: e,
+        v_max: vmax,
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Efficiency (VIII.1–VIII.3) and expected noise (VII.1)
+// ---------------------------------------------------------------------------------------
+
+/// Below `NEAR_SINGULAR_REL · ‖α‖₁`, `min |α̂(vξ)|` counts as a zero for the efficiency: the
+/// noise is amplified by more than 1e10 at that frequency, `R` is of the order of 1e-3 and
+/// tends to 0 there, and resolving the integral's peak would cost thousands of subdivisions
+/// per velocity (the average gain moves by less than 1e-7).
+pub const NEAR_SINGULAR_REL: f64 = 1e-5;
+
+/// `(R(v), N(α, v))` at one velocity: `R = √(N_snapshot(v, Δt*) / N(α, v))` (VIII.1),
+/// `R = 0` and `N = ∞` where the code is not invertible (or nearly: [`NEAR_SINGULAR_REL`]).
+/// At `v = 0`,
+/// `N = 2π ‖α‖² / |α̂(0)|²` (the limit of Thm III.1.3).
+pub fn efficiency_at(
+    code: &Code,
+    kind: ShutterKind,
+    best_exposure: f64,
+    v: f64,
+) -> Result<(f64, f64)> {
+    if kind == ShutterKind::Analog {
+        check_analog(code)?;
+    }
+    let snap = snapshot_noise(v, best_exposure)?;
+    let n = if v == 0.0 {
+        let a0 = abs_alpha_hat(code, 0.0);
+        if a0 > INVERTIBILITY_REL_TOL * code.l1_norm() {
+            2.0 * PI * noise_factor(code, kind) / (a0 * a0)
+        } else {
+            f64::INFINITY
+        }
+    } else if v.abs() * code.dt() >= 2.0 {
+        f64::INFINITY
+    } else {
+        let inv = invertibility(code, v)?;
+        if !inv.invertible || inv.min_abs_ft < NEAR_SINGULAR_REL * code.l1_norm() {
+            f64::INFINITY
+        } else {
+            // Thm III.1.3 / IV.1.2: N = ‖α‖² ∫ dξ / |α̂(vξ)|², split at the local minima.
+            // Each peak of 1/|α̂|² at an end of a piece; symmetry |α̂(-ξ)| = |α̂(ξ)|.
+            let mut pts = vec![0.0];
+            pts.extend(
+                inv.local_minima
+                    .iter()
+                    .copied()
+                    .filter(|&b| b > 0.0 && b < PI),
+            );
+            pts.push(PI);
+            let mut total = 0.0;
+            for w in pts.windows(2) {
+                if w[1] <= w[0] {
+                    continue;
+                }
+                let q = integrate_with(
+                    |xi| abs_alpha_hat(code, v * xi).powi(-2),
+                    w[0],
+                    w[1],
+                    BAND_QUAD,
+                );
+                match q {
+                    Ok(q) => total += q.value,
+                    // Not resolved with the budget: a near-zero, invertible in name only.
+                    Err(CoreError::Limits(_)) => {
+                        total = f64::INFINITY;
+                        break;
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            noise_factor(code, kind) * 2.0 * total
+        }
+    };
+    let r = if n.is_finite() {
+        (snap / n).sqrt()
+    } else {
+        0.0
+    };
+    Ok((r, n))
+}
+
+/// A code's performance on a density.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Performance {
+    /// `∫ R(v) ρ(v) dv` (VIII.2).
+    pub average_gain: f64,
+    /// `√(∫ (R(v) - average)² ρ(v) dv)` (VIII.3).
+    pub risk: f64,
+    /// `∫ ρ(v) N(α, v) dv` (VII.1, with the constraint's noise factor); `∞` when the code is
+    /// not invertible at some velocity of the support.
+    pub expected_noise: f64,
+    /// `√(E(Δt*) / expected_noise)`: the gain in expected noise over the best snapshot on
+    /// average.
+    pub expected_noise_gain: f64,
+}
+
+/// The performance of `code` on `density` against the best snapshot on average.
+///
+/// ```
+/// use photonlab_flutter::design::{best_snapshot_on_average, evaluate};
+/// use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, ShutterKind, VelocityDensity};
+/// // For ρ = δ_S the efficiency R(S) is the gain over the best snapshot at S (VIII.1).
+/// let rho = VelocityDensity::delta(1.0)?;
+/// let snap = best_snapshot_on_average(&rho)?;
+/// let code = BuiltinCode::Agrawal.code(1.0)?;
+/// let p = evaluate(&code, ShutterKind::Numerical, &rho, &snap)?;
+/// let g = gain_vs_best_snapshot(&code, 1.0, ShutterKind::Numerical)?;
+/// assert!((p.average_gain / g - 1.0).abs() < 1e-6);
+/// assert!(p.risk.abs() < 1e-9); // one velocity: no spread
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn evaluate(
+    code: &Code,
+    kind: ShutterKind,
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+) -> Result<Performance> {
+    let mut cache: HashMap<u64, (f64, f64)> = HashMap::new();
+    let mut get = |v: f64| -> Result<(f64, f64)> {
+        let key = v.abs().to_bits();
+        if let Some(&x) = cache.get(&key) {
+            return Ok(x);
+        }
+        let x = efficiency_at(code, kind, snapshot.best_exposure, v.abs())?;
+        cache.insert(key, x);
+        Ok(x)
+    };
+    let mut singular = false;
+    let mean = expect_even(density, EXPECT_QUAD, |v| {
+        let (r, n) = get(v)?;
+        singular |= !n.is_finite();
+        Ok(r)
+    })?;
+    let var = expect_even(density, EXPECT_QUAD, |v| Ok((get(v)?.0 - mean).powi(2)))?;
+    let noise = if singular {
+        f64::INFINITY
+    } else {
+        expect_even(
+            density,
+            QuadOptions {
+                rel_tol: 1e-9,
+                abs_tol: 1e-300,
+                max_intervals: 400,
+            },
+            |v| {
+                let n = get(v)?.1;
+                Ok(if n.is_finite() { n } else { f64::MAX })
+            },
+        )?
+    };
+    Ok(Performance {
+        average_gain: mean,
+        risk: var.max(0.0).sqrt(),
+        expected_noise: noise,
+        expected_noise_gain: (snapshot.expected_noise / noise).sqrt(),
+    })
+}
+
+/// One row of an efficiency table.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct EfficiencyPoint {
+    /// The velocity `v`.
+    pub v: f64,
+    /// `R(v)` (VIII.1).
+    pub efficiency: f64,
+    /// The continuous density `ρ(v)` (0 for point masses).
+    pub density: f64,
+    /// The point mass at `v` (0 on grid rows).
+    pub mass: f64,
+}
+
+/// `R(v)` on `points` equispaced velocities of `[-v_max, v_max]` plus a row per point mass,
+/// sorted by `v` (computed in parallel, identical at any thread count).
+///
+/// ```
+/// use photonlab_flutter::design::{best_snapshot_on_average, efficiency_curve};
+/// use photonlab_flutter::{BuiltinCode, ShutterKind, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let snap = best_snapshot_on_average(&rho)?;
+/// let code = BuiltinCode::Agrawal.code(snap.best_exposure / 4.0)?;
+/// let curve = efficiency_curve(&code, ShutterKind::Numerical, &rho, &snap, 11)?;
+/// assert!(curve.len() >= 11);
+/// assert!(curve.iter().all(|p| p.efficiency >= 0.0 && p.v.abs() <= 1.0 + 1e-12));
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn efficiency_curve(
+    code: &Code,
+    kind: ShutterKind,
+    density: &VelocityDensity,
+    snapshot: &SnapshotOnAverage,
+    points: usize,
+) -> Result<Vec<EfficiencyPoint>> {
+    let vmax = density.v_max();
+    let n = points.max(2);
+    let mut vs: Vec<(f64, f64)> = if density.is_atomic() {
+        Vec::new()
+    } else {
+        (0..n)
+            .map(|i| (-vmax + 2.0 * vmax * i as f64 / (n - 1) as f64, 0.0))
+            .collect()
+    };
+    vs.extend(density.atoms().iter().copied());
+    vs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let rows: Result<Vec<EfficiencyPoint>> = vs
+        .par_iter()
+        .map(|&(v, m)| {
+            let (r, _) = efficiency_at(code, kind, snapshot.best_exposure, v.abs())?;
+            Ok(EfficiencyPoint {
+                v,
+                efficiency: r,
+                density: density.pdf(v),
+                mass: m,
+            })
+        })
+        .collect();
+    rows
+}
+
+/// A reference code and its performance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// What it is.
+    pub name: String,
+    /// The code.
+    pub code: Code,
+    /// Its performance on the density.
+    pub performance: Performance,
+}
