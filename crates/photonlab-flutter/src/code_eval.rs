@@ -39,7 +39,7 @@ impl Performance {
 /// let at = snapshot_on_average_at(&rho, best.best_exposure)?;
 /// assert!((at.expected_noise / best.expected_noise - 1.0).abs() < 1e-9);
 /// // Any other exposure is worse on average (VII §3).
-/// assert!(snapshot_on_average_at(&rho, 2.0 * best.best_exposure)?.expected_noise > best.expected_noise);
+/// assert!(snapshot_on_average_at(&rho, 0.5 * best.best_exposure)?.expected_noise > best.expected_noise);
 /// # Ok::<(), photonlab_flutter::FlutterError>(())
 /// ```
 pub fn snapshot_on_average_at(

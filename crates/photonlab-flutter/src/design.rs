@@ -194,6 +194,68 @@ pub fn fit_to_ideal(code: &Code, density: &VelocityDensity, points: usize) -> f6
     }
 }
 
+/// The points of the fit of the scale in [`transform_against_ideal`].
+pub const TRANSFORM_FIT_POINTS: usize = 400;
+
+/// A code's transform beside the ideal modulus `w^{1/4}` of Thm VII.1.1 (what the design
+/// plots show): `|α̂|` rescaled by [`fit_to_ideal`] on `[0, 1.25 π v_max]`, and `w(ξ)^{1/4}`
+/// on `(0, π v_max]` where it is finite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransformAgainstIdeal {
+    /// The fitted scale `λ` ([`fit_to_ideal`] with [`TRANSFORM_FIT_POINTS`] points).
+    pub scale: f64,
+    /// `(ξ, λ|α̂(ξ)|)` at `points + 1` equispaced `ξ` from 0 to `1.25 π v_max`.
+    pub fitted: Vec<(f64, f64)>,
+    /// `(ξ, w(ξ)^{1/4})` at `points` equispaced `ξ` from `π v_max / points` to `π v_max`,
+    /// non-finite values left out.
+    pub ideal: Vec<(f64, f64)>,
+}
+
+/// The transform of `code` against the ideal modulus of `density` up to the band edge
+/// `π v_max` (Thm VII.1.1: the optimal code has `|α̂| ∝ w^{1/4}`), sampled at `points`
+/// intervals (at least 1).
+///
+/// ```
+/// use photonlab_flutter::design::{ideal_modulus, transform_against_ideal};
+/// use photonlab_flutter::{design, Constraint, DesignConfig, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let cfg = DesignConfig { length: 52, exposure_factor: 2.0, constraint: Constraint::Numerical, seed: 0 };
+/// let d = design(&rho, &cfg)?;
+/// let t = transform_against_ideal(&d.code, &rho, rho.v_max(), 50);
+/// assert_eq!((t.fitted.len(), t.fitted[0].0), (51, 0.0));
+/// assert!(t.ideal.iter().all(|&(xi, w)| xi <= std::f64::consts::PI + 1e-12 && w == ideal_modulus(&rho, xi)));
+/// assert!(t.scale > 0.0);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn transform_against_ideal(
+    code: &Code,
+    density: &VelocityDensity,
+    v_max: f64,
+    points: usize,
+) -> TransformAgainstIdeal {
+    let n = points.max(1);
+    let top = PI * v_max;
+    let scale = fit_to_ideal(code, density, TRANSFORM_FIT_POINTS);
+    let fitted = (0..=n)
+        .map(|i| {
+            let xi = 1.25 * top * i as f64 / n as f64;
+            (xi, scale * abs_alpha_hat(code, xi))
+        })
+        .collect();
+    let ideal = (1..=n)
+        .map(|i| {
+            let xi = top * i as f64 / n as f64;
+            (xi, ideal_modulus(density, xi))
+        })
+        .filter(|p| p.1.is_finite())
+        .collect();
+    TransformAgainstIdeal {
+        scale,
+        fitted,
+        ideal,
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // The design
 // ---------------------------------------------------------------------------------------

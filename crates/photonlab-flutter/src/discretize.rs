@@ -55,12 +55,13 @@ pub fn mip_ideal_beta_hat(accel: f64) -> impl Fn(f64) -> Complex64 {
 ///
 /// ```
 /// use photonlab_flutter::discretize::sinc_code;
-/// use photonlab_flutter::{gain_vs_best_snapshot, ShutterKind};
-/// // The sinc code nearly reaches the ideal flutter shutter's gain of 1.17 (Thm VI.1.4).
+/// use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, ShutterKind};
+/// // At one pixel of blur per slot it is the built-in `sinc` code, whose noise is nearly that
+/// // of a one-pixel snapshot (Parseval): gain 0.9950 over the best snapshot (README table).
 /// let c = sinc_code(52, 1.0)?;
-/// assert_eq!(c.len(), 52);
-/// let g = gain_vs_best_snapshot(&c, 1.0 / c.dt(), ShutterKind::Numerical)?;
-/// assert!(g > 1.0 && g < 1.171);
+/// assert_eq!(c, BuiltinCode::Sinc.code(1.0)?);
+/// let g = gain_vs_best_snapshot(&c, 1.0, ShutterKind::Numerical)?;
+/// assert!((g - 0.9950).abs() < 1e-3, "{g}");
 /// # Ok::<(), photonlab_flutter::FlutterError>(())
 /// ```
 pub fn sinc_code(len: usize, blur: f64) -> Result<Code> {

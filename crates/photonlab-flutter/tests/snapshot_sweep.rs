@@ -4,9 +4,9 @@
 
 use photonlab_core::io::read_image;
 use photonlab_flutter::snapshot::{
-    best_snapshot, blur_range, snapshot_blur_sweep, snapshot_noise_at_unit_speed,
-    snapshot_noise_curve,
+    best_snapshot, blur_range, snapshot_noise_at_unit_speed, snapshot_noise_curve,
 };
+use photonlab_flutter::snapshot_sweep::snapshot_blur_sweep;
 use std::path::PathBuf;
 
 #[test]

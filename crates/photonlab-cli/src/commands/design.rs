@@ -9,15 +9,13 @@ use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table};
 use clap::{Args, ValueEnum};
 use photonlab_flutter::design::{
-    efficiency_curve, fit_to_ideal, ideal_modulus, EfficiencyPoint, Performance,
+    efficiency_curve, transform_against_ideal, EfficiencyPoint, Performance,
 };
-use photonlab_flutter::spectrum::abs_alpha_hat;
 use photonlab_flutter::{
     compare_still_mixture, design, evaluate_code_on_density, resolve_code, Code, CodeTiming,
     Constraint, Design, DesignConfig, ShutterKind, VelocityDensity,
 };
 use serde::Serialize;
-use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 /// `photonlab design`.
@@ -496,29 +494,14 @@ fn plot_code(
             .map(|(k, &c)| (k as f64, c))
             .collect(),
     ));
-    let top = PI * v_max;
-    let lambda = fit_to_ideal(code, density, 400);
-    let n = 500;
-    let ft: Vec<(f64, f64)> = (0..=n)
-        .map(|i| {
-            let xi = 1.25 * top * i as f64 / n as f64;
-            (xi, lambda * abs_alpha_hat(code, xi))
-        })
-        .collect();
-    let ideal: Vec<(f64, f64)> = (1..=n)
-        .map(|i| {
-            let xi = top * i as f64 / n as f64;
-            (xi, ideal_modulus(density, xi))
-        })
-        .filter(|p| p.1.is_finite())
-        .collect();
+    let t = transform_against_ideal(code, density, v_max, 500);
     let ft_panel = Panel::new(
         "transform: |alpha_hat(xi)| (fitted scale) against the ideal w(xi)^(1/4)",
         "xi",
         "modulus",
     )
-    .with(Series::line("|alpha_hat|", ft))
-    .with(Series::line("w^(1/4)", ideal));
+    .with(Series::line("|alpha_hat|", t.fitted))
+    .with(Series::line("w^(1/4)", t.ideal));
     let rmax = curve.iter().fold(0.0_f64, |m, r| m.max(r.efficiency));
     let dmax = curve
         .iter()

@@ -88,7 +88,7 @@ impl Simulation {
     /// use photonlab_core::Image;
     /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
     /// use photonlab_flutter::BuiltinCode;
-    /// let scene = Image::constant(160, 4, 100.0)?;
+    /// let scene = Image::constant(224, 4, 100.0)?;
     /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0).with_seed(1);
     /// let sim = simulate(&scene, &cfg)?;
     /// let r = sim.residual()?;
@@ -492,7 +492,7 @@ pub struct Acquisition {
 /// assert_eq!((a.acquired.width(), a.expected.height()), (64, 2));
 /// // Same model and seeds as `simulate`.
 /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0).with_seed(2);
-/// let wide = Image::grey(160, 2, (0..320).map(|i| 50.0 + (i % 4) as f32).collect())?;
+/// let wide = Image::grey(224, 2, (0..448).map(|i| 50.0 + (i % 4) as f32).collect())?;
 /// assert_eq!(acquire(&wide, &cfg)?.acquired, simulate(&wide, &cfg)?.acquired);
 /// # Ok::<(), photonlab_flutter::FlutterError>(())
 /// ```
@@ -543,13 +543,13 @@ pub fn acquire(u: &Image, cfg: &SimulationConfig) -> Result<Acquisition> {
 /// use photonlab_core::Image;
 /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
 /// use photonlab_flutter::{BuiltinCode, Direction};
-/// let scene = Image::grey(8, 160, (0..8 * 160).map(|i| (i % 13) as f32 * 10.0).collect())?;
+/// let scene = Image::grey(8, 224, (0..8 * 224).map(|i| (i % 13) as f32 * 10.0).collect())?;
 /// let code = BuiltinCode::Agrawal.code(1.0)?;
 /// let cfg = SimulationConfig::new(code, 1.0).with_direction(Direction::Columns);
 /// let sim = simulate(&scene, &cfg)?;
 /// // Vertical blur: the valid window loses the margin at the top and the bottom.
-/// assert_eq!(sim.restored.height(), 160 - 2 * sim.margin);
-/// assert_eq!(sim.truth.plane(0), &scene.plane(0)[8 * sim.margin..8 * (160 - sim.margin)]);
+/// assert_eq!(sim.restored.height(), 224 - 2 * sim.margin);
+/// assert_eq!(sim.truth.plane(0), &scene.plane(0)[8 * sim.margin..8 * (224 - sim.margin)]);
 /// # Ok::<(), photonlab_flutter::FlutterError>(())
 /// ```
 pub fn simulate(u: &Image, cfg: &SimulationConfig) -> Result<Simulation> {

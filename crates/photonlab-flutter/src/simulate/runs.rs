@@ -32,7 +32,7 @@ pub struct RunStatistics {
 /// use photonlab_core::Image;
 /// use photonlab_flutter::simulate::{evaluate, simulate, simulate_runs, SimulationConfig};
 /// use photonlab_flutter::BuiltinCode;
-/// let scene = Image::grey(160, 8, (0..160 * 8).map(|i| 100.0 + (i % 5) as f32).collect())?;
+/// let scene = Image::grey(224, 8, (0..224 * 8).map(|i| 100.0 + (i % 5) as f32).collect())?;
 /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0).with_seed(4);
 /// let stats = simulate_runs(&scene, &cfg, 3, None)?;
 /// assert_eq!(stats.per_run.len(), 3);
@@ -163,7 +163,7 @@ mod tests {
     fn runs_are_the_single_simulations_and_progress_counts_them() {
         use crate::catalog::BuiltinCode;
         let scene =
-            Image::grey(160, 6, (0..160 * 6).map(|i| 80.0 + (i % 11) as f32).collect()).unwrap();
+            Image::grey(224, 6, (0..224 * 6).map(|i| 80.0 + (i % 11) as f32).collect()).unwrap();
         let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0).unwrap(), 1.0)
             .with_seed(u64::MAX);
         let calls = std::cell::RefCell::new(Vec::new());
@@ -190,7 +190,7 @@ mod tests {
     #[test]
     fn bad_run_counts_are_refused() {
         use crate::catalog::BuiltinCode;
-        let scene = Image::constant(160, 2, 50.0).unwrap();
+        let scene = Image::constant(224, 2, 50.0).unwrap();
         let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0).unwrap(), 1.0);
         for runs in [0, MAX_RUNS + 1] {
             let e = simulate_runs(&scene, &cfg, runs, None).unwrap_err().to_string();
