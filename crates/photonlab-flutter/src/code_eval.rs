@@ -14,11 +14,11 @@
 
 use crate::code::Code;
 use crate::density::VelocityDensity;
+use crate::error::{FlutterError, Result};
 use crate::evaluation::{
     best_snapshot_on_average, efficiency_curve, evaluate, snapshot_noise_on_average,
     EfficiencyPoint, Performance, SnapshotOnAverage,
 };
-use crate::error::{FlutterError, Result};
 use crate::snr::ShutterKind;
 
 impl Performance {

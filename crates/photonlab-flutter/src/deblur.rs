@@ -9,8 +9,8 @@ use crate::code::Code;
 use crate::deconvolve::{
     check_invertible, deconvolve_rows, deconvolve_rows_lsq_full, min_margin, Boundary, Filter,
 };
-use crate::error::{FlutterError, Result};
 use crate::direction::Direction;
+use crate::error::{FlutterError, Result};
 use crate::spectrum::check_slot_blur;
 use photonlab_core::Image;
 

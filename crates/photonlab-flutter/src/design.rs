@@ -273,7 +273,6 @@ pub struct DesignConfig {
     pub seed: u64,
 }
 
-
 /// A designed code with its figures.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Design {

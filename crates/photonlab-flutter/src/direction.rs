@@ -85,7 +85,10 @@ mod tests {
             assert_eq!(d.name().parse::<Direction>().unwrap(), d);
         }
         let e = "diagonal".parse::<Direction>().unwrap_err().to_string();
-        assert!(e.contains("direction") && e.contains("rows or columns"), "{e}");
+        assert!(
+            e.contains("direction") && e.contains("rows or columns"),
+            "{e}"
+        );
         assert!("Rows ".parse::<Direction>().is_err());
     }
 }

@@ -70,8 +70,8 @@ mod tests {
     use super::*;
     use crate::snapshot::best_snapshot;
     use crate::spectrum::sinc;
-    use std::f64::consts::PI;
     use num_complex::Complex64;
+    use std::f64::consts::PI;
 
     #[test]
     fn no_acceleration_is_a_snapshot() {

@@ -28,8 +28,8 @@
 use crate::code::Code;
 use crate::constrained::ExpectedNoiseModel;
 use crate::density::VelocityDensity;
-use crate::evaluation::{evaluate, Performance, SnapshotOnAverage};
 use crate::error::{FlutterError, Result};
+use crate::evaluation::{evaluate, Performance, SnapshotOnAverage};
 use crate::snr::ShutterKind;
 use photonlab_core::poisson::chunk_rng;
 use rand::Rng;

@@ -113,7 +113,12 @@ pub fn run(a: DeblurArgs) -> CliResult {
         VelocityArg::Auto => {
             let rows = a.direction.along_rows(img.clone());
             (
-                estimate_velocity(&rows, &named.code, EstimateOptions::with_range(a.range.0, a.range.1))?.velocity,
+                estimate_velocity(
+                    &rows,
+                    &named.code,
+                    EstimateOptions::with_range(a.range.0, a.range.1),
+                )?
+                .velocity,
                 true,
             )
         }

@@ -2,9 +2,7 @@
 //! axis, the speed and the sign, or one speed per band of lines (the data a velocity density
 //! is learned from, ch. VII).
 
-use crate::common::{
-    closed, code_input, direction_parser, load_image, parse_range, DURATION,
-};
+use crate::common::{closed, code_input, direction_parser, load_image, parse_range, DURATION};
 use crate::error::CliResult;
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};

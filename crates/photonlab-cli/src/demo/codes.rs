@@ -6,7 +6,7 @@ use super::Ctx;
 use crate::error::CliResult;
 use crate::figures::code_panels;
 use crate::figures::{Panel, Series};
-use photonlab_flutter::snapshot::snapshot_noise_at_unit_speed;
+use photonlab_flutter::snapshot::{blur_range, snapshot_noise_at_unit_speed, snapshot_noise_curve};
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::abs_spectrum;
 use photonlab_flutter::{best_snapshot, burst_report, snr_report, BuiltinCode, Burst, ShutterKind};
@@ -82,14 +82,8 @@ pub fn run(ctx: &Ctx) -> CliResult<(Vec<CodeRow>, SnapshotRow, Section)> {
     ctx.step("best snapshot");
     let best = best_snapshot(VELOCITY)?;
     let e_star = snapshot_noise_at_unit_speed(best.best_blur)?;
-    let n = 160;
-    let (b0, b1) = (0.3, 1.8);
-    let curve: Vec<(f64, f64)> = (0..=n)
-        .map(|i| {
-            let b = b0 + (b1 - b0) * i as f64 / n as f64;
-            snapshot_noise_at_unit_speed(b).map(|e| (b, e))
-        })
-        .collect::<Result<_, _>>()?;
+    // E(b) on 161 blurs from 0.3 to 1.8 px.
+    let curve = snapshot_noise_curve(&blur_range(0.3, 1.8, 161)?)?;
     let panel = Panel::new(
         "best snapshot: noise E(b) of a snapshot of blur b = |v|dt",
         "blur b = |v|dt (pixels)",

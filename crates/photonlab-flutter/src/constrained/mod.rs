@@ -28,8 +28,8 @@
 use crate::catalog::{BuiltinCode, THESIS_CODE_LEN};
 use crate::code::Code;
 use crate::density::VelocityDensity;
-use crate::evaluation::{evaluate, Reference, SnapshotOnAverage};
 use crate::error::{FlutterError, Result};
+use crate::evaluation::{evaluate, Reference, SnapshotOnAverage};
 use crate::snr::ShutterKind;
 use crate::spectrum::sinc;
 use photonlab_core::poisson::chunk_rng;

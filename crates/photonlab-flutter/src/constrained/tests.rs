@@ -2,17 +2,12 @@
 
 use super::*;
 use crate::design::{
-    best_snapshot_on_average, design, design_time_step, numerical_code, Constraint,
-    DesignConfig,
+    best_snapshot_on_average, design, design_time_step, numerical_code, Constraint, DesignConfig,
 };
 use proptest::prelude::*;
 use rand::Rng;
 
-fn setup(
-    d: &VelocityDensity,
-    len: usize,
-    c: f64,
-) -> (SnapshotOnAverage, Code, ExpectedNoiseModel) {
+fn setup(d: &VelocityDensity, len: usize, c: f64) -> (SnapshotOnAverage, Code, ExpectedNoiseModel) {
     let snap = best_snapshot_on_average(d).unwrap();
     let dt = design_time_step(&snap, len, c).unwrap();
     let code = numerical_code(d, len, dt).unwrap();
@@ -201,9 +196,7 @@ fn binary_design_finds_the_exhaustive_optimum() {
         let des = design_binary(&d, &snap, &code, 7).unwrap();
         let got = model.value(des.code.coeffs(), ShutterKind::Numerical);
         let proj = model.value(des.projection.code.coeffs(), ShutterKind::Numerical);
-        eprintln!(
-            "c = {c}: exhaustive {jbest:.6} {best:?}, design {got:.6}, projection {proj:.6}"
-        );
+        eprintln!("c = {c}: exhaustive {jbest:.6} {best:?}, design {got:.6}, projection {proj:.6}");
         // The optimum up to a shift or a reversal of its open slots (the same |α̂|, the
         // same J).
         let trim = |c: &[f64]| -> Vec<f64> {
@@ -231,8 +224,7 @@ fn binary_design_finds_the_exhaustive_optimum() {
         // search reaches true local minima far below where it started, and most random
         // starts reach the optimum itself.
         let mut rng = chunk_rng(2024, 0);
-        let mut starts: Vec<Vec<bool>> =
-            vec![(0..14).map(|k| k == 0).collect(), vec![true; 14]];
+        let mut starts: Vec<Vec<bool>> = vec![(0..14).map(|k| k == 0).collect(), vec![true; 14]];
         for _ in 0..20 {
             starts.push((0..14).map(|_| rng.random_bool(0.5)).collect());
         }
@@ -348,7 +340,12 @@ fn analog_search_finds_the_optimum_of_a_dense_grid() {
     for x0 in starts {
         let f0 = model.value(&x0, ShutterKind::Analog);
         let (x, f) = optimise_analog(&model, &x0, 400);
-        eprintln!("analog L=3 from {x0:.3?} ({f0:.5}): {x:.5?} {f:.6}, kkt {:.2e}; grid {:.6} at {:.3?}", kkt(&x), grid_best.0, grid_best.1);
+        eprintln!(
+            "analog L=3 from {x0:.3?} ({f0:.5}): {x:.5?} {f:.6}, kkt {:.2e}; grid {:.6} at {:.3?}",
+            kkt(&x),
+            grid_best.0,
+            grid_best.1
+        );
         assert!(
             f <= grid_best.0 * (1.0 + 1e-9),
             "{x0:?}: {f} above the grid's {}",
@@ -380,8 +377,7 @@ fn analog_and_binary_searches_improve_poor_and_random_starts() {
     let des = design_analog(&d, &snap, &code, 7).unwrap();
     let jopt = model.value(des.code.coeffs(), ShutterKind::Analog);
     let mut rng = chunk_rng(99, 0);
-    let mut starts: Vec<Vec<f64>> =
-        vec![(0..52).map(|k| if k == 0 { 1.0 } else { 0.0 }).collect()];
+    let mut starts: Vec<Vec<f64>> = vec![(0..52).map(|k| if k == 0 { 1.0 } else { 0.0 }).collect()];
     for _ in 0..3 {
         starts.push((0..52).map(|_| rng.random_range(0.0..1.0)).collect());
     }

@@ -41,8 +41,7 @@ fn circulant(code: &Code, v: f64, n: usize) -> DMatrix<f64> {
         .map(|j| {
             let s: Complex64 = (0..n)
                 .map(|k| {
-                    full[k]
-                        * Complex64::from_polar(1.0, 2.0 * PI * ((j * k) % n) as f64 / n as f64)
+                    full[k] * Complex64::from_polar(1.0, 2.0 * PI * ((j * k) % n) as f64 / n as f64)
                 })
                 .sum();
             s.re / n as f64
@@ -76,8 +75,7 @@ fn mirror_deconvolution_is_the_circulant_solve_of_the_mirrored_rows() {
     let w = 90;
     let rows: Vec<f32> = (0..3 * w)
         .map(|i| {
-            (100.0 + 60.0 * ((i * 7919) % 97) as f64 / 97.0 + (i as f64 * 0.3).sin() * 20.0)
-                as f32
+            (100.0 + 60.0 * ((i * 7919) % 97) as f64 / 97.0 + (i as f64 * 0.3).sin() * 20.0) as f32
         })
         .collect();
     for (name, v) in [
@@ -119,8 +117,7 @@ fn wiener_filter_acts_on_each_frequency_by_its_closed_form() {
             let theta = |j: usize| 2.0 * PI * m as f64 * (j as f64 + 0.5) / n as f64;
             let row: Vec<f32> = (0..w).map(|j| theta(j).cos() as f32).collect();
             let h = transfer_by_definition(&code, v, n, m);
-            let run =
-                |f: Filter| deconvolve_rows(&row, w, &code, v, f, Boundary::Mirror).unwrap();
+            let run = |f: Filter| deconvolve_rows(&row, w, &code, v, f, Boundary::Mirror).unwrap();
             let check = |f: Filter, g: Complex64, tol: f64| {
                 let got = run(f);
                 for (j, &x) in got.iter().enumerate() {

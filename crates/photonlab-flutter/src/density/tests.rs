@@ -113,8 +113,7 @@ fn bad_densities_are_refused() {
 
 #[test]
 fn histogram_parsing() {
-    let d =
-        VelocityDensity::parse_histogram("v,weight\n# still\n0, 2\n-1.5 1\n1.5;1\n").unwrap();
+    let d = VelocityDensity::parse_histogram("v,weight\n# still\n0, 2\n-1.5 1\n1.5;1\n").unwrap();
     assert_eq!(d.atoms().len(), 3);
     assert!((d.mass_at_zero() - 0.5).abs() < 1e-15);
     assert_eq!(d.v_max(), 1.5);

@@ -18,8 +18,8 @@ use crate::deconvolve::{
     centred_transfer, check_invertible, deconvolve_rows, min_margin, Boundary, Filter,
 };
 use crate::density::VelocityDensity;
-use crate::error::{FlutterError, Result};
 use crate::direction::Direction;
+use crate::error::{FlutterError, Result};
 use photonlab_core::fft::Fft1d;
 use photonlab_core::quad::minimize;
 use photonlab_core::Image;

@@ -145,8 +145,7 @@ fn identical_at_any_thread_count() {
                 .build()
                 .unwrap()
                 .install(|| {
-                    estimate_velocity(&sim.acquired, &c.code, EstimateOptions::default())
-                        .unwrap()
+                    estimate_velocity(&sim.acquired, &c.code, EstimateOptions::default()).unwrap()
                 })
         })
         .collect();

@@ -162,10 +162,14 @@ mod tests {
     #[test]
     fn runs_are_the_single_simulations_and_progress_counts_them() {
         use crate::catalog::BuiltinCode;
-        let scene =
-            Image::grey(224, 6, (0..224 * 6).map(|i| 80.0 + (i % 11) as f32).collect()).unwrap();
-        let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0).unwrap(), 1.0)
-            .with_seed(u64::MAX);
+        let scene = Image::grey(
+            224,
+            6,
+            (0..224 * 6).map(|i| 80.0 + (i % 11) as f32).collect(),
+        )
+        .unwrap();
+        let cfg =
+            SimulationConfig::new(BuiltinCode::Agrawal.code(1.0).unwrap(), 1.0).with_seed(u64::MAX);
         let calls = std::cell::RefCell::new(Vec::new());
         let record = |done: u64| calls.borrow_mut().push(done);
         let stats = simulate_runs(&scene, &cfg, 2, Some(&record)).unwrap();
@@ -193,7 +197,9 @@ mod tests {
         let scene = Image::constant(224, 2, 50.0).unwrap();
         let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0).unwrap(), 1.0);
         for runs in [0, MAX_RUNS + 1] {
-            let e = simulate_runs(&scene, &cfg, runs, None).unwrap_err().to_string();
+            let e = simulate_runs(&scene, &cfg, runs, None)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("runs"), "{e}");
         }
     }

@@ -347,8 +347,7 @@ fn identical_at_any_thread_count_and_column_direction_is_the_transpose() {
             );
             assert_eq!(r.restored_noiseless, runs[0].restored_noiseless);
         }
-        let m: Vec<SimulationMetrics> =
-            runs.iter().map(|r| evaluate(r, cfg).unwrap()).collect();
+        let m: Vec<SimulationMetrics> = runs.iter().map(|r| evaluate(r, cfg).unwrap()).collect();
         assert!(m.iter().all(|x| x.rmse.to_bits() == m[0].rmse.to_bits()));
     }
     let cfg = &cases[0];
@@ -459,8 +458,7 @@ fn colour_channels_are_independent_and_predicted_per_channel() {
             let p = Image::grey(img.width(), h, img.plane(c).to_vec()).unwrap();
             p.crop(b, 0, p.width() - 2 * b, h).unwrap()
         };
-        let noise =
-            metrics::rmse(&crop(&sim.restored_noiseless), &crop(&sim.restored), 0).unwrap();
+        let noise = metrics::rmse(&crop(&sim.restored_noiseless), &crop(&sim.restored), 0).unwrap();
         eprintln!("channel {c}: noise {noise:.4}, predicted {:.4}", per[c]);
         assert!(
             (noise / per[c] - 1.0).abs() < 0.03,
