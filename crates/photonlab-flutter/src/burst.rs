@@ -136,6 +136,15 @@ pub struct Burst {
 
 impl Burst {
     /// Checks `1 ≤ frames ≤ MAX_FRAMES` and a finite positive frame exposure.
+    ///
+    /// ```
+    /// use photonlab_flutter::Burst;
+    /// let b = Burst::new(4, 0.25)?;
+    /// assert_eq!((b.frames(), b.frame_exposure()), (4, 0.25));
+    /// assert!(Burst::new(0, 0.25).is_err());
+    /// assert!(Burst::new(4, -1.0).is_err());
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
     pub fn new(frames: usize, frame_exposure: f64) -> Result<Self> {
         if frames == 0 || frames > MAX_FRAMES {
             return Err(FlutterError::param(
@@ -287,6 +296,17 @@ pub struct StillMixtureComparison {
 /// Compares the flutter shutter designed for `still_mixture(epsilon, speed)` (`length`
 /// slots, exposure factor `c`) with the burst of as many frames of the same `Δt` (module
 /// docs).
+///
+/// ```
+/// use photonlab_flutter::compare_still_mixture;
+/// // Half the scene still, half moving at 1 px per time unit; 52-slot codes, c = 2.
+/// let c = compare_still_mixture(0.5, 1.0, 52, 2.0, 0)?;
+/// assert!((c.burst_still - 2f64.sqrt()).abs() < 1e-12); // R(0) = √c for the burst
+/// let mixed = 0.5 * c.flutter_still + 0.5 * c.flutter_moving; // VIII.2 on two atoms
+/// assert!((c.flutter_average_gain - mixed).abs() < 1e-12);
+/// assert!(compare_still_mixture(1.5, 1.0, 52, 2.0, 0).is_err()); // ε is a probability
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn compare_still_mixture(
     epsilon: f64,
     speed: f64,

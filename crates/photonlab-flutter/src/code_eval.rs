@@ -90,6 +90,20 @@ pub struct CodeEvaluation {
 /// Evaluates `code` against `density` (module docs). A code that is not invertible at some
 /// velocity of the support (including `|v|Δt ≥ 2`) has `R = 0` there and an infinite
 /// expected noise, not an error; analog use of a code outside `[0, 1]` is refused.
+///
+/// ```
+/// use photonlab_flutter::{
+///     best_snapshot_on_average, evaluate, evaluate_code_on_density, BuiltinCode, CodeTiming,
+///     ShutterKind, VelocityDensity,
+/// };
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let code = BuiltinCode::Agrawal.code(0.05)?;
+/// let e = evaluate_code_on_density(&code, ShutterKind::Numerical, &rho, CodeTiming::AsGiven, 21)?;
+/// // The same figures as the evaluation against the best snapshot on average (VIII.2).
+/// let p = evaluate(&code, ShutterKind::Numerical, &rho, &best_snapshot_on_average(&rho)?)?;
+/// assert_eq!(e.performance.average_gain, p.average_gain);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn evaluate_code_on_density(
     code: &Code,
     kind: ShutterKind,

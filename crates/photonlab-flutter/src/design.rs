@@ -77,6 +77,17 @@ pub fn ideal_modulus(density: &VelocityDensity, xi: f64) -> f64 {
 
 /// Checks `L`, `c` and returns the code's time step `Δt = c Δt*/L` (Cor VII.1.2 needs
 /// `v_max Δt ≤ 1`).
+///
+/// ```
+/// use photonlab_flutter::design::{best_snapshot_on_average, design_time_step};
+/// use photonlab_flutter::VelocityDensity;
+/// // Δt = c Δt* / L: 52 slots spanning twice the best snapshot's exposure.
+/// let rho = VelocityDensity::gaussian(0.25)?;
+/// let snap = best_snapshot_on_average(&rho)?;
+/// let dt = design_time_step(&snap, 52, 2.0)?;
+/// assert!((dt - 2.0 * snap.best_exposure / 52.0).abs() < 1e-15);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn design_time_step(
     snapshot: &SnapshotOnAverage,
     length: usize,

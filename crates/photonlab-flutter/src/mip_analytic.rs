@@ -614,6 +614,19 @@ pub struct MipTableCell {
 
 /// The grid of [`mip_camera_report_analytic`] over `exposures × ratios` (rows × columns),
 /// Table V.A.1 for the thesis' values ([`THESIS_MIP_EXPOSURES`], [`THESIS_MIP_RATIOS`]).
+///
+/// ```
+/// use photonlab_flutter::{mip_camera_table, MipTableParametrisation};
+/// let table = mip_camera_table(
+///     &[1.0, 2.0],
+///     &[0.5, 1.0, 2.0],
+///     MipTableParametrisation::FixedVelocity { velocity: 1.0 },
+/// )?;
+/// // One row per exposure, one cell per ratio a/v.
+/// assert_eq!((table.len(), table[0].len()), (2, 3));
+/// assert_eq!((table[1][2].exposure, table[1][2].ratio), (2.0, 2.0));
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn mip_camera_table(
     exposures: &[f64],
     ratios: &[f64],

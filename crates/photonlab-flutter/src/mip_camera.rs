@@ -80,6 +80,17 @@ impl MipCamera {
     ///
     /// Oscillatory: `[-T/2, T/2]` is cut into pieces over which the phase `ξ p(t)` turns by
     /// at most one radian, each integrated by the adaptive rule.
+    ///
+    /// ```
+    /// use photonlab_flutter::spectrum::sinc;
+    /// use photonlab_flutter::MipCamera;
+    /// // No acceleration: K̂(ξ) = T sinc(ξvT/2π), the transform of a snapshot of exposure T.
+    /// let cam = MipCamera::new(0.0, 1.3, 0.9)?;
+    /// let k = cam.kernel_ft(2.0)?;
+    /// assert!((k.norm() - 1.3 * sinc(2.0 * 0.9 * 1.3 / (2.0 * std::f64::consts::PI)).abs()).abs() < 1e-10);
+    /// assert!((cam.kernel_ft(0.0)?.re - cam.l1_norm()).abs() < 1e-12); // K̂(0) = T
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
     pub fn kernel_ft(&self, xi: f64) -> Result<Complex64> {
         let h = self.exposure / 2.0;
         let turns = (xi.abs() * self.path_length()).ceil();

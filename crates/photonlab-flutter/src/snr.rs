@@ -31,6 +31,14 @@ impl ShutterKind {
 }
 
 /// Refuses analog use of a code with a gain outside `[0, 1]` (ch. IV definition).
+///
+/// ```
+/// use photonlab_flutter::snr::check_analog;
+/// use photonlab_flutter::BuiltinCode;
+/// assert!(check_analog(&BuiltinCode::Agrawal.code(1.0)?).is_ok()); // gains in {0, 1}
+/// assert!(check_analog(&BuiltinCode::Random.code(1.0)?).is_err()); // negative gains
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn check_analog(code: &Code) -> Result<()> {
     if let Some((k, a)) = code
         .coeffs()

@@ -177,6 +177,21 @@ fn restoration_gains(h: &[Complex64], filter: Filter, scale: f64) -> Vec<Complex
 
 /// Deconvolves every row of a `width`-wide plane of cropped observations (the valid window
 /// only) and returns the restored rows, same size.
+///
+/// ```
+/// use photonlab_flutter::deconvolve::{deconvolve_rows, Boundary, Filter};
+/// use photonlab_flutter::BuiltinCode;
+/// // A flat landscape u = 100 is observed as 100 ∫α (∫α = 26 for Agrawal at Δt = 1): both
+/// // boundaries restore it.
+/// let code = BuiltinCode::Agrawal.code(1.0)?;
+/// let obs = vec![2600.0f32; 3 * 64];
+/// for boundary in [Boundary::Mirror, Boundary::Lsq] {
+///     let out = deconvolve_rows(&obs, 64, &code, 1.0, Filter::Inverse, boundary)?;
+///     assert_eq!(out.len(), obs.len());
+///     assert!(out.iter().all(|v| (v - 100.0).abs() < 1e-2), "{boundary:?}");
+/// }
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn deconvolve_rows(
     obs: &[f32],
     width: usize,

@@ -330,6 +330,14 @@ impl VelocityDensity {
     }
 
     /// A known velocity: `δ_S`.
+    ///
+    /// ```
+    /// use photonlab_flutter::VelocityDensity;
+    /// let d = VelocityDensity::delta(-1.5)?;
+    /// assert_eq!((d.v_max(), d.is_atomic()), (1.5, true));
+    /// assert!(VelocityDensity::delta(0.0).is_err());
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
     pub fn delta(speed: f64) -> Result<Self> {
         if !(speed.is_finite() && speed != 0.0) {
             return Err(FlutterError::param(
