@@ -17,7 +17,6 @@ use crate::code::Code;
 use crate::deconvolve::{
     centred_transfer, check_invertible, deconvolve_rows, min_margin, Boundary, Filter,
 };
-use crate::density::VelocityDensity;
 use crate::direction::Direction;
 use crate::error::{FlutterError, Result};
 use photonlab_core::fft::Fft1d;

@@ -192,6 +192,32 @@ mod tests {
     }
 
     #[test]
+    fn statistics_do_not_depend_on_the_thread_count() {
+        use crate::catalog::BuiltinCode;
+        let scene = Image::grey(
+            224,
+            5,
+            (0..224 * 5).map(|i| 60.0 + (i % 7) as f32).collect(),
+        )
+        .unwrap();
+        let cfg = SimulationConfig::new(BuiltinCode::Random.code(1.0).unwrap(), 0.8).with_seed(9);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| simulate_runs(&scene, &cfg, 3, None).unwrap())
+        };
+        let (one, two) = (run(1), run(2));
+        for (a, b) in one.per_run.iter().zip(&two.per_run) {
+            assert_eq!(a.rmse.to_bits(), b.rmse.to_bits());
+            assert_eq!(a.noise_rmse.to_bits(), b.noise_rmse.to_bits());
+        }
+        assert_eq!(one.std.rmse.to_bits(), two.std.rmse.to_bits());
+        assert_eq!(one.first.acquired, two.first.acquired);
+    }
+
+    #[test]
     fn bad_run_counts_are_refused() {
         use crate::catalog::BuiltinCode;
         let scene = Image::constant(224, 2, 50.0).unwrap();
