@@ -74,6 +74,17 @@ pub struct StillSceneReport {
 
 /// The still-scene figures of a code (module docs). Analog use of a code outside `[0, 1]`
 /// is refused, as for moving scenes.
+///
+/// ```
+/// use photonlab_flutter::{still_scene_report, BuiltinCode, ShutterKind};
+/// // A still scene: the accumulation of the same exposure is best (Thm II.5.1); the Agrawal
+/// // code keeps 26 of 52 slots, so its SNR is √(26/52) of it.
+/// let r = still_scene_report(&BuiltinCode::Agrawal.code(1.0)?, ShutterKind::Numerical)?;
+/// assert!((r.accumulation_snr_per_sqrt_intensity - 52f64.sqrt()).abs() < 1e-12);
+/// assert!((r.gain_vs_accumulation.unwrap() - 0.5f64.sqrt()).abs() < 1e-12);
+/// assert_eq!(r.gain_vs_best_snapshot, None);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn still_scene_report(code: &Code, kind: ShutterKind) -> Result<StillSceneReport> {
     if kind == ShutterKind::Analog {
         check_analog(code)?;
@@ -125,6 +136,15 @@ pub struct Burst {
 
 impl Burst {
     /// Checks `1 ≤ frames ≤ MAX_FRAMES` and a finite positive frame exposure.
+    ///
+    /// ```
+    /// use photonlab_flutter::Burst;
+    /// let b = Burst::new(4, 0.25)?;
+    /// assert_eq!((b.frames(), b.frame_exposure()), (4, 0.25));
+    /// assert!(Burst::new(0, 0.25).is_err());
+    /// assert!(Burst::new(4, -1.0).is_err());
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
     pub fn new(frames: usize, frame_exposure: f64) -> Result<Self> {
         if frames == 0 || frames > MAX_FRAMES {
             return Err(FlutterError::param(
@@ -185,6 +205,14 @@ pub struct BurstReport {
 
 /// The burst at `velocity` (module docs). `velocity = 0` is allowed (a still scene: the
 /// burst is the accumulation of `L Δt_f`, and the gain over the best snapshot is `None`).
+///
+/// ```
+/// use photonlab_flutter::{burst_report, Burst};
+/// // Registering and averaging 4 frames divides the noise by 4: twice the SNR (Thm II.7.1).
+/// let r = burst_report(&Burst::best_for(4, 1.0)?, 1.0)?;
+/// assert!((r.gain_vs_frame - 2.0).abs() < 1e-9);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn burst_report(burst: &Burst, velocity: f64) -> Result<BurstReport> {
     if !velocity.is_finite() {
         return Err(FlutterError::param(
@@ -268,6 +296,17 @@ pub struct StillMixtureComparison {
 /// Compares the flutter shutter designed for `still_mixture(epsilon, speed)` (`length`
 /// slots, exposure factor `c`) with the burst of as many frames of the same `Δt` (module
 /// docs).
+///
+/// ```
+/// use photonlab_flutter::compare_still_mixture;
+/// // Half the scene still, half moving at 1 px per time unit; 52-slot codes, c = 2.
+/// let c = compare_still_mixture(0.5, 1.0, 52, 2.0, 0)?;
+/// assert!((c.burst_still - 2f64.sqrt()).abs() < 1e-12); // R(0) = √c for the burst
+/// let mixed = 0.5 * c.flutter_still + 0.5 * c.flutter_moving; // VIII.2 on two atoms
+/// assert!((c.flutter_average_gain - mixed).abs() < 1e-12);
+/// assert!(compare_still_mixture(1.5, 1.0, 52, 2.0, 0).is_err()); // ε is a probability
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn compare_still_mixture(
     epsilon: f64,
     speed: f64,

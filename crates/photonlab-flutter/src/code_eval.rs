@@ -14,11 +14,11 @@
 
 use crate::code::Code;
 use crate::density::VelocityDensity;
-use crate::design::{
+use crate::error::{FlutterError, Result};
+use crate::evaluation::{
     best_snapshot_on_average, efficiency_curve, evaluate, snapshot_noise_on_average,
     EfficiencyPoint, Performance, SnapshotOnAverage,
 };
-use crate::error::{FlutterError, Result};
 use crate::snr::ShutterKind;
 
 impl Performance {
@@ -31,6 +31,17 @@ impl Performance {
 
 /// The best snapshot "on average" forced to an exposure `Δt` (for instance the thesis'
 /// printed best blurs 1.44 and 1.96, Cor VII.3.2): `E(Δt)` (VII §3) at that exposure.
+///
+/// ```
+/// use photonlab_flutter::{best_snapshot_on_average, snapshot_on_average_at, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let best = best_snapshot_on_average(&rho)?;
+/// let at = snapshot_on_average_at(&rho, best.best_exposure)?;
+/// assert!((at.expected_noise / best.expected_noise - 1.0).abs() < 1e-9);
+/// // Any other exposure is worse on average (VII §3).
+/// assert!(snapshot_on_average_at(&rho, 0.5 * best.best_exposure)?.expected_noise > best.expected_noise);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn snapshot_on_average_at(
     density: &VelocityDensity,
     exposure: f64,
@@ -79,6 +90,20 @@ pub struct CodeEvaluation {
 /// Evaluates `code` against `density` (module docs). A code that is not invertible at some
 /// velocity of the support (including `|v|Δt ≥ 2`) has `R = 0` there and an infinite
 /// expected noise, not an error; analog use of a code outside `[0, 1]` is refused.
+///
+/// ```
+/// use photonlab_flutter::{
+///     best_snapshot_on_average, evaluate, evaluate_code_on_density, BuiltinCode, CodeTiming,
+///     ShutterKind, VelocityDensity,
+/// };
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let code = BuiltinCode::Agrawal.code(0.05)?;
+/// let e = evaluate_code_on_density(&code, ShutterKind::Numerical, &rho, CodeTiming::AsGiven, 21)?;
+/// // The same figures as the evaluation against the best snapshot on average (VIII.2).
+/// let p = evaluate(&code, ShutterKind::Numerical, &rho, &best_snapshot_on_average(&rho)?)?;
+/// assert_eq!(e.performance.average_gain, p.average_gain);
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
 pub fn evaluate_code_on_density(
     code: &Code,
     kind: ShutterKind,
