@@ -37,7 +37,30 @@ pub enum ScalePolicy {
     },
     /// A given scale for every frame.
     Given(f64),
+    /// The automatic scan on every frame, tracked in time: only the scales within `radius`
+    /// steps of the previous frame's s* are scanned (and s = 0, the identity of the margin
+    /// rule). The whole grid is scanned on the first frame, every `refresh` frames (0:
+    /// never on schedule), after a scene cut of the input ([`is_scene_cut`] on the input
+    /// frames), and whenever the least TV-line of the local window lies on one of its inner
+    /// edges (the minimum may then lie beyond). Every scanned TV-line is the value of the full
+    /// scan, so the frame is the [`ScalePolicy::PerFrame`] frame bit for bit whenever
+    /// TV-line(MIRE_s) is unimodal along the grid (then an interior minimum of a window is
+    /// the global one); otherwise it is an approximation (README, "Video NUC": measured
+    /// max |Δ|). With `denoise` (ADMIRE has its own scan) it is [`ScalePolicy::PerFrame`].
+    Tracked {
+        /// Grid steps scanned each side of the previous s*.
+        radius: usize,
+        /// Frames between scheduled full scans (0: only at the start, cuts and edges).
+        refresh: usize,
+    },
 }
+
+/// The tracked policy of the CLI's `--s tracked`: two steps each side, a full scan every 30
+/// frames.
+pub const TRACKED_DEFAULT: ScalePolicy = ScalePolicy::Tracked {
+    radius: 2,
+    refresh: 30,
+};
 
 /// Video NUC settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +127,23 @@ pub struct VideoCorrector {
     last_knots: Option<Vec<f32>>,
     /// MIRE's buffers (sorted lines, ranks, targets), kept from frame to frame.
     mire: MireContext,
+    /// The scan's grid (`cfg.scan.scales()`).
+    grid: Vec<f64>,
+    /// [`ScalePolicy::Tracked`]: the state of the tracked scan.
+    track: Track,
+}
+
+/// The state of [`ScalePolicy::Tracked`] between frames.
+#[derive(Debug, Default)]
+struct Track {
+    /// Grid index of the previous frame's s*.
+    prev: Option<usize>,
+    /// Frames since the last full scan.
+    since_full: usize,
+    /// Quantile knots of the previous input frame (cut detection).
+    input_knots: Option<Vec<f32>>,
+    /// Full scans so far.
+    full_scans: usize,
 }
 
 /// Boxed pending frame (keeps `VideoCorrector: Debug` cheap).
@@ -290,7 +330,89 @@ impl VideoCorrector {
             size: None,
             last_knots: None,
             mire: MireContext::new(),
+            grid: cfg.scan.scales()?,
+            track: Track::default(),
         })
+    }
+
+    /// Full scans of the grid so far with [`ScalePolicy::Tracked`] (the other frames scanned
+    /// only the scales near the previous s*).
+    pub fn full_scans(&self) -> usize {
+        self.track.full_scans
+    }
+
+    /// MIRE of `frame` with the tracked scan of [`ScalePolicy::Tracked`].
+    fn mire_tracked(
+        &mut self,
+        frame: &Image,
+        radius: usize,
+        refresh: usize,
+    ) -> Result<(Image, f64)> {
+        let axis = self.cfg.axis;
+        let margin = crate::mire::DEFAULT_MARGIN;
+        MireContext::check_scan(frame, axis, margin)?;
+        let knots = quantile_knots(frame.plane(0));
+        let cut = self
+            .track
+            .input_knots
+            .as_ref()
+            .is_some_and(|prev| is_scene_cut(prev, &knots));
+        self.track.input_knots = Some(knots);
+        let n = self.grid.len();
+        self.mire.rank(frame, axis);
+        let tv_before = crate::mire::tv_line(frame, axis);
+        let scheduled = refresh > 0 && self.track.since_full + 1 >= refresh;
+        let local = match self.track.prev {
+            Some(p) if !cut && !scheduled && 2 * radius + 1 < n => {
+                let (lo, hi) = (p.saturating_sub(radius), (p + radius).min(n - 1));
+                // s = 0 first (the margin rule needs the identity), then the window.
+                let idx: Vec<usize> = (lo > 0).then_some(0).into_iter().chain(lo..=hi).collect();
+                let scales: Vec<f64> = idx.iter().map(|&i| self.grid[i]).collect();
+                let tv = self.mire.scan_ranked(tv_before, &scales);
+                // The window's own least TV-line (ties to the smaller scale).
+                let first = usize::from(lo > 0);
+                let mut j = first;
+                for k in first..tv.len() {
+                    if tv[k].1 < tv[j].1 {
+                        j = k;
+                    }
+                }
+                let at = idx[j];
+                let on_inner_edge = (at == lo && lo > 0) || (at == hi && hi < n - 1);
+                Some((on_inner_edge, idx, tv))
+            }
+            _ => None,
+        };
+        let tv_by_s = match local {
+            Some((false, _, tv)) => {
+                self.track.since_full += 1;
+                tv
+            }
+            other => {
+                // The whole grid; the scales the window scanned keep their (identical) values.
+                self.track.since_full = 0;
+                self.track.full_scans += 1;
+                let (done, tv) = other.map(|(_, i, t)| (i, t)).unwrap_or_default();
+                let missing: Vec<f64> = (0..n)
+                    .filter(|i| !done.contains(i))
+                    .map(|i| self.grid[i])
+                    .collect();
+                let rest = self.mire.scan_ranked(tv_before, &missing);
+                let mut all: Vec<(f64, f64)> = done
+                    .iter()
+                    .map(|&i| self.grid[i])
+                    .zip(tv.into_iter().map(|p| p.1))
+                    .chain(rest)
+                    .collect();
+                all.sort_by(|a, b| a.0.total_cmp(&b.0));
+                all
+            }
+        };
+        let r = self
+            .mire
+            .choose_and_render(frame, axis, margin, tv_before, tv_by_s)?;
+        self.track.prev = self.grid.iter().position(|&s| s == r.s_star);
+        Ok((r.image, r.s_star))
     }
 
     /// Frames pushed so far.
@@ -313,6 +435,10 @@ impl VideoCorrector {
                 },
             )?;
             (r.image, r.s_star)
+        } else if let (ScalePolicy::Tracked { radius, refresh }, None) =
+            (self.cfg.policy, self.frozen)
+        {
+            self.mire_tracked(frame, radius, refresh)?
         } else if let Scale::Fixed(s) = scale {
             // The fast path: one sort and one weighted sum per column, no TV-line figures.
             (self.mire.mire_at(frame, self.cfg.axis, s)?, s)
@@ -583,6 +709,14 @@ mod tests {
                 denoise: true,
                 ..VideoConfig::default()
             },
+            VideoConfig {
+                window: 2,
+                policy: ScalePolicy::Tracked {
+                    radius: 1,
+                    refresh: 4,
+                },
+                ..VideoConfig::default()
+            },
         ] {
             let runs: Vec<Vec<CorrectedFrame>> = [1, 2, 3]
                 .into_iter()
@@ -665,6 +799,127 @@ mod tests {
                 err_video <= err_alone * 1.02 + 1e-3 && err_video < 0.8 * err_input,
                 "causal={causal}: {err_video} vs alone {err_alone}, input {err_input}"
             );
+        }
+    }
+
+    /// Runs `policy` and the exact per-frame scan on `frames`; returns the outputs and the
+    /// tracked run's number of full scans.
+    fn tracked_vs_exact(
+        frames: &[Image],
+        policy: ScalePolicy,
+    ) -> (Vec<CorrectedFrame>, Vec<CorrectedFrame>, usize) {
+        let exact = run(
+            VideoConfig {
+                window: 2,
+                ..VideoConfig::default()
+            },
+            frames,
+        );
+        let cfg = VideoConfig {
+            window: 2,
+            policy,
+            ..VideoConfig::default()
+        };
+        let mut v = VideoCorrector::new(cfg).unwrap();
+        let mut out = Vec::new();
+        for f in frames {
+            out.extend(v.push(f).unwrap());
+        }
+        out.extend(v.finish().unwrap());
+        (exact, out, v.full_scans())
+    }
+
+    #[test]
+    fn the_tracked_scan_equals_the_full_scan_on_simulated_sequences() {
+        // Panning scene, drifting column NU, flicker, and a scene cut: the tracked scan
+        // reproduces every frame of the full scan bit for bit while scanning the whole grid
+        // on only a few frames (the first, the cut, the schedule, the window edges).
+        let (a, b) = (
+            asset("camera.png").crop(100, 150, 300, 200).unwrap(),
+            asset("brick.png"),
+        );
+        let (frames, _) = simulate_sequence(&a, Some(&b), 40, 160, 120, Some(20), 9).unwrap();
+        for policy in [
+            TRACKED_DEFAULT,
+            ScalePolicy::Tracked {
+                radius: 1,
+                refresh: 0,
+            },
+        ] {
+            let (exact, tracked, full) = tracked_vs_exact(&frames, policy);
+            for (e, t) in exact.iter().zip(&tracked) {
+                assert_eq!(e.s.to_bits(), t.s.to_bits(), "{policy:?} frame {}", e.index);
+                assert_eq!(e.image, t.image, "{policy:?} frame {}", e.index);
+            }
+            // The first frame and the cut at least; most frames scanned locally.
+            assert!((2..=12).contains(&full), "{policy:?}: {full} full scans");
+        }
+    }
+
+    #[test]
+    fn the_tracked_scan_rescans_on_schedule_at_cuts_and_on_window_edges() {
+        let scene = asset("camera.png").crop(100, 150, 300, 200).unwrap();
+        let (frames, _) = simulate_sequence(&scene, None, 12, 96, 72, None, 4).unwrap();
+        // Every 3 frames: frames 0, 3, 6, 9 at least.
+        let (_, _, full) = tracked_vs_exact(
+            &frames,
+            ScalePolicy::Tracked {
+                radius: 2,
+                refresh: 3,
+            },
+        );
+        assert!(full >= 4, "{full}");
+        // A window wider than the grid is a full scan on every frame.
+        let (_, _, full) = tracked_vs_exact(
+            &frames,
+            ScalePolicy::Tracked {
+                radius: 100,
+                refresh: 0,
+            },
+        );
+        assert_eq!(full, 12);
+        // A jump of s* beyond the window without a cut: the frames alternate between an
+        // untouched copy of the scene (s* = 0) and a heavily striped one; the local window
+        // around 0 has its least TV-line on its inner edge, so it rescans and finds the
+        // exact s* again.
+        let clean = Image::grey(
+            96,
+            72,
+            (0..96 * 72)
+                .map(|i| ((i % 96) as f32 * 0.3).sin() * 30.0 + (i / 96) as f32 + 100.0)
+                .collect(),
+        )
+        .unwrap();
+        let striped = Image::grey(
+            96,
+            72,
+            clean
+                .plane(0)
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| v + if (i % 96) % 2 == 0 { 9.0 } else { -9.0 })
+                .collect(),
+        )
+        .unwrap();
+        let alternating: Vec<Image> = (0..8)
+            .map(|t| {
+                if t % 2 == 0 {
+                    clean.clone()
+                } else {
+                    striped.clone()
+                }
+            })
+            .collect();
+        let (exact, tracked, _) = tracked_vs_exact(
+            &alternating,
+            ScalePolicy::Tracked {
+                radius: 1,
+                refresh: 0,
+            },
+        );
+        for (e, t) in exact.iter().zip(&tracked) {
+            assert_eq!(e.s.to_bits(), t.s.to_bits(), "frame {}", e.index);
+            assert_eq!(e.image, t.image, "frame {}", e.index);
         }
     }
 

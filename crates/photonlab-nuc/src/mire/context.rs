@@ -41,73 +41,9 @@ impl MireContext {
 
     /// [`mire`] with this context's buffers.
     pub fn mire(&mut self, image: &Image, config: &MireConfig) -> Result<MireResult> {
-        check_input(image, config.axis)?;
-        if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
-            return Err(NucError::param(
-                "margin",
-                format!("{}: use a relative decrease in 0..1", config.margin),
-            ));
-        }
+        Self::check_scan(image, config.axis, config.margin)?;
         let scales = config.scale.scales()?;
-        let (w, h, axis) = (image.width(), image.height(), config.axis);
-        self.rank(image, axis);
-        let tv_before = tv_line(image, axis);
-        // s = 0 (and s < 1/4, a one-tap kernel) is the identity, whose TV is the input's; the
-        // other scales are scanned GROUP at a time, their TV summed over the planes in order.
-        let mut tv_by_s: Vec<(f64, f64)> = scales.iter().map(|&s| (s, tv_before)).collect();
-        let scanned: Vec<(usize, Vec<f32>)> = scales
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| (i, gaussian_weights(s)))
-            .filter(|(_, g)| g.len() > 1)
-            .collect();
-        for group in scanned.chunks(GROUP) {
-            let kernels: Vec<Vec<f32>> = group.iter().map(|(_, g)| g.clone()).collect();
-            let mut tv = vec![0.0f64; kernels.len()];
-            for sl in &self.sorted {
-                for (t, v) in tv.iter_mut().zip(sl.tv_scan(&kernels, &mut self.scan)) {
-                    *t += v;
-                }
-            }
-            for (&(i, _), v) in group.iter().zip(tv) {
-                tv_by_s[i].1 = v;
-            }
-        }
-        // Strictly smaller: ties go to the smaller scale (s = 0 on a constant image).
-        let (mut s_star, mut tv_after) = tv_by_s
-            .iter()
-            .copied()
-            .reduce(|best, cur| if cur.1 < best.1 { cur } else { best })
-            .ok_or_else(|| NucError::param("s", "no scale to try"))?;
-        let mut g = gaussian_weights(s_star);
-        if g.len() > 1 {
-            if let Some(s0) = margin_keeps_identity(&tv_by_s, tv_after, tv_before, config.margin) {
-                (s_star, tv_after, g) = (s0, tv_before, vec![1.0]);
-            }
-        }
-        // Only MIRE_{s*} is rendered (its targets again: one scale of the scan's work).
-        let planes = (0..image.channels())
-            .map(|c| {
-                if g.len() == 1 {
-                    image.plane(c).to_vec()
-                } else {
-                    let mut out = vec![0.0; w * h];
-                    self.sorted[c].targets(&g, &mut self.buffers[c]);
-                    self.sorted[c].render(&self.buffers[c], &mut out);
-                    out
-                }
-            })
-            .collect();
-        Ok(MireResult {
-            image: Image::new(w, h, planes)?,
-            s_star,
-            tv_before,
-            tv_after,
-            tv_by_s,
-            axis,
-            width: w,
-            height: h,
-        })
+        self.mire_on_scales(image, config.axis, config.margin, &scales)
     }
 
     /// [`mire_at`] with this context's buffers.

@@ -211,6 +211,7 @@ mod ranks;
 mod scan;
 #[cfg(test)]
 mod tests;
+mod tracked;
 mod tv;
 
 pub use context::MireContext;
