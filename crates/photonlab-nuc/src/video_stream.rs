@@ -121,8 +121,14 @@ where
     let mut corrector = VideoCorrector::new(cfg)?;
     std::thread::scope(|scope| {
         let (frames_tx, frames_rx) = sync_channel(2);
+        // The reader also takes each input frame's mean (the flicker before), off the
+        // corrector's thread.
         scope.spawn(move || {
             for item in source {
+                let item = item.map(|l| {
+                    let mean = global_mean(&l.image);
+                    (l, mean)
+                });
                 if frames_tx.send(item).is_err() {
                     break;
                 }
@@ -139,13 +145,12 @@ where
             truncated: None,
         };
         let mut means_in = Vec::new();
-        let mut means_out = Vec::new();
         let mut sink: Option<(std::sync::mpsc::SyncSender<CorrectedFrame>, _)> = None;
         let mut consumer = Some(consumer);
         let result = (|| -> Result<()> {
             let mut read = 0;
             loop {
-                let loaded = match frames_rx.recv() {
+                let (loaded, mean_in) = match frames_rx.recv() {
                     Err(_) => break,
                     Ok(Ok(l)) => l,
                     Ok(Err(StreamError::Truncated {
@@ -175,18 +180,13 @@ where
                     let handle = scope.spawn(move || consume(c, rx));
                     sink = Some((tx, handle));
                 }
-                means_in.push(global_mean(&loaded.image));
+                means_in.push(mean_in);
                 let ready = corrector.push(&loaded.image)?;
-                emit(ready, &sink, &mut means_out, &mut out.s_per_frame)?;
+                emit(ready, &sink, &mut out.s_per_frame)?;
                 read += 1;
                 progress(read);
             }
-            emit(
-                corrector.finish()?,
-                &sink,
-                &mut means_out,
-                &mut out.s_per_frame,
-            )
+            emit(corrector.finish()?, &sink, &mut out.s_per_frame)
         })();
         // Closing the channels stops both threads; the consumer's error (if any) wins, as it
         // is the cause of a failed send.
@@ -200,37 +200,38 @@ where
             }
             None => None,
         };
-        match (result, consumed) {
+        let means_out = match (result, consumed) {
             (_, Some(Err(e))) => return Err(e),
             (Err(e), _) => return Err(e),
             (Ok(()), None) => {
                 return Err(NucError::param("input", "the stream holds no frame"));
             }
-            (Ok(()), Some(Ok(n))) => out.frames = n,
-        }
+            (Ok(()), Some(Ok(means))) => means,
+        };
+        out.frames = means_out.len();
         out.flicker_before = flicker(&means_in);
         out.flicker_after = flicker(&means_out);
         Ok(out)
     })
 }
 
-fn consume<C: FrameConsumer>(c: &mut C, rx: Receiver<CorrectedFrame>) -> Result<usize> {
-    let mut n = 0;
+/// Hands every frame to `c`; returns the mean of each (the flicker after), taken on this
+/// thread rather than the corrector's.
+fn consume<C: FrameConsumer>(c: &mut C, rx: Receiver<CorrectedFrame>) -> Result<Vec<f64>> {
+    let mut means = Vec::new();
     for f in rx {
         c.frame(&f)?;
-        n += 1;
+        means.push(global_mean(&f.image));
     }
-    Ok(n)
+    Ok(means)
 }
 
 fn emit<H>(
     frames: Vec<CorrectedFrame>,
     sink: &Option<(std::sync::mpsc::SyncSender<CorrectedFrame>, H)>,
-    means: &mut Vec<f64>,
     s: &mut Vec<f64>,
 ) -> Result<()> {
     for f in frames {
-        means.push(global_mean(&f.image));
         s.push(f.s);
         if let Some((tx, _)) = sink {
             if tx.send(f).is_err() {

@@ -360,10 +360,11 @@ fn video_config(
     let policy = match (policy, given) {
         ("auto", _) => ScalePolicy::PerFrame,
         ("fixed", _) => ScalePolicy::FixedFromFirst { frames: 1 },
+        ("tracked", _) => photonlab_nuc::video::TRACKED_DEFAULT,
         ("given", Some(s)) => ScalePolicy::Given(s),
         (other, _) => {
             return Err(Error::new_err(format!(
-                "invalid s: {other:?}: use \"auto\", \"fixed\" or a scale in [0, 1024] lines"
+                "invalid s: {other:?}: use \"auto\", \"fixed\", \"tracked\" or a scale in [0, 1024] lines"
             )))
         }
     };

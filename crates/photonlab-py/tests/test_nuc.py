@@ -205,7 +205,7 @@ def _video_cli(cli, stack, tmp_path, *flags):
 
 
 @pytest.mark.parametrize("window,causal,s", [(4, False, "fixed"), (3, True, "auto"),
-                                             (0, False, "1.5")])
+                                             (0, False, "1.5"), (3, False, "tracked")])
 def test_video_corrector_equals_correct_video_and_cli(cli, tmp_path, window, causal, s):
     stack = ir_sequence(36, 96, 128, cut=20)
     vc = nuc.VideoCorrector(window=window, causal=causal, s=s)
@@ -244,3 +244,17 @@ def test_noise_estimate_and_stripe_index_match_the_cli(cli, assets, flir):
     out, _ = nuc.admire(flir, rule="thesis", denoise=False)
     out2, _ = nuc.admire(flir, rule="thesis", denoise=False, patch=8)
     assert np.array_equal(out, out2)
+
+
+def test_tracked_scan_equals_the_full_scan_and_is_refused_by_dask():
+    """s="tracked" (scan near the previous s*) gives the frames of s="auto" on this sequence;
+    photonlab.dask refuses it (a block would lack the earlier frames)."""
+    stack = ir_sequence(30, 96, 128, cut=15)
+    auto, a = nuc.correct_video(stack, window=3, s="auto", info=True)
+    tracked, t = nuc.correct_video(stack, window=3, s="tracked", info=True)
+    assert tracked.tobytes() == auto.tobytes()
+    assert t.s_per_frame == a.s_per_frame
+    import photonlab.dask
+    da = pytest.importorskip("dask.array")
+    with pytest.raises(photonlab.Error, match="tracked"):
+        photonlab.dask.correct_video(da.from_array(stack, chunks=(10, 96, 128)), s="tracked")

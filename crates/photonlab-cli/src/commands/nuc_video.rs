@@ -6,10 +6,10 @@ use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutDir, OutFile, Outputs};
 use crate::print::print_json;
 use photonlab_core::io::gif::GifWriter;
-use photonlab_core::io::stream::{FrameSink, FrameSource};
+use photonlab_core::io::stream::{FrameSink, FrameSource, StreamError};
 use photonlab_core::io::{DecodeLimits, Loaded, RawSpec};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
-use photonlab_nuc::video_stream::{correct_stream, FrameConsumer};
+use photonlab_nuc::video_stream::{correct_stream, FrameConsumer, Truncation};
 use photonlab_nuc::Scale;
 use serde::Serialize;
 use std::fs::File;
@@ -47,9 +47,12 @@ pub struct VideoArgs {
     /// Which lines carry their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
     pub axis: AxisArg,
-    /// `auto` (scan every frame), `fixed` (scan the first frame, reuse its s*: the fast path)
+    /// `auto` (scan every frame), `fixed` (scan the first frame, reuse its s*: the fast path),
+    /// `tracked` (scan every frame, but only 2 steps each side of the previous s*; the whole
+    /// scan on the first frame, every 30 frames, at scene cuts and when the minimum is on the
+    /// window's edge; `tracked:R:N` for R steps and every N frames, N = 0 never on schedule)
     /// or a scale value in [0, 1024] lines.
-    #[arg(long, default_value = "auto", value_parser = parse_policy, value_name = "auto|fixed|S")]
+    #[arg(long, default_value = "auto", value_parser = parse_policy, value_name = "auto|fixed|tracked|S")]
     pub s: ScalePolicy,
     /// Half-width W of the temporal window, 0 to 1000 frames (0: no temporal midway; 2W+1
     /// frames are held in memory).
@@ -101,6 +104,19 @@ fn parse_policy(s: &str) -> Result<ScalePolicy, String> {
     match s.trim() {
         "auto" => Ok(ScalePolicy::PerFrame),
         "fixed" => Ok(ScalePolicy::FixedFromFirst { frames: 1 }),
+        "tracked" => Ok(photonlab_nuc::video::TRACKED_DEFAULT),
+        v if v.starts_with("tracked:") => {
+            let mut it = v["tracked:".len()..].split(':');
+            match (it.next(), it.next(), it.next()) {
+                (Some(r), Some(n), None) => match (r.parse::<usize>(), n.parse::<usize>()) {
+                    (Ok(radius), Ok(refresh)) if radius <= 1000 => {
+                        Ok(ScalePolicy::Tracked { radius, refresh })
+                    }
+                    _ => Err("tracked:R:N: R in 0..=1000 scan steps, N frames (0: never)".into()),
+                },
+                _ => Err("expected tracked:R:N, e.g. tracked:2:30".into()),
+            }
+        }
         v => v
             .parse::<f64>()
             .ok()
@@ -238,16 +254,44 @@ pub fn run(a: VideoArgs) -> CliResult {
                     "--frame-ext: temperatures are float32; use tiff or raw",
                 ));
             }
-            let frames = photonlab_core::io::flir::read_seq(&a.input)
+            // The frames with their calibrations; a stream cut inside a frame ends the
+            // frames there, and the run keeps (and reports) the complete ones, as without
+            // --temperature.
+            let frames = FrameSource::open(&a.input, None, DecodeLimits::default())
+                .and_then(FrameSource::into_flir_frames)
                 .map_err(|e| CliError::from(e).context("--input"))?;
+            let cut = std::sync::Arc::new(std::sync::Mutex::new(None));
+            let cut_seen = std::sync::Arc::clone(&cut);
+            let frames = frames.map_while(move |f| match f {
+                Ok(f) => Some(Ok(f)),
+                Err(StreamError::Truncated {
+                    complete,
+                    extra,
+                    frame_bytes,
+                }) => {
+                    if let Ok(mut c) = cut_seen.lock() {
+                        *c = Some(Truncation {
+                            complete,
+                            reason: format!(
+                                "the stream ends inside frame {complete}: {extra} of {frame_bytes} bytes"
+                            ),
+                        });
+                    }
+                    None
+                }
+                Err(StreamError::Core(e)) => Some(Err(e)),
+            });
             let (source, calibrations) = photonlab_nuc::thermal::calibrated_frames(frames);
             let mut consumer = photonlab_nuc::thermal::TemperatureConsumer::new(
                 writers,
                 calibrations,
                 opts.clone(),
             );
-            let outcome =
+            let mut outcome =
                 correct_stream(source, cfg, &mut consumer, &mut |_| {}).map_err(input_error)?;
+            if outcome.truncated.is_none() {
+                outcome.truncated = cut.lock().ok().and_then(|mut c| c.take());
+            }
             let t = VideoTemperature {
                 unit: opts.unit,
                 per_frame: std::mem::take(&mut consumer.parameters),

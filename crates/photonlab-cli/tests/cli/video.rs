@@ -1,7 +1,7 @@
 //! `photonlab nuc video` (issue 7).
 #![allow(clippy::unwrap_used)]
 
-use crate::cli_support::{bin, fails, json, num, run};
+use crate::cli_support::{bin, fails, json, num, ok, run};
 use photonlab_core::io::read_image;
 use photonlab_core::io::stream::FrameSink;
 use photonlab_core::{Image, SampleFormat};
@@ -323,4 +323,63 @@ fn reads_a_raw_stream_from_standard_input() {
     // And the input really arrived: corrected frames, not the input, and not all the same.
     assert_ne!(a[0], frames[0]);
     assert_ne!(a[0], a[4]);
+}
+
+#[test]
+fn a_truncated_seq_with_temperature_keeps_the_complete_frames() {
+    // Three complete frames and half of a fourth: the three are corrected, converted with
+    // their calibration and written, the truncation is reported, exit 2 (as without
+    // --temperature); the pages equal those of the run on the three complete frames.
+    let dir = tempfile::tempdir().unwrap();
+    let (bytes, _) = flir_seq();
+    let frame = bytes.len() / 3;
+    let complete = dir.path().join("three.seq");
+    std::fs::write(&complete, &bytes).unwrap();
+    let cut = dir.path().join("cut.seq");
+    std::fs::write(&cut, [&bytes[..], &bytes[..frame / 2]].concat()).unwrap();
+    let (want, got) = (dir.path().join("want.tiff"), dir.path().join("got.tiff"));
+    let args = |input: &Path, out: &Path| -> Vec<String> {
+        [
+            "nuc",
+            "video",
+            "--input",
+            input.to_str().unwrap(),
+            "--temperature",
+            "--window",
+            "1",
+            "--causal",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let a = args(&complete, &want);
+    ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let b = args(&cut, &got);
+    let o = run(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("ends inside frame 3"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["frames"], 3);
+    assert_eq!(v["temperature"]["per_frame"].as_array().unwrap().len(), 3);
+    for page in 0..3 {
+        assert_eq!(
+            photonlab_core::io::read_image_page(&got, page)
+                .unwrap()
+                .image,
+            photonlab_core::io::read_image_page(&want, page)
+                .unwrap()
+                .image,
+            "page {page}"
+        );
+    }
+    assert!(photonlab_core::io::read_image_page(&got, 3).is_err());
 }

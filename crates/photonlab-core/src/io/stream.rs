@@ -14,9 +14,10 @@
 //!   naming the frame's index and byte offset.
 
 use super::flir::{fff_extent, FffExtent};
+use super::flir_file::{decode_fff_bytes, FlirContainer, FlirFile, Visible};
 use super::raw::RawSpec;
 use super::tiff_io::{self, Backing};
-use super::{decode_fff, decode_image, decode_raw, extension, AtomicDir, DecodeLimits, Loaded};
+use super::{decode_image, decode_raw, extension, AtomicDir, DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
 use crate::image::{Image, SampleFormat};
 use std::fs::File;
@@ -290,7 +291,20 @@ impl FrameSource {
                 Some(p) => {
                     let bytes = super::read_input_file(&p, limits.max_bytes)?;
                     let loaded = match extension(&p)?.as_str() {
-                        "fff" => decode_fff(&p, &bytes, limits)?,
+                        // The one FLIR decoder, as `.seq` frames and `ir` use.
+                        "fff" => {
+                            let f = decode_fff_bytes(
+                                &p,
+                                &bytes,
+                                FlirContainer::Fff,
+                                Visible::Skip,
+                                limits,
+                            )?;
+                            Loaded {
+                                image: f.counts,
+                                format: SampleFormat::U16,
+                            }
+                        }
                         "img" => super::decode_megawave(&p, &bytes, limits)?,
                         _ => decode_image(&p, &bytes, limits)?,
                     };
@@ -320,72 +334,23 @@ impl FrameSource {
                 }
                 Ok(Some(decode_raw(&path, buf, *spec, limits)?))
             }
-            Kind::Seq { reader, pos, buf } => {
-                let start = *pos;
-                buf.clear();
-                // Read the header, then the directory, then the records: each step says how
-                // many bytes the frame needs, so a cut frame is told apart from a bad one.
-                let mut need = 64;
-                let len = loop {
-                    let missing = (need - buf.len()) as u64;
-                    reader
-                        .by_ref()
-                        .take(missing)
-                        .read_to_end(buf)
-                        .map_err(|e| CoreError::io(&path, e))?;
-                    if buf.is_empty() {
-                        return Ok(None);
-                    }
-                    let ended = buf.len() < need;
-                    match fff_extent(buf) {
-                        Err(reason) => {
-                            return Err(in_frame(
-                                &path,
-                                index,
-                                Some(start),
-                                CoreError::decoding(
-                                    &path,
-                                    format!("not a readable FLIR FFF frame: {reason}"),
-                                ),
-                            )
-                            .into())
-                        }
-                        Ok(FffExtent::Frame(n)) if n <= buf.len() => break n,
-                        Ok(FffExtent::NeedAtLeast(n) | FffExtent::Frame(n)) => {
-                            if ended {
-                                return Err(StreamError::Truncated {
-                                    complete: index,
-                                    extra: buf.len(),
-                                    frame_bytes: n,
-                                });
-                            }
-                            if n as u64 > limits.max_bytes {
-                                return Err(in_frame(
-                                    &path,
-                                    index,
-                                    Some(start),
-                                    CoreError::Limits(format!(
-                                        "its header announces {n} bytes, more than the {}-byte limit",
-                                        limits.max_bytes
-                                    )),
-                                )
-                                .into());
-                            }
-                            need = n;
-                        }
-                    }
-                };
-                let l = decode_fff(&path, &buf[..len], limits)
-                    .map_err(|e| in_frame(&path, index, Some(start), e))?;
-                *pos = start + len as u64;
-                Ok(Some(l))
-            }
+            Kind::Seq { reader, pos, buf } => Ok(read_seq_frame(
+                reader, pos, buf, &path, index, limits,
+            )?
+            .map(|f| Loaded {
+                image: f.counts,
+                format: SampleFormat::U16,
+            })),
         }
     }
 
     /// Refuses a frame whose layout differs from the first frame's.
     fn check_layout(&mut self, l: &Loaded) -> Result<()> {
-        let here = Layout::of(l);
+        self.check_layout_of(Layout::of(l))
+    }
+
+    /// [`Self::check_layout`] of a frame's layout.
+    fn check_layout_of(&mut self, here: Layout) -> Result<()> {
         let origin = match &self.current {
             Some(p) => p.display().to_string(),
             None => format!(
@@ -406,6 +371,82 @@ impl FrameSource {
             Some(_) => Ok(()),
         }
     }
+}
+
+/// Reads the next frame of a FLIR `.seq` from `reader` (at byte `pos`, advanced past it):
+/// `None` at the clean end, [`StreamError::Truncated`] when the stream ends inside a frame.
+fn read_seq_frame(
+    reader: &mut Box<dyn Read + Send>,
+    pos: &mut u64,
+    buf: &mut Vec<u8>,
+    path: &Path,
+    index: usize,
+    limits: DecodeLimits,
+) -> std::result::Result<Option<FlirFile>, StreamError> {
+    let start = *pos;
+    buf.clear();
+    // Read the header, then the directory, then the records: each step says how
+    // many bytes the frame needs, so a cut frame is told apart from a bad one.
+    let mut need = 64;
+    let len = loop {
+        let missing = (need - buf.len()) as u64;
+        reader
+            .by_ref()
+            .take(missing)
+            .read_to_end(buf)
+            .map_err(|e| CoreError::io(path, e))?;
+        if buf.is_empty() {
+            return Ok(None);
+        }
+        let ended = buf.len() < need;
+        match fff_extent(buf) {
+            Err(reason) => {
+                return Err(in_frame(
+                    path,
+                    index,
+                    Some(start),
+                    CoreError::decoding(path, format!("not a readable FLIR FFF frame: {reason}")),
+                )
+                .into())
+            }
+            Ok(FffExtent::Frame(n)) if n <= buf.len() => break n,
+            Ok(FffExtent::NeedAtLeast(n) | FffExtent::Frame(n)) => {
+                if ended {
+                    return Err(StreamError::Truncated {
+                        complete: index,
+                        extra: buf.len(),
+                        frame_bytes: n,
+                    });
+                }
+                if n as u64 > limits.max_bytes {
+                    return Err(in_frame(
+                        path,
+                        index,
+                        Some(start),
+                        CoreError::Limits(format!(
+                            "its header announces {n} bytes, more than the {}-byte limit",
+                            limits.max_bytes
+                        )),
+                    )
+                    .into());
+                }
+                need = n;
+            }
+        }
+    };
+    // The one FLIR decoder (raw counts in either byte order or PNG, the
+    // calibration), without the visible photo a sequence frame rarely needs.
+    let mut f = decode_fff_bytes(
+        path,
+        &buf[..len],
+        FlirContainer::SeqFrame,
+        Visible::Skip,
+        limits,
+    )
+    .map_err(|e| in_frame(path, index, Some(start), e))?;
+    f.metadata.frame_index = Some(index);
+    *pos = start + len as u64;
+    Ok(Some(f))
 }
 
 /// Attaches a frame's index (and byte offset, for a `.seq`) to an error about it.
@@ -453,6 +494,95 @@ impl Iterator for FrameSource {
             }
             Err(e) => {
                 self.done = true;
+                Some(Err(e))
+            }
+        }
+    }
+}
+
+/// The frames of a FLIR `.seq` with their metadata and calibration ([`FlirFile`]), read one
+/// at a time by [`FrameSource::into_flir_frames`]: the radiometric chain of video NUC
+/// (`nuc video --temperature`) needs each frame's own calibration. As with
+/// [`FrameSource`], a stream that ends inside a frame yields the complete frames, then
+/// [`StreamError::Truncated`], and stops.
+pub struct FlirFrames(FrameSource);
+
+impl std::fmt::Debug for FlirFrames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("FlirFrames").field(&self.0).finish()
+    }
+}
+
+impl FrameSource {
+    /// This `.seq` source as [`FlirFile`] frames (counts, calibration, metadata); any other
+    /// kind of source is refused (`input`).
+    ///
+    /// ```
+    /// use photonlab_core::io::stream::{FrameSource, StreamError};
+    /// use photonlab_core::io::DecodeLimits;
+    /// let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+    /// // Two frames and the first half of a third.
+    /// let seq = [t420.clone(), t420.clone(), t420[..t420.len() / 2].to_vec()].concat();
+    /// let src = FrameSource::seq_reader("cut.seq".as_ref(), Box::new(std::io::Cursor::new(seq)), DecodeLimits::default());
+    /// let frames: Vec<_> = src.into_flir_frames()?.collect();
+    /// assert_eq!(frames.len(), 3);
+    /// assert_eq!(frames[1].as_ref().unwrap().metadata.frame_index, Some(1));
+    /// assert!(frames[1].as_ref().unwrap().calibration().is_ok());
+    /// assert!(matches!(frames[2], Err(StreamError::Truncated { complete: 2, .. })));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn into_flir_frames(self) -> Result<FlirFrames> {
+        match self.kind {
+            Kind::Seq { .. } => Ok(FlirFrames(self)),
+            _ => Err(CoreError::param(
+                "input",
+                format!(
+                    "{}: only a FLIR .seq carries a calibration per frame",
+                    self.path.display()
+                ),
+            )),
+        }
+    }
+}
+
+impl Iterator for FlirFrames {
+    type Item = std::result::Result<FlirFile, StreamError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let src = &mut self.0;
+        if src.done {
+            return None;
+        }
+        let (path, index, limits) = (src.path.clone(), src.delivered, src.limits);
+        let frame = match &mut src.kind {
+            Kind::Seq { reader, pos, buf } => {
+                read_seq_frame(reader, pos, buf, &path, index, limits).and_then(|f| match f {
+                    Some(f) => {
+                        src.check_layout_of(Layout {
+                            width: f.counts.width(),
+                            height: f.counts.height(),
+                            channels: f.counts.channels(),
+                            format: SampleFormat::U16,
+                        })?;
+                        Ok(Some(f))
+                    }
+                    None => Ok(None),
+                })
+            }
+            // `into_flir_frames` admits `.seq` sources only.
+            _ => Ok(None),
+        };
+        match frame {
+            Ok(Some(f)) => {
+                src.delivered += 1;
+                Some(Ok(f))
+            }
+            Ok(None) => {
+                src.done = true;
+                None
+            }
+            Err(e) => {
+                src.done = true;
                 Some(Err(e))
             }
         }
@@ -681,5 +811,77 @@ mod tests {
                 .count(),
             0
         );
+    }
+
+    #[test]
+    fn seq_and_fff_frames_use_the_flir_decoder_for_every_raw_encoding() {
+        // PNG and big-endian raw records, which only the one FLIR decoder reads: in a `.seq`
+        // (frame by frame, as counts and as FLIR files) and as `.fff` files of a directory.
+        use crate::io::flir_meta::{build_fff, encode_raw_record, raw_subtype, FffRecordData};
+        use crate::io::flir_meta::{RawEncoding, RECORD_RAW};
+        let frames: Vec<Image> = (0..3u16)
+            .map(|k| {
+                let data: Vec<u16> = (0..40 * 30)
+                    .map(|i| 9000 + (i % 97) as u16 * 3 + k)
+                    .collect();
+                Image::from_u16(40, 30, 1, &data).unwrap()
+            })
+            .collect();
+        let encodings = [
+            RawEncoding::Png,
+            RawEncoding::U16Be,
+            RawEncoding::PngSwapped,
+        ];
+        let fffs: Vec<Vec<u8>> = frames
+            .iter()
+            .zip(encodings)
+            .map(|(f, e)| {
+                let record = FffRecordData {
+                    record_type: RECORD_RAW,
+                    subtype: raw_subtype(e),
+                    version: 100,
+                    data: encode_raw_record(f, e).unwrap(),
+                };
+                build_fff("photonlab", false, &[record]).unwrap()
+            })
+            .collect();
+        let seq = fffs.concat();
+        let limits = DecodeLimits::default();
+        let counts: Vec<Image> = FrameSource::seq_reader(
+            Path::new("t.seq"),
+            Box::new(std::io::Cursor::new(seq.clone())),
+            limits,
+        )
+        .map(|l| l.unwrap().image)
+        .collect();
+        assert_eq!(counts, frames);
+        let files: Vec<FlirFile> = FrameSource::seq_reader(
+            Path::new("t.seq"),
+            Box::new(std::io::Cursor::new(seq)),
+            limits,
+        )
+        .into_flir_frames()
+        .unwrap()
+        .map(|f| f.unwrap())
+        .collect();
+        assert_eq!(files.len(), 3);
+        for (k, f) in files.iter().enumerate() {
+            assert_eq!(f.counts, frames[k]);
+            assert_eq!(f.metadata.frame_index, Some(k));
+        }
+        let dir = tempfile::tempdir().unwrap();
+        for (k, b) in fffs.iter().enumerate() {
+            std::fs::write(dir.path().join(format!("f{k}.fff")), b).unwrap();
+        }
+        let from_dir: Vec<Image> = FrameSource::open(dir.path(), None, limits)
+            .unwrap()
+            .map(|l| l.unwrap().image)
+            .collect();
+        assert_eq!(from_dir, frames);
+        // Only a `.seq` yields FLIR files.
+        assert!(FrameSource::open(dir.path(), None, limits)
+            .unwrap()
+            .into_flir_frames()
+            .is_err());
     }
 }

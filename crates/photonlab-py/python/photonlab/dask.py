@@ -119,6 +119,11 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     ``threads`` is per task (default 1: one task per Dask worker thread).
     """
     policy, given = _nuc._policy(s)
+    if policy == "tracked":
+        # The tracked scan follows s* from frame to frame: a block would start without the
+        # history of the frames before it, so the result would depend on the chunking.
+        raise _native.Error("invalid s: 'tracked' depends on every earlier frame; "
+                            "use 'auto' or 'fixed' with dask")
     w = int(window)
     if not 0 <= w <= 1000:
         raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")

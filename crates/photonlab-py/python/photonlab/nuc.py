@@ -161,13 +161,13 @@ def denoise_dct(image: np.ndarray, sigma: Optional[float] = None, *, patch: int 
 def _policy(s: Scale) -> Tuple[str, Optional[float]]:
     if isinstance(s, str):
         k = s.strip().lower()
-        if k in ("auto", "fixed"):
+        if k in ("auto", "fixed", "tracked"):
             return k, None
         try:
             return "given", float(s)
         except ValueError:
             raise _native.Error(
-                f"invalid s: {s!r}: use 'auto', 'fixed' or a scale in [0, 1024] lines") from None
+                f"invalid s: {s!r}: use 'auto', 'fixed', 'tracked' or a scale in [0, 1024] lines") from None
     return "given", float(s)
 
 
@@ -179,7 +179,8 @@ class VideoCorrector:
     histograms of frames t−W..t+W (t−W..t with ``causal=True``): the temporal midway of
     thesis Part II, which removes the flicker. The window never straddles a scene cut. At most
     2W+1 frames are held. ``s``: ``"auto"`` (scan every frame), ``"fixed"`` (scan the first
-    frame and reuse its s*, the fast path) or a scale.
+    frame and reuse its s*, the fast path), ``"tracked"`` (scan every frame near the previous
+    s* only, ``photonlab nuc video --s tracked``) or a scale.
 
     ``push(frame)`` returns the list of frames whose window is complete (frame t leaves once
     t+W is in; at once when causal), ``finish()`` the rest. The outputs are bit-identical to

@@ -1,0 +1,82 @@
+//! The per-frame video corrector at 1280x1024 (issue 18 part 4): `VideoCorrector::push` of a
+//! 16-bit frame (MIRE, quantile knots, the temporal midway of the frame leaving the window)
+//! with `--s auto`, `--s fixed` and `--s tracked`, in memory (the whole process with I/O:
+//! `bench/video_hd.sh`).
+//!
+//! The frames: the bundled FLIR T420 raw frame (320x240 u16 counts, real column stripes)
+//! mirror-tiled to 1280x1024 and shifted by one column per frame (a pan), with a global gain
+//! jitter of ±2% (the flicker the temporal midway removes), rounded to integer counts.
+//!
+//! `cargo bench -p photonlab-nuc --bench video_hd`
+
+use criterion::{black_box, criterion_main, Criterion};
+use photonlab_core::io::read_image;
+use photonlab_core::Image;
+use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector, TRACKED_DEFAULT};
+use std::path::Path;
+
+/// Frames in the cycle pushed by the benchmark (more than 2W + 1, so the window is full).
+const FRAMES: usize = 24;
+
+fn frames(w: usize, h: usize) -> Vec<Image> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
+    let t = match read_image(&p) {
+        Ok(l) => l.image,
+        Err(e) => panic!("cannot read {}: {e}", p.display()),
+    };
+    let (tw, th) = (t.width(), t.height());
+    let m = |i: usize, n: usize| {
+        let k = i % (2 * n);
+        if k < n {
+            k
+        } else {
+            2 * n - 1 - k
+        }
+    };
+    (0..FRAMES)
+        .map(|k| {
+            // A deterministic jitter in [-2%, 2%].
+            let gain = 1.0 + 0.02 * (((k * 7919) % 101) as f32 / 50.0 - 1.0);
+            let data = (0..w * h)
+                .map(|i| (gain * t.get(0, m(i % w + k, tw), m(i / w, th))).round())
+                .collect();
+            Image::grey(w, h, data).unwrap_or_else(|e| panic!("{e}"))
+        })
+        .collect()
+}
+
+fn benches(c: &mut Criterion) {
+    let seq = frames(1280, 1024);
+    let mut g = c.benchmark_group("video_hd");
+    g.sample_size(20);
+    for (name, policy) in [
+        ("push_1280x1024_u16_auto", ScalePolicy::PerFrame),
+        (
+            "push_1280x1024_u16_fixed",
+            ScalePolicy::FixedFromFirst { frames: 1 },
+        ),
+        ("push_1280x1024_u16_tracked", TRACKED_DEFAULT),
+    ] {
+        let mut v = VideoCorrector::new(VideoConfig {
+            policy,
+            ..VideoConfig::default()
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        let mut k = 0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let out = v.push(black_box(&seq[k % FRAMES]));
+                k += 1;
+                out.map(|f| f.len())
+            })
+        });
+    }
+    g.finish();
+}
+
+#[allow(missing_docs)]
+mod group {
+    criterion::criterion_group!(video_hd, super::benches);
+}
+use group::video_hd;
+criterion_main!(video_hd);

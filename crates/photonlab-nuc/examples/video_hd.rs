@@ -1,0 +1,358 @@
+//! Profiles and probes video NUC on a sequence (issue 18 part 4), frames held in memory:
+//!
+//! ```text
+//! cargo run --release -p photonlab-nuc --example video_hd -- profile SEQ.tiff [FRAMES]
+//! cargo run --release -p photonlab-nuc --example video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked]
+//! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
+//! ```
+//!
+//! `compare`: the tracked scan against the exact one on a sequence whose s* moves (six
+//! scenes, NU strength ramping within each): frames with another s*, max |Δ|, full scans.
+//!
+//! `profile`: CPU time (all threads, from /proc/self/task/*/schedstat) and wall time per frame
+//! of each stage (decode, MIRE fixed / automatic / tracked, knots + specification, encode)
+//! and of the whole corrector per policy, and the tracked scan's difference to the exact one
+//! (max |Δ|, frames with another s*, full scans). `latency`: the frames are handed to
+//! `correct_stream` at FPS frames per second (as a camera delivers them); the time from a
+//! frame's arrival to its corrected frame reaching the consumer, minus the W frame periods
+//! the non-causal window waits for, is reported (median, 95%, max).
+//! Timings on a loaded machine are upper bounds.
+#![allow(missing_docs)]
+
+use photonlab_core::io::stream::{FrameSink, FrameSource};
+use photonlab_core::io::{DecodeLimits, Loaded};
+use photonlab_core::SampleFormat;
+use photonlab_nuc::mire::MireContext;
+use photonlab_nuc::video::{
+    quantile_knots, specify_by_knots, CorrectedFrame, ScalePolicy, VideoConfig, VideoCorrector,
+    TRACKED_DEFAULT,
+};
+use photonlab_nuc::video_stream::{correct_stream, FrameConsumer};
+use photonlab_nuc::{Axis, MireConfig};
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// CPU time of every thread of the process so far, in seconds.
+fn cpu_seconds() -> f64 {
+    let mut ns = 0u64;
+    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
+        for t in dir.flatten() {
+            if let Ok(s) = std::fs::read_to_string(t.path().join("schedstat")) {
+                ns += s
+                    .split_whitespace()
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0);
+            }
+        }
+    }
+    ns as f64 * 1e-9
+}
+
+/// Runs `f`, prints its CPU and wall time per frame.
+fn stage<T>(name: &str, n: usize, f: impl FnOnce() -> Res<T>) -> Res<T> {
+    let (c0, t0) = (cpu_seconds(), Instant::now());
+    let out = f()?;
+    let (cpu, wall) = (cpu_seconds() - c0, t0.elapsed().as_secs_f64());
+    println!(
+        "{name:<34} cpu {:7.2} ms/frame   wall {:7.2} ms/frame",
+        cpu * 1e3 / n as f64,
+        wall * 1e3 / n as f64
+    );
+    Ok(out)
+}
+
+fn read(path: &str, limit: usize) -> Res<Vec<Loaded>> {
+    Ok(
+        FrameSource::open(Path::new(path), None, DecodeLimits::default())?
+            .take(limit)
+            .collect::<Result<Vec<_>, _>>()?,
+    )
+}
+
+fn run_policy(frames: &[Loaded], policy: ScalePolicy) -> Res<(Vec<CorrectedFrame>, usize)> {
+    let mut v = VideoCorrector::new(VideoConfig {
+        policy,
+        ..VideoConfig::default()
+    })?;
+    let mut out = Vec::with_capacity(frames.len());
+    for f in frames {
+        out.extend(v.push(&f.image)?);
+    }
+    out.extend(v.finish()?);
+    Ok((out, v.full_scans()))
+}
+
+fn profile(path: &str, limit: usize) -> Res<()> {
+    let n0 = read(path, 1)?.len();
+    if n0 == 0 {
+        return Err("empty sequence".into());
+    }
+    let frames = stage("decode (TIFF, into memory)", limit, || read(path, limit))?;
+    let n = frames.len();
+    let (w, h) = (frames[0].image.width(), frames[0].image.height());
+    println!(
+        "{n} frames {w}x{h}, rayon threads {}",
+        rayon::current_num_threads()
+    );
+    let mut ctx = MireContext::new();
+    let s_fixed = ctx.mire(&frames[0].image, &MireConfig::default())?.s_star;
+    let fixed = stage(&format!("MIRE at s = {s_fixed}"), n, || {
+        let mut ctx = MireContext::new();
+        Ok(frames
+            .iter()
+            .map(|f| ctx.mire_at(&f.image, Axis::Columns, s_fixed))
+            .collect::<Result<Vec<_>, _>>()?)
+    })?;
+    stage("MIRE automatic (17 scales)", n, || {
+        let mut ctx = MireContext::new();
+        for f in &frames {
+            std::hint::black_box(ctx.mire(&f.image, &MireConfig::default())?);
+        }
+        Ok(())
+    })?;
+    stage("quantile knots", n, || {
+        for f in &fixed {
+            std::hint::black_box(quantile_knots(f.plane(0)));
+        }
+        Ok(())
+    })?;
+    let knots: Vec<Vec<f32>> = fixed.iter().map(|f| quantile_knots(f.plane(0))).collect();
+    let mut planes: Vec<Vec<f32>> = fixed.iter().map(|f| f.plane(0).to_vec()).collect();
+    stage("specification", n, || {
+        for (i, p) in planes.iter_mut().enumerate() {
+            specify_by_knots(p, &knots[i], &knots[(i + 1) % n]);
+        }
+        Ok(())
+    })?;
+    let out = std::env::temp_dir().join("photonlab_video_hd_profile.tiff");
+    stage("encode (16-bit TIFF, file)", n, || {
+        let mut sink = FrameSink::create(&out, SampleFormat::U16, "tiff")?;
+        for f in &fixed {
+            sink.push(f)?;
+        }
+        sink.finish()?;
+        Ok(())
+    })?;
+    let _ = std::fs::remove_file(&out);
+    let (exact, _) = stage("corrector W=8 --s auto", n, || {
+        run_policy(&frames, ScalePolicy::PerFrame)
+    })?;
+    stage("corrector W=8 --s fixed", n, || {
+        run_policy(&frames, ScalePolicy::FixedFromFirst { frames: 1 })
+    })?;
+    let (tracked, full) = stage("corrector W=8 --s tracked", n, || {
+        run_policy(&frames, TRACKED_DEFAULT)
+    })?;
+    let mut max_d = 0.0f32;
+    let mut other_s = 0;
+    for (e, t) in exact.iter().zip(&tracked) {
+        if e.s != t.s {
+            other_s += 1;
+        }
+        for (a, b) in e.image.plane(0).iter().zip(t.image.plane(0)) {
+            max_d = max_d.max((a - b).abs());
+        }
+    }
+    println!(
+        "tracked vs auto: {full} full scans of {n} frames, {other_s} frames with another s*, max |delta| {max_d}"
+    );
+    Ok(())
+}
+
+/// A sequence whose s* moves: six bundled scenes, 20 frames each (five scene cuts), each
+/// panning under drifting column NU whose strength ramps from 10% to 100% of
+/// `simulate_sequence`'s within the scene; 16-bit-like integer counts.
+fn varied_sequence(w: usize, h: usize) -> Res<Vec<Loaded>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images");
+    let mut out = Vec::new();
+    for (k, name) in ["camera", "brick", "moon", "astronaut", "gravel", "text"]
+        .iter()
+        .enumerate()
+    {
+        let img = photonlab_core::io::read_image(&dir.join(format!("{name}.png")))?.image;
+        let g = img.to_grey();
+        // Mirror-tile the scene to the frame size plus the pan.
+        let (sw, sh) = (w + 11, h);
+        let (gw, gh) = (g.width(), g.height());
+        let m = |i: usize, n: usize| {
+            let q = i % (2 * n);
+            if q < n {
+                q
+            } else {
+                2 * n - 1 - q
+            }
+        };
+        let data = (0..sw * sh)
+            .map(|i| g.get(0, m(i % sw, gw), m(i / sw, gh)))
+            .collect();
+        let scene = photonlab_core::Image::grey(sw, sh, data)?;
+        let (bad, clean) =
+            photonlab_nuc::video::simulate_sequence(&scene, None, 20, w, h, None, 11 + k as u64)?;
+        for (t, (b, c)) in bad.iter().zip(&clean).enumerate() {
+            let a = 0.1 + 0.9 * t as f32 / 19.0;
+            let data = b
+                .plane(0)
+                .iter()
+                .zip(c.plane(0))
+                .map(|(&b, &c)| {
+                    (4000.0 + 32.0 * (c + a * (b - c)))
+                        .round()
+                        .clamp(0.0, 65535.0)
+                })
+                .collect();
+            out.push(Loaded {
+                image: photonlab_core::Image::grey(w, h, data)?,
+                format: SampleFormat::U16,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The tracked scans against the exact one on [`varied_sequence`].
+fn compare(w: usize, h: usize) -> Res<()> {
+    let frames = varied_sequence(w, h)?;
+    let n = frames.len();
+    let (exact, _) = stage("corrector W=8 --s auto", n, || {
+        run_policy(&frames, ScalePolicy::PerFrame)
+    })?;
+    let mut distinct: Vec<f64> = exact.iter().map(|f| f.s).collect();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    println!(
+        "{n} frames {w}x{h}; exact s* takes {} values: {distinct:?}",
+        distinct.len()
+    );
+    for policy in [
+        TRACKED_DEFAULT,
+        ScalePolicy::Tracked {
+            radius: 1,
+            refresh: 30,
+        },
+        ScalePolicy::Tracked {
+            radius: 1,
+            refresh: 0,
+        },
+        ScalePolicy::Tracked {
+            radius: 3,
+            refresh: 0,
+        },
+    ] {
+        let (tracked, full) = stage(&format!("corrector W=8 {policy:?}"), n, || {
+            run_policy(&frames, policy)
+        })?;
+        let (mut max_d, mut other_s) = (0.0f32, 0);
+        for (e, t) in exact.iter().zip(&tracked) {
+            other_s += usize::from(e.s != t.s);
+            for (a, b) in e.image.plane(0).iter().zip(t.image.plane(0)) {
+                max_d = max_d.max((a - b).abs());
+            }
+        }
+        println!("  {policy:?}: {full} full scans of {n} frames, {other_s} frames with another s*, max |delta| {max_d}");
+    }
+    Ok(())
+}
+
+/// Records when each corrected frame reaches it.
+struct Stamp(Arc<Mutex<Vec<Instant>>>);
+
+impl FrameConsumer for Stamp {
+    fn start(&mut self, _: &Loaded) -> photonlab_nuc::Result<()> {
+        Ok(())
+    }
+    fn frame(&mut self, _: &CorrectedFrame) -> photonlab_nuc::Result<()> {
+        if let Ok(mut v) = self.0.lock() {
+            v.push(Instant::now());
+        }
+        Ok(())
+    }
+}
+
+fn latency(path: &str, fps: f64, window: usize, causal: bool, policy: ScalePolicy) -> Res<()> {
+    let frames = read(path, 150)?;
+    let n = frames.len();
+    let period = Duration::from_secs_f64(1.0 / fps);
+    let arrived = Arc::new(Mutex::new(Vec::with_capacity(n)));
+    let done = Arc::new(Mutex::new(Vec::with_capacity(n)));
+    let start = Instant::now() + Duration::from_millis(50);
+    let arr = Arc::clone(&arrived);
+    // The camera: frame k exists at start + k periods (never earlier).
+    let source = frames.into_iter().enumerate().map(move |(k, f)| {
+        let due = start + period * k as u32;
+        if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+        if let Ok(mut v) = arr.lock() {
+            v.push((due, Instant::now()));
+        }
+        Ok(f)
+    });
+    let cfg = VideoConfig {
+        window,
+        causal,
+        policy,
+        ..VideoConfig::default()
+    };
+    let mut sink = Stamp(Arc::clone(&done));
+    correct_stream(source, cfg, &mut sink, &mut |_| {})?;
+    let (arrived, done) = (
+        arrived.lock().map_err(|_| "lock")?,
+        done.lock().map_err(|_| "lock")?,
+    );
+    let wait = if causal { 0.0 } else { window as f64 / fps };
+    // Frame k leaves once frame k + W has arrived: its latency beyond the W periods.
+    let mut extra: Vec<f64> = (0..n)
+        .map(|k| done[k].duration_since(arrived[k].0).as_secs_f64() - wait)
+        .collect();
+    let late_frames = arrived
+        .iter()
+        .enumerate()
+        .filter(|(_, &(due, read))| read > due + Duration::from_millis(1))
+        .count();
+    // The last W frames are flushed at the end, without waiting for future frames.
+    let steady = if causal { n } else { n.saturating_sub(window) };
+    extra.truncate(steady.max(1));
+    extra.sort_by(f64::total_cmp);
+    let q = |p: f64| extra[((extra.len() - 1) as f64 * p).round() as usize] * 1e3;
+    println!(
+        "{n} frames at {fps} fps, W = {window}{}, {policy:?}: latency beyond {:.1} ms (W frames): median {:.1} ms, 95% {:.1} ms, max {:.1} ms ({late_frames} frames delivered late by the reader)",
+        if causal { " causal" } else { "" },
+        wait * 1e3,
+        q(0.5),
+        q(0.95),
+        q(1.0)
+    );
+    Ok(())
+}
+
+fn main() -> Res<()> {
+    let a: Vec<String> = std::env::args().collect();
+    let arg = |i: usize| a.get(i).map(String::as_str);
+    match (arg(1), arg(2)) {
+        (Some("compare"), size) => {
+            let (w, h) = size
+                .and_then(|s| s.split_once('x'))
+                .map_or(Ok((320, 256)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
+            compare(w, h)
+        }
+        (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
+        (Some("latency"), Some(p)) => {
+            let fps: f64 = arg(3).map_or(Ok(30.0), str::parse)?;
+            let window: usize = arg(4).map_or(Ok(8), str::parse)?;
+            let causal = a.iter().any(|s| s == "causal");
+            let policy = if a.iter().any(|s| s == "fixed") {
+                ScalePolicy::FixedFromFirst { frames: 1 }
+            } else if a.iter().any(|s| s == "tracked") {
+                TRACKED_DEFAULT
+            } else {
+                ScalePolicy::PerFrame
+            };
+            latency(p, fps, window, causal, policy)
+        }
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked]".into()),
+    }
+}
