@@ -815,7 +815,7 @@ mod tests {
 
     #[test]
     fn seq_and_fff_frames_use_the_flir_decoder_for_every_raw_encoding() {
-        // PNG and big-endian raw records, which only the one FLIR decoder reads: in a `.seq`
+        // PNG and big-endian raw records, which the older FFF decoder did not read: in a `.seq`
         // (frame by frame, as counts and as FLIR files) and as `.fff` files of a directory.
         use crate::io::flir_meta::{build_fff, encode_raw_record, raw_subtype, FffRecordData};
         use crate::io::flir_meta::{RawEncoding, RECORD_RAW};
@@ -827,10 +827,12 @@ mod tests {
                 Image::from_u16(40, 30, 1, &data).unwrap()
             })
             .collect();
+        // (A plain-order PNG needs the camera-info median to be told from a swapped one;
+        // these frames carry no camera info.)
         let encodings = [
-            RawEncoding::Png,
-            RawEncoding::U16Be,
             RawEncoding::PngSwapped,
+            RawEncoding::U16Be,
+            RawEncoding::U16Le,
         ];
         let fffs: Vec<Vec<u8>> = frames
             .iter()
