@@ -609,7 +609,8 @@ pub fn snapshot_sweep_py(
     seed: u64,
     threads: Option<usize>,
 ) -> PyResult<String> {
-    use photonlab_flutter::snapshot::{blur_range, snapshot_blur_sweep};
+    use photonlab_flutter::snapshot::blur_range;
+    use photonlab_flutter::snapshot_sweep::snapshot_blur_sweep;
     let held = Held::extract("image", image)?;
     let blurs = blur_range(b_min, b_max, points).map_err(flutter_err)?;
     let best = best_snapshot(velocity).map_err(flutter_err)?;
