@@ -2,6 +2,7 @@
 //! defines its own flags in `commands/<name>.rs`), and how clap is configured.
 
 use crate::commands;
+use crate::error::CliResult;
 use clap::{CommandFactory, Parser, Subcommand};
 
 /// photonlab: photon-limited imaging. Flutter-shutter (coded exposure) SNR theory, code
@@ -50,6 +51,26 @@ pub enum Command {
     Reverse(commands::reverse::ReverseArgs),
     /// The tour: everything above on the bundled data, as an offline HTML report with figures.
     Demo(crate::demo::DemoArgs),
+}
+
+/// Runs one subcommand.
+pub fn run(command: Command) -> CliResult {
+    match command {
+        Command::Code(a) => commands::code::run(a),
+        Command::Snr(a) => commands::snr::run(a),
+        Command::Snapshot(a) => commands::snapshot::run(a),
+        Command::MipCamera(a) => commands::mip_camera::run(a),
+        Command::Nuc(a) => commands::nuc::run(a),
+        Command::Ir(a) => commands::ir::run(a),
+        Command::Denoise(a) => commands::denoise::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Metrics(a) => commands::metrics::run(a),
+        Command::EstimateVelocity(a) => commands::estimate::run(a),
+        Command::Deblur(a) => commands::deblur::run(a),
+        Command::Design(a) => commands::design::run(a),
+        Command::Reverse(a) => commands::reverse::run(a),
+        Command::Demo(a) => crate::demo::run(a),
+    }
 }
 
 /// Lets every flag that takes a value accept a negative number after a space (`--s -1`),

@@ -1,5 +1,9 @@
 //! What the subcommands share: numeric flag parsers with documented ranges, the value enums
-//! derived from the libraries' own enums, and input loading.
+//! derived from the libraries' own enums, and input loading; the flags of a single-frame
+//! correction ([`frame`]) and of thermal inputs ([`thermal`]), shared by several commands.
+
+pub mod frame;
+pub mod thermal;
 
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;

@@ -69,7 +69,7 @@ fn main() -> ExitCode {
         }
     }
     output::install_signal_handler();
-    match commands::run(cli.command) {
+    match cli::run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e.to_string(), e.exit_code()),
     }

@@ -74,6 +74,22 @@ pub fn stretch_full(img: &Image) -> Image {
     stretch(img, lo, hi)
 }
 
+impl Image {
+    /// An affine contrast stretch of all planes jointly onto 0..=255 (for display only):
+    /// [`stretch_full`]. Defined here, not in `image.rs`, so that the image type stays below
+    /// the display views (no import loop).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(3, 1, vec![-2.0, 0.0, 2.0])?;
+    /// assert_eq!(img.stretched_to_u8_range().plane(0), &[0.0, 127.5, 255.0]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
+    pub fn stretched_to_u8_range(&self) -> Image {
+        stretch_full(self)
+    }
+}
+
 /// Interleaved 8-bit RGBA bytes of the grey version of `img` under the stretch `lo..hi`
 /// (rounded, clamped): one frame of an animated preview.
 ///

@@ -82,6 +82,13 @@ pub enum CoreError {
 
 impl CoreError {
     /// Builds a [`CoreError::Parameter`].
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::param("velocity", "0: use a non-zero speed");
+    /// assert_eq!(e.to_string(), "invalid velocity: 0: use a non-zero speed");
+    /// assert!(e.is_input_error());
+    /// ```
     pub fn param(name: &'static str, reason: impl Into<String>) -> Self {
         CoreError::Parameter {
             name,
@@ -90,6 +97,12 @@ impl CoreError {
     }
 
     /// Builds a [`CoreError::Decoding`].
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::decoding("a.png", "the file ends early (truncated)");
+    /// assert!(e.to_string().contains("a.png") && e.is_input_error());
+    /// ```
     pub fn decoding(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
         CoreError::Decoding {
             path: path.into(),
@@ -98,6 +111,12 @@ impl CoreError {
     }
 
     /// Builds a [`CoreError::Io`].
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::io("out.tiff", std::io::Error::other("disk full"));
+    /// assert!(!e.is_input_error()); // the system's failure, not the user's
+    /// ```
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         CoreError::Io {
             path: path.into(),
@@ -106,6 +125,12 @@ impl CoreError {
     }
 
     /// Builds a [`CoreError::InputPath`].
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::input_path("frames/", "is a directory");
+    /// assert!(e.to_string().contains("frames/") && e.is_input_error());
+    /// ```
     pub fn input_path(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
         CoreError::InputPath {
             path: path.into(),
@@ -119,6 +144,13 @@ impl CoreError {
     /// Only [`CoreError::Io`], the operating system failing on a file that exists, is not:
     /// decoding failures of every format are input errors, including those the decoders
     /// report as I/O (an unexpected end of file while decoding bytes already in memory).
+    ///
+    /// ```
+    /// use photonlab_core::io::read_image;
+    /// // A missing input is the user's mistake (exit 2 in the CLI), not an I/O failure.
+    /// let e = read_image(std::path::Path::new("/no/such/frame.png")).unwrap_err();
+    /// assert!(e.is_input_error());
+    /// ```
     pub fn is_input_error(&self) -> bool {
         !matches!(self, CoreError::Io { .. })
     }

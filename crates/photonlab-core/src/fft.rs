@@ -40,6 +40,14 @@ pub struct FftScratch {
 
 impl Fft1d {
     /// Plans the transforms of length `len` (any length ≥ 1; mixed radix or Bluestein).
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// let f = Fft1d::new(8)?;
+    /// assert_eq!((f.len(), f.bins()), (8, 5));
+    /// assert!(Fft1d::new(0).is_err());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn new(len: usize) -> Result<Self> {
         FftPlans::default().get(len)
     }
@@ -60,6 +68,14 @@ impl Fft1d {
     }
 
     /// The frequency of bin `k` in radians per sample, in [0, π].
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// let f = Fft1d::new(8)?;
+    /// assert_eq!(f.frequency(0), 0.0);
+    /// assert!((f.frequency(4) - std::f64::consts::PI).abs() < 1e-15); // Nyquist
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn frequency(&self, k: usize) -> f64 {
         2.0 * std::f64::consts::PI * k as f64 / self.len as f64
     }
@@ -75,6 +91,18 @@ impl Fft1d {
     }
 
     /// `scratch.spectrum ← FFT(scratch.real)` (`scratch.real` is used as work space).
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// // The DFT of a unit impulse is flat: every bin is 1.
+    /// let f = Fft1d::new(6)?;
+    /// let mut s = f.scratch();
+    /// s.real.fill(0.0);
+    /// s.real[0] = 1.0;
+    /// f.forward(&mut s);
+    /// assert!(s.spectrum.iter().all(|c| (c.re - 1.0).abs() < 1e-12 && c.im.abs() < 1e-12));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn forward(&self, s: &mut FftScratch) {
         // Lengths match by construction of the scratch, so realfft cannot fail here.
         let _ = self
@@ -86,6 +114,19 @@ impl Fft1d {
     ///
     /// The imaginary parts of the DC and (even N) Nyquist bins are ignored, as they must be
     /// for a real signal.
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// // forward then inverse is the identity (the inverse divides by N).
+    /// let f = Fft1d::new(7)?;
+    /// let mut s = f.scratch();
+    /// let x = [1.0, -2.0, 0.5, 3.0, 0.0, 4.0, -1.0];
+    /// s.real.copy_from_slice(&x);
+    /// f.forward(&mut s);
+    /// f.inverse(&mut s);
+    /// assert!(s.real.iter().zip(x).all(|(a, b)| (a - b).abs() < 1e-12));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn inverse(&self, s: &mut FftScratch) {
         s.spectrum[0].im = 0.0;
         if self.len.is_multiple_of(2) {
@@ -118,6 +159,15 @@ impl std::fmt::Debug for FftPlans {
 
 impl FftPlans {
     /// The plan of length `len`, created on first use.
+    ///
+    /// ```
+    /// use photonlab_core::fft::FftPlans;
+    /// let mut plans = FftPlans::default();
+    /// let a = plans.get(12)?;
+    /// assert_eq!(a.bins(), 7);
+    /// assert!(plans.get(0).is_err());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn get(&mut self, len: usize) -> Result<Fft1d> {
         if len == 0 {
             return Err(CoreError::param("fft length", "must be at least 1"));
@@ -137,6 +187,22 @@ impl FftPlans {
 
 /// Filters every row of a `width`-wide row-major plane by the transfer function
 /// `transfer[k]` (one complex gain per bin k = 0..=width/2), in parallel over rows.
+///
+/// ```
+/// use num_complex::Complex64;
+/// use photonlab_core::fft::filter_rows;
+/// // The all-pass transfer function leaves each row unchanged; zeroing every bin but DC
+/// // replaces each row by its mean.
+/// let plane = [1.0f32, 2.0, 3.0, 6.0, 0.0, 0.0, 0.0, 4.0];
+/// let ones = vec![Complex64::new(1.0, 0.0); 3];
+/// let same = filter_rows(&plane, 4, &ones)?;
+/// assert!(same.iter().zip(plane).all(|(a, b)| (a - b).abs() < 1e-5));
+/// let dc = [Complex64::new(1.0, 0.0), Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0)];
+/// let means = filter_rows(&plane, 4, &dc)?;
+/// assert!(means[..4].iter().all(|v| (v - 3.0).abs() < 1e-5));
+/// assert!(means[4..].iter().all(|v| (v - 1.0).abs() < 1e-5));
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn filter_rows(plane: &[f32], width: usize, transfer: &[Complex64]) -> Result<Vec<f32>> {
     let fft = Fft1d::new(width)?;
     if transfer.len() != fft.bins() || !plane.len().is_multiple_of(width) {

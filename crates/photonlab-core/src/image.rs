@@ -22,6 +22,13 @@ pub enum SampleFormat {
 
 impl SampleFormat {
     /// The largest representable value for integer formats (`None` for floats).
+    ///
+    /// ```
+    /// use photonlab_core::SampleFormat;
+    /// assert_eq!(SampleFormat::U8.max_value(), Some(255.0));
+    /// assert_eq!(SampleFormat::U16.max_value(), Some(65535.0));
+    /// assert_eq!(SampleFormat::F32.max_value(), None);
+    /// ```
     pub fn max_value(self) -> Option<f32> {
         match self {
             SampleFormat::U8 => Some(255.0),
@@ -44,6 +51,14 @@ pub struct Image {
 
 impl Image {
     /// Builds an image from planes, checking the sizes.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let rgb = Image::new(2, 1, vec![vec![1.0, 2.0], vec![3.0, 4.0], vec![5.0, 6.0]])?;
+    /// assert_eq!((rgb.width(), rgb.height(), rgb.channels()), (2, 1, 3));
+    /// assert!(Image::new(2, 1, vec![vec![1.0]]).is_err()); // a plane of the wrong size
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn new(width: usize, height: usize, planes: Vec<Vec<f32>>) -> Result<Self> {
         check_size(width, height)?;
         if planes.is_empty() {
@@ -72,22 +87,55 @@ impl Image {
     }
 
     /// A one-plane (grey) image.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(2, 2, vec![1.0, 2.0, 3.0, 4.0])?;
+    /// assert_eq!((img.width(), img.height(), img.channels(), img.len()), (2, 2, 1, 4));
+    /// assert_eq!(img.get(0, 1, 0), 2.0); // plane 0, x = 1, y = 0
+    /// assert!(Image::grey(2, 2, vec![1.0]).is_err());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn grey(width: usize, height: usize, data: Vec<f32>) -> Result<Self> {
         Image::new(width, height, vec![data])
     }
 
     /// A grey image filled with `value`.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::constant(3, 2, 7.5)?;
+    /// assert!(img.plane(0).iter().all(|&v| v == 7.5));
+    /// assert!(Image::constant(0, 2, 1.0).is_err());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn constant(width: usize, height: usize, value: f32) -> Result<Self> {
         check_size(width, height)?;
         Image::grey(width, height, vec![value; width * height])
     }
 
     /// Builds an image from interleaved 8-bit samples with `channels` samples per pixel.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// // Interleaved RGB: two pixels (10, 20, 30) and (40, 50, 60).
+    /// let img = Image::from_u8(2, 1, 3, &[10, 20, 30, 40, 50, 60])?;
+    /// assert_eq!(img.plane(1), &[20.0, 50.0]);
+    /// assert_eq!(img.to_u8_interleaved(), vec![10, 20, 30, 40, 50, 60]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn from_u8(width: usize, height: usize, channels: usize, data: &[u8]) -> Result<Self> {
         Self::from_interleaved(width, height, channels, data.len(), |i| f32::from(data[i]))
     }
 
     /// Builds an image from interleaved 16-bit samples with `channels` samples per pixel.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::from_u16(3, 1, 1, &[0, 16383, 65535])?;
+    /// assert_eq!(img.plane(0), &[0.0, 16383.0, 65535.0]); // raw counts kept, never rescaled
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn from_u16(width: usize, height: usize, channels: usize, data: &[u16]) -> Result<Self> {
         Self::from_interleaved(width, height, channels, data.len(), |i| f32::from(data[i]))
     }
@@ -145,6 +193,14 @@ impl Image {
     }
 
     /// Mutable plane `c`, row-major.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let mut img = Image::grey(2, 1, vec![1.0, 2.0])?;
+    /// img.plane_mut(0)[1] = 5.0;
+    /// assert_eq!(img.into_planes(), vec![vec![1.0, 5.0]]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn plane_mut(&mut self, c: usize) -> &mut [f32] {
         &mut self.planes[c]
     }
@@ -165,17 +221,38 @@ impl Image {
     }
 
     /// A new image with `f` applied to every plane (same size).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(2, 1, vec![1.0, 2.0])?;
+    /// let doubled = img.map_planes(|p| p.iter().map(|v| 2.0 * v).collect())?;
+    /// assert_eq!(doubled.plane(0), &[2.0, 4.0]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn map_planes(&self, mut f: impl FnMut(&[f32]) -> Vec<f32>) -> Result<Self> {
         let planes = self.planes.iter().map(|p| f(p)).collect();
         Image::new(self.width, self.height, planes)
     }
 
     /// The mean of plane `c`.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// assert_eq!(Image::grey(4, 1, vec![1.0, 2.0, 3.0, 6.0])?.mean(0), 3.0);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn mean(&self, c: usize) -> f64 {
         self.planes[c].iter().map(|&v| f64::from(v)).sum::<f64>() / self.len() as f64
     }
 
     /// The (min, max) of all samples.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::new(2, 1, vec![vec![1.0, 7.0], vec![-2.0, 3.0]])?;
+    /// assert_eq!(img.min_max(), (-2.0, 7.0)); // over all planes
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn min_max(&self) -> (f32, f32) {
         self.planes
             .iter()
@@ -186,6 +263,13 @@ impl Image {
     }
 
     /// Fails with a clear reason if a sample is NaN or infinite.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// assert!(Image::grey(2, 1, vec![1.0, 2.0])?.check_finite().is_ok());
+    /// assert!(Image::grey(2, 1, vec![1.0, f32::NAN])?.check_finite().is_err());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn check_finite(&self) -> Result<()> {
         for (c, p) in self.planes.iter().enumerate() {
             if let Some(i) = p.iter().position(|v| !v.is_finite()) {
@@ -204,11 +288,23 @@ impl Image {
     }
 
     /// Interleaved 8-bit samples, rounded and clamped to 0..=255.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// assert_eq!(Image::grey(3, 1, vec![-4.0, 127.6, 300.0])?.to_u8_interleaved(), vec![0, 128, 255]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn to_u8_interleaved(&self) -> Vec<u8> {
         self.interleave(|v| v.round().clamp(0.0, 255.0) as u8)
     }
 
     /// Interleaved 16-bit samples, rounded and clamped to 0..=65535.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// assert_eq!(Image::grey(3, 1, vec![-1.0, 1000.4, 7e4])?.to_u16_interleaved(), vec![0, 1000, 65535]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn to_u16_interleaved(&self) -> Vec<u16> {
         self.interleave(round_to_u16)
     }
@@ -228,12 +324,6 @@ impl Image {
         out
     }
 
-    /// An affine contrast stretch of all planes jointly onto 0..=255 (for display only; see
-    /// [`crate::display`]).
-    pub fn stretched_to_u8_range(&self) -> Image {
-        crate::display::stretch_full(self)
-    }
-
     /// An image from planes the caller has built with the right size (crate-internal: the
     /// public constructors check it).
     pub(crate) fn from_planes_unchecked(
@@ -250,6 +340,13 @@ impl Image {
     }
 
     /// The grey (luminance) version: the mean of the planes.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let rgb = Image::new(1, 1, vec![vec![3.0], vec![6.0], vec![9.0]])?;
+    /// assert_eq!(rgb.to_grey().plane(0), &[6.0]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn to_grey(&self) -> Image {
         if self.channels() == 1 {
             return self.clone();
@@ -266,6 +363,14 @@ impl Image {
     }
 
     /// The sub-image `[x0, x0+w) x [y0, y0+h)`.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(3, 2, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0])?;
+    /// assert_eq!(img.crop(1, 0, 2, 2)?.plane(0), &[1.0, 2.0, 4.0, 5.0]);
+    /// assert!(img.crop(2, 0, 2, 2).is_err()); // outside the image
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn crop(&self, x0: usize, y0: usize, w: usize, h: usize) -> Result<Image> {
         if w == 0 || h == 0 || x0 + w > self.width || y0 + h > self.height {
             return Err(CoreError::param(
@@ -293,6 +398,15 @@ impl Image {
     }
 
     /// The transposed image (rows become columns).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(3, 1, vec![1.0, 2.0, 3.0])?;
+    /// let t = img.transpose();
+    /// assert_eq!((t.width(), t.height(), t.plane(0)), (1, 3, &[1.0, 2.0, 3.0][..]));
+    /// assert_eq!(t.transpose().plane(0), img.plane(0));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn transpose(&self) -> Image {
         let (w, h) = (self.width, self.height);
         let planes = self
@@ -317,6 +431,13 @@ impl Image {
 }
 
 /// Checks that a `width` x `height` plane is non-empty and below [`MAX_PIXELS`].
+///
+/// ```
+/// use photonlab_core::image::check_size;
+/// assert!(check_size(640, 512).is_ok());
+/// assert!(check_size(0, 512).is_err());
+/// assert!(check_size(usize::MAX, 2).is_err()); // no overflow, no allocation
+/// ```
 pub fn check_size(width: usize, height: usize) -> Result<()> {
     if width == 0 || height == 0 {
         return Err(CoreError::param(

@@ -38,6 +38,14 @@ fn check_pair(a: &Image, b: &Image, border: usize) -> Result<()> {
 }
 
 /// The interior samples (a `border`-pixel frame removed) of plane `c`.
+///
+/// ```
+/// use photonlab_core::{metrics::interior, Image};
+/// let img = Image::grey(3, 3, (0..9).map(|v| v as f32).collect())?;
+/// assert_eq!(interior(&img, 0, 1), vec![4.0]); // the centre pixel
+/// assert_eq!(interior(&img, 0, 0).len(), 9);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn interior(image: &Image, c: usize, border: usize) -> Vec<f32> {
     let (w, h) = (image.width(), image.height());
     let p = image.plane(c);
@@ -81,6 +89,12 @@ pub fn rmse(reference: &Image, estimate: &Image, border: usize) -> Result<f64> {
 }
 
 /// Peak signal-to-noise ratio in dB, 20·log10(peak / RMSE) (infinite for identical images).
+///
+/// ```
+/// use photonlab_core::metrics::psnr_from_rmse;
+/// assert!((psnr_from_rmse(2.55, 255.0) - 40.0).abs() < 1e-12); // 20 log10(100)
+/// assert_eq!(psnr_from_rmse(0.0, 255.0), f64::INFINITY);
+/// ```
 pub fn psnr_from_rmse(rmse: f64, peak: f64) -> f64 {
     20.0 * (peak / rmse).log10()
 }
@@ -122,6 +136,15 @@ pub fn rmse_ci(reference: &Image, estimate: &Image, border: usize) -> Result<f64
 }
 
 /// Contrast-invariant PSNR, from [`rmse_ci`].
+///
+/// ```
+/// use photonlab_core::{metrics::psnr_ci, Image};
+/// // A monotone contrast change has zero RMSE^CI: infinite PSNR^CI.
+/// let a = Image::grey(3, 1, vec![0.0, 1.0, 2.0])?;
+/// let b = Image::grey(3, 1, vec![5.0, 9.0, 40.0])?;
+/// assert_eq!(psnr_ci(&a, &b, 0, 255.0)?, f64::INFINITY);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn psnr_ci(reference: &Image, estimate: &Image, border: usize, peak: f64) -> Result<f64> {
     Ok(psnr_from_rmse(rmse_ci(reference, estimate, border)?, peak))
 }
@@ -140,6 +163,17 @@ pub struct Metrics {
 }
 
 /// Computes [`Metrics`] on the interior with the given peak.
+///
+/// ```
+/// use photonlab_core::{metrics::compare, Image};
+/// let a = Image::grey(2, 1, vec![0.0, 0.0])?;
+/// let b = Image::grey(2, 1, vec![3.0, -3.0])?;
+/// let m = compare(&a, &b, 0, 255.0)?;
+/// assert!((m.rmse - 3.0).abs() < 1e-12);
+/// assert!((m.psnr - 20.0 * (255.0f64 / 3.0).log10()).abs() < 1e-12);
+/// assert!(compare(&a, &b, 0, 0.0).is_err()); // the peak must be positive
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn compare(reference: &Image, estimate: &Image, border: usize, peak: f64) -> Result<Metrics> {
     if !(peak.is_finite() && peak > 0.0) {
         return Err(CoreError::param(

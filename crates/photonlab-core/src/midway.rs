@@ -32,11 +32,25 @@ pub struct Ranking {
 
 impl Ranking {
     /// Ranks `values` (NaN sorts last, as `f32::total_cmp` orders it).
+    ///
+    /// ```
+    /// use photonlab_core::midway::Ranking;
+    /// let r = Ranking::new(&[3.0, 1.0, 2.0]);
+    /// assert_eq!(r.sorted(), &[1.0, 2.0, 3.0]);
+    /// assert_eq!(r.order(), &[1, 2, 0]); // the sample of rank 0 is at position 1
+    /// ```
     pub fn new(values: &[f32]) -> Self {
         Self::from_iter(values.iter().copied())
     }
 
     /// Ranks the `n` samples `values[start + i * stride]`, for columns of a row-major plane.
+    ///
+    /// ```
+    /// use photonlab_core::midway::Ranking;
+    /// // Column 1 of a 2-wide, 3-high plane: samples 1, 3, 5.
+    /// let plane = [0.0, 9.0, 0.0, 7.0, 0.0, 8.0];
+    /// assert_eq!(Ranking::strided(&plane, 1, 2, 3).sorted(), &[7.0, 8.0, 9.0]);
+    /// ```
     pub fn strided(values: &[f32], start: usize, stride: usize, n: usize) -> Self {
         Self::from_iter((0..n).map(|i| values[start + i * stride]))
     }
@@ -72,6 +86,15 @@ impl Ranking {
 
     /// Specification onto `target` (sorted, same length): calls `put(position, value)` once per
     /// sample with its new value.
+    ///
+    /// ```
+    /// use photonlab_core::midway::{Ranking, Ties};
+    /// let r = Ranking::new(&[30.0, 10.0, 20.0]);
+    /// let mut out = [0.0; 3];
+    /// r.specify_with(&[1.0, 2.0, 3.0], Ties::ByPosition, |i, v| out[i] = v)?;
+    /// assert_eq!(out, [3.0, 1.0, 2.0]); // the order is kept, the values are the target's
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn specify_with(
         &self,
         target: &[f32],
@@ -115,6 +138,16 @@ impl Ranking {
     }
 
     /// Specification onto `target` into a new vector indexed like the ranked samples.
+    ///
+    /// ```
+    /// use photonlab_core::midway::{Ranking, Ties};
+    /// // Two tied samples: by position they get ranks 0 and 1; averaged, both get the mean target.
+    /// let r = Ranking::new(&[5.0, 5.0, 9.0]);
+    /// assert_eq!(r.specify(&[0.0, 2.0, 4.0], Ties::ByPosition)?, vec![0.0, 2.0, 4.0]);
+    /// assert_eq!(r.specify(&[0.0, 2.0, 4.0], Ties::Average)?, vec![1.0, 1.0, 4.0]);
+    /// assert!(r.specify(&[0.0], Ties::Average).is_err()); // the target has the wrong length
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn specify(&self, target: &[f32], ties: Ties) -> Result<Vec<f32>> {
         let mut out = vec![0.0; self.len()];
         self.specify_with(target, ties, |i, v| out[i] = v)?;
@@ -123,6 +156,11 @@ impl Ranking {
 }
 
 /// The sorted copy of `values` (the empirical quantile function).
+///
+/// ```
+/// use photonlab_core::midway::quantiles;
+/// assert_eq!(quantiles(&[2.0, -1.0, 5.0]), vec![-1.0, 2.0, 5.0]);
+/// ```
 pub fn quantiles(values: &[f32]) -> Vec<f32> {
     let mut q = values.to_vec();
     q.sort_unstable_by(f32::total_cmp);
@@ -131,6 +169,16 @@ pub fn quantiles(values: &[f32]) -> Vec<f32> {
 
 /// Resamples a quantile function to `n` values (linear interpolation at rank centres), so
 /// that histograms of different sizes can be averaged.
+///
+/// ```
+/// use photonlab_core::midway::resample_quantiles;
+/// let q = [0.0, 1.0, 4.0, 9.0];
+/// assert_eq!(resample_quantiles(&q, 4)?, q.to_vec()); // same size: unchanged
+/// let r = resample_quantiles(&[0.0, 10.0], 3)?;
+/// assert_eq!((r.len(), r[1]), (3, 5.0)); // the median of [0, 10]
+/// assert!(resample_quantiles(&[], 3).is_err());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn resample_quantiles(q: &[f32], n: usize) -> Result<Vec<f32>> {
     if q.is_empty() || n == 0 {
         return Err(CoreError::param(
@@ -204,6 +252,15 @@ pub fn weighted_midway(quantile_functions: &[&[f32]], weights: &[f64]) -> Result
 
 /// Midway equalisation of two equal-size sample sets: both get the mean of their quantile
 /// functions, ties broken by position so the result is deterministic (thesis VIII §1.5).
+///
+/// ```
+/// use photonlab_core::midway::midway_pair;
+/// // Both sets get the mean of the two quantile functions, each in its own order.
+/// let (a, b) = midway_pair(&[0.0, 2.0], &[14.0, 10.0])?;
+/// assert_eq!(a, vec![5.0, 8.0]);
+/// assert_eq!(b, vec![8.0, 5.0]);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn midway_pair(a: &[f32], b: &[f32]) -> Result<(Vec<f32>, Vec<f32>)> {
     if a.len() != b.len() || a.is_empty() {
         return Err(CoreError::param(

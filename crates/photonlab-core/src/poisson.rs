@@ -11,6 +11,14 @@ use rand_distr::{Distribution, Poisson};
 use rayon::prelude::*;
 
 /// The random stream of chunk `chunk` for the user's `seed`.
+///
+/// ```
+/// use photonlab_core::poisson::chunk_rng;
+/// use rand::RngCore;
+/// // One independent, reproducible stream per chunk: the same whatever thread draws it.
+/// assert_eq!(chunk_rng(7, 3).next_u64(), chunk_rng(7, 3).next_u64());
+/// assert_ne!(chunk_rng(7, 3).next_u64(), chunk_rng(7, 4).next_u64());
+/// ```
 pub fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(chunk);
@@ -19,6 +27,16 @@ pub fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
 
 /// One Poisson(λ) count. λ ≤ 0 (including the small negative expectations that band-limited
 /// interpolation can produce next to sharp edges) and NaN give 0 photons.
+///
+/// ```
+/// use photonlab_core::poisson::{chunk_rng, poisson};
+/// let mut rng = chunk_rng(1, 0);
+/// assert_eq!(poisson(0.0, &mut rng), 0.0);
+/// assert_eq!(poisson(-0.3, &mut rng), 0.0); // a slightly negative expectation: no photon
+/// // The sample mean of Poisson(4) draws is close to 4 (standard error 0.02 over 10^4).
+/// let mean = (0..10_000).map(|_| poisson(4.0, &mut rng)).sum::<f64>() / 1e4;
+/// assert!((mean - 4.0).abs() < 0.1, "{mean}");
+/// ```
 pub fn poisson<R: rand::Rng + ?Sized>(lambda: f64, rng: &mut R) -> f64 {
     match Poisson::new(lambda) {
         Ok(d) => d.sample(rng),
@@ -31,6 +49,16 @@ pub fn poisson<R: rand::Rng + ?Sized>(lambda: f64, rng: &mut R) -> f64 {
 
 /// Replaces every expected count `e` of a row-major plane by a Poisson(`scale`·e) draw,
 /// row `y` using stream `stream_base + y`.
+///
+/// ```
+/// use photonlab_core::poisson::sample_plane;
+/// let mut a = vec![50.0f32; 64];
+/// let mut b = a.clone();
+/// sample_plane(&mut a, 8, 1.0, 42, 0);
+/// sample_plane(&mut b, 8, 1.0, 42, 0);
+/// assert_eq!(a, b); // reproducible from (seed, stream), whatever the thread count
+/// assert!(a.iter().all(|&v| v >= 0.0 && v == v.round())); // photon counts
+/// ```
 pub fn sample_plane(expected: &mut [f32], width: usize, scale: f64, seed: u64, stream_base: u64) {
     expected
         .par_chunks_mut(width.max(1))

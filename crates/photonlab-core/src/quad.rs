@@ -122,6 +122,13 @@ fn gk15(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
 ///
 /// Fails when an integrand value is not finite (a non-integrable singularity inside the
 /// interval) or when the interval budget is spent before the tolerance is met.
+///
+/// ```
+/// use photonlab_core::quad::{integrate_with, QuadOptions};
+/// let q = integrate_with(|x| x.sin(), 0.0, std::f64::consts::PI, QuadOptions::default())?;
+/// assert!((q.value - 2.0).abs() < 1e-10 && q.error < 1e-8);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn integrate_with(
     mut f: impl FnMut(f64) -> f64,
     a: f64,
@@ -215,6 +222,13 @@ pub fn integrate_with(
 }
 
 /// Integrates `f` over `[a, b]` with the default tolerances (relative 1e-11) and returns the value.
+///
+/// ```
+/// use photonlab_core::quad::integrate;
+/// // ∫_0^1 e^x dx = e − 1.
+/// assert!((integrate(f64::exp, 0.0, 1.0)? - (std::f64::consts::E - 1.0)).abs() < 1e-12);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn integrate(f: impl FnMut(f64) -> f64, a: f64, b: f64) -> Result<f64> {
     integrate_with(f, a, b, QuadOptions::default()).map(|q| q.value)
 }
@@ -226,6 +240,14 @@ pub fn integrate(f: impl FnMut(f64) -> f64, a: f64, b: f64) -> Result<f64> {
 /// substitution x = a + (b−a)(3t² − 2t³), dx = 6(b−a)t(1−t) dt, flattens algebraic end
 /// singularities of order up to 1/2 into bounded integrands, so the adaptive rule needs no
 /// sub-ulp intervals.
+///
+/// ```
+/// use photonlab_core::quad::integrate_singular_ends;
+/// // ∫_0^1 dx / √(x(1 − x)) = π, with both ends singular.
+/// let v = integrate_singular_ends(|x| 1.0 / (x * (1.0 - x)).sqrt(), 0.0, 1.0)?;
+/// assert!((v - std::f64::consts::PI).abs() < 1e-8, "{v}");
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn integrate_singular_ends(mut f: impl FnMut(f64) -> f64, a: f64, b: f64) -> Result<f64> {
     let width = b - a;
     integrate(
@@ -258,6 +280,14 @@ pub struct Minimum {
 ///
 /// Finds a local minimum (the global one for unimodal functions); evaluations stay strictly
 /// inside `(a, b)`, so `f` may be singular at the ends.
+///
+/// ```
+/// use photonlab_core::quad::minimize;
+/// let m = minimize(|x| (x - 0.3).powi(2) + 1.0, 0.0, 1.0, 1e-10)?;
+/// assert!((m.x - 0.3).abs() < 1e-6 && (m.fx - 1.0).abs() < 1e-12);
+/// assert!(minimize(|x| x, 1.0, 0.0, 1e-10).is_err()); // an empty interval
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn minimize(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> Result<Minimum> {
     if !(a.is_finite() && b.is_finite() && a < b) {
         return Err(CoreError::param(

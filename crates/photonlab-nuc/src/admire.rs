@@ -152,6 +152,14 @@ impl AdmireConfig {
     /// every scale of the scan, the least patch TV-line wins, no margin on the patches nor on
     /// the global scan. It alters clean images (content-driven patches choose large scales)
     /// and loses to MIRE on textured scenes (`examples/nuc_experiments.rs adaptive`).
+    ///
+    /// ```
+    /// use photonlab_nuc::{AdmireConfig, Anchor};
+    /// let c = AdmireConfig::default().thesis();
+    /// assert_eq!((c.patch, c.patch_along, c.anchor), (8, None, Anchor::Identity));
+    /// assert_eq!(c.margin, 0.0);
+    /// assert!(c.cap_factor.is_infinite()); // every scale of the scan
+    /// ```
     pub fn thesis(self) -> Self {
         AdmireConfig {
             patch: 8,
@@ -167,6 +175,13 @@ impl AdmireConfig {
     /// The issue-6 rule with the other fields of `self`: 8x8 patches, scales up to s*, the
     /// identity unless a scale lowers the patch TV-line by 5%. It leaves stripes in textured
     /// patches, where the TV-line of 8x8 patches does not tell the scales apart.
+    ///
+    /// ```
+    /// use photonlab_nuc::{AdmireConfig, Anchor};
+    /// let c = AdmireConfig::default().issue6();
+    /// assert_eq!((c.patch, c.patch_along, c.anchor), (8, None, Anchor::Identity));
+    /// assert_eq!((c.margin, c.cap_factor), (0.05, 1.0)); // 5% gain needed, scales up to s*
+    /// ```
     pub fn issue6(self) -> Self {
         AdmireConfig {
             patch: 8,
@@ -177,6 +192,29 @@ impl AdmireConfig {
             cap_factor: 1.0,
             ..self
         }
+    }
+
+    /// The patch the adaptive step (§5.1) actually slides over a `width` x `height` frame,
+    /// `(across, along)` the lines: [`AdmireConfig::patch`] across and
+    /// [`AdmireConfig::patch_along`] (or the patch side) along, each clamped to the frame.
+    ///
+    /// ```
+    /// use photonlab_nuc::{AdmireConfig, Axis};
+    /// // Column strips: 32 columns wide, as long as the columns of a 640x480 frame.
+    /// assert_eq!(AdmireConfig::default().patch_extent(640, 480), (32, 480));
+    /// // The thesis' 8x8 patches, along rows of a 4-pixel-high frame: clamped to 4 across.
+    /// let rows = AdmireConfig { axis: Axis::Rows, ..AdmireConfig::default().thesis() };
+    /// assert_eq!(rows.patch_extent(100, 4), (4, 8));
+    /// ```
+    pub fn patch_extent(&self, width: usize, height: usize) -> (usize, usize) {
+        let (across_len, along_len) = match self.axis {
+            Axis::Columns => (width, height),
+            Axis::Rows => (height, width),
+        };
+        (
+            self.patch.min(across_len),
+            self.patch_along.unwrap_or(self.patch).min(along_len),
+        )
     }
 }
 
@@ -384,11 +422,10 @@ pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     drop(scan);
 
     // §5.1: per patch, the scale of least patch TV-line.
-    let across = config.patch;
-    let along = config.patch_along.unwrap_or(config.patch);
+    let (across, along) = config.patch_extent(w, h);
     let (pw, ph) = match axis {
-        Axis::Columns => (across.min(w), along.min(h)),
-        Axis::Rows => (along.min(w), across.min(h)),
+        Axis::Columns => (across, along),
+        Axis::Rows => (along, across),
     };
     let pys = positions(h, ph, config.stride);
     let pxs = positions(w, pw, config.stride);

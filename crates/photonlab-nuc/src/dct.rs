@@ -13,6 +13,7 @@
 //! row, and so are the vertical inverse DCTs of the aggregated patches; only the horizontal
 //! transforms are done per patch, and the inverse skips thresholded coefficients.
 
+use crate::colour::{decorrelated_planes, COLOUR};
 use crate::mire::mirror;
 use crate::noise::NoiseConfig;
 use crate::{Axis, NucError, Result};
@@ -37,6 +38,13 @@ pub struct DctConfig {
 
 impl DctConfig {
     /// The isotropic denoiser for noise of standard deviation `sigma`, 8x8 patches.
+    ///
+    /// ```
+    /// use photonlab_nuc::DctConfig;
+    /// let c = DctConfig::new(2.0);
+    /// assert_eq!((c.sigma, c.patch), (2.0, 8));
+    /// assert!(c.anisotropy.is_none());
+    /// ```
     pub fn new(sigma: f32) -> Self {
         DctConfig {
             sigma,
@@ -204,6 +212,17 @@ fn denoise_n<const N: usize>(plane: &[f32], w: usize, h: usize, thr: &[[f32; N];
 }
 
 /// Denoises one plane of a `width` x `height` image.
+///
+/// ```
+/// use photonlab_nuc::{dct::dct_denoise_plane, DctConfig};
+/// // A constant plane has only the DC coefficient (never thresholded): it is left unchanged.
+/// let plane = vec![5.0f32; 16 * 16];
+/// let out = dct_denoise_plane(&plane, 16, 16, &DctConfig::new(1.0))?;
+/// assert!(out.iter().all(|&v| (v - 5.0).abs() < 1e-4));
+/// // A plane of the wrong size is refused.
+/// assert!(dct_denoise_plane(&plane, 15, 16, &DctConfig::new(1.0)).is_err());
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn dct_denoise_plane(
     plane: &[f32],
     width: usize,
@@ -242,17 +261,6 @@ fn run(plane: &[f32], w: usize, h: usize, cfg: &DctConfig) -> Vec<f32> {
         _ => denoise_n::<8>(plane, w, h, &thresholds::<8>(cfg)),
     }
 }
-
-/// The orthonormal 3-point colour transform (rows: mean, R − B, R − 2G + B).
-const COLOUR: [[f32; 3]; 3] = [
-    [0.577_350_26, 0.577_350_26, 0.577_350_26],
-    [
-        std::f32::consts::FRAC_1_SQRT_2,
-        0.0,
-        -std::f32::consts::FRAC_1_SQRT_2,
-    ],
-    [0.408_248_3, -0.816_496_6, 0.408_248_3],
-];
 
 /// Denoises an image: grey planes directly, RGB through the orthonormal colour transform.
 ///
@@ -304,28 +312,21 @@ pub fn dct_denoise(image: &Image, config: &DctConfig) -> Result<Image> {
     Ok(Image::new(w, h, planes)?)
 }
 
-/// The planes the denoiser and the noise estimators work on: grey planes as they are, RGB
-/// through the orthonormal colour transform (which keeps white noise's σ).
-pub(crate) fn decorrelated_planes(image: &Image) -> Vec<Vec<f32>> {
-    let (w, h) = (image.width(), image.height());
-    if image.channels() == 3 {
-        let p = image.planes();
-        COLOUR
-            .iter()
-            .map(|m| {
-                (0..w * h)
-                    .map(|i| m[0] * p[0][i] + m[1] * p[1][i] + m[2] * p[2][i])
-                    .collect()
-            })
-            .collect()
-    } else {
-        image.planes().to_vec()
-    }
-}
-
 /// The noise σ of one plane, by the texture- and stripe-robust estimator of
 /// [`crate::noise`] with its default parameters (0 for planes smaller than a 6x6 patch).
 /// The plane must be finite (see [`crate::noise::estimate_noise_plane`] for a checked call).
+///
+/// ```
+/// use photonlab_nuc::dct::estimate_sigma_plane;
+/// use rand::SeedableRng;
+/// use rand_distr::{Distribution, Normal};
+/// // White Gaussian noise of σ = 2 on a flat 64x64 plane.
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+/// let n = Normal::new(0.0f32, 2.0).unwrap();
+/// let plane: Vec<f32> = (0..64 * 64).map(|_| 100.0 + n.sample(&mut rng)).collect();
+/// let s = estimate_sigma_plane(&plane, 64, 64);
+/// assert!((s - 2.0).abs() < 0.3, "{s}");
+/// ```
 pub fn estimate_sigma_plane(plane: &[f32], width: usize, height: usize) -> f64 {
     crate::noise::estimate_noise_plane(plane, width, height, &NoiseConfig::default())
         .map_or(f64::NAN, |e| e.sigma)
@@ -355,6 +356,15 @@ pub fn estimate_sigma(image: &Image) -> f64 {
 /// column and row offsets, but not the texture of the scene, which it reads as noise (11.7
 /// for a true σ = 2 on grass, issue 17). Returns 0 for planes smaller than 2x2. Kept for
 /// comparison; [`estimate_sigma_plane`] is the estimator to use.
+///
+/// ```
+/// use photonlab_nuc::dct::estimate_sigma_mad_plane;
+/// // One 2x2 block [1 0; 0 1]: HH = (1 − 0 − 0 + 1)/2 = 1, σ = 1/0.6745.
+/// let s = estimate_sigma_mad_plane(&[1.0, 0.0, 0.0, 1.0], 2, 2);
+/// assert!((s - 1.482_602).abs() < 1e-5);
+/// // Column offsets cancel: HH of [a+c1, b+c2; a'+c1, b'+c2] does not see c1, c2.
+/// assert_eq!(estimate_sigma_mad_plane(&[10.0, 0.0, 10.0, 0.0], 2, 2), 0.0);
+/// ```
 pub fn estimate_sigma_mad_plane(plane: &[f32], width: usize, height: usize) -> f64 {
     let mut hh: Vec<f32> = Vec::with_capacity((width / 2) * (height / 2));
     for y in (0..height.saturating_sub(1)).step_by(2) {
@@ -376,6 +386,14 @@ pub fn estimate_sigma_mad_plane(plane: &[f32], width: usize, height: usize) -> f
 }
 
 /// [`estimate_sigma_mad_plane`] averaged over the planes of an image (RGB: colour-transformed).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::estimate_sigma_mad;
+/// let img = Image::grey(2, 2, vec![1.0, 0.0, 0.0, 1.0])?;
+/// assert!((estimate_sigma_mad(&img) - 1.482_602).abs() < 1e-5);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn estimate_sigma_mad(image: &Image) -> f64 {
     let (w, h) = (image.width(), image.height());
     let est: Vec<f64> = decorrelated_planes(image)

@@ -36,6 +36,13 @@ pub enum NucError {
 
 impl NucError {
     /// Builds a [`NucError::Parameter`].
+    ///
+    /// ```
+    /// use photonlab_nuc::NucError;
+    /// let e = NucError::param("window", "0: use 1 or more");
+    /// assert_eq!(e.to_string(), "invalid window: 0: use 1 or more");
+    /// assert!(e.is_input_error());
+    /// ```
     pub fn param(name: &'static str, reason: impl Into<String>) -> Self {
         NucError::Parameter {
             name,
@@ -44,6 +51,15 @@ impl NucError {
     }
 
     /// True when the failure is the user's (bad input or parameter): front ends exit with 2.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::{mire, MireConfig, NucError};
+    /// // One column cannot be equalised against its neighbours: the caller's mistake.
+    /// let e = mire(&Image::grey(1, 4, vec![0.0; 4])?, &MireConfig::default()).unwrap_err();
+    /// assert!(matches!(e, NucError::TooFewLines { .. }) && e.is_input_error());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn is_input_error(&self) -> bool {
         match self {
             NucError::Core(e) => e.is_input_error(),

@@ -30,10 +30,45 @@
 //! or floats are never rescaled). Parallel loops (rayon) are confined to a few named helpers
 //! and their results do not depend on the number of threads. The crate never prints and never
 //! exits: every failure is a [`NucError`].
+//!
+//! # A worked example
+//!
+//! Corrupt a clean frame with random per-column offsets ([`simulate`]), correct it with
+//! MIRE at the scale its TV-line scan picks (§4.3), and measure the result with the ground
+//! truth and without it:
+//!
+//! ```
+//! use photonlab_core::{metrics::rmse, Image, SampleFormat};
+//! use photonlab_nuc::{mire, simulate_nu_family, stripe_index, tv_line, Axis, MireConfig};
+//! use photonlab_nuc::{NuFamily, SimulationConfig};
+//!
+//! // A smooth 96x64 scene in 8-bit range.
+//! let (w, h) = (96, 64);
+//! let clean = Image::grey(w, h, (0..w * h)
+//!     .map(|i| {
+//!         let (x, y) = ((i % w) as f32, (i / w) as f32);
+//!         128.0 + 60.0 * (x * 0.07).sin() * (y * 0.05).cos()
+//!     })
+//!     .collect())?;
+//! let cfg = SimulationConfig { strength: 1.0, seed: 3, ..SimulationConfig::default() };
+//! let nu = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
+//!
+//! let r = mire(&nu.corrupted, &MireConfig::default())?;
+//! assert!(r.s_star > 0.0);                       // the scan chose to equalise
+//! assert!(r.tv_after < r.tv_before);             // fewer column jumps (TV-line)
+//! assert_eq!(r.tv_after, tv_line(&r.image, Axis::Columns));
+//! // Closer to the truth, and less striped by the no-reference index.
+//! assert!(rmse(&nu.truth, &r.image, 0)? < rmse(&nu.truth, &nu.corrupted, 0)?);
+//! assert!(stripe_index(&r.image, Axis::Columns)? < stripe_index(&nu.corrupted, Axis::Columns)?);
+//! # Ok::<(), photonlab_nuc::NucError>(())
+//! ```
+//!
+//! `examples/mire_frame.rs` runs MIRE on the bundled infrared frames.
 #![deny(missing_docs)]
 
 pub mod admire;
 pub mod baseline;
+mod colour;
 pub mod dct;
 mod error;
 pub mod metrics;
@@ -67,6 +102,13 @@ pub enum Axis {
 
 impl Axis {
     /// `"columns"` or `"rows"`.
+    ///
+    /// ```
+    /// use photonlab_nuc::Axis;
+    /// assert_eq!(Axis::Rows.name(), "rows");
+    /// assert_eq!("cols".parse::<Axis>().unwrap(), Axis::Columns); // FromStr accepts the aliases
+    /// assert!("diagonal".parse::<Axis>().is_err());
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             Axis::Columns => "columns",
@@ -113,6 +155,33 @@ impl std::str::FromStr for Axis {
                 format!("{s:?}: use columns or rows"),
             )),
         }
+    }
+}
+
+/// With the `clap` feature, [`Axis`] is a command-line value: `columns` or `rows` (the names
+/// of [`Axis::name`]), each with a one-line description, so a front end parses the library's
+/// own enum rather than a copy of it.
+///
+/// ```
+/// # #[cfg(feature = "clap")] {
+/// use clap::ValueEnum;
+/// use photonlab_nuc::Axis;
+/// assert_eq!(Axis::from_str("rows", false), Ok(Axis::Rows));
+/// assert_eq!(Axis::Columns.to_possible_value().unwrap().get_name(), "columns");
+/// # }
+/// ```
+#[cfg(feature = "clap")]
+impl clap::ValueEnum for Axis {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Axis::Columns, Axis::Rows]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        let help = match self {
+            Axis::Columns => "Vertical stripes (column readout, most uncooled cameras)",
+            Axis::Rows => "Horizontal stripes (line-readout sensors)",
+        };
+        Some(clap::builder::PossibleValue::new(self.name()).help(help))
     }
 }
 

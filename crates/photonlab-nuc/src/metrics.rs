@@ -24,6 +24,28 @@ const REFERENCE_LINES: [usize; 2] = [4, 5];
 /// The spectral stripe ratio of `image` for non-uniformity along `axis`, in dB (see the
 /// module documentation). Planes are averaged in power. Needs at least 16 pixels along and
 /// 16 across the lines; smaller frames give 0.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{stripe_index, Axis};
+/// // A textured frame, then the same frame with alternating column offsets of ±8.
+/// let (w, h) = (64, 64);
+/// let scene = |stripes: f32| {
+///     let data = (0..w * h)
+///         .map(|i| {
+///             let (x, y) = ((i % w) as f32, (i / w) as f32);
+///             let texture = 30.0 * (x * 0.3).sin() * (y * 0.2).cos() + 5.0 * ((x * 7.1 + y * 3.3).sin());
+///             let offset = if i % w % 2 == 0 { stripes } else { -stripes };
+///             100.0 + texture + offset
+///         })
+///         .collect();
+///     Image::grey(w, h, data).unwrap()
+/// };
+/// let clean = stripe_index(&scene(0.0), Axis::Columns)?;
+/// let striped = stripe_index(&scene(8.0), Axis::Columns)?;
+/// assert!(striped > clean + 6.0, "{clean} dB -> {striped} dB");
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn stripe_index(image: &Image, axis: Axis) -> Result<f64> {
     check_input(image, axis)?;
     let (w, h) = (image.width(), image.height());

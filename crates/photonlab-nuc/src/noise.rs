@@ -363,6 +363,21 @@ impl Moments {
 }
 
 /// Estimates the noise σ of one `width` x `height` plane. Planes smaller than a patch give 0.
+///
+/// ```
+/// use photonlab_nuc::noise::estimate_noise_plane;
+/// use photonlab_nuc::NoiseConfig;
+/// use rand::SeedableRng;
+/// use rand_distr::{Distribution, Normal};
+/// // σ = 3 white noise on a ramp (texture the estimator must not read as noise).
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+/// let n = Normal::new(0.0f32, 3.0).unwrap();
+/// let plane: Vec<f32> = (0..64 * 64).map(|i| (i % 64) as f32 * 2.0 + n.sample(&mut rng)).collect();
+/// let e = estimate_noise_plane(&plane, 64, 64, &NoiseConfig::default())?;
+/// assert!((e.sigma - 3.0).abs() < 0.45, "{}", e.sigma);
+/// assert!(e.selected > 0 && e.selected <= e.patches);
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn estimate_noise_plane(
     plane: &[f32],
     width: usize,
@@ -448,6 +463,20 @@ fn estimate_plane(plane: &[f32], w: usize, h: usize, cfg: &NoiseConfig) -> Noise
 /// Estimates the noise σ of an image: grey planes directly, RGB through the orthonormal colour
 /// transform of the denoiser (which keeps white noise's σ); the result is the mean over
 /// planes (patch counts are summed).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{estimate_noise, NoiseConfig};
+/// use rand::SeedableRng;
+/// use rand_distr::{Distribution, Normal};
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+/// let n = Normal::new(0.0f32, 2.0).unwrap();
+/// // Column offsets (stripes) are projected out: they do not count as noise.
+/// let data = (0..64 * 64).map(|i| 50.0 + 10.0 * ((i % 64) % 2) as f32 + n.sample(&mut rng)).collect();
+/// let e = estimate_noise(&Image::grey(64, 64, data)?, &NoiseConfig::default())?;
+/// assert!((e.sigma - 2.0).abs() < 0.3, "{}", e.sigma);
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn estimate_noise(image: &Image, config: &NoiseConfig) -> Result<NoiseEstimate> {
     config.validate()?;
     image.check_finite()?;
@@ -457,7 +486,7 @@ pub fn estimate_noise(image: &Image, config: &NoiseConfig) -> Result<NoiseEstima
 /// [`estimate_noise`] on a finite image with a valid configuration.
 pub(crate) fn estimate_image(image: &Image, config: &NoiseConfig) -> NoiseEstimate {
     let (w, h) = (image.width(), image.height());
-    let est: Vec<NoiseEstimate> = crate::dct::decorrelated_planes(image)
+    let est: Vec<NoiseEstimate> = crate::colour::decorrelated_planes(image)
         .iter()
         .map(|q| estimate_plane(q, w, h, config))
         .collect();

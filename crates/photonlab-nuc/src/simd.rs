@@ -36,6 +36,12 @@ pub enum SimdLevel {
 
 impl SimdLevel {
     /// `"portable"` or `"avx2"`.
+    ///
+    /// ```
+    /// use photonlab_nuc::simd::SimdLevel;
+    /// assert_eq!(SimdLevel::Portable.name(), "portable");
+    /// assert_eq!(SimdLevel::Avx2.name(), "avx2");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             SimdLevel::Portable => "portable",
@@ -51,6 +57,11 @@ impl std::fmt::Display for SimdLevel {
 }
 
 /// True when this CPU can run the AVX2 build (asked of the CPU once per process).
+///
+/// ```
+/// use photonlab_nuc::simd::{avx2_available, best_available, SimdLevel};
+/// assert_eq!(best_available() == SimdLevel::Avx2, avx2_available());
+/// ```
 pub fn avx2_available() -> bool {
     static AVX2: OnceLock<bool> = OnceLock::new();
     *AVX2.get_or_init(|| {
@@ -66,6 +77,14 @@ pub fn avx2_available() -> bool {
 }
 
 /// The best build this CPU can run.
+///
+/// ```
+/// use photonlab_nuc::simd::{best_available, level};
+/// // Without an override or PHOTONLAB_SIMD, the kernels run the best level the CPU has.
+/// if std::env::var_os("PHOTONLAB_SIMD").is_none() {
+///     assert_eq!(level(), best_available());
+/// }
+/// ```
 pub fn best_available() -> SimdLevel {
     if avx2_available() {
         SimdLevel::Avx2
@@ -76,6 +95,14 @@ pub fn best_available() -> SimdLevel {
 
 /// Parses a `PHOTONLAB_SIMD` value: `Some(level)`, `None` for `auto` (case-insensitive,
 /// surrounding blanks ignored).
+///
+/// ```
+/// use photonlab_nuc::simd::{parse_request, SimdLevel};
+/// assert_eq!(parse_request(" Portable ")?, Some(SimdLevel::Portable));
+/// assert_eq!(parse_request("auto")?, None);
+/// assert!(parse_request("sse9").is_err());
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn parse_request(value: &str) -> Result<Option<SimdLevel>> {
     match value.trim().to_ascii_lowercase().as_str() {
         "portable" => Ok(Some(SimdLevel::Portable)),
@@ -90,6 +117,15 @@ pub fn parse_request(value: &str) -> Result<Option<SimdLevel>> {
 
 /// What `PHOTONLAB_SIMD` asks for, now: `Ok(None)` when unset or `auto`, an error naming the
 /// accepted values when it is set to anything else (the kernels then ignore it).
+///
+/// ```
+/// use photonlab_nuc::simd::{env_request, parse_request};
+/// match std::env::var("PHOTONLAB_SIMD") {
+///     Err(_) => assert_eq!(env_request()?, None),
+///     Ok(v) => assert_eq!(env_request().ok(), parse_request(&v).ok()),
+/// }
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn env_request() -> Result<Option<SimdLevel>> {
     match std::env::var(ENV_VAR) {
         Ok(v) => parse_request(&v),
@@ -119,6 +155,14 @@ fn detected() -> SimdLevel {
 static OVERRIDE: AtomicU8 = AtomicU8::new(0);
 
 /// The build the kernels use now (the override, else the detected level).
+///
+/// ```
+/// use photonlab_nuc::simd::{level, set_level, SimdLevel};
+/// set_level(Some(SimdLevel::Portable))?;
+/// assert_eq!(level(), SimdLevel::Portable);
+/// set_level(None)?; // back to PHOTONLAB_SIMD and the CPU
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn level() -> SimdLevel {
     match OVERRIDE.load(Ordering::Relaxed) {
         1 => SimdLevel::Portable,
@@ -129,6 +173,24 @@ pub fn level() -> SimdLevel {
 
 /// Overrides the level for the whole process (`None`: back to the environment and the CPU).
 /// Refuses AVX2 on a CPU without it. Results do not depend on the level, only speed does.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::simd::{avx2_available, set_level, SimdLevel};
+/// use photonlab_nuc::{mire_at, Axis};
+/// // The level changes the speed, never the bits.
+/// let img = Image::grey(16, 8, (0..128).map(|i| ((i * 37) % 101) as f32).collect())?;
+/// set_level(Some(SimdLevel::Portable))?;
+/// let portable = mire_at(&img, Axis::Columns, 1.5)?;
+/// if avx2_available() {
+///     set_level(Some(SimdLevel::Avx2))?;
+///     assert_eq!(mire_at(&img, Axis::Columns, 1.5)?.planes(), portable.planes());
+/// } else {
+///     assert!(set_level(Some(SimdLevel::Avx2)).is_err());
+/// }
+/// set_level(None)?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn set_level(level: Option<SimdLevel>) -> Result<()> {
     let code = match level {
         None => 0,

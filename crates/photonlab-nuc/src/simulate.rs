@@ -67,6 +67,12 @@ impl NuFamily {
     ];
 
     /// The family's name: `bowed`, `offset`, `gain-offset`, `gamma` or `drift`.
+    ///
+    /// ```
+    /// use photonlab_nuc::NuFamily;
+    /// assert_eq!(NuFamily::GainOffset.name(), "gain-offset");
+    /// assert_eq!(NuFamily::default().name(), "bowed");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             NuFamily::Bowed => "bowed",
@@ -309,6 +315,23 @@ pub fn simulate_nu(
 }
 
 /// Corrupts `clean` (stored as `format`) with a random non-uniformity of `family` and noise.
+///
+/// ```
+/// use photonlab_core::{Image, SampleFormat};
+/// use photonlab_nuc::{simulate_nu_family, NuFamily, SimulationConfig};
+/// let clean = Image::constant(32, 16, 128.0)?;
+/// let cfg = SimulationConfig { seed: 5, ..SimulationConfig::default() };
+/// let a = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
+/// assert_eq!(a.truth.planes(), clean.planes());
+/// // Each column gets its own offset: a flat frame becomes striped...
+/// assert!(a.corrupted.plane(0)[..32].windows(2).any(|p| p[0] != p[1]));
+/// // ...constant down every column (no noise asked for)...
+/// assert!((0..32).all(|x| (0..16).all(|y| a.corrupted.get(0, x, y) == a.corrupted.get(0, x, 0))));
+/// // ...and the same seed gives the same frame.
+/// let b = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
+/// assert_eq!(a.corrupted.planes(), b.corrupted.planes());
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn simulate_nu_family(
     clean: &Image,
     format: SampleFormat,

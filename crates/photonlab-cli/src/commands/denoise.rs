@@ -1,9 +1,9 @@
 //! `photonlab denoise dct`: sliding-patch DCT hard thresholding (Yu & Sapiro), optionally
-//! anisotropic for stripe residues (thesis Part II §5.2). Flags live here, referenced from
-//! `args.rs`.
+//! anisotropic for stripe residues (thesis Part II §5.2). Its flags live here; the
+//! input/output flags are the shared [`IoArgs`].
 
-use crate::commands::nuc::IoArgs;
 use crate::common::closed;
+use crate::common::frame::IoArgs;
 use crate::error::CliResult;
 use crate::print::print_json;
 use clap::{Args, Subcommand};
@@ -91,7 +91,7 @@ fn dct_one(image: &Image, a: &DctArgs) -> CliResult<(Image, Report)> {
         Some(s) => (s, false),
         None => (estimate_sigma(image), true),
     };
-    let axis: Axis = a.io.axis.into();
+    let axis = a.io.axis;
     let cfg = DctConfig {
         sigma: sigma as f32,
         patch: a.patch,
@@ -126,7 +126,7 @@ fn run_dct(a: DctArgs) -> CliResult {
     if a.io.json {
         return print_json(&r);
     }
-    let axis: Axis = a.io.axis.into();
+    let axis = a.io.axis;
     println!(
         "DCT denoising {}x{} ({} plane(s)), {}x{} patches, sigma = {:.3} ({}), threshold {:.3}{}; wrote {}",
         r.width,

@@ -2,17 +2,15 @@
 //! parameters, camera, lens, date), and its raw counts as object temperatures.
 
 use crate::batch::{is_batch, Batch, BatchArgs};
-use crate::common::{closed, open_closed};
+use crate::common::thermal::{read_radiometric, RadiometryArgs, TemperatureReport, ThermalInput};
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
-use clap::{Args, Subcommand, ValueEnum};
-use photonlab_core::io::flir::{read_flir, read_seq, FlirFile};
+use clap::{Args, Subcommand};
+use photonlab_core::io::flir::{read_flir, read_seq};
 use photonlab_core::io::stream::FrameSink;
-use photonlab_core::radiometry::{
-    Calibration, TemperatureOptions, TemperatureUnit, Temperatures, UsedParameters,
-};
-use photonlab_core::{Image, SampleFormat};
+use photonlab_core::radiometry::TemperatureOptions;
+use photonlab_core::SampleFormat;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -59,90 +57,6 @@ pub struct InfoArgs {
     pub json: bool,
 }
 
-/// The unit flag.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum UnitArg {
-    /// Degrees Celsius.
-    #[value(name = "C")]
-    C,
-    /// Kelvin.
-    #[value(name = "K")]
-    K,
-    /// Degrees Fahrenheit.
-    #[value(name = "F")]
-    F,
-}
-
-impl From<UnitArg> for TemperatureUnit {
-    fn from(u: UnitArg) -> Self {
-        match u {
-            UnitArg::C => TemperatureUnit::Celsius,
-            UnitArg::K => TemperatureUnit::Kelvin,
-            UnitArg::F => TemperatureUnit::Fahrenheit,
-        }
-    }
-}
-
-/// The output unit and the overrides of the object parameters stored in the file.
-#[derive(Debug, Clone, Args)]
-pub struct RadiometryArgs {
-    /// Unit of the temperatures written.
-    #[arg(long, value_enum, ignore_case = true, default_value = "C")]
-    pub unit: UnitArg,
-    /// Emissivity of the object, in (0, 1] [default: the file's].
-    #[arg(long, value_parser = open_closed(0.0, 1.0))]
-    pub emissivity: Option<f64>,
-    /// Distance to the object in metres, in [0, 1e5] [default: the file's].
-    #[arg(long, value_name = "M", value_parser = closed(0.0, 1e5))]
-    pub distance: Option<f64>,
-    /// Reflected apparent temperature in °C, in [-200, 2000] [default: the file's].
-    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
-    pub reflected: Option<f64>,
-    /// Atmospheric temperature in °C, in [-200, 2000] [default: the file's].
-    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
-    pub atmosphere: Option<f64>,
-    /// Relative humidity as a fraction, in [0, 1] (0.5 = 50 %) [default: the file's].
-    #[arg(long, value_name = "FRACTION", value_parser = closed(0.0, 1.0))]
-    pub humidity: Option<f64>,
-    /// External IR window temperature in °C, in [-200, 2000] [default: the file's].
-    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
-    pub window_temperature: Option<f64>,
-    /// External IR window transmission, in (0, 1] (1 = no window) [default: the file's].
-    #[arg(long, value_parser = open_closed(0.0, 1.0))]
-    pub window_transmission: Option<f64>,
-}
-
-impl RadiometryArgs {
-    /// The library's options.
-    pub fn options(&self) -> TemperatureOptions {
-        TemperatureOptions {
-            emissivity: self.emissivity,
-            object_distance: self.distance,
-            reflected_temperature: self.reflected,
-            atmospheric_temperature: self.atmosphere,
-            relative_humidity: self.humidity,
-            ir_window_temperature: self.window_temperature,
-            ir_window_transmission: self.window_transmission,
-            unit: self.unit.into(),
-        }
-    }
-
-    /// The first override flag given, if any (for commands where they need another flag).
-    pub fn first_override(&self) -> Option<&'static str> {
-        [
-            ("--emissivity", self.emissivity.is_some()),
-            ("--distance", self.distance.is_some()),
-            ("--reflected", self.reflected.is_some()),
-            ("--atmosphere", self.atmosphere.is_some()),
-            ("--humidity", self.humidity.is_some()),
-            ("--window-temperature", self.window_temperature.is_some()),
-            ("--window-transmission", self.window_transmission.is_some()),
-        ]
-        .into_iter()
-        .find_map(|(f, set)| set.then_some(f))
-    }
-}
-
 /// `photonlab ir temperature`.
 #[derive(Debug, Args)]
 pub struct TemperatureArgs {
@@ -170,83 +84,6 @@ pub fn run(a: IrArgs) -> CliResult {
     match a.action {
         IrAction::Info(i) => run_info(i),
         IrAction::Temperature(t) => run_temperature(t),
-    }
-}
-
-/// A FLIR frame read for its calibration, with the error a user understands when the file
-/// cannot hold one.
-pub fn read_radiometric(input: &Path) -> CliResult<FlirFile> {
-    let ext = input
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
-        return Err(CliError::usage(format!(
-            "--input {}: temperatures need a FLIR file with its calibration (.fff, radiometric \
-             .jpg, or .seq with `photonlab ir temperature`); a .{ext} file has none",
-            input.display()
-        )));
-    }
-    read_flir(input).map_err(|e| CliError::from(e).context("--input"))
-}
-
-/// The calibration of one frame, with the overrides to apply.
-#[derive(Clone, Debug)]
-pub struct ThermalInput {
-    /// The frame's calibration.
-    pub calibration: Calibration,
-    /// Overrides and unit.
-    pub options: TemperatureOptions,
-}
-
-impl ThermalInput {
-    /// The frame's calibration, or an exit-2 error naming the file.
-    pub fn of(file: &FlirFile, options: &TemperatureOptions) -> CliResult<Self> {
-        let calibration = file
-            .calibration()
-            .map_err(|e| CliError::from(e).context("--input"))?
-            .clone();
-        Ok(ThermalInput {
-            calibration,
-            options: options.clone(),
-        })
-    }
-}
-
-/// What a temperature image holds: unit, parameters used, range (finite pixels), NaNs.
-#[derive(Clone, Debug, Serialize)]
-pub struct TemperatureReport {
-    /// Unit of the temperatures.
-    pub unit: TemperatureUnit,
-    /// The object parameters actually used.
-    pub parameters: UsedParameters,
-    /// Lowest finite temperature.
-    pub min: Option<f64>,
-    /// Highest finite temperature.
-    pub max: Option<f64>,
-    /// Pixels where the model is undefined (written as NaN).
-    pub undefined_pixels: usize,
-}
-
-impl TemperatureReport {
-    /// The report of `t`.
-    pub fn of(t: &Temperatures) -> Self {
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for &v in t.image.plane(0) {
-            if v.is_finite() {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        }
-        let finite = lo <= hi;
-        TemperatureReport {
-            unit: t.unit,
-            parameters: t.parameters.clone(),
-            min: finite.then_some(f64::from(lo)),
-            max: finite.then_some(f64::from(hi)),
-            undefined_pixels: t.undefined_pixels,
-        }
     }
 }
 
@@ -538,24 +375,4 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
         }
     );
     Ok(())
-}
-
-/// Temperatures of `image` (corrected counts) for the `nuc --temperature` path: correct the
-/// counts with `correct`, then convert ([`photonlab_nuc::thermal::correct_then_temperature`]).
-pub fn corrected_temperatures<F>(
-    image: &Image,
-    thermal: &ThermalInput,
-    correct: F,
-) -> CliResult<(Image, TemperatureReport)>
-where
-    F: FnOnce(&Image) -> photonlab_nuc::Result<Image>,
-{
-    let r = photonlab_nuc::thermal::correct_then_temperature(
-        image,
-        &thermal.calibration,
-        &thermal.options,
-        correct,
-    )?;
-    let report = TemperatureReport::of(&r.temperatures);
-    Ok((r.temperatures.image, report))
 }

@@ -2,18 +2,18 @@
 //! infrared non-uniformity correction (thesis Part II), its simulator, the no-reference
 //! measures (noise σ, stripe index), and video NUC.
 
-use crate::batch::{is_batch, Batch, BatchArgs};
-use crate::commands::ir::{
-    corrected_temperatures, read_radiometric, RadiometryArgs, TemperatureReport, ThermalInput,
+use crate::batch::is_batch;
+use crate::common::frame::IoArgs;
+use crate::common::thermal::{
+    corrected_temperatures, TemperatureReport, ThermalArgs, ThermalInput,
 };
 use crate::common::{closed, load_image, load_image_page, open_closed, MARGIN};
 use crate::error::{CliError, CliResult};
-use crate::output::{Kind, OutFile, Outputs};
+use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
 use clap::{Args, Subcommand, ValueEnum};
 use photonlab_core::io::RawSpec;
-use photonlab_core::radiometry::TemperatureOptions;
-use photonlab_core::{Image, SampleFormat};
+use photonlab_core::Image;
 use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{
     admire, column_statistics, estimate_noise, estimate_sigma_mad, mire, simulate_nu_family,
@@ -101,129 +101,6 @@ With a folder --input (a directory or a pattern), --out is a directory.")]
     Video(crate::commands::nuc_video::VideoArgs),
 }
 
-/// Which lines have their own transfer function.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum AxisArg {
-    /// Vertical stripes (column readout, most uncooled cameras).
-    Columns,
-    /// Horizontal stripes (line-readout sensors).
-    Rows,
-}
-
-impl From<AxisArg> for Axis {
-    fn from(a: AxisArg) -> Axis {
-        match a {
-            AxisArg::Columns => Axis::Columns,
-            AxisArg::Rows => Axis::Rows,
-        }
-    }
-}
-
-/// Input and output flags shared by every correction.
-#[derive(Debug, Args)]
-pub struct IoArgs {
-    /// Input frame: .png, .tif/.tiff, .pgm, .fff (FLIR raw thermal block), .jpg (FLIR
-    /// radiometric JPEG counts, or a plain JPEG), .img (MegaWave), or any file with --raw; or a
-    /// folder of them (a directory, or a pattern such as 'frames/*.fff').
-    #[arg(long)]
-    pub input: PathBuf,
-    /// Read --input as a headerless raw frame WIDTHxHEIGHT:u8|u16le|u16be|f32le.
-    #[arg(long, value_name = "WxH:TYPE")]
-    pub raw: Option<RawSpec>,
-    /// The page of a multi-page TIFF --input to correct, counted from 0 (the whole sequence:
-    /// `photonlab nuc video`).
-    #[arg(long, value_name = "N", conflicts_with = "raw")]
-    pub page: Option<usize>,
-    /// Output file (.png, .tif/.tiff, .pgm, .raw), written with the input's bit depth and range;
-    /// with a folder --input, a directory (outputs named after the inputs).
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Write 32-bit float samples (TIFF or raw) instead of the input's integer depth.
-    #[arg(long)]
-    pub float: bool,
-    /// Also write a contrast-stretched 8-bit view for people (PNG).
-    #[arg(long, value_name = "FILE")]
-    pub display: Option<PathBuf>,
-    /// Which lines carry their own transfer function.
-    #[arg(long, value_enum, default_value = "columns")]
-    pub axis: AxisArg,
-    /// Print JSON instead of a table (one line per file with a folder --input).
-    #[arg(long)]
-    pub json: bool,
-    #[command(flatten)]
-    #[allow(missing_docs)]
-    pub batch: BatchArgs,
-}
-
-/// `--temperature` and the radiometric overrides of `nuc mire|admire`.
-#[derive(Debug, Args)]
-pub struct ThermalArgs {
-    /// Correct the raw counts of a FLIR file (.fff or radiometric .jpg), then write object
-    /// temperatures (float32 .tif/.tiff or .raw) with the file's calibration: the correction
-    /// works on counts, never on temperatures.
-    #[arg(long)]
-    pub temperature: bool,
-    #[command(flatten)]
-    #[allow(missing_docs)]
-    pub radiometry: RadiometryArgs,
-}
-
-impl ThermalArgs {
-    /// The options when `--temperature` is given; refuses overrides without it.
-    pub fn options(&self) -> CliResult<Option<TemperatureOptions>> {
-        if self.temperature {
-            return Ok(Some(self.radiometry.options()));
-        }
-        if let Some(flag) = self.radiometry.first_override() {
-            return Err(CliError::usage(format!(
-                "{flag} applies to temperatures: add --temperature"
-            )));
-        }
-        if !matches!(self.radiometry.unit, crate::commands::ir::UnitArg::C) {
-            return Err(CliError::usage(
-                "--unit applies to temperatures: add --temperature",
-            ));
-        }
-        Ok(None)
-    }
-}
-
-/// The planned files of a correction.
-pub struct Planned {
-    outputs: Outputs,
-    out: OutFile,
-    display: Option<OutFile>,
-    format: SampleFormat,
-    /// The calibration of the frame, with `--temperature`.
-    pub thermal: Option<ThermalInput>,
-}
-
-/// Reads one input frame: an image, or with `thermal` options a FLIR frame's counts and
-/// calibration (its format is then float32, for temperatures).
-fn load_frame(
-    io: &IoArgs,
-    input: &Path,
-    thermal: Option<&TemperatureOptions>,
-) -> CliResult<(Image, SampleFormat, Option<ThermalInput>)> {
-    match thermal {
-        None => {
-            let (image, format) = load_image_page("--input", input, io.raw, io.page)?;
-            let format = if io.float { SampleFormat::F32 } else { format };
-            Ok((image, format, None))
-        }
-        Some(opts) => {
-            if io.raw.is_some() || io.page.is_some() {
-                return Err(CliError::usage(
-                    "--temperature reads a FLIR file's counts and calibration; drop --raw and --page",
-                ));
-            }
-            let file = read_radiometric(input)?;
-            let t = ThermalInput::of(&file, opts)?;
-            Ok((file.counts, SampleFormat::F32, Some(t)))
-        }
-    }
-}
-
 /// Corrects `image` with `correct` (which also returns the method's report); with
 /// `thermal`, corrects the counts and returns their temperatures.
 fn correct_frame<R>(
@@ -259,107 +136,6 @@ fn report_value<T: Serialize>(
         map.insert("temperature".into(), serde_json::to_value(t)?);
     }
     Ok(v)
-}
-
-impl IoArgs {
-    /// Runs a correction on every file of a folder `--input` into the `--out` directory.
-    /// `one` corrects a loaded frame (counts with `--temperature`) and returns the image to
-    /// write and its JSON report.
-    pub fn run_batch<F>(
-        &self,
-        label: &'static str,
-        thermal: Option<TemperatureOptions>,
-        one: F,
-    ) -> CliResult
-    where
-        F: Fn(&Image, Option<&ThermalInput>) -> CliResult<(Image, Value)> + Sync,
-    {
-        for (flag, set) in [
-            ("--raw", self.raw.is_some()),
-            ("--page", self.page.is_some()),
-            ("--display", self.display.is_some()),
-        ] {
-            if set {
-                return Err(CliError::usage(format!(
-                    "{flag} is not available with a folder --input"
-                )));
-            }
-        }
-        if thermal.is_some()
-            && self
-                .batch
-                .format
-                .as_deref()
-                .is_some_and(|f| !matches!(f, "tif" | "tiff" | "raw"))
-        {
-            return Err(CliError::usage(
-                "--format: temperatures are float32; use tiff or raw",
-            ));
-        }
-        let inputs: &[&str] = if thermal.is_some() {
-            &["fff", "jpg", "jpeg"]
-        } else {
-            &crate::batch::IMAGE_INPUTS
-        };
-        Batch {
-            input: &self.input,
-            out: &self.out,
-            inputs,
-            fixed_format: thermal.as_ref().map(|_| "tiff"),
-            args: &self.batch,
-            json: self.json,
-            label,
-        }
-        .run(|input, output| {
-            let (image, format, th) = load_frame(self, input, thermal.as_ref())?;
-            let (out, v) = one(&image, th.as_ref())?;
-            crate::batch::write_one(input, output, &out, format)?;
-            Ok(v)
-        })
-    }
-}
-
-impl IoArgs {
-    /// Declares the input, plans `--out` and `--display` (all checked before any work), then
-    /// reads the input and checks that `--out` can hold the samples to be written.
-    pub fn open(&self, thermal: Option<&TemperatureOptions>) -> CliResult<(Image, Planned)> {
-        self.batch.refuse_single()?;
-        let mut outputs = Outputs::new();
-        outputs.input("--input", &self.input);
-        let out = outputs.file("--out", &self.out, Kind::Image)?;
-        let display = self
-            .display
-            .as_ref()
-            .map(|p| outputs.file("--display", p, Kind::Image))
-            .transpose()?;
-        let (image, format, thermal) = load_frame(self, &self.input, thermal)?;
-        crate::common::check_holds("--out", &self.out, image.channels(), format)?;
-        if let Some(d) = &self.display {
-            crate::common::check_holds("--display", d, image.channels(), SampleFormat::U8)?;
-        }
-        Ok((
-            image,
-            Planned {
-                outputs,
-                out,
-                display,
-                format,
-                thermal,
-            },
-        ))
-    }
-}
-
-impl Planned {
-    /// Writes the result with the planned depth and the optional display view, all or none.
-    pub fn write(self, image: &Image) -> CliResult {
-        self.outputs.write_image(self.out, image, self.format)?;
-        if let Some(d) = self.display {
-            self.outputs
-                .write_image(d, &image.stretched_to_u8_range(), SampleFormat::U8)?;
-        }
-        self.outputs.commit()
-    }
 }
 
 /// Scale flags of MIRE and ADMIRE.
@@ -608,7 +384,7 @@ pub struct SimulateArgs {
     pub correlation: f64,
     /// Which lines get their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
-    pub axis: AxisArg,
+    pub axis: Axis,
     /// The family of transfer functions: `bowed` (gain, offset and a gamma-like bowing),
     /// `offset`, `gain-offset`, `gamma` (per-line gamma fixing black and white) or `drift`
     /// (slow gain and offset drift across the lines).
@@ -703,7 +479,7 @@ pub struct StripesArgs {
     pub input: MeasureInput,
     /// Which lines carry their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
-    pub axis: AxisArg,
+    pub axis: Axis,
 }
 
 /// Runs `photonlab nuc …`.
@@ -749,7 +525,7 @@ struct WithMethod<'a, T: Serialize> {
 fn run_mire(a: MireArgs) -> CliResult {
     let thermal = a.thermal.options()?;
     let cfg = MireConfig {
-        axis: a.io.axis.into(),
+        axis: a.io.axis,
         scale: a.scale.scale(),
         margin: a.margin,
     };
@@ -800,7 +576,7 @@ fn run_admire(a: AdmireArgs) -> CliResult {
     let base = a.rule.config();
     let patch = a.patch.map_or(base.patch, |p| p as usize);
     let cfg = AdmireConfig {
-        axis: a.io.axis.into(),
+        axis: a.io.axis,
         scale: a.scale.scale(),
         patch,
         patch_along: match a.patch_along {
@@ -823,15 +599,12 @@ fn run_admire(a: AdmireArgs) -> CliResult {
     // library does), then the library's result, then the temperatures with --temperature.
     let rule = a.rule.name();
     let value = |r: &AdmireResult, t: Option<&TemperatureReport>| -> CliResult<Value> {
-        let (across_len, along_len) = match cfg.axis {
-            Axis::Columns => (r.width, r.height),
-            Axis::Rows => (r.height, r.width),
-        };
+        let (patch, patch_along) = cfg.patch_extent(r.width, r.height);
         let report = AdmireReport {
             method: "admire",
             rule,
-            patch: cfg.patch.min(across_len),
-            patch_along: cfg.patch_along.unwrap_or(cfg.patch).min(along_len),
+            patch,
+            patch_along,
             anchor: cfg.anchor,
             margin: cfg.margin,
             cap_factor: cfg.cap_factor.is_finite().then_some(cfg.cap_factor),
@@ -865,15 +638,12 @@ fn run_admire(a: AdmireArgs) -> CliResult {
         "ADMIRE along {} on {}x{}: global s* = {}, TV-line {:.1} -> {:.1}",
         r.axis, r.width, r.height, r.s_star, r.tv_before, r.tv_after
     );
-    let (across_len, along_len) = match cfg.axis {
-        Axis::Columns => (r.width, r.height),
-        Axis::Rows => (r.height, r.width),
-    };
+    let (patch, patch_along) = cfg.patch_extent(r.width, r.height);
     println!(
         "adaptive rule {}: {}x{} patches (across x along the lines), anchor {}, margin {}",
         rule,
-        cfg.patch.min(across_len),
-        cfg.patch_along.unwrap_or(cfg.patch).min(along_len),
+        patch,
+        patch_along,
         match cfg.anchor {
             Anchor::Global => "s*",
             Anchor::Identity => "s = 0",
@@ -966,7 +736,7 @@ fn baseline_one(image: &Image, axis: Axis, method: Baseline) -> CliResult<(Image
 }
 
 fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
-    let axis: Axis = b.io.axis.into();
+    let axis = b.io.axis;
     if is_batch(&b.io.input) {
         return b.io.run_batch(method.name(), None, |image, _| {
             let (out, r) = baseline_one(image, axis, method)?;
@@ -1016,7 +786,7 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
     let cfg = SimulationConfig {
         strength: a.strength,
         seed: a.seed,
-        axis: a.axis.into(),
+        axis: a.axis,
         noise_sigma: a.noise,
         photons_per_level: a.photons,
         correlation: a.correlation,
@@ -1109,7 +879,7 @@ fn run_sigma(a: SigmaArgs) -> CliResult {
 
 fn run_stripes(a: StripesArgs) -> CliResult {
     let image = a.input.load()?;
-    let axis: Axis = a.axis.into();
+    let axis = a.axis;
     let index = stripe_index(&image, axis)?;
     #[derive(Serialize)]
     struct Report {

@@ -1,6 +1,5 @@
 //! `photonlab nuc video`: streaming, flicker-free NUC of infrared sequences.
 
-use crate::commands::nuc::AxisArg;
 use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutDir, OutFile, Outputs};
@@ -10,7 +9,7 @@ use photonlab_core::io::stream::{FrameSink, FrameSource};
 use photonlab_core::io::{DecodeLimits, Loaded, RawSpec};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::video_stream::{correct_stream, FrameConsumer};
-use photonlab_nuc::Scale;
+use photonlab_nuc::{Axis, Scale};
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -46,7 +45,7 @@ pub struct VideoArgs {
     pub frame_ext: String,
     /// Which lines carry their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
-    pub axis: AxisArg,
+    pub axis: Axis,
     /// `auto` (scan every frame), `fixed` (scan the first frame, reuse its s*: the fast path)
     /// or a scale value in [0, 1024] lines.
     #[arg(long, default_value = "auto", value_parser = parse_policy, value_name = "auto|fixed|S")]
@@ -70,7 +69,7 @@ pub struct VideoArgs {
     /// With a FLIR .seq: correct the raw counts, then write float32 temperatures, each frame
     /// converted with its own calibration (the correction never sees temperatures).
     #[command(flatten)]
-    pub thermal: crate::commands::nuc::ThermalArgs,
+    pub thermal: crate::common::thermal::ThermalArgs,
 }
 
 #[derive(Serialize)]
@@ -167,7 +166,7 @@ impl FrameConsumer for Writers<'_> {
 /// Runs `photonlab nuc video`.
 pub fn run(a: VideoArgs) -> CliResult {
     let cfg = VideoConfig {
-        axis: a.axis.into(),
+        axis: a.axis,
         scan: Scale::default(),
         policy: a.s,
         window: a.window as usize,

@@ -2,9 +2,10 @@
 //! the TV-line baseline — with MIRE's TV-vs-s scan and its s* (Part II §4.3, §5, §6.1).
 
 use super::html::{self, num, Section};
-use super::{robust_range, stretch, Ctx};
+use super::Ctx;
 use crate::error::CliResult;
 use crate::figures::{Panel, Series};
+use photonlab_core::display::{robust_range, stretch};
 use photonlab_core::io::Loaded;
 use photonlab_nuc::{admire, mire, tv_line, tv_line_correction, AdmireConfig, Axis, MireConfig};
 use serde::Serialize;
@@ -117,7 +118,7 @@ pub fn run(ctx: &Ctx, flir: &Loaded, megawave: &Loaded) -> CliResult<(Vec<IrRow>
         let show = |name: &str, im, alt: String, cap: String| {
             ctx.image(
                 &format!("ir_{}_{name}.png", f.key),
-                &stretch(im, lo, hi)?,
+                &stretch(im, lo, hi),
                 alt,
                 cap,
             )

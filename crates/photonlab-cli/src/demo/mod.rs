@@ -353,21 +353,3 @@ fn print_text(s: &Summary, dir: &Path, assets: &Path, secs: f64) {
         dir.display()
     );
 }
-
-/// An affine display stretch of `img` mapping `lo..hi` onto 0..255 (clamped when written).
-pub(crate) fn stretch(img: &Image, lo: f32, hi: f32) -> CliResult<Image> {
-    let k = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
-    Ok(img.map_planes(|p| p.iter().map(|&v| (v - lo) * k).collect())?)
-}
-
-/// The `q` and `1 − q` quantiles of all samples: a display range that a few hot or dead
-/// pixels cannot flatten.
-pub(crate) fn robust_range(img: &Image, q: f64) -> (f32, f32) {
-    let mut v: Vec<f32> = img.planes().iter().flatten().copied().collect();
-    if v.is_empty() {
-        return (0.0, 1.0);
-    }
-    v.sort_by(f32::total_cmp);
-    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
-    (at(q), at(1.0 - q))
-}

@@ -37,6 +37,17 @@ fn without_temp_name(e: std::io::Error) -> std::io::Error {
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+///
+/// ```
+/// use photonlab_core::io::write_atomic;
+/// let dir = tempfile::tempdir().unwrap();
+/// let p = dir.path().join("report.json");
+/// write_atomic(&p, b"{}")?;
+/// assert_eq!(std::fs::read(&p).unwrap(), b"{}");
+/// // Only the file itself is left: the temporary was renamed onto it.
+/// assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = parent_of(path);
     let mut tmp = temp_builder(".photonlab-", ".tmp", FILE_MODE)
@@ -95,6 +106,19 @@ impl AtomicDir {
     ///
     /// The commit replaces `target` whole, so an existing `target` must be empty or a previous
     /// photonlab output (it holds [`OUTPUT_MARKER`]); anything else is refused, never wiped.
+    ///
+    /// ```
+    /// use photonlab_core::io::{AtomicDir, OUTPUT_MARKER};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let target = dir.path().join("out");
+    /// let staged = AtomicDir::new(&target)?;
+    /// std::fs::write(staged.path("a.txt"), "a").unwrap();
+    /// assert!(!target.exists()); // nothing is visible before the commit
+    /// assert_eq!(staged.target(), target.as_path());
+    /// let done = staged.commit()?;
+    /// assert!(done.join("a.txt").is_file() && done.join(OUTPUT_MARKER).is_file());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn new(target: &Path) -> Result<Self> {
         if target.exists() && !target.is_dir() {
             return Err(CoreError::param(

@@ -151,6 +151,15 @@ pub(crate) fn fff_extent(bytes: &[u8]) -> std::result::Result<FffExtent, String>
 }
 
 /// Parses the header and directory and locates the raw thermal record, checking every field.
+///
+/// ```
+/// use photonlab_core::io::flir::inspect_fff;
+/// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let info = inspect_fff(path, &std::fs::read(path).unwrap())?;
+/// assert_eq!((info.width, info.height), (320, 240));
+/// assert_eq!(info.raw_length, 320 * 240 * 2);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
     let bad =
         |why: String| CoreError::decoding(path, format!("not a readable FLIR FFF frame: {why}"));
@@ -238,6 +247,17 @@ pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {
 }
 
 /// Decodes the raw thermal block of an FFF frame as a grey 16-bit image (counts, unscaled).
+///
+/// ```
+/// use photonlab_core::io::{decode_fff, DecodeLimits};
+/// use photonlab_core::SampleFormat;
+/// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let l = decode_fff(path, &std::fs::read(path).unwrap(), DecodeLimits::default())?;
+/// assert_eq!(l.format, SampleFormat::U16);
+/// let (lo, hi) = l.image.min_max();
+/// assert!(lo >= 0.0 && hi <= 65535.0 && lo < hi); // raw counts, never rescaled
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn decode_fff(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
     let info = inspect_fff(path, bytes)?;
     if info.width > limits.max_dimension as usize

@@ -7,9 +7,9 @@ use super::flir_meta::{
     parse_fff_directory, CameraInfo, FffRecord, RawEncoding, FFF_HEADER_LEN, RECORD_CAMERA_INFO,
     RECORD_EMBEDDED_IMAGE, RECORD_RAW,
 };
-use super::{rjpeg, DecodeLimits};
+use super::{rjpeg, DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
-use crate::image::Image;
+use crate::image::{Image, SampleFormat};
 use crate::radiometry::{counts_to_temperature, Calibration, TemperatureOptions, Temperatures};
 use serde::Serialize;
 use std::io::Read;
@@ -411,6 +411,29 @@ impl Iterator for SeqReader {
                 self.done = true;
                 Some(Err(e))
             }
+        }
+    }
+}
+
+/// `decode_image` for `.jpg`/`.jpeg`: the thermal counts (16-bit) of a radiometric JPEG, or the
+/// 8-bit image of a plain JPEG.
+pub(crate) fn decode_jpeg(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
+    match rjpeg::classify(path, bytes)? {
+        rjpeg::JpegContent::Fff(fff) => {
+            let f = decode_fff_bytes(
+                path,
+                &fff,
+                FlirContainer::RadiometricJpeg,
+                Visible::Skip,
+                limits,
+            )?;
+            Ok(Loaded {
+                image: f.counts,
+                format: SampleFormat::U16,
+            })
+        }
+        rjpeg::JpegContent::Photo => {
+            super::photo::decode_with_image_crate(path, bytes, image::ImageFormat::Jpeg, limits)
         }
     }
 }

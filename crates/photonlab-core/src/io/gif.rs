@@ -54,6 +54,17 @@ impl<W: Write> GifWriter<W> {
     }
 
     /// Appends a frame (grey; colour frames are shown as their luminance).
+    ///
+    /// ```
+    /// use photonlab_core::{io::gif::GifWriter, Image};
+    /// let mut bytes = Vec::new();
+    /// let mut gif = GifWriter::new(&mut bytes, (0.0, 1.0), "p.gif".as_ref())?;
+    /// gif.push(&Image::grey(2, 2, vec![0.0, 1.0, 1.0, 0.0])?)?;
+    /// gif.push(&Image::grey(2, 2, vec![1.0, 0.0, 0.0, 1.0])?)?;
+    /// assert_eq!(gif.frames(), 2);
+    /// assert_eq!(gif.finish()?, 2);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn push(&mut self, frame: &Image) -> Result<()> {
         let (w, h) = (frame.width(), frame.height());
         let too_big = || {

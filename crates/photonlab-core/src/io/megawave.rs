@@ -16,6 +16,15 @@ use std::path::Path;
 const HEADER_LEN: usize = 64;
 
 /// Decodes a MegaWave IM file held in memory; `path` only names errors.
+///
+/// ```
+/// use photonlab_core::io::{decode_megawave, DecodeLimits};
+/// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/megawave_infrared.img"));
+/// let l = decode_megawave(path, &std::fs::read(path).unwrap(), DecodeLimits::default())?;
+/// assert_eq!(l.image.channels(), 1);
+/// assert!(decode_megawave(path, b"not a MegaWave file", DecodeLimits::default()).is_err());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn decode_megawave(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
     let bad =
         |why: String| CoreError::decoding(path, format!("not a readable MegaWave IM image: {why}"));

@@ -23,6 +23,7 @@ mod flir_file;
 pub mod flir_meta;
 pub mod gif;
 pub mod megawave;
+mod photo;
 mod png_pnm;
 pub mod raw;
 pub mod rjpeg;
@@ -94,6 +95,14 @@ pub(crate) fn check_decoded_size(
 }
 
 /// The lower-case extension of `path`, or an error naming the supported ones.
+///
+/// ```
+/// use photonlab_core::io::extension;
+/// use std::path::Path;
+/// assert_eq!(extension(Path::new("frame.TIFF"))?, "tiff");
+/// assert!(extension(Path::new("no_extension")).is_err());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn extension(path: &Path) -> Result<String> {
     path.extension()
         .and_then(|e| e.to_str())
@@ -119,6 +128,12 @@ pub struct ReadOptions {
 
 impl ReadOptions {
     /// The default limits and page `page` (counted from 0).
+    ///
+    /// ```
+    /// use photonlab_core::io::{DecodeLimits, ReadOptions};
+    /// let o = ReadOptions::page(2);
+    /// assert_eq!((o.page, o.limits), (Some(2), DecodeLimits::default()));
+    /// ```
     pub fn page(page: usize) -> Self {
         ReadOptions {
             limits: DecodeLimits::default(),
@@ -131,17 +146,43 @@ impl ReadOptions {
 ///
 /// A multi-page TIFF is refused with [`CoreError::MultiPage`] (it says how many pages there
 /// are): use [`read_image_page`] to choose one, or [`stream::FrameSource`] to read them all.
+///
+/// ```
+/// use photonlab_core::{io::read_image, SampleFormat};
+/// let l = read_image(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/megawave_infrared.img")))?;
+/// assert_eq!(l.format, SampleFormat::U8);
+/// assert_eq!(l.image.channels(), 1);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn read_image(path: &Path) -> Result<Loaded> {
     read_image_with_options(path, ReadOptions::default())
 }
 
 /// Reads page `page` (counted from 0) of an image file: any page of a multi-page TIFF, or
 /// page 0 of a single-image file.
+///
+/// ```
+/// use photonlab_core::io::{read_image, read_image_page};
+/// let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/megawave_infrared.img"));
+/// // Page 0 of a single-image file is the image itself.
+/// assert_eq!(read_image_page(p, 0)?.image.planes(), read_image(p)?.image.planes());
+/// assert!(read_image_page(p, 1).is_err());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn read_image_page(path: &Path, page: usize) -> Result<Loaded> {
     read_image_with_options(path, ReadOptions::page(page))
 }
 
 /// Reads an image, choosing the decoder by extension, under `limits`.
+///
+/// ```
+/// use photonlab_core::io::{read_image_with, DecodeLimits};
+/// let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// assert!(read_image_with(p, DecodeLimits::default()).is_ok());
+/// // A 16-pixel cap refuses the 320x240 frame before decoding it.
+/// let tiny = DecodeLimits { max_dimension: 16, ..DecodeLimits::default() };
+/// assert!(read_image_with(p, tiny).is_err());
+/// ```
 pub fn read_image_with(path: &Path, limits: DecodeLimits) -> Result<Loaded> {
     read_image_with_options(path, ReadOptions { limits, page: None })
 }
@@ -151,6 +192,14 @@ pub fn read_image_with(path: &Path, limits: DecodeLimits) -> Result<Loaded> {
 /// A path that names no regular file (missing, a directory, a device or pipe) is refused
 /// with [`CoreError::InputPath`] before anything is read, and a file larger than
 /// `options.limits.max_bytes` with [`CoreError::Limits`].
+///
+/// ```
+/// use photonlab_core::io::{read_image_with_options, ReadOptions};
+/// let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let l = read_image_with_options(p, ReadOptions::default())?;
+/// assert_eq!((l.image.width(), l.image.height()), (320, 240));
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn read_image_with_options(path: &Path, options: ReadOptions) -> Result<Loaded> {
     // Refuse an unknown extension before touching the file system.
     check_extension(path)?;
@@ -164,6 +213,14 @@ pub fn read_image_with_options(path: &Path, options: ReadOptions) -> Result<Load
 /// A missing path, a directory, a device, a pipe or a socket is the user's mistake
 /// ([`CoreError::InputPath`]); the operating system refusing to look (e.g. permission
 /// denied) is [`CoreError::Io`].
+///
+/// ```
+/// use photonlab_core::io::check_input_file;
+/// use std::path::Path;
+/// assert!(check_input_file(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))).is_ok());
+/// // A directory is not an input frame: the user's mistake.
+/// assert!(check_input_file(Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap_err().is_input_error());
+/// ```
 pub fn check_input_file(path: &Path) -> Result<std::fs::Metadata> {
     let meta = std::fs::metadata(path).map_err(|e| open_error(path, e))?;
     let ty = meta.file_type();
@@ -218,6 +275,15 @@ pub(crate) fn open_error(path: &Path, e: std::io::Error) -> CoreError {
 ///
 /// The cap holds even when the size the file system reports is wrong (files of `/proc`
 /// report 0): at most `max_bytes + 1` bytes are ever read.
+///
+/// ```
+/// use photonlab_core::io::read_input_file;
+/// let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let bytes = read_input_file(p, 10_000_000)?;
+/// assert_eq!(&bytes[..4], b"FFF\0");
+/// assert!(read_input_file(p, 100).is_err()); // larger than the cap
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn read_input_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
     use std::io::Read;
     let too_big = || {
@@ -256,12 +322,32 @@ fn check_extension(path: &Path) -> Result<()> {
 ///
 /// A multi-page TIFF is refused with [`CoreError::MultiPage`]; see
 /// [`decode_image_with_options`] to choose a page.
+///
+/// ```
+/// use photonlab_core::io::{decode_image, DecodeLimits};
+/// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let bytes = std::fs::read(path).unwrap();
+/// let l = decode_image(path, &bytes, DecodeLimits::default())?;
+/// assert_eq!((l.image.width(), l.image.height()), (320, 240));
+/// // The bytes of one format under another's extension fail cleanly.
+/// assert!(decode_image("x.png".as_ref(), &bytes, DecodeLimits::default()).is_err());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn decode_image(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
     decode_image_with_options(path, bytes, ReadOptions { limits, page: None })
 }
 
 /// Decodes in-memory file content as `options` say; `path` only chooses the format and
 /// names errors.
+///
+/// ```
+/// use photonlab_core::io::{decode_image_with_options, ReadOptions};
+/// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/megawave_infrared.img"));
+/// let bytes = std::fs::read(path).unwrap();
+/// let l = decode_image_with_options(path, &bytes, ReadOptions::page(0))?;
+/// assert_eq!(l.image.channels(), 1);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn decode_image_with_options(
     path: &Path,
     bytes: &[u8],
@@ -289,13 +375,20 @@ pub fn decode_image_with_options(
         "png" | "pgm" | "ppm" | "pnm" => png_pnm::decode(path, bytes, limits),
         "fff" => flir::decode_fff(path, bytes, limits),
         "img" => megawave::decode_megawave(path, bytes, limits),
-        "jpg" | "jpeg" => rjpeg::decode(path, bytes, limits),
+        "jpg" | "jpeg" => flir_file::decode_jpeg(path, bytes, limits),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
     }
 }
 
 /// Checks, before anything is computed, that an image of `channels` planes can be written
 /// as `format` to `path` (by its extension): the checks [`encode_image`] makes.
+///
+/// ```
+/// use photonlab_core::{io::check_encodable, SampleFormat};
+/// assert!(check_encodable("a.tiff".as_ref(), 1, SampleFormat::F32).is_ok());
+/// assert!(check_encodable("a.png".as_ref(), 1, SampleFormat::F32).is_err()); // PNG holds integers
+/// assert!(check_encodable("a.pgm".as_ref(), 3, SampleFormat::U8).is_err()); // PGM is grey
+/// ```
 pub fn check_encodable(path: &Path, channels: usize, format: SampleFormat) -> Result<()> {
     if !matches!(channels, 1 | 3) {
         return Err(CoreError::Unsupported(format!(
@@ -337,6 +430,17 @@ pub fn check_encodable(path: &Path, channels: usize, format: SampleFormat) -> Re
 
 /// Encodes `image` as `format` in the file type given by `path`'s extension (refusals as in
 /// [`check_encodable`]).
+///
+/// ```
+/// use photonlab_core::io::{decode_image, encode_image, DecodeLimits};
+/// use photonlab_core::{Image, SampleFormat};
+/// // A 16-bit PNG round trip keeps every count.
+/// let img = Image::grey(3, 1, vec![0.0, 1234.0, 65535.0])?;
+/// let png = encode_image("x.png".as_ref(), &img, SampleFormat::U16)?;
+/// let back = decode_image("x.png".as_ref(), &png, DecodeLimits::default())?;
+/// assert_eq!((back.format, back.image.plane(0)), (SampleFormat::U16, img.plane(0)));
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn encode_image(path: &Path, image: &Image, format: SampleFormat) -> Result<Vec<u8>> {
     check_encodable(path, image.channels(), format)?;
     match extension(path)?.as_str() {

@@ -24,6 +24,11 @@ pub enum RawSample {
 
 impl RawSample {
     /// Bytes per sample.
+    ///
+    /// ```
+    /// use photonlab_core::io::RawSample;
+    /// assert_eq!((RawSample::U8.bytes(), RawSample::U16Be.bytes(), RawSample::F32Le.bytes()), (1, 2, 4));
+    /// ```
     pub fn bytes(self) -> usize {
         match self {
             RawSample::U8 => 1,
@@ -33,6 +38,11 @@ impl RawSample {
     }
 
     /// The [`SampleFormat`] the decoded image keeps.
+    ///
+    /// ```
+    /// use photonlab_core::{io::RawSample, SampleFormat};
+    /// assert_eq!(RawSample::U16Le.format(), SampleFormat::U16);
+    /// ```
     pub fn format(self) -> SampleFormat {
         match self {
             RawSample::U8 => SampleFormat::U8,
@@ -42,6 +52,11 @@ impl RawSample {
     }
 
     /// The natural raw sample type for a [`SampleFormat`] (little-endian).
+    ///
+    /// ```
+    /// use photonlab_core::{io::RawSample, SampleFormat};
+    /// assert_eq!(RawSample::for_format(SampleFormat::F32), RawSample::F32Le);
+    /// ```
     pub fn for_format(format: SampleFormat) -> Self {
         match format {
             SampleFormat::U8 => RawSample::U8,
@@ -51,6 +66,11 @@ impl RawSample {
     }
 
     /// The name used on the command line.
+    ///
+    /// ```
+    /// use photonlab_core::io::RawSample;
+    /// assert_eq!(RawSample::U16Be.name(), "u16be");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             RawSample::U8 => "u8",
@@ -74,6 +94,13 @@ pub struct RawSpec {
 
 impl RawSpec {
     /// The exact file size this spec describes, or `None` on overflow.
+    ///
+    /// ```
+    /// use photonlab_core::io::RawSpec;
+    /// let spec: RawSpec = "640x512:u16le".parse()?;
+    /// assert_eq!(spec.byte_len(), Some(640 * 512 * 2));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn byte_len(&self) -> Option<usize> {
         self.width
             .checked_mul(self.height)?
@@ -131,6 +158,16 @@ impl std::str::FromStr for RawSpec {
 }
 
 /// Decodes a raw frame held in memory; `path` only names errors.
+///
+/// ```
+/// use photonlab_core::io::{decode_raw, DecodeLimits, RawSpec};
+/// let spec: RawSpec = "2x1:u16be".parse()?;
+/// let l = decode_raw("f.raw".as_ref(), &[0x01, 0x02, 0xff, 0xff], spec, DecodeLimits::default())?;
+/// assert_eq!(l.image.plane(0), &[258.0, 65535.0]);
+/// // A file whose size does not match the spec is refused.
+/// assert!(decode_raw("f.raw".as_ref(), &[0x01], spec, DecodeLimits::default()).is_err());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn decode_raw(
     path: &Path,
     bytes: &[u8],
@@ -203,6 +240,17 @@ pub fn decode_raw(
 /// Reads a raw frame from disk under the default limits (the file size is checked against the
 /// spec before the file is read; a missing path, a directory or a device is refused as in
 /// [`super::check_input_file`]).
+///
+/// ```
+/// use photonlab_core::io::{encode_raw, read_raw, RawSample, RawSpec};
+/// use photonlab_core::Image;
+/// let dir = tempfile::tempdir().unwrap();
+/// let p = dir.path().join("frame.raw");
+/// let img = Image::grey(2, 2, vec![1.0, 2.0, 3.0, 4.0])?;
+/// std::fs::write(&p, encode_raw(&img, RawSample::U8)?).unwrap();
+/// assert_eq!(read_raw(&p, "2x2:u8".parse::<RawSpec>()?)?.image.plane(0), img.plane(0));
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn read_raw(path: &Path, spec: RawSpec) -> Result<Loaded> {
     let limits = DecodeLimits::default();
     let meta = super::check_input_file(path)?;
@@ -223,6 +271,14 @@ pub fn read_raw(path: &Path, spec: RawSpec) -> Result<Loaded> {
 
 /// Encodes the first plane of `image` as a raw frame of `sample` type (integers are rounded
 /// and clamped, as the other writers do).
+///
+/// ```
+/// use photonlab_core::io::{encode_raw, RawSample};
+/// use photonlab_core::Image;
+/// let img = Image::grey(2, 1, vec![258.0, 1.0])?;
+/// assert_eq!(encode_raw(&img, RawSample::U16Le)?, vec![0x02, 0x01, 0x01, 0x00]);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn encode_raw(image: &Image, sample: RawSample) -> Result<Vec<u8>> {
     if image.channels() != 1 {
         return Err(CoreError::Unsupported(format!(

@@ -11,11 +11,8 @@
 //! same last index, each index in 0..=last must occur exactly once, and no segment may run
 //! past the end of the file.
 
-use super::flir_file::{decode_fff_bytes, FlirContainer, Visible};
-use super::{DecodeLimits, Loaded};
 use crate::error::{CoreError, Result};
-use crate::image::{Image, SampleFormat};
-use image::{DynamicImage, ImageError};
+use crate::image::Image;
 use std::path::Path;
 
 /// The most chunk bytes one APP1 segment can carry: 65535 minus the length field (2) and the
@@ -350,75 +347,21 @@ pub fn write_rjpeg(display: &Image, fff: &[u8], opts: &RjpegOptions) -> Result<V
     insert_flir_segments(&jpeg, fff, opts.max_chunk)
 }
 
-fn map_error(path: &Path, e: ImageError) -> CoreError {
-    match e {
-        ImageError::Limits(l) => CoreError::Limits(format!("{}: {l}", path.display())),
-        ImageError::Unsupported(u) => CoreError::Unsupported(format!("{}: {u}", path.display())),
-        ImageError::IoError(io) => CoreError::io(path, io),
-        other => CoreError::decoding(path, other.to_string()),
-    }
+/// What a `.jpg` holds: the FFF container of a radiometric JPEG, or a plain photo.
+pub(crate) enum JpegContent {
+    /// The FLIR APP1 segments, reassembled into one FFF.
+    Fff(Vec<u8>),
+    /// No FLIR segment: a photo for the `image` crate.
+    Photo,
 }
 
-/// Decodes a JPEG or PNG photo with the `image` crate, under `limits`, as 8-bit (or 16-bit
-/// PNG) grey or RGB.
-pub(crate) fn decode_with_image_crate(
-    path: &Path,
-    bytes: &[u8],
-    format: image::ImageFormat,
-    limits: DecodeLimits,
-) -> Result<Loaded> {
-    let mut reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
-    let mut l = image::Limits::default();
-    l.max_image_width = Some(limits.max_dimension);
-    l.max_image_height = Some(limits.max_dimension);
-    l.max_alloc = Some(limits.max_bytes);
-    reader.limits(l);
-    let decoded = reader.decode().map_err(|e| map_error(path, e))?;
-    let (w, h) = (decoded.width() as usize, decoded.height() as usize);
-    Ok(match decoded {
-        DynamicImage::ImageLuma8(b) => Loaded {
-            image: Image::from_u8(w, h, 1, b.as_raw())?,
-            format: SampleFormat::U8,
-        },
-        DynamicImage::ImageLuma16(b) => Loaded {
-            image: Image::from_u16(w, h, 1, b.as_raw())?,
-            format: SampleFormat::U16,
-        },
-        DynamicImage::ImageRgb16(b) => Loaded {
-            image: Image::from_u16(w, h, 3, b.as_raw())?,
-            format: SampleFormat::U16,
-        },
-        DynamicImage::ImageLumaA8(_) => Loaded {
-            image: Image::from_u8(w, h, 1, decoded.to_luma8().as_raw())?,
-            format: SampleFormat::U8,
-        },
-        other => Loaded {
-            image: Image::from_u8(w, h, 3, other.to_rgb8().as_raw())?,
-            format: SampleFormat::U8,
-        },
-    })
-}
-
-/// `decode_image` for `.jpg`/`.jpeg`: the thermal counts (16-bit) of a radiometric JPEG, or the
-/// 8-bit image of a plain JPEG.
-pub(crate) fn decode(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
+/// Sorts a `.jpg` into a radiometric JPEG (its FFF) or a plain photo. A FLIR file whose
+/// segment structure is broken is refused rather than decoded as the photo. The FFF itself is
+/// decoded one layer up (`flir_file`), so this container layer depends on no FFF reader.
+pub(crate) fn classify(path: &Path, bytes: &[u8]) -> Result<JpegContent> {
     match scan(path, bytes) {
-        (segs, None) if !segs.is_empty() => {
-            let fff = reassemble(path, &segs)?;
-            let f = decode_fff_bytes(
-                path,
-                &fff,
-                FlirContainer::RadiometricJpeg,
-                Visible::Skip,
-                limits,
-            )?;
-            Ok(Loaded {
-                image: f.counts,
-                format: SampleFormat::U16,
-            })
-        }
-        // A FLIR file whose segment structure is broken: say so rather than decode the photo.
+        (segs, None) if !segs.is_empty() => Ok(JpegContent::Fff(reassemble(path, &segs)?)),
         (segs, Some(e)) if !segs.is_empty() => Err(e),
-        _ => decode_with_image_crate(path, bytes, image::ImageFormat::Jpeg, limits),
+        _ => Ok(JpegContent::Photo),
     }
 }

@@ -98,6 +98,17 @@ fn page_count<R: Read + Seek>(
 
 /// The number of pages (images) of a TIFF file, read from its chain of directories without
 /// decoding any image.
+///
+/// ```
+/// use photonlab_core::io::{count_tiff_pages, write_atomic, encode_image};
+/// use photonlab_core::{Image, SampleFormat};
+/// let dir = tempfile::tempdir().unwrap();
+/// let p = dir.path().join("one.tiff");
+/// let img = Image::grey(2, 2, vec![0.0; 4])?;
+/// write_atomic(&p, &encode_image(&p, &img, SampleFormat::U8)?)?;
+/// assert_eq!(count_tiff_pages(&p)?, 1);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn count_tiff_pages(path: &Path) -> Result<usize> {
     crate::io::check_input_file(path)?;
     let f = std::fs::File::open(path).map_err(|e| crate::io::open_error(path, e))?;

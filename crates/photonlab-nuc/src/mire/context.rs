@@ -20,6 +20,15 @@ impl std::fmt::Debug for MireContext {
 
 impl MireContext {
     /// An empty context; its buffers grow to the first image's size.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::{mire::MireContext, MireConfig};
+    /// let mut ctx = MireContext::new();
+    /// let r = ctx.mire(&Image::constant(8, 4, 3.0)?, &MireConfig::default())?;
+    /// assert_eq!((r.s_star, r.tv_after), (0.0, 0.0)); // nothing to equalise
+    /// # Ok::<(), photonlab_nuc::NucError>(())
+    /// ```
     pub fn new() -> Self {
         Self::default()
     }
@@ -40,6 +49,21 @@ impl MireContext {
     }
 
     /// [`mire`] with this context's buffers.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::mire::MireContext;
+    /// use photonlab_nuc::{mire, MireConfig};
+    /// // Frame after frame with the same buffers: the same results as the one-shot call.
+    /// let mut ctx = MireContext::new();
+    /// for k in 0..3 {
+    ///     let img = Image::grey(16, 8, (0..128).map(|i| ((i * (37 + k)) % 101) as f32).collect())?;
+    ///     let a = ctx.mire(&img, &MireConfig::default())?;
+    ///     let b = mire(&img, &MireConfig::default())?;
+    ///     assert_eq!((a.s_star, a.image.planes()), (b.s_star, b.image.planes()));
+    /// }
+    /// # Ok::<(), photonlab_nuc::NucError>(())
+    /// ```
     pub fn mire(&mut self, image: &Image, config: &MireConfig) -> Result<MireResult> {
         check_input(image, config.axis)?;
         if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
@@ -111,6 +135,16 @@ impl MireContext {
     }
 
     /// [`mire_at`] with this context's buffers.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::mire::MireContext;
+    /// use photonlab_nuc::{mire_at, Axis};
+    /// let img = Image::grey(16, 8, (0..128).map(|i| ((i * 37) % 101) as f32).collect())?;
+    /// let mut ctx = MireContext::new();
+    /// assert_eq!(ctx.mire_at(&img, Axis::Rows, 2.0)?.planes(), mire_at(&img, Axis::Rows, 2.0)?.planes());
+    /// # Ok::<(), photonlab_nuc::NucError>(())
+    /// ```
     pub fn mire_at(&mut self, image: &Image, axis: Axis, s: f64) -> Result<Image> {
         check_input(image, axis)?;
         Scale::Fixed(s).scales()?;

@@ -63,6 +63,14 @@ impl Default for Scale {
 
 impl Scale {
     /// The scales this choice tries, in increasing order (validated).
+    ///
+    /// ```
+    /// use photonlab_nuc::Scale;
+    /// assert_eq!(Scale::Auto { s_max: 1.0, s_step: 0.5 }.scales()?, vec![0.0, 0.5, 1.0]);
+    /// assert_eq!(Scale::Fixed(2.5).scales()?, vec![2.5]);
+    /// assert!(Scale::Fixed(-1.0).scales().is_err());
+    /// # Ok::<(), photonlab_nuc::NucError>(())
+    /// ```
     pub fn scales(&self) -> Result<Vec<f64>> {
         match *self {
             Scale::Fixed(s) => {
@@ -177,6 +185,16 @@ pub struct MireResult {
 
 /// The half Gaussian kernel `[g(0), g(1), …, g(n)]`, `n = ⌊4s⌋`, normalised so that
 /// `g(0) + 2 Σ_{k≥1} g(k) = 1` (a constant image stays constant). `s = 0` gives `[1]`.
+///
+/// ```
+/// use photonlab_nuc::mire::gaussian_weights;
+/// assert_eq!(gaussian_weights(0.0), vec![1.0]);
+/// let g = gaussian_weights(1.5); // n = ⌊4 · 1.5⌋ = 6
+/// assert_eq!(g.len(), 7);
+/// let total = g[0] + 2.0 * g[1..].iter().sum::<f32>();
+/// assert!((total - 1.0).abs() < 1e-6);
+/// assert!(g.windows(2).all(|w| w[0] > w[1])); // decreasing away from the centre
+/// ```
 pub fn gaussian_weights(s: f64) -> Vec<f32> {
     // §4.3 step 2: g_s(k) = exp(−k²/2s²)/(s√(2π)), truncated at n = ⌊4s⌋ and renormalised.
     let n = (4.0 * s).floor() as usize;

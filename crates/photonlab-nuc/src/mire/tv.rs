@@ -31,6 +31,14 @@ pub(crate) fn neighbour_pairs(
 /// line order; the run's total is the f64 sum of these over the positions, in order; TV-line
 /// is the f64 sum of the runs' totals, in order. A run of 8 f32 terms keeps f32 precision;
 /// the long sums are in f64.
+///
+/// ```
+/// use photonlab_nuc::{mire::tv_line_plane, Axis};
+/// // Columns of the 3x1 plane [0 1 3]: |1 − 0| + |3 − 1| = 3.
+/// assert_eq!(tv_line_plane(&[0.0, 1.0, 3.0], 3, 1, Axis::Columns), 3.0);
+/// // Along rows, the 1x3 plane has the same lines.
+/// assert_eq!(tv_line_plane(&[0.0, 1.0, 3.0], 1, 3, Axis::Rows), 3.0);
+/// ```
 pub fn tv_line_plane(plane: &[f32], width: usize, height: usize, axis: Axis) -> f64 {
     let lines = axis.lines(width, height);
     let diffs = lines.count.saturating_sub(1);

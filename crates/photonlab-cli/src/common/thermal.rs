@@ -1,0 +1,221 @@
+//! The thermal flags and inputs shared by `ir`, `nuc mire|admire` and `nuc video`: the unit
+//! and object-parameter overrides, `--temperature`, the FLIR frame read for its calibration
+//! and the report of a temperature image.
+
+use crate::common::{closed, open_closed};
+use crate::error::{CliError, CliResult};
+use clap::{Args, ValueEnum};
+use photonlab_core::io::flir::{read_flir, FlirFile};
+use photonlab_core::radiometry::{
+    Calibration, TemperatureOptions, TemperatureUnit, Temperatures, UsedParameters,
+};
+use photonlab_core::Image;
+use serde::Serialize;
+use std::path::Path;
+
+/// The unit flag.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum UnitArg {
+    /// Degrees Celsius.
+    #[value(name = "C")]
+    C,
+    /// Kelvin.
+    #[value(name = "K")]
+    K,
+    /// Degrees Fahrenheit.
+    #[value(name = "F")]
+    F,
+}
+
+impl From<UnitArg> for TemperatureUnit {
+    fn from(u: UnitArg) -> Self {
+        match u {
+            UnitArg::C => TemperatureUnit::Celsius,
+            UnitArg::K => TemperatureUnit::Kelvin,
+            UnitArg::F => TemperatureUnit::Fahrenheit,
+        }
+    }
+}
+
+/// The output unit and the overrides of the object parameters stored in the file.
+#[derive(Debug, Clone, Args)]
+pub struct RadiometryArgs {
+    /// Unit of the temperatures written.
+    #[arg(long, value_enum, ignore_case = true, default_value = "C")]
+    pub unit: UnitArg,
+    /// Emissivity of the object, in (0, 1] [default: the file's].
+    #[arg(long, value_parser = open_closed(0.0, 1.0))]
+    pub emissivity: Option<f64>,
+    /// Distance to the object in metres, in [0, 1e5] [default: the file's].
+    #[arg(long, value_name = "M", value_parser = closed(0.0, 1e5))]
+    pub distance: Option<f64>,
+    /// Reflected apparent temperature in °C, in [-200, 2000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    pub reflected: Option<f64>,
+    /// Atmospheric temperature in °C, in [-200, 2000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    pub atmosphere: Option<f64>,
+    /// Relative humidity as a fraction, in [0, 1] (0.5 = 50 %) [default: the file's].
+    #[arg(long, value_name = "FRACTION", value_parser = closed(0.0, 1.0))]
+    pub humidity: Option<f64>,
+    /// External IR window temperature in °C, in [-200, 2000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    pub window_temperature: Option<f64>,
+    /// External IR window transmission, in (0, 1] (1 = no window) [default: the file's].
+    #[arg(long, value_parser = open_closed(0.0, 1.0))]
+    pub window_transmission: Option<f64>,
+}
+
+impl RadiometryArgs {
+    /// The library's options.
+    pub fn options(&self) -> TemperatureOptions {
+        TemperatureOptions {
+            emissivity: self.emissivity,
+            object_distance: self.distance,
+            reflected_temperature: self.reflected,
+            atmospheric_temperature: self.atmosphere,
+            relative_humidity: self.humidity,
+            ir_window_temperature: self.window_temperature,
+            ir_window_transmission: self.window_transmission,
+            unit: self.unit.into(),
+        }
+    }
+
+    /// The first override flag given, if any (for commands where they need another flag).
+    pub fn first_override(&self) -> Option<&'static str> {
+        [
+            ("--emissivity", self.emissivity.is_some()),
+            ("--distance", self.distance.is_some()),
+            ("--reflected", self.reflected.is_some()),
+            ("--atmosphere", self.atmosphere.is_some()),
+            ("--humidity", self.humidity.is_some()),
+            ("--window-temperature", self.window_temperature.is_some()),
+            ("--window-transmission", self.window_transmission.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(f, set)| set.then_some(f))
+    }
+}
+
+/// `--temperature` and the radiometric overrides of `nuc mire|admire`.
+#[derive(Debug, Args)]
+pub struct ThermalArgs {
+    /// Correct the raw counts of a FLIR file (.fff or radiometric .jpg), then write object
+    /// temperatures (float32 .tif/.tiff or .raw) with the file's calibration: the correction
+    /// works on counts, never on temperatures.
+    #[arg(long)]
+    pub temperature: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub radiometry: RadiometryArgs,
+}
+
+impl ThermalArgs {
+    /// The options when `--temperature` is given; refuses overrides without it.
+    pub fn options(&self) -> CliResult<Option<TemperatureOptions>> {
+        if self.temperature {
+            return Ok(Some(self.radiometry.options()));
+        }
+        if let Some(flag) = self.radiometry.first_override() {
+            return Err(CliError::usage(format!(
+                "{flag} applies to temperatures: add --temperature"
+            )));
+        }
+        if !matches!(self.radiometry.unit, UnitArg::C) {
+            return Err(CliError::usage(
+                "--unit applies to temperatures: add --temperature",
+            ));
+        }
+        Ok(None)
+    }
+}
+
+/// A FLIR frame read for its calibration, with the error a user understands when the file
+/// cannot hold one.
+pub fn read_radiometric(input: &Path) -> CliResult<FlirFile> {
+    let ext = input
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+        return Err(CliError::usage(format!(
+            "--input {}: temperatures need a FLIR file with its calibration (.fff, radiometric \
+             .jpg, or .seq with `photonlab ir temperature`); a .{ext} file has none",
+            input.display()
+        )));
+    }
+    read_flir(input).map_err(|e| CliError::from(e).context("--input"))
+}
+
+/// The calibration of one frame, with the overrides to apply.
+#[derive(Clone, Debug)]
+pub struct ThermalInput {
+    /// The frame's calibration.
+    pub calibration: Calibration,
+    /// Overrides and unit.
+    pub options: TemperatureOptions,
+}
+
+impl ThermalInput {
+    /// The frame's calibration, or an exit-2 error naming the file.
+    pub fn of(file: &FlirFile, options: &TemperatureOptions) -> CliResult<Self> {
+        let calibration = file
+            .calibration()
+            .map_err(|e| CliError::from(e).context("--input"))?
+            .clone();
+        Ok(ThermalInput {
+            calibration,
+            options: options.clone(),
+        })
+    }
+}
+
+/// What a temperature image holds: unit, parameters used, range (finite pixels), NaNs.
+#[derive(Clone, Debug, Serialize)]
+pub struct TemperatureReport {
+    /// Unit of the temperatures.
+    pub unit: TemperatureUnit,
+    /// The object parameters actually used.
+    pub parameters: UsedParameters,
+    /// Lowest finite temperature.
+    pub min: Option<f64>,
+    /// Highest finite temperature.
+    pub max: Option<f64>,
+    /// Pixels where the model is undefined (written as NaN).
+    pub undefined_pixels: usize,
+}
+
+impl TemperatureReport {
+    /// The report of `t`.
+    pub fn of(t: &Temperatures) -> Self {
+        let range = t.finite_range();
+        TemperatureReport {
+            unit: t.unit,
+            parameters: t.parameters.clone(),
+            min: range.map(|(lo, _)| f64::from(lo)),
+            max: range.map(|(_, hi)| f64::from(hi)),
+            undefined_pixels: t.undefined_pixels,
+        }
+    }
+}
+
+/// Temperatures of `image` (corrected counts) for the `nuc --temperature` path: correct the
+/// counts with `correct`, then convert ([`photonlab_nuc::thermal::correct_then_temperature`]).
+pub fn corrected_temperatures<F>(
+    image: &Image,
+    thermal: &ThermalInput,
+    correct: F,
+) -> CliResult<(Image, TemperatureReport)>
+where
+    F: FnOnce(&Image) -> photonlab_nuc::Result<Image>,
+{
+    let r = photonlab_nuc::thermal::correct_then_temperature(
+        image,
+        &thermal.calibration,
+        &thermal.options,
+        correct,
+    )?;
+    let report = TemperatureReport::of(&r.temperatures);
+    Ok((r.temperatures.image, report))
+}
