@@ -218,7 +218,7 @@ impl AdmireConfig {
     }
 }
 
-/// The corrected image, the scan and the patch choices (the JSON field names of the CLI).
+/// The corrected image, the scan and the patch choices (serialised with these field names).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AdmireResult {
     /// The corrected (and denoised) image.

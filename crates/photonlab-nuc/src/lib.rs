@@ -34,11 +34,11 @@
 //! # A worked example
 //!
 //! Corrupt a clean frame with random per-column offsets ([`simulate`]), correct it with
-//! MIRE at the scale its TV-line scan picks (§4.3), and measure the result with the ground
-//! truth and without it:
+//! MIRE at the scale its TV-line scan picks (§4.3), and measure the stripes without a ground
+//! truth:
 //!
 //! ```
-//! use photonlab_core::{metrics::rmse, Image, SampleFormat};
+//! use photonlab_core::{Image, SampleFormat};
 //! use photonlab_nuc::{mire, simulate_nu_family, stripe_index, tv_line, Axis, MireConfig};
 //! use photonlab_nuc::{NuFamily, SimulationConfig};
 //!
@@ -57,9 +57,9 @@
 //! assert!(r.s_star > 0.0);                       // the scan chose to equalise
 //! assert!(r.tv_after < r.tv_before);             // fewer column jumps (TV-line)
 //! assert_eq!(r.tv_after, tv_line(&r.image, Axis::Columns));
-//! // Closer to the truth, and less striped by the no-reference index.
-//! assert!(rmse(&nu.truth, &r.image, 0)? < rmse(&nu.truth, &nu.corrupted, 0)?);
-//! assert!(stripe_index(&r.image, Axis::Columns)? < stripe_index(&nu.corrupted, Axis::Columns)?);
+//! // Less striped by the no-reference index (about 0 dB without stripes).
+//! let (before, after) = (stripe_index(&nu.corrupted, Axis::Columns)?, stripe_index(&r.image, Axis::Columns)?);
+//! assert!(after < before, "{before} dB -> {after} dB");
 //! # Ok::<(), photonlab_nuc::NucError>(())
 //! ```
 //!

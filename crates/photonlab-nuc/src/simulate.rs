@@ -319,14 +319,16 @@ pub fn simulate_nu(
 /// ```
 /// use photonlab_core::{Image, SampleFormat};
 /// use photonlab_nuc::{simulate_nu_family, NuFamily, SimulationConfig};
-/// let clean = Image::constant(32, 16, 128.0)?;
+/// // A vertical ramp 60..180 (8-bit), the same in every column.
+/// let clean = Image::grey(32, 16, (0..32 * 16).map(|i| 60.0 + 8.0 * (i / 32) as f32).collect())?;
 /// let cfg = SimulationConfig { seed: 5, ..SimulationConfig::default() };
 /// let a = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
 /// assert_eq!(a.truth.planes(), clean.planes());
-/// // Each column gets its own offset: a flat frame becomes striped...
-/// assert!(a.corrupted.plane(0)[..32].windows(2).any(|p| p[0] != p[1]));
-/// // ...constant down every column (no noise asked for)...
-/// assert!((0..32).all(|x| (0..16).all(|y| a.corrupted.get(0, x, y) == a.corrupted.get(0, x, 0))));
+/// // Offsets only: corrupted − truth is one value per column (no noise asked for)...
+/// let d = |x: usize, y: usize| a.corrupted.get(0, x, y) - clean.get(0, x, y);
+/// assert!((0..32).all(|x| (0..16).all(|y| d(x, y) == d(x, 0))));
+/// // ...that differs between columns (stripes)...
+/// assert!((1..32).any(|x| d(x, 0) != d(0, 0)));
 /// // ...and the same seed gives the same frame.
 /// let b = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
 /// assert_eq!(a.corrupted.planes(), b.corrupted.planes());

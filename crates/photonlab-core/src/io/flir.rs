@@ -157,7 +157,7 @@ pub(crate) fn fff_extent(bytes: &[u8]) -> std::result::Result<FffExtent, String>
 /// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
 /// let info = inspect_fff(path, &std::fs::read(path).unwrap())?;
 /// assert_eq!((info.width, info.height), (320, 240));
-/// assert_eq!(info.raw_length, 320 * 240 * 2);
+/// assert_eq!(info.raw_length, 32 + 320 * 240 * 2); // the 32-byte record header, then u16 samples
 /// # Ok::<(), photonlab_core::CoreError>(())
 /// ```
 pub fn inspect_fff(path: &Path, bytes: &[u8]) -> Result<FffInfo> {

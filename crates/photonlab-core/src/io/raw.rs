@@ -242,7 +242,7 @@ pub fn decode_raw(
 /// [`super::check_input_file`]).
 ///
 /// ```
-/// use photonlab_core::io::{encode_raw, read_raw, RawSample, RawSpec};
+/// use photonlab_core::io::{raw::encode_raw, read_raw, RawSample, RawSpec};
 /// use photonlab_core::Image;
 /// let dir = tempfile::tempdir().unwrap();
 /// let p = dir.path().join("frame.raw");
@@ -273,7 +273,7 @@ pub fn read_raw(path: &Path, spec: RawSpec) -> Result<Loaded> {
 /// and clamped, as the other writers do).
 ///
 /// ```
-/// use photonlab_core::io::{encode_raw, RawSample};
+/// use photonlab_core::io::{raw::encode_raw, RawSample};
 /// use photonlab_core::Image;
 /// let img = Image::grey(2, 1, vec![258.0, 1.0])?;
 /// assert_eq!(encode_raw(&img, RawSample::U16Le)?, vec![0x02, 0x01, 0x01, 0x00]);

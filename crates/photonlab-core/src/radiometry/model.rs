@@ -215,7 +215,7 @@ fn single_plane<'a>(image: &'a Image, name: &'static str) -> Result<&'a [f32]> {
     Ok(image.plane(0))
 }
 
-/// Converts raw counts (one plane, e.g. [`crate::io::flir::FlirFile::counts`]) to object
+/// Converts raw counts (one plane, e.g. the `counts` of `io::flir::FlirFile`) to object
 /// temperatures in `opts.unit` with the calibration `cal` and the overrides of `opts`.
 ///
 /// ```

@@ -107,8 +107,8 @@ pub struct TemperatureOptions {
     pub ir_window_temperature: Option<f64>,
     /// IR window transmission, in (0, 1].
     pub ir_window_transmission: Option<f64>,
-    /// Unit of the temperatures produced ([`counts_to_temperature`]) or consumed
-    /// ([`temperature_to_counts`]).
+    /// Unit of the temperatures produced ([`counts_to_temperature`](super::counts_to_temperature)) or consumed
+    /// ([`temperature_to_counts`](super::temperature_to_counts)).
     pub unit: TemperatureUnit,
 }
 

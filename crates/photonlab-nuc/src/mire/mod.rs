@@ -161,7 +161,7 @@ impl Default for MireConfig {
     }
 }
 
-/// The corrected image and the scale scan (the JSON field names of the CLI).
+/// The corrected image and the scale scan (serialised with these field names).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct MireResult {
     /// The corrected image, in the input's range.
