@@ -11,9 +11,9 @@
 
 use photonlab_core::io::read_image;
 use photonlab_nuc::{mire, tv_line, Axis, MireConfig};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-fn correct(path: &PathBuf, axis: Axis) -> Result<(), Box<dyn std::error::Error>> {
+fn correct(path: &Path, axis: Axis) -> Result<(), Box<dyn std::error::Error>> {
     let frame = read_image(path)?.image;
     let r = mire(
         &frame,
@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match args.next() {
         Some(path) => {
             let axis: Axis = args.next().as_deref().unwrap_or("columns").parse()?;
-            correct(&PathBuf::from(path), axis)
+            correct(Path::new(&path), axis)
         }
         None => {
             correct(&assets.join("flir_t420.fff"), Axis::Columns)?;
