@@ -67,6 +67,12 @@ impl NuFamily {
     ];
 
     /// The family's name: `bowed`, `offset`, `gain-offset`, `gamma` or `drift`.
+    ///
+    /// ```
+    /// use photonlab_nuc::NuFamily;
+    /// assert_eq!(NuFamily::GainOffset.name(), "gain-offset");
+    /// assert_eq!(NuFamily::default().name(), "bowed");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             NuFamily::Bowed => "bowed",
@@ -309,6 +315,25 @@ pub fn simulate_nu(
 }
 
 /// Corrupts `clean` (stored as `format`) with a random non-uniformity of `family` and noise.
+///
+/// ```
+/// use photonlab_core::{Image, SampleFormat};
+/// use photonlab_nuc::{simulate_nu_family, NuFamily, SimulationConfig};
+/// // A vertical ramp 60..180 (8-bit), the same in every column.
+/// let clean = Image::grey(32, 16, (0..32 * 16).map(|i| 60.0 + 8.0 * (i / 32) as f32).collect())?;
+/// let cfg = SimulationConfig { seed: 5, ..SimulationConfig::default() };
+/// let a = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
+/// assert_eq!(a.truth.planes(), clean.planes());
+/// // Offsets only: corrupted − truth is one value per column (no noise asked for)...
+/// let d = |x: usize, y: usize| a.corrupted.get(0, x, y) - clean.get(0, x, y);
+/// assert!((0..32).all(|x| (0..16).all(|y| d(x, y) == d(x, 0))));
+/// // ...that differs between columns (stripes)...
+/// assert!((1..32).any(|x| d(x, 0) != d(0, 0)));
+/// // ...and the same seed gives the same frame.
+/// let b = simulate_nu_family(&clean, SampleFormat::U8, &cfg, NuFamily::Offset)?;
+/// assert_eq!(a.corrupted.planes(), b.corrupted.planes());
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn simulate_nu_family(
     clean: &Image,
     format: SampleFormat,

@@ -1,6 +1,5 @@
 //! `photonlab nuc video`: streaming, flicker-free NUC of infrared sequences.
 
-use crate::commands::nuc::AxisArg;
 use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutDir, OutFile, Outputs};
@@ -10,7 +9,7 @@ use photonlab_core::io::stream::{FrameSink, FrameSource, StreamError};
 use photonlab_core::io::{DecodeLimits, Loaded, RawSpec};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::video_stream::{correct_stream, FrameConsumer, Truncation};
-use photonlab_nuc::Scale;
+use photonlab_nuc::{Axis, Scale};
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -46,7 +45,7 @@ pub struct VideoArgs {
     pub frame_ext: String,
     /// Which lines carry their own transfer function.
     #[arg(long, value_enum, default_value = "columns")]
-    pub axis: AxisArg,
+    pub axis: Axis,
     /// `auto` (scan every frame), `fixed` (scan the first frame, reuse its s*: the fast path),
     /// `tracked` (scan every frame, but only 2 steps each side of the previous s*; the whole
     /// scan on the first frame, every 30 frames, at scene cuts and when the minimum is on the
@@ -73,7 +72,7 @@ pub struct VideoArgs {
     /// With a FLIR .seq: correct the raw counts, then write float32 temperatures, each frame
     /// converted with its own calibration (the correction never sees temperatures).
     #[command(flatten)]
-    pub thermal: crate::commands::nuc::ThermalArgs,
+    pub thermal: crate::common::thermal::ThermalArgs,
 }
 
 #[derive(Serialize)]
@@ -183,7 +182,7 @@ impl FrameConsumer for Writers<'_> {
 /// Runs `photonlab nuc video`.
 pub fn run(a: VideoArgs) -> CliResult {
     let cfg = VideoConfig {
-        axis: a.axis.into(),
+        axis: a.axis,
         scan: Scale::default(),
         policy: a.s,
         window: a.window as usize,
