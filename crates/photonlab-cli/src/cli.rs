@@ -32,7 +32,7 @@ pub enum Command {
     /// A motion-invariant (accelerating) camera, analysed as an analog flutter shutter.
     MipCamera(commands::mip_camera::MipCameraArgs),
     /// Infrared non-uniformity correction from one frame: MIRE, ADMIRE, baselines, simulator.
-    Nuc(commands::nuc::NucArgs),
+    Nuc(crate::nuc_group::NucArgs),
     /// Thermal cameras: a FLIR file's calibration, and its counts as temperatures.
     Ir(commands::ir::IrArgs),
     /// Image denoising: sliding-patch DCT thresholding.
@@ -60,7 +60,7 @@ pub fn run(command: Command) -> CliResult {
         Command::Snr(a) => commands::snr::run(a),
         Command::Snapshot(a) => commands::snapshot::run(a),
         Command::MipCamera(a) => commands::mip_camera::run(a),
-        Command::Nuc(a) => commands::nuc::run(a),
+        Command::Nuc(a) => crate::nuc_group::run(a),
         Command::Ir(a) => commands::ir::run(a),
         Command::Denoise(a) => commands::denoise::run(a),
         Command::Simulate(a) => commands::simulate::run(a),

@@ -13,6 +13,7 @@ mod common;
 mod demo;
 mod error;
 mod figures;
+mod nuc_group;
 mod output;
 mod print;
 mod progress;

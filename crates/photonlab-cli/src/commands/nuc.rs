@@ -11,7 +11,7 @@ use crate::common::{closed, load_image, load_image_page, open_closed, MARGIN};
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, ValueEnum};
 use photonlab_core::io::RawSpec;
 use photonlab_core::Image;
 use photonlab_nuc::mire::MAX_SCALE;
@@ -23,83 +23,6 @@ use photonlab_nuc::{
 use serde::Serialize;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-
-/// `photonlab nuc`.
-#[derive(Debug, Args)]
-#[command(after_help = "Examples:
-  photonlab nuc mire --input assets/infrared/flir_t420.fff --out t420_mire.png --display t420_view.png
-  photonlab nuc mire --input assets/infrared/megawave_infrared.img --axis rows --out mw.png --json
-  photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff
-  photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json
-  photonlab nuc tvline --input assets/infrared/flir_t420.fff --out t420_tv.png
-  photonlab nuc simulate --input assets/images/camera.png --strength 1 --seed 3 --noise 6 --out nu.png
-  photonlab nuc sigma --input nu.png --json
-  photonlab nuc stripes --input assets/infrared/flir_t420.fff --json")]
-pub struct NucArgs {
-    /// The correction or the simulator.
-    #[command(subcommand)]
-    pub action: NucAction,
-}
-
-/// The `nuc` subcommands.
-#[derive(Debug, Subcommand)]
-pub enum NucAction {
-    /// MIRE (thesis §4.3): per-column midway equalisation, scale chosen by least TV-line.
-    #[command(after_help = "Examples:
-  photonlab nuc mire --input assets/infrared/flir_t420.fff --out t420_mire.png --display t420_view.png
-  photonlab nuc mire --input assets/infrared/megawave_infrared.img --axis rows --out mw.png --json
-  photonlab nuc mire --input frame.raw --raw 640x512:u16le --s 2.5 --out frame_mire.tiff
-  photonlab nuc mire --input assets/infrared/flir_t420.fff --temperature --out t420_mire_celsius.tiff
-  photonlab nuc mire --input frames --out frames_mire --jobs 2
-
-With --temperature the raw counts are corrected, then converted with the file's
-calibration: stripes are a property of the counts, never destripe temperatures.
-With a folder --input (a directory or a pattern), --out is a directory.")]
-    Mire(MireArgs),
-    /// ADMIRE (thesis §5): locally adaptive MIRE + anisotropic DCT denoising. The default
-    /// adaptive rule is column-strip ADMIRE (issue 17, a variant of the thesis'); `--rule
-    /// thesis` is §5.1 as written.
-    #[command(after_help = "Examples:
-  photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json
-  photonlab nuc admire --input nu.png --sigma 6 --out nu_admire.png --display nu_admire_view.png
-  photonlab nuc admire --input assets/infrared/flir_t420.fff --no-denoise --stride 4 --out t420_fast.tiff
-  photonlab nuc admire --input nu.png --rule thesis --no-denoise --out nu_thesis.png --json
-  photonlab nuc admire --input nu.png --patch 48 --margin 0.01 --out nu_a48.png
-  photonlab nuc admire --input assets/infrared/flir_t420.fff --temperature --unit K --emissivity 0.9 --out t420_admire_k.tiff --json")]
-    Admire(AdmireArgs),
-    /// Baseline: TV-line correction (thesis §6.1, MegaWave resthline), one offset per column.
-    #[command(after_help = "Examples:
-  photonlab nuc tvline --input assets/infrared/flir_t420.fff --out t420_tv.png
-  photonlab nuc tvline --input assets/infrared/megawave_infrared.img --axis rows --out mw_tv.png --json
-  photonlab nuc tvline --input 'frames/f0*.png' --out tv_frames --skip-existing --json")]
-    Tvline(BaselineArgs),
-    /// Baseline: constant-statistics equalisation of every column's mean and standard deviation.
-    #[command(after_help = "Examples:
-  photonlab nuc colstats --input assets/infrared/flir_t420.fff --out t420_cs.tiff
-  photonlab nuc colstats --input nu.png --out nu_cs.png --json")]
-    Colstats(BaselineArgs),
-    /// Simulates random monotone per-column nonlinearities plus noise; writes the ground truth too.
-    #[command(after_help = "Examples:
-  photonlab nuc simulate --input assets/images/camera.png --strength 1 --seed 3 --noise 6 --out nu.png
-  photonlab nuc simulate --input assets/images/moon.png --strength 0.5 --photons 20 --out moon_nu.png --truth moon_truth.png --json
-  photonlab nuc simulate --input assets/images/camera.png --family drift --strength 2 --noise 4 --out nu_drift.png --json")]
-    Simulate(SimulateArgs),
-    /// Noise σ of one frame, robust to texture and to stripes (weak-texture patches, noise
-    /// eigenvalues of their covariance, stripe directions projected out).
-    #[command(after_help = "Examples:
-  photonlab nuc sigma --input nu.png
-  photonlab nuc sigma --input assets/infrared/flir_t420.fff --json
-  photonlab nuc sigma --input noisy.png --patch 7 --confidence 0.99 --json")]
-    Sigma(SigmaArgs),
-    /// No-reference stripe measures of one frame: TV-line and the spectral stripe index (dB,
-    /// about 0 without stripes), for frames that have no ground truth.
-    #[command(after_help = "Examples:
-  photonlab nuc stripes --input assets/infrared/flir_t420.fff
-  photonlab nuc stripes --input assets/infrared/megawave_infrared.img --axis rows --json")]
-    Stripes(StripesArgs),
-    /// Video: per-frame MIRE/ADMIRE plus a temporal midway against flicker, streamed.
-    Video(crate::commands::nuc_video::VideoArgs),
-}
 
 /// Corrects `image` with `correct` (which also returns the method's report); with
 /// `thermal`, corrects the counts and returns their temperatures.
@@ -482,20 +405,6 @@ pub struct StripesArgs {
     pub axis: Axis,
 }
 
-/// Runs `photonlab nuc …`.
-pub fn run(a: NucArgs) -> CliResult {
-    match a.action {
-        NucAction::Mire(m) => run_mire(m),
-        NucAction::Admire(m) => run_admire(m),
-        NucAction::Tvline(b) => run_baseline(b, Baseline::TvLine),
-        NucAction::Colstats(b) => run_baseline(b, Baseline::ColumnStatistics),
-        NucAction::Simulate(s) => run_simulate(s),
-        NucAction::Sigma(s) => run_sigma(s),
-        NucAction::Stripes(s) => run_stripes(s),
-        NucAction::Video(v) => crate::commands::nuc_video::run(v),
-    }
-}
-
 fn print_scan(tv_by_s: &[(f64, f64)], s_star: f64) {
     let rows: Vec<Vec<String>> = tv_by_s
         .iter()
@@ -522,7 +431,7 @@ struct WithMethod<'a, T: Serialize> {
     result: &'a T,
 }
 
-fn run_mire(a: MireArgs) -> CliResult {
+pub fn run_mire(a: MireArgs) -> CliResult {
     let thermal = a.thermal.options()?;
     let cfg = MireConfig {
         axis: a.io.axis,
@@ -571,7 +480,7 @@ fn print_temperature(t: Option<&TemperatureReport>) {
     }
 }
 
-fn run_admire(a: AdmireArgs) -> CliResult {
+pub fn run_admire(a: AdmireArgs) -> CliResult {
     let thermal = a.thermal.options()?;
     let base = a.rule.config();
     let patch = a.patch.map_or(base.patch, |p| p as usize);
@@ -692,7 +601,7 @@ struct AdmireReport<'a> {
 
 /// The two baselines.
 #[derive(Clone, Copy, Debug)]
-enum Baseline {
+pub enum Baseline {
     TvLine,
     ColumnStatistics,
 }
@@ -735,7 +644,7 @@ fn baseline_one(image: &Image, axis: Axis, method: Baseline) -> CliResult<(Image
     Ok((out, r))
 }
 
-fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
+pub fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
     let axis = b.io.axis;
     if is_batch(&b.io.input) {
         return b.io.run_batch(method.name(), None, |image, _| {
@@ -774,7 +683,7 @@ fn truth_path(out: &Path) -> PathBuf {
     out.with_file_name(name)
 }
 
-fn run_simulate(a: SimulateArgs) -> CliResult {
+pub fn run_simulate(a: SimulateArgs) -> CliResult {
     let mut outputs = Outputs::new();
     outputs.input("--input", &a.input);
     let truth = a.truth.clone().unwrap_or_else(|| truth_path(&a.out));
@@ -838,7 +747,7 @@ fn run_simulate(a: SimulateArgs) -> CliResult {
     Ok(())
 }
 
-fn run_sigma(a: SigmaArgs) -> CliResult {
+pub fn run_sigma(a: SigmaArgs) -> CliResult {
     let image = a.input.load()?;
     let cfg = NoiseConfig {
         patch: a.patch as usize,
@@ -877,7 +786,7 @@ fn run_sigma(a: SigmaArgs) -> CliResult {
     Ok(())
 }
 
-fn run_stripes(a: StripesArgs) -> CliResult {
+pub fn run_stripes(a: StripesArgs) -> CliResult {
     let image = a.input.load()?;
     let axis = a.axis;
     let index = stripe_index(&image, axis)?;
