@@ -139,7 +139,11 @@ fn crates() -> Vec<Crate> {
             let mut files = Vec::new();
             rust_files(&src, &mut files);
             Crate {
-                name: dir.file_name().unwrap().to_string_lossy().into_owned(),
+                name: dir
+                    .file_name()
+                    .expect("a crate directory name")
+                    .to_string_lossy()
+                    .into_owned(),
                 modules: files
                     .iter()
                     .map(|f| (module_of(&src, f), f.clone()))
@@ -215,18 +219,18 @@ fn loops(g: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
             if !t.index.contains_key(w) {
                 visit(t, w);
                 let lw = t.low[w];
-                let lv = t.low.get_mut(v).unwrap();
+                let lv = t.low.get_mut(v).expect("visited");
                 *lv = (*lv).min(lw);
             } else if t.on.contains(w) {
                 let iw = t.index[w];
-                let lv = t.low.get_mut(v).unwrap();
+                let lv = t.low.get_mut(v).expect("visited");
                 *lv = (*lv).min(iw);
             }
         }
         if t.low[v] == t.index[v] {
             let mut comp = Vec::new();
             loop {
-                let w = t.stack.pop().unwrap();
+                let w = t.stack.pop().expect("v is on the stack");
                 t.on.remove(w);
                 comp.push(w.to_string());
                 if w == v {
