@@ -252,11 +252,7 @@ pub fn estimate_velocity_py(
     let view = held.view();
     compute(py, threads, || {
         let img = along_rows(view.image("image")?, d);
-        let opts = EstimateOptions {
-            v_min,
-            v_max,
-            ..Default::default()
-        };
+        let opts = EstimateOptions::with_range(v_min, v_max);
         json(&estimate_velocity(&img, &c, opts).map_err(flutter_err)?)
     })
 }
@@ -307,11 +303,7 @@ pub fn deblur_py(
         let (velocity, estimated) = match velocity {
             Some(v) => (v, false),
             None => {
-                let opts = EstimateOptions {
-                    v_min,
-                    v_max,
-                    ..Default::default()
-                };
+                let opts = EstimateOptions::with_range(v_min, v_max);
                 let rows = along_rows(img.clone(), d);
                 (
                     estimate_velocity(&rows, &c, opts)
@@ -666,11 +658,7 @@ pub fn estimate_motion_py(
     let view = held.view();
     compute(py, threads, || {
         let img = view.image("image")?;
-        let opts = EstimateOptions {
-            v_min,
-            v_max,
-            ..Default::default()
-        };
+        let opts = EstimateOptions::with_range(v_min, v_max);
         let m = photonlab_flutter::estimate::estimate_motion(&img, &c, opts, axis)
             .map_err(flutter_err)?;
         Ok(serde_json::json!({
@@ -717,11 +705,7 @@ pub fn estimate_per_line_py(
     let view = held.view();
     compute(py, threads, || {
         let img = along_rows(view.image("image")?, d);
-        let opts = EstimateOptions {
-            v_min,
-            v_max,
-            ..Default::default()
-        };
+        let opts = EstimateOptions::with_range(v_min, v_max);
         let bands =
             estimate_velocity_per_line(&img, &c, opts, lines_per_region).map_err(flutter_err)?;
         let hist = velocity_histogram(&bands, bin_width, min_contrast).map_err(flutter_err)?;
