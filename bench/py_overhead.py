@@ -1,16 +1,21 @@
 """Python overhead of photonlab.nuc.mire on a 640x512 u16 frame against the Rust library call.
 
 The frame is the bundled FLIR T420 frame mirror-tiled to 640x512, the frame of the criterion
-bench (crates/photonlab-nuc/benches/nuc.rs) and of `nuc_timing auto-min`, which times the same
-library call (`photonlab_nuc::mire` with default settings, fresh buffers) from Rust. The two are
-run alternately, several rounds, and the medians and minima reported. Not a test: timings on a
+bench (crates/photonlab-nuc/benches/nuc.rs) and of `nuc_timing`, which times the same library
+call (`photonlab_nuc::mire` with default settings on a ready f32 image, fresh buffers) from
+Rust. `nuc_timing serve` stays running beside this script and makes one library call per line
+it reads, so every Python call is paired with a Rust call made right after it: a noisy host
+then slows both alike, and the median of the pairs' ratios is the overhead. The Python call
+includes everything a user pays: reading the uint16 array into f32 planes, the library call,
+rounding back to uint16, the JSON report and its Python object. A third series, `u16`, makes
+the same dtype conversions in Rust (the cost any caller holding 16-bit samples pays, the CLI
+too), so that what the binding itself adds is the ratio of the Python call to it. Not a test: timings on a
 shared machine vary; say the load when quoting them.
 
-    python bench/py_overhead.py [rounds]
+    python bench/py_overhead.py [pairs]
 """
 import os
 import pathlib
-import re
 import subprocess
 import sys
 import time
@@ -33,46 +38,69 @@ def frame(w=640, h=512):
     return t[m(np.arange(h), th)[:, None], m(np.arange(w), tw)[None, :]]
 
 
-def py_times(f, n):
-    out = []
-    for _ in range(n):
-        s = time.perf_counter()
-        photonlab.nuc.mire(f)
-        out.append((time.perf_counter() - s) * 1e3)
-    return out
-
-
-def rust_times(n):
+def nuc_timing():
     exe = ROOT / "target/release/examples/nuc_timing"
     if not exe.exists():
         subprocess.run(["cargo", "build", "--release", "-p", "photonlab-nuc", "--example",
                         "nuc_timing"], cwd=ROOT, check=True)
-    p = subprocess.run([str(exe), "auto-min", str(n)], capture_output=True, text=True,
-                       check=True, cwd=ROOT)
-    mn, med = map(float, re.findall(r"min ([0-9.]+) ms, median ([0-9.]+) ms", p.stdout)[0])
-    return mn, med
+    return subprocess.Popen([str(exe), "serve"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            text=True, cwd=ROOT)
+
+
+def rust_call(p, what="go"):
+    p.stdin.write(what + "\n")
+    p.stdin.flush()
+    return float(p.stdout.readline())
+
+
+def py_call(f):
+    s = time.perf_counter()
+    photonlab.nuc.mire(f)
+    return (time.perf_counter() - s) * 1e3
 
 
 def main():
-    rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 5
+    pairs = int(sys.argv[1]) if len(sys.argv) > 1 else 300
     f = frame()
     assert f.shape == (512, 640) and f.dtype == np.uint16
-    photonlab.nuc.mire(f)  # warm-up
-    py_all, rust_med, rust_min = [], [], []
-    for _ in range(rounds):
-        py_all += py_times(f, 30)
-        mn, med = rust_times(30)
-        rust_min.append(mn)
-        rust_med.append(med)
-    py_all.sort()
-    pm, pmin = py_all[len(py_all) // 2], py_all[0]
-    rm, rmin = float(np.median(rust_med)), min(rust_min)
+    server = nuc_timing()
+    try:
+        for _ in range(10):  # warm-up: pools, plans, page cache
+            py_call(f)
+            rust_call(server)
+        py, rust, rust16 = [], [], []
+        for k in range(pairs):
+            # Alternate which side goes first, so neither always follows the other's frees.
+            if k % 2:
+                py.append(py_call(f))
+                rust.append(rust_call(server))
+                rust16.append(rust_call(server, "u16"))
+            else:
+                rust16.append(rust_call(server, "u16"))
+                rust.append(rust_call(server))
+                py.append(py_call(f))
+        server.stdin.write("quit\n")
+        server.stdin.flush()
+    finally:
+        server.wait(timeout=30)
+    py, rust, rust16 = np.array(py), np.array(rust), np.array(rust16)
+    ratio = py / rust
+    q = lambda a, p: float(np.percentile(a, p))
     print(f"load average: {os.getloadavg()}")
-    print(f"python nuc.mire 640x512 u16: median {pm:.2f} ms, min {pmin:.2f} ms "
-          f"({len(py_all)} calls)")
-    print(f"rust   mire (library):       median {rm:.2f} ms, min {rmin:.2f} ms "
-          f"(median of {rounds} medians of 30)")
-    print(f"overhead: median {100 * (pm / rm - 1):+.1f}%, min {100 * (pmin / rmin - 1):+.1f}%")
+    print(f"python nuc.mire 640x512 u16: median {np.median(py):.2f} ms, "
+          f"quartiles [{q(py, 25):.2f}, {q(py, 75):.2f}], min {py.min():.2f} ms ({pairs} calls)")
+    print(f"rust   mire (library):       median {np.median(rust):.2f} ms, "
+          f"quartiles [{q(rust, 25):.2f}, {q(rust, 75):.2f}], min {rust.min():.2f} ms")
+    print(f"overhead: median of the pairs' ratios {100 * (np.median(ratio) - 1):+.1f}% "
+          f"(quartiles [{100 * (q(ratio, 25) - 1):+.1f}%, {100 * (q(ratio, 75) - 1):+.1f}%]); "
+          f"of the medians {100 * (np.median(py) / np.median(rust) - 1):+.1f}%; "
+          f"of the minima {100 * (py.min() / rust.min() - 1):+.1f}%")
+    r16 = py / rust16
+    print(f"rust   u16 -> mire -> u16:   median {np.median(rust16):.2f} ms, "
+          f"quartiles [{q(rust16, 25):.2f}, {q(rust16, 75):.2f}], min {rust16.min():.2f} ms")
+    print(f"binding alone (python over rust u16 -> u16): median of ratios "
+          f"{100 * (np.median(r16) - 1):+.1f}% (quartiles [{100 * (q(r16, 25) - 1):+.1f}%, "
+          f"{100 * (q(r16, 75) - 1):+.1f}%])")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,8 @@
 //! midway histograms ([`midway`]), image-quality metrics ([`metrics`]) and numerical
 //! quadrature with a bounded minimiser ([`quad`]), and the FLIR radiometric model turning
 //! thermal counts into temperatures ([`radiometry`]); contrast stretches for the pictures
-//! people look at ([`display`]); a parallel runner over folders of files ([`batch`]).
+//! people look at ([`display`]); a parallel runner over folders of files ([`batch`]); where a computation of many parallel
+//! loops starts ([`parallel`]).
 //!
 //! The crate never prints and never exits: every failure is a [`CoreError`].
 //!
@@ -56,6 +57,7 @@ pub mod image;
 pub mod io;
 pub mod metrics;
 pub mod midway;
+pub mod parallel;
 pub mod poisson;
 pub mod quad;
 pub mod radiometry;

@@ -81,6 +81,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
+    // `serve`: one automatic MIRE per line read on stdin, its time (ms) printed on stdout, so
+    // that bench/py_overhead.py can pair each Python call with a library call made at the
+    // same moment (the host's load then weighs on both alike).
+    // A line `u16` instead times what a caller holding 16-bit samples pays in Rust too: the
+    // samples to f32 planes, the call, and the rounding back to 16 bits.
+    if std::env::args().nth(1).as_deref() == Some("serve") {
+        use std::io::{BufRead, Write};
+        let samples: Vec<u16> = f.plane(0).iter().map(|&v| v as u16).collect();
+        let mut out = std::io::stdout().lock();
+        for line in std::io::stdin().lock().lines() {
+            let line = line?;
+            let s = Instant::now();
+            match line.trim() {
+                "quit" => break,
+                "u16" => {
+                    let img = Image::grey(w, h, samples.iter().map(|&v| f32::from(v)).collect())?;
+                    let r = mire(&img, &MireConfig::default())?;
+                    std::hint::black_box(r.image.to_u16_interleaved());
+                }
+                _ => drop(mire(&f, &MireConfig::default())),
+            }
+            writeln!(out, "{:.6}", s.elapsed().as_secs_f64() * 1e3)?;
+            out.flush()?;
+        }
+        return Ok(());
+    }
     if std::env::args().nth(1).as_deref() == Some("mire-loop") {
         for _ in 0..count(200) {
             drop(mire(&f, &MireConfig::default()));

@@ -317,6 +317,11 @@ fn box_sums(
 /// assert!(r.tv_after < r.tv_before);
 /// ```
 pub fn admire(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
+    // Hundreds of parallel loops follow: start them from a rayon worker (core::parallel).
+    photonlab_core::parallel::on_worker(|| admire_on_worker(image, config))
+}
+
+fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult> {
     check_input(image, config.axis)?;
     if config.patch < 2 {
         return Err(NucError::param(

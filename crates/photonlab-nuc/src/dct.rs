@@ -273,6 +273,11 @@ fn run(plane: &[f32], w: usize, h: usize, cfg: &DctConfig) -> Vec<f32> {
 /// assert!(out.plane(0).iter().all(|&v| (v - 50.0).abs() < 1e-3));
 /// ```
 pub fn dct_denoise(image: &Image, config: &DctConfig) -> Result<Image> {
+    // The sliding-window loops start from a rayon worker (core::parallel).
+    photonlab_core::parallel::on_worker(|| dct_denoise_on_worker(image, config))
+}
+
+fn dct_denoise_on_worker(image: &Image, config: &DctConfig) -> Result<Image> {
     config.validate()?;
     image.check_finite()?;
     let (w, h) = (image.width(), image.height());

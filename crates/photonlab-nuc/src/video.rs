@@ -468,6 +468,12 @@ impl VideoCorrector {
 
     /// Corrects the next frame; returns the frames whose temporal window is now complete.
     pub fn push(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
+        // The frame's MIRE and the emitted frames' specifications are many parallel loops:
+        // start them from a rayon worker (core::parallel).
+        photonlab_core::parallel::on_worker(|| self.push_on_worker(frame))
+    }
+
+    fn push_on_worker(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
         let size = (frame.width(), frame.height(), frame.channels());
         match self.size {
             None => self.size = Some(size),
@@ -510,11 +516,13 @@ impl VideoCorrector {
 
     /// Flushes the frames still waiting for their future neighbours (end of the stream).
     pub fn finish(&mut self) -> Result<Vec<CorrectedFrame>> {
-        let mut out = Vec::new();
-        while self.emitted < self.received {
-            out.push(self.emit()?);
-        }
-        Ok(out)
+        photonlab_core::parallel::on_worker(|| {
+            let mut out = Vec::new();
+            while self.emitted < self.received {
+                out.push(self.emit()?);
+            }
+            Ok(out)
+        })
     }
 
     fn emit(&mut self) -> Result<CorrectedFrame> {

@@ -139,8 +139,12 @@ impl<'py> Held<'py> {
     }
 }
 
-fn planes_of<T: Copy>(v: &ArrayViewD<'_, T>, conv: impl Fn(T) -> f32) -> Result<Image, String> {
+fn planes_of<T: Copy + Sync>(
+    v: &ArrayViewD<'_, T>,
+    conv: impl Fn(T) -> f32 + Sync + Send,
+) -> Result<Image, String> {
     use numpy::ndarray::{Ix2, Ix3};
+    use rayon::prelude::*;
     // Dynamic-dimension iteration costs an index computation per sample (about a third of a
     // MIRE call on a 640x512 frame), so C-contiguous arrays, the common case, are read as one
     // slice and the others through a fixed-dimension view, row by row.
@@ -148,6 +152,13 @@ fn planes_of<T: Copy>(v: &ArrayViewD<'_, T>, conv: impl Fn(T) -> f32) -> Result<
         2 => {
             let (h, w) = (v.shape()[0], v.shape()[1]);
             let samples: Vec<f32> = match v.as_slice() {
+                // A sample-wise map, split over threads from a quarter megapixel (as the output
+                // conversion, `Image::to_u16_interleaved`): the same values at any thread count.
+                Some(s) if s.len() >= 1 << 18 => s
+                    .par_iter()
+                    .with_min_len(1 << 15)
+                    .map(|&x| conv(x))
+                    .collect(),
                 Some(s) => s.iter().map(|&x| conv(x)).collect(),
                 None => {
                     let v2 = v
@@ -384,6 +395,12 @@ fn pool(n: usize) -> PyResult<Arc<rayon::ThreadPool>> {
 
 /// Runs `f` with the GIL released, on a rayon pool of `threads` threads (the global pool when
 /// `None`), turning a Rust panic into a `RuntimeError` instead of aborting the interpreter.
+///
+/// `f` itself runs on one of the pool's workers (`install`, or `rayon::scope` for the global
+/// pool), not on the Python thread: every parallel loop inside it then starts from a worker,
+/// where rayon pushes onto its own deque, instead of injecting from outside and blocking on a
+/// latch once per loop. An automatic MIRE runs dozens of such loops; started from outside it
+/// was ~10% slower (bench/py_overhead.py).
 pub fn compute<T, F>(py: Python<'_>, threads: Option<usize>, f: F) -> PyResult<T>
 where
     T: Send,
@@ -401,7 +418,7 @@ where
     py.allow_threads(move || {
         let run = std::panic::AssertUnwindSafe(move || match &pool {
             Some(p) => p.install(f),
-            None => f(),
+            None => rayon::scope(|_| f()),
         });
         std::panic::catch_unwind(run).unwrap_or_else(|p| {
             let msg = p

@@ -2,6 +2,7 @@
 //! ADMIRE ([`MireScan`]).
 
 use super::*;
+use photonlab_core::parallel::on_worker;
 
 /// The rankings of every plane of an image and the target buffers of the scan: everything
 /// MIRE allocates, kept across frames by video NUC (no per-frame allocation but the output).
@@ -67,7 +68,8 @@ impl MireContext {
     pub fn mire(&mut self, image: &Image, config: &MireConfig) -> Result<MireResult> {
         Self::check_scan(image, config.axis, config.margin)?;
         let scales = config.scale.scales()?;
-        self.mire_on_scales(image, config.axis, config.margin, &scales)
+        // Dozens of parallel loops follow: start them from a rayon worker (core::parallel).
+        on_worker(|| self.mire_on_scales(image, config.axis, config.margin, &scales))
     }
 
     /// [`mire_at`] with this context's buffers.
@@ -89,15 +91,18 @@ impl MireContext {
         if g.len() == 1 {
             return Ok(image.clone());
         }
-        self.rank(image, axis);
-        let mut planes = Vec::with_capacity(image.channels());
-        for c in 0..image.channels() {
-            let mut out = vec![0.0; w * h];
-            self.sorted[c].targets(&g, &mut self.buffers[c]);
-            self.sorted[c].render(&self.buffers[c], &mut out);
-            planes.push(out);
-        }
-        Ok(Image::new(w, h, planes)?)
+        // The rank, target and render loops start from a rayon worker (core::parallel).
+        on_worker(|| {
+            self.rank(image, axis);
+            let mut planes = Vec::with_capacity(image.channels());
+            for c in 0..image.channels() {
+                let mut out = vec![0.0; w * h];
+                self.sorted[c].targets(&g, &mut self.buffers[c]);
+                self.sorted[c].render(&self.buffers[c], &mut out);
+                planes.push(out);
+            }
+            Ok(Image::new(w, h, planes)?)
+        })
     }
 }
 
