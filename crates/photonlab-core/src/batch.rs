@@ -145,6 +145,134 @@ pub fn collect_inputs(input: &Path, extensions: &[&str]) -> Result<Vec<PathBuf>>
     Ok(found)
 }
 
+/// The extensions photonlab writes images in; a batch writes other inputs (`.fff`, `.jpg`,
+/// `.img`) as TIFF.
+pub const WRITABLE: [&str; 6] = ["png", "tif", "tiff", "pgm", "ppm", "pnm"];
+
+/// The image inputs a batch of corrections collects from a directory.
+pub const IMAGE_INPUTS: [&str; 10] = [
+    "png", "tif", "tiff", "pgm", "ppm", "pnm", "fff", "img", "jpg", "jpeg",
+];
+
+/// The FLIR frames a batch collects when it writes temperatures of corrected counts (one
+/// frame with its calibration: `.fff` and radiometric `.jpg`).
+pub const RADIOMETRIC_INPUTS: [&str; 3] = ["fff", "jpg", "jpeg"];
+
+/// The output file types a batch may be asked for (`format`).
+pub const OUTPUT_FORMATS: [&str; 7] = ["png", "tif", "tiff", "pgm", "ppm", "pnm", "raw"];
+
+/// Checks and normalises a batch's output `format` (`"PNG"`, `".tiff"` → `png`, `tiff`):
+/// one of [`OUTPUT_FORMATS`]; with `float_only` (temperatures, float32 samples), TIFF or raw.
+///
+/// ```
+/// use photonlab_core::batch::parse_format;
+/// assert_eq!(parse_format(".TIF", false)?, "tif");
+/// assert!(parse_format("bmp", false).is_err());
+/// assert!(parse_format("png", true).is_err()); // PNG holds integers, temperatures are floats
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
+pub fn parse_format(format: &str, float_only: bool) -> Result<String> {
+    let e = format.trim().trim_start_matches('.').to_ascii_lowercase();
+    if !OUTPUT_FORMATS.contains(&e.as_str()) {
+        return Err(CoreError::param(
+            "format",
+            format!("{format:?}: expected png, tiff, pgm, ppm or raw"),
+        ));
+    }
+    if float_only && !matches!(e.as_str(), "tif" | "tiff" | "raw") {
+        return Err(CoreError::param(
+            "format",
+            format!("{format:?}: temperatures are float32; use tiff or raw"),
+        ));
+    }
+    Ok(e)
+}
+
+/// The output extension of `input` in a batch: `format` when given, else `fixed` when given
+/// (e.g. `tiff` for temperatures), else the input's own when photonlab writes it
+/// ([`WRITABLE`]), else `tiff`.
+///
+/// ```
+/// use photonlab_core::batch::output_extension;
+/// use std::path::Path;
+/// assert_eq!(output_extension(Path::new("a.PNG"), None, None), "png");
+/// assert_eq!(output_extension(Path::new("a.fff"), None, None), "tiff");
+/// assert_eq!(output_extension(Path::new("a.png"), Some("raw"), Some("tiff")), "raw");
+/// ```
+pub fn output_extension(input: &Path, format: Option<&str>, fixed: Option<&str>) -> String {
+    if let Some(f) = format.or(fixed) {
+        return f.to_string();
+    }
+    match lower_extension(input) {
+        Some(e) if WRITABLE.contains(&e.as_str()) => e,
+        _ => "tiff".into(),
+    }
+}
+
+/// The output directory of a batch: `out` if it is a directory, else created when its parent
+/// exists. A file, or a missing parent, is refused (parameter `out`).
+///
+/// ```
+/// use photonlab_core::batch::prepare_out_dir;
+/// let d = tempfile::tempdir()?;
+/// let out = prepare_out_dir(&d.path().join("results"))?;
+/// assert!(out.is_dir());
+/// assert!(prepare_out_dir(&d.path().join("no/such/dir")).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn prepare_out_dir(out: &Path) -> Result<PathBuf> {
+    if out.is_dir() {
+        return Ok(out.to_path_buf());
+    }
+    if out.exists() {
+        return Err(CoreError::param(
+            "out",
+            format!(
+                "{}: a batch writes into a directory, and this is a file",
+                out.display()
+            ),
+        ));
+    }
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !parent.is_dir() {
+        return Err(CoreError::param(
+            "out",
+            format!(
+                "{}: the directory {} does not exist; create it first",
+                out.display(),
+                parent.display()
+            ),
+        ));
+    }
+    std::fs::create_dir(out).map_err(|e| CoreError::io(out, e))?;
+    Ok(out.to_path_buf())
+}
+
+/// Reads one input image of a batch in its own sample format (what `photonlab nuc --input`
+/// reads: PNG/TIFF/PNM, FLIR counts of `.fff` and radiometric `.jpg`, MegaWave `.img`), and
+/// refuses non-finite samples (NaN or infinite floats), which no correction defines.
+pub fn read_frame(input: &Path) -> Result<crate::io::Loaded> {
+    let loaded = crate::io::read_image(input)?;
+    loaded.image.check_finite()?;
+    Ok(loaded)
+}
+
+/// Writes one batch output atomically (a temporary file renamed into place, so a failure or
+/// an interruption never leaves half a file) as `format` in the file type of `output`'s
+/// extension; refused before encoding when that type cannot hold the image
+/// ([`crate::io::check_encodable`]).
+pub fn write_output(
+    output: &Path,
+    image: &crate::Image,
+    format: crate::SampleFormat,
+) -> Result<()> {
+    crate::io::check_encodable(output, image.channels(), format)?;
+    crate::io::write_image(output, image, format)
+}
+
 /// One file of a batch: where it is read and where its result goes.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BatchItem {

@@ -68,6 +68,7 @@
 
 pub mod admire;
 pub mod baseline;
+pub mod batch;
 mod colour;
 pub mod dct;
 mod error;

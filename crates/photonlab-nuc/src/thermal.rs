@@ -33,6 +33,37 @@ pub struct CorrectedTemperatures {
     pub temperatures: Temperatures,
 }
 
+/// What a temperature image holds, for reports (`--json` of `ir temperature` and of
+/// `nuc --temperature`, the Python results): unit, parameters used, range of the finite
+/// pixels, undefined (NaN) pixels.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TemperatureReport {
+    /// Unit of the temperatures.
+    pub unit: photonlab_core::radiometry::TemperatureUnit,
+    /// The object parameters actually used.
+    pub parameters: UsedParameters,
+    /// Lowest finite temperature.
+    pub min: Option<f64>,
+    /// Highest finite temperature.
+    pub max: Option<f64>,
+    /// Pixels where the model is undefined (written as NaN).
+    pub undefined_pixels: usize,
+}
+
+impl TemperatureReport {
+    /// The report of `t`.
+    pub fn of(t: &Temperatures) -> Self {
+        let range = t.finite_range();
+        TemperatureReport {
+            unit: t.unit,
+            parameters: t.parameters.clone(),
+            min: range.map(|(lo, _)| f64::from(lo)),
+            max: range.map(|(_, hi)| f64::from(hi)),
+            undefined_pixels: t.undefined_pixels,
+        }
+    }
+}
+
 /// Corrects the raw `counts` with `correct` (e.g. `|c| mire(c, &cfg).map(|r| r.image)`), then
 /// converts the corrected counts to temperatures with `cal` and the overrides of `opts`.
 ///

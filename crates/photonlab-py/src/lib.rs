@@ -8,6 +8,7 @@
 //! Pythonic API (keyword defaults, result objects, docstrings, Dask) is the pure-Python layer
 //! in `python/photonlab/`.
 
+mod batch;
 mod conv;
 mod flutter;
 mod io;
@@ -50,6 +51,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flutter::mip_camera_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::estimate_motion_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::estimate_per_line_py, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::batch_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::write_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::temperature_py, m)?)?;

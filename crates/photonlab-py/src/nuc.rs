@@ -1,7 +1,9 @@
 //! Infrared NUC bindings (thesis Part II): thin calls of `photonlab_nuc`, numpy in and out
 //! in the input's dtype.
 
-use crate::conv::{compute, json, nuc_err, to_py, Dtype, Error, Held, Samples};
+use crate::conv::{compute, core_err, json, nuc_err, to_py, Dtype, Error, Held, Samples};
+use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::Image;
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
@@ -12,7 +14,7 @@ use photonlab_nuc::{
 use pyo3::prelude::*;
 use serde::Serialize;
 
-fn axis(a: &str) -> PyResult<Axis> {
+pub fn axis(a: &str) -> PyResult<Axis> {
     a.parse::<Axis>().map_err(nuc_err)
 }
 
@@ -23,9 +25,113 @@ fn scale(s: Option<f64>, s_max: f64, s_step: f64) -> Scale {
     }
 }
 
-/// `(corrected, info_json)` of MIRE (§4.3).
+/// The MIRE configuration of the Python arguments.
+pub fn mire_config(axis_name: &str, s: Option<f64>, s_max: f64, s_step: f64, margin: f64) -> PyResult<MireConfig> {
+    Ok(MireConfig {
+        axis: axis(axis_name)?,
+        scale: scale(s, s_max, s_step),
+        margin,
+    })
+}
+
+/// The radiometric chain of a single-frame correction: a calibration (JSON of the library's
+/// `Calibration`) and the overrides (JSON of `TemperatureOptions`), parsed and checked before
+/// any work.
+pub struct Thermal {
+    pub calibration: Calibration,
+    pub options: TemperatureOptions,
+}
+
+impl Thermal {
+    /// `None` without a calibration.
+    pub fn parse(calibration: Option<&str>, options: Option<&str>) -> PyResult<Option<Thermal>> {
+        let Some(c) = calibration else {
+            return Ok(None);
+        };
+        let calibration: Calibration = serde_json::from_str(c)
+            .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
+        let options = parse_options(options.unwrap_or("{}"))?;
+        Ok(Some(Thermal {
+            calibration,
+            options,
+        }))
+    }
+}
+
+/// Temperature options (JSON of `TemperatureOptions`), their overrides checked against the
+/// model's domains before any work (emissivity in (0, 1], humidity in [0, 1] ...).
+pub fn parse_options(options: &str) -> PyResult<TemperatureOptions> {
+    let opts: TemperatureOptions = serde_json::from_str(options)
+        .map_err(|e| Error::new_err(format!("invalid options: {e}")))?;
+    // The overrides alone cannot be checked without a calibration; applied to the library's
+    // example calibration, `validate` checks each overridden value against its domain.
+    Calibration::example_t420()
+        .with_overrides(&opts)
+        .validate()
+        .map_err(core_err)?;
+    Ok(opts)
+}
+
+/// Runs `correct` on `img`, or with `thermal` corrects the counts and converts them
+/// (`photonlab_nuc::thermal::correct_then_temperature`): `(output, report, temperature)`.
+pub fn correct_maybe_thermal<R>(
+    img: &Image,
+    thermal: Option<&Thermal>,
+    correct: impl FnOnce(&Image) -> photonlab_nuc::Result<(Image, R)>,
+) -> PyResult<(Image, R, Option<TemperatureReport>)> {
+    match thermal {
+        None => {
+            let (out, r) = correct(img).map_err(nuc_err)?;
+            Ok((out, r, None))
+        }
+        Some(th) => {
+            let mut report = None;
+            let t = correct_then_temperature(img, &th.calibration, &th.options, |c| {
+                let (out, r) = correct(c)?;
+                report = Some(r);
+                Ok(out)
+            })
+            .map_err(nuc_err)?;
+            let r = report.ok_or_else(|| {
+                pyo3::exceptions::PyRuntimeError::new_err("photonlab internal error: no report")
+            })?;
+            let rep = TemperatureReport::of(&t.temperatures);
+            Ok((t.temperatures.image, r, Some(rep)))
+        }
+    }
+}
+
+/// A report's JSON with `temperature` added when the frame was converted.
+pub fn with_temperature<T: Serialize>(
+    report: &T,
+    temperature: Option<&TemperatureReport>,
+) -> PyResult<String> {
+    let mut v = serde_json::to_value(report)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}")))?;
+    if let (Some(t), Some(map)) = (temperature, v.as_object_mut()) {
+        map.insert(
+            "temperature".into(),
+            serde_json::to_value(t).map_err(|e| {
+                pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}"))
+            })?,
+        );
+    }
+    json(&v)
+}
+
+/// The dtype of a result: the input's, float32 for temperatures.
+fn out_dtype(dtype: Dtype, thermal: Option<&Thermal>) -> Dtype {
+    if thermal.is_some() {
+        Dtype::F32
+    } else {
+        dtype
+    }
+}
+
+/// `(corrected, info_json)` of MIRE (§4.3); with a calibration, the temperatures (float32)
+/// of the corrected counts and the report with `temperature`.
 #[pyfunction]
-#[pyo3(signature = (frame, axis_name, s, s_max, s_step, margin, threads))]
+#[pyo3(signature = (frame, axis_name, s, s_max, s_step, margin, threads, calibration=None, options=None))]
 pub fn mire_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
@@ -35,19 +141,21 @@ pub fn mire_py(
     s_step: f64,
     margin: f64,
     threads: Option<usize>,
+    calibration: Option<&str>,
+    options: Option<&str>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
-    let cfg = MireConfig {
-        axis: axis(axis_name)?,
-        scale: scale(s, s_max, s_step),
-        margin,
-    };
+    let cfg = mire_config(axis_name, s, s_max, s_step, margin)?;
+    let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
+    let dtype = out_dtype(held_dtype(&view), thermal.as_ref());
     let (out, info) = compute(py, threads, || {
         let img = view.image("frame")?;
-        let r = mire(&img, &cfg).map_err(nuc_err)?;
-        let info = json(&r)?;
-        Ok((Samples::of(&r.image, held_dtype(&view)), info))
+        let (out, r, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
+            let r = mire(c, &cfg)?;
+            Ok((r.image.clone(), r))
+        })?;
+        Ok((Samples::of(&out, dtype), with_temperature(&r, t.as_ref())?))
     })?;
     Ok((out.into_py(py, &held.shape())?, info))
 }
@@ -61,13 +169,10 @@ fn held_dtype(v: &crate::conv::View<'_>) -> Dtype {
     }
 }
 
-/// `(corrected, info_json)` of ADMIRE (§5.1 + §5.2). `rule` picks the library's rule
+/// The ADMIRE configuration of the Python arguments. `rule` picks the library's rule
 /// (`column-strip`, the default; `thesis`; `issue6`); the `None` parameters keep the rule's.
-#[pyfunction]
-#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride, denoise, cap_factor, margin, scan_margin, threads))]
-pub fn admire_py(
-    py: Python<'_>,
-    frame: &Bound<'_, PyAny>,
+#[allow(clippy::too_many_arguments)]
+pub fn admire_config(
     axis_name: &str,
     s: Option<f64>,
     s_max: f64,
@@ -83,9 +188,7 @@ pub fn admire_py(
     cap_factor: Option<f64>,
     margin: Option<f64>,
     scan_margin: Option<f64>,
-    threads: Option<usize>,
-) -> PyResult<(PyObject, String)> {
-    let held = Held::extract("frame", frame)?;
+) -> PyResult<AdmireConfig> {
     let d = AdmireConfig::default();
     let base = match rule {
         "column-strip" => d,
@@ -117,7 +220,7 @@ pub fn admire_py(
             )))
         }
     };
-    let cfg = AdmireConfig {
+    Ok(AdmireConfig {
         axis: axis(axis_name)?,
         scale: scale(s, s_max, s_step),
         patch: patch.unwrap_or(base.patch),
@@ -131,13 +234,50 @@ pub fn admire_py(
         margin: margin.unwrap_or(base.margin),
         scan_margin: scan_margin.unwrap_or(base.scan_margin),
         ..base
-    };
+    })
+}
+
+/// `(corrected, info_json)` of ADMIRE (§5.1 + §5.2); with a calibration, the temperatures
+/// (float32) of the corrected counts and the report with `temperature`.
+#[pyfunction]
+#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride, denoise, cap_factor, margin, scan_margin, threads, calibration=None, options=None))]
+pub fn admire_py(
+    py: Python<'_>,
+    frame: &Bound<'_, PyAny>,
+    axis_name: &str,
+    s: Option<f64>,
+    s_max: f64,
+    s_step: f64,
+    sigma: Option<f64>,
+    gamma: f64,
+    rule: &str,
+    patch: Option<usize>,
+    patch_along: Option<&str>,
+    anchor: Option<&str>,
+    stride: usize,
+    denoise: bool,
+    cap_factor: Option<f64>,
+    margin: Option<f64>,
+    scan_margin: Option<f64>,
+    threads: Option<usize>,
+    calibration: Option<&str>,
+    options: Option<&str>,
+) -> PyResult<(PyObject, String)> {
+    let held = Held::extract("frame", frame)?;
+    let cfg = admire_config(
+        axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride,
+        denoise, cap_factor, margin, scan_margin,
+    )?;
+    let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
-    let dtype = held.dtype();
+    let dtype = out_dtype(held.dtype(), thermal.as_ref());
     let (out, info) = compute(py, threads, || {
         let img = view.image("frame")?;
-        let r = admire(&img, &cfg).map_err(nuc_err)?;
-        Ok((Samples::of(&r.image, dtype), json(&r)?))
+        let (out, r, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
+            let r = admire(c, &cfg)?;
+            Ok((r.image.clone(), r))
+        })?;
+        Ok((Samples::of(&out, dtype), with_temperature(&r, t.as_ref())?))
     })?;
     Ok((out.into_py(py, &held.shape())?, info))
 }
@@ -174,7 +314,7 @@ pub fn stripe_index_py(py: Python<'_>, frame: &Bound<'_, PyAny>, axis_name: &str
 }
 
 /// A baseline correction of the library.
-type Baseline = fn(&Image, Axis) -> photonlab_nuc::Result<Image>;
+pub type Baseline = fn(&Image, Axis) -> photonlab_nuc::Result<Image>;
 
 #[derive(Serialize)]
 struct BaselineInfo {
@@ -186,44 +326,54 @@ struct BaselineInfo {
     height: usize,
 }
 
-/// `(corrected, info_json)` of a baseline: `tvline` (§6.1) or `colstats`.
+/// The baseline of a method name.
+pub fn baseline_of(method: &str) -> PyResult<(&'static str, Baseline)> {
+    match method {
+        "tvline" => Ok(("tvline", tv_line_correction)),
+        "colstats" => Ok(("colstats", column_statistics)),
+        other => Err(Error::new_err(format!(
+            "invalid method: {other:?}: use tvline or colstats"
+        ))),
+    }
+}
+
+/// `(corrected, info_json)` of a baseline: `tvline` (§6.1) or `colstats`; with a
+/// calibration, the temperatures (float32) of the corrected counts.
 #[pyfunction]
-#[pyo3(signature = (frame, method, axis_name, threads))]
+#[pyo3(signature = (frame, method, axis_name, threads, calibration=None, options=None))]
 pub fn baseline_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
     method: &str,
     axis_name: &str,
     threads: Option<usize>,
+    calibration: Option<&str>,
+    options: Option<&str>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let ax = axis(axis_name)?;
-    let (method, f): (&'static str, Baseline) = match method {
-        "tvline" => ("tvline", tv_line_correction),
-        "colstats" => ("colstats", column_statistics),
-        other => {
-            return Err(Error::new_err(format!(
-                "invalid method: {other:?}: use tvline or colstats"
-            )))
-        }
-    };
+    let (method, f) = baseline_of(method)?;
+    let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
-    let dtype = held.dtype();
+    let dtype = out_dtype(held.dtype(), thermal.as_ref());
     let (out, info) = compute(py, threads, || {
         let img = view.image("frame")?;
-        let r = f(&img, ax).map_err(nuc_err)?;
         // TV-line of what the caller gets back (the rounded samples for integer dtypes, as the
         // CLI reports on the frame it wrote) would differ by the rounding; the library's own
-        // figures are on the float planes.
-        let info = BaselineInfo {
-            method,
-            axis: ax,
-            tv_before: tv_line(&img, ax),
-            tv_after: tv_line(&r, ax),
-            width: img.width(),
-            height: img.height(),
-        };
-        Ok((Samples::of(&r, dtype), json(&info)?))
+        // figures are on the float planes (of the counts, with a calibration).
+        let (out, info, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
+            let r = f(c, ax)?;
+            let info = BaselineInfo {
+                method,
+                axis: ax,
+                tv_before: tv_line(c, ax),
+                tv_after: tv_line(&r, ax),
+                width: c.width(),
+                height: c.height(),
+            };
+            Ok((r, info))
+        })?;
+        Ok((Samples::of(&out, dtype), with_temperature(&info, t.as_ref())?))
     })?;
     Ok((out.into_py(py, &held.shape())?, info))
 }
@@ -378,7 +528,51 @@ fn video_config(
     })
 }
 
-/// The streaming video corrector (temporal midway of per-frame MIRE/ADMIRE).
+/// One calibration or one per frame (JSON: an object, or a list of objects).
+pub enum Calibrations {
+    /// The same for every frame.
+    One(Calibration),
+    /// Frame `t` has the `t`-th.
+    PerFrame(Vec<Calibration>),
+}
+
+impl Calibrations {
+    fn parse(text: &str) -> PyResult<Calibrations> {
+        let v: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
+        let bad = |e: serde_json::Error| Error::new_err(format!("invalid calibration: {e}"));
+        if v.is_array() {
+            Ok(Calibrations::PerFrame(serde_json::from_value(v).map_err(bad)?))
+        } else {
+            Ok(Calibrations::One(serde_json::from_value(v).map_err(bad)?))
+        }
+    }
+
+    fn of(&self, t: usize) -> PyResult<&Calibration> {
+        match self {
+            Calibrations::One(c) => Ok(c),
+            Calibrations::PerFrame(v) => v.get(t).ok_or_else(|| {
+                Error::new_err(format!(
+                    "invalid calibration: frame {t} has none (the list holds {})",
+                    v.len()
+                ))
+            }),
+        }
+    }
+}
+
+/// The JSON of the temperatures of a corrected sequence (as `photonlab nuc video
+/// --temperature --json`): the unit, the parameters used and the undefined pixels per frame.
+#[derive(Serialize, Default)]
+struct VideoTemperature {
+    unit: photonlab_core::radiometry::TemperatureUnit,
+    per_frame: Vec<photonlab_core::radiometry::UsedParameters>,
+    undefined_pixels: Vec<usize>,
+}
+
+/// The streaming video corrector (temporal midway of per-frame MIRE/ADMIRE); with a
+/// calibration, every corrected frame (counts) is converted to temperatures (float32) with
+/// its own frame's calibration, as `photonlab nuc video --temperature` does.
 #[pyclass(module = "photonlab._native", name = "VideoCorrector")]
 pub struct PyVideoCorrector {
     inner: photonlab_nuc::video::VideoCorrector,
@@ -386,14 +580,20 @@ pub struct PyVideoCorrector {
     first: Option<(Dtype, Vec<usize>)>,
     /// dtype of each pushed frame not yet emitted, by index offset.
     dtypes: std::collections::VecDeque<Dtype>,
+    /// The radiometric chain: the default calibration and the options.
+    thermal: Option<Thermal>,
+    /// The calibration of each pushed frame not yet emitted (with a calibration).
+    calibrations: std::collections::VecDeque<Calibration>,
 }
+
+type Emitted = Vec<(usize, PyObject, f64)>;
 
 fn emitted(
     py: Python<'_>,
     frames: Vec<CorrectedFrame>,
     dtypes: &mut std::collections::VecDeque<Dtype>,
     shape: &[usize],
-) -> PyResult<Vec<(usize, PyObject, f64)>> {
+) -> PyResult<Emitted> {
     frames
         .into_iter()
         .map(|f| {
@@ -403,10 +603,35 @@ fn emitted(
         .collect()
 }
 
+/// Converts emitted frames (corrected counts) to temperatures with the calibrations queued
+/// for them, in order.
+fn to_temperatures(
+    frames: Vec<CorrectedFrame>,
+    thermal: &Thermal,
+    calibrations: &mut std::collections::VecDeque<Calibration>,
+) -> PyResult<Vec<CorrectedFrame>> {
+    frames
+        .into_iter()
+        .map(|f| {
+            let cal = calibrations.pop_front().ok_or_else(|| {
+                pyo3::exceptions::PyRuntimeError::new_err(
+                    "photonlab internal error: a frame without its calibration",
+                )
+            })?;
+            let t = counts_to_temperature(&f.image, &cal, &thermal.options).map_err(core_err)?;
+            Ok(CorrectedFrame {
+                index: f.index,
+                image: t.image,
+                s: f.s,
+            })
+        })
+        .collect()
+}
+
 #[pymethods]
 impl PyVideoCorrector {
     #[new]
-    #[pyo3(signature = (window, causal, policy, given, axis_name, denoise, s_max, s_step))]
+    #[pyo3(signature = (window, causal, policy, given, axis_name, denoise, s_max, s_step, calibration=None, options=None))]
     fn new(
         window: usize,
         causal: bool,
@@ -416,27 +641,56 @@ impl PyVideoCorrector {
         denoise: bool,
         s_max: f64,
         s_step: f64,
+        calibration: Option<&str>,
+        options: Option<&str>,
     ) -> PyResult<Self> {
         let cfg = video_config(
             window, causal, policy, given, axis_name, denoise, s_max, s_step,
         )?;
+        let thermal = Thermal::parse(calibration, options)?;
+        if let Some(th) = &thermal {
+            // The model of the default calibration, checked before the first frame.
+            photonlab_core::radiometry::RadiometricModel::new(&th.calibration, &th.options)
+                .map_err(core_err)?;
+        }
         Ok(PyVideoCorrector {
             inner: photonlab_nuc::video::VideoCorrector::new(cfg).map_err(nuc_err)?,
             first: None,
             dtypes: Default::default(),
+            thermal,
+            calibrations: Default::default(),
         })
     }
 
-    /// Pushes a frame; returns `(index, frame, s)` of the frames whose window is complete.
-    #[pyo3(signature = (frame, threads=None))]
+    /// Pushes a frame; returns `(index, frame, s)` of the frames whose window is complete
+    /// (temperatures with a calibration; `calibration` is this frame's, JSON, when it differs
+    /// from the corrector's).
+    #[pyo3(signature = (frame, threads=None, calibration=None))]
     fn push(
         &mut self,
         py: Python<'_>,
         frame: &Bound<'_, PyAny>,
         threads: Option<usize>,
-    ) -> PyResult<Vec<(usize, PyObject, f64)>> {
+        calibration: Option<&str>,
+    ) -> PyResult<Emitted> {
         let held = Held::extract("frame", frame)?;
         let (dtype, shape) = (held.dtype(), held.shape());
+        let cal = match (&self.thermal, calibration) {
+            (None, Some(_)) => {
+                return Err(Error::new_err(
+                    "invalid calibration: this corrector has none (give VideoCorrector a                      calibration to convert every frame to temperatures)",
+                ))
+            }
+            (None, None) => None,
+            (Some(th), None) => Some(th.calibration.clone()),
+            (Some(th), Some(c)) => {
+                let cal: Calibration = serde_json::from_str(c)
+                    .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
+                photonlab_core::radiometry::RadiometricModel::new(&cal, &th.options)
+                    .map_err(core_err)?;
+                Some(cal)
+            }
+        };
         match &self.first {
             None => self.first = Some((dtype, shape.clone())),
             Some((_, s)) if *s != shape => {
@@ -453,21 +707,20 @@ impl PyVideoCorrector {
             let img = view.image("frame")?;
             inner.push(&img).map_err(nuc_err)
         })?;
-        self.dtypes.push_back(dtype);
-        emitted(py, frames, &mut self.dtypes, &shape)
+        self.dtypes.push_back(out_dtype(dtype, self.thermal.as_ref()));
+        if let Some(c) = cal {
+            self.calibrations.push_back(c);
+        }
+        self.emit(py, frames, &shape)
     }
 
     /// Flushes the frames still waiting for their future neighbours.
     #[pyo3(signature = (threads=None))]
-    fn finish(
-        &mut self,
-        py: Python<'_>,
-        threads: Option<usize>,
-    ) -> PyResult<Vec<(usize, PyObject, f64)>> {
+    fn finish(&mut self, py: Python<'_>, threads: Option<usize>) -> PyResult<Emitted> {
         let inner = &mut self.inner;
         let frames = compute(py, threads, || inner.finish().map_err(nuc_err))?;
         let shape = self.first.as_ref().map(|f| f.1.clone()).unwrap_or_default();
-        emitted(py, frames, &mut self.dtypes, &shape)
+        self.emit(py, frames, &shape)
     }
 
     /// Frames pushed so far.
@@ -477,18 +730,40 @@ impl PyVideoCorrector {
     }
 }
 
+impl PyVideoCorrector {
+    fn emit(
+        &mut self,
+        py: Python<'_>,
+        frames: Vec<CorrectedFrame>,
+        shape: &[usize],
+    ) -> PyResult<Emitted> {
+        let frames = match &self.thermal {
+            Some(th) => {
+                let calibrations = &mut self.calibrations;
+                py.allow_threads(|| to_temperatures(frames, th, calibrations))?
+            }
+            None => frames,
+        };
+        emitted(py, frames, &mut self.dtypes, shape)
+    }
+}
+
 #[derive(Serialize)]
 struct VideoInfo {
     frames: usize,
     s_per_frame: Vec<f64>,
     flicker_before: f64,
     flicker_after: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    temperature: Option<VideoTemperature>,
 }
 
 /// `(corrected_stack, info_json)`: the whole stack (frames first) through one streaming
-/// corrector, keeping only frames `keep_from..keep_to` (the Dask blocks' core).
+/// corrector, keeping only frames `keep_from..keep_to` (the Dask blocks' core). With a
+/// calibration (JSON object, or a list with one per frame), the kept frames are converted to
+/// float32 temperatures after the correction of their counts.
 #[pyfunction]
-#[pyo3(signature = (stack, window, causal, policy, given, axis_name, denoise, s_max, s_step, keep_from, keep_to, threads))]
+#[pyo3(signature = (stack, window, causal, policy, given, axis_name, denoise, s_max, s_step, keep_from, keep_to, threads, calibration=None, options=None))]
 pub fn correct_video_py(
     py: Python<'_>,
     stack: &Bound<'_, PyAny>,
@@ -503,6 +778,8 @@ pub fn correct_video_py(
     keep_from: usize,
     keep_to: Option<usize>,
     threads: Option<usize>,
+    calibration: Option<&str>,
+    options: Option<&str>,
 ) -> PyResult<(PyObject, String)> {
     let cfg = video_config(
         window, causal, policy, given, axis_name, denoise, s_max, s_step,
@@ -517,8 +794,25 @@ pub fn correct_video_py(
     let n = shape[0];
     let keep_to = keep_to.unwrap_or(n).min(n);
     let keep_from = keep_from.min(keep_to);
+    let thermal = match calibration {
+        None => None,
+        Some(c) => {
+            let cals = Calibrations::parse(c)?;
+            let opts = parse_options(options.unwrap_or("{}"))?;
+            // Every kept frame's model, checked before any work.
+            for t in keep_from..keep_to {
+                photonlab_core::radiometry::RadiometricModel::new(cals.of(t)?, &opts)
+                    .map_err(core_err)?;
+            }
+            Some((cals, opts))
+        }
+    };
     let per_frame: usize = shape[1..].iter().product();
-    let dtype = held.dtype();
+    let dtype = if thermal.is_some() {
+        Dtype::F32
+    } else {
+        held.dtype()
+    };
     let view = held.view();
     let (out, info) = compute(py, threads, || {
         let mut c = photonlab_nuc::video::VideoCorrector::new(cfg).map_err(nuc_err)?;
@@ -526,32 +820,48 @@ pub fn correct_video_py(
         let mut s_per_frame = Vec::with_capacity(keep_to - keep_from);
         let mut before = Vec::with_capacity(keep_to - keep_from);
         let mut after = Vec::with_capacity(keep_to - keep_from);
-        let mut take = |frames: Vec<CorrectedFrame>| {
+        let mut temps = thermal.as_ref().map(|(_, o)| VideoTemperature {
+            unit: o.unit,
+            ..Default::default()
+        });
+        let mut take = |frames: Vec<CorrectedFrame>| -> PyResult<()> {
             for f in frames {
                 if (keep_from..keep_to).contains(&f.index) {
+                    // The flicker is measured on the corrected counts, as the CLI does.
                     after.push(photonlab_nuc::video_stream::global_mean(&f.image));
                     s_per_frame.push(f.s);
-                    Samples::of(&f.image, dtype).append(&mut out);
+                    match (&thermal, temps.as_mut()) {
+                        (Some((cals, opts)), Some(tv)) => {
+                            let t = counts_to_temperature(&f.image, cals.of(f.index)?, opts)
+                                .map_err(core_err)?;
+                            tv.per_frame.push(t.parameters.clone());
+                            tv.undefined_pixels.push(t.undefined_pixels);
+                            Samples::of(&t.image, dtype).append(&mut out);
+                        }
+                        _ => Samples::of(&f.image, dtype).append(&mut out),
+                    }
                 }
             }
+            Ok(())
         };
         for t in 0..n {
             let img = view.frame("stack", t)?;
             if (keep_from..keep_to).contains(&t) {
                 before.push(photonlab_nuc::video_stream::global_mean(&img));
             }
-            take(c.push(&img).map_err(nuc_err)?);
+            take(c.push(&img).map_err(nuc_err)?)?;
             // Past the kept range with its window complete: the rest cannot change it.
             if t >= keep_to + window {
                 break;
             }
         }
-        take(c.finish().map_err(nuc_err)?);
+        take(c.finish().map_err(nuc_err)?)?;
         let info = VideoInfo {
             frames: s_per_frame.len(),
             flicker_before: photonlab_nuc::video_stream::flicker(&before),
             flicker_after: photonlab_nuc::video_stream::flicker(&after),
             s_per_frame,
+            temperature: temps,
         };
         Ok((out, json(&info)?))
     })?;

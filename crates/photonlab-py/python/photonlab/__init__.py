@@ -10,7 +10,8 @@ numpy in, numpy out; the computation runs in Rust with the GIL released.
   :func:`estimate_velocity`, :func:`deblur`, :func:`metrics`;
 - :mod:`photonlab.nuc`: infrared NUC (MIRE, ADMIRE, baselines, NU simulator, video);
 - :func:`denoise_dct`; :mod:`photonlab.io` (files, FLIR metadata, frame streams);
-  :mod:`photonlab.ir` (FLIR counts to temperatures); :mod:`photonlab.dask` (scale-out).
+  :mod:`photonlab.ir` (FLIR counts to temperatures); :mod:`photonlab.batch` (folders of
+  files, as the CLI's folder ``--input``); :mod:`photonlab.dask` (scale-out).
 
 Bad input raises :class:`photonlab.Error` (a ``ValueError``) with the library's message; file
 system failures raise ``OSError``.
@@ -41,7 +42,7 @@ from .flutter import (
     still_scene,
 )
 from .nuc import denoise_dct
-from . import io, ir, nuc
+from . import batch, io, ir, nuc
 
 __all__ = [
     "Error",
@@ -67,6 +68,7 @@ __all__ = [
     "still_mixture",
     "still_scene",
     "denoise_dct",
+    "batch",
     "io",
     "ir",
     "nuc",

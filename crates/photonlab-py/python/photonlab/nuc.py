@@ -12,12 +12,51 @@ it); the GIL is released during the computation.
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _native
 from ._report import Report
+from .ir import _calibration_json, _options
+
+Calibration = Mapping[str, Any]
+
+_THERMAL_DOC = """
+    With ``calibration`` (the FLIR calibration mapping of
+    ``photonlab.io.read("x.fff").metadata["camera"]["calibration"]``, as
+    :func:`photonlab.ir.temperature` takes), ``frame`` holds the file's raw counts: they are
+    corrected, then converted to object temperatures with the calibration, ``unit`` (``"C"``,
+    ``"K"``, ``"F"``) and the overrides ``emissivity``, ``object_distance``,
+    ``reflected_temperature``, ``atmospheric_temperature``, ``relative_humidity``,
+    ``ir_window_temperature``, ``ir_window_transmission`` (°C, metres, humidity in [0, 1]).
+    The result is then float32 temperatures (the CLI's ``--temperature``) and the report gains
+    ``temperature`` (``unit``, ``parameters`` used, ``min``, ``max``, ``undefined_pixels``).
+    The correction works on counts, never on temperatures: the non-uniformity model
+    o = φ_j(u) (Part II, I.1) is a property of the readout, and Planck's law is nonlinear, so
+    a column offset in counts is not one offset in °C (``photonlab_nuc::thermal``).
+"""
+
+
+def _thermal(calibration: Optional[Any], unit: str, overrides: Dict[str, Any]):
+    """``(calibration_json, options_json)`` or ``(None, None)``; overrides without a
+    calibration are refused."""
+    unknown = set(overrides) - set(_OVERRIDES)
+    if unknown:
+        raise TypeError(f"unexpected keyword argument(s): {', '.join(sorted(unknown))}")
+    if calibration is None:
+        given = [k for k, v in overrides.items() if v is not None]
+        if given or unit != "C":
+            first = given[0] if given else "unit"
+            raise _native.Error(
+                f"invalid {first}: it applies to temperatures; give calibration= as well")
+        return None, None
+    return _calibration_json(calibration), _options(unit=unit, **overrides)
+
+
+_OVERRIDES = ("emissivity", "object_distance", "reflected_temperature",
+              "atmospheric_temperature", "relative_humidity", "ir_window_temperature",
+              "ir_window_transmission")
 
 __all__ = [
     "mire",
@@ -50,7 +89,8 @@ def _scale(s: Scale) -> Optional[float]:
 
 def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
          s_step: float = 0.5, margin: float = 0.005,
-         threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+         threads: Optional[int] = None, calibration: Optional[Calibration] = None,
+         unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """MIRE, the midway infrared equalisation (thesis Part II §4.3; ``photonlab nuc mire``).
 
     Every column's (``axis="rows"``: row's) histogram is specified onto the Gaussian-weighted
@@ -68,8 +108,9 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
     >>> out.dtype, out.shape
     (dtype('uint16'), (64, 64))
     """
+    cal, opts = _thermal(calibration, unit, overrides)
     out, info = _native.mire_py(frame, axis, _scale(s), float(s_max), float(s_step),
-                                float(margin), threads)
+                                float(margin), threads, cal, opts)
     return out, Report._from_json("MireInfo", info)
 
 
@@ -79,7 +120,8 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
            patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
            stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
            margin: Optional[float] = None, scan_margin: Optional[float] = None,
-           threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+           threads: Optional[int] = None, calibration: Optional[Calibration] = None,
+           unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """ADMIRE (thesis Part II §5; ``photonlab nuc admire``): MIRE with one scale per patch
     (§5.1), then the anisotropic sliding-DCT denoiser (§5.2; stripe threshold γ·3σ, σ
     estimated when ``sigma`` is None). ``rule`` is the adaptive rule: ``"column-strip"`` (the
@@ -91,9 +133,11 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
     sigma, sigma_estimated, s_histogram``.
     """
     pa = None if patch_along is None else str(patch_along)
+    cal, opts = _thermal(calibration, unit, overrides)
     out, info = _native.admire_py(frame, axis, _scale(s), float(s_max), float(s_step), sigma,
                                   float(gamma), str(rule), patch, pa, anchor, int(stride),
-                                  bool(denoise), cap_factor, margin, scan_margin, threads)
+                                  bool(denoise), cap_factor, margin, scan_margin, threads,
+                                  cal, opts)
     return out, Report._from_json("AdmireInfo", info)
 
 
@@ -112,18 +156,24 @@ def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
 
 
 def tvline(frame: np.ndarray, axis: str = "columns", *,
-           threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+           threads: Optional[int] = None, calibration: Optional[Calibration] = None,
+           unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """Baseline: the TV-line correction (thesis Part II §6.1, MegaWave ``resthline``), one
-    offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``."""
-    out, info = _native.baseline_py(frame, "tvline", axis, threads)
+    offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``.
+    """
+    cal, opts = _thermal(calibration, unit, overrides)
+    out, info = _native.baseline_py(frame, "tvline", axis, threads, cal, opts)
     return out, Report._from_json("BaselineInfo", info)
 
 
 def colstats(frame: np.ndarray, axis: str = "columns", *,
-             threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
+             threads: Optional[int] = None, calibration: Optional[Calibration] = None,
+             unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """Baseline: constant-statistics equalisation of every column's mean and standard
-    deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``."""
-    out, info = _native.baseline_py(frame, "colstats", axis, threads)
+    deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``.
+    """
+    cal, opts = _thermal(calibration, unit, overrides)
+    out, info = _native.baseline_py(frame, "colstats", axis, threads, cal, opts)
     return out, Report._from_json("BaselineInfo", info)
 
 
@@ -185,23 +235,35 @@ class VideoCorrector:
     ``push(frame)`` returns the list of frames whose window is complete (frame t leaves once
     t+W is in; at once when causal), ``finish()`` the rest. The outputs are bit-identical to
     ``photonlab nuc video`` on the same frames.
+
+    With ``calibration`` (a FLIR calibration mapping, see :func:`mire`), the frames pushed are
+    raw counts and every frame returned is float32 temperatures: its corrected counts
+    converted with ``unit`` and the overrides (``emissivity=`` …), like ``photonlab nuc video
+    --temperature``. ``push(frame, calibration=c)`` gives one frame its own calibration (a
+    ``.seq`` carries one per frame); the others use the corrector's.
     """
 
     def __init__(self, window: int = 8, causal: bool = False, s: Scale = "fixed", *,
                  axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                 s_step: float = 0.5) -> None:
+                 s_step: float = 0.5, calibration: Optional[Calibration] = None,
+                 unit: str = "C", **overrides: Optional[float]) -> None:
         policy, given = _policy(s)
         if int(window) < 0:
             raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
+        cal, opts = _thermal(calibration, unit, overrides)
         self._inner = _native.VideoCorrector(int(window), bool(causal), policy, given, axis,
-                                             bool(denoise), float(s_max), float(s_step))
+                                             bool(denoise), float(s_max), float(s_step),
+                                             cal, opts)
         self.window = int(window)
         self.causal = bool(causal)
         self.scales: List[float] = []
 
-    def push(self, frame: np.ndarray, *, threads: Optional[int] = None) -> List[np.ndarray]:
-        """Corrects the next frame; returns the corrected frames now complete, in order."""
-        out = self._inner.push(frame, threads)
+    def push(self, frame: np.ndarray, *, threads: Optional[int] = None,
+             calibration: Optional[Calibration] = None) -> List[np.ndarray]:
+        """Corrects the next frame; returns the corrected frames now complete, in order
+        (temperatures with a calibration; ``calibration`` is this frame's own)."""
+        cal = None if calibration is None else _calibration_json(calibration)
+        out = self._inner.push(frame, threads, cal)
         self.scales.extend(s for _, _, s in out)
         return [f for _, f, _ in out]
 
@@ -223,17 +285,32 @@ class VideoCorrector:
 
 def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: Scale = "fixed",
                   *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                  s_step: float = 0.5, info: bool = False, threads: Optional[int] = None):
+                  s_step: float = 0.5, info: bool = False, threads: Optional[int] = None,
+                  calibration: Union[None, Calibration, List[Calibration]] = None,
+                  unit: str = "C", **overrides: Optional[float]):
     """Video NUC of a whole stack (frames x H x W, or frames x H x W x C) in one call: the
     :class:`VideoCorrector` over every frame (same bits as ``photonlab nuc video``).
 
     Returns the corrected stack in the input's dtype, or ``(stack, report)`` with
     ``info=True`` (``frames, s_per_frame, flicker_before, flicker_after``).
+
+    With ``calibration`` (one FLIR calibration mapping, or a list with one per frame), the
+    stack holds raw counts and the result is float32 temperatures of the corrected counts
+    (``photonlab nuc video --temperature``); the report gains ``temperature`` (``unit``, the
+    ``per_frame`` parameters used, ``undefined_pixels`` per frame). ``unit`` and the
+    overrides are those of :func:`photonlab.ir.temperature`.
     """
     policy, given = _policy(s)
     if int(window) < 0:
         raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
+    cal, opts = _thermal(calibration, unit, overrides)
     out, rep = _native.correct_video_py(stack, int(window), bool(causal), policy, given, axis,
                                         bool(denoise), float(s_max), float(s_step), 0, None,
-                                        threads)
+                                        threads, cal, opts)
     return (out, Report._from_json("VideoInfo", rep)) if info else out
+
+
+# The radiometric chain's paragraph, shared by the single-frame corrections' docstrings.
+for _f in (mire, admire, tvline, colstats):
+    _f.__doc__ = (_f.__doc__ or "").rstrip() + "\n" + _THERMAL_DOC
+del _f

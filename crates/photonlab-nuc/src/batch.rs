@@ -1,0 +1,358 @@
+//! The per-file work of a batch of corrections (issue 18 §3): read one input keeping its
+//! sample format, correct it, write the result atomically; or, for temperatures, read a FLIR
+//! frame's counts and calibration, correct the counts and write float32 temperatures
+//! ([`crate::thermal::correct_then_temperature`]: the correction works on counts, never on
+//! temperatures).
+//!
+//! The folder itself (which files, where their outputs go, the parallel runner) is
+//! [`photonlab_core::batch`]; a front end (the Python package) passes [`correct_file`] or
+//! [`temperature_file`] to [`photonlab_core::batch::run_batch`] as the per-file closure.
+
+use crate::error::{NucError, Result};
+use crate::thermal::{correct_then_temperature, TemperatureReport};
+use photonlab_core::batch::{read_frame, write_output};
+use photonlab_core::io::flir::{read_flir, read_seq, FlirFile};
+use photonlab_core::io::stream::FrameSink;
+use photonlab_core::radiometry::{counts_to_temperature, TemperatureOptions};
+use photonlab_core::{Image, SampleFormat};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// What a batch of corrections reads and writes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FileMode {
+    /// Images in, the corrected images out in the input's sample format (float32 when
+    /// `float`).
+    Image {
+        /// Write 32-bit float samples instead of the input's depth.
+        float: bool,
+    },
+    /// FLIR frames in (`.fff`, radiometric `.jpg`): the counts are corrected, then written as
+    /// float32 temperatures with the frame's calibration and these overrides.
+    Temperature(TemperatureOptions),
+}
+
+impl FileMode {
+    /// The extensions of the inputs collected from a directory.
+    pub fn inputs(&self) -> &'static [&'static str] {
+        match self {
+            FileMode::Image { .. } => &photonlab_core::batch::IMAGE_INPUTS,
+            FileMode::Temperature(_) => &photonlab_core::batch::RADIOMETRIC_INPUTS,
+        }
+    }
+
+    /// The output extension that replaces the input's own (TIFF for temperatures).
+    pub fn fixed_format(&self) -> Option<&'static str> {
+        match self {
+            FileMode::Image { .. } => None,
+            FileMode::Temperature(_) => Some("tiff"),
+        }
+    }
+}
+
+/// The result of one corrected file.
+#[derive(Clone, Debug)]
+pub struct CorrectedFile<R> {
+    /// The correction's own report.
+    pub report: R,
+    /// With [`FileMode::Temperature`]: what the temperatures written hold.
+    pub temperature: Option<TemperatureReport>,
+}
+
+/// A FLIR frame with its calibration, or the error a user understands when the file cannot
+/// hold one (by extension: `.fff` and `.jpg`/`.jpeg` only).
+pub fn read_radiometric(input: &Path) -> Result<FlirFile> {
+    let ext = input
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+        return Err(NucError::param(
+            "input",
+            format!(
+                "{}: temperatures need a FLIR file with its calibration (.fff or radiometric \
+                 .jpg); a .{ext} file has none",
+                input.display()
+            ),
+        ));
+    }
+    Ok(read_flir(input)?)
+}
+
+/// Reads `input`, corrects it with `correct` (which returns the corrected image and its
+/// report) and writes `output` atomically, as `mode` says. The output's file type is checked
+/// against the samples to write before the correction runs, so an impossible output (float
+/// temperatures as PNG) fails at once.
+///
+/// ```
+/// use photonlab_nuc::batch::{correct_file, FileMode};
+/// use photonlab_nuc::{tv_line_correction, Axis};
+/// let d = tempfile::tempdir()?;
+/// let input = d.path().join("in.tiff");
+/// let img = photonlab_core::Image::grey(4, 2, vec![10., 20., 10., 20., 11., 21., 11., 21.])?;
+/// photonlab_core::io::write_image(&input, &img, photonlab_core::SampleFormat::U16)?;
+/// let out = d.path().join("out.tiff");
+/// let r = correct_file(&input, &out, &FileMode::Image { float: false }, |c| {
+///     Ok((tv_line_correction(c, Axis::Columns)?, "tvline"))
+/// })?;
+/// assert_eq!(r.report, "tvline");
+/// let back = photonlab_core::io::read_image(&out)?;
+/// assert_eq!(back.format, photonlab_core::SampleFormat::U16); // the input's depth
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn correct_file<R, F>(
+    input: &Path,
+    output: &Path,
+    mode: &FileMode,
+    correct: F,
+) -> Result<CorrectedFile<R>>
+where
+    F: FnOnce(&Image) -> Result<(Image, R)>,
+{
+    match mode {
+        FileMode::Image { float } => {
+            let loaded = read_frame(input)?;
+            let format = if *float {
+                SampleFormat::F32
+            } else {
+                loaded.format
+            };
+            photonlab_core::io::check_encodable(output, loaded.image.channels(), format)?;
+            let (out, report) = correct(&loaded.image)?;
+            write_output(output, &out, format)?;
+            Ok(CorrectedFile {
+                report,
+                temperature: None,
+            })
+        }
+        FileMode::Temperature(opts) => {
+            let file = read_radiometric(input)?;
+            let cal = file.calibration()?;
+            photonlab_core::io::check_encodable(output, 1, SampleFormat::F32)?;
+            let mut report = None;
+            let r = correct_then_temperature(&file.counts, cal, opts, |c| {
+                let (out, rep) = correct(c)?;
+                report = Some(rep);
+                Ok(out)
+            })?;
+            let report = report
+                .ok_or_else(|| NucError::param("correct", "the correction returned no report"))?;
+            write_output(output, &r.temperatures.image, SampleFormat::F32)?;
+            Ok(CorrectedFile {
+                report,
+                temperature: Some(TemperatureReport::of(&r.temperatures)),
+            })
+        }
+    }
+}
+
+/// The inputs of a batch of temperature conversions: FLIR frames and `.seq` sequences.
+pub const TEMPERATURE_INPUTS: [&str; 4] = ["fff", "jpg", "jpeg", "seq"];
+
+/// One FLIR file converted to temperatures (the JSON of `photonlab ir temperature`).
+#[derive(Clone, Debug, Serialize)]
+pub struct FileTemperatures {
+    /// The FLIR file.
+    pub input: PathBuf,
+    /// The float32 temperatures written.
+    pub output: PathBuf,
+    /// Frame width.
+    pub width: usize,
+    /// Frame height.
+    pub height: usize,
+    /// Frames converted (1 for a single frame).
+    pub frames: usize,
+    /// One report per frame.
+    pub per_frame: Vec<TemperatureReport>,
+}
+
+fn is_seq(p: &Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
+}
+
+/// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
+/// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
+/// each with its own calibration, into a multi-page TIFF.
+///
+/// ```
+/// use photonlab_nuc::batch::temperature_file;
+/// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let d = tempfile::tempdir()?;
+/// let r = temperature_file(input, &d.path().join("t.tiff"), &Default::default())?;
+/// assert_eq!((r.width, r.height, r.frames), (320, 240, 1));
+/// assert!((r.per_frame[0].min.unwrap() - 22.942).abs() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_file(
+    input: &Path,
+    output: &Path,
+    opts: &TemperatureOptions,
+) -> Result<FileTemperatures> {
+    photonlab_core::io::check_encodable(output, 1, SampleFormat::F32)?;
+    if !is_seq(input) {
+        let file = read_radiometric(input)?;
+        let t = counts_to_temperature(&file.counts, file.calibration()?, opts)?;
+        write_output(output, &t.image, SampleFormat::F32)?;
+        return Ok(FileTemperatures {
+            input: input.to_path_buf(),
+            output: output.to_path_buf(),
+            width: t.image.width(),
+            height: t.image.height(),
+            frames: 1,
+            per_frame: vec![TemperatureReport::of(&t)],
+        });
+    }
+    let tiff = matches!(
+        photonlab_core::io::extension(output).as_deref(),
+        Ok("tif" | "tiff")
+    );
+    if !tiff {
+        return Err(NucError::param(
+            "out",
+            format!(
+                "{}: a .seq holds many frames; write them to a multi-page .tif/.tiff",
+                output.display()
+            ),
+        ));
+    }
+    let mut sink = FrameSink::create(output, SampleFormat::F32, "tiff")?;
+    let mut per_frame = Vec::new();
+    let (mut w, mut h) = (0, 0);
+    for frame in read_seq(input)? {
+        let frame = frame?;
+        // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
+        let t = frame.temperatures(opts)?;
+        (w, h) = (t.image.width(), t.image.height());
+        sink.push(&t.image)?;
+        per_frame.push(TemperatureReport::of(&t));
+    }
+    if per_frame.is_empty() {
+        return Err(NucError::param(
+            "input",
+            format!("{}: the .seq holds no frame", input.display()),
+        ));
+    }
+    sink.finish()?;
+    Ok(FileTemperatures {
+        input: input.to_path_buf(),
+        output: output.to_path_buf(),
+        width: w,
+        height: h,
+        frames: per_frame.len(),
+        per_frame,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{mire, tv_line_correction, Axis, MireConfig};
+
+    fn flir_path() -> PathBuf {
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/infrared/flir_t420.fff"
+        ))
+        .to_path_buf()
+    }
+
+    #[test]
+    fn temperature_mode_equals_correcting_then_converting() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("t.tiff");
+        let opts = TemperatureOptions {
+            emissivity: Some(0.9),
+            ..Default::default()
+        };
+        let cfg = MireConfig::default();
+        let r = correct_file(
+            &flir_path(),
+            &out,
+            &FileMode::Temperature(opts.clone()),
+            |c| {
+                let m = mire(c, &cfg)?;
+                Ok((m.image.clone(), m.s_star))
+            },
+        )
+        .unwrap();
+        // The same chain by hand: MIRE of the counts, then the model.
+        let file = read_flir(&flir_path()).unwrap();
+        let corrected = mire(&file.counts, &cfg).unwrap();
+        let want =
+            counts_to_temperature(&corrected.image, file.calibration().unwrap(), &opts).unwrap();
+        let got = photonlab_core::io::read_image(&out).unwrap();
+        assert_eq!(got.format, SampleFormat::F32);
+        assert_eq!(got.image, want.image);
+        assert_eq!(r.report, corrected.s_star);
+        let t = r.temperature.unwrap();
+        assert_eq!(t.parameters.emissivity, 0.9);
+        assert_eq!(t, TemperatureReport::of(&want));
+    }
+
+    #[test]
+    fn image_mode_keeps_depth_or_writes_float_and_refuses_impossible_outputs() {
+        let d = tempfile::tempdir().unwrap();
+        let tvl = |c: &Image| Ok((tv_line_correction(c, Axis::Columns)?, ()));
+        let out = d.path().join("a.tiff");
+        correct_file(&flir_path(), &out, &FileMode::Image { float: false }, tvl).unwrap();
+        let counts = read_flir(&flir_path()).unwrap().counts;
+        let want = tv_line_correction(&counts, Axis::Columns).unwrap();
+        let got = photonlab_core::io::read_image(&out).unwrap();
+        assert_eq!(got.format, SampleFormat::U16);
+        for (a, b) in got.image.plane(0).iter().zip(want.plane(0)) {
+            assert_eq!(*a, b.round().clamp(0.0, 65535.0));
+        }
+        let fout = d.path().join("f.tiff");
+        correct_file(&flir_path(), &fout, &FileMode::Image { float: true }, tvl).unwrap();
+        assert_eq!(photonlab_core::io::read_image(&fout).unwrap().image, want);
+        // Float samples cannot go to PNG: refused before the correction runs.
+        let mut ran = false;
+        let e = correct_file(
+            &flir_path(),
+            &d.path().join("f.png"),
+            &FileMode::Image { float: true },
+            |c| {
+                ran = true;
+                Ok((c.clone(), ()))
+            },
+        )
+        .unwrap_err();
+        assert!(!ran && e.to_string().contains("integers"), "{e}");
+        // A non-FLIR file has no calibration.
+        let png = d.path().join("p.png");
+        photonlab_core::io::write_image(&png, &counts, SampleFormat::U16).unwrap();
+        let e = correct_file(
+            &png,
+            &d.path().join("p.tiff"),
+            &FileMode::Temperature(TemperatureOptions::default()),
+            tvl,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("calibration"), "{e}");
+        assert!(!d.path().join("p.tiff").exists());
+    }
+
+    #[test]
+    fn a_seq_is_converted_frame_by_frame() {
+        let d = tempfile::tempdir().unwrap();
+        let bytes = std::fs::read(flir_path()).unwrap();
+        let seq = d.path().join("two.seq");
+        std::fs::write(&seq, [bytes.clone(), bytes].concat()).unwrap();
+        let out = d.path().join("t.tiff");
+        let r = temperature_file(&seq, &out, &TemperatureOptions::default()).unwrap();
+        assert_eq!(r.frames, 2);
+        let single = temperature_file(
+            &flir_path(),
+            &d.path().join("one.tiff"),
+            &TemperatureOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(r.per_frame[1], single.per_frame[0]);
+        assert_eq!(photonlab_core::io::count_tiff_pages(&out).unwrap(), 2);
+        let e = temperature_file(&seq, &d.path().join("t.raw"), &Default::default()).unwrap_err();
+        assert!(e.to_string().contains("multi-page"), "{e}");
+    }
+}

@@ -1,0 +1,226 @@
+"""Folders of files through one correction: the Python face of ``photonlab nuc
+mire|admire|tvline|colstats``, ``photonlab denoise dct`` and ``photonlab ir temperature`` with a
+folder ``--input`` (issue 18 §3).
+
+``input`` is a directory (its image files, sorted by name; hidden files and sub-directories
+left out), a file-name pattern with ``*`` / ``?`` (``"flight/*.jpg"``), or a list of paths
+(kept in its order); ``out`` is a directory (created when its parent exists). Each output is
+named after its input (``out/<stem>.<ext>``) in the input's own file type and bit depth
+(TIFF for inputs photonlab does not write, such as ``.fff`` and ``.jpg``) unless ``format``
+(``"png"``, ``"tiff"``, ``"pgm"``, ``"ppm"``, ``"raw"``) says otherwise, written atomically
+(a failure never leaves half a file). photonlab never overwrites an input: an output that
+would be an input, or two inputs with the same output, raise :class:`photonlab.Error` before
+any work.
+
+Files run ``jobs`` at a time (``None``: one per core) with the GIL released; every file's
+result is the one of correcting it alone, whatever ``jobs`` is. A file that fails is
+reported (``status == "failed"``, with the error) and the others go on: a batch never raises
+for one bad file. ``skip_existing=True`` leaves files whose output exists alone (to resume).
+Bad arguments raise :class:`photonlab.Error` (a ``ValueError``) before any file is read; a
+missing input directory raises ``FileNotFoundError``.
+
+``temperature=True`` (mire, admire, tvline, colstats) reads FLIR frames (``.fff``,
+radiometric ``.jpg``) with their calibration, corrects the raw counts and writes float32
+temperatures (TIFF or raw), with ``unit`` and the overrides of
+:func:`photonlab.ir.temperature` (``emissivity``, ``object_distance``,
+``reflected_temperature``, ``atmospheric_temperature``, ``relative_humidity``,
+``ir_window_temperature``, ``ir_window_transmission``).
+
+Every function returns a :class:`BatchResult`: one :class:`FileRecord` per file in input
+order, with the report the CLI prints for that file with ``--json``, and the counts.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Union
+
+from . import _native
+from ._report import Report
+from .ir import _options
+from .nuc import Scale, _OVERRIDES, _scale
+
+__all__ = ["FileRecord", "BatchResult", "mire", "admire", "tvline", "colstats", "denoise_dct",
+           "temperature"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+Inputs = Union[PathLike, Sequence[PathLike]]
+
+
+@dataclass(frozen=True)
+class FileRecord:
+    """What became of one file: ``status`` is ``"done"``, ``"skipped"`` (its output existed
+    and ``skip_existing`` was set) or ``"failed"``; ``result`` is the correction's report
+    (the fields of the CLI's ``--json`` line) when done, ``error`` the message when failed."""
+
+    input: str
+    output: str
+    status: str
+    result: Optional[Report] = None
+    error: Optional[str] = None
+
+    def __repr__(self) -> str:
+        tail = f", error={self.error!r}" if self.error is not None else ""
+        return (f"FileRecord(input={self.input!r}, output={self.output!r}, "
+                f"status={self.status!r}{tail})")
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """The records of a batch, one per file in input order, and the counts."""
+
+    records: List[FileRecord] = field(default_factory=list)
+
+    @property
+    def done(self) -> int:
+        """Files processed."""
+        return sum(r.status == "done" for r in self.records)
+
+    @property
+    def skipped(self) -> int:
+        """Files left alone because their output existed."""
+        return sum(r.status == "skipped" for r in self.records)
+
+    @property
+    def failed(self) -> int:
+        """Files that failed (the batch went on)."""
+        return sum(r.status == "failed" for r in self.records)
+
+    @property
+    def failures(self) -> List[FileRecord]:
+        """The failed records."""
+        return [r for r in self.records if r.status == "failed"]
+
+    def __iter__(self) -> Iterator[FileRecord]:
+        return iter(self.records)
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    def __getitem__(self, i: int) -> FileRecord:
+        return self.records[i]
+
+    def __repr__(self) -> str:
+        return (f"BatchResult({len(self.records)} files: {self.done} done, {self.failed} failed, "
+                f"{self.skipped} skipped)")
+
+
+def _kind(method: str) -> str:
+    return {"mire": "MireInfo", "admire": "AdmireInfo", "tvline": "BaselineInfo",
+            "colstats": "BaselineInfo", "dct": "DctInfo", "temperature": "FileTemperatures"}[method]
+
+
+def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
+         skip_existing: bool, format: Optional[str], float: bool, temperature: Optional[str],
+         params: Dict[str, Any]) -> BatchResult:
+    if isinstance(input, (str, bytes)) or hasattr(input, "__fspath__"):
+        one, many = os.fspath(input), None
+    else:
+        one, many = None, [os.fspath(p) for p in input]
+    if jobs is not None and (isinstance(jobs, bool) or int(jobs) != jobs):
+        raise _native.Error(f"invalid jobs: {jobs!r}: use a whole number of files, 1 or more")
+    records = _native.batch_py(method, one, many, os.fspath(out),
+                               None if jobs is None else int(jobs), bool(skip_existing),
+                               format, bool(float), temperature, json.dumps(params))
+    kind = _kind(method)
+    return BatchResult([
+        FileRecord(os.fspath(i), os.fspath(o), status,
+                   Report._from_json(kind, res) if res is not None else None, err)
+        for i, o, status, res, err in records
+    ])
+
+
+def _thermal(temperature: bool, unit: str, overrides: Dict[str, Any]) -> Optional[str]:
+    unknown = set(overrides) - set(_OVERRIDES)
+    if unknown:
+        raise TypeError(f"unexpected keyword argument(s): {', '.join(sorted(unknown))}")
+    if not temperature:
+        given = [k for k, v in overrides.items() if v is not None]
+        if given or unit != "C":
+            first = given[0] if given else "unit"
+            raise _native.Error(f"invalid {first}: it applies to temperatures; add temperature=True")
+        return None
+    return _options(unit=unit, **overrides)
+
+
+def mire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "auto",
+         s_max: float = 8.0, s_step: float = 0.5, margin: float = 0.005,
+         jobs: Optional[int] = None, skip_existing: bool = False, format: Optional[str] = None,
+         float: bool = False, temperature: bool = False, unit: str = "C",
+         **overrides: Optional[float]) -> BatchResult:
+    """:func:`photonlab.nuc.mire` on every file (``photonlab nuc mire --input DIR --out DIR``);
+    the keyword arguments of the correction are those of :func:`photonlab.nuc.mire`, the
+    others are described in :mod:`photonlab.batch`. ``float=True`` writes float32 samples
+    (the CLI's ``--float``)."""
+    params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "margin": margin}
+    return _run("mire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
+                float=float, temperature=_thermal(temperature, unit, overrides), params=params)
+
+
+def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "auto",
+           s_max: float = 8.0, s_step: float = 0.5, sigma: Optional[float] = None,
+           gamma: float = 3.0, rule: str = "column-strip", patch: Optional[int] = None,
+           patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
+           stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
+           margin: Optional[float] = None, scan_margin: Optional[float] = None,
+           jobs: Optional[int] = None, skip_existing: bool = False,
+           format: Optional[str] = None, float: bool = False, temperature: bool = False,
+           unit: str = "C", **overrides: Optional[float]) -> BatchResult:
+    """:func:`photonlab.nuc.admire` on every file (``photonlab nuc admire --input DIR --out
+    DIR``); the noise σ is estimated per file unless given. See :mod:`photonlab.batch`."""
+    params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "sigma": sigma,
+              "gamma": gamma, "rule": rule, "patch": patch,
+              "patch_along": None if patch_along is None else str(patch_along),
+              "anchor": anchor, "stride": int(stride), "denoise": bool(denoise),
+              "cap_factor": cap_factor, "margin": margin, "scan_margin": scan_margin}
+    return _run("admire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
+                float=float, temperature=_thermal(temperature, unit, overrides), params=params)
+
+
+def tvline(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optional[int] = None,
+           skip_existing: bool = False, format: Optional[str] = None, float: bool = False,
+           temperature: bool = False, unit: str = "C",
+           **overrides: Optional[float]) -> BatchResult:
+    """:func:`photonlab.nuc.tvline` on every file (``photonlab nuc tvline --input DIR --out
+    DIR``). See :mod:`photonlab.batch`."""
+    return _run("tvline", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
+                float=float, temperature=_thermal(temperature, unit, overrides),
+                params={"axis": axis})
+
+
+def colstats(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optional[int] = None,
+             skip_existing: bool = False, format: Optional[str] = None, float: bool = False,
+             temperature: bool = False, unit: str = "C",
+             **overrides: Optional[float]) -> BatchResult:
+    """:func:`photonlab.nuc.colstats` on every file (``photonlab nuc colstats --input DIR --out
+    DIR``). See :mod:`photonlab.batch`."""
+    return _run("colstats", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
+                float=float, temperature=_thermal(temperature, unit, overrides),
+                params={"axis": axis})
+
+
+def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = None, patch: int = 8,
+                anisotropic: Optional[float] = None, axis: str = "columns",
+                jobs: Optional[int] = None, skip_existing: bool = False,
+                format: Optional[str] = None, float: bool = False) -> BatchResult:
+    """:func:`photonlab.denoise_dct` on every file (``photonlab denoise dct --input DIR --out
+    DIR``); σ is estimated per file unless given. See :mod:`photonlab.batch`."""
+    params = {"axis": axis, "sigma": sigma, "patch": int(patch), "anisotropic": anisotropic}
+    return _run("dct", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
+                float=float, temperature=None, params=params)
+
+
+def temperature(input: Inputs, out: PathLike, *, unit: str = "C", jobs: Optional[int] = None,
+                skip_existing: bool = False, format: Optional[str] = None,
+                **overrides: Optional[float]) -> BatchResult:
+    """FLIR files to float32 temperatures (``photonlab ir temperature --input DIR --out DIR``):
+    ``.fff`` and radiometric ``.jpg`` frames, and ``.seq`` sequences frame by frame (each with
+    its own calibration) into multi-page TIFFs; ``unit`` and the overrides are those of
+    :func:`photonlab.ir.temperature`. ``format`` is ``"tiff"`` (the default) or ``"raw"``.
+    Each record's ``result`` has ``width, height, frames, per_frame`` (unit, parameters
+    used, min, max, undefined pixels of each frame)."""
+    return _run("temperature", input, out, jobs=jobs, skip_existing=skip_existing,
+                format=format, float=False, temperature=_thermal(True, unit, overrides),
+                params={})

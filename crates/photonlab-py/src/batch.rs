@@ -1,0 +1,377 @@
+//! Batch bindings (issue 18 §3 and §5): a folder of files through one correction, the Python
+//! face of `photonlab nuc mire|admire|tvline|colstats`, `denoise dct` and `ir temperature`
+//! with a folder `--input`. The folder is the library's (`photonlab_core::batch`:
+//! `collect_inputs`, `plan_batch`, `run_batch`), the per-file work too
+//! (`photonlab_nuc::batch::correct_file`, `temperature_file`); this file only builds the
+//! configurations and the per-file JSON reports (the CLI's `--json` lines' `result`).
+
+use crate::conv::{compute, core_err, json, Error};
+use crate::nuc::{admire_config, axis, baseline_of, mire_config, parse_options};
+use photonlab_core::batch::{
+    collect_inputs, output_extension, parse_format, plan_batch, prepare_out_dir, run_batch,
+    BatchOptions, Outcome,
+};
+use photonlab_core::radiometry::TemperatureOptions;
+use photonlab_core::Image;
+use photonlab_nuc::batch::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
+use photonlab_nuc::thermal::TemperatureReport;
+use photonlab_nuc::{
+    admire, dct_denoise, estimate_sigma, mire, tv_line, Anchor, Axis, DctConfig,
+};
+use pyo3::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// The largest `jobs=` accepted (as `threads=`).
+const MAX_JOBS: usize = 1024;
+
+/// The per-file record handed to Python: `(input, output, status, result_json, error)`.
+type Record = (PathBuf, PathBuf, &'static str, Option<String>, Option<String>);
+
+#[derive(Deserialize)]
+struct MireParams {
+    axis: String,
+    s: Option<f64>,
+    s_max: f64,
+    s_step: f64,
+    margin: f64,
+}
+
+#[derive(Deserialize)]
+struct AdmireParams {
+    axis: String,
+    s: Option<f64>,
+    s_max: f64,
+    s_step: f64,
+    sigma: Option<f64>,
+    gamma: f64,
+    rule: String,
+    patch: Option<usize>,
+    patch_along: Option<String>,
+    anchor: Option<String>,
+    stride: usize,
+    denoise: bool,
+    cap_factor: Option<f64>,
+    margin: Option<f64>,
+    scan_margin: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct BaselineParams {
+    axis: String,
+}
+
+#[derive(Deserialize)]
+struct DctParams {
+    axis: String,
+    sigma: Option<f64>,
+    patch: usize,
+    anisotropic: Option<f64>,
+}
+
+fn params<T: for<'de> Deserialize<'de>>(text: &str) -> PyResult<T> {
+    serde_json::from_str(text).map_err(|e| Error::new_err(format!("invalid parameters: {e}")))
+}
+
+fn value<T: Serialize>(v: &T) -> Result<Value, String> {
+    serde_json::to_value(v).map_err(|e| e.to_string())
+}
+
+/// A report's JSON with `method` first (every `nuc` JSON has it) and `temperature` when the
+/// counts were converted: the CLI's per-file `result`.
+fn report(
+    method: Option<&'static str>,
+    fields: Value,
+    temperature: Option<&TemperatureReport>,
+) -> Result<Value, String> {
+    let mut map = serde_json::Map::new();
+    if let Some(m) = method {
+        map.insert("method".into(), Value::from(m));
+    }
+    if let Value::Object(f) = fields {
+        map.extend(f);
+    }
+    if let Some(t) = temperature {
+        map.insert("temperature".into(), value(t)?);
+    }
+    Ok(Value::Object(map))
+}
+
+/// The JSON of `nuc tvline|colstats` (the fields of `mire`'s, `s_star` null: no scale).
+#[derive(Serialize)]
+struct BaselineReport {
+    s_star: Option<f64>,
+    tv_before: f64,
+    tv_after: f64,
+    axis: Axis,
+    width: usize,
+    height: usize,
+}
+
+/// The JSON of `denoise dct`.
+#[derive(Serialize)]
+struct DctReport {
+    sigma: f64,
+    sigma_estimated: bool,
+    threshold: f64,
+    patch: usize,
+    anisotropic: Option<f64>,
+    axis: Option<Axis>,
+    width: usize,
+    height: usize,
+    channels: usize,
+}
+
+/// The ADMIRE rule actually run (the CLI's JSON: the patch clamped to the frame).
+#[derive(Serialize)]
+struct AdmireRule {
+    rule: String,
+    patch: usize,
+    patch_along: usize,
+    anchor: Anchor,
+    margin: f64,
+    cap_factor: Option<f64>,
+}
+
+/// The per-file work of a method: `input, output -> result JSON`.
+type Work = Box<dyn Fn(&Path, &Path) -> Result<Value, String> + Sync>;
+
+fn work(
+    method: &str,
+    params_json: &str,
+    mode: FileMode,
+    temperature: Option<TemperatureOptions>,
+) -> PyResult<Work> {
+    let err = |e: photonlab_nuc::NucError| e.to_string();
+    Ok(match method {
+        "mire" => {
+            let p: MireParams = params(params_json)?;
+            let cfg = mire_config(&p.axis, p.s, p.s_max, p.s_step, p.margin)?;
+            Box::new(move |i, o| {
+                let r = correct_file(i, o, &mode, |c| {
+                    let r = mire(c, &cfg)?;
+                    Ok((r.image.clone(), r))
+                })
+                .map_err(err)?;
+                report(Some("mire"), value(&r.report)?, r.temperature.as_ref())
+            })
+        }
+        "admire" => {
+            let p: AdmireParams = params(params_json)?;
+            let cfg = admire_config(
+                &p.axis,
+                p.s,
+                p.s_max,
+                p.s_step,
+                p.sigma,
+                p.gamma,
+                &p.rule,
+                p.patch,
+                p.patch_along.as_deref(),
+                p.anchor.as_deref(),
+                p.stride,
+                p.denoise,
+                p.cap_factor,
+                p.margin,
+                p.scan_margin,
+            )?;
+            let rule = p.rule;
+            Box::new(move |i, o| {
+                let r = correct_file(i, o, &mode, |c| {
+                    let r = admire(c, &cfg)?;
+                    Ok((r.image.clone(), r))
+                })
+                .map_err(err)?;
+                let (patch, patch_along) = cfg.patch_extent(r.report.width, r.report.height);
+                let head = AdmireRule {
+                    rule: rule.clone(),
+                    patch,
+                    patch_along,
+                    anchor: cfg.anchor,
+                    margin: cfg.margin,
+                    cap_factor: cfg.cap_factor.is_finite().then_some(cfg.cap_factor),
+                };
+                let mut fields = value(&head)?;
+                if let (Value::Object(h), Value::Object(rest)) = (&mut fields, value(&r.report)?)
+                {
+                    h.extend(rest);
+                }
+                report(Some("admire"), fields, r.temperature.as_ref())
+            })
+        }
+        "tvline" | "colstats" => {
+            let p: BaselineParams = params(params_json)?;
+            let ax = axis(&p.axis)?;
+            let (name, f) = baseline_of(method)?;
+            Box::new(move |i, o| {
+                let r = correct_file(i, o, &mode, |c| {
+                    let out = f(c, ax)?;
+                    let rep = BaselineReport {
+                        s_star: None,
+                        tv_before: tv_line(c, ax),
+                        tv_after: tv_line(&out, ax),
+                        axis: ax,
+                        width: c.width(),
+                        height: c.height(),
+                    };
+                    Ok((out, rep))
+                })
+                .map_err(err)?;
+                report(Some(name), value(&r.report)?, r.temperature.as_ref())
+            })
+        }
+        "dct" => {
+            let p: DctParams = params(params_json)?;
+            let ax = axis(&p.axis)?;
+            if !matches!(p.patch, 8 | 16) {
+                return Err(Error::new_err(format!(
+                    "invalid patch: {}: use 8 or 16",
+                    p.patch
+                )));
+            }
+            if matches!(mode, FileMode::Temperature(_)) {
+                return Err(Error::new_err(
+                    "invalid temperature: denoise_dct works on images; temperatures are for the \
+                     NUC corrections",
+                ));
+            }
+            Box::new(move |i, o| {
+                let r = correct_file(i, o, &mode, |c: &Image| {
+                    // σ estimated from each image unless given, as `denoise dct` does.
+                    let (sigma, estimated) = match p.sigma {
+                        Some(s) => (s, false),
+                        None => (estimate_sigma(c), true),
+                    };
+                    let cfg = DctConfig {
+                        patch: p.patch,
+                        anisotropy: p.anisotropic.map(|g| (ax, g as f32)),
+                        ..DctConfig::new(sigma as f32)
+                    };
+                    let out = dct_denoise(c, &cfg)?;
+                    let rep = DctReport {
+                        sigma,
+                        sigma_estimated: estimated,
+                        threshold: 3.0 * sigma,
+                        patch: p.patch,
+                        anisotropic: p.anisotropic,
+                        axis: p.anisotropic.map(|_| ax),
+                        width: c.width(),
+                        height: c.height(),
+                        channels: c.channels(),
+                    };
+                    Ok((out, rep))
+                })
+                .map_err(err)?;
+                report(None, value(&r.report)?, None)
+            })
+        }
+        "temperature" => {
+            let opts = temperature.unwrap_or_default();
+            Box::new(move |i, o| {
+                let r = temperature_file(i, o, &opts).map_err(err)?;
+                value(&r)
+            })
+        }
+        other => {
+            return Err(Error::new_err(format!(
+                "invalid method: {other:?}: use mire, admire, tvline, colstats, dct or temperature"
+            )))
+        }
+    })
+}
+
+/// Runs a batch: `method` over the files `input` names (a directory or a `*`/`?` pattern) or
+/// `inputs` lists, into the directory `out`. Bad arguments raise `photonlab.Error` before
+/// any work; a failing file is a `"failed"` record and the batch goes on. Returns one record
+/// per file in input order.
+#[pyfunction]
+#[pyo3(signature = (method, input, inputs, out, jobs, skip_existing, format, float, temperature, params_json))]
+#[allow(clippy::too_many_arguments)]
+pub fn batch_py(
+    py: Python<'_>,
+    method: &str,
+    input: Option<PathBuf>,
+    inputs: Option<Vec<PathBuf>>,
+    out: PathBuf,
+    jobs: Option<usize>,
+    skip_existing: bool,
+    format: Option<&str>,
+    float: bool,
+    temperature: Option<&str>,
+    params_json: &str,
+) -> PyResult<Vec<Record>> {
+    // Arguments first, all of them, before any file is touched.
+    if let Some(j) = jobs {
+        if !(1..=MAX_JOBS).contains(&j) {
+            return Err(Error::new_err(format!(
+                "invalid jobs: {j}: use 1 to {MAX_JOBS} (or None for one per core)"
+            )));
+        }
+    }
+    let is_temperature = method == "temperature";
+    let options = temperature.map(parse_options).transpose()?;
+    let thermal = options.is_some() && !is_temperature;
+    let format = format
+        .map(|f| parse_format(f, thermal || is_temperature))
+        .transpose()
+        .map_err(core_err)?;
+    if float && (thermal || is_temperature) {
+        return Err(Error::new_err(
+            "invalid float: temperatures are always float32",
+        ));
+    }
+    let mode = match &options {
+        Some(o) if !is_temperature => FileMode::Temperature(o.clone()),
+        _ => FileMode::Image { float },
+    };
+    let (extensions, fixed): (&[&str], Option<&str>) = if is_temperature {
+        (&TEMPERATURE_INPUTS, Some("tiff"))
+    } else {
+        (mode.inputs(), mode.fixed_format())
+    };
+    let work = work(method, params_json, mode, options)?;
+    let records = compute(py, None, || {
+        let files = match (&input, inputs) {
+            (Some(i), None) => collect_inputs(i, extensions).map_err(core_err)?,
+            (None, Some(list)) => {
+                if list.is_empty() {
+                    return Err(Error::new_err("invalid input: the list of files is empty"));
+                }
+                list
+            }
+            _ => {
+                return Err(Error::new_err(
+                    "invalid input: give a directory, a pattern or a list of files",
+                ))
+            }
+        };
+        let dir = prepare_out_dir(&out).map_err(core_err)?;
+        let plan = plan_batch(&files, &dir, |p| {
+            output_extension(p, format.as_deref(), fixed)
+        })
+        .map_err(core_err)?;
+        let reports = run_batch(
+            &plan,
+            BatchOptions {
+                jobs: jobs.unwrap_or(0),
+                skip_existing,
+            },
+            |i, o| work(i, o),
+            |_| {},
+        )
+        .map_err(core_err)?;
+        reports
+            .into_iter()
+            .map(|r| {
+                let (status, result, error) = match r.outcome {
+                    Outcome::Done(v) => ("done", Some(json(&v)?), None),
+                    Outcome::Skipped => ("skipped", None, None),
+                    Outcome::Failed(e) => ("failed", None, Some(e)),
+                };
+                Ok((r.item.input, r.item.output, status, result, error))
+            })
+            .collect::<PyResult<Vec<Record>>>()
+    })?;
+    Ok(records)
+}
