@@ -5,7 +5,7 @@
 //! (`photonlab_nuc::batch::correct_file`, `temperature_file`); this file only builds the
 //! configurations and the per-file JSON reports (the CLI's `--json` lines' `result`).
 
-use crate::conv::{compute, core_err, json, Error};
+use crate::conv::{compute, core_err, from_py, json, Error};
 use crate::nuc::{admire_config, axis, baseline_of, mire_config, parse_options};
 use photonlab_core::batch::{
     collect_inputs, output_extension, parse_format, plan_batch, prepare_out_dir, run_batch,
@@ -20,6 +20,7 @@ use photonlab_nuc::{
 };
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
+// `params_json`: a dict of the method's parameters (floats exact, see `conv::to_value`).
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -70,8 +71,8 @@ struct DctParams {
     anisotropic: Option<f64>,
 }
 
-fn params<T: for<'de> Deserialize<'de>>(text: &str) -> PyResult<T> {
-    serde_json::from_str(text).map_err(|e| Error::new_err(format!("invalid parameters: {e}")))
+fn params<T: serde::de::DeserializeOwned>(obj: &Bound<'_, PyAny>) -> PyResult<T> {
+    from_py("parameters", obj)
 }
 
 fn value<T: Serialize>(v: &T) -> Result<Value, String> {
@@ -139,7 +140,7 @@ type Work = Box<dyn Fn(&Path, &Path) -> Result<Value, String> + Sync>;
 
 fn work(
     method: &str,
-    params_json: &str,
+    params_json: &Bound<'_, PyAny>,
     mode: FileMode,
     temperature: Option<TemperatureOptions>,
 ) -> PyResult<Work> {
@@ -298,8 +299,8 @@ pub fn batch_py(
     skip_existing: bool,
     format: Option<&str>,
     float: bool,
-    temperature: Option<&str>,
-    params_json: &str,
+    temperature: Option<&Bound<'_, PyAny>>,
+    params_json: &Bound<'_, PyAny>,
 ) -> PyResult<Vec<Record>> {
     // Arguments first, all of them, before any file is touched.
     if let Some(j) = jobs {

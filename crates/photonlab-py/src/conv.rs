@@ -432,3 +432,62 @@ where
         })
     })
 }
+
+/// A Python value (None, bool, int, float, str, list/tuple, mapping with str keys) as JSON,
+/// floats kept exactly: handing the library a calibration or options as a JSON *string*
+/// would go through serde_json's float parser, which may round the last digit (its exact
+/// mode is a feature the workspace does not enable), and a calibration read from a file
+/// must reach the model bit for bit to give the CLI's temperatures and reports.
+pub fn to_value(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+    use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple};
+    use serde_json::Value;
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.downcast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        if let Ok(i) = obj.extract::<i64>() {
+            return Ok(Value::from(i));
+        }
+        if let Ok(u) = obj.extract::<u64>() {
+            return Ok(Value::from(u));
+        }
+    }
+    if let Ok(s) = obj.downcast::<PyString>() {
+        return Ok(Value::String(s.extract::<String>()?));
+    }
+    if let Ok(l) = obj.downcast::<PyList>() {
+        return l.iter().map(|x| to_value(name, &x)).collect::<PyResult<Vec<_>>>().map(Value::Array);
+    }
+    if let Ok(t) = obj.downcast::<PyTuple>() {
+        return t.iter().map(|x| to_value(name, &x)).collect::<PyResult<Vec<_>>>().map(Value::Array);
+    }
+    if let Ok(d) = obj.downcast::<PyDict>() {
+        let mut map = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                Error::new_err(format!("invalid {name}: keys must be strings"))
+            })?;
+            map.insert(key, to_value(name, &v)?);
+        }
+        return Ok(Value::Object(map));
+    }
+    // Floats last (numpy scalars too): exact f64.
+    if let Ok(f) = obj.extract::<f64>() {
+        return serde_json::Number::from_f64(f).map(Value::Number).ok_or_else(|| {
+            Error::new_err(format!("invalid {name}: {f} is not a finite number"))
+        });
+    }
+    Err(Error::new_err(format!(
+        "invalid {name}: cannot read a {} as a value",
+        obj.get_type().name()?
+    )))
+}
+
+/// A library type (serde) from a Python value ([`to_value`], floats exact).
+pub fn from_py<T: serde::de::DeserializeOwned>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<T> {
+    serde_json::from_value(to_value(name, obj)?)
+        .map_err(|e| Error::new_err(format!("invalid {name}: {e}")))
+}

@@ -1,7 +1,7 @@
 //! File bindings: `photonlab_core::io` readers and writers, the frame streams, and the FLIR
 //! radiometric model (counts -> temperatures).
 
-use crate::conv::{compute, core_err, json, to_py, to_py_f32, Dtype, Error, Held};
+use crate::conv::{compute, core_err, from_py, json, to_py, to_py_f32, Dtype, Error, Held};
 use photonlab_core::io::flir::decode_flir;
 use photonlab_core::io::megawave::{decode_megawave, megawave_header};
 use photonlab_core::io::stream::{FrameSource, StreamError};
@@ -168,13 +168,13 @@ impl PyFrames {
 pub fn temperature_py(
     py: Python<'_>,
     counts: &Bound<'_, PyAny>,
-    calibration: &str,
-    options: &str,
+    calibration: &Bound<'_, PyAny>,
+    options: &Bound<'_, PyAny>,
 ) -> PyResult<(PyObject, String)> {
-    let cal: Calibration = serde_json::from_str(calibration)
-        .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
-    let opts: TemperatureOptions = serde_json::from_str(options)
-        .map_err(|e| Error::new_err(format!("invalid options: {e}")))?;
+    // From the Python values, floats exact (`conv::to_value`): a JSON string would go
+    // through serde_json's float parser, which may round a calibration's last digit.
+    let cal: Calibration = from_py("calibration", calibration)?;
+    let opts: TemperatureOptions = from_py("options", options)?;
     let held = Held::extract("counts", counts)?;
     let view = held.view();
     let (t, info): (Image, String) = compute(py, None, || {

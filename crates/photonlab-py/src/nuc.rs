@@ -1,7 +1,9 @@
 //! Infrared NUC bindings (thesis Part II): thin calls of `photonlab_nuc`, numpy in and out
 //! in the input's dtype.
 
-use crate::conv::{compute, core_err, json, nuc_err, to_py, Dtype, Error, Held, Samples};
+use crate::conv::{
+    compute, core_err, from_py, json, nuc_err, to_py, to_value, Dtype, Error, Held, Samples,
+};
 use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
 use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::Image;
@@ -44,13 +46,18 @@ pub struct Thermal {
 
 impl Thermal {
     /// `None` without a calibration.
-    pub fn parse(calibration: Option<&str>, options: Option<&str>) -> PyResult<Option<Thermal>> {
+    pub fn parse(
+        calibration: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Option<Thermal>> {
         let Some(c) = calibration else {
             return Ok(None);
         };
-        let calibration: Calibration = serde_json::from_str(c)
-            .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
-        let options = parse_options(options.unwrap_or("{}"))?;
+        let calibration: Calibration = from_py("calibration", c)?;
+        let options = match options {
+            Some(o) => parse_options(o)?,
+            None => TemperatureOptions::default(),
+        };
         Ok(Some(Thermal {
             calibration,
             options,
@@ -60,9 +67,8 @@ impl Thermal {
 
 /// Temperature options (JSON of `TemperatureOptions`), their overrides checked against the
 /// model's domains before any work (emissivity in (0, 1], humidity in [0, 1] ...).
-pub fn parse_options(options: &str) -> PyResult<TemperatureOptions> {
-    let opts: TemperatureOptions = serde_json::from_str(options)
-        .map_err(|e| Error::new_err(format!("invalid options: {e}")))?;
+pub fn parse_options(options: &Bound<'_, PyAny>) -> PyResult<TemperatureOptions> {
+    let opts: TemperatureOptions = from_py("options", options)?;
     // The overrides alone cannot be checked without a calibration; applied to the library's
     // example calibration, `validate` checks each overridden value against its domain.
     Calibration::example_t420()
@@ -141,8 +147,8 @@ pub fn mire_py(
     s_step: f64,
     margin: f64,
     threads: Option<usize>,
-    calibration: Option<&str>,
-    options: Option<&str>,
+    calibration: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let cfg = mire_config(axis_name, s, s_max, s_step, margin)?;
@@ -260,8 +266,8 @@ pub fn admire_py(
     margin: Option<f64>,
     scan_margin: Option<f64>,
     threads: Option<usize>,
-    calibration: Option<&str>,
-    options: Option<&str>,
+    calibration: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let cfg = admire_config(
@@ -347,8 +353,8 @@ pub fn baseline_py(
     method: &str,
     axis_name: &str,
     threads: Option<usize>,
-    calibration: Option<&str>,
-    options: Option<&str>,
+    calibration: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let ax = axis(axis_name)?;
@@ -537,9 +543,8 @@ pub enum Calibrations {
 }
 
 impl Calibrations {
-    fn parse(text: &str) -> PyResult<Calibrations> {
-        let v: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
+    fn parse(obj: &Bound<'_, PyAny>) -> PyResult<Calibrations> {
+        let v = to_value("calibration", obj)?;
         let bad = |e: serde_json::Error| Error::new_err(format!("invalid calibration: {e}"));
         if v.is_array() {
             Ok(Calibrations::PerFrame(serde_json::from_value(v).map_err(bad)?))
@@ -641,8 +646,8 @@ impl PyVideoCorrector {
         denoise: bool,
         s_max: f64,
         s_step: f64,
-        calibration: Option<&str>,
-        options: Option<&str>,
+        calibration: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let cfg = video_config(
             window, causal, policy, given, axis_name, denoise, s_max, s_step,
@@ -671,7 +676,7 @@ impl PyVideoCorrector {
         py: Python<'_>,
         frame: &Bound<'_, PyAny>,
         threads: Option<usize>,
-        calibration: Option<&str>,
+        calibration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Emitted> {
         let held = Held::extract("frame", frame)?;
         let (dtype, shape) = (held.dtype(), held.shape());
@@ -684,8 +689,7 @@ impl PyVideoCorrector {
             (None, None) => None,
             (Some(th), None) => Some(th.calibration.clone()),
             (Some(th), Some(c)) => {
-                let cal: Calibration = serde_json::from_str(c)
-                    .map_err(|e| Error::new_err(format!("invalid calibration: {e}")))?;
+                let cal: Calibration = from_py("calibration", c)?;
                 photonlab_core::radiometry::RadiometricModel::new(&cal, &th.options)
                     .map_err(core_err)?;
                 Some(cal)
@@ -778,8 +782,8 @@ pub fn correct_video_py(
     keep_from: usize,
     keep_to: Option<usize>,
     threads: Option<usize>,
-    calibration: Option<&str>,
-    options: Option<&str>,
+    calibration: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(PyObject, String)> {
     let cfg = video_config(
         window, causal, policy, given, axis_name, denoise, s_max, s_step,
@@ -798,7 +802,10 @@ pub fn correct_video_py(
         None => None,
         Some(c) => {
             let cals = Calibrations::parse(c)?;
-            let opts = parse_options(options.unwrap_or("{}"))?;
+            let opts = match options {
+                Some(o) => parse_options(o)?,
+                None => TemperatureOptions::default(),
+            };
             // Every kept frame's model, checked before any work.
             for t in keep_from..keep_to {
                 photonlab_core::radiometry::RadiometricModel::new(cals.of(t)?, &opts)

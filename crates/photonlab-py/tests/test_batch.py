@@ -87,7 +87,8 @@ def test_mire_folder_equals_cli_jobs_and_single_frame(folder, tmp_path):
     assert [ln["status"] for ln in lines] == ["done"] * 4
     for rec, rec2, ln in zip(r1, r2, lines):
         assert rec.result.as_dict() == ln["result"] == rec2.result.as_dict()
-        assert rec.output == ln["output"] and rec.input == ln["input"]
+        assert rec.input == ln["input"]
+        assert rec.output.rsplit("/", 1)[-1] == ln["output"].rsplit("/", 1)[-1]
     # Each output is the single-frame function's result on that file.
     for rec in r1:
         want, info = nuc.mire(photonlab.io.read(rec.input))
@@ -123,7 +124,7 @@ def test_other_methods_equal_cli(folder, tmp_path, method, kwargs, cli_args):
 
 
 def test_glob_and_list_inputs(folder, tmp_path):
-    r = batch.tvline(str(folder / "*.p?g"), tmp_path / "g")
+    r = batch.tvline(str(folder / "*.p??"), tmp_path / "g")
     assert [rec.input.rsplit("/", 1)[-1] for rec in r] == ["b_megawave.png", "d_ir8.pgm"]
     # A list keeps its order; outputs are the same files as the folder run's.
     lst = [folder / "d_ir8.pgm", folder / "a_t420.fff"]
@@ -220,7 +221,9 @@ def test_temperature_batches_equal_cli(flir_folder, tmp_path):
     assert rt.done == 4 and [rec.result.frames for rec in rt] == [1, 1, 1, 3]
     _same_outputs(tmp_path / "tpy", tmp_path / "tcli")
     for rec, ln in zip(rt, lines):
-        assert rec.result.as_dict() == ln["result"]
+        # The same report but for the output directory's name.
+        mine = dict(rec.result.as_dict(), output=ln["result"]["output"])
+        assert mine == ln["result"] and rec.result.output == rec.output
     pages = list(photonlab.io.frames(tmp_path / "tpy" / "seq3.tiff"))
     single = photonlab.io.read(tmp_path / "tpy" / "frame_2.tiff")
     assert len(pages) == 3 and pages[2].tobytes() == single.tobytes()
@@ -230,13 +233,13 @@ def test_temperature_batches_equal_cli(flir_folder, tmp_path):
     assert r.failed == 1 and r.failures[0].input.endswith("zz_plain.jpg")
 
 
-def test_nuc_with_calibration_equals_cli_temperature(assets, tmp_path):
+def test_nuc_with_calibration_equals_cli_temperature(cli, assets, tmp_path):
     src = assets / "infrared" / "flir_t420.fff"
     f = photonlab.io.read(src)
     cal = f.metadata["camera"]["calibration"]
     t, info = nuc.mire(f, calibration=cal)
-    rep = _cli_lines("nuc", "mire", "--input", src, "--temperature", "--out",
-                     tmp_path / "t.tiff", "--json")[0]
+    rep = cli("nuc", "mire", "--input", src, "--temperature", "--out", tmp_path / "t.tiff",
+              "--json")
     written = photonlab.io.read(tmp_path / "t.tiff")
     assert t.dtype == np.float32 == written.dtype and t.shape == f.shape
     assert t.tobytes() == np.asarray(written).tobytes()
@@ -250,8 +253,8 @@ def test_nuc_with_calibration_equals_cli_temperature(assets, tmp_path):
     assert not np.array_equal(raw_t, t)
     # ADMIRE with overrides, as `nuc admire --temperature --unit F --distance 3`.
     ta, ia = nuc.admire(f, calibration=cal, unit="F", object_distance=3.0)
-    rep = _cli_lines("nuc", "admire", "--input", src, "--temperature", "--unit", "F",
-                     "--distance", "3", "--out", tmp_path / "a.tiff", "--json")[0]
+    rep = cli("nuc", "admire", "--input", src, "--temperature", "--unit", "F", "--distance",
+              "3", "--out", tmp_path / "a.tiff", "--json")
     assert ta.tobytes() == np.asarray(photonlab.io.read(tmp_path / "a.tiff")).tobytes()
     assert ia.temperature == rep["temperature"] and ia.temperature["unit"] == "F"
     assert ia.temperature["parameters"]["object_distance"] == 3.0
@@ -268,7 +271,7 @@ def test_nuc_with_calibration_equals_cli_temperature(assets, tmp_path):
         nuc.mire(f, calibration={"planck_r1": 1.0})
 
 
-def test_video_with_calibration_equals_cli_temperature(assets, tmp_path):
+def test_video_with_calibration_equals_cli_temperature(cli, assets, tmp_path):
     src = assets / "infrared" / "flir_t420.fff"
     frames, stack = [], []
     for k in range(5):
@@ -279,8 +282,8 @@ def test_video_with_calibration_equals_cli_temperature(assets, tmp_path):
     seq.write_bytes(b"".join(frames))
     stack = np.stack(stack)
     cal = photonlab.io.read(src).metadata["camera"]["calibration"]
-    rep = _cli_lines("nuc", "video", "--input", seq, "--temperature", "--window", "2",
-                     "--s", "fixed", "--out", tmp_path / "v.tiff", "--json")[0]
+    rep = cli("nuc", "video", "--input", seq, "--temperature", "--window", "2", "--s", "fixed",
+              "--out", tmp_path / "v.tiff", "--json")
     cli_frames = np.stack(list(photonlab.io.frames(tmp_path / "v.tiff")))
     assert cli_frames.dtype == np.float32 and cli_frames.shape == stack.shape
     vc = nuc.VideoCorrector(window=2, s="fixed", calibration=cal)

@@ -113,7 +113,8 @@ def _kind(method: str) -> str:
 
 
 def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
-         skip_existing: bool, format: Optional[str], float: bool, temperature: Optional[str],
+         skip_existing: bool, format: Optional[str], float: bool,
+         temperature: Optional[Dict[str, Any]],
          params: Dict[str, Any]) -> BatchResult:
     if isinstance(input, (str, bytes)) or hasattr(input, "__fspath__"):
         one, many = os.fspath(input), None
@@ -123,7 +124,7 @@ def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
         raise _native.Error(f"invalid jobs: {jobs!r}: use a whole number of files, 1 or more")
     records = _native.batch_py(method, one, many, os.fspath(out),
                                None if jobs is None else int(jobs), bool(skip_existing),
-                               format, bool(float), temperature, json.dumps(params))
+                               format, bool(float), temperature, params)
     kind = _kind(method)
     return BatchResult([
         FileRecord(os.fspath(i), os.fspath(o), status,
@@ -132,7 +133,7 @@ def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
     ])
 
 
-def _thermal(temperature: bool, unit: str, overrides: Dict[str, Any]) -> Optional[str]:
+def _thermal(temperature: bool, unit: str, overrides: Dict[str, Any]) -> Optional[Dict[str, Any]]:
     unknown = set(overrides) - set(_OVERRIDES)
     if unknown:
         raise TypeError(f"unexpected keyword argument(s): {', '.join(sorted(unknown))}")

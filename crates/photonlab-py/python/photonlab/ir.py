@@ -21,9 +21,11 @@ def _options(*, unit: str = "C", emissivity: Optional[float] = None,
              atmospheric_temperature: Optional[float] = None,
              relative_humidity: Optional[float] = None,
              ir_window_temperature: Optional[float] = None,
-             ir_window_transmission: Optional[float] = None) -> str:
-    """The JSON of the library's ``TemperatureOptions`` (the overrides and the unit)."""
-    return json.dumps({
+             ir_window_transmission: Optional[float] = None) -> Dict[str, Any]:
+    """The library's ``TemperatureOptions`` (the overrides and the unit), as a dict: handed
+    to the native layer as Python floats, never through a JSON string, so that every value
+    reaches the model exactly."""
+    return {
         "emissivity": emissivity,
         "object_distance": object_distance,
         "reflected_temperature": reflected_temperature,
@@ -32,7 +34,7 @@ def _options(*, unit: str = "C", emissivity: Optional[float] = None,
         "ir_window_temperature": ir_window_temperature,
         "ir_window_transmission": ir_window_transmission,
         "unit": unit,
-    })
+    }
 
 
 #: The keyword arguments of the temperature overrides (shared by ``ir.temperature``, the
@@ -42,12 +44,12 @@ OVERRIDES = ("emissivity", "object_distance", "reflected_temperature",
              "ir_window_transmission")
 
 
-def _calibration_json(calibration: Any) -> str:
-    """A calibration mapping (or a list of them, one per frame) as JSON."""
+def _calibration_json(calibration: Any) -> Any:
+    """A calibration mapping (or a list of them, one per frame) as plain dicts."""
     if isinstance(calibration, Mapping):
-        return json.dumps(dict(calibration))
+        return dict(calibration)
     if isinstance(calibration, (list, tuple)):
-        return json.dumps([dict(c) for c in calibration])
+        return [dict(c) for c in calibration]
     raise _native.Error(
         f"invalid calibration: expected a mapping such as "
         f"photonlab.io.read('x.fff').metadata['camera']['calibration'], got "
@@ -78,5 +80,5 @@ def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
                     relative_humidity=relative_humidity,
                     ir_window_temperature=ir_window_temperature,
                     ir_window_transmission=ir_window_transmission, unit=unit)
-    t, info = _native.temperature_py(counts, json.dumps(dict(calibration)), opts)
+    t, info = _native.temperature_py(counts, dict(calibration), opts)
     return t, Report._from_json("Temperatures", info)
