@@ -15,9 +15,7 @@ use photonlab_core::radiometry::TemperatureOptions;
 use photonlab_core::Image;
 use photonlab_nuc::batch::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
 use photonlab_nuc::thermal::TemperatureReport;
-use photonlab_nuc::{
-    admire, dct_denoise, estimate_sigma, mire, tv_line, Anchor, Axis, DctConfig,
-};
+use photonlab_nuc::{admire, dct_denoise, estimate_sigma, mire, tv_line, Anchor, Axis, DctConfig};
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
 // `params_json`: a dict of the method's parameters (floats exact, see `conv::to_value`).
@@ -28,7 +26,13 @@ use std::path::{Path, PathBuf};
 const MAX_JOBS: usize = 1024;
 
 /// The per-file record handed to Python: `(input, output, status, result_json, error)`.
-type Record = (PathBuf, PathBuf, &'static str, Option<String>, Option<String>);
+type Record = (
+    PathBuf,
+    PathBuf,
+    &'static str,
+    Option<String>,
+    Option<String>,
+);
 
 #[derive(Deserialize)]
 struct MireParams {
@@ -194,8 +198,7 @@ fn work(
                     cap_factor: cfg.cap_factor.is_finite().then_some(cfg.cap_factor),
                 };
                 let mut fields = value(&head)?;
-                if let (Value::Object(h), Value::Object(rest)) = (&mut fields, value(&r.report)?)
-                {
+                if let (Value::Object(h), Value::Object(rest)) = (&mut fields, value(&r.report)?) {
                     h.extend(rest);
                 }
                 report(Some("admire"), fields, r.temperature.as_ref())

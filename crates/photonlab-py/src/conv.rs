@@ -459,26 +459,34 @@ pub fn to_value(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Valu
         return Ok(Value::String(s.extract::<String>()?));
     }
     if let Ok(l) = obj.downcast::<PyList>() {
-        return l.iter().map(|x| to_value(name, &x)).collect::<PyResult<Vec<_>>>().map(Value::Array);
+        return l
+            .iter()
+            .map(|x| to_value(name, &x))
+            .collect::<PyResult<Vec<_>>>()
+            .map(Value::Array);
     }
     if let Ok(t) = obj.downcast::<PyTuple>() {
-        return t.iter().map(|x| to_value(name, &x)).collect::<PyResult<Vec<_>>>().map(Value::Array);
+        return t
+            .iter()
+            .map(|x| to_value(name, &x))
+            .collect::<PyResult<Vec<_>>>()
+            .map(Value::Array);
     }
     if let Ok(d) = obj.downcast::<PyDict>() {
         let mut map = serde_json::Map::new();
         for (k, v) in d.iter() {
-            let key: String = k.extract().map_err(|_| {
-                Error::new_err(format!("invalid {name}: keys must be strings"))
-            })?;
+            let key: String = k
+                .extract()
+                .map_err(|_| Error::new_err(format!("invalid {name}: keys must be strings")))?;
             map.insert(key, to_value(name, &v)?);
         }
         return Ok(Value::Object(map));
     }
     // Floats last (numpy scalars too): exact f64.
     if let Ok(f) = obj.extract::<f64>() {
-        return serde_json::Number::from_f64(f).map(Value::Number).ok_or_else(|| {
-            Error::new_err(format!("invalid {name}: {f} is not a finite number"))
-        });
+        return serde_json::Number::from_f64(f)
+            .map(Value::Number)
+            .ok_or_else(|| Error::new_err(format!("invalid {name}: {f} is not a finite number")));
     }
     Err(Error::new_err(format!(
         "invalid {name}: cannot read a {} as a value",

@@ -5,8 +5,8 @@ use crate::conv::{
     compute, core_err, from_py, json, nuc_err, to_py, to_value, Dtype, Error, Held, Samples,
 };
 use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
-use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::Image;
+use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
     admire, column_statistics, dct_denoise, estimate_noise, estimate_sigma, mire, simulate_nu,
@@ -28,7 +28,13 @@ fn scale(s: Option<f64>, s_max: f64, s_step: f64) -> Scale {
 }
 
 /// The MIRE configuration of the Python arguments.
-pub fn mire_config(axis_name: &str, s: Option<f64>, s_max: f64, s_step: f64, margin: f64) -> PyResult<MireConfig> {
+pub fn mire_config(
+    axis_name: &str,
+    s: Option<f64>,
+    s_max: f64,
+    s_step: f64,
+    margin: f64,
+) -> PyResult<MireConfig> {
     Ok(MireConfig {
         axis: axis(axis_name)?,
         scale: scale(s, s_max, s_step),
@@ -112,8 +118,9 @@ pub fn with_temperature<T: Serialize>(
     report: &T,
     temperature: Option<&TemperatureReport>,
 ) -> PyResult<String> {
-    let mut v = serde_json::to_value(report)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}")))?;
+    let mut v = serde_json::to_value(report).map_err(|e| {
+        pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}"))
+    })?;
     if let (Some(t), Some(map)) = (temperature, v.as_object_mut()) {
         map.insert(
             "temperature".into(),
@@ -271,8 +278,21 @@ pub fn admire_py(
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let cfg = admire_config(
-        axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride,
-        denoise, cap_factor, margin, scan_margin,
+        axis_name,
+        s,
+        s_max,
+        s_step,
+        sigma,
+        gamma,
+        rule,
+        patch,
+        patch_along,
+        anchor,
+        stride,
+        denoise,
+        cap_factor,
+        margin,
+        scan_margin,
     )?;
     let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
@@ -379,7 +399,10 @@ pub fn baseline_py(
             };
             Ok((r, info))
         })?;
-        Ok((Samples::of(&out, dtype), with_temperature(&info, t.as_ref())?))
+        Ok((
+            Samples::of(&out, dtype),
+            with_temperature(&info, t.as_ref())?,
+        ))
     })?;
     Ok((out.into_py(py, &held.shape())?, info))
 }
@@ -547,7 +570,9 @@ impl Calibrations {
         let v = to_value("calibration", obj)?;
         let bad = |e: serde_json::Error| Error::new_err(format!("invalid calibration: {e}"));
         if v.is_array() {
-            Ok(Calibrations::PerFrame(serde_json::from_value(v).map_err(bad)?))
+            Ok(Calibrations::PerFrame(
+                serde_json::from_value(v).map_err(bad)?,
+            ))
         } else {
             Ok(Calibrations::One(serde_json::from_value(v).map_err(bad)?))
         }
@@ -711,7 +736,8 @@ impl PyVideoCorrector {
             let img = view.image("frame")?;
             inner.push(&img).map_err(nuc_err)
         })?;
-        self.dtypes.push_back(out_dtype(dtype, self.thermal.as_ref()));
+        self.dtypes
+            .push_back(out_dtype(dtype, self.thermal.as_ref()));
         if let Some(c) = cal {
             self.calibrations.push_back(c);
         }
