@@ -10,13 +10,8 @@ use photonlab_core::{Image, SampleFormat};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
-/// The extensions photonlab writes images in; other inputs (.fff, .jpg, .img) become TIFF.
-const WRITABLE: [&str; 6] = ["png", "tif", "tiff", "pgm", "ppm", "pnm"];
-
-/// The image inputs a batch reads.
-pub const IMAGE_INPUTS: [&str; 10] = [
-    "png", "tif", "tiff", "pgm", "ppm", "pnm", "fff", "img", "jpg", "jpeg",
-];
+/// The image inputs a batch reads (the library's list).
+pub use photonlab_core::batch::IMAGE_INPUTS;
 
 /// Flags of a command that accepts a folder as `--input`.
 #[derive(Debug, Clone, clap::Args)]
@@ -69,22 +64,7 @@ impl BatchArgs {
     /// The output extension of `input`: `--format`, else `fixed` if given, else the input's
     /// own when photonlab writes it, else TIFF.
     fn extension(&self, input: &Path, fixed: Option<&str>) -> String {
-        if let Some(f) = &self.format {
-            return f.clone();
-        }
-        if let Some(f) = fixed {
-            return f.to_string();
-        }
-        let ext = input
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
-        if WRITABLE.contains(&ext.as_str()) {
-            ext
-        } else {
-            "tiff".into()
-        }
+        photonlab_core::batch::output_extension(input, self.format.as_deref(), fixed)
     }
 }
 

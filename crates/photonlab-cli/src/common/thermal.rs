@@ -6,11 +6,8 @@ use crate::common::{closed, open_closed};
 use crate::error::{CliError, CliResult};
 use clap::{Args, ValueEnum};
 use photonlab_core::io::flir::{read_flir, FlirFile};
-use photonlab_core::radiometry::{
-    Calibration, TemperatureOptions, TemperatureUnit, Temperatures, UsedParameters,
-};
+use photonlab_core::radiometry::{Calibration, TemperatureOptions, TemperatureUnit};
 use photonlab_core::Image;
-use serde::Serialize;
 use std::path::Path;
 
 /// The unit flag.
@@ -171,34 +168,9 @@ impl ThermalInput {
     }
 }
 
-/// What a temperature image holds: unit, parameters used, range (finite pixels), NaNs.
-#[derive(Clone, Debug, Serialize)]
-pub struct TemperatureReport {
-    /// Unit of the temperatures.
-    pub unit: TemperatureUnit,
-    /// The object parameters actually used.
-    pub parameters: UsedParameters,
-    /// Lowest finite temperature.
-    pub min: Option<f64>,
-    /// Highest finite temperature.
-    pub max: Option<f64>,
-    /// Pixels where the model is undefined (written as NaN).
-    pub undefined_pixels: usize,
-}
-
-impl TemperatureReport {
-    /// The report of `t`.
-    pub fn of(t: &Temperatures) -> Self {
-        let range = t.finite_range();
-        TemperatureReport {
-            unit: t.unit,
-            parameters: t.parameters.clone(),
-            min: range.map(|(lo, _)| f64::from(lo)),
-            max: range.map(|(_, hi)| f64::from(hi)),
-            undefined_pixels: t.undefined_pixels,
-        }
-    }
-}
+/// What a temperature image holds: unit, parameters used, range (finite pixels), NaNs (the
+/// library's report, also the Python package's).
+pub use photonlab_nuc::thermal::TemperatureReport;
 
 /// Temperatures of `image` (corrected counts) for the `nuc --temperature` path: correct the
 /// counts with `correct`, then convert ([`photonlab_nuc::thermal::correct_then_temperature`]).

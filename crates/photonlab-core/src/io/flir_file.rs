@@ -438,6 +438,43 @@ pub(crate) fn decode_jpeg(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Re
     }
 }
 
+/// The counts of a `.fff` file for [`super::decode_image`]: the reader of every FLIR
+/// container ([`decode_fff_bytes`]: uncompressed records in either byte order and PNG
+/// records), without the visible photo, plus the refusal the first `.fff` reader
+/// ([`super::flir::decode_fff`]) made of an uncompressed record longer than its samples (the
+/// width or height would be wrong and the image read with its rows shifted).
+pub(crate) fn decode_fff_counts(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Loaded> {
+    let f = decode_fff_bytes(path, bytes, FlirContainer::Fff, Visible::Skip, limits)?;
+    if matches!(
+        f.metadata.raw_encoding,
+        RawEncoding::U16Le | RawEncoding::U16Be
+    ) {
+        let dir = parse_fff_directory(path, bytes)?;
+        if let Some(r) = dir.find(RECORD_RAW) {
+            let len = dir.data(bytes, r).len();
+            let (w, h) = (f.counts.width(), f.counts.height());
+            let needed = FFF_RAW_HEADER_LEN + w * h * 2;
+            if len != needed {
+                return Err(CoreError::decoding(
+                    path,
+                    format!(
+                        "raw record announces {w}x{h} ({FFF_RAW_HEADER_LEN} + {} bytes = {needed}) \
+                         but is {len} bytes long",
+                        w * h * 2
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(Loaded {
+        image: f.counts,
+        format: SampleFormat::U16,
+    })
+}
+
+/// The header of a raw thermal record, before its samples.
+const FFF_RAW_HEADER_LEN: usize = 32;
+
 #[cfg(test)]
 mod tests {
     use super::super::flir_meta::{
@@ -494,6 +531,31 @@ mod tests {
             "{}",
             t.image.mean(0)
         );
+    }
+
+    #[test]
+    fn decode_image_reads_fff_counts_like_both_readers() {
+        let bytes = std::fs::read(t420_path()).unwrap();
+        let old = super::super::decode_fff(&t420_path(), &bytes, DecodeLimits::default()).unwrap();
+        let new =
+            super::super::decode_image(&t420_path(), &bytes, DecodeLimits::default()).unwrap();
+        assert_eq!((new.image, new.format), (old.image, old.format));
+        // Records the first reader refused are read now: big-endian and PNG counts (as FLIR
+        // cameras write them, byte-swapped; the plain order needs the camera's median hint).
+        let counts = Image::from_u16(
+            5,
+            3,
+            1,
+            &(0..15).map(|i| 18000 + 7 * i).collect::<Vec<u16>>(),
+        )
+        .unwrap();
+        for enc in [RawEncoding::U16Be, RawEncoding::PngSwapped] {
+            let b = frame(Some(Calibration::example_t420()), &counts, enc, false);
+            let l = super::super::decode_image(Path::new("x.fff"), &b, DecodeLimits::default())
+                .unwrap();
+            assert_eq!(l.image, counts, "{enc:?}");
+            assert_eq!(l.format, SampleFormat::U16);
+        }
     }
 
     #[test]

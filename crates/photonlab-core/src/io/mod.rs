@@ -373,7 +373,9 @@ pub fn decode_image_with_options(
     }
     match ext.as_str() {
         "png" | "pgm" | "ppm" | "pnm" => png_pnm::decode(path, bytes, limits),
-        "fff" => flir::decode_fff(path, bytes, limits),
+        // The reader of every FLIR container (`flir::decode_fff`, the first one, reads
+        // uncompressed little-endian records only).
+        "fff" => flir_file::decode_fff_counts(path, bytes, limits),
         "img" => megawave::decode_megawave(path, bytes, limits),
         "jpg" | "jpeg" => flir_file::decode_jpeg(path, bytes, limits),
         _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
