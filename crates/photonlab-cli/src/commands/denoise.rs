@@ -39,8 +39,8 @@ Without --sigma the noise level is estimated from the image.")]
 /// `photonlab denoise dct`.
 #[derive(Debug, Args)]
 pub struct DctArgs {
-    /// Noise standard deviation in the data's units, in [0, 1e9] (default: estimated, median
-    /// |HH| / 0.6745).
+    /// Noise standard deviation in the data's units, in [0, 1e9] (default: estimated from the
+    /// weak-texture patches, robust to stripes; see `photonlab nuc sigma`).
     #[arg(long, value_parser = closed(0.0, 1e9))]
     pub sigma: Option<f64>,
     /// Patch side: 8 or 16.
