@@ -153,23 +153,64 @@ pub(crate) fn sort_line<R: Rank>(
     scratch: &mut (Vec<u32>, Vec<u32>),
     long: &mut (Vec<u64>, Vec<u64>),
 ) {
-    let nr = keys.len();
+    sort_line_choosing(
+        keys,
+        sorted,
+        ranks,
+        groups,
+        scratch,
+        long,
+        COUNTING_RANGE_PER_SAMPLE,
+    );
+}
+
+/// The line's minimum key, the common trailing zeros of the keys minus it, and the number of
+/// reduced values `(k − kmin) >> shift` (their maximum plus one).
+///
+/// 16-bit counts stored as f32 share their exponent bytes and low mantissa bits: the keys
+/// minus the line's minimum, shifted by their common trailing zeros, are an order-preserving
+/// bijection onto a short range (about 11 bits for a column of raw infrared counts).
+pub(crate) fn reduced_range(keys: &[u32]) -> (u32, u32, usize) {
     let (mut kmin, mut kmax) = (u32::MAX, 0u32);
     for &k in keys {
         kmin = kmin.min(k);
         kmax = kmax.max(k);
     }
-    // 16-bit counts stored as f32 share their exponent bytes and low mantissa bits: the keys
-    // minus the line's minimum, shifted by their common trailing zeros, are an order-preserving
-    // bijection onto a short range (about 11 bits for a column of raw infrared counts).
     let spread = keys.iter().fold(0u32, |acc, &k| acc | (k - kmin));
     let shift = if spread == 0 {
         0
     } else {
         spread.trailing_zeros()
     };
-    let bits = 32 - ((kmax - kmin) >> shift).leading_zeros();
-    if nr <= 1 << 16 && bits <= 16 {
+    (kmin, shift, ((kmax - kmin) >> shift) as usize + 1)
+}
+
+/// [`sort_line`] with the counting sort's range limit given (0: never count; the tests
+/// compare the paths).
+pub(crate) fn sort_line_choosing<R: Rank>(
+    keys: &[u32],
+    sorted: &mut [f32],
+    ranks: &mut [R],
+    groups: &mut Vec<(u32, u32)>,
+    scratch: &mut (Vec<u32>, Vec<u32>),
+    long: &mut (Vec<u64>, Vec<u64>),
+    counting_range_per_sample: usize,
+) {
+    let nr = keys.len();
+    let (kmin, shift, range) = reduced_range(keys);
+    let bits = usize::BITS - (range - 1).leading_zeros();
+    if nr <= 1 << 16 && range <= counting_range_per_sample * nr {
+        counting_sort_line(
+            keys,
+            kmin,
+            shift,
+            range,
+            sorted,
+            ranks,
+            groups,
+            &mut scratch.0,
+        );
+    } else if nr <= 1 << 16 && bits <= 16 {
         let (words, tmp) = scratch;
         words.clear();
         words.extend(
@@ -200,6 +241,54 @@ pub(crate) fn sort_line<R: Rank>(
     }
 }
 
+/// The counting sort is used when the line's keys, once reduced, span at most this many values
+/// per sample: integer counts of a calm scene then need one histogram and one look-up per
+/// sample, where the radix sort moves every sample twice and then scatters the ranks and the
+/// ties. Measured (`nuc_timing`, `video_hd profile`): MIRE auto on the 640x512 bench frame
+/// (columns spanning ~120 values) −6%, ADMIRE's adaptive step −8%; on the 1280x1024 synthetic
+/// sequence (columns spanning ~6800 values over 1024 rows) the radix path stays, and forcing
+/// the counting sort there was slower (+5% at 8 values per sample, +40% at 16).
+pub(crate) const COUNTING_RANGE_PER_SAMPLE: usize = 4;
+
+/// [`sort_line`] by counting, for keys whose reduced values `(k − kmin) >> shift` lie in
+/// `0..range`: the same sorted values, ranks and tie groups as the stable radix sort. A
+/// reduced value's bin starts at the first rank of its samples, which is the rank of a lone
+/// sample and the group's first rank for tied ones (what the ranks of ties point to), and the
+/// bins are visited in increasing order, so the groups come out in rank order.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn counting_sort_line<R: Rank>(
+    keys: &[u32],
+    kmin: u32,
+    shift: u32,
+    range: usize,
+    sorted: &mut [f32],
+    ranks: &mut [R],
+    groups: &mut Vec<(u32, u32)>,
+    bins: &mut Vec<u32>,
+) {
+    bins.clear();
+    bins.resize(range, 0);
+    for &k in keys {
+        bins[((k - kmin) >> shift) as usize] += 1;
+    }
+    let mut first = 0u32;
+    for (b, bin) in bins.iter_mut().enumerate() {
+        let c = *bin;
+        if c > 0 {
+            let v = from_order_key(kmin + ((b as u32) << shift));
+            sorted[first as usize..(first + c) as usize].fill(v);
+            if c > 1 {
+                groups.push((first, c));
+            }
+        }
+        *bin = first;
+        first += c;
+    }
+    for (r, &k) in ranks.iter_mut().zip(keys) {
+        *r = R::new(bins[((k - kmin) >> shift) as usize] as usize);
+    }
+}
+
 /// Appends the tie groups of a sorted line, (first rank, count) for runs of two or more
 /// equal values, and points the ranks of all their pixels to the group's first rank: only
 /// that target receives the group's mean, so the averaging writes one value per group.
@@ -223,5 +312,66 @@ pub(crate) fn record_ties<R: Rank>(
             }
         }
         r0 = r1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The line sorted by both paths: (sorted values, ranks, groups).
+    fn both(values: &[f32]) -> [(Vec<u32>, Vec<u32>, Vec<(u32, u32)>); 2] {
+        let keys: Vec<u32> = values.iter().map(|&v| order_key(v)).collect();
+        [COUNTING_RANGE_PER_SAMPLE, 0].map(|limit| {
+            let mut sorted = vec![0.0f32; keys.len()];
+            let mut ranks = vec![0u32; keys.len()];
+            let mut groups = Vec::new();
+            sort_line_choosing(
+                &keys,
+                &mut sorted,
+                &mut ranks,
+                &mut groups,
+                &mut Default::default(),
+                &mut Default::default(),
+                limit,
+            );
+            (sorted.iter().map(|v| v.to_bits()).collect(), ranks, groups)
+        })
+    }
+
+    #[test]
+    fn counting_and_radix_agree_on_typical_lines() {
+        // Raw 16-bit counts (range ~2^11 over 1024 samples: the counting path), a constant
+        // line, signed zeros, a wide-range float line (the radix path for both), one sample.
+        let counts: Vec<f32> = (0..1024u32)
+            .map(|i| (17_000 + (i * 7919) % 2000) as f32)
+            .collect();
+        let zeros = vec![0.0, -0.0, 0.0, -0.0, 1.0, -1.0];
+        let wide: Vec<f32> = (0..300).map(|i| (i as f32 * 0.731).sin() * 1e6).collect();
+        for line in [counts, vec![5.0; 64], zeros, wide, vec![3.0]] {
+            let [a, b] = both(&line);
+            assert_eq!(a, b, "{:?}", &line[..line.len().min(8)]);
+        }
+        // The counting path was taken for the counts (its reduced range is small).
+        let keys: Vec<u32> = (0..1024u32)
+            .map(|i| order_key((17_000 + i % 2000) as f32))
+            .collect();
+        let (_, shift, range) = reduced_range(&keys);
+        assert_eq!((shift, range), (9, 1024));
+        assert!(range <= COUNTING_RANGE_PER_SAMPLE * 1024);
+    }
+
+    proptest! {
+        #[test]
+        fn counting_and_radix_agree(
+            base in -3000i32..3000,
+            step in prop_oneof![Just(1.0f32), Just(0.5), Just(0.25), Just(3.0)],
+            offsets in proptest::collection::vec(0u32..600, 1..400),
+        ) {
+            let line: Vec<f32> = offsets.iter().map(|&o| (base as f32 + o as f32) * step).collect();
+            let [a, b] = both(&line);
+            prop_assert_eq!(a, b);
+        }
     }
 }
