@@ -10,24 +10,25 @@ import pytest
 
 import photonlab
 
-# CLI path -> the Python callables that cover it (dotted, relative to the package).
+# CLI path -> the Python callables that cover it (dotted, relative to the package); the
+# folder form of a subcommand (`--input DIR`) is its photonlab.batch function.
 PYTHON_FACE = {
     ("code", "list"): ["codes"],
     ("code", "show"): ["Code", "Code.spectrum"],
     ("snr",): ["snr", "burst", "still_scene"],
     ("snapshot",): ["best_snapshot", "snapshot_sweep"],
     ("mip-camera",): ["mip_camera", "mip_camera_table"],
-    ("nuc", "mire"): ["nuc.mire"],
-    ("nuc", "admire"): ["nuc.admire"],
-    ("nuc", "tvline"): ["nuc.tvline"],
-    ("nuc", "colstats"): ["nuc.colstats"],
+    ("nuc", "mire"): ["nuc.mire", "batch.mire"],
+    ("nuc", "admire"): ["nuc.admire", "batch.admire"],
+    ("nuc", "tvline"): ["nuc.tvline", "batch.tvline"],
+    ("nuc", "colstats"): ["nuc.colstats", "batch.colstats"],
     ("nuc", "simulate"): ["nuc.simulate_nu"],
     ("nuc", "sigma"): ["nuc.estimate_noise"],
     ("nuc", "stripes"): ["nuc.stripe_index", "nuc.tv_line"],
     ("nuc", "video"): ["nuc.VideoCorrector", "nuc.correct_video", "io.frames"],
     ("ir", "info"): ["io.read"],
-    ("ir", "temperature"): ["ir.temperature", "io.read"],
-    ("denoise", "dct"): ["denoise_dct"],
+    ("ir", "temperature"): ["ir.temperature", "io.read", "batch.temperature"],
+    ("denoise", "dct"): ["denoise_dct", "batch.denoise_dct"],
     ("simulate",): ["simulate"],
     ("metrics",): ["metrics"],
     ("estimate-velocity",): ["estimate_velocity", "estimate_motion",
