@@ -320,8 +320,11 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// The line sorted by both paths: (sorted values, ranks, groups).
-    fn both(values: &[f32]) -> [(Vec<u32>, Vec<u32>, Vec<(u32, u32)>); 2] {
+    /// A sorted line: the sorted values' bits, the ranks, the tie groups.
+    type SortedLine = (Vec<u32>, Vec<u32>, Vec<(u32, u32)>);
+
+    /// The line sorted by both paths.
+    fn both(values: &[f32]) -> [SortedLine; 2] {
         let keys: Vec<u32> = values.iter().map(|&v| order_key(v)).collect();
         [COUNTING_RANGE_PER_SAMPLE, 0].map(|limit| {
             let mut sorted = vec![0.0f32; keys.len()];
