@@ -77,6 +77,7 @@ pub mod mire;
 pub mod noise;
 pub mod simd;
 pub mod simulate;
+mod specify;
 pub mod thermal;
 pub mod video;
 pub mod video_stream;

@@ -16,8 +16,9 @@ use crate::error::{NucError, Result};
 use crate::mire::{MireConfig, MireContext, Scale};
 use crate::Axis;
 use photonlab_core::Image;
-use rayon::prelude::*;
 use std::collections::VecDeque;
+
+pub use crate::specify::specify_by_knots;
 
 /// Number of quantile knots of a frame's global histogram.
 pub const KNOTS: usize = 1025;
@@ -201,101 +202,6 @@ pub fn is_scene_cut(prev: &[f32], next: &[f32]) -> bool {
         .sum::<f32>()
         / n as f32;
     w1 > CUT_THRESHOLD
-}
-
-/// Specifies `plane` (whose knots are `from`) onto the knots `to`: a monotone piecewise-linear
-/// map, continued by translation outside the knots. Equal knots (ties in integer data) are
-/// merged and their targets averaged, so tied pixels stay tied.
-pub fn specify_by_knots(plane: &mut [f32], from: &[f32], to: &[f32]) {
-    let mut xs: Vec<f32> = Vec::with_capacity(from.len());
-    let mut ys: Vec<f32> = Vec::with_capacity(from.len());
-    let mut i = 0;
-    while i < from.len() {
-        let mut j = i + 1;
-        while j < from.len() && from[j] == from[i] {
-            j += 1;
-        }
-        xs.push(from[i]);
-        ys.push(to[i..j].iter().sum::<f32>() / (j - i) as f32);
-        i = j;
-    }
-    let last = xs.len() - 1;
-    let index = KnotIndex::new(&xs);
-    plane.par_chunks_mut(4096).for_each(|chunk| {
-        for v in chunk.iter_mut() {
-            let x = *v;
-            let k = index.count_le(&xs, x);
-            *v = if k == 0 {
-                ys[0] + (x - xs[0])
-            } else if k > last {
-                ys[last] + (x - xs[last])
-            } else {
-                let (x0, x1) = (xs[k - 1], xs[k]);
-                let t = (x - x0) / (x1 - x0);
-                ys[k - 1] + t * (ys[k] - ys[k - 1])
-            };
-        }
-    });
-}
-
-/// A bucket table over the value range of strictly increasing knots, to find the number of
-/// knots `<= x` (`partition_point(|q| q <= x)`) without a binary search per pixel: the
-/// bucket of x gives a first guess, corrected by a short walk, so the answer is exact
-/// whatever the rounding of the bucket arithmetic.
-struct KnotIndex {
-    x0: f32,
-    scale: f32,
-    /// `start[b]`: the number of knots `<=` the lower edge of bucket b.
-    start: Vec<u16>,
-}
-
-impl KnotIndex {
-    /// Sixteen times the knots: a bucket rarely holds more than one knot, so the search is
-    /// a table look-up and one or two predictable comparisons (32 KiB of table).
-    const BUCKETS: usize = 16 * KNOTS;
-
-    fn new(xs: &[f32]) -> Self {
-        let (x0, x1) = (xs[0], xs[xs.len() - 1]);
-        let span = x1 - x0;
-        let scale = if span > 0.0 && span.is_finite() {
-            Self::BUCKETS as f32 / span
-        } else {
-            0.0
-        };
-        let mut start = Vec::with_capacity(Self::BUCKETS);
-        let mut k = 0;
-        for b in 0..Self::BUCKETS {
-            let edge = x0 + b as f32 / scale.max(f32::MIN_POSITIVE);
-            while k < xs.len() && xs[k] <= edge {
-                k += 1;
-            }
-            start.push(k.min(usize::from(u16::MAX)) as u16);
-        }
-        KnotIndex { x0, scale, start }
-    }
-
-    /// The number of knots `<= x` (exact: the guess is only where the walk starts).
-    #[inline]
-    fn count_le(&self, xs: &[f32], x: f32) -> usize {
-        let b = ((x - self.x0) * self.scale).clamp(0.0, (Self::BUCKETS - 1) as f32) as usize;
-        let lo = usize::from(self.start[b]);
-        let hi = self
-            .start
-            .get(b + 1)
-            .map_or(xs.len(), |&e| usize::from(e))
-            .max(lo);
-        let mut k = lo;
-        while k < hi && xs[k] <= x {
-            k += 1;
-        }
-        while k > 0 && xs[k - 1] > x {
-            k -= 1;
-        }
-        while k < xs.len() && xs[k] <= x {
-            k += 1;
-        }
-        k
-    }
 }
 
 impl VideoCorrector {
@@ -928,37 +834,6 @@ mod tests {
         for (e, t) in exact.iter().zip(&tracked) {
             assert_eq!(e.s.to_bits(), t.s.to_bits(), "frame {}", e.index);
             assert_eq!(e.image, t.image, "frame {}", e.index);
-        }
-    }
-
-    #[test]
-    fn knot_index_counts_like_a_binary_search() {
-        let knot_sets: Vec<Vec<f32>> = vec![
-            (0..1025).map(|i| 8000.0 + (i as f32).powf(1.3)).collect(),
-            // Crowded knots with an outlier: most fall into the first bucket.
-            (0..1024)
-                .map(|i| 100.0 + i as f32 * 1e-3)
-                .chain([1e9])
-                .collect(),
-            vec![5.0],
-            vec![-3.0, -2.5, 7.0],
-        ];
-        for xs in &knot_sets {
-            let index = KnotIndex::new(xs);
-            let (a, b) = (xs[0], xs[xs.len() - 1]);
-            let probes = (0..5000)
-                .map(|i| a - 10.0 + (b - a + 20.0) * i as f32 / 4999.0)
-                .chain(xs.iter().copied())
-                .chain(xs.iter().map(|&v| v.next_up()))
-                .chain(xs.iter().map(|&v| v.next_down()))
-                .chain([f32::NEG_INFINITY, f32::INFINITY, f32::MAX, f32::MIN]);
-            for x in probes {
-                assert_eq!(
-                    index.count_le(xs, x),
-                    xs.partition_point(|&q| q <= x),
-                    "x = {x}"
-                );
-            }
         }
     }
 
