@@ -125,7 +125,7 @@ impl Image {
     /// # Ok::<(), photonlab_core::CoreError>(())
     /// ```
     pub fn from_u8(width: usize, height: usize, channels: usize, data: &[u8]) -> Result<Self> {
-        Self::from_interleaved(width, height, channels, data.len(), |i| f32::from(data[i]))
+        Self::from_interleaved(width, height, channels, data)
     }
 
     /// Builds an image from interleaved 16-bit samples with `channels` samples per pixel.
@@ -137,16 +137,16 @@ impl Image {
     /// # Ok::<(), photonlab_core::CoreError>(())
     /// ```
     pub fn from_u16(width: usize, height: usize, channels: usize, data: &[u16]) -> Result<Self> {
-        Self::from_interleaved(width, height, channels, data.len(), |i| f32::from(data[i]))
+        Self::from_interleaved(width, height, channels, data)
     }
 
-    fn from_interleaved(
+    fn from_interleaved<T: Copy + Into<f32>>(
         width: usize,
         height: usize,
         channels: usize,
-        len: usize,
-        get: impl Fn(usize) -> f32,
+        data: &[T],
     ) -> Result<Self> {
+        let len = data.len();
         check_size(width, height)?;
         if channels == 0 || len != width * height * channels {
             return Err(CoreError::param(
@@ -156,9 +156,15 @@ impl Image {
                 ),
             ));
         }
-        let planes = (0..channels)
-            .map(|c| (0..width * height).map(|i| get(i * channels + c)).collect())
-            .collect();
+        let planes = if channels == 1 {
+            // A straight conversion loop (no stride arithmetic), which the compiler
+            // vectorises: video NUC converts every 16-bit frame.
+            vec![data.iter().map(|&v| v.into()).collect()]
+        } else {
+            (0..channels)
+                .map(|c| data.chunks_exact(channels).map(|px| px[c].into()).collect())
+                .collect()
+        };
         Image::new(width, height, planes)
     }
 
@@ -272,6 +278,12 @@ impl Image {
     /// ```
     pub fn check_finite(&self) -> Result<()> {
         for (c, p) in self.planes.iter().enumerate() {
+            // A branch-free scan first (the largest magnitude's bits, which vectorises); only
+            // a plane holding a NaN or an infinity is searched for its first one.
+            let widest = p.iter().fold(0u32, |m, v| m.max(v.to_bits() & 0x7fff_ffff));
+            if widest < 0x7f80_0000 {
+                continue;
+            }
             if let Some(i) = p.iter().position(|v| !v.is_finite()) {
                 return Err(CoreError::param(
                     "image",
@@ -604,5 +616,34 @@ mod tests {
     fn non_finite_is_refused() {
         let im = Image::grey(2, 1, vec![0.0, f32::NAN]).unwrap();
         assert!(im.check_finite().is_err());
+        // Every kind of non-finite sample, anywhere in any plane, is found and located; the
+        // largest finite values (and negative zero, subnormals) pass.
+        let fine = [f32::MAX, f32::MIN, -0.0, f32::MIN_POSITIVE / 4.0, 65535.0];
+        for bad in [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            for at in [0, 17, 99] {
+                let mut p: Vec<f32> = (0..100).map(|i| fine[i % fine.len()]).collect();
+                let ok = Image::new(10, 10, vec![p.clone(), p.clone()]).unwrap();
+                assert!(ok.check_finite().is_ok());
+                p[at] = bad;
+                let im = Image::new(10, 10, vec![vec![1.0; 100], p]).unwrap();
+                let msg = im.check_finite().unwrap_err().to_string();
+                assert!(
+                    msg.contains(&format!("x={}, y={} of plane 1", at % 10, at / 10)),
+                    "{msg}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn interleaved_samples_become_planes() {
+        let img = Image::from_u16(2, 2, 2, &[1, 10, 2, 20, 3, 30, 4, 40]).unwrap();
+        assert_eq!(
+            img.planes(),
+            &[vec![1.0, 2.0, 3.0, 4.0], vec![10.0, 20.0, 30.0, 40.0]]
+        );
+        let grey = Image::from_u8(3, 1, 1, &[0, 128, 255]).unwrap();
+        assert_eq!(grey.planes(), &[vec![0.0, 128.0, 255.0]]);
+        assert!(Image::from_u16(2, 2, 1, &[1, 2, 3]).is_err());
     }
 }
