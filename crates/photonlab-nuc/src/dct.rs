@@ -337,6 +337,98 @@ pub fn estimate_sigma_plane(plane: &[f32], width: usize, height: usize) -> f64 {
         .map_or(f64::NAN, |e| e.sigma)
 }
 
+/// What a user asks of the denoiser (`photonlab denoise dct`'s flags): σ, or `None` to
+/// estimate it from the image ([`estimate_sigma`]); the patch side (8 or 16); the factor γ of
+/// the anisotropic variant, on the stripes along `axis` (`None`: isotropic).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DctRequest {
+    /// Noise σ in the image's units; `None`: estimated from the image.
+    pub sigma: Option<f64>,
+    /// Patch side: 8 or 16.
+    pub patch: usize,
+    /// γ of the anisotropic variant (`T_j = γ T` on the stripe coefficients), or `None`.
+    pub anisotropic: Option<f64>,
+    /// The stripes' axis (used with `anisotropic`).
+    pub axis: Axis,
+}
+
+impl Default for DctRequest {
+    fn default() -> Self {
+        DctRequest {
+            sigma: None,
+            patch: 8,
+            anisotropic: None,
+            axis: Axis::Columns,
+        }
+    }
+}
+
+/// What a denoising run used: the fields of `photonlab denoise dct --json` (serialised with
+/// these names).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DctReport {
+    /// The σ used.
+    pub sigma: f64,
+    /// Whether σ was estimated from the image.
+    pub sigma_estimated: bool,
+    /// The hard threshold `T = 3σ`.
+    pub threshold: f64,
+    /// Patch side.
+    pub patch: usize,
+    /// γ of the anisotropic variant, if any.
+    pub anisotropic: Option<f64>,
+    /// The stripes' axis, with `anisotropic`.
+    pub axis: Option<Axis>,
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Planes denoised.
+    pub channels: usize,
+}
+
+/// The denoiser as a user runs it (the one function behind `photonlab denoise dct`, single
+/// files and folders, and `photonlab.denoise_dct` / `photonlab.batch.denoise_dct`): σ estimated
+/// from the image unless given, then [`dct_denoise`] with `T = 3σ` (Yu & Sapiro; thesis Part II
+/// §5.2), and the report of what was used.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::dct::{denoise_reported, DctRequest};
+/// let img = Image::grey(32, 32, (0..32 * 32).map(|i| ((i * 7919) % 13) as f32).collect())?;
+/// let (out, r) = denoise_reported(&img, &DctRequest { sigma: Some(2.0), ..DctRequest::default() })?;
+/// assert_eq!((r.sigma, r.sigma_estimated, r.threshold, r.patch), (2.0, false, 6.0, 8));
+/// assert_eq!((out.width(), r.width, r.channels), (32, 32, 1));
+/// let (_, e) = denoise_reported(&img, &DctRequest::default())?;
+/// assert!(e.sigma_estimated);
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
+pub fn denoise_reported(image: &Image, request: &DctRequest) -> Result<(Image, DctReport)> {
+    let (sigma, sigma_estimated) = match request.sigma {
+        Some(s) => (s, false),
+        None => (estimate_sigma(image), true),
+    };
+    let axis = request.axis;
+    let config = DctConfig {
+        patch: request.patch,
+        anisotropy: request.anisotropic.map(|g| (axis, g as f32)),
+        ..DctConfig::new(sigma as f32)
+    };
+    let out = dct_denoise(image, &config)?;
+    let report = DctReport {
+        sigma,
+        sigma_estimated,
+        threshold: f64::from(DEFAULT_THRESHOLD_FACTOR) * sigma,
+        patch: request.patch,
+        anisotropic: request.anisotropic,
+        axis: request.anisotropic.map(|_| axis),
+        width: image.width(),
+        height: image.height(),
+        channels: image.channels(),
+    };
+    Ok((out, report))
+}
+
 /// The noise σ of an image, by the texture- and stripe-robust estimator of [`crate::noise`]
 /// (default parameters): the mean over its planes (for RGB, the orthonormal colour-transformed
 /// planes). Before issue 17 this was [`estimate_sigma_mad`], which reads texture as noise.

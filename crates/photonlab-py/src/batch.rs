@@ -14,8 +14,9 @@ use photonlab_core::batch::{
 use photonlab_core::radiometry::TemperatureOptions;
 use photonlab_core::Image;
 use photonlab_nuc::batch::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
+use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_nuc::thermal::TemperatureReport;
-use photonlab_nuc::{admire, dct_denoise, estimate_sigma, mire, tv_line, Anchor, Axis, DctConfig};
+use photonlab_nuc::{admire, mire, tv_line, Anchor, Axis};
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
 // `params_json`: a dict of the method's parameters (floats exact, see `conv::to_value`).
@@ -112,20 +113,6 @@ struct BaselineReport {
     axis: Axis,
     width: usize,
     height: usize,
-}
-
-/// The JSON of `denoise dct`.
-#[derive(Serialize)]
-struct DctReport {
-    sigma: f64,
-    sigma_estimated: bool,
-    threshold: f64,
-    patch: usize,
-    anisotropic: Option<f64>,
-    axis: Option<Axis>,
-    width: usize,
-    height: usize,
-    channels: usize,
 }
 
 /// The ADMIRE rule actually run (the CLI's JSON: the patch clamped to the frame).
@@ -243,28 +230,13 @@ fn work(
             Box::new(move |i, o| {
                 let r = correct_file(i, o, &mode, |c: &Image| {
                     // σ estimated from each image unless given, as `denoise dct` does.
-                    let (sigma, estimated) = match p.sigma {
-                        Some(s) => (s, false),
-                        None => (estimate_sigma(c), true),
-                    };
-                    let cfg = DctConfig {
-                        patch: p.patch,
-                        anisotropy: p.anisotropic.map(|g| (ax, g as f32)),
-                        ..DctConfig::new(sigma as f32)
-                    };
-                    let out = dct_denoise(c, &cfg)?;
-                    let rep = DctReport {
-                        sigma,
-                        sigma_estimated: estimated,
-                        threshold: 3.0 * sigma,
+                    let request = DctRequest {
+                        sigma: p.sigma,
                         patch: p.patch,
                         anisotropic: p.anisotropic,
-                        axis: p.anisotropic.map(|_| ax),
-                        width: c.width(),
-                        height: c.height(),
-                        channels: c.channels(),
+                        axis: ax,
                     };
-                    Ok((out, rep))
+                    denoise_reported(c, &request)
                 })
                 .map_err(err)?;
                 report(None, value(&r.report)?, None)

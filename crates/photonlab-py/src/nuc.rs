@@ -6,12 +6,13 @@ use crate::conv::{
 };
 use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
 use photonlab_core::Image;
+use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
-    admire, column_statistics, dct_denoise, estimate_noise, estimate_sigma, mire, simulate_nu,
-    stripe_index, tv_line, tv_line_correction, AdmireConfig, Anchor, Axis, DctConfig, MireConfig,
-    NoiseConfig, Scale, SimulationConfig,
+    admire, column_statistics, estimate_noise, mire, simulate_nu, stripe_index, tv_line,
+    tv_line_correction, AdmireConfig, Anchor, Axis, MireConfig, NoiseConfig, Scale,
+    SimulationConfig,
 };
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -475,16 +476,6 @@ pub fn simulate_nu_py(
     Ok((a.into_py(py, &shape)?, b.into_py(py, &shape)?, info))
 }
 
-#[derive(Serialize)]
-struct DctInfo {
-    sigma: f64,
-    sigma_estimated: bool,
-    threshold: f64,
-    patch: usize,
-    anisotropic: Option<f64>,
-    axis: Option<Axis>,
-}
-
 /// `(denoised, info_json)` of the sliding-DCT denoiser (§5.2).
 #[pyfunction]
 #[pyo3(signature = (image, sigma, patch, anisotropic, axis_name, threads))]
@@ -503,24 +494,13 @@ pub fn denoise_dct_py(
     let dtype = held.dtype();
     let (out, info) = compute(py, threads, || {
         let img = view.image("image")?;
-        let (sigma, estimated) = match sigma {
-            Some(s) => (s, false),
-            None => (estimate_sigma(&img), true),
-        };
-        let cfg = DctConfig {
-            patch,
-            anisotropy: anisotropic.map(|g| (ax, g as f32)),
-            ..DctConfig::new(sigma as f32)
-        };
-        let r = dct_denoise(&img, &cfg).map_err(nuc_err)?;
-        let info = DctInfo {
+        let request = DctRequest {
             sigma,
-            sigma_estimated: estimated,
-            threshold: 3.0 * sigma,
             patch,
             anisotropic,
-            axis: anisotropic.map(|_| ax),
+            axis: ax,
         };
+        let (r, info) = denoise_reported(&img, &request).map_err(nuc_err)?;
         Ok((Samples::of(&r, dtype), json(&info)?))
     })?;
     Ok((out.into_py(py, &held.shape())?, info))

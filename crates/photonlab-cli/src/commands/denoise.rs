@@ -8,7 +8,7 @@ use crate::error::CliResult;
 use crate::print::print_json;
 use clap::{Args, Subcommand};
 use photonlab_core::Image;
-use photonlab_nuc::{dct_denoise, estimate_sigma, Axis, DctConfig};
+use photonlab_nuc::dct::{denoise_reported, DctReport, DctRequest};
 
 /// `photonlab denoise`.
 #[derive(Debug, Args)]
@@ -71,46 +71,15 @@ fn parse_patch(s: &str) -> Result<usize, String> {
     }
 }
 
-/// The JSON of one denoised image.
-#[derive(serde::Serialize)]
-struct Report {
-    sigma: f64,
-    sigma_estimated: bool,
-    threshold: f64,
-    patch: usize,
-    anisotropic: Option<f64>,
-    axis: Option<Axis>,
-    width: usize,
-    height: usize,
-    channels: usize,
-}
-
 /// Denoises one image (σ estimated from it unless given).
-fn dct_one(image: &Image, a: &DctArgs) -> CliResult<(Image, Report)> {
-    let (sigma, estimated) = match a.sigma {
-        Some(s) => (s, false),
-        None => (estimate_sigma(image), true),
-    };
-    let axis = a.io.axis;
-    let cfg = DctConfig {
-        sigma: sigma as f32,
-        patch: a.patch,
-        anisotropy: a.anisotropic.map(|g| (axis, g as f32)),
-        ..DctConfig::new(sigma as f32)
-    };
-    let out = dct_denoise(image, &cfg)?;
-    let r = Report {
-        sigma,
-        sigma_estimated: estimated,
-        threshold: 3.0 * sigma,
+fn dct_one(image: &Image, a: &DctArgs) -> CliResult<(Image, DctReport)> {
+    let request = DctRequest {
+        sigma: a.sigma,
         patch: a.patch,
         anisotropic: a.anisotropic,
-        axis: a.anisotropic.map(|_| axis),
-        width: image.width(),
-        height: image.height(),
-        channels: image.channels(),
+        axis: a.io.axis,
     };
-    Ok((out, r))
+    Ok(denoise_reported(image, &request)?)
 }
 
 fn run_dct(a: DctArgs) -> CliResult {
