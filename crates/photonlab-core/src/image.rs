@@ -100,6 +100,28 @@ impl Image {
         Image::new(width, height, vec![data])
     }
 
+    /// Moves the image out, leaving a 1x1 black grey image in its place: for a result that
+    /// carries its image next to a report used afterwards, without copying the frame.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let mut img = Image::constant(3, 2, 7.5)?;
+    /// let moved = img.take();
+    /// assert_eq!((moved.width(), moved.height(), moved.plane(0)[0]), (3, 2, 7.5));
+    /// assert_eq!((img.width(), img.height(), img.plane(0)), (1, 1, &[0.0][..]));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
+    pub fn take(&mut self) -> Image {
+        std::mem::replace(
+            self,
+            Image {
+                width: 1,
+                height: 1,
+                planes: vec![vec![0.0]],
+            },
+        )
+    }
+
     /// A grey image filled with `value`.
     ///
     /// ```

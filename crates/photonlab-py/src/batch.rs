@@ -142,8 +142,8 @@ fn work(
             let cfg = mire_config(&p.axis, p.s, p.s_max, p.s_step, p.margin)?;
             Box::new(move |i, o| {
                 let r = correct_file(i, o, &mode, |c| {
-                    let r = mire(c, &cfg)?;
-                    Ok((r.image.clone(), r))
+                    let mut r = mire(c, &cfg)?;
+                    Ok((r.image.take(), r))
                 })
                 .map_err(err)?;
                 report(Some("mire"), value(&r.report)?, r.temperature.as_ref())
@@ -171,8 +171,8 @@ fn work(
             let rule = p.rule;
             Box::new(move |i, o| {
                 let r = correct_file(i, o, &mode, |c| {
-                    let r = admire(c, &cfg)?;
-                    Ok((r.image.clone(), r))
+                    let mut r = admire(c, &cfg)?;
+                    Ok((r.image.take(), r))
                 })
                 .map_err(err)?;
                 let (patch, patch_along) = cfg.patch_extent(r.report.width, r.report.height);

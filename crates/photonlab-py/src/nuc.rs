@@ -166,8 +166,8 @@ pub fn mire_py(
     let (out, info) = compute(py, threads, || {
         let img = view.image("frame")?;
         let (out, r, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
-            let r = mire(c, &cfg)?;
-            Ok((r.image.clone(), r))
+            let mut r = mire(c, &cfg)?;
+            Ok((r.image.take(), r))
         })?;
         Ok((Samples::of(&out, dtype), with_temperature(&r, t.as_ref())?))
     })?;
@@ -301,8 +301,8 @@ pub fn admire_py(
     let (out, info) = compute(py, threads, || {
         let img = view.image("frame")?;
         let (out, r, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
-            let r = admire(c, &cfg)?;
-            Ok((r.image.clone(), r))
+            let mut r = admire(c, &cfg)?;
+            Ok((r.image.take(), r))
         })?;
         Ok((Samples::of(&out, dtype), with_temperature(&r, t.as_ref())?))
     })?;

@@ -440,8 +440,8 @@ pub fn run_mire(a: MireArgs) -> CliResult {
     };
     let one = |image: &Image, th: Option<&ThermalInput>| {
         correct_frame(image, th, |c| {
-            let r = mire(c, &cfg)?;
-            Ok((r.image.clone(), r))
+            let mut r = mire(c, &cfg)?;
+            Ok((r.image.take(), r))
         })
     };
     if is_batch(&a.io.input) {
@@ -527,8 +527,8 @@ pub fn run_admire(a: AdmireArgs) -> CliResult {
     };
     let one = |image: &Image, th: Option<&ThermalInput>| {
         correct_frame(image, th, |c| {
-            let r = admire(c, &cfg)?;
-            Ok((r.image.clone(), r))
+            let mut r = admire(c, &cfg)?;
+            Ok((r.image.take(), r))
         })
     };
     if is_batch(&a.io.input) {
