@@ -62,22 +62,40 @@ pub struct CorrectedFile<R> {
 /// A FLIR frame with its calibration, or the error a user understands when the file cannot
 /// hold one (by extension: `.fff` and `.jpg`/`.jpeg` only).
 pub fn read_radiometric(input: &Path) -> Result<FlirFile> {
-    let ext = input
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+    if !is_radiometric_frame(input) {
         return Err(NucError::param(
             "input",
             format!(
                 "{}: temperatures need a FLIR file with its calibration (.fff or radiometric \
-                 .jpg); a .{ext} file has none",
-                input.display()
+                 .jpg); a .{} file has none",
+                input.display(),
+                lowercase_extension(input)
             ),
         ));
     }
     Ok(read_flir(input)?)
+}
+
+/// Whether `path` names a single FLIR frame that carries its calibration, by extension
+/// (`.fff`, `.jpg`, `.jpeg`, any case): the files [`read_radiometric`] reads.
+///
+/// ```
+/// use photonlab_nuc::batch::is_radiometric_frame;
+/// use std::path::Path;
+/// assert!(is_radiometric_frame(Path::new("a/flight_01.JPG")));
+/// assert!(is_radiometric_frame(Path::new("t420.fff")));
+/// assert!(!is_radiometric_frame(Path::new("frame.png")));
+/// assert!(!is_radiometric_frame(Path::new("run.seq"))); // a sequence, frame by frame
+/// ```
+pub fn is_radiometric_frame(path: &Path) -> bool {
+    matches!(lowercase_extension(path).as_str(), "fff" | "jpg" | "jpeg")
+}
+
+fn lowercase_extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default()
 }
 
 /// Reads `input`, corrects it with `correct` (which returns the corrected image and its

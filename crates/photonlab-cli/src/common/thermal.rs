@@ -130,12 +130,11 @@ impl ThermalArgs {
 /// A FLIR frame read for its calibration, with the error a user understands when the file
 /// cannot hold one.
 pub fn read_radiometric(input: &Path) -> CliResult<FlirFile> {
-    let ext = input
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
-    if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
+    if !photonlab_nuc::batch::is_radiometric_frame(input) {
+        let ext = input
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
         return Err(CliError::usage(format!(
             "--input {}: temperatures need a FLIR file with its calibration (.fff, radiometric \
              .jpg, or .seq with `photonlab ir temperature`); a .{ext} file has none",
