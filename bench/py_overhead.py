@@ -4,15 +4,22 @@ The frame is the bundled FLIR T420 frame mirror-tiled to 640x512, the frame of t
 bench (crates/photonlab-nuc/benches/nuc.rs) and of `nuc_timing`, which times the same library
 call (`photonlab_nuc::mire` with default settings on a ready f32 image, fresh buffers) from
 Rust. `nuc_timing serve` stays running beside this script and makes one library call per line
-it reads, so every Python call is paired with a Rust call made right after it: a noisy host
-then slows both alike, and the median of the pairs' ratios is the overhead. The Python call
-includes everything a user pays: reading the uint16 array into f32 planes, the library call,
-rounding back to uint16, the JSON report and its Python object. A third series, `u16`, makes
-the same dtype conversions in Rust (the cost any caller holding 16-bit samples pays, the CLI
-too), so that what the binding itself adds is the ratio of the Python call to it. Not a test: timings on a
+it reads. The calls are made in blocks (B Python calls, B library calls, B `u16` calls, a
+50 ms rest before each block), the blocks of the three series alternating R times: a drifting
+host then weighs on all three alike, and no call runs while the other process's thread pool
+is still awake. (An earlier version paired single calls; the pool that had just finished
+spins for a while before sleeping, and on 2 cores that slowed whichever call came next by
+2-3%: an artefact of the harness, not a cost a user pays.) The overhead is the median over
+the rounds of the ratio of the block medians.
+
+The Python call includes everything a user pays: reading the uint16 array into f32 planes,
+the library call, rounding back to uint16, the JSON report and its Python object. The `u16`
+series makes the same dtype conversions in Rust (`Image::from_u16`, `mire`,
+`to_u16_interleaved`: what a Rust caller holding the same 16-bit frame pays, the CLI too), so
+the ratio of the Python call to it is what the binding itself adds. Not a test: timings on a
 shared machine vary; say the load when quoting them.
 
-    python bench/py_overhead.py [pairs]
+    python bench/py_overhead.py [calls_per_block] [rounds]
 """
 import os
 import pathlib
@@ -60,47 +67,46 @@ def py_call(f):
 
 
 def main():
-    pairs = int(sys.argv[1]) if len(sys.argv) > 1 else 300
+    block = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+    rounds = int(sys.argv[2]) if len(sys.argv) > 2 else 10
     f = frame()
     assert f.shape == (512, 640) and f.dtype == np.uint16
     server = nuc_timing()
+    series = {"python": [], "rust": [], "u16": []}
+    ratios = {"rust": [], "u16": []}
     try:
         for _ in range(10):  # warm-up: pools, plans, page cache
             py_call(f)
             rust_call(server)
-        py, rust, rust16 = [], [], []
-        for k in range(pairs):
-            # Alternate which side goes first, so neither always follows the other's frees.
-            if k % 2:
-                py.append(py_call(f))
-                rust.append(rust_call(server))
-                rust16.append(rust_call(server, "u16"))
-            else:
-                rust16.append(rust_call(server, "u16"))
-                rust.append(rust_call(server))
-                py.append(py_call(f))
+            rust_call(server, "u16")
+        for _ in range(rounds):
+            medians = {}
+            for name, call in (("python", lambda: py_call(f)),
+                               ("rust", lambda: rust_call(server)),
+                               ("u16", lambda: rust_call(server, "u16"))):
+                time.sleep(0.05)  # both thread pools asleep before the block starts
+                t = [call() for _ in range(block)]
+                series[name] += t
+                medians[name] = float(np.median(t))
+            for name in ratios:
+                ratios[name].append(medians["python"] / medians[name])
         server.stdin.write("quit\n")
         server.stdin.flush()
     finally:
         server.wait(timeout=30)
-    py, rust, rust16 = np.array(py), np.array(rust), np.array(rust16)
-    ratio = py / rust
     q = lambda a, p: float(np.percentile(a, p))
-    print(f"load average: {os.getloadavg()}")
-    print(f"python nuc.mire 640x512 u16: median {np.median(py):.2f} ms, "
-          f"quartiles [{q(py, 25):.2f}, {q(py, 75):.2f}], min {py.min():.2f} ms ({pairs} calls)")
-    print(f"rust   mire (library):       median {np.median(rust):.2f} ms, "
-          f"quartiles [{q(rust, 25):.2f}, {q(rust, 75):.2f}], min {rust.min():.2f} ms")
-    print(f"overhead: median of the pairs' ratios {100 * (np.median(ratio) - 1):+.1f}% "
-          f"(quartiles [{100 * (q(ratio, 25) - 1):+.1f}%, {100 * (q(ratio, 75) - 1):+.1f}%]); "
-          f"of the medians {100 * (np.median(py) / np.median(rust) - 1):+.1f}%; "
-          f"of the minima {100 * (py.min() / rust.min() - 1):+.1f}%")
-    r16 = py / rust16
-    print(f"rust   u16 -> mire -> u16:   median {np.median(rust16):.2f} ms, "
-          f"quartiles [{q(rust16, 25):.2f}, {q(rust16, 75):.2f}], min {rust16.min():.2f} ms")
-    print(f"binding alone (python over rust u16 -> u16): median of ratios "
-          f"{100 * (np.median(r16) - 1):+.1f}% (quartiles [{100 * (q(r16, 25) - 1):+.1f}%, "
-          f"{100 * (q(r16, 75) - 1):+.1f}%])")
+    print(f"load average: {os.getloadavg()}; {rounds} rounds of {block} calls per series")
+    labels = {"python": "python nuc.mire 640x512 u16", "rust": "rust   mire (library, f32)",
+              "u16": "rust   u16 -> mire -> u16"}
+    for name, t in series.items():
+        a = np.array(t)
+        print(f"{labels[name]:28s} median {np.median(a):.2f} ms, quartiles "
+              f"[{q(a, 25):.2f}, {q(a, 75):.2f}], min {a.min():.2f} ms")
+    for name, what in (("rust", "over the library call on a ready f32 image"),
+                       ("u16", "over the same u16 -> u16 call in Rust (the binding alone)")):
+        r = 100 * (np.array(ratios[name]) - 1)
+        print(f"overhead {what}: median {np.median(r):+.1f}% "
+              f"(rounds {r.min():+.1f}% to {r.max():+.1f}%)")
 
 
 if __name__ == "__main__":

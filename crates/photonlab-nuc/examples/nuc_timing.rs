@@ -82,8 +82,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     // `serve`: one automatic MIRE per line read on stdin, its time (ms) printed on stdout, so
-    // that bench/py_overhead.py can pair each Python call with a library call made at the
-    // same moment (the host's load then weighs on both alike).
+    // that bench/py_overhead.py can time blocks of library calls between its blocks of Python
+    // calls (the host's drift then weighs on both alike).
     // A line `u16` instead times what a caller holding 16-bit samples pays in Rust too: the
     // samples to f32 planes, the call, and the rounding back to 16 bits.
     if std::env::args().nth(1).as_deref() == Some("serve") {
@@ -105,6 +105,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             writeln!(out, "{:.6}", s.elapsed().as_secs_f64() * 1e3)?;
             out.flush()?;
         }
+        return Ok(());
+    }
+    // `conv`: the dtype conversions a caller holding 16-bit samples adds to a MIRE call
+    // (bench/py_overhead.py's `u16` series), each alone.
+    if std::env::args().nth(1).as_deref() == Some("conv") {
+        let samples: Vec<u16> = f.plane(0).iter().map(|&v| v as u16).collect();
+        let from = median_ms(|| drop(std::hint::black_box(Image::from_u16(w, h, 1, &samples))));
+        eprintln!("Image::from_u16 {w}x{h}: {from:.3} ms");
+        let r = mire(&f, &MireConfig::default())?;
+        let to = median_ms(|| drop(std::hint::black_box(r.image.to_u16_interleaved())));
+        eprintln!("to_u16_interleaved of a MIRE output: {to:.3} ms");
         return Ok(());
     }
     if std::env::args().nth(1).as_deref() == Some("mire-loop") {

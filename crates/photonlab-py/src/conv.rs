@@ -152,9 +152,11 @@ fn planes_of<T: Copy + Sync>(
         2 => {
             let (h, w) = (v.shape()[0], v.shape()[1]);
             let samples: Vec<f32> = match v.as_slice() {
-                // A sample-wise map, split over threads from a quarter megapixel (as the output
-                // conversion, `Image::to_u16_interleaved`): the same values at any thread count.
-                Some(s) if s.len() >= 1 << 18 => s
+                // A sample-wise map (the same values at any thread count), split over threads
+                // only from a megapixel: a 640x512 u16 frame converts in 0.04 ms on one
+                // thread (`nuc_timing conv`), less than waking a second one costs; on two
+                // threads the Python call measured 1-2% slower (bench/py_overhead.py).
+                Some(s) if s.len() >= 1 << 20 => s
                     .par_iter()
                     .with_min_len(1 << 15)
                     .map(|&x| conv(x))
