@@ -3,12 +3,13 @@
 //! so that neither command module imports the other.
 
 use crate::commands::nuc::{
-    run_admire, run_baseline, run_mire, run_sigma, run_simulate, run_stripes, AdmireArgs, Baseline,
+    run_admire, run_baseline, run_mire, run_sigma, run_simulate, run_stripes, AdmireArgs,
     BaselineArgs, MireArgs, SigmaArgs, SimulateArgs, StripesArgs,
 };
 use crate::commands::nuc_video::{self, VideoArgs};
 use crate::error::CliResult;
 use clap::{Args, Subcommand};
+use photonlab_nuc::BaselineMethod;
 
 /// `photonlab nuc`.
 #[derive(Debug, Args)]
@@ -92,8 +93,8 @@ pub fn run(a: NucArgs) -> CliResult {
     match a.action {
         NucAction::Mire(m) => run_mire(m),
         NucAction::Admire(m) => run_admire(m),
-        NucAction::Tvline(b) => run_baseline(b, Baseline::TvLine),
-        NucAction::Colstats(b) => run_baseline(b, Baseline::ColumnStatistics),
+        NucAction::Tvline(b) => run_baseline(b, BaselineMethod::TvLine),
+        NucAction::Colstats(b) => run_baseline(b, BaselineMethod::ColumnStatistics),
         NucAction::Simulate(s) => run_simulate(s),
         NucAction::Sigma(s) => run_sigma(s),
         NucAction::Stripes(s) => run_stripes(s),

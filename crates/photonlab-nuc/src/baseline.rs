@@ -109,9 +109,136 @@ pub fn column_statistics(image: &Image, axis: Axis) -> Result<Image> {
         .map_err(Into::into)
 }
 
+/// One of the two baselines, by the name the CLI and the Python package give it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum BaselineMethod {
+    /// [`tv_line_correction`] (`tvline`).
+    #[serde(rename = "tvline")]
+    TvLine,
+    /// [`column_statistics`] (`colstats`).
+    #[serde(rename = "colstats")]
+    ColumnStatistics,
+}
+
+impl BaselineMethod {
+    /// `"tvline"` or `"colstats"`.
+    ///
+    /// ```
+    /// use photonlab_nuc::BaselineMethod;
+    /// assert_eq!(BaselineMethod::TvLine.name(), "tvline");
+    /// assert_eq!(BaselineMethod::from_name("colstats"), Some(BaselineMethod::ColumnStatistics));
+    /// assert_eq!(BaselineMethod::from_name("mire"), None);
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            BaselineMethod::TvLine => "tvline",
+            BaselineMethod::ColumnStatistics => "colstats",
+        }
+    }
+
+    /// The method of a name (`"tvline"`, `"colstats"`), `None` for any other.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "tvline" => Some(BaselineMethod::TvLine),
+            "colstats" => Some(BaselineMethod::ColumnStatistics),
+            _ => None,
+        }
+    }
+}
+
+/// What a baseline run reports: the fields of MIRE's report, `s_star` always `None` (a
+/// baseline has no scale), so that the reports of all NUC methods line up in one table.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BaselineReport {
+    /// The method run.
+    pub method: BaselineMethod,
+    /// Always `None`: the baselines have no scale.
+    pub s_star: Option<f64>,
+    /// TV-line of the input along `axis`.
+    pub tv_before: f64,
+    /// TV-line of the (float) output along `axis`.
+    pub tv_after: f64,
+    /// The readout direction corrected.
+    pub axis: Axis,
+    /// Frame width.
+    pub width: usize,
+    /// Frame height.
+    pub height: usize,
+}
+
+/// Runs a baseline and reports it: the one run behind `photonlab nuc tvline|colstats` (file
+/// and folder), `photonlab.nuc.tvline|colstats` and `photonlab.batch.tvline|colstats`. The
+/// TV-lines are those of the float planes (not of a rounded copy).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{baseline_reported, tv_line, Axis, BaselineMethod};
+/// let data: Vec<f32> = (0..32 * 16).map(|i| (i / 32) as f32 + if i % 2 == 0 { 9.0 } else { 0.0 }).collect();
+/// let frame = Image::grey(32, 16, data).unwrap();
+/// let (out, r) = baseline_reported(&frame, BaselineMethod::TvLine, Axis::Columns).unwrap();
+/// assert_eq!((r.width, r.height, r.s_star), (32, 16, None));
+/// assert!(r.tv_after < r.tv_before);
+/// assert_eq!(r.tv_after, tv_line(&out, Axis::Columns));
+/// ```
+pub fn baseline_reported(
+    image: &Image,
+    method: BaselineMethod,
+    axis: Axis,
+) -> Result<(Image, BaselineReport)> {
+    let out = match method {
+        BaselineMethod::TvLine => tv_line_correction(image, axis)?,
+        BaselineMethod::ColumnStatistics => column_statistics(image, axis)?,
+    };
+    let report = BaselineReport {
+        method,
+        s_star: None,
+        tv_before: crate::tv_line(image, axis),
+        tv_after: crate::tv_line(&out, axis),
+        axis,
+        width: image.width(),
+        height: image.height(),
+    };
+    Ok((out, report))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_reported_run_is_the_plain_one_with_its_tv_lines() {
+        let (w, h) = (20, 12);
+        let data: Vec<f32> = (0..w * h)
+            .map(|i| ((i % w) as f32 * 0.7).sin() * 30.0 + (i / w) as f32 + (i % 3) as f32 * 4.0)
+            .collect();
+        let im = Image::grey(w, h, data).unwrap();
+        for axis in [Axis::Columns, Axis::Rows] {
+            for (m, f) in [
+                (
+                    BaselineMethod::TvLine,
+                    tv_line_correction as fn(&Image, Axis) -> Result<Image>,
+                ),
+                (BaselineMethod::ColumnStatistics, column_statistics),
+            ] {
+                let (out, r) = baseline_reported(&im, m, axis).unwrap();
+                assert_eq!(out, f(&im, axis).unwrap());
+                assert_eq!(r.method, m);
+                assert_eq!(r.tv_before, crate::tv_line(&im, axis));
+                assert_eq!(r.tv_after, crate::tv_line(&out, axis));
+                assert_eq!((r.axis, r.width, r.height, r.s_star), (axis, w, h, None));
+                assert_eq!(BaselineMethod::from_name(m.name()), Some(m));
+            }
+        }
+        let j = serde_json::to_value(
+            baseline_reported(&im, BaselineMethod::ColumnStatistics, Axis::Rows)
+                .unwrap()
+                .1,
+        )
+        .unwrap();
+        assert_eq!(j["method"], "colstats");
+        assert_eq!(j["axis"], "rows");
+        assert!(j["s_star"].is_null());
+    }
 
     #[test]
     fn median_is_exact() {

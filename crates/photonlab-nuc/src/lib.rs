@@ -83,7 +83,9 @@ pub mod video;
 pub mod video_stream;
 
 pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
-pub use baseline::{column_statistics, tv_line_correction};
+pub use baseline::{
+    baseline_reported, column_statistics, tv_line_correction, BaselineMethod, BaselineReport,
+};
 pub use dct::{dct_denoise, estimate_sigma, estimate_sigma_mad, DctConfig};
 pub use error::{NucError, Result};
 pub use metrics::stripe_index;

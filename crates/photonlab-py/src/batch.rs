@@ -16,7 +16,7 @@ use photonlab_core::Image;
 use photonlab_nuc::batch::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
 use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_nuc::thermal::TemperatureReport;
-use photonlab_nuc::{admire, mire, tv_line, Anchor, Axis};
+use photonlab_nuc::{admire, baseline_reported, mire, Anchor};
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
 // `params_json`: a dict of the method's parameters (floats exact, see `conv::to_value`).
@@ -104,17 +104,6 @@ fn report(
     Ok(Value::Object(map))
 }
 
-/// The JSON of `nuc tvline|colstats` (the fields of `mire`'s, `s_star` null: no scale).
-#[derive(Serialize)]
-struct BaselineReport {
-    s_star: Option<f64>,
-    tv_before: f64,
-    tv_after: f64,
-    axis: Axis,
-    width: usize,
-    height: usize,
-}
-
 /// The ADMIRE rule actually run (the CLI's JSON: the patch clamped to the frame).
 #[derive(Serialize)]
 struct AdmireRule {
@@ -194,22 +183,11 @@ fn work(
         "tvline" | "colstats" => {
             let p: BaselineParams = params(params_json)?;
             let ax = axis(&p.axis)?;
-            let (name, f) = baseline_of(method)?;
+            let m = baseline_of(method)?;
             Box::new(move |i, o| {
-                let r = correct_file(i, o, &mode, |c| {
-                    let out = f(c, ax)?;
-                    let rep = BaselineReport {
-                        s_star: None,
-                        tv_before: tv_line(c, ax),
-                        tv_after: tv_line(&out, ax),
-                        axis: ax,
-                        width: c.width(),
-                        height: c.height(),
-                    };
-                    Ok((out, rep))
-                })
-                .map_err(err)?;
-                report(Some(name), value(&r.report)?, r.temperature.as_ref())
+                let r =
+                    correct_file(i, o, &mode, |c| Ok(baseline_reported(c, m, ax)?)).map_err(err)?;
+                report(Some(m.name()), value(&r.report)?, r.temperature.as_ref())
             })
         }
         "dct" => {

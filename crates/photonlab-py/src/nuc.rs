@@ -10,9 +10,8 @@ use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
-    admire, column_statistics, estimate_noise, mire, simulate_nu, stripe_index, tv_line,
-    tv_line_correction, AdmireConfig, Anchor, Axis, MireConfig, NoiseConfig, Scale,
-    SimulationConfig,
+    admire, baseline_reported, estimate_noise, mire, simulate_nu, stripe_index, tv_line,
+    AdmireConfig, Anchor, Axis, BaselineMethod, MireConfig, NoiseConfig, Scale, SimulationConfig,
 };
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -340,28 +339,13 @@ pub fn stripe_index_py(py: Python<'_>, frame: &Bound<'_, PyAny>, axis_name: &str
     })
 }
 
-/// A baseline correction of the library.
-pub type Baseline = fn(&Image, Axis) -> photonlab_nuc::Result<Image>;
-
-#[derive(Serialize)]
-struct BaselineInfo {
-    method: &'static str,
-    axis: Axis,
-    tv_before: f64,
-    tv_after: f64,
-    width: usize,
-    height: usize,
-}
-
 /// The baseline of a method name.
-pub fn baseline_of(method: &str) -> PyResult<(&'static str, Baseline)> {
-    match method {
-        "tvline" => Ok(("tvline", tv_line_correction)),
-        "colstats" => Ok(("colstats", column_statistics)),
-        other => Err(Error::new_err(format!(
-            "invalid method: {other:?}: use tvline or colstats"
-        ))),
-    }
+pub fn baseline_of(method: &str) -> PyResult<BaselineMethod> {
+    BaselineMethod::from_name(method).ok_or_else(|| {
+        Error::new_err(format!(
+            "invalid method: {method:?}: use tvline or colstats"
+        ))
+    })
 }
 
 /// `(corrected, info_json)` of a baseline: `tvline` (§6.1) or `colstats`; with a
@@ -379,7 +363,7 @@ pub fn baseline_py(
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
     let ax = axis(axis_name)?;
-    let (method, f) = baseline_of(method)?;
+    let method = baseline_of(method)?;
     let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
     let dtype = out_dtype(held.dtype(), thermal.as_ref());
@@ -389,16 +373,7 @@ pub fn baseline_py(
         // CLI reports on the frame it wrote) would differ by the rounding; the library's own
         // figures are on the float planes (of the counts, with a calibration).
         let (out, info, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
-            let r = f(c, ax)?;
-            let info = BaselineInfo {
-                method,
-                axis: ax,
-                tv_before: tv_line(c, ax),
-                tv_after: tv_line(&r, ax),
-                width: c.width(),
-                height: c.height(),
-            };
-            Ok((r, info))
+            Ok(baseline_reported(c, method, ax)?)
         })?;
         Ok((
             Samples::of(&out, dtype),

@@ -62,6 +62,9 @@ def test_other_corrections_equal_cli(cli, assets, flir, tmp_path, method, flags)
     if method == "admire":
         assert info.s_star == rep["s_star"] and info.sigma == rep["sigma"]
         assert info.tv_after == rep["tv_after"]
+    else:
+        # One library report (`baseline_reported`) behind both: the same fields, same values.
+        assert dict(info) == rep
 
 
 def test_rgb_hxwxc_equals_cli(cli, assets, tmp_path):

@@ -16,9 +16,9 @@ use photonlab_core::io::RawSpec;
 use photonlab_core::Image;
 use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{
-    admire, column_statistics, estimate_noise, estimate_sigma_mad, mire, simulate_nu_family,
-    stripe_index, tv_line, tv_line_correction, AdmireConfig, AdmireResult, Anchor, Axis,
-    MireConfig, NoiseConfig, NoiseEstimate, NuFamily, Scale, SimulationConfig,
+    admire, baseline_reported, estimate_noise, estimate_sigma_mad, mire, simulate_nu_family,
+    stripe_index, tv_line, AdmireConfig, AdmireResult, Anchor, Axis, BaselineMethod, MireConfig,
+    NoiseConfig, NoiseEstimate, NuFamily, Scale, SimulationConfig,
 };
 use serde::Serialize;
 use serde_json::Value;
@@ -599,68 +599,23 @@ struct AdmireReport<'a> {
     result: &'a AdmireResult,
 }
 
-/// The two baselines.
-#[derive(Clone, Copy, Debug)]
-pub enum Baseline {
-    TvLine,
-    ColumnStatistics,
-}
-
-impl Baseline {
-    fn name(self) -> &'static str {
-        match self {
-            Baseline::TvLine => "tvline",
-            Baseline::ColumnStatistics => "colstats",
-        }
-    }
-}
-
-/// The JSON of the baselines (the fields of `mire`'s, `s_star` null: no scale).
-#[derive(Serialize)]
-struct BaselineReport {
-    method: &'static str,
-    s_star: Option<f64>,
-    tv_before: f64,
-    tv_after: f64,
-    axis: Axis,
-    width: usize,
-    height: usize,
-}
-
-fn baseline_one(image: &Image, axis: Axis, method: Baseline) -> CliResult<(Image, BaselineReport)> {
-    let out = match method {
-        Baseline::TvLine => tv_line_correction(image, axis)?,
-        Baseline::ColumnStatistics => column_statistics(image, axis)?,
-    };
-    let r = BaselineReport {
-        method: method.name(),
-        s_star: None,
-        tv_before: tv_line(image, axis),
-        tv_after: tv_line(&out, axis),
-        axis,
-        width: image.width(),
-        height: image.height(),
-    };
-    Ok((out, r))
-}
-
-pub fn run_baseline(b: BaselineArgs, method: Baseline) -> CliResult {
+pub fn run_baseline(b: BaselineArgs, method: BaselineMethod) -> CliResult {
     let axis = b.io.axis;
     if is_batch(&b.io.input) {
         return b.io.run_batch(method.name(), None, |image, _| {
-            let (out, r) = baseline_one(image, axis, method)?;
+            let (out, r) = baseline_reported(image, method, axis)?;
             Ok((out, serde_json::to_value(&r)?))
         });
     }
     let (image, planned) = b.io.open(None)?;
-    let (out, r) = baseline_one(&image, axis, method)?;
+    let (out, r) = baseline_reported(&image, method, axis)?;
     planned.write(&out)?;
     if b.io.json {
         return print_json(&r);
     }
     println!(
         "{} along {} on {}x{}: TV-line {:.1} -> {:.1}; wrote {}",
-        r.method,
+        r.method.name(),
         r.axis,
         r.width,
         r.height,

@@ -159,7 +159,9 @@ def tvline(frame: np.ndarray, axis: str = "columns", *,
            threads: Optional[int] = None, calibration: Optional[Calibration] = None,
            unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """Baseline: the TV-line correction (thesis Part II §6.1, MegaWave ``resthline``), one
-    offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``.
+    offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``, info with the
+    fields of the CLI's ``--json``: ``method, s_star`` (None: no scale), ``tv_before, tv_after,
+    axis, width, height``.
     """
     cal, opts = _thermal(calibration, unit, overrides)
     out, info = _native.baseline_py(frame, "tvline", axis, threads, cal, opts)
@@ -170,7 +172,8 @@ def colstats(frame: np.ndarray, axis: str = "columns", *,
              threads: Optional[int] = None, calibration: Optional[Calibration] = None,
              unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """Baseline: constant-statistics equalisation of every column's mean and standard
-    deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``.
+    deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``
+    with the fields of :func:`tvline`'s.
     """
     cal, opts = _thermal(calibration, unit, overrides)
     out, info = _native.baseline_py(frame, "colstats", axis, threads, cal, opts)
