@@ -185,8 +185,7 @@ fn work(
             let ax = axis(&p.axis)?;
             let m = baseline_of(method)?;
             Box::new(move |i, o| {
-                let r =
-                    correct_file(i, o, &mode, |c| Ok(baseline_reported(c, m, ax)?)).map_err(err)?;
+                let r = correct_file(i, o, &mode, |c| baseline_reported(c, m, ax)).map_err(err)?;
                 report(Some(m.name()), value(&r.report)?, r.temperature.as_ref())
             })
         }

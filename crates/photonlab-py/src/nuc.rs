@@ -372,9 +372,8 @@ pub fn baseline_py(
         // TV-line of what the caller gets back (the rounded samples for integer dtypes, as the
         // CLI reports on the frame it wrote) would differ by the rounding; the library's own
         // figures are on the float planes (of the counts, with a calibration).
-        let (out, info, t) = correct_maybe_thermal(&img, thermal.as_ref(), |c| {
-            Ok(baseline_reported(c, method, ax)?)
-        })?;
+        let (out, info, t) =
+            correct_maybe_thermal(&img, thermal.as_ref(), |c| baseline_reported(c, method, ax))?;
         Ok((
             Samples::of(&out, dtype),
             with_temperature(&info, t.as_ref())?,
