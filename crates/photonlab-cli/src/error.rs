@@ -113,6 +113,13 @@ impl From<photonlab_nuc::NucError> for CliError {
         match e {
             N::Core(c) => c.into(),
             N::Parameter { name, reason } => CliError::Usage(parameter_message(name, &reason)),
+            N::Within { name, at, source } => {
+                let place = match at {
+                    Some(a) => format!("{} {a}", flag_of(name)),
+                    None => flag_of(name),
+                };
+                CliError::from(*source).context(&place)
+            }
             other => CliError::classify(other.is_input_error(), flags_in(&other.to_string())),
         }
     }

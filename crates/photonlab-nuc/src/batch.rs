@@ -191,9 +191,37 @@ fn is_seq(p: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
 }
 
+/// Where [`temperature_file_to`] writes its result.
+#[derive(Clone, Copy, Debug)]
+pub enum Destination<'a> {
+    /// This file, written through a temporary in its folder and renamed into place, so a
+    /// failure never leaves half a file.
+    Atomic(&'a Path),
+    /// The bytes go to `staging`, an existing file of a caller's all-or-none output plan
+    /// that the caller moves to `target` once everything succeeded (the CLI's); `target`
+    /// chooses the file type and names the output in the report.
+    Staged {
+        /// The output the user asked for.
+        target: &'a Path,
+        /// Where the bytes go now.
+        staging: &'a Path,
+    },
+}
+
+impl Destination<'_> {
+    /// The output the user asked for.
+    pub fn target(&self) -> &Path {
+        match self {
+            Destination::Atomic(p) => p,
+            Destination::Staged { target, .. } => target,
+        }
+    }
+}
+
 /// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
 /// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
-/// each with its own calibration, into a multi-page TIFF.
+/// each with its own calibration, into a multi-page TIFF. [`temperature_file_to`] with
+/// [`Destination::Atomic`].
 ///
 /// ```
 /// use photonlab_nuc::batch::temperature_file;
@@ -209,11 +237,61 @@ pub fn temperature_file(
     output: &Path,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
-    photonlab_core::io::check_encodable(output, 1, SampleFormat::F32)?;
+    temperature_file_to(input, Destination::Atomic(output), opts)
+}
+
+/// [`temperature_file`] to any [`Destination`]: the one conversion behind `photonlab ir
+/// temperature` (file and folder), `photonlab.batch.temperature` and
+/// [`temperature_file`]. Errors say which file they concern ([`NucError::Within`]
+/// `input`, `input frame N` of a sequence, or `out`); a refused parameter names itself.
+///
+/// ```
+/// use photonlab_nuc::batch::{temperature_file_to, Destination};
+/// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let d = tempfile::tempdir()?;
+/// let (target, staging) = (d.path().join("t.tiff"), d.path().join(".t.staged"));
+/// std::fs::write(&staging, b"")?; // the caller's plan made it
+/// let r = temperature_file_to(input, Destination::Staged { target: &target, staging: &staging }, &Default::default())?;
+/// assert_eq!(r.output, target);
+/// assert!(!target.exists() && std::fs::metadata(&staging)?.len() > 320 * 240 * 4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_file_to(
+    input: &Path,
+    dest: Destination<'_>,
+    opts: &TemperatureOptions,
+) -> Result<FileTemperatures> {
+    let output = dest.target();
+    let out = |e: NucError| e.within("out", None);
+    let inp = |e: NucError| e.within("input", None);
+    photonlab_core::io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
     if !is_seq(input) {
-        let file = read_radiometric(input)?;
-        let t = counts_to_temperature(&file.counts, file.calibration()?, opts)?;
-        write_output(output, &t.image, SampleFormat::F32)?;
+        if !is_radiometric_frame(input) {
+            return Err(NucError::param(
+                "input",
+                format!(
+                    "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
+                     .jpg, or a .seq); a .{} file has none",
+                    input.display(),
+                    lowercase_extension(input)
+                ),
+            ));
+        }
+        let file = read_radiometric(input).map_err(inp)?;
+        let cal = file.calibration().map_err(|e| inp(e.into()))?;
+        let t = counts_to_temperature(&file.counts, cal, opts)?;
+        match dest {
+            Destination::Atomic(p) => write_output(p, &t.image, SampleFormat::F32),
+            Destination::Staged { target, staging } => {
+                photonlab_core::io::encode_image(target, &t.image, SampleFormat::F32).and_then(
+                    |bytes| {
+                        std::fs::write(staging, bytes)
+                            .map_err(|e| photonlab_core::CoreError::io(target, e))
+                    },
+                )
+            }
+        }
+        .map_err(|e| out(e.into()))?;
         return Ok(FileTemperatures {
             input: input.to_path_buf(),
             output: output.to_path_buf(),
@@ -236,15 +314,24 @@ pub fn temperature_file(
             ),
         ));
     }
-    let mut sink = FrameSink::create(output, SampleFormat::F32, "tiff")?;
+    let mut sink = match dest {
+        Destination::Atomic(p) => FrameSink::create(p, SampleFormat::F32, "tiff"),
+        Destination::Staged { target, staging } => {
+            FrameSink::create_staged(target, staging, SampleFormat::F32, "tiff")
+        }
+    }
+    .map_err(|e| out(e.into()))?;
     let mut per_frame = Vec::new();
     let (mut w, mut h) = (0, 0);
-    for frame in read_seq(input)? {
-        let frame = frame?;
+    for frame in read_seq(input).map_err(|e| inp(e.into()))? {
+        let frame = frame.map_err(|e| inp(e.into()))?;
+        let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
         // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
-        let t = frame.temperatures(opts)?;
+        let t = frame
+            .temperatures(opts)
+            .map_err(|e| NucError::from(e).within("input", Some(format!("frame {index}"))))?;
         (w, h) = (t.image.width(), t.image.height());
-        sink.push(&t.image)?;
+        sink.push(&t.image).map_err(|e| out(e.into()))?;
         per_frame.push(TemperatureReport::of(&t));
     }
     if per_frame.is_empty() {
@@ -253,7 +340,7 @@ pub fn temperature_file(
             format!("{}: the .seq holds no frame", input.display()),
         ));
     }
-    sink.finish()?;
+    sink.finish().map_err(|e| out(e.into()))?;
     Ok(FileTemperatures {
         input: input.to_path_buf(),
         output: output.to_path_buf(),
@@ -372,5 +459,118 @@ mod tests {
         assert_eq!(photonlab_core::io::count_tiff_pages(&out).unwrap(), 2);
         let e = temperature_file(&seq, &d.path().join("t.raw"), &Default::default()).unwrap_err();
         assert!(e.to_string().contains("multi-page"), "{e}");
+    }
+
+    /// The T420 frame without its camera-info record: counts, no calibration.
+    fn uncalibrated_fff() -> Vec<u8> {
+        use photonlab_core::io::flir_meta::{
+            build_fff, parse_fff_directory, FffRecordData, RECORD_RAW,
+        };
+        let bytes = std::fs::read(flir_path()).unwrap();
+        let dir = parse_fff_directory(&flir_path(), &bytes).unwrap();
+        let raw = dir.find(RECORD_RAW).unwrap();
+        let rec = FffRecordData {
+            record_type: RECORD_RAW,
+            subtype: raw.subtype,
+            version: raw.version,
+            data: dir.data(&bytes, raw).to_vec(),
+        };
+        build_fff("photonlab", false, &[rec]).unwrap()
+    }
+
+    #[test]
+    fn a_staged_destination_gets_the_bytes_of_the_atomic_one() {
+        let d = tempfile::tempdir().unwrap();
+        let bytes = std::fs::read(flir_path()).unwrap();
+        let seq = d.path().join("two.seq");
+        std::fs::write(&seq, [bytes.clone(), bytes].concat()).unwrap();
+        for input in [flir_path(), seq] {
+            let atomic = d.path().join("a.tiff");
+            let (target, staging) = (d.path().join("s.tiff"), d.path().join("s.staged"));
+            std::fs::write(&staging, b"").unwrap();
+            let opts = TemperatureOptions::default();
+            let a = temperature_file(&input, &atomic, &opts).unwrap();
+            let dest = Destination::Staged {
+                target: &target,
+                staging: &staging,
+            };
+            let s = temperature_file_to(&input, dest, &opts).unwrap();
+            assert_eq!(
+                std::fs::read(&atomic).unwrap(),
+                std::fs::read(&staging).unwrap()
+            );
+            assert!(!target.exists(), "the caller moves it");
+            assert_eq!(
+                (s.output, s.frames, s.per_frame),
+                (target, a.frames, a.per_frame)
+            );
+        }
+    }
+
+    #[test]
+    fn errors_say_which_file_and_frame_and_keep_their_fault() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("t.tiff");
+        let opts = TemperatureOptions::default();
+        let bare = d.path().join("bare.fff");
+        std::fs::write(&bare, uncalibrated_fff()).unwrap();
+        let e = temperature_file(&bare, &out, &opts).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                NucError::Within {
+                    name: "input",
+                    at: None,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(
+            e.is_input_error() && e.to_string().starts_with("input: "),
+            "{e}"
+        );
+        // A sequence whose second frame lacks the calibration: that frame is named.
+        let good = std::fs::read(flir_path()).unwrap();
+        let seq = d.path().join("mixed.seq");
+        std::fs::write(&seq, [good, uncalibrated_fff()].concat()).unwrap();
+        let e = temperature_file(&seq, &out, &opts).unwrap_err();
+        match &e {
+            NucError::Within {
+                name: "input",
+                at: Some(at),
+                ..
+            } => assert_eq!(at, "frame 1"),
+            other => panic!("{other:?}"),
+        }
+        assert!(!out.exists(), "nothing half-written");
+        // A refused parameter names itself, unwrapped.
+        let opts = TemperatureOptions {
+            emissivity: Some(3.0),
+            ..Default::default()
+        };
+        let e = temperature_file(&flir_path(), &out, &opts).unwrap_err();
+        assert!(e.to_string().starts_with("invalid emissivity"), "{e}");
+        // An output the file type cannot hold, and a folder that does not exist: `out`.
+        let e = temperature_file(&flir_path(), &d.path().join("t.png"), &Default::default())
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("png") || e.to_string().contains("PNG"),
+            "{e}"
+        );
+        let e = temperature_file(
+            &flir_path(),
+            &d.path().join("no/t.tiff"),
+            &Default::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e.root(), NucError::Core(_)) && e.to_string().starts_with("out"),
+            "{e}"
+        );
+        let png = d.path().join("x.png");
+        std::fs::write(&png, b"").unwrap();
+        let e = temperature_file(&png, &out, &Default::default()).unwrap_err();
+        assert!(e.to_string().contains(".seq"), "{e}");
     }
 }

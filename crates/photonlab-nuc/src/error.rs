@@ -32,6 +32,18 @@ pub enum NucError {
         /// Why it is refused and what would be accepted.
         reason: String,
     },
+    /// A failure while reading or writing the file a parameter names (`input`, `out`), and
+    /// where in it (`frame 3` of a sequence): the fault stays the source's (an unreadable
+    /// disk is not the user's mistake), the message says which file.
+    #[error("{name}{}: {source}", at.as_deref().map(|a| format!(" {a}")).unwrap_or_default())]
+    Within {
+        /// The parameter that names the file.
+        name: &'static str,
+        /// Where in the file, if it holds many parts.
+        at: Option<String>,
+        /// What went wrong there.
+        source: Box<NucError>,
+    },
 }
 
 impl NucError {
@@ -64,6 +76,39 @@ impl NucError {
         match self {
             NucError::Core(e) => e.is_input_error(),
             NucError::TooFewLines { .. } | NucError::Parameter { .. } => true,
+            NucError::Within { source, .. } => source.is_input_error(),
+        }
+    }
+
+    /// Places the error in the file `name` names (at `at`, e.g. `frame 3`). A refused
+    /// parameter (ours or the core's) already names itself and is returned unchanged.
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// use photonlab_nuc::NucError;
+    /// let io = std::io::Error::new(std::io::ErrorKind::Other, "disk full");
+    /// let e = NucError::from(CoreError::io("t.tiff", io)).within("out", None);
+    /// assert_eq!(e.to_string(), format!("out: {}", e.root()));
+    /// assert!(!e.is_input_error()); // still the disk's fault, not the user's
+    /// let p = NucError::param("out", "x.png: use .tiff").within("out", Some("frame 2".into()));
+    /// assert_eq!(p.to_string(), "invalid out: x.png: use .tiff");
+    /// ```
+    pub fn within(self, name: &'static str, at: Option<String>) -> Self {
+        match self {
+            NucError::Parameter { .. } | NucError::Core(CoreError::Parameter { .. }) => self,
+            other => NucError::Within {
+                name,
+                at,
+                source: Box::new(other),
+            },
+        }
+    }
+
+    /// The innermost error (through every [`NucError::Within`]).
+    pub fn root(&self) -> &NucError {
+        match self {
+            NucError::Within { source, .. } => source.root(),
+            other => other,
         }
     }
 }

@@ -341,7 +341,12 @@ pub fn to_py_f32(py: Python<'_>, image: &Image) -> PyResult<PyObject> {
 /// file), everything else a `photonlab.Error` (a `ValueError`) with the library's message.
 pub fn core_err(e: CoreError) -> PyErr {
     let msg = e.to_string();
-    match &e {
+    core_class(&e, msg)
+}
+
+/// The exception type of a core error, carrying `msg`.
+fn core_class(e: &CoreError, msg: String) -> PyErr {
+    match e {
         CoreError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(msg)
         }
@@ -353,8 +358,17 @@ pub fn core_err(e: CoreError) -> PyErr {
 
 /// Maps a NUC error.
 pub fn nuc_err(e: photonlab_nuc::NucError) -> PyErr {
+    use photonlab_nuc::NucError;
     match e {
-        photonlab_nuc::NucError::Core(c) => core_err(c),
+        NucError::Core(c) => core_err(c),
+        // The message says which file; the exception type is the innermost error's.
+        NucError::Within { .. } => {
+            let msg = e.to_string();
+            match e.root() {
+                NucError::Core(c) => core_class(c, msg),
+                _ => Error::new_err(msg),
+            }
+        }
         other => Error::new_err(other.to_string()),
     }
 }

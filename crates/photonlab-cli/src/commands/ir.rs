@@ -2,15 +2,14 @@
 //! parameters, camera, lens, date), and its raw counts as object temperatures.
 
 use crate::batch::{is_batch, Batch, BatchArgs};
-use crate::common::thermal::{read_radiometric, RadiometryArgs, TemperatureReport, ThermalInput};
+use crate::common::thermal::RadiometryArgs;
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
 use photonlab_core::io::flir::{read_flir, read_seq};
-use photonlab_core::io::stream::FrameSink;
 use photonlab_core::radiometry::TemperatureOptions;
-use photonlab_core::SampleFormat;
+use photonlab_nuc::batch::{temperature_file_to, Destination, FileTemperatures};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -219,20 +218,9 @@ fn run_info(a: InfoArgs) -> CliResult {
     Ok(())
 }
 
-/// The JSON of one converted file.
-#[derive(Serialize)]
-struct FileTemperatures {
-    input: PathBuf,
-    output: PathBuf,
-    width: usize,
-    height: usize,
-    frames: usize,
-    /// One report per frame (one for a single frame).
-    per_frame: Vec<TemperatureReport>,
-}
-
 /// Converts one FLIR file (a frame, or a .seq frame by frame) to float temperatures in
-/// `output`, through the all-or-none output plan.
+/// `output`: the library's conversion, written into the all-or-none output plan (which
+/// refuses an output that is the input and cleans up on error or Ctrl-C).
 fn temperature_file(
     input: &Path,
     output: &Path,
@@ -241,70 +229,13 @@ fn temperature_file(
     let mut outputs = Outputs::new();
     outputs.input("--input", input);
     let f = outputs.file("--out", output, Kind::Image)?;
-    crate::common::check_holds("--out", output, 1, SampleFormat::F32)?;
-    if is_seq(input) {
-        let tiff = output
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| matches!(e.to_ascii_lowercase().as_str(), "tif" | "tiff"));
-        if !tiff {
-            return Err(CliError::usage(format!(
-                "--out {}: a .seq holds many frames; write them to a multi-page .tif/.tiff",
-                output.display()
-            )));
-        }
-        let mut sink =
-            FrameSink::create_staged(output, outputs.staging(f), SampleFormat::F32, "tiff")
-                .map_err(|e| CliError::from(e).context("--out"))?;
-        let mut per_frame = Vec::new();
-        let (mut w, mut h) = (0, 0);
-        for frame in read_seq(input).map_err(|e| CliError::from(e).context("--input"))? {
-            let frame = frame.map_err(|e| CliError::from(e).context("--input"))?;
-            let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
-            // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
-            let t = frame
-                .temperatures(opts)
-                .map_err(|e| CliError::from(e).context(&format!("--input frame {index}")))?;
-            (w, h) = (t.image.width(), t.image.height());
-            sink.push(&t.image)
-                .map_err(|e| CliError::from(e).context("--out"))?;
-            per_frame.push(TemperatureReport::of(&t));
-        }
-        if per_frame.is_empty() {
-            return Err(CliError::usage(format!(
-                "--input {}: the .seq holds no frame",
-                input.display()
-            )));
-        }
-        sink.finish()
-            .map_err(|e| CliError::from(e).context("--out"))?;
-        outputs.commit()?;
-        return Ok(FileTemperatures {
-            input: input.to_path_buf(),
-            output: output.to_path_buf(),
-            width: w,
-            height: h,
-            frames: per_frame.len(),
-            per_frame,
-        });
-    }
-    let file = read_radiometric(input)?;
-    let thermal = ThermalInput::of(&file, opts)?;
-    let t = photonlab_core::radiometry::counts_to_temperature(
-        &file.counts,
-        &thermal.calibration,
-        &thermal.options,
-    )?;
-    outputs.write_image(f, &t.image, SampleFormat::F32)?;
+    let dest = Destination::Staged {
+        target: output,
+        staging: outputs.staging(f),
+    };
+    let r = temperature_file_to(input, dest, opts)?;
     outputs.commit()?;
-    Ok(FileTemperatures {
-        input: input.to_path_buf(),
-        output: output.to_path_buf(),
-        width: t.image.width(),
-        height: t.image.height(),
-        frames: 1,
-        per_frame: vec![TemperatureReport::of(&t)],
-    })
+    Ok(r)
 }
 
 fn run_temperature(a: TemperatureArgs) -> CliResult {
