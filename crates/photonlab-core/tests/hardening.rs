@@ -48,6 +48,31 @@ fn a_missing_input_is_an_input_error_that_says_so() {
 }
 
 #[test]
+fn a_missing_or_directory_flir_input_is_an_input_error_too() {
+    use photonlab_core::io::flir::{read_flir, read_seq};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("d.seq");
+    std::fs::create_dir(&d).unwrap();
+    for p in [
+        dir.path().join("missing.fff"),
+        dir.path().join("missing.jpg"),
+    ] {
+        let e = read_flir(&p).unwrap_err();
+        assert!(
+            matches!(e, CoreError::InputPath { .. }) && e.is_input_error(),
+            "{e:?}"
+        );
+    }
+    for p in [dir.path().join("missing.seq"), d] {
+        let e = read_seq(&p).err().expect("refused");
+        assert!(
+            matches!(e, CoreError::InputPath { .. }) && e.is_input_error(),
+            "{e:?}"
+        );
+    }
+}
+
+#[test]
 fn a_directory_or_a_device_as_input_file_is_an_input_error() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().join("dir.png");

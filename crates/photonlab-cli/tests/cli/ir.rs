@@ -302,6 +302,29 @@ fn a_seq_becomes_a_multi_page_tiff_with_per_frame_calibration() {
 }
 
 #[test]
+fn a_missing_flir_input_exits_2_naming_the_flag() {
+    let d = tempfile::tempdir().expect("test step");
+    let out = d.path().join("t.tiff");
+    for (cmd, missing) in [
+        (vec!["ir", "info"], "gone.fff"),
+        (vec!["ir", "temperature"], "gone.fff"),
+        (vec!["ir", "temperature"], "gone.seq"),
+        (vec!["nuc", "mire", "--temperature"], "gone.jpg"),
+    ] {
+        let p = d.path().join(missing);
+        let mut args = cmd.clone();
+        args.extend(["--input", s(&p)]);
+        if cmd[1] != "info" {
+            args.extend(["--out", s(&out)]);
+        }
+        let e = fails(&args, 2);
+        assert!(e.contains("--input") && e.contains(missing), "{e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+    assert!(!out.exists());
+}
+
+#[test]
 fn files_without_calibration_are_refused_with_exit_2() {
     let d = tempfile::tempdir().expect("test step");
     let bare = d.path().join("bare.fff");

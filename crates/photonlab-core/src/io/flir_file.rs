@@ -231,7 +231,8 @@ pub fn read_flir_with(path: &Path, limits: DecodeLimits) -> Result<FlirFile> {
             path.display()
         )));
     }
-    let meta = std::fs::metadata(path).map_err(|e| CoreError::io(path, e))?;
+    // A missing path or a directory is the user's mistake, before anything is read.
+    let meta = super::check_input_file(path)?;
     if meta.len() > limits.max_bytes {
         return Err(CoreError::Limits(format!(
             "{}: {} bytes exceed the decoding limit of {}",
@@ -278,6 +279,7 @@ impl std::fmt::Debug for SeqReader {
 /// # Ok::<(), photonlab_core::CoreError>(())
 /// ```
 pub fn read_seq(path: &Path) -> Result<SeqReader> {
+    super::check_input_file(path)?;
     let f = std::fs::File::open(path).map_err(|e| CoreError::io(path, e))?;
     Ok(SeqReader::new(
         path,
