@@ -440,12 +440,18 @@ mod tests {
         assert!(!d.path().join("p.tiff").exists());
     }
 
+    /// A `.seq` of the T420 frame twice, in `dir`.
+    fn two_frame_seq(dir: &Path) -> PathBuf {
+        let bytes = std::fs::read(flir_path()).unwrap();
+        let seq = dir.join("two.seq");
+        std::fs::write(&seq, [bytes.clone(), bytes].concat()).unwrap();
+        seq
+    }
+
     #[test]
     fn a_seq_is_converted_frame_by_frame() {
         let d = tempfile::tempdir().unwrap();
-        let bytes = std::fs::read(flir_path()).unwrap();
-        let seq = d.path().join("two.seq");
-        std::fs::write(&seq, [bytes.clone(), bytes].concat()).unwrap();
+        let seq = two_frame_seq(d.path());
         let out = d.path().join("t.tiff");
         let r = temperature_file(&seq, &out, &TemperatureOptions::default()).unwrap();
         assert_eq!(r.frames, 2);
@@ -481,9 +487,7 @@ mod tests {
     #[test]
     fn a_staged_destination_gets_the_bytes_of_the_atomic_one() {
         let d = tempfile::tempdir().unwrap();
-        let bytes = std::fs::read(flir_path()).unwrap();
-        let seq = d.path().join("two.seq");
-        std::fs::write(&seq, [bytes.clone(), bytes].concat()).unwrap();
+        let seq = two_frame_seq(d.path());
         for input in [flir_path(), seq] {
             let atomic = d.path().join("a.tiff");
             let (target, staging) = (d.path().join("s.tiff"), d.path().join("s.staged"));
