@@ -64,7 +64,7 @@ fn a_missing_or_directory_flir_input_is_an_input_error_too() {
         );
     }
     for p in [dir.path().join("missing.seq"), d] {
-        let e = read_seq(&p).err().expect("refused");
+        let e = read_seq(&p).expect_err("refused");
         assert!(
             matches!(e, CoreError::InputPath { .. }) && e.is_input_error(),
             "{e:?}"
