@@ -254,6 +254,15 @@ pub fn prepare_out_dir(out: &Path) -> Result<PathBuf> {
 /// Reads one input image of a batch in its own sample format (what `photonlab nuc --input`
 /// reads: PNG/TIFF/PNM, FLIR counts of `.fff` and radiometric `.jpg`, MegaWave `.img`), and
 /// refuses non-finite samples (NaN or infinite floats), which no correction defines.
+///
+/// ```
+/// use photonlab_core::batch::read_frame;
+/// use photonlab_core::SampleFormat;
+/// let t420 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff");
+/// let f = read_frame(t420.as_ref())?;
+/// assert_eq!((f.image.width(), f.format), (320, SampleFormat::U16)); // raw counts, depth kept
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn read_frame(input: &Path) -> Result<crate::io::Loaded> {
     let loaded = crate::io::read_image(input)?;
     loaded.image.check_finite()?;
@@ -264,6 +273,19 @@ pub fn read_frame(input: &Path) -> Result<crate::io::Loaded> {
 /// an interruption never leaves half a file) as `format` in the file type of `output`'s
 /// extension; refused before encoding when that type cannot hold the image
 /// ([`crate::io::check_encodable`]).
+///
+/// ```
+/// use photonlab_core::batch::write_output;
+/// use photonlab_core::{io::read_image, Image, SampleFormat};
+/// let dir = tempfile::tempdir().unwrap();
+/// let img = Image::grey(2, 1, vec![0.5, 1000.25])?;
+/// write_output(&dir.path().join("a.tiff"), &img, SampleFormat::F32)?;
+/// assert_eq!(read_image(&dir.path().join("a.tiff"))?.image, img);
+/// // Float samples do not fit a PNG: refused before anything is written.
+/// assert!(write_output(&dir.path().join("a.png"), &img, SampleFormat::F32).is_err());
+/// assert!(!dir.path().join("a.png").exists());
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn write_output(
     output: &Path,
     image: &crate::Image,

@@ -53,16 +53,36 @@ impl Fft1d {
     }
 
     /// The transform length N.
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// assert_eq!(Fft1d::new(12)?.len(), 12);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn len(&self) -> usize {
         self.len
     }
 
     /// Always false (a plan has length ≥ 1).
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// assert!(!Fft1d::new(1)?.is_empty());
+    /// assert!(Fft1d::new(0).is_err());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn is_empty(&self) -> bool {
         false
     }
 
     /// The number of spectrum bins, N/2 + 1.
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// assert_eq!(Fft1d::new(8)?.bins(), 5); // DC ..= Nyquist
+    /// assert_eq!(Fft1d::new(7)?.bins(), 4);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn bins(&self) -> usize {
         self.len / 2 + 1
     }
@@ -81,6 +101,14 @@ impl Fft1d {
     }
 
     /// Buffers sized for this plan.
+    ///
+    /// ```
+    /// use photonlab_core::fft::Fft1d;
+    /// let f = Fft1d::new(10)?;
+    /// let s = f.scratch();
+    /// assert_eq!((s.real.len(), s.spectrum.len()), (f.len(), f.bins()));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn scratch(&self) -> FftScratch {
         FftScratch {
             real: vec![0.0; self.len],

@@ -191,31 +191,74 @@ impl Image {
     }
 
     /// Width in pixels.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::constant(4, 3, 0.5)?;
+    /// assert_eq!((img.width(), img.height()), (4, 3));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn width(&self) -> usize {
         self.width
     }
 
     /// Height in pixels.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(2, 3, vec![0.0; 6])?;
+    /// assert_eq!(img.height(), 3);
+    /// assert_eq!(img.len(), img.width() * img.height());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn height(&self) -> usize {
         self.height
     }
 
     /// Number of planes (1 for grey, 3 for RGB).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// assert_eq!(Image::grey(2, 1, vec![1.0, 2.0])?.channels(), 1);
+    /// assert_eq!(Image::from_u8(1, 1, 3, &[10, 20, 30])?.channels(), 3);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn channels(&self) -> usize {
         self.planes.len()
     }
 
     /// Number of pixels of one plane.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let rgb = Image::from_u8(2, 2, 3, &[0; 12])?;
+    /// assert_eq!(rgb.len(), 4); // pixels of one plane, not samples
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn len(&self) -> usize {
         self.width * self.height
     }
 
     /// Always false: images have at least one pixel (kept for clippy's `len_without_is_empty`).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// assert!(!Image::constant(1, 1, 0.0)?.is_empty());
+    /// assert!(Image::grey(0, 0, vec![]).is_err()); // an empty image cannot be built
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn is_empty(&self) -> bool {
         false
     }
 
     /// Plane `c`, row-major.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let rgb = Image::from_u8(2, 1, 3, &[1, 2, 3, 4, 5, 6])?;
+    /// assert_eq!(rgb.plane(1), &[2.0, 5.0]); // the green samples, row-major
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn plane(&self, c: usize) -> &[f32] {
         &self.planes[c]
     }
@@ -234,16 +277,37 @@ impl Image {
     }
 
     /// All planes.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::from_u16(1, 2, 2, &[1, 2, 3, 4])?;
+    /// assert_eq!(img.planes(), &[vec![1.0, 3.0], vec![2.0, 4.0]]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn planes(&self) -> &[Vec<f32>] {
         &self.planes
     }
 
     /// Consumes the image and returns its planes.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(3, 1, vec![1.0, 2.0, 3.0])?;
+    /// assert_eq!(img.into_planes(), vec![vec![1.0, 2.0, 3.0]]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn into_planes(self) -> Vec<Vec<f32>> {
         self.planes
     }
 
     /// The sample of plane `c` at column `x`, row `y`.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// let img = Image::grey(3, 2, vec![0.0, 1.0, 2.0, 10.0, 11.0, 12.0])?;
+    /// assert_eq!(img.get(0, 2, 1), 12.0); // column 2 of row 1
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn get(&self, c: usize, x: usize, y: usize) -> f32 {
         self.planes[c][y * self.width + x]
     }

@@ -65,21 +65,45 @@ impl Ranking {
     }
 
     /// Number of ranked samples.
+    ///
+    /// ```
+    /// use photonlab_core::midway::Ranking;
+    /// assert_eq!(Ranking::new(&[3.0, 1.0, 2.0]).len(), 3);
+    /// ```
     pub fn len(&self) -> usize {
         self.order.len()
     }
 
     /// True when no sample was ranked.
+    ///
+    /// ```
+    /// use photonlab_core::midway::Ranking;
+    /// assert!(Ranking::new(&[]).is_empty());
+    /// assert!(!Ranking::new(&[0.0]).is_empty());
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.order.is_empty()
     }
 
     /// The sorted values (the empirical quantile function).
+    ///
+    /// ```
+    /// use photonlab_core::midway::Ranking;
+    /// assert_eq!(Ranking::new(&[2.0, -1.0, 2.0, 0.5]).sorted(), &[-1.0, 0.5, 2.0, 2.0]);
+    /// ```
     pub fn sorted(&self) -> &[f32] {
         &self.sorted
     }
 
     /// `order()[r]` is the position of the sample of rank `r`.
+    ///
+    /// ```
+    /// use photonlab_core::midway::Ranking;
+    /// // Ties keep their order of appearance (a stable ranking).
+    /// let r = Ranking::new(&[5.0, 1.0, 5.0]);
+    /// assert_eq!(r.order(), &[1, 0, 2]);
+    /// assert!(r.order().iter().zip(r.sorted()).all(|(&p, &v)| [5.0, 1.0, 5.0][p as usize] == v));
+    /// ```
     pub fn order(&self) -> &[u32] {
         &self.order
     }

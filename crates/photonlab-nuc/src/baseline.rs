@@ -137,6 +137,14 @@ impl BaselineMethod {
     }
 
     /// The method of a name (`"tvline"`, `"colstats"`), `None` for any other.
+    ///
+    /// ```
+    /// use photonlab_nuc::BaselineMethod;
+    /// for m in [BaselineMethod::TvLine, BaselineMethod::ColumnStatistics] {
+    ///     assert_eq!(BaselineMethod::from_name(m.name()), Some(m)); // names round-trip
+    /// }
+    /// assert_eq!(BaselineMethod::from_name("TVLINE"), None); // exact names only
+    /// ```
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "tvline" => Some(BaselineMethod::TvLine),

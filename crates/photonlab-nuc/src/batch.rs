@@ -34,6 +34,13 @@ pub enum FileMode {
 
 impl FileMode {
     /// The extensions of the inputs collected from a directory.
+    ///
+    /// ```
+    /// use photonlab_nuc::batch::FileMode;
+    /// assert!(FileMode::Image { float: false }.inputs().contains(&"png"));
+    /// let t = FileMode::Temperature(Default::default());
+    /// assert!(t.inputs().contains(&"fff") && !t.inputs().contains(&"png"));
+    /// ```
     pub fn inputs(&self) -> &'static [&'static str] {
         match self {
             FileMode::Image { .. } => &photonlab_core::batch::IMAGE_INPUTS,
@@ -42,6 +49,12 @@ impl FileMode {
     }
 
     /// The output extension that replaces the input's own (TIFF for temperatures).
+    ///
+    /// ```
+    /// use photonlab_nuc::batch::FileMode;
+    /// assert_eq!(FileMode::Image { float: true }.fixed_format(), None); // the input's own type
+    /// assert_eq!(FileMode::Temperature(Default::default()).fixed_format(), Some("tiff"));
+    /// ```
     pub fn fixed_format(&self) -> Option<&'static str> {
         match self {
             FileMode::Image { .. } => None,
@@ -61,6 +74,17 @@ pub struct CorrectedFile<R> {
 
 /// A FLIR frame with its calibration, or the error a user understands when the file cannot
 /// hold one (by extension: `.fff` and `.jpg`/`.jpeg` only).
+///
+/// ```
+/// use photonlab_nuc::batch::read_radiometric;
+/// let t420 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff");
+/// let f = read_radiometric(t420.as_ref())?;
+/// assert!(f.calibration().is_ok());
+/// let png = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/images/camera.png");
+/// let e = read_radiometric(png.as_ref()).unwrap_err();
+/// assert!(e.to_string().contains("a .png file has none"), "{e}");
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
 pub fn read_radiometric(input: &Path) -> Result<FlirFile> {
     if !is_radiometric_frame(input) {
         return Err(NucError::param(
@@ -210,6 +234,14 @@ pub enum Destination<'a> {
 
 impl Destination<'_> {
     /// The output the user asked for.
+    ///
+    /// ```
+    /// use photonlab_nuc::batch::Destination;
+    /// use std::path::Path;
+    /// let (t, s) = (Path::new("out/t.tiff"), Path::new("out/.t.staged"));
+    /// assert_eq!(Destination::Atomic(t).target(), t);
+    /// assert_eq!(Destination::Staged { target: t, staging: s }.target(), t);
+    /// ```
     pub fn target(&self) -> &Path {
         match self {
             Destination::Atomic(p) => p,

@@ -105,6 +105,14 @@ impl NucError {
     }
 
     /// The innermost error (through every [`NucError::Within`]).
+    ///
+    /// ```
+    /// use photonlab_nuc::NucError;
+    /// let inner = NucError::TooFewLines { axis: photonlab_nuc::Axis::Columns, width: 1, height: 4 };
+    /// let e = inner.within("input", Some("frame 2".into())).within("input", None);
+    /// assert!(matches!(e.root(), NucError::TooFewLines { width: 1, .. }));
+    /// assert!(e.to_string().starts_with("input: input frame 2: the image is 1x4"));
+    /// ```
     pub fn root(&self) -> &NucError {
         match self {
             NucError::Within { source, .. } => source.root(),

@@ -52,6 +52,19 @@ pub struct TemperatureReport {
 
 impl TemperatureReport {
     /// The report of `t`.
+    ///
+    /// ```
+    /// use photonlab_core::io::flir::read_flir;
+    /// use photonlab_core::radiometry::counts_to_temperature;
+    /// use photonlab_nuc::thermal::TemperatureReport;
+    /// let f = read_flir(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff").as_ref())?;
+    /// let t = counts_to_temperature(&f.counts, f.calibration()?, &Default::default())?;
+    /// let r = TemperatureReport::of(&t);
+    /// let (lo, hi) = t.finite_range().unwrap();
+    /// assert_eq!((r.min, r.max), (Some(f64::from(lo)), Some(f64::from(hi))));
+    /// assert_eq!(r.undefined_pixels, t.undefined_pixels);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn of(t: &Temperatures) -> Self {
         let range = t.finite_range();
         TemperatureReport {
@@ -107,6 +120,17 @@ where
 /// consumer converts every corrected frame with its own frame's calibration.
 ///
 /// A frame without calibration ends the stream with [`photonlab_core::CoreError::NoCalibration`].
+///
+/// ```
+/// use photonlab_core::io::flir::read_flir;
+/// use photonlab_nuc::thermal::calibrated_frames;
+/// let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff");
+/// let frames = (0..3).map(|_| read_flir(p.as_ref()));
+/// let (counts, calibrations) = calibrated_frames(frames);
+/// let counts: Vec<_> = counts.collect::<Result<_, _>>().unwrap();
+/// assert_eq!(counts.len(), 3);
+/// assert_eq!(calibrations.try_iter().count(), 3); // one calibration per frame, in order
+/// ```
 pub fn calibrated_frames<I>(
     frames: I,
 ) -> (
@@ -154,6 +178,31 @@ pub struct TemperatureConsumer<C> {
 
 impl<C: FrameConsumer> TemperatureConsumer<C> {
     /// Wraps `inner`; `calibrations` is the receiver of [`calibrated_frames`].
+    ///
+    /// ```
+    /// use photonlab_core::io::{flir::read_flir, Loaded};
+    /// use photonlab_nuc::thermal::{calibrated_frames, TemperatureConsumer};
+    /// use photonlab_nuc::video::{CorrectedFrame, VideoConfig};
+    /// use photonlab_nuc::video_stream::{correct_stream, FrameConsumer};
+    /// /// Keeps the hottest pixel of every frame it is handed.
+    /// struct Hottest(Vec<f32>);
+    /// impl FrameConsumer for Hottest {
+    ///     fn start(&mut self, _: &Loaded) -> photonlab_nuc::Result<()> { Ok(()) }
+    ///     fn frame(&mut self, f: &CorrectedFrame) -> photonlab_nuc::Result<()> {
+    ///         self.0.push(f.image.plane(0).iter().copied().fold(f32::MIN, f32::max));
+    ///         Ok(())
+    ///     }
+    /// }
+    /// let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff");
+    /// let (counts, cals) = calibrated_frames((0..2).map(|_| read_flir(p.as_ref())));
+    /// let mut temps = TemperatureConsumer::new(Hottest(Vec::new()), cals, Default::default());
+    /// let cfg = VideoConfig { window: 1, ..VideoConfig::default() };
+    /// correct_stream(counts, cfg, &mut temps, &mut |_| {})?;
+    /// let hottest = temps.into_inner().0;
+    /// assert_eq!(hottest.len(), 2);
+    /// assert!(hottest.iter().all(|&t| (20.0..60.0).contains(&t))); // °C, not counts
+    /// # Ok::<(), photonlab_nuc::NucError>(())
+    /// ```
     pub fn new(inner: C, calibrations: Receiver<Calibration>, options: TemperatureOptions) -> Self {
         TemperatureConsumer {
             inner,
@@ -166,6 +215,19 @@ impl<C: FrameConsumer> TemperatureConsumer<C> {
     }
 
     /// The wrapped consumer.
+    ///
+    /// ```
+    /// use photonlab_nuc::thermal::TemperatureConsumer;
+    /// use photonlab_nuc::video_stream::FrameConsumer;
+    /// struct Nothing(u8);
+    /// impl FrameConsumer for Nothing {
+    ///     fn start(&mut self, _: &photonlab_core::io::Loaded) -> photonlab_nuc::Result<()> { Ok(()) }
+    ///     fn frame(&mut self, _: &photonlab_nuc::video::CorrectedFrame) -> photonlab_nuc::Result<()> { Ok(()) }
+    /// }
+    /// let (_tx, rx) = std::sync::mpsc::channel();
+    /// let c = TemperatureConsumer::new(Nothing(7), rx, Default::default());
+    /// assert_eq!(c.into_inner().0, 7);
+    /// ```
     pub fn into_inner(self) -> C {
         self.inner
     }

@@ -157,6 +157,15 @@ impl std::fmt::Debug for PendingBox {
 }
 
 /// The quantile knots of `plane` at levels i/(KNOTS−1), from a regular subsample.
+///
+/// ```
+/// use photonlab_nuc::video::{quantile_knots, KNOTS};
+/// let plane: Vec<f32> = (0..=1024).map(|i| i as f32).collect(); // 0, 1, ..., 1024
+/// let q = quantile_knots(&plane);
+/// assert_eq!(q.len(), KNOTS);
+/// assert_eq!((q[0], q[512], q[KNOTS - 1]), (0.0, 512.0, 1024.0));
+/// assert!(q.windows(2).all(|w| w[0] <= w[1])); // a quantile function
+/// ```
 pub fn quantile_knots(plane: &[f32]) -> Vec<f32> {
     let step = plane.len().div_ceil(QUANTILE_SAMPLES).max(1);
     let mut sample: Vec<f32> = plane.iter().step_by(step).copied().collect();
@@ -185,6 +194,17 @@ pub const CUT_THRESHOLD: f32 = 0.15;
 /// shape. Both quantile functions are standardised (median removed, divided by the 10–90%
 /// spread) and compared in L¹ (the Wasserstein-1 distance of the standardised histograms);
 /// a spread that changes by more than 1.5x also counts as a cut.
+///
+/// ```
+/// use photonlab_nuc::video::{is_scene_cut, quantile_knots};
+/// let frame: Vec<f32> = (0..4096).map(|i| ((i * 37) % 1000) as f32).collect();
+/// // The same scene through another camera gain and offset: not a cut.
+/// let brighter: Vec<f32> = frame.iter().map(|v| 1.2 * v + 40.0).collect();
+/// assert!(!is_scene_cut(&quantile_knots(&frame), &quantile_knots(&brighter)));
+/// // A histogram of another shape (most pixels dark): a cut.
+/// let other: Vec<f32> = frame.iter().map(|v| v * v / 1000.0).collect();
+/// assert!(is_scene_cut(&quantile_knots(&frame), &quantile_knots(&other)));
+/// ```
 pub fn is_scene_cut(prev: &[f32], next: &[f32]) -> bool {
     let n = prev.len();
     let stats = |q: &[f32]| (q[n / 2], q[n * 9 / 10] - q[n / 10]);
@@ -206,6 +226,15 @@ pub fn is_scene_cut(prev: &[f32], next: &[f32]) -> bool {
 
 impl VideoCorrector {
     /// A corrector for `cfg`.
+    ///
+    /// ```
+    /// use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector};
+    /// assert!(VideoCorrector::new(VideoConfig::default()).is_ok());
+    /// let bad = VideoConfig { window: 5000, ..VideoConfig::default() };
+    /// assert!(VideoCorrector::new(bad).unwrap_err().to_string().contains("window"));
+    /// let never = VideoConfig { policy: ScalePolicy::FixedFromFirst { frames: 0 }, ..VideoConfig::default() };
+    /// assert!(VideoCorrector::new(never).is_err());
+    /// ```
     pub fn new(cfg: VideoConfig) -> Result<Self> {
         cfg.scan.scales()?;
         if let ScalePolicy::FixedFromFirst { frames: 0 } = cfg.policy {
@@ -243,6 +272,20 @@ impl VideoCorrector {
 
     /// Full scans of the grid so far with [`ScalePolicy::Tracked`] (the other frames scanned
     /// only the scales near the previous s*).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector};
+    /// let cfg = VideoConfig { policy: ScalePolicy::Tracked { radius: 2, refresh: 3 }, window: 0, ..VideoConfig::default() };
+    /// let mut v = VideoCorrector::new(cfg)?;
+    /// for k in 0..4 {
+    ///     let img = Image::grey(16, 8, (0..128).map(|i| ((i * 7 + (i % 16) * 5 + k) % 40) as f32).collect())?;
+    ///     v.push(&img)?;
+    /// }
+    /// // Frame 0 and frame 3 (every `refresh` frames) scanned the whole grid.
+    /// assert_eq!(v.full_scans(), 2);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn full_scans(&self) -> usize {
         self.track.full_scans
     }
@@ -322,6 +365,15 @@ impl VideoCorrector {
     }
 
     /// Frames pushed so far.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::video::{VideoConfig, VideoCorrector};
+    /// let mut v = VideoCorrector::new(VideoConfig { window: 2, ..VideoConfig::default() })?;
+    /// let out = v.push(&Image::constant(8, 4, 3.0)?)?;
+    /// assert_eq!((v.received(), out.len()), (1, 0)); // frame 0 waits for 2 future frames
+    /// # Ok::<(), photonlab_nuc::NucError>(())
+    /// ```
     pub fn received(&self) -> usize {
         self.received
     }
@@ -373,6 +425,17 @@ impl VideoCorrector {
     }
 
     /// Corrects the next frame; returns the frames whose temporal window is now complete.
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::video::{VideoConfig, VideoCorrector};
+    /// let mut v = VideoCorrector::new(VideoConfig { window: 1, ..VideoConfig::default() })?;
+    /// let frame = |k: usize| Image::grey(8, 4, (0..32).map(|i| ((i * 5 + k) % 11) as f32).collect());
+    /// assert!(v.push(&frame(0)?)?.is_empty());
+    /// let ready = v.push(&frame(1)?)?; // frame 0's window (frames 0 and 1) is complete
+    /// assert_eq!(ready.iter().map(|f| f.index).collect::<Vec<_>>(), vec![0]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn push(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
         // The frame's MIRE and the emitted frames' specifications are many parallel loops:
         // start them from a rayon worker (core::parallel).
@@ -421,6 +484,18 @@ impl VideoCorrector {
     }
 
     /// Flushes the frames still waiting for their future neighbours (end of the stream).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::video::{VideoConfig, VideoCorrector};
+    /// let mut v = VideoCorrector::new(VideoConfig { window: 3, ..VideoConfig::default() })?;
+    /// for k in 0..2 {
+    ///     v.push(&Image::grey(8, 4, (0..32).map(|i| ((i * 3 + k) % 7) as f32).collect())?)?;
+    /// }
+    /// let rest = v.finish()?; // the end of the stream: nobody waits for the future any more
+    /// assert_eq!(rest.iter().map(|f| f.index).collect::<Vec<_>>(), vec![0, 1]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn finish(&mut self) -> Result<Vec<CorrectedFrame>> {
         photonlab_core::parallel::on_worker(|| {
             let mut out = Vec::new();
@@ -491,6 +566,21 @@ impl VideoCorrector {
 /// gains and offsets drifting slowly, a global camera gain jittering from frame to frame
 /// (the flicker), Gaussian noise; optionally a cut to another scene at frame `cut`.
 /// Returns (corrupted frames, clean frames).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::video::simulate_sequence;
+/// let scene = Image::grey(40, 16, (0..640).map(|i| (i % 40) as f32 * 3.0).collect())?;
+/// let (corrupted, clean) = simulate_sequence(&scene, None, 4, 32, 16, None, 7)?;
+/// assert_eq!((corrupted.len(), clean.len()), (4, 4));
+/// assert_eq!((clean[0].width(), clean[0].height()), (32, 16));
+/// assert_ne!(corrupted[0], clean[0]); // per-column gains, offsets and noise
+/// // The same seed, the same sequence.
+/// assert_eq!(simulate_sequence(&scene, None, 4, 32, 16, None, 7)?.0, corrupted);
+/// // A scene too small for the pan is refused.
+/// assert!(simulate_sequence(&scene, None, 40, 32, 16, None, 7).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn simulate_sequence(
     scene: &Image,
     other: Option<&Image>,

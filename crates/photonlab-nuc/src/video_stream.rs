@@ -54,6 +54,14 @@ pub struct StreamOutcome {
 }
 
 /// The mean over planes of the frame's mean grey level.
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::video_stream::global_mean;
+/// let rgb = Image::from_u8(2, 1, 3, &[0, 10, 20, 2, 12, 22])?; // plane means 1, 11, 21
+/// assert_eq!(global_mean(&rgb), 11.0);
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
 pub fn global_mean(img: &Image) -> f64 {
     (0..img.channels()).map(|c| img.mean(c)).sum::<f64>() / img.channels() as f64
 }

@@ -151,6 +151,15 @@ impl AtomicDir {
     }
 
     /// The path where a file named `name` should be written before the commit.
+    ///
+    /// ```
+    /// use photonlab_core::io::AtomicDir;
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let staged = AtomicDir::new(&dir.path().join("out"))?;
+    /// let p = staged.path("frame_0001.png");
+    /// assert!(p.ends_with("frame_0001.png") && !p.starts_with(staged.target()));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn path(&self, name: &str) -> PathBuf {
         match &self.tmp {
             Some(t) => t.path().join(name),
@@ -159,11 +168,34 @@ impl AtomicDir {
     }
 
     /// The final directory.
+    ///
+    /// ```
+    /// use photonlab_core::io::AtomicDir;
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let target = dir.path().join("frames");
+    /// assert_eq!(AtomicDir::new(&target)?.target(), target.as_path());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn target(&self) -> &Path {
         &self.target
     }
 
     /// Moves the directory into place.
+    ///
+    /// ```
+    /// use photonlab_core::io::AtomicDir;
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let target = dir.path().join("out");
+    /// let first = AtomicDir::new(&target)?;
+    /// std::fs::write(first.path("old.txt"), "1").unwrap();
+    /// first.commit()?;
+    /// // A second run replaces the previous output whole (it carries the marker).
+    /// let second = AtomicDir::new(&target)?;
+    /// std::fs::write(second.path("new.txt"), "2").unwrap();
+    /// let done = second.commit()?;
+    /// assert!(done.join("new.txt").is_file() && !done.join("old.txt").exists());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn commit(mut self) -> Result<PathBuf> {
         let Some(tmp) = self.tmp.take() else {
             return Ok(self.target.clone());

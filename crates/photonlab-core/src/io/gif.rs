@@ -90,12 +90,32 @@ impl<W: Write> GifWriter<W> {
     }
 
     /// Frames written so far.
+    ///
+    /// ```
+    /// use photonlab_core::{io::gif::GifWriter, Image};
+    /// let mut bytes = Vec::new();
+    /// let mut gif = GifWriter::new(&mut bytes, (0.0, 1.0), "p.gif".as_ref())?;
+    /// assert_eq!(gif.frames(), 0);
+    /// gif.push(&Image::constant(3, 3, 0.5)?)?;
+    /// assert_eq!(gif.frames(), 1);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn frames(&self) -> usize {
         self.frames
     }
 
     /// Ends the GIF (the trailer is written when the encoder is dropped) and returns the
     /// number of frames.
+    ///
+    /// ```
+    /// use photonlab_core::{io::gif::GifWriter, Image};
+    /// let mut bytes = Vec::new();
+    /// let mut gif = GifWriter::new(&mut bytes, (0.0, 1.0), "p.gif".as_ref())?;
+    /// gif.push(&Image::constant(2, 2, 1.0)?)?;
+    /// assert_eq!(gif.finish()?, 1);
+    /// assert_eq!(bytes.last(), Some(&0x3b)); // the GIF trailer
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn finish(self) -> Result<usize> {
         let n = self.frames;
         drop(self.encoder);

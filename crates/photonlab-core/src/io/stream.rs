@@ -135,6 +135,22 @@ impl FrameSource {
     ///
     /// A path that does not exist, a directory with no image file, or a `.tif`/`.seq` that is
     /// not a regular file is refused with [`CoreError::InputPath`].
+    ///
+    /// ```
+    /// use photonlab_core::io::{stream::FrameSource, DecodeLimits, RawSpec};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// // Two 2x1 frames of little-endian u16 samples, back to back.
+    /// let raw = dir.path().join("two.raw");
+    /// std::fs::write(&raw, [1u8, 0, 2, 0, 3, 0, 4, 0]).unwrap();
+    /// let spec: RawSpec = "2x1:u16le".parse()?;
+    /// let frames: Vec<_> = FrameSource::open(&raw, Some(spec), DecodeLimits::default())?.collect();
+    /// assert_eq!(frames.len(), 2);
+    /// assert_eq!(frames[1].as_ref().unwrap().image.plane(0), &[3.0, 4.0]);
+    /// // A path that does not exist is the caller's mistake.
+    /// let e = FrameSource::open(&dir.path().join("none.tiff"), None, DecodeLimits::default()).unwrap_err();
+    /// assert!(e.is_input_error());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn open(path: &Path, raw: Option<RawSpec>, limits: DecodeLimits) -> Result<Self> {
         if let Some(spec) = raw {
             let reader: Box<dyn Read + Send> = if path == Path::new("-") {
@@ -210,6 +226,16 @@ impl FrameSource {
     }
 
     /// A raw stream of `spec` frames read from `reader`; `name` only names errors.
+    ///
+    /// ```
+    /// use photonlab_core::io::{stream::FrameSource, DecodeLimits, RawSpec};
+    /// let bytes: &'static [u8] = &[10, 20, 30, 40, 50, 60];
+    /// let spec: RawSpec = "3x1:u8".parse()?;
+    /// let src = FrameSource::raw_reader("camera".as_ref(), Box::new(bytes), spec, DecodeLimits::default())?;
+    /// let planes: Vec<Vec<f32>> = src.map(|f| f.unwrap().image.plane(0).to_vec()).collect();
+    /// assert_eq!(planes, vec![vec![10.0, 20.0, 30.0], vec![40.0, 50.0, 60.0]]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn raw_reader(
         name: &Path,
         reader: Box<dyn Read + Send>,
@@ -236,6 +262,17 @@ impl FrameSource {
     /// A FLIR `.seq` stream (FFF frames back to back) read from `reader`; `name` only names
     /// errors. Each frame's length is read from its own header and directory (the end of
     /// its furthest record), and the next frame must start right after it.
+    ///
+    /// ```
+    /// use photonlab_core::io::{stream::FrameSource, DecodeLimits};
+    /// let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff")).unwrap();
+    /// let seq = [t420.clone(), t420].concat();
+    /// let src = FrameSource::seq_reader("flight.seq".as_ref(), Box::new(std::io::Cursor::new(seq)), DecodeLimits::default());
+    /// let frames: Vec<_> = src.collect::<Result<_, _>>().unwrap();
+    /// assert_eq!(frames.len(), 2);
+    /// assert_eq!(frames[0].image, frames[1].image);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn seq_reader(name: &Path, reader: Box<dyn Read + Send>, limits: DecodeLimits) -> Self {
         let kind = Kind::Seq {
             reader,
@@ -258,6 +295,16 @@ impl FrameSource {
     }
 
     /// Frames delivered so far.
+    ///
+    /// ```
+    /// use photonlab_core::io::{stream::FrameSource, DecodeLimits, RawSpec};
+    /// let bytes: &'static [u8] = &[1, 2, 3, 4];
+    /// let mut src = FrameSource::raw_reader("s".as_ref(), Box::new(bytes), "2x1:u8".parse::<RawSpec>()?, DecodeLimits::default())?;
+    /// assert_eq!(src.delivered(), 0);
+    /// src.next();
+    /// assert_eq!(src.delivered(), 1);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn delivered(&self) -> usize {
         self.delivered
     }
@@ -630,6 +677,21 @@ impl std::fmt::Debug for FrameSink {
 
 impl FrameSink {
     /// Creates the sink; `frame_ext` is the file type of directory frames.
+    ///
+    /// ```
+    /// use photonlab_core::io::{count_tiff_pages, stream::FrameSink};
+    /// use photonlab_core::{Image, SampleFormat};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let out = dir.path().join("movie.tiff");
+    /// let mut sink = FrameSink::create(&out, SampleFormat::U16, "png")?;
+    /// for k in 0..3 {
+    ///     sink.push(&Image::constant(4, 2, k as f32)?)?;
+    /// }
+    /// assert!(!out.exists()); // nothing appears before finish
+    /// assert_eq!(sink.finish()?, out);
+    /// assert_eq!(count_tiff_pages(&out)?, 3);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn create(path: &Path, format: SampleFormat, frame_ext: &str) -> Result<Self> {
         let is_tiff = matches!(extension(path).as_deref(), Ok("tif" | "tiff"));
         let kind = if is_tiff {
@@ -662,6 +724,20 @@ impl FrameSink {
     /// that writes straight into `staging` — an existing file, or an existing empty
     /// directory — for callers that stage their outputs and move them into place together.
     /// [`FrameSink::finish`] then only flushes.
+    ///
+    /// ```
+    /// use photonlab_core::io::{read_image, stream::FrameSink};
+    /// use photonlab_core::{Image, SampleFormat};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let (target, staging) = (dir.path().join("frames"), dir.path().join(".staged"));
+    /// std::fs::create_dir(&staging).unwrap(); // the caller's plan made it
+    /// let mut sink = FrameSink::create_staged(&target, &staging, SampleFormat::U8, "png")?;
+    /// sink.push(&Image::constant(2, 2, 7.0)?)?;
+    /// assert_eq!(sink.finish()?, target); // only flushed: the caller moves it
+    /// assert!(!target.exists());
+    /// assert_eq!(read_image(&staging.join("frame_00000.png"))?.image.plane(0), &[7.0; 4]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn create_staged(
         target: &Path,
         staging: &Path,
@@ -693,6 +769,19 @@ impl FrameSink {
     }
 
     /// Appends a frame.
+    ///
+    /// ```
+    /// use photonlab_core::io::{read_image_page, stream::FrameSink};
+    /// use photonlab_core::{Image, SampleFormat};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let out = dir.path().join("t.tiff");
+    /// let mut sink = FrameSink::create(&out, SampleFormat::F32, "tiff")?;
+    /// sink.push(&Image::grey(2, 1, vec![0.25, -3.5])?)?;
+    /// sink.push(&Image::grey(2, 1, vec![1.0, 2.0])?)?;
+    /// sink.finish()?;
+    /// assert_eq!(read_image_page(&out, 1)?.image.plane(0), &[1.0, 2.0]);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn push(&mut self, frame: &Image) -> Result<()> {
         let name = format!("frame_{:05}", self.written);
         match &mut self.kind {
@@ -715,11 +804,33 @@ impl FrameSink {
     }
 
     /// Frames written so far.
+    ///
+    /// ```
+    /// use photonlab_core::io::stream::FrameSink;
+    /// use photonlab_core::{Image, SampleFormat};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let mut sink = FrameSink::create(&dir.path().join("d"), SampleFormat::U8, "png")?;
+    /// sink.push(&Image::constant(1, 1, 0.0)?)?;
+    /// assert_eq!(sink.written(), 1);
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn written(&self) -> usize {
         self.written
     }
 
     /// Moves the output into place.
+    ///
+    /// ```
+    /// use photonlab_core::io::stream::FrameSink;
+    /// use photonlab_core::{Image, SampleFormat};
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let out = dir.path().join("frames");
+    /// let mut sink = FrameSink::create(&out, SampleFormat::U8, "png")?;
+    /// sink.push(&Image::constant(2, 2, 1.0)?)?;
+    /// let done = sink.finish()?;
+    /// assert!(done.join("frame_00000.png").is_file());
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
     pub fn finish(self) -> Result<PathBuf> {
         match self.kind {
             SinkKind::Tiff { enc, tmp } => {
