@@ -201,8 +201,8 @@ pub const CUT_THRESHOLD: f32 = 0.15;
 /// // The same scene through another camera gain and offset: not a cut.
 /// let brighter: Vec<f32> = frame.iter().map(|v| 1.2 * v + 40.0).collect();
 /// assert!(!is_scene_cut(&quantile_knots(&frame), &quantile_knots(&brighter)));
-/// // A histogram of another shape (most pixels dark): a cut.
-/// let other: Vec<f32> = frame.iter().map(|v| v * v / 1000.0).collect();
+/// // A histogram of another shape (two objects, one cold, one hot): a cut.
+/// let other: Vec<f32> = frame.iter().map(|&v| if v >= 600.0 { 999.0 } else { 0.0 }).collect();
 /// assert!(is_scene_cut(&quantile_knots(&frame), &quantile_knots(&other)));
 /// ```
 pub fn is_scene_cut(prev: &[f32], next: &[f32]) -> bool {
