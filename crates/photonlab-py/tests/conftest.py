@@ -44,6 +44,39 @@ def cli():
     return run
 
 
+@pytest.fixture
+def assert_gil_released():
+    """Runs ``call()`` while another Python thread ticks every millisecond, asserts that a tick
+    landed in the middle half of the call (with the GIL held no bytecode of that thread could
+    run between the call's entry and its return), and returns the call's result."""
+    import threading
+    import time
+
+    def check(call):
+        stamps, done = [], threading.Event()
+
+        def spin():
+            while not done.is_set():
+                stamps.append(time.perf_counter())
+                time.sleep(0.001)
+
+        t = threading.Thread(target=spin)
+        t.start()
+        time.sleep(0.01)
+        t0 = time.perf_counter()
+        try:
+            result = call()
+        finally:
+            t1 = time.perf_counter()
+            done.set()
+            t.join()
+        lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+        assert any(lo < s < hi for s in stamps), (t1 - t0, len(stamps))
+        return result
+
+    return check
+
+
 def ir_sequence(frames: int, height: int, width: int, *, cut=None, seed=0) -> np.ndarray:
     """A synthetic infrared u16 sequence built from the bundled FLIR frame: the scene panning,
     fixed per-column gains and offsets (the stripes), a global gain jittering frame to frame

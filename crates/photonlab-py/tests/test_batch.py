@@ -321,30 +321,11 @@ def test_video_with_calibration_equals_cli_temperature(cli, assets, tmp_path):
         nuc.correct_video(stack, calibration=[cal, cal])
 
 
-def test_batch_releases_the_gil(assets, tmp_path):
-    import threading
-    import time
-
+def test_batch_releases_the_gil(assets, tmp_path, assert_gil_released):
     big = np.tile(np.asarray(photonlab.io.read(assets / "infrared" / "flir_t420.fff")), (3, 3))
     d = tmp_path / "big"
     d.mkdir()
     for k in range(2):
         photonlab.io.write(d / f"f{k}.tiff", big)
-    stamps, done = [], threading.Event()
-
-    def spin():
-        while not done.is_set():
-            stamps.append(time.perf_counter())
-            time.sleep(0.001)
-
-    t = threading.Thread(target=spin)
-    t.start()
-    time.sleep(0.01)
-    t0 = time.perf_counter()
-    r = batch.admire(d, tmp_path / "out", jobs=1)
-    t1 = time.perf_counter()
-    done.set()
-    t.join()
+    r = assert_gil_released(lambda: batch.admire(d, tmp_path / "out", jobs=1))
     assert r.done == 2
-    lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
-    assert any(lo < s < hi for s in stamps), (t1 - t0, len(stamps))

@@ -1,8 +1,6 @@
 """photonlab.nuc against the CLI (same bytes, same figures), dtype and layout rules, errors."""
 
 import json
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -171,27 +169,10 @@ def test_errors_are_value_errors_with_the_library_message(flir, tmp_path):
         photonlab.io.read(tmp_path / "junk.png")
 
 
-def test_gil_is_released(flir):
-    # Another Python thread runs in the middle of a long native call: with the GIL held it
-    # could not execute a single bytecode between the call's entry and its return.
+def test_gil_is_released(flir, assert_gil_released):
+    # Another Python thread runs in the middle of a long native call.
     big = np.tile(np.asarray(flir), (3, 3))
-    stamps, done = [], threading.Event()
-
-    def spin():
-        while not done.is_set():
-            stamps.append(time.perf_counter())
-            time.sleep(0.001)
-
-    t = threading.Thread(target=spin)
-    t.start()
-    time.sleep(0.01)
-    t0 = time.perf_counter()
-    nuc.admire(big, threads=1)
-    t1 = time.perf_counter()
-    done.set()
-    t.join()
-    lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
-    assert any(lo < s < hi for s in stamps), (t1 - t0, len(stamps))
+    assert_gil_released(lambda: nuc.admire(big, threads=1))
 
 
 def _video_cli(cli, stack, tmp_path, *flags):
