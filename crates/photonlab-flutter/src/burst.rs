@@ -166,16 +166,38 @@ impl Burst {
 
     /// The burst whose frames are each the best snapshot at `velocity` (Thm V.1.2): the one
     /// of Thm II.7.1, `√L` over the best snapshot.
+    ///
+    /// ```
+    /// use photonlab_flutter::{best_snapshot, Burst};
+    /// let b = Burst::best_for(4, 2.0)?;
+    /// assert_eq!(b.frames(), 4);
+    /// assert_eq!(b.frame_exposure(), best_snapshot(2.0)?.best_exposure);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn best_for(frames: usize, velocity: f64) -> Result<Self> {
         Burst::new(frames, best_snapshot(velocity)?.best_exposure)
     }
 
     /// `L`.
+    ///
+    /// ```
+    /// use photonlab_flutter::Burst;
+    /// assert_eq!(Burst::new(3, 0.5)?.frames(), 3);
+    /// assert!(Burst::new(0, 0.5).is_err()); // at least one frame
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn frames(&self) -> usize {
         self.frames
     }
 
     /// `Δt_f`.
+    ///
+    /// ```
+    /// use photonlab_flutter::Burst;
+    /// assert_eq!(Burst::new(3, 0.25)?.frame_exposure(), 0.25);
+    /// assert!(Burst::new(3, -1.0).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn frame_exposure(&self) -> f64 {
         self.frame_exposure
     }
@@ -377,6 +399,14 @@ pub fn compare_still_mixture(
 /// The performance of the flutter design of a comparison (a shorthand).
 impl StillMixtureComparison {
     /// The flutter design's performance on the density.
+    ///
+    /// ```
+    /// use photonlab_flutter::compare_still_mixture;
+    /// let c = compare_still_mixture(0.5, 1.0, 8, 2.0, 0)?;
+    /// assert!(std::ptr::eq(c.flutter_performance(), &c.flutter.performance));
+    /// assert_eq!(c.flutter_performance().average_gain, c.flutter_average_gain);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn flutter_performance(&self) -> &Performance {
         &self.flutter.performance
     }

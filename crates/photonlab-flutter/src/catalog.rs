@@ -88,6 +88,16 @@ impl BuiltinCode {
     ];
 
     /// The name used on the command line.
+    ///
+    /// ```
+    /// use photonlab_flutter::{resolve_code, BuiltinCode};
+    /// assert_eq!(BuiltinCode::MipIdeal.name(), "mip-ideal");
+    /// // Every name resolves back to its own code.
+    /// for b in BuiltinCode::ALL {
+    ///     assert_eq!(resolve_code(b.name(), 1.0)?.code, b.code(1.0)?);
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             BuiltinCode::Snapshot => "snapshot",
@@ -101,6 +111,17 @@ impl BuiltinCode {
     }
 
     /// A one-line description.
+    ///
+    /// ```
+    /// use photonlab_flutter::BuiltinCode;
+    /// assert!(BuiltinCode::Accumulation.description().contains("52 dt"));
+    /// // One distinct line per built-in code.
+    /// let mut d: Vec<&str> = BuiltinCode::ALL.iter().map(|b| b.description()).collect();
+    /// d.sort();
+    /// d.dedup();
+    /// assert_eq!(d.len(), BuiltinCode::ALL.len());
+    /// assert!(d.iter().all(|s| !s.contains('\n')));
+    /// ```
     pub fn description(self) -> &'static str {
         match self {
             BuiltinCode::Snapshot => "(1, 0, ..., 0): a plain snapshot of exposure dt",
@@ -184,6 +205,15 @@ impl BuiltinCode {
     }
 
     /// The code with time step `dt`.
+    ///
+    /// ```
+    /// use photonlab_flutter::BuiltinCode;
+    /// let c = BuiltinCode::Agrawal.code(0.5)?;
+    /// assert_eq!((c.len(), c.dt()), (52, 0.5));
+    /// assert_eq!(c.coeffs(), BuiltinCode::Agrawal.coeffs()?.as_slice());
+    /// assert!(BuiltinCode::Agrawal.code(0.0).is_err()); // Δt must be positive
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn code(self, dt: f64) -> Result<Code> {
         Code::new(self.coeffs()?, dt)
     }

@@ -42,31 +42,83 @@ impl Code {
     }
 
     /// The coefficients `α_k`.
+    ///
+    /// ```
+    /// use photonlab_flutter::Code;
+    /// let c = Code::new(vec![0.5, 1.0, 0.0], 2.0)?;
+    /// assert_eq!(c.coeffs(), &[0.5, 1.0, 0.0]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn coeffs(&self) -> &[f64] {
         &self.coeffs
     }
 
     /// The time step `Δt` (slot length).
+    ///
+    /// ```
+    /// use photonlab_flutter::Code;
+    /// assert_eq!(Code::new(vec![1.0], 0.25)?.dt(), 0.25);
+    /// assert!(Code::new(vec![1.0], 0.0).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn dt(&self) -> f64 {
         self.dt
     }
 
     /// The number of slots `L`.
+    ///
+    /// ```
+    /// use photonlab_flutter::{BuiltinCode, Code};
+    /// assert_eq!(Code::new(vec![1.0, 0.0, 1.0], 1.0)?.len(), 3);
+    /// assert_eq!(BuiltinCode::Agrawal.code(1.0)?.len(), 52);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn len(&self) -> usize {
         self.coeffs.len()
     }
 
     /// Always false (a code has at least one slot); present for API symmetry.
+    ///
+    /// ```
+    /// use photonlab_flutter::Code;
+    /// let c = Code::new(vec![1.0, 0.0], 1.0)?;
+    /// assert_eq!(c.is_empty(), c.len() == 0);
+    /// assert!(!c.is_empty());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.coeffs.is_empty()
     }
 
     /// The same coefficients with another time step.
+    ///
+    /// ```
+    /// use photonlab_flutter::Code;
+    /// let c = Code::new(vec![1.0, -1.0, 2.0], 1.0)?;
+    /// let d = c.with_dt(0.5)?;
+    /// assert_eq!((d.coeffs(), d.dt()), (c.coeffs(), 0.5));
+    /// assert_eq!(d.l1_norm(), 0.5 * c.l1_norm()); // the norms scale with Δt
+    /// assert!(c.with_dt(-1.0).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_dt(&self, dt: f64) -> Result<Self> {
         Code::new(self.coeffs.clone(), dt)
     }
 
     /// The code multiplied by `lambda ≠ 0` (the numerical SNR is invariant, Thm III.1.3 remark).
+    ///
+    /// ```
+    /// use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, Code, ShutterKind};
+    /// let c = Code::new(vec![1.0, -1.0, 2.0], 0.5)?;
+    /// assert_eq!(c.scaled(-2.0)?.coeffs(), &[-2.0, 2.0, -4.0]);
+    /// assert!(c.scaled(0.0).is_err()); // an all-zero code
+    /// // The numerical SNR does not depend on the scale.
+    /// let a = BuiltinCode::Agrawal.code(1.0)?;
+    /// let g = gain_vs_best_snapshot(&a, 1.0, ShutterKind::Numerical)?;
+    /// let g3 = gain_vs_best_snapshot(&a.scaled(3.0)?, 1.0, ShutterKind::Numerical)?;
+    /// assert!((g3 / g - 1.0).abs() < 1e-9);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn scaled(&self, lambda: f64) -> Result<Self> {
         Code::new(self.coeffs.iter().map(|a| a * lambda).collect(), self.dt)
     }
@@ -85,16 +137,44 @@ impl Code {
     }
 
     /// `‖α‖₁ = Δt Σ |α_k|` (the analog noise factor, Thm IV.1.2; also the sup of `|α̂|`).
+    ///
+    /// ```
+    /// use photonlab_flutter::Code;
+    /// let c = Code::new(vec![1.0, -2.0, 0.5], 0.5)?;
+    /// let sum_abs: f64 = c.coeffs().iter().map(|a| a.abs()).sum();
+    /// assert_eq!(c.l1_norm(), c.dt() * sum_abs);
+    /// assert_eq!(c.l1_norm(), 1.75);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn l1_norm(&self) -> f64 {
         self.dt * self.coeffs.iter().map(|a| a.abs()).sum::<f64>()
     }
 
     /// `‖α‖₂² = Δt Σ α_k²` (the numerical noise factor, Thm III.1.3).
+    ///
+    /// ```
+    /// use photonlab_flutter::{BuiltinCode, Code};
+    /// let c = Code::new(vec![1.0, -2.0, 0.5], 0.5)?;
+    /// assert_eq!(c.l2_norm_sq(), 0.5 * (1.0 + 4.0 + 0.25));
+    /// // For a binary code the two noise factors agree.
+    /// let b = BuiltinCode::Agrawal.code(0.5)?;
+    /// assert_eq!(b.l2_norm_sq(), b.l1_norm());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn l2_norm_sq(&self) -> f64 {
         self.dt * self.coeffs.iter().map(|a| a * a).sum::<f64>()
     }
 
     /// True when every gain lies in `[0, 1]`, the codes an analog shutter can realise (ch. IV).
+    ///
+    /// ```
+    /// use photonlab_flutter::{BuiltinCode, Code};
+    /// assert!(Code::new(vec![0.0, 0.5, 1.0], 1.0)?.is_analog());
+    /// assert!(!Code::new(vec![1.0, 1.5], 1.0)?.is_analog());
+    /// assert!(BuiltinCode::Agrawal.code(1.0)?.is_analog()); // binary gains
+    /// assert!(!BuiltinCode::Random.code(1.0)?.is_analog()); // negative gains
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn is_analog(&self) -> bool {
         self.coeffs.iter().all(|a| (0.0..=1.0).contains(a))
     }

@@ -24,6 +24,16 @@ use crate::snr::ShutterKind;
 impl Performance {
     /// `∫ (R(v) - m)² ρ(v) dv = risk²`: the quantity the thesis' tables print in their
     /// "Std-dev (VIII.3)" rows (module docs).
+    ///
+    /// ```
+    /// use photonlab_flutter::{best_snapshot_on_average, evaluate, BuiltinCode, ShutterKind, VelocityDensity};
+    /// let rho = VelocityDensity::uniform(1.0)?;
+    /// let snap = best_snapshot_on_average(&rho)?;
+    /// let p = evaluate(&BuiltinCode::Agrawal.code(0.05)?, ShutterKind::Numerical, &rho, &snap)?;
+    /// assert_eq!(p.variance(), p.risk * p.risk);
+    /// assert!(p.variance() > 0.0); // R(v) is not constant over a uniform density
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn variance(&self) -> f64 {
         self.risk * self.risk
     }
@@ -116,6 +126,24 @@ pub fn evaluate_code_on_density(
 }
 
 /// [`evaluate_code_on_density`] against a given snapshot (e.g. [`snapshot_on_average_at`]).
+///
+/// ```
+/// use photonlab_flutter::{
+///     evaluate_code_against, snapshot_on_average_at, BuiltinCode, CodeTiming, ShutterKind,
+///     VelocityDensity,
+/// };
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let snap = snapshot_on_average_at(&rho, 1.0)?;
+/// let code = BuiltinCode::Agrawal.code(1.0)?;
+/// let timing = CodeTiming::ExposureFactor(2.0);
+/// let e = evaluate_code_against(&code, ShutterKind::Numerical, &rho, &snap, timing, 11)?;
+/// // The code is rescaled to span twice the given snapshot: L Δt = 2 Δt*.
+/// assert!((e.code.dt() - 2.0 / 52.0).abs() < 1e-15);
+/// assert!((e.exposure_factor - 2.0).abs() < 1e-12);
+/// assert_eq!(e.snapshot, snap);
+/// assert_eq!(e.variance, e.performance.variance());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate_code_against(
     code: &Code,
     kind: ShutterKind,

@@ -32,6 +32,15 @@ pub struct DeblurConfig {
 impl DeblurConfig {
     /// The inverse filter with the default (least-squares) boundary, blur along rows, as the
     /// simulator restores by default.
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::{Boundary, Filter};
+    /// use photonlab_flutter::{BuiltinCode, DeblurConfig, Direction};
+    /// let cfg = DeblurConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.5);
+    /// assert_eq!(cfg.velocity, 1.5);
+    /// assert_eq!((cfg.direction, cfg.filter, cfg.boundary), (Direction::Rows, Filter::Inverse, Boundary::DEFAULT));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(code: Code, velocity: f64) -> Self {
         DeblurConfig {
             code,

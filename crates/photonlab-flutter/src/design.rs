@@ -53,6 +53,12 @@ pub enum Constraint {
 
 impl Constraint {
     /// `"numerical"`, `"analog"` or `"binary"`.
+    ///
+    /// ```
+    /// use photonlab_flutter::Constraint;
+    /// assert_eq!(Constraint::Numerical.name(), "numerical");
+    /// assert_eq!(Constraint::Binary.name(), "binary");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             Constraint::Numerical => "numerical",
@@ -62,6 +68,13 @@ impl Constraint {
     }
 
     /// The noise model of the constraint's codes.
+    ///
+    /// ```
+    /// use photonlab_flutter::{Constraint, ShutterKind};
+    /// assert_eq!(Constraint::Analog.shutter_kind(), ShutterKind::Analog);
+    /// // Binary gains have ‖α‖₁ = ‖α‖₂²: the numerical model.
+    /// assert_eq!(Constraint::Binary.shutter_kind(), ShutterKind::Numerical);
+    /// ```
     pub fn shutter_kind(self) -> ShutterKind {
         match self {
             Constraint::Numerical | Constraint::Binary => ShutterKind::Numerical,
@@ -71,6 +84,16 @@ impl Constraint {
 }
 
 /// The optimal transform modulus `|α̂*(ξ)| = w(ξ)^{1/4}` (Thm VII.1.1).
+///
+/// ```
+/// use photonlab_flutter::design::ideal_modulus;
+/// use photonlab_flutter::VelocityDensity;
+/// // ρ = δ_2: w = 1/2 on |ξ| ≤ 2π and 0 beyond.
+/// let rho = VelocityDensity::delta(2.0)?;
+/// assert!((ideal_modulus(&rho, 1.0) - 0.5f64.powf(0.25)).abs() < 1e-15);
+/// assert_eq!(ideal_modulus(&rho, 7.0), 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn ideal_modulus(density: &VelocityDensity, xi: f64) -> f64 {
     density.w(xi).powf(0.25)
 }
@@ -188,6 +211,18 @@ pub fn numerical_code(density: &VelocityDensity, len: usize, dt: f64) -> Result<
 
 /// `λ` minimising `∫ (λ|α̂| - w^{1/4})²` on `[0, π v_max]` (the code's scale is free): the
 /// factor that puts a code's transform on the ideal one (plots, convergence tests).
+///
+/// ```
+/// use photonlab_flutter::design::fit_to_ideal;
+/// use photonlab_flutter::{BuiltinCode, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let code = BuiltinCode::Agrawal.code(0.05)?;
+/// let l = fit_to_ideal(&code, &rho, 64);
+/// assert!(l > 0.0);
+/// // The fitted factor undoes any rescaling of the code.
+/// assert!((fit_to_ideal(&code.scaled(4.0)?, &rho, 64) * 4.0 / l - 1.0).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn fit_to_ideal(code: &Code, density: &VelocityDensity, points: usize) -> f64 {
     let n = points.max(16);
     let top = PI * density.v_max();

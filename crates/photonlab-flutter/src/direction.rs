@@ -33,6 +33,12 @@ impl Direction {
     }
 
     /// A one-line description.
+    ///
+    /// ```
+    /// use photonlab_flutter::Direction;
+    /// assert!(Direction::Rows.description().contains("rows"));
+    /// assert!(Direction::Columns.description().contains("columns"));
+    /// ```
     pub fn description(self) -> &'static str {
         match self {
             Direction::Rows => "Motion along rows (horizontal)",

@@ -20,12 +20,27 @@ pub enum SlotPhase {
 }
 
 /// The slot indices of a centred code of length `len`: `-⌊L/2⌋ ..= L-1-⌊L/2⌋`.
+///
+/// ```
+/// use photonlab_flutter::discretize::code_index_range;
+/// assert_eq!(code_index_range(5), -2..=2);
+/// assert_eq!(code_index_range(4), -2..=1);
+/// assert_eq!(code_index_range(7).count(), 7);
+/// ```
 pub fn code_index_range(len: usize) -> RangeInclusive<i64> {
     let half = (len / 2) as i64;
     -half..=(len as i64 - 1 - half)
 }
 
 /// `β̂ = 1` on `[-π|v|, π|v|]`: the ideal flutter shutter `α*(t) = sinc(tv)` (Thm VI.1.4).
+///
+/// ```
+/// use photonlab_flutter::discretize::sinc_beta_hat;
+/// let b = sinc_beta_hat(-0.5); // the band [-π/2, π/2]
+/// assert_eq!(b(1.5).re, 1.0);
+/// assert_eq!(b(-1.5).re, 1.0);
+/// assert_eq!(b(1.6).norm(), 0.0);
+/// ```
 pub fn sinc_beta_hat(velocity: f64) -> impl Fn(f64) -> Complex64 {
     let cut = PI * velocity.abs();
     move |xi| {
@@ -39,6 +54,15 @@ pub fn sinc_beta_hat(velocity: f64) -> impl Fn(f64) -> Complex64 {
 
 /// `β̂(ξ) = |aξ|^{-1/2} e^{-iπ/4 sign ξ}`: the ideal motion-invariant kernel
 /// `1_{t>0}/√(at)` (Lemma V.2.2, up to a constant), Hermitian, singular at 0.
+///
+/// ```
+/// use photonlab_flutter::discretize::mip_ideal_beta_hat;
+/// use std::f64::consts::PI;
+/// let b = mip_ideal_beta_hat(2.0);
+/// assert!((b(2.0).norm() - 0.5).abs() < 1e-15); // |aξ|^{-1/2}
+/// assert!((b(2.0).arg() + PI / 4.0).abs() < 1e-15);
+/// assert!((b(-2.0) - b(2.0).conj()).norm() < 1e-15); // Hermitian
+/// ```
 pub fn mip_ideal_beta_hat(accel: f64) -> impl Fn(f64) -> Complex64 {
     move |xi| {
         let m = (accel * xi).abs().powf(-0.5);

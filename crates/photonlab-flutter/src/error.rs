@@ -52,6 +52,13 @@ pub enum FlutterError {
 
 impl FlutterError {
     /// Builds a [`FlutterError::Parameter`].
+    ///
+    /// ```
+    /// use photonlab_flutter::FlutterError;
+    /// let e = FlutterError::param("snr", "must be positive");
+    /// assert_eq!(e.to_string(), "invalid snr: must be positive");
+    /// assert!(matches!(e, FlutterError::Parameter { name: "snr", .. }));
+    /// ```
     pub fn param(name: &'static str, reason: impl Into<String>) -> Self {
         FlutterError::Parameter {
             name,
@@ -60,6 +67,13 @@ impl FlutterError {
     }
 
     /// Builds a [`FlutterError::InvalidCode`].
+    ///
+    /// ```
+    /// use photonlab_flutter::FlutterError;
+    /// let e = FlutterError::invalid_code("all coefficients are zero");
+    /// assert_eq!(e.to_string(), "invalid code: all coefficients are zero");
+    /// assert!(matches!(e, FlutterError::InvalidCode { .. }));
+    /// ```
     pub fn invalid_code(reason: impl Into<String>) -> Self {
         FlutterError::InvalidCode {
             reason: reason.into(),
@@ -68,6 +82,15 @@ impl FlutterError {
 
     /// True when the failure is the caller's (bad code, bad parameter, a request the theory
     /// says is undefined): command-line front ends map these to exit code 2.
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// use photonlab_flutter::FlutterError;
+    /// assert!(FlutterError::param("dt", "must be positive").is_input_error());
+    /// // A system failure is not the caller's.
+    /// let io = FlutterError::from(CoreError::io("codes.txt", std::io::Error::other("disk failure")));
+    /// assert!(!io.is_input_error());
+    /// ```
     pub fn is_input_error(&self) -> bool {
         match self {
             FlutterError::Core(e) => e.is_input_error(),

@@ -47,6 +47,16 @@ fn zeta_even() -> &'static [f64; 40] {
 ///
 /// On `(0, π]`: `Cl₂(θ) = θ - θ ln θ + θ Σ_{k≥1} ζ(2k)/(k(2k+1)) (θ/2π)^{2k}`; odd and
 /// `2π`-periodic elsewhere.
+///
+/// ```
+/// use photonlab_flutter::design::clausen2;
+/// use std::f64::consts::PI;
+/// // Cl₂(π/2) is Catalan's constant; Cl₂ is odd and vanishes at π.
+/// assert!((clausen2(PI / 2.0) - 0.915_965_594_177_219).abs() < 1e-13);
+/// assert!(clausen2(PI).abs() < 1e-13);
+/// assert!((clausen2(-1.0) + clausen2(1.0)).abs() < 1e-15);
+/// assert!((clausen2(1.0 + 2.0 * PI) - clausen2(1.0)).abs() < 1e-12);
+/// ```
 pub fn clausen2(theta: f64) -> f64 {
     if !theta.is_finite() {
         return f64::NAN;
@@ -209,6 +219,17 @@ pub struct SnapshotOnAverage {
 /// `0 < Δt < 2/v_max`. The inner integral is in closed form
 /// ([`inverse_sinc2_band_integral`]); the outer one is adaptive (its integrand peaks at
 /// `v_max` as `Δt → 2/v_max`).
+///
+/// ```
+/// use photonlab_flutter::design::{snapshot_noise, snapshot_noise_on_average};
+/// use photonlab_flutter::VelocityDensity;
+/// // For a point mass the average is the snapshot noise at that speed.
+/// let e = snapshot_noise_on_average(&VelocityDensity::delta(1.5)?, 0.5)?;
+/// assert!((e / snapshot_noise(1.5, 0.5)? - 1.0).abs() < 1e-9);
+/// // The exposure must keep v_max Δt below 2.
+/// assert!(snapshot_noise_on_average(&VelocityDensity::uniform(1.0)?, 2.0).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn snapshot_noise_on_average(density: &VelocityDensity, dt: f64) -> Result<f64> {
     let vmax = density.v_max();
     if !(dt.is_finite() && dt > 0.0 && vmax * dt < 2.0) {
@@ -299,6 +320,22 @@ pub const NEAR_SINGULAR_REL: f64 = 1e-5;
 /// `R = 0` and `N = ∞` where the code is not invertible (or nearly: [`NEAR_SINGULAR_REL`]).
 /// At `v = 0`,
 /// `N = 2π ‖α‖² / |α̂(0)|²` (the limit of Thm III.1.3).
+///
+/// ```
+/// use photonlab_flutter::design::{efficiency_at, snapshot_noise};
+/// use photonlab_flutter::{best_snapshot, Code, ShutterKind};
+/// use std::f64::consts::PI;
+/// // The best snapshot itself has efficiency 1 at its own velocity.
+/// let dt = best_snapshot(1.0)?.best_exposure;
+/// let snap = Code::new(vec![1.0], dt)?;
+/// let (r, n) = efficiency_at(&snap, ShutterKind::Numerical, dt, 1.0)?;
+/// assert!((r - 1.0).abs() < 1e-9);
+/// assert!((n / snapshot_noise(1.0, dt)? - 1.0).abs() < 1e-9);
+/// // At v = 0, N = 2π ‖α‖₂² / |α̂(0)|² = 2π / Δt.
+/// let (_, n0) = efficiency_at(&snap, ShutterKind::Numerical, dt, 0.0)?;
+/// assert!((n0 - 2.0 * PI / dt).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn efficiency_at(
     code: &Code,
     kind: ShutterKind,

@@ -104,6 +104,20 @@ fn erfc_cf_reciprocal(z: Complex64) -> Complex64 {
 
 /// The envelope `h(x) = (c - Φ(x)) e^{iπx²/2}` for `x ≥ 0` (module docs):
 /// `h(0) = c`, `h(x) ≈ -i/(πx)` for large `x`.
+///
+/// ```
+/// use photonlab_flutter::mip_analytic::{fresnel, fresnel_envelope};
+/// use num_complex::Complex64;
+/// use std::f64::consts::PI;
+/// let c = Complex64::new(0.5, -0.5); // Φ(∞)
+/// assert!((fresnel_envelope(0.0) - c).norm() < 1e-15);
+/// // h(x) = (c − Φ(x)) e^{iπx²/2} on both sides of the series/asymptotic switch.
+/// for x in [0.7, 3.0, 12.0] {
+///     let h = (c - fresnel(x)) * Complex64::from_polar(1.0, PI / 2.0 * x * x);
+///     assert!((fresnel_envelope(x) - h).norm() < 1e-12);
+/// }
+/// assert!((fresnel_envelope(50.0) - Complex64::new(0.0, -1.0 / (PI * 50.0))).norm() < 1e-6);
+/// ```
 pub fn fresnel_envelope(x: f64) -> Complex64 {
     let x = x.abs();
     if x <= SERIES_LIMIT {
@@ -117,6 +131,14 @@ pub fn fresnel_envelope(x: f64) -> Complex64 {
 }
 
 /// `Φ(x) = ∫_0^x e^{-iπu²/2} du` (odd), for any real `x`.
+///
+/// ```
+/// use photonlab_flutter::mip_analytic::fresnel;
+/// use num_complex::Complex64;
+/// assert!((fresnel(-1.3) + fresnel(1.3)).norm() < 1e-15); // odd
+/// assert!((fresnel(1.0) - Complex64::new(0.779_893_400_376_822_8, -0.438_259_147_390_354_8)).norm() < 1e-13);
+/// assert!((fresnel(1e4) - Complex64::new(0.5, -0.5)).norm() < 1e-4); // → c
+/// ```
 pub fn fresnel(x: f64) -> Complex64 {
     let s = x.signum();
     let ax = x.abs();
@@ -208,6 +230,17 @@ impl Geometry {
 }
 
 /// `|K̂(ξ)|` of the camera, in closed form (module docs); `T` at `ξ = 0`.
+///
+/// ```
+/// use photonlab_flutter::mip_analytic::kernel_ft_abs_analytic;
+/// use photonlab_flutter::MipCamera;
+/// let cam = MipCamera::new(1.5, 2.0, 0.3)?;
+/// assert_eq!(kernel_ft_abs_analytic(&cam, 0.0), 2.0); // T
+/// for xi in [0.4, 1.7, 3.0] {
+///     assert!((kernel_ft_abs_analytic(&cam, xi) - cam.kernel_ft(xi)?.norm()).abs() < 1e-9);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn kernel_ft_abs_analytic(cam: &MipCamera, xi: f64) -> f64 {
     let xi = xi.abs();
     match Geometry::new(cam) {
@@ -335,12 +368,33 @@ fn panel_integral(
 }
 
 /// `∫_0^π dξ / |K̂(ξ)|²` for any sweep (module docs), default thresholds.
+///
+/// ```
+/// use photonlab_flutter::mip_analytic::mip_band_integral;
+/// use photonlab_flutter::MipCamera;
+/// use std::f64::consts::PI;
+/// // A still camera and scene: |K̂| = T everywhere, so the integral is π / T².
+/// let b = mip_band_integral(&MipCamera::new(0.0, 2.0, 0.0)?)?;
+/// assert!((b.half_band_integral - PI / 4.0).abs() < 1e-9);
+/// assert!((b.min_abs_ft - 2.0).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn mip_band_integral(cam: &MipCamera) -> Result<MipBandIntegral> {
     mip_band_integral_with(cam, &MipIntegrationOptions::default())
 }
 
 /// [`mip_band_integral`] with explicit thresholds (to compare the averaged and the exact
 /// integrals where both can run).
+///
+/// ```
+/// use photonlab_flutter::mip_analytic::{mip_band_integral, mip_band_integral_with, MipIntegrationOptions};
+/// use photonlab_flutter::MipCamera;
+/// let cam = MipCamera::new(2.0, 1.0, 0.5)?;
+/// let default = mip_band_integral_with(&cam, &MipIntegrationOptions::default())?;
+/// assert_eq!(default, mip_band_integral(&cam)?);
+/// assert!(default.half_band_integral > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn mip_band_integral_with(
     cam: &MipCamera,
     options: &MipIntegrationOptions,

@@ -25,6 +25,15 @@ pub struct MipCamera {
 
 impl MipCamera {
     /// Checks the parameters: `a`, `v` finite, `T` finite and positive.
+    ///
+    /// ```
+    /// use photonlab_flutter::MipCamera;
+    /// let cam = MipCamera::new(2.0, 1.0, -0.5)?;
+    /// assert_eq!((cam.accel, cam.exposure, cam.velocity), (2.0, 1.0, -0.5));
+    /// assert!(MipCamera::new(2.0, 0.0, 0.0).is_err()); // T > 0
+    /// assert!(MipCamera::new(f64::NAN, 1.0, 0.0).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(accel: f64, exposure: f64, velocity: f64) -> Result<Self> {
         if !accel.is_finite() {
             return Err(FlutterError::param(
@@ -52,11 +61,28 @@ impl MipCamera {
     }
 
     /// The relative position `p(t) = a t²/2 + v t` (pixels).
+    ///
+    /// ```
+    /// use photonlab_flutter::MipCamera;
+    /// let cam = MipCamera::new(2.0, 1.0, 3.0)?;
+    /// assert_eq!(cam.position(0.0), 0.0);
+    /// assert_eq!(cam.position(0.5), 0.25 + 1.5); // a t²/2 + v t
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn position(&self, t: f64) -> f64 {
         0.5 * self.accel * t * t + self.velocity * t
     }
 
     /// `∫_{-T/2}^{T/2} |p'(t)| dt`, the length of the path swept (pixels).
+    ///
+    /// ```
+    /// use photonlab_flutter::MipCamera;
+    /// // No acceleration: |v| T.
+    /// assert_eq!(MipCamera::new(0.0, 2.0, -1.5)?.path_length(), 3.0);
+    /// // p(t) = t² on [-1, 1] turns back at t = 0: 1 pixel each way.
+    /// assert_eq!(MipCamera::new(2.0, 2.0, 0.0)?.path_length(), 2.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn path_length(&self) -> f64 {
         let (a, v, h) = (self.accel, self.velocity, self.exposure / 2.0);
         // ∫ |a t + v| dt: split at the turning point t0 = -v/a when it is inside.
@@ -71,6 +97,13 @@ impl MipCamera {
     }
 
     /// `‖K‖₁ = T`: the analog noise factor (Thm IV.1.2), every photon being kept.
+    ///
+    /// ```
+    /// use photonlab_flutter::MipCamera;
+    /// let cam = MipCamera::new(1.0, 0.75, 0.2)?;
+    /// assert_eq!(cam.l1_norm(), cam.exposure);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn l1_norm(&self) -> f64 {
         self.exposure
     }

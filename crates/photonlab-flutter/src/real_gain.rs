@@ -79,6 +79,24 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// Minimises a smooth function by L-BFGS (two-loop recursion, Armijo backtracking from the
 /// unit quasi-Newton step). `f(x, grad)` returns the value and writes the gradient; a
 /// non-finite value is treated as `+∞` (the step is shortened). Deterministic.
+///
+/// ```
+/// use photonlab_flutter::real_gain::{lbfgs_minimise, LbfgsOptions};
+/// // f(x) = Σ (k+1)(x_k − k)², minimal at x = (0, 1, 2).
+/// let f = |x: &[f64], g: &mut [f64]| {
+///     let mut v = 0.0;
+///     for k in 0..x.len() {
+///         let d = x[k] - k as f64;
+///         v += (k + 1) as f64 * d * d;
+///         g[k] = 2.0 * (k + 1) as f64 * d;
+///     }
+///     v
+/// };
+/// let r = lbfgs_minimise(f, &[5.0, -3.0, 0.0], &LbfgsOptions::default());
+/// assert!(r.converged);
+/// assert!(r.x.iter().zip([0.0, 1.0, 2.0]).all(|(a, b)| (a - b).abs() < 1e-6));
+/// assert!(r.value < 1e-12);
+/// ```
 pub fn lbfgs_minimise(
     mut f: impl FnMut(&[f64], &mut [f64]) -> f64,
     x0: &[f64],
@@ -201,6 +219,21 @@ pub fn lbfgs_minimise(
 /// Minimises `ln J` (module docs) over real codes from `start` on the model's quadrature.
 /// Returns the code (normalised to a largest tap `+1`), the model's `J` there, and the
 /// minimiser's report.
+///
+/// ```
+/// use photonlab_flutter::real_gain::{optimise_real_code, LbfgsOptions};
+/// use photonlab_flutter::{ExpectedNoiseModel, ShutterKind, VelocityDensity};
+/// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 6, 0.25)?;
+/// let start = [1.0, 0.5, 0.8, 0.2, 0.6, 0.9];
+/// let (code, r) = optimise_real_code(&m, &start, 0.25, &LbfgsOptions::default())?;
+/// assert_eq!((code.len(), code.dt()), (6, 0.25));
+/// assert_eq!(code.coeffs().iter().cloned().fold(f64::MIN, f64::max), 1.0); // largest tap +1
+/// // Never worse than the start (J is scale invariant, so the normalisation costs nothing).
+/// let j = m.value(code.coeffs(), ShutterKind::Numerical);
+/// assert!(j <= m.value(&start, ShutterKind::Numerical));
+/// assert!(r.iterations > 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn optimise_real_code(
     model: &ExpectedNoiseModel,
     start: &[f64],
@@ -259,6 +292,12 @@ pub enum NumericalMethod {
 
 impl NumericalMethod {
     /// `"closed-form"` or `"optimised"`.
+    ///
+    /// ```
+    /// use photonlab_flutter::real_gain::NumericalMethod;
+    /// assert_eq!(NumericalMethod::ClosedForm.name(), "closed-form");
+    /// assert_eq!(NumericalMethod::Optimised.name(), "optimised");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             NumericalMethod::ClosedForm => "closed-form",
@@ -302,6 +341,18 @@ pub const RANDOM_STARTS: u64 = 2;
 /// (module docs) and keeps the optimised code when the density has a point mass at `v = 0`
 /// or when it lowers the accurate expected noise by more than [`OPTIMISED_MIN_GAIN`]
 /// relative; otherwise the closed form.
+///
+/// ```
+/// use photonlab_flutter::{best_snapshot_on_average, design_real, numerical_code, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let snap = best_snapshot_on_average(&rho)?;
+/// let closed = numerical_code(&rho, 8, snap.best_exposure / 8.0)?;
+/// let d = design_real(&rho, &snap, &closed, 0)?;
+/// assert_eq!((d.code.len(), d.code.dt()), (closed.len(), closed.dt()));
+/// // The kept code is never worse than the closed form.
+/// assert!(d.performance.expected_noise <= d.closed_form.expected_noise);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn design_real(
     density: &VelocityDensity,
     snapshot: &SnapshotOnAverage,

@@ -42,6 +42,18 @@ pub struct ReverseEngineered {
 
 /// `(|α̂(ξ)|², d|α̂(ξ)|²/dξ)` from (III.18): `|α̂|² = Δt² sinc²(ξΔt/2π) |P(ξΔt)|²`,
 /// `P(x) = Σ α_k e^{-ikx}`.
+///
+/// ```
+/// use photonlab_flutter::reverse::abs_sq_and_derivative;
+/// use photonlab_flutter::{abs_alpha_hat, BuiltinCode};
+/// let c = BuiltinCode::Agrawal.code(0.5)?;
+/// let (m, d) = abs_sq_and_derivative(&c, 1.3);
+/// assert!((m - abs_alpha_hat(&c, 1.3).powi(2)).abs() < 1e-12 * m);
+/// let h = 1e-6;
+/// let fd = (abs_alpha_hat(&c, 1.3 + h).powi(2) - abs_alpha_hat(&c, 1.3 - h).powi(2)) / (2.0 * h);
+/// assert!((d - fd).abs() < 1e-6 * fd.abs().max(1.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn abs_sq_and_derivative(code: &Code, xi: f64) -> (f64, f64) {
     let dt = code.dt();
     let x = xi * dt;

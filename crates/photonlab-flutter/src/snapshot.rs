@@ -19,6 +19,14 @@ const SNAPSHOT_QUAD: QuadOptions = QuadOptions {
 ///
 /// It is `N(1_[0,Δt), v) / |v|` with `N` the noise integral of Thm III.1.3
 /// (`‖α‖₂² = Δt`, `α̂ = Δt sinc`); the closed form `E(1) = 4π ln 2` holds.
+///
+/// ```
+/// use photonlab_flutter::snapshot::snapshot_noise_at_unit_speed;
+/// use std::f64::consts::PI;
+/// assert!((snapshot_noise_at_unit_speed(1.0)? - 4.0 * PI * 2f64.ln()).abs() < 1e-9);
+/// assert!(snapshot_noise_at_unit_speed(2.0).is_err()); // a sinc zero on the band
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn snapshot_noise_at_unit_speed(blur: f64) -> Result<f64> {
     if !(blur > 0.0 && blur < 2.0) {
         return Err(FlutterError::param(

@@ -22,6 +22,12 @@ pub enum ShutterKind {
 
 impl ShutterKind {
     /// `"numerical"` or `"analog"`.
+    ///
+    /// ```
+    /// use photonlab_flutter::ShutterKind;
+    /// assert_eq!(ShutterKind::Numerical.name(), "numerical");
+    /// assert_eq!(ShutterKind::Analog.name(), "analog");
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             ShutterKind::Numerical => "numerical",
@@ -59,6 +65,16 @@ pub fn check_analog(code: &Code) -> Result<()> {
 
 /// The noise factor of the variance: `‖α‖₂² = Δt Σα_k²` (Thm III.1.3) or
 /// `‖α‖₁ = Δt Σ|α_k|` (Thm IV.1.2).
+///
+/// ```
+/// use photonlab_flutter::snr::noise_factor;
+/// use photonlab_flutter::{Code, ShutterKind};
+/// let c = Code::new(vec![1.0, 0.5, 0.25], 2.0)?;
+/// assert_eq!(noise_factor(&c, ShutterKind::Numerical), c.l2_norm_sq());
+/// assert_eq!(noise_factor(&c, ShutterKind::Analog), c.l1_norm());
+/// assert_eq!(noise_factor(&c, ShutterKind::Analog), 3.5);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn noise_factor(code: &Code, kind: ShutterKind) -> f64 {
     match kind {
         ShutterKind::Numerical => code.l2_norm_sq(),
@@ -68,6 +84,18 @@ pub fn noise_factor(code: &Code, kind: ShutterKind) -> f64 {
 
 /// The variance of the deconvolved image's spectrum at `ξ`, per unit `‖u‖₁`:
 /// Thm III.1.3 `‖α‖₂² / |α̂(vξ)|²`, Thm IV.1.2 `‖α‖₁ / |α̂(vξ)|²` (infinite at a zero).
+///
+/// ```
+/// use photonlab_flutter::snr::spectral_variance;
+/// use photonlab_flutter::{abs_alpha_hat, BuiltinCode, Code, ShutterKind};
+/// // A one-slot snapshot at ξ = 0: Δt / Δt² = 1/Δt.
+/// let snap = Code::new(vec![1.0], 0.5)?;
+/// assert!((spectral_variance(&snap, 1.0, ShutterKind::Numerical, 0.0) - 2.0).abs() < 1e-12);
+/// let c = BuiltinCode::Agrawal.code(1.0)?;
+/// let s = spectral_variance(&c, 1.0, ShutterKind::Analog, 0.7);
+/// assert!((s - c.l1_norm() / abs_alpha_hat(&c, 0.7).powi(2)).abs() < 1e-12 * s);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn spectral_variance(code: &Code, velocity: f64, kind: ShutterKind, xi: f64) -> f64 {
     noise_factor(code, kind) / abs_alpha_hat(code, velocity * xi).powi(2)
 }

@@ -64,12 +64,27 @@ pub fn alpha_hat(code: &Code, xi: f64) -> Complex64 {
 }
 
 /// `|α̂(ξ)|` (III.18), without the phase factors.
+///
+/// ```
+/// use photonlab_flutter::{abs_alpha_hat, alpha_hat, BuiltinCode};
+/// let c = BuiltinCode::Agrawal.code(0.5)?;
+/// assert!((abs_alpha_hat(&c, 0.0) - c.integral().abs()).abs() < 1e-12); // |α̂(0)| = |∫α|
+/// assert!((abs_alpha_hat(&c, 2.3) - alpha_hat(&c, 2.3).norm()).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn abs_alpha_hat(code: &Code, xi: f64) -> f64 {
     let x = xi * code.dt();
     code.dt() * sinc(x / (2.0 * PI)).abs() * trig_poly(code.coeffs(), x).norm()
 }
 
 /// Checks a velocity: finite and non-zero.
+///
+/// ```
+/// use photonlab_flutter::spectrum::check_velocity;
+/// assert!(check_velocity(-0.5).is_ok());
+/// assert!(check_velocity(0.0).is_err());
+/// assert!(check_velocity(f64::INFINITY).is_err());
+/// ```
 pub fn check_velocity(velocity: f64) -> Result<()> {
     if velocity.is_finite() && velocity != 0.0 {
         Ok(())
@@ -86,6 +101,13 @@ pub fn check_velocity(velocity: f64) -> Result<()> {
 
 /// Checks that the slot blur `|v|Δt` is below 2: at `|v|Δt ≥ 2` the factor `sinc(vξΔt/2π)`
 /// of (III.18) vanishes inside `[-π, π]` and no code can be inverted (ch. III §1 remark).
+///
+/// ```
+/// use photonlab_flutter::spectrum::check_slot_blur;
+/// assert!(check_slot_blur(1.0, 1.99).is_ok());
+/// assert!(check_slot_blur(-4.0, 0.5).is_err()); // |v|Δt = 2
+/// assert!(check_slot_blur(0.0, 1.0).is_err()); // not a velocity
+/// ```
 pub fn check_slot_blur(velocity: f64, dt: f64) -> Result<()> {
     check_velocity(velocity)?;
     let blur = velocity.abs() * dt;
@@ -145,6 +167,16 @@ pub struct BandMinima {
 /// Brent's method around each grid minimum (the squared modulus is smooth at a zero, where
 /// the modulus has a corner). Zeros of a transform are isolated points, so a grid finer than
 /// the oscillation of the transform brackets each of them.
+///
+/// ```
+/// use photonlab_flutter::spectrum::band_minima;
+/// // |f(ξ)|² = (ξ − 1)² (ξ − 2)²: zeros at 1 and 2.
+/// let m = band_minima(|x: f64| ((x - 1.0) * (x - 2.0)).powi(2), 64)?;
+/// assert!(m.min_abs < 1e-6);
+/// assert_eq!(m.local_minima.len(), 2);
+/// assert!((m.local_minima[0] - 1.0).abs() < 1e-6 && (m.local_minima[1] - 2.0).abs() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn band_minima(mut modulus_sq: impl FnMut(f64) -> f64, n: usize) -> Result<BandMinima> {
     let n = n.max(8);
     let step = PI / (n - 1) as f64;

@@ -61,6 +61,16 @@ pub struct ExpectedNoiseModel {
 
 impl ExpectedNoiseModel {
     /// The model for `density`, codes of `len` slots of `dt`.
+    ///
+    /// ```
+    /// use photonlab_flutter::{ExpectedNoiseModel, VelocityDensity};
+    /// let rho = VelocityDensity::uniform(1.0)?;
+    /// let m = ExpectedNoiseModel::new(&rho, 8, 0.2)?;
+    /// assert_eq!(m.len(), 8);
+    /// assert!(ExpectedNoiseModel::new(&rho, 0, 0.2).is_err());
+    /// assert!(ExpectedNoiseModel::new(&rho, 8, 0.0).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(density: &VelocityDensity, len: usize, dt: f64) -> Result<Self> {
         if len == 0 || !(dt.is_finite() && dt > 0.0) {
             return Err(FlutterError::param(
@@ -131,16 +141,41 @@ impl ExpectedNoiseModel {
     }
 
     /// The code length `L`.
+    ///
+    /// ```
+    /// use photonlab_flutter::{ExpectedNoiseModel, VelocityDensity};
+    /// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 12, 0.1)?;
+    /// assert_eq!(m.len(), 12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn len(&self) -> usize {
         self.len
     }
 
     /// Always false (a model has at least one slot).
+    ///
+    /// ```
+    /// use photonlab_flutter::{ExpectedNoiseModel, VelocityDensity};
+    /// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 4, 0.2)?;
+    /// assert_eq!(m.is_empty(), m.len() == 0);
+    /// assert!(!m.is_empty());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
     /// The number of quadrature nodes.
+    ///
+    /// ```
+    /// use photonlab_flutter::{ExpectedNoiseModel, VelocityDensity};
+    /// let rho = VelocityDensity::uniform(1.0)?;
+    /// let short = ExpectedNoiseModel::new(&rho, 8, 0.2)?;
+    /// let long = ExpectedNoiseModel::new(&rho, 64, 0.2)?;
+    /// assert!(short.nodes() > 0);
+    /// assert!(long.nodes() > short.nodes()); // a longer code oscillates faster: finer rule
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn nodes(&self) -> usize {
         self.weights.len()
     }
@@ -183,6 +218,21 @@ impl ExpectedNoiseModel {
     }
 
     /// `J(α)` (∞ when `α̂` vanishes at a node).
+    ///
+    /// ```
+    /// use photonlab_flutter::{ExpectedNoiseModel, ShutterKind, VelocityDensity};
+    /// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 4, 0.25)?;
+    /// let a = [1.0, 0.5, 0.0, 1.0];
+    /// let twice: Vec<f64> = a.iter().map(|x| 2.0 * x).collect();
+    /// let j = m.value(&a, ShutterKind::Numerical);
+    /// assert!(j.is_finite() && j > 0.0);
+    /// // Numerical: ‖α‖₂² / |α̂|² does not depend on the scale; analog: ‖α‖₁ / |α̂|² halves.
+    /// assert!((m.value(&twice, ShutterKind::Numerical) / j - 1.0).abs() < 1e-12);
+    /// let ja = m.value(&a, ShutterKind::Analog);
+    /// assert!((m.value(&twice, ShutterKind::Analog) / ja - 0.5).abs() < 1e-12);
+    /// assert_eq!(m.value(&[0.0; 4], ShutterKind::Numerical), f64::INFINITY);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn value(&self, coeffs: &[f64], kind: ShutterKind) -> f64 {
         let (c, s) = self.trig(coeffs);
         let sum: f64 = coeffs.iter().sum();
@@ -195,6 +245,26 @@ impl ExpectedNoiseModel {
     }
 
     /// `J(α)` and its gradient (analog: for `α ≥ 0`, where `‖α‖₁ = Δt Σ α_k`).
+    ///
+    /// ```
+    /// use photonlab_flutter::{ExpectedNoiseModel, ShutterKind, VelocityDensity};
+    /// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 4, 0.25)?;
+    /// let a = [1.0, 0.5, 0.2, 1.0];
+    /// let mut g = [0.0; 4];
+    /// let j = m.value_and_gradient(&a, ShutterKind::Numerical, &mut g);
+    /// assert!((j / m.value(&a, ShutterKind::Numerical) - 1.0).abs() < 1e-12);
+    /// // A central difference on the second tap.
+    /// let h = 1e-6;
+    /// let (mut up, mut down) = (a, a);
+    /// up[1] += h;
+    /// down[1] -= h;
+    /// let fd = (m.value(&up, ShutterKind::Numerical) - m.value(&down, ShutterKind::Numerical)) / (2.0 * h);
+    /// assert!((g[1] - fd).abs() < 1e-5 * fd.abs().max(1.0));
+    /// // J is scale invariant (numerical), so Σ α_k ∂J/∂α_k = 0 (Euler).
+    /// let euler: f64 = a.iter().zip(&g).map(|(x, d)| x * d).sum();
+    /// assert!(euler.abs() < 1e-9 * j);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn value_and_gradient(&self, coeffs: &[f64], kind: ShutterKind, grad: &mut [f64]) -> f64 {
         let m = self.weights.len();
         let (c, s) = self.trig(coeffs);
@@ -242,6 +312,17 @@ impl ExpectedNoiseModel {
 // ---------------------------------------------------------------------------------------
 
 /// The numerical optimum's projection onto analog codes: `clip(α/max α, 0, 1)`.
+///
+/// ```
+/// use photonlab_flutter::constrained::analog_projection;
+/// use photonlab_flutter::Code;
+/// let p = analog_projection(&Code::new(vec![-1.0, 2.0, 4.0], 0.5)?)?;
+/// assert_eq!(p.coeffs(), &[0.0, 0.5, 1.0]); // divided by the largest tap, then clipped
+/// assert_eq!(p.dt(), 0.5);
+/// assert!(p.is_analog());
+/// assert!(analog_projection(&Code::new(vec![-1.0, -2.0], 1.0)?).is_err()); // no positive tap
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn analog_projection(numerical: &Code) -> Result<Code> {
     let max = numerical
         .coeffs()
@@ -263,6 +344,19 @@ pub fn analog_projection(numerical: &Code) -> Result<Code> {
 }
 
 /// Spectral projected gradient on `[0, 1]^L` for the analog `J`, from `x0`.
+///
+/// ```
+/// use photonlab_flutter::constrained::optimise_analog;
+/// use photonlab_flutter::{ExpectedNoiseModel, ShutterKind, VelocityDensity};
+/// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 6, 0.25)?;
+/// let x0 = [1.0, 0.2, 0.8, 0.5, 0.3, 1.0];
+/// let (x, j) = optimise_analog(&m, &x0, 50);
+/// assert_eq!(x.len(), 6);
+/// assert!(x.iter().all(|a| (0.0..=1.0).contains(a))); // stays feasible
+/// assert_eq!(j, m.value(&x, ShutterKind::Analog));
+/// assert!(j <= m.value(&x0, ShutterKind::Analog)); // never worse than the start
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn optimise_analog(model: &ExpectedNoiseModel, x0: &[f64], max_iter: usize) -> (Vec<f64>, f64) {
     let kind = ShutterKind::Analog;
     let n = model.len();
@@ -396,6 +490,21 @@ fn best_accurate(
 }
 
 /// The optimal analog code (module docs), never worse than the projection.
+///
+/// ```
+/// use photonlab_flutter::constrained::{analog_projection, design_analog};
+/// use photonlab_flutter::{best_snapshot_on_average, evaluate, numerical_code, ShutterKind, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let snap = best_snapshot_on_average(&rho)?;
+/// let numerical = numerical_code(&rho, 8, snap.best_exposure / 8.0)?;
+/// let d = design_analog(&rho, &snap, &numerical, 0)?;
+/// assert!(d.code.is_analog());
+/// assert_eq!(d.projection.code, analog_projection(&numerical)?);
+/// // Never worse than the projection (accurate expected noise).
+/// let noise = evaluate(&d.code, ShutterKind::Analog, &rho, &snap)?.expected_noise;
+/// assert!(noise <= d.projection.performance.expected_noise);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn design_analog(
     density: &VelocityDensity,
     snapshot: &SnapshotOnAverage,
@@ -598,6 +707,21 @@ fn bits_to_code(bits: &[bool], dt: f64) -> Result<Code> {
 
 /// The best thresholding `1_{α_k ≥ τ}` of the numerical optimum (by the search model): its
 /// projection onto binary codes.
+///
+/// ```
+/// use photonlab_flutter::constrained::binary_projection;
+/// use photonlab_flutter::{Code, ExpectedNoiseModel, VelocityDensity};
+/// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 6, 0.25)?;
+/// let numerical = Code::new(vec![1.0, -0.3, 0.6, 0.9, 0.1, 0.8], 0.25)?;
+/// let open = binary_projection(&m, &numerical)?;
+/// assert_eq!(open.len(), 6);
+/// // A thresholding: every open tap is at least every closed one.
+/// let taps = numerical.coeffs();
+/// let lowest_open = (0..6).filter(|&k| open[k]).map(|k| taps[k]).fold(f64::INFINITY, f64::min);
+/// let highest_closed = (0..6).filter(|&k| !open[k]).map(|k| taps[k]).fold(f64::NEG_INFINITY, f64::max);
+/// assert!(lowest_open >= highest_closed);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn binary_projection(model: &ExpectedNoiseModel, numerical: &Code) -> Result<Vec<bool>> {
     let mut taus: Vec<f64> = numerical
         .coeffs()
@@ -621,12 +745,33 @@ pub fn binary_projection(model: &ExpectedNoiseModel, numerical: &Code) -> Result
 }
 
 /// The Agrawal code at the exposure budget `L Δt` (52 slots of `L Δt / 52`).
+///
+/// ```
+/// use photonlab_flutter::constrained::agrawal_at_budget;
+/// use photonlab_flutter::BuiltinCode;
+/// let c = agrawal_at_budget(26, 0.5)?; // a budget of 13 time units
+/// assert_eq!(c.len(), 52);
+/// assert!((c.dt() - 0.25).abs() < 1e-15);
+/// assert_eq!(c.coeffs(), BuiltinCode::Agrawal.coeffs()?.as_slice());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn agrawal_at_budget(len: usize, dt: f64) -> Result<Code> {
     BuiltinCode::Agrawal.code(len as f64 * dt / THESIS_CODE_LEN as f64)
 }
 
 /// The best (by the search model) of `trials` random binary codes with `open` open slots,
 /// code `i` drawn from stream `(seed, 1_000_000 + i)`.
+///
+/// ```
+/// use photonlab_flutter::constrained::best_random_binary;
+/// use photonlab_flutter::{ExpectedNoiseModel, VelocityDensity};
+/// let m = ExpectedNoiseModel::new(&VelocityDensity::uniform(1.0)?, 8, 0.2)?;
+/// let b = best_random_binary(&m, 5, 20, 7);
+/// assert_eq!(b.len(), 8);
+/// assert_eq!(b.iter().filter(|&&o| o).count(), 5); // exactly `open` open slots
+/// assert_eq!(best_random_binary(&m, 5, 20, 7), b); // deterministic for a seed
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn best_random_binary(
     model: &ExpectedNoiseModel,
     open: usize,
@@ -696,6 +841,22 @@ fn binary_starts(
 /// The optimal binary code (module docs): at least as good (accurate expected noise) as the
 /// projection, as the Agrawal code when `L = 52`, and as the best random code with as many
 /// open slots (reported in `baselines`).
+///
+/// ```
+/// use photonlab_flutter::constrained::design_binary;
+/// use photonlab_flutter::{best_snapshot_on_average, evaluate, numerical_code, ShutterKind, VelocityDensity};
+/// let rho = VelocityDensity::uniform(1.0)?;
+/// let snap = best_snapshot_on_average(&rho)?;
+/// let numerical = numerical_code(&rho, 8, snap.best_exposure / 8.0)?;
+/// let d = design_binary(&rho, &snap, &numerical, 0)?;
+/// assert_eq!(d.code.len(), 8);
+/// assert!(d.code.coeffs().iter().all(|&a| a == 0.0 || a == 1.0));
+/// // At least as good as the projection and every baseline.
+/// let noise = evaluate(&d.code, ShutterKind::Numerical, &rho, &snap)?.expected_noise;
+/// assert!(noise <= d.projection.performance.expected_noise);
+/// assert!(d.baselines.iter().all(|b| noise <= b.performance.expected_noise));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn design_binary(
     density: &VelocityDensity,
     snapshot: &SnapshotOnAverage,

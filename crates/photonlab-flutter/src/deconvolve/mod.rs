@@ -56,6 +56,13 @@ impl Boundary {
     }
 
     /// A one-line description (the trade-off of ch. VIII §1 against Thm III.1.3).
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::Boundary;
+    /// assert!(Boundary::Mirror.description().contains("mirror"));
+    /// assert!(Boundary::DEFAULT.description().contains("default"));
+    /// assert_ne!(Boundary::Mirror.description(), Boundary::Lsq.description());
+    /// ```
     pub fn description(self) -> &'static str {
         match self {
             Boundary::Mirror => {
@@ -109,6 +116,19 @@ pub enum Filter {
 /// rounded so that `s − vΔt/2` is an integer: when the slot blur vΔt is an integer, every
 /// slot's box then starts on a pixel boundary and the transfer function is continuous at ±π,
 /// so the sampled kernel's tails decay like 1/d² instead of 1/d.
+///
+/// ```
+/// use photonlab_flutter::deconvolve::centring;
+/// use photonlab_flutter::Code;
+/// // One open slot of Δt = 1 at v = 1: the middle of the exposure is half a pixel away.
+/// let c = Code::new(vec![1.0], 1.0)?;
+/// let z = centring(&c, 1.0, 0.8);
+/// assert!((z.norm() - 1.0).abs() < 1e-15); // a pure phase
+/// assert!((z.arg() - 0.4).abs() < 1e-15); // e^{iξ/2}
+/// // Trailing closed slots do not move it.
+/// assert!((centring(&Code::new(vec![1.0, 0.0, 0.0], 1.0)?, 1.0, 0.8) - z).norm() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn centring(code: &Code, velocity: f64, xi: f64) -> Complex64 {
     let c = code.coeffs();
     let first = c.iter().position(|&a| a != 0.0).unwrap_or(0);
@@ -121,6 +141,17 @@ pub fn centring(code: &Code, velocity: f64, xi: f64) -> Complex64 {
 
 /// The blur's transfer function at frequency `ξ` (radians per pixel): `α̂(vξ)` (III.18)
 /// times the mid-exposure [`centring`].
+///
+/// ```
+/// use photonlab_flutter::deconvolve::centred_transfer;
+/// use photonlab_flutter::{abs_alpha_hat, Code};
+/// // A symmetric code has a real centred transfer function, of modulus |α̂(vξ)|.
+/// let c = Code::new(vec![1.0, 0.5, 1.0], 0.5)?;
+/// let h = centred_transfer(&c, 2.0, 1.1);
+/// assert!(h.im.abs() < 1e-12);
+/// assert!((h.norm() - abs_alpha_hat(&c, 2.0 * 1.1)).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn centred_transfer(code: &Code, velocity: f64, xi: f64) -> Complex64 {
     alpha_hat(code, velocity * xi) * centring(code, velocity, xi)
 }
@@ -128,6 +159,20 @@ pub fn centred_transfer(code: &Code, velocity: f64, xi: f64) -> Complex64 {
 /// The transfer function of the blur on an `n`-point grid: `H[k]` = [`centred_transfer`] at
 /// `ξ_k = 2πk/n`, k = 0..=n/2. At the Nyquist bin of an even grid a real signal can only carry
 /// a real gain: the modulus `|α̂(vπ)|` is used, in the forward model and in the inverse alike.
+///
+/// ```
+/// use photonlab_flutter::deconvolve::{blur_transfer, centred_transfer};
+/// use photonlab_flutter::BuiltinCode;
+/// let c = BuiltinCode::Agrawal.code(1.0)?;
+/// let h = blur_transfer(&c, 1.0, 16);
+/// assert_eq!(h.len(), 9); // k = 0..=n/2
+/// let xi = 2.0 * std::f64::consts::PI * 3.0 / 16.0;
+/// assert!((h[3] - centred_transfer(&c, 1.0, xi)).norm() < 1e-12);
+/// // The Nyquist bin carries the real modulus.
+/// let nyquist = centred_transfer(&c, 1.0, std::f64::consts::PI);
+/// assert!(h[8].im == 0.0 && (h[8].re - nyquist.norm()).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn blur_transfer(code: &Code, velocity: f64, n: usize) -> Vec<Complex64> {
     let bins = n / 2 + 1;
     (0..bins)
@@ -144,12 +189,32 @@ pub fn blur_transfer(code: &Code, velocity: f64, n: usize) -> Vec<Complex64> {
 }
 
 /// The smallest margin that removes the wrap-around of a periodic blur: ⌈L|v|Δt⌉ pixels.
+///
+/// ```
+/// use photonlab_flutter::deconvolve::min_margin;
+/// use photonlab_flutter::BuiltinCode;
+/// let c = BuiltinCode::Agrawal.code(1.0)?;
+/// assert_eq!(min_margin(&c, 1.0), 52);
+/// assert_eq!(min_margin(&c, 1.3), 68); // ⌈52 · 1.3⌉
+/// assert_eq!(min_margin(&c, -1.3), 68); // the direction does not matter
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn min_margin(code: &Code, velocity: f64) -> usize {
     (code.len() as f64 * (velocity * code.dt()).abs()).ceil() as usize
 }
 
 /// Refuses a code/velocity pair the theory cannot deconvolve (III.15 needs α̂(vξ) ≠ 0 on
 /// the band; |v|Δt ≥ 2 puts a sinc zero inside it).
+///
+/// ```
+/// use photonlab_flutter::deconvolve::check_invertible;
+/// use photonlab_flutter::{BuiltinCode, Code};
+/// assert!(check_invertible(&BuiltinCode::Agrawal.code(1.0)?, 1.0).is_ok());
+/// // A one-slot snapshot blurred over 2.5 pixels has a sinc zero inside the band.
+/// let e = check_invertible(&Code::new(vec![1.0], 1.0)?, 2.5).unwrap_err();
+/// assert!(e.is_input_error());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn check_invertible(code: &Code, velocity: f64) -> Result<()> {
     let inv = invertibility(code, velocity)?;
     if inv.invertible {
@@ -326,6 +391,16 @@ enum LsqMethod {
 impl LsqPlan {
     /// Plans the restoration of rows of `width` observed pixels; [`LsqPlan::restore`] returns
     /// the pixels `margin..width − margin` of each row.
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
+    /// use photonlab_flutter::Code;
+    /// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+    /// let plan = LsqPlan::new(&code, 1.0, 32, 4, Filter::Inverse)?;
+    /// assert_eq!((plan.width(), plan.output_width()), (32, 24));
+    /// assert!(LsqPlan::new(&code, 1.0, 8, 4, Filter::Inverse).is_err()); // no window left
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(
         code: &Code,
         velocity: f64,
@@ -368,11 +443,27 @@ impl LsqPlan {
     }
 
     /// The observed row length.
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
+    /// use photonlab_flutter::Code;
+    /// let plan = LsqPlan::new(&Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?, 1.0, 20, 2, Filter::Inverse)?;
+    /// assert_eq!(plan.width(), 20);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn width(&self) -> usize {
         self.width
     }
 
     /// The restored row length, `width − 2·margin`.
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
+    /// use photonlab_flutter::Code;
+    /// let plan = LsqPlan::new(&Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?, 1.0, 20, 3, Filter::Inverse)?;
+    /// assert_eq!(plan.output_width(), plan.width() - 2 * 3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn output_width(&self) -> usize {
         self.width - 2 * self.margin
     }
@@ -394,12 +485,38 @@ impl LsqPlan {
 
     /// Restores every row of `obs` (rows of [`LsqPlan::width`] pixels); returns rows of
     /// [`LsqPlan::output_width`] pixels. The border fill is computed in `f32`.
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
+    /// use photonlab_flutter::Code;
+    /// // A flat landscape of level 10 is observed as 10 ∫α: its restoration is flat at 10.
+    /// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+    /// let plan = LsqPlan::new(&code, 1.0, 32, 4, Filter::Inverse)?;
+    /// let obs = vec![(10.0 * code.integral()) as f32; 2 * 32]; // two rows
+    /// let out = plan.restore(&obs)?;
+    /// assert_eq!(out.len(), 2 * 24);
+    /// assert!(out.iter().all(|x| (x - 10.0).abs() < 1e-3));
+    /// assert!(plan.restore(&obs[..31]).is_err()); // not whole rows
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn restore(&self, obs: &[f32]) -> Result<Vec<f32>> {
         self.run(obs, false)
     }
 
     /// As [`LsqPlan::restore`] with every step in `f64` (one matrix-vector product per row):
     /// the reference that bounds the error of the `f32` fill.
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
+    /// use photonlab_flutter::Code;
+    /// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+    /// let plan = LsqPlan::new(&code, 1.0, 32, 4, Filter::Inverse)?;
+    /// let obs: Vec<f32> = (0..32).map(|i| 20.0 + (i % 5) as f32).collect();
+    /// let (a, b) = (plan.restore(&obs)?, plan.restore_f64(&obs)?);
+    /// assert_eq!(a.len(), b.len());
+    /// assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-3));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn restore_f64(&self, obs: &[f32]) -> Result<Vec<f32>> {
         self.run(obs, true)
     }
@@ -689,6 +806,18 @@ impl LsqSolver {
 /// next to the frame's edges are valid observations; only a periodic simulation corrupts them.
 /// Using them moves the unseen border — whose guess is what the bias is made of — `margin`
 /// pixels further from the window.
+///
+/// ```
+/// use photonlab_flutter::deconvolve::{deconvolve_rows_lsq_full, Filter, LsqPlan};
+/// use photonlab_flutter::Code;
+/// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+/// let obs: Vec<f32> = (0..2 * 32).map(|i| 20.0 + (i % 5) as f32).collect();
+/// let out = deconvolve_rows_lsq_full(&obs, 32, 4, &code, 1.0, Filter::Inverse)?;
+/// // The same as the plan it builds.
+/// assert_eq!(out, LsqPlan::new(&code, 1.0, 32, 4, Filter::Inverse)?.restore(&obs)?);
+/// assert_eq!(out.len(), 2 * 24);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn deconvolve_rows_lsq_full(
     obs: &[f32],
     width: usize,
@@ -719,6 +848,19 @@ fn check_lsq_window(obs: &[f32], width: usize, margin: usize) -> Result<()> {
 /// (`μ = 10⁻⁶‖α‖₁²`) on a line of `width + 2(⌈L|v|Δt⌉ + 16)` unknowns, the kernel truncated
 /// to the line, by a dense Cholesky factorisation of the normal matrix in `f64` and two
 /// triangular solves per row. About 10x slower than [`LsqPlan`] on 512-pixel rows.
+///
+/// ```
+/// use photonlab_flutter::deconvolve::{deconvolve_rows_lsq_full, deconvolve_rows_lsq_reference, Filter};
+/// use photonlab_flutter::Code;
+/// // A flat landscape of level 10, observed as 10 ∫α, restored flat by both solvers.
+/// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+/// let obs = vec![(10.0 * code.integral()) as f32; 32];
+/// let dense = deconvolve_rows_lsq_reference(&obs, 32, 4, &code, 1.0, Filter::Inverse)?;
+/// let fast = deconvolve_rows_lsq_full(&obs, 32, 4, &code, 1.0, Filter::Inverse)?;
+/// assert_eq!(dense.len(), 24);
+/// assert!(dense.iter().zip(&fast).all(|(d, f)| (d - 10.0).abs() < 1e-2 && (d - f).abs() < 1e-2));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn deconvolve_rows_lsq_reference(
     obs: &[f32],
     width: usize,

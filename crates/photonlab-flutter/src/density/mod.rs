@@ -151,6 +151,15 @@ impl Shape {
 
 /// The exponential integral `E1(x) = ∫_x^∞ e^{-t}/t dt`, `x > 0` (power series below 1,
 /// continued fraction above; relative accuracy ~1e-15).
+///
+/// ```
+/// use photonlab_flutter::density::exp_integral_e1;
+/// assert!((exp_integral_e1(1.0) - 0.219_383_934_395_520_3).abs() < 1e-15);
+/// // Both branches (series below 1, continued fraction above) agree with E1(2) = 0.04890051…
+/// assert!((exp_integral_e1(2.0) - 0.048_900_510_708_061_12).abs() < 1e-15);
+/// assert_eq!(exp_integral_e1(0.0), f64::INFINITY);
+/// assert!(exp_integral_e1(-1.0).is_nan());
+/// ```
 pub fn exp_integral_e1(x: f64) -> f64 {
     const EULER: f64 = 0.577_215_664_901_532_860_606_512_090_082_402_431;
     if x.is_nan() || x < 0.0 {
@@ -266,6 +275,15 @@ impl VelocityDensity {
     }
 
     /// `p0 δ_0 + (1-p0)/2 (δ_S + δ_{-S})`: a still background with objects at `±S`.
+    ///
+    /// ```
+    /// use photonlab_flutter::VelocityDensity;
+    /// let rho = VelocityDensity::trimodal(0.5, -2.0)?;
+    /// assert_eq!(rho.atoms(), &[(0.0, 0.5), (-2.0, 0.25), (2.0, 0.25)]);
+    /// assert_eq!((rho.mass_at_zero(), rho.v_max()), (0.5, 2.0));
+    /// assert!(VelocityDensity::trimodal(1.0, 2.0).is_err()); // p0 = 1: nothing moves
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn trimodal(p0: f64, speed: f64) -> Result<Self> {
         if !(p0.is_finite() && (0.0..1.0).contains(&p0)) {
             return Err(FlutterError::param(
@@ -300,6 +318,16 @@ impl VelocityDensity {
     /// `(1-ε) δ_0 + ε δ_{v_0}`: a still background with a fraction `ε ∈ (0, 1]` of the scene
     /// moving at `v_0 ≠ 0` (the setting in which ch. VII compares the flutter shutter with a
     /// registered burst, [`Burst`](crate::Burst)). Only `|v_0|` matters for the noise.
+    ///
+    /// ```
+    /// use photonlab_flutter::VelocityDensity;
+    /// let rho = VelocityDensity::still_mixture(0.25, -3.0)?;
+    /// assert_eq!(rho.mass_at_zero(), 0.75);
+    /// assert_eq!(rho.v_max(), 3.0);
+    /// assert!(rho.is_atomic());
+    /// assert!(VelocityDensity::still_mixture(0.0, 3.0).is_err()); // ε = 0: nothing moves
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn still_mixture(epsilon: f64, speed: f64) -> Result<Self> {
         if !(epsilon.is_finite() && epsilon > 0.0 && epsilon <= 1.0) {
             return Err(FlutterError::param(
@@ -505,6 +533,19 @@ impl VelocityDensity {
     /// at most [`MAX_HISTOGRAM_FILE_BYTES`] bytes. A missing path, a directory, a device or a
     /// pipe is refused before anything is read (an input error); the operating system failing
     /// to read a file that exists is an I/O error.
+    ///
+    /// ```
+    /// use photonlab_flutter::VelocityDensity;
+    /// let text = "velocity,weight\n0.5,1\n1.5,3\n";
+    /// let path = std::env::temp_dir().join(format!("photonlab-doc-hist-{}.csv", std::process::id()));
+    /// std::fs::write(&path, text)?;
+    /// let read = VelocityDensity::read_histogram(&path);
+    /// std::fs::remove_file(&path)?;
+    /// assert_eq!(read?, VelocityDensity::parse_histogram(text)?);
+    /// // A missing file is the caller's mistake.
+    /// assert!(VelocityDensity::read_histogram(&path).unwrap_err().is_input_error());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn read_histogram(path: &Path) -> Result<Self> {
         let fail = |why: String| {
             FlutterError::param(

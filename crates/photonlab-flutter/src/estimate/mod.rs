@@ -81,6 +81,18 @@ pub struct VelocityEstimate {
 
 /// How much a code's spectrum oscillates: the total variation of log|α̂(vξ)| over the band
 /// at |v|Δt = 1, in nats. Smooth codes (sinc, snapshot) leave nothing to estimate from.
+///
+/// ```
+/// use photonlab_flutter::estimate::{spectral_oscillation, MIN_OSCILLATION};
+/// use photonlab_flutter::BuiltinCode;
+/// let agrawal = BuiltinCode::Agrawal.code(1.0)?;
+/// assert!(spectral_oscillation(&agrawal) > MIN_OSCILLATION);
+/// assert!(spectral_oscillation(&BuiltinCode::Snapshot.code(1.0)?) < MIN_OSCILLATION);
+/// // Neither the scale nor the time step matter.
+/// let s = spectral_oscillation(&agrawal.scaled(3.0)?.with_dt(0.5)?);
+/// assert!((s / spectral_oscillation(&agrawal) - 1.0).abs() < 1e-9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn spectral_oscillation(code: &Code) -> f64 {
     let v = 1.0 / code.dt();
     let n = 512;
@@ -422,6 +434,16 @@ pub const MIN_CONTRAST: f64 = 0.004;
 /// is than the best candidate outside its basin. Returns the index of the minimum and the
 /// contrast; the contrast is 0 when nothing lies outside the basin (a range narrower than
 /// ±10% around the minimum cannot tell a minimum from a slope).
+///
+/// ```
+/// use photonlab_flutter::estimate::score_contrast;
+/// let curve = [[0.5, 3.0], [1.0, 1.0], [1.05, 1.2], [2.0, 2.0]];
+/// let (i, contrast) = score_contrast(&curve);
+/// assert_eq!(i, 1);
+/// // 1 − S(v*) / (least score outside ±10 % of v* = 2.0); 1.05 is inside the basin.
+/// assert!((contrast - 0.5).abs() < 1e-15);
+/// assert_eq!(score_contrast(&[[1.0, 1.0], [1.05, 2.0]]).1, 0.0); // nothing outside
+/// ```
 pub fn score_contrast(curve: &[[f64; 2]]) -> (usize, f64) {
     let Some((best, &[vb, sb])) = curve
         .iter()

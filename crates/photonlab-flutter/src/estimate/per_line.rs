@@ -151,6 +151,17 @@ pub fn velocity_histogram(
 
 /// The text of a histogram density file: a `velocity,weight` header and one `v,w` row per
 /// bin, numbers printed so that they read back exactly.
+///
+/// ```
+/// use photonlab_flutter::estimate::histogram_text;
+/// use photonlab_flutter::VelocityDensity;
+/// let rows = [(0.5, 1.0), (1.25, 3.0)];
+/// let text = histogram_text(&rows);
+/// assert_eq!(text, "velocity,weight\n0.5,1\n1.25,3\n");
+/// // It reads back as the same density.
+/// assert_eq!(VelocityDensity::parse_histogram(&text)?, VelocityDensity::histogram(&rows)?);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn histogram_text(rows: &[(f64, f64)]) -> String {
     let mut s = String::from("velocity,weight\n");
     for (v, w) in rows {
@@ -161,6 +172,24 @@ pub fn histogram_text(rows: &[(f64, f64)]) -> String {
 
 /// The velocity density learned from per-band estimates: [`velocity_histogram`] read as
 /// [`VelocityDensity::histogram`].
+///
+/// ```
+/// use photonlab_flutter::estimate::{density_from_line_estimates, LineVelocity};
+/// use photonlab_flutter::VelocityDensity;
+/// let band = |first_line, velocity, contrast| LineVelocity {
+///     first_line,
+///     lines: 8,
+///     lines_used: 8,
+///     velocity,
+///     contrast,
+/// };
+/// let bands = [band(0, 1.02, 0.4), band(8, 0.98, 0.3), band(16, 2.04, 0.5), band(24, 3.0, 0.01)];
+/// // Bins of 0.5 px per time unit; the last band is too uncertain to count.
+/// let rho = density_from_line_estimates(&bands, 0.5, 0.1)?;
+/// assert_eq!(rho, VelocityDensity::histogram(&[(1.0, 16.0), (2.0, 8.0)])?);
+/// assert!(density_from_line_estimates(&bands, 0.5, 0.9).is_err()); // no band that clear
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn density_from_line_estimates(
     estimates: &[LineVelocity],
     bin_width: f64,

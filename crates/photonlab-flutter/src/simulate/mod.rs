@@ -166,36 +166,106 @@ impl SimulationConfig {
     }
 
     /// The same configuration with the shutter `kind`.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// use photonlab_flutter::ShutterKind;
+    /// let base = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_ne!(base.kind, ShutterKind::Analog);
+    /// let cfg = base.clone().with_kind(ShutterKind::Analog);
+    /// assert_eq!(cfg.kind, ShutterKind::Analog);
+    /// assert_eq!((cfg.velocity, &cfg.code), (base.velocity, &base.code)); // the rest is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_kind(mut self, kind: ShutterKind) -> Self {
         self.kind = kind;
         self
     }
 
     /// The same configuration with the SNR `snr`.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// let base = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_ne!(base.snr, 25.0);
+    /// let cfg = base.clone().with_snr(25.0);
+    /// assert_eq!(cfg.snr, 25.0);
+    /// assert_eq!((cfg.velocity, &cfg.code), (base.velocity, &base.code)); // the rest is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_snr(mut self, snr: f64) -> Self {
         self.snr = snr;
         self
     }
 
     /// The same configuration with the noise seed `seed`.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// let base = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_ne!(base.seed, 42);
+    /// let cfg = base.clone().with_seed(42);
+    /// assert_eq!(cfg.seed, 42);
+    /// assert_eq!((cfg.velocity, &cfg.code), (base.velocity, &base.code)); // the rest is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;
         self
     }
 
     /// The same configuration with the blur `direction`.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// use photonlab_flutter::Direction;
+    /// let base = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_ne!(base.direction, Direction::Columns);
+    /// let cfg = base.clone().with_direction(Direction::Columns);
+    /// assert_eq!(cfg.direction, Direction::Columns);
+    /// assert_eq!((cfg.velocity, &cfg.code), (base.velocity, &base.code)); // the rest is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_direction(mut self, direction: Direction) -> Self {
         self.direction = direction;
         self
     }
 
     /// The same configuration with the deconvolution `boundary`.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// use photonlab_flutter::deconvolve::Boundary;
+    /// let base = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_ne!(base.boundary, Boundary::Mirror);
+    /// let cfg = base.clone().with_boundary(Boundary::Mirror);
+    /// assert_eq!(cfg.boundary, Boundary::Mirror);
+    /// assert_eq!((cfg.velocity, &cfg.code), (base.velocity, &base.code)); // the rest is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_boundary(mut self, boundary: Boundary) -> Self {
         self.boundary = boundary;
         self
     }
 
     /// The same configuration with the restoration `filter`.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// use photonlab_flutter::deconvolve::Filter;
+    /// let base = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_ne!(base.filter, Filter::Wiener(0.01));
+    /// let cfg = base.clone().with_filter(Filter::Wiener(0.01));
+    /// assert_eq!(cfg.filter, Filter::Wiener(0.01));
+    /// assert_eq!((cfg.velocity, &cfg.code), (base.velocity, &base.code)); // the rest is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn with_filter(mut self, filter: Filter) -> Self {
         self.filter = filter;
         self
@@ -203,6 +273,19 @@ impl SimulationConfig {
 
     /// Checks the configuration against an image size; returns the margin and the interior
     /// border to use.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::SimulationConfig;
+    /// use photonlab_flutter::BuiltinCode;
+    /// // Agrawal at v = 1: a 52-pixel margin, as much again inside, and 8 pixels to restore.
+    /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
+    /// assert_eq!(cfg.validate(216, 4)?, (52, 52));
+    /// assert!(cfg.validate(215, 4).is_err());
+    /// let mut wide = cfg.clone();
+    /// wide.margin = Some(60);
+    /// assert_eq!(wide.validate(256, 4)?, (60, 60));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn validate(&self, width: usize, height: usize) -> Result<(usize, usize)> {
         check_velocity(self.velocity)?;
         check_slot_blur(self.velocity, self.code.dt())?;
@@ -262,6 +345,17 @@ impl SimulationConfig {
     /// Refuses a photon scale whose counts leave the range the simulator represents exactly:
     /// the brightest pixel of `u` (`max_value`), with the shutter open for the whole code
     /// (L Δt), must collect at most [`MAX_EXPECTED_PHOTONS`] photons on average.
+    ///
+    /// ```
+    /// use photonlab_flutter::simulate::{photons_per_unit, SimulationConfig, MAX_EXPECTED_PHOTONS};
+    /// use photonlab_flutter::BuiltinCode;
+    /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0); // open for 52 time units
+    /// assert!(cfg.check_photon_scale(255.0).is_ok());
+    /// let limit = MAX_EXPECTED_PHOTONS / (photons_per_unit(cfg.snr) * 52.0);
+    /// assert!(cfg.check_photon_scale(0.99 * limit).is_ok());
+    /// assert!(cfg.check_photon_scale(1.01 * limit).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn check_photon_scale(&self, max_value: f64) -> Result<()> {
         let open = self.code.len() as f64 * self.code.dt();
         let count = photons_per_unit(self.snr) * max_value.max(0.0) * open;
