@@ -26,7 +26,9 @@ impl Performance {
     /// "Std-dev (VIII.3)" rows (module docs).
     ///
     /// ```
-    /// use photonlab_flutter::{best_snapshot_on_average, evaluate, BuiltinCode, ShutterKind, VelocityDensity};
+    /// use photonlab_flutter::{
+    ///     best_snapshot_on_average, evaluate, BuiltinCode, ShutterKind, VelocityDensity,
+    /// };
     /// let rho = VelocityDensity::uniform(1.0)?;
     /// let snap = best_snapshot_on_average(&rho)?;
     /// let p = evaluate(&BuiltinCode::Agrawal.code(0.05)?, ShutterKind::Numerical, &rho, &snap)?;

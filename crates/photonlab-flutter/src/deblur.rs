@@ -38,7 +38,8 @@ impl DeblurConfig {
     /// use photonlab_flutter::{BuiltinCode, DeblurConfig, Direction};
     /// let cfg = DeblurConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.5);
     /// assert_eq!(cfg.velocity, 1.5);
-    /// assert_eq!((cfg.direction, cfg.filter, cfg.boundary), (Direction::Rows, Filter::Inverse, Boundary::DEFAULT));
+    /// assert_eq!(cfg.direction, Direction::Rows);
+    /// assert_eq!((cfg.filter, cfg.boundary), (Filter::Inverse, Boundary::DEFAULT));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn new(code: Code, velocity: f64) -> Self {

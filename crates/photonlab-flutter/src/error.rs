@@ -88,7 +88,8 @@ impl FlutterError {
     /// use photonlab_flutter::FlutterError;
     /// assert!(FlutterError::param("dt", "must be positive").is_input_error());
     /// // A system failure is not the caller's.
-    /// let io = FlutterError::from(CoreError::io("codes.txt", std::io::Error::other("disk failure")));
+    /// let disk = std::io::Error::other("disk failure");
+    /// let io = FlutterError::from(CoreError::io("codes.txt", disk));
     /// assert!(!io.is_input_error());
     /// ```
     pub fn is_input_error(&self) -> bool {

@@ -136,7 +136,8 @@ pub fn fresnel_envelope(x: f64) -> Complex64 {
 /// use photonlab_flutter::mip_analytic::fresnel;
 /// use num_complex::Complex64;
 /// assert!((fresnel(-1.3) + fresnel(1.3)).norm() < 1e-15); // odd
-/// assert!((fresnel(1.0) - Complex64::new(0.779_893_400_376_822_8, -0.438_259_147_390_354_8)).norm() < 1e-13);
+/// let phi1 = Complex64::new(0.779_893_400_376_822_8, -0.438_259_147_390_354_8);
+/// assert!((fresnel(1.0) - phi1).norm() < 1e-13);
 /// assert!((fresnel(1e4) - Complex64::new(0.5, -0.5)).norm() < 1e-4); // → c
 /// ```
 pub fn fresnel(x: f64) -> Complex64 {
@@ -387,7 +388,9 @@ pub fn mip_band_integral(cam: &MipCamera) -> Result<MipBandIntegral> {
 /// integrals where both can run).
 ///
 /// ```
-/// use photonlab_flutter::mip_analytic::{mip_band_integral, mip_band_integral_with, MipIntegrationOptions};
+/// use photonlab_flutter::mip_analytic::{
+///     mip_band_integral, mip_band_integral_with, MipIntegrationOptions,
+/// };
 /// use photonlab_flutter::MipCamera;
 /// let cam = MipCamera::new(2.0, 1.0, 0.5)?;
 /// let default = mip_band_integral_with(&cam, &MipIntegrationOptions::default())?;

@@ -226,7 +226,7 @@ impl ExpectedNoiseModel {
     /// let twice: Vec<f64> = a.iter().map(|x| 2.0 * x).collect();
     /// let j = m.value(&a, ShutterKind::Numerical);
     /// assert!(j.is_finite() && j > 0.0);
-    /// // Numerical: ‖α‖₂² / |α̂|² does not depend on the scale; analog: ‖α‖₁ / |α̂|² halves.
+    /// // Numerical: ‖α‖₂²/|α̂|² does not depend on the scale; analog: ‖α‖₁/|α̂|² halves.
     /// assert!((m.value(&twice, ShutterKind::Numerical) / j - 1.0).abs() < 1e-12);
     /// let ja = m.value(&a, ShutterKind::Analog);
     /// assert!((m.value(&twice, ShutterKind::Analog) / ja - 0.5).abs() < 1e-12);
@@ -258,7 +258,8 @@ impl ExpectedNoiseModel {
     /// let (mut up, mut down) = (a, a);
     /// up[1] += h;
     /// down[1] -= h;
-    /// let fd = (m.value(&up, ShutterKind::Numerical) - m.value(&down, ShutterKind::Numerical)) / (2.0 * h);
+    /// let n = ShutterKind::Numerical;
+    /// let fd = (m.value(&up, n) - m.value(&down, n)) / (2.0 * h);
     /// assert!((g[1] - fd).abs() < 1e-5 * fd.abs().max(1.0));
     /// // J is scale invariant (numerical), so Σ α_k ∂J/∂α_k = 0 (Euler).
     /// let euler: f64 = a.iter().zip(&g).map(|(x, d)| x * d).sum();
@@ -493,7 +494,9 @@ fn best_accurate(
 ///
 /// ```
 /// use photonlab_flutter::constrained::{analog_projection, design_analog};
-/// use photonlab_flutter::{best_snapshot_on_average, evaluate, numerical_code, ShutterKind, VelocityDensity};
+/// use photonlab_flutter::{
+///     best_snapshot_on_average, evaluate, numerical_code, ShutterKind, VelocityDensity,
+/// };
 /// let rho = VelocityDensity::uniform(1.0)?;
 /// let snap = best_snapshot_on_average(&rho)?;
 /// let numerical = numerical_code(&rho, 8, snap.best_exposure / 8.0)?;
@@ -718,7 +721,8 @@ fn bits_to_code(bits: &[bool], dt: f64) -> Result<Code> {
 /// // A thresholding: every open tap is at least every closed one.
 /// let taps = numerical.coeffs();
 /// let lowest_open = (0..6).filter(|&k| open[k]).map(|k| taps[k]).fold(f64::INFINITY, f64::min);
-/// let highest_closed = (0..6).filter(|&k| !open[k]).map(|k| taps[k]).fold(f64::NEG_INFINITY, f64::max);
+/// let closed = (0..6).filter(|&k| !open[k]).map(|k| taps[k]);
+/// let highest_closed = closed.fold(f64::NEG_INFINITY, f64::max);
 /// assert!(lowest_open >= highest_closed);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -844,7 +848,9 @@ fn binary_starts(
 ///
 /// ```
 /// use photonlab_flutter::constrained::design_binary;
-/// use photonlab_flutter::{best_snapshot_on_average, evaluate, numerical_code, ShutterKind, VelocityDensity};
+/// use photonlab_flutter::{
+///     best_snapshot_on_average, evaluate, numerical_code, ShutterKind, VelocityDensity,
+/// };
 /// let rho = VelocityDensity::uniform(1.0)?;
 /// let snap = best_snapshot_on_average(&rho)?;
 /// let numerical = numerical_code(&rho, 8, snap.best_exposure / 8.0)?;

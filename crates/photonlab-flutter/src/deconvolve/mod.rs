@@ -447,7 +447,8 @@ impl LsqPlan {
     /// ```
     /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
     /// use photonlab_flutter::Code;
-    /// let plan = LsqPlan::new(&Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?, 1.0, 20, 2, Filter::Inverse)?;
+    /// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+    /// let plan = LsqPlan::new(&code, 1.0, 20, 2, Filter::Inverse)?;
     /// assert_eq!(plan.width(), 20);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -460,7 +461,8 @@ impl LsqPlan {
     /// ```
     /// use photonlab_flutter::deconvolve::{Filter, LsqPlan};
     /// use photonlab_flutter::Code;
-    /// let plan = LsqPlan::new(&Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?, 1.0, 20, 3, Filter::Inverse)?;
+    /// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;
+    /// let plan = LsqPlan::new(&code, 1.0, 20, 3, Filter::Inverse)?;
     /// assert_eq!(plan.output_width(), plan.width() - 2 * 3);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -850,7 +852,9 @@ fn check_lsq_window(obs: &[f32], width: usize, margin: usize) -> Result<()> {
 /// triangular solves per row. About 10x slower than [`LsqPlan`] on 512-pixel rows.
 ///
 /// ```
-/// use photonlab_flutter::deconvolve::{deconvolve_rows_lsq_full, deconvolve_rows_lsq_reference, Filter};
+/// use photonlab_flutter::deconvolve::{
+///     deconvolve_rows_lsq_full, deconvolve_rows_lsq_reference, Filter,
+/// };
 /// use photonlab_flutter::Code;
 /// // A flat landscape of level 10, observed as 10 ∫α, restored flat by both solvers.
 /// let code = Code::new(vec![1.0, 0.0, 1.0, 1.0], 1.0)?;

@@ -537,7 +537,8 @@ impl VelocityDensity {
     /// ```
     /// use photonlab_flutter::VelocityDensity;
     /// let text = "velocity,weight\n0.5,1\n1.5,3\n";
-    /// let path = std::env::temp_dir().join(format!("photonlab-doc-hist-{}.csv", std::process::id()));
+    /// let name = format!("photonlab-doc-hist-{}.csv", std::process::id());
+    /// let path = std::env::temp_dir().join(name);
     /// std::fs::write(&path, text)?;
     /// let read = VelocityDensity::read_histogram(&path);
     /// std::fs::remove_file(&path)?;

@@ -349,7 +349,8 @@ impl SimulationConfig {
     /// ```
     /// use photonlab_flutter::simulate::{photons_per_unit, SimulationConfig, MAX_EXPECTED_PHOTONS};
     /// use photonlab_flutter::BuiltinCode;
-    /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0); // open for 52 time units
+    /// // Open for 52 time units.
+    /// let cfg = SimulationConfig::new(BuiltinCode::Agrawal.code(1.0)?, 1.0);
     /// assert!(cfg.check_photon_scale(255.0).is_ok());
     /// let limit = MAX_EXPECTED_PHOTONS / (photons_per_unit(cfg.snr) * 52.0);
     /// assert!(cfg.check_photon_scale(0.99 * limit).is_ok());
