@@ -537,14 +537,13 @@ impl VelocityDensity {
     /// ```
     /// use photonlab_flutter::VelocityDensity;
     /// let text = "velocity,weight\n0.5,1\n1.5,3\n";
-    /// let name = format!("photonlab-doc-hist-{}.csv", std::process::id());
-    /// let path = std::env::temp_dir().join(name);
+    /// let dir = tempfile::tempdir()?;
+    /// let path = dir.path().join("velocities.csv");
     /// std::fs::write(&path, text)?;
-    /// let read = VelocityDensity::read_histogram(&path);
-    /// std::fs::remove_file(&path)?;
-    /// assert_eq!(read?, VelocityDensity::parse_histogram(text)?);
-    /// // A missing file is the caller's mistake.
-    /// assert!(VelocityDensity::read_histogram(&path).unwrap_err().is_input_error());
+    /// assert_eq!(VelocityDensity::read_histogram(&path)?, VelocityDensity::parse_histogram(text)?);
+    /// // A missing file, or a directory, is the caller's mistake.
+    /// assert!(VelocityDensity::read_histogram(&dir.path().join("none.csv")).unwrap_err().is_input_error());
+    /// assert!(VelocityDensity::read_histogram(dir.path()).unwrap_err().is_input_error());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn read_histogram(path: &Path) -> Result<Self> {
