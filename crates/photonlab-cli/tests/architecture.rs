@@ -303,7 +303,12 @@ fn no_library_file_is_over_800_lines_of_code() {
         .filter(|c| LIBRARIES.contains(&c.name.as_str()))
     {
         for file in c.modules.values() {
-            let n = non_test_code(file).lines().count();
+            // Lines of code: comments (doc comments and their examples included) and blank
+            // lines do not make a file hold more than one concern.
+            let n = non_test_code(file)
+                .lines()
+                .filter(|l| !code_part(l).trim().is_empty())
+                .count();
             if n > 800 {
                 big.push(format!("{}: {n} lines", file.display()));
             }
