@@ -566,20 +566,23 @@ pub fn check_size(width: usize, height: usize) -> Result<()> {
 
 /// `v.round().clamp(0.0, hi)` as an integer (halves away from zero, NaN to 0) for an integer
 /// bound `hi` ≤ 65535, written so that it vectorises: `f32::round` is a libm `roundf` call on
-/// baseline x86-64, and the saturating `as` cast blocks vectorisation (a 640x512 frame took
-/// 0.32 ms this way, 0.15 ms now, single-threaded). Every step is exact in f32: for
-/// 0 ≤ c < 2²³, `(c + 2²³) − 2²³` is c rounded to an integer (nearest, ties to even), one
-/// less when that went up is ⌊c⌋, and `⌊c⌋ + 2²³` carries the integer in its mantissa bits.
-/// Clamping first changes nothing for integer bounds; the fraction `c − ⌊c⌋` is exact.
+/// baseline x86-64, and the saturating `as` casts block vectorisation (a 640x512 frame took
+/// 0.32 ms with them, 0.38 ms with the saturating `as i32` alone). Clamped first, c lies in
+/// [0, hi], so its truncation is ⌊c⌋ and fits an i32: the unchecked conversion (one
+/// `cvttps2dq` per four samples) is exact, and so is the fraction c − ⌊c⌋ (for ⌊c⌋ ≥ 1,
+/// ⌊c⌋ ≤ c < 2⌊c⌋, Sterbenz); ≥ 0.5 rounds halves up, as `round` does for c ≥ 0. 0.10 ms
+/// for a 640x512 frame on one thread, against 0.15 ms for the earlier all-float bit trick
+/// (`nuc_timing conv`). Clamping first changes nothing for integer bounds.
 #[inline]
 fn round_clamped(v: f32, hi: f32) -> u32 {
-    const TWO_23: f32 = 8_388_608.0;
+    debug_assert!((0.0..=65535.0).contains(&hi));
     // `v >= 0.0` is false for NaN, which thus maps to 0 like `NaN as u16`.
     let c = if v >= 0.0 { v.min(hi) } else { 0.0 };
-    let nearest = (c + TWO_23) - TWO_23;
-    let floor = if nearest > c { nearest - 1.0 } else { nearest };
-    let i = (floor + TWO_23).to_bits() - TWO_23.to_bits();
-    i + u32::from(c - floor >= 0.5)
+    // SAFETY: `to_int_unchecked` needs a finite value whose truncation fits the target type;
+    // c is finite and 0 ≤ c ≤ hi ≤ 65535 (NaN became 0, +∞ became hi above).
+    #[allow(unsafe_code)]
+    let t = unsafe { c.to_int_unchecked::<i32>() };
+    (t + i32::from(c - t as f32 >= 0.5)) as u32
 }
 
 /// `v.round().clamp(0.0, 65535.0) as u16` (see [`round_clamped`]); video output writes every
