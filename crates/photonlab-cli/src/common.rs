@@ -128,6 +128,8 @@ pub const DURATION: Num = open_closed(0.0, MAX_SPEED);
 pub const SPEED: Num = closed(1e-6, MAX_SPEED);
 /// A relative TV-line margin: [0, 0.99].
 pub const MARGIN: Num = closed(0.0, 0.99);
+/// A least line coherence (MIRE's stripe test): [0, 0.99], 0 turning the test off.
+pub const COHERENCE: Num = closed(0.0, 0.99);
 
 /// The default thread cap: four workers per available core (rayon gains nothing beyond the
 /// core count; far larger pools only cost memory and scheduling).

@@ -78,8 +78,9 @@ With a folder --input (a directory or a pattern), --out is a directory.")]
   photonlab nuc sigma --input assets/infrared/flir_t420.fff --json
   photonlab nuc sigma --input noisy.png --patch 7 --confidence 0.99 --json")]
     Sigma(SigmaArgs),
-    /// No-reference stripe measures of one frame: TV-line and the spectral stripe index (dB,
-    /// about 0 without stripes), for frames that have no ground truth.
+    /// No-reference stripe measures of one frame: TV-line, the spectral stripe index (dB,
+    /// about 0 without stripes) and the line coherence (about 0 without stripes, near 1 for
+    /// strong ones; MIRE's identity test), for frames that have no ground truth.
     #[command(after_help = "Examples:
   photonlab nuc stripes --input assets/infrared/flir_t420.fff
   photonlab nuc stripes --input assets/infrared/megawave_infrared.img --axis rows --json")]

@@ -13,7 +13,7 @@
 use criterion::{black_box, criterion_main, Criterion};
 use photonlab_core::io::read_image;
 use photonlab_core::Image;
-use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, DctConfig, MireConfig};
+use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, Axis, DctConfig, MireConfig};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use std::path::Path;
@@ -72,6 +72,10 @@ fn benches(c: &mut Criterion) {
     };
     g.bench_function("admire_adaptive_step_640x512_u16", |b| {
         b.iter(|| admire(black_box(&f), &adaptive).map(|r| r.s_star))
+    });
+    // The coherence test of MIRE's automatic scan alone (part of mire_auto above).
+    g.bench_function("line_coherence_640x512_u16", |b| {
+        b.iter(|| photonlab_nuc::metrics::line_coherence(black_box(&f), Axis::Columns))
     });
     g.bench_function("estimate_sigma_640x512_u16", |b| {
         b.iter(|| photonlab_nuc::estimate_sigma(black_box(&f)))

@@ -114,6 +114,8 @@ pub struct AdmireConfig {
     pub margin: f64,
     /// The global scan's margin, as [`crate::MireConfig::margin`].
     pub scan_margin: f64,
+    /// The global scan's least line coherence, as [`crate::MireConfig::coherence`] (0: off).
+    pub scan_coherence: f64,
     /// Patches choose among the scales `s ≤ cap_factor · s*` of the global scan
     /// (see [`DEFAULT_CAP_FACTOR`]; `f64::INFINITY`: every scale, the thesis' literal rule).
     pub cap_factor: f64,
@@ -139,6 +141,7 @@ impl Default for AdmireConfig {
             margin: DEFAULT_MARGIN,
             cap_factor: DEFAULT_CAP_FACTOR,
             scan_margin: crate::mire::DEFAULT_MARGIN,
+            scan_coherence: crate::metrics::DEFAULT_COHERENCE,
             denoise: true,
             sigma: None,
             gamma: DEFAULT_GAMMA,
@@ -150,14 +153,14 @@ impl Default for AdmireConfig {
 impl AdmireConfig {
     /// The thesis' literal adaptive rule (§5.1) with the other fields of `self`: 8x8 patches,
     /// every scale of the scan, the least patch TV-line wins, no margin on the patches nor on
-    /// the global scan. It alters clean images (content-driven patches choose large scales)
+    /// the global scan, no coherence test. It alters clean images (content-driven patches choose large scales)
     /// and loses to MIRE on textured scenes (`examples/nuc_experiments.rs adaptive`).
     ///
     /// ```
     /// use photonlab_nuc::{AdmireConfig, Anchor};
     /// let c = AdmireConfig::default().thesis();
     /// assert_eq!((c.patch, c.patch_along, c.anchor), (8, None, Anchor::Identity));
-    /// assert_eq!(c.margin, 0.0);
+    /// assert_eq!((c.margin, c.scan_margin, c.scan_coherence), (0.0, 0.0, 0.0));
     /// assert!(c.cap_factor.is_infinite()); // every scale of the scan
     /// ```
     pub fn thesis(self) -> Self {
@@ -167,6 +170,7 @@ impl AdmireConfig {
             anchor: Anchor::Identity,
             margin: 0.0,
             scan_margin: 0.0,
+            scan_coherence: 0.0,
             cap_factor: f64::INFINITY,
             ..self
         }
@@ -232,6 +236,8 @@ pub struct AdmireResult {
     pub tv_after: f64,
     /// `[s, TV-line(MIRE_s)]` for every scale tried.
     pub tv_by_s: Vec<(f64, f64)>,
+    /// The input's line coherence, as [`crate::MireResult::line_coherence`].
+    pub line_coherence: Option<f64>,
     /// The correction axis.
     pub axis: Axis,
     /// Image width in pixels.
@@ -335,6 +341,15 @@ fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult
             format!("{}: use a relative decrease in 0..1", config.scan_margin),
         ));
     }
+    if !(config.scan_coherence.is_finite() && (0.0..1.0).contains(&config.scan_coherence)) {
+        return Err(NucError::param(
+            "scan_coherence",
+            format!(
+                "{}: use a line coherence in 0..1 (0 turns the test off)",
+                config.scan_coherence
+            ),
+        ));
+    }
     if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
         return Err(NucError::param(
             "margin",
@@ -383,9 +398,11 @@ fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult
             axis,
             scale: config.scale,
             margin: config.scan_margin,
+            coherence: config.scan_coherence,
         },
     )?;
     let (s_star, tv_by_s, tv_before) = (global.s_star, global.tv_by_s, global.tv_before);
+    let line_coherence = global.line_coherence;
     let cap = if config.cap_factor.is_infinite() {
         f64::INFINITY
     } else {
@@ -598,6 +615,7 @@ fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult
         image: image_out,
         s_star,
         tv_by_s,
+        line_coherence,
         axis,
         width: w,
         height: h,

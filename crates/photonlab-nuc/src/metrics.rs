@@ -14,9 +14,179 @@
 //!   and column statistics each zero a different statistic (TV-line, median steps, column
 //!   moments), none of them this one.
 //! - TV-line ([`crate::tv_line`]) is the other score, the criterion MIRE minimises.
+//! - [`line_coherence`]: whether the line-to-line pattern repeats along the lines, as line
+//!   non-uniformity does and scene content mostly does not; MIRE's automatic scan uses it to
+//!   tell stripes from vertical objects ([`crate::MireConfig::coherence`]).
 
 use crate::{check_input, Axis, Result};
 use photonlab_core::Image;
+use rayon::prelude::*;
+
+/// Bands along the lines used by [`line_coherence`].
+pub const COHERENCE_BANDS: usize = 4;
+
+/// The default least [`line_coherence`] MIRE's automatic scan needs to leave the identity
+/// ([`crate::MireConfig::coherence`]).
+///
+/// Measured by `examples/nuc_experiments.rs gate` on the benchmark (9 scenes, 256 lines, both
+/// axes; 2592 simulated-NU cases): the 18 clean cases read −0.223 to 0.082 (the two that
+/// MIRE altered, the rocket on the sky crop and the vertical bricks, read −0.010 and 0.071);
+/// the real FLIR T420 frame reads 0.238 and the MegaWave frame 0.560, so 0.12 keeps a factor
+/// two below the weaker real frame. Gating at 0.12 leaves the identity on 340 of the 2592 NU
+/// cases, mostly slow drift (283, whose high-passed pattern is weak) and the weakest offsets
+/// and gammas, where MIRE gained little or lost: the mean RMSE^CI over all cases goes from
+/// 7.338 to 7.267 and no family's mean rises; the worst single case is 4.9% above MIRE
+/// without the test (towers, drift of strength 1, σ = 0, coherence 0.112).
+pub const DEFAULT_COHERENCE: f64 = 0.12;
+
+/// Fewest lines, and fewest samples per band along them, for which [`line_coherence`] is
+/// measured: below, a correlation of so few terms says nothing.
+const COHERENCE_MIN_LINES: usize = 16;
+const COHERENCE_MIN_BAND: usize = 8;
+
+/// The *line coherence* of `image` along `axis`: how much the pattern that tells one line
+/// from its neighbours repeats from one part of the lines to another, in [−1, 1]; `None`
+/// when the image is too small to measure it (fewer than 16 lines, or fewer than 8 samples
+/// per band along them).
+///
+/// Line non-uniformity applies one transfer function to a whole line (thesis Part II, I.1),
+/// so its pattern across the lines is the same in every part of them; a vertical object
+/// (a pole, a rocket, a row of bricks) makes its lines differ only where it is. Each line
+/// is cut into [`COHERENCE_BANDS`] bands along its length; in each band, the line's median
+/// minus the mean of its two neighbours' medians (a high-pass across the lines, blind to
+/// smooth gradients) gives one profile across the lines; the coherence is the median, over
+/// the pairs of bands, of the correlation of their profiles. Column offsets under the noise
+/// read close to 1, a clean scene close to 0 (spread about 0.06 for 256 lines). Each plane
+/// is measured; the largest value is returned (one plane with coherent stripes suffices).
+///
+/// ```
+/// use photonlab_core::Image;
+/// use photonlab_nuc::{metrics::line_coherence, Axis};
+/// let (w, h) = (64, 64);
+/// let noise = |i: usize| ((i * 7919 % 101) as f32 - 50.0) / 10.0;
+/// // Column offsets: the same pattern in every band of rows.
+/// let stripes = Image::grey(w, h, (0..w * h)
+///     .map(|i| 100.0 + 8.0 * ((i % w * 37 % 11) as f32 - 5.0) + noise(i))
+///     .collect())?;
+/// assert!(line_coherence(&stripes, Axis::Columns)?.unwrap() > 0.8);
+/// // A bright post in the lower half only: its columns differ in two bands of four.
+/// let post = Image::grey(w, h, (0..w * h)
+///     .map(|i| 100.0 + noise(i) + if i / w > 32 && (20..26).contains(&(i % w)) { 80.0 } else { 0.0 })
+///     .collect())?;
+/// assert!(line_coherence(&post, Axis::Columns)?.unwrap() < 0.3);
+/// assert_eq!(line_coherence(&Image::constant(8, 8, 1.0)?, Axis::Columns)?, None);
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
+pub fn line_coherence(image: &Image, axis: Axis) -> Result<Option<f64>> {
+    check_input(image, axis)?;
+    let lines = axis.lines(image.width(), image.height());
+    Ok(image
+        .planes()
+        .iter()
+        .map(|p| plane_coherence(p, lines))
+        .reduce(|a, b| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        })
+        .flatten())
+}
+
+/// [`line_coherence`] of one plane.
+pub(crate) fn plane_coherence(plane: &[f32], lines: crate::Lines) -> Option<f64> {
+    let (n, m) = (lines.count, lines.len);
+    let band = m / COHERENCE_BANDS;
+    if n < COHERENCE_MIN_LINES || band < COHERENCE_MIN_BAND {
+        return None;
+    }
+    // medians[l * BANDS + b]: the median of line l over band b (the last band takes the
+    // remainder). Lines are taken 16 at a time; for columns, each image row then gives 16
+    // contiguous samples (one cache line), not 16 strided ones.
+    const BLOCK: usize = 16;
+    let bounds = |b: usize| {
+        (
+            b * band,
+            if b + 1 == COHERENCE_BANDS {
+                m
+            } else {
+                (b + 1) * band
+            },
+        )
+    };
+    let medians: Vec<f64> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .flat_map_iter(|blk| {
+            let (l0, l1) = (blk * BLOCK, ((blk + 1) * BLOCK).min(n));
+            let mut bufs: Vec<Vec<f32>> =
+                (l0..l1).map(|_| Vec::with_capacity(m - 3 * band)).collect();
+            let mut out = vec![0.0; (l1 - l0) * COHERENCE_BANDS];
+            for b in 0..COHERENCE_BANDS {
+                let (q0, q1) = bounds(b);
+                bufs.iter_mut().for_each(Vec::clear);
+                for q in q0..q1 {
+                    for (k, buf) in bufs.iter_mut().enumerate() {
+                        buf.push(plane[(l0 + k) * lines.line_stride + q * lines.pos_stride]);
+                    }
+                }
+                for (k, buf) in bufs.iter_mut().enumerate() {
+                    out[k * COHERENCE_BANDS + b] = median_f32(buf);
+                }
+            }
+            out
+        })
+        .collect();
+    let at = |l: usize, b: usize| medians[l * COHERENCE_BANDS + b];
+    let profiles: Vec<Vec<f64>> = (0..COHERENCE_BANDS)
+        .map(|b| {
+            (1..n - 1)
+                .map(|l| at(l, b) - 0.5 * (at(l - 1, b) + at(l + 1, b)))
+                .collect()
+        })
+        .collect();
+    let mut r = Vec::with_capacity(COHERENCE_BANDS * (COHERENCE_BANDS - 1) / 2);
+    for a in 0..COHERENCE_BANDS {
+        for b in a + 1..COHERENCE_BANDS {
+            let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+            for (x, y) in profiles[a].iter().zip(&profiles[b]) {
+                ab += x * y;
+                aa += x * x;
+                bb += y * y;
+            }
+            // A flat profile (a constant band) correlates with nothing.
+            r.push(if aa > 0.0 && bb > 0.0 {
+                ab / (aa * bb).sqrt()
+            } else {
+                0.0
+            });
+        }
+    }
+    Some(median(&mut r))
+}
+
+/// [`median`] of `f32` samples (the same value as the median of their `f64` conversions,
+/// which are exact and keep the order), at the cost of `f32` comparisons.
+fn median_f32(v: &mut [f32]) -> f64 {
+    let k = v.len() / 2;
+    let odd = v.len() % 2 == 1;
+    let (lower, &mut hi, _) = v.select_nth_unstable_by(k, f32::total_cmp);
+    if odd {
+        return f64::from(hi);
+    }
+    let lo = lower.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    0.5 * (f64::from(lo) + f64::from(hi))
+}
+
+/// The median of `v` (the mean of the two middle values for an even count); `v` is
+/// reordered.
+fn median(v: &mut [f64]) -> f64 {
+    let k = v.len() / 2;
+    let odd = v.len() % 2 == 1;
+    let (lower, &mut hi, _) = v.select_nth_unstable_by(k, f64::total_cmp);
+    if odd {
+        return hi;
+    }
+    let lo = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    0.5 * (lo + hi)
+}
 
 /// The lines `f_y` (frequency along the lines) used as the reference of [`stripe_index`].
 const REFERENCE_LINES: [usize; 2] = [4, 5];
@@ -150,5 +320,64 @@ mod tests {
             .map_planes(|p| p.iter().map(|v| 3.0 * v + 7.0).collect())
             .unwrap();
         assert!((stripe_index(&g, Axis::Columns).unwrap() - striped).abs() < 1e-6);
+    }
+
+    #[test]
+    fn line_coherence_sees_stripes_not_objects_and_ignores_gain_and_axis() {
+        let striped = scene(96, 80, 20.0);
+        let c = line_coherence(&striped, Axis::Columns).unwrap().unwrap();
+        assert!(c > 0.8, "{c}");
+        let clean = line_coherence(&scene(96, 80, 0.0), Axis::Columns)
+            .unwrap()
+            .unwrap();
+        assert!(clean.abs() < 0.3, "{clean}");
+        // The row axis sees the transposed frame; a gain and an offset change nothing.
+        let t = line_coherence(&striped.transpose(), Axis::Rows).unwrap();
+        assert_eq!(t, Some(c));
+        let g = striped
+            .map_planes(|p| p.iter().map(|v| 4.0 * v - 9.0).collect())
+            .unwrap();
+        let cg = line_coherence(&g, Axis::Columns).unwrap().unwrap();
+        assert!((cg - c).abs() < 1e-9, "{cg} vs {c}");
+        // An object in the lower half: its columns differ in two bands of four only.
+        let (w, h) = (96, 80);
+        let mut post = scene(w, h, 0.0).plane(0).to_vec();
+        for (i, v) in post.iter_mut().enumerate() {
+            if i / w >= h / 2 && (40..47).contains(&(i % w)) {
+                *v += 120.0;
+            }
+        }
+        let post = Image::grey(w, h, post).unwrap();
+        let cp = line_coherence(&post, Axis::Columns).unwrap().unwrap();
+        assert!(cp < 0.3, "{cp}");
+        // Too small to measure; a constant frame correlates with nothing.
+        assert_eq!(
+            line_coherence(&scene(15, 80, 5.0), Axis::Columns).unwrap(),
+            None
+        );
+        assert_eq!(
+            line_coherence(&scene(96, 31, 5.0), Axis::Columns).unwrap(),
+            None
+        );
+        let flat = Image::constant(32, 32, 7.0).unwrap();
+        assert_eq!(line_coherence(&flat, Axis::Columns).unwrap(), Some(0.0));
+        // Several planes: the largest.
+        let two = Image::new(
+            96,
+            80,
+            vec![
+                scene(96, 80, 0.0).plane(0).to_vec(),
+                striped.plane(0).to_vec(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(line_coherence(&two, Axis::Columns).unwrap(), Some(c));
+    }
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&mut [5.0]), 5.0);
     }
 }

@@ -298,8 +298,9 @@ impl VideoCorrector {
         refresh: usize,
     ) -> Result<(Image, f64)> {
         let axis = self.cfg.axis;
-        let margin = crate::mire::DEFAULT_MARGIN;
-        MireContext::check_scan(frame, axis, margin)?;
+        // The rules of MireConfig::default(), as the per-frame scan.
+        let rule = crate::mire::IdentityRule::DEFAULT;
+        MireContext::check_scan(frame, axis, rule)?;
         let knots = quantile_knots(frame.plane(0));
         let cut = self
             .track
@@ -359,7 +360,7 @@ impl VideoCorrector {
         };
         let r = self
             .mire
-            .choose_and_render(frame, axis, margin, tv_before, tv_by_s)?;
+            .choose_and_render(frame, axis, rule, tv_before, tv_by_s)?;
         self.track.prev = self.grid.iter().position(|&s| s == r.s_star);
         Ok((r.image, r.s_star))
     }

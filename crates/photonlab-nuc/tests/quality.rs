@@ -157,10 +157,12 @@ fn a_clean_image_is_left_unchanged() {
         assert_eq!(r.image, clean, "{name}");
         assert_eq!(r.tv_after, r.tv_before);
     }
-    // The literal argmin (margin 0) moves brick and astronaut to s = 0.5 for a TV-line
-    // decrease of a fraction of a percent, changing them by about half a grey level.
+    // The literal argmin (margin 0, no coherence test) moves brick and astronaut to s = 0.5
+    // for a TV-line decrease of a fraction of a percent, changing them by about half a grey
+    // level.
     let literal = MireConfig {
         margin: 0.0,
+        coherence: 0.0,
         ..MireConfig::default()
     };
     for name in ["brick", "astronaut"] {
@@ -175,6 +177,82 @@ fn a_clean_image_is_left_unchanged() {
         );
         assert!(e > 0.4 && e < 0.6, "{name}: RMSE {e}");
     }
+}
+
+/// The benchmark's two clean crops that the margin alone did not protect (issue 17): the
+/// rocket on the sky and the vertical bricks, whose TV-line falls by 7.1% and 2.4% under
+/// MIRE (more than the real FLIR T420 frame's 3.8%) because equalising their columns
+/// flattens the objects. Their column pattern does not repeat along the columns (line
+/// coherence below 0.1), so the coherence test keeps them exactly; without it (coherence 0)
+/// they change by grey levels. The same crops with simulated column NU pass the test and
+/// get exactly the thesis rule's correction.
+#[test]
+fn vertical_objects_are_not_taken_for_stripes() {
+    let crop = |file: &str, x: usize, y: usize| load(file).crop(x, y, 256, 256).unwrap();
+    let off = MireConfig {
+        coherence: 0.0,
+        ..MireConfig::default()
+    };
+    for (name, clean) in [
+        ("sky", crop("rocket", 200, 0)),
+        ("brick", crop("brick", 128, 128)),
+    ] {
+        let r = mire(&clean, &MireConfig::default()).unwrap();
+        let c = r.line_coherence.unwrap();
+        assert!(c < 0.1, "{name}: coherence {c}");
+        assert_eq!((r.s_star, &r.image), (0.0, &clean), "{name}");
+        let a = admire(
+            &clean,
+            &AdmireConfig {
+                denoise: false,
+                ..AdmireConfig::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            (a.s_star, &a.image),
+            (0.0, &clean),
+            "{name}: ADMIRE's adaptive step"
+        );
+        let literal = mire(&clean, &off).unwrap();
+        assert_eq!(
+            literal.line_coherence, None,
+            "{name}: not measured when off"
+        );
+        let e = rmse(&clean, &literal.image, 0).unwrap();
+        assert!(
+            literal.s_star > 0.0 && e > 5.0,
+            "{name}: s* {} RMSE {e}",
+            literal.s_star
+        );
+        // Stripes on the same scene: coherent, corrected.
+        for seed in [1u64, 2] {
+            let cfg = SimulationConfig {
+                strength: 0.5,
+                seed,
+                noise_sigma: 2.0,
+                ..SimulationConfig::default()
+            };
+            let o = simulate_nu(&clean, SampleFormat::U8, &cfg)
+                .unwrap()
+                .corrupted;
+            let m = mire(&o, &MireConfig::default()).unwrap();
+            assert!(
+                m.line_coherence.unwrap() > 0.3,
+                "{name} seed {seed}: {:?}",
+                m.line_coherence
+            );
+            assert!(m.s_star > 0.0, "{name} seed {seed}");
+            // Coherent: exactly the result without the test.
+            assert_eq!(m.image, mire(&o, &off).unwrap().image, "{name} seed {seed}");
+        }
+    }
+    // The real FLIR T420 frame keeps its correction (coherence 0.25, s* = 1).
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
+    let flir = read_image(&p).unwrap().image.to_grey();
+    let r = mire(&flir, &MireConfig::default()).unwrap();
+    assert!(r.line_coherence.unwrap() > 0.2, "{:?}", r.line_coherence);
+    assert!(r.s_star > 0.0);
 }
 
 #[test]

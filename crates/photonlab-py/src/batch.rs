@@ -42,6 +42,7 @@ struct MireParams {
     s_max: f64,
     s_step: f64,
     margin: f64,
+    coherence: f64,
 }
 
 #[derive(Deserialize)]
@@ -61,6 +62,7 @@ struct AdmireParams {
     cap_factor: Option<f64>,
     margin: Option<f64>,
     scan_margin: Option<f64>,
+    scan_coherence: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -128,7 +130,7 @@ fn work(
     Ok(match method {
         "mire" => {
             let p: MireParams = params(params_json)?;
-            let cfg = mire_config(&p.axis, p.s, p.s_max, p.s_step, p.margin)?;
+            let cfg = mire_config(&p.axis, p.s, p.s_max, p.s_step, p.margin, p.coherence)?;
             Box::new(move |i, o| {
                 let r = correct_file(i, o, &mode, |c| {
                     let mut r = mire(c, &cfg)?;
@@ -156,6 +158,7 @@ fn work(
                 p.cap_factor,
                 p.margin,
                 p.scan_margin,
+                p.scan_coherence,
             )?;
             let rule = p.rule;
             Box::new(move |i, o| {

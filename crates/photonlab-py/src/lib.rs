@@ -24,6 +24,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nuc::admire_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::estimate_noise_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::stripe_index_py, m)?)?;
+    m.add_function(wrap_pyfunction!(nuc::line_coherence_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::baseline_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::tv_line_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::simulate_nu_py, m)?)?;

@@ -34,11 +34,13 @@ pub fn mire_config(
     s_max: f64,
     s_step: f64,
     margin: f64,
+    coherence: f64,
 ) -> PyResult<MireConfig> {
     Ok(MireConfig {
         axis: axis(axis_name)?,
         scale: scale(s, s_max, s_step),
         margin,
+        coherence,
     })
 }
 
@@ -144,7 +146,7 @@ fn out_dtype(dtype: Dtype, thermal: Option<&Thermal>) -> Dtype {
 /// `(corrected, info_json)` of MIRE (§4.3); with a calibration, the temperatures (float32)
 /// of the corrected counts and the report with `temperature`.
 #[pyfunction]
-#[pyo3(signature = (frame, axis_name, s, s_max, s_step, margin, threads, calibration=None, options=None))]
+#[pyo3(signature = (frame, axis_name, s, s_max, s_step, margin, coherence, threads, calibration=None, options=None))]
 pub fn mire_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
@@ -153,12 +155,13 @@ pub fn mire_py(
     s_max: f64,
     s_step: f64,
     margin: f64,
+    coherence: f64,
     threads: Option<usize>,
     calibration: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
-    let cfg = mire_config(axis_name, s, s_max, s_step, margin)?;
+    let cfg = mire_config(axis_name, s, s_max, s_step, margin, coherence)?;
     let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
     let dtype = out_dtype(held_dtype(&view), thermal.as_ref());
@@ -201,6 +204,7 @@ pub fn admire_config(
     cap_factor: Option<f64>,
     margin: Option<f64>,
     scan_margin: Option<f64>,
+    scan_coherence: Option<f64>,
 ) -> PyResult<AdmireConfig> {
     let d = AdmireConfig::default();
     let base = match rule {
@@ -246,6 +250,7 @@ pub fn admire_config(
         cap_factor: cap_factor.unwrap_or(base.cap_factor),
         margin: margin.unwrap_or(base.margin),
         scan_margin: scan_margin.unwrap_or(base.scan_margin),
+        scan_coherence: scan_coherence.unwrap_or(base.scan_coherence),
         ..base
     })
 }
@@ -253,7 +258,7 @@ pub fn admire_config(
 /// `(corrected, info_json)` of ADMIRE (§5.1 + §5.2); with a calibration, the temperatures
 /// (float32) of the corrected counts and the report with `temperature`.
 #[pyfunction]
-#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride, denoise, cap_factor, margin, scan_margin, threads, calibration=None, options=None))]
+#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride, denoise, cap_factor, margin, scan_margin, scan_coherence, threads, calibration=None, options=None))]
 pub fn admire_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
@@ -272,6 +277,7 @@ pub fn admire_py(
     cap_factor: Option<f64>,
     margin: Option<f64>,
     scan_margin: Option<f64>,
+    scan_coherence: Option<f64>,
     threads: Option<usize>,
     calibration: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
@@ -293,6 +299,7 @@ pub fn admire_py(
         cap_factor,
         margin,
         scan_margin,
+        scan_coherence,
     )?;
     let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
@@ -336,6 +343,24 @@ pub fn stripe_index_py(py: Python<'_>, frame: &Bound<'_, PyAny>, axis_name: &str
     compute(py, None, || {
         let img = view.image("frame")?;
         stripe_index(&img, ax).map_err(nuc_err)
+    })
+}
+
+/// The line coherence of a frame (`photonlab nuc stripes`'s `line_coherence`); `None` for
+/// a frame too small to measure it.
+#[pyfunction]
+#[pyo3(signature = (frame, axis_name))]
+pub fn line_coherence_py(
+    py: Python<'_>,
+    frame: &Bound<'_, PyAny>,
+    axis_name: &str,
+) -> PyResult<Option<f64>> {
+    let held = Held::extract("frame", frame)?;
+    let ax = axis(axis_name)?;
+    let view = held.view();
+    compute(py, None, || {
+        let img = view.image("frame")?;
+        photonlab_nuc::metrics::line_coherence(&img, ax).map_err(nuc_err)
     })
 }
 

@@ -24,7 +24,7 @@ PYTHON_FACE = {
     ("nuc", "colstats"): ["nuc.colstats", "batch.colstats"],
     ("nuc", "simulate"): ["nuc.simulate_nu"],
     ("nuc", "sigma"): ["nuc.estimate_noise"],
-    ("nuc", "stripes"): ["nuc.stripe_index", "nuc.tv_line"],
+    ("nuc", "stripes"): ["nuc.stripe_index", "nuc.line_coherence", "nuc.tv_line"],
     ("nuc", "video"): ["nuc.VideoCorrector", "nuc.correct_video", "io.frames"],
     ("ir", "info"): ["io.read"],
     ("ir", "temperature"): ["ir.temperature", "io.read", "batch.temperature"],

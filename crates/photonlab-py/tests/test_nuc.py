@@ -222,6 +222,9 @@ def test_noise_estimate_and_stripe_index_match_the_cli(cli, assets, flir):
     idx = nuc.stripe_index(flir)
     rep = cli("nuc", "stripes", "--input", src, "--json")
     assert idx == pytest.approx(rep["stripe_index_db"], rel=1e-12)
+    assert nuc.line_coherence(flir) == rep["line_coherence"] > 0.2
+    # MIRE's report carries the same measure of its input.
+    assert nuc.mire(flir)[1].line_coherence == rep["line_coherence"]
     with pytest.raises(photonlab.Error):
         nuc.admire(flir, rule="nonsense")
     # The rule's defaults are the CLI's: --rule thesis gives the same bytes.
@@ -242,3 +245,34 @@ def test_tracked_scan_equals_the_full_scan_and_is_refused_by_dask():
     da = pytest.importorskip("dask.array")
     with pytest.raises(photonlab.Error, match="tracked"):
         photonlab.dask.correct_video(da.from_array(stack, chunks=(10, 96, 128)), s="tracked")
+
+
+def test_coherence_keeps_a_vertical_object_and_matches_the_cli(cli, assets, tmp_path):
+    """The rocket crop of the issue-17 benchmark: MIRE's scan would flatten the rocket (its
+    TV-line falls by 7%), the coherence test keeps the frame as is; coherence=0 is the
+    thesis' rule; the CLI's --coherence gives the same bytes; bad values are ValueErrors."""
+    rocket = np.asarray(photonlab.io.read(assets / "images" / "rocket.png"))
+    grey = rocket.astype(np.float32).mean(axis=2) if rocket.ndim == 3 else rocket
+    crop = np.ascontiguousarray(np.round(grey[0:256, 200:456]).astype(np.uint8))
+    out, info = nuc.mire(crop)
+    assert info.s_star == 0.0 and info.line_coherence < 0.12
+    assert np.array_equal(out, crop)
+    out0, info0 = nuc.mire(crop, coherence=0)
+    assert info0.s_star > 0 and info0.line_coherence is None
+    assert np.abs(out0.astype(float) - crop).mean() > 1
+    src = tmp_path / "crop.png"
+    photonlab.io.write(src, crop)
+    for flags, expect in (([], out), (["--coherence", "0"], out0)):
+        rep = cli("nuc", "mire", "--input", src, *flags, "--out", tmp_path / "o.png", "--json")
+        assert rep["s_star"] == (info.s_star if not flags else info0.s_star)
+        assert np.array_equal(np.asarray(photonlab.io.read(tmp_path / "o.png")), expect)
+    a, ainfo = nuc.admire(crop, denoise=False)
+    assert ainfo.s_star == 0.0 and np.array_equal(a, crop)
+    _, ainfo0 = nuc.admire(crop, denoise=False, scan_coherence=0)
+    assert ainfo0.s_star > 0
+    for bad in (-0.1, 1.0, float("nan")):
+        with pytest.raises(ValueError, match="coherence"):
+            nuc.mire(crop, coherence=bad)
+        with pytest.raises(ValueError, match="scan_coherence"):
+            nuc.admire(crop, scan_coherence=bad)
+    assert nuc.line_coherence(np.zeros((8, 8), np.float32)) is None

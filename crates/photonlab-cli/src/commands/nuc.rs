@@ -7,7 +7,7 @@ use crate::common::frame::IoArgs;
 use crate::common::thermal::{
     corrected_temperatures, TemperatureReport, ThermalArgs, ThermalInput,
 };
-use crate::common::{closed, load_image, load_image_page, open_closed, MARGIN};
+use crate::common::{closed, load_image, load_image_page, open_closed, COHERENCE, MARGIN};
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
@@ -123,6 +123,11 @@ pub struct MireArgs {
     /// in [0, 0.99]; 0 is the thesis' literal argmin.
     #[arg(long, default_value_t = photonlab_nuc::mire::DEFAULT_MARGIN, value_parser = MARGIN)]
     pub margin: f64,
+    /// Least line coherence (the column pattern repeating along the columns, as stripes do and
+    /// vertical objects do not) the automatic scan needs to leave the identity, in [0, 0.99];
+    /// 0 turns the test off (the thesis' rule). The JSON reports the input's `line_coherence`.
+    #[arg(long, default_value_t = photonlab_nuc::metrics::DEFAULT_COHERENCE, value_parser = COHERENCE)]
+    pub coherence: f64,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub thermal: ThermalArgs,
@@ -183,6 +188,11 @@ pub struct AdmireArgs {
     /// except for thesis).
     #[arg(long, value_parser = MARGIN)]
     pub scan_margin: Option<f64>,
+    /// Least line coherence the global scan needs to leave the identity (as `nuc mire
+    /// --coherence`), in [0, 0.99]; 0 turns the test off (default: the rule's, 0.12 except
+    /// for thesis).
+    #[arg(long, value_parser = COHERENCE)]
+    pub scan_coherence: Option<f64>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub thermal: ThermalArgs,
@@ -437,6 +447,7 @@ pub fn run_mire(a: MireArgs) -> CliResult {
         axis: a.io.axis,
         scale: a.scale.scale(),
         margin: a.margin,
+        coherence: a.coherence,
     };
     let one = |image: &Image, th: Option<&ThermalInput>| {
         correct_frame(image, th, |c| {
@@ -461,9 +472,23 @@ pub fn run_mire(a: MireArgs) -> CliResult {
         r.axis, r.width, r.height, r.s_star, r.tv_before, r.tv_after
     );
     print_scan(&r.tv_by_s, r.s_star);
+    print_coherence(r.line_coherence, cfg.coherence);
     print_temperature(t.as_ref());
     println!("wrote {}", a.io.out.display());
     Ok(())
+}
+
+/// The line-coherence line of an automatic scan (nothing when it was not measured).
+fn print_coherence(measured: Option<f64>, least: f64) {
+    if let Some(c) = measured {
+        if c < least {
+            println!(
+                "line coherence {c:.3} < {least}: no stripes repeating along the lines, the identity is kept (--coherence 0 turns the test off)"
+            );
+        } else {
+            println!("line coherence {c:.3} (least {least})");
+        }
+    }
 }
 
 /// The temperature line of a `--temperature` run.
@@ -502,6 +527,7 @@ pub fn run_admire(a: AdmireArgs) -> CliResult {
         cap_factor: a.cap_factor.unwrap_or(base.cap_factor),
         margin: a.margin.unwrap_or(base.margin),
         scan_margin: a.scan_margin.unwrap_or(base.scan_margin),
+        scan_coherence: a.scan_coherence.unwrap_or(base.scan_coherence),
         ..base
     };
     // The JSON: the rule actually run (the patch in pixels, clamped to the frame as the
@@ -547,6 +573,7 @@ pub fn run_admire(a: AdmireArgs) -> CliResult {
         "ADMIRE along {} on {}x{}: global s* = {}, TV-line {:.1} -> {:.1}",
         r.axis, r.width, r.height, r.s_star, r.tv_before, r.tv_after
     );
+    print_coherence(r.line_coherence, cfg.scan_coherence);
     let (patch, patch_along) = cfg.patch_extent(r.width, r.height);
     println!(
         "adaptive rule {}: {}x{} patches (across x along the lines), anchor {}, margin {}",
@@ -745,12 +772,15 @@ pub fn run_stripes(a: StripesArgs) -> CliResult {
     let image = a.input.load()?;
     let axis = a.axis;
     let index = stripe_index(&image, axis)?;
+    let coherence = photonlab_nuc::metrics::line_coherence(&image, axis)?;
     #[derive(Serialize)]
     struct Report {
         method: &'static str,
         axis: Axis,
         /// The spectral stripe ratio, dB (≈ 0 without stripes).
         stripe_index_db: f64,
+        /// The line coherence (≈ 0 without stripes; `null`: frame too small).
+        line_coherence: Option<f64>,
         tv_line: f64,
         width: usize,
         height: usize,
@@ -759,6 +789,7 @@ pub fn run_stripes(a: StripesArgs) -> CliResult {
         method: "stripes",
         axis,
         stripe_index_db: index,
+        line_coherence: coherence,
         tv_line: tv_line(&image, axis),
         width: image.width(),
         height: image.height(),
@@ -767,8 +798,13 @@ pub fn run_stripes(a: StripesArgs) -> CliResult {
         return print_json(&r);
     }
     println!(
-        "stripes along {} on {}x{}: stripe index {:.2} dB (about 0 without stripes), TV-line {:.1}",
-        r.axis, r.width, r.height, r.stripe_index_db, r.tv_line
+        "stripes along {} on {}x{}: stripe index {:.2} dB (about 0 without stripes), line coherence {} (about 0 without stripes), TV-line {:.1}",
+        r.axis,
+        r.width,
+        r.height,
+        r.stripe_index_db,
+        crate::print::opt(r.line_coherence, 3),
+        r.tv_line
     );
     Ok(())
 }

@@ -320,6 +320,27 @@ fn bad_input_exits_2_with_one_line() {
         ],
         2,
     );
+    for (cmd, flag) in [("mire", "--coherence"), ("admire", "--scan-coherence")] {
+        for bad in ["1", "-0.1", "nan"] {
+            let err = fails(
+                &[
+                    "nuc",
+                    cmd,
+                    "--input",
+                    &asset("infrared/flir_t420.fff"),
+                    flag,
+                    bad,
+                    "--out",
+                    s(&out),
+                ],
+                2,
+            );
+            assert!(
+                err.contains(flag) && err.lines().count() == 1,
+                "{cmd} {bad}: {err}"
+            );
+        }
+    }
     fails(
         &[
             "denoise",
@@ -495,6 +516,15 @@ fn stripes_scores_striped_frames_above_clean_ones() {
     );
     assert!(num(&c, "stripe_index_db").abs() < 3.0, "{c}");
     assert!(num(&st, "stripe_index_db") > 10.0, "{st}");
+    // The line coherence: the library's number, near 0 without stripes, near 1 with.
+    let lc = photonlab_nuc::metrics::line_coherence(&striped, photonlab_nuc::Axis::Columns)
+        .unwrap()
+        .unwrap();
+    assert_close(num(&st, "line_coherence"), lc);
+    assert!(
+        lc > 0.8 && num(&c, "line_coherence").abs() < 0.3,
+        "{c} {st}"
+    );
     // Column stripes are not row stripes.
     let r = json(&[
         "nuc",

@@ -66,10 +66,11 @@ impl MireContext {
     /// # Ok::<(), photonlab_nuc::NucError>(())
     /// ```
     pub fn mire(&mut self, image: &Image, config: &MireConfig) -> Result<MireResult> {
-        Self::check_scan(image, config.axis, config.margin)?;
+        let rule = IdentityRule::of(config);
+        Self::check_scan(image, config.axis, rule)?;
         let scales = config.scale.scales()?;
         // Dozens of parallel loops follow: start them from a rayon worker (core::parallel).
-        on_worker(|| self.mire_on_scales(image, config.axis, config.margin, &scales))
+        on_worker(|| self.mire_on_scales(image, config.axis, rule, &scales))
     }
 
     /// [`mire_at`] with this context's buffers.

@@ -13,6 +13,11 @@
 //! the targets of their tied ranks, so the result does not depend on pixel order. The scale is
 //! `s* = argmin_s TV-line(MIRE_s)` over `s ∈ {0, s_step, …, s_max}` (§4.3, "Automatically
 //! fitting the perfect parameter"); `s = 0` is the identity, so a clean image is left as is.
+//! Two safeguards keep the identity although another scale has less TV-line (variants of
+//! the thesis' rule, named as such): the decrease must exceed [`MireConfig::margin`], and
+//! the column pattern must repeat along the columns ([`MireConfig::coherence`], the
+//! [`line_coherence`](crate::metrics::line_coherence) test), since equalising the columns of
+//! a vertical object (a pole, a rocket, a wall of vertical bricks) also lowers TV-line.
 //!
 //! Implementation: the lines are sorted once (the sort does not depend on s; a stable radix
 //! sort on the `total_cmp` order, on keys shortened to the line's own range, so a column of
@@ -121,6 +126,20 @@ impl Scale {
 /// below all of them.
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
+/// The coherence rule of [`MireConfig::coherence`]: the identity scale of the scan when
+/// there is one and the input's line coherence, measured, is below `coherence`.
+pub(crate) fn coherence_keeps_identity(
+    tv_by_s: &[(f64, f64)],
+    line_coherence: Option<f64>,
+    coherence: f64,
+) -> Option<f64> {
+    let s0 = tv_by_s
+        .iter()
+        .map(|&(s, _)| s)
+        .find(|&s| gaussian_weights(s).len() == 1)?;
+    line_coherence.is_some_and(|c| c < coherence).then_some(s0)
+}
+
 /// The margin rule of [`MireConfig::margin`]: the identity scale of the scan (`s < 1/4`, a
 /// one-tap kernel) when there is one and the least TV-line `tv_star` is not below
 /// `(1 − margin)` times the input's.
@@ -149,6 +168,13 @@ pub struct MireConfig {
     /// robust to textures whose TV-line dips by a fraction of a percent at a small scale.
     /// 0 is the thesis' literal argmin. A fixed scale is always applied.
     pub margin: f64,
+    /// The least [`line_coherence`](crate::metrics::line_coherence) the automatic scan
+    /// needs to leave the identity, in [0, 1): a variant of §4.3's rule (issue 17), so that
+    /// vertical objects, whose columns lower TV-line when equalised but do not differ along
+    /// their whole length, are not taken for stripes (the rocket and brick crops of the
+    /// benchmark changed by 6.2 and 15.6 grey levels RMSE). 0 turns the test off (the
+    /// thesis' rule, with the margin). A fixed scale is always applied.
+    pub coherence: f64,
 }
 
 impl Default for MireConfig {
@@ -157,6 +183,7 @@ impl Default for MireConfig {
             axis: Axis::default(),
             scale: Scale::default(),
             margin: DEFAULT_MARGIN,
+            coherence: crate::metrics::DEFAULT_COHERENCE,
         }
     }
 }
@@ -175,6 +202,9 @@ pub struct MireResult {
     pub tv_after: f64,
     /// `[s, TV-line(MIRE_s)]` for every scale tried.
     pub tv_by_s: Vec<(f64, f64)>,
+    /// The input's [`line_coherence`](crate::metrics::line_coherence) (`None`: not
+    /// measured: the test is off, or the image is too small).
+    pub line_coherence: Option<f64>,
     /// The correction axis.
     pub axis: Axis,
     /// Image width in pixels.
@@ -235,6 +265,7 @@ mod tv;
 pub use context::MireContext;
 pub(crate) use context::MireScan;
 pub(crate) use scan::{Lanes, ScanScratch, SortedLines, GROUP};
+pub(crate) use tracked::IdentityRule;
 pub use tv::{tv_line, tv_line_plane};
 #[allow(unused_imports)]
 use {avx2::*, context::*, kernels::*, ranks::*, scan::*, tv::*};

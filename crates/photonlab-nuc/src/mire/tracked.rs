@@ -14,13 +14,13 @@ impl MireContext {
         &mut self,
         image: &Image,
         axis: Axis,
-        margin: f64,
+        rule: IdentityRule,
         scales: &[f64],
     ) -> Result<MireResult> {
         self.rank(image, axis);
         let tv_before = tv_line(image, axis);
         let tv_by_s = self.scan_ranked(tv_before, scales);
-        self.choose_and_render(image, axis, margin, tv_before, tv_by_s)
+        self.choose_and_render(image, axis, rule, tv_before, tv_by_s)
     }
 
     /// `[s, TV-line(MIRE_s)]` for every scale of `scales`, on the image [`Self::rank`]ed
@@ -50,13 +50,14 @@ impl MireContext {
         tv_by_s
     }
 
-    /// The argmin s* of `tv_by_s` (thesis §4.3, with the identity margin of
-    /// [`MireConfig::margin`]) and MIRE_{s*} of the image [`Self::rank`]ed last.
+    /// The argmin s* of `tv_by_s` (thesis §4.3, with the identity rules of
+    /// [`MireConfig::margin`] and [`MireConfig::coherence`]) and MIRE_{s*} of the image
+    /// [`Self::rank`]ed last.
     pub(crate) fn choose_and_render(
         &mut self,
         image: &Image,
         axis: Axis,
-        margin: f64,
+        rule: IdentityRule,
         tv_before: f64,
         tv_by_s: Vec<(f64, f64)>,
     ) -> Result<MireResult> {
@@ -64,8 +65,20 @@ impl MireContext {
         let (s_star, tv_after) = argmin_tv(&tv_by_s)?;
         let (mut s_star, mut tv_after) = (s_star, tv_after);
         let mut g = gaussian_weights(s_star);
+        let line_coherence = if rule.coherence > 0.0 {
+            let lines = axis.lines(w, h);
+            image
+                .planes()
+                .iter()
+                .filter_map(|p| crate::metrics::plane_coherence(p, lines))
+                .reduce(f64::max)
+        } else {
+            None
+        };
         if g.len() > 1 {
-            if let Some(s0) = margin_keeps_identity(&tv_by_s, tv_after, tv_before, margin) {
+            let keep = margin_keeps_identity(&tv_by_s, tv_after, tv_before, rule.margin)
+                .or_else(|| coherence_keeps_identity(&tv_by_s, line_coherence, rule.coherence));
+            if let Some(s0) = keep {
                 (s_star, tv_after, g) = (s0, tv_before, vec![1.0]);
             }
         }
@@ -88,19 +101,57 @@ impl MireContext {
             tv_before,
             tv_after,
             tv_by_s,
+            line_coherence,
             axis,
             width: w,
             height: h,
         })
     }
 
-    /// Validates `image` and `margin` for [`Self::mire_on_scales`].
-    pub(crate) fn check_scan(image: &Image, axis: Axis, margin: f64) -> Result<()> {
+    /// Validates `image` and the identity rule for [`Self::mire_on_scales`].
+    pub(crate) fn check_scan(image: &Image, axis: Axis, rule: IdentityRule) -> Result<()> {
         check_input(image, axis)?;
-        if !(margin.is_finite() && (0.0..1.0).contains(&margin)) {
+        rule.validate()
+    }
+}
+
+/// When the automatic scan keeps the identity although another scale has less TV-line:
+/// [`MireConfig::margin`] and [`MireConfig::coherence`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct IdentityRule {
+    pub(crate) margin: f64,
+    pub(crate) coherence: f64,
+}
+
+impl IdentityRule {
+    /// The defaults of [`MireConfig`].
+    pub(crate) const DEFAULT: IdentityRule = IdentityRule {
+        margin: DEFAULT_MARGIN,
+        coherence: crate::metrics::DEFAULT_COHERENCE,
+    };
+
+    /// The rule of a [`MireConfig`].
+    pub(crate) fn of(config: &MireConfig) -> Self {
+        IdentityRule {
+            margin: config.margin,
+            coherence: config.coherence,
+        }
+    }
+
+    fn validate(self) -> Result<()> {
+        if !(self.margin.is_finite() && (0.0..1.0).contains(&self.margin)) {
             return Err(NucError::param(
                 "margin",
-                format!("{margin}: use a relative decrease in 0..1"),
+                format!("{}: use a relative decrease in 0..1", self.margin),
+            ));
+        }
+        if !(self.coherence.is_finite() && (0.0..1.0).contains(&self.coherence)) {
+            return Err(NucError::param(
+                "coherence",
+                format!(
+                    "{}: use a line coherence in 0..1 (0 turns the test off)",
+                    self.coherence
+                ),
             ));
         }
         Ok(())

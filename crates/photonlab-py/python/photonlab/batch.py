@@ -148,14 +148,15 @@ def _thermal(temperature: bool, unit: str, overrides: Dict[str, Any]) -> Optiona
 
 def mire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "auto",
          s_max: float = 8.0, s_step: float = 0.5, margin: float = 0.005,
-         jobs: Optional[int] = None, skip_existing: bool = False, format: Optional[str] = None,
-         float: bool = False, temperature: bool = False, unit: str = "C",
+         coherence: float = 0.12, jobs: Optional[int] = None, skip_existing: bool = False,
+         format: Optional[str] = None, float: bool = False, temperature: bool = False, unit: str = "C",
          **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.mire` on every file (``photonlab nuc mire --input DIR --out DIR``);
     the keyword arguments of the correction are those of :func:`photonlab.nuc.mire`, the
     others are described in :mod:`photonlab.batch`. ``float=True`` writes float32 samples
     (the CLI's ``--float``)."""
-    params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "margin": margin}
+    params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "margin": margin,
+              "coherence": coherence}
     return _run("mire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides), params=params)
 
@@ -166,8 +167,8 @@ def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "a
            patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
            stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
            margin: Optional[float] = None, scan_margin: Optional[float] = None,
-           jobs: Optional[int] = None, skip_existing: bool = False,
-           format: Optional[str] = None, float: bool = False, temperature: bool = False,
+           scan_coherence: Optional[float] = None, jobs: Optional[int] = None,
+           skip_existing: bool = False, format: Optional[str] = None, float: bool = False, temperature: bool = False,
            unit: str = "C", **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.admire` on every file (``photonlab nuc admire --input DIR --out
     DIR``); the noise σ is estimated per file unless given. See :mod:`photonlab.batch`."""
@@ -175,7 +176,8 @@ def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "a
               "gamma": gamma, "rule": rule, "patch": patch,
               "patch_along": None if patch_along is None else str(patch_along),
               "anchor": anchor, "stride": int(stride), "denoise": bool(denoise),
-              "cap_factor": cap_factor, "margin": margin, "scan_margin": scan_margin}
+              "cap_factor": cap_factor, "margin": margin, "scan_margin": scan_margin,
+              "scan_coherence": scan_coherence}
     return _run("admire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides), params=params)
 

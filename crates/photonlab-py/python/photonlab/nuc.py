@@ -63,6 +63,7 @@ __all__ = [
     "admire",
     "estimate_noise",
     "stripe_index",
+    "line_coherence",
     "tvline",
     "colstats",
     "tv_line",
@@ -88,7 +89,7 @@ def _scale(s: Scale) -> Optional[float]:
 
 
 def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
-         s_step: float = 0.5, margin: float = 0.005,
+         s_step: float = 0.5, margin: float = 0.005, coherence: float = 0.12,
          threads: Optional[int] = None, calibration: Optional[Calibration] = None,
          unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """MIRE, the midway infrared equalisation (thesis Part II §4.3; ``photonlab nuc mire``).
@@ -97,10 +98,11 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
     midway of its neighbours' histograms; the scale s (in lines) is the one of least TV-line
     among 0, s_step, …, s_max (``s="auto"``) unless given. ``s = 0`` is the identity. The scan
     leaves the identity only for a relative TV-line decrease of at least ``margin`` (0 is the
-    thesis' literal argmin).
+    thesis' literal argmin) and a :func:`line_coherence` of at least ``coherence`` (stripes
+    repeat along the lines, vertical objects do not; 0 turns the test off).
 
     Returns ``(corrected, info)``: the corrected frame in the input's dtype and a report with
-    ``s_star, tv_before, tv_after, tv_by_s, axis, width, height``.
+    ``s_star, tv_before, tv_after, tv_by_s, line_coherence, axis, width, height``.
 
     >>> import numpy as np, photonlab
     >>> f = (np.arange(64 * 64, dtype=np.uint16).reshape(64, 64) % 251) * 7
@@ -110,7 +112,7 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
     """
     cal, opts = _thermal(calibration, unit, overrides)
     out, info = _native.mire_py(frame, axis, _scale(s), float(s_max), float(s_step),
-                                float(margin), threads, cal, opts)
+                                float(margin), float(coherence), threads, cal, opts)
     return out, Report._from_json("MireInfo", info)
 
 
@@ -120,6 +122,7 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
            patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
            stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
            margin: Optional[float] = None, scan_margin: Optional[float] = None,
+           scan_coherence: Optional[float] = None,
            threads: Optional[int] = None, calibration: Optional[Calibration] = None,
            unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """ADMIRE (thesis Part II §5; ``photonlab nuc admire``): MIRE with one scale per patch
@@ -128,15 +131,17 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
     default, a variant of the thesis: strips 32 lines wide and as long as the lines),
     ``"thesis"`` (§5.1 as written, 8x8 patches) or ``"issue6"``; ``patch``, ``patch_along``
     (``"full"``, ``"square"`` or pixels), ``anchor`` (``"global"`` or ``"identity"``),
-    ``cap_factor``, ``margin`` and ``scan_margin`` override the rule's values when given, like
-    the CLI flags. Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after, tv_by_s,
-    sigma, sigma_estimated, s_histogram``.
+    ``cap_factor``, ``margin``, ``scan_margin`` and ``scan_coherence`` (the global scan's
+    :func:`mire` ``coherence``) override the rule's values when given, like the CLI flags.
+    Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after, tv_by_s,
+    line_coherence, sigma, sigma_estimated, s_histogram``.
     """
     pa = None if patch_along is None else str(patch_along)
     cal, opts = _thermal(calibration, unit, overrides)
     out, info = _native.admire_py(frame, axis, _scale(s), float(s_max), float(s_step), sigma,
                                   float(gamma), str(rule), patch, pa, anchor, int(stride),
-                                  bool(denoise), cap_factor, margin, scan_margin, threads,
+                                  bool(denoise), cap_factor, margin, scan_margin,
+                                  scan_coherence, threads,
                                   cal, opts)
     return out, Report._from_json("AdmireInfo", info)
 
@@ -153,6 +158,25 @@ def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
     """The no-reference spectral stripe index of a frame in dB (``photonlab nuc stripes``):
     ≈ 0 without stripes along ``axis``."""
     return float(_native.stripe_index_py(frame, axis))
+
+
+def line_coherence(frame: np.ndarray, axis: str = "columns") -> Optional[float]:
+    """The line coherence of a frame (``photonlab nuc stripes``'s ``line_coherence``): the
+    median, over pairs of bands along the lines, of the correlation of their line-to-line
+    profiles; close to 1 for stripes, close to 0 for a scene without them (the test of
+    :func:`mire`'s ``coherence``). None for a frame too small to measure it (fewer than 16
+    lines or 32 samples along them).
+
+    >>> import numpy as np, photonlab
+    >>> rng = np.random.default_rng(1)
+    >>> frame = rng.normal(100, 2, (64, 64)) + rng.normal(0, 8, 64)  # column offsets
+    >>> photonlab.nuc.line_coherence(frame) > 0.8
+    True
+    >>> photonlab.nuc.line_coherence(rng.normal(100, 2, (64, 64))) < 0.5
+    True
+    """
+    c = _native.line_coherence_py(frame, axis)
+    return None if c is None else float(c)
 
 
 def tvline(frame: np.ndarray, axis: str = "columns", *,
