@@ -335,21 +335,11 @@ fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult
             format!("{}: use a patch side >= 2", config.patch),
         ));
     }
-    if !(config.scan_margin.is_finite() && (0.0..1.0).contains(&config.scan_margin)) {
-        return Err(NucError::param(
-            "scan_margin",
-            format!("{}: use a relative decrease in 0..1", config.scan_margin),
-        ));
+    crate::mire::IdentityRule {
+        margin: config.scan_margin,
+        coherence: config.scan_coherence,
     }
-    if !(config.scan_coherence.is_finite() && (0.0..1.0).contains(&config.scan_coherence)) {
-        return Err(NucError::param(
-            "scan_coherence",
-            format!(
-                "{}: use a line coherence in 0..1 (0 turns the test off)",
-                config.scan_coherence
-            ),
-        ));
-    }
+    .validate_as("scan_margin", "scan_coherence")?;
     if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
         return Err(NucError::param(
             "margin",

@@ -126,6 +126,15 @@ impl Scale {
 /// below all of them.
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
+/// The identity scale of a scan (`s < 1/4`, a one-tap kernel), if it has one: what the
+/// identity rules fall back to.
+fn identity_scale(tv_by_s: &[(f64, f64)]) -> Option<f64> {
+    tv_by_s
+        .iter()
+        .map(|&(s, _)| s)
+        .find(|&s| gaussian_weights(s).len() == 1)
+}
+
 /// The coherence rule of [`MireConfig::coherence`]: the identity scale of the scan when
 /// there is one and the input's line coherence, measured, is below `coherence`.
 pub(crate) fn coherence_keeps_identity(
@@ -133,26 +142,19 @@ pub(crate) fn coherence_keeps_identity(
     line_coherence: Option<f64>,
     coherence: f64,
 ) -> Option<f64> {
-    let s0 = tv_by_s
-        .iter()
-        .map(|&(s, _)| s)
-        .find(|&s| gaussian_weights(s).len() == 1)?;
+    let s0 = identity_scale(tv_by_s)?;
     line_coherence.is_some_and(|c| c < coherence).then_some(s0)
 }
 
-/// The margin rule of [`MireConfig::margin`]: the identity scale of the scan (`s < 1/4`, a
-/// one-tap kernel) when there is one and the least TV-line `tv_star` is not below
-/// `(1 − margin)` times the input's.
+/// The margin rule of [`MireConfig::margin`]: the identity scale of the scan when there is
+/// one and the least TV-line `tv_star` is not below `(1 − margin)` times the input's.
 pub(crate) fn margin_keeps_identity(
     tv_by_s: &[(f64, f64)],
     tv_star: f64,
     tv_before: f64,
     margin: f64,
 ) -> Option<f64> {
-    let s0 = tv_by_s
-        .iter()
-        .map(|&(s, _)| s)
-        .find(|&s| gaussian_weights(s).len() == 1)?;
+    let s0 = identity_scale(tv_by_s)?;
     (tv_star >= (1.0 - margin) * tv_before).then_some(s0)
 }
 

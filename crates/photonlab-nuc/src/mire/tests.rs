@@ -468,3 +468,74 @@ fn refuses_bad_input() {
         .unwrap_err()
         .is_input_error());
 }
+
+#[test]
+fn identity_rules_are_validated_with_the_callers_names() {
+    let img = Image::grey(40, 40, (0..1600).map(|i| (i % 37) as f32).collect()).unwrap();
+    for bad in [-0.1, 1.0, f64::NAN] {
+        let e = mire(
+            &img,
+            &MireConfig {
+                coherence: bad,
+                ..MireConfig::default()
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                NucError::Parameter {
+                    name: "coherence",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let e = crate::admire(
+            &img,
+            &crate::AdmireConfig {
+                scan_coherence: bad,
+                ..crate::AdmireConfig::default()
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                NucError::Parameter {
+                    name: "scan_coherence",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let e = crate::admire(
+            &img,
+            &crate::AdmireConfig {
+                scan_margin: bad,
+                ..crate::AdmireConfig::default()
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                NucError::Parameter {
+                    name: "scan_margin",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
+    // 0 turns the test off: nothing is measured.
+    let off = MireConfig {
+        coherence: 0.0,
+        ..MireConfig::default()
+    };
+    assert_eq!(mire(&img, &off).unwrap().line_coherence, None);
+    assert!(mire(&img, &MireConfig::default())
+        .unwrap()
+        .line_coherence
+        .is_some());
+}

@@ -139,15 +139,21 @@ impl IdentityRule {
     }
 
     fn validate(self) -> Result<()> {
+        self.validate_as("margin", "coherence")
+    }
+
+    /// Checks both values, naming them as the caller's parameters (ADMIRE's
+    /// `scan_margin` and `scan_coherence`).
+    pub(crate) fn validate_as(self, margin: &'static str, coherence: &'static str) -> Result<()> {
         if !(self.margin.is_finite() && (0.0..1.0).contains(&self.margin)) {
             return Err(NucError::param(
-                "margin",
+                margin,
                 format!("{}: use a relative decrease in 0..1", self.margin),
             ));
         }
         if !(self.coherence.is_finite() && (0.0..1.0).contains(&self.coherence)) {
             return Err(NucError::param(
-                "coherence",
+                coherence,
                 format!(
                     "{}: use a line coherence in 0..1 (0 turns the test off)",
                     self.coherence
