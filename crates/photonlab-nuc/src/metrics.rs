@@ -79,20 +79,21 @@ const COHERENCE_MIN_BAND: usize = 8;
 /// ```
 pub fn line_coherence(image: &Image, axis: Axis) -> Result<Option<f64>> {
     check_input(image, axis)?;
+    Ok(coherence_of(image, axis))
+}
+
+/// [`line_coherence`] of a checked image: the largest over its planes.
+pub(crate) fn coherence_of(image: &Image, axis: Axis) -> Option<f64> {
     let lines = axis.lines(image.width(), image.height());
-    Ok(image
+    image
         .planes()
         .iter()
-        .map(|p| plane_coherence(p, lines))
-        .reduce(|a, b| match (a, b) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
-        })
-        .flatten())
+        .filter_map(|p| plane_coherence(p, lines))
+        .reduce(f64::max)
 }
 
 /// [`line_coherence`] of one plane.
-pub(crate) fn plane_coherence(plane: &[f32], lines: crate::Lines) -> Option<f64> {
+fn plane_coherence(plane: &[f32], lines: crate::Lines) -> Option<f64> {
     let (n, m) = (lines.count, lines.len);
     let band = m / COHERENCE_BANDS;
     if n < COHERENCE_MIN_LINES || band < COHERENCE_MIN_BAND {

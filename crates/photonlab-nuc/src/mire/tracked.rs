@@ -66,12 +66,7 @@ impl MireContext {
         let (mut s_star, mut tv_after) = (s_star, tv_after);
         let mut g = gaussian_weights(s_star);
         let line_coherence = if rule.coherence > 0.0 {
-            let lines = axis.lines(w, h);
-            image
-                .planes()
-                .iter()
-                .filter_map(|p| crate::metrics::plane_coherence(p, lines))
-                .reduce(f64::max)
+            crate::metrics::coherence_of(image, axis)
         } else {
             None
         };
