@@ -129,7 +129,7 @@ fn plane_coherence(plane: &[f32], lines: crate::Lines) -> Option<f64> {
                     }
                 }
                 for (k, buf) in bufs.iter_mut().enumerate() {
-                    out[k * COHERENCE_BANDS + b] = median_f32(buf);
+                    out[k * COHERENCE_BANDS + b] = median(buf, f32::total_cmp);
                 }
             }
             out
@@ -160,33 +160,31 @@ fn plane_coherence(plane: &[f32], lines: crate::Lines) -> Option<f64> {
             });
         }
     }
-    Some(median(&mut r))
+    Some(median(&mut r, f64::total_cmp))
 }
 
-/// [`median`] of `f32` samples (the same value as the median of their `f64` conversions,
-/// which are exact and keep the order), at the cost of `f32` comparisons.
-fn median_f32(v: &mut [f32]) -> f64 {
+/// The median of `v` in the order `cmp` (the mean of the two middle values for an even
+/// count); `v` is reordered. `f32` samples are compared as `f32` (their `f64` conversions are
+/// exact and keep the order, so the value is the same). `cmp` is a type parameter, not a
+/// function pointer, so the selection inlines it (a pointer doubled the time of
+/// [`line_coherence`]).
+fn median<T, F>(v: &mut [T], cmp: F) -> f64
+where
+    T: Copy + Into<f64>,
+    F: Fn(&T, &T) -> std::cmp::Ordering + Copy,
+{
     let k = v.len() / 2;
     let odd = v.len() % 2 == 1;
-    let (lower, &mut hi, _) = v.select_nth_unstable_by(k, f32::total_cmp);
+    let (lower, &mut hi, _) = v.select_nth_unstable_by(k, cmp);
     if odd {
-        return f64::from(hi);
+        return hi.into();
     }
-    let lo = lower.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    0.5 * (f64::from(lo) + f64::from(hi))
-}
-
-/// The median of `v` (the mean of the two middle values for an even count); `v` is
-/// reordered.
-fn median(v: &mut [f64]) -> f64 {
-    let k = v.len() / 2;
-    let odd = v.len() % 2 == 1;
-    let (lower, &mut hi, _) = v.select_nth_unstable_by(k, f64::total_cmp);
-    if odd {
-        return hi;
-    }
-    let lo = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    0.5 * (lo + hi)
+    // Everything below the k-th is at most it: the largest is the lower middle value.
+    let lo = lower
+        .iter()
+        .map(|&x| x.into())
+        .fold(f64::NEG_INFINITY, f64::max);
+    0.5 * (lo + hi.into())
 }
 
 /// The lines `f_y` (frequency along the lines) used as the reference of [`stripe_index`].
@@ -377,8 +375,9 @@ mod tests {
 
     #[test]
     fn median_of_odd_and_even_counts() {
-        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
-        assert_eq!(median(&mut [5.0]), 5.0);
+        assert_eq!(median(&mut [3.0f64, 1.0, 2.0], f64::total_cmp), 2.0);
+        assert_eq!(median(&mut [4.0f64, 1.0, 3.0, 2.0], f64::total_cmp), 2.5);
+        assert_eq!(median(&mut [5.0f32], f32::total_cmp), 5.0);
+        assert_eq!(median(&mut [4.0f32, 1.0, 3.0, 2.0], f32::total_cmp), 2.5);
     }
 }

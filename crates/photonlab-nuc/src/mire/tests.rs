@@ -472,61 +472,34 @@ fn refuses_bad_input() {
 #[test]
 fn identity_rules_are_validated_with_the_callers_names() {
     let img = Image::grey(40, 40, (0..1600).map(|i| (i % 37) as f32).collect()).unwrap();
+    let name = |r: Result<f64>| match r {
+        Err(NucError::Parameter { name, .. }) => name,
+        other => panic!("{other:?}"),
+    };
     for bad in [-0.1, 1.0, f64::NAN] {
-        let e = mire(
-            &img,
-            &MireConfig {
-                coherence: bad,
-                ..MireConfig::default()
-            },
-        )
-        .unwrap_err();
-        assert!(
-            matches!(
-                e,
-                NucError::Parameter {
-                    name: "coherence",
-                    ..
-                }
+        let coherence = MireConfig {
+            coherence: bad,
+            ..MireConfig::default()
+        };
+        assert_eq!(name(mire(&img, &coherence).map(|r| r.s_star)), "coherence");
+        for (cfg, expected) in [
+            (
+                crate::AdmireConfig {
+                    scan_coherence: bad,
+                    ..crate::AdmireConfig::default()
+                },
+                "scan_coherence",
             ),
-            "{e}"
-        );
-        let e = crate::admire(
-            &img,
-            &crate::AdmireConfig {
-                scan_coherence: bad,
-                ..crate::AdmireConfig::default()
-            },
-        )
-        .unwrap_err();
-        assert!(
-            matches!(
-                e,
-                NucError::Parameter {
-                    name: "scan_coherence",
-                    ..
-                }
+            (
+                crate::AdmireConfig {
+                    scan_margin: bad,
+                    ..crate::AdmireConfig::default()
+                },
+                "scan_margin",
             ),
-            "{e}"
-        );
-        let e = crate::admire(
-            &img,
-            &crate::AdmireConfig {
-                scan_margin: bad,
-                ..crate::AdmireConfig::default()
-            },
-        )
-        .unwrap_err();
-        assert!(
-            matches!(
-                e,
-                NucError::Parameter {
-                    name: "scan_margin",
-                    ..
-                }
-            ),
-            "{e}"
-        );
+        ] {
+            assert_eq!(name(crate::admire(&img, &cfg).map(|r| r.s_star)), expected);
+        }
     }
     // 0 turns the test off: nothing is measured.
     let off = MireConfig {
