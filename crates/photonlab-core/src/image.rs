@@ -334,7 +334,22 @@ impl Image {
     /// # Ok::<(), photonlab_core::CoreError>(())
     /// ```
     pub fn mean(&self, c: usize) -> f64 {
-        self.planes[c].iter().map(|&v| f64::from(v)).sum::<f64>() / self.len() as f64
+        // Eight running sums in a fixed association (so the value does not depend on the
+        // machine): one sequential f64 sum waits on the add latency for every sample, ~2 ms
+        // of a 1280x1024 video frame, which the reader and the writer of `nuc video` both
+        // paid per frame. Sums of integer samples are exact in f64 either way.
+        let p = &self.planes[c];
+        let chunks = p.chunks_exact(8);
+        let rest = chunks.remainder();
+        let mut acc = [0.0f64; 8];
+        for ch in chunks {
+            for (a, &v) in acc.iter_mut().zip(ch) {
+                *a += f64::from(v);
+            }
+        }
+        let total =
+            ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+        rest.iter().fold(total, |t, &v| t + f64::from(v)) / self.len() as f64
     }
 
     /// The (min, max) of all samples.
@@ -601,6 +616,24 @@ fn round_to_u8(v: f32) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_eight_lane_mean_is_the_sequential_mean() {
+        // Integer samples (every 16-bit frame): exact, whatever the association.
+        for n in [1usize, 7, 8, 9, 1023, 1280 * 3 + 5] {
+            let v: Vec<f32> = (0..n).map(|i| ((i * 7919) % 65536) as f32).collect();
+            let exact = v.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+            assert_eq!(Image::grey(n, 1, v).unwrap().mean(0), exact, "n = {n}");
+        }
+        // Fractional samples: the same value to rounding, on every plane.
+        let v: Vec<f32> = (0..10_001)
+            .map(|i| (i as f32 * 0.731).sin() * 1e3)
+            .collect();
+        let seq = v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64;
+        let img = Image::new(10_001, 1, vec![vec![0.5; 10_001], v]).unwrap();
+        assert!((img.mean(1) - seq).abs() <= 1e-12 * seq.abs().max(1.0));
+        assert_eq!(img.mean(0), 0.5);
+    }
 
     #[test]
     fn the_threaded_conversion_of_large_planes_is_the_sample_wise_one() {

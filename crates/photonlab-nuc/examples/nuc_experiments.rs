@@ -216,6 +216,7 @@ fn sigma_table() -> Res<()> {
     println!("|---|---|{}---|", "---|".repeat(sigmas.len()));
     let mut worst = (0.0f64, String::new());
     let mut total = (0usize, 0usize);
+    let mut floored = 0usize;
     let bowed = FAMILIES[3];
     let gain = FAMILIES[1];
     for sc in scenes()? {
@@ -230,8 +231,7 @@ fn sigma_table() -> Res<()> {
             ("MAD, NU bowed 1, raw", Some((bowed, 1.0)), false, true),
         ];
         for (label, nu, corrected, mad) in rows {
-            let mut cells = Vec::new();
-            for &s in sigmas.iter().chain(&[0.0]) {
+            let estimate = |s: f64| -> Res<f64> {
                 let noisy = match nu {
                     None => simulate(&sc.image, bowed, 0.0, 1, s)?,
                     Some((f, x)) => simulate(&sc.image, f, x, 1, s)?,
@@ -241,26 +241,38 @@ fn sigma_table() -> Res<()> {
                 } else {
                     noisy
                 };
-                let e = if mad {
+                Ok(if mad {
                     estimate_sigma_mad(&input)
                 } else {
                     estimate_noise(&input, &cfg)?.sigma
-                };
-                if s == 0.0 {
-                    cells.push(format!("{e:.2}"));
-                    continue;
-                }
+                })
+            };
+            // The same input without added noise: what texture (and the photograph's own
+            // noise) reads as. Where even its sum in quadrature with σ, sqrt(σ² + e0²), is
+            // more than 20% above σ, the cell's miss is the scene's floor ("✗ floor").
+            let e0 = estimate(0.0)?;
+            let mut cells = Vec::new();
+            for &s in &sigmas {
+                let e = estimate(s)?;
                 let r = e / s;
                 let ok = (r - 1.0).abs() <= 0.2;
+                let floor = (s * s + e0 * e0).sqrt() / s > 1.2;
                 if !mad {
                     total.1 += 1;
                     total.0 += usize::from(ok);
+                    floored += usize::from(!ok && floor);
                     if (r - 1.0).abs() > (worst.0 - 1.0).abs() {
                         worst = (r, format!("{} {label} σ = {s}", sc.name));
                     }
                 }
-                cells.push(format!("{r:.2}{}", if ok { "" } else { " ✗" }));
+                let mark = match (ok, floor) {
+                    (true, _) => "",
+                    (false, true) => " ✗ floor",
+                    (false, false) => " ✗",
+                };
+                cells.push(format!("{r:.2}{mark}"));
             }
+            cells.push(format!("{e0:.2}"));
             println!(
                 "| {} ({}) | {label} | {} |",
                 sc.name,
@@ -270,8 +282,13 @@ fn sigma_table() -> Res<()> {
         }
     }
     println!(
-        "\nnew estimator: {}/{} cells within 20%; worst {:.2} ({})",
-        total.0, total.1, worst.0, worst.1
+        "\nnew estimator: {}/{} cells within 20%; of the {} misses, {floored} at the scene's floor \
+         (sqrt(σ² + e0²) / σ > 1.2, e0 the σ = 0 reading); worst {:.2} ({})",
+        total.0,
+        total.1,
+        total.1 - total.0,
+        worst.0,
+        worst.1
     );
     Ok(())
 }
