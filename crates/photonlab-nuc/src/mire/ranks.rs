@@ -367,6 +367,24 @@ mod tests {
 
     proptest! {
         #[test]
+        fn the_short_radix_sort_is_a_sort(
+            bits in 1u32..=16,
+            raw in proptest::collection::vec(any::<u16>(), 0..700),
+        ) {
+            // (key << 16 | position) words with distinct positions: one sorted order exists.
+            let mask = (1u32 << bits) - 1;
+            let mut words: Vec<u32> = raw
+                .iter()
+                .enumerate()
+                .map(|(p, &k)| ((u32::from(k) & mask) << 16) | p as u32)
+                .collect();
+            let mut want = words.clone();
+            want.sort_unstable();
+            radix_sort_short(&mut words, &mut Vec::new(), bits);
+            prop_assert_eq!(words, want);
+        }
+
+        #[test]
         fn counting_and_radix_agree(
             base in -3000i32..3000,
             step in prop_oneof![Just(1.0f32), Just(0.5), Just(0.25), Just(3.0)],
