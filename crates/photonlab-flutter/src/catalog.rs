@@ -260,7 +260,7 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
     }
     let coeffs = parse_coeffs(spec).map_err(|e| match e {
         FlutterError::InvalidCode { reason } => FlutterError::invalid_code(format!(
-            "`{}` is not a built-in code ({}), an existing file, or a list of numbers ({reason})",
+            "\"{}\" is not a built-in code ({}), an existing file, or a list of numbers ({reason})",
             truncate(spec, 40),
             BuiltinCode::ALL.map(|b| b.name()).join(", ")
         )),

@@ -243,24 +243,26 @@ fn too_long(count: &str) -> String {
 }
 
 /// Parses one number of a text input, with the reason it is refused: not a number, or not
-/// finite (`nan`, `inf`, or out of the range of a double such as `1e400`).
+/// finite (`nan`, `inf`, or out of the range of a double such as `1e400`). The token is
+/// echoed in double quotes: backticks in the libraries' messages name parameters, which the
+/// CLI turns into flags (`velocity` → `--velocity`), and a user's `x` must not read as a flag.
 pub(crate) fn parse_finite(token: &str) -> std::result::Result<f64, String> {
     let shown = truncate(token, 40);
     let value: f64 = token
         .replace('\u{2212}', "-")
         .parse()
-        .map_err(|_| format!("`{shown}` is not a number"))?;
+        .map_err(|_| format!("\"{shown}\" is not a number"))?;
     if value.is_finite() {
         return Ok(value);
     }
     let lower = token.to_ascii_lowercase();
     if value.is_infinite() && !lower.contains("inf") {
         Err(format!(
-            "`{shown}` is out of the range of a double (magnitude at most {:e})",
+            "\"{shown}\" is out of the range of a double (magnitude at most {:e})",
             f64::MAX
         ))
     } else {
-        Err(format!("`{shown}` is not a finite number"))
+        Err(format!("\"{shown}\" is not a finite number"))
     }
 }
 

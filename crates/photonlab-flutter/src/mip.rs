@@ -6,7 +6,8 @@ use crate::snapshot::best_snapshot_noise;
 use crate::snr::band_integral_of_inverse;
 use crate::spectrum::{band_minima, check_velocity, INVERTIBILITY_REL_TOL};
 
-pub use crate::mip_camera::{MipCamera, MipReport, MAX_PIECES};
+use crate::mip_camera::check_uniform_sweep;
+pub use crate::mip_camera::{MipCamera, MipReport, MAX_PIECES, MAX_UNIFORM_SWEEP};
 
 /// The largest grid used to search the transform's minimum on `[0, π]`.
 pub const MAX_GRID: usize = 20_000;
@@ -31,6 +32,7 @@ pub const MAX_PATH_LENGTH: f64 = 256.0;
 /// ```
 pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<MipReport> {
     check_velocity(reference_velocity)?;
+    check_uniform_sweep(camera)?;
     if camera.path_length() > MAX_PATH_LENGTH {
         // Longer sweeps: the closed-form (Fresnel) transform, no image and no limit.
         return Ok(crate::mip_analytic::mip_camera_report_analytic(camera, reference_velocity)?.0);
@@ -72,6 +74,34 @@ mod tests {
     use crate::spectrum::sinc;
     use num_complex::Complex64;
     use std::f64::consts::PI;
+
+    #[test]
+    fn an_absurd_uniform_sweep_is_refused_at_once_naming_velocity() {
+        // velocity = 2**64 from Python once ran for minutes; 1e12 pixels is the bound, checked
+        // before any transform is computed.
+        for (a, t, v) in [(10.0, 1.0, 1.8e19), (0.0, 2.0, 6e11), (1e3, 1e6, -2e6)] {
+            let cam = MipCamera::new(a, t, v).unwrap();
+            for e in [
+                mip_camera_report(&cam, 1.0).unwrap_err(),
+                crate::mip_camera_report_analytic(&cam, 1.0).unwrap_err(),
+            ] {
+                assert!(
+                    matches!(
+                        e,
+                        crate::FlutterError::Parameter {
+                            name: "velocity",
+                            ..
+                        }
+                    ),
+                    "{e}"
+                );
+                assert!(e.to_string().contains("pixels swept"), "{e}");
+            }
+        }
+        // Below the bound the report is computed as before (|v|T = 5e5 here).
+        let cam = MipCamera::new(1e6, 1.0, 5e5).unwrap();
+        assert!(mip_camera_report(&cam, 1.0).is_ok());
+    }
 
     #[test]
     fn no_acceleration_is_a_snapshot() {

@@ -588,6 +588,7 @@ pub fn mip_camera_report_analytic(
     reference_velocity: f64,
 ) -> Result<(MipReport, MipBandIntegral)> {
     check_velocity(reference_velocity)?;
+    crate::mip_camera::check_uniform_sweep(camera)?;
     let b = mip_band_integral(camera)?;
     let threshold = INVERTIBILITY_REL_TOL * camera.l1_norm();
     let invertible = b.min_abs_ft > threshold && b.half_band_integral.is_finite();

@@ -11,6 +11,30 @@ use photonlab_core::quad::{integrate_with, QuadOptions};
 /// extreme `|a|T²`).
 pub const MAX_PIECES: usize = 200_000;
 
+/// The largest `|v|·T` (pixels swept by the uniform part of the motion in one exposure) a
+/// report is computed for: 1e12, the product of the CLI's own bounds on `--velocity` and
+/// `--exposure`. Beyond it the transform's band search and quadrature run for minutes (a
+/// Python call with `velocity = 2**64` did, where 1e12 takes 2.5 s and ends in a clear
+/// error or a result).
+pub const MAX_UNIFORM_SWEEP: f64 = 1e12;
+
+/// Refuses a camera whose `|v|·T` exceeds [`MAX_UNIFORM_SWEEP`], naming `velocity`
+/// (both reports, numerical and closed-form, call it first).
+pub(crate) fn check_uniform_sweep(camera: &MipCamera) -> Result<()> {
+    let sweep = camera.velocity.abs() * camera.exposure;
+    if sweep > MAX_UNIFORM_SWEEP {
+        return Err(FlutterError::param(
+            "velocity",
+            format!(
+                "|velocity| x `exposure` = {sweep:e} pixels swept in one exposure, more than \
+                 the {MAX_UNIFORM_SWEEP:e} a report is computed for: use a smaller |velocity| \
+                 or `exposure`"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// A motion-invariant camera: relative position `p(t) = a t²/2 + v t`, `t ∈ [-T/2, T/2]`
 /// (V.7), `a` in pixels per unit time², `v` in pixels per unit time.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]

@@ -48,11 +48,11 @@ fn non_finite_coefficients_are_named_with_their_line() {
     for (text, want) in [
         (
             "1\n1e400",
-            "line 2: `1e400` is out of the range of a double",
+            "line 2: \"1e400\" is out of the range of a double",
         ),
-        ("nan", "line 1: `nan` is not a finite number"),
-        ("1 -inf", "line 1: `-inf` is not a finite number"),
-        ("1 x", "line 1: `x` is not a number"),
+        ("nan", "line 1: \"nan\" is not a finite number"),
+        ("1 -inf", "line 1: \"-inf\" is not a finite number"),
+        ("1 x", "line 1: \"x\" is not a number"),
     ] {
         let e = parse_coeffs(text).unwrap_err().to_string();
         assert!(e.contains(want), "{text:?}: {e}");
@@ -158,11 +158,11 @@ fn non_finite_histogram_numbers_are_named_with_their_line() {
     for (text, want) in [
         (
             "v w\n1 1\nnan 1\n",
-            "histogram line 3: `nan` is not a finite number",
+            "histogram line 3: \"nan\" is not a finite number",
         ),
         (
             "1 1e400\n",
-            "histogram line 1: `1e400` is out of the range of a double",
+            "histogram line 1: \"1e400\" is out of the range of a double",
         ),
         ("1 -1\n", "finite and non-negative"),
     ] {

@@ -180,6 +180,21 @@ fn snr_analog() {
     assert!(num(&a, "gain_vs_best_snapshot") <= num(&n, "gain_vs_best_snapshot"));
 }
 
+/// What the user typed is echoed as written: a misspelt code name or a bad token of a list
+/// must not come out as a flag (`agrawl` once read `--agrawl`, because the CLI turns the
+/// libraries' backticked parameter names into flags).
+#[test]
+fn a_misspelt_code_is_echoed_as_typed_not_as_a_flag() {
+    let err = fails(&["snr", "--code", "agrawl"], 2);
+    assert!(err.contains("\"agrawl\" is not a built-in code"), "{err}");
+    assert!(err.contains("line 1: \"agrawl\" is not a number"), "{err}");
+    assert!(!err.contains("--agrawl"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1);
+    let err = fails(&["snr", "--code", "1,x,nan"], 2);
+    assert!(err.contains("line 1: \"x\" is not a number"), "{err}");
+    assert!(!err.contains("--x"), "{err}");
+}
+
 #[test]
 fn snapshot_and_best_exposure() {
     let v = json(&["snapshot", "--json"]);

@@ -512,7 +512,7 @@ impl VelocityDensity {
                     return Err(FlutterError::param(
                         "density",
                         format!(
-                            "histogram line {}: expected two numbers `velocity weight`, got `{}`",
+                            "histogram line {}: expected two numbers `velocity weight`, got \"{}\"",
                             line_no + 1,
                             body.trim().chars().take(60).collect::<String>()
                         ),

@@ -497,6 +497,23 @@ fn check_minimum(curve: &[[f64; 2]], axis: &'static str) -> Result<f64> {
 
 /// [`estimate_velocity`] that refuses a score curve without a clear minimum
 /// ([`FlutterError::NoClearMinimum`]); returns the estimate and its [`score_contrast`].
+///
+/// ```
+/// use photonlab_core::io::read_image;
+/// use photonlab_flutter::estimate::{estimate_velocity_checked, EstimateOptions};
+/// use photonlab_flutter::simulate::{simulate, SimulationConfig};
+/// use photonlab_flutter::{BuiltinCode, FlutterError};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/images/camera.png");
+/// let scene = read_image(std::path::Path::new(path)).unwrap().image;
+/// let code = BuiltinCode::Agrawal.code(1.0).unwrap();
+/// let sim = simulate(&scene, &SimulationConfig::new(code.clone(), 1.3)).unwrap();
+/// let (e, contrast) = estimate_velocity_checked(&sim.acquired, &code, EstimateOptions::default()).unwrap();
+/// assert!((e.velocity - 1.3).abs() < 0.01 && contrast > 0.0, "{} {contrast}", e.velocity);
+/// // Blurred along the columns, not the rows: no clear minimum, refused (where
+/// // `estimate_velocity` would return an end of the range).
+/// let r = estimate_velocity_checked(&sim.acquired.transpose(), &code, EstimateOptions::default());
+/// assert!(matches!(r, Err(FlutterError::NoClearMinimum { .. })), "{r:?}");
+/// ```
 pub fn estimate_velocity_checked(
     acquired: &Image,
     code: &Code,
