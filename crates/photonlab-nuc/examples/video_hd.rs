@@ -4,7 +4,12 @@
 //! cargo run --release -p photonlab-nuc --example video_hd -- profile SEQ.tiff [FRAMES]
 //! cargo run --release -p photonlab-nuc --example video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked]
 //! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
+//! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
 //! ```
+//!
+//! `gate`: MIRE's coherence test frame by frame against the gate open, and a Schmitt gate
+//! held open below 0.12 (README, "The coherence gate along a sequence"), RMSE^CI against the
+//! clean frames of six scenes under weak to strong NU.
 //!
 //! `compare`: the tracked scan against the exact one on a sequence whose s* moves (six
 //! scenes, NU strength ramping within each): frames with another s*, max |Δ|, full scans.
@@ -167,16 +172,29 @@ fn profile(path: &str, limit: usize) -> Res<()> {
 /// panning under drifting column NU whose strength ramps from 10% to 100% of
 /// `simulate_sequence`'s within the scene; 16-bit-like integer counts.
 fn varied_sequence(w: usize, h: usize) -> Res<Vec<Loaded>> {
+    Ok(scene_sequence(w, h, &SCENES, 20, |t| 0.1 + 0.9 * t as f32 / 19.0)?.0)
+}
+
+/// The six scenes of [`varied_sequence`].
+const SCENES: [&str; 6] = ["camera", "brick", "moon", "astronaut", "gravel", "text"];
+
+/// `frames` frames of each of `scenes` (mirror-tiled to `w`x`h` plus the pan), under
+/// `simulate_sequence`'s drifting column NU scaled by `strength(t)` at frame t of a scene;
+/// 16-bit-like counts 4000 + 32 v, and the clean frames on the same scale.
+fn scene_sequence(
+    w: usize,
+    h: usize,
+    scenes: &[&str],
+    frames: usize,
+    strength: impl Fn(usize) -> f32,
+) -> Res<(Vec<Loaded>, Vec<photonlab_core::Image>)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images");
-    let mut out = Vec::new();
-    for (k, name) in ["camera", "brick", "moon", "astronaut", "gravel", "text"]
-        .iter()
-        .enumerate()
-    {
+    let (mut out, mut truth) = (Vec::new(), Vec::new());
+    for (k, name) in scenes.iter().enumerate() {
         let img = photonlab_core::io::read_image(&dir.join(format!("{name}.png")))?.image;
         let g = img.to_grey();
         // Mirror-tile the scene to the frame size plus the pan.
-        let (sw, sh) = (w + 11, h);
+        let (sw, sh) = (w + frames / 2 + 1, h);
         let (gw, gh) = (g.width(), g.height());
         let m = |i: usize, n: usize| {
             let q = i % (2 * n);
@@ -190,10 +208,22 @@ fn varied_sequence(w: usize, h: usize) -> Res<Vec<Loaded>> {
             .map(|i| g.get(0, m(i % sw, gw), m(i / sw, gh)))
             .collect();
         let scene = photonlab_core::Image::grey(sw, sh, data)?;
-        let (bad, clean) =
-            photonlab_nuc::video::simulate_sequence(&scene, None, 20, w, h, None, 11 + k as u64)?;
+        let (bad, clean) = photonlab_nuc::video::simulate_sequence(
+            &scene,
+            None,
+            frames,
+            w,
+            h,
+            None,
+            11 + k as u64,
+        )?;
         for (t, (b, c)) in bad.iter().zip(&clean).enumerate() {
-            let a = 0.1 + 0.9 * t as f32 / 19.0;
+            let a = strength(t);
+            truth.push(photonlab_core::Image::grey(
+                w,
+                h,
+                c.plane(0).iter().map(|&c| 4000.0 + 32.0 * c).collect(),
+            )?);
             let data = b
                 .plane(0)
                 .iter()
@@ -210,7 +240,7 @@ fn varied_sequence(w: usize, h: usize) -> Res<Vec<Loaded>> {
             });
         }
     }
-    Ok(out)
+    Ok((out, truth))
 }
 
 /// The tracked scans against the exact one on [`varied_sequence`].
@@ -253,6 +283,107 @@ fn compare(w: usize, h: usize) -> Res<()> {
             }
         }
         println!("  {policy:?}: {full} full scans of {n} frames, {other_s} frames with another s*, max |delta| {max_d}");
+    }
+    Ok(())
+}
+
+/// One frame of [`gate`]: the input's line coherence, RMSE^CI of the input and of MIRE with
+/// the gate closed (a still's test) and open, and the two s*.
+struct GateRow {
+    coherence: f64,
+    input: f64,
+    closed: f64,
+    open: f64,
+    s_closed: f64,
+    s_open: f64,
+}
+
+/// The coherence gate along sequences: per frame, the input's line coherence and RMSE^CI
+/// against the clean frame of MIRE with the gate of a still (identity below 0.12) and with
+/// the gate open; then, for a hold threshold, the Schmitt gate (opens at 0.12, stays open
+/// while the coherence is at least the hold): frames gated, gate changes, mean RMSE^CI.
+fn gate(w: usize, h: usize) -> Res<()> {
+    use photonlab_core::metrics::rmse_ci;
+    use photonlab_nuc::metrics::line_coherence;
+    let enter = photonlab_nuc::metrics::DEFAULT_COHERENCE;
+    let mut ctx = MireContext::new();
+    // The NU strength at frame t of a scene.
+    type Strength = fn(usize) -> f32;
+    let cases: [(&str, Strength); 6] = [
+        ("ramp 0.1..1", |t| 0.1 + 0.9 * t as f32 / 19.0),
+        ("steady 0", |_| 0.0),
+        ("steady 0.05", |_| 0.05),
+        ("steady 0.1", |_| 0.1),
+        ("steady 0.15", |_| 0.15),
+        ("steady 0.25", |_| 0.25),
+    ];
+    for (name, strength) in cases {
+        let (frames, truth) = scene_sequence(w, h, &SCENES, 20, strength)?;
+        let mut rows = Vec::new();
+        for (f, t) in frames.iter().zip(&truth) {
+            let c = line_coherence(&f.image, Axis::Columns)?.unwrap_or(f64::NAN);
+            let closed = ctx.mire(&f.image, &MireConfig::default())?;
+            let open = ctx.mire(
+                &f.image,
+                &MireConfig {
+                    coherence: 0.0,
+                    ..MireConfig::default()
+                },
+            )?;
+            rows.push(GateRow {
+                coherence: c,
+                input: rmse_ci(t, &f.image, 0)?,
+                closed: rmse_ci(t, &closed.image, 0)?,
+                open: rmse_ci(t, &open.image, 0)?,
+                s_closed: closed.s_star,
+                s_open: open.s_star,
+            });
+        }
+        let n = rows.len() as f64;
+        let m = |k: fn(&GateRow) -> f64| rows.iter().map(k).sum::<f64>() / n;
+        println!(
+            "{name}: {} frames, coherence {:.3}..{:.3}, RMSE^CI input {:.3}, still gate {:.3}, open {:.3}",
+            rows.len(),
+            rows.iter().map(|r| r.coherence).fold(f64::INFINITY, f64::min),
+            rows.iter().map(|r| r.coherence).fold(f64::NEG_INFINITY, f64::max),
+            m(|r| r.input),
+            m(|r| r.closed),
+            m(|r| r.open)
+        );
+        for (scene, chunk) in SCENES.iter().zip(rows.chunks(20)) {
+            let k = chunk.len() as f64;
+            let m = |k2: fn(&GateRow) -> f64| chunk.iter().map(k2).sum::<f64>() / k;
+            println!(
+                "  {scene:<10} coherence {:6.3}  RMSE^CI input {:8.3}  still gate {:8.3}  open {:8.3}  mean s* open {:.2}",
+                m(|r| r.coherence),
+                m(|r| r.input),
+                m(|r| r.closed),
+                m(|r| r.open),
+                m(|r| r.s_open)
+            );
+        }
+        for hold in [enter, 0.10, 0.08, 0.06, 0.04] {
+            let (mut open, mut changes, mut gated, mut sum, mut worst) = (false, 0, 0, 0.0, 0.0f64);
+            let mut last_identity = None;
+            for r in &rows {
+                open = r.coherence >= enter || (open && r.coherence >= hold);
+                let (e, s) = if open {
+                    (r.open, r.s_open)
+                } else {
+                    (r.closed, r.s_closed)
+                };
+                let identity = s < 0.25;
+                gated += usize::from(identity && r.s_open >= 0.25);
+                changes += usize::from(last_identity.is_some_and(|l| l != identity));
+                last_identity = Some(identity);
+                sum += e;
+                worst = worst.max(e / r.open);
+            }
+            println!(
+                "  hold {hold:.2}: {gated} frames kept at the identity by the gate, {changes} changes identity <-> correction, mean RMSE^CI {:.3}, worst ratio to open {worst:.3}",
+                sum / n
+            );
+        }
     }
     Ok(())
 }
@@ -339,6 +470,12 @@ fn main() -> Res<()> {
                 .map_or(Ok((320, 256)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
             compare(w, h)
         }
+        (Some("gate"), size) => {
+            let (w, h) = size
+                .and_then(|s| s.split_once('x'))
+                .map_or(Ok((320, 256)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
+            gate(w, h)
+        }
         (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
         (Some("latency"), Some(p)) => {
             let fps: f64 = arg(3).map_or(Ok(30.0), str::parse)?;
@@ -353,6 +490,6 @@ fn main() -> Res<()> {
             };
             latency(p, fps, window, causal, policy)
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked]".into()),
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] | compare [WxH] | gate [WxH]".into()),
     }
 }
