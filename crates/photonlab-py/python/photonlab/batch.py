@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Union
 
 from . import _native
+from ._args import maybe as _maybe, whole as _whole
 from ._report import Report
 from .ir import _options
 from .nuc import Scale, _OVERRIDES, _scale
@@ -120,10 +121,8 @@ def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
         one, many = os.fspath(input), None
     else:
         one, many = None, [os.fspath(p) for p in input]
-    if jobs is not None and (isinstance(jobs, bool) or int(jobs) != jobs):
-        raise _native.Error(f"invalid jobs: {jobs!r}: use a whole number of files, 1 or more")
     records = _native.batch_py(method, one, many, os.fspath(out),
-                               None if jobs is None else int(jobs), bool(skip_existing),
+                               _maybe("jobs", jobs), bool(skip_existing),
                                format, bool(float), temperature, params)
     kind = _kind(method)
     return BatchResult([
@@ -154,7 +153,16 @@ def mire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "aut
     """:func:`photonlab.nuc.mire` on every file (``photonlab nuc mire --input DIR --out DIR``);
     the keyword arguments of the correction are those of :func:`photonlab.nuc.mire`, the
     others are described in :mod:`photonlab.batch`. ``float=True`` writes float32 samples
-    (the CLI's ``--float``)."""
+    (the CLI's ``--float``).
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> d = tempfile.mkdtemp()
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
+    >>> photonlab.io.write(os.path.join(d, "a.tiff"), f)
+    >>> r = photonlab.batch.mire(d, os.path.join(d, "out"), jobs=1)
+    >>> r.done, r.failed, [os.path.basename(x.output) for x in r]
+    (1, 0, ['a.tiff'])
+    """
     params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "margin": margin,
               "coherence": coherence}
     return _run("mire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
@@ -171,11 +179,18 @@ def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "a
            skip_existing: bool = False, format: Optional[str] = None, float: bool = False, temperature: bool = False,
            unit: str = "C", **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.admire` on every file (``photonlab nuc admire --input DIR --out
-    DIR``); the noise σ is estimated per file unless given. See :mod:`photonlab.batch`."""
+    DIR``); the noise σ is estimated per file unless given. See :mod:`photonlab.batch`.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> d = tempfile.mkdtemp()
+    >>> photonlab.io.write(os.path.join(d, "a.tiff"), (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7)
+    >>> photonlab.batch.admire(d, os.path.join(d, "out"), s=1.0).done
+    1
+    """
     params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "sigma": sigma,
-              "gamma": gamma, "rule": rule, "patch": patch,
+              "gamma": gamma, "rule": rule, "patch": _maybe("patch", patch),
               "patch_along": None if patch_along is None else str(patch_along),
-              "anchor": anchor, "stride": int(stride), "denoise": bool(denoise),
+              "anchor": anchor, "stride": _whole("stride", stride), "denoise": bool(denoise),
               "cap_factor": cap_factor, "margin": margin, "scan_margin": scan_margin,
               "scan_coherence": scan_coherence}
     return _run("admire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
@@ -187,7 +202,14 @@ def tvline(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optiona
            temperature: bool = False, unit: str = "C",
            **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.tvline` on every file (``photonlab nuc tvline --input DIR --out
-    DIR``). See :mod:`photonlab.batch`."""
+    DIR``). See :mod:`photonlab.batch`.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> d = tempfile.mkdtemp()
+    >>> photonlab.io.write(os.path.join(d, "a.png"), (np.arange(32 * 32).reshape(32, 32) % 200).astype(np.uint8))
+    >>> photonlab.batch.tvline(d, os.path.join(d, "out")).done
+    1
+    """
     return _run("tvline", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides),
                 params={"axis": axis})
@@ -198,7 +220,14 @@ def colstats(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optio
              temperature: bool = False, unit: str = "C",
              **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.colstats` on every file (``photonlab nuc colstats --input DIR --out
-    DIR``). See :mod:`photonlab.batch`."""
+    DIR``). See :mod:`photonlab.batch`.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> d = tempfile.mkdtemp()
+    >>> photonlab.io.write(os.path.join(d, "a.png"), (np.arange(32 * 32).reshape(32, 32) % 200).astype(np.uint8))
+    >>> photonlab.batch.colstats(d, os.path.join(d, "out")).done
+    1
+    """
     return _run("colstats", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides),
                 params={"axis": axis})
@@ -209,8 +238,16 @@ def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = None, 
                 jobs: Optional[int] = None, skip_existing: bool = False,
                 format: Optional[str] = None, float: bool = False) -> BatchResult:
     """:func:`photonlab.denoise_dct` on every file (``photonlab denoise dct --input DIR --out
-    DIR``); σ is estimated per file unless given. See :mod:`photonlab.batch`."""
-    params = {"axis": axis, "sigma": sigma, "patch": int(patch), "anisotropic": anisotropic}
+    DIR``); σ is estimated per file unless given. See :mod:`photonlab.batch`.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> d = tempfile.mkdtemp()
+    >>> photonlab.io.write(os.path.join(d, "a.png"), (np.arange(32 * 32).reshape(32, 32) % 200).astype(np.uint8))
+    >>> photonlab.batch.denoise_dct(d, os.path.join(d, "out"), sigma=5.0).done
+    1
+    """
+    params = {"axis": axis, "sigma": sigma, "patch": _whole("patch", patch),
+              "anisotropic": anisotropic}
     return _run("dct", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=None, params=params)
 
@@ -223,7 +260,14 @@ def temperature(input: Inputs, out: PathLike, *, unit: str = "C", jobs: Optional
     its own calibration) into multi-page TIFFs; ``unit`` and the overrides are those of
     :func:`photonlab.ir.temperature`. ``format`` is ``"tiff"`` (the default) or ``"raw"``.
     Each record's ``result`` has ``width, height, frames, per_frame`` (unit, parameters
-    used, min, max, undefined pixels of each frame)."""
+    used, min, max, undefined pixels of each frame).
+
+    >>> import os, tempfile, photonlab
+    >>> out = tempfile.mkdtemp()
+    >>> r = photonlab.batch.temperature(["assets/infrared/flir_t420.fff"], out, unit="K")
+    >>> r.done, [os.path.basename(x.output) for x in r]
+    (1, ['flir_t420.tiff'])
+    """
     return _run("temperature", input, out, jobs=jobs, skip_existing=skip_existing,
                 format=format, float=False, temperature=_thermal(True, unit, overrides),
                 params={})

@@ -23,6 +23,7 @@ except ImportError as e:  # pragma: no cover - exercised only without dask
         "photonlab.dask needs dask: pip install 'photonlab[dask]' (dask[array])") from e
 
 from . import _native
+from ._args import maybe as _maybe, real as _real, whole as _whole
 from . import flutter as _flutter
 from . import nuc as _nuc
 
@@ -51,7 +52,15 @@ def _frames_block(block: np.ndarray, *, method: str, axis: str, s: Any,
 
 def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: Any) -> "da.Array":
     """:func:`photonlab.nuc.mire` (thesis Part II §4.3) on every frame (``map_blocks``),
-    lazily; the keyword arguments are those of :func:`photonlab.nuc.mire`."""
+    lazily; the keyword arguments are those of :func:`photonlab.nuc.mire`.
+
+    >>> import numpy as np, dask.array as da, photonlab.dask
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
+    >>> stack = da.from_array(np.stack([f] * 4), chunks=(2, 32, 32))
+    >>> out = photonlab.dask.mire(stack).compute(scheduler="synchronous")
+    >>> out.shape, out.dtype, bool((out == photonlab.nuc.mire(f)[0]).all())
+    ((4, 32, 32), dtype('uint16'), True)
+    """
     stack = _whole_frames(stack)
     return stack.map_blocks(_frames_block, method="mire", axis=axis, s=s, kwargs=kwargs,
                             dtype=stack.dtype)
@@ -60,7 +69,14 @@ def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: An
 def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
            **kwargs: Any) -> "da.Array":
     """:func:`photonlab.nuc.admire` (thesis Part II §5) on every frame (``map_blocks``),
-    lazily; the keyword arguments are those of :func:`photonlab.nuc.admire`."""
+    lazily; the keyword arguments are those of :func:`photonlab.nuc.admire`.
+
+    >>> import numpy as np, dask.array as da, photonlab.dask
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
+    >>> stack = da.from_array(np.stack([f] * 2), chunks=(1, 32, 32))
+    >>> photonlab.dask.admire(stack, s=1.0).compute(scheduler="synchronous").shape
+    (2, 32, 32)
+    """
     stack = _whole_frames(stack)
     return stack.map_blocks(_frames_block, method="admire", axis=axis, s=s, kwargs=kwargs,
                             dtype=stack.dtype)
@@ -117,6 +133,13 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     depends on). Bit-identical to ``photonlab nuc video`` whatever the chunking.
 
     ``threads`` is per task (default 1: one task per Dask worker thread).
+
+    >>> import numpy as np, dask.array as da, photonlab.dask
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
+    >>> stack = np.stack([f + k for k in range(6)]).astype(np.uint16)
+    >>> lazy = photonlab.dask.correct_video(da.from_array(stack, chunks=(3, 32, 32)), window=1)
+    >>> bool((lazy.compute(scheduler="synchronous") == photonlab.nuc.correct_video(stack, window=1)).all())
+    True
     """
     policy, given = _nuc._policy(s)
     if policy == "tracked":
@@ -124,23 +147,23 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
         # history of the frames before it, so the result would depend on the chunking.
         raise _native.Error("invalid s: 'tracked' depends on every earlier frame; "
                             "use 'auto' or 'fixed' with dask")
-    w = int(window)
-    if not 0 <= w <= 1000:
+    w = _whole("window", window)
+    if w > 1000:
         raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
     stack = _whole_frames(stack)
+    s_max, s_step = _real("s_max", s_max), _real("s_step", s_step)
     # Validate the settings now rather than in a worker.
-    _native.VideoCorrector(w, bool(causal), policy, given, axis, bool(denoise), float(s_max),
-                           float(s_step))
+    _native.VideoCorrector(w, bool(causal), policy, given, axis, bool(denoise), s_max, s_step)
     time_chunks = _min_chunks(stack.chunks[0], max(w, 1))
     if time_chunks != stack.chunks[0]:
         stack = stack.rechunk({0: time_chunks})
     kwargs = dict(window=w, causal=bool(causal), policy=policy, given=given, axis=axis,
-                  denoise=bool(denoise), s_max=float(s_max), s_step=float(s_step),
-                  threads=threads)
+                  denoise=bool(denoise), s_max=s_max, s_step=s_step,
+                  threads=_maybe("threads", threads))
     s_star = None
     if policy == "fixed" and stack.numblocks[0] > 1:
         s_star = dask.delayed(_first_scale, pure=True)(
-            stack[0], axis, bool(denoise), float(s_max), float(s_step))
+            stack[0], axis, bool(denoise), _real("s_max", s_max), _real("s_step", s_step))
     depth = {0: w}
     depth.update({i: 0 for i in range(1, stack.ndim)})
     return da.map_overlap(_video_block, stack, s_star=s_star, depth=depth, boundary="none",
@@ -157,7 +180,7 @@ def _one_simulation(image: np.ndarray, code: Any, velocity: float, seed: int,
     kw = {k: v for k, v in kwargs.items() if k != "dt"}
     r = _flutter.simulate(image, c, velocity=velocity, seed=seed, **kw)
     rec: Dict[str, Any] = {"code": c.name if isinstance(code, (str, _flutter.Code)) else "custom",
-                           "velocity": float(velocity), "seed": int(seed)}
+                           "velocity": _real("velocity", velocity), "seed": int(seed)}
     rec.update({k: r[k] for k in _METRICS})
     return rec
 
@@ -175,6 +198,12 @@ def simulate_sweep(image: np.ndarray, codes: Sequence[Any] = ("agrawal",),
     grid order (``code, velocity, seed, rmse, psnr, rmse_ci, psnr_ci, predicted_rmse,
     noise_rmse, bias_rmse, margin, interior``), identical to sequential runs: a pandas
     DataFrame when pandas is installed (``as_frame=None``) or asked for, else a list of dicts.
+
+    >>> import numpy as np, photonlab.dask
+    >>> img = (np.arange(256 * 256).reshape(256, 256) % 200).astype(np.float32)
+    >>> rows = photonlab.dask.simulate_sweep(img, codes=("agrawal",), velocities=(0.5, 1.0), as_frame=False, scheduler="synchronous")
+    >>> [(r["code"], r["velocity"]) for r in rows]
+    [('agrawal', 0.5), ('agrawal', 1.0)]
     """
     img = dask.delayed(np.asarray(image), pure=True)
     tasks = [dask.delayed(_one_simulation, pure=True)(img, c, float(v), int(s), kwargs)

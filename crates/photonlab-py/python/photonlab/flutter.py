@@ -11,6 +11,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _native
+from ._args import maybe as _maybe, real as _real, real_pair as _real_pair, reals as _reals
+from ._args import whole as _whole
 from ._report import Report
 
 __all__ = [
@@ -42,16 +44,23 @@ class Code:
 
     ``Code("agrawal")`` takes a built-in code (see :func:`codes`), a comma-separated list or
     a code file, like the CLI's ``--code``; ``Code([1, 0, 1, 1], dt=0.5)`` takes coefficients.
+
+    >>> import photonlab
+    >>> c = photonlab.flutter.Code("agrawal")
+    >>> c.name, len(c.coeffs), c.dt
+    ('agrawal', 52, 1.0)
+    >>> photonlab.flutter.Code([1, 0, 1, 1], dt=0.5).coeffs
+    array([1., 0., 1., 1.])
     """
 
     __slots__ = ("name", "_coeffs", "dt")
 
     def __init__(self, name_or_coeffs: Union[str, Sequence[float]], dt: float = 1.0) -> None:
-        dt = float(dt)
+        dt = _real("dt", dt)
         if isinstance(name_or_coeffs, str):
             name, coeffs = _native.resolve_code_py(name_or_coeffs, dt)
         else:
-            coeffs = [float(c) for c in np.asarray(name_or_coeffs, dtype=np.float64).ravel()]
+            coeffs = _reals("code", np.asarray(name_or_coeffs, dtype=object).ravel())
             _native.check_code_py(coeffs, dt)
             name = "custom"
         self.name: str = name
@@ -72,7 +81,8 @@ class Code:
         α̂(ξ) = Δt sinc(ξΔt/2π) e^{-iξΔt/2} Σ α_k e^{-ikξΔt} (thesis III.18); the code is
         invertible at ``velocity`` iff this never vanishes.
         """
-        return np.array(_native.spectrum_py(self._coeffs, self.dt, float(velocity), int(n)))
+        return np.array(_native.spectrum_py(self._coeffs, self.dt, _real("velocity", velocity),
+                                            _whole("n", n)))
 
     def __repr__(self) -> str:
         return f"Code({self.name!r}, L={len(self)}, dt={self.dt})"
@@ -83,7 +93,12 @@ def _code(code: Union[Code, str, Sequence[float]], dt: float = 1.0) -> Code:
 
 
 def codes() -> List[Dict[str, Any]]:
-    """The built-in codes: ``[{"name", "description", "coeffs"}]`` (``photonlab code list``)."""
+    """The built-in codes: ``[{"name", "description", "coeffs"}]`` (``photonlab code list``).
+
+    >>> import photonlab
+    >>> [c["name"] for c in photonlab.flutter.codes()][:3]
+    ['snapshot', 'accumulation', 'agrawal']
+    """
     return [
         {"name": n, "description": d, "coeffs": np.array(c)} for n, d, c in _native.codes_py()
     ]
@@ -97,9 +112,16 @@ def snr(code: Union[Code, str, Sequence[float]], velocity: float = 1.0, dt: floa
     and ‖α‖₁ for an analog one (Thm IV.1.2); the gain over the best snapshot is
     √(N_snapshot / N). Fields: ``kind, invertible, min_abs_ft, l1_norm, l2_norm_sq,
     noise_integral, gain_vs_best_snapshot``. ``dt`` is used when ``code`` is a name/list.
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.snr("agrawal", velocity=1.0)
+    >>> r.invertible, round(r.gain_vs_best_snapshot, 3)
+    (True, 0.564)
     """
     c = _code(code, dt)
-    return Report._from_json("SnrReport", _native.snr_py(c._coeffs, c.dt, float(velocity), bool(analog)))
+    return Report._from_json("SnrReport", _native.snr_py(c._coeffs, c.dt,
+                                                         _real("velocity", velocity),
+                                                         bool(analog)))
 
 
 def best_snapshot(velocity: float = 1.0) -> Report:
@@ -107,16 +129,28 @@ def best_snapshot(velocity: float = 1.0) -> Report:
 
     Fields: ``velocity, best_blur, best_exposure, noise_integral, snr_constant,
     ideal_flutter_gain`` (Cor VI.1.7: no flutter shutter beats it by more than ≈ 1.17).
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.best_snapshot()
+    >>> round(r.best_blur, 4), round(r.snr_constant, 4)
+    (1.0903, 0.1359)
     """
-    return Report._from_json("BestSnapshot", _native.best_snapshot_py(float(velocity)))
+    return Report._from_json("BestSnapshot", _native.best_snapshot_py(_real("velocity", velocity)))
 
 
 def burst(frames: int, velocity: float = 1.0, *,
           frame_exposure: Optional[float] = None) -> Report:
     """A burst of ``frames`` registered short exposures fused (thesis Thm II.7.1; ``photonlab
     snr --burst``): with perfect registration it gains √L over the best snapshot. Each frame is
-    the best snapshot at ``velocity`` unless ``frame_exposure`` is given (needed at v = 0)."""
-    return Report._from_json("BurstReport", _native.burst_py(int(frames), float(velocity),
+    the best snapshot at ``velocity`` unless ``frame_exposure`` is given (needed at v = 0).
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.burst(16, velocity=1.0)
+    >>> r.frames, round(r.gain_vs_best_snapshot, 3)
+    (16, 4.0)
+    """
+    return Report._from_json("BurstReport", _native.burst_py(_whole("frames", frames),
+                                                             _real("velocity", velocity),
                                                              frame_exposure))
 
 
@@ -124,7 +158,13 @@ def still_scene(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
                 analog: bool = False) -> Report:
     """The still-scene figures of a code, v = 0 (thesis Thm II.5.1; ``photonlab snr --velocity
     0``): its SNR and gain over the accumulation; the gains over the best snapshot are ``None``
-    (its exposure is unbounded at v = 0)."""
+    (its exposure is unbounded at v = 0).
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.still_scene("agrawal")
+    >>> r.kind, round(r.gain_vs_accumulation, 3)
+    ('numerical', 0.707)
+    """
     c = _code(code, dt)
     return Report._from_json("StillSceneReport", _native.still_scene_py(c._coeffs, c.dt,
                                                                         bool(analog)))
@@ -135,11 +175,17 @@ def mip_camera_table(exposures: Sequence[float] = (1.0, 10.0, 100.0, 1000.0, 100
                      fixed: str = "velocity") -> List[List[Dict[str, Any]]]:
     """The accelerating (motion-invariant) camera's gain over the best snapshot on a grid of
     exposures T x ratios |v/a| (thesis Table V.A.1, Thm V.2.1; ``photonlab mip-camera
-    --table``), the analytic kernel; ``fixed`` keeps ``"velocity"`` or ``"accel"`` at 1."""
+    --table``), the analytic kernel; ``fixed`` keeps ``"velocity"`` or ``"accel"`` at 1.
+
+    >>> import photonlab
+    >>> rows = photonlab.flutter.mip_camera_table(exposures=(1.0, 10.0), ratios=(1.0, 0.1))
+    >>> len(rows)
+    2
+    """
     import json
 
-    return json.loads(_native.mip_camera_table_py([float(t) for t in exposures],
-                                                  [float(r) for r in ratios], fixed))
+    return json.loads(_native.mip_camera_table_py(_reals("exposures", exposures),
+                                                  _reals("ratios", ratios), fixed))
 
 
 class Simulation(Report):
@@ -164,11 +210,19 @@ def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agraw
     boundary (``"lsq"``, the default, as the CLI's) or the thesis' ``"mirror"``; the measured RMSE is compared with the theory's (Thm III.1.3 / IV.1.2).
     ``snr`` is that of a grey level 100 seen during one unit of time; results depend only on
     ``seed`` (not on ``threads``).
+
+    >>> import numpy as np, photonlab
+    >>> img = (np.arange(256 * 256).reshape(256, 256) % 200).astype(np.float32)
+    >>> sim = photonlab.flutter.simulate(img, "agrawal", velocity=1.0, snr=100.0, seed=1)
+    >>> sim.restored.shape, sim.restored.dtype
+    ((256, 152), dtype('float32'))
     """
     c = _code(code, dt)
     acq, counts, res, resid, truth, info = _native.simulate_py(
-        image, c._coeffs, c.dt, float(velocity), float(snr), bool(analog), direction, int(seed),
-        boundary, wiener, margin, interior, threads)
+        image, c._coeffs, c.dt, _real("velocity", velocity), _real("snr", snr), bool(analog),
+        direction,
+        _whole("seed", seed), boundary, wiener, _maybe("margin", margin),
+        _maybe("interior", interior), _maybe("threads", threads))
     fields = {"acquired": acq, "acquired_counts": counts, "restored": res, "residual": resid,
               "truth": truth}
     import json
@@ -184,11 +238,18 @@ def estimate_velocity(image: np.ndarray, code: Union[Code, str, Sequence[float]]
 
     The code must oscillate in frequency (agrawal, random, binary designs). Fields:
     ``velocity, spread, lines_used, curve``.
+
+    >>> import numpy as np, photonlab
+    >>> img = photonlab.io.read("assets/images/camera.png").astype(np.float32)
+    >>> sim = photonlab.flutter.simulate(img, "agrawal", velocity=1.5, snr=1000.0, seed=1)
+    >>> r = photonlab.flutter.estimate_velocity(sim.acquired, "agrawal")
+    >>> round(r.velocity, 1)
+    1.5
     """
     c = _code(code, dt)
-    lo, hi = range
+    lo, hi = _real_pair("range", range)
     return Report._from_json("VelocityEstimate", _native.estimate_velocity_py(
-        image, c._coeffs, c.dt, float(lo), float(hi), direction, threads))
+        image, c._coeffs, c.dt, float(lo), float(hi), direction, _maybe("threads", threads)))
 
 
 def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
@@ -200,11 +261,18 @@ def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
 
     ``velocity=None`` estimates it first (VIII §4). The inverse filter (III.15) with the
     least-squares boundary (``"lsq"``, the CLI's default) or the thesis' ``"mirror"``; ``margin`` pixels are cropped on each side along the blur.
+
+    >>> import numpy as np, photonlab
+    >>> img = photonlab.io.read("assets/images/camera.png").astype(np.float32)
+    >>> sim = photonlab.flutter.simulate(img, "agrawal", velocity=1.5, snr=1000.0, seed=1)
+    >>> out, info = photonlab.flutter.deblur(sim.acquired, "agrawal", velocity=1.5)
+    >>> out.shape, out.dtype
+    ((512, 356), dtype('float32'))
     """
     c = _code(code, dt)
-    lo, hi = range
+    lo, hi = _real_pair("range", range)
     out, info = _native.deblur_py(image, c._coeffs, c.dt, velocity, float(lo), float(hi),
-                                  direction, boundary, wiener, threads)
+                                  direction, boundary, wiener, _maybe("threads", threads))
     return out, Report._from_json("Deblurred", info)
 
 
@@ -223,17 +291,29 @@ def design(density: str = "gaussian", *, sigma: Optional[float] = None,
     compares its design with a burst, as ``photonlab design --density still-mixture`` does) or
     ``"file:PATH"`` (a histogram). Fields: ``constraint, length, exposure_factor,
     best_snapshot_dt, best_blur_on_average, dt, code, average_gain``.
+
+    >>> import photonlab
+    >>> d = photonlab.flutter.design("gaussian", sigma=0.25, length=16, exposure_factor=5.0)
+    >>> len(d.code), sorted(d)[:3]
+    (16, ['average_gain', 'best_blur_on_average', 'best_snapshot_dt'])
     """
     return Report._from_json("Design", _native.design_py(
-        density, sigma, vmax, p0, speed, epsilon, int(length), float(exposure_factor),
-        constraint, int(seed), threads))
+        density, sigma, vmax, p0, speed, epsilon, _whole("length", length),
+        _real("exposure_factor", exposure_factor),
+        constraint, _whole("seed", seed), _maybe("threads", threads)))
 
 
 def reverse(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
             vmax: Optional[float] = None) -> Report:
     """The velocity density a code is optimal for (thesis ch. VII, Algorithm 1;
     ``photonlab reverse``). Fields: ``dt, v_max, velocities, density, support,
-    mass_near_zero, increasing_fraction, dropped_fraction``."""
+    mass_near_zero, increasing_fraction, dropped_fraction``.
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.reverse("agrawal")
+    >>> sorted(r)[:3]
+    ['density', 'dropped_fraction', 'dt']
+    """
     c = _code(code, dt)
     return Report._from_json("ReverseEngineered", _native.reverse_py(c._coeffs, c.dt, vmax))
 
@@ -243,8 +323,16 @@ def metrics(reference: np.ndarray, estimate: np.ndarray, *, border: int = 0,
     """RMSE, PSNR and their contrast-invariant versions (``photonlab metrics``).
 
     Fields ``rmse, psnr, rmse_ci, psnr_ci``; ``border`` pixels are ignored on each side.
+
+    >>> import numpy as np, photonlab
+    >>> a = np.zeros((8, 8), np.float32)
+    >>> r = photonlab.flutter.metrics(a, a + 2)
+    >>> r.rmse, round(r.rmse_ci, 6)
+    (2.0, 0.0)
     """
-    return Report._from_json("Metrics", _native.metrics_py(reference, estimate, int(border), float(peak)))
+    return Report._from_json("Metrics", _native.metrics_py(reference, estimate,
+                                                           _whole("border", border),
+                                                           _real("peak", peak)))
 
 
 def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian", *,
@@ -263,6 +351,11 @@ def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian",
     Fields: ``density, code, kind, length, dt, exposure_factor, best_snapshot_dt,
     best_blur_on_average, average_gain, risk, variance, expected_noise, expected_noise_gain,
     curve`` (``[{"v", "efficiency", "density", "mass"}]`` on ``points`` velocities).
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.evaluate("agrawal", "gaussian", sigma=0.25, points=21)
+    >>> sorted(r)[:4]
+    ['average_gain', 'best_blur_on_average', 'best_snapshot_dt', 'code']
     """
     c = _code(code, 1.0 if dt is None else dt)
     if dt is not None and float(dt) != c.dt:
@@ -270,7 +363,8 @@ def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian",
     given = dt is not None
     return Report._from_json("CodeEvaluation", _native.evaluate_code_py(
         c._coeffs, c.name, c.dt, bool(given), density, sigma, vmax, p0, speed, epsilon,
-        float(exposure_factor), bool(analog), int(points), threads))
+        _real("exposure_factor", exposure_factor), bool(analog), _whole("points", points),
+        _maybe("threads", threads)))
 
 
 def still_mixture(epsilon: float, speed: float, *, length: int = 52,
@@ -279,9 +373,17 @@ def still_mixture(epsilon: float, speed: float, *, length: int = 52,
     """A still background with a moving fraction, ρ = (1-ε)δ₀ + εδ_speed: the flutter
     shutter designed for ρ against a burst of ``length`` frames of the same dt, registered on
     the background only or on every object (Thm II.7.1; ``photonlab design --density
-    still-mixture``). Fields as the CLI's ``--json`` plus ``code`` (the designed gains)."""
+    still-mixture``). Fields as the CLI's ``--json`` plus ``code`` (the designed gains).
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.still_mixture(0.01, 15.0, length=32, exposure_factor=9.0)
+    >>> len(r.code)
+    32
+    """
     return Report._from_json("StillMixtureComparison", _native.still_mixture_py(
-        float(epsilon), float(speed), int(length), float(exposure_factor), int(seed), threads))
+        _real("epsilon", epsilon), _real("speed", speed), _whole("length", length),
+        _real("exposure_factor", exposure_factor),
+        _whole("seed", seed), _maybe("threads", threads)))
 
 
 def snapshot_sweep(image: np.ndarray, sweep: Tuple[float, float] = (0.3, 1.8),
@@ -292,23 +394,38 @@ def snapshot_sweep(image: np.ndarray, sweep: Tuple[float, float] = (0.3, 1.8),
     against the prediction, to check the optimum b* ≈ 1.0903 of Thm V.1.2 (the CLI's default
     image is the bundled ``assets/images/camera.png``). Fields: ``velocity, snr, seed, best`` (the
     :func:`best_snapshot` report) and ``points`` (``[{"blur", "noise_at_unit_speed",
-    "predicted_rmse", "rmse", ...}]``)."""
-    lo, hi = sweep
+    "predicted_rmse", "rmse", ...}]``).
+
+    >>> import numpy as np, photonlab
+    >>> img = (np.arange(48 * 48).reshape(48, 48) % 200).astype(np.float32)
+    >>> r = photonlab.flutter.snapshot_sweep(img, (0.5, 1.5), points=3)
+    >>> sorted(r)
+    ['best', 'points', 'seed', 'snr', 'velocity']
+    """
+    lo, hi = _real_pair("sweep", sweep)
     return Report._from_json("SnapshotSweep", _native.snapshot_sweep_py(
-        image, float(lo), float(hi), int(points), float(velocity), float(snr), int(seed),
-        threads))
+        image, float(lo), float(hi), _whole("points", points), _real("velocity", velocity),
+        _real("snr", snr),
+        _whole("seed", seed), _maybe("threads", threads)))
 
 
 def mip_camera(accel: float, exposure: float, *, velocity: float = 0.0,
                reference_velocity: Optional[float] = None) -> Report:
     """One accelerating (motion-invariant) camera analysed as an analog flutter shutter
     (thesis ch. V §2, Thm V.2.1; ``photonlab mip-camera``): its gain over the best snapshot
-    tuned for ``reference_velocity`` (default |velocity|, or 1 when it is 0)."""
+    tuned for ``reference_velocity`` (default |velocity|, or 1 when it is 0).
+
+    >>> import photonlab
+    >>> r = photonlab.flutter.mip_camera(10.0, 1.0)
+    >>> r.invertible, round(r.gain_vs_best_snapshot, 3)
+    (True, 0.874)
+    """
     ref = reference_velocity
     if ref is None:
-        ref = abs(float(velocity)) if float(velocity) != 0.0 else 1.0
+        ref = abs(_real("velocity", velocity)) or 1.0
     return Report._from_json("MipReport", _native.mip_camera_py(
-        float(accel), float(exposure), float(velocity), float(ref)))
+        _real("accel", accel), _real("exposure", exposure), _real("velocity", velocity),
+        _real("reference_velocity", ref)))
 
 
 def estimate_motion(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
@@ -318,11 +435,19 @@ def estimate_motion(image: np.ndarray, code: Union[Code, str, Sequence[float]], 
     """The motion read off a coded image (thesis VIII §4; ``photonlab estimate-velocity``):
     the blur axis (estimated when ``direction`` is None), the speed and the sign. Fields:
     ``velocity`` (signed), ``speed, direction, direction_estimated, contrast,
-    other_contrast, sign_contrast, sign_determined, spread, lines_used, curve``."""
+    other_contrast, sign_contrast, sign_determined, spread, lines_used, curve``.
+
+    >>> import numpy as np, photonlab
+    >>> img = photonlab.io.read("assets/images/camera.png").astype(np.float32)
+    >>> sim = photonlab.flutter.simulate(img, "agrawal", velocity=1.5, snr=1000.0, seed=1)
+    >>> r = photonlab.flutter.estimate_motion(sim.acquired, "agrawal")
+    >>> r.direction, round(r.velocity, 1)
+    ('rows', 1.5)
+    """
     c = _code(code, dt)
-    lo, hi = range
+    lo, hi = _real_pair("range", range)
     return Report._from_json("MotionEstimate", _native.estimate_motion_py(
-        image, c._coeffs, c.dt, float(lo), float(hi), direction, threads))
+        image, c._coeffs, c.dt, float(lo), float(hi), direction, _maybe("threads", threads)))
 
 
 def estimate_velocity_per_line(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
@@ -335,11 +460,20 @@ def estimate_velocity_per_line(image: np.ndarray, code: Union[Code, str, Sequenc
     --per-line``). Fields: ``direction, lines_per_region, bin_width, min_contrast, bands``
     (``[{"first_line", "lines", "lines_used", "velocity", "contrast", ...}]``) and
     ``histogram`` (``[[v, weight]]``, the ``--per-line`` file, a density :func:`design`
-    reads as ``"file:PATH"``). ``min_contrast=None`` keeps the CLI's default."""
+    reads as ``"file:PATH"``). ``min_contrast=None`` keeps the CLI's default.
+
+    >>> import numpy as np, photonlab
+    >>> img = photonlab.io.read("assets/images/camera.png").astype(np.float32)
+    >>> sim = photonlab.flutter.simulate(img, "agrawal", velocity=1.5, snr=1000.0, seed=1)
+    >>> r = photonlab.flutter.estimate_velocity_per_line(sim.acquired, "agrawal", lines_per_region=64)
+    >>> sorted(r)[:3]
+    ['bands', 'bin_width', 'direction']
+    """
     c = _code(code, dt)
-    lo, hi = range
-    mc = None if min_contrast is None else float(min_contrast)
+    lo, hi = _real_pair("range", range)
+    mc = None if min_contrast is None else _real("min_contrast", min_contrast)
     return Report._from_json("LineVelocities", _native.estimate_per_line_py(
-        image, c._coeffs, c.dt, float(lo), float(hi), direction, int(lines_per_region),
-        float(bin_width), mc, threads))
+        image, c._coeffs, c.dt, float(lo), float(hi), direction,
+        _whole("lines_per_region", lines_per_region), _real("bin_width", bin_width), mc,
+        _maybe("threads", threads)))
 

@@ -11,6 +11,7 @@ import os
 import numpy as np
 
 from . import _native
+from ._args import maybe as _maybe
 
 __all__ = ["read", "frames", "write", "Image"]
 
@@ -40,8 +41,13 @@ def read(path: PathLike, raw: Optional[str] = None, *, page: Optional[int] = Non
 
     Raises ``OSError`` (``FileNotFoundError``) for files that cannot be read and
     :class:`photonlab.Error` for files that cannot be decoded.
+
+    >>> import photonlab
+    >>> img = photonlab.io.read("assets/images/camera.png")
+    >>> img.shape, img.dtype, img.format
+    ((512, 512), dtype('uint8'), 'uint8')
     """
-    arr, fmt, meta = _native.read_py(os.fspath(path), raw, page)
+    arr, fmt, meta = _native.read_py(os.fspath(path), raw, _maybe("page", page))
     out = arr.view(Image)
     out.format = fmt
     out.metadata = json.loads(meta) if meta is not None else None
@@ -52,7 +58,15 @@ def frames(path: PathLike, raw: Optional[str] = None) -> Iterator[np.ndarray]:
     """Iterates over the frames of a multi-page TIFF, a FLIR ``.seq``, a directory of numbered
     frames or (with ``raw``) a raw stream, one numpy array per frame in the file's dtype. Every
     frame must share the first one's size and type; a stream cut inside a frame raises
-    :class:`photonlab.Error` after the complete frames."""
+    :class:`photonlab.Error` after the complete frames.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> d = tempfile.mkdtemp()
+    >>> photonlab.io.write(os.path.join(d, "a.png"), np.zeros((4, 6), np.uint8))
+    >>> photonlab.io.write(os.path.join(d, "b.png"), np.ones((4, 6), np.uint8))
+    >>> [int(f.max()) for f in photonlab.io.frames(d)]
+    [0, 1]
+    """
     for arr, _fmt in _native.Frames(os.fspath(path), raw):
         yield arr
 
@@ -60,5 +74,12 @@ def frames(path: PathLike, raw: Optional[str] = None) -> Iterator[np.ndarray]:
 def write(path: PathLike, array: np.ndarray, *, format: Optional[str] = None) -> None:
     """Writes an array (.png, .tif/.tiff, .pgm, .raw, …) at its own depth (float64 as
     float32), or at ``format`` (``"uint8"``, ``"uint16"``, ``"float32"``); integer formats
-    round and clamp. The file is written atomically."""
+    round and clamp. The file is written atomically.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> path = os.path.join(tempfile.mkdtemp(), "x.tiff")
+    >>> photonlab.io.write(path, np.arange(12, dtype=np.uint16).reshape(3, 4))
+    >>> photonlab.io.read(path).tolist()
+    [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9, 10, 11]]
+    """
     _native.write_py(os.fspath(path), array, format)

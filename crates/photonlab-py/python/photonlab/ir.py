@@ -10,6 +10,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from . import _native
+from ._args import real as _real
 from ._report import Report
 
 __all__ = ["temperature"]
@@ -25,7 +26,7 @@ def _options(*, unit: str = "C", emissivity: Optional[float] = None,
     """The library's ``TemperatureOptions`` (the overrides and the unit), as a dict: handed
     to the native layer as Python floats, never through a JSON string, so that every value
     reaches the model exactly."""
-    return {
+    given = {
         "emissivity": emissivity,
         "object_distance": object_distance,
         "reflected_temperature": reflected_temperature,
@@ -33,8 +34,10 @@ def _options(*, unit: str = "C", emissivity: Optional[float] = None,
         "relative_humidity": relative_humidity,
         "ir_window_temperature": ir_window_temperature,
         "ir_window_transmission": ir_window_transmission,
-        "unit": unit,
     }
+    opts: Dict[str, Any] = {k: None if v is None else _real(k, v) for k, v in given.items()}
+    opts["unit"] = unit
+    return opts
 
 
 #: The keyword arguments of the temperature overrides (shared by ``ir.temperature``, the
@@ -44,16 +47,20 @@ OVERRIDES = ("emissivity", "object_distance", "reflected_temperature",
              "ir_window_transmission")
 
 
+def _calibration_dict(calibration: Any, got: str = "") -> Dict[str, Any]:
+    """One calibration mapping as a plain dict; anything else is refused, naming it."""
+    if not isinstance(calibration, Mapping):
+        raise _native.Error("invalid calibration: expected a mapping such as "
+                            "photonlab.io.read('x.fff').metadata['camera']['calibration'], got "
+                            f"{got}{type(calibration).__name__}")
+    return dict(calibration)
+
+
 def _calibration_json(calibration: Any) -> Any:
     """A calibration mapping (or a list of them, one per frame) as plain dicts."""
-    if isinstance(calibration, Mapping):
-        return dict(calibration)
     if isinstance(calibration, (list, tuple)):
-        return [dict(c) for c in calibration]
-    raise _native.Error(
-        f"invalid calibration: expected a mapping such as "
-        f"photonlab.io.read('x.fff').metadata['camera']['calibration'], got "
-        f"{type(calibration).__name__}")
+        return [_calibration_dict(c, got="a sequence holding ") for c in calibration]
+    return _calibration_dict(calibration)
 
 
 def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
@@ -73,6 +80,13 @@ def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
 
     To correct stripes, correct the counts first (``photonlab.nuc.mire(counts,
     calibration=cal)``): the non-uniformity model is about counts, not temperatures.
+
+    >>> import photonlab
+    >>> img = photonlab.io.read("assets/infrared/flir_t420.fff")
+    >>> cal = img.metadata["camera"]["calibration"]
+    >>> t, info = photonlab.ir.temperature(img, cal, emissivity=0.95)
+    >>> t.dtype, t.shape, info.unit
+    (dtype('float32'), (240, 320), 'C')
     """
     opts = _options(emissivity=emissivity, object_distance=object_distance,
                     reflected_temperature=reflected_temperature,
@@ -80,5 +94,5 @@ def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
                     relative_humidity=relative_humidity,
                     ir_window_temperature=ir_window_temperature,
                     ir_window_transmission=ir_window_transmission, unit=unit)
-    t, info = _native.temperature_py(counts, dict(calibration), opts)
+    t, info = _native.temperature_py(counts, _calibration_dict(calibration), opts)
     return t, Report._from_json("Temperatures", info)

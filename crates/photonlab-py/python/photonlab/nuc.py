@@ -17,6 +17,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from . import _native
+from ._args import maybe as _maybe, real as _real, whole as _whole
 from ._report import Report
 from .ir import _calibration_json, _options
 
@@ -111,8 +112,10 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
     (dtype('uint16'), (64, 64))
     """
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.mire_py(frame, axis, _scale(s), float(s_max), float(s_step),
-                                float(margin), float(coherence), threads, cal, opts)
+    out, info = _native.mire_py(frame, axis, _scale(s), _real("s_max", s_max),
+                                _real("s_step", s_step), _real("margin", margin),
+                                _real("coherence", coherence), _maybe("threads", threads),
+                                cal, opts)
     return out, Report._from_json("MireInfo", info)
 
 
@@ -135,13 +138,21 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
     :func:`mire` ``coherence``) override the rule's values when given, like the CLI flags.
     Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after, tv_by_s,
     line_coherence, sigma, sigma_estimated, s_histogram``.
+
+    >>> import numpy as np, photonlab
+    >>> f = (np.arange(64 * 64, dtype=np.uint16).reshape(64, 64) % 251) * 7
+    >>> out, info = photonlab.nuc.admire(f, s=1.0)
+    >>> out.dtype, out.shape, info.s_star
+    (dtype('uint16'), (64, 64), 1.0)
     """
     pa = None if patch_along is None else str(patch_along)
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.admire_py(frame, axis, _scale(s), float(s_max), float(s_step), sigma,
-                                  float(gamma), str(rule), patch, pa, anchor, int(stride),
+    out, info = _native.admire_py(frame, axis, _scale(s), _real("s_max", s_max),
+                                  _real("s_step", s_step), sigma, _real("gamma", gamma),
+                                  str(rule), _maybe("patch", patch), pa, anchor,
+                                  _whole("stride", stride),
                                   bool(denoise), cap_factor, margin, scan_margin,
-                                  scan_coherence, threads,
+                                  scan_coherence, _maybe("threads", threads),
                                   cal, opts)
     return out, Report._from_json("AdmireInfo", info)
 
@@ -150,13 +161,30 @@ def estimate_noise(frame: np.ndarray, *, threads: Optional[int] = None) -> Repor
     """The noise standard deviation of a frame (``photonlab nuc sigma``): weak-texture patches,
     σ² from the smallest eigenvalues of their covariance, column and row stripes projected out,
     so neither texture nor stripes read as noise. Returns ``sigma, patches, selected,
-    iterations``."""
-    return Report._from_json("NoiseEstimate", _native.estimate_noise_py(frame, threads))
+    iterations``.
+
+    >>> import numpy as np, photonlab
+    >>> rng = np.random.default_rng(0)
+    >>> f = (100 + 2 * rng.standard_normal((128, 128))).astype(np.float32)
+    >>> r = photonlab.nuc.estimate_noise(f)
+    >>> round(r.sigma, 1)
+    1.9
+    """
+    return Report._from_json("NoiseEstimate",
+                             _native.estimate_noise_py(frame, _maybe("threads", threads)))
 
 
 def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
     """The no-reference spectral stripe index of a frame in dB (``photonlab nuc stripes``):
-    ≈ 0 without stripes along ``axis``."""
+    ≈ 0 without stripes along ``axis``.
+
+    >>> import numpy as np, photonlab
+    >>> rng = np.random.default_rng(0)
+    >>> scene = rng.standard_normal((64, 64)).astype(np.float32)
+    >>> stripes = scene + np.tile(rng.normal(0, 5, 64), (64, 1)).astype(np.float32)
+    >>> photonlab.nuc.stripe_index(stripes) > 5 > photonlab.nuc.stripe_index(scene)
+    True
+    """
     return float(_native.stripe_index_py(frame, axis))
 
 
@@ -186,9 +214,15 @@ def tvline(frame: np.ndarray, axis: str = "columns", *,
     offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``, info with the
     fields of the CLI's ``--json``: ``method, s_star`` (None: no scale), ``tv_before, tv_after,
     axis, width, height``.
+
+    >>> import numpy as np, photonlab
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 13) + 100 * (np.arange(32) % 2).astype(np.uint16)
+    >>> out, info = photonlab.nuc.tvline(f)
+    >>> out.dtype, photonlab.nuc.tv_line(out) < photonlab.nuc.tv_line(f)
+    (dtype('uint16'), True)
     """
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.baseline_py(frame, "tvline", axis, threads, cal, opts)
+    out, info = _native.baseline_py(frame, "tvline", axis, _maybe("threads", threads), cal, opts)
     return out, Report._from_json("BaselineInfo", info)
 
 
@@ -198,15 +232,26 @@ def colstats(frame: np.ndarray, axis: str = "columns", *,
     """Baseline: constant-statistics equalisation of every column's mean and standard
     deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``
     with the fields of :func:`tvline`'s.
+
+    >>> import numpy as np, photonlab
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 13) + 100 * (np.arange(32) % 2).astype(np.uint16)
+    >>> out, info = photonlab.nuc.colstats(f)
+    >>> out.dtype, out.shape
+    (dtype('uint16'), (32, 32))
     """
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.baseline_py(frame, "colstats", axis, threads, cal, opts)
+    out, info = _native.baseline_py(frame, "colstats", axis, _maybe("threads", threads), cal, opts)
     return out, Report._from_json("BaselineInfo", info)
 
 
 def tv_line(frame: np.ndarray, axis: str = "columns") -> float:
     """The TV-line of a frame: Σ |u(i, j+1) − u(i, j)| across the lines (thesis Part II §4.3,
-    the criterion MIRE's scale minimises)."""
+    the criterion MIRE's scale minimises).
+
+    >>> import numpy as np, photonlab
+    >>> photonlab.nuc.tv_line(np.array([[0, 1, 3], [0, 1, 3]], dtype=np.float32))
+    6.0
+    """
     return _native.tv_line_py(frame, axis)
 
 
@@ -216,9 +261,18 @@ def simulate_nu(clean: np.ndarray, *, strength: float = 1.0, seed: int = 0, nois
                 threads: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray, Report]:
     """Simulates random monotone per-column transfer functions φ_j plus noise (the model of
     Part II, I.1; ``photonlab nuc simulate``). Returns ``(corrupted, truth, info)``, the
-    corrupted frame quantised to the input's dtype; ``info.clipped`` counts clipped samples."""
-    a, b, info = _native.simulate_nu_py(clean, float(strength), int(seed), float(noise), photons,
-                                        float(correlation), axis, threads)
+    corrupted frame quantised to the input's dtype; ``info.clipped`` counts clipped samples.
+
+    >>> import numpy as np, photonlab
+    >>> clean = (np.arange(64 * 64).reshape(64, 64) % 200).astype(np.uint8)
+    >>> bad, truth, info = photonlab.nuc.simulate_nu(clean, strength=1.0, seed=1)
+    >>> bad.dtype, bad.shape, np.array_equal(bad, clean)
+    (dtype('uint8'), (64, 64), False)
+    """
+    a, b, info = _native.simulate_nu_py(clean, _real("strength", strength), _whole("seed", seed),
+                                        _real("noise", noise), photons,
+                                        _real("correlation", correlation), axis,
+                                        _maybe("threads", threads))
     return a, b, Report._from_json("NuSimulation", info)
 
 
@@ -230,8 +284,16 @@ def denoise_dct(image: np.ndarray, sigma: Optional[float] = None, *, patch: int 
     Hard thresholding at 3σ of the DCT coefficients of every ``patch`` x ``patch`` window (8
     or 16), aggregated; σ is estimated when None. ``anisotropic=γ`` thresholds the stripe
     coefficients along ``axis`` at γ·3σ. Returns ``(denoised, info)``.
+
+    >>> import numpy as np, photonlab
+    >>> rng = np.random.default_rng(0)
+    >>> noisy = np.clip(128 + 10 * rng.standard_normal((64, 64)), 0, 255).astype(np.uint8)
+    >>> out, info = photonlab.nuc.denoise_dct(noisy, 10.0)
+    >>> out.dtype, bool(out.std() < noisy.std() / 2)
+    (dtype('uint8'), True)
     """
-    out, info = _native.denoise_dct_py(image, sigma, int(patch), anisotropic, axis, threads)
+    out, info = _native.denoise_dct_py(image, sigma, _whole("patch", patch), anisotropic, axis,
+                                       _maybe("threads", threads))
     return out, Report._from_json("DctInfo", info)
 
 
@@ -268,6 +330,16 @@ class VideoCorrector:
     converted with ``unit`` and the overrides (``emissivity=`` …), like ``photonlab nuc video
     --temperature``. ``push(frame, calibration=c)`` gives one frame its own calibration (a
     ``.seq`` carries one per frame); the others use the corrector's.
+
+    >>> import numpy as np, photonlab
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
+    >>> v = photonlab.nuc.VideoCorrector(window=1)
+    >>> v.push(f)
+    []
+    >>> [g.shape for g in v.push(f)]
+    [(32, 32)]
+    >>> [g.dtype for g in v.finish()]
+    [dtype('uint16')]
     """
 
     def __init__(self, window: int = 8, causal: bool = False, s: Scale = "fixed", *,
@@ -275,13 +347,12 @@ class VideoCorrector:
                  s_step: float = 0.5, calibration: Optional[Calibration] = None,
                  unit: str = "C", **overrides: Optional[float]) -> None:
         policy, given = _policy(s)
-        if int(window) < 0:
-            raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
+        window = _whole("window", window)
         cal, opts = _thermal(calibration, unit, overrides)
-        self._inner = _native.VideoCorrector(int(window), bool(causal), policy, given, axis,
-                                             bool(denoise), float(s_max), float(s_step),
-                                             cal, opts)
-        self.window = int(window)
+        self._inner = _native.VideoCorrector(window, bool(causal), policy, given, axis,
+                                             bool(denoise), _real("s_max", s_max),
+                                             _real("s_step", s_step), cal, opts)
+        self.window = window
         self.causal = bool(causal)
         self.scales: List[float] = []
 
@@ -326,14 +397,20 @@ def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: S
     (``photonlab nuc video --temperature``); the report gains ``temperature`` (``unit``, the
     ``per_frame`` parameters used, ``undefined_pixels`` per frame). ``unit`` and the
     overrides are those of :func:`photonlab.ir.temperature`.
+
+    >>> import numpy as np, photonlab
+    >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
+    >>> out = photonlab.nuc.correct_video(np.stack([f] * 4), window=1)
+    >>> out.shape, out.dtype
+    ((4, 32, 32), dtype('uint16'))
     """
     policy, given = _policy(s)
-    if int(window) < 0:
-        raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
     cal, opts = _thermal(calibration, unit, overrides)
-    out, rep = _native.correct_video_py(stack, int(window), bool(causal), policy, given, axis,
-                                        bool(denoise), float(s_max), float(s_step), 0, None,
-                                        threads, cal, opts)
+    out, rep = _native.correct_video_py(stack, _whole("window", window), bool(causal), policy,
+                                        given, axis,
+                                        bool(denoise), _real("s_max", s_max),
+                                        _real("s_step", s_step), 0, None,
+                                        _maybe("threads", threads), cal, opts)
     return (out, Report._from_json("VideoInfo", rep)) if info else out
 
 
