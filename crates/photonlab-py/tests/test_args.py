@@ -168,3 +168,76 @@ def test_an_absurd_velocity_is_refused_not_computed_for_minutes():
     # velocity = 2**64 (a count where a speed was meant) once ran for minutes.
     with pytest.raises(photonlab.Error, match="invalid velocity: .*pixels swept"):
         flutter.mip_camera(10.0, 1.0, velocity=2**64)
+
+
+# (call taking the keyword, keyword, a valid value): every string (choice) argument. Left to
+# PyO3 a wrong type named the extension's own parameter (``argument 'axis_name'``), and in
+# the batch functions a serde message naming no keyword at all.
+TEXT_CASES = [
+    (lambda **k: nuc.mire(FRAME, **k), "axis"),
+    (lambda **k: nuc.admire(FRAME, **k), "axis"),
+    (lambda **k: nuc.admire(FRAME, **k), "rule"),
+    (lambda **k: nuc.admire(FRAME, **k), "anchor"),
+    (lambda **k: nuc.admire(FRAME, **k), "patch_along"),
+    (lambda **k: nuc.stripe_index(FRAME, **k), "axis"),
+    (lambda **k: nuc.line_coherence(FRAME, **k), "axis"),
+    (lambda **k: nuc.tvline(FRAME, **k), "axis"),
+    (lambda **k: nuc.colstats(FRAME, **k), "axis"),
+    (lambda **k: nuc.tv_line(FRAME, **k), "axis"),
+    (lambda **k: nuc.simulate_nu(FRAME, **k), "axis"),
+    (lambda **k: nuc.denoise_dct(FRAME, 5.0, **k), "axis"),
+    (lambda **k: nuc.correct_video(np.stack([FRAME] * 3), **k), "axis"),
+    (lambda **k: nuc.VideoCorrector(**k), "axis"),
+    (lambda **k: flutter.simulate(IMAGE, **k), "direction"),
+    (lambda **k: flutter.simulate(IMAGE, **k), "boundary"),
+    (lambda **k: flutter.estimate_velocity(IMAGE, "agrawal", **k), "direction"),
+    (lambda **k: flutter.estimate_motion(IMAGE, "agrawal", **k), "direction"),
+    (lambda **k: flutter.estimate_velocity_per_line(IMAGE, "agrawal", **k), "direction"),
+    (lambda **k: flutter.deblur(IMAGE, "agrawal", velocity=1.0, **k), "direction"),
+    (lambda **k: flutter.deblur(IMAGE, "agrawal", velocity=1.0, **k), "boundary"),
+    (lambda **k: flutter.design(sigma=0.25, **k), "density"),
+    (lambda **k: flutter.design(sigma=0.25, **k), "constraint"),
+    (lambda **k: flutter.evaluate("agrawal", sigma=0.25, **k), "density"),
+    (lambda **k: flutter.mip_camera_table([1.0], [1.0], **k), "fixed"),
+    (lambda **k: photonlab.io.read("unused.png", **k), "raw"),
+    (lambda **k: photonlab.io.write("unused.png", IMAGE, **k), "format"),
+]
+
+
+# ``patch_along`` also takes a whole number of pixels, so 3 is not a wrong type for it.
+TEXT_VALUES = [(call, name, value) for call, name in TEXT_CASES
+               for value in (3, 2.5, b"rows", ["rows"])
+               if not (name == "patch_along" and value == 3)]
+
+
+@pytest.mark.parametrize("call,name,value", TEXT_VALUES,
+                         ids=[f"{i}-{c[1]}-{c[2]!r}" for i, c in enumerate(TEXT_VALUES)])
+def test_non_strings_are_type_errors_naming_the_keyword(call, name, value):
+    with pytest.raises(TypeError, match=f"invalid {name}: "):
+        call(**{name: value})
+
+
+def test_batch_parameters_name_their_keyword(tmp_path):
+    # The batch functions hand their parameters over as one JSON value: each is checked first.
+    f = tmp_path / "a.tiff"
+    photonlab.io.write(f, FRAME)
+    out = tmp_path / "out"
+    for call, name, value in [
+        (batch.mire, "axis", 3), (batch.mire, "s_max", "8"), (batch.mire, "coherence", None),
+        (batch.admire, "rule", 1), (batch.admire, "sigma", "2"), (batch.admire, "gamma", [3]),
+        (batch.admire, "patch_along", 2.5), (batch.admire, "scan_margin", "x"),
+        (batch.tvline, "axis", 0), (batch.colstats, "axis", None),
+        (batch.denoise_dct, "anisotropic", "1"), (batch.mire, "format", 16),
+        (batch.temperature, "unit", 1),
+    ]:
+        with pytest.raises(TypeError, match=f"invalid {name}: "):
+            call(str(f), str(out), **{name: value})
+    assert not out.exists()
+
+
+def test_unit_of_a_temperature_names_itself(flir_raw):
+    counts, cal = flir_raw
+    with pytest.raises(TypeError, match="invalid unit: 1"):
+        photonlab.ir.temperature(counts, cal, unit=1)
+    with pytest.raises(TypeError, match="invalid unit: "):
+        nuc.mire(counts, calibration=cal, unit=None)

@@ -106,6 +106,33 @@ def test_mire_and_admire_per_frame(client, stack):
     assert got.dtype == np.float32 and got.tobytes() == ref.tobytes()
 
 
+def test_mire_with_a_calibration_gives_the_temperatures_not_their_integer_part(assets):
+    # The output dtype is the function's: float32 temperatures from uint16 counts (the input's
+    # dtype forced onto them would keep 25 of 25.37 °C).
+    img = photonlab.io.read(assets / "infrared" / "flir_t420.fff")
+    counts, cal = np.asarray(img), img.metadata["camera"]["calibration"]
+    seq = np.stack([counts, counts[::-1].copy()])
+    lazy = photonlab.dask.mire(da.from_array(seq, chunks=(1,) + counts.shape), calibration=cal,
+                               emissivity=0.9)
+    assert lazy.dtype == np.float32
+    got = lazy.compute(scheduler="synchronous")
+    ref = np.stack([nuc.mire(f, calibration=cal, emissivity=0.9)[0] for f in seq])
+    assert got.dtype == np.float32 and got.tobytes() == ref.tobytes()
+    assert np.any(got != np.round(got))
+
+
+def test_bad_keywords_raise_when_the_graph_is_built_naming_themselves():
+    x = da.from_array(np.zeros((4, 16, 16), np.uint16), chunks=(2, 16, 16))
+    with pytest.raises(TypeError, match="invalid axis: 3"):
+        photonlab.dask.mire(x, axis=3)
+    with pytest.raises(photonlab.Error, match="axis"):
+        photonlab.dask.admire(x, axis="diagonal")
+    with pytest.raises(photonlab.Error, match="invalid threads: -1"):
+        photonlab.dask.mire(x, threads=-1)
+    with pytest.raises(TypeError, match="invalid axis: 3"):
+        photonlab.dask.correct_video(x, axis=3)
+
+
 def test_simulate_sweep_equals_sequential_runs(client, assets):
     cam = np.asarray(photonlab.io.read(assets / "images" / "camera.png"))[:64, :320]
     codes, velocities, seeds = ["agrawal", "random"], [0.7, 1.3], [0, 1]

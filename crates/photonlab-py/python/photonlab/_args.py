@@ -1,4 +1,5 @@
-"""Whole-number and real-number keyword arguments, checked before they reach the extension.
+"""Whole-number, real-number and string keyword arguments, checked before they reach the
+extension.
 
 The extension takes counts (``threads``, ``seed``, ``patch``, ``window``...) as unsigned
 64-bit integers. Left to PyO3, a negative or too large value raises ``OverflowError`` with a
@@ -10,7 +11,8 @@ Python ints, numpy integers and anything with ``__index__`` are accepted. The ra
 function allows (``threads`` in 1..=4 per core, ``patch`` in 3..=16...) is still checked by the
 library, with its own message. Real numbers go through :func:`real` (and :func:`real_pair`,
 :func:`reals`) for the same reason: ``float(x)`` accepted the string ``"3"`` and named no
-argument for ``None`` or a list.
+argument for ``None`` or a list. Choices (``axis``, ``rule``, ``unit``...) go through
+:func:`text`, so that ``axis=3`` names ``axis`` and not the extension's own parameter.
 """
 
 from __future__ import annotations
@@ -66,11 +68,11 @@ def maybe(name: str, value: Any) -> Optional[int]:
     return whole(name, value, optional=True)
 
 
-def real(name: str, value: Any) -> float:
+def real(name: str, value: Any, optional: bool = False) -> Optional[float]:
     """``value`` as a Python float: any real number (Python or numpy, int or float, ``nan``
     and ``inf`` included, which the library refuses with its own message); a string, a bool,
-    ``None``, a complex or a sequence is a ``TypeError`` naming the keyword (``float("3")``
-    would have accepted the string silently).
+    ``None`` (unless ``optional``), a complex or a sequence is a ``TypeError`` naming the
+    keyword (``float("3")`` would have accepted the string silently).
 
     >>> real("velocity", 2), real("velocity", np.float32(0.5))
     (2.0, 0.5)
@@ -79,6 +81,8 @@ def real(name: str, value: Any) -> float:
     ...
     TypeError: invalid velocity: 'fast': use a number (got str)
     """
+    if value is None and optional:
+        return None
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(
             f"invalid {name}: {value!r}: use a number (got {type(value).__name__})"
@@ -116,3 +120,23 @@ def reals(name: str, value: Any) -> List[float]:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
         raise TypeError(f"invalid {name}: {value!r}: use a sequence of numbers")
     return [real(name, v) for v in value]
+
+
+def text(name: str, value: Any, optional: bool = False) -> Optional[str]:
+    """``value`` as a ``str`` (``None`` passes when ``optional``): a choice such as ``axis``,
+    ``rule``, ``unit`` or ``boundary``. Anything else is a ``TypeError`` naming the keyword;
+    left to PyO3 it named the extension's own parameter (``argument 'axis_name'``). Which
+    strings are allowed is checked by the library, whose message lists them.
+
+    >>> text("axis", "rows"), text("anchor", None, optional=True)
+    ('rows', None)
+    >>> text("axis", 3)
+    Traceback (most recent call last):
+    ...
+    TypeError: invalid axis: 3: use a string (got int)
+    """
+    if value is None and optional:
+        return None
+    if not isinstance(value, str):
+        raise TypeError(f"invalid {name}: {value!r}: use a string (got {type(value).__name__})")
+    return str(value)

@@ -38,10 +38,10 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Union
 
 from . import _native
-from ._args import maybe as _maybe, whole as _whole
+from ._args import maybe as _maybe, real as _real, text as _text, whole as _whole
 from ._report import Report
 from .ir import _options
-from .nuc import Scale, _OVERRIDES, _scale
+from .nuc import Scale, _OVERRIDES, _patch_along, _scale
 
 __all__ = ["FileRecord", "BatchResult", "mire", "admire", "tvline", "colstats", "denoise_dct",
            "temperature"]
@@ -123,7 +123,8 @@ def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
         one, many = None, [os.fspath(p) for p in input]
     records = _native.batch_py(method, one, many, os.fspath(out),
                                _maybe("jobs", jobs), bool(skip_existing),
-                               format, bool(float), temperature, params)
+                               _text("format", format, optional=True), bool(float), temperature,
+                               params)
     kind = _kind(method)
     return BatchResult([
         FileRecord(os.fspath(i), os.fspath(o), status,
@@ -163,8 +164,11 @@ def mire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "aut
     >>> r.done, r.failed, [os.path.basename(x.output) for x in r]
     (1, 0, ['a.tiff'])
     """
-    params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "margin": margin,
-              "coherence": coherence}
+    # Every parameter checked here, naming its keyword: the extension reads the dict as one
+    # JSON value, whose type errors would name no keyword.
+    params = {"axis": _text("axis", axis), "s": _scale(s), "s_max": _real("s_max", s_max),
+              "s_step": _real("s_step", s_step), "margin": _real("margin", margin),
+              "coherence": _real("coherence", coherence)}
     return _run("mire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides), params=params)
 
@@ -187,12 +191,16 @@ def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "a
     >>> photonlab.batch.admire(d, os.path.join(d, "out"), s=1.0).done
     1
     """
-    params = {"axis": axis, "s": _scale(s), "s_max": s_max, "s_step": s_step, "sigma": sigma,
-              "gamma": gamma, "rule": rule, "patch": _maybe("patch", patch),
-              "patch_along": None if patch_along is None else str(patch_along),
-              "anchor": anchor, "stride": _whole("stride", stride), "denoise": bool(denoise),
-              "cap_factor": cap_factor, "margin": margin, "scan_margin": scan_margin,
-              "scan_coherence": scan_coherence}
+    params = {"axis": _text("axis", axis), "s": _scale(s), "s_max": _real("s_max", s_max),
+              "s_step": _real("s_step", s_step), "sigma": _real("sigma", sigma, optional=True),
+              "gamma": _real("gamma", gamma), "rule": _text("rule", rule),
+              "patch": _maybe("patch", patch), "patch_along": _patch_along(patch_along),
+              "anchor": _text("anchor", anchor, optional=True), "stride": _whole("stride", stride),
+              "denoise": bool(denoise),
+              "cap_factor": _real("cap_factor", cap_factor, optional=True),
+              "margin": _real("margin", margin, optional=True),
+              "scan_margin": _real("scan_margin", scan_margin, optional=True),
+              "scan_coherence": _real("scan_coherence", scan_coherence, optional=True)}
     return _run("admire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides), params=params)
 
@@ -212,7 +220,7 @@ def tvline(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optiona
     """
     return _run("tvline", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides),
-                params={"axis": axis})
+                params={"axis": _text("axis", axis)})
 
 
 def colstats(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optional[int] = None,
@@ -230,7 +238,7 @@ def colstats(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optio
     """
     return _run("colstats", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides),
-                params={"axis": axis})
+                params={"axis": _text("axis", axis)})
 
 
 def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = None, patch: int = 8,
@@ -246,8 +254,9 @@ def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = None, 
     >>> photonlab.batch.denoise_dct(d, os.path.join(d, "out"), sigma=5.0).done
     1
     """
-    params = {"axis": axis, "sigma": sigma, "patch": _whole("patch", patch),
-              "anisotropic": anisotropic}
+    params = {"axis": _text("axis", axis), "sigma": _real("sigma", sigma, optional=True),
+              "patch": _whole("patch", patch),
+              "anisotropic": _real("anisotropic", anisotropic, optional=True)}
     return _run("dct", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=None, params=params)
 

@@ -3,8 +3,11 @@ flutter-shutter simulator, as Dask tasks (``pip install photonlab[dask]``).
 
 Stacks are ``dask.array`` arrays of frames x H x W (or frames x H x W x C) chunked along time
 (whole frames per chunk; spatial chunks are merged first). Every NUC function is lazy and
-returns a dask array of the input's dtype, bit-identical to the single-process functions of
+returns a dask array of the input's dtype (float32 temperatures when :func:`mire` or
+:func:`admire` get ``calibration=``), bit-identical to the single-process functions of
 :mod:`photonlab.nuc` (and to ``photonlab nuc video``) whatever the chunking and the scheduler.
+:func:`mire` and :func:`admire` run once on a blank frame when called, so that a bad keyword
+raises at once (naming itself) rather than in a worker.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ except ImportError as e:  # pragma: no cover - exercised only without dask
         "photonlab.dask needs dask: pip install 'photonlab[dask]' (dask[array])") from e
 
 from . import _native
-from ._args import maybe as _maybe, real as _real, whole as _whole
+from ._args import maybe as _maybe, real as _real, text as _text, whole as _whole
 from . import flutter as _flutter
 from . import nuc as _nuc
 
@@ -42,12 +45,25 @@ def _whole_frames(stack: Any) -> "da.Array":
 
 
 def _frames_block(block: np.ndarray, *, method: str, axis: str, s: Any,
-                  kwargs: Dict[str, Any]) -> np.ndarray:
+                  kwargs: Dict[str, Any], out_dtype: np.dtype) -> np.ndarray:
     fn = _nuc.mire if method == "mire" else _nuc.admire
-    out = np.empty_like(block)
+    out = np.empty(block.shape, dtype=out_dtype)
     for t in range(block.shape[0]):
         out[t] = fn(block[t], axis, s, **kwargs)[0]
     return out
+
+
+def _per_frame(stack: Any, method: str, axis: str, s: Any, kwargs: Dict[str, Any]) -> "da.Array":
+    stack = _whole_frames(stack)
+    fn = _nuc.mire if method == "mire" else _nuc.admire
+    # One call on a blank frame of the stack's size and dtype, now: a bad keyword raises here,
+    # naming itself, rather than in a worker at compute time, and the output dtype is the
+    # function's own (float32 temperatures with ``calibration=``, the input's dtype otherwise),
+    # never the input's dtype forced onto temperatures.
+    probe = fn(np.zeros(stack.shape[1:], dtype=stack.dtype), axis, s, **kwargs)[0]
+    return stack.map_blocks(_frames_block, method=method, axis=axis, s=s, kwargs=kwargs,
+                            out_dtype=probe.dtype, dtype=probe.dtype,
+                            meta=np.empty((0,) * stack.ndim, probe.dtype))
 
 
 def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: Any) -> "da.Array":
@@ -61,9 +77,7 @@ def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: An
     >>> out.shape, out.dtype, bool((out == photonlab.nuc.mire(f)[0]).all())
     ((4, 32, 32), dtype('uint16'), True)
     """
-    stack = _whole_frames(stack)
-    return stack.map_blocks(_frames_block, method="mire", axis=axis, s=s, kwargs=kwargs,
-                            dtype=stack.dtype)
+    return _per_frame(stack, "mire", axis, s, kwargs)
 
 
 def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
@@ -77,9 +91,7 @@ def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
     >>> photonlab.dask.admire(stack, s=1.0).compute(scheduler="synchronous").shape
     (2, 32, 32)
     """
-    stack = _whole_frames(stack)
-    return stack.map_blocks(_frames_block, method="admire", axis=axis, s=s, kwargs=kwargs,
-                            dtype=stack.dtype)
+    return _per_frame(stack, "admire", axis, s, kwargs)
 
 
 def _first_scale(frame: np.ndarray, axis: str, denoise: bool, s_max: float,
@@ -153,6 +165,7 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     stack = _whole_frames(stack)
     s_max, s_step = _real("s_max", s_max), _real("s_step", s_step)
     # Validate the settings now rather than in a worker.
+    axis = _text("axis", axis)
     _native.VideoCorrector(w, bool(causal), policy, given, axis, bool(denoise), s_max, s_step)
     time_chunks = _min_chunks(stack.chunks[0], max(w, 1))
     if time_chunks != stack.chunks[0]:

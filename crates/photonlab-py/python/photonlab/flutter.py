@@ -12,7 +12,7 @@ import numpy as np
 
 from . import _native
 from ._args import maybe as _maybe, real as _real, real_pair as _real_pair, reals as _reals
-from ._args import whole as _whole
+from ._args import text as _text, whole as _whole
 from ._report import Report
 
 __all__ = [
@@ -185,7 +185,8 @@ def mip_camera_table(exposures: Sequence[float] = (1.0, 10.0, 100.0, 1000.0, 100
     import json
 
     return json.loads(_native.mip_camera_table_py(_reals("exposures", exposures),
-                                                  _reals("ratios", ratios), fixed))
+                                                  _reals("ratios", ratios),
+                                                  _text("fixed", fixed)))
 
 
 class Simulation(Report):
@@ -220,8 +221,8 @@ def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agraw
     c = _code(code, dt)
     acq, counts, res, resid, truth, info = _native.simulate_py(
         image, c._coeffs, c.dt, _real("velocity", velocity), _real("snr", snr), bool(analog),
-        direction,
-        _whole("seed", seed), boundary, wiener, _maybe("margin", margin),
+        _text("direction", direction),
+        _whole("seed", seed), _text("boundary", boundary), wiener, _maybe("margin", margin),
         _maybe("interior", interior), _maybe("threads", threads))
     fields = {"acquired": acq, "acquired_counts": counts, "restored": res, "residual": resid,
               "truth": truth}
@@ -249,7 +250,8 @@ def estimate_velocity(image: np.ndarray, code: Union[Code, str, Sequence[float]]
     c = _code(code, dt)
     lo, hi = _real_pair("range", range)
     return Report._from_json("VelocityEstimate", _native.estimate_velocity_py(
-        image, c._coeffs, c.dt, float(lo), float(hi), direction, _maybe("threads", threads)))
+        image, c._coeffs, c.dt, float(lo), float(hi), _text("direction", direction),
+        _maybe("threads", threads)))
 
 
 def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
@@ -272,7 +274,8 @@ def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
     c = _code(code, dt)
     lo, hi = _real_pair("range", range)
     out, info = _native.deblur_py(image, c._coeffs, c.dt, velocity, float(lo), float(hi),
-                                  direction, boundary, wiener, _maybe("threads", threads))
+                                  _text("direction", direction),
+                                  _text("boundary", boundary), wiener, _maybe("threads", threads))
     return out, Report._from_json("Deblurred", info)
 
 
@@ -298,9 +301,9 @@ def design(density: str = "gaussian", *, sigma: Optional[float] = None,
     (16, ['average_gain', 'best_blur_on_average', 'best_snapshot_dt'])
     """
     return Report._from_json("Design", _native.design_py(
-        density, sigma, vmax, p0, speed, epsilon, _whole("length", length),
+        _text("density", density), sigma, vmax, p0, speed, epsilon, _whole("length", length),
         _real("exposure_factor", exposure_factor),
-        constraint, _whole("seed", seed), _maybe("threads", threads)))
+        _text("constraint", constraint), _whole("seed", seed), _maybe("threads", threads)))
 
 
 def reverse(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
@@ -362,7 +365,8 @@ def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian",
         c = Code(c._coeffs, dt)
     given = dt is not None
     return Report._from_json("CodeEvaluation", _native.evaluate_code_py(
-        c._coeffs, c.name, c.dt, bool(given), density, sigma, vmax, p0, speed, epsilon,
+        c._coeffs, c.name, c.dt, bool(given), _text("density", density), sigma, vmax, p0,
+        speed, epsilon,
         _real("exposure_factor", exposure_factor), bool(analog), _whole("points", points),
         _maybe("threads", threads)))
 
@@ -447,7 +451,8 @@ def estimate_motion(image: np.ndarray, code: Union[Code, str, Sequence[float]], 
     c = _code(code, dt)
     lo, hi = _real_pair("range", range)
     return Report._from_json("MotionEstimate", _native.estimate_motion_py(
-        image, c._coeffs, c.dt, float(lo), float(hi), direction, _maybe("threads", threads)))
+        image, c._coeffs, c.dt, float(lo), float(hi),
+        _text("direction", direction, optional=True), _maybe("threads", threads)))
 
 
 def estimate_velocity_per_line(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
@@ -473,7 +478,7 @@ def estimate_velocity_per_line(image: np.ndarray, code: Union[Code, str, Sequenc
     lo, hi = _real_pair("range", range)
     mc = None if min_contrast is None else _real("min_contrast", min_contrast)
     return Report._from_json("LineVelocities", _native.estimate_per_line_py(
-        image, c._coeffs, c.dt, float(lo), float(hi), direction,
+        image, c._coeffs, c.dt, float(lo), float(hi), _text("direction", direction),
         _whole("lines_per_region", lines_per_region), _real("bin_width", bin_width), mc,
         _maybe("threads", threads)))
 

@@ -10,7 +10,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from . import _native
-from ._args import real as _real
+from ._args import real as _real, text as _text
 from ._report import Report
 
 __all__ = ["temperature"]
@@ -36,7 +36,7 @@ def _options(*, unit: str = "C", emissivity: Optional[float] = None,
         "ir_window_transmission": ir_window_transmission,
     }
     opts: Dict[str, Any] = {k: None if v is None else _real(k, v) for k, v in given.items()}
-    opts["unit"] = unit
+    opts["unit"] = _text("unit", unit)
     return opts
 
 

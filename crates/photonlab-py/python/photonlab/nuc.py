@@ -17,7 +17,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from . import _native
-from ._args import maybe as _maybe, real as _real, whole as _whole
+from ._args import maybe as _maybe, real as _real, text as _text, whole as _whole
 from ._report import Report
 from .ir import _calibration_json, _options
 
@@ -77,6 +77,17 @@ __all__ = [
 Scale = Union[str, float]
 
 
+def _patch_along(patch_along: Optional[Union[str, int]]) -> Optional[str]:
+    # ``"full"``, ``"square"`` or a whole number of pixels, as the CLI's --patch-along reads it.
+    if patch_along is None or isinstance(patch_along, str):
+        return _text("patch_along", patch_along, optional=True)
+    try:
+        return str(_whole("patch_along", patch_along))
+    except TypeError:
+        raise TypeError(f"invalid patch_along: {patch_along!r}: use \"full\", \"square\" or a "
+                        f"whole number of pixels (got {type(patch_along).__name__})") from None
+
+
 def _scale(s: Scale) -> Optional[float]:
     if isinstance(s, str):
         if s.strip().lower() == "auto":
@@ -86,7 +97,7 @@ def _scale(s: Scale) -> Optional[float]:
         except ValueError:
             raise _native.Error(
                 f"invalid s: {s!r}: expected 'auto' or a scale in [0, 1024] lines") from None
-    return float(s)
+    return _real("s", s)
 
 
 def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
@@ -112,7 +123,7 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
     (dtype('uint16'), (64, 64))
     """
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.mire_py(frame, axis, _scale(s), _real("s_max", s_max),
+    out, info = _native.mire_py(frame, _text("axis", axis), _scale(s), _real("s_max", s_max),
                                 _real("s_step", s_step), _real("margin", margin),
                                 _real("coherence", coherence), _maybe("threads", threads),
                                 cal, opts)
@@ -145,11 +156,12 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
     >>> out.dtype, out.shape, info.s_star
     (dtype('uint16'), (64, 64), 1.0)
     """
-    pa = None if patch_along is None else str(patch_along)
+    pa = _patch_along(patch_along)
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.admire_py(frame, axis, _scale(s), _real("s_max", s_max),
+    out, info = _native.admire_py(frame, _text("axis", axis), _scale(s), _real("s_max", s_max),
                                   _real("s_step", s_step), sigma, _real("gamma", gamma),
-                                  str(rule), _maybe("patch", patch), pa, anchor,
+                                  _text("rule", rule), _maybe("patch", patch), pa,
+                                  _text("anchor", anchor, optional=True),
                                   _whole("stride", stride),
                                   bool(denoise), cap_factor, margin, scan_margin,
                                   scan_coherence, _maybe("threads", threads),
@@ -185,7 +197,7 @@ def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
     >>> photonlab.nuc.stripe_index(stripes) > 5 > photonlab.nuc.stripe_index(scene)
     True
     """
-    return float(_native.stripe_index_py(frame, axis))
+    return float(_native.stripe_index_py(frame, _text("axis", axis)))
 
 
 def line_coherence(frame: np.ndarray, axis: str = "columns") -> Optional[float]:
@@ -203,7 +215,7 @@ def line_coherence(frame: np.ndarray, axis: str = "columns") -> Optional[float]:
     >>> photonlab.nuc.line_coherence(rng.normal(100, 2, (64, 64))) < 0.5
     True
     """
-    c = _native.line_coherence_py(frame, axis)
+    c = _native.line_coherence_py(frame, _text("axis", axis))
     return None if c is None else float(c)
 
 
@@ -222,7 +234,8 @@ def tvline(frame: np.ndarray, axis: str = "columns", *,
     (dtype('uint16'), True)
     """
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.baseline_py(frame, "tvline", axis, _maybe("threads", threads), cal, opts)
+    out, info = _native.baseline_py(frame, "tvline", _text("axis", axis),
+                                    _maybe("threads", threads), cal, opts)
     return out, Report._from_json("BaselineInfo", info)
 
 
@@ -240,7 +253,8 @@ def colstats(frame: np.ndarray, axis: str = "columns", *,
     (dtype('uint16'), (32, 32))
     """
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.baseline_py(frame, "colstats", axis, _maybe("threads", threads), cal, opts)
+    out, info = _native.baseline_py(frame, "colstats", _text("axis", axis),
+                                    _maybe("threads", threads), cal, opts)
     return out, Report._from_json("BaselineInfo", info)
 
 
@@ -252,7 +266,7 @@ def tv_line(frame: np.ndarray, axis: str = "columns") -> float:
     >>> photonlab.nuc.tv_line(np.array([[0, 1, 3], [0, 1, 3]], dtype=np.float32))
     6.0
     """
-    return _native.tv_line_py(frame, axis)
+    return _native.tv_line_py(frame, _text("axis", axis))
 
 
 def simulate_nu(clean: np.ndarray, *, strength: float = 1.0, seed: int = 0, noise: float = 0.0,
@@ -271,7 +285,7 @@ def simulate_nu(clean: np.ndarray, *, strength: float = 1.0, seed: int = 0, nois
     """
     a, b, info = _native.simulate_nu_py(clean, _real("strength", strength), _whole("seed", seed),
                                         _real("noise", noise), photons,
-                                        _real("correlation", correlation), axis,
+                                        _real("correlation", correlation), _text("axis", axis),
                                         _maybe("threads", threads))
     return a, b, Report._from_json("NuSimulation", info)
 
@@ -292,7 +306,8 @@ def denoise_dct(image: np.ndarray, sigma: Optional[float] = None, *, patch: int 
     >>> out.dtype, bool(out.std() < noisy.std() / 2)
     (dtype('uint8'), True)
     """
-    out, info = _native.denoise_dct_py(image, sigma, _whole("patch", patch), anisotropic, axis,
+    out, info = _native.denoise_dct_py(image, sigma, _whole("patch", patch), anisotropic,
+                                       _text("axis", axis),
                                        _maybe("threads", threads))
     return out, Report._from_json("DctInfo", info)
 
@@ -307,7 +322,7 @@ def _policy(s: Scale) -> Tuple[str, Optional[float]]:
         except ValueError:
             raise _native.Error(
                 f"invalid s: {s!r}: use 'auto', 'fixed', 'tracked' or a scale in [0, 1024] lines") from None
-    return "given", float(s)
+    return "given", _real("s", s)
 
 
 class VideoCorrector:
@@ -349,7 +364,8 @@ class VideoCorrector:
         policy, given = _policy(s)
         window = _whole("window", window)
         cal, opts = _thermal(calibration, unit, overrides)
-        self._inner = _native.VideoCorrector(window, bool(causal), policy, given, axis,
+        self._inner = _native.VideoCorrector(window, bool(causal), policy, given,
+                                             _text("axis", axis),
                                              bool(denoise), _real("s_max", s_max),
                                              _real("s_step", s_step), cal, opts)
         self.window = window
@@ -407,7 +423,7 @@ def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: S
     policy, given = _policy(s)
     cal, opts = _thermal(calibration, unit, overrides)
     out, rep = _native.correct_video_py(stack, _whole("window", window), bool(causal), policy,
-                                        given, axis,
+                                        given, _text("axis", axis),
                                         bool(denoise), _real("s_max", s_max),
                                         _real("s_step", s_step), 0, None,
                                         _maybe("threads", threads), cal, opts)
