@@ -1,10 +1,11 @@
 //! The motion-invariant photography camera (Levin et al.), analysed as an analog flutter
 //! shutter (Thm V.2.1): a camera accelerating at `a` during the exposure `T`.
 
-use crate::error::Result;
+use crate::error::{FlutterError, Result};
 use crate::snapshot::best_snapshot_noise;
 use crate::snr::band_integral_of_inverse;
 use crate::spectrum::{band_minima, check_velocity, INVERTIBILITY_REL_TOL};
+use photonlab_core::CoreError;
 
 use crate::mip_camera::check_uniform_sweep;
 pub use crate::mip_camera::{MipCamera, MipReport, MAX_PIECES, MAX_UNIFORM_SWEEP};
@@ -46,7 +47,20 @@ pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<
     let threshold = INVERTIBILITY_REL_TOL * camera.l1_norm();
     let invertible = m.min_abs > threshold;
     let (noise, gain) = if invertible {
-        let integral = band_integral_of_inverse(modulus_sq, &m.local_minima)?;
+        let integral = match band_integral_of_inverse(modulus_sq, &m.local_minima) {
+            Ok(n) => n,
+            // Near a deep near-zero of |K̂| (a camera close to uniform motion) the numerical
+            // transform, accurate to ~1e-13 T, leaves 1/|K̂|² too noisy for the tolerance: the
+            // closed form decides (a value, not invertible, or a refusal naming `accel`).
+            Err(FlutterError::Core(CoreError::Limits(_))) => {
+                return Ok(crate::mip_analytic::mip_camera_report_analytic(
+                    camera,
+                    reference_velocity,
+                )?
+                .0)
+            }
+            Err(e) => return Err(e),
+        };
         let noise = camera.l1_norm() * integral;
         (
             Some(noise),

@@ -40,6 +40,7 @@ use crate::snapshot::best_snapshot_noise;
 use crate::spectrum::{check_velocity, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
 use photonlab_core::quad::{integrate_with, QuadOptions};
+use photonlab_core::CoreError;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -351,11 +352,25 @@ fn panel_integral(
     let parts: Vec<Result<(f64, f64)>> = edges
         .par_windows(2)
         .map(|w| {
-            let q = integrate_with(f, w[0], w[1], PANEL_QUAD)?;
             let m = (0..=8)
                 .map(|k| lower(w[0] + (w[1] - w[0]) * k as f64 / 8.0))
                 .fold(f64::INFINITY, f64::min);
-            Ok((q.value, m))
+            match integrate_with(f, w[0], w[1], PANEL_QUAD) {
+                Ok(q) => Ok((q.value, m)),
+                // A panel the adaptive rule cannot resolve holds a peak of 1/|K̂|² too sharp
+                // for it: a near-zero of |K̂| (a camera close to uniform motion, whose sinc
+                // zeros the acceleration barely lifts). Its depth decides: the caller calls
+                // the camera not invertible when it is below the threshold, and refuses it
+                // otherwise (the integral is not known to the tolerance).
+                // (An integrand that overflows, |K̂|² rounding to 0, is the same case.)
+                Err(
+                    CoreError::Limits(_)
+                    | CoreError::Parameter {
+                        name: "integrand", ..
+                    },
+                ) => Ok((f64::INFINITY, m.min(least(lower, w[0], w[1])))),
+                Err(e) => Err(e.into()),
+            }
         })
         .collect();
     let mut total = 0.0;
@@ -366,6 +381,42 @@ fn panel_integral(
         min = min.min(m);
     }
     Ok((total, min))
+}
+
+/// The least value of `g` on `[a, b]`: the least of 64 samples, refined by a golden-section
+/// search between its neighbours (a panel holds at most about one minimum of `|K̂|²`, whose
+/// depth the samples alone overestimate by orders of magnitude near a zero).
+fn least(g: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64) -> f64 {
+    const SAMPLES: usize = 64;
+    let h = (b - a) / SAMPLES as f64;
+    let at = |i: usize| if i == SAMPLES { b } else { a + h * i as f64 };
+    let (mut k, mut best) = (0, f64::INFINITY);
+    for i in 0..=SAMPLES {
+        let y = g(at(i));
+        if y < best {
+            (k, best) = (i, y);
+        }
+    }
+    let (mut lo, mut hi) = (at(k.saturating_sub(1)), at((k + 1).min(SAMPLES)));
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - r * (hi - lo), lo + r * (hi - lo));
+    let (mut y1, mut y2) = (g(x1), g(x2));
+    for _ in 0..200 {
+        best = best.min(y1).min(y2);
+        if x2 - x1 <= 4.0 * f64::EPSILON * hi.abs() {
+            break;
+        }
+        if y1 <= y2 {
+            (hi, x2, y2) = (x2, x1, y1);
+            x1 = hi - r * (hi - lo);
+            y1 = g(x1);
+        } else {
+            (lo, x1, y1) = (x1, x2, y2);
+            x2 = lo + r * (hi - lo);
+            y2 = g(x2);
+        }
+    }
+    best
 }
 
 /// `∫_0^π dξ / |K̂(ξ)|²` for any sweep (module docs), default thresholds.
@@ -501,6 +552,7 @@ pub fn mip_band_integral_with(
     let mut min_sq = f64::INFINITY;
     let mut integration = Exact;
     let mut split = PI;
+    let mut unresolved = false;
     for &(a, b, method, resolve) in &plan {
         if b <= a {
             continue;
@@ -552,6 +604,13 @@ pub fn mip_band_integral_with(
             &envelope_lower
         };
         let (part, m) = panel_integral(&integrand, lower, a, b, width)?;
+        if part == f64::INFINITY {
+            // A near-zero of |K̂| the panels could not integrate (`panel_integral`): the
+            // rest of the band is still scanned for its least |K̂|, which decides below.
+            unresolved = true;
+            min_sq = min_sq.min(m);
+            continue;
+        }
         if !(part.is_finite() && part >= 0.0) {
             return Err(FlutterError::param(
                 "accel",
@@ -561,6 +620,31 @@ pub fn mip_band_integral_with(
         }
         total += part;
         min_sq = min_sq.min(m);
+    }
+    if unresolved {
+        let depth = min_sq.max(0.0).sqrt();
+        if depth <= INVERTIBILITY_REL_TOL * cam.l1_norm() {
+            // Not invertible (the report's criterion): the integral diverges for it.
+            return Ok(MipBandIntegral {
+                half_band_integral: f64::INFINITY,
+                min_abs_ft: depth,
+                integration,
+                split,
+            });
+        }
+        return Err(FlutterError::param(
+            "accel",
+            format!(
+                "|K̂| comes within {:.2e} T of zero (the invertibility threshold is \
+                 {INVERTIBILITY_REL_TOL:e} T) and 1/|K̂|² cannot be integrated to tolerance near \
+                 it: with `accel` = {}, `velocity` = {}, `exposure` = {} the motion is too close \
+                 to uniform; use a larger |`accel`| or a smaller |`velocity`| x `exposure`",
+                depth / cam.l1_norm(),
+                cam.accel,
+                cam.velocity,
+                cam.exposure
+            ),
+        ));
     }
     Ok(MipBandIntegral {
         half_band_integral: total,
@@ -732,4 +816,21 @@ pub fn mip_camera_table(
                 .collect()
         })
         .collect()
+}
+
+#[allow(clippy::unwrap_used)]
+#[cfg(test)]
+mod tests {
+    use super::least;
+
+    #[test]
+    fn least_finds_the_depth_of_a_sharp_minimum_the_samples_miss() {
+        // A minimum of depth 1e-30 between samples 1/64 apart: the samples alone see ~1e-5.
+        let g = |x: f64| 1e-30 + (x - 0.3).powi(2);
+        let m = least(&g, 0.0, 1.0);
+        assert!((1e-30..1e-28).contains(&m), "{m}");
+        // At an end of the interval, and on a monotone function.
+        assert_eq!(least(&|x: f64| x, 0.25, 0.75), 0.25);
+        assert!((least(&|x: f64| (x - 2.0).powi(2), 0.0, 2.0)) < 1e-28);
+    }
 }

@@ -173,3 +173,53 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn near_uniform_motions_are_reported_not_invertible_never_a_bare_quadrature_limit() {
+    // |a| ≪ |v|: the sinc zeros of the uniform sweep (|v|T ≥ 2) are barely lifted by the
+    // acceleration, 1/|K̂|² has peaks no adaptive rule resolves. These cameras once ended in
+    // "limit exceeded: quadrature did not reach relative tolerance", naming no parameter.
+    // Monotone motion (speeds s₁ = v - aT/2 and s₂ = v + aT/2 of one sign): integrating K̂
+    // by parts leaves the two end terms e^{-iξp(±T/2)}/(iξ s), so the least |K̂| on the band,
+    // near ξ = π where the phases align, is |1/s₁ - 1/s₂|/π to leading order in 1/(ξ|v|T).
+    for (accel, exposure, velocity, invertible) in [
+        (1e-6, 1.0, 1e3, false),
+        (1e-3, 10.0, 1e3, false),
+        (1e-3, 100.0, 1e4, false),
+        (1.0, 1.0, 1e5, false),
+        (1.0, 1.0, 1e4, true),
+        (1.0, 1000.0, 1e3, true),
+    ] {
+        let cam = MipCamera::new(accel, exposure, velocity).unwrap();
+        let r = mip_camera_report(&cam, velocity).unwrap();
+        assert_eq!(r.invertible, invertible, "{cam:?}");
+        assert_eq!(r.invertible, r.min_abs_ft > 1e-9 * exposure, "{cam:?}");
+        assert_eq!(r.invertible, r.noise_integral.is_some(), "{cam:?}");
+        assert_eq!(r.invertible, r.gain_vs_best_snapshot.is_some(), "{cam:?}");
+        let (s1, s2) = (
+            velocity - accel * exposure / 2.0,
+            velocity + accel * exposure / 2.0,
+        );
+        let end_terms = (1.0 / s1 - 1.0 / s2).abs() / PI;
+        assert!(
+            (r.min_abs_ft / end_terms - 1.0).abs() < 0.02,
+            "{cam:?}: least |K̂| {:e} vs {end_terms:e}",
+            r.min_abs_ft
+        );
+        if let Some(n) = r.noise_integral {
+            assert!(n.is_finite() && n > 0.0, "{cam:?}: {n}");
+        }
+    }
+    // Invertible by the criterion (least |K̂| ≈ 3.2e-9 T > 1e-9 T) but too close to zero for
+    // either transform to integrate 1/|K̂|² to tolerance: refused, naming the parameters.
+    let cam = MipCamera::new(1e-6, 1.0, 10.0).unwrap();
+    match mip_camera_report(&cam, 10.0) {
+        Err(photonlab_flutter::FlutterError::Parameter {
+            name: "accel",
+            reason,
+        }) => {
+            assert!(reason.contains("`velocity` = 10") && reason.contains("larger |`accel`|"));
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -247,6 +247,42 @@ fn mip_camera() {
 }
 
 #[test]
+fn a_near_uniform_mip_camera_is_reported_or_refused_naming_its_flags() {
+    // Once "limit exceeded: quadrature did not reach relative tolerance", naming no flag.
+    let v = json(&[
+        "mip-camera",
+        "--accel",
+        "1e-6",
+        "--exposure",
+        "1",
+        "--velocity",
+        "1000",
+        "--json",
+    ]);
+    assert_eq!(v["invertible"], false);
+    assert!(num(&v, "min_abs_ft") <= 1e-9, "{v}");
+    let err = fails(
+        &[
+            "mip-camera",
+            "--accel",
+            "1e-6",
+            "--exposure",
+            "1",
+            "--velocity",
+            "10",
+        ],
+        2,
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("photonlab: error: invalid --accel: ")
+            && err.contains("--velocity = 10")
+            && err.contains("use a larger |--accel|"),
+        "{err}"
+    );
+}
+
+#[test]
 fn bad_inputs_exit_2_with_one_line() {
     let cases: &[&[&str]] = &[
         &["snr", "--code", ""],
