@@ -241,3 +241,27 @@ def test_unit_of_a_temperature_names_itself(flir_raw):
         photonlab.ir.temperature(counts, cal, unit=1)
     with pytest.raises(TypeError, match="invalid unit: "):
         nuc.mire(counts, calibration=cal, unit=None)
+
+
+def test_paths_name_their_keyword(tmp_path):
+    # os.fspath's own message ("expected str, bytes or os.PathLike object, not int") names
+    # no argument; a batch input that is neither a path nor a sequence was iterated.
+    for call, name in [
+        (lambda: photonlab.io.read(3), "path"),
+        (lambda: list(photonlab.io.frames(None)), "path"),
+        (lambda: photonlab.io.write(2.5, IMAGE), "path"),
+        (lambda: batch.mire(str(tmp_path), 7), "out"),
+        (lambda: batch.mire(42, str(tmp_path / "o")), "input"),
+        (lambda: batch.tvline([str(tmp_path), 1], str(tmp_path / "o")), "input"),
+    ]:
+        with pytest.raises(TypeError, match=f"invalid {name}: "):
+            call()
+
+
+def test_bytes_and_pathlib_paths_read_the_same_file(tmp_path):
+    f = tmp_path / "a.tiff"
+    photonlab.io.write(f, FRAME)
+    for p in (f, str(f), bytes(f)):
+        assert np.array_equal(photonlab.io.read(p), FRAME)
+    r = batch.mire([bytes(f)], tmp_path / "out")
+    assert r.done == 1 and r.failed == 0

@@ -12,13 +12,15 @@ function allows (``threads`` in 1..=4 per core, ``patch`` in 3..=16...) is still
 library, with its own message. Real numbers go through :func:`real` (and :func:`real_pair`,
 :func:`reals`) for the same reason: ``float(x)`` accepted the string ``"3"`` and named no
 argument for ``None`` or a list. Choices (``axis``, ``rule``, ``unit``...) go through
-:func:`text`, so that ``axis=3`` names ``axis`` and not the extension's own parameter.
+:func:`text`, so that ``axis=3`` names ``axis`` and not the extension's own parameter, and
+paths through :func:`path`.
 """
 
 from __future__ import annotations
 
 import numbers
 import operator
+import os
 from typing import Any, List, Optional, Tuple
 
 import numpy as np  # noqa: F401  (the doctest examples use it)
@@ -140,3 +142,24 @@ def text(name: str, value: Any, optional: bool = False) -> Optional[str]:
     if not isinstance(value, str):
         raise TypeError(f"invalid {name}: {value!r}: use a string (got {type(value).__name__})")
     return str(value)
+
+
+def path(name: str, value: Any) -> str:
+    """``value`` as a file-system path string: a ``str``, ``bytes`` or ``os.PathLike``
+    (``pathlib.Path``); anything else is a ``TypeError`` naming the keyword (``os.fspath``'s
+    own message names none).
+
+    >>> import pathlib
+    >>> path("path", pathlib.Path("a") / "b.png") == os.path.join("a", "b.png")
+    True
+    >>> path("out", 3)
+    Traceback (most recent call last):
+    ...
+    TypeError: invalid out: 3: use a path (str or os.PathLike, got int)
+    """
+    try:
+        p = os.fspath(value)
+    except TypeError:
+        raise TypeError(f"invalid {name}: {value!r}: use a path (str or os.PathLike, got "
+                        f"{type(value).__name__})") from None
+    return os.fsdecode(p)

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Union
 
 from . import _native
-from ._args import maybe as _maybe, real as _real, text as _text, whole as _whole
+from ._args import maybe as _maybe, path as _path, real as _real, text as _text, whole as _whole
 from ._report import Report
 from .ir import _options
 from .nuc import Scale, _OVERRIDES, _patch_along, _scale
@@ -118,10 +118,13 @@ def _run(method: str, input: Inputs, out: PathLike, *, jobs: Optional[int],
          temperature: Optional[Dict[str, Any]],
          params: Dict[str, Any]) -> BatchResult:
     if isinstance(input, (str, bytes)) or hasattr(input, "__fspath__"):
-        one, many = os.fspath(input), None
+        one, many = _path("input", input), None
+    elif hasattr(input, "__iter__"):
+        one, many = None, [_path("input", p) for p in input]
     else:
-        one, many = None, [os.fspath(p) for p in input]
-    records = _native.batch_py(method, one, many, os.fspath(out),
+        raise TypeError(f"invalid input: {input!r}: use a directory, a glob, a path or a sequence "
+                        f"of paths (got {type(input).__name__})")
+    records = _native.batch_py(method, one, many, _path("out", out),
                                _maybe("jobs", jobs), bool(skip_existing),
                                _text("format", format, optional=True), bool(float), temperature,
                                params)

@@ -11,7 +11,7 @@ import os
 import numpy as np
 
 from . import _native
-from ._args import maybe as _maybe, text as _text
+from ._args import maybe as _maybe, path as _path, text as _text
 
 __all__ = ["read", "frames", "write", "Image"]
 
@@ -47,7 +47,8 @@ def read(path: PathLike, raw: Optional[str] = None, *, page: Optional[int] = Non
     >>> img.shape, img.dtype, img.format
     ((512, 512), dtype('uint8'), 'uint8')
     """
-    arr, fmt, meta = _native.read_py(os.fspath(path), _text("raw", raw, optional=True), _maybe("page", page))
+    arr, fmt, meta = _native.read_py(_path("path", path), _text("raw", raw, optional=True),
+                                     _maybe("page", page))
     out = arr.view(Image)
     out.format = fmt
     out.metadata = json.loads(meta) if meta is not None else None
@@ -67,7 +68,7 @@ def frames(path: PathLike, raw: Optional[str] = None) -> Iterator[np.ndarray]:
     >>> [int(f.max()) for f in photonlab.io.frames(d)]
     [0, 1]
     """
-    for arr, _fmt in _native.Frames(os.fspath(path), _text("raw", raw, optional=True)):
+    for arr, _fmt in _native.Frames(_path("path", path), _text("raw", raw, optional=True)):
         yield arr
 
 
@@ -82,4 +83,4 @@ def write(path: PathLike, array: np.ndarray, *, format: Optional[str] = None) ->
     >>> photonlab.io.read(path).tolist()
     [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9, 10, 11]]
     """
-    _native.write_py(os.fspath(path), array, _text("format", format, optional=True))
+    _native.write_py(_path("path", path), array, _text("format", format, optional=True))
