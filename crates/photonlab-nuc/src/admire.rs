@@ -365,8 +365,20 @@ fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult
     }
     if config.patch_along == Some(0) || config.patch_along == Some(1) {
         return Err(NucError::param(
-            "patch-along",
+            "patch_along",
             "use a patch length >= 2 along the lines",
+        ));
+    }
+    // Checked here, not left to the denoiser: its message named `anisotropic`, a flag
+    // `nuc admire` does not have.
+    if config.denoise && !(config.gamma.is_finite() && config.gamma > 0.0) {
+        return Err(NucError::param(
+            "gamma",
+            format!(
+                "{:?}: use a positive stripe-threshold factor (the DCT threshold along the \
+                 stripes is gamma x 3 sigma)",
+                config.gamma
+            ),
         ));
     }
     if let Some(s) = config.sigma {

@@ -146,8 +146,8 @@ pub struct AdmireArgs {
     /// (default: estimated).
     #[arg(long, value_parser = closed(0.0, 1e9))]
     pub sigma: Option<f64>,
-    /// Stripe-threshold multiplier γ of the anisotropic denoiser (T_j = γ·3σ), in [0, 1000].
-    #[arg(long, default_value_t = f64::from(photonlab_nuc::admire::DEFAULT_GAMMA), value_parser = closed(0.0, 1000.0))]
+    /// Stripe-threshold multiplier γ of the anisotropic denoiser (T_j = γ·3σ), in [1e-6, 1000].
+    #[arg(long, default_value_t = f64::from(photonlab_nuc::admire::DEFAULT_GAMMA), value_parser = closed(1e-6, 1000.0))]
     pub gamma: f64,
     /// The adaptive rule: `column-strip` (issue 17: strips 32 lines wide and as long as the
     /// lines, scales s ≤ s*, s* kept unless another scale lowers the strip's TV-line by 2%),

@@ -734,6 +734,11 @@ fn admire_rules_and_patch_flags_reach_the_library() {
         (vec!["--anchor", "zero"], "--anchor"),
         (vec!["--patch", "300"], "--patch"),
         (vec!["--stride", "40"], "--stride"),
+        // Once "invalid --anisotropic" (the denoiser's name) and "invalid --s: no scale to
+        // try" (the scale count wrapped around).
+        (vec!["--gamma", "0"], "invalid --gamma 0"),
+        (vec!["--gamma=-2"], "invalid --gamma -2"),
+        (vec!["--s-step", "1e-300"], "invalid --s-step: 1e-300"),
     ] {
         let mut a = vec!["nuc", "admire", "--input", s(&nu), "--out", s(&out)];
         a.extend(args.iter().copied());

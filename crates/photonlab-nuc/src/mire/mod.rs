@@ -100,15 +100,21 @@ impl Scale {
                         format!("{s_step}: use a positive step"),
                     ));
                 }
-                let count = (s_max / s_step + 1e-9).floor() as usize + 1;
-                if count > MAX_SCALES {
+                // Counted in f64 first: `as usize` saturates, and the `+ 1` then wrapped to an
+                // empty scan for a tiny step (`--s-step 1e-300` read "no scale to try").
+                let steps = (s_max / s_step + 1e-9).floor();
+                if steps + 1.0 > MAX_SCALES as f64 {
                     return Err(NucError::param(
                         "s_step",
                         format!(
-                            "{count} scales from 0 to {s_max} by {s_step}: at most {MAX_SCALES}"
+                            "{s_step:?}: {:.3e} scales from 0 to {s_max}, at most {MAX_SCALES}: \
+                             use a step of at least {:.3e}",
+                            steps + 1.0,
+                            s_max / (MAX_SCALES - 1) as f64
                         ),
                     ));
                 }
+                let count = steps as usize + 1;
                 Ok((0..count).map(|i| i as f64 * s_step).collect())
             }
         }

@@ -59,6 +59,23 @@ fn scales_of_the_default_scan() {
     }
     .scales()
     .is_err());
+    // A step so small that the count overflows usize: refused naming s_step, not an empty scan.
+    for s_step in [1e-300, f64::MIN_POSITIVE, 5e-324] {
+        let e = Scale::Auto { s_max: 8.0, s_step }.scales().unwrap_err();
+        assert!(
+            matches!(e, NucError::Parameter { name: "s_step", .. }),
+            "{s_step}: {e}"
+        );
+    }
+    assert_eq!(
+        Scale::Auto {
+            s_max: 0.0,
+            s_step: 1e-300
+        }
+        .scales()
+        .unwrap(),
+        vec![0.0]
+    );
 }
 
 /// The direct definition: per-column specification onto the weighted midway, through the
