@@ -129,10 +129,10 @@ pub fn reverse_engineer(code: &Code, v_max: Option<f64>) -> Result<ReverseEngine
     }
     let half = cum[n];
     if !(half > 0.0 && half.is_finite()) {
-        return Err(FlutterError::invalid_code(
-            "|alpha_hat| never decreases on the analysed range: the code is optimal for no \
-             velocity density (Thm VII.2.1)",
-        ));
+        return Err(FlutterError::invalid_code(format!(
+            "|alpha_hat| never decreases on the analysed range v in [0, {vmax:?}] (`vmax`, with \
+             `dt` = {dt:?}): the code is optimal for no velocity density there (Thm VII.2.1)"
+        )));
     }
     let at = |target: f64| -> f64 {
         // The velocity where the cumulative half mass reaches `target`.

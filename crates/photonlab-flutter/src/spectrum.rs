@@ -117,8 +117,9 @@ pub fn check_slot_blur(velocity: f64, dt: f64) -> Result<()> {
         Err(FlutterError::param(
             "dt",
             format!(
-                "the slot blur |v|dt = {blur} pixels is >= 2: sinc(v xi dt / 2pi) vanishes inside \
-                 [-pi, pi], so no code is invertible; use |v|dt < 2 (|v|dt <= 1 for Thm III.2.1)"
+                "the slot blur |`velocity`| x `dt` = {blur} pixels is >= 2: sinc(v xi dt / 2pi) \
+                 vanishes inside [-pi, pi], so no code is invertible; use a smaller |`velocity`| \
+                 or `dt`, |v|dt < 2 (|v|dt <= 1 for Thm III.2.1)"
             ),
         ))
     }
