@@ -249,30 +249,21 @@ fn mip_camera() {
 #[test]
 fn a_near_uniform_mip_camera_is_reported_or_refused_naming_its_flags() {
     // Once "limit exceeded: quadrature did not reach relative tolerance", naming no flag.
-    let v = json(&[
-        "mip-camera",
-        "--accel",
-        "1e-6",
-        "--exposure",
-        "1",
-        "--velocity",
-        "1000",
-        "--json",
-    ]);
-    assert_eq!(v["invertible"], false);
-    assert!(num(&v, "min_abs_ft") <= 1e-9, "{v}");
-    let err = fails(
-        &[
+    let camera = |velocity: &'static str| {
+        vec![
             "mip-camera",
             "--accel",
             "1e-6",
             "--exposure",
             "1",
             "--velocity",
-            "10",
-        ],
-        2,
-    );
+            velocity,
+        ]
+    };
+    let v = json(&[camera("1000"), vec!["--json"]].concat());
+    assert_eq!(v["invertible"], false);
+    assert!(num(&v, "min_abs_ft") <= 1e-9, "{v}");
+    let err = fails(&camera("10"), 2);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
         err.starts_with("photonlab: error: invalid --accel: ")
