@@ -39,7 +39,7 @@ use crate::mip_camera::{MipCamera, MipReport};
 use crate::snapshot::best_snapshot_noise;
 use crate::spectrum::{check_velocity, INVERTIBILITY_REL_TOL};
 use num_complex::Complex64;
-use photonlab_core::quad::{integrate_with, QuadOptions};
+use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
 use photonlab_core::CoreError;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -383,9 +383,10 @@ fn panel_integral(
     Ok((total, min))
 }
 
-/// The least value of `g` on `[a, b]`: the least of 64 samples, refined by a golden-section
-/// search between its neighbours (a panel holds at most about one minimum of `|K̂|²`, whose
-/// depth the samples alone overestimate by orders of magnitude near a zero).
+/// The least value of `g` on `[a, b]`: the least of 64 samples, refined by Brent's method
+/// (core's `minimize`, as `band_minima` does) between its neighbours. A panel holds at most
+/// about one minimum of `|K̂|²`, whose depth the samples alone overestimate by orders of
+/// magnitude near a zero.
 fn least(g: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64) -> f64 {
     const SAMPLES: usize = 64;
     let h = (b - a) / SAMPLES as f64;
@@ -397,26 +398,13 @@ fn least(g: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64) -> f64 {
             (k, best) = (i, y);
         }
     }
-    let (mut lo, mut hi) = (at(k.saturating_sub(1)), at((k + 1).min(SAMPLES)));
-    let r = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut x1, mut x2) = (hi - r * (hi - lo), lo + r * (hi - lo));
-    let (mut y1, mut y2) = (g(x1), g(x2));
-    for _ in 0..200 {
-        best = best.min(y1).min(y2);
-        if x2 - x1 <= 4.0 * f64::EPSILON * hi.abs() {
-            break;
-        }
-        if y1 <= y2 {
-            (hi, x2, y2) = (x2, x1, y1);
-            x1 = hi - r * (hi - lo);
-            y1 = g(x1);
-        } else {
-            (lo, x1, y1) = (x1, x2, y2);
-            x2 = lo + r * (hi - lo);
-            y2 = g(x2);
-        }
+    // In a local coordinate u = ξ - ξ_k, so that the tolerance is absolute in u.
+    let x0 = at(k);
+    let (lo, hi) = (at(k.saturating_sub(1)) - x0, at((k + 1).min(SAMPLES)) - x0);
+    match minimize(|u| g(x0 + u), lo, hi, 1e-15) {
+        Ok(m) => best.min(m.fx),
+        Err(_) => best,
     }
-    best
 }
 
 /// `∫_0^π dξ / |K̂(ξ)|²` for any sweep (module docs), default thresholds.
