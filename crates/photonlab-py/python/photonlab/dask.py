@@ -44,24 +44,22 @@ def _whole_frames(stack: Any) -> "da.Array":
     return stack
 
 
-def _frames_block(block: np.ndarray, *, method: str, axis: str, s: Any,
+def _frames_block(block: np.ndarray, *, fn: Any, axis: str, s: Any,
                   kwargs: Dict[str, Any], out_dtype: np.dtype) -> np.ndarray:
-    fn = _nuc.mire if method == "mire" else _nuc.admire
     out = np.empty(block.shape, dtype=out_dtype)
     for t in range(block.shape[0]):
         out[t] = fn(block[t], axis, s, **kwargs)[0]
     return out
 
 
-def _per_frame(stack: Any, method: str, axis: str, s: Any, kwargs: Dict[str, Any]) -> "da.Array":
+def _per_frame(stack: Any, fn: Any, axis: str, s: Any, kwargs: Dict[str, Any]) -> "da.Array":
     stack = _whole_frames(stack)
-    fn = _nuc.mire if method == "mire" else _nuc.admire
     # One call on a blank frame of the stack's size and dtype, now: a bad keyword raises here,
     # naming itself, rather than in a worker at compute time, and the output dtype is the
     # function's own (float32 temperatures with ``calibration=``, the input's dtype otherwise),
     # never the input's dtype forced onto temperatures.
     probe = fn(np.zeros(stack.shape[1:], dtype=stack.dtype), axis, s, **kwargs)[0]
-    return stack.map_blocks(_frames_block, method=method, axis=axis, s=s, kwargs=kwargs,
+    return stack.map_blocks(_frames_block, fn=fn, axis=axis, s=s, kwargs=kwargs,
                             out_dtype=probe.dtype, dtype=probe.dtype,
                             meta=np.empty((0,) * stack.ndim, probe.dtype))
 
@@ -77,7 +75,7 @@ def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: An
     >>> out.shape, out.dtype, bool((out == photonlab.nuc.mire(f)[0]).all())
     ((4, 32, 32), dtype('uint16'), True)
     """
-    return _per_frame(stack, "mire", axis, s, kwargs)
+    return _per_frame(stack, _nuc.mire, axis, s, kwargs)
 
 
 def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
@@ -91,7 +89,7 @@ def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
     >>> photonlab.dask.admire(stack, s=1.0).compute(scheduler="synchronous").shape
     (2, 32, 32)
     """
-    return _per_frame(stack, "admire", axis, s, kwargs)
+    return _per_frame(stack, _nuc.admire, axis, s, kwargs)
 
 
 def _first_scale(frame: np.ndarray, axis: str, denoise: bool, s_max: float,
