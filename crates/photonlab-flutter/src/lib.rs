@@ -90,7 +90,7 @@ pub use design::{
 pub use direction::Direction;
 pub use discretize::{discretize, sinc_code, SlotPhase};
 pub use error::{FlutterError, Result};
-pub use mip::{mip_camera_report, MipCamera, MipReport};
+pub use mip::{mip_camera_report, mip_camera_report_direct, MipCamera, MipReport};
 pub use mip_analytic::{
     mip_camera_report_analytic, mip_camera_table, MipIntegration, MipTableCell,
     MipTableParametrisation,

@@ -13,14 +13,20 @@ pub use crate::mip_camera::{MipCamera, MipReport, MAX_PIECES, MAX_UNIFORM_SWEEP}
 /// The largest grid used to search the transform's minimum on `[0, π]`.
 pub const MAX_GRID: usize = 20_000;
 
-/// The longest path `∫|p'(t)| dt` (pixels) for which [`mip_camera_report`] integrates the
-/// transform [`MipCamera::kernel_ft`] directly (its cost grows like the square of the path);
-/// longer sweeps use the closed form of [`crate::mip_analytic`], which has no limit.
+/// The longest path `∫|p'(t)| dt` (pixels) for which [`mip_camera_report_direct`] integrates
+/// the transform [`MipCamera::kernel_ft`] directly (its cost grows like the square of the
+/// path).
 pub const MAX_PATH_LENGTH: f64 = 256.0;
 
 /// Analyses a motion-invariant camera (Thm V.2.1) as an analog flutter shutter with
 /// `‖α‖₁ = T`: gain `√(N*_snapshot(v_ref) / (T ∫_{-π}^{π} dξ / |K̂(ξ)|²))`, where the
 /// reference snapshot is the best one for speed `reference_velocity` (usually `|v|`).
+///
+/// The transform is the closed form of [`crate::mip_analytic`] (Fresnel integrals), which
+/// integrates `1/|K̂|²` exactly up to [`EXACT_CYCLES`](crate::mip_analytic::EXACT_CYCLES)
+/// oscillations, every sweep the direct quadrature can take included: on those the two agree
+/// to 1e-9 relative (`tests/mip_table.rs`), and the closed form is 5 to 1000 times faster (a
+/// sweep of 100 pixels: 12–23 ms against 1.1–24 s for [`mip_camera_report_direct`]).
 ///
 /// ```
 /// use photonlab_flutter::snapshot::{best_snapshot_noise, snapshot_noise_integral};
@@ -32,11 +38,43 @@ pub const MAX_PATH_LENGTH: f64 = 256.0;
 /// # Ok::<(), photonlab_flutter::FlutterError>(())
 /// ```
 pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<MipReport> {
+    Ok(crate::mip_analytic::mip_camera_report_analytic(camera, reference_velocity)?.0)
+}
+
+/// [`mip_camera_report`] by the definition: the transform integrated in time
+/// ([`MipCamera::kernel_ft`]), its minima searched on a grid, `1/|K̂|²` integrated
+/// adaptively. The independent check of the closed form, for sweeps of at most
+/// [`MAX_PATH_LENGTH`] pixels.
+///
+/// Near a deep near-zero of `|K̂|` (a camera close to uniform motion) the direct transform,
+/// accurate to ~1e-13 T, leaves `1/|K̂|²` too noisy for the tolerance: such a camera is
+/// refused naming `accel`, where the closed form gives a value.
+///
+/// ```
+/// use photonlab_flutter::{mip_camera_report, mip_camera_report_direct, MipCamera};
+/// let cam = MipCamera::new(2.0, 1.0, 0.5)?;
+/// let direct = mip_camera_report_direct(&cam, 0.5)?;
+/// let closed = mip_camera_report(&cam, 0.5)?;
+/// let (a, b) = (direct.noise_integral.unwrap(), closed.noise_integral.unwrap());
+/// assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+pub fn mip_camera_report_direct(camera: &MipCamera, reference_velocity: f64) -> Result<MipReport> {
     check_velocity(reference_velocity)?;
     check_uniform_sweep(camera)?;
     if camera.path_length() > MAX_PATH_LENGTH {
-        // Longer sweeps: the closed-form (Fresnel) transform, no image and no limit.
-        return Ok(crate::mip_analytic::mip_camera_report_analytic(camera, reference_velocity)?.0);
+        return Err(FlutterError::param(
+            "velocity",
+            format!(
+                "the sweep covers {:.4e} pixels (`accel` = {}, `velocity` = {}, `exposure` = \
+                 {}); the direct quadrature takes at most {MAX_PATH_LENGTH}: use the closed \
+                 form (mip_camera_report)",
+                camera.path_length(),
+                camera.accel,
+                camera.velocity,
+                camera.exposure
+            ),
+        ));
     }
     // |K̂(-ξ)| = |K̂(ξ)| (real kernel). Grid: ~32 points per oscillation of K̂, whose
     // "frequency" in ξ is the kernel's support, at most the path length.
@@ -49,15 +87,19 @@ pub fn mip_camera_report(camera: &MipCamera, reference_velocity: f64) -> Result<
     let (noise, gain) = if invertible {
         let integral = match band_integral_of_inverse(modulus_sq, &m.local_minima) {
             Ok(n) => n,
-            // Near a deep near-zero of |K̂| (a camera close to uniform motion) the numerical
-            // transform, accurate to ~1e-13 T, leaves 1/|K̂|² too noisy for the tolerance: the
-            // closed form decides (a value, not invertible, or a refusal naming `accel`).
             Err(FlutterError::Core(CoreError::Limits(_))) => {
-                return Ok(crate::mip_analytic::mip_camera_report_analytic(
-                    camera,
-                    reference_velocity,
-                )?
-                .0)
+                return Err(FlutterError::param(
+                    "accel",
+                    format!(
+                        "{}: the least |K̂| on the band, {:.3e} T (`velocity` = {}, \
+                         `exposure` = {}), is too close to zero for the direct quadrature of \
+                         1/|K̂|²: use the closed form (mip_camera_report)",
+                        camera.accel,
+                        m.min_abs / camera.exposure,
+                        camera.velocity,
+                        camera.exposure
+                    ),
+                ))
             }
             Err(e) => return Err(e),
         };
@@ -97,7 +139,7 @@ mod tests {
             let cam = MipCamera::new(a, t, v).unwrap();
             for e in [
                 mip_camera_report(&cam, 1.0).unwrap_err(),
-                crate::mip_camera_report_analytic(&cam, 1.0).unwrap_err(),
+                mip_camera_report_direct(&cam, 1.0).unwrap_err(),
             ] {
                 assert!(
                     matches!(
@@ -129,8 +171,12 @@ mod tests {
         // And at the best exposure its gain is 1.
         let b = best_snapshot(0.9).unwrap();
         let cam = MipCamera::new(0.0, b.best_exposure, 0.9).unwrap();
-        let r = mip_camera_report(&cam, 0.9).unwrap();
-        assert!((r.gain_vs_best_snapshot.unwrap() - 1.0).abs() < 1e-8);
+        for r in [
+            mip_camera_report(&cam, 0.9).unwrap(),
+            mip_camera_report_direct(&cam, 0.9).unwrap(),
+        ] {
+            assert!((r.gain_vs_best_snapshot.unwrap() - 1.0).abs() < 1e-8);
+        }
     }
 
     #[test]
@@ -185,5 +231,18 @@ mod tests {
         assert!(MipCamera::new(1.0, 1.0, f64::INFINITY).is_err());
         let cam = MipCamera::new(1.0, 1.0, 0.0).unwrap();
         assert!(mip_camera_report(&cam, 0.0).is_err());
+        assert!(mip_camera_report_direct(&cam, 0.0).is_err());
+        // The direct quadrature takes short sweeps only, and says what to use instead.
+        let e = mip_camera_report_direct(&far, 1.0).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FlutterError::Parameter {
+                    name: "velocity",
+                    ..
+                }
+            ) && e.to_string().contains("closed form"),
+            "{e}"
+        );
     }
 }

@@ -642,15 +642,15 @@ pub fn mip_band_integral_with(
     })
 }
 
-/// [`mip_camera_report`](crate::mip_camera_report) for any sweep: the same figures from the closed-form
-/// transform (module docs), with the method used.
+/// [`mip_camera_report`](crate::mip_camera_report) with the method used: the figures from the
+/// closed-form transform (module docs), for any sweep.
 ///
 /// ```
-/// use photonlab_flutter::{mip_camera_report, mip_camera_report_analytic, MipCamera};
+/// use photonlab_flutter::{mip_camera_report_analytic, mip_camera_report_direct, MipCamera};
 /// // The closed form agrees with the direct integration of K̂ on a short sweep.
 /// let cam = MipCamera::new(2.0, 1.0, 0.5)?;
 /// let (closed, _) = mip_camera_report_analytic(&cam, 0.5)?;
-/// let direct = mip_camera_report(&cam, 0.5)?;
+/// let direct = mip_camera_report_direct(&cam, 0.5)?;
 /// let (a, b) = (closed.gain_vs_best_snapshot.unwrap(), direct.gain_vs_best_snapshot.unwrap());
 /// assert!((a / b - 1.0).abs() < 1e-5, "{a} vs {b}");
 /// # Ok::<(), photonlab_flutter::FlutterError>(())

@@ -8,7 +8,7 @@ use photonlab_flutter::mip_analytic::{
     mip_camera_report_analytic, mip_camera_table, MipIntegration, MipIntegrationOptions,
     MipTableParametrisation, THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1,
 };
-use photonlab_flutter::{best_snapshot, mip_camera_report, MipCamera};
+use photonlab_flutter::{best_snapshot, mip_camera_report, mip_camera_report_direct, MipCamera};
 use std::f64::consts::PI;
 
 #[test]
@@ -48,6 +48,10 @@ fn closed_form_transform_matches_the_direct_quadrature() {
         (0.5, 3.0, -2.0),
         (-30.0, 2.0, 5.0),
         (0.0, 1.3, 0.9),
+        // Nearer uniform motion, deeper minima of |K̂| (3.2e-3 T, 3.2e-4 T, 3.5e-6 T).
+        (1.0, 1.0, 10.0),
+        (0.1, 1.0, 10.0),
+        (0.01, 1.0, 30.0),
     ] {
         let cam = MipCamera::new(a, t, v).unwrap();
         for xi in [0.0, 0.3, 1.7, 3.1] {
@@ -59,7 +63,7 @@ fn closed_form_transform_matches_the_direct_quadrature() {
             );
         }
         // Below the direct path's limit both reports agree.
-        let q = mip_camera_report(&cam, 1.0).unwrap();
+        let q = mip_camera_report_direct(&cam, 1.0).unwrap();
         let (r, b) = mip_camera_report_analytic(&cam, 1.0).unwrap();
         assert_eq!(b.integration, MipIntegration::Exact);
         let (nq, na) = (q.noise_integral.unwrap(), r.noise_integral.unwrap());
