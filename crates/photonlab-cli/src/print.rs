@@ -14,6 +14,16 @@ pub fn opt(v: Option<f64>, decimals: usize) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.decimals$}"))
 }
 
+/// A user's number as they would write it: `{}` in the usual range, `{:e}` far outside it
+/// (`{}` prints 1e-300 as "0.000…0001", 300 digits).
+pub fn as_written(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-6..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Prints a table: a header row and rows of cells, columns padded to their widest cell.
 pub fn print_table(header: &[&str], rows: &[Vec<String>]) {
     let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
@@ -46,4 +56,18 @@ pub fn spectrum_csv(spectrum: &[(f64, f64)]) -> String {
         text.push_str(&format!("{xi:.12e},{m:.12e}\n"));
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn numbers_print_as_written() {
+        assert_eq!(super::as_written(1.0), "1");
+        assert_eq!(super::as_written(0.25), "0.25");
+        assert_eq!(super::as_written(-3.5), "-3.5");
+        assert_eq!(super::as_written(0.0), "0");
+        assert_eq!(super::as_written(1e-300), "1e-300");
+        assert_eq!(super::as_written(-2.5e-7), "-2.5e-7");
+        assert_eq!(super::as_written(1e20), "1e20");
+    }
 }

@@ -213,6 +213,37 @@ mod tests {
     use crate::simulate::{simulate, SimulationConfig};
     use crate::ShutterKind;
 
+    #[test]
+    fn a_tiny_dt_is_refused_naming_dt_never_a_nan_image() {
+        // dt = 1e-300: the kernel's total gain is 2.6e-299, its inverse overflows. Mirror once
+        // wrote an all-NaN TIFF (deblur) or blamed the scene ("invalid image: ... NaN").
+        let code = BuiltinCode::Agrawal.code(1e-300).unwrap();
+        let scene = Image::grey(128, 4, (0..128 * 4).map(|i| (i % 7) as f32).collect()).unwrap();
+        for boundary in [Boundary::Mirror, Boundary::Lsq] {
+            for filter in [Filter::Inverse, Filter::Wiener(1e-4)] {
+                let mut cfg = DeblurConfig::new(code.clone(), 1.0);
+                (cfg.boundary, cfg.filter) = (boundary, filter);
+                let e = deblur(&scene, &cfg).unwrap_err();
+                assert!(
+                    matches!(e, FlutterError::Parameter { name: "dt", .. }),
+                    "{boundary:?} {filter:?}: {e}"
+                );
+                let sim = SimulationConfig::new(code.clone(), 1.0)
+                    .with_boundary(boundary)
+                    .with_filter(filter);
+                let e = simulate(&scene, &sim).unwrap_err();
+                assert!(
+                    matches!(e, FlutterError::Parameter { name: "dt", .. }),
+                    "{boundary:?} {filter:?}: {e}"
+                );
+            }
+        }
+        // A short but sane slot still restores (finite).
+        let short = DeblurConfig::new(BuiltinCode::Agrawal.code(1e-10).unwrap(), 1e10);
+        let r = deblur(&scene, &short).unwrap();
+        assert!(r.image.planes()[0].iter().all(|x| x.is_finite()));
+    }
+
     fn agrawal() -> Code {
         BuiltinCode::Agrawal.code(1.0).unwrap()
     }

@@ -4,7 +4,7 @@
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use crate::snapshot::best_snapshot_noise;
-use crate::spectrum::{abs_alpha_hat, invertibility};
+use crate::spectrum::{abs_alpha_hat, abs_alpha_hat_per_dt, invertibility};
 use photonlab_core::quad::{integrate_with, QuadOptions};
 use std::f64::consts::PI;
 
@@ -212,12 +212,13 @@ pub fn snr_report(code: &Code, velocity: f64, kind: ShutterKind) -> Result<SnrRe
     }
     let inv = invertibility(code, velocity)?;
     let (noise, gain) = if inv.invertible {
-        // Thm III.1.3 / IV.1.2: N = ‖α‖² ∫ dξ / |α̂(vξ)|².
+        // Thm III.1.3 / IV.1.2: N = ‖α‖² ∫ dξ / |α̂(vξ)|², integrated per unit slot length
+        // (|α̂|² underflows for tiny Δt) and scaled back: |α̂|² = Δt² |α̂/Δt|².
         let integral = band_integral_of_inverse(
-            |xi| abs_alpha_hat(code, velocity * xi).powi(2),
+            |xi| abs_alpha_hat_per_dt(code, velocity * xi).powi(2),
             &inv.local_minima,
         )?;
-        let n = noise_factor(code, kind) * integral;
+        let n = noise_factor(code, kind) / code.dt() * (integral / code.dt());
         (Some(n), Some((best_snapshot_noise(velocity)? / n).sqrt()))
     } else {
         (None, None)
@@ -244,6 +245,38 @@ mod tests {
 
     fn gain(code: &Code, v: f64, kind: ShutterKind) -> f64 {
         gain_vs_best_snapshot(code, v, kind).unwrap()
+    }
+
+    #[test]
+    fn the_figures_depend_on_v_dt_only_whatever_the_magnitude_of_dt() {
+        // (Δt, v) → (λΔt, v/λ): α̂ scales by λ, N = ‖α‖² ∫ 1/|α̂|² by 1/λ, the gain not at
+        // all. |α̂|² underflowed for Δt ≈ 1e-300 ("vanishes at ξ = 0") before the band was
+        // searched per unit slot length.
+        let base = BuiltinCode::Agrawal.code(1.0).unwrap();
+        let r1 = snr_report(&base, 1.0, ShutterKind::Numerical).unwrap();
+        for lambda in [1e-300, 1e-200, 1e-100, 1e-8, 1e8, 1e100, 1e200] {
+            let code = base.with_dt(lambda).unwrap();
+            let inv = invertibility(&code, 1.0 / lambda).unwrap();
+            assert!(inv.invertible, "dt {lambda}");
+            assert!(
+                (inv.min_abs_ft / lambda / r1.min_abs_ft - 1.0).abs() < 1e-12,
+                "dt {lambda}"
+            );
+            let r = snr_report(&code, 1.0 / lambda, ShutterKind::Numerical).unwrap();
+            let n = r.noise_integral.unwrap();
+            assert!(
+                (n * lambda / r1.noise_integral.unwrap() - 1.0).abs() < 1e-9,
+                "dt {lambda}"
+            );
+            let (g, g1) = (
+                r.gain_vs_best_snapshot.unwrap(),
+                r1.gain_vs_best_snapshot.unwrap(),
+            );
+            assert!((g / g1 - 1.0).abs() < 1e-9, "dt {lambda}: gain {g} vs {g1}");
+        }
+        // The accumulation code stays not invertible at vΔt = 1, whatever Δt.
+        let acc = BuiltinCode::Accumulation.code(1e-300).unwrap();
+        assert!(!invertibility(&acc, 1e300).unwrap().invertible);
     }
 
     #[test]

@@ -77,6 +77,14 @@ pub fn abs_alpha_hat(code: &Code, xi: f64) -> f64 {
     code.dt() * sinc(x / (2.0 * PI)).abs() * trig_poly(code.coeffs(), x).norm()
 }
 
+/// `|α̂(ξ)| / Δt`, the modulus per unit slot length: what the band searches and integrals
+/// use, since `|α̂|²` itself underflows to 0 for `Δt` below ~1e-154 (a code of `Δt` = 1e-300
+/// read "vanishes at ξ = 0", where `|α̂(0)| = |∫α|`).
+pub(crate) fn abs_alpha_hat_per_dt(code: &Code, xi: f64) -> f64 {
+    let x = xi * code.dt();
+    sinc(x / (2.0 * PI)).abs() * trig_poly(code.coeffs(), x).norm()
+}
+
 /// Checks a velocity: finite and non-zero.
 ///
 /// ```
@@ -258,15 +266,18 @@ pub struct Invertibility {
 /// ```
 pub fn invertibility(code: &Code, velocity: f64) -> Result<Invertibility> {
     check_slot_blur(velocity, code.dt())?;
+    // Searched per unit slot length (`abs_alpha_hat_per_dt`), compared with the threshold
+    // per unit slot length: the decision does not depend on Δt's magnitude, only on vΔt.
     let m = band_minima(
-        |xi| abs_alpha_hat(code, velocity * xi).powi(2),
+        |xi| abs_alpha_hat_per_dt(code, velocity * xi).powi(2),
         grid_size(code, velocity),
     )?;
     let threshold = INVERTIBILITY_REL_TOL * code.l1_norm();
+    let coeffs_l1: f64 = code.coeffs().iter().map(|a| a.abs()).sum();
     Ok(Invertibility {
-        min_abs_ft: m.min_abs,
+        min_abs_ft: m.min_abs * code.dt(),
         argmin_xi: m.argmin,
-        invertible: m.min_abs > threshold,
+        invertible: m.min_abs > INVERTIBILITY_REL_TOL * coeffs_l1,
         threshold,
         local_minima: m.local_minima,
     })

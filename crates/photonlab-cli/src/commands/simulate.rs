@@ -7,7 +7,7 @@ use crate::common::{
 };
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
-use crate::print::print_json;
+use crate::print::{as_written, print_json};
 use photonlab_core::io::{decode_image, encode_image, DecodeLimits};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
@@ -215,8 +215,8 @@ fn run_acquire(
          (acquired.png, acquired.tiff, expected.tiff, report.json)",
         report.code,
         report.kind.name(),
-        report.velocity,
-        report.dt,
+        as_written(report.velocity),
+        as_written(report.dt),
         report.snr,
         a.out.display()
     );
@@ -341,7 +341,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     } else if let Some(sd) = &report.std {
         println!(
             "{} ({}) v={} dt={} SNR {}, mean ± standard deviation over {} runs (seeds {}..{}): RMSE {:.3} ± {:.3} (PSNR {:.2} ± {:.2} dB), RMSE^CI {:.3} ± {:.3}; photon noise {:.3} ± {:.3} vs theory {:.3}; bias {:.3} ± {:.3}",
-            report.code, report.kind.name(), report.velocity, report.dt, report.snr, report.runs,
+            report.code, report.kind.name(), as_written(report.velocity), as_written(report.dt), report.snr, report.runs,
             a.seed, a.seed.wrapping_add(a.runs - 1),
             report.rmse, sd.rmse, report.psnr, sd.psnr, report.rmse_ci, sd.rmse_ci,
             report.noise_rmse, sd.noise_rmse, report.predicted_rmse, report.bias_rmse, sd.bias_rmse
@@ -349,7 +349,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     } else {
         println!(
             "{} ({}) v={} dt={} SNR {}: RMSE {:.3} (PSNR {:.2} dB), RMSE^CI {:.3}; photon noise {:.3} vs theory {:.3}; bias {:.3}",
-            report.code, report.kind.name(), report.velocity, report.dt, report.snr,
+            report.code, report.kind.name(), as_written(report.velocity), as_written(report.dt), report.snr,
             report.rmse, report.psnr, report.rmse_ci, report.noise_rmse, report.predicted_rmse, report.bias_rmse
         );
         println!(

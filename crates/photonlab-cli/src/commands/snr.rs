@@ -4,7 +4,7 @@
 use crate::common::{closed, code_input, DURATION, MAX_SPEED};
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
-use crate::print::{print_json, print_table, spectrum_csv};
+use crate::print::{as_written, print_json, print_table, spectrum_csv};
 use photonlab_flutter::burst::MAX_FRAMES;
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::{abs_spectrum, check_slot_blur, invertibility};
@@ -164,7 +164,10 @@ pub fn run(a: SnrArgs) -> CliResult {
         return Err(CliError::usage(format!(
             "code `{}` is not invertible at v = {}, dt = {}: min |alpha_hat(v xi)| = {:.2e} on \
              [-pi, pi] (the SNR is zero); change --dt or the code",
-            r.code, a.velocity, a.dt, r.min_abs_ft
+            r.code,
+            as_written(a.velocity),
+            as_written(a.dt),
+            r.min_abs_ft
         )));
     }
     // Written only for an answer: a refused code leaves no file behind.

@@ -240,6 +240,40 @@ fn simulate_refuses_bad_requests_and_writes_nothing() {
         2,
     );
     assert!(e.contains("slot blur") && e.contains(">= 2"), "{e}");
+    // A slot of 1e-300 time units: refused naming --dt (it wrote all-NaN restorations, or
+    // blamed the scene), on both boundaries, for simulate and deblur.
+    for boundary in ["lsq", "mirror"] {
+        let args = [
+            "--code",
+            "agrawal",
+            "--dt",
+            "1e-300",
+            "--boundary",
+            boundary,
+        ];
+        let e = fails(&[&["simulate", "--out", o][..], &args].concat(), 2);
+        assert!(
+            e.contains("invalid --dt") && e.contains("longer --dt"),
+            "{e}"
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+        let restored = dir.path().join("restored.tiff");
+        let input = asset("moon.png");
+        let r = restored.to_str().unwrap();
+        let e = fails(
+            &[
+                &["deblur", "--input", &input, "--velocity", "1", "--out", r][..],
+                &args,
+            ]
+            .concat(),
+            2,
+        );
+        assert!(
+            e.contains("invalid --dt") && e.contains("longer --dt"),
+            "{e}"
+        );
+        assert!(!restored.exists());
+    }
     let bad = dir.path().join("bad.png");
     std::fs::write(&bad, b"not an image").unwrap();
     fails(

@@ -203,6 +203,28 @@ pub fn min_margin(code: &Code, velocity: f64) -> usize {
     (code.len() as f64 * (velocity * code.dt()).abs()).ceil() as usize
 }
 
+/// The least total gain `‖α‖₁` a code may have for the image restorations: the acquisition
+/// of a scene scales with it and is stored in `f32`, whose normal range ends at 1.2e-38, and
+/// the inverse filter's gains (`1/|α̂|`, up to 1e9/‖α‖₁ on an invertible band) are squared in
+/// the least-squares systems, which underflow in f64 below ~1e-154.
+pub const MIN_KERNEL_GAIN: f64 = 1e-30;
+
+/// Refuses a code whose total gain is below [`MIN_KERNEL_GAIN`], naming `dt` (which sets it).
+pub(crate) fn check_kernel_gain(code: &Code) -> Result<()> {
+    let l1 = code.l1_norm();
+    if l1 >= MIN_KERNEL_GAIN {
+        return Ok(());
+    }
+    Err(FlutterError::param(
+        "dt",
+        format!(
+            "{:e}: the code's total gain ‖α‖₁ = {l1:.3e} is below {MIN_KERNEL_GAIN:e}, too small \
+             for the f32 images and the restoring filter; use a longer `dt`",
+            code.dt()
+        ),
+    ))
+}
+
 /// Refuses a code/velocity pair the theory cannot deconvolve (III.15 needs α̂(vξ) ≠ 0 on
 /// the band; |v|Δt ≥ 2 puts a sinc zero inside it).
 ///
@@ -223,9 +245,12 @@ pub fn check_invertible(code: &Code, velocity: f64) -> Result<()> {
         Err(FlutterError::NotInvertible {
             min_abs_ft: inv.min_abs_ft,
             reason: format!(
-                "the blur kernel vanishes at xi = {:.4} (threshold {:.1e}); change the velocity, \
-                 the time step, or the code (see `photonlab snr`)",
-                inv.argmin_xi, inv.threshold
+                "the blur kernel vanishes at xi = {:.4} (threshold {:.1e}) for `velocity` = {} \
+                 and `dt` = {}: change either, or the code",
+                inv.argmin_xi,
+                inv.threshold,
+                velocity,
+                code.dt()
             ),
         })
     }
@@ -279,6 +304,7 @@ pub fn deconvolve_rows(
             ));
         }
     }
+    check_kernel_gain(code)?;
     if filter == Filter::Inverse {
         check_invertible(code, velocity)?;
     }
@@ -309,6 +335,21 @@ pub fn deconvolve_rows(
                         }
                     },
                 );
+            if !out.iter().all(|x| x.is_finite()) {
+                // The observation was finite: the inverse filter's gain (1/|α̂| up to ~1/Δt
+                // for a kernel of tiny total gain) overflowed f32.
+                let largest = gains.iter().map(|g| g.norm()).fold(0.0, f64::max);
+                return Err(FlutterError::param(
+                    "dt",
+                    format!(
+                        "{:e}: the restored image overflows f32 (the inverse filter's largest \
+                         gain is {largest:.3e} for a blur kernel of total gain {:.3e}, \
+                         `velocity` = {velocity}): use a longer `dt`",
+                        code.dt(),
+                        code.l1_norm() * velocity.abs()
+                    ),
+                ));
+            }
             Ok(out)
         }
         Boundary::Lsq => LsqPlan::new(code, velocity, width, 0, filter)?.restore(obs),
@@ -408,6 +449,7 @@ impl LsqPlan {
         margin: usize,
         filter: Filter,
     ) -> Result<Self> {
+        check_kernel_gain(code)?;
         let inner_ok = margin
             .checked_mul(2)
             .and_then(|m| m.checked_add(1))
@@ -752,6 +794,7 @@ struct LsqSolver {
 impl LsqSolver {
     fn new(code: &Code, velocity: f64, width: usize, filter: Filter) -> Result<Self> {
         use nalgebra::DMatrix;
+        check_kernel_gain(code)?;
         let support = min_margin(code, velocity);
         let guard = LSQ_GUARD;
         let offset = support + guard;
