@@ -7,6 +7,7 @@ pub mod thermal;
 
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
+use crate::print::as_written;
 use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
 use photonlab_core::io::{check_encodable, read_image, read_image_page, read_raw, RawSpec};
@@ -60,7 +61,11 @@ impl Num {
     fn describe(&self) -> String {
         let l = if self.lo_open { "(" } else { "[" };
         let z = if self.nonzero { " other than 0" } else { "" };
-        format!("a number in {l}{}, {}]{z}", g(self.lo), g(self.hi))
+        format!(
+            "a number in {l}{}, {}]{z}",
+            as_written(self.lo),
+            as_written(self.hi)
+        )
     }
 
     /// Checks `v` against the range; the error text is the range.
@@ -79,13 +84,6 @@ impl Num {
 }
 
 /// A number as people write it: 1e6, 0.5, 1000.
-fn g(x: f64) -> String {
-    if x.abs() >= 1e5 && x.is_finite() {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
 
 impl TypedValueParser for Num {
     type Value = f64;

@@ -14,10 +14,10 @@ pub fn opt(v: Option<f64>, decimals: usize) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.decimals$}"))
 }
 
-/// A user's number as they would write it: `{}` in the usual range, `{:e}` far outside it
-/// (`{}` prints 1e-300 as "0.000…0001", 300 digits).
+/// A number as a user would write it: `{}` from 1e-4 to below 1e5, `{:e}` outside (`{}`
+/// prints 1e-300 as "0.000…0001", 300 digits, and 1e6 as "1000000").
 pub fn as_written(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-6..1e15).contains(&x.abs()) {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e5).contains(&x.abs()) {
         format!("{x}")
     } else {
         format!("{x:e}")
@@ -69,5 +69,8 @@ mod tests {
         assert_eq!(super::as_written(1e-300), "1e-300");
         assert_eq!(super::as_written(-2.5e-7), "-2.5e-7");
         assert_eq!(super::as_written(1e20), "1e20");
+        assert_eq!(super::as_written(1e-6), "1e-6");
+        assert_eq!(super::as_written(1e6), "1e6");
+        assert_eq!(super::as_written(0.01), "0.01");
     }
 }

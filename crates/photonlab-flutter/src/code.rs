@@ -202,6 +202,11 @@ impl Code {
     }
 }
 
+/// The largest coefficient magnitude a code may have: the SNR squares sums of up to
+/// [`MAX_CODE_LENGTH`] of them, which must stay finite (`--evaluate 1e308` read "non-finite
+/// modulus at xi = 0").
+pub const MAX_COEFFICIENT: f64 = 1e100;
+
 pub(crate) fn check_dt(dt: f64) -> Result<()> {
     if dt.is_finite() && dt > 0.0 {
         Ok(())
@@ -225,6 +230,17 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
     if let Some((k, a)) = coeffs.iter().enumerate().find(|(_, a)| !a.is_finite()) {
         return Err(FlutterError::invalid_code(format!(
             "coefficient {k} is {a}; every coefficient must be a finite number"
+        )));
+    }
+    if let Some((k, a)) = coeffs
+        .iter()
+        .enumerate()
+        .find(|(_, a)| a.abs() > MAX_COEFFICIENT)
+    {
+        return Err(FlutterError::invalid_code(format!(
+            "coefficient {k} is {a:e}; coefficients are at most {MAX_COEFFICIENT:e} in \
+             magnitude (the spectra square their sums): divide the code, whose gain does not \
+             depend on its scale"
         )));
     }
     if coeffs.iter().all(|&a| a == 0.0) {

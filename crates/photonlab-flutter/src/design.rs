@@ -98,6 +98,11 @@ pub fn ideal_modulus(density: &VelocityDensity, xi: f64) -> f64 {
     density.w(xi).powf(0.25)
 }
 
+/// The least exposure factor `c` a design takes: a code spanning a millionth of the best
+/// snapshot's exposure. Far below it the expected-noise integrands overflow
+/// (`--exposure-factor 1e-300` read "non-finite values: the integrand is not integrable").
+pub const MIN_EXPOSURE_FACTOR: f64 = 1e-6;
+
 /// Checks `L`, `c` and returns the code's time step `Δt = c Δt*/L` (Cor VII.1.2 needs
 /// `v_max Δt ≤ 1`).
 ///
@@ -122,10 +127,10 @@ pub fn design_time_step(
             format!("the code length must be in 1..={MAX_DESIGN_LEN}, got {length}"),
         ));
     }
-    if !(exposure_factor.is_finite() && exposure_factor > 0.0) {
+    if !(exposure_factor.is_finite() && exposure_factor >= MIN_EXPOSURE_FACTOR) {
         return Err(FlutterError::param(
             "exposure_factor",
-            format!("must be a finite positive number, got {exposure_factor}"),
+            format!("{exposure_factor}: use a factor of at least {MIN_EXPOSURE_FACTOR:e}"),
         ));
     }
     let dt = exposure_factor * snapshot.best_exposure / length as f64;

@@ -75,7 +75,7 @@ pub use burst::{
     StillMixtureComparison, StillSceneReport,
 };
 pub use catalog::{read_code_file, resolve_code, BuiltinCode, NamedCode};
-pub use code::{parse_coeffs, Code, MAX_CODE_LENGTH};
+pub use code::{parse_coeffs, Code, MAX_CODE_LENGTH, MAX_COEFFICIENT};
 pub use code_eval::{
     evaluate_code_against, evaluate_code_on_density, snapshot_on_average_at, CodeEvaluation,
     CodeTiming,

@@ -105,6 +105,20 @@ def test_estimate_deblur_metrics_equal_cli(cli, camera, tmp_path):
         photonlab.metrics(np.zeros((8, 8), np.float32), np.zeros((8, 9), np.float32))
 
 
+def test_a_tiny_slot_is_refused_naming_dt(camera):
+    # dt = 1e-300: deblur on the mirror boundary once returned an all-NaN image.
+    for boundary in ("lsq", "mirror"):
+        with pytest.raises(ValueError, match="invalid dt.*longer `dt`"):
+            photonlab.deblur(camera, "agrawal", velocity=1.0, dt=1e-300, boundary=boundary)
+        with pytest.raises(ValueError, match="invalid dt.*longer `dt`"):
+            photonlab.simulate(camera, "agrawal", dt=1e-300, boundary=boundary)
+    # The SNR theory holds for any slot length: it depends on v·dt only.
+    tiny = photonlab.snr("agrawal", velocity=1e300, dt=1e-300)
+    one = photonlab.snr("agrawal", velocity=1.0, dt=1.0)
+    assert tiny.invertible and tiny.gain_vs_best_snapshot == pytest.approx(
+        one.gain_vs_best_snapshot, rel=1e-9)
+
+
 def test_design_and_reverse_equal_cli(cli, tmp_path):
     d = photonlab.design("gaussian", sigma=0.25, length=52, exposure_factor=5)
     cd = cli("design", "--density", "gaussian", "--sigma", "0.25", "--length", "52",

@@ -2,7 +2,7 @@
 //! VIII §3), numerical or hardware-feasible (analog, binary), with its efficiency against the
 //! best snapshot on average.
 
-use crate::common::{closed, code_input, open_closed, DURATION, SPEED};
+use crate::common::{closed, code_input, DURATION, SPEED};
 use crate::error::{CliError, CliResult};
 use crate::figures::{write_plot, Panel, Series};
 use crate::output::{Kind, OutFile, Outputs};
@@ -87,9 +87,9 @@ pub struct DesignArgs {
     /// their iterative searches cost about L² per step).
     #[arg(long, default_value_t = 52, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub length: u32,
-    /// Exposure factor c in (0, 1e6]: the code spans c times the best snapshot on average
+    /// Exposure factor c in [1e-6, 1e6]: the code spans c times the best snapshot on average
     /// (Cor VII.1.2 also needs c v_max dt* <= L).
-    #[arg(long, default_value_t = 5.0, value_parser = open_closed(0.0, 1e6))]
+    #[arg(long, default_value_t = 5.0, value_parser = closed(1e-6, 1e6))]
     pub exposure_factor: f64,
     /// Which codes the shutter can realise.
     #[arg(long, value_enum, default_value_t = ConstraintArg::Numerical)]
@@ -585,7 +585,13 @@ fn run_evaluate(
                  analog (--constraint numerical|analog)",
             )),
         };
-    let named = resolve_code(spec, a.dt.unwrap_or(1.0))?;
+    // The code comes from --evaluate here, not --code: say so.
+    let named = resolve_code(spec, a.dt.unwrap_or(1.0)).map_err(|e| match e {
+        photonlab_flutter::FlutterError::InvalidCode { reason } => {
+            CliError::usage(format!("invalid --evaluate: {reason}"))
+        }
+        other => other.into(),
+    })?;
     let timing = if a.dt.is_some() {
         CodeTiming::AsGiven
     } else {

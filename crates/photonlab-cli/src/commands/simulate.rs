@@ -2,8 +2,7 @@
 //! its deconvolution, and the error measured against the truth and the theory.
 
 use crate::common::{
-    boundary_parser, closed, code_input, direction_parser, load_image, open_closed, DURATION,
-    VELOCITY,
+    boundary_parser, closed, code_input, direction_parser, load_image, DURATION, VELOCITY,
 };
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
@@ -60,8 +59,8 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 1.0, value_parser = DURATION)]
     pub dt: f64,
     /// SNR of a grey level 100 seen during one unit of time (photon scale λ² = K²/100), in
-    /// (0, 1e9]; the brightest pixel may collect at most 1e12 photons.
-    #[arg(long, default_value_t = 100.0, value_parser = open_closed(0.0, 1e9))]
+    /// [1e-6, 1e9]; the brightest pixel may collect at most 1e12 photons.
+    #[arg(long, default_value_t = 100.0, value_parser = closed(1e-6, 1e9))]
     pub snr: f64,
     /// Analog flutter shutter (gains in [0, 1], one Poisson draw per pixel) instead of numerical.
     #[arg(long)]

@@ -1,7 +1,7 @@
 //! `photonlab snapshot`: the best snapshot (Thm V.1.2), the ideal flutter gain (Cor VI.1.7) and
 //! the snapshot blur sweep of Fig. V.A.2 measured on an image.
 
-use crate::common::{load_image, open_closed, VELOCITY};
+use crate::common::{closed, load_image, VELOCITY};
 use crate::error::CliResult;
 use crate::figures::{write_plot, Panel, Series};
 use crate::output::{Kind, Outputs};
@@ -41,9 +41,9 @@ pub struct SnapshotArgs {
     /// Landscape of the sweep (PNG, TIFF, PGM). Default: the bundled camera image.
     #[arg(long, requires = "sweep")]
     pub input: Option<PathBuf>,
-    /// SNR of a grey level 100 seen during one unit of time, in (0, 1e9] (sweep only)
+    /// SNR of a grey level 100 seen during one unit of time, in [1e-6, 1e9] (sweep only)
     /// [default: 100].
-    #[arg(long, requires = "sweep", value_parser = open_closed(0.0, 1e9))]
+    #[arg(long, requires = "sweep", value_parser = closed(1e-6, 1e9))]
     pub snr: Option<f64>,
     /// Seed of the photon noise, the same at every blur (sweep only) [default: 0].
     #[arg(long, requires = "sweep")]

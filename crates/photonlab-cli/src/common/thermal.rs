@@ -2,7 +2,7 @@
 //! and object-parameter overrides, `--temperature`, the FLIR frame read for its calibration
 //! and the report of a temperature image.
 
-use crate::common::{closed, open_closed};
+use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use clap::{Args, ValueEnum};
 use photonlab_core::io::flir::{read_flir, FlirFile};
@@ -40,8 +40,8 @@ pub struct RadiometryArgs {
     /// Unit of the temperatures written.
     #[arg(long, value_enum, ignore_case = true, default_value = "C")]
     pub unit: UnitArg,
-    /// Emissivity of the object, in (0, 1] [default: the file's].
-    #[arg(long, value_parser = open_closed(0.0, 1.0))]
+    /// Emissivity of the object, in [0.01, 1] as on FLIR cameras [default: the file's].
+    #[arg(long, value_parser = closed(0.01, 1.0))]
     pub emissivity: Option<f64>,
     /// Distance to the object in metres, in [0, 1e5] [default: the file's].
     #[arg(long, value_name = "M", value_parser = closed(0.0, 1e5))]
@@ -58,8 +58,8 @@ pub struct RadiometryArgs {
     /// External IR window temperature in °C, in [-200, 2000] [default: the file's].
     #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
     pub window_temperature: Option<f64>,
-    /// External IR window transmission, in (0, 1] (1 = no window) [default: the file's].
-    #[arg(long, value_parser = open_closed(0.0, 1.0))]
+    /// External IR window transmission, in [0.01, 1] (1 = no window) [default: the file's].
+    #[arg(long, value_parser = closed(0.01, 1.0))]
     pub window_transmission: Option<f64>,
 }
 

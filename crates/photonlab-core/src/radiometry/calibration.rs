@@ -5,6 +5,12 @@ use serde::{Deserialize, Serialize};
 
 use super::unit::{TemperatureOptions, ZERO_CELSIUS};
 
+/// The least emissivity, and the least IR window transmission, accepted: FLIR cameras take
+/// 0.01 to 1.00. The object's signal is the measured one divided by them, so far below it
+/// the temperatures mean nothing: an emissivity of 1e-6 read the T420 frame as 172 671 to
+/// 1 414 207 K, and 1e-300 left all of its 76 800 pixels undefined (NaN).
+pub const MIN_EMISSIVITY: f64 = 0.01;
+
 /// The radiometric calibration and object parameters of a FLIR file (camera-info record,
 /// FFF type 32). Values as stored by the camera, converted to the units given per field.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,7 +109,8 @@ impl Calibration {
         c
     }
 
-    /// Checks that every value is in the model's domain; errors name the field.
+    /// Checks that every value is in the model's domain; errors name the field. Emissivity
+    /// and window transmission lie in [[`MIN_EMISSIVITY`], 1].
     ///
     /// ```
     /// use photonlab_core::radiometry::Calibration;
@@ -152,10 +159,13 @@ impl Calibration {
                 ));
             }
         }
-        if !(self.emissivity > 0.0 && self.emissivity <= 1.0) {
+        if !(MIN_EMISSIVITY..=1.0).contains(&self.emissivity) {
             return Err(CoreError::param(
                 "emissivity",
-                format!("{} is outside (0, 1]", self.emissivity),
+                format!(
+                    "{} is outside [{MIN_EMISSIVITY}, 1], the range FLIR cameras take",
+                    self.emissivity
+                ),
             ));
         }
         if self.object_distance < 0.0 {
@@ -173,10 +183,13 @@ impl Calibration {
                 ),
             ));
         }
-        if !(self.ir_window_transmission > 0.0 && self.ir_window_transmission <= 1.0) {
+        if !(MIN_EMISSIVITY..=1.0).contains(&self.ir_window_transmission) {
             return Err(CoreError::param(
                 "ir_window_transmission",
-                format!("{} is outside (0, 1]", self.ir_window_transmission),
+                format!(
+                    "{} is outside [{MIN_EMISSIVITY}, 1] (1: no window)",
+                    self.ir_window_transmission
+                ),
             ));
         }
         for (name, t) in [

@@ -37,7 +37,7 @@ mod calibration;
 mod model;
 mod unit;
 
-pub use calibration::Calibration;
+pub use calibration::{Calibration, MIN_EMISSIVITY};
 pub use model::{
     counts_to_temperature, temperature_to_counts, RadiometricModel, Temperatures, UsedParameters,
 };

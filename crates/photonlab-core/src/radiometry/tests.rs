@@ -166,6 +166,39 @@ fn bad_parameters_are_refused_by_name() {
     }
     let rgb = Image::new(1, 1, vec![vec![1.0], vec![1.0], vec![1.0]]).unwrap();
     assert!(counts_to_temperature(&rgb, &cal, &TemperatureOptions::default()).is_err());
+    // Emissivity and window transmission: [0.01, 1], as on FLIR cameras (1e-300 left every
+    // pixel NaN).
+    for v in [1e-300, 0.0099] {
+        for (o, name) in [
+            (
+                TemperatureOptions {
+                    emissivity: Some(v),
+                    ..Default::default()
+                },
+                "emissivity",
+            ),
+            (
+                TemperatureOptions {
+                    ir_window_transmission: Some(v),
+                    ..Default::default()
+                },
+                "ir_window_transmission",
+            ),
+        ] {
+            let e = RadiometricModel::new(&cal, &o).unwrap_err();
+            assert!(
+                matches!(e, CoreError::Parameter { name: n, .. } if n == name),
+                "{e}"
+            );
+            assert!(e.to_string().contains("[0.01, 1]"), "{e}");
+        }
+    }
+    let lowest = TemperatureOptions {
+        emissivity: Some(MIN_EMISSIVITY),
+        ir_window_transmission: Some(MIN_EMISSIVITY),
+        ..Default::default()
+    };
+    assert!(RadiometricModel::new(&cal, &lowest).is_ok());
 }
 
 #[test]

@@ -289,10 +289,10 @@ impl SimulationConfig {
     pub fn validate(&self, width: usize, height: usize) -> Result<(usize, usize)> {
         check_velocity(self.velocity)?;
         check_slot_blur(self.velocity, self.code.dt())?;
-        if !(self.snr.is_finite() && self.snr > 0.0) {
+        if !(self.snr.is_finite() && self.snr >= MIN_SNR) {
             return Err(FlutterError::param(
                 "snr",
-                format!("{}: must be a positive number", self.snr),
+                format!("{}: use an SNR of at least {MIN_SNR:e}", self.snr),
             ));
         }
         if self.kind == ShutterKind::Analog {
@@ -376,6 +376,13 @@ impl SimulationConfig {
         ))
     }
 }
+
+/// The least `snr` the simulator accepts. The acquisition is the photon count divided by the
+/// photon scale λ² = K²/100 (so that it reads like the landscape), stored in f32: at K = 1e-6
+/// one photon is 1e14 grey levels, which the inverse filter's gains (up to ~1e9 on an
+/// invertible band) keep inside f32. `snr` = 1e-300 made λ² underflow to 0 and the
+/// acquisition 0/0, which was then reported as a NaN in the scene.
+pub const MIN_SNR: f64 = 1e-6;
 
 /// The largest mean photon count of one pixel over the whole exposure that the simulator
 /// accepts: the acquired image is stored as `f32`, whose rounding (2⁻²⁴ relative) stays below
