@@ -83,8 +83,6 @@ impl Num {
     }
 }
 
-/// A number as people write it: 1e6, 0.5, 1000.
-
 impl TypedValueParser for Num {
     type Value = f64;
 

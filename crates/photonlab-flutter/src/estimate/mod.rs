@@ -214,6 +214,20 @@ fn line_scores<'a>(
             format!("{}:{} must satisfy 0 < vmin < vmax", opts.v_min, opts.v_max),
         ));
     }
+    // The longest blur the range can explain, L·vmax·Δt pixels: under one pixel no velocity
+    // of the range leaves a trace to read (`dt` = 1e-300 read "no clear minimum").
+    let longest = code.len() as f64 * opts.v_max * code.dt();
+    if longest < 1.0 {
+        return Err(FlutterError::param(
+            "dt",
+            format!(
+                "{:e}: the fastest velocity of `range` ({}) blurs the image by {longest:.3e} \
+                 pixels, under one: give `dt` in the time unit of the velocities",
+                code.dt(),
+                opts.v_max
+            ),
+        ));
+    }
     if opts.grid < 2 {
         return Err(FlutterError::param(
             "grid",

@@ -172,6 +172,27 @@ fn smooth_codes_are_refused() {
 }
 
 #[test]
+fn a_range_that_blurs_under_a_pixel_is_refused_naming_dt() {
+    // Agrawal at dt = 1e-300: L·vmax·dt ≈ 1.6e-298 pixels; it read "no clear minimum".
+    let u = asset("camera.png").crop(0, 0, 256, 16).unwrap();
+    let c = BuiltinCode::Agrawal.code(1e-300).unwrap();
+    let e = estimate_velocity(&u, &c, EstimateOptions::default()).unwrap_err();
+    assert!(
+        matches!(e, FlutterError::Parameter { name: "dt", .. })
+            && e.to_string().contains("under one"),
+        "{e}"
+    );
+    // One pixel of blur at the fastest velocity is the bound (3 · 52 · dt = 1).
+    let c = BuiltinCode::Agrawal.code(1.0 / 156.0).unwrap();
+    if let Err(e) = estimate_velocity(&u, &c, EstimateOptions::default()) {
+        assert!(
+            !matches!(e, FlutterError::Parameter { name: "dt", .. }),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn auto_velocity_deblurs_nearly_as_well_as_the_truth() {
     let u = asset("moon.png");
     let c = cfg("agrawal", 1.0);
