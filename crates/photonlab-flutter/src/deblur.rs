@@ -238,6 +238,21 @@ mod tests {
                 );
             }
         }
+        // Samples near f32's limit overflow the restoration: refused, naming the input.
+        let huge = Image::grey(
+            128,
+            4,
+            (0..128 * 4).map(|i| 3e38 - (i % 7) as f32 * 1e37).collect(),
+        )
+        .unwrap();
+        let mut cfg = DeblurConfig::new(BuiltinCode::Agrawal.code(1.0).unwrap(), 1.0);
+        cfg.boundary = Boundary::Mirror;
+        let e = deblur(&huge, &cfg).unwrap_err();
+        assert!(
+            matches!(e, FlutterError::Parameter { name: "input", .. })
+                && e.to_string().contains("overflows f32"),
+            "{e}"
+        );
         // A short but sane slot still restores (finite).
         let short = DeblurConfig::new(BuiltinCode::Agrawal.code(1e-10).unwrap(), 1e10);
         let r = deblur(&scene, &short).unwrap();

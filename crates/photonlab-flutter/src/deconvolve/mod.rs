@@ -336,17 +336,16 @@ pub fn deconvolve_rows(
                     },
                 );
             if !out.iter().all(|x| x.is_finite()) {
-                // The observation was finite: the inverse filter's gain (1/|α̂| up to ~1/Δt
-                // for a kernel of tiny total gain) overflowed f32.
+                // The observation was finite and the kernel's gain checked: samples near
+                // f32's limit times the inverse filter's gain (up to 1e9/‖α‖₁) overflowed.
                 let largest = gains.iter().map(|g| g.norm()).fold(0.0, f64::max);
                 return Err(FlutterError::param(
-                    "dt",
+                    "input",
                     format!(
-                        "{:e}: the restored image overflows f32 (the inverse filter's largest \
-                         gain is {largest:.3e} for a blur kernel of total gain {:.3e}, \
-                         `velocity` = {velocity}): use a longer `dt`",
-                        code.dt(),
-                        code.l1_norm() * velocity.abs()
+                        "the restored image overflows f32 (the inverse filter's largest gain \
+                         is {largest:.3e} for `dt` = {:e}, `velocity` = {velocity}): scale the \
+                         input down",
+                        code.dt()
                     ),
                 ));
             }
