@@ -73,16 +73,26 @@ pub fn alpha_hat(code: &Code, xi: f64) -> Complex64 {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn abs_alpha_hat(code: &Code, xi: f64) -> f64 {
+    let (slot, poly) = moduli(code, xi);
+    code.dt() * slot * poly
+}
+
+/// The two moduli of III.18 at `ξ`: the slot's `|sinc(ξΔt/2π)|` and the code's
+/// `|Σ_k α_k e^{-ikξΔt}|`, so that `|α̂| = Δt · slot · poly`.
+fn moduli(code: &Code, xi: f64) -> (f64, f64) {
     let x = xi * code.dt();
-    code.dt() * sinc(x / (2.0 * PI)).abs() * trig_poly(code.coeffs(), x).norm()
+    (
+        sinc(x / (2.0 * PI)).abs(),
+        trig_poly(code.coeffs(), x).norm(),
+    )
 }
 
 /// `|α̂(ξ)| / Δt`, the modulus per unit slot length: what the band searches and integrals
 /// use, since `|α̂|²` itself underflows to 0 for `Δt` below ~1e-154 (a code of `Δt` = 1e-300
 /// read "vanishes at ξ = 0", where `|α̂(0)| = |∫α|`).
 pub(crate) fn abs_alpha_hat_per_dt(code: &Code, xi: f64) -> f64 {
-    let x = xi * code.dt();
-    sinc(x / (2.0 * PI)).abs() * trig_poly(code.coeffs(), x).norm()
+    let (slot, poly) = moduli(code, xi);
+    slot * poly
 }
 
 /// Checks a velocity: finite and non-zero.

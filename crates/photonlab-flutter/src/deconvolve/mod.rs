@@ -793,7 +793,6 @@ struct LsqSolver {
 impl LsqSolver {
     fn new(code: &Code, velocity: f64, width: usize, filter: Filter) -> Result<Self> {
         use nalgebra::DMatrix;
-        check_kernel_gain(code)?;
         let support = min_margin(code, velocity);
         let guard = LSQ_GUARD;
         let offset = support + guard;
@@ -919,6 +918,7 @@ pub fn deconvolve_rows_lsq_reference(
     if filter == Filter::Inverse {
         check_invertible(code, velocity)?;
     }
+    check_kernel_gain(code)?;
     let inner = width - 2 * margin;
     let solver = LsqSolver::new(code, velocity, width, filter)?;
     let mut out = vec![0.0f32; obs.len() / width * inner];
