@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 18 part 4: `photonlab nuc video` at 640x512 and 1280x1024, 16-bit, whole process with
-# I/O (multi-page TIFF file and raw standard input), --s auto / fixed / tracked: hyperfine
+# I/O (multi-page TIFF file and raw standard input), --s auto / fixed / tracked, and auto / fixed
+# with --map-every 8 (MIRE on key frames, column maps in between): hyperfine
 # medians (fps = frames / median), peak memory (/usr/bin/time -v), the latency probe of
 # `examples/video_hd.rs` and its per-stage profile. Run on an otherwise idle machine.
 #
@@ -27,7 +28,7 @@ for size in 640x512 1280x1024; do
   rm -rf "$DIR/raw_$size"
 done
 for size in 640x512 1280x1024; do
-  for s in auto fixed tracked; do
+  for s in auto fixed tracked "auto --map-every 8" "fixed --map-every 8"; do
     tiff="$BIN nuc video --input $DIR/seq_$size.tiff --out $DIR/out.tiff --s $s"
     raw="$BIN nuc video --input - --raw $size:u16le --out $DIR/out.tiff --s $s < $DIR/seq_$size.raw"
     hyperfine -N -w 1 -r "$RUNS" --export-json "$DIR/h.json" "$tiff" >/dev/null 2>&1 || \

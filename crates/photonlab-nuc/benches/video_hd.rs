@@ -49,16 +49,22 @@ fn benches(c: &mut Criterion) {
     let seq = frames(1280, 1024);
     let mut g = c.benchmark_group("video_hd");
     g.sample_size(20);
-    for (name, policy) in [
-        ("push_1280x1024_u16_auto", ScalePolicy::PerFrame),
+    let fixed = ScalePolicy::FixedFromFirst { frames: 1 };
+    for (name, policy, map_every) in [
+        ("push_1280x1024_u16_auto", ScalePolicy::PerFrame, 1),
+        ("push_1280x1024_u16_fixed", fixed, 1),
+        ("push_1280x1024_u16_tracked", TRACKED_DEFAULT, 1),
+        // Key frames every 8 frames, their column maps in between (the mean over frames).
         (
-            "push_1280x1024_u16_fixed",
-            ScalePolicy::FixedFromFirst { frames: 1 },
+            "push_1280x1024_u16_auto_map_every_8",
+            ScalePolicy::PerFrame,
+            8,
         ),
-        ("push_1280x1024_u16_tracked", TRACKED_DEFAULT),
+        ("push_1280x1024_u16_fixed_map_every_8", fixed, 8),
     ] {
         let mut v = VideoCorrector::new(VideoConfig {
             policy,
+            map_every,
             ..VideoConfig::default()
         })
         .unwrap_or_else(|e| panic!("{e}"));

@@ -5,7 +5,12 @@
 //! cargo run --release -p photonlab-nuc --example video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked]
 //! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
+//! cargo run --release -p photonlab-nuc --example video_hd -- keyframes [WxH] [WINDOW]
 //! ```
+//!
+//! `keyframes`: `map_every` (MIRE on key frames, their column maps in between) against MIRE
+//! on every frame, six panning scenes under steady NU: RMSE^CI to the clean frames, the
+//! difference to MIRE on every frame, time per frame.
 //!
 //! `gate`: MIRE's coherence test frame by frame against the gate open, and a Schmitt gate
 //! held open below 0.12 (README, "The coherence gate along a sequence"), RMSE^CI against the
@@ -287,6 +292,72 @@ fn compare(w: usize, h: usize) -> Res<()> {
     Ok(())
 }
 
+/// `--map-every N` against MIRE on every frame on [`scene_sequence`] (six scenes of 20
+/// frames, panning under drifting NU of steady strength 1, so five scene cuts), at a given
+/// policy and window: per N, the key frames, RMSE^CI to the clean frames (mean, worst
+/// frame), the difference to N = 1 (mean and max |Δ|, in counts), and the time per frame.
+fn keyframes(w: usize, h: usize, window: usize) -> Res<()> {
+    use photonlab_core::metrics::rmse_ci;
+    let (frames, truth) = scene_sequence(w, h, &SCENES, 20, |_| 1.0)?;
+    let n = frames.len();
+    let input: f64 = frames
+        .iter()
+        .zip(&truth)
+        .map(|(f, t)| rmse_ci(t, &f.image, 0))
+        .sum::<Result<f64, _>>()?
+        / n as f64;
+    println!("{n} frames {w}x{h}, W = {window}, six scenes; RMSE^CI of the input {input:.2}");
+    for policy in [
+        ScalePolicy::FixedFromFirst { frames: 1 },
+        ScalePolicy::PerFrame,
+    ] {
+        let mut exact: Option<Vec<CorrectedFrame>> = None;
+        for every in [1usize, 2, 4, 8, 16, 32] {
+            let cfg = VideoConfig {
+                policy,
+                window,
+                map_every: every,
+                ..VideoConfig::default()
+            };
+            let t0 = Instant::now();
+            let mut v = VideoCorrector::new(cfg)?;
+            let mut out = Vec::new();
+            for f in &frames {
+                out.extend(v.push(&f.image)?);
+            }
+            out.extend(v.finish()?);
+            let per_frame = t0.elapsed().as_secs_f64() * 1e3 / n as f64;
+            let scores: Vec<f64> = out
+                .iter()
+                .zip(&truth)
+                .map(|(f, t)| rmse_ci(t, &f.image, 0))
+                .collect::<Result<_, _>>()?;
+            let mean = scores.iter().sum::<f64>() / n as f64;
+            let worst = scores.iter().copied().fold(0.0, f64::max);
+            let (mut max_d, mut sum_d, mut count) = (0.0f32, 0.0f64, 0usize);
+            if let Some(e) = &exact {
+                for (a, b) in e.iter().zip(&out) {
+                    for (x, y) in a.image.plane(0).iter().zip(b.image.plane(0)) {
+                        let d = (x - y).abs();
+                        max_d = max_d.max(d);
+                        sum_d += f64::from(d);
+                        count += 1;
+                    }
+                }
+            }
+            println!(
+                "  {policy:?} map_every {every:>2}: {:>3} key frames, RMSE^CI mean {mean:.3} worst {worst:.3}, |delta| to map_every 1 mean {:.3} max {max_d:.1}, {per_frame:.2} ms/frame",
+                v.key_frames().max(if every == 1 { n } else { 0 }),
+                if count > 0 { sum_d / count as f64 } else { 0.0 },
+            );
+            if every == 1 {
+                exact = Some(out);
+            }
+        }
+    }
+    Ok(())
+}
+
 /// One frame of [`gate`]: the input's line coherence, RMSE^CI of the input and of MIRE with
 /// the gate closed (a still's test) and open, and the two s*.
 struct GateRow {
@@ -476,6 +547,12 @@ fn main() -> Res<()> {
                 .map_or(Ok((320, 256)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
             gate(w, h)
         }
+        (Some("keyframes"), size) => {
+            let (w, h) = size
+                .and_then(|s| s.split_once('x'))
+                .map_or(Ok((640, 512)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
+            keyframes(w, h, arg(3).map_or(Ok(8), str::parse)?)
+        }
         (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
         (Some("latency"), Some(p)) => {
             let fps: f64 = arg(3).map_or(Ok(30.0), str::parse)?;
@@ -490,6 +567,6 @@ fn main() -> Res<()> {
             };
             latency(p, fps, window, causal, policy)
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] | compare [WxH] | gate [WxH]".into()),
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
     }
 }

@@ -72,6 +72,7 @@ pub mod batch;
 mod colour;
 pub mod dct;
 mod error;
+mod line_maps;
 pub mod metrics;
 pub mod mire;
 pub mod noise;
@@ -191,7 +192,7 @@ impl clap::ValueEnum for Axis {
 
 /// How the lines of a plane are laid out: pixel `(line l, position p)` is at
 /// `l * line_stride + p * pos_stride`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Lines {
     /// Number of lines (columns for [`Axis::Columns`]).
     pub count: usize,

@@ -13,6 +13,7 @@
 
 use crate::admire::{admire, AdmireConfig};
 use crate::error::{NucError, Result};
+use crate::line_maps::Affine;
 use crate::mire::{MireConfig, MireContext, Scale};
 use crate::Axis;
 use photonlab_core::Image;
@@ -78,7 +79,68 @@ pub struct VideoConfig {
     pub causal: bool,
     /// ADMIRE (with denoising) instead of MIRE.
     pub denoise: bool,
+    /// Key-frame interval of the column maps: MIRE runs on every `map_every`-th frame (and
+    /// on the first frame after a scene cut of the input), and the frames in between are
+    /// corrected by the key frame's per-line maps (value → corrected value, see
+    /// [`line_maps`](crate::line_maps)), one look-up per pixel. 1 (the default) runs MIRE on
+    /// every frame, the exact method; more is a documented approximation (README, "Video
+    /// NUC": its measured difference and RMSE^CI). At most [`MAX_MAP_EVERY`]; MIRE only
+    /// (ADMIRE's scale changes from patch to patch).
+    pub map_every: usize,
 }
+
+impl VideoConfig {
+    /// Checks every setting, naming the first bad one (what [`VideoCorrector::new`] does
+    /// first, for front ends that validate before opening their outputs).
+    ///
+    /// ```
+    /// use photonlab_nuc::video::VideoConfig;
+    /// assert!(VideoConfig::default().validate().is_ok());
+    /// let bad = VideoConfig { map_every: 2, denoise: true, ..VideoConfig::default() };
+    /// assert!(bad.validate().unwrap_err().to_string().contains("map_every"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        self.scan.scales()?;
+        if let ScalePolicy::FixedFromFirst { frames: 0 } = self.policy {
+            return Err(NucError::param(
+                "s",
+                "the scale must be chosen on at least one frame",
+            ));
+        }
+        if let ScalePolicy::Given(s) = self.policy {
+            Scale::Fixed(s).scales()?;
+        }
+        if !(1..=MAX_MAP_EVERY).contains(&self.map_every) {
+            return Err(NucError::param(
+                "map_every",
+                format!(
+                    "{}: use 1 (MIRE on every frame) to {MAX_MAP_EVERY} frames",
+                    self.map_every
+                ),
+            ));
+        }
+        if self.map_every > 1 && self.denoise {
+            return Err(NucError::param(
+                "map_every",
+                format!(
+                    "{}: ADMIRE's scale changes from patch to patch, its correction is not one \
+                     map per line: use 1 with `denoise`",
+                    self.map_every
+                ),
+            ));
+        }
+        if self.window > 1000 {
+            return Err(NucError::param(
+                "window",
+                format!("{}: at most 1000 frames each side", self.window),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The largest key-frame interval [`VideoConfig::map_every`] accepts.
+pub const MAX_MAP_EVERY: usize = 1000;
 
 impl Default for VideoConfig {
     fn default() -> Self {
@@ -89,6 +151,7 @@ impl Default for VideoConfig {
             window: 8,
             causal: false,
             denoise: false,
+            map_every: 1,
         }
     }
 }
@@ -132,6 +195,23 @@ pub struct VideoCorrector {
     grid: Vec<f64>,
     /// [`ScalePolicy::Tracked`]: the state of the tracked scan.
     track: Track,
+    /// [`VideoConfig::map_every`]: the state of the key frames.
+    keys: KeyFrames,
+}
+
+/// The last key frame's maps (`map_every` > 1).
+#[derive(Debug, Default)]
+struct KeyFrames {
+    /// The key frame's s and its per-plane maps (`None`: the identity).
+    maps: Option<(f64, Option<Vec<crate::line_maps::LineMaps>>)>,
+    /// Frames corrected by the maps since the key frame.
+    since: usize,
+    /// Quantile knots of the previous input frame (cut detection).
+    input_knots: Option<Vec<f32>>,
+    /// Key frames so far.
+    count: usize,
+    /// Quantile knots of the key frame's input (the global scale of its maps).
+    key_knots: Option<Vec<f32>>,
 }
 
 /// The state of [`ScalePolicy::Tracked`] between frames.
@@ -236,22 +316,7 @@ impl VideoCorrector {
     /// assert!(VideoCorrector::new(never).is_err());
     /// ```
     pub fn new(cfg: VideoConfig) -> Result<Self> {
-        cfg.scan.scales()?;
-        if let ScalePolicy::FixedFromFirst { frames: 0 } = cfg.policy {
-            return Err(NucError::param(
-                "s",
-                "the scale must be chosen on at least one frame",
-            ));
-        }
-        if let ScalePolicy::Given(s) = cfg.policy {
-            Scale::Fixed(s).scales()?;
-        }
-        if cfg.window > 1000 {
-            return Err(NucError::param(
-                "window",
-                format!("{}: at most 1000 frames each side", cfg.window),
-            ));
-        }
+        cfg.validate()?;
         Ok(VideoCorrector {
             cfg,
             frozen: match cfg.policy {
@@ -267,7 +332,81 @@ impl VideoCorrector {
             mire: MireContext::new(),
             grid: cfg.scan.scales()?,
             track: Track::default(),
+            keys: KeyFrames::default(),
         })
+    }
+
+    /// Key frames so far with [`VideoConfig::map_every`] > 1 (the frames MIRE corrected;
+    /// the others were corrected by the key frame's maps).
+    ///
+    /// ```
+    /// use photonlab_core::Image;
+    /// use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector};
+    /// let cfg = VideoConfig { map_every: 3, policy: ScalePolicy::Given(2.0), window: 0, ..VideoConfig::default() };
+    /// let mut v = VideoCorrector::new(cfg)?;
+    /// for k in 0..7 {
+    ///     let img = Image::grey(16, 8, (0..128).map(|i| ((i * 7 + (i % 16) * 5 + k) % 40) as f32).collect())?;
+    ///     v.push(&img)?;
+    /// }
+    /// assert_eq!(v.key_frames(), 3); // frames 0, 3 and 6
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn key_frames(&self) -> usize {
+        self.keys.count
+    }
+
+    /// Corrects `frame` alone, by MIRE on a key frame and by the key frame's maps otherwise
+    /// ([`VideoConfig::map_every`]).
+    fn correct_keyed(&mut self, frame: &Image) -> Result<(Image, f64)> {
+        if self.cfg.map_every <= 1 {
+            return self.correct_alone(frame);
+        }
+        let knots = quantile_knots(frame.plane(0));
+        let cut = self
+            .keys
+            .input_knots
+            .as_ref()
+            .is_some_and(|prev| is_scene_cut(prev, &knots));
+        self.keys.input_knots = Some(knots);
+        let due = self.keys.since + 1 >= self.cfg.map_every;
+        match &self.keys.maps {
+            Some((s, maps)) if !cut && !due => {
+                // The key frame's correction, applied (the checks MIRE would make first).
+                crate::check_input(frame, self.cfg.axis)?;
+                let s = *s;
+                self.keys.since += 1;
+                let image = match maps {
+                    None => frame.clone(),
+                    Some(maps) => {
+                        // This frame brought to the key frame's global scale (the camera's
+                        // gain and offset jitter; see `line_maps`).
+                        let to_key = match (&self.keys.key_knots, &self.keys.input_knots) {
+                            (Some(key), Some(now)) => Affine::between_knots(now, key),
+                            _ => Affine::IDENTITY,
+                        };
+                        let planes = maps
+                            .iter()
+                            .enumerate()
+                            .map(|(c, m)| {
+                                let mut out = vec![0.0; frame.width() * frame.height()];
+                                m.apply(to_key, frame.plane(c), &mut out);
+                                out
+                            })
+                            .collect();
+                        Image::new(frame.width(), frame.height(), planes)?
+                    }
+                };
+                Ok((image, s))
+            }
+            _ => {
+                let (image, s) = self.correct_alone(frame)?;
+                self.keys.maps = Some((s, self.mire.line_maps(s)));
+                self.keys.key_knots = self.keys.input_knots.clone();
+                self.keys.since = 0;
+                self.keys.count += 1;
+                Ok((image, s))
+            }
+        }
     }
 
     /// Full scans of the grid so far with [`ScalePolicy::Tracked`] (the other frames scanned
@@ -458,7 +597,7 @@ impl VideoCorrector {
             }
             _ => {}
         }
-        let (image, s) = self.correct_alone(frame)?;
+        let (image, s) = self.correct_keyed(frame)?;
         let knots: Vec<Vec<f32>> = (0..image.channels())
             .map(|c| quantile_knots(image.plane(c)))
             .collect();
@@ -722,6 +861,11 @@ mod tests {
                 },
                 ..VideoConfig::default()
             },
+            VideoConfig {
+                window: 2,
+                map_every: 3,
+                ..VideoConfig::default()
+            },
         ] {
             let runs: Vec<Vec<CorrectedFrame>> = [1, 2, 3]
                 .into_iter()
@@ -740,6 +884,155 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn key_frame_maps_cost_little_rmse_ci_and_follow_the_camera_gain() {
+        // A panning scene under drifting column NU and a camera gain jittering by up to 4%
+        // from frame to frame. MIRE on key frames and their column maps in between: the
+        // frames between keys stay within a few percent of MIRE on every frame in RMSE^CI.
+        let scene = asset("camera.png").crop(60, 100, 400, 300).unwrap();
+        let (frames, clean) = simulate_sequence(&scene, None, 24, 256, 192, None, 9).unwrap();
+        let score = |out: &[CorrectedFrame]| {
+            out.iter()
+                .zip(&clean)
+                .map(|(f, c)| rmse_ci(c, &f.image, 0).unwrap())
+                .sum::<f64>()
+                / out.len() as f64
+        };
+        let input = frames
+            .iter()
+            .zip(&clean)
+            .map(|(f, c)| rmse_ci(c, f, 0).unwrap())
+            .sum::<f64>()
+            / frames.len() as f64;
+        let cfg = |map_every| VideoConfig {
+            window: 0,
+            policy: ScalePolicy::FixedFromFirst { frames: 1 },
+            map_every,
+            ..VideoConfig::default()
+        };
+        let exact = run(cfg(1), &frames);
+        let e = score(&exact);
+        for (every, allowed) in [(2, 1.02), (4, 1.04)] {
+            let keyed = run(cfg(every), &frames);
+            let k = score(&keyed);
+            assert!(
+                k <= allowed * e,
+                "map_every {every}: {k} against {e} (input {input})"
+            );
+            // Key frames are MIRE's own frames, bit for bit.
+            for i in (0..frames.len()).step_by(every) {
+                assert_eq!(keyed[i].image, exact[i].image, "key frame {i}");
+            }
+        }
+        assert!(e < 0.7 * input, "{e} {input}");
+    }
+
+    #[test]
+    fn a_frame_under_another_camera_gain_is_corrected_as_its_key_frame() {
+        // The same striped frame, then through a camera gain 10% higher and an offset: the
+        // key frame's maps, applied at the key frame's global scale, give the key frame's
+        // correction through the same gain and offset.
+        let scene = asset("camera.png").crop(100, 150, 300, 200).unwrap();
+        let (frames, _) = simulate_sequence(&scene, None, 1, 96, 72, None, 8).unwrap();
+        let brighter = Image::grey(
+            96,
+            72,
+            frames[0].plane(0).iter().map(|v| 1.1 * v + 20.0).collect(),
+        )
+        .unwrap();
+        let out = run(
+            VideoConfig {
+                window: 0,
+                map_every: 2,
+                policy: ScalePolicy::Given(3.0),
+                ..VideoConfig::default()
+            },
+            &[frames[0].clone(), brighter],
+        );
+        let (key, mapped) = (out[0].image.plane(0), out[1].image.plane(0));
+        let d: Vec<f32> = key
+            .iter()
+            .zip(mapped)
+            .map(|(a, b)| (1.1 * a + 20.0 - b).abs())
+            .collect();
+        // Grey levels 0..255: the 10%/90% quantiles fix the affine to a fraction of a level;
+        // the extreme 2% of each column's samples (at most 4% of the pixels) continue as an
+        // offset where MIRE gave them their own targets.
+        let mean = d.iter().map(|&x| f64::from(x)).sum::<f64>() / d.len() as f64;
+        let far = d.iter().filter(|&&x| x > 2.0).count() as f64 / d.len() as f64;
+        assert!(
+            mean < 0.5 && far < 0.04,
+            "mean {mean}, {far} beyond 2 levels"
+        );
+    }
+
+    #[test]
+    fn key_frames_fall_on_schedule_and_at_scene_cuts() {
+        let a = asset("camera.png").crop(100, 150, 300, 200).unwrap();
+        let b = asset("moon.png").crop(100, 150, 300, 200).unwrap();
+        let (frames, _) = simulate_sequence(&a, Some(&b), 12, 96, 72, Some(5), 4).unwrap();
+        let mut v = VideoCorrector::new(VideoConfig {
+            window: 0,
+            map_every: 4,
+            policy: ScalePolicy::Given(2.0),
+            ..VideoConfig::default()
+        })
+        .unwrap();
+        let mut keys = Vec::new();
+        for (i, f) in frames.iter().enumerate() {
+            let before = v.key_frames();
+            v.push(f).unwrap();
+            if v.key_frames() > before {
+                keys.push(i);
+            }
+        }
+        // 0, 4, then the cut at 5 (a key frame at once), then 4 frames later: 9.
+        assert_eq!(keys, vec![0, 4, 5, 9]);
+    }
+
+    #[test]
+    fn map_every_is_validated_naming_it() {
+        for (cfg, needle) in [
+            (
+                VideoConfig {
+                    map_every: 0,
+                    ..VideoConfig::default()
+                },
+                "map_every",
+            ),
+            (
+                VideoConfig {
+                    map_every: MAX_MAP_EVERY + 1,
+                    ..VideoConfig::default()
+                },
+                "map_every",
+            ),
+            (
+                VideoConfig {
+                    map_every: 2,
+                    denoise: true,
+                    ..VideoConfig::default()
+                },
+                "`denoise`",
+            ),
+        ] {
+            let e = VideoCorrector::new(cfg).unwrap_err().to_string();
+            assert!(e.contains("map_every") && e.contains(needle), "{e}");
+        }
+        // A NaN frame between key frames is refused as MIRE refuses it.
+        let mut v = VideoCorrector::new(VideoConfig {
+            map_every: 4,
+            window: 0,
+            ..VideoConfig::default()
+        })
+        .unwrap();
+        let good = Image::grey(16, 8, (0..128).map(|i| ((i * 7) % 40) as f32).collect()).unwrap();
+        v.push(&good).unwrap();
+        let mut bad = good.clone();
+        bad.plane_mut(0)[5] = f32::NAN;
+        assert!(v.push(&bad).is_err());
     }
 
     #[test]

@@ -44,6 +44,9 @@ pub struct StreamOutcome {
     pub format: Option<SampleFormat>,
     /// The MIRE scale of each frame.
     pub s_per_frame: Vec<f64>,
+    /// The frames MIRE corrected ([`VideoConfig::map_every`]: the key frames; every frame
+    /// when it is 1).
+    pub key_frames: usize,
     /// [`flicker`] of the input frames.
     pub flicker_before: f64,
     /// [`flicker`] of the corrected frames.
@@ -148,6 +151,7 @@ where
             height: 0,
             format: None,
             s_per_frame: Vec::new(),
+            key_frames: 0,
             flicker_before: 0.0,
             flicker_after: 0.0,
             truncated: None,
@@ -217,6 +221,11 @@ where
             (Ok(()), Some(Ok(means))) => means,
         };
         out.frames = means_out.len();
+        out.key_frames = if cfg.map_every > 1 {
+            corrector.key_frames()
+        } else {
+            out.frames
+        };
         out.flicker_before = flicker(&means_in);
         out.flicker_after = flicker(&means_out);
         Ok(out)

@@ -514,6 +514,7 @@ fn video_config(
     denoise: bool,
     s_max: f64,
     s_step: f64,
+    map_every: usize,
 ) -> PyResult<VideoConfig> {
     let policy = match (policy, given) {
         ("auto", _) => ScalePolicy::PerFrame,
@@ -533,6 +534,7 @@ fn video_config(
         window,
         causal,
         denoise,
+        map_every,
     })
 }
 
@@ -640,7 +642,8 @@ fn to_temperatures(
 #[pymethods]
 impl PyVideoCorrector {
     #[new]
-    #[pyo3(signature = (window, causal, policy, given, axis_name, denoise, s_max, s_step, calibration=None, options=None))]
+    #[pyo3(signature = (window, causal, policy, given, axis_name, denoise, s_max, s_step, calibration=None, options=None, map_every=1))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         window: usize,
         causal: bool,
@@ -652,9 +655,10 @@ impl PyVideoCorrector {
         s_step: f64,
         calibration: Option<&Bound<'_, PyAny>>,
         options: Option<&Bound<'_, PyAny>>,
+        map_every: usize,
     ) -> PyResult<Self> {
         let cfg = video_config(
-            window, causal, policy, given, axis_name, denoise, s_max, s_step,
+            window, causal, policy, given, axis_name, denoise, s_max, s_step, map_every,
         )?;
         let thermal = Thermal::parse(calibration, options)?;
         if let Some(th) = &thermal {
@@ -737,6 +741,12 @@ impl PyVideoCorrector {
     fn received(&self) -> usize {
         self.inner.received()
     }
+
+    /// Key frames so far with `map_every` > 1 (the frames MIRE corrected).
+    #[getter]
+    fn key_frames(&self) -> usize {
+        self.inner.key_frames()
+    }
 }
 
 impl PyVideoCorrector {
@@ -761,6 +771,8 @@ impl PyVideoCorrector {
 struct VideoInfo {
     frames: usize,
     s_per_frame: Vec<f64>,
+    /// The frames MIRE corrected (`map_every` > 1: the key frames; all frames otherwise).
+    key_frames: usize,
     flicker_before: f64,
     flicker_after: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -772,7 +784,7 @@ struct VideoInfo {
 /// calibration (JSON object, or a list with one per frame), the kept frames are converted to
 /// float32 temperatures after the correction of their counts.
 #[pyfunction]
-#[pyo3(signature = (stack, window, causal, policy, given, axis_name, denoise, s_max, s_step, keep_from, keep_to, threads, calibration=None, options=None))]
+#[pyo3(signature = (stack, window, causal, policy, given, axis_name, denoise, s_max, s_step, keep_from, keep_to, threads, calibration=None, options=None, map_every=1))]
 pub fn correct_video_py(
     py: Python<'_>,
     stack: &Bound<'_, PyAny>,
@@ -789,9 +801,10 @@ pub fn correct_video_py(
     threads: Option<usize>,
     calibration: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
+    map_every: usize,
 ) -> PyResult<(PyObject, String)> {
     let cfg = video_config(
-        window, causal, policy, given, axis_name, denoise, s_max, s_step,
+        window, causal, policy, given, axis_name, denoise, s_max, s_step, map_every,
     )?;
     let held = Held::extract("stack", stack)?;
     let shape = held.shape();
@@ -870,6 +883,11 @@ pub fn correct_video_py(
         take(c.finish().map_err(nuc_err)?)?;
         let info = VideoInfo {
             frames: s_per_frame.len(),
+            key_frames: if cfg.map_every > 1 {
+                c.key_frames()
+            } else {
+                c.received()
+            },
             flicker_before: photonlab_nuc::video_stream::flicker(&before),
             flicker_after: photonlab_nuc::video_stream::flicker(&after),
             s_per_frame,

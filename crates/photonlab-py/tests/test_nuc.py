@@ -212,6 +212,48 @@ def test_video_corrector_equals_correct_video_and_cli(cli, tmp_path, window, cau
         assert info.flicker_after < info.flicker_before
 
 
+@pytest.mark.parametrize("s,window", [("fixed", 2), ("auto", 0)])
+def test_key_frame_maps_equal_the_cli_and_keep_key_frames_exact(cli, tmp_path, s, window):
+    """map_every=N (``--map-every N``): the same bytes as the CLI, every N-th frame MIRE's
+    own, the key frames counted in both reports."""
+    stack = ir_sequence(24, 96, 128, cut=14)
+    vc = nuc.VideoCorrector(window=window, s=s, map_every=4)
+    got = []
+    for f in stack:
+        got.extend(vc.push(f))
+    got.extend(vc.finish())
+    whole, info = nuc.correct_video(stack, window=window, s=s, map_every=4, info=True)
+    rep, cli_frames = _video_cli(cli, stack, tmp_path, "--window", str(window), "--s", s,
+                                 "--map-every", "4")
+    assert np.stack(got).tobytes() == whole.tobytes() == cli_frames.astype(np.uint16).tobytes()
+    assert vc.key_frames == info.key_frames == rep["key_frames"]
+    # 0, 4, 8, 12, 16, 20: the flipped scene after frame 14 has the same histogram, which is
+    # no cut for the histogram test (the columns' maps belong to the camera, not the scene).
+    assert rep["key_frames"] == 6 and rep["map_every"] == 4
+    exact = nuc.correct_video(stack, window=window, s=s)
+    assert not np.array_equal(whole, exact)
+    if window == 0:
+        for k in (0, 4, 8, 12, 16, 20):
+            assert np.array_equal(whole[k], exact[k]), k
+    # Every frame MIRE corrected with the default.
+    assert nuc.correct_video(stack, window=window, s=s, info=True)[1].key_frames == 24
+
+
+def test_map_every_errors_name_it():
+    for bad in (0, 1001):
+        with pytest.raises(ValueError, match="map_every"):
+            nuc.VideoCorrector(map_every=bad)
+    with pytest.raises(ValueError, match="map_every.*denoise"):
+        nuc.correct_video(ir_sequence(3, 32, 32), denoise=True, map_every=2)
+    with pytest.raises(TypeError, match="map_every"):
+        nuc.VideoCorrector(map_every=2.5)
+    # Dask blocks would start without the key frame before them.
+    import dask.array as da
+    import photonlab.dask
+    with pytest.raises(ValueError, match="map_every"):
+        photonlab.dask.correct_video(da.from_array(ir_sequence(4, 32, 32)), map_every=2)
+
+
 def test_noise_estimate_and_stripe_index_match_the_cli(cli, assets, flir):
     """nuc.estimate_noise / nuc.stripe_index give the numbers of `photonlab nuc sigma|stripes`."""
     src = assets / "infrared" / "flir_t420.fff"

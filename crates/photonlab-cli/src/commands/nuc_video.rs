@@ -26,6 +26,7 @@ never straddles a scene cut. At most 2W+1 frames are held in memory.
 Examples:
   photonlab nuc video --input seq.tiff --out seq_nuc.tiff --window 8
   photonlab nuc video --input frames/ --out corrected/ --s fixed --json
+  photonlab nuc video --input seq.tiff --out seq_keyed.tiff --s fixed --map-every 8
   cat stream.raw | photonlab nuc video --input - --raw 640x512:u16le --causal --out live.tiff
   photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json"
 )]
@@ -63,6 +64,12 @@ pub struct VideoArgs {
     /// ADMIRE (with DCT denoising) instead of MIRE.
     #[arg(long)]
     pub denoise: bool,
+    /// Run MIRE on every N-th frame only (and after a scene cut) and correct the frames in
+    /// between with that key frame's column maps, one look-up per pixel: an approximation,
+    /// see the README ("Video NUC"). 1 to 1000; 1 (default) is MIRE on every frame.
+    #[arg(long, default_value_t = 1, value_name = "N",
+          value_parser = clap::value_parser!(u32).range(1..=photonlab_nuc::video::MAX_MAP_EVERY as i64))]
+    pub map_every: u32,
     /// Also write an animated GIF for people (contrast-stretched with the first frame's range).
     #[arg(long)]
     pub display_video: Option<PathBuf>,
@@ -82,6 +89,9 @@ struct Report {
     height: usize,
     window: usize,
     s_per_frame: Vec<f64>,
+    /// `--map-every`, and the frames MIRE corrected (the key frames).
+    map_every: usize,
+    key_frames: usize,
     fps: f64,
     flicker_before: f64,
     flicker_after: f64,
@@ -188,7 +198,10 @@ pub fn run(a: VideoArgs) -> CliResult {
         window: a.window as usize,
         causal: a.causal,
         denoise: a.denoise,
+        map_every: a.map_every as usize,
     };
+    // Settings that clap cannot check alone (--map-every with --denoise), before any output.
+    cfg.validate()?;
     let mut outputs = Outputs::new();
     outputs.input("--input", &a.input);
     let is_tiff = matches!(
@@ -315,6 +328,8 @@ pub fn run(a: VideoArgs) -> CliResult {
         height: outcome.height,
         window: a.window as usize,
         s_per_frame: outcome.s_per_frame,
+        map_every: a.map_every as usize,
+        key_frames: outcome.key_frames,
         fps: outcome.frames as f64 / elapsed.max(1e-9),
         flicker_before: outcome.flicker_before,
         flicker_after: outcome.flicker_after,

@@ -383,3 +383,47 @@ fn a_truncated_seq_with_temperature_keeps_the_complete_frames() {
     }
     assert!(photonlab_core::io::read_image_page(&got, 3).is_err());
 }
+
+#[test]
+fn map_every_reports_its_key_frames_and_refuses_bad_values_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("seq.tiff");
+    sequence(&input, 10);
+    let out = dir.path().join("out.tiff");
+    let o = out.to_str().unwrap();
+    let i = input.to_str().unwrap();
+    let v = json(&[
+        "nuc",
+        "video",
+        "--input",
+        i,
+        "--out",
+        o,
+        "--s",
+        "fixed",
+        "--map-every",
+        "4",
+        "--json",
+    ]);
+    // Frames 0, 4 and 8 were MIRE's; the others used their key frame's column maps.
+    assert_eq!((num(&v, "map_every"), num(&v, "key_frames")), (4.0, 3.0));
+    assert_eq!(num(&v, "frames"), 10.0);
+    let v = json(&["nuc", "video", "--input", i, "--out", o, "--json"]);
+    assert_eq!((num(&v, "map_every"), num(&v, "key_frames")), (1.0, 10.0));
+    std::fs::remove_file(&out).unwrap();
+    for (flags, needle) in [
+        (vec!["--map-every", "0"], "--map-every"),
+        (vec!["--map-every", "1001"], "--map-every"),
+        (vec!["--map-every", "2", "--denoise"], "--denoise"),
+    ] {
+        let mut args = vec!["nuc", "video", "--input", i, "--out", o];
+        args.extend(flags.iter().copied());
+        let err = fails(&args, 2);
+        assert!(
+            err.contains("--map-every") && err.contains(needle),
+            "{flags:?}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(!out.exists(), "{flags:?} left an output");
+    }
+}

@@ -134,3 +134,30 @@ impl MireScan {
         self.sorted[c].render(&self.buffers[c], out);
     }
 }
+
+impl MireContext {
+    /// The per-line maps of the last correction at scale `s` (`None`: `s` is the identity),
+    /// one per plane: what [`crate::video`]'s `map_every` applies to the next frames. Valid
+    /// right after [`Self::mire_at`] or a scan that chose `s` (the target buffers then hold
+    /// the targets of `s`).
+    pub(crate) fn line_maps(&self, s: f64) -> Option<Vec<crate::line_maps::LineMaps>> {
+        if gaussian_weights(s).len() == 1 {
+            return None;
+        }
+        Some(
+            self.sorted
+                .iter()
+                .zip(&self.buffers)
+                .map(|(sl, buf)| {
+                    crate::line_maps::LineMaps::from_sorted(
+                        sl.lines,
+                        sl.pitch,
+                        &sl.sorted,
+                        buf,
+                        crate::line_maps::MAP_BINS,
+                    )
+                })
+                .collect(),
+        )
+    }
+}

@@ -135,14 +135,17 @@ def _min_chunks(chunks: Sequence[int], minimum: int) -> tuple:
 
 def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Scale = "fixed",
                   *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                  s_step: float = 0.5, threads: Optional[int] = 1) -> "da.Array":
+                  s_step: float = 0.5, threads: Optional[int] = 1,
+                  map_every: int = 1) -> "da.Array":
     """Video NUC (:class:`photonlab.nuc.VideoCorrector`, thesis Part II temporal midway) of a
     dask stack, lazily: ``map_overlap`` with depth ``window`` along time, so every frame sees
     the frames t−W..t+W it needs (scene cuts inside them handled as the streaming corrector
     does). With ``s="fixed"`` the scale is scanned once on frame 0 (a small task every block
     depends on). Bit-identical to ``photonlab nuc video`` whatever the chunking.
 
-    ``threads`` is per task (default 1: one task per Dask worker thread).
+    ``threads`` is per task (default 1: one task per Dask worker thread). ``map_every``
+    must stay 1: the key frames of :class:`photonlab.nuc.VideoCorrector` depend on the
+    frames before a block.
 
     >>> import numpy as np, dask.array as da, photonlab.dask
     >>> f = (np.arange(32 * 32, dtype=np.uint16).reshape(32, 32) % 251) * 7
@@ -152,6 +155,11 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     True
     """
     policy, given = _nuc._policy(s)
+    if map_every != 1:
+        # Key frames and their maps carry over from block to block, like the tracked scan.
+        raise _native.Error(f"invalid map_every: {map_every!r}: the key frames' maps depend "
+                            "on every earlier frame; use 1 with dask (or "
+                            "photonlab.nuc.correct_video)")
     if policy == "tracked":
         # The tracked scan follows s* from frame to frame: a block would start without the
         # history of the frames before it, so the result would depend on the chunking.

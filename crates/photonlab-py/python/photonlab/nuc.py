@@ -340,6 +340,12 @@ class VideoCorrector:
     t+W is in; at once when causal), ``finish()`` the rest. The outputs are bit-identical to
     ``photonlab nuc video`` on the same frames.
 
+    ``map_every=N`` (``photonlab nuc video --map-every N``, 1 to 1000) runs MIRE on every
+    N-th frame only (and on the first frame after a scene cut) and corrects the frames in
+    between with that key frame's column maps, one look-up per pixel: an approximation of
+    MIRE on every frame (the README's "Video NUC" gives its measured error); MIRE only, not
+    with ``denoise=True``. ``key_frames`` counts the frames MIRE corrected.
+
     With ``calibration`` (a FLIR calibration mapping, see :func:`mire`), the frames pushed are
     raw counts and every frame returned is float32 temperatures: its corrected counts
     converted with ``unit`` and the overrides (``emissivity=`` …), like ``photonlab nuc video
@@ -359,7 +365,8 @@ class VideoCorrector:
 
     def __init__(self, window: int = 8, causal: bool = False, s: Scale = "fixed", *,
                  axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                 s_step: float = 0.5, calibration: Optional[Calibration] = None,
+                 s_step: float = 0.5, map_every: int = 1,
+                 calibration: Optional[Calibration] = None,
                  unit: str = "C", **overrides: Optional[float]) -> None:
         policy, given = _policy(s)
         window = _whole("window", window)
@@ -367,7 +374,8 @@ class VideoCorrector:
         self._inner = _native.VideoCorrector(window, bool(causal), policy, given,
                                              _text("axis", axis),
                                              bool(denoise), _real("s_max", s_max),
-                                             _real("s_step", s_step), cal, opts)
+                                             _real("s_step", s_step), cal, opts,
+                                             _whole("map_every", map_every))
         self.window = window
         self.causal = bool(causal)
         self.scales: List[float] = []
@@ -392,6 +400,12 @@ class VideoCorrector:
         """Frames pushed so far."""
         return self._inner.received
 
+    @property
+    def key_frames(self) -> int:
+        """Frames MIRE corrected so far with ``map_every`` > 1 (the others used their key
+        frame's maps)."""
+        return self._inner.key_frames
+
     def __repr__(self) -> str:
         return (f"VideoCorrector(window={self.window}, causal={self.causal}, "
                 f"received={self.received})")
@@ -399,14 +413,16 @@ class VideoCorrector:
 
 def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: Scale = "fixed",
                   *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                  s_step: float = 0.5, info: bool = False, threads: Optional[int] = None,
+                  s_step: float = 0.5, map_every: int = 1, info: bool = False,
+                  threads: Optional[int] = None,
                   calibration: Union[None, Calibration, List[Calibration]] = None,
                   unit: str = "C", **overrides: Optional[float]):
     """Video NUC of a whole stack (frames x H x W, or frames x H x W x C) in one call: the
-    :class:`VideoCorrector` over every frame (same bits as ``photonlab nuc video``).
+    :class:`VideoCorrector` over every frame (same bits as ``photonlab nuc video``;
+    ``map_every`` as there).
 
     Returns the corrected stack in the input's dtype, or ``(stack, report)`` with
-    ``info=True`` (``frames, s_per_frame, flicker_before, flicker_after``).
+    ``info=True`` (``frames, s_per_frame, key_frames, flicker_before, flicker_after``).
 
     With ``calibration`` (one FLIR calibration mapping, or a list with one per frame), the
     stack holds raw counts and the result is float32 temperatures of the corrected counts
@@ -426,7 +442,8 @@ def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: S
                                         given, _text("axis", axis),
                                         bool(denoise), _real("s_max", s_max),
                                         _real("s_step", s_step), 0, None,
-                                        _maybe("threads", threads), cal, opts)
+                                        _maybe("threads", threads), cal, opts,
+                                        _whole("map_every", map_every))
     return (out, Report._from_json("VideoInfo", rep)) if info else out
 
 
