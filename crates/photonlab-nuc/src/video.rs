@@ -81,10 +81,10 @@ pub struct VideoConfig {
     pub denoise: bool,
     /// Key-frame interval of the column maps: MIRE runs on every `map_every`-th frame (and
     /// on the first frame after a scene cut of the input), and the frames in between are
-    /// corrected by the key frame's per-line maps (value → corrected value, see
-    /// [`line_maps`](crate::line_maps)), one look-up per pixel. 1 (the default) runs MIRE on
-    /// every frame, the exact method; more is a documented approximation (README, "Video
-    /// NUC": its measured difference and RMSE^CI). At most [`MAX_MAP_EVERY`]; MIRE only
+    /// corrected by the key frame's per-line maps (value → corrected value), one look-up per
+    /// pixel, at the key frame's global scale. 1 (the default) runs MIRE on every frame, the
+    /// exact method; more is a documented approximation (README, "Key-frame column maps":
+    /// its measured RMSE^CI and difference to MIRE). At most [`MAX_MAP_EVERY`]; MIRE only
     /// (ADMIRE's scale changes from patch to patch).
     pub map_every: usize,
 }
