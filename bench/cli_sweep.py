@@ -57,6 +57,7 @@ BASE = {
     "deblur": ["--input", "BLUR", "--code", "agrawal", "--velocity", "1", "--out", "OUT.tiff"],
     "design": ["--density", "gaussian", "--sigma", "0.25"],
     "reverse": ["--code", "agrawal"],
+    "nuc video": ["--input", "SEQ", "--out", "OUT.tiff", "--window", "1"],
 }
 
 # Flags that name files or choose among words: swept by their own tests, not by numbers.
@@ -90,11 +91,12 @@ def nonfinite_tiffs(paths):
         if p.suffix != ".tiff":
             continue
         try:
-            a = np.asarray(pio.read(str(p)))
+            # Every page (a `nuc video` output is a multi-page TIFF).
+            pages = [np.asarray(f) for f in pio.frames(str(p))]
         except Exception:  # noqa: BLE001 - an unreadable output is reported as such
             bad.append(f"{p.name} (unreadable)")
             continue
-        if a.dtype.kind == "f" and not np.isfinite(a).all():
+        if any(a.dtype.kind == "f" and not np.isfinite(a).all() for a in pages):
             bad.append(p.name)
     return bad
 
@@ -124,9 +126,16 @@ def main():
         subprocess.run([binary, "simulate", "--input", CAMERA, "--code", "agrawal",
                         "--acquire-only", "--out", str(blur)], check=True, capture_output=True)
         shutil.copy(blur / "acquired.tiff", work / "BLUR.tiff")
+        # A three-frame 16-bit sequence for `nuc video`: the camera through simulated NU.
+        seq = work / "seq"
+        seq.mkdir()
+        for k in range(3):
+            subprocess.run([binary, "nuc", "simulate", "--input", CAMERA, "--seed", str(k + 1),
+                            "--out", str(seq / f"f{k}.png")], check=True, capture_output=True)
         problems, runs, skipped = [], 0, 0
         for command in commands:
-            base = [str(work / "BLUR.tiff") if a == "BLUR" else a for a in BASE[command]]
+            named = {"BLUR": str(work / "BLUR.tiff"), "SEQ": str(work / "seq")}
+            base = [named.get(a, a) for a in BASE[command]]
             for flag in flags_of(binary, command):
                 for value in VALUES:
                     for p in OUTPUTS:

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release -p photonlab-nuc --example video_hd -- profile SEQ.tiff [FRAMES]
-//! cargo run --release -p photonlab-nuc --example video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked]
+//! cargo run --release -p photonlab-nuc --example video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked] [mapN]
 //! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- keyframes [WxH] [WINDOW]
@@ -474,7 +474,14 @@ impl FrameConsumer for Stamp {
     }
 }
 
-fn latency(path: &str, fps: f64, window: usize, causal: bool, policy: ScalePolicy) -> Res<()> {
+fn latency(
+    path: &str,
+    fps: f64,
+    window: usize,
+    causal: bool,
+    policy: ScalePolicy,
+    map_every: usize,
+) -> Res<()> {
     let frames = read(path, 150)?;
     let n = frames.len();
     let period = Duration::from_secs_f64(1.0 / fps);
@@ -497,6 +504,7 @@ fn latency(path: &str, fps: f64, window: usize, causal: bool, policy: ScalePolic
         window,
         causal,
         policy,
+        map_every,
         ..VideoConfig::default()
     };
     let mut sink = Stamp(Arc::clone(&done));
@@ -521,7 +529,7 @@ fn latency(path: &str, fps: f64, window: usize, causal: bool, policy: ScalePolic
     extra.sort_by(f64::total_cmp);
     let q = |p: f64| extra[((extra.len() - 1) as f64 * p).round() as usize] * 1e3;
     println!(
-        "{n} frames at {fps} fps, W = {window}{}, {policy:?}: latency beyond {:.1} ms (W frames): median {:.1} ms, 95% {:.1} ms, max {:.1} ms ({late_frames} frames delivered late by the reader)",
+        "{n} frames at {fps} fps, W = {window}{}, {policy:?}, map_every {map_every}: latency beyond {:.1} ms (W frames): median {:.1} ms, 95% {:.1} ms, max {:.1} ms ({late_frames} frames delivered late by the reader)",
         if causal { " causal" } else { "" },
         wait * 1e3,
         q(0.5),
@@ -565,8 +573,13 @@ fn main() -> Res<()> {
             } else {
                 ScalePolicy::PerFrame
             };
-            latency(p, fps, window, causal, policy)
+            // `mapN`: key frames every N frames (`--map-every N`).
+            let map_every = a
+                .iter()
+                .find_map(|s| s.strip_prefix("map").and_then(|n| n.parse().ok()))
+                .unwrap_or(1);
+            latency(p, fps, window, causal, policy, map_every)
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
     }
 }
