@@ -265,6 +265,15 @@ pub fn quantile_knots(plane: &[f32]) -> Vec<f32> {
         .collect()
 }
 
+/// Whether `frame` starts another scene than the input frame whose knots `prev` holds;
+/// `prev` then holds `frame`'s (the input cut test of the tracked scan and of key frames).
+fn input_cut(prev: &mut Option<Vec<f32>>, frame: &Image) -> bool {
+    let knots = quantile_knots(frame.plane(0));
+    let cut = prev.as_ref().is_some_and(|p| is_scene_cut(p, &knots));
+    *prev = Some(knots);
+    cut
+}
+
 /// The shape distance above which two consecutive frames are different scenes.
 pub const CUT_THRESHOLD: f32 = 0.15;
 
@@ -336,8 +345,8 @@ impl VideoCorrector {
         })
     }
 
-    /// Key frames so far with [`VideoConfig::map_every`] > 1 (the frames MIRE corrected;
-    /// the others were corrected by the key frame's maps).
+    /// The frames MIRE corrected so far: the key frames with [`VideoConfig::map_every`] > 1
+    /// (the others were corrected by their key frame's maps), every frame pushed otherwise.
     ///
     /// ```
     /// use photonlab_core::Image;
@@ -352,7 +361,11 @@ impl VideoCorrector {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn key_frames(&self) -> usize {
-        self.keys.count
+        if self.cfg.map_every > 1 {
+            self.keys.count
+        } else {
+            self.received
+        }
     }
 
     /// Corrects `frame` alone, by MIRE on a key frame and by the key frame's maps otherwise
@@ -361,13 +374,7 @@ impl VideoCorrector {
         if self.cfg.map_every <= 1 {
             return self.correct_alone(frame);
         }
-        let knots = quantile_knots(frame.plane(0));
-        let cut = self
-            .keys
-            .input_knots
-            .as_ref()
-            .is_some_and(|prev| is_scene_cut(prev, &knots));
-        self.keys.input_knots = Some(knots);
+        let cut = input_cut(&mut self.keys.input_knots, frame);
         let due = self.keys.since + 1 >= self.cfg.map_every;
         match &self.keys.maps {
             Some((s, maps)) if !cut && !due => {
@@ -440,13 +447,7 @@ impl VideoCorrector {
         // The rules of MireConfig::default(), as the per-frame scan.
         let rule = crate::mire::IdentityRule::DEFAULT;
         MireContext::check_scan(frame, axis, rule)?;
-        let knots = quantile_knots(frame.plane(0));
-        let cut = self
-            .track
-            .input_knots
-            .as_ref()
-            .is_some_and(|prev| is_scene_cut(prev, &knots));
-        self.track.input_knots = Some(knots);
+        let cut = input_cut(&mut self.track.input_knots, frame);
         let n = self.grid.len();
         self.mire.rank(frame, axis);
         let tv_before = crate::mire::tv_line(frame, axis);

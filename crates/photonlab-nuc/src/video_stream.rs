@@ -221,11 +221,7 @@ where
             (Ok(()), Some(Ok(means))) => means,
         };
         out.frames = means_out.len();
-        out.key_frames = if cfg.map_every > 1 {
-            corrector.key_frames()
-        } else {
-            out.frames
-        };
+        out.key_frames = corrector.key_frames();
         out.flicker_before = flicker(&means_in);
         out.flicker_after = flicker(&means_out);
         Ok(out)

@@ -742,7 +742,7 @@ impl PyVideoCorrector {
         self.inner.received()
     }
 
-    /// Key frames so far with `map_every` > 1 (the frames MIRE corrected).
+    /// The frames MIRE corrected so far (the key frames with `map_every` > 1, all otherwise).
     #[getter]
     fn key_frames(&self) -> usize {
         self.inner.key_frames()
@@ -883,11 +883,7 @@ pub fn correct_video_py(
         take(c.finish().map_err(nuc_err)?)?;
         let info = VideoInfo {
             frames: s_per_frame.len(),
-            key_frames: if cfg.map_every > 1 {
-                c.key_frames()
-            } else {
-                c.received()
-            },
+            key_frames: c.key_frames(),
             flicker_before: photonlab_nuc::video_stream::flicker(&before),
             flicker_after: photonlab_nuc::video_stream::flicker(&after),
             s_per_frame,

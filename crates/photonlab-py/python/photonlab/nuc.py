@@ -402,8 +402,8 @@ class VideoCorrector:
 
     @property
     def key_frames(self) -> int:
-        """Frames MIRE corrected so far with ``map_every`` > 1 (the others used their key
-        frame's maps)."""
+        """Frames MIRE corrected so far: the key frames with ``map_every`` > 1 (the others
+        used their key frame's maps), every frame pushed otherwise."""
         return self._inner.key_frames
 
     def __repr__(self) -> str:
