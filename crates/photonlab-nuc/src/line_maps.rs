@@ -103,16 +103,19 @@ impl LineMaps {
             .par_chunks_mut(bins)
             .zip(rise.par_chunks_mut(bins))
             .enumerate()
-            .map(|(l, (a, d))| {
-                let mut edges = vec![0.0f32; bins + 1];
-                let u = &sorted[l * pitch..][..nr];
-                let ends = line_map(u, &targets[l * pitch..][..nr], &mut edges);
-                for (k, w) in edges.windows(2).enumerate() {
-                    a[k] = w[0];
-                    d[k] = w[1] - w[0];
-                }
-                ends
-            })
+            // One scratch per task (the bin edges and the line's knots), not per line.
+            .map_init(
+                || (vec![0.0f32; bins + 1], Vec::with_capacity(nr)),
+                |(edges, knots), (l, (a, d))| {
+                    let u = &sorted[l * pitch..][..nr];
+                    let ends = line_map(u, &targets[l * pitch..][..nr], edges, knots);
+                    for (k, w) in edges.windows(2).enumerate() {
+                        a[k] = w[0];
+                        d[k] = w[1] - w[0];
+                    }
+                    ends
+                },
+            )
             .collect();
         LineMaps {
             lines,
@@ -327,7 +330,7 @@ impl Run {
 
 /// Fills `row` (`bins + 1` values) with line (u, t)'s map at evenly spaced values of its
 /// [`TRIM`]..1 − [`TRIM`] quantile range; returns (lo, hi, inv) of [`LineMaps`].
-fn line_map(u: &[f32], t: &[f32], row: &mut [f32]) -> (f32, f32, f32) {
+fn line_map(u: &[f32], t: &[f32], row: &mut [f32], knots: &mut Vec<(f64, f64)>) -> (f32, f32, f32) {
     let bins = row.len() - 1;
     let n = u.len();
     let cut = (n as f64 * TRIM) as usize;
@@ -338,7 +341,7 @@ fn line_map(u: &[f32], t: &[f32], row: &mut [f32]) -> (f32, f32, f32) {
     let (lo, hi) = (u[r0], u[r1]);
     // The distinct values of the range and their targets: the first rank of each tie group
     // (a group cut by the range's end keeps its first rank's target, its mean).
-    let mut knots: Vec<(f64, f64)> = Vec::with_capacity(r1 - r0 + 1);
+    knots.clear();
     for r in 0..n {
         if (r == 0 || u[r] != u[r - 1]) && u[r] >= lo && u[r] <= hi {
             knots.push((f64::from(u[r]), f64::from(t[r])));
