@@ -24,8 +24,21 @@
 //! measured on six panning scenes the slope of the line's own map there was worse (max |Δ|
 //! to MIRE 5508 against 2778 counts at `map_every` 4) and so was the untrimmed range (RMSE^CI
 //! 192.98 against 191.92; README, "Key-frame column maps").
+//!
+//! The temporal midway then specifies the mapped frame by a global monotone map g (1025
+//! knots, found by a bucket table and a short walk per pixel). Both are folded into one
+//! look-up when the frame leaves the window: g is evaluated at the bins' edges of every line
+//! (165 000 values for 1280 columns against 1.3 million pixels) and interpolated across each
+//! bin like the map itself ([`LineMaps::apply_at`] with `then`). That is exact at the edges
+//! and an approximation inside the bins, where g bends; a bin whose middle is more than
+//! [`FOLD_TOLERANCE`] mean steps of g off the chord (a gap of the frame's histogram) and
+//! every sample beyond its line's range take both maps exactly. Measured against the maps
+//! then the specification on 200 frames of a 16-bit HD sequence: mean |Δ| 0.95 count, 0.13%
+//! of the pixels more than 16 counts off, 1.5 per million more than 64 (max 294); RMSE^CI on six
+//! panning scenes unchanged to the third decimal (README, "Key-frame column maps").
 
 use crate::simd::SimdLevel;
+use crate::specify::KnotMap;
 use crate::Lines;
 use rayon::prelude::*;
 
@@ -78,10 +91,9 @@ pub(crate) struct LineMaps {
     hi: Vec<f32>,
     /// `bins / (hi − lo)` (0 for a line constant over that range).
     inv: Vec<f32>,
-    /// The map at the left edge of each bin (`bins` per line, line-major) ...
-    left: Vec<f32>,
-    /// ... and its rise across the bin (right edge minus left edge).
-    rise: Vec<f32>,
+    /// The map at the `bins + 1` edges of each line's bins, line-major: a look-up reads two
+    /// neighbours, mostly in one cache line (a line's table is 516 bytes at 128 bins).
+    edges: Vec<f32>,
 }
 
 impl LineMaps {
@@ -97,23 +109,16 @@ impl LineMaps {
     ) -> Self {
         let (nl, nr) = (lines.count, lines.len);
         let bins = bins.max(1);
-        let mut left = vec![0.0f32; nl * bins];
-        let mut rise = vec![0.0f32; nl * bins];
-        let ends: Vec<(f32, f32, f32)> = left
-            .par_chunks_mut(bins)
-            .zip(rise.par_chunks_mut(bins))
+        let mut edges = vec![0.0f32; nl * (bins + 1)];
+        let ends: Vec<(f32, f32, f32)> = edges
+            .par_chunks_mut(bins + 1)
             .enumerate()
-            // One scratch per task (the bin edges and the line's knots), not per line.
+            // One scratch per task (the line's knots), not per line.
             .map_init(
-                || (vec![0.0f32; bins + 1], Vec::with_capacity(nr)),
-                |(edges, knots), (l, (a, d))| {
+                || Vec::with_capacity(nr),
+                |knots, (l, e)| {
                     let u = &sorted[l * pitch..][..nr];
-                    let ends = line_map(u, &targets[l * pitch..][..nr], edges, knots);
-                    for (k, w) in edges.windows(2).enumerate() {
-                        a[k] = w[0];
-                        d[k] = w[1] - w[0];
-                    }
-                    ends
+                    line_map(u, &targets[l * pitch..][..nr], e, knots)
                 },
             )
             .collect();
@@ -123,16 +128,15 @@ impl LineMaps {
             lo: ends.iter().map(|e| e.0).collect(),
             hi: ends.iter().map(|e| e.1).collect(),
             inv: ends.iter().map(|e| e.2).collect(),
-            left,
-            rise,
+            edges,
         }
     }
 
-    /// The map of line `l` at value `v`: inside the line's range the linear interpolation of
-    /// its bin, beyond it the end value plus the overshoot. The AVX2 build performs these
-    /// very operations, in this order (no FMA).
+    /// Where `v` falls on line `l`: its table index, its fraction across the bin and `v`
+    /// clamped to the line's range. The AVX2 build performs these very operations, in this
+    /// order (no FMA).
     #[inline(always)]
-    fn at(&self, l: usize, v: f32) -> f32 {
+    fn locate(&self, l: usize, v: f32) -> (usize, f32, f32) {
         // The clamps as `maxps`/`minps` compute them (the second operand unless the first
         // is strictly beyond it), so that both builds agree on every input, signed zeros
         // included.
@@ -145,17 +149,54 @@ impl LineMaps {
         let top = (self.bins - 1) as f32;
         let xk = if x > 0.0 { x } else { 0.0 };
         let k = (if xk < top { xk } else { top }) as i32;
-        let f = x - k as f32;
-        let i = l * self.bins + k as usize;
-        (self.left[i] + f * self.rise[i]) + (v - vc)
+        (l * (self.bins + 1) + k as usize, x - k as f32, vc)
+    }
+
+    /// The map of line `l` at value `v`: inside the line's range the linear interpolation of
+    /// its bin, beyond it the end value plus the overshoot.
+    #[cfg(test)]
+    fn at(&self, l: usize, v: f32) -> f32 {
+        let (i, f, vc) = self.locate(l, v);
+        let e = &self.edges;
+        (e[i] + f * (e[i + 1] - e[i])) + (v - vc)
+    }
+
+    /// The line of sample `q` of a row-major plane of the maps' geometry.
+    fn line_of(&self, q: usize) -> usize {
+        if self.lines.pos_stride == 1 {
+            q / self.lines.len
+        } else {
+            q % self.lines.count
+        }
+    }
+
+    /// Sample `q` of a plane, of value `v`, as [`Self::apply_at`] maps it with no `then`
+    /// (the same bits): a frame's quantile knots from its subsample, without mapping the
+    /// whole frame.
+    pub(crate) fn map_sample(&self, frame: Affine, q: usize, v: f32) -> f32 {
+        Job::new(self, frame, None).sample(self.line_of(q), v)
     }
 
     /// Maps every sample of `plane` (row-major, the geometry the maps were learned on) into
     /// `out`: `(map(scale · v + offset) − offset) / scale` with `frame`'s scale and offset,
-    /// each sample by its own line's map, with the build `level` (the portable and AVX2
-    /// builds give the same bits). Every sample is computed alone, so the result does not
-    /// depend on the thread count.
-    pub(crate) fn apply_at(&self, level: SimdLevel, frame: Affine, plane: &[f32], out: &mut [f32]) {
+    /// each sample by its own line's map, then through the global map `then` when there is
+    /// one (the temporal midway's specification of the mapped frame), with the build `level`
+    /// (the portable and AVX2 builds give the same bits). Every sample is computed alone, so
+    /// the result does not depend on the thread count.
+    ///
+    /// With `then`, the composition `then ∘ back ∘ map` is tabulated at each line's bin edges
+    /// and interpolated linearly inside the bins, one look-up per pixel instead of a map and
+    /// a specification (the specification's 1025 knots, a bucket table and a walk per
+    /// pixel): an approximation inside the bins, whose cost the README measures ("Key-frame
+    /// column maps"). Samples beyond a line's range take both maps exactly.
+    pub(crate) fn apply_at(
+        &self,
+        level: SimdLevel,
+        frame: Affine,
+        then: Option<&KnotMap>,
+        plane: &[f32],
+        out: &mut [f32],
+    ) {
         let Lines {
             count,
             len,
@@ -166,166 +207,378 @@ impl LineMaps {
         // The gathers index the tables with i32.
         let avx2 = level == SimdLevel::Avx2
             && crate::simd::avx2_available()
-            && i32::try_from(self.left.len()).is_ok();
-        let back = Affine {
-            scale: 1.0 / frame.scale,
-            offset: frame.offset,
-        };
-        let job = Job {
-            maps: self,
+            && i32::try_from(self.edges.len()).is_ok();
+        let composed = then.map(|g| (g, self.composed(level, frame, g)));
+        let job = Job::new(
+            self,
             frame,
-            back,
-        };
+            composed.as_ref().map(|(g, t)| (*g, t.as_slice())),
+        );
         if pos_stride == 1 {
             // Rows are the lines: one map for a whole row.
             out.par_chunks_mut(len)
                 .zip(plane.par_chunks(len))
                 .enumerate()
-                .for_each(|(l, (o, p))| job.run(avx2, p, o, Run::One(l)));
+                .for_each(|(l, (o, p))| job.row(avx2, l, p, o));
             return;
         }
-        // Columns: bands of rows, tiles of columns inside a band, so that the tables of a
-        // tile (16 columns, 16 KiB at 128 bins) stay in the L1 cache down the band; row by
-        // row the whole table (1.3 MB for 1280 columns) was read from beyond the L2 cache.
-        const ROWS: usize = 64;
-        const TILE: usize = 16;
-        let width = count;
-        out.par_chunks_mut(width * ROWS)
-            .zip(plane.par_chunks(width * ROWS))
-            .for_each(|(o, p)| {
-                for j0 in (0..width).step_by(TILE) {
-                    let j1 = (j0 + TILE).min(width);
-                    for (orow, prow) in o.chunks_mut(width).zip(p.chunks(width)) {
-                        job.run(avx2, &prow[j0..j1], &mut orow[j0..j1], Run::Consecutive(j0));
-                    }
-                }
-            });
+        // Columns: bands of rows, and down a band sixteen columns at a time (whole cache
+        // lines of the plane), so that the tables of those columns (8 KiB) stay in the L1
+        // cache. Bands of 64 rows read the whole table (660 KB for 1280 columns) from the L3
+        // cache 16 times per 1280x1024 frame, and the gathers waited on it (measured).
+        const ROWS: usize = 256;
+        out.par_chunks_mut(count * ROWS)
+            .zip(plane.par_chunks(count * ROWS))
+            .for_each(|(o, p)| job.band(avx2, count, p, o));
     }
 
     /// [`Self::apply_at`] with the build of [`crate::simd::level`].
-    pub(crate) fn apply(&self, frame: Affine, plane: &[f32], out: &mut [f32]) {
-        self.apply_at(crate::simd::level(), frame, plane, out);
+    #[cfg(test)]
+    pub(crate) fn apply(
+        &self,
+        frame: Affine,
+        then: Option<&KnotMap>,
+        plane: &[f32],
+        out: &mut [f32],
+    ) {
+        self.apply_at(crate::simd::level(), frame, then, plane, out);
+    }
+
+    /// The edge table of `g ∘ back ∘ map` (`back` undoing `frame`): the composition at each
+    /// line's `bins + 1` edges, interpolated linearly across a bin. A bin where that chord
+    /// misses the composition at the bin's middle by more than [`FOLD_TOLERANCE`] mean
+    /// steps of g's targets (g far from linear there: a gap of the frame's histogram that
+    /// the midway fills; measured up to 372 counts off on a 16-bit HD sequence without this
+    /// test) gets NaN at its left edge: its samples, and those of the bin before it, take
+    /// both maps exactly.
+    fn composed(&self, level: SimdLevel, frame: Affine, g: &KnotMap) -> Vec<f32> {
+        let (b, n) = (self.bins, self.lines.count);
+        let back = Affine::back(frame);
+        let edges = n * (b + 1);
+        // The edges, then the bins' middles (the map is linear across a bin), brought back
+        // to the frame's scale, all through g at once.
+        let mut at = vec![0.0f32; edges + n * b];
+        let (e_part, m_part) = at.split_at_mut(edges);
+        e_part
+            .par_iter_mut()
+            .zip(&self.edges)
+            .for_each(|(y, &e)| *y = (e - back.offset) * back.scale);
+        m_part
+            .par_chunks_mut(b)
+            .zip(self.edges.par_chunks(b + 1))
+            .for_each(|(m, e)| {
+                for k in 0..b {
+                    m[k] = ((e[k] + e[k + 1]) * 0.5 - back.offset) * back.scale;
+                }
+            });
+        g.apply_all(level, &mut at);
+        let tolerance = FOLD_TOLERANCE * g.mean_step();
+        let (ge, gm) = at.split_at_mut(edges);
+        ge.par_chunks_mut(b + 1)
+            .zip(gm.par_chunks(b))
+            .for_each(|(e, m)| {
+                for k in 0..b {
+                    let chord = e[k] + 0.5 * (e[k + 1] - e[k]);
+                    // Bin k's left edge becomes NaN, so that bin and the one before it take
+                    // both maps exactly (the later bins do not read it).
+                    // (A NaN distance, from non-finite values, marks the bin too.)
+                    let off = (m[k] - chord).abs();
+                    if off > tolerance || off.is_nan() {
+                        e[k] = f32::NAN;
+                    }
+                }
+            });
+        at.truncate(edges);
+        at
     }
 }
 
-/// The maps and the frame's global scale, to and back.
+/// How far the folded table may miss the composition at a bin's middle, in mean steps of the
+/// specification's targets, before the bin's samples take both maps exactly. Measured on
+/// 200 frames of a 16-bit 1280x1024 sequence (`--map-every 8`, W = 8) against the maps then
+/// the specification: without the test 12 908 pixels were off by more than 64 counts; at 4
+/// steps 388 (0.09% of the bins marked, 144 of 163 840 per frame); at 1 step 55, with 2.1%
+/// marked and the whole run measurably slower.
+pub(crate) const FOLD_TOLERANCE: f32 = 4.0;
+
+impl Affine {
+    /// What brings a value mapped at `frame`'s scale back: `(y − offset) · (1 / scale)`,
+    /// stored as that offset and that factor.
+    fn back(frame: Affine) -> Affine {
+        Affine {
+            scale: 1.0 / frame.scale,
+            offset: frame.offset,
+        }
+    }
+}
+
+/// `e[i] + f · (e[i + 1] − e[i])` in eight lanes from the edge table `e`, at the indices
+/// `idx` (each below `e.len() − 1`): bounds-checked loads, as fast as the gathers on the
+/// machine measured and with no unsafe reads. A macro, so that it is inlined into the AVX2
+/// loops (the function was not, and its calls cost more than its work).
+#[cfg(target_arch = "x86_64")]
+macro_rules! look {
+    ($e:expr, $idx:expr, $f:expr) => {{
+        let e: &[f32] = $e;
+        let ix: [i32; 8] = bytemuck::cast($idx);
+        let mut e0 = [0.0f32; 8];
+        let mut e1 = [0.0f32; 8];
+        for i in 0..8 {
+            let k = ix[i] as usize;
+            e0[i] = e[k];
+            e1[i] = e[k + 1];
+        }
+        let (e0, e1): (__m256, __m256) = (bytemuck::cast(e0), bytemuck::cast(e1));
+        _mm256_add_ps(e0, _mm256_mul_ps($f, _mm256_sub_ps(e1, e0)))
+    }};
+}
+
+/// The maps, the frame's global scale to and back, and what follows.
 struct Job<'a> {
     maps: &'a LineMaps,
     frame: Affine,
     /// `1 / scale` and the offset, to bring a mapped value back.
     back: Affine,
+    /// The global map after the maps (none: nothing follows) and the table of their
+    /// composition ([`LineMaps::composed`]).
+    then: Option<(&'a KnotMap, &'a [f32])>,
 }
 
-impl Job<'_> {
-    /// One sample: to the key frame's scale, the line's map, back.
-    #[inline(always)]
-    fn sample(&self, l: usize, v: f32) -> f32 {
-        let y = self.maps.at(l, self.frame.scale * v + self.frame.offset);
-        (y - self.back.offset) * self.back.scale
+impl<'a> Job<'a> {
+    fn new(maps: &'a LineMaps, frame: Affine, then: Option<(&'a KnotMap, &'a [f32])>) -> Self {
+        Job {
+            maps,
+            frame,
+            back: Affine::back(frame),
+            then,
+        }
     }
 
-    /// Maps the run `p` into `o`: sample q by line `l0 + q` (a tile of columns) or by line
-    /// `l0` for all (a row).
+    /// One sample: to the key frame's scale, the line's map, back, and `then`. Inside the
+    /// line's range with `then`, the composed table.
     #[inline(always)]
-    fn run(&self, avx2: bool, p: &[f32], o: &mut [f32], run: Run) {
+    fn sample(&self, l: usize, v: f32) -> f32 {
+        let v = self.frame.scale * v + self.frame.offset;
+        let (i, f, vc) = self.maps.locate(l, v);
+        if let Some((_, t)) = self.then {
+            if v == vc {
+                let r = t[i] + f * (t[i + 1] - t[i]);
+                // NaN: a bin where the fold is not close enough.
+                if !r.is_nan() {
+                    return r;
+                }
+            }
+        }
+        let e = &self.maps.edges;
+        let y = (e[i] + f * (e[i + 1] - e[i])) + (v - vc);
+        let y = (y - self.back.offset) * self.back.scale;
+        self.then.map_or(y, |(g, _)| g.map(y))
+    }
+
+    /// Maps row `l` (`p`, one line) into `o`.
+    fn row(&self, avx2: bool, l: usize, p: &[f32], o: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if avx2 {
-            // SAFETY: `run_avx2` only needs AVX2, which the CPU was found to have.
+            // SAFETY: `row_avx2` only needs AVX2, which the CPU was found to have.
             #[allow(unsafe_code)]
             unsafe {
-                self.run_avx2(p, o, run)
+                self.row_avx2(l, p, o)
+            };
+            return;
+        }
+        let _ = avx2;
+        for (y, &v) in o.iter_mut().zip(p) {
+            *y = self.sample(l, v);
+        }
+    }
+
+    /// Maps a band of whole rows of a plane whose lines are its `width` columns.
+    fn band(&self, avx2: bool, width: usize, p: &[f32], o: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `band_avx2` only needs AVX2, which the CPU was found to have.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.band_avx2(width, p, o)
             };
             return;
         }
         let _ = avx2;
         for (q, (y, &v)) in o.iter_mut().zip(p).enumerate() {
-            *y = self.sample(run.line(q), v);
+            *y = self.sample(q % width, v);
         }
     }
 
-    /// The AVX2 build of [`Self::run`]: eight samples at a time, the operations of
-    /// [`Self::sample`]; the samples of a run's tail (fewer than eight) take it.
+    /// The AVX2 build of [`Self::row`]: eight samples at a time, the operations of
+    /// [`Self::sample`]; the row's tail (fewer than eight samples) takes it.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn run_avx2(&self, p: &[f32], o: &mut [f32], run: Run) {
+    fn row_avx2(&self, l: usize, p: &[f32], o: &mut [f32]) {
         use std::arch::x86_64::*;
-        let maps = self.maps;
-        let top = _mm256_set1_ps((maps.bins - 1) as f32);
-        let bins = _mm256_set1_epi32(maps.bins as i32);
-        let (scale, offset) = (
-            _mm256_set1_ps(self.frame.scale),
-            _mm256_set1_ps(self.frame.offset),
-        );
-        let (back_scale, back_offset) = (
-            _mm256_set1_ps(self.back.scale),
-            _mm256_set1_ps(self.back.offset),
-        );
-        let full = p.len() - p.len() % 8;
-        let lanes = match run {
-            Run::Consecutive(_) => _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
-            Run::One(_) => _mm256_setzero_si256(),
+        let m = self.maps;
+        let line = Lanes {
+            lo: _mm256_set1_ps(m.lo[l]),
+            hi: _mm256_set1_ps(m.hi[l]),
+            inv: _mm256_set1_ps(m.inv[l]),
+            base: _mm256_set1_epi32((l * (m.bins + 1)) as i32),
         };
-        for q0 in (0..full).step_by(8) {
-            let l0 = run.line(q0);
-            // The parameters of the eight lanes' lines: consecutive lines are contiguous.
-            let param = |table: &[f32]| -> __m256 {
-                match run {
-                    Run::Consecutive(_) => {
-                        let t: [f32; 8] = table[l0..l0 + 8].try_into().unwrap_or([0.0; 8]);
-                        bytemuck::cast(t)
-                    }
-                    Run::One(_) => _mm256_set1_ps(table[l0]),
-                }
-            };
-            let (lo, hi, inv) = (param(&maps.lo), param(&maps.hi), param(&maps.inv));
-            let v: [f32; 8] = p[q0..q0 + 8].try_into().unwrap_or([0.0; 8]);
-            let v = _mm256_add_ps(_mm256_mul_ps(scale, bytemuck::cast(v)), offset);
-            // max(v, lo) then min(., hi), the operand order of `at`.
-            let vc = _mm256_min_ps(_mm256_max_ps(v, lo), hi);
-            let x = _mm256_mul_ps(_mm256_sub_ps(vc, lo), inv);
-            let xk = _mm256_max_ps(x, _mm256_setzero_ps());
-            let k = _mm256_cvttps_epi32(_mm256_min_ps(xk, top));
-            let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(k));
-            let line = _mm256_add_epi32(_mm256_set1_epi32(l0 as i32), lanes);
-            let idx = _mm256_add_epi32(_mm256_mullo_epi32(line, bins), k);
-            // SAFETY: every lane's line is below `count` (the slices above are in bounds)
-            // and 0 <= k <= bins − 1 (clamped in f32 above; `max_ps` maps NaN to 0), so
-            // line · bins + k < count · bins = left.len() = rise.len(), which fits an i32
-            // (checked by `apply_at`).
-            #[allow(unsafe_code)]
-            let (a, d) = unsafe {
-                (
-                    _mm256_i32gather_ps::<4>(maps.left.as_ptr(), idx),
-                    _mm256_i32gather_ps::<4>(maps.rise.as_ptr(), idx),
-                )
-            };
-            let y = _mm256_add_ps(_mm256_add_ps(a, _mm256_mul_ps(f, d)), _mm256_sub_ps(v, vc));
-            let y = _mm256_mul_ps(_mm256_sub_ps(y, back_offset), back_scale);
-            o[q0..q0 + 8].copy_from_slice(&bytemuck::cast::<__m256, [f32; 8]>(y));
+        let full = p.len() - p.len() % 8;
+        let mut late = Late::default();
+        for q in (0..full).step_by(8) {
+            self.eight(&line, p, o, q, &mut late);
         }
         for q in full..p.len() {
-            o[q] = self.sample(run.line(q), p[q]);
+            o[q] = self.sample(l, p[q]);
+        }
+        self.finish(late, o);
+    }
+
+    /// The AVX2 build of [`Self::band`]: sixteen columns at a time down the band (eight for
+    /// the last such block), then the last columns (fewer than eight) by [`Self::sample`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn band_avx2(&self, width: usize, p: &[f32], o: &mut [f32]) {
+        let rows = p.len() / width;
+        let full = width - width % 8;
+        let mut late = Late::default();
+        for j0 in (0..full).step_by(16) {
+            let a = self.lanes(j0);
+            if j0 + 16 <= full {
+                let b = self.lanes(j0 + 8);
+                for r in 0..rows {
+                    let q = r * width + j0;
+                    self.eight(&a, p, o, q, &mut late);
+                    self.eight(&b, p, o, q + 8, &mut late);
+                }
+            } else {
+                for r in 0..rows {
+                    self.eight(&a, p, o, r * width + j0, &mut late);
+                }
+            }
+        }
+        for r in 0..rows {
+            for j in full..width {
+                let q = r * width + j;
+                o[q] = self.sample(j, p[q]);
+            }
+        }
+        self.finish(late, o);
+    }
+
+    /// The parameters of the eight columns `j0..j0 + 8`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn lanes(&self, j0: usize) -> Lanes {
+        use std::arch::x86_64::*;
+        let m = self.maps;
+        let param = |t: &[f32]| -> __m256 {
+            bytemuck::cast(<[f32; 8]>::try_from(&t[j0..j0 + 8]).unwrap_or([0.0; 8]))
+        };
+        Lanes {
+            lo: param(&m.lo),
+            hi: param(&m.hi),
+            inv: param(&m.inv),
+            base: _mm256_mullo_epi32(
+                _mm256_add_epi32(
+                    _mm256_set1_epi32(j0 as i32),
+                    _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+                ),
+                _mm256_set1_epi32((m.bins + 1) as i32),
+            ),
+        }
+    }
+
+    /// Samples `q..q + 8` of `p` (on the lines of `line`) into `o`, the operations of
+    /// [`Self::sample`]. With `then`, the lanes beyond their line's range get their value
+    /// before `then` here and are queued in `late`, which [`Self::finish`] maps (AVX2 too).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn eight(&self, line: &Lanes, p: &[f32], o: &mut [f32], q: usize, late: &mut Late) {
+        use std::arch::x86_64::*;
+        let m = self.maps;
+        let v: [f32; 8] = p[q..q + 8].try_into().unwrap_or([0.0; 8]);
+        let v = _mm256_add_ps(
+            _mm256_mul_ps(_mm256_set1_ps(self.frame.scale), bytemuck::cast(v)),
+            _mm256_set1_ps(self.frame.offset),
+        );
+        // max(v, lo) then min(., hi), the operand order of `locate`.
+        let vc = _mm256_min_ps(_mm256_max_ps(v, line.lo), line.hi);
+        let x = _mm256_mul_ps(_mm256_sub_ps(vc, line.lo), line.inv);
+        let xk = _mm256_max_ps(x, _mm256_setzero_ps());
+        let k = _mm256_cvttps_epi32(_mm256_min_ps(xk, _mm256_set1_ps((m.bins - 1) as f32)));
+        let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(k));
+        let idx = _mm256_add_epi32(line.base, k);
+        let y = if let Some((_, t)) = self.then {
+            let y = look!(t, idx, f);
+            // Not `v == vc` in `sample` (unordered: a NaN lane is queued too), or a bin
+            // marked NaN.
+            let beyond = _mm256_movemask_ps(_mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_NEQ_UQ>(v, vc),
+                _mm256_cmp_ps::<_CMP_UNORD_Q>(y, y),
+            ));
+            if beyond != 0 {
+                // The value before `then`: the maps' own table, as below.
+                let y = _mm256_add_ps(look!(&m.edges, idx, f), _mm256_sub_ps(v, vc));
+                let y = _mm256_mul_ps(
+                    _mm256_sub_ps(y, _mm256_set1_ps(self.back.offset)),
+                    _mm256_set1_ps(self.back.scale),
+                );
+                late.queue(q, beyond, bytemuck::cast(y));
+            }
+            y
+        } else {
+            let y = _mm256_add_ps(look!(&m.edges, idx, f), _mm256_sub_ps(v, vc));
+            _mm256_mul_ps(
+                _mm256_sub_ps(y, _mm256_set1_ps(self.back.offset)),
+                _mm256_set1_ps(self.back.scale),
+            )
+        };
+        o[q..q + 8].copy_from_slice(&bytemuck::cast::<__m256, [f32; 8]>(y));
+    }
+
+    /// Maps the queued samples through `then` and writes them.
+    #[cfg(target_arch = "x86_64")]
+    fn finish(&self, mut late: Late, o: &mut [f32]) {
+        if let Some((g, _)) = self.then {
+            g.apply_seq(SimdLevel::Avx2, &mut late.value);
+            for (&q, &y) in late.at.iter().zip(&late.value) {
+                o[q] = y;
+            }
         }
     }
 }
 
-/// Which lines a run of samples belongs to.
-#[derive(Clone, Copy)]
-enum Run {
-    /// Sample q of the run is on line `l0 + q` (a tile of columns).
-    Consecutive(usize),
-    /// Every sample is on this line (a row).
-    One(usize),
+/// Samples of a run beyond their line's range, with their value before `then`.
+#[cfg(target_arch = "x86_64")]
+#[derive(Default)]
+struct Late {
+    at: Vec<usize>,
+    value: Vec<f32>,
 }
 
-impl Run {
-    #[inline(always)]
-    fn line(self, q: usize) -> usize {
-        match self {
-            Run::Consecutive(l0) => l0 + q,
-            Run::One(l) => l,
+#[cfg(target_arch = "x86_64")]
+impl Late {
+    /// Queues the lanes of `mask` of the eight samples from `q` (values `before`).
+    #[cold]
+    fn queue(&mut self, q: usize, mask: i32, before: [f32; 8]) {
+        for (i, &b) in before.iter().enumerate() {
+            if mask >> i & 1 == 1 {
+                self.at.push(q + i);
+                self.value.push(b);
+            }
         }
     }
+}
+
+/// The parameters of eight lanes' lines.
+#[cfg(target_arch = "x86_64")]
+struct Lanes {
+    lo: std::arch::x86_64::__m256,
+    hi: std::arch::x86_64::__m256,
+    inv: std::arch::x86_64::__m256,
+    /// `line · (bins + 1)` in each lane.
+    base: std::arch::x86_64::__m256i,
 }
 
 /// Fills `row` (`bins + 1` values) with line (u, t)'s map at evenly spaced values of its
@@ -438,22 +691,50 @@ mod tests {
         let cols = LineMaps::from_sorted(Axis::Columns.lines(2, 3), 3, &sorted, &targets, 4);
         let mut out = vec![0.0; 6];
         // Row-major 2x3 plane: columns (0, 1, 2) and (0, 1, 2).
-        cols.apply(Affine::IDENTITY, &[0.0, 0.0, 1.0, 1.0, 2.0, 2.0], &mut out);
+        cols.apply(
+            Affine::IDENTITY,
+            None,
+            &[0.0, 0.0, 1.0, 1.0, 2.0, 2.0],
+            &mut out,
+        );
         assert_eq!(out, vec![1.0, 0.0, 2.0, 2.0, 3.0, 4.0]);
         let rows = LineMaps::from_sorted(Axis::Rows.lines(3, 2), 3, &sorted, &targets, 4);
-        rows.apply(Affine::IDENTITY, &[0.0, 1.0, 2.0, 0.0, 1.0, 2.0], &mut out);
+        rows.apply(
+            Affine::IDENTITY,
+            None,
+            &[0.0, 1.0, 2.0, 0.0, 1.0, 2.0],
+            &mut out,
+        );
         assert_eq!(out, vec![1.0, 2.0, 3.0, 0.0, 2.0, 4.0]);
         // A frame at twice the key frame's scale: to the key's scale, mapped, back.
         let half = Affine {
             scale: 0.5,
             offset: 0.0,
         };
-        cols.apply(half, &[0.0, 0.0, 2.0, 2.0, 4.0, 4.0], &mut out);
+        cols.apply(half, None, &[0.0, 0.0, 2.0, 2.0, 4.0, 4.0], &mut out);
         assert_eq!(out, vec![2.0, 0.0, 4.0, 4.0, 6.0, 8.0]);
     }
 
-    /// Maps learned on a random plane and applied to another, by both builds.
-    fn both_builds(axis: Axis, w: usize, h: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
+    /// A smooth monotone global map over -200..400 (a specification): knots `from` onto
+    /// `to`.
+    fn specification() -> KnotMap {
+        let from: Vec<f32> = (0..=600).map(|i| i as f32 - 200.0).collect();
+        let to: Vec<f32> = from
+            .iter()
+            .map(|&x| 1.1 * x + 3.0 + 4.0 * (x / 40.0).sin())
+            .collect();
+        KnotMap::new(&from, &to)
+    }
+
+    /// Maps learned on a random plane and applied to another, by both builds, followed by
+    /// `then` or not.
+    fn both_builds(
+        axis: Axis,
+        w: usize,
+        h: usize,
+        seed: u64,
+        then: Option<&KnotMap>,
+    ) -> (Vec<f32>, Vec<f32>) {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let lines = axis.lines(w, h);
@@ -493,8 +774,8 @@ mod tests {
             scale: 1.03,
             offset: -2.5,
         };
-        maps.apply_at(SimdLevel::Portable, frame, &plane, &mut a);
-        maps.apply_at(SimdLevel::Avx2, frame, &plane, &mut b);
+        maps.apply_at(SimdLevel::Portable, frame, then, &plane, &mut a);
+        maps.apply_at(SimdLevel::Avx2, frame, then, &plane, &mut b);
         (a, b)
     }
 
@@ -507,11 +788,94 @@ mod tests {
             (Axis::Rows, 29, 13),
             (Axis::Rows, 8, 70),
         ] {
-            let (a, b) = both_builds(axis, w, h, w as u64);
-            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&a), bits(&b), "{axis:?} {w}x{h}");
-            assert!(a.iter().all(|v| v.is_finite()));
+            let g = specification();
+            for then in [None, Some(&g)] {
+                let (a, b) = both_builds(axis, w, h, w as u64, then);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&a),
+                    bits(&b),
+                    "{axis:?} {w}x{h} then {}",
+                    then.is_some()
+                );
+                assert!(a.iter().all(|v| v.is_finite()));
+            }
         }
+    }
+
+    #[test]
+    fn a_specification_folded_into_the_maps_is_the_two_steps_up_to_the_bins() {
+        // Two lines of 2000 samples (t = 1.5u − 7 plus a wiggle), 128 bins, a frame at
+        // another global scale, then a specification g: the folded table against
+        // map-then-g, pixel by pixel. A smooth g, then one with a jump of 200 (a gap of the
+        // frame's histogram), whose bins the midpoint test sends to the exact path.
+        let n = 2000;
+        let lines = Axis::Columns.lines(2, n);
+        let mut sorted = vec![0.0f32; 2 * n];
+        let mut targets = vec![0.0f32; 2 * n];
+        for l in 0..2 {
+            for r in 0..n {
+                let u = r as f32 * 0.1 - 50.0 + l as f32;
+                sorted[l * n + r] = u;
+                targets[l * n + r] = 1.5 * u - 7.0 + (u / 9.0).sin();
+            }
+        }
+        let maps = LineMaps::from_sorted(lines, n, &sorted, &targets, MAP_BINS);
+        let frame = Affine {
+            scale: 0.98,
+            offset: 1.5,
+        };
+        let from: Vec<f32> = (0..=600).map(|i| i as f32 - 200.0).collect();
+        let jump: Vec<f32> = from
+            .iter()
+            .map(|&x| if x < 100.0 { x } else { x + 200.0 })
+            .collect();
+        // Row-major 2-column plane: values inside and beyond the lines' ranges.
+        let plane: Vec<f32> = (0..2 * n).map(|i| (i / 2) as f32 * 0.12 - 70.0).collect();
+        // (g, the largest error allowed inside the ranges): for the smooth g, its
+        // interpolation error over a bin of 1.5 (g'' ≤ 4/1600: 1.5² · 0.0025 / 8 ≈ 7e-4)
+        // plus f32 rounding (the outputs span about 300); with the jump, the jump's bins
+        // are exact and the others see a line of slope 1.
+        for (g, allowed) in [
+            (specification(), 2e-3f32),
+            (KnotMap::new(&from, &jump), 2e-3),
+        ] {
+            let mut two = vec![0.0f32; 2 * n];
+            maps.apply_at(SimdLevel::Portable, frame, None, &plane, &mut two);
+            for y in two.iter_mut() {
+                *y = g.map(*y);
+            }
+            for level in [SimdLevel::Portable, SimdLevel::Avx2] {
+                let mut one = vec![0.0f32; 2 * n];
+                maps.apply_at(level, frame, Some(&g), &plane, &mut one);
+                let (mut inside, mut beyond) = (0.0f32, 0usize);
+                for (q, (&a, &b)) in one.iter().zip(&two).enumerate() {
+                    let l = q % 2;
+                    let v = frame.scale * plane[q] + frame.offset;
+                    if v < maps.lo[l] || v > maps.hi[l] {
+                        // Beyond a line's range both maps are taken exactly.
+                        assert_eq!(a.to_bits(), b.to_bits(), "sample {q}");
+                        beyond += 1;
+                    } else {
+                        inside = inside.max((a - b).abs());
+                    }
+                }
+                assert!(
+                    inside < allowed,
+                    "max |folded − two steps| inside = {inside}"
+                );
+                assert!(beyond > 100, "{beyond} samples beyond the ranges");
+            }
+        }
+        // Without the midpoint test the jump's bins would be interpolated across: the
+        // folded table alone is off by up to half the jump there.
+        let g = KnotMap::new(&from, &jump);
+        let folded = maps.composed(SimdLevel::Portable, frame, &g);
+        assert!(
+            folded.iter().any(|v| v.is_nan()),
+            "the jump's bins are marked"
+        );
+        assert!(folded.iter().filter(|v| v.is_nan()).count() <= 4);
     }
 
     proptest! {

@@ -33,25 +33,12 @@ pub(crate) fn specify_at(level: SimdLevel, plane: &mut [f32], from: &[f32], to: 
     if from.is_empty() {
         return;
     }
-    let map = KnotMap::new(from, to);
-    let avx2 = level == SimdLevel::Avx2 && crate::simd::avx2_available();
-    plane.par_chunks_mut(4096).for_each(|chunk| {
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: `apply_avx2` only needs AVX2, which the CPU was found to have.
-            #[allow(unsafe_code)]
-            unsafe {
-                map.apply_avx2(chunk)
-            };
-            return;
-        }
-        let _ = avx2;
-        map.apply(chunk);
-    });
+    KnotMap::new(from, to).apply_all(level, plane);
 }
 
-/// The merged knots of a specification and their bucket table.
-struct KnotMap {
+/// The merged knots of a specification and their bucket table: the monotone map itself, also
+/// applied after video NUC's key-frame maps (`line_maps`).
+pub(crate) struct KnotMap {
     /// Strictly increasing knots of the frame.
     xs: Vec<f32>,
     /// Their targets (means over merged knots).
@@ -65,7 +52,8 @@ struct KnotMap {
 }
 
 impl KnotMap {
-    fn new(from: &[f32], to: &[f32]) -> Self {
+    /// The map taking the knots `from` (non-empty, non-decreasing) onto `to`.
+    pub(crate) fn new(from: &[f32], to: &[f32]) -> Self {
         let mut xs: Vec<f32> = Vec::with_capacity(from.len());
         let mut ys: Vec<f32> = Vec::with_capacity(from.len());
         let mut i = 0;
@@ -99,7 +87,7 @@ impl KnotMap {
 
     /// The specified value of one sample (the reference every build equals).
     #[inline]
-    fn map(&self, x: f32) -> f32 {
+    pub(crate) fn map(&self, x: f32) -> f32 {
         let (xs, ys) = (&self.xs, &self.ys);
         let last = xs.len() - 1;
         let k = self.index.count_le(xs, x);
@@ -112,6 +100,38 @@ impl KnotMap {
             let t = (x - x0) / (x1 - x0);
             ys[k - 1] + t * (ys[k] - ys[k - 1])
         }
+    }
+
+    /// The mean step between the targets of consecutive knots (the span of the targets
+    /// over the number of intervals; 0 for a single knot).
+    pub(crate) fn mean_step(&self) -> f32 {
+        let n = self.ys.len();
+        if n < 2 {
+            return 0.0;
+        }
+        (self.ys[n - 1] - self.ys[0]) / (n - 1) as f32
+    }
+
+    /// Maps every value of `plane` with the build `level` (the same bits either way).
+    pub(crate) fn apply_all(&self, level: SimdLevel, plane: &mut [f32]) {
+        plane
+            .par_chunks_mut(4096)
+            .for_each(|chunk| self.apply_seq(level, chunk));
+    }
+
+    /// [`Self::apply_all`] on the calling thread (inside a parallel task).
+    pub(crate) fn apply_seq(&self, level: SimdLevel, values: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if level == SimdLevel::Avx2 && crate::simd::avx2_available() {
+            // SAFETY: `apply_avx2` only needs AVX2, which the CPU was found to have.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.apply_avx2(values)
+            };
+            return;
+        }
+        let _ = level;
+        self.apply(values);
     }
 
     /// The portable build.

@@ -13,8 +13,9 @@
 
 use crate::admire::{admire, AdmireConfig};
 use crate::error::{NucError, Result};
-use crate::line_maps::Affine;
+use crate::line_maps::{Affine, LineMaps};
 use crate::mire::{MireConfig, MireContext, Scale};
+use crate::specify::KnotMap;
 use crate::Axis;
 use photonlab_core::Image;
 use std::collections::VecDeque;
@@ -82,9 +83,10 @@ pub struct VideoConfig {
     /// Key-frame interval of the column maps: MIRE runs on every `map_every`-th frame (and
     /// on the first frame after a scene cut of the input), and the frames in between are
     /// corrected by the key frame's per-line maps (value → corrected value), one look-up per
-    /// pixel, at the key frame's global scale. 1 (the default) runs MIRE on every frame, the
-    /// exact method; more is a documented approximation (README, "Key-frame column maps":
-    /// its measured RMSE^CI and difference to MIRE). At most [`MAX_MAP_EVERY`]; MIRE only
+    /// pixel, at the key frame's global scale, with the temporal midway's specification
+    /// folded into the same look-up. 1 (the default) runs MIRE on every frame, the exact
+    /// method; more is a documented approximation (README, "Key-frame column maps": its
+    /// measured RMSE^CI and difference to MIRE). At most [`MAX_MAP_EVERY`]; MIRE only
     /// (ADMIRE's scale changes from patch to patch).
     pub map_every: usize,
 }
@@ -170,12 +172,58 @@ pub struct CorrectedFrame {
 struct Pending {
     index: usize,
     /// The frame corrected alone; taken when the frame is emitted (only its knots stay).
-    image: Option<Image>,
+    frame: Option<Stage>,
     /// Quantile knots of each plane.
     knots: Vec<Vec<f32>>,
     s: f64,
     /// A scene cut lies between the previous frame and this one.
     cut_before: bool,
+}
+
+/// A frame corrected alone, or waiting for its key frame's maps (`map_every`): those are
+/// applied when the frame leaves, together with its temporal-midway specification (one
+/// look-up per pixel, [`crate::line_maps::LineMaps::apply_at`]).
+enum Stage {
+    Corrected(Image),
+    Mapped {
+        input: Image,
+        /// The key frame's maps, one per plane.
+        maps: std::sync::Arc<Vec<LineMaps>>,
+        /// This frame brought to the key frame's global scale.
+        to_key: Affine,
+    },
+}
+
+impl Stage {
+    /// The quantile knots of each plane of the corrected frame: for a mapped frame, of its
+    /// subsample's mapped values (the knots [`quantile_knots`] gives on the mapped frame,
+    /// bit for bit, without mapping the whole frame first).
+    fn knots(&self) -> Vec<Vec<f32>> {
+        match self {
+            Stage::Corrected(image) => (0..image.channels())
+                .map(|c| quantile_knots(image.plane(c)))
+                .collect(),
+            Stage::Mapped {
+                input,
+                maps,
+                to_key,
+            } => maps
+                .iter()
+                .enumerate()
+                .map(|(c, m)| {
+                    let plane = input.plane(c);
+                    let step = sample_step(plane.len());
+                    let sample = plane
+                        .iter()
+                        .enumerate()
+                        .step_by(step)
+                        .map(|(q, &v)| m.map_sample(*to_key, q, v))
+                        .collect();
+                    knots_of_sample(sample)
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The streaming corrector: push frames in order, collect the corrected ones.
@@ -203,7 +251,7 @@ pub struct VideoCorrector {
 #[derive(Debug, Default)]
 struct KeyFrames {
     /// The key frame's s and its per-plane maps (`None`: the identity).
-    maps: Option<(f64, Option<Vec<crate::line_maps::LineMaps>>)>,
+    maps: Option<(f64, Option<std::sync::Arc<Vec<LineMaps>>>)>,
     /// Frames corrected by the maps since the key frame.
     since: usize,
     /// Quantile knots of the previous input frame (cut detection).
@@ -247,8 +295,17 @@ impl std::fmt::Debug for PendingBox {
 /// assert!(q.windows(2).all(|w| w[0] <= w[1])); // a quantile function
 /// ```
 pub fn quantile_knots(plane: &[f32]) -> Vec<f32> {
-    let step = plane.len().div_ceil(QUANTILE_SAMPLES).max(1);
-    let mut sample: Vec<f32> = plane.iter().step_by(step).copied().collect();
+    let step = sample_step(plane.len());
+    knots_of_sample(plane.iter().step_by(step).copied().collect())
+}
+
+/// The step of the regular subsample of [`quantile_knots`] (at most [`QUANTILE_SAMPLES`]).
+fn sample_step(len: usize) -> usize {
+    len.div_ceil(QUANTILE_SAMPLES).max(1)
+}
+
+/// The [`KNOTS`] quantile knots of a subsample.
+fn knots_of_sample(mut sample: Vec<f32>) -> Vec<f32> {
     sample.sort_unstable_by(f32::total_cmp);
     let n = sample.len();
     (0..KNOTS)
@@ -370,9 +427,10 @@ impl VideoCorrector {
 
     /// Corrects `frame` alone, by MIRE on a key frame and by the key frame's maps otherwise
     /// ([`VideoConfig::map_every`]).
-    fn correct_keyed(&mut self, frame: &Image) -> Result<(Image, f64)> {
+    fn correct_keyed(&mut self, frame: &Image) -> Result<(Stage, f64)> {
         if self.cfg.map_every <= 1 {
-            return self.correct_alone(frame);
+            let (image, s) = self.correct_alone(frame)?;
+            return Ok((Stage::Corrected(image), s));
         }
         let cut = input_cut(&mut self.keys.input_knots, frame);
         let due = self.keys.since + 1 >= self.cfg.map_every;
@@ -382,36 +440,28 @@ impl VideoCorrector {
                 crate::check_input(frame, self.cfg.axis)?;
                 let s = *s;
                 self.keys.since += 1;
-                let image = match maps {
-                    None => frame.clone(),
-                    Some(maps) => {
-                        // This frame brought to the key frame's global scale (the camera's
-                        // gain and offset jitter; see `line_maps`).
-                        let to_key = match (&self.keys.key_knots, &self.keys.input_knots) {
+                let stage = match maps {
+                    None => Stage::Corrected(frame.clone()),
+                    // This frame brought to the key frame's global scale (the camera's gain
+                    // and offset jitter; see `line_maps`), mapped when it leaves.
+                    Some(maps) => Stage::Mapped {
+                        input: frame.clone(),
+                        maps: maps.clone(),
+                        to_key: match (&self.keys.key_knots, &self.keys.input_knots) {
                             (Some(key), Some(now)) => Affine::between_knots(now, key),
                             _ => Affine::IDENTITY,
-                        };
-                        let planes = maps
-                            .iter()
-                            .enumerate()
-                            .map(|(c, m)| {
-                                let mut out = vec![0.0; frame.width() * frame.height()];
-                                m.apply(to_key, frame.plane(c), &mut out);
-                                out
-                            })
-                            .collect();
-                        Image::new(frame.width(), frame.height(), planes)?
-                    }
+                        },
+                    },
                 };
-                Ok((image, s))
+                Ok((stage, s))
             }
             _ => {
                 let (image, s) = self.correct_alone(frame)?;
-                self.keys.maps = Some((s, self.mire.line_maps(s)));
+                self.keys.maps = Some((s, self.mire.line_maps(s).map(std::sync::Arc::new)));
                 self.keys.key_knots = self.keys.input_knots.clone();
                 self.keys.since = 0;
                 self.keys.count += 1;
-                Ok((image, s))
+                Ok((Stage::Corrected(image), s))
             }
         }
     }
@@ -598,10 +648,8 @@ impl VideoCorrector {
             }
             _ => {}
         }
-        let (image, s) = self.correct_keyed(frame)?;
-        let knots: Vec<Vec<f32>> = (0..image.channels())
-            .map(|c| quantile_knots(image.plane(c)))
-            .collect();
+        let (stage, s) = self.correct_keyed(frame)?;
+        let knots = stage.knots();
         let cut_before = self
             .last_knots
             .as_ref()
@@ -609,7 +657,7 @@ impl VideoCorrector {
         self.last_knots = Some(knots[0].clone());
         self.buffer.push_back(PendingBox(Box::new(Pending {
             index: self.received,
-            image: Some(image),
+            frame: Some(stage),
             knots,
             s,
             cut_before,
@@ -670,14 +718,18 @@ impl VideoCorrector {
             hi = k - 1;
         }
         let pos = t - front;
-        let mut image = self.buffer[pos]
+        let stage = self.buffer[pos]
             .0
-            .image
+            .frame
             .take()
             .ok_or_else(|| NucError::param("frame", format!("frame {t} was emitted twice")))?;
         let target_frame = &self.buffer[pos].0;
-        if w > 0 {
-            for c in 0..image.channels() {
+        // The specification of each plane onto its window's midway (none without a window).
+        let specs: Vec<Option<KnotMap>> = (0..target_frame.knots.len())
+            .map(|c| {
+                if w == 0 || target_frame.knots[c].is_empty() {
+                    return None;
+                }
                 let mut target = vec![0.0f64; KNOTS];
                 let mut total = 0.0;
                 for k in lo..=hi {
@@ -689,9 +741,38 @@ impl VideoCorrector {
                     }
                 }
                 let target: Vec<f32> = target.iter().map(|&a| (a / total) as f32).collect();
-                specify_by_knots(image.plane_mut(c), &target_frame.knots[c], &target);
+                Some(KnotMap::new(&target_frame.knots[c], &target))
+            })
+            .collect();
+        let level = crate::simd::level();
+        let image = match stage {
+            Stage::Corrected(mut image) => {
+                for (c, spec) in specs.iter().enumerate() {
+                    if let Some(g) = spec {
+                        g.apply_all(level, image.plane_mut(c));
+                    }
+                }
+                image
             }
-        }
+            Stage::Mapped {
+                input,
+                maps,
+                to_key,
+            } => {
+                // The key frame's maps and the specification in one look-up per pixel.
+                let planes = maps
+                    .iter()
+                    .zip(&specs)
+                    .enumerate()
+                    .map(|(c, (m, spec))| {
+                        let mut out = vec![0.0; input.width() * input.height()];
+                        m.apply_at(level, to_key, spec.as_ref(), input.plane(c), &mut out);
+                        out
+                    })
+                    .collect();
+                Image::new(input.width(), input.height(), planes)?
+            }
+        };
         let s = target_frame.s;
         self.emitted += 1;
         // Drop what no later frame needs: frames before (t + 1) − W.
@@ -907,27 +988,72 @@ mod tests {
             .map(|(f, c)| rmse_ci(c, f, 0).unwrap())
             .sum::<f64>()
             / frames.len() as f64;
-        let cfg = |map_every| VideoConfig {
-            window: 0,
-            policy: ScalePolicy::FixedFromFirst { frames: 1 },
-            map_every,
+        // Without a window, and with one: then the frames between keys are mapped and
+        // specified in one look-up per pixel (the specification folded into the maps).
+        for window in [0, 4] {
+            let cfg = |map_every| VideoConfig {
+                window,
+                policy: ScalePolicy::FixedFromFirst { frames: 1 },
+                map_every,
+                ..VideoConfig::default()
+            };
+            let exact = run(cfg(1), &frames);
+            let e = score(&exact);
+            for (every, allowed) in [(2, 1.02), (4, 1.04)] {
+                let keyed = run(cfg(every), &frames);
+                let k = score(&keyed);
+                assert!(
+                    k <= allowed * e,
+                    "W {window} map_every {every}: {k} against {e} (input {input})"
+                );
+                // Key frames are MIRE's own frames, bit for bit (without a window: with
+                // one, their midway takes in the neighbours' corrections).
+                for i in (0..frames.len()).step_by(every).filter(|_| window == 0) {
+                    assert_eq!(keyed[i].image, exact[i].image, "key frame {i}");
+                }
+            }
+            assert!(e < 0.7 * input, "W {window}: {e} {input}");
+        }
+    }
+
+    #[test]
+    fn a_mapped_frames_knots_are_those_of_the_mapped_frame() {
+        // The knots of a frame waiting for its key frame's maps come from its subsample
+        // alone: they must be, bit for bit, the knots of the whole mapped frame.
+        let scene = asset("camera.png").crop(60, 100, 400, 300).unwrap();
+        let (frames, _) = simulate_sequence(&scene, None, 6, 256, 192, None, 4).unwrap();
+        let mut v = VideoCorrector::new(VideoConfig {
+            window: 3,
+            policy: ScalePolicy::Given(2.0),
+            map_every: 4,
             ..VideoConfig::default()
-        };
-        let exact = run(cfg(1), &frames);
-        let e = score(&exact);
-        for (every, allowed) in [(2, 1.02), (4, 1.04)] {
-            let keyed = run(cfg(every), &frames);
-            let k = score(&keyed);
-            assert!(
-                k <= allowed * e,
-                "map_every {every}: {k} against {e} (input {input})"
-            );
-            // Key frames are MIRE's own frames, bit for bit.
-            for i in (0..frames.len()).step_by(every) {
-                assert_eq!(keyed[i].image, exact[i].image, "key frame {i}");
+        })
+        .unwrap();
+        for f in &frames {
+            v.push(f).unwrap();
+        }
+        let mut mapped = 0;
+        for p in &v.buffer {
+            if let Some(Stage::Mapped {
+                input,
+                maps,
+                to_key,
+            }) = &p.0.frame
+            {
+                let mut out = vec![0.0f32; input.width() * input.height()];
+                maps[0].apply(*to_key, None, input.plane(0), &mut out);
+                let bits = |k: &[f32]| k.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&p.0.knots[0]),
+                    bits(&quantile_knots(&out)),
+                    "frame {}",
+                    p.0.index
+                );
+                mapped += 1;
             }
         }
-        assert!(e < 0.7 * input, "{e} {input}");
+        // Frames 3, 5 wait (frame 4 is a key frame; 0..=2 have left).
+        assert_eq!(mapped, 2);
     }
 
     #[test]
