@@ -224,8 +224,8 @@ impl LineMaps {
         }
         // Columns: bands of rows, and down a band sixteen columns at a time (whole cache
         // lines of the plane), so that the tables of those columns (8 KiB) stay in the L1
-        // cache. Bands of 64 rows read the whole table (660 KB for 1280 columns) from the L3
-        // cache 16 times per 1280x1024 frame, and the gathers waited on it (measured).
+        // cache; bands of 256 rows read the whole table (660 KB for 1280 columns) four times
+        // per 1280x1024 frame.
         const ROWS: usize = 256;
         out.par_chunks_mut(count * ROWS)
             .zip(plane.par_chunks(count * ROWS))
@@ -315,7 +315,7 @@ impl Affine {
 /// `e[i] + f · (e[i + 1] − e[i])` in eight lanes from the edge table `e`, at the indices
 /// `idx` (each below `e.len() − 1`): bounds-checked loads, as fast as the gathers on the
 /// machine measured and with no unsafe reads. A macro, so that it is inlined into the AVX2
-/// loops (the function was not, and its calls cost more than its work).
+/// loops (as a `target_feature` function it was compiled as a call per eight samples).
 #[cfg(target_arch = "x86_64")]
 macro_rules! look {
     ($e:expr, $idx:expr, $f:expr) => {{
