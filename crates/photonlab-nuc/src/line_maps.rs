@@ -62,6 +62,15 @@ impl Affine {
         offset: 0.0,
     };
 
+    /// What brings a value mapped at `frame`'s scale back: `(y − offset) · (1 / scale)`,
+    /// stored as that offset and that factor.
+    fn back(frame: Affine) -> Affine {
+        Affine {
+            scale: 1.0 / frame.scale,
+            offset: frame.offset,
+        }
+    }
+
     /// The affine map taking the 10% and 90% quantiles of `from` (quantile knots) onto those
     /// of `to`; the identity when either spread is not positive.
     pub(crate) fn between_knots(from: &[f32], to: &[f32]) -> Affine {
@@ -300,17 +309,6 @@ impl LineMaps {
 /// steps 388 (0.09% of the bins marked, 144 of 163 840 per frame); at 1 step 55, with 2.1%
 /// marked and the whole run measurably slower.
 pub(crate) const FOLD_TOLERANCE: f32 = 4.0;
-
-impl Affine {
-    /// What brings a value mapped at `frame`'s scale back: `(y − offset) · (1 / scale)`,
-    /// stored as that offset and that factor.
-    fn back(frame: Affine) -> Affine {
-        Affine {
-            scale: 1.0 / frame.scale,
-            offset: frame.offset,
-        }
-    }
-}
 
 /// `e[i] + f · (e[i + 1] − e[i])` in eight lanes from the edge table `e`, at the indices
 /// `idx` (each below `e.len() − 1`): bounds-checked loads, as fast as the gathers on the
