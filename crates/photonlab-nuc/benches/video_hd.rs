@@ -9,7 +9,7 @@
 //!
 //! `cargo bench -p photonlab-nuc --bench video_hd`
 
-use criterion::{black_box, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, BatchSize, Criterion};
 use photonlab_core::io::read_image;
 use photonlab_core::Image;
 use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector, TRACKED_DEFAULT};
@@ -69,12 +69,17 @@ fn benches(c: &mut Criterion) {
         })
         .unwrap_or_else(|e| panic!("{e}"));
         let mut k = 0;
+        // The streaming pipeline's push: the decoded frame handed over (its copy is made
+        // outside the timing).
         g.bench_function(name, |b| {
-            b.iter(|| {
-                let out = v.push(black_box(&seq[k % FRAMES]));
-                k += 1;
-                out.map(|f| f.len())
-            })
+            b.iter_batched(
+                || {
+                    k += 1;
+                    seq[(k - 1) % FRAMES].clone()
+                },
+                |frame| v.push_owned(black_box(frame)).map(|f| f.len()),
+                BatchSize::LargeInput,
+            )
         });
     }
     g.finish();

@@ -6,6 +6,7 @@
 //! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- keyframes [WxH] [WINDOW]
+//! cargo run --release -p photonlab-nuc --example video_hd -- pushes SEQ.tiff [fixed] [mapN] [GAP_MS]
 //! ```
 //!
 //! `keyframes`: `map_every` (MIRE on key frames, their column maps in between) against MIRE
@@ -539,6 +540,53 @@ fn latency(
     Ok(())
 }
 
+/// `pushes SEQ [fixed] [mapN] [GAP_MS]`: the wall time of each `VideoCorrector::push` (W = 8),
+/// key frames apart, frames 16 on (after the first scans); `GAP_MS` sleeps between pushes, as
+/// a camera's frame period would (the caches and the idle cores go cold).
+fn pushes(path: &str, policy: ScalePolicy, map_every: usize, gap_ms: u64) -> Res<()> {
+    let frames = read(path, 80)?;
+    let mut v = VideoCorrector::new(VideoConfig {
+        policy,
+        window: 8,
+        map_every,
+        ..VideoConfig::default()
+    })?;
+    let (mut key, mut other) = (Vec::new(), Vec::new());
+    for (k, f) in frames.into_iter().enumerate() {
+        std::thread::sleep(Duration::from_millis(gap_ms));
+        let before = v.key_frames();
+        let t = Instant::now();
+        let out = v.push_owned(f.image)?;
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        drop(out);
+        if k >= 16 {
+            if map_every > 1 && v.key_frames() > before {
+                key.push(ms);
+            } else {
+                other.push(ms);
+            }
+        }
+    }
+    let show = |name: &str, v: &mut Vec<f64>| {
+        if v.is_empty() {
+            return;
+        }
+        v.sort_by(f64::total_cmp);
+        print!(
+            "{name} pushes: median {:.2} ms ({:.2}-{:.2}, {})  ",
+            v[v.len() / 2],
+            v[0],
+            v[v.len() - 1],
+            v.len()
+        );
+    };
+    println!("{policy:?}, map_every {map_every}, {gap_ms} ms between pushes:");
+    show("key", &mut key);
+    show("other", &mut other);
+    println!();
+    Ok(())
+}
+
 fn main() -> Res<()> {
     let a: Vec<String> = std::env::args().collect();
     let arg = |i: usize| a.get(i).map(String::as_str);
@@ -561,6 +609,19 @@ fn main() -> Res<()> {
                 .map_or(Ok((640, 512)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
             keyframes(w, h, arg(3).map_or(Ok(8), str::parse)?)
         }
+        (Some("pushes"), Some(p)) => {
+            let policy = if a.iter().any(|s| s == "fixed") {
+                ScalePolicy::FixedFromFirst { frames: 1 }
+            } else {
+                ScalePolicy::PerFrame
+            };
+            let map_every = a
+                .iter()
+                .find_map(|s| s.strip_prefix("map").and_then(|n| n.parse().ok()))
+                .unwrap_or(1);
+            let gap = a.iter().skip(3).find_map(|s| s.parse().ok()).unwrap_or(0);
+            pushes(p, policy, map_every, gap)
+        }
         (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
         (Some("latency"), Some(p)) => {
             let fps: f64 = arg(3).map_or(Ok(30.0), str::parse)?;
@@ -580,6 +641,6 @@ fn main() -> Res<()> {
                 .unwrap_or(1);
             latency(p, fps, window, causal, policy, map_every)
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed] [mapN] [GAP_MS] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
     }
 }

@@ -193,7 +193,7 @@ where
                     sink = Some((tx, handle));
                 }
                 means_in.push(mean_in);
-                let ready = corrector.push(&loaded.image)?;
+                let ready = corrector.push_owned(loaded.image)?;
                 emit(ready, &sink, &mut out.s_per_frame)?;
                 read += 1;
                 progress(read);

@@ -717,7 +717,7 @@ impl PyVideoCorrector {
         let inner = &mut self.inner;
         let frames = compute(py, threads, || {
             let img = view.image("frame")?;
-            inner.push(&img).map_err(nuc_err)
+            inner.push_owned(img).map_err(nuc_err)
         })?;
         self.dtypes
             .push_back(out_dtype(dtype, self.thermal.as_ref()));
@@ -874,7 +874,7 @@ pub fn correct_video_py(
             if (keep_from..keep_to).contains(&t) {
                 before.push(photonlab_nuc::video_stream::global_mean(&img));
             }
-            take(c.push(&img).map_err(nuc_err)?)?;
+            take(c.push_owned(img).map_err(nuc_err)?)?;
             // Past the kept range with its window complete: the rest cannot change it.
             if t >= keep_to + window {
                 break;
