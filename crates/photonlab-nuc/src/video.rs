@@ -88,7 +88,11 @@ pub struct VideoConfig {
     /// folded into the same look-up. 1 (the default) runs MIRE on every frame, the exact
     /// method; more is a documented approximation (README, "Key-frame column maps": its
     /// measured RMSE^CI and difference to MIRE). At most [`MAX_MAP_EVERY`]; MIRE only
-    /// (ADMIRE's scale changes from patch to patch).
+    /// (ADMIRE's scale changes from patch to patch). With a non-causal window, a key frame on
+    /// schedule is taken up at the next push: in the window of the frame W before it, its
+    /// quantile knots are those the previous key frame's maps give it (the push returns
+    /// without waiting for its MIRE, which runs on a thread of its own when the caller is
+    /// outside the rayon pool; the output is the same either way).
     pub map_every: usize,
 }
 
@@ -193,6 +197,92 @@ enum Stage {
         /// This frame brought to the key frame's global scale.
         to_key: Affine,
     },
+    /// A key frame whose MIRE runs on the pool ([`Running`]); until it is joined its knots
+    /// are provisional.
+    Running,
+}
+
+/// The quantile knots of each plane of `input` mapped by `maps` at the global scale `to_key`:
+/// those of the mapped frame, bit for bit, from its subsample alone.
+fn mapped_knots(input: &Image, maps: &[LineMaps], to_key: Affine) -> Vec<Vec<f32>> {
+    maps.iter()
+        .enumerate()
+        .map(|(c, m)| {
+            let plane = input.plane(c);
+            let step = sample_step(plane.len());
+            let sample = plane
+                .iter()
+                .enumerate()
+                .step_by(step)
+                .map(|(q, &v)| m.map_sample(to_key, q, v))
+                .collect();
+            knots_of_sample(sample)
+        })
+        .collect()
+}
+
+/// A scheduled key frame's MIRE, run apart and taken up at the next push: the push of a key
+/// frame returns the frame W before it without waiting for MIRE, whose only use there would
+/// have been the key frame's quantile knots in that frame's temporal window. Those come
+/// provisionally from the previous key frame's maps (as for any mapped frame), in that one
+/// window only; every later window takes the key frame's own knots. The output is the same
+/// wherever MIRE runs: on a thread of its own when the caller is outside the rayon pool (the
+/// streaming pipeline; a camera at 30 fps leaves the cores idle most of each frame period, and
+/// the MIRE runs there), on the push itself when the caller is a worker of the pool (a
+/// blocking wait inside the pool could hold the very worker the MIRE needs).
+struct Running {
+    /// The key frame's index in the stream.
+    index: usize,
+    /// Quantile knots of the key frame's input (the global scale of its maps).
+    input_knots: Option<Vec<f32>>,
+    /// The corrected frame with its s (or why not), or the thread computing it.
+    result: KeyResult,
+}
+
+/// A key frame's MIRE: done, or on its thread (which hands MIRE's buffers back, with the
+/// key frame's maps already built there).
+enum KeyResult {
+    Ready(Result<(Image, f64)>, Option<KeyMaps>),
+    Thread(std::thread::JoinHandle<KeyDone>),
+}
+
+/// What a key frame's thread hands back: MIRE's buffers, the corrected frame with its s (or
+/// why not), the key frame's maps.
+type KeyDone = (MireContext, Result<(Image, f64)>, Option<KeyMaps>);
+
+/// A frame corrected alone: its stage, its s and, for a key frame taken up at the next push
+/// ([`Running`]), its provisional quantile knots.
+type Keyed = (Stage, f64, Option<Vec<Vec<f32>>>);
+
+/// A key frame's per-plane maps (`None`: the identity).
+type KeyMaps = Option<std::sync::Arc<Vec<LineMaps>>>;
+
+impl std::fmt::Debug for Running {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "key frame {} running", self.index)
+    }
+}
+
+/// MIRE of one frame at `scale` in `mire`'s buffers: at a fixed scale the fast path (one sort
+/// and one weighted sum per column, no TV-line figures), otherwise the scan.
+fn mire_once(
+    mire: &mut MireContext,
+    frame: &Image,
+    axis: Axis,
+    scale: Scale,
+) -> Result<(Image, f64)> {
+    if let Scale::Fixed(s) = scale {
+        return Ok((mire.mire_at(frame, axis, s)?, s));
+    }
+    let r = mire.mire(
+        frame,
+        &MireConfig {
+            axis,
+            scale,
+            ..MireConfig::default()
+        },
+    )?;
+    Ok((r.image, r.s_star))
 }
 
 impl Stage {
@@ -208,21 +298,9 @@ impl Stage {
                 input,
                 maps,
                 to_key,
-            } => maps
-                .iter()
-                .enumerate()
-                .map(|(c, m)| {
-                    let plane = input.plane(c);
-                    let step = sample_step(plane.len());
-                    let sample = plane
-                        .iter()
-                        .enumerate()
-                        .step_by(step)
-                        .map(|(q, &v)| m.map_sample(*to_key, q, v))
-                        .collect();
-                    knots_of_sample(sample)
-                })
-                .collect(),
+            } => mapped_knots(input, maps, *to_key),
+            // Its provisional knots are made where it starts.
+            Stage::Running => Vec::new(),
         }
     }
 }
@@ -246,6 +324,12 @@ pub struct VideoCorrector {
     track: Track,
     /// [`VideoConfig::map_every`]: the state of the key frames.
     keys: KeyFrames,
+    /// Scheduled key frames take provisional knots and their MIRE is taken up at the next
+    /// push ([`Running`]); the tests compare with `false`, every key frame corrected on its
+    /// own push.
+    background_keys: bool,
+    /// The last push came from outside the rayon pool ([`Running`]: MIRE on a thread).
+    caller_outside_pool: bool,
 }
 
 /// The last key frame's maps (`map_every` > 1).
@@ -266,6 +350,8 @@ struct KeyFrames {
     count: usize,
     /// Quantile knots of the key frame's input (the global scale of its maps).
     key_knots: Option<Vec<f32>>,
+    /// The key frame whose MIRE runs on the pool.
+    running: Option<Running>,
 }
 
 /// The state of [`ScalePolicy::Tracked`] between frames.
@@ -405,6 +491,8 @@ impl VideoCorrector {
             grid: cfg.scan.scales()?,
             track: Track::default(),
             keys: KeyFrames::default(),
+            background_keys: true,
+            caller_outside_pool: false,
         })
     }
 
@@ -435,10 +523,11 @@ impl VideoCorrector {
     /// ([`VideoConfig::map_every`]).
     /// A mapped frame keeps its input until it leaves: `frame` is moved there when the caller
     /// gave it away ([`Self::push_owned`]) and copied otherwise.
-    fn correct_keyed(&mut self, frame: Cow<'_, Image>) -> Result<(Stage, f64)> {
+    /// A key frame started on the pool ([`Running`]) comes with its provisional knots.
+    fn correct_keyed(&mut self, frame: Cow<'_, Image>) -> Result<Keyed> {
         if self.cfg.map_every <= 1 {
             let (image, s) = self.correct_alone(&frame)?;
-            return Ok((Stage::Corrected(image), s));
+            return Ok((Stage::Corrected(image), s, None));
         }
         let cut = input_cut(&mut self.keys.input_knots, &frame);
         let due = self.keys.since + 1 >= self.cfg.map_every;
@@ -461,24 +550,176 @@ impl VideoCorrector {
                     Some(maps) => Stage::Mapped {
                         input: frame.into_owned(),
                         maps: maps.clone(),
-                        to_key: match (&self.keys.key_knots, &self.keys.input_knots) {
-                            (Some(key), Some(now)) => Affine::between_knots(now, key),
-                            _ => Affine::IDENTITY,
-                        },
+                        to_key: self.to_key(),
                     },
                 };
-                Ok((stage, s))
+                Ok((stage, s, None))
             }
-            _ => {
-                let (image, s) = self.correct_alone(&frame)?;
-                self.keys.maps = Some((s, None));
-                self.keys.unbuilt = true;
-                self.keys.key_knots = self.keys.input_knots.clone();
-                self.keys.since = 0;
-                self.keys.count += 1;
-                Ok((Stage::Corrected(image), s))
+            // A key frame on schedule, with maps to take its provisional knots from.
+            // (Not when frames leave on their own push: nothing would wait for it.)
+            Some((s, Some(maps)))
+                if !cut && self.background_keys && self.cfg.window > 0 && !self.cfg.causal =>
+            {
+                match self.background_scale() {
+                    Some(scale) => {
+                        let (s, maps) = (*s, maps.clone());
+                        self.start_key(frame.into_owned(), &maps, s, scale)
+                    }
+                    None => self.key_now(&frame),
+                }
+            }
+            _ => self.key_now(&frame),
+        }
+    }
+
+    /// This frame's input brought to the key frame's global scale (the camera's gain and
+    /// offset jitter; see `line_maps`).
+    fn to_key(&self) -> Affine {
+        match (&self.keys.key_knots, &self.keys.input_knots) {
+            (Some(key), Some(now)) => Affine::between_knots(now, key),
+            _ => Affine::IDENTITY,
+        }
+    }
+
+    /// The scale of a key frame's MIRE when it can run apart from the corrector's state: a
+    /// fixed or frozen s, or the whole scan (not the tracked scan, not before the first
+    /// frames fix s).
+    fn background_scale(&self) -> Option<Scale> {
+        if self.cfg.denoise {
+            return None;
+        }
+        match (self.cfg.policy, self.frozen) {
+            (_, Some(s)) => Some(Scale::Fixed(s)),
+            (ScalePolicy::PerFrame, None) => Some(self.cfg.scan),
+            _ => None,
+        }
+    }
+
+    /// Starts the MIRE of key frame `frame` ([`Running`]): on a thread of its own when the
+    /// caller is outside the pool, here otherwise. Its provisional knots are those of `frame`
+    /// mapped by the previous key frame's `maps` (of scale `s`).
+    fn start_key(
+        &mut self,
+        frame: Image,
+        maps: &[LineMaps],
+        s: f64,
+        scale: Scale,
+    ) -> Result<Keyed> {
+        // The checks MIRE makes first, while the frame is this push's.
+        crate::check_input(&frame, self.cfg.axis)?;
+        let knots = mapped_knots(&frame, maps, self.to_key());
+        let axis = self.cfg.axis;
+        let result = if self.caller_outside_pool {
+            let mut mire = std::mem::take(&mut self.mire);
+            // Shared, so that the frame is still here if no thread can be started.
+            let frame = std::sync::Arc::new(frame);
+            let theirs = std::sync::Arc::clone(&frame);
+            let spawned = std::thread::Builder::new()
+                .name("photonlab-key-frame".into())
+                .spawn(move || {
+                    let r = mire_once(&mut mire, &theirs, axis, scale);
+                    // The maps too, while the next frame is awaited.
+                    let maps = r
+                        .as_ref()
+                        .ok()
+                        .map(|&(_, s)| mire.line_maps(s).map(std::sync::Arc::new));
+                    (mire, r, maps)
+                });
+            match spawned {
+                Ok(handle) => KeyResult::Thread(handle),
+                // No thread to be had: here, in fresh buffers (MIRE's went with the closure).
+                Err(_) => KeyResult::Ready(mire_once(&mut self.mire, &frame, axis, scale), None),
+            }
+        } else {
+            KeyResult::Ready(mire_once(&mut self.mire, &frame, axis, scale), None)
+        };
+        self.keys.running = Some(Running {
+            index: self.received,
+            input_knots: self.keys.input_knots.clone(),
+            result,
+        });
+        self.keys.since = 0;
+        self.keys.count += 1;
+        Ok((Stage::Running, s, Some(knots)))
+    }
+
+    /// Waits for the key frame's MIRE on its thread: a caller outside the pool blocks (the
+    /// MIRE's parallel loops run on the pool's workers); a worker runs the pool's pending
+    /// jobs meanwhile (among them, when it is the same pool, the MIRE's own loops).
+    fn wait_key(&mut self) -> Result<()> {
+        let Some(run) = &mut self.keys.running else {
+            return Ok(());
+        };
+        let KeyResult::Thread(handle) = &run.result else {
+            return Ok(());
+        };
+        if rayon::current_thread_index().is_some() {
+            while !handle.is_finished() {
+                if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                    std::thread::yield_now();
+                }
             }
         }
+        let index = run.index;
+        let KeyResult::Thread(handle) = std::mem::replace(
+            &mut run.result,
+            KeyResult::Ready(Err(NucError::param("frame", "unreachable")), None),
+        ) else {
+            return Ok(());
+        };
+        let (mire, result, maps) = handle.join().map_err(|_| {
+            NucError::param("frame", format!("key frame {index}: its MIRE panicked"))
+        })?;
+        self.mire = mire;
+        run.result = KeyResult::Ready(result, maps);
+        Ok(())
+    }
+
+    /// Puts the key frame's correction, knots and s in place once its MIRE is done
+    /// ([`Self::wait_key`]); its maps are then the key frame's.
+    fn join_key(&mut self) -> Result<()> {
+        self.wait_key()?;
+        let Some(run) = self.keys.running.take() else {
+            return Ok(());
+        };
+        let KeyResult::Ready(result, maps) = run.result else {
+            return Err(NucError::param(
+                "frame",
+                format!("key frame {}: its MIRE was not waited for", run.index),
+            ));
+        };
+        let (image, s) = result?;
+        let stage = Stage::Corrected(image);
+        let knots = stage.knots();
+        if run.index + 1 == self.received {
+            // The next frame's cut test compares with the key frame's own knots.
+            self.last_knots = Some(knots[0].clone());
+        }
+        let front = self.buffer.front().map_or(run.index, |p| p.0.index);
+        let entry = self
+            .buffer
+            .get_mut(run.index.wrapping_sub(front))
+            .ok_or_else(|| {
+                NucError::param("frame", format!("key frame {} left unjoined", run.index))
+            })?;
+        entry.0.frame = Some(stage);
+        entry.0.knots = knots;
+        entry.0.s = s;
+        self.keys.unbuilt = maps.is_none();
+        self.keys.maps = Some((s, maps.flatten()));
+        self.keys.key_knots = run.input_knots;
+        Ok(())
+    }
+
+    /// A key frame corrected on this push.
+    fn key_now(&mut self, frame: &Image) -> Result<Keyed> {
+        let (image, s) = self.correct_alone(frame)?;
+        self.keys.maps = Some((s, None));
+        self.keys.unbuilt = true;
+        self.keys.key_knots = self.keys.input_knots.clone();
+        self.keys.since = 0;
+        self.keys.count += 1;
+        Ok((Stage::Corrected(image), s, None))
     }
 
     /// Full scans of the grid so far with [`ScalePolicy::Tracked`] (the other frames scanned
@@ -603,19 +844,8 @@ impl VideoCorrector {
             (self.cfg.policy, self.frozen)
         {
             self.mire_tracked(frame, radius, refresh)?
-        } else if let Scale::Fixed(s) = scale {
-            // The fast path: one sort and one weighted sum per column, no TV-line figures.
-            (self.mire.mire_at(frame, self.cfg.axis, s)?, s)
         } else {
-            let r = self.mire.mire(
-                frame,
-                &MireConfig {
-                    axis: self.cfg.axis,
-                    scale,
-                    ..MireConfig::default()
-                },
-            )?;
-            (r.image, r.s_star)
+            mire_once(&mut self.mire, frame, self.cfg.axis, scale)?
         };
         if let ScalePolicy::FixedFromFirst { frames } = self.cfg.policy {
             if self.frozen.is_none() {
@@ -645,6 +875,7 @@ impl VideoCorrector {
     pub fn push(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
         // The frame's MIRE and the emitted frames' specifications are many parallel loops:
         // start them from a rayon worker (core::parallel).
+        self.wait_outside()?;
         photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Borrowed(frame)))
     }
 
@@ -666,10 +897,20 @@ impl VideoCorrector {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn push_owned(&mut self, frame: Image) -> Result<Vec<CorrectedFrame>> {
+        self.wait_outside()?;
         photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Owned(frame)))
     }
 
+    /// Notes where the caller is (outside the rayon pool or on one of its workers) and waits
+    /// there for a key frame's MIRE still running ([`Running`]).
+    fn wait_outside(&mut self) -> Result<()> {
+        self.caller_outside_pool = rayon::current_thread_index().is_none();
+        self.wait_key()
+    }
+
     fn push_on_worker(&mut self, frame: Cow<'_, Image>) -> Result<Vec<CorrectedFrame>> {
+        // The previous key frame's MIRE, done meanwhile (usually) on the pool.
+        self.join_key()?;
         let size = (frame.width(), frame.height(), frame.channels());
         match self.size {
             None => self.size = Some(size),
@@ -684,8 +925,8 @@ impl VideoCorrector {
             }
             _ => {}
         }
-        let (stage, s) = self.correct_keyed(frame)?;
-        let knots = stage.knots();
+        let (stage, s, provisional) = self.correct_keyed(frame)?;
+        let knots = provisional.unwrap_or_else(|| stage.knots());
         let cut_before = self
             .last_knots
             .as_ref()
@@ -722,7 +963,9 @@ impl VideoCorrector {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn finish(&mut self) -> Result<Vec<CorrectedFrame>> {
+        self.wait_outside()?;
         photonlab_core::parallel::on_worker(|| {
+            self.join_key()?;
             let mut out = Vec::new();
             while self.emitted < self.received {
                 out.push(self.emit()?);
@@ -752,6 +995,10 @@ impl VideoCorrector {
         }
         if let Some(k) = (t + 1..=hi).find(|&k| self.buffer[k - front].0.cut_before) {
             hi = k - 1;
+        }
+        if self.keys.running.as_ref().is_some_and(|r| r.index == t) {
+            // A key frame leaving on its own push (causal, or no window).
+            self.join_key()?;
         }
         let pos = t - front;
         let stage = self.buffer[pos]
@@ -807,6 +1054,12 @@ impl VideoCorrector {
                     })
                     .collect();
                 Image::new(input.width(), input.height(), planes)?
+            }
+            Stage::Running => {
+                return Err(NucError::param(
+                    "frame",
+                    format!("frame {t} left before its MIRE was joined"),
+                ))
             }
         };
         let s = target_frame.s;
@@ -1129,6 +1382,108 @@ mod tests {
             mean < 0.5 && far < 0.04,
             "mean {mean}, {far} beyond 2 levels"
         );
+    }
+
+    #[test]
+    fn key_frames_in_the_background_change_only_the_frame_w_before_them_and_little() {
+        // The same stream with every key frame corrected on its own push: scheduled key
+        // frames' MIRE taken up at the next push gives the same s, the same frames where the key frame's
+        // provisional knots are not in the window (causal, W = 0, every frame but the one W
+        // before each scheduled key frame) and, in that one, a difference far below the NU.
+        let a = asset("camera.png").crop(100, 150, 300, 200).unwrap();
+        let b = asset("moon.png").crop(100, 150, 300, 200).unwrap();
+        let (frames, _) = simulate_sequence(&a, Some(&b), 30, 96, 72, Some(17), 6).unwrap();
+        let both = |cfg: VideoConfig| {
+            let run_with = |background| {
+                let mut v = VideoCorrector::new(cfg).unwrap();
+                v.background_keys = background;
+                let mut out = Vec::new();
+                let mut keys = Vec::new();
+                for (i, f) in frames.iter().enumerate() {
+                    let before = v.key_frames();
+                    out.extend(v.push_owned(f.clone()).unwrap());
+                    if v.key_frames() > before {
+                        keys.push(i);
+                    }
+                }
+                out.extend(v.finish().unwrap());
+                assert_eq!(out.len(), frames.len());
+                (out, keys)
+            };
+            let (fg, keys) = run_with(false);
+            let (bg, bg_keys) = run_with(true);
+            assert_eq!(keys, bg_keys);
+            // Pushed from a worker of a pool of one, MIRE runs on the push itself: the same.
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            let (inside, _) = one.install(|| run_with(true));
+            for (a, b) in bg.iter().zip(&inside) {
+                assert_eq!((a.index, a.s, &a.image), (b.index, b.s, &b.image));
+            }
+            (fg, bg, keys)
+        };
+        for policy in [ScalePolicy::Given(2.0), ScalePolicy::PerFrame] {
+            for (window, causal) in [(0, false), (3, true)] {
+                let (fg, bg, _) = both(VideoConfig {
+                    window,
+                    causal,
+                    map_every: 4,
+                    policy,
+                    ..VideoConfig::default()
+                });
+                for (f, g) in fg.iter().zip(&bg) {
+                    assert_eq!((f.index, f.s), (g.index, g.s));
+                    assert_eq!(
+                        f.image, g.image,
+                        "frame {} ({policy:?}, W {window})",
+                        f.index
+                    );
+                }
+            }
+            let w = 3;
+            let (fg, bg, keys) = both(VideoConfig {
+                window: w,
+                map_every: 4,
+                policy,
+                ..VideoConfig::default()
+            });
+            // 0, 4, 8, 12, 16, the cut at 17, then 21, 25, 29.
+            assert_eq!(keys, vec![0, 4, 8, 12, 16, 17, 21, 25, 29]);
+            let mut differ = Vec::new();
+            for (f, g) in fg.iter().zip(&bg) {
+                assert_eq!(f.s, g.s, "frame {}", f.index);
+                if f.image != g.image {
+                    differ.push(f.index);
+                    let d: Vec<f32> = f
+                        .image
+                        .plane(0)
+                        .iter()
+                        .zip(g.image.plane(0))
+                        .map(|(x, y)| (x - y).abs())
+                        .collect();
+                    let max = d.iter().copied().fold(0.0f32, f32::max);
+                    let mean = d.iter().map(|&x| f64::from(x)).sum::<f64>() / d.len() as f64;
+                    // Grey levels 0..255 under NU of tens of levels: measured mean 0.009 to
+                    // 0.023, max 0.20 to 1.93 (the moon's histogram has gaps where the
+                    // specification is steep).
+                    assert!(
+                        mean < 0.05 && max < 4.0,
+                        "{policy:?} frame {}: mean |Δ| {mean}, max {max}",
+                        f.index
+                    );
+                }
+            }
+            // Only frames W before a scheduled key frame (not the first, not the cut's).
+            assert!(!differ.is_empty());
+            assert!(
+                differ
+                    .iter()
+                    .all(|&t| [4, 8, 12, 16, 21, 25, 29].contains(&(t + w))),
+                "{policy:?}: {differ:?}"
+            );
+        }
     }
 
     #[test]
