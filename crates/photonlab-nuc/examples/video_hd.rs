@@ -6,7 +6,7 @@
 //! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- keyframes [WxH] [WINDOW]
-//! cargo run --release -p photonlab-nuc --example video_hd -- pushes SEQ.tiff [fixed] [mapN] [GAP_MS]
+//! cargo run --release -p photonlab-nuc --example video_hd -- pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS]
 //! ```
 //!
 //! `keyframes`: `map_every` (MIRE on key frames, their column maps in between) against MIRE
@@ -540,7 +540,7 @@ fn latency(
     Ok(())
 }
 
-/// `pushes SEQ [fixed] [mapN] [GAP_MS]`: the wall time of each `VideoCorrector::push` (W = 8),
+/// `pushes SEQ [fixed|tracked] [mapN] [GAP_MS]`: the wall time of each `VideoCorrector::push` (W = 8),
 /// key frames apart, frames 16 on (after the first scans); `GAP_MS` sleeps between pushes, as
 /// a camera's frame period would (the caches and the idle cores go cold).
 fn pushes(path: &str, policy: ScalePolicy, map_every: usize, gap_ms: u64) -> Res<()> {
@@ -587,6 +587,24 @@ fn pushes(path: &str, policy: ScalePolicy, map_every: usize, gap_ms: u64) -> Res
     Ok(())
 }
 
+/// The policy named among the arguments: `fixed`, `tracked`, else `--s auto`.
+fn policy_of(a: &[String]) -> ScalePolicy {
+    if a.iter().any(|s| s == "fixed") {
+        ScalePolicy::FixedFromFirst { frames: 1 }
+    } else if a.iter().any(|s| s == "tracked") {
+        TRACKED_DEFAULT
+    } else {
+        ScalePolicy::PerFrame
+    }
+}
+
+/// `mapN` among the arguments: key frames every N frames (`--map-every N`; 1 without).
+fn map_every_of(a: &[String]) -> usize {
+    a.iter()
+        .find_map(|s| s.strip_prefix("map").and_then(|n| n.parse().ok()))
+        .unwrap_or(1)
+}
+
 fn main() -> Res<()> {
     let a: Vec<String> = std::env::args().collect();
     let arg = |i: usize| a.get(i).map(String::as_str);
@@ -610,37 +628,16 @@ fn main() -> Res<()> {
             keyframes(w, h, arg(3).map_or(Ok(8), str::parse)?)
         }
         (Some("pushes"), Some(p)) => {
-            let policy = if a.iter().any(|s| s == "fixed") {
-                ScalePolicy::FixedFromFirst { frames: 1 }
-            } else {
-                ScalePolicy::PerFrame
-            };
-            let map_every = a
-                .iter()
-                .find_map(|s| s.strip_prefix("map").and_then(|n| n.parse().ok()))
-                .unwrap_or(1);
             let gap = a.iter().skip(3).find_map(|s| s.parse().ok()).unwrap_or(0);
-            pushes(p, policy, map_every, gap)
+            pushes(p, policy_of(&a), map_every_of(&a), gap)
         }
         (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
         (Some("latency"), Some(p)) => {
             let fps: f64 = arg(3).map_or(Ok(30.0), str::parse)?;
             let window: usize = arg(4).map_or(Ok(8), str::parse)?;
             let causal = a.iter().any(|s| s == "causal");
-            let policy = if a.iter().any(|s| s == "fixed") {
-                ScalePolicy::FixedFromFirst { frames: 1 }
-            } else if a.iter().any(|s| s == "tracked") {
-                TRACKED_DEFAULT
-            } else {
-                ScalePolicy::PerFrame
-            };
-            // `mapN`: key frames every N frames (`--map-every N`).
-            let map_every = a
-                .iter()
-                .find_map(|s| s.strip_prefix("map").and_then(|n| n.parse().ok()))
-                .unwrap_or(1);
-            latency(p, fps, window, causal, policy, map_every)
+            latency(p, fps, window, causal, policy_of(&a), map_every_of(&a))
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed] [mapN] [GAP_MS] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
     }
 }

@@ -197,8 +197,8 @@ enum Stage {
         /// This frame brought to the key frame's global scale.
         to_key: Affine,
     },
-    /// A key frame whose MIRE runs on the pool ([`Running`]); until it is joined its knots
-    /// are provisional.
+    /// A key frame taken up at the next push ([`Running`]); until then its knots are
+    /// provisional.
     Running,
 }
 
@@ -341,6 +341,7 @@ struct KeyFrames {
     /// [`VideoCorrector::mire`] until the next key frame: they are built by the first frame
     /// that needs them, not on the key frame's own push, whose time is the latency of the
     /// frame W before it (the maps' tables took 3.2 of a key push's 16.5 ms at 1280x1024).
+    /// A key frame's thread ([`Running`]) builds them itself.
     unbuilt: bool,
     /// Frames corrected by the maps since the key frame.
     since: usize,
@@ -350,7 +351,7 @@ struct KeyFrames {
     count: usize,
     /// Quantile knots of the key frame's input (the global scale of its maps).
     key_knots: Option<Vec<f32>>,
-    /// The key frame whose MIRE runs on the pool.
+    /// The key frame to take up at the next push.
     running: Option<Running>,
 }
 
@@ -521,9 +522,10 @@ impl VideoCorrector {
 
     /// Corrects `frame` alone, by MIRE on a key frame and by the key frame's maps otherwise
     /// ([`VideoConfig::map_every`]).
+    ///
     /// A mapped frame keeps its input until it leaves: `frame` is moved there when the caller
-    /// gave it away ([`Self::push_owned`]) and copied otherwise.
-    /// A key frame started on the pool ([`Running`]) comes with its provisional knots.
+    /// gave it away ([`Self::push_owned`]) and copied otherwise. A key frame taken up at the
+    /// next push ([`Running`]) comes with its provisional knots.
     fn correct_keyed(&mut self, frame: Cow<'_, Image>) -> Result<Keyed> {
         if self.cfg.map_every <= 1 {
             let (image, s) = self.correct_alone(&frame)?;
@@ -647,31 +649,30 @@ impl VideoCorrector {
     /// MIRE's parallel loops run on the pool's workers); a worker runs the pool's pending
     /// jobs meanwhile (among them, when it is the same pool, the MIRE's own loops).
     fn wait_key(&mut self) -> Result<()> {
-        let Some(run) = &mut self.keys.running else {
+        let Some(run) = self.keys.running.take() else {
             return Ok(());
         };
-        let KeyResult::Thread(handle) = &run.result else {
-            return Ok(());
-        };
-        if rayon::current_thread_index().is_some() {
-            while !handle.is_finished() {
-                if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                    std::thread::yield_now();
+        let result = match run.result {
+            KeyResult::Thread(handle) => {
+                if rayon::current_thread_index().is_some() {
+                    while !handle.is_finished() {
+                        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                            std::thread::yield_now();
+                        }
+                    }
                 }
+                let (mire, result, maps) = handle.join().map_err(|_| {
+                    NucError::param(
+                        "frame",
+                        format!("key frame {}: its MIRE panicked", run.index),
+                    )
+                })?;
+                self.mire = mire;
+                KeyResult::Ready(result, maps)
             }
-        }
-        let index = run.index;
-        let KeyResult::Thread(handle) = std::mem::replace(
-            &mut run.result,
-            KeyResult::Ready(Err(NucError::param("frame", "unreachable")), None),
-        ) else {
-            return Ok(());
+            ready => ready,
         };
-        let (mire, result, maps) = handle.join().map_err(|_| {
-            NucError::param("frame", format!("key frame {index}: its MIRE panicked"))
-        })?;
-        self.mire = mire;
-        run.result = KeyResult::Ready(result, maps);
+        self.keys.running = Some(Running { result, ..run });
         Ok(())
     }
 
