@@ -910,7 +910,8 @@ impl VideoCorrector {
     }
 
     fn push_on_worker(&mut self, frame: Cow<'_, Image>) -> Result<Vec<CorrectedFrame>> {
-        // The previous key frame's MIRE, done meanwhile (usually) on the pool.
+        // The previous key frame's MIRE, done meanwhile on its thread (or on its own push):
+        // taken up before this frame needs its maps.
         self.join_key()?;
         let size = (frame.width(), frame.height(), frame.channels());
         match self.size {
@@ -997,10 +998,6 @@ impl VideoCorrector {
         if let Some(k) = (t + 1..=hi).find(|&k| self.buffer[k - front].0.cut_before) {
             hi = k - 1;
         }
-        if self.keys.running.as_ref().is_some_and(|r| r.index == t) {
-            // A key frame leaving on its own push (causal, or no window).
-            self.join_key()?;
-        }
         let pos = t - front;
         let stage = self.buffer[pos]
             .0
@@ -1056,6 +1053,8 @@ impl VideoCorrector {
                     .collect();
                 Image::new(input.width(), input.height(), planes)?
             }
+            // Never: a key frame is taken up at the next push, and leaves W ≥ 1 pushes later
+            // (with W = 0 or a causal window it is corrected on its own push).
             Stage::Running => {
                 return Err(NucError::param(
                     "frame",
