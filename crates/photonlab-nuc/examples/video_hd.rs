@@ -6,7 +6,7 @@
 //! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
 //! cargo run --release -p photonlab-nuc --example video_hd -- keyframes [WxH] [WINDOW]
-//! cargo run --release -p photonlab-nuc --example video_hd -- pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS]
+//! cargo run --release -p photonlab-nuc --example video_hd -- pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each]
 //! ```
 //!
 //! `keyframes`: `map_every` (MIRE on key frames, their column maps in between) against MIRE
@@ -540,10 +540,11 @@ fn latency(
     Ok(())
 }
 
-/// `pushes SEQ [fixed|tracked] [mapN] [GAP_MS]`: the wall time of each `VideoCorrector::push` (W = 8),
+/// `pushes SEQ [fixed|tracked] [mapN] [GAP_MS] [each]`: the wall time of each `VideoCorrector::push` (W = 8),
 /// key frames apart, frames 16 on (after the first scans); `GAP_MS` sleeps between pushes, as
-/// a camera's frame period would (the caches and the idle cores go cold).
-fn pushes(path: &str, policy: ScalePolicy, map_every: usize, gap_ms: u64) -> Res<()> {
+/// a camera's frame period would (the caches and the idle cores go cold); `each` also prints
+/// every push's time (stderr).
+fn pushes(path: &str, policy: ScalePolicy, map_every: usize, gap_ms: u64, each: bool) -> Res<()> {
     let frames = read(path, 80)?;
     let mut v = VideoCorrector::new(VideoConfig {
         policy,
@@ -559,6 +560,9 @@ fn pushes(path: &str, policy: ScalePolicy, map_every: usize, gap_ms: u64) -> Res
         let out = v.push_owned(f.image)?;
         let ms = t.elapsed().as_secs_f64() * 1e3;
         drop(out);
+        if each {
+            eprintln!("push {k}: {ms:.2} ms, key frames {}", v.key_frames());
+        }
         if k >= 16 {
             if map_every > 1 && v.key_frames() > before {
                 key.push(ms);
@@ -629,7 +633,8 @@ fn main() -> Res<()> {
         }
         (Some("pushes"), Some(p)) => {
             let gap = a.iter().skip(3).find_map(|s| s.parse().ok()).unwrap_or(0);
-            pushes(p, policy_of(&a), map_every_of(&a), gap)
+            let each = a.iter().any(|s| s == "each");
+            pushes(p, policy_of(&a), map_every_of(&a), gap, each)
         }
         (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
         (Some("latency"), Some(p)) => {
@@ -638,6 +643,6 @@ fn main() -> Res<()> {
             let causal = a.iter().any(|s| s == "causal");
             latency(p, fps, window, causal, policy_of(&a), map_every_of(&a))
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
+        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
     }
 }

@@ -14,7 +14,7 @@
 use crate::admire::{admire, AdmireConfig};
 use crate::error::{NucError, Result};
 use crate::line_maps::{Affine, LineMaps};
-use crate::mire::{MireConfig, MireContext, Scale};
+use crate::mire::{MireContext, Scale};
 use crate::specify::KnotMap;
 use crate::Axis;
 use photonlab_core::Image;
@@ -22,6 +22,9 @@ use std::borrow::Cow;
 use std::collections::VecDeque;
 
 pub use crate::specify::specify_by_knots;
+
+mod keys;
+use keys::{mapped_knots, mire_once, KeyFrames};
 
 /// Number of quantile knots of a frame's global histogram.
 pub const KNOTS: usize = 1025;
@@ -89,10 +92,12 @@ pub struct VideoConfig {
     /// method; more is a documented approximation (README, "Key-frame column maps": its
     /// measured RMSE^CI and difference to MIRE). At most [`MAX_MAP_EVERY`]; MIRE only
     /// (ADMIRE's scale changes from patch to patch). With a non-causal window, a key frame on
-    /// schedule is taken up at the next push: in the window of the frame W before it, its
-    /// quantile knots are those the previous key frame's maps give it (the push returns
+    /// schedule is taken up some pushes later: the next one at a fixed s, half-way to the next
+    /// key frame for the scan (`map_every / 2` pushes, at most W, at least 1). Its push returns
     /// without waiting for its MIRE, which runs on a thread of its own when the caller is
-    /// outside the rayon pool; the output is the same either way).
+    /// outside the rayon pool (the output is the same either way); the frames pushed until the
+    /// take-up wait for its maps, and in the windows of the frames that leave meanwhile its
+    /// quantile knots and theirs are provisional, those the previous key frame's maps give.
     pub map_every: usize,
 }
 
@@ -197,92 +202,17 @@ enum Stage {
         /// This frame brought to the key frame's global scale.
         to_key: Affine,
     },
-    /// A key frame taken up at the next push ([`Running`]); until then its knots are
+    /// A key frame taken up some pushes later ([`keys::Running`]); until then its knots are
     /// provisional.
     Running,
-}
-
-/// The quantile knots of each plane of `input` mapped by `maps` at the global scale `to_key`:
-/// those of the mapped frame, bit for bit, from its subsample alone.
-fn mapped_knots(input: &Image, maps: &[LineMaps], to_key: Affine) -> Vec<Vec<f32>> {
-    maps.iter()
-        .enumerate()
-        .map(|(c, m)| {
-            let plane = input.plane(c);
-            let step = sample_step(plane.len());
-            let sample = plane
-                .iter()
-                .enumerate()
-                .step_by(step)
-                .map(|(q, &v)| m.map_sample(to_key, q, v))
-                .collect();
-            knots_of_sample(sample)
-        })
-        .collect()
-}
-
-/// A scheduled key frame's MIRE, run apart and taken up at the next push: the push of a key
-/// frame returns the frame W before it without waiting for MIRE, whose only use there would
-/// have been the key frame's quantile knots in that frame's temporal window. Those come
-/// provisionally from the previous key frame's maps (as for any mapped frame), in that one
-/// window only; every later window takes the key frame's own knots. The output is the same
-/// wherever MIRE runs: on a thread of its own when the caller is outside the rayon pool (the
-/// streaming pipeline; a camera at 30 fps leaves the cores idle most of each frame period, and
-/// the MIRE runs there), on the push itself when the caller is a worker of the pool (a
-/// blocking wait inside the pool could hold the very worker the MIRE needs).
-struct Running {
-    /// The key frame's index in the stream.
-    index: usize,
-    /// Quantile knots of the key frame's input (the global scale of its maps).
-    input_knots: Option<Vec<f32>>,
-    /// The corrected frame with its s (or why not), or the thread computing it.
-    result: KeyResult,
-}
-
-/// A key frame's MIRE: done, or on its thread (which hands MIRE's buffers back, with the
-/// key frame's maps already built there).
-enum KeyResult {
-    Ready(Result<(Image, f64)>, Option<KeyMaps>),
-    Thread(std::thread::JoinHandle<KeyDone>),
-}
-
-/// What a key frame's thread hands back: MIRE's buffers, the corrected frame with its s (or
-/// why not), the key frame's maps.
-type KeyDone = (MireContext, Result<(Image, f64)>, Option<KeyMaps>);
-
-/// A frame corrected alone: its stage, its s and, for a key frame taken up at the next push
-/// ([`Running`]), its provisional quantile knots.
-type Keyed = (Stage, f64, Option<Vec<Vec<f32>>>);
-
-/// A key frame's per-plane maps (`None`: the identity).
-type KeyMaps = Option<std::sync::Arc<Vec<LineMaps>>>;
-
-impl std::fmt::Debug for Running {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "key frame {} running", self.index)
-    }
-}
-
-/// MIRE of one frame at `scale` in `mire`'s buffers: at a fixed scale the fast path (one sort
-/// and one weighted sum per column, no TV-line figures), otherwise the scan.
-fn mire_once(
-    mire: &mut MireContext,
-    frame: &Image,
-    axis: Axis,
-    scale: Scale,
-) -> Result<(Image, f64)> {
-    if let Scale::Fixed(s) = scale {
-        return Ok((mire.mire_at(frame, axis, s)?, s));
-    }
-    let r = mire.mire(
-        frame,
-        &MireConfig {
-            axis,
-            scale,
-            ..MireConfig::default()
-        },
-    )?;
-    Ok((r.image, r.s_star))
+    /// A frame pushed after a key frame still running ([`keys::Running`]): mapped by that key
+    /// frame's maps once it is taken up; until then its knots are provisional (those the
+    /// previous key frame's maps give it).
+    Waiting {
+        input: Image,
+        /// This frame brought to the running key frame's global scale.
+        to_key: Affine,
+    },
 }
 
 impl Stage {
@@ -299,8 +229,8 @@ impl Stage {
                 maps,
                 to_key,
             } => mapped_knots(input, maps, *to_key),
-            // Its provisional knots are made where it starts.
-            Stage::Running => Vec::new(),
+            // Their provisional knots are made where they start.
+            Stage::Running | Stage::Waiting { .. } => Vec::new(),
         }
     }
 }
@@ -324,35 +254,12 @@ pub struct VideoCorrector {
     track: Track,
     /// [`VideoConfig::map_every`]: the state of the key frames.
     keys: KeyFrames,
-    /// Scheduled key frames take provisional knots and their MIRE is taken up at the next
-    /// push ([`Running`]); the tests compare with `false`, every key frame corrected on its
+    /// Scheduled key frames take provisional knots and their MIRE is taken up some pushes
+    /// later ([`keys::Running`]); the tests compare with `false`, every key frame corrected on its
     /// own push.
     background_keys: bool,
-    /// The last push came from outside the rayon pool ([`Running`]: MIRE on a thread).
+    /// The last push came from outside the rayon pool ([`keys::Running`]: MIRE on a thread).
     caller_outside_pool: bool,
-}
-
-/// The last key frame's maps (`map_every` > 1).
-#[derive(Debug, Default)]
-struct KeyFrames {
-    /// The key frame's s and its per-plane maps (`None`: the identity).
-    maps: Option<(f64, Option<std::sync::Arc<Vec<LineMaps>>>)>,
-    /// The key frame's maps are still to be built from MIRE's sorted lines, which stay in
-    /// [`VideoCorrector::mire`] until the next key frame: they are built by the first frame
-    /// that needs them, not on the key frame's own push, whose time is the latency of the
-    /// frame W before it (the maps' tables took 3.2 of a key push's 16.5 ms at 1280x1024).
-    /// A key frame's thread ([`Running`]) builds them itself.
-    unbuilt: bool,
-    /// Frames corrected by the maps since the key frame.
-    since: usize,
-    /// Quantile knots of the previous input frame (cut detection).
-    input_knots: Option<Vec<f32>>,
-    /// Key frames so far.
-    count: usize,
-    /// Quantile knots of the key frame's input (the global scale of its maps).
-    key_knots: Option<Vec<f32>>,
-    /// The key frame to take up at the next push.
-    running: Option<Running>,
 }
 
 /// The state of [`ScalePolicy::Tracked`] between frames.
@@ -520,209 +427,6 @@ impl VideoCorrector {
         }
     }
 
-    /// Corrects `frame` alone, by MIRE on a key frame and by the key frame's maps otherwise
-    /// ([`VideoConfig::map_every`]).
-    ///
-    /// A mapped frame keeps its input until it leaves: `frame` is moved there when the caller
-    /// gave it away ([`Self::push_owned`]) and copied otherwise. A key frame taken up at the
-    /// next push ([`Running`]) comes with its provisional knots.
-    fn correct_keyed(&mut self, frame: Cow<'_, Image>) -> Result<Keyed> {
-        if self.cfg.map_every <= 1 {
-            let (image, s) = self.correct_alone(&frame)?;
-            return Ok((Stage::Corrected(image), s, None));
-        }
-        let cut = input_cut(&mut self.keys.input_knots, &frame);
-        let due = self.keys.since + 1 >= self.cfg.map_every;
-        if !cut && !due && self.keys.unbuilt {
-            if let Some((s, maps)) = &mut self.keys.maps {
-                *maps = self.mire.line_maps(*s).map(std::sync::Arc::new);
-            }
-            self.keys.unbuilt = false;
-        }
-        match &self.keys.maps {
-            Some((s, maps)) if !cut && !due => {
-                // The key frame's correction, applied (the checks MIRE would make first).
-                crate::check_input(&frame, self.cfg.axis)?;
-                let s = *s;
-                self.keys.since += 1;
-                let stage = match maps {
-                    None => Stage::Corrected(frame.into_owned()),
-                    // This frame brought to the key frame's global scale (the camera's gain
-                    // and offset jitter; see `line_maps`), mapped when it leaves.
-                    Some(maps) => Stage::Mapped {
-                        input: frame.into_owned(),
-                        maps: maps.clone(),
-                        to_key: self.to_key(),
-                    },
-                };
-                Ok((stage, s, None))
-            }
-            // A key frame on schedule, with maps to take its provisional knots from.
-            // (Not when frames leave on their own push: nothing would wait for it.)
-            Some((s, Some(maps)))
-                if !cut && self.background_keys && self.cfg.window > 0 && !self.cfg.causal =>
-            {
-                match self.background_scale() {
-                    Some(scale) => {
-                        let (s, maps) = (*s, maps.clone());
-                        self.start_key(frame.into_owned(), &maps, s, scale)
-                    }
-                    None => self.key_now(&frame),
-                }
-            }
-            _ => self.key_now(&frame),
-        }
-    }
-
-    /// This frame's input brought to the key frame's global scale (the camera's gain and
-    /// offset jitter; see `line_maps`).
-    fn to_key(&self) -> Affine {
-        match (&self.keys.key_knots, &self.keys.input_knots) {
-            (Some(key), Some(now)) => Affine::between_knots(now, key),
-            _ => Affine::IDENTITY,
-        }
-    }
-
-    /// The scale of a key frame's MIRE when it can run apart from the corrector's state: a
-    /// fixed or frozen s, or the whole scan (not the tracked scan, not before the first
-    /// frames fix s).
-    fn background_scale(&self) -> Option<Scale> {
-        if self.cfg.denoise {
-            return None;
-        }
-        match (self.cfg.policy, self.frozen) {
-            (_, Some(s)) => Some(Scale::Fixed(s)),
-            (ScalePolicy::PerFrame, None) => Some(self.cfg.scan),
-            _ => None,
-        }
-    }
-
-    /// Starts the MIRE of key frame `frame` ([`Running`]): on a thread of its own when the
-    /// caller is outside the pool, here otherwise. Its provisional knots are those of `frame`
-    /// mapped by the previous key frame's `maps` (of scale `s`).
-    fn start_key(
-        &mut self,
-        frame: Image,
-        maps: &[LineMaps],
-        s: f64,
-        scale: Scale,
-    ) -> Result<Keyed> {
-        // The checks MIRE makes first, while the frame is this push's.
-        crate::check_input(&frame, self.cfg.axis)?;
-        let knots = mapped_knots(&frame, maps, self.to_key());
-        let axis = self.cfg.axis;
-        let result = if self.caller_outside_pool {
-            let mut mire = std::mem::take(&mut self.mire);
-            // Shared, so that the frame is still here if no thread can be started.
-            let frame = std::sync::Arc::new(frame);
-            let theirs = std::sync::Arc::clone(&frame);
-            let spawned = std::thread::Builder::new()
-                .name("photonlab-key-frame".into())
-                .spawn(move || {
-                    let r = mire_once(&mut mire, &theirs, axis, scale);
-                    // The maps too, while the next frame is awaited.
-                    let maps = r
-                        .as_ref()
-                        .ok()
-                        .map(|&(_, s)| mire.line_maps(s).map(std::sync::Arc::new));
-                    (mire, r, maps)
-                });
-            match spawned {
-                Ok(handle) => KeyResult::Thread(handle),
-                // No thread to be had: here, in fresh buffers (MIRE's went with the closure).
-                Err(_) => KeyResult::Ready(mire_once(&mut self.mire, &frame, axis, scale), None),
-            }
-        } else {
-            KeyResult::Ready(mire_once(&mut self.mire, &frame, axis, scale), None)
-        };
-        self.keys.running = Some(Running {
-            index: self.received,
-            input_knots: self.keys.input_knots.clone(),
-            result,
-        });
-        self.keys.since = 0;
-        self.keys.count += 1;
-        Ok((Stage::Running, s, Some(knots)))
-    }
-
-    /// Waits for the key frame's MIRE on its thread: a caller outside the pool blocks (the
-    /// MIRE's parallel loops run on the pool's workers); a worker runs the pool's pending
-    /// jobs meanwhile (among them, when it is the same pool, the MIRE's own loops).
-    fn wait_key(&mut self) -> Result<()> {
-        let Some(run) = self.keys.running.take() else {
-            return Ok(());
-        };
-        let result = match run.result {
-            KeyResult::Thread(handle) => {
-                if rayon::current_thread_index().is_some() {
-                    while !handle.is_finished() {
-                        if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                            std::thread::yield_now();
-                        }
-                    }
-                }
-                let (mire, result, maps) = handle.join().map_err(|_| {
-                    NucError::param(
-                        "frame",
-                        format!("key frame {}: its MIRE panicked", run.index),
-                    )
-                })?;
-                self.mire = mire;
-                KeyResult::Ready(result, maps)
-            }
-            ready => ready,
-        };
-        self.keys.running = Some(Running { result, ..run });
-        Ok(())
-    }
-
-    /// Puts the key frame's correction, knots and s in place once its MIRE is done
-    /// ([`Self::wait_key`]); its maps are then the key frame's.
-    fn join_key(&mut self) -> Result<()> {
-        self.wait_key()?;
-        let Some(run) = self.keys.running.take() else {
-            return Ok(());
-        };
-        let KeyResult::Ready(result, maps) = run.result else {
-            return Err(NucError::param(
-                "frame",
-                format!("key frame {}: its MIRE was not waited for", run.index),
-            ));
-        };
-        let (image, s) = result?;
-        let stage = Stage::Corrected(image);
-        let knots = stage.knots();
-        if run.index + 1 == self.received {
-            // The next frame's cut test compares with the key frame's own knots.
-            self.last_knots = Some(knots[0].clone());
-        }
-        let front = self.buffer.front().map_or(run.index, |p| p.0.index);
-        let entry = self
-            .buffer
-            .get_mut(run.index.wrapping_sub(front))
-            .ok_or_else(|| {
-                NucError::param("frame", format!("key frame {} left unjoined", run.index))
-            })?;
-        entry.0.frame = Some(stage);
-        entry.0.knots = knots;
-        entry.0.s = s;
-        self.keys.unbuilt = maps.is_none();
-        self.keys.maps = Some((s, maps.flatten()));
-        self.keys.key_knots = run.input_knots;
-        Ok(())
-    }
-
-    /// A key frame corrected on this push.
-    fn key_now(&mut self, frame: &Image) -> Result<Keyed> {
-        let (image, s) = self.correct_alone(frame)?;
-        self.keys.maps = Some((s, None));
-        self.keys.unbuilt = true;
-        self.keys.key_knots = self.keys.input_knots.clone();
-        self.keys.since = 0;
-        self.keys.count += 1;
-        Ok((Stage::Corrected(image), s, None))
-    }
-
     /// Full scans of the grid so far with [`ScalePolicy::Tracked`] (the other frames scanned
     /// only the scales near the previous s*).
     ///
@@ -876,7 +580,7 @@ impl VideoCorrector {
     pub fn push(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
         // The frame's MIRE and the emitted frames' specifications are many parallel loops:
         // start them from a rayon worker (core::parallel).
-        self.wait_outside()?;
+        self.before_push(Some(frame))?;
         photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Borrowed(frame)))
     }
 
@@ -898,34 +602,47 @@ impl VideoCorrector {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn push_owned(&mut self, frame: Image) -> Result<Vec<CorrectedFrame>> {
-        self.wait_outside()?;
+        self.before_push(Some(&frame))?;
         photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Owned(frame)))
     }
 
-    /// Notes where the caller is (outside the rayon pool or on one of its workers) and waits
-    /// there for a key frame's MIRE still running ([`Running`]).
-    fn wait_outside(&mut self) -> Result<()> {
+    /// What a push decides before it moves onto a worker: the frame's size against the
+    /// sequence's, the input cut test of key frames, where the caller is (outside the rayon
+    /// pool or on one of its workers) and, outside, the wait for a running key frame's MIRE
+    /// when this push takes it up (a blocking wait inside the pool could hold the very worker
+    /// that MIRE needs). `frame` `None`: the end of the stream.
+    fn before_push(&mut self, frame: Option<&Image>) -> Result<()> {
         self.caller_outside_pool = rayon::current_thread_index().is_none();
-        self.wait_key()
+        if let Some(frame) = frame {
+            let size = (frame.width(), frame.height(), frame.channels());
+            match self.size {
+                None => self.size = Some(size),
+                Some(s) if s != size => {
+                    return Err(NucError::param(
+                        "input",
+                        format!(
+                            "frame {} is {}x{}x{}, the sequence started with {}x{}x{}",
+                            self.received, size.0, size.1, size.2, s.0, s.1, s.2
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+            if self.cfg.map_every > 1 {
+                self.keys.cut = input_cut(&mut self.keys.input_knots, frame);
+            }
+        }
+        if self.take_up_now(frame) {
+            self.wait_key()?;
+        }
+        Ok(())
     }
 
     fn push_on_worker(&mut self, frame: Cow<'_, Image>) -> Result<Vec<CorrectedFrame>> {
-        // The previous key frame's MIRE, done meanwhile on its thread (or on its own push):
-        // taken up before this frame needs its maps.
-        self.join_key()?;
-        let size = (frame.width(), frame.height(), frame.channels());
-        match self.size {
-            None => self.size = Some(size),
-            Some(s) if s != size => {
-                return Err(NucError::param(
-                    "input",
-                    format!(
-                        "frame {} is {}x{}x{}, the sequence started with {}x{}x{}",
-                        self.received, size.0, size.1, size.2, s.0, s.1, s.2
-                    ),
-                ))
-            }
-            _ => {}
+        // A key frame's MIRE, done meanwhile on its thread (or on its own push): taken up
+        // on schedule, before this frame needs its maps or becomes a key frame itself.
+        if self.take_up_now(Some(&frame)) {
+            self.join_key()?;
         }
         let (stage, s, provisional) = self.correct_keyed(frame)?;
         let knots = provisional.unwrap_or_else(|| stage.knots());
@@ -965,7 +682,7 @@ impl VideoCorrector {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn finish(&mut self) -> Result<Vec<CorrectedFrame>> {
-        self.wait_outside()?;
+        self.before_push(None)?;
         photonlab_core::parallel::on_worker(|| {
             self.join_key()?;
             let mut out = Vec::new();
@@ -1053,9 +770,9 @@ impl VideoCorrector {
                     .collect();
                 Image::new(input.width(), input.height(), planes)?
             }
-            // Never: a key frame is taken up at the next push, and leaves W ≥ 1 pushes later
+            // Never: a key frame is taken up at most W pushes after its own, before it leaves
             // (with W = 0 or a causal window it is corrected on its own push).
-            Stage::Running => {
+            Stage::Running | Stage::Waiting { .. } => {
                 return Err(NucError::param(
                     "frame",
                     format!("frame {t} left before its MIRE was joined"),
@@ -1148,7 +865,7 @@ pub fn simulate_sequence(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::mire::mire;
+    use crate::mire::{mire, MireConfig};
     use photonlab_core::io::read_image;
     use photonlab_core::metrics::rmse_ci;
     use std::path::PathBuf;
@@ -1310,7 +1027,7 @@ mod tests {
         // The knots of a frame waiting for its key frame's maps come from its subsample
         // alone: they must be, bit for bit, the knots of the whole mapped frame.
         let scene = asset("camera.png").crop(60, 100, 400, 300).unwrap();
-        let (frames, _) = simulate_sequence(&scene, None, 6, 256, 192, None, 4).unwrap();
+        let (frames, _) = simulate_sequence(&scene, None, 7, 256, 192, None, 4).unwrap();
         let mut v = VideoCorrector::new(VideoConfig {
             window: 3,
             policy: ScalePolicy::Given(2.0),
@@ -1321,7 +1038,7 @@ mod tests {
         for f in &frames {
             v.push(f).unwrap();
         }
-        let mut mapped = 0;
+        let mut mapped = Vec::new();
         for p in &v.buffer {
             if let Some(Stage::Mapped {
                 input,
@@ -1338,11 +1055,13 @@ mod tests {
                     "frame {}",
                     p.0.index
                 );
-                mapped += 1;
+                mapped.push(p.0.index);
             }
         }
-        // Frames 3, 5 wait (frame 4 is a key frame; 0..=2 have left).
-        assert_eq!(mapped, 2);
+        // Frames 5 and 6 wait for their maps (0..=3 have left; frame 4 is a key frame, taken
+        // up two pushes later, on frame 6's: frame 5 was mapped then, its knots until then
+        // those of frame 0's maps).
+        assert_eq!(mapped, vec![5, 6]);
     }
 
     #[test]
@@ -1385,11 +1104,12 @@ mod tests {
     }
 
     #[test]
-    fn key_frames_in_the_background_change_only_the_frame_w_before_them_and_little() {
+    fn key_frames_in_the_background_change_only_the_frames_before_them_and_little() {
         // The same stream with every key frame corrected on its own push: scheduled key
-        // frames' MIRE taken up at the next push gives the same s, the same frames where the key frame's
-        // provisional knots are not in the window (causal, W = 0, every frame but the one W
-        // before each scheduled key frame) and, in that one, a difference far below the NU.
+        // frames' MIRE taken up `key_lag` pushes later gives the same s, the same frames where
+        // no provisional knots are in the window (causal, W = 0, every frame but the `key_lag`
+        // that leave from a scheduled key frame's push to its take-up) and, in those, a
+        // difference far below the NU.
         let a = asset("camera.png").crop(100, 150, 300, 200).unwrap();
         let b = asset("moon.png").crop(100, 150, 300, 200).unwrap();
         let (frames, _) = simulate_sequence(&a, Some(&b), 30, 96, 72, Some(17), 6).unwrap();
@@ -1442,15 +1162,33 @@ mod tests {
                     );
                 }
             }
-            let w = 3;
-            let (fg, bg, keys) = both(VideoConfig {
+            let w = 2;
+            // At s = 0 the previous key frame's maps are the identity, and the provisional
+            // knots of a key frame (its input's) are its own: the same frames.
+            let (fg, bg, _) = both(VideoConfig {
                 window: w,
-                map_every: 4,
-                policy,
+                map_every: 6,
+                policy: ScalePolicy::Given(0.0),
                 ..VideoConfig::default()
             });
-            // 0, 4, 8, 12, 16, the cut at 17, then 21, 25, 29.
-            assert_eq!(keys, vec![0, 4, 8, 12, 16, 17, 21, 25, 29]);
+            for (f, g) in fg.iter().zip(&bg) {
+                assert_eq!((f.index, f.s, &f.image), (g.index, g.s, &g.image));
+            }
+            let cfg = VideoConfig {
+                window: w,
+                map_every: 6,
+                policy,
+                ..VideoConfig::default()
+            };
+            // At a fixed s, taken up on the next push; the scan's, half-way to the next one.
+            let (scale, lag) = match policy {
+                ScalePolicy::Given(s) => (Scale::Fixed(s), 1),
+                _ => (cfg.scan, 2),
+            };
+            assert_eq!(VideoCorrector::new(cfg).unwrap().key_lag(scale), lag);
+            let (fg, bg, keys) = both(cfg);
+            // 0, 6, 12, the cut at 17, then 23, 29.
+            assert_eq!(keys, vec![0, 6, 12, 17, 23, 29]);
             let mut differ = Vec::new();
             for (f, g) in fg.iter().zip(&bg) {
                 assert_eq!(f.s, g.s, "frame {}", f.index);
@@ -1465,22 +1203,25 @@ mod tests {
                         .collect();
                     let max = d.iter().copied().fold(0.0f32, f32::max);
                     let mean = d.iter().map(|&x| f64::from(x)).sum::<f64>() / d.len() as f64;
-                    // Grey levels 0..255 under NU of tens of levels: measured mean 0.009 to
-                    // 0.023, max 0.20 to 1.93 (the moon's histogram has gaps where the
-                    // specification is steep).
+                    // Grey levels 0..255 under NU of tens of levels: measured mean 0.022 to
+                    // 0.21, max 0.61 to 12.7 (the frame that leaves on the push after the key
+                    // frame's has two provisional knots in its window, the key frame's and
+                    // the next frame's, from maps six frames older; the moon's histogram has
+                    // gaps where the specification is steep).
                     assert!(
-                        mean < 0.05 && max < 4.0,
+                        mean < 0.3 && max < 16.0,
                         "{policy:?} frame {}: mean |Δ| {mean}, max {max}",
                         f.index
                     );
                 }
             }
-            // Only frames W before a scheduled key frame (not the first, not the cut's).
+            // Only frames that leave from a scheduled key frame K's push (not the first, not
+            // the cut's) to its take-up: K - W ..= K + lag - 1 - W.
             assert!(!differ.is_empty());
             assert!(
-                differ
+                differ.iter().all(|&t| [6, 12, 23, 29]
                     .iter()
-                    .all(|&t| [4, 8, 12, 16, 21, 25, 29].contains(&(t + w))),
+                    .any(|&k| k <= t + w && t + w < k + lag)),
                 "{policy:?}: {differ:?}"
             );
         }
