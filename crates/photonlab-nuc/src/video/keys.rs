@@ -186,10 +186,7 @@ impl VideoCorrector {
                     // The running key frame's maps will correct it: its knots meanwhile are
                     // those of the previous key frame's maps.
                     let knots = knots_by(&frame, maps.as_deref().map(Vec::as_slice), self.to_key());
-                    let to_key = match (&run.input_knots, &self.keys.input_knots) {
-                        (Some(key), Some(now)) => Affine::between_knots(now, key),
-                        _ => Affine::IDENTITY,
-                    };
+                    let to_key = self.affine_to(run.input_knots.as_deref());
                     let input = frame.into_owned();
                     return Ok((Stage::Waiting { input, to_key }, s, Some(knots)));
                 }
@@ -235,7 +232,13 @@ impl VideoCorrector {
     /// This frame's input brought to the key frame's global scale (the camera's gain and
     /// offset jitter; see `line_maps`).
     fn to_key(&self) -> Affine {
-        match (&self.keys.key_knots, &self.keys.input_knots) {
+        self.affine_to(self.keys.key_knots.as_deref())
+    }
+
+    /// This frame's input brought to the global scale of the input whose quantile knots are
+    /// `key`.
+    fn affine_to(&self, key: Option<&[f32]>) -> Affine {
+        match (key, &self.keys.input_knots) {
             (Some(key), Some(now)) => Affine::between_knots(now, key),
             _ => Affine::IDENTITY,
         }
@@ -363,10 +366,6 @@ impl VideoCorrector {
         let (image, s) = result?;
         let stage = Stage::Corrected(image);
         let knots = stage.knots();
-        if run.index + 1 == self.received {
-            // The next frame's cut test compares with the key frame's own knots.
-            self.last_knots = Some(knots[0].clone());
-        }
         let front = self.buffer.front().map_or(run.index, |p| p.0.index);
         let entry = self
             .buffer
@@ -377,27 +376,23 @@ impl VideoCorrector {
         entry.0.frame = Some(stage);
         entry.0.knots = knots;
         entry.0.s = s;
-        let waiting = run.index + 1 < self.received;
+        // MIRE ran on the push (`None`): its maps are built now if frames wait for them, by
+        // the first frame that needs them otherwise.
         let maps = match maps {
-            Some(maps) => maps,
-            // MIRE ran on the push: its maps are built now if frames wait for them.
-            None if waiting => self.mire.line_maps(s).map(std::sync::Arc::new),
-            None => {
-                self.keys.unbuilt = true;
-                self.keys.maps = Some((s, None));
-                self.keys.key_knots = run.input_knots;
-                return Ok(());
+            None if run.index + 1 < self.received => {
+                Some(self.mire.line_maps(s).map(std::sync::Arc::new))
             }
+            maps => maps,
         };
+        let key_maps = maps.clone().flatten();
         // The frames pushed since: corrected by the key frame's maps, their knots and the
         // cut tests between them those of the frames they now are.
-        let key_at = run.index - front;
-        for k in key_at + 1..self.buffer.len() {
-            let (before, after) = self.buffer.make_contiguous().split_at_mut(k);
-            let prev = &before[k - 1].0;
-            let entry = &mut after[0].0;
+        let buffer = self.buffer.make_contiguous();
+        for k in run.index - front + 1..buffer.len() {
+            let (before, after) = buffer.split_at_mut(k);
+            let (prev, entry) = (&before[k - 1].0, &mut after[0].0);
             if let Some(Stage::Waiting { input, to_key }) = entry.frame.take() {
-                let stage = match &maps {
+                let stage = match &key_maps {
                     Some(maps) => Stage::Mapped {
                         input,
                         maps: maps.clone(),
@@ -411,12 +406,10 @@ impl VideoCorrector {
             }
             entry.cut_before = is_scene_cut(&prev.knots[0], &entry.knots[0]);
         }
-        if waiting {
-            // The next frame's cut test compares with the last frame's knots as corrected.
-            self.last_knots = self.buffer.back().map(|p| p.0.knots[0].clone());
-        }
-        self.keys.unbuilt = false;
-        self.keys.maps = Some((s, maps));
+        // The next frame's cut test compares with the last frame's knots as corrected.
+        self.last_knots = buffer.last().map(|p| p.0.knots[0].clone());
+        self.keys.unbuilt = maps.is_none();
+        self.keys.maps = Some((s, key_maps));
         self.keys.key_knots = run.input_knots;
         Ok(())
     }
