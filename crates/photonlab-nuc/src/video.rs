@@ -260,7 +260,17 @@ pub struct VideoCorrector {
     background_keys: bool,
     /// The last push came from outside the rayon pool ([`keys::Running`]: MIRE on a thread).
     caller_outside_pool: bool,
+    /// When the last push returned.
+    returned: Option<std::time::Instant>,
+    /// The last push came [`CALLER_WAITED`] or more after the one before returned (a
+    /// camera's frame period), not at once (frames read ahead from a file): where a key
+    /// frame's scan runs ([`keys::Running`]; the output is the same either way).
+    caller_waited: bool,
 }
+
+/// The time between pushes above which the caller counts as waiting for its frames (a camera
+/// at up to ~300 fps) rather than pushing them back to back.
+const CALLER_WAITED: std::time::Duration = std::time::Duration::from_millis(2);
 
 /// The state of [`ScalePolicy::Tracked`] between frames.
 #[derive(Debug, Default)]
@@ -401,6 +411,8 @@ impl VideoCorrector {
             keys: KeyFrames::default(),
             background_keys: true,
             caller_outside_pool: false,
+            returned: None,
+            caller_waited: true,
         })
     }
 
@@ -581,7 +593,9 @@ impl VideoCorrector {
         // The frame's MIRE and the emitted frames' specifications are many parallel loops:
         // start them from a rayon worker (core::parallel).
         self.before_push(Some(frame))?;
-        photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Borrowed(frame)))
+        let out = photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Borrowed(frame)));
+        self.returned = Some(std::time::Instant::now());
+        out
     }
 
     /// [`Self::push`] of a frame the caller no longer needs: with
@@ -603,16 +617,20 @@ impl VideoCorrector {
     /// ```
     pub fn push_owned(&mut self, frame: Image) -> Result<Vec<CorrectedFrame>> {
         self.before_push(Some(&frame))?;
-        photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Owned(frame)))
+        let out = photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Owned(frame)));
+        self.returned = Some(std::time::Instant::now());
+        out
     }
 
     /// What a push decides before it moves onto a worker: the frame's size against the
     /// sequence's, the input cut test of key frames, where the caller is (outside the rayon
-    /// pool or on one of its workers) and, outside, the wait for a running key frame's MIRE
+    /// pool or on one of its workers, and whether it waited for this frame) and, outside, the
+    /// wait for a running key frame's MIRE
     /// when this push takes it up (a blocking wait inside the pool could hold the very worker
     /// that MIRE needs). `frame` `None`: the end of the stream.
     fn before_push(&mut self, frame: Option<&Image>) -> Result<()> {
         self.caller_outside_pool = rayon::current_thread_index().is_none();
+        self.caller_waited = self.returned.is_none_or(|t| t.elapsed() >= CALLER_WAITED);
         if let Some(frame) = frame {
             let size = (frame.width(), frame.height(), frame.channels());
             match self.size {
@@ -629,7 +647,7 @@ impl VideoCorrector {
                 _ => {}
             }
             if self.cfg.map_every > 1 {
-                self.keys.cut = input_cut(&mut self.keys.input_knots, frame);
+                self.keys.test_cut_early(frame);
             }
         }
         if self.take_up_now(frame) {
@@ -1114,14 +1132,19 @@ mod tests {
         let b = asset("moon.png").crop(100, 150, 300, 200).unwrap();
         let (frames, _) = simulate_sequence(&a, Some(&b), 30, 96, 72, Some(17), 6).unwrap();
         let both = |cfg: VideoConfig| {
-            let run_with = |background| {
+            // `waited`: whether each push comes as after a camera's frame period (a key frame's
+            // MIRE then runs in the key pool) or at once (in the caller's pool).
+            let run_waiting = |background, waited: bool| {
                 let mut v = VideoCorrector::new(cfg).unwrap();
                 v.background_keys = background;
                 let mut out = Vec::new();
                 let mut keys = Vec::new();
                 for (i, f) in frames.iter().enumerate() {
                     let before = v.key_frames();
+                    let now = std::time::Instant::now();
+                    v.returned = (!waited).then(|| now + std::time::Duration::from_secs(60));
                     out.extend(v.push_owned(f.clone()).unwrap());
+                    assert_eq!(v.caller_waited, waited);
                     if v.key_frames() > before {
                         keys.push(i);
                     }
@@ -1130,9 +1153,15 @@ mod tests {
                 assert_eq!(out.len(), frames.len());
                 (out, keys)
             };
+            let run_with = |background| run_waiting(background, true);
             let (fg, keys) = run_with(false);
             let (bg, bg_keys) = run_with(true);
             assert_eq!(keys, bg_keys);
+            // Frames pushed back to back: the key frames' MIRE in the caller's pool, the same.
+            let (at_once, _) = run_waiting(true, false);
+            for (a, b) in bg.iter().zip(&at_once) {
+                assert_eq!((a.index, a.s, &a.image), (b.index, b.s, &b.image));
+            }
             // Pushed from a worker of a pool of one, MIRE runs on the push itself: the same.
             let one = rayon::ThreadPoolBuilder::new()
                 .num_threads(1)

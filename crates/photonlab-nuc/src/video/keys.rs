@@ -3,7 +3,8 @@
 //! the frames those maps correct.
 
 use super::{
-    is_scene_cut, knots_of_sample, quantile_knots, sample_step, ScalePolicy, Stage, VideoCorrector,
+    input_cut, is_scene_cut, knots_of_sample, quantile_knots, sample_step, ScalePolicy, Stage,
+    VideoCorrector,
 };
 use crate::error::{NucError, Result};
 use crate::line_maps::{Affine, LineMaps};
@@ -65,13 +66,12 @@ pub(super) struct Running {
     result: KeyResult,
 }
 
-/// The pool of the key frames' scans ([`Running`]), as many threads as the caller's pool: its
-/// loops queue apart from those of the pushes, which would otherwise wait behind a whole
-/// loop of the key frame's MIRE (a rayon pool takes up a newly injected job only once its
-/// workers' own queues are empty: 28-40 ms key pushes at 1280x1024 `--s auto`). `None` if
-/// it cannot be built (the key frame's MIRE then shares the caller's pool). The two pools
-/// share the cores: 200 frames 1280x1024 at `--s auto --map-every 8` take 1.58 -> 1.72 s
-/// pushed back to back, for a 60-fps latency p95 of 22-27 -> 10-13 ms.
+/// The pool of the key frames' MIRE when the caller waits for its frames ([`Running`]), as
+/// many threads as the caller's pool: its loops queue apart from those of the pushes, which
+/// would otherwise wait behind a whole loop of the key frame's MIRE (a rayon pool takes up a
+/// newly injected job only once its workers' own queues are empty: 28-40 ms key pushes at
+/// 1280x1024 `--s auto`), and the two pools share the cores. `None` if it cannot be built (the
+/// key frame's MIRE then shares the caller's pool).
 fn key_pool(threads: usize) -> Option<&'static rayon::ThreadPool> {
     static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
     POOL.get_or_init(|| {
@@ -144,16 +144,27 @@ pub(super) struct KeyFrames {
     /// Frames corrected by the maps since the key frame.
     since: usize,
     /// Quantile knots of the previous input frame (cut detection).
-    pub(super) input_knots: Option<Vec<f32>>,
+    input_knots: Option<Vec<f32>>,
     /// Key frames so far.
     pub(super) count: usize,
     /// Quantile knots of the key frame's input (the global scale of its maps).
     key_knots: Option<Vec<f32>>,
     /// The key frame whose MIRE runs apart, taken up [`VideoCorrector::key_lag`] pushes later.
     running: Option<Running>,
-    /// The frame being pushed starts another scene (its input cut test, made before the push
-    /// so that a running key frame is taken up first).
-    pub(super) cut: bool,
+    /// The input cut test of the frame being pushed, when it was made before the push moved
+    /// onto a worker (a running key frame is then taken up first); `None`: made there.
+    cut: Option<bool>,
+}
+
+impl KeyFrames {
+    /// The input cut test of `frame`, made before its push moves onto a worker when a key
+    /// frame is running (a cut takes it up, and the wait for it happens outside the pool), in
+    /// [`VideoCorrector::correct_keyed`] otherwise.
+    pub(super) fn test_cut_early(&mut self, frame: &Image) {
+        if self.running.is_some() {
+            self.cut = Some(input_cut(&mut self.input_knots, frame));
+        }
+    }
 }
 
 impl VideoCorrector {
@@ -168,7 +179,10 @@ impl VideoCorrector {
             let (image, s) = self.correct_alone(&frame)?;
             return Ok((Stage::Corrected(image), s, None));
         }
-        let cut = self.keys.cut;
+        let cut = match self.keys.cut.take() {
+            Some(cut) => cut,
+            None => input_cut(&mut self.keys.input_knots, &frame),
+        };
         let due = self.keys.since + 1 >= self.cfg.map_every;
         if !cut && !due && self.keys.unbuilt {
             if let Some((s, maps)) = &mut self.keys.maps {
@@ -274,10 +288,10 @@ impl VideoCorrector {
         let knots = knots_by(&frame, maps, self.to_key());
         let axis = self.cfg.axis;
         let threads = rayon::current_num_threads();
-        // The scan's MIRE in a pool of its own (at a fixed s, its loops are short enough to
-        // share the caller's: a second pool there only costs, 1.30 -> 1.39 s for 200 frames
-        // 1280x1024 `--map-every 8`).
-        let scanned = !matches!(scale, Scale::Fixed(_));
+        // In a pool of its own when the caller waits for its frames (a camera); frames pushed
+        // back to back gain nothing from it: a second pool there only costs (200 frames
+        // 1280x1024 `--map-every 8`: 1.30 -> 1.39 s at a fixed s, 1.60 -> 1.73 s at `--s auto`).
+        let apart = self.caller_waited;
         let result = if self.caller_outside_pool {
             let mut mire = std::mem::take(&mut self.mire);
             // Shared, so that the frame is still here if no thread can be started.
@@ -295,7 +309,7 @@ impl VideoCorrector {
                             .map(|&(_, s)| mire.line_maps(s).map(std::sync::Arc::new));
                         (mire, r, maps)
                     };
-                    match scanned.then(|| key_pool(threads)).flatten() {
+                    match apart.then(|| key_pool(threads)).flatten() {
                         Some(pool) => pool.install(run),
                         None => run(),
                     }
@@ -449,7 +463,7 @@ impl VideoCorrector {
             return false;
         };
         frame.is_none()
-            || self.keys.cut
+            || self.keys.cut == Some(true)
             || self.keys.since + 1 >= self.cfg.map_every
             || self.received >= run.index + run.lag
     }
