@@ -221,9 +221,7 @@ impl Stage {
     /// bit for bit, without mapping the whole frame first).
     fn knots(&self) -> Vec<Vec<f32>> {
         match self {
-            Stage::Corrected(image) => (0..image.channels())
-                .map(|c| quantile_knots(image.plane(c)))
-                .collect(),
+            Stage::Corrected(image) => image_knots(image),
             Stage::Mapped {
                 input,
                 maps,
@@ -329,6 +327,13 @@ fn knots_of_sample(mut sample: Vec<f32>) -> Vec<f32> {
                 sample[n - 1]
             }
         })
+        .collect()
+}
+
+/// The quantile knots of each plane of `image`.
+fn image_knots(image: &Image) -> Vec<Vec<f32>> {
+    (0..image.channels())
+        .map(|c| quantile_knots(image.plane(c)))
         .collect()
 }
 
@@ -592,10 +597,7 @@ impl VideoCorrector {
     pub fn push(&mut self, frame: &Image) -> Result<Vec<CorrectedFrame>> {
         // The frame's MIRE and the emitted frames' specifications are many parallel loops:
         // start them from a rayon worker (core::parallel).
-        self.before_push(Some(frame))?;
-        let out = photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Borrowed(frame)));
-        self.returned = Some(std::time::Instant::now());
-        out
+        self.push_cow(Cow::Borrowed(frame))
     }
 
     /// [`Self::push`] of a frame the caller no longer needs: with
@@ -616,8 +618,14 @@ impl VideoCorrector {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn push_owned(&mut self, frame: Image) -> Result<Vec<CorrectedFrame>> {
+        self.push_cow(Cow::Owned(frame))
+    }
+
+    /// [`Self::push`] and [`Self::push_owned`]: decided outside the pool, corrected on a
+    /// worker, the time it returned noted ([`CALLER_WAITED`]).
+    fn push_cow(&mut self, frame: Cow<'_, Image>) -> Result<Vec<CorrectedFrame>> {
         self.before_push(Some(&frame))?;
-        let out = photonlab_core::parallel::on_worker(|| self.push_on_worker(Cow::Owned(frame)));
+        let out = photonlab_core::parallel::on_worker(|| self.push_on_worker(frame));
         self.returned = Some(std::time::Instant::now());
         out
     }
@@ -1131,6 +1139,11 @@ mod tests {
         let a = asset("camera.png").crop(100, 150, 300, 200).unwrap();
         let b = asset("moon.png").crop(100, 150, 300, 200).unwrap();
         let (frames, _) = simulate_sequence(&a, Some(&b), 30, 96, 72, Some(17), 6).unwrap();
+        let same = |a: &[CorrectedFrame], b: &[CorrectedFrame]| {
+            for (a, b) in a.iter().zip(b) {
+                assert_eq!((a.index, a.s, &a.image), (b.index, b.s, &b.image));
+            }
+        };
         let both = |cfg: VideoConfig| {
             // `waited`: whether each push comes as after a camera's frame period (a key frame's
             // MIRE then runs in the key pool) or at once (in the caller's pool).
@@ -1159,18 +1172,14 @@ mod tests {
             assert_eq!(keys, bg_keys);
             // Frames pushed back to back: the key frames' MIRE in the caller's pool, the same.
             let (at_once, _) = run_waiting(true, false);
-            for (a, b) in bg.iter().zip(&at_once) {
-                assert_eq!((a.index, a.s, &a.image), (b.index, b.s, &b.image));
-            }
+            same(&bg, &at_once);
             // Pushed from a worker of a pool of one, MIRE runs on the push itself: the same.
             let one = rayon::ThreadPoolBuilder::new()
                 .num_threads(1)
                 .build()
                 .unwrap();
             let (inside, _) = one.install(|| run_with(true));
-            for (a, b) in bg.iter().zip(&inside) {
-                assert_eq!((a.index, a.s, &a.image), (b.index, b.s, &b.image));
-            }
+            same(&bg, &inside);
             (fg, bg, keys)
         };
         for policy in [ScalePolicy::Given(2.0), ScalePolicy::PerFrame] {
@@ -1200,9 +1209,7 @@ mod tests {
                 policy: ScalePolicy::Given(0.0),
                 ..VideoConfig::default()
             });
-            for (f, g) in fg.iter().zip(&bg) {
-                assert_eq!((f.index, f.s, &f.image), (g.index, g.s, &g.image));
-            }
+            same(&fg, &bg);
             let cfg = VideoConfig {
                 window: w,
                 map_every: 6,

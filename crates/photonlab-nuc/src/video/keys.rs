@@ -3,7 +3,7 @@
 //! the frames those maps correct.
 
 use super::{
-    input_cut, is_scene_cut, knots_of_sample, quantile_knots, sample_step, ScalePolicy, Stage,
+    image_knots, input_cut, is_scene_cut, knots_of_sample, sample_step, ScalePolicy, Stage,
     VideoCorrector,
 };
 use crate::error::{NucError, Result};
@@ -18,9 +18,7 @@ use std::borrow::Cow;
 fn knots_by(frame: &Image, maps: Option<&[LineMaps]>, to_key: Affine) -> Vec<Vec<f32>> {
     match maps {
         Some(maps) => mapped_knots(frame, maps, to_key),
-        None => (0..frame.channels())
-            .map(|c| quantile_knots(frame.plane(c)))
-            .collect(),
+        None => image_knots(frame),
     }
 }
 
@@ -134,7 +132,7 @@ pub(super) fn mire_once(
 #[derive(Debug, Default)]
 pub(super) struct KeyFrames {
     /// The key frame's s and its per-plane maps (`None`: the identity).
-    maps: Option<(f64, Option<std::sync::Arc<Vec<LineMaps>>>)>,
+    maps: Option<(f64, KeyMaps)>,
     /// The key frame's maps are still to be built from MIRE's sorted lines, which stay in
     /// [`VideoCorrector::mire`] until the next key frame: they are built by the first frame
     /// that needs them, not on the key frame's own push, whose time is the latency of the
