@@ -57,10 +57,10 @@ pub struct NoiseConfig {
 }
 
 /// The defaults, from the sweep of `examples/nuc_experiments.rs sigma --sweep` (9 scenes x
-/// σ 1/2/4/6/10 x with and without NU, 90 cells; cells within 20% of σ, mean |log ratio|):
-/// Liu et al.'s 7x7 patches and 0.99 quantile: 70/90, 0.134; 7x7 at 0.95: 75/90, 0.113;
-/// 6x6 at 0.95: 78/90, 0.108 (the defaults); 8x8 at 0.95: 77/90, 0.133; 7x7 at 0.8: 54/90.
-/// Every miss but two is on the textured scenes at σ ≤ 4.
+/// σ 1/2/4/6/10 x with and without NU, 90 cells; cells within 20% of the noise the frame
+/// holds, mean |log ratio|): Liu et al.'s 7x7 patches and 0.99 quantile: 72/90, 0.128; 7x7 at
+/// 0.95: 77/90, 0.111; 6x6 at 0.95: 79/90, 0.107 (the defaults); 8x8 at 0.95: 77/90, 0.134;
+/// 7x7 at 0.8: 54/90. Every miss of the defaults is on the textured scenes at σ ≤ 6.
 impl Default for NoiseConfig {
     fn default() -> Self {
         NoiseConfig {
