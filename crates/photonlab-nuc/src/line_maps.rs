@@ -90,7 +90,7 @@ impl Affine {
     }
 }
 
-/// One monotone map per line of a plane, applied with [`LineMaps::apply`].
+/// One monotone map per line of a plane, applied with [`LineMaps::apply_at`].
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct LineMaps {
     lines: Lines,

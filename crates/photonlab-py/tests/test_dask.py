@@ -133,6 +133,19 @@ def test_bad_keywords_raise_when_the_graph_is_built_naming_themselves():
         photonlab.dask.correct_video(x, axis=3)
 
 
+def test_simulate_sweep_names_bad_seeds_and_velocities():
+    img = np.full((32, 256), 50.0, np.float32)
+    with pytest.raises(TypeError, match=r"invalid seeds: 2\.7: use a whole number"):
+        photonlab.dask.simulate_sweep(img, seeds=[0, 2.7], scheduler="synchronous")
+    with pytest.raises(photonlab.Error, match="invalid seeds: -1"):
+        photonlab.dask.simulate_sweep(img, seeds=[-1], scheduler="synchronous")
+    with pytest.raises(TypeError, match="invalid velocities: '1'"):
+        photonlab.dask.simulate_sweep(img, velocities=["1"], scheduler="synchronous")
+    rows = photonlab.dask.simulate_sweep(img, seeds=[np.int64(3)], as_frame=False,
+                                         scheduler="synchronous")
+    assert rows[0]["seed"] == 3 and type(rows[0]["seed"]) is int
+
+
 def test_simulate_sweep_equals_sequential_runs(client, assets):
     cam = np.asarray(photonlab.io.read(assets / "images" / "camera.png"))[:64, :320]
     codes, velocities, seeds = ["agrawal", "random"], [0.7, 1.3], [0, 1]

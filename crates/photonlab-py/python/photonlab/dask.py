@@ -225,7 +225,10 @@ def simulate_sweep(image: np.ndarray, codes: Sequence[Any] = ("agrawal",),
     [('agrawal', 0.5), ('agrawal', 1.0)]
     """
     img = dask.delayed(np.asarray(image), pure=True)
-    tasks = [dask.delayed(_one_simulation, pure=True)(img, c, float(v), int(s), kwargs)
+    # Checked here, before any task runs: int() would have truncated a seed of 2.7 to 2.
+    velocities = [_real("velocities", v) for v in velocities]
+    seeds = [_whole("seeds", s) for s in seeds]
+    tasks = [dask.delayed(_one_simulation, pure=True)(img, c, v, s, kwargs)
              for c, v, s in itertools.product(codes, velocities, seeds)]
     records = list(dask.compute(*tasks, scheduler=scheduler))
     if as_frame is False:
