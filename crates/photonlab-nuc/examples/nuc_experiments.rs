@@ -263,10 +263,11 @@ fn sigma_input(
     };
     let free = simulate_nu_family(clean, SampleFormat::F32, &cfg, f.family)?.corrupted;
     // Clipped as the 8-bit frame is.
+    let top = SampleFormat::U8.max_value().unwrap_or(f32::MAX);
     let free = Image::grey(
         free.width(),
         free.height(),
-        free.plane(0).iter().map(|v| v.clamp(0.0, 255.0)).collect(),
+        free.plane(0).iter().map(|v| v.clamp(0.0, top)).collect(),
     )?;
     if !corrected {
         let t = sd_of_difference(noisy.plane(0), free.plane(0));

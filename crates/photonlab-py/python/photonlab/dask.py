@@ -199,7 +199,7 @@ def _one_simulation(image: np.ndarray, code: Any, velocity: float, seed: int,
     kw = {k: v for k, v in kwargs.items() if k != "dt"}
     r = _flutter.simulate(image, c, velocity=velocity, seed=seed, **kw)
     rec: Dict[str, Any] = {"code": c.name if isinstance(code, (str, _flutter.Code)) else "custom",
-                           "velocity": _real("velocity", velocity), "seed": int(seed)}
+                           "velocity": velocity, "seed": seed}
     rec.update({k: r[k] for k in _METRICS})
     return rec
 
