@@ -6,9 +6,9 @@
 //! announced format, round trips): a wrong answer is a crash too, not only a panic.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_core::io::raw::{encode_raw, RawSample, RawSpec};
-use photonlab_core::io::stream::FrameSource;
-use photonlab_core::io::{
+use photonlab_io::raw::{encode_raw, RawSample, RawSpec};
+use photonlab_io::stream::FrameSource;
+use photonlab_io::{
     decode_fff, decode_image, decode_image_with_options, decode_megawave, decode_raw, encode_image,
     flir::inspect_fff, DecodeLimits, Loaded, ReadOptions,
 };
@@ -138,10 +138,10 @@ pub fn seq(data: &[u8]) {
                 // A frame takes at least a header and one directory entry (records may overlap them).
                 assert!(frames * 96 <= data.len());
             }
-            Err(photonlab_core::io::stream::StreamError::Truncated {
+            Err(photonlab_io::stream::StreamError::Truncated {
                 extra, frame_bytes, ..
             }) => assert!(extra < frame_bytes),
-            Err(photonlab_core::io::stream::StreamError::Core(e)) => assert!(e.is_input_error()),
+            Err(photonlab_io::stream::StreamError::Core(e)) => assert!(e.is_input_error()),
         }
     }
 }

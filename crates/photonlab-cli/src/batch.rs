@@ -1,17 +1,17 @@
 //! Folders of files: the flags of a batch (`--jobs`, `--skip-existing`, `--format`), and the
-//! driver that runs the library's [`photonlab_core::batch::run_batch`] with one progress bar
+//! driver that runs the library's [`photonlab_app::folder::run_batch`] with one progress bar
 //! and one line (or JSON line) per file. The per-file work is the command's own closure.
 
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
-use photonlab_core::batch::{collect_inputs, has_wildcard, plan_batch, run_batch, BatchOptions};
-use photonlab_core::batch::{BatchSummary, Outcome};
+use photonlab_app::folder::{collect_inputs, has_wildcard, plan_batch, run_batch, BatchOptions};
+use photonlab_app::folder::{BatchSummary, Outcome};
 use photonlab_core::{Image, SampleFormat};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
 /// The image inputs a batch reads (the library's list).
-pub use photonlab_core::batch::IMAGE_INPUTS;
+pub use photonlab_app::folder::IMAGE_INPUTS;
 
 /// Flags of a command that accepts a folder as `--input`.
 #[derive(Debug, Clone, clap::Args)]
@@ -64,7 +64,7 @@ impl BatchArgs {
     /// The output extension of `input`: `--format`, else `fixed` if given, else the input's
     /// own when photonlab writes it, else TIFF.
     fn extension(&self, input: &Path, fixed: Option<&str>) -> String {
-        photonlab_core::batch::output_extension(input, self.format.as_deref(), fixed)
+        photonlab_app::folder::output_extension(input, self.format.as_deref(), fixed)
     }
 }
 

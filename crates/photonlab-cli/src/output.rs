@@ -16,7 +16,7 @@
 //!   file the user makes.
 
 use crate::error::{CliError, CliResult};
-use photonlab_core::io::{encode_image, OUTPUT_MARKER};
+use photonlab_io::{encode_image, OUTPUT_MARKER};
 use photonlab_core::{Image, SampleFormat};
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -146,9 +146,9 @@ impl CoreError {
     /// report as I/O (an unexpected end of file while decoding bytes already in memory).
     ///
     /// ```
-    /// use photonlab_core::io::read_image;
+    /// use photonlab_core::input::read_input_file;
     /// // A missing input is the user's mistake (exit 2 in the CLI), not an I/O failure.
-    /// let e = read_image(std::path::Path::new("/no/such/frame.png")).unwrap_err();
+    /// let e = read_input_file(std::path::Path::new("/no/such/frame.png"), 1 << 20).unwrap_err();
     /// assert!(e.is_input_error());
     /// ```
     pub fn is_input_error(&self) -> bool {

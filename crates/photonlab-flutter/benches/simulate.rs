@@ -6,7 +6,7 @@
 #![allow(missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_flutter::deconvolve::{
     deconvolve_rows, deconvolve_rows_lsq_reference, Boundary, Filter, LsqPlan,
 };

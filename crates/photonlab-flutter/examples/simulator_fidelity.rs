@@ -13,7 +13,7 @@
 //! brick, astronaut). Columns: image, code, shutter, v, RMSE, noise, bias, theory, RMSE/theory.
 #![allow(missing_docs)]
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{deconvolve_rows_lsq_reference, Boundary, Filter};
 use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};

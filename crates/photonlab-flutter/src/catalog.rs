@@ -289,7 +289,7 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
 /// ```
 pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
     let bytes =
-        photonlab_core::io::read_input_file(path, MAX_CODE_FILE_BYTES).map_err(|e| match e {
+        photonlab_core::input::read_input_file(path, MAX_CODE_FILE_BYTES).map_err(|e| match e {
             CoreError::Limits(_) => CoreError::Limits(format!(
                 "{}: larger than {} MiB, the limit for a code file (a code has at most \
                  {MAX_CODE_LENGTH} coefficients)",

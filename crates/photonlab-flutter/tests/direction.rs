@@ -2,7 +2,7 @@
 //! a confidence, and a typed refusal when the score curve has no clear minimum.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{

@@ -3,7 +3,7 @@
 //! total RMSE against the theory with it.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{
     deconvolve_rows_lsq_full, deconvolve_rows_lsq_reference, Boundary, Filter, LsqPlan,

@@ -3,7 +3,7 @@
 //! (what `design --density file:` reads).
 #![allow(clippy::unwrap_used)]
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{

@@ -4,7 +4,7 @@
 //! estimated from it, and the smooth-code image is deblurred with that estimate.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{deconvolve_rows, Boundary, Filter};
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};

@@ -11,7 +11,7 @@
 //! `cargo bench -p photonlab-nuc --bench nuc`
 
 use criterion::{black_box, criterion_main, Criterion};
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, Axis, DctConfig, MireConfig};
 use rand::SeedableRng;

@@ -9,7 +9,7 @@
 //! Without arguments it corrects the FLIR T420 frame (`assets/infrared/flir_t420.fff`, column
 //! stripes) and then the MegaWave frame (`assets/infrared/megawave_infrared.img`, row stripes).
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_nuc::{mire, tv_line, Axis, MireConfig};
 use std::path::{Path, PathBuf};
 

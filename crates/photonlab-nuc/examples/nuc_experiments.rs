@@ -21,7 +21,7 @@
 //!
 //! `cargo run --release -p photonlab-nuc --example nuc_experiments -- EXPERIMENT [ARGS]`
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::metrics::line_coherence;

@@ -20,8 +20,6 @@
 //! - [`metrics`]: a no-reference stripe index for real frames (the spectral stripe ratio).
 //! - [`simulate`]: a simulator of random monotone per-column nonlinearities plus noise, writing
 //!   the ground truth with the corrupted frame.
-//! - [`thermal`]: NUC in the radiometric chain (correct the raw counts, then convert them to
-//!   temperatures; never destripe temperatures).
 //! - [`simd`]: the CPU level of the MIRE kernels (portable or AVX2, same bits), detected once
 //!   and overridable by [`simd::set_level`] or the `PHOTONLAB_SIMD` environment variable, the
 //!   only environment variable the library reads.
@@ -68,7 +66,6 @@
 
 pub mod admire;
 pub mod baseline;
-pub mod batch;
 mod colour;
 pub mod dct;
 mod error;
@@ -79,9 +76,7 @@ pub mod noise;
 pub mod simd;
 pub mod simulate;
 mod specify;
-pub mod thermal;
 pub mod video;
-pub mod video_stream;
 
 pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
 pub use baseline::{

@@ -892,7 +892,7 @@ pub fn simulate_sequence(
 mod tests {
     use super::*;
     use crate::mire::{mire, MireConfig};
-    use photonlab_core::io::read_image;
+    use photonlab_io::read_image;
     use photonlab_core::metrics::rmse_ci;
     use std::path::PathBuf;
 

@@ -5,7 +5,7 @@
 //! accurate on images with known σ.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::{

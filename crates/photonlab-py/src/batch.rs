@@ -1,21 +1,21 @@
 //! Batch bindings (issue 18 §3 and §5): a folder of files through one correction, the Python
 //! face of `photonlab nuc mire|admire|tvline|colstats`, `denoise dct` and `ir temperature`
-//! with a folder `--input`. The folder is the library's (`photonlab_core::batch`:
+//! with a folder `--input`. The folder is the library's (`photonlab_app::folder`:
 //! `collect_inputs`, `plan_batch`, `run_batch`), the per-file work too
-//! (`photonlab_nuc::batch::correct_file`, `temperature_file`); this file only builds the
+//! (`photonlab_app::per_file::correct_file`, `temperature_file`); this file only builds the
 //! configurations and the per-file JSON reports (the CLI's `--json` lines' `result`).
 
 use crate::conv::{compute, core_err, from_py, json, Error};
 use crate::nuc::{admire_config, axis, baseline_of, mire_config, parse_options};
-use photonlab_core::batch::{
+use photonlab_app::folder::{
     collect_inputs, output_extension, parse_format, plan_batch, prepare_out_dir, run_batch,
     BatchOptions, Outcome,
 };
-use photonlab_core::radiometry::TemperatureOptions;
+use photonlab_io::radiometry::TemperatureOptions;
 use photonlab_core::Image;
-use photonlab_nuc::batch::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
+use photonlab_app::per_file::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
 use photonlab_nuc::dct::{denoise_reported, DctRequest};
-use photonlab_nuc::thermal::TemperatureReport;
+use photonlab_app::thermal::TemperatureReport;
 use photonlab_nuc::{admire, baseline_reported, mire, Anchor};
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};

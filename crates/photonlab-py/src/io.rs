@@ -1,15 +1,15 @@
-//! File bindings: `photonlab_core::io` readers and writers, the frame streams, and the FLIR
+//! File bindings: `photonlab_io` readers and writers, the frame streams, and the FLIR
 //! radiometric model (counts -> temperatures).
 
 use crate::conv::{compute, core_err, from_py, json, to_py, to_py_f32, Dtype, Error, Held};
-use photonlab_core::io::flir::decode_flir;
-use photonlab_core::io::megawave::{decode_megawave, megawave_header};
-use photonlab_core::io::stream::{FrameSource, StreamError};
-use photonlab_core::io::{
+use photonlab_io::flir::decode_flir;
+use photonlab_io::megawave::{decode_megawave, megawave_header};
+use photonlab_io::stream::{FrameSource, StreamError};
+use photonlab_io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
     RawSpec, ReadOptions,
 };
-use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
 use photonlab_core::{Image, SampleFormat};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
@@ -76,7 +76,7 @@ pub fn read_py(
             Some(p) => ReadOptions::page(p),
             None => ReadOptions::default(),
         };
-        let l = photonlab_core::io::read_image_with_options(&path, opts).map_err(core_err)?;
+        let l = photonlab_io::read_image_with_options(&path, opts).map_err(core_err)?;
         Ok((l.image, l.format, None))
     })?;
     let dtype = Dtype::of_format(format);
@@ -182,8 +182,8 @@ pub fn temperature_py(
         let t = counts_to_temperature(&img, &cal, &opts).map_err(core_err)?;
         #[derive(serde::Serialize)]
         struct Info<'a> {
-            unit: &'a photonlab_core::radiometry::TemperatureUnit,
-            parameters: &'a photonlab_core::radiometry::UsedParameters,
+            unit: &'a photonlab_io::radiometry::TemperatureUnit,
+            parameters: &'a photonlab_io::radiometry::UsedParameters,
             undefined_pixels: usize,
         }
         let info = json(&Info {

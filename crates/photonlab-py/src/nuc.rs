@@ -4,10 +4,10 @@
 use crate::conv::{
     compute, core_err, from_py, json, nuc_err, to_py, to_value, Dtype, Error, Held, Samples,
 };
-use photonlab_core::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
 use photonlab_core::Image;
 use photonlab_nuc::dct::{denoise_reported, DctRequest};
-use photonlab_nuc::thermal::{correct_then_temperature, TemperatureReport};
+use photonlab_app::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
     admire, baseline_reported, estimate_noise, mire, simulate_nu, stripe_index, tv_line,
@@ -87,7 +87,7 @@ pub fn parse_options(options: &Bound<'_, PyAny>) -> PyResult<TemperatureOptions>
 }
 
 /// Runs `correct` on `img`, or with `thermal` corrects the counts and converts them
-/// (`photonlab_nuc::thermal::correct_then_temperature`): `(output, report, temperature)`.
+/// (`photonlab_app::thermal::correct_then_temperature`): `(output, report, temperature)`.
 pub fn correct_maybe_thermal<R>(
     img: &Image,
     thermal: Option<&Thermal>,
@@ -576,8 +576,8 @@ impl Calibrations {
 /// --temperature --json`): the unit, the parameters used and the undefined pixels per frame.
 #[derive(Serialize, Default)]
 struct VideoTemperature {
-    unit: photonlab_core::radiometry::TemperatureUnit,
-    per_frame: Vec<photonlab_core::radiometry::UsedParameters>,
+    unit: photonlab_io::radiometry::TemperatureUnit,
+    per_frame: Vec<photonlab_io::radiometry::UsedParameters>,
     undefined_pixels: Vec<usize>,
 }
 
@@ -663,7 +663,7 @@ impl PyVideoCorrector {
         let thermal = Thermal::parse(calibration, options)?;
         if let Some(th) = &thermal {
             // The model of the default calibration, checked before the first frame.
-            photonlab_core::radiometry::RadiometricModel::new(&th.calibration, &th.options)
+            photonlab_io::radiometry::RadiometricModel::new(&th.calibration, &th.options)
                 .map_err(core_err)?;
         }
         Ok(PyVideoCorrector {
@@ -698,7 +698,7 @@ impl PyVideoCorrector {
             (Some(th), None) => Some(th.calibration.clone()),
             (Some(th), Some(c)) => {
                 let cal: Calibration = from_py("calibration", c)?;
-                photonlab_core::radiometry::RadiometricModel::new(&cal, &th.options)
+                photonlab_io::radiometry::RadiometricModel::new(&cal, &th.options)
                     .map_err(core_err)?;
                 Some(cal)
             }
@@ -826,7 +826,7 @@ pub fn correct_video_py(
             };
             // Every kept frame's model, checked before any work.
             for t in keep_from..keep_to {
-                photonlab_core::radiometry::RadiometricModel::new(cals.of(t)?, &opts)
+                photonlab_io::radiometry::RadiometricModel::new(cals.of(t)?, &opts)
                     .map_err(core_err)?;
             }
             Some((cals, opts))
@@ -853,7 +853,7 @@ pub fn correct_video_py(
             for f in frames {
                 if (keep_from..keep_to).contains(&f.index) {
                     // The flicker is measured on the corrected counts, as the CLI does.
-                    after.push(photonlab_nuc::video_stream::global_mean(&f.image));
+                    after.push(photonlab_app::video_stream::global_mean(&f.image));
                     s_per_frame.push(f.s);
                     match (&thermal, temps.as_mut()) {
                         (Some((cals, opts)), Some(tv)) => {
@@ -872,7 +872,7 @@ pub fn correct_video_py(
         for t in 0..n {
             let img = view.frame("stack", t)?;
             if (keep_from..keep_to).contains(&t) {
-                before.push(photonlab_nuc::video_stream::global_mean(&img));
+                before.push(photonlab_app::video_stream::global_mean(&img));
             }
             take(c.push_owned(img).map_err(nuc_err)?)?;
             // Past the kept range with its window complete: the rest cannot change it.
@@ -884,8 +884,8 @@ pub fn correct_video_py(
         let info = VideoInfo {
             frames: s_per_frame.len(),
             key_frames: c.key_frames(),
-            flicker_before: photonlab_nuc::video_stream::flicker(&before),
-            flicker_after: photonlab_nuc::video_stream::flicker(&after),
+            flicker_before: photonlab_app::video_stream::flicker(&before),
+            flicker_after: photonlab_app::video_stream::flicker(&after),
             s_per_frame,
             temperature: temps,
         };

@@ -102,7 +102,7 @@ pub fn run(a: DeblurArgs) -> CliResult {
     let out = outputs.file("--out", &a.out, Kind::Image)?;
     let named = resolve_code(&a.code, a.dt)?;
     let (img, input_format) = load_image("--input", &a.input, None)?;
-    let format = match photonlab_core::io::extension(&a.out)?.as_str() {
+    let format = match photonlab_io::extension(&a.out)?.as_str() {
         "tif" | "tiff" => SampleFormat::F32,
         _ if input_format == SampleFormat::F32 => SampleFormat::U16,
         _ => input_format,

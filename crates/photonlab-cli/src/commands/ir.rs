@@ -7,9 +7,9 @@ use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
-use photonlab_core::io::flir::{read_flir, read_seq};
-use photonlab_core::radiometry::TemperatureOptions;
-use photonlab_nuc::batch::{temperature_file_to, Destination, FileTemperatures};
+use photonlab_io::flir::{read_flir, read_seq};
+use photonlab_io::radiometry::TemperatureOptions;
+use photonlab_app::per_file::{temperature_file_to, Destination, FileTemperatures};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -98,7 +98,7 @@ struct InfoReport<'a> {
     /// Frames of a .seq (1 for a single frame).
     frames: usize,
     #[serde(flatten)]
-    metadata: &'a photonlab_core::io::flir::FlirMetadata,
+    metadata: &'a photonlab_io::flir::FlirMetadata,
     counts_min: f32,
     counts_max: f32,
     visible_photo: Option<(usize, usize)>,

@@ -12,7 +12,7 @@ use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
 use clap::{Args, ValueEnum};
-use photonlab_core::io::RawSpec;
+use photonlab_io::RawSpec;
 use photonlab_core::Image;
 use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{

@@ -4,11 +4,11 @@ use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutDir, OutFile, Outputs};
 use crate::print::print_json;
-use photonlab_core::io::gif::GifWriter;
-use photonlab_core::io::stream::{FrameSink, FrameSource, StreamError};
-use photonlab_core::io::{DecodeLimits, Loaded, RawSpec};
+use photonlab_io::gif::GifWriter;
+use photonlab_io::stream::{FrameSink, FrameSource, StreamError};
+use photonlab_io::{DecodeLimits, Loaded, RawSpec};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
-use photonlab_nuc::video_stream::{correct_stream, FrameConsumer, Truncation};
+use photonlab_app::video_stream::{correct_stream, FrameConsumer, Truncation};
 use photonlab_nuc::{Axis, Scale};
 use serde::Serialize;
 use std::fs::File;
@@ -104,8 +104,8 @@ struct Report {
 
 #[derive(Serialize)]
 struct VideoTemperature {
-    unit: photonlab_core::radiometry::TemperatureUnit,
-    per_frame: Vec<photonlab_core::radiometry::UsedParameters>,
+    unit: photonlab_io::radiometry::TemperatureUnit,
+    per_frame: Vec<photonlab_io::radiometry::UsedParameters>,
     undefined_pixels: Vec<usize>,
 }
 
@@ -205,7 +205,7 @@ pub fn run(a: VideoArgs) -> CliResult {
     let mut outputs = Outputs::new();
     outputs.input("--input", &a.input);
     let is_tiff = matches!(
-        photonlab_core::io::extension(&a.out).as_deref(),
+        photonlab_io::extension(&a.out).as_deref(),
         Ok("tif" | "tiff")
     );
     let target = if is_tiff {
@@ -293,8 +293,8 @@ pub fn run(a: VideoArgs) -> CliResult {
                 }
                 Err(StreamError::Core(e)) => Some(Err(e)),
             });
-            let (source, calibrations) = photonlab_nuc::thermal::calibrated_frames(frames);
-            let mut consumer = photonlab_nuc::thermal::TemperatureConsumer::new(
+            let (source, calibrations) = photonlab_app::thermal::calibrated_frames(frames);
+            let mut consumer = photonlab_app::thermal::TemperatureConsumer::new(
                 writers,
                 calibrations,
                 opts.clone(),

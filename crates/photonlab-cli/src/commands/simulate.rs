@@ -7,7 +7,7 @@ use crate::common::{
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
 use crate::print::{as_written, print_json};
-use photonlab_core::io::{decode_image, encode_image, DecodeLimits};
+use photonlab_io::{decode_image, encode_image, DecodeLimits};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{

@@ -5,8 +5,8 @@
 use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use clap::{Args, ValueEnum};
-use photonlab_core::io::flir::{read_flir, FlirFile};
-use photonlab_core::radiometry::{Calibration, TemperatureOptions, TemperatureUnit};
+use photonlab_io::flir::{read_flir, FlirFile};
+use photonlab_io::radiometry::{Calibration, TemperatureOptions, TemperatureUnit};
 use photonlab_core::Image;
 use std::path::Path;
 
@@ -130,7 +130,7 @@ impl ThermalArgs {
 /// A FLIR frame read for its calibration, with the error a user understands when the file
 /// cannot hold one.
 pub fn read_radiometric(input: &Path) -> CliResult<FlirFile> {
-    if !photonlab_nuc::batch::is_radiometric_frame(input) {
+    if !photonlab_app::per_file::is_radiometric_frame(input) {
         let ext = input
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
@@ -169,10 +169,10 @@ impl ThermalInput {
 
 /// What a temperature image holds: unit, parameters used, range (finite pixels), NaNs (the
 /// library's report, also the Python package's).
-pub use photonlab_nuc::thermal::TemperatureReport;
+pub use photonlab_app::thermal::TemperatureReport;
 
 /// Temperatures of `image` (corrected counts) for the `nuc --temperature` path: correct the
-/// counts with `correct`, then convert ([`photonlab_nuc::thermal::correct_then_temperature`]).
+/// counts with `correct`, then convert ([`photonlab_app::thermal::correct_then_temperature`]).
 pub fn corrected_temperatures<F>(
     image: &Image,
     thermal: &ThermalInput,
@@ -181,7 +181,7 @@ pub fn corrected_temperatures<F>(
 where
     F: FnOnce(&Image) -> photonlab_nuc::Result<Image>,
 {
-    let r = photonlab_nuc::thermal::correct_then_temperature(
+    let r = photonlab_app::thermal::correct_then_temperature(
         image,
         &thermal.calibration,
         &thermal.options,

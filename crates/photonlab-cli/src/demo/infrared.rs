@@ -6,7 +6,7 @@ use super::Ctx;
 use crate::error::CliResult;
 use crate::figures::{Panel, Series};
 use photonlab_core::display::{robust_range, stretch};
-use photonlab_core::io::Loaded;
+use photonlab_io::Loaded;
 use photonlab_nuc::{admire, mire, tv_line, tv_line_correction, AdmireConfig, Axis, MireConfig};
 use serde::Serialize;
 

@@ -17,7 +17,7 @@ use crate::output::Outputs;
 use crate::print::print_json;
 use html::Figure;
 use indicatif::{ProgressBar, ProgressDrawTarget};
-use photonlab_core::io::{encode_image, read_image, Loaded};
+use photonlab_io::{encode_image, read_image, Loaded};
 use photonlab_core::{Image, SampleFormat};
 use serde::Serialize;
 use std::path::{Path, PathBuf};

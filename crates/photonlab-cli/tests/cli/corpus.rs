@@ -300,7 +300,7 @@ fn valid_sixteen_bit_inputs_keep_sixteen_bits() {
             .status()
             .unwrap();
         assert!(st.success(), "{cmd}");
-        let l = photonlab_core::io::read_image(&out).unwrap();
+        let l = photonlab_io::read_image(&out).unwrap();
         assert_eq!(l.format, photonlab_core::SampleFormat::U16, "{cmd}");
         assert!(
             l.image.min_max().1 > 255.0,

@@ -276,7 +276,7 @@ fn json_mode_prints_the_summary_and_replaces_a_previous_report() {
     std::fs::write(out.join("report.html"), "old").unwrap();
     std::fs::write(out.join("summary.json"), "{}").unwrap();
     std::fs::write(out.join("stale.png"), "old").unwrap();
-    std::fs::write(out.join(photonlab_core::io::OUTPUT_MARKER), "").unwrap();
+    std::fs::write(out.join(photonlab_io::OUTPUT_MARKER), "").unwrap();
     let demo = |threads: &str, out: &Path| {
         let run = Command::new(bin())
             .args([

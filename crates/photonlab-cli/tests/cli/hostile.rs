@@ -674,13 +674,13 @@ fn usage_errors_are_one_line_and_accept_negative_numbers() {
 #[test]
 fn sixteen_bit_landscapes_keep_sixteen_bit_pictures() {
     let d = tempfile::tempdir().unwrap();
-    let src = photonlab_core::io::read_image(&asset("images/camera.png")).unwrap();
+    let src = photonlab_io::read_image(&asset("images/camera.png")).unwrap();
     let scaled = src
         .image
         .map_planes(|p| p.iter().map(|v| v * 257.0).collect())
         .unwrap();
     let input = d.path().join("g16.png");
-    photonlab_core::io::write_image(&input, &scaled, photonlab_core::SampleFormat::U16).unwrap();
+    photonlab_io::write_image(&input, &scaled, photonlab_core::SampleFormat::U16).unwrap();
     let out = d.path().join("sim");
     ok(&[
         "simulate",
@@ -692,7 +692,7 @@ fn sixteen_bit_landscapes_keep_sixteen_bit_pictures() {
         s(&out),
     ]);
     for name in ["acquired.png", "restored.png"] {
-        let l = photonlab_core::io::read_image(&out.join(name)).unwrap();
+        let l = photonlab_io::read_image(&out.join(name)).unwrap();
         assert_eq!(l.format, photonlab_core::SampleFormat::U16, "{name}");
         let (lo, hi) = l.image.min_max();
         assert!(

@@ -2,7 +2,7 @@
 //! (issues 6 and 17).
 
 use crate::cli_support::{fails, json, num, ok};
-use photonlab_core::io::{read_image, write_image};
+use photonlab_io::{read_image, write_image};
 use photonlab_core::{Image, SampleFormat};
 use std::path::{Path, PathBuf};
 

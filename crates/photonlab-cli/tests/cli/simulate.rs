@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};
-use photonlab_core::io::{read_image, write_image};
+use photonlab_io::{read_image, write_image};
 use photonlab_core::SampleFormat;
 use std::path::Path;
 

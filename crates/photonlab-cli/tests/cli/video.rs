@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{bin, fails, json, num, ok, run};
-use photonlab_core::io::read_image;
-use photonlab_core::io::stream::FrameSink;
+use photonlab_io::read_image;
+use photonlab_io::stream::FrameSink;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::video::simulate_sequence;
 use std::path::Path;
@@ -70,7 +70,7 @@ fn corrects_a_multipage_tiff_and_reports_the_flicker() {
     );
     assert!(dir.path().join("v.gif").is_file());
     // Same bit depth out: 16-bit pages.
-    let first = photonlab_core::io::stream::FrameSource::open(&out, None, Default::default())
+    let first = photonlab_io::stream::FrameSource::open(&out, None, Default::default())
         .unwrap()
         .next()
         .unwrap()
@@ -99,7 +99,7 @@ fn corrects_a_multipage_tiff_and_reports_the_flicker() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 7, "{names:?}");
-    assert!(names.iter().any(|n| n == photonlab_core::io::OUTPUT_MARKER));
+    assert!(names.iter().any(|n| n == photonlab_io::OUTPUT_MARKER));
 }
 
 #[test]
@@ -137,7 +137,7 @@ fn raw_streams_truncation_and_empty_input() {
         "{err}"
     );
     assert!(out.is_file(), "the complete frames must be written");
-    let n = photonlab_core::io::stream::FrameSource::open(&out, None, Default::default())
+    let n = photonlab_io::stream::FrameSource::open(&out, None, Default::default())
         .unwrap()
         .count();
     assert_eq!(n, 4);
@@ -164,7 +164,7 @@ fn raw_streams_truncation_and_empty_input() {
 fn flir_seq() -> (Vec<u8>, Vec<Image>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
     let bytes = std::fs::read(&path).unwrap();
-    let info = photonlab_core::io::flir::inspect_fff(&path, &bytes).unwrap();
+    let info = photonlab_io::flir::inspect_fff(&path, &bytes).unwrap();
     let original = read_image(&path).unwrap().image;
     let (w, h) = (info.width, info.height);
     assert_eq!((w, h), (original.width(), original.height()));
@@ -195,7 +195,7 @@ fn reads_a_flir_seq_through_frame_source_and_nuc_video() {
     let seq = dir.path().join("three.seq");
     std::fs::write(&seq, &bytes).unwrap();
     let frames: Vec<_> =
-        photonlab_core::io::stream::FrameSource::open(&seq, None, Default::default())
+        photonlab_io::stream::FrameSource::open(&seq, None, Default::default())
             .unwrap()
             .collect::<Result<Vec<_>, _>>()
             .unwrap();
@@ -222,7 +222,7 @@ fn reads_a_flir_seq_through_frame_source_and_nuc_video() {
         (3.0, 320.0, 240.0)
     );
     let written: Vec<_> =
-        photonlab_core::io::stream::FrameSource::open(&out, None, Default::default())
+        photonlab_io::stream::FrameSource::open(&out, None, Default::default())
             .unwrap()
             .collect::<Result<Vec<_>, _>>()
             .unwrap();
@@ -312,7 +312,7 @@ fn reads_a_raw_stream_from_standard_input() {
     );
     assert_eq!(w["s_per_frame"], v["s_per_frame"]);
     let read = |p: &Path| -> Vec<Image> {
-        photonlab_core::io::stream::FrameSource::open(p, None, Default::default())
+        photonlab_io::stream::FrameSource::open(p, None, Default::default())
             .unwrap()
             .map(|f| f.unwrap().image)
             .collect()
@@ -372,16 +372,16 @@ fn a_truncated_seq_with_temperature_keeps_the_complete_frames() {
     assert_eq!(v["temperature"]["per_frame"].as_array().unwrap().len(), 3);
     for page in 0..3 {
         assert_eq!(
-            photonlab_core::io::read_image_page(&got, page)
+            photonlab_io::read_image_page(&got, page)
                 .unwrap()
                 .image,
-            photonlab_core::io::read_image_page(&want, page)
+            photonlab_io::read_image_page(&want, page)
                 .unwrap()
                 .image,
             "page {page}"
         );
     }
-    assert!(photonlab_core::io::read_image_page(&got, 3).is_err());
+    assert!(photonlab_io::read_image_page(&got, 3).is_err());
 }
 
 #[test]

@@ -553,7 +553,7 @@ impl VelocityDensity {
                 format!("cannot read histogram {}: {why}", path.display()),
             )
         };
-        let bytes = photonlab_core::io::read_input_file(path, MAX_HISTOGRAM_FILE_BYTES).map_err(
+        let bytes = photonlab_core::input::read_input_file(path, MAX_HISTOGRAM_FILE_BYTES).map_err(
             |e| match e {
                 photonlab_core::CoreError::InputPath { reason, .. } => fail(reason),
                 photonlab_core::CoreError::Limits(_) => fail(format!(

@@ -346,7 +346,7 @@ fn line_scores<'a>(
 /// end of the range); [`estimate_velocity_checked`] and [`estimate_motion`] refuse those.
 ///
 /// ```
-/// use photonlab_core::io::read_image;
+/// use photonlab_io::read_image;
 /// use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
 /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
 /// use photonlab_flutter::BuiltinCode;
@@ -513,7 +513,7 @@ fn check_minimum(curve: &[[f64; 2]], axis: &'static str) -> Result<f64> {
 /// ([`FlutterError::NoClearMinimum`]); returns the estimate and its [`score_contrast`].
 ///
 /// ```
-/// use photonlab_core::io::read_image;
+/// use photonlab_io::read_image;
 /// use photonlab_flutter::estimate::{estimate_velocity_checked, EstimateOptions};
 /// use photonlab_flutter::simulate::{simulate, SimulationConfig};
 /// use photonlab_flutter::{BuiltinCode, FlutterError};
@@ -581,7 +581,7 @@ pub const MIN_SIGN_CONTRAST: f64 = 0.01;
 ///   not matter for deblurring).
 ///
 /// ```
-/// use photonlab_core::io::read_image;
+/// use photonlab_io::read_image;
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/images/camera.png");
 /// let scene = read_image(std::path::Path::new(path))?.image;
 /// use photonlab_flutter::estimate::{estimate_motion, EstimateOptions};

@@ -30,7 +30,7 @@ pub struct LineVelocity {
 /// noisy (VIII §4); bands of 8–32 lines are reliable on 512-pixel lines.
 ///
 /// ```
-/// use photonlab_core::io::read_image;
+/// use photonlab_io::read_image;
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/images/camera.png");
 /// let scene = read_image(std::path::Path::new(path))?.image;
 /// use photonlab_flutter::estimate::{estimate_velocity_per_line, EstimateOptions};

@@ -22,7 +22,7 @@ use crate::catalog::BuiltinCode;
 use crate::deconvolve::{Boundary, Filter};
 use crate::simulate::{evaluate, simulate, Direction, SimulationConfig};
 use crate::ShutterKind;
-use photonlab_core::io::read_image;
+use photonlab_io::read_image;
 use std::path::PathBuf;
 
 fn asset(name: &str) -> Image {

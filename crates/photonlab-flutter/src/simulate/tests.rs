@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::catalog::BuiltinCode;
-use photonlab_core::io::{read_image, write_image};
+use photonlab_io::{read_image, write_image};
 use photonlab_core::SampleFormat;
 use std::path::PathBuf;
 

@@ -1,5 +1,5 @@
 """Thermography: FLIR raw counts to object temperatures (the FLIR radiometric model of
-``photonlab_core::radiometry``: Planck constants R1, R2, B, F, O, emissivity, reflected and
+``photonlab_io::radiometry``: Planck constants R1, R2, B, F, O, emissivity, reflected and
 atmospheric temperatures, humidity, distance, IR window)."""
 
 from __future__ import annotations

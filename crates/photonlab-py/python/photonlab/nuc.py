@@ -35,7 +35,7 @@ _THERMAL_DOC = """
     ``temperature`` (``unit``, ``parameters`` used, ``min``, ``max``, ``undefined_pixels``).
     The correction works on counts, never on temperatures: the non-uniformity model
     o = φ_j(u) (Part II, I.1) is a property of the readout, and Planck's law is nonlinear, so
-    a column offset in counts is not one offset in °C (``photonlab_nuc::thermal``).
+    a column offset in counts is not one offset in °C (``photonlab_app::thermal``).
 """
 
 

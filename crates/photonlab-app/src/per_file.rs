@@ -1,0 +1,612 @@
+//! The per-file work of a batch of corrections (issue 18 §3): read one input keeping its
+//! sample format, correct it, write the result atomically; or, for temperatures, read a FLIR
+//! frame's counts and calibration, correct the counts and write float32 temperatures
+//! ([`crate::thermal::correct_then_temperature`]: the correction works on counts, never on
+//! temperatures).
+//!
+//! The folder itself (which files, where their outputs go, the parallel runner) is
+//! [`photonlab_app::folder`]; a front end (the Python package) passes [`correct_file`] or
+//! [`temperature_file`] to [`photonlab_app::folder::run_batch`] as the per-file closure.
+
+use photonlab_nuc::{NucError, Result};
+use crate::thermal::{correct_then_temperature, TemperatureReport};
+use crate::folder::{read_frame, write_output};
+use photonlab_io::flir::{read_flir, read_seq, FlirFile};
+use photonlab_io::stream::FrameSink;
+use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
+use photonlab_core::{Image, SampleFormat};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// What a batch of corrections reads and writes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FileMode {
+    /// Images in, the corrected images out in the input's sample format (float32 when
+    /// `float`).
+    Image {
+        /// Write 32-bit float samples instead of the input's depth.
+        float: bool,
+    },
+    /// FLIR frames in (`.fff`, radiometric `.jpg`): the counts are corrected, then written as
+    /// float32 temperatures with the frame's calibration and these overrides.
+    Temperature(TemperatureOptions),
+}
+
+impl FileMode {
+    /// The extensions of the inputs collected from a directory.
+    ///
+    /// ```
+    /// use photonlab_app::per_file::FileMode;
+    /// assert!(FileMode::Image { float: false }.inputs().contains(&"png"));
+    /// let t = FileMode::Temperature(Default::default());
+    /// assert!(t.inputs().contains(&"fff") && !t.inputs().contains(&"png"));
+    /// ```
+    pub fn inputs(&self) -> &'static [&'static str] {
+        match self {
+            FileMode::Image { .. } => &crate::folder::IMAGE_INPUTS,
+            FileMode::Temperature(_) => &crate::folder::RADIOMETRIC_INPUTS,
+        }
+    }
+
+    /// The output extension that replaces the input's own (TIFF for temperatures).
+    ///
+    /// ```
+    /// use photonlab_app::per_file::FileMode;
+    /// assert_eq!(FileMode::Image { float: true }.fixed_format(), None); // the input's own type
+    /// assert_eq!(FileMode::Temperature(Default::default()).fixed_format(), Some("tiff"));
+    /// ```
+    pub fn fixed_format(&self) -> Option<&'static str> {
+        match self {
+            FileMode::Image { .. } => None,
+            FileMode::Temperature(_) => Some("tiff"),
+        }
+    }
+}
+
+/// The result of one corrected file.
+#[derive(Clone, Debug)]
+pub struct CorrectedFile<R> {
+    /// The correction's own report.
+    pub report: R,
+    /// With [`FileMode::Temperature`]: what the temperatures written hold.
+    pub temperature: Option<TemperatureReport>,
+}
+
+/// A FLIR frame with its calibration, or the error a user understands when the file cannot
+/// hold one (by extension: `.fff` and `.jpg`/`.jpeg` only).
+///
+/// ```
+/// use photonlab_app::per_file::read_radiometric;
+/// let t420 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff");
+/// let f = read_radiometric(t420.as_ref())?;
+/// assert!(f.calibration().is_ok());
+/// let png = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/images/camera.png");
+/// let e = read_radiometric(png.as_ref()).unwrap_err();
+/// assert!(e.to_string().contains("a .png file has none"), "{e}");
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
+pub fn read_radiometric(input: &Path) -> Result<FlirFile> {
+    if !is_radiometric_frame(input) {
+        return Err(NucError::param(
+            "input",
+            format!(
+                "{}: temperatures need a FLIR file with its calibration (.fff or radiometric \
+                 .jpg); a .{} file has none",
+                input.display(),
+                lowercase_extension(input)
+            ),
+        ));
+    }
+    Ok(read_flir(input)?)
+}
+
+/// Whether `path` names a single FLIR frame that carries its calibration, by extension
+/// (`.fff`, `.jpg`, `.jpeg`, any case): the files [`read_radiometric`] reads.
+///
+/// ```
+/// use photonlab_app::per_file::is_radiometric_frame;
+/// use std::path::Path;
+/// assert!(is_radiometric_frame(Path::new("a/flight_01.JPG")));
+/// assert!(is_radiometric_frame(Path::new("t420.fff")));
+/// assert!(!is_radiometric_frame(Path::new("frame.png")));
+/// assert!(!is_radiometric_frame(Path::new("run.seq"))); // a sequence, frame by frame
+/// ```
+pub fn is_radiometric_frame(path: &Path) -> bool {
+    matches!(lowercase_extension(path).as_str(), "fff" | "jpg" | "jpeg")
+}
+
+fn lowercase_extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default()
+}
+
+/// Reads `input`, corrects it with `correct` (which returns the corrected image and its
+/// report) and writes `output` atomically, as `mode` says. The output's file type is checked
+/// against the samples to write before the correction runs, so an impossible output (float
+/// temperatures as PNG) fails at once.
+///
+/// ```
+/// use photonlab_app::per_file::{correct_file, FileMode};
+/// use photonlab_nuc::{tv_line_correction, Axis};
+/// let d = tempfile::tempdir()?;
+/// let input = d.path().join("in.tiff");
+/// let img = photonlab_core::Image::grey(4, 2, vec![10., 20., 10., 20., 11., 21., 11., 21.])?;
+/// photonlab_io::write_image(&input, &img, photonlab_core::SampleFormat::U16)?;
+/// let out = d.path().join("out.tiff");
+/// let r = correct_file(&input, &out, &FileMode::Image { float: false }, |c| {
+///     Ok((tv_line_correction(c, Axis::Columns)?, "tvline"))
+/// })?;
+/// assert_eq!(r.report, "tvline");
+/// let back = photonlab_io::read_image(&out)?;
+/// assert_eq!(back.format, photonlab_core::SampleFormat::U16); // the input's depth
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn correct_file<R, F>(
+    input: &Path,
+    output: &Path,
+    mode: &FileMode,
+    correct: F,
+) -> Result<CorrectedFile<R>>
+where
+    F: FnOnce(&Image) -> Result<(Image, R)>,
+{
+    match mode {
+        FileMode::Image { float } => {
+            let loaded = read_frame(input)?;
+            let format = if *float {
+                SampleFormat::F32
+            } else {
+                loaded.format
+            };
+            photonlab_io::check_encodable(output, loaded.image.channels(), format)?;
+            let (out, report) = correct(&loaded.image)?;
+            write_output(output, &out, format)?;
+            Ok(CorrectedFile {
+                report,
+                temperature: None,
+            })
+        }
+        FileMode::Temperature(opts) => {
+            let file = read_radiometric(input)?;
+            let cal = file.calibration()?;
+            photonlab_io::check_encodable(output, 1, SampleFormat::F32)?;
+            let mut report = None;
+            let r = correct_then_temperature(&file.counts, cal, opts, |c| {
+                let (out, rep) = correct(c)?;
+                report = Some(rep);
+                Ok(out)
+            })?;
+            let report = report
+                .ok_or_else(|| NucError::param("correct", "the correction returned no report"))?;
+            write_output(output, &r.temperatures.image, SampleFormat::F32)?;
+            Ok(CorrectedFile {
+                report,
+                temperature: Some(TemperatureReport::of(&r.temperatures)),
+            })
+        }
+    }
+}
+
+/// The inputs of a batch of temperature conversions: FLIR frames and `.seq` sequences.
+pub const TEMPERATURE_INPUTS: [&str; 4] = ["fff", "jpg", "jpeg", "seq"];
+
+/// One FLIR file converted to temperatures (the JSON of `photonlab ir temperature`).
+#[derive(Clone, Debug, Serialize)]
+pub struct FileTemperatures {
+    /// The FLIR file.
+    pub input: PathBuf,
+    /// The float32 temperatures written.
+    pub output: PathBuf,
+    /// Frame width.
+    pub width: usize,
+    /// Frame height.
+    pub height: usize,
+    /// Frames converted (1 for a single frame).
+    pub frames: usize,
+    /// One report per frame.
+    pub per_frame: Vec<TemperatureReport>,
+}
+
+fn is_seq(p: &Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
+}
+
+/// Where [`temperature_file_to`] writes its result.
+#[derive(Clone, Copy, Debug)]
+pub enum Destination<'a> {
+    /// This file, written through a temporary in its folder and renamed into place, so a
+    /// failure never leaves half a file.
+    Atomic(&'a Path),
+    /// The bytes go to `staging`, an existing file of a caller's all-or-none output plan
+    /// that the caller moves to `target` once everything succeeded (the CLI's); `target`
+    /// chooses the file type and names the output in the report.
+    Staged {
+        /// The output the user asked for.
+        target: &'a Path,
+        /// Where the bytes go now.
+        staging: &'a Path,
+    },
+}
+
+impl Destination<'_> {
+    /// The output the user asked for.
+    ///
+    /// ```
+    /// use photonlab_app::per_file::Destination;
+    /// use std::path::Path;
+    /// let (t, s) = (Path::new("out/t.tiff"), Path::new("out/.t.staged"));
+    /// assert_eq!(Destination::Atomic(t).target(), t);
+    /// assert_eq!(Destination::Staged { target: t, staging: s }.target(), t);
+    /// ```
+    pub fn target(&self) -> &Path {
+        match self {
+            Destination::Atomic(p) => p,
+            Destination::Staged { target, .. } => target,
+        }
+    }
+}
+
+/// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
+/// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
+/// each with its own calibration, into a multi-page TIFF. [`temperature_file_to`] with
+/// [`Destination::Atomic`].
+///
+/// ```
+/// use photonlab_app::per_file::temperature_file;
+/// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let d = tempfile::tempdir()?;
+/// let r = temperature_file(input, &d.path().join("t.tiff"), &Default::default())?;
+/// assert_eq!((r.width, r.height, r.frames), (320, 240, 1));
+/// assert!((r.per_frame[0].min.unwrap() - 22.942).abs() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_file(
+    input: &Path,
+    output: &Path,
+    opts: &TemperatureOptions,
+) -> Result<FileTemperatures> {
+    temperature_file_to(input, Destination::Atomic(output), opts)
+}
+
+/// [`temperature_file`] to any [`Destination`]: the one conversion behind `photonlab ir
+/// temperature` (file and folder), `photonlab.batch.temperature` and
+/// [`temperature_file`]. Errors say which file they concern ([`NucError::Within`]
+/// `input`, `input frame N` of a sequence, or `out`); a refused parameter names itself.
+///
+/// ```
+/// use photonlab_app::per_file::{temperature_file_to, Destination};
+/// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let d = tempfile::tempdir()?;
+/// let (target, staging) = (d.path().join("t.tiff"), d.path().join(".t.staged"));
+/// std::fs::write(&staging, b"")?; // the caller's plan made it
+/// let r = temperature_file_to(input, Destination::Staged { target: &target, staging: &staging }, &Default::default())?;
+/// assert_eq!(r.output, target);
+/// assert!(!target.exists() && std::fs::metadata(&staging)?.len() > 320 * 240 * 4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_file_to(
+    input: &Path,
+    dest: Destination<'_>,
+    opts: &TemperatureOptions,
+) -> Result<FileTemperatures> {
+    let output = dest.target();
+    let out = |e: NucError| e.within("out", None);
+    let inp = |e: NucError| e.within("input", None);
+    photonlab_io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
+    if !is_seq(input) {
+        if !is_radiometric_frame(input) {
+            return Err(NucError::param(
+                "input",
+                format!(
+                    "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
+                     .jpg, or a .seq); a .{} file has none",
+                    input.display(),
+                    lowercase_extension(input)
+                ),
+            ));
+        }
+        let file = read_radiometric(input).map_err(inp)?;
+        let cal = file.calibration().map_err(|e| inp(e.into()))?;
+        let t = counts_to_temperature(&file.counts, cal, opts)?;
+        match dest {
+            Destination::Atomic(p) => write_output(p, &t.image, SampleFormat::F32),
+            Destination::Staged { target, staging } => {
+                photonlab_io::encode_image(target, &t.image, SampleFormat::F32).and_then(
+                    |bytes| {
+                        std::fs::write(staging, bytes)
+                            .map_err(|e| photonlab_core::CoreError::io(target, e))
+                    },
+                )
+            }
+        }
+        .map_err(|e| out(e.into()))?;
+        return Ok(FileTemperatures {
+            input: input.to_path_buf(),
+            output: output.to_path_buf(),
+            width: t.image.width(),
+            height: t.image.height(),
+            frames: 1,
+            per_frame: vec![TemperatureReport::of(&t)],
+        });
+    }
+    let tiff = matches!(
+        photonlab_io::extension(output).as_deref(),
+        Ok("tif" | "tiff")
+    );
+    if !tiff {
+        return Err(NucError::param(
+            "out",
+            format!(
+                "{}: a .seq holds many frames; write them to a multi-page .tif/.tiff",
+                output.display()
+            ),
+        ));
+    }
+    let mut sink = match dest {
+        Destination::Atomic(p) => FrameSink::create(p, SampleFormat::F32, "tiff"),
+        Destination::Staged { target, staging } => {
+            FrameSink::create_staged(target, staging, SampleFormat::F32, "tiff")
+        }
+    }
+    .map_err(|e| out(e.into()))?;
+    let mut per_frame = Vec::new();
+    let (mut w, mut h) = (0, 0);
+    for frame in read_seq(input).map_err(|e| inp(e.into()))? {
+        let frame = frame.map_err(|e| inp(e.into()))?;
+        let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
+        // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
+        let t = frame
+            .temperatures(opts)
+            .map_err(|e| NucError::from(e).within("input", Some(format!("frame {index}"))))?;
+        (w, h) = (t.image.width(), t.image.height());
+        sink.push(&t.image).map_err(|e| out(e.into()))?;
+        per_frame.push(TemperatureReport::of(&t));
+    }
+    if per_frame.is_empty() {
+        return Err(NucError::param(
+            "input",
+            format!("{}: the .seq holds no frame", input.display()),
+        ));
+    }
+    sink.finish().map_err(|e| out(e.into()))?;
+    Ok(FileTemperatures {
+        input: input.to_path_buf(),
+        output: output.to_path_buf(),
+        width: w,
+        height: h,
+        frames: per_frame.len(),
+        per_frame,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use photonlab_nuc::{mire, tv_line_correction, Axis, MireConfig};
+
+    fn flir_path() -> PathBuf {
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/infrared/flir_t420.fff"
+        ))
+        .to_path_buf()
+    }
+
+    #[test]
+    fn temperature_mode_equals_correcting_then_converting() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("t.tiff");
+        let opts = TemperatureOptions {
+            emissivity: Some(0.9),
+            ..Default::default()
+        };
+        let cfg = MireConfig::default();
+        let r = correct_file(
+            &flir_path(),
+            &out,
+            &FileMode::Temperature(opts.clone()),
+            |c| {
+                let m = mire(c, &cfg)?;
+                Ok((m.image.clone(), m.s_star))
+            },
+        )
+        .unwrap();
+        // The same chain by hand: MIRE of the counts, then the model.
+        let file = read_flir(&flir_path()).unwrap();
+        let corrected = mire(&file.counts, &cfg).unwrap();
+        let want =
+            counts_to_temperature(&corrected.image, file.calibration().unwrap(), &opts).unwrap();
+        let got = photonlab_io::read_image(&out).unwrap();
+        assert_eq!(got.format, SampleFormat::F32);
+        assert_eq!(got.image, want.image);
+        assert_eq!(r.report, corrected.s_star);
+        let t = r.temperature.unwrap();
+        assert_eq!(t.parameters.emissivity, 0.9);
+        assert_eq!(t, TemperatureReport::of(&want));
+    }
+
+    #[test]
+    fn image_mode_keeps_depth_or_writes_float_and_refuses_impossible_outputs() {
+        let d = tempfile::tempdir().unwrap();
+        let tvl = |c: &Image| Ok((tv_line_correction(c, Axis::Columns)?, ()));
+        let out = d.path().join("a.tiff");
+        correct_file(&flir_path(), &out, &FileMode::Image { float: false }, tvl).unwrap();
+        let counts = read_flir(&flir_path()).unwrap().counts;
+        let want = tv_line_correction(&counts, Axis::Columns).unwrap();
+        let got = photonlab_io::read_image(&out).unwrap();
+        assert_eq!(got.format, SampleFormat::U16);
+        for (a, b) in got.image.plane(0).iter().zip(want.plane(0)) {
+            assert_eq!(*a, b.round().clamp(0.0, 65535.0));
+        }
+        let fout = d.path().join("f.tiff");
+        correct_file(&flir_path(), &fout, &FileMode::Image { float: true }, tvl).unwrap();
+        assert_eq!(photonlab_io::read_image(&fout).unwrap().image, want);
+        // Float samples cannot go to PNG: refused before the correction runs.
+        let mut ran = false;
+        let e = correct_file(
+            &flir_path(),
+            &d.path().join("f.png"),
+            &FileMode::Image { float: true },
+            |c| {
+                ran = true;
+                Ok((c.clone(), ()))
+            },
+        )
+        .unwrap_err();
+        assert!(!ran && e.to_string().contains("integers"), "{e}");
+        // A non-FLIR file has no calibration.
+        let png = d.path().join("p.png");
+        photonlab_io::write_image(&png, &counts, SampleFormat::U16).unwrap();
+        let e = correct_file(
+            &png,
+            &d.path().join("p.tiff"),
+            &FileMode::Temperature(TemperatureOptions::default()),
+            tvl,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("calibration"), "{e}");
+        assert!(!d.path().join("p.tiff").exists());
+    }
+
+    /// A `.seq` of the T420 frame twice, in `dir`.
+    fn two_frame_seq(dir: &Path) -> PathBuf {
+        let bytes = std::fs::read(flir_path()).unwrap();
+        let seq = dir.join("two.seq");
+        std::fs::write(&seq, [bytes.clone(), bytes].concat()).unwrap();
+        seq
+    }
+
+    #[test]
+    fn a_seq_is_converted_frame_by_frame() {
+        let d = tempfile::tempdir().unwrap();
+        let seq = two_frame_seq(d.path());
+        let out = d.path().join("t.tiff");
+        let r = temperature_file(&seq, &out, &TemperatureOptions::default()).unwrap();
+        assert_eq!(r.frames, 2);
+        let single = temperature_file(
+            &flir_path(),
+            &d.path().join("one.tiff"),
+            &TemperatureOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(r.per_frame[1], single.per_frame[0]);
+        assert_eq!(photonlab_io::count_tiff_pages(&out).unwrap(), 2);
+        let e = temperature_file(&seq, &d.path().join("t.raw"), &Default::default()).unwrap_err();
+        assert!(e.to_string().contains("multi-page"), "{e}");
+    }
+
+    /// The T420 frame without its camera-info record: counts, no calibration.
+    fn uncalibrated_fff() -> Vec<u8> {
+        use photonlab_io::flir_meta::{
+            build_fff, parse_fff_directory, FffRecordData, RECORD_RAW,
+        };
+        let bytes = std::fs::read(flir_path()).unwrap();
+        let dir = parse_fff_directory(&flir_path(), &bytes).unwrap();
+        let raw = dir.find(RECORD_RAW).unwrap();
+        let rec = FffRecordData {
+            record_type: RECORD_RAW,
+            subtype: raw.subtype,
+            version: raw.version,
+            data: dir.data(&bytes, raw).to_vec(),
+        };
+        build_fff("photonlab", false, &[rec]).unwrap()
+    }
+
+    #[test]
+    fn a_staged_destination_gets_the_bytes_of_the_atomic_one() {
+        let d = tempfile::tempdir().unwrap();
+        let seq = two_frame_seq(d.path());
+        for input in [flir_path(), seq] {
+            let atomic = d.path().join("a.tiff");
+            let (target, staging) = (d.path().join("s.tiff"), d.path().join("s.staged"));
+            std::fs::write(&staging, b"").unwrap();
+            let opts = TemperatureOptions::default();
+            let a = temperature_file(&input, &atomic, &opts).unwrap();
+            let dest = Destination::Staged {
+                target: &target,
+                staging: &staging,
+            };
+            let s = temperature_file_to(&input, dest, &opts).unwrap();
+            assert_eq!(
+                std::fs::read(&atomic).unwrap(),
+                std::fs::read(&staging).unwrap()
+            );
+            assert!(!target.exists(), "the caller moves it");
+            assert_eq!(
+                (s.output, s.frames, s.per_frame),
+                (target, a.frames, a.per_frame)
+            );
+        }
+    }
+
+    #[test]
+    fn errors_say_which_file_and_frame_and_keep_their_fault() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("t.tiff");
+        let opts = TemperatureOptions::default();
+        let bare = d.path().join("bare.fff");
+        std::fs::write(&bare, uncalibrated_fff()).unwrap();
+        let e = temperature_file(&bare, &out, &opts).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                NucError::Within {
+                    name: "input",
+                    at: None,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(
+            e.is_input_error() && e.to_string().starts_with("input: "),
+            "{e}"
+        );
+        // A sequence whose second frame lacks the calibration: that frame is named.
+        let good = std::fs::read(flir_path()).unwrap();
+        let seq = d.path().join("mixed.seq");
+        std::fs::write(&seq, [good, uncalibrated_fff()].concat()).unwrap();
+        let e = temperature_file(&seq, &out, &opts).unwrap_err();
+        match &e {
+            NucError::Within {
+                name: "input",
+                at: Some(at),
+                ..
+            } => assert_eq!(at, "frame 1"),
+            other => panic!("{other:?}"),
+        }
+        assert!(!out.exists(), "nothing half-written");
+        // A refused parameter names itself, unwrapped.
+        let opts = TemperatureOptions {
+            emissivity: Some(3.0),
+            ..Default::default()
+        };
+        let e = temperature_file(&flir_path(), &out, &opts).unwrap_err();
+        assert!(e.to_string().starts_with("invalid emissivity"), "{e}");
+        // An output the file type cannot hold, and a folder that does not exist: `out`.
+        let e = temperature_file(&flir_path(), &d.path().join("t.png"), &Default::default())
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("png") || e.to_string().contains("PNG"),
+            "{e}"
+        );
+        let e = temperature_file(
+            &flir_path(),
+            &d.path().join("no/t.tiff"),
+            &Default::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e.root(), NucError::Core(_)) && e.to_string().starts_with("out"),
+            "{e}"
+        );
+        let png = d.path().join("x.png");
+        std::fs::write(&png, b"").unwrap();
+        let e = temperature_file(&png, &out, &Default::default()).unwrap_err();
+        assert!(e.to_string().contains(".seq"), "{e}");
+    }
+}

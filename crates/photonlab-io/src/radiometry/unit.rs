@@ -1,0 +1,137 @@
+//! Temperature units and the per-conversion overrides of the object parameters.
+
+use photonlab_core::error::{CoreError, Result};
+use serde::{Deserialize, Serialize};
+
+/// 0 °C in kelvin.
+pub const ZERO_CELSIUS: f64 = 273.15;
+
+/// The unit of temperatures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TemperatureUnit {
+    /// Degrees Celsius (the default).
+    #[default]
+    #[serde(rename = "C")]
+    Celsius,
+    /// Kelvin.
+    #[serde(rename = "K")]
+    Kelvin,
+    /// Degrees Fahrenheit.
+    #[serde(rename = "F")]
+    Fahrenheit,
+}
+
+impl TemperatureUnit {
+    /// Converts a temperature in kelvin to this unit.
+    ///
+    /// ```
+    /// use photonlab_io::radiometry::TemperatureUnit;
+    /// assert!((TemperatureUnit::Fahrenheit.from_kelvin(373.15) - 212.0).abs() < 1e-9);
+    /// ```
+    pub fn from_kelvin(self, kelvin: f64) -> f64 {
+        match self {
+            TemperatureUnit::Kelvin => kelvin,
+            TemperatureUnit::Celsius => kelvin - ZERO_CELSIUS,
+            TemperatureUnit::Fahrenheit => (kelvin - ZERO_CELSIUS) * 9.0 / 5.0 + 32.0,
+        }
+    }
+
+    /// Converts a temperature in this unit to kelvin.
+    ///
+    /// ```
+    /// use photonlab_io::radiometry::TemperatureUnit;
+    /// assert_eq!(TemperatureUnit::Celsius.to_kelvin(0.0), 273.15);
+    /// ```
+    pub fn to_kelvin(self, value: f64) -> f64 {
+        match self {
+            TemperatureUnit::Kelvin => value,
+            TemperatureUnit::Celsius => value + ZERO_CELSIUS,
+            TemperatureUnit::Fahrenheit => (value - 32.0) * 5.0 / 9.0 + ZERO_CELSIUS,
+        }
+    }
+
+    /// The unit's symbol: `C`, `K` or `F`.
+    ///
+    /// ```
+    /// assert_eq!(photonlab_io::radiometry::TemperatureUnit::Kelvin.symbol(), "K");
+    /// ```
+    pub fn symbol(self) -> &'static str {
+        match self {
+            TemperatureUnit::Celsius => "C",
+            TemperatureUnit::Kelvin => "K",
+            TemperatureUnit::Fahrenheit => "F",
+        }
+    }
+}
+
+impl std::fmt::Display for TemperatureUnit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.symbol())
+    }
+}
+
+impl std::str::FromStr for TemperatureUnit {
+    type Err = CoreError;
+
+    /// Parses `C`/`K`/`F` (any case) or `celsius`/`kelvin`/`fahrenheit`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "c" | "celsius" => Ok(TemperatureUnit::Celsius),
+            "k" | "kelvin" => Ok(TemperatureUnit::Kelvin),
+            "f" | "fahrenheit" => Ok(TemperatureUnit::Fahrenheit),
+            _ => Err(CoreError::param(
+                "unit",
+                format!("{s:?}: use C (celsius), K (kelvin) or F (fahrenheit)"),
+            )),
+        }
+    }
+}
+
+/// Overrides of the object parameters stored in the file, and the output unit.
+///
+/// `None` keeps the file's value. Temperatures are in °C, distances in metres, the relative
+/// humidity a fraction in [0, 1].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TemperatureOptions {
+    /// Emissivity of the object, in (0, 1].
+    pub emissivity: Option<f64>,
+    /// Distance to the object, in metres.
+    pub object_distance: Option<f64>,
+    /// Reflected apparent temperature, in °C.
+    pub reflected_temperature: Option<f64>,
+    /// Atmospheric temperature, in °C.
+    pub atmospheric_temperature: Option<f64>,
+    /// Relative humidity, as a fraction in [0, 1].
+    pub relative_humidity: Option<f64>,
+    /// IR window temperature, in °C.
+    pub ir_window_temperature: Option<f64>,
+    /// IR window transmission, in (0, 1].
+    pub ir_window_transmission: Option<f64>,
+    /// Unit of the temperatures produced ([`counts_to_temperature`](super::counts_to_temperature)) or consumed
+    /// ([`temperature_to_counts`](super::temperature_to_counts)).
+    pub unit: TemperatureUnit,
+}
+
+impl TemperatureOptions {
+    /// The names of the parameters this set of options overrides, in a fixed order.
+    ///
+    /// ```
+    /// use photonlab_io::radiometry::TemperatureOptions;
+    /// let o = TemperatureOptions { object_distance: Some(3.0), ..Default::default() };
+    /// assert_eq!(o.overridden(), vec!["object_distance"]);
+    /// ```
+    pub fn overridden(&self) -> Vec<&'static str> {
+        [
+            ("emissivity", self.emissivity),
+            ("object_distance", self.object_distance),
+            ("reflected_temperature", self.reflected_temperature),
+            ("atmospheric_temperature", self.atmospheric_temperature),
+            ("relative_humidity", self.relative_humidity),
+            ("ir_window_temperature", self.ir_window_temperature),
+            ("ir_window_transmission", self.ir_window_transmission),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|_| n))
+        .collect()
+    }
+}
