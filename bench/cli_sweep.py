@@ -3,8 +3,8 @@
 
 Every value-taking flag of every command, read from the command's own `--help` (so new flags
 are swept without editing this file), is given each hostile value below on top of a valid
-base invocation. A run is a problem when it breaks a rule of the README's "Errors, inputs and
-outputs":
+base invocation. A run is a problem when it breaks a rule of docs/cli.md's "Errors, inputs
+and outputs":
 
 - PANIC: a Rust panic, or an exit status other than 0, 1 or 2;
 - IO: exit 1 (real I/O failures only) for a flag value;

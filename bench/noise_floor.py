@@ -1,4 +1,4 @@
-"""Issue 17: how much of the noise-estimate misses is the scenes' own floor.
+"""How much of the noise-estimate misses is the scenes' own floor.
 
 Two measurements on the clean benchmark crops (the crops of `nuc_experiments.rs scenes()`;
 grey = Rec. 709 luma of the 8-bit RGB, which may differ from photonlab's grey conversion in the
@@ -17,7 +17,7 @@ last grey level):
     python3 -m venv /tmp/nf && /tmp/nf/bin/pip install numpy scipy pillow
     /tmp/nf/bin/python bench/noise_floor.py
 
-Not run by CI; the figures are in docs/nuc_noise_estimation.md.
+Not run by CI; the figures are in docs/nuc/noise.md.
 """
 from pathlib import Path
 

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 17: the noise-estimator variants of docs/nuc_noise_estimation.md ("Variants that did
+# The noise-estimator variants of docs/nuc/noise.md ("Variants that did
 # not replace it"), each scored on the σ table of `nuc_experiments sigma` (not run by CI).
 # From the repository root: sh bench/noise_variants.sh. Builds bench/noise_variants.patch in a
 # temporary worktree (removed at exit), prints one summary line per variant.

@@ -1,8 +1,8 @@
 #!/bin/sh
-# The NUC benchmark of issue 17 with the peer tools (not run by CI). From the repository root:
+# The NUC benchmark with the peer tools (not run by CI). From the repository root:
 #   python3 -m venv bench/.venv && bench/.venv/bin/pip install algotom==1.7.0   (once)
 #   sh bench/nuc_benchmark.sh [extra options of `nuc_experiments quality`, e.g. --quick]
-# Writes bench/nuc_benchmark.csv and docs/nuc_benchmark.md; the arrays go to bench/work/
+# Writes bench/nuc_benchmark.csv and docs/nuc/benchmark_tables.md; the arrays go to bench/work/
 # (git-ignored, about 300 MB for the full run).
 set -eu
 WORK=bench/work

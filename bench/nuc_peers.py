@@ -1,4 +1,4 @@
-"""Peer stripe-removal tools for the NUC benchmark of issue 17 (not run by CI).
+"""Peer stripe-removal tools for the NUC benchmark (not run by CI).
 
 Runs algotom's `remove_stripe_based_sorting` (Vo et al., Opt. Express 26, 2018, algorithm 3)
 and `remove_stripe_based_wavelet_fft` (Münch et al., Opt. Express 17, 2009) on the corrupted

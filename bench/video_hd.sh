@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 18 part 4: `photonlab nuc video` at 640x512 and 1280x1024, 16-bit, whole process with
+# `photonlab nuc video` at 640x512 and 1280x1024, 16-bit, whole process with
 # I/O (multi-page TIFF file and raw standard input), --s auto / fixed / tracked, and auto / fixed
 # with --map-every 8 (MIRE on key frames, column maps in between): hyperfine
 # medians (fps = frames / median), peak memory (/usr/bin/time -v), the latency probe of

@@ -10,6 +10,8 @@ mod corpus;
 mod demo;
 #[path = "cli/design.rs"]
 mod design;
+#[path = "cli/documented_numbers.rs"]
+mod documented_numbers;
 #[path = "cli/estimate.rs"]
 mod estimate;
 #[path = "cli/flutter.rs"]
@@ -20,8 +22,6 @@ mod hostile;
 mod ir;
 #[path = "cli/nuc.rs"]
 mod nuc;
-#[path = "cli/readme.rs"]
-mod readme;
 #[path = "cli/simulate.rs"]
 mod simulate;
 #[path = "cli/thesis16.rs"]

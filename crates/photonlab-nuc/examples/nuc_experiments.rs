@@ -5,7 +5,7 @@
 //!   the old MAD estimator beside it; `sigma --sweep`: the estimator's parameters;
 //! - `adaptive`: why ADMIRE's adaptive step lost to MIRE, and the variants that do not
 //!   (patch shapes, anchors, caps, oracle scales; RMSE^CI and the seam statistic);
-//! - `quality [OUT_DIR]`: the benchmark (docs/nuc_benchmark.md, bench/nuc_benchmark.csv):
+//! - `quality [OUT_DIR]`: the benchmark (docs/nuc/benchmark_tables.md, bench/nuc_benchmark.csv):
 //!   scenes x NU families x strengths x noise levels, every method; with `--export DIR` it
 //!   also writes the corrupted arrays for the peer tools of `bench/nuc_peers.py`, and with
 //!   `--peers DIR` it scores their outputs with the same RMSE^CI;
@@ -886,7 +886,7 @@ fn quality_args(args: &[String]) -> Res<QualityArgs> {
         work: root.join("bench/work"),
         export_only: false,
         csv: root.join("bench/nuc_benchmark.csv"),
-        md: root.join("docs/nuc_benchmark.md"),
+        md: root.join("docs/nuc/benchmark_tables.md"),
         seeds: vec![1, 2],
         quick: false,
         every: 1,

@@ -1,8 +1,8 @@
-//! The flutter-shutter numbers printed in the README, asked of the library: every cell of the
-//! `snr --all` table, the best snapshot, the design gains and best blurs, and the Agrawal
-//! code's reverse-engineered density. The README is parsed (nothing is copied into the test),
-//! so a changed figure or a changed program fails here. Each number is compared at the
-//! precision it is printed with (half a unit of its last digit).
+//! The flutter-shutter numbers printed in the documentation, asked of the library: every cell
+//! of the `snr --all` table, the best snapshot, the design gains and best blurs, and the
+//! Agrawal code's reverse-engineered density. The documents are parsed (nothing is copied into
+//! the test), so a changed figure or a changed program fails here. Each number is compared at
+//! the precision it is printed with (half a unit of its last digit).
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_flutter::design::{best_snapshot_on_average, design, Constraint, DesignConfig};
@@ -11,22 +11,37 @@ use photonlab_flutter::{
 };
 use std::path::Path;
 
-fn readme() -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md");
-    std::fs::read_to_string(p).unwrap()
+/// The documents that print these numbers: the theory (the `snr --all` table, the best
+/// snapshot), the CLI's tour and demo summary, and code design.
+const DOCUMENTS: [&str; 3] = [
+    "docs/flutter/theory.md",
+    "docs/cli.md",
+    "docs/flutter/design.md",
+];
+
+fn documented() -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    DOCUMENTS
+        .iter()
+        .map(|d| std::fs::read_to_string(root.join(d)).unwrap_or_else(|e| panic!("{d}: {e}")))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
-/// The README's prose with every run of white space (line breaks included) made one space,
+/// The documents' prose with every run of white space (line breaks included) made one space,
 /// so that a sentence reads the same however the paragraph is wrapped.
 fn prose() -> String {
-    readme().split_whitespace().collect::<Vec<_>>().join(" ")
+    documented()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The text after the first occurrence of `anchor`.
 fn after<'a>(text: &'a str, anchor: &str) -> &'a str {
     let i = text
         .find(anchor)
-        .unwrap_or_else(|| panic!("README no longer contains {anchor:?}"));
+        .unwrap_or_else(|| panic!("the docs no longer contain {anchor:?}"));
     &text[i + anchor.len()..]
 }
 
@@ -38,7 +53,7 @@ struct Printed {
 }
 
 fn printed(token: &str) -> Printed {
-    // The README's minus sign may be U+2212.
+    // The docs' minus sign may be U+2212.
     let t = token.trim().replace('\u{2212}', "-");
     let value: f64 = t
         .parse()
@@ -57,7 +72,7 @@ fn printed(token: &str) -> Printed {
 fn check(what: &str, got: f64, p: Printed) {
     assert!(
         (got - p.value).abs() <= p.half_ulp * (1.0 + 1e-9),
-        "README: {what} = {} (±{:e}), the library gives {got}",
+        "docs: {what} = {} (±{:e}), the library gives {got}",
         p.value,
         p.half_ulp
     );
@@ -65,7 +80,7 @@ fn check(what: &str, got: f64, p: Printed) {
 
 #[test]
 fn the_snr_table_of_the_builtin_codes() {
-    let text = readme();
+    let text = documented();
     let block = after(&text, "`photonlab snr --all --velocity 1 --dt 1` prints");
     let block = after(block, "```\n");
     let block = &block[..block.find("```").unwrap()];
@@ -113,7 +128,7 @@ fn the_snr_table_of_the_builtin_codes() {
 
 #[test]
 fn the_best_snapshot_line() {
-    let text = readme();
+    let text = documented();
     let row = after(&text, "| best snapshot | `photonlab snapshot` |");
     let row = &row[..row.find('\n').unwrap()];
     let b = best_snapshot(1.0).unwrap();
@@ -199,7 +214,7 @@ fn the_design_gains_and_best_blurs() {
 
 #[test]
 fn the_reverse_engineered_density_of_the_agrawal_code() {
-    let text = readme();
+    let text = documented();
     let row = after(&text, "| which density is a code optimal for |");
     let row = &row[..row.find('\n').unwrap()];
     let r = reverse_engineer(&BuiltinCode::Agrawal.code(1.0).unwrap(), None).unwrap();

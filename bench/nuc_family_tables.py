@@ -1,7 +1,7 @@
-"""The README's per-family tables of the NUC benchmark (issue 17), computed from
+"""The per-family tables of docs/nuc/benchmark.md ("Results per family"), computed from
 bench/nuc_benchmark.csv (written by `nuc_experiments quality`). Standard library only.
 
-    python3 bench/nuc_readme_tables.py [bench/nuc_benchmark.csv]
+    python3 bench/nuc_family_tables.py [bench/nuc_benchmark.csv]
 """
 import collections
 import csv

@@ -1,8 +1,8 @@
-//! The README and every `--help` example, executed (issue 19): the tour table's commands run
-//! and print the numbers and field names the README shows, the `snr --all` table and the demo
-//! summary are the program's own output, and every `Examples:` line of every `--help` runs.
-//! The README is parsed here: its numbers are never copied into the test, so the README
-//! cannot drift from the program.
+//! The documentation and every `--help` example, executed: the tour of `docs/cli.md` runs and
+//! prints the numbers and field names it shows, the `snr --all` table of
+//! `docs/flutter/theory.md` and the demo summary of `docs/cli.md` are the program's own output,
+//! and every `Examples:` line of every `--help` runs. The documents are parsed here: their
+//! numbers are never copied into the test, so they cannot drift from the program.
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::bin;
@@ -16,8 +16,15 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn readme() -> String {
-    std::fs::read_to_string(repo().join("README.md")).expect("README.md")
+/// The documents whose examples and numbers are checked, one after the other.
+const DOCUMENTS: [&str; 2] = ["docs/cli.md", "docs/flutter/theory.md"];
+
+fn documented() -> String {
+    DOCUMENTS
+        .iter()
+        .map(|d| std::fs::read_to_string(repo().join(d)).unwrap_or_else(|e| panic!("{d}: {e}")))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// A working directory as a user has it: the bundled `assets/`, and the files the examples
@@ -267,8 +274,8 @@ fn json_numbers(v: &serde_json::Value) -> Vec<(f64, usize)> {
 }
 
 #[test]
-fn the_readme_tour_prints_what_the_readme_says() {
-    let text = readme();
+fn the_documented_tour_prints_what_the_docs_say() {
+    let text = documented();
     let start = text.find("## A tour of the CLI").expect("tour section");
     let section = &text[start..];
     let rows: Vec<&str> = section
@@ -314,7 +321,7 @@ fn the_readme_tour_prints_what_the_readme_says() {
                     && (item.split_whitespace().count() == 1
                         || numbers(&item[first.len()..]).len() == 1);
                 if field_like && (first.contains('_') || json.is_some()) {
-                    // A JSON field (and its value when the README shows one).
+                    // A JSON field (and its value when the docs show one).
                     let v = match &json {
                         Some(v) => v.clone(),
                         None => serde_json::from_str(&f.ok(&format!("{command} --json")))
@@ -326,7 +333,7 @@ fn the_readme_tour_prints_what_the_readme_says() {
                     for (x, d) in numbers(&item[first.len()..]) {
                         assert!(
                             shows(&json_numbers(value), x, d),
-                            "`{command}`: {first} is {value}, the README says {x}"
+                            "`{command}`: {first} is {value}, the docs say {x}"
                         );
                         checked_numbers += 1;
                     }
@@ -334,7 +341,7 @@ fn the_readme_tour_prints_what_the_readme_says() {
                     for (x, d) in numbers(item) {
                         assert!(
                             shows(&shown, x, d),
-                            "`{command}` does not print {x} (README: `{item}`):\n{stdout}"
+                            "`{command}` does not print {x} (docs: `{item}`):\n{stdout}"
                         );
                         checked_numbers += 1;
                     }
@@ -349,11 +356,11 @@ fn the_readme_tour_prints_what_the_readme_says() {
     assert!(checked_fields >= 40, "only {checked_fields} fields checked");
 }
 
-/// The lines of the fenced block that follows `marker` in the README.
+/// The lines of the fenced block that follows `marker` in `text`.
 fn block_after(text: &str, marker: &str) -> Vec<String> {
     let at = text
         .find(marker)
-        .unwrap_or_else(|| panic!("README has no {marker}"));
+        .unwrap_or_else(|| panic!("the docs have no {marker}"));
     let rest = &text[at..];
     let open = rest.find("```").expect("a fenced block") + 3;
     let body = &rest[open..];
@@ -363,8 +370,8 @@ fn block_after(text: &str, marker: &str) -> Vec<String> {
 }
 
 #[test]
-fn the_readme_snr_table_is_the_programs() {
-    let text = readme();
+fn the_documented_snr_table_is_the_programs() {
+    let text = documented();
     let marker = "`photonlab snr --all --velocity 1 --dt 1` prints";
     let block = block_after(&text, marker);
     assert!(block.len() >= 8, "{block:?}");
@@ -387,8 +394,8 @@ fn the_readme_snr_table_is_the_programs() {
 }
 
 #[test]
-fn the_readme_demo_summary_is_the_programs() {
-    let text = readme();
+fn the_documented_demo_summary_is_the_programs() {
+    let text = documented();
     let block = block_after(&text, "prints a summary:");
     let f = Fixture {
         dir: tempfile::tempdir().unwrap(),
@@ -487,7 +494,7 @@ fn every_help_example_runs() {
     );
     assert!(all.len() >= 50, "only {} examples", all.len());
     for line in &all {
-        // The README's `cargo run --release -- X` is the built binary's `X`.
+        // A help example's `cargo run --release -- X` is the built binary's `X`.
         let runnable = line.replacen("cargo run --release -- ", "photonlab ", 1);
         let out = f.sh(&runnable);
         let err = String::from_utf8_lossy(&out.stderr);
