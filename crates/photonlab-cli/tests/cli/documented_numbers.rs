@@ -1,8 +1,9 @@
 //! The documentation and every `--help` example, executed: the tour of `docs/cli.md` runs and
 //! prints the numbers and field names it shows, the `snr --all` table of
 //! `docs/flutter/theory.md` and the demo summary of `docs/cli.md` are the program's own output,
-//! and every `Examples:` line of every `--help` runs. The documents are parsed here: their
-//! numbers are never copied into the test, so they cannot drift from the program.
+//! the README quotes them, and every `Examples:` line of every `--help` runs. The documents are
+//! parsed here: their numbers are never copied into the test, so they cannot drift from the
+//! program.
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::bin;
@@ -25,6 +26,10 @@ fn documented() -> String {
         .map(|d| std::fs::read_to_string(repo().join(d)).unwrap_or_else(|e| panic!("{d}: {e}")))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+fn readme() -> String {
+    std::fs::read_to_string(repo().join("README.md")).expect("README.md")
 }
 
 /// A working directory as a user has it: the bundled `assets/`, and the files the examples
@@ -426,6 +431,45 @@ fn the_documented_demo_summary_is_the_programs() {
             .iter()
             .position(|g| matches(g))
             .unwrap_or_else(|| panic!("the demo does not print {want:?}:\n{out}"));
+        at += found + 1;
+    }
+}
+
+#[test]
+fn the_readme_quotes_the_docs() {
+    // The README's short tour and demo summary are excerpts of what the tests above run:
+    // every command of its tour is in the docs, and its summary lines are the docs' in order.
+    let (docs, text) = (documented(), readme());
+    let start = text.find("## A short tour").expect("short tour section");
+    let rows: Vec<&str> = text[start..]
+        .lines()
+        .skip_while(|l| !l.starts_with("| task"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    assert!(
+        rows.len() >= 12,
+        "the README's tour has {} rows",
+        rows.len()
+    );
+    for row in rows {
+        let command = code_spans(&cells(row)[1])
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| panic!("no command in {row}"));
+        assert!(
+            docs.contains(&format!("`{command}`")) || docs.contains(&format!("`{command} --json`")),
+            "the README's `{command}` is not a command of the docs"
+        );
+    }
+    let quoted = block_after(&text, "It prints a summary:");
+    let shown = block_after(&docs, "prints a summary:");
+    let mut at = 0;
+    for line in quoted.iter().filter(|l| l.trim() != "…") {
+        let found = shown[at..]
+            .iter()
+            .position(|l| l == line)
+            .unwrap_or_else(|| panic!("the README's demo line {line:?} is not the docs'"));
         at += found + 1;
     }
 }
