@@ -1,5 +1,5 @@
-//! Output files: the one place that enforces photonlab's output rules (README, "Errors and
-//! outputs"). A command declares its inputs and outputs to an [`Outputs`] plan before it
+//! Output files: the one place that enforces photonlab's output rules (docs/cli.md, "Errors,
+//! inputs and outputs"). A command declares its inputs and outputs to an [`Outputs`] plan before it
 //! computes anything, writes every output into a staging file beside its target, and
 //! [`Outputs::commit`]s them together:
 //!

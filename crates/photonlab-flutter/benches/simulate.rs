@@ -1,7 +1,7 @@
 //! The camera simulator on the bundled 512x512 camera image: numerical (Agrawal and random
 //! codes) and analog shutters, v = 1, Δt = 1, SNR 100, mirror and least-squares boundaries,
 //! and the least-squares restoration alone (plan + rows, noisy and noiseless) (no file IO; the
-//! CLI's end-to-end time with PNG IO is measured with hyperfine, see the README), and the
+//! CLI's end-to-end time with PNG IO is measured with hyperfine, see docs/performance.md), and the
 //! velocity estimation on its acquisition.
 #![allow(missing_docs)]
 

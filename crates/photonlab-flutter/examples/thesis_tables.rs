@@ -1,4 +1,4 @@
-//! Prints every number of `docs/fidelity.md`: the thesis' printed figures of the flutter
+//! Prints every number of `docs/flutter/fidelity.md`: the thesis' printed figures of the flutter
 //! chapters (theorems and Tables V.A.1, VI.A.2, VIII.A.1–A.4) next to photonlab's.
 //!
 //! `cargo run --release -p photonlab-flutter --example thesis_tables [section]`, sections

@@ -10,7 +10,7 @@
 //! Gaussian at the thesis' best blur on average 1.96 the variances of the closed-form codes
 //! are 0.00036, 0.0062, 0.0285, 0.0385 against the printed 0.0003, 0.0062, 0.0290, 0.0392
 //! (`c = 1, 2, 5, 10`), while the standard deviations are 0.019–0.196 (5 to 63 times the
-//! printed values). `docs/fidelity.md` lists every definition tried.
+//! printed values). `docs/flutter/fidelity.md` lists every definition tried.
 
 use crate::code::Code;
 use crate::density::VelocityDensity;

@@ -368,7 +368,7 @@ pub struct Design {
 /// let cfg = DesignConfig { length: 52, exposure_factor: 2.0, constraint: Constraint::Numerical, seed: 0 };
 /// let d = design(&density, &cfg).unwrap();
 /// assert_eq!(d.code.coeffs().len(), 52);
-/// // README: numerical average gain 1.193 at c = 2.
+/// // docs/flutter/design.md: numerical average gain 1.193 at c = 2.
 /// assert!((d.performance.average_gain - 1.193).abs() < 1e-3);
 /// ```
 pub fn design(density: &VelocityDensity, config: &DesignConfig) -> Result<Design> {

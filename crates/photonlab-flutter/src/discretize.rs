@@ -81,7 +81,7 @@ pub fn mip_ideal_beta_hat(accel: f64) -> impl Fn(f64) -> Complex64 {
 /// use photonlab_flutter::discretize::sinc_code;
 /// use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, ShutterKind};
 /// // At one pixel of blur per slot it is the built-in `sinc` code, whose noise is nearly that
-/// // of a one-pixel snapshot (Parseval): gain 0.9950 over the best snapshot (README table).
+/// // of a one-pixel snapshot (Parseval): gain 0.9950 over the best one (docs/flutter/theory.md).
 /// let c = sinc_code(52, 1.0)?;
 /// assert_eq!(c, BuiltinCode::Sinc.code(1.0)?);
 /// let g = gain_vs_best_snapshot(&c, 1.0, ShutterKind::Numerical)?;

@@ -259,7 +259,7 @@ pub fn snapshot_noise_on_average(density: &VelocityDensity, dt: f64) -> Result<f
 /// use photonlab_flutter::{best_snapshot_on_average, VelocityDensity};
 /// let d = VelocityDensity::uniform(1.0).unwrap();
 /// let s = best_snapshot_on_average(&d).unwrap();
-/// assert!((s.best_blur_on_average - 1.514).abs() < 1e-3); // README, Code design
+/// assert!((s.best_blur_on_average - 1.514).abs() < 1e-3); // docs/flutter/design.md
 /// ```
 ///
 /// ```

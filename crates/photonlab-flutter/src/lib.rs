@@ -12,7 +12,7 @@
 //! ([`code_eval`], VIII.1–VIII.3); the accelerating camera for any sweep and the grid of
 //! Table V.A.1 ([`mip_analytic`]); the still scene, the registered burst and the still
 //! background with a moving fraction ([`burst`], Thm II.5.1, II.7.1); the truncated ideal
-//! shutter of Cor VI.1.8 ([`paradox`]). `docs/fidelity.md` compares every printed number of
+//! shutter of Cor VI.1.8 ([`paradox`]). `docs/flutter/fidelity.md` compares every printed number of
 //! the thesis' flutter chapters with these functions.
 //!
 //! Units: positions in pixels, velocities in pixels per unit time, `Δt` in that time unit;
@@ -32,7 +32,7 @@
 //!
 //! let code = BuiltinCode::Agrawal.code(1.0)?;
 //! let gain = gain_vs_best_snapshot(&code, 1.0, ShutterKind::Numerical)?;
-//! assert!((gain - 0.5638).abs() < 1e-3); // the README's `snr --all` table
+//! assert!((gain - 0.5638).abs() < 1e-3); // the `snr --all` table of docs/flutter/theory.md
 //!
 //! // 256 px along the blur: a 52 px margin each side, as much again for the measured interior.
 //! let scene = Image::grey(256, 16, (0..256 * 16).map(|i| 100.0 + (i % 7) as f32).collect())?;

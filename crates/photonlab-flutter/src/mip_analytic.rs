@@ -710,7 +710,7 @@ pub const THESIS_TABLE_V_A_1: [[f64; 5]; 5] = [
 ];
 
 /// Which of `v` and `a` a table keeps fixed (the thesis does not say; both are tried in
-/// `docs/fidelity.md`).
+/// `docs/flutter/fidelity.md`).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MipTableParametrisation {

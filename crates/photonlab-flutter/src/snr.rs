@@ -166,7 +166,7 @@ fn not_invertible(code: &Code, velocity: f64) -> FlutterError {
 ///
 /// ```
 /// use photonlab_flutter::{gain_vs_best_snapshot, BuiltinCode, ShutterKind};
-/// // The 52-tap motion-invariant code at v = 1, Δt = 1 (README `snr --all`).
+/// // The 52-tap motion-invariant code at v = 1, Δt = 1 (docs/flutter/theory.md, `snr --all`).
 /// let mip = BuiltinCode::Mip.code(1.0).unwrap();
 /// let g = gain_vs_best_snapshot(&mip, 1.0, ShutterKind::Numerical).unwrap();
 /// assert!((g - 0.6185).abs() < 1e-3);

@@ -118,7 +118,7 @@ fn table_viii_a_2_is_reproduced_at_the_thesis_best_blur_with_the_variance_as_ris
 fn table_viii_a_3_gains_are_within_two_percent() {
     // Uniform on [-1, 1]: gains within 1.7% at photonlab's best blur (1.5141), within 0.8%
     // at the printed 1.44; no risk definition tried reproduces the printed column
-    // (docs/fidelity.md).
+    // (docs/flutter/fidelity.md).
     let d = VelocityDensity::uniform(1.0).unwrap();
     let cs = [1.0, 2.0, 5.0, 10.0];
     let gains = [1.01162, 1.0584, 1.0798, 1.0846];

@@ -139,7 +139,7 @@ fn the_whole_grid_of_table_v_a_1_is_computed() {
     assert!(t[4][4].path_length > 1e11);
     // The printed grid is not this one: the (1, 1) cell reads 0.6233 against 0.9930, and
     // the printed values fall far below the closed-form limit for long sweeps (T = 10^4,
-    // |v/a| = 10^-4: 2.44e-11 against 2.34e-4). docs/fidelity.md.
+    // |v/a| = 10^-4: 2.44e-11 against 2.34e-4). docs/flutter/fidelity.md.
     assert!(THESIS_TABLE_V_A_1[4][4] < 1e-6 * t[4][4].report.gain_vs_best_snapshot.unwrap());
 }
 

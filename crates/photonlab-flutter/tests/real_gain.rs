@@ -110,7 +110,7 @@ fn trimodal_designs_use_the_optimiser_and_reach_table_viii_a_4() {
             assert!((g / thesis - 1.0).abs() < 0.02, "{g} vs {thesis}");
         } else {
             // 4.2% below: the expected-noise optimum has R(0) = 2.634 while the printed
-            // average needs R(0) ≈ 2.76 (docs/fidelity.md).
+            // average needs R(0) ≈ 2.76 (docs/flutter/fidelity.md).
             assert!(g < thesis && g / thesis > 0.95);
         }
         // The numerical optimum is at least as good as the analog and binary designs

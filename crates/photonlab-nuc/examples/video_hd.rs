@@ -14,7 +14,7 @@
 //! difference to MIRE on every frame, time per frame.
 //!
 //! `gate`: MIRE's coherence test frame by frame against the gate open, and a Schmitt gate
-//! held open below 0.12 (README, "The coherence gate along a sequence"), RMSE^CI against the
+//! held open below 0.12 (docs/video.md, "The coherence gate along a sequence"), RMSE^CI against the
 //! clean frames of six scenes under weak to strong NU.
 //!
 //! `compare`: the tracked scan against the exact one on a sequence whose s* moves (six

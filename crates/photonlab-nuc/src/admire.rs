@@ -18,7 +18,7 @@
 //!    [`DEFAULT_PATCH`] lines wide and as long as the lines ([`AdmireConfig::patch_along`]),
 //!    every position; a strip keeps the global s* unless a scale s ≤ s* lowers its TV-line
 //!    by [`DEFAULT_MARGIN`] ([`Anchor::Global`]); each line averages the scales of the
-//!    strips that cover it. Over the 2592 cases of the benchmark (docs/nuc_benchmark.md) it
+//!    strips that cover it. Over the 2592 cases of the benchmark (docs/nuc/benchmark.md) it
 //!    is 0.6% better than MIRE on average and at most 1.56% worse on any case, where the
 //!    thesis rule is 13.9% worse on average (up to 4.6x) and the issue-6 rule 3.0% better
 //!    on average but up to 14.5% worse. Every output line is a convex combination of the

@@ -13,7 +13,7 @@
 //! frame's global scale by the affine map between their 10% and 90% quantiles, looked up,
 //! and brought back ([`Affine`]). What stays approximate: the part of the key frame's
 //! estimate that depends on its scene (it stays until the next key frame) and values beyond
-//! the line's learned range. The README ("Video NUC") gives the measured cost in RMSE^CI.
+//! the line's learned range. docs/video.md ("Key-frame column maps") measures the cost in RMSE^CI.
 //!
 //! Representation: the map of line l through its distinct sorted values (u_k, t_k), t_k the
 //! target of the first rank of u_k's tie group (the group's mean, what MIRE gives those
@@ -23,7 +23,7 @@
 //! continues as an offset (slope 1): a line's extreme order statistics are its noisiest, and
 //! measured on six panning scenes the slope of the line's own map there was worse (max |Δ|
 //! to MIRE 5508 against 2778 counts at `map_every` 4) and so was the untrimmed range (RMSE^CI
-//! 192.98 against 191.92; README, "Key-frame column maps").
+//! 192.98 against 191.92; docs/video.md, "Key-frame column maps").
 //!
 //! The temporal midway then specifies the mapped frame by a global monotone map g (1025
 //! knots, found by a bucket table and a short walk per pixel). Both are folded into one
@@ -35,7 +35,7 @@
 //! every sample beyond its line's range take both maps exactly. Measured against the maps
 //! then the specification on 200 frames of a 16-bit HD sequence: mean |Δ| 0.95 count, 0.13%
 //! of the pixels more than 16 counts off, 1.5 per million more than 64 (max 294); RMSE^CI on six
-//! panning scenes unchanged to the third decimal (README, "Key-frame column maps").
+//! panning scenes unchanged to the third decimal (docs/video.md, "Key-frame column maps").
 
 use crate::simd::SimdLevel;
 use crate::specify::KnotMap;
@@ -196,7 +196,7 @@ impl LineMaps {
     /// With `then`, the composition `then ∘ back ∘ map` is tabulated at each line's bin edges
     /// and interpolated linearly inside the bins, one look-up per pixel instead of a map and
     /// a specification (the specification's 1025 knots, a bucket table and a walk per
-    /// pixel): an approximation inside the bins, whose cost the README measures ("Key-frame
+    /// pixel): an approximation inside the bins, whose cost docs/video.md measures ("Key-frame
     /// column maps"). Samples beyond a line's range take both maps exactly.
     pub(crate) fn apply_at(
         &self,

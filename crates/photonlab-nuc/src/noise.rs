@@ -33,7 +33,7 @@
 //!
 //! Texture that is rough at the pixel scale everywhere (dense grass) still leaves energy in
 //! every direction of every patch; there the estimate is an upper bound of σ. The measured
-//! accuracy is in `examples/nuc_experiments.rs sigma` and in the crate's README section.
+//! accuracy is in `examples/nuc_experiments.rs sigma` and in docs/nuc/noise.md.
 
 use crate::{NucError, Result};
 use nalgebra::{DMatrix, SymmetricEigen};

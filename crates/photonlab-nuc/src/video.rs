@@ -52,7 +52,7 @@ pub enum ScalePolicy {
     /// edges (the minimum may then lie beyond). Every scanned TV-line is the value of the full
     /// scan, so the frame is the [`ScalePolicy::PerFrame`] frame bit for bit whenever
     /// TV-line(MIRE_s) is unimodal along the grid (then an interior minimum of a window is
-    /// the global one); otherwise it is an approximation (README, "Video NUC": measured
+    /// the global one); otherwise it is an approximation (docs/video.md, "Scale policies": measured
     /// max |Δ|). With `denoise` (ADMIRE has its own scan) it is [`ScalePolicy::PerFrame`].
     Tracked {
         /// Grid steps scanned each side of the previous s*.
@@ -89,7 +89,7 @@ pub struct VideoConfig {
     /// corrected by the key frame's per-line maps (value → corrected value), one look-up per
     /// pixel, at the key frame's global scale, with the temporal midway's specification
     /// folded into the same look-up. 1 (the default) runs MIRE on every frame, the exact
-    /// method; more is a documented approximation (README, "Key-frame column maps": its
+    /// method; more is a documented approximation (docs/video.md, "Key-frame column maps": its
     /// measured RMSE^CI and difference to MIRE). At most [`MAX_MAP_EVERY`]; MIRE only
     /// (ADMIRE's scale changes from patch to patch). With a non-causal window, a key frame on
     /// schedule is taken up some pushes later: the next one at a fixed s, half-way to the next

@@ -50,7 +50,7 @@ fn scores(clean: &Image, strength: f64, noise: f64, seed: u64) -> [f64; 5] {
 
 #[test]
 fn mire_and_admire_beat_the_input_and_the_baselines() {
-    // σ = 0: strengths 1 and 2, seed 1. σ = 6: the README's table cases, strengths 0.5/1/2
+    // σ = 0: strengths 1 and 2, seed 1. σ = 6: docs/nuc/single-frame.md's cases, strengths 0.5/1/2
     // and seeds 1/2, where ADMIRE must beat MIRE on every single case, not only on average.
     let images: Vec<Image> = IMAGES.iter().map(|n| load(n)).collect();
     for (noise, strengths, seeds) in [

@@ -15,7 +15,7 @@ def test_codes_and_code(cli):
     names = [c["name"] for c in photonlab.codes()]
     assert len(names) == 7 and "agrawal" in names and "snapshot" in names
     a = photonlab.Code("agrawal")
-    assert len(a) == 52 and a.coeffs.sum() == 26.0  # README: ‖α‖₁ = 26
+    assert len(a) == 52 and a.coeffs.sum() == 26.0  # docs/flutter/theory.md: ‖α‖₁ = 26
     custom = photonlab.Code([1.0, 0.0, 1.0, 1.0], dt=0.5)
     assert custom.coeffs.tolist() == [1.0, 0.0, 1.0, 1.0]
     # |α̂(0)| = Δt |Σ α_k| (III.18 at ξ = 0, sinc(0) = 1).
@@ -35,7 +35,7 @@ def test_snr_and_best_snapshot_equal_cli(cli):
     for k in ("invertible", "min_abs_ft", "l1_norm", "l2_norm_sq", "noise_integral",
               "gain_vs_best_snapshot"):
         assert r[k] == c[k], k
-    assert round(r.gain_vs_best_snapshot, 4) == 0.5638  # README table
+    assert round(r.gain_vs_best_snapshot, 4) == 0.5638  # docs/flutter/theory.md table
     # Agrawal is binary (‖α‖₁ = ‖α‖₂²): both shutters agree; a non-binary code differs.
     a = photonlab.snr("agrawal", velocity=1.0, analog=True)
     assert a.kind == "analog" and a.noise_integral == pytest.approx(r.noise_integral, rel=1e-12)
@@ -52,9 +52,9 @@ def test_snr_and_best_snapshot_equal_cli(cli):
 def test_simulate_equals_cli(cli, camera, tmp_path):
     sim = photonlab.simulate(camera, "agrawal", velocity=1.0, snr=100, seed=0)
     rep = cli("simulate", "--code", "agrawal", "--out", tmp_path / "sim", "--json")
-    assert round(sim.rmse, 3) == 2.357  # README (the lsq boundary, the default)
+    assert round(sim.rmse, 3) == 2.357  # docs/flutter/simulator.md (the lsq boundary, the default)
     mirror = photonlab.simulate(camera, "agrawal", velocity=1.0, snr=100, seed=0, boundary="mirror")
-    assert round(mirror.rmse, 3) == 3.219  # README, the thesis' mirror boundary
+    assert round(mirror.rmse, 3) == 3.219  # docs/flutter/simulator.md, the thesis' mirror boundary
     for k in ("rmse", "psnr", "rmse_ci", "psnr_ci", "predicted_rmse", "noise_rmse", "bias_rmse"):
         got = rep[k] if k in rep else rep["metrics"][k]
         assert sim[k] == got, k
@@ -126,7 +126,7 @@ def test_design_and_reverse_equal_cli(cli, tmp_path):
     assert d.code == cd["code"] and d.dt == cd["dt"] and d.average_gain == cd["average_gain"]
     r = photonlab.reverse("agrawal")
     cr = cli("reverse", "--code", "agrawal", "--json")
-    assert [round(x, 4) for x in r.support] == [-1.1164, 1.1164]  # README
+    assert [round(x, 4) for x in r.support] == [-1.1164, 1.1164]  # docs/flutter/design.md
     assert r.support == cr["support"] and r.mass_near_zero == cr["mass_near_zero"]
     with pytest.raises(photonlab.Error, match="sigma"):
         photonlab.design("gaussian")

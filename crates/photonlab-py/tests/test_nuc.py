@@ -20,7 +20,7 @@ def test_mire_equals_cli_on_flir(cli, assets, flir, tmp_path):
     out, info = nuc.mire(flir)
     rep = cli("nuc", "mire", "--input", assets / "infrared" / "flir_t420.fff",
               "--out", tmp_path / "t.tiff", "--json")
-    # README: s* = 1, TV-line 267998 -> 257826.
+    # docs/nuc/single-frame.md: s* = 1, TV-line 267998 -> 257826.
     assert info.s_star == rep["s_star"] == 1.0
     assert round(info.tv_before) == 267998 and round(info.tv_after) == 257826
     assert info.tv_after == rep["tv_after"] and info.tv_by_s == rep["tv_by_s"]
@@ -35,7 +35,7 @@ def test_mire_rows_megawave_equals_cli(cli, assets, tmp_path):
     out, info = nuc.mire(img, axis="rows")
     rep = cli("nuc", "mire", "--input", src, "--axis", "rows", "--out", tmp_path / "m.tiff",
               "--json")
-    assert info.s_star == rep["s_star"] == 2.5  # README
+    assert info.s_star == rep["s_star"] == 2.5  # docs/nuc/single-frame.md
     assert info.axis == "rows" and img.dtype == out.dtype == np.uint8
     written = np.asarray(photonlab.io.read(tmp_path / "m.tiff"))
     assert out.tobytes() == written.tobytes()

@@ -24,7 +24,7 @@ use serde::Serialize;
 --table computes the 5x5 grid of Table V.A.1 (rows T = 1 .. 1e4, columns |v/a| = 1 .. 1e-4) from
 the closed-form (Fresnel) kernel, whatever the sweep length, and prints each cell beside the
 thesis' printed value. --fixed velocity keeps v = 1 (a = 1/ratio), --fixed accel keeps a = 1
-(v = ratio); neither reproduces the printed grid (docs/fidelity.md).")]
+(v = ratio); neither reproduces the printed grid (docs/flutter/fidelity.md).")]
 pub struct MipCameraArgs {
     /// Camera acceleration a, pixels per time unit squared, 0 < |a| <= 1e6.
     #[arg(long, value_parser = VELOCITY, required_unless_present = "table", conflicts_with = "table")]
@@ -196,7 +196,7 @@ fn run_table(a: &MipCameraArgs) -> CliResult {
     println!();
     println!(
         "long sweeps follow the ideal motion-invariant law 2.3431 sqrt(|v/a|/T) (Lemma V.2.3); \
-         the printed grid does not (docs/fidelity.md)"
+         the printed grid does not (docs/flutter/fidelity.md)"
     );
     Ok(())
 }

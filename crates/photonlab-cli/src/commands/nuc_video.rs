@@ -66,7 +66,7 @@ pub struct VideoArgs {
     pub denoise: bool,
     /// Run MIRE on every N-th frame only (and after a scene cut) and correct the frames in
     /// between with that key frame's column maps, one look-up per pixel: an approximation,
-    /// see the README ("Video NUC"). 1 to 1000; 1 (default) is MIRE on every frame.
+    /// see docs/video.md ("Key-frame column maps"). 1 to 1000; 1 (default) is MIRE on every frame.
     #[arg(long, default_value_t = 1, value_name = "N",
           value_parser = clap::value_parser!(u32).range(1..=photonlab_nuc::video::MAX_MAP_EVERY as i64))]
     pub map_every: u32,

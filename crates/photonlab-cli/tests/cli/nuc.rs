@@ -82,7 +82,7 @@ fn rows_axis_on_the_megawave_image_and_a_fixed_scale() {
         "--json",
     ]);
     assert_eq!(v["axis"], "rows");
-    // The README's figure for this image.
+    // The figure of docs/nuc/single-frame.md for this image.
     assert_eq!(num(&v, "s_star"), 2.5);
     assert!(num(&v, "tv_after") < 0.9 * num(&v, "tv_before"));
     let v = json(&[

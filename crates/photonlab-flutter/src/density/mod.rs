@@ -24,7 +24,7 @@
 //! binary designs of [`ConstrainedDesign`](crate::ConstrainedDesign), which minimise the expected noise itself, gain
 //! 2.49 and 2.48, and the real-gain minimisation of [`design_real`](crate::design_real), which
 //! the numerical [`Design`](crate::Design) uses for such densities, 2.62 (the thesis prints 2.7360;
-//! `docs/fidelity.md`).
+//! `docs/flutter/fidelity.md`).
 
 use crate::error::{FlutterError, Result};
 use photonlab_core::quad::{integrate_with, QuadOptions};

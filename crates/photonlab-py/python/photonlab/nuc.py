@@ -343,7 +343,7 @@ class VideoCorrector:
     ``map_every=N`` (``photonlab nuc video --map-every N``, 1 to 1000) runs MIRE on every
     N-th frame only (and on the first frame after a scene cut) and corrects the frames in
     between with that key frame's column maps, one look-up per pixel: an approximation of
-    MIRE on every frame (the README's "Video NUC" gives its measured error); MIRE only, not
+    MIRE on every frame (docs/video.md gives its measured error); MIRE only, not
     with ``denoise=True``. ``key_frames`` counts the frames MIRE corrected.
 
     With ``calibration`` (a FLIR calibration mapping, see :func:`mire`), the frames pushed are
