@@ -8,13 +8,13 @@
 //! [`photonlab_app::folder`]; a front end (the Python package) passes [`correct_file`] or
 //! [`temperature_file`] to [`photonlab_app::folder::run_batch`] as the per-file closure.
 
-use photonlab_nuc::{NucError, Result};
-use crate::thermal::{correct_then_temperature, TemperatureReport};
 use crate::folder::{read_frame, write_output};
-use photonlab_io::flir::{read_flir, read_seq, FlirFile};
-use photonlab_io::stream::FrameSink;
-use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
+use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::flir::{read_flir, read_seq, FlirFile};
+use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
+use photonlab_io::stream::FrameSink;
+use photonlab_nuc::{NucError, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -315,12 +315,10 @@ pub fn temperature_file_to(
         match dest {
             Destination::Atomic(p) => write_output(p, &t.image, SampleFormat::F32),
             Destination::Staged { target, staging } => {
-                photonlab_io::encode_image(target, &t.image, SampleFormat::F32).and_then(
-                    |bytes| {
-                        std::fs::write(staging, bytes)
-                            .map_err(|e| photonlab_core::CoreError::io(target, e))
-                    },
-                )
+                photonlab_io::encode_image(target, &t.image, SampleFormat::F32).and_then(|bytes| {
+                    std::fs::write(staging, bytes)
+                        .map_err(|e| photonlab_core::CoreError::io(target, e))
+                })
             }
         }
         .map_err(|e| out(e.into()))?;
@@ -501,9 +499,7 @@ mod tests {
 
     /// The T420 frame without its camera-info record: counts, no calibration.
     fn uncalibrated_fff() -> Vec<u8> {
-        use photonlab_io::flir_meta::{
-            build_fff, parse_fff_directory, FffRecordData, RECORD_RAW,
-        };
+        use photonlab_io::flir_meta::{build_fff, parse_fff_directory, FffRecordData, RECORD_RAW};
         let bytes = std::fs::read(flir_path()).unwrap();
         let dir = parse_fff_directory(&flir_path(), &bytes).unwrap();
         let raw = dir.find(RECORD_RAW).unwrap();

@@ -11,16 +11,16 @@
 //! module applies a correction to the counts and only then converts them, so the correction
 //! works on the data its model is about; the test below measures the difference.
 
-use photonlab_nuc::Result;
-use photonlab_nuc::video::CorrectedFrame;
 use crate::video_stream::FrameConsumer;
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::FlirFile;
-use photonlab_io::stream::StreamError;
-use photonlab_io::Loaded;
 use photonlab_io::radiometry::{
     counts_to_temperature, Calibration, TemperatureOptions, Temperatures, UsedParameters,
 };
-use photonlab_core::{Image, SampleFormat};
+use photonlab_io::stream::StreamError;
+use photonlab_io::Loaded;
+use photonlab_nuc::video::CorrectedFrame;
+use photonlab_nuc::Result;
 use std::collections::VecDeque;
 use std::sync::mpsc::{channel, Receiver};
 
@@ -272,8 +272,8 @@ impl<C: FrameConsumer> FrameConsumer for TemperatureConsumer<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use photonlab_nuc::{tv_line_correction, Axis};
     use photonlab_io::radiometry::temperature_to_counts;
+    use photonlab_nuc::{tv_line_correction, Axis};
 
     /// A scene from 0 °C (top) to 120 °C (bottom), the same in every column, seen through
     /// zero-mean column offsets in counts: the TV-line model exactly.
@@ -347,8 +347,8 @@ mod tests {
 
     #[test]
     fn video_temperatures_use_each_frames_calibration() {
-        use photonlab_nuc::video::VideoConfig;
         use crate::video_stream::correct_stream;
+        use photonlab_nuc::video::VideoConfig;
         struct Keep(Vec<Image>, Option<SampleFormat>);
         impl FrameConsumer for Keep {
             fn start(&mut self, first: &Loaded) -> Result<()> {

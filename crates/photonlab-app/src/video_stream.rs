@@ -5,11 +5,11 @@
 //! each: memory stays bounded (2W+1 frames in the corrector plus four in flight) whatever the
 //! stream's length.
 
-use photonlab_nuc::{NucError, Result};
-use photonlab_nuc::video::{CorrectedFrame, VideoConfig, VideoCorrector};
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::stream::StreamError;
 use photonlab_io::Loaded;
-use photonlab_core::{Image, SampleFormat};
+use photonlab_nuc::video::{CorrectedFrame, VideoConfig, VideoCorrector};
+use photonlab_nuc::{NucError, Result};
 use std::sync::mpsc::{sync_channel, Receiver};
 
 /// Where the corrected frames go.

@@ -10,10 +10,10 @@ use crate::output::Outputs;
 use crate::print::as_written;
 use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
-use photonlab_io::{check_encodable, read_image, read_image_page, read_raw, RawSpec};
 use photonlab_core::{CoreError, Image, SampleFormat};
 use photonlab_flutter::deconvolve::Boundary;
 use photonlab_flutter::Direction;
+use photonlab_io::{check_encodable, read_image, read_image_page, read_raw, RawSpec};
 use std::ffi::OsStr;
 use std::path::Path;
 

@@ -16,8 +16,8 @@
 //!   file the user makes.
 
 use crate::error::{CliError, CliResult};
-use photonlab_io::{encode_image, OUTPUT_MARKER};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::{encode_image, OUTPUT_MARKER};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -6,13 +6,13 @@
 #![allow(missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use photonlab_io::read_image;
 use photonlab_flutter::deconvolve::{
     deconvolve_rows, deconvolve_rows_lsq_reference, Boundary, Filter, LsqPlan,
 };
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
 use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};
 use photonlab_flutter::{BuiltinCode, ShutterKind};
+use photonlab_io::read_image;
 use std::path::Path;
 
 fn bench_simulate(c: &mut Criterion) {

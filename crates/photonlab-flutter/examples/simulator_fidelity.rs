@@ -13,13 +13,13 @@
 //! brick, astronaut). Columns: image, code, shutter, v, RMSE, noise, bias, theory, RMSE/theory.
 #![allow(missing_docs)]
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{deconvolve_rows_lsq_reference, Boundary, Filter};
 use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::invertibility;
 use photonlab_flutter::{BuiltinCode, Code, ShutterKind};
+use photonlab_io::read_image;
 use std::path::Path;
 
 /// The 52-tap `mip`: the thesis' table with a 1 at index 26 (the reference simulator's code 5).

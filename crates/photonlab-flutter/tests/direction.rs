@@ -2,7 +2,6 @@
 //! a confidence, and a typed refusal when the score curve has no clear minimum.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{
@@ -11,6 +10,7 @@ use photonlab_flutter::estimate::{
 };
 use photonlab_flutter::simulate::{acquire as acquire_only, Direction, SimulationConfig};
 use photonlab_flutter::{BuiltinCode, Code, FlutterError, ShutterKind};
+use photonlab_io::read_image;
 use std::path::PathBuf;
 
 fn asset(name: &str) -> Image {

@@ -3,7 +3,6 @@
 //! total RMSE against the theory with it.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{
     deconvolve_rows_lsq_full, deconvolve_rows_lsq_reference, Boundary, Filter, LsqPlan,
@@ -12,6 +11,7 @@ use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfi
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::invertibility;
 use photonlab_flutter::{BuiltinCode, Code, ShutterKind};
+use photonlab_io::read_image;
 use std::path::PathBuf;
 
 fn asset(name: &str) -> Image {

@@ -3,7 +3,6 @@
 //! (what `design --density file:` reads).
 #![allow(clippy::unwrap_used)]
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{
@@ -12,6 +11,7 @@ use photonlab_flutter::estimate::{
 };
 use photonlab_flutter::simulate::{acquire, Direction, SimulationConfig};
 use photonlab_flutter::{BuiltinCode, VelocityDensity};
+use photonlab_io::read_image;
 use std::path::PathBuf;
 
 fn acquired(u: &Image, v: f64, seed: u64) -> Image {

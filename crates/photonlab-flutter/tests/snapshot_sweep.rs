@@ -2,11 +2,11 @@
 //! snapshots against the blur b = |v|Δt follows √E(b) and is least near b* ≈ 1.09.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_io::read_image;
 use photonlab_flutter::snapshot::{
     best_snapshot, blur_range, snapshot_noise_at_unit_speed, snapshot_noise_curve,
 };
 use photonlab_flutter::snapshot_sweep::snapshot_blur_sweep;
+use photonlab_io::read_image;
 use std::path::PathBuf;
 
 #[test]

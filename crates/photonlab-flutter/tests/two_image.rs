@@ -4,12 +4,12 @@
 //! estimated from it, and the smooth-code image is deblurred with that estimate.
 #![allow(clippy::unwrap_used)]
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{deconvolve_rows, Boundary, Filter};
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
 use photonlab_flutter::simulate::{acquire, simulate, Direction, SimulationConfig};
 use photonlab_flutter::{BuiltinCode, FlutterError, ShutterKind};
+use photonlab_io::read_image;
 use std::path::PathBuf;
 
 fn asset(name: &str) -> Image {

@@ -8,9 +8,9 @@ use super::flir_meta::{
     RECORD_EMBEDDED_IMAGE, RECORD_RAW,
 };
 use super::{rjpeg, DecodeLimits, Loaded};
+use crate::radiometry::{counts_to_temperature, Calibration, TemperatureOptions, Temperatures};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
-use crate::radiometry::{counts_to_temperature, Calibration, TemperatureOptions, Temperatures};
 use serde::Serialize;
 use std::io::Read;
 use std::path::{Path, PathBuf};

@@ -2,10 +2,10 @@
 //! display range (so the preview does not flicker on its own), encoded as it arrives, so the
 //! memory used does not grow with the stream.
 
+use image::codecs::gif::{GifEncoder, Repeat};
 use photonlab_core::display::grey_rgba;
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::Image;
-use image::codecs::gif::{GifEncoder, Repeat};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

@@ -40,7 +40,6 @@
 #![deny(missing_docs)]
 
 mod atomic;
-pub mod radiometry;
 pub mod flir;
 mod flir_file;
 pub mod flir_meta;
@@ -48,6 +47,7 @@ pub mod gif;
 pub mod megawave;
 mod photo;
 mod png_pnm;
+pub mod radiometry;
 pub mod raw;
 pub mod rjpeg;
 pub mod stream;
@@ -56,9 +56,9 @@ mod tiff_io;
 pub use atomic::{write_atomic, AtomicDir, OUTPUT_MARKER};
 pub use flir::decode_fff;
 pub use megawave::decode_megawave;
+pub use photonlab_core::input::{check_input_file, open_error, read_input_file};
 pub use raw::{decode_raw, read_raw, RawSample, RawSpec};
 pub use tiff_io::count_tiff_pages;
-pub use photonlab_core::input::{check_input_file, open_error, read_input_file};
 
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
@@ -231,7 +231,6 @@ pub fn read_image_with_options(path: &Path, options: ReadOptions) -> Result<Load
     let bytes = read_input_file(path, options.limits.max_bytes)?;
     decode_image_with_options(path, &bytes, options)
 }
-
 
 fn check_extension(path: &Path) -> Result<()> {
     match extension(path)?.as_str() {

@@ -3,9 +3,9 @@
 //! (`flir_meta`, `rjpeg`) use it and it uses none of them.
 
 use super::{DecodeLimits, Loaded};
+use image::{DynamicImage, ImageError};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
-use image::{DynamicImage, ImageError};
 use std::path::Path;
 
 fn map_error(path: &Path, e: ImageError) -> CoreError {

@@ -2,9 +2,9 @@
 //! too, PNM encoding here (the `image` crate writes PAM, `P7`, which most PGM readers refuse).
 
 use super::{DecodeLimits, Loaded};
+use image::{DynamicImage, ImageBuffer, ImageDecoder, ImageError, ImageFormat, Luma, Rgb};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
-use image::{DynamicImage, ImageBuffer, ImageDecoder, ImageError, ImageFormat, Luma, Rgb};
 use std::io::Cursor;
 use std::path::Path;
 

@@ -5,12 +5,12 @@
 #[path = "support/synth.rs"]
 mod synth;
 
+use photonlab_core::{CoreError, Image, SampleFormat};
 use photonlab_io::stream::{FrameSource, StreamError};
 use photonlab_io::{
     check_input_file, count_tiff_pages, decode_image, decode_image_with_options, encode_image,
     read_image, read_image_page, read_input_file, write_image, DecodeLimits, Loaded, ReadOptions,
 };
-use photonlab_core::{CoreError, Image, SampleFormat};
 use std::path::Path;
 
 fn ramp(w: usize, h: usize, ch: usize, scale: f32) -> Image {

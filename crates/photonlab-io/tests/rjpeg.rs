@@ -6,12 +6,12 @@
 #[path = "common/rjpeg_testdata.rs"]
 mod rjpeg_testdata;
 
+use photonlab_core::{CoreError, Image, SampleFormat};
 use photonlab_io::flir::{decode_flir, read_flir, FlirContainer};
 use photonlab_io::flir_meta::RawEncoding;
+use photonlab_io::radiometry::TemperatureOptions;
 use photonlab_io::rjpeg::{encode_jpeg, flir_segments, MAX_FLIR_CHUNK};
 use photonlab_io::{decode_image, read_image, DecodeLimits};
-use photonlab_io::radiometry::TemperatureOptions;
-use photonlab_core::{CoreError, Image, SampleFormat};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 

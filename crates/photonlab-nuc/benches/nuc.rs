@@ -11,8 +11,8 @@
 //! `cargo bench -p photonlab-nuc --bench nuc`
 
 use criterion::{black_box, criterion_main, Criterion};
-use photonlab_io::read_image;
 use photonlab_core::Image;
+use photonlab_io::read_image;
 use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, Axis, DctConfig, MireConfig};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};

@@ -10,8 +10,8 @@
 //! `cargo bench -p photonlab-nuc --bench video_hd`
 
 use criterion::{black_box, criterion_main, BatchSize, Criterion};
-use photonlab_io::read_image;
 use photonlab_core::Image;
+use photonlab_io::read_image;
 use photonlab_nuc::video::{ScalePolicy, VideoConfig, VideoCorrector, TRACKED_DEFAULT};
 use std::path::Path;
 

@@ -21,9 +21,9 @@
 //!
 //! `cargo run --release -p photonlab-nuc --example nuc_experiments -- EXPERIMENT [ARGS]`
 
-use photonlab_io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::read_image;
 use photonlab_nuc::metrics::line_coherence;
 use photonlab_nuc::{
     admire, column_statistics, estimate_noise, estimate_sigma_mad, mire, mire_at, simulate_nu,

@@ -1,8 +1,8 @@
 //! Rough phase timings of MIRE / ADMIRE on the 640x512 bench frame (medians of 15 runs), for
 //! profiling; the reported figures come from the criterion bench `benches/nuc.rs`.
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
+use photonlab_io::read_image;
 use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, DctConfig, MireConfig, Scale};
 use std::path::Path;
 use std::time::Instant;

@@ -1,8 +1,8 @@
 //! Times the pieces of the video pipeline on a sequence: read, MIRE, knots, write.
 #![allow(missing_docs)]
+use photonlab_core::SampleFormat;
 use photonlab_io::stream::{FrameSink, FrameSource};
 use photonlab_io::DecodeLimits;
-use photonlab_core::SampleFormat;
 use photonlab_nuc::video::{quantile_knots, specify_by_knots};
 use photonlab_nuc::{mire, MireConfig, Scale};
 use std::path::Path;

@@ -2,9 +2,9 @@
 //! `cargo run --release -p photonlab-nuc --example video_sequence -- OUT.tiff FRAMES WIDTH HEIGHT`.
 #![allow(missing_docs)]
 
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::read_image;
 use photonlab_io::stream::FrameSink;
-use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::video::simulate_sequence;
 use std::path::{Path, PathBuf};
 

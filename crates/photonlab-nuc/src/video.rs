@@ -892,8 +892,8 @@ pub fn simulate_sequence(
 mod tests {
     use super::*;
     use crate::mire::{mire, MireConfig};
-    use photonlab_io::read_image;
     use photonlab_core::metrics::rmse_ci;
+    use photonlab_io::read_image;
     use std::path::PathBuf;
 
     fn asset(name: &str) -> Image {

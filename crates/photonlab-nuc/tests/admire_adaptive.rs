@@ -4,9 +4,9 @@
 //! changes in the order of two neighbours along a line) and by the stripe index.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use photonlab_io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::read_image;
 use photonlab_nuc::{
     admire, mire, simulate_nu_family, stripe_index, AdmireConfig, Axis, MireConfig, NuFamily,
     SimulationConfig,

@@ -5,8 +5,8 @@
 //! `tests/golden/flir_t420_mire.png` before committing it.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use photonlab_io::{read_image, write_image};
 use photonlab_core::SampleFormat;
+use photonlab_io::{read_image, write_image};
 use photonlab_nuc::{mire, tv_line, Axis, MireConfig};
 use std::path::Path;
 

@@ -4,8 +4,8 @@
 //! blind to column offsets.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use photonlab_io::read_image;
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::read_image;
 use photonlab_nuc::{
     estimate_noise, estimate_sigma, estimate_sigma_mad, mire, simulate_nu_family, Axis, MireConfig,
     NoiseConfig, NuFamily, SimulationConfig,

@@ -5,9 +5,9 @@
 //! accurate on images with known σ.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
-use photonlab_io::read_image;
 use photonlab_core::metrics::{rmse, rmse_ci};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::read_image;
 use photonlab_nuc::{
     admire, column_statistics, estimate_sigma, mire, simulate_nu, tv_line_correction, AdmireConfig,
     Axis, MireConfig, SimulationConfig,

@@ -11,11 +11,11 @@ use photonlab_app::folder::{
     collect_inputs, output_extension, parse_format, plan_batch, prepare_out_dir, run_batch,
     BatchOptions, Outcome,
 };
-use photonlab_io::radiometry::TemperatureOptions;
-use photonlab_core::Image;
 use photonlab_app::per_file::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
-use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_app::thermal::TemperatureReport;
+use photonlab_core::Image;
+use photonlab_io::radiometry::TemperatureOptions;
+use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_nuc::{admire, baseline_reported, mire, Anchor};
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};

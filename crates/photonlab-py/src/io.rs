@@ -2,15 +2,15 @@
 //! radiometric model (counts -> temperatures).
 
 use crate::conv::{compute, core_err, from_py, json, to_py, to_py_f32, Dtype, Error, Held};
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::decode_flir;
 use photonlab_io::megawave::{decode_megawave, megawave_header};
+use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
 use photonlab_io::stream::{FrameSource, StreamError};
 use photonlab_io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
     RawSpec, ReadOptions,
 };
-use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
-use photonlab_core::{Image, SampleFormat};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 

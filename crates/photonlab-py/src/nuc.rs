@@ -4,10 +4,10 @@
 use crate::conv::{
     compute, core_err, from_py, json, nuc_err, to_py, to_value, Dtype, Error, Held, Samples,
 };
-use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
-use photonlab_core::Image;
-use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_app::thermal::{correct_then_temperature, TemperatureReport};
+use photonlab_core::Image;
+use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_nuc::dct::{denoise_reported, DctRequest};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
     admire, baseline_reported, estimate_noise, mire, simulate_nu, stripe_index, tv_line,

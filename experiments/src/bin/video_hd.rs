@@ -30,15 +30,15 @@
 //! Timings on a loaded machine are upper bounds.
 #![allow(missing_docs)]
 
+use photonlab_app::video_stream::{correct_stream, FrameConsumer};
+use photonlab_core::SampleFormat;
 use photonlab_io::stream::{FrameSink, FrameSource};
 use photonlab_io::{DecodeLimits, Loaded};
-use photonlab_core::SampleFormat;
 use photonlab_nuc::mire::MireContext;
 use photonlab_nuc::video::{
     quantile_knots, specify_by_knots, CorrectedFrame, ScalePolicy, VideoConfig, VideoCorrector,
     TRACKED_DEFAULT,
 };
-use photonlab_app::video_stream::{correct_stream, FrameConsumer};
 use photonlab_nuc::{Axis, MireConfig};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -522,7 +522,7 @@ fn latency(
     let late_frames = arrived
         .iter()
         .enumerate()
-        .filter(|(_, &(due, read))| read > due + Duration::from_millis(1))
+        .filter(|&(_, &(due, read))| read > due + Duration::from_millis(1))
         .count();
     // The last W frames are flushed at the end, without waiting for future frames.
     let steady = if causal { n } else { n.saturating_sub(window) };

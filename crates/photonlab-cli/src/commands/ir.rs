@@ -7,9 +7,9 @@ use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
+use photonlab_app::per_file::{temperature_file_to, Destination, FileTemperatures};
 use photonlab_io::flir::{read_flir, read_seq};
 use photonlab_io::radiometry::TemperatureOptions;
-use photonlab_app::per_file::{temperature_file_to, Destination, FileTemperatures};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

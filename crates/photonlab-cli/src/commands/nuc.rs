@@ -12,8 +12,8 @@ use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
 use clap::{Args, ValueEnum};
-use photonlab_io::RawSpec;
 use photonlab_core::Image;
+use photonlab_io::RawSpec;
 use photonlab_nuc::mire::MAX_SCALE;
 use photonlab_nuc::{
     admire, baseline_reported, estimate_noise, estimate_sigma_mad, mire, simulate_nu_family,

@@ -7,13 +7,13 @@ use crate::common::{
 use crate::error::{CliError, CliResult};
 use crate::output::Outputs;
 use crate::print::{as_written, print_json};
-use photonlab_io::{decode_image, encode_image, DecodeLimits};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{
     acquire, simulate_runs, Direction, SimulationConfig, SimulationMetrics,
 };
 use photonlab_flutter::{acquired_view, resolve_code, ShutterKind};
+use photonlab_io::{decode_image, encode_image, DecodeLimits};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

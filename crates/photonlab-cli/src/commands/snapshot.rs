@@ -6,10 +6,10 @@ use crate::error::CliResult;
 use crate::figures::{write_plot, Panel, Series};
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
-use photonlab_io::{decode_image, DecodeLimits};
 use photonlab_flutter::snapshot::blur_range;
 use photonlab_flutter::snapshot_sweep::{snapshot_blur_sweep, BlurSweepPoint};
 use photonlab_flutter::{best_snapshot, BestSnapshot};
+use photonlab_io::{decode_image, DecodeLimits};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

@@ -5,9 +5,9 @@
 use crate::common::closed;
 use crate::error::{CliError, CliResult};
 use clap::{Args, ValueEnum};
+use photonlab_core::Image;
 use photonlab_io::flir::{read_flir, FlirFile};
 use photonlab_io::radiometry::{Calibration, TemperatureOptions, TemperatureUnit};
-use photonlab_core::Image;
 use std::path::Path;
 
 /// The unit flag.

@@ -7,9 +7,9 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::bin;
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::stream::FrameSink;
 use photonlab_io::{read_image, write_image};
-use photonlab_core::{Image, SampleFormat};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -2,13 +2,13 @@
 //! (issue 18).
 
 use crate::cli_support::{fails, json, num, ok, run};
+use photonlab_core::Image;
 use photonlab_io::flir::read_flir;
 use photonlab_io::flir_meta::{
     build_fff, parse_fff_directory, FffRecordData, RECORD_CAMERA_INFO, RECORD_RAW,
 };
-use photonlab_io::{read_image, read_image_page};
 use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
-use photonlab_core::Image;
+use photonlab_io::{read_image, read_image_page};
 use photonlab_nuc::{mire, MireConfig};
 use std::path::{Path, PathBuf};
 

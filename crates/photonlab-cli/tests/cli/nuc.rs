@@ -2,8 +2,8 @@
 //! (issues 6 and 17).
 
 use crate::cli_support::{fails, json, num, ok};
-use photonlab_io::{read_image, write_image};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::{read_image, write_image};
 use std::path::{Path, PathBuf};
 
 fn asset(rel: &str) -> String {

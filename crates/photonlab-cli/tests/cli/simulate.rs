@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};
-use photonlab_io::{read_image, write_image};
 use photonlab_core::SampleFormat;
+use photonlab_io::{read_image, write_image};
 use std::path::Path;
 
 const REPORT_FIELDS: [&str; 18] = [

@@ -2,9 +2,9 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{bin, fails, json, num, ok, run};
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::read_image;
 use photonlab_io::stream::FrameSink;
-use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::video::simulate_sequence;
 use std::path::Path;
 
@@ -194,11 +194,10 @@ fn reads_a_flir_seq_through_frame_source_and_nuc_video() {
     let (bytes, expected) = flir_seq();
     let seq = dir.path().join("three.seq");
     std::fs::write(&seq, &bytes).unwrap();
-    let frames: Vec<_> =
-        photonlab_io::stream::FrameSource::open(&seq, None, Default::default())
-            .unwrap()
-            .collect::<Result<Vec<_>, _>>()
-            .unwrap();
+    let frames: Vec<_> = photonlab_io::stream::FrameSource::open(&seq, None, Default::default())
+        .unwrap()
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
     assert_eq!(frames.len(), 3);
     for (k, (f, e)) in frames.iter().zip(&expected).enumerate() {
         assert_eq!(f.format, SampleFormat::U16, "frame {k}");
@@ -221,11 +220,10 @@ fn reads_a_flir_seq_through_frame_source_and_nuc_video() {
         (num(&v, "frames"), num(&v, "width"), num(&v, "height")),
         (3.0, 320.0, 240.0)
     );
-    let written: Vec<_> =
-        photonlab_io::stream::FrameSource::open(&out, None, Default::default())
-            .unwrap()
-            .collect::<Result<Vec<_>, _>>()
-            .unwrap();
+    let written: Vec<_> = photonlab_io::stream::FrameSource::open(&out, None, Default::default())
+        .unwrap()
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
     assert_eq!(written.len(), 3);
     for (k, (got, e)) in written.iter().zip(&expected).enumerate() {
         let r = photonlab_nuc::mire(e, &photonlab_nuc::MireConfig::default()).unwrap();
@@ -372,12 +370,8 @@ fn a_truncated_seq_with_temperature_keeps_the_complete_frames() {
     assert_eq!(v["temperature"]["per_frame"].as_array().unwrap().len(), 3);
     for page in 0..3 {
         assert_eq!(
-            photonlab_io::read_image_page(&got, page)
-                .unwrap()
-                .image,
-            photonlab_io::read_image_page(&want, page)
-                .unwrap()
-                .image,
+            photonlab_io::read_image_page(&got, page).unwrap().image,
+            photonlab_io::read_image_page(&want, page).unwrap().image,
             "page {page}"
         );
     }

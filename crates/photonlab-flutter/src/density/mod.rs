@@ -553,8 +553,8 @@ impl VelocityDensity {
                 format!("cannot read histogram {}: {why}", path.display()),
             )
         };
-        let bytes = photonlab_core::input::read_input_file(path, MAX_HISTOGRAM_FILE_BYTES).map_err(
-            |e| match e {
+        let bytes = photonlab_core::input::read_input_file(path, MAX_HISTOGRAM_FILE_BYTES)
+            .map_err(|e| match e {
                 photonlab_core::CoreError::InputPath { reason, .. } => fail(reason),
                 photonlab_core::CoreError::Limits(_) => fail(format!(
                     "larger than {} MiB, the limit for a histogram file (at most \
@@ -562,8 +562,7 @@ impl VelocityDensity {
                     MAX_HISTOGRAM_FILE_BYTES >> 20
                 )),
                 other => other.into(),
-            },
-        )?;
+            })?;
         let text = String::from_utf8(bytes).map_err(|_| fail("not UTF-8 text".into()))?;
         Self::parse_histogram(&text).map_err(|e| match e {
             FlutterError::Parameter { reason, .. } => fail(reason),

@@ -462,7 +462,7 @@ fn slot_groups(code: &Code, velocity: f64, n: usize) -> Vec<(f64, Vec<Complex64>
                         .coeffs()
                         .iter()
                         .enumerate()
-                        .filter(|(_, &a)| a == value)
+                        .filter(|&(_, &a)| a == value)
                         .map(|(k, _)| Complex64::from_polar(1.0, -(k as f64) * xi * code.dt()))
                         .sum();
                     let h = alpha_hat(&slot, xi) * ramp * centring(code, velocity, xi / velocity);

@@ -2,8 +2,8 @@
 
 use super::*;
 use crate::catalog::BuiltinCode;
-use photonlab_io::{read_image, write_image};
 use photonlab_core::SampleFormat;
+use photonlab_io::{read_image, write_image};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {

@@ -26,9 +26,9 @@
 //! raw thermal and embedded-image records); tests in `tests.rs`.
 
 use super::DecodeLimits;
+use crate::radiometry::{Calibration, ZERO_CELSIUS};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{check_size, Image};
-use crate::radiometry::{Calibration, ZERO_CELSIUS};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -23,6 +23,7 @@
 // A generator of fixed test data: a failure is a broken checkout, reported by the panic.
 #![allow(dead_code, clippy::unwrap_used)]
 
+use photonlab_core::Image;
 use photonlab_io::flir_meta::{
     build_fff, encode_camera_info, encode_embedded_image_record, encode_raw_record,
     parse_camera_info, parse_fff_directory, raw_subtype, FffRecordData, RawEncoding,
@@ -30,7 +31,6 @@ use photonlab_io::flir_meta::{
 };
 use photonlab_io::rjpeg::{encode_jpeg, flir_segments, write_rjpeg, RjpegOptions};
 use photonlab_io::{decode_fff, read_image, DecodeLimits};
-use photonlab_core::Image;
 use std::path::Path;
 
 /// Names of the generated files, in generation order.
