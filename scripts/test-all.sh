@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The one test command: the Rust workspace's tests, then the Python package's (photonlab-py).
 #
-# Makes a venv in target/py-venv, installs ./crates/photonlab-py[test] into it (maturin, numpy,
-# dask, distributed, zarr, pytest from PyPI; the extension is built from these sources), runs
-# `cargo test --workspace --release --locked`, then pytest on crates/photonlab-py/tests against
-# the CLI binary built from the same tree. Fails if pytest collects no test (exit 5).
+# Runs `cargo test --workspace --release --locked` (the Python extension crate excluded: it has
+# no Rust tests and maturin builds it below), runs the NUC tests again on the portable kernels
+# from the binaries just built (PHOTONLAB_SIMD=portable is read at run time), then makes a venv
+# in target/py-venv, installs ./crates/photonlab-py[test] into it (maturin, numpy, dask,
+# distributed, zarr, pytest from PyPI) and runs pytest on crates/photonlab-py/tests against the
+# CLI binary built from the same tree. Fails if pytest collects no test (exit 5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -13,10 +15,29 @@ PYTHON=${PYTHON:-python3}
 VENV="$ROOT/target/py-venv"
 
 echo "== cargo test --workspace --release --locked"
-cargo test --workspace --release --locked
+cargo test --workspace --exclude photonlab-py --release --locked
 
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
-PHOTONLAB_SIMD=portable cargo test -p photonlab-nuc --release --locked --lib --tests
+# The same build, listed without compiling anything again; its library and integration test
+# binaries of photonlab-nuc run once more with the portable kernels forced.
+NUC_TESTS=$(cargo test --workspace --exclude photonlab-py --release --locked --no-run \
+  --message-format=json 2>/dev/null | "$PYTHON" -c '
+import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    t = m.get("target") or {}
+    if m.get("reason") == "compiler-artifact" and m.get("executable") \
+            and "photonlab-nuc" in m.get("package_id", "") \
+            and t.get("kind") in (["lib"], ["test"]):
+        print(m["executable"])
+')
+if [ -z "$NUC_TESTS" ]; then
+  echo "no photonlab-nuc test binary found" >&2
+  exit 1
+fi
+for t in $NUC_TESTS; do
+  (cd "$ROOT/crates/photonlab-nuc" && PHOTONLAB_SIMD=portable "$t" -q)
+done
 
 # The CLI the Python tests compare with: `cargo test` above built it for the CLI's integration
 # tests (a separate `cargo build -p photonlab-cli` would resolve features differently and
