@@ -1,4 +1,4 @@
-//! The per-file work of a batch of corrections (issue 18 §3): read one input keeping its
+//! The per-file work of a batch of corrections: read one input keeping its
 //! sample format, correct it, write the result atomically; or, for temperatures, read a FLIR
 //! frame's counts and calibration, correct the counts and write float32 temperatures
 //! ([`crate::thermal::correct_then_temperature`]: the correction works on counts, never on

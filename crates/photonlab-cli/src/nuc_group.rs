@@ -44,7 +44,7 @@ calibration: stripes are a property of the counts, never destripe temperatures.
 With a folder --input (a directory or a pattern), --out is a directory.")]
     Mire(MireArgs),
     /// ADMIRE (thesis §5): locally adaptive MIRE + anisotropic DCT denoising. The default
-    /// adaptive rule is column-strip ADMIRE (issue 17, a variant of the thesis'); `--rule
+    /// adaptive rule is column-strip ADMIRE (a variant of the thesis' rule); `--rule
     /// thesis` is §5.1 as written.
     #[command(after_help = "Examples:
   photonlab nuc admire --input assets/infrared/flir_t420.fff --out t420_admire.tiff --json

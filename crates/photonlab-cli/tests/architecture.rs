@@ -1,4 +1,4 @@
-//! The shape of the workspace (issue 14), checked on the sources themselves so that it stays
+//! The shape of the workspace, checked on the sources themselves so that it stays
 //! true: no module import loop in any crate, no library file over 800 lines of non-test code,
 //! no CLI flag text in the libraries' strings, no command importing another command, and
 //! every library source file on the map of `ARCHITECTURE.md`.

@@ -24,7 +24,7 @@ mod ir;
 mod nuc;
 #[path = "cli/simulate.rs"]
 mod simulate;
-#[path = "cli/thesis16.rs"]
-mod thesis16;
+#[path = "cli/strategies.rs"]
+mod strategies;
 #[path = "cli/video.rs"]
 mod video;

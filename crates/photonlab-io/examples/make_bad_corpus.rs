@@ -1,4 +1,4 @@
-//! Writes the corpus of bad inputs (issue 13) into the directory given as argument:
+//! Writes the corpus of bad inputs into the directory given as argument:
 //!
 //! ```text
 //! cargo run -p photonlab-core --example make_bad_corpus -- tests/corpus/bad

@@ -1,4 +1,4 @@
-//! The parser side of issue 13: every input the user got wrong is an input error, never read
+//! The parser side of the bad-input rules: every input the user got wrong is an input error, never read
 //! misaligned, never accepted silently. Each test here failed before its fix.
 #![allow(clippy::unwrap_used)]
 

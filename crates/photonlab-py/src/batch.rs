@@ -1,4 +1,4 @@
-//! Batch bindings (issue 18 §3 and §5): a folder of files through one correction, the Python
+//! Batch bindings: a folder of files through one correction, the Python
 //! face of `photonlab nuc mire|admire|tvline|colstats`, `denoise dct` and `ir temperature`
 //! with a folder `--input`. The folder is the library's (`photonlab_app::folder`:
 //! `collect_inputs`, `plan_batch`, `run_batch`), the per-file work too

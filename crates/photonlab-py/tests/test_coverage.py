@@ -1,4 +1,4 @@
-"""Every capability of the CLI is reachable from Python (issue 15): each leaf subcommand of
+"""Every capability of the CLI is reachable from Python: each leaf subcommand of
 `photonlab --help`, walked recursively, maps to the Python callables that do its work, and each
 of those exists, is callable and has a docstring. A new subcommand without a Python face fails
 this test, and so does a mapping left behind by a removed subcommand."""

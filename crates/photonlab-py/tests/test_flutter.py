@@ -133,7 +133,7 @@ def test_design_and_reverse_equal_cli(cli, tmp_path):
 
 
 def test_burst_still_scene_and_mip_table_equal_cli(cli):
-    """The thesis' comparisons (issue 16) from Python: the numbers of the CLI, and the theory."""
+    """The thesis' comparisons (burst, still scene, snapshot sweep) from Python: the numbers of the CLI, and the theory."""
     b = photonlab.burst(16, velocity=1.0)
     rep = cli("snr", "--burst", "16", "--velocity", "1", "--json")
     assert b.gain_vs_best_snapshot == rep["gain_vs_best_snapshot"]

@@ -290,7 +290,7 @@ def test_tracked_scan_equals_the_full_scan_and_is_refused_by_dask():
 
 
 def test_coherence_keeps_a_vertical_object_and_matches_the_cli(cli, assets, tmp_path):
-    """The rocket crop of the issue-17 benchmark: MIRE's scan would flatten the rocket (its
+    """The rocket crop of the single-frame benchmark: MIRE's scan would flatten the rocket (its
     TV-line falls by 7%), the coherence test keeps the frame as is; coherence=0 is the
     thesis' rule; the CLI's --coherence gives the same bytes; bad values are ValueErrors."""
     rocket = np.asarray(photonlab.io.read(assets / "images" / "rocket.png"))

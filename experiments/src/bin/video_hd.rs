@@ -1,4 +1,4 @@
-//! Profiles and probes video NUC on a sequence (issue 18 part 4), frames held in memory:
+//! Profiles and probes video NUC on a sequence, frames held in memory:
 //!
 //! ```text
 //! cargo run --release -p photonlab-nuc --example video_hd -- profile SEQ.tiff [FRAMES]

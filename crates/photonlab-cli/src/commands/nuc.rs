@@ -743,7 +743,7 @@ pub fn run_sigma(a: SigmaArgs) -> CliResult {
         method: &'static str,
         #[serde(flatten)]
         estimate: NoiseEstimate,
-        /// The issue-6 estimator (median |HH| / 0.6745), which reads texture as noise.
+        /// The wavelet MAD estimator (median |HH| / 0.6745), which reads texture as noise.
         sigma_mad: f64,
         width: usize,
         height: usize,

@@ -1,4 +1,4 @@
-//! `photonlab demo` (issue 8), tested as a person would use it: run it, open the report in a
+//! `photonlab demo`, tested as a person would use it: run it, open the report in a
 //! headless browser, check that every figure loads and that the summary's numbers are shown.
 
 use crate::cli_support::{bin, fails};

@@ -1,4 +1,4 @@
-//! `photonlab design|reverse` (issue 4).
+//! `photonlab design|reverse`: optimal codes for a velocity density and reverse engineering.
 
 use crate::cli_support::{fails, json, num, ok};
 

@@ -1,4 +1,4 @@
-//! `photonlab estimate-velocity` and `photonlab deblur` (issue 5).
+//! `photonlab estimate-velocity` and `photonlab deblur`: velocity from one coded image.
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};

@@ -1,4 +1,4 @@
-//! `photonlab code|snr|snapshot|mip-camera` (issue 2).
+//! `photonlab code|snr|snapshot|mip-camera`: the closed-form theory from the command line.
 
 use crate::cli_support::{fails, json, num, ok, run};
 

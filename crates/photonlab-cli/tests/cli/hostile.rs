@@ -1,4 +1,4 @@
-//! photonlab used as a hostile user would (issue 13): output paths that collide with inputs,
+//! photonlab used as a hostile user would: output paths that collide with inputs,
 //! outputs that cannot all be written, extreme numbers, interrupted runs. Every refusal exits
 //! 2 with exactly one stderr line, no panic, and no file created or modified.
 #![allow(clippy::unwrap_used)]

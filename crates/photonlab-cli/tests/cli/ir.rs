@@ -1,5 +1,5 @@
-//! `photonlab ir info|temperature`, `nuc mire|admire --temperature` and folder inputs
-//! (issue 18).
+//! `photonlab ir info|temperature`, `nuc mire|admire --temperature` and folder inputs:
+//! FLIR files, temperatures and folder runs.
 
 use crate::cli_support::{fails, json, num, ok, run};
 use photonlab_core::Image;

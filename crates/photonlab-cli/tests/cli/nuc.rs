@@ -135,9 +135,9 @@ fn admire_reports_sigma_and_the_patch_histogram() {
     let hist = v["s_histogram"].as_array().unwrap();
     assert_eq!(hist.len(), 17);
     let patches: f64 = hist.iter().map(|p| p[1].as_f64().unwrap()).sum();
-    // Issue 17: the adaptive step's patches are strips 32 columns wide and as long as the
-    // columns, every position across them (320 - 32 + 1; issue 6 had 313 x 233 square 8x8
-    // patches).
+    // Column-strip ADMIRE: the adaptive step's patches are strips 32 columns wide and as
+    // long as the columns, every position across them (320 - 32 + 1; the 8x8 patch rule has
+    // 313 x 233 square patches).
     assert_eq!(patches, (320 - 32 + 1) as f64);
     assert_eq!(v["rule"], "column-strip");
     assert_eq!(num(&v, "patch"), 32.0);

@@ -1,4 +1,4 @@
-//! `photonlab simulate` and `photonlab metrics` (issue 3).
+//! `photonlab simulate` and `photonlab metrics`: the camera simulator against the theory.
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{fails, json, num};

@@ -1,4 +1,4 @@
-//! `photonlab nuc video` (issue 7).
+//! `photonlab nuc video`: the temporal midway's streaming corrector from the command line.
 #![allow(clippy::unwrap_used)]
 
 use crate::cli_support::{bin, fails, json, num, ok, run};

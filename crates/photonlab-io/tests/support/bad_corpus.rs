@@ -394,7 +394,7 @@ pub fn manifest(entries: &[Entry]) -> String {
     let mut s = String::from(
         "# Corpus of bad inputs\n\n\
          Small files that photonlab must refuse cleanly (one stderr line, no panic, no output \
-         written), for the integration test that runs every subcommand over them (issue 13). \
+         written), for the integration test that runs every subcommand over them. \
          Exit code 2 means the user's input is at fault.\n\n\
          Generated, never edited by hand: `cargo run -p photonlab-core --example \
          make_bad_corpus -- tests/corpus/bad` rewrites this directory, and \

@@ -1,6 +1,6 @@
 """Folders of files through one correction: the Python face of ``photonlab nuc
 mire|admire|tvline|colstats``, ``photonlab denoise dct`` and ``photonlab ir temperature`` with a
-folder ``--input`` (issue 18 §3).
+folder ``--input``.
 
 ``input`` is a directory (its image files, sorted by name; hidden files and sub-directories
 left out), a file-name pattern with ``*`` / ``?`` (``"flight/*.jpg"``), or a list of paths

@@ -1,4 +1,4 @@
-//! Issue 16 from the command line: the burst and still-scene strategies, the snapshot blur
+//! The thesis' acquisition strategies from the command line: the burst and still-scene strategies, the snapshot blur
 //! sweep, Table V.A.1, the motion direction and sign, per-line velocities and their density,
 //! any code against a density, the still-mixture comparison, acquisition-only simulation and
 //! the least-squares default boundary.
