@@ -6,13 +6,13 @@
 //! says is undefined), 1 any other failure (I/O), 130 interrupted. Every error is one line on
 //! standard error.
 
-mod batch;
 mod cli;
 mod commands;
 mod common;
 mod demo;
 mod error;
 mod figures;
+mod folder;
 mod nuc_group;
 mod output;
 mod print;

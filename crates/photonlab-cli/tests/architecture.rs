@@ -1,7 +1,8 @@
 //! The shape of the workspace, checked on the sources themselves so that it stays
-//! true: no module import loop in any crate, no library file over 800 lines of non-test code,
-//! no CLI flag text in the libraries' strings, no command importing another command, and
-//! every library source file on the map of `ARCHITECTURE.md`.
+//! true: crates depend only on the layers below them, no module import loop in any crate, no
+//! library file over 800 lines of non-test code, no CLI flag text in the libraries' strings,
+//! no command importing another command, every library source file on the map of
+//! `ARCHITECTURE.md`, and no issue numbers in what users and maintainers read.
 //!
 //! A "module import" is a `crate::a::b` or `super::x` path in a file's non-test code, resolved
 //! to the longest module it names. A child naming its own ancestor (`super::` in a submodule,
@@ -293,7 +294,165 @@ fn the_loop_finder_finds_loops() {
     assert!(is_ancestor("mire", "mire::scan") && !is_ancestor("mire", "mirex"));
 }
 
-const LIBRARIES: [&str; 3] = ["photonlab-core", "photonlab-flutter", "photonlab-nuc"];
+const LIBRARIES: [&str; 5] = [
+    "photonlab-core",
+    "photonlab-io",
+    "photonlab-flutter",
+    "photonlab-nuc",
+    "photonlab-app",
+];
+
+/// The layers of the workspace, bottom first: a crate may depend only on crates of a lower
+/// layer (its `[dependencies]`; tests and examples may use more through
+/// `[dev-dependencies]`).
+const LAYERS: [&[&str]; 4] = [
+    &["photonlab-core"],
+    &["photonlab-io", "photonlab-flutter", "photonlab-nuc"],
+    &["photonlab-app"],
+    &["photonlab-cli", "photonlab-py"],
+];
+
+fn layer_of(name: &str) -> Option<usize> {
+    LAYERS.iter().position(|l| l.contains(&name))
+}
+
+/// The `photonlab-*` crates named in the `[dependencies]` table of a manifest.
+fn photonlab_dependencies(manifest: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut in_deps = false;
+    for line in manifest.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            in_deps = t == "[dependencies]";
+            continue;
+        }
+        if in_deps && t.starts_with("photonlab-") {
+            let name: String = t
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '-')
+                .collect();
+            out.push(name);
+        }
+    }
+    out
+}
+
+#[test]
+fn crates_depend_only_on_lower_layers() {
+    let mut bad = Vec::new();
+    let mut seen = 0;
+    for c in crates() {
+        let manifest =
+            fs::read_to_string(workspace().join("crates").join(&c.name).join("Cargo.toml"))
+                .expect("Cargo.toml");
+        let Some(own) = layer_of(&c.name) else {
+            bad.push(format!("{} is on no layer of LAYERS", c.name));
+            continue;
+        };
+        seen += 1;
+        for dep in photonlab_dependencies(&manifest) {
+            match layer_of(&dep) {
+                Some(l) if l < own => {}
+                _ => bad.push(format!("{} -> {dep}", c.name)),
+            }
+        }
+    }
+    assert_eq!(seen, LAYERS.iter().map(|l| l.len()).sum::<usize>());
+    assert!(
+        bad.is_empty(),
+        "dependencies against the layers:\n{}",
+        bad.join("\n")
+    );
+    // The checker itself: dev-dependencies do not count, a same-layer dependency does.
+    let m = "[dependencies]\nphotonlab-core.workspace = true\n[dev-dependencies]\nphotonlab-io = { path = \"x\" }\n";
+    assert_eq!(photonlab_dependencies(m), vec!["photonlab-core"]);
+}
+
+#[test]
+fn the_nuc_algorithms_use_no_io_or_front_end_code() {
+    let manifest = fs::read_to_string(workspace().join("crates/photonlab-nuc/Cargo.toml"))
+        .expect("Cargo.toml");
+    assert_eq!(photonlab_dependencies(&manifest), vec!["photonlab-core"]);
+}
+
+/// `issue 6`, `issue-6`, `issue6`, any case: a project's history in a name or a text.
+fn names_an_issue(line: &str) -> bool {
+    let l = line.to_ascii_lowercase();
+    let b = l.as_bytes();
+    let mut from = 0;
+    while let Some(i) = l[from..].find("issue") {
+        let mut k = from + i + 5;
+        if matches!(b.get(k), Some(b' ' | b'-')) {
+            k += 1;
+        }
+        if b.get(k).is_some_and(u8::is_ascii_digit) {
+            return true;
+        }
+        from += i + 5;
+    }
+    false
+}
+
+#[test]
+fn no_issue_numbers_in_code_docs_or_tests() {
+    // Built at run time so that this file does not name an issue itself.
+    let w = "Issue";
+    assert!(names_an_issue(&format!("see {w} 17")) && names_an_issue(&format!("rule {w}6")));
+    assert!(
+        names_an_issue(&format!("the {w}-6 rule")) && !names_an_issue("an issue with 6 frames")
+    );
+    let root = workspace();
+    let mut files = Vec::new();
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(rd) = fs::read_dir(dir) else { return };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| {
+                ["rs", "md", "py", "pyi", "toml", "sh"].contains(&&*x.to_string_lossy())
+            }) {
+                out.push(p);
+            }
+        }
+    }
+    for d in [
+        "crates",
+        "docs",
+        "tests",
+        "experiments",
+        "tools",
+        "examples",
+        "scripts",
+    ] {
+        walk(&root.join(d), &mut files);
+    }
+    files.push(root.join("README.md"));
+    files.push(root.join("ARCHITECTURE.md"));
+    let mut hits = Vec::new();
+    for f in files {
+        let Ok(text) = fs::read_to_string(&f) else {
+            continue;
+        };
+        for (i, line) in text.lines().enumerate() {
+            if names_an_issue(line) {
+                hits.push(format!("{}:{}: {}", f.display(), i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(hits.is_empty(), "issue numbers:\n{}", hits.join("\n"));
+}
+
+#[test]
+fn the_readme_is_short() {
+    let readme = fs::read_to_string(workspace().join("README.md")).expect("README.md");
+    let n = readme.lines().count();
+    assert!(n <= 200, "README.md has {n} lines; depth goes to docs/");
+    assert!(
+        workspace().join("CHANGELOG.md").is_file(),
+        "CHANGELOG.md carries the history"
+    );
+}
 
 #[test]
 fn no_library_file_is_over_800_lines_of_code() {

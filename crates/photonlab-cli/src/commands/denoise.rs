@@ -83,7 +83,7 @@ fn dct_one(image: &Image, a: &DctArgs) -> CliResult<(Image, DctReport)> {
 }
 
 fn run_dct(a: DctArgs) -> CliResult {
-    if crate::batch::is_batch(&a.io.input) {
+    if crate::folder::is_batch(&a.io.input) {
         return a.io.run_batch("dct", None, |image, _| {
             let (out, r) = dct_one(image, &a)?;
             Ok((out, serde_json::to_value(&r)?))

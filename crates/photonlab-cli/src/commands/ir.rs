@@ -1,9 +1,9 @@
 //! `photonlab ir info|temperature`: what a FLIR file says about itself (calibration, object
 //! parameters, camera, lens, date), and its raw counts as object temperatures.
 
-use crate::batch::{is_batch, Batch, BatchArgs};
 use crate::common::thermal::RadiometryArgs;
 use crate::error::{CliError, CliResult};
+use crate::folder::{is_batch, Batch, BatchArgs};
 use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};

@@ -2,13 +2,13 @@
 //! infrared non-uniformity correction (thesis Part II), its simulator, the no-reference
 //! measures (noise σ, stripe index), and video NUC.
 
-use crate::batch::is_batch;
 use crate::common::frame::IoArgs;
 use crate::common::thermal::{
     corrected_temperatures, TemperatureReport, ThermalArgs, ThermalInput,
 };
 use crate::common::{closed, load_image, load_image_page, open_closed, COHERENCE, MARGIN};
 use crate::error::{CliError, CliResult};
+use crate::folder::is_batch;
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
 use clap::{Args, ValueEnum};

@@ -3,9 +3,9 @@
 //! `--out` and `--display`, and running the same correction over a folder.
 
 use super::thermal::{read_radiometric, ThermalInput};
-use crate::batch::{Batch, BatchArgs};
 use crate::common::{check_holds, load_image_page};
 use crate::error::{CliError, CliResult};
+use crate::folder::{Batch, BatchArgs};
 use crate::output::{Kind, OutFile, Outputs};
 use clap::Args;
 use photonlab_core::{Image, SampleFormat};
@@ -125,7 +125,7 @@ impl IoArgs {
         let inputs: &[&str] = if thermal.is_some() {
             &["fff", "jpg", "jpeg"]
         } else {
-            &crate::batch::IMAGE_INPUTS
+            &crate::folder::IMAGE_INPUTS
         };
         Batch {
             input: &self.input,
@@ -139,7 +139,7 @@ impl IoArgs {
         .run(|input, output| {
             let (image, format, th) = load_frame(self, input, thermal.as_ref())?;
             let (out, v) = one(&image, th.as_ref())?;
-            crate::batch::write_one(input, output, &out, format)?;
+            crate::folder::write_one(input, output, &out, format)?;
             Ok(v)
         })
     }
