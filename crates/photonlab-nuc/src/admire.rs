@@ -35,7 +35,9 @@
 
 use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
 use crate::mire::{tv_line, MireConfig, MireContext, MireScan, Scale};
-use crate::{check_input, Axis, NucError, Result};
+use crate::axis::Axis;
+use crate::error::{NucError, Result};
+use crate::input::check_input;
 use photonlab_core::Image;
 use rayon::prelude::*;
 
@@ -667,12 +669,12 @@ mod tests {
             ..AdmireConfig::default()
         };
         let a = admire(&im, &cfg).unwrap();
-        let m = crate::mire(
+        let m = crate::mire::mire(
             &im,
-            &crate::MireConfig {
+            &MireConfig {
                 axis: Axis::Columns,
                 scale: Scale::Fixed(2.0),
-                ..crate::MireConfig::default()
+                ..MireConfig::default()
             },
         )
         .unwrap();
@@ -681,5 +683,33 @@ mod tests {
         }
         // One scale, every strip position (32-column strips as long as the columns).
         assert_eq!(a.s_histogram, vec![(2.0, 40 - 32 + 1)]);
+    }
+
+    #[test]
+    fn the_global_scan_rules_are_validated_with_their_names() {
+        let img = Image::grey(40, 40, (0..1600).map(|i| (i % 37) as f32).collect()).unwrap();
+        for bad in [-0.1, 1.0, f64::NAN] {
+            for (cfg, expected) in [
+                (
+                    AdmireConfig {
+                        scan_coherence: bad,
+                        ..AdmireConfig::default()
+                    },
+                    "scan_coherence",
+                ),
+                (
+                    AdmireConfig {
+                        scan_margin: bad,
+                        ..AdmireConfig::default()
+                    },
+                    "scan_margin",
+                ),
+            ] {
+                match admire(&img, &cfg) {
+                    Err(NucError::Parameter { name, .. }) => assert_eq!(name, expected),
+                    other => panic!("{other:?}"),
+                }
+            }
+        }
     }
 }

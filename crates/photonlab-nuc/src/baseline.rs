@@ -1,7 +1,10 @@
 //! Baselines for comparison with MIRE: the TV-line correction (thesis Part II §6.1, MegaWave
 //! `resthline`) and constant-statistics column equalisation.
 
-use crate::{check_input, Axis, Lines, Result};
+use crate::axis::{Axis, Lines};
+use crate::error::Result;
+use crate::input::check_input;
+use crate::mire::tv_line;
 use photonlab_core::Image;
 
 /// The median of `v` (mean of the two middle values for an even count); `v` is reordered.
@@ -200,8 +203,8 @@ pub fn baseline_reported(
     let report = BaselineReport {
         method,
         s_star: None,
-        tv_before: crate::tv_line(image, axis),
-        tv_after: crate::tv_line(&out, axis),
+        tv_before: tv_line(image, axis),
+        tv_after: tv_line(&out, axis),
         axis,
         width: image.width(),
         height: image.height(),
@@ -231,8 +234,8 @@ mod tests {
                 let (out, r) = baseline_reported(&im, m, axis).unwrap();
                 assert_eq!(out, f(&im, axis).unwrap());
                 assert_eq!(r.method, m);
-                assert_eq!(r.tv_before, crate::tv_line(&im, axis));
-                assert_eq!(r.tv_after, crate::tv_line(&out, axis));
+                assert_eq!(r.tv_before, tv_line(&im, axis));
+                assert_eq!(r.tv_after, tv_line(&out, axis));
                 assert_eq!((r.axis, r.width, r.height, r.s_star), (axis, w, h, None));
                 assert_eq!(BaselineMethod::from_name(m.name()), Some(m));
             }

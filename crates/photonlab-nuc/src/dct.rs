@@ -16,7 +16,8 @@
 use crate::colour::{decorrelated_planes, COLOUR};
 use crate::mire::mirror;
 use crate::noise::NoiseConfig;
-use crate::{Axis, NucError, Result};
+use crate::axis::Axis;
+use crate::error::{NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
 

@@ -1,6 +1,6 @@
 //! The error type of `photonlab-nuc`.
 
-use crate::Axis;
+use crate::axis::Axis;
 use photonlab_core::CoreError;
 
 /// Every failure `photonlab-nuc` can report.
@@ -14,7 +14,7 @@ pub enum NucError {
     #[error(
         "the image is {width}x{height}: correcting along {axis} needs at least 2 {axis} \
          (use `axis` {other} if the stripes run the other way)",
-        other = match axis { Axis::Columns => "rows", Axis::Rows => "columns" }
+        other = axis.other()
     )]
     TooFewLines {
         /// The correction axis.

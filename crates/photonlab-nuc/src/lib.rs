@@ -67,11 +67,13 @@
 #![deny(missing_docs)]
 
 pub mod admire;
+mod axis;
 pub mod baseline;
 pub mod batch;
 mod colour;
 pub mod dct;
 mod error;
+mod input;
 mod line_maps;
 pub mod metrics;
 pub mod mire;
@@ -84,6 +86,7 @@ pub mod video;
 pub mod video_stream;
 
 pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
+pub use axis::Axis;
 pub use baseline::{
     baseline_reported, column_statistics, tv_line_correction, BaselineMethod, BaselineReport,
 };
@@ -93,125 +96,3 @@ pub use metrics::stripe_index;
 pub use mire::{mire, mire_at, tv_line, MireConfig, MireResult, Scale};
 pub use noise::{estimate_noise, NoiseConfig, NoiseEstimate};
 pub use simulate::{simulate_nu, simulate_nu_family, NuFamily, NuSimulation, SimulationConfig};
-
-/// The direction of the readout: which lines carry their own transfer function.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Axis {
-    /// Each column has its own transfer function (vertical stripes; most uncooled cameras).
-    #[default]
-    Columns,
-    /// Each row has its own transfer function (horizontal stripes; line-readout sensors).
-    Rows,
-}
-
-impl Axis {
-    /// `"columns"` or `"rows"`.
-    ///
-    /// ```
-    /// use photonlab_nuc::Axis;
-    /// assert_eq!(Axis::Rows.name(), "rows");
-    /// assert_eq!("cols".parse::<Axis>().unwrap(), Axis::Columns); // FromStr accepts the aliases
-    /// assert!("diagonal".parse::<Axis>().is_err());
-    /// ```
-    pub fn name(self) -> &'static str {
-        match self {
-            Axis::Columns => "columns",
-            Axis::Rows => "rows",
-        }
-    }
-
-    /// The geometry of the lines of a `width` x `height` row-major plane along this axis.
-    pub(crate) fn lines(self, width: usize, height: usize) -> Lines {
-        match self {
-            // Line j = column j: pixels j, j + w, ...; neighbouring lines are adjacent in memory.
-            Axis::Columns => Lines {
-                count: width,
-                len: height,
-                line_stride: 1,
-                pos_stride: width,
-            },
-            // Line i = row i.
-            Axis::Rows => Lines {
-                count: height,
-                len: width,
-                line_stride: width,
-                pos_stride: 1,
-            },
-        }
-    }
-}
-
-impl std::fmt::Display for Axis {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Axis {
-    type Err = NucError;
-
-    fn from_str(s: &str) -> Result<Self> {
-        match s.to_ascii_lowercase().as_str() {
-            "columns" | "column" | "cols" => Ok(Axis::Columns),
-            "rows" | "row" | "lines" => Ok(Axis::Rows),
-            _ => Err(NucError::param(
-                "axis",
-                format!("{s:?}: use columns or rows"),
-            )),
-        }
-    }
-}
-
-/// With the `clap` feature, [`Axis`] is a command-line value: `columns` or `rows` (the names
-/// of [`Axis::name`]), each with a one-line description, so a front end parses the library's
-/// own enum rather than a copy of it.
-///
-/// ```
-/// # #[cfg(feature = "clap")] {
-/// use clap::ValueEnum;
-/// use photonlab_nuc::Axis;
-/// assert_eq!(Axis::from_str("rows", false), Ok(Axis::Rows));
-/// assert_eq!(Axis::Columns.to_possible_value().unwrap().get_name(), "columns");
-/// # }
-/// ```
-#[cfg(feature = "clap")]
-impl clap::ValueEnum for Axis {
-    fn value_variants<'a>() -> &'a [Self] {
-        &[Axis::Columns, Axis::Rows]
-    }
-
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        let help = match self {
-            Axis::Columns => "Vertical stripes (column readout, most uncooled cameras)",
-            Axis::Rows => "Horizontal stripes (line-readout sensors)",
-        };
-        Some(clap::builder::PossibleValue::new(self.name()).help(help))
-    }
-}
-
-/// How the lines of a plane are laid out: pixel `(line l, position p)` is at
-/// `l * line_stride + p * pos_stride`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Lines {
-    /// Number of lines (columns for [`Axis::Columns`]).
-    pub count: usize,
-    /// Pixels per line.
-    pub len: usize,
-    pub line_stride: usize,
-    pub pos_stride: usize,
-}
-
-/// Checks that `image` is finite and has at least two lines along `axis`.
-pub(crate) fn check_input(image: &photonlab_core::Image, axis: Axis) -> Result<()> {
-    image.check_finite()?;
-    let lines = axis.lines(image.width(), image.height());
-    if lines.count < 2 {
-        return Err(NucError::TooFewLines {
-            axis,
-            width: image.width(),
-            height: image.height(),
-        });
-    }
-    Ok(())
-}

@@ -39,7 +39,7 @@
 
 use crate::simd::SimdLevel;
 use crate::specify::KnotMap;
-use crate::Lines;
+use crate::axis::Lines;
 use rayon::prelude::*;
 
 /// Evenly spaced bins of each line's map.
@@ -620,7 +620,7 @@ fn line_map(u: &[f32], t: &[f32], row: &mut [f32], knots: &mut Vec<(f64, f64)>) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Axis;
+    use crate::axis::Axis;
     use proptest::prelude::*;
 
     /// One line: its sorted values and targets, then its maps.

@@ -18,7 +18,9 @@
 //!   non-uniformity does and scene content mostly does not; MIRE's automatic scan uses it to
 //!   tell stripes from vertical objects ([`crate::MireConfig::coherence`]).
 
-use crate::{check_input, Axis, Result};
+use crate::axis::{Axis, Lines};
+use crate::error::Result;
+use crate::input::check_input;
 use photonlab_core::Image;
 use rayon::prelude::*;
 
@@ -93,7 +95,7 @@ pub(crate) fn coherence_of(image: &Image, axis: Axis) -> Option<f64> {
 }
 
 /// [`line_coherence`] of one plane.
-fn plane_coherence(plane: &[f32], lines: crate::Lines) -> Option<f64> {
+fn plane_coherence(plane: &[f32], lines: Lines) -> Option<f64> {
     let (n, m) = (lines.count, lines.len);
     let band = m / COHERENCE_BANDS;
     if n < COHERENCE_MIN_LINES || band < COHERENCE_MIN_BAND {

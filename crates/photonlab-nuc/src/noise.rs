@@ -35,7 +35,7 @@
 //! every direction of every patch; there the estimate is an upper bound of σ. The measured
 //! accuracy is in `examples/nuc_experiments.rs sigma` and in the crate's README section.
 
-use crate::{NucError, Result};
+use crate::error::{NucError, Result};
 use nalgebra::{DMatrix, SymmetricEigen};
 use photonlab_core::Image;
 use rayon::prelude::*;

@@ -22,7 +22,9 @@
 //! a per-line gamma, and a slow drift across the lines. Rows readout is the same call with
 //! [`Axis::Rows`].
 
-use crate::{check_input, Axis, NucError, Result};
+use crate::axis::Axis;
+use crate::error::{NucError, Result};
+use crate::input::check_input;
 use photonlab_core::{Image, SampleFormat};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -16,7 +16,7 @@ use crate::error::{NucError, Result};
 use crate::line_maps::{Affine, LineMaps};
 use crate::mire::{MireContext, Scale};
 use crate::specify::KnotMap;
-use crate::Axis;
+use crate::axis::Axis;
 use photonlab_core::Image;
 use std::borrow::Cow;
 use std::collections::VecDeque;

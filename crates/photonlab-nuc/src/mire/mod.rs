@@ -34,7 +34,9 @@
 //! MIRE_{s*} is rendered. [`MireContext`] keeps every buffer across frames for video.
 
 use crate::simd::SimdLevel;
-use crate::{check_input, Axis, Lines, NucError, Result};
+use crate::axis::{Axis, Lines};
+use crate::error::{NucError, Result};
+use crate::input::check_input;
 use photonlab_core::Image;
 use rayon::prelude::*;
 

@@ -499,24 +499,6 @@ fn identity_rules_are_validated_with_the_callers_names() {
             ..MireConfig::default()
         };
         assert_eq!(name(mire(&img, &coherence).map(|r| r.s_star)), "coherence");
-        for (cfg, expected) in [
-            (
-                crate::AdmireConfig {
-                    scan_coherence: bad,
-                    ..crate::AdmireConfig::default()
-                },
-                "scan_coherence",
-            ),
-            (
-                crate::AdmireConfig {
-                    scan_margin: bad,
-                    ..crate::AdmireConfig::default()
-                },
-                "scan_margin",
-            ),
-        ] {
-            assert_eq!(name(crate::admire(&img, &cfg).map(|r| r.s_star)), expected);
-        }
     }
     // 0 turns the test off: nothing is measured.
     let off = MireConfig {

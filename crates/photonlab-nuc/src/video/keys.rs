@@ -9,7 +9,7 @@ use super::{
 use crate::error::{NucError, Result};
 use crate::line_maps::{Affine, LineMaps};
 use crate::mire::{MireConfig, MireContext, Scale};
-use crate::Axis;
+use crate::axis::Axis;
 use photonlab_core::Image;
 use std::borrow::Cow;
 
@@ -191,7 +191,7 @@ impl VideoCorrector {
         match &self.keys.maps {
             Some((s, maps)) if !cut && !due => {
                 // The key frame's correction, applied (the checks MIRE would make first).
-                crate::check_input(&frame, self.cfg.axis)?;
+                crate::input::check_input(&frame, self.cfg.axis)?;
                 let s = *s;
                 self.keys.since += 1;
                 if let Some(run) = &self.keys.running {
@@ -282,7 +282,7 @@ impl VideoCorrector {
         scale: Scale,
     ) -> Result<Keyed> {
         // The checks MIRE makes first, while the frame is this push's.
-        crate::check_input(&frame, self.cfg.axis)?;
+        crate::input::check_input(&frame, self.cfg.axis)?;
         let knots = knots_by(&frame, maps, self.to_key());
         let axis = self.cfg.axis;
         let threads = rayon::current_num_threads();
