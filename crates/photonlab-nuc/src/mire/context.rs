@@ -140,7 +140,7 @@ impl MireContext {
     /// one per plane: what [`crate::video`]'s `map_every` applies to the next frames. Valid
     /// right after [`Self::mire_at`] or a scan that chose `s` (the target buffers then hold
     /// the targets of `s`).
-    pub(crate) fn line_maps(&self, s: f64) -> Option<Vec<crate::line_maps::LineMaps>> {
+    pub(crate) fn line_maps(&self, s: f64) -> Option<Vec<crate::video::line_maps::LineMaps>> {
         if gaussian_weights(s).len() == 1 {
             return None;
         }
@@ -149,12 +149,12 @@ impl MireContext {
                 .iter()
                 .zip(&self.buffers)
                 .map(|(sl, buf)| {
-                    crate::line_maps::LineMaps::from_sorted(
+                    crate::video::line_maps::LineMaps::from_sorted(
                         sl.lines,
                         sl.pitch,
                         &sl.sorted,
                         buf,
-                        crate::line_maps::MAP_BINS,
+                        crate::video::line_maps::MAP_BINS,
                     )
                 })
                 .collect(),

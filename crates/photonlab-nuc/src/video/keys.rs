@@ -7,7 +7,7 @@ use super::{
     VideoCorrector,
 };
 use crate::error::{NucError, Result};
-use crate::line_maps::{Affine, LineMaps};
+use super::line_maps::{Affine, LineMaps};
 use crate::mire::{MireConfig, MireContext, Scale};
 use crate::axis::Axis;
 use photonlab_core::Image;

@@ -38,7 +38,7 @@
 //! panning scenes unchanged to the third decimal (README, "Key-frame column maps").
 
 use crate::simd::SimdLevel;
-use crate::specify::KnotMap;
+use super::specify::KnotMap;
 use crate::axis::Lines;
 use rayon::prelude::*;
 

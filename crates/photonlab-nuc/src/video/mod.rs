@@ -13,17 +13,19 @@
 
 use crate::admire::{admire, AdmireConfig};
 use crate::error::{NucError, Result};
-use crate::line_maps::{Affine, LineMaps};
+use line_maps::{Affine, LineMaps};
 use crate::mire::{MireContext, Scale};
-use crate::specify::KnotMap;
+use specify::KnotMap;
 use crate::axis::Axis;
 use photonlab_core::Image;
 use std::borrow::Cow;
 use std::collections::VecDeque;
 
-pub use crate::specify::specify_by_knots;
+pub use specify::specify_by_knots;
 
 mod keys;
+pub(crate) mod line_maps;
+mod specify;
 use keys::{mapped_knots, mire_once, KeyFrames};
 
 /// Number of quantile knots of a frame's global histogram.
@@ -192,7 +194,7 @@ struct Pending {
 
 /// A frame corrected alone, or waiting for its key frame's maps (`map_every`): those are
 /// applied when the frame leaves, together with its temporal-midway specification (one
-/// look-up per pixel, [`crate::line_maps::LineMaps::apply_at`]).
+/// look-up per pixel, [`line_maps::LineMaps::apply_at`]).
 enum Stage {
     Corrected(Image),
     Mapped {
