@@ -33,11 +33,11 @@
 //!    `examples/nuc_experiments.rs gamma`). σ is given or estimated on the corrected image
 //!    by [`estimate_sigma`] (the texture- and stripe-robust estimator of [`crate::noise`]).
 
-use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
-use crate::mire::{tv_line, MireConfig, MireContext, MireScan, Scale};
 use crate::axis::Axis;
+use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
 use crate::error::{NucError, Result};
 use crate::input::check_input;
+use crate::mire::{tv_line, MireConfig, MireContext, MireScan, Scale};
 use photonlab_core::Image;
 use rayon::prelude::*;
 

@@ -4,7 +4,9 @@
 //! module.
 
 /// The direction of the readout: which lines carry their own transfer function.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, Default)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, Default,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
     /// Each column has its own transfer function (vertical stripes; most uncooled cameras).

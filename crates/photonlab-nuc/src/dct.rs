@@ -13,11 +13,11 @@
 //! row, and so are the vertical inverse DCTs of the aggregated patches; only the horizontal
 //! transforms are done per patch, and the inverse skips thresholded coefficients.
 
+use crate::axis::Axis;
 use crate::colour::{decorrelated_planes, COLOUR};
+use crate::error::{NucError, Result};
 use crate::mire::mirror;
 use crate::noise::NoiseConfig;
-use crate::axis::Axis;
-use crate::error::{NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
 

@@ -136,11 +136,15 @@ impl MireScan {
 }
 
 impl MireContext {
-    /// The per-line maps of the last correction at scale `s` (`None`: `s` is the identity),
-    /// one per plane: what [`crate::video`]'s `map_every` applies to the next frames. Valid
-    /// right after [`Self::mire_at`] or a scan that chose `s` (the target buffers then hold
-    /// the targets of `s`).
-    pub(crate) fn line_maps(&self, s: f64) -> Option<Vec<crate::video::line_maps::LineMaps>> {
+    /// Plane by plane, the geometry of the lines, the distance between them, their sorted
+    /// values and their targets after the last correction at scale `s` (`None`: `s` is the
+    /// identity, which has no targets): what video NUC's key frames learn their per-line maps
+    /// from. Valid right after [`Self::mire_at`] or a scan that chose `s` (the target buffers
+    /// then hold the targets of `s`).
+    pub(crate) fn targets_at(
+        &self,
+        s: f64,
+    ) -> Option<impl Iterator<Item = (Lines, usize, &[f32], &[f32])> + '_> {
         if gaussian_weights(s).len() == 1 {
             return None;
         }
@@ -148,16 +152,7 @@ impl MireContext {
             self.sorted
                 .iter()
                 .zip(&self.buffers)
-                .map(|(sl, buf)| {
-                    crate::video::line_maps::LineMaps::from_sorted(
-                        sl.lines,
-                        sl.pitch,
-                        &sl.sorted,
-                        buf,
-                        crate::video::line_maps::MAP_BINS,
-                    )
-                })
-                .collect(),
+                .map(|(sl, buf)| (sl.lines, sl.pitch, sl.sorted.as_slice(), buf.as_slice())),
         )
     }
 }

@@ -33,10 +33,10 @@
 //! [`tv_line_plane`] on the rendered image (so the values are equal, not just close); only
 //! MIRE_{s*} is rendered. [`MireContext`] keeps every buffer across frames for video.
 
-use crate::simd::SimdLevel;
 use crate::axis::{Axis, Lines};
 use crate::error::{NucError, Result};
 use crate::input::check_input;
+use crate::simd::SimdLevel;
 use photonlab_core::Image;
 use rayon::prelude::*;
 

@@ -1,63 +1,50 @@
-//! MIRE's correction of one frame as one monotone map per line (value → corrected value), to
-//! be applied to the frames that follow: video NUC's `map_every`, a documented approximation
-//! of MIRE on every frame (issue 18, part 4).
-//!
-//! Why it holds: a column's non-uniformity is a fixed monotone transfer f_j (fixed-pattern
-//! noise drifts over minutes, not frames), and MIRE's output on a frame is, pixel for pixel,
-//! the map `v ↦ T_j[rank_j(v)]`, an estimate of `f̄ ∘ f_j⁻¹` (thesis Part II §4.3: the pixel of
-//! rank r gets the r-th value of the local midway quantile function). That map belongs to the
-//! camera far more than to the frame, so the map learned on a key frame corrects the next
-//! frames as a camera's NUC table does: one look-up per pixel instead of a sort per column.
-//! The camera's global gain and offset, which jitter from frame to frame (the flicker the
-//! temporal midway removes), are not the column's: each frame is first brought to the key
-//! frame's global scale by the affine map between their 10% and 90% quantiles, looked up,
-//! and brought back ([`Affine`]). What stays approximate: the part of the key frame's
-//! estimate that depends on its scene (it stays until the next key frame) and values beyond
-//! the line's learned range. The README ("Video NUC") gives the measured cost in RMSE^CI.
-//!
-//! Representation: the map of line l through its distinct sorted values (u_k, t_k), t_k the
-//! target of the first rank of u_k's tie group (the group's mean, what MIRE gives those
-//! pixels), over the line's [`TRIM`]..1 − [`TRIM`] quantiles, sampled at `bins + 1` evenly
-//! spaced values and interpolated linearly between them: a look-up is one multiply and two
-//! reads from a table read in tiles that stay in the L1 cache. Beyond that range the map
-//! continues as an offset (slope 1): a line's extreme order statistics are its noisiest, and
-//! measured on six panning scenes the slope of the line's own map there was worse (max |Δ|
-//! to MIRE 5508 against 2778 counts at `map_every` 4) and so was the untrimmed range (RMSE^CI
-//! 192.98 against 191.92; README, "Key-frame column maps").
-//!
-//! The temporal midway then specifies the mapped frame by a global monotone map g (1025
-//! knots, found by a bucket table and a short walk per pixel). Both are folded into one
-//! look-up when the frame leaves the window: g is evaluated at the bins' edges of every line
-//! (165 000 values for 1280 columns against 1.3 million pixels) and interpolated across each
-//! bin like the map itself ([`LineMaps::apply_at`] with `then`). That is exact at the edges
-//! and an approximation inside the bins, where g bends; a bin whose middle is more than
-//! [`FOLD_TOLERANCE`] mean steps of g off the chord (a gap of the frame's histogram) and
-//! every sample beyond its line's range take both maps exactly. Measured against the maps
-//! then the specification on 200 frames of a 16-bit HD sequence: mean |Δ| 0.95 count, 0.13%
-//! of the pixels more than 16 counts off, 1.5 per million more than 64 (max 294); RMSE^CI on six
-//! panning scenes unchanged to the third decimal (README, "Key-frame column maps").
+//! MIRE's correction of a key frame as one monotone map per line (value → corrected value),
+//! applied to the frames that follow it: video NUC's `map_every`, an approximation of MIRE on
+//! every frame (thesis Part II §4.3: the pixel of rank r gets the r-th value of the local
+//! midway quantile function, so MIRE's output on a frame is a map `v ↦ T_j[rank_j(v)]` per
+//! line, an estimate of the camera's `f̄ ∘ f_j⁻¹` more than of the frame).
 
-use crate::simd::SimdLevel;
 use super::specify::KnotMap;
 use crate::axis::Lines;
+use crate::mire::MireContext;
+use crate::simd::SimdLevel;
 use rayon::prelude::*;
 
-/// Evenly spaced bins of each line's map.
-pub(crate) const MAP_BINS: usize = 128;
+/// Evenly spaced bins of each line's map: a look-up is one multiply and two reads from a
+/// table that stays in the L1 cache.
+const MAP_BINS: usize = 128;
 
-/// The fraction of each line's samples left out at either end of its map's range.
-pub(crate) const TRIM: f64 = 0.02;
+/// The fraction of each line's samples left out at either end of its map's range: a line's
+/// extreme order statistics are its noisiest (beyond the range the map continues as an
+/// offset).
+const TRIM: f64 = 0.02;
 
-/// A global affine change of the sample values, `v ↦ scale · v + offset`.
+/// The per-plane maps of `mire`'s last correction at scale `s` (`None`: `s` is the identity),
+/// learned from its sorted lines and targets: a key frame's maps. Valid right after
+/// [`MireContext::mire_at`] or a scan that chose `s`.
+pub(super) fn key_maps(mire: &MireContext, s: f64) -> Option<Vec<LineMaps>> {
+    Some(
+        mire.targets_at(s)?
+            .map(|(lines, pitch, sorted, targets)| {
+                LineMaps::from_sorted(lines, pitch, sorted, targets, MAP_BINS)
+            })
+            .collect(),
+    )
+}
+
+/// A global affine change of the sample values, `v ↦ scale · v + offset`: the camera's global
+/// gain and offset, which jitter from frame to frame (the flicker the temporal midway
+/// removes) and are not the column's. Each frame is brought to the key frame's global scale
+/// by the affine map between their 10% and 90% quantiles, looked up, and brought back.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Affine {
-    pub(crate) scale: f32,
-    pub(crate) offset: f32,
+pub(super) struct Affine {
+    pub(super) scale: f32,
+    pub(super) offset: f32,
 }
 
 impl Affine {
     /// No change.
-    pub(crate) const IDENTITY: Affine = Affine {
+    pub(super) const IDENTITY: Affine = Affine {
         scale: 1.0,
         offset: 0.0,
     };
@@ -73,7 +60,7 @@ impl Affine {
 
     /// The affine map taking the 10% and 90% quantiles of `from` (quantile knots) onto those
     /// of `to`; the identity when either spread is not positive.
-    pub(crate) fn between_knots(from: &[f32], to: &[f32]) -> Affine {
+    pub(super) fn between_knots(from: &[f32], to: &[f32]) -> Affine {
         let (lo, hi) = (from.len() / 10, from.len() * 9 / 10);
         let (sf, st) = (
             f64::from(from[hi]) - f64::from(from[lo]),
@@ -90,9 +77,13 @@ impl Affine {
     }
 }
 
-/// One monotone map per line of a plane, applied with [`LineMaps::apply_at`].
+/// One monotone map per line of a plane, applied with [`LineMaps::apply_at`]: line l's map
+/// through its distinct sorted values (u_k, t_k), t_k the target of the first rank of u_k's
+/// tie group (the group's mean, what MIRE gives those pixels), over the line's
+/// [`TRIM`]..1 − [`TRIM`] quantiles, sampled at `bins + 1` evenly spaced values and
+/// interpolated linearly between them; beyond that range, continued as an offset (slope 1).
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct LineMaps {
+pub(super) struct LineMaps {
     lines: Lines,
     bins: usize,
     /// The ends of each line's map range (its [`TRIM`] and 1 − [`TRIM`] quantiles).
@@ -101,7 +92,7 @@ pub(crate) struct LineMaps {
     /// `bins / (hi − lo)` (0 for a line constant over that range).
     inv: Vec<f32>,
     /// The map at the `bins + 1` edges of each line's bins, line-major: a look-up reads two
-    /// neighbours, mostly in one cache line (a line's table is 516 bytes at 128 bins).
+    /// neighbours, mostly in one cache line.
     edges: Vec<f32>,
 }
 
@@ -109,7 +100,7 @@ impl LineMaps {
     /// The maps of the lines `l = 0..lines.count` whose sorted values are
     /// `sorted[l * pitch..][..lines.len]` and whose targets (the first rank of each tie group
     /// holding the group's value) are `targets[l * pitch..][..lines.len]`.
-    pub(crate) fn from_sorted(
+    pub(super) fn from_sorted(
         lines: Lines,
         pitch: usize,
         sorted: &[f32],
@@ -182,7 +173,7 @@ impl LineMaps {
     /// Sample `q` of a plane, of value `v`, as [`Self::apply_at`] maps it with no `then`
     /// (the same bits): a frame's quantile knots from its subsample, without mapping the
     /// whole frame.
-    pub(crate) fn map_sample(&self, frame: Affine, q: usize, v: f32) -> f32 {
+    pub(super) fn map_sample(&self, frame: Affine, q: usize, v: f32) -> f32 {
         Job::new(self, frame, None).sample(self.line_of(q), v)
     }
 
@@ -194,11 +185,11 @@ impl LineMaps {
     /// the result does not depend on the thread count.
     ///
     /// With `then`, the composition `then ∘ back ∘ map` is tabulated at each line's bin edges
-    /// and interpolated linearly inside the bins, one look-up per pixel instead of a map and
-    /// a specification (the specification's 1025 knots, a bucket table and a walk per
-    /// pixel): an approximation inside the bins, whose cost the README measures ("Key-frame
-    /// column maps"). Samples beyond a line's range take both maps exactly.
-    pub(crate) fn apply_at(
+    /// (far fewer values than pixels) and interpolated linearly inside the bins, one look-up
+    /// per pixel instead of a map and a specification (a bucket table and a walk per pixel):
+    /// exact at the edges, an approximation inside the bins where `then` bends (README,
+    /// "Key-frame column maps"). Samples beyond a line's range take both maps exactly.
+    pub(super) fn apply_at(
         &self,
         level: SimdLevel,
         frame: Affine,
@@ -232,9 +223,8 @@ impl LineMaps {
             return;
         }
         // Columns: bands of rows, and down a band sixteen columns at a time (whole cache
-        // lines of the plane), so that the tables of those columns (8 KiB) stay in the L1
-        // cache; bands of 256 rows read the whole table (660 KB for 1280 columns) four times
-        // per 1280x1024 frame.
+        // lines of the plane), so that the tables of those columns stay in the L1 cache; a
+        // band of 256 rows reads the whole table once.
         const ROWS: usize = 256;
         out.par_chunks_mut(count * ROWS)
             .zip(plane.par_chunks(count * ROWS))
@@ -243,7 +233,7 @@ impl LineMaps {
 
     /// [`Self::apply_at`] with the build of [`crate::simd::level`].
     #[cfg(test)]
-    pub(crate) fn apply(
+    pub(super) fn apply(
         &self,
         frame: Affine,
         then: Option<&KnotMap>,
@@ -257,9 +247,8 @@ impl LineMaps {
     /// line's `bins + 1` edges, interpolated linearly across a bin. A bin where that chord
     /// misses the composition at the bin's middle by more than [`FOLD_TOLERANCE`] mean
     /// steps of g's targets (g far from linear there: a gap of the frame's histogram that
-    /// the midway fills; measured up to 372 counts off on a 16-bit HD sequence without this
-    /// test) gets NaN at its left edge: its samples, and those of the bin before it, take
-    /// both maps exactly.
+    /// the midway fills, where the chord alone would be far off) gets NaN at its left edge:
+    /// its samples, and those of the bin before it, take both maps exactly.
     fn composed(&self, level: SimdLevel, frame: Affine, g: &KnotMap) -> Vec<f32> {
         let (b, n) = (self.bins, self.lines.count);
         let back = Affine::back(frame);
@@ -303,17 +292,15 @@ impl LineMaps {
 }
 
 /// How far the folded table may miss the composition at a bin's middle, in mean steps of the
-/// specification's targets, before the bin's samples take both maps exactly. Measured on
-/// 200 frames of a 16-bit 1280x1024 sequence (`--map-every 8`, W = 8) against the maps then
-/// the specification: without the test 12 908 pixels were off by more than 64 counts; at 4
-/// steps 388 (0.09% of the bins marked, 144 of 163 840 per frame); at 1 step 55, with 2.1%
-/// marked and the whole run measurably slower.
-pub(crate) const FOLD_TOLERANCE: f32 = 4.0;
+/// specification's targets, before the bin's samples take both maps exactly: a few steps
+/// mark the gaps of a histogram and few other bins (a tighter tolerance sends many more
+/// samples down the slower exact path; README, "Key-frame column maps").
+const FOLD_TOLERANCE: f32 = 4.0;
 
 /// `e[i] + f · (e[i + 1] − e[i])` in eight lanes from the edge table `e`, at the indices
-/// `idx` (each below `e.len() − 1`): bounds-checked loads, as fast as the gathers on the
-/// machine measured and with no unsafe reads. A macro, so that it is inlined into the AVX2
-/// loops (as a `target_feature` function it was compiled as a call per eight samples).
+/// `idx` (each below `e.len() − 1`): bounds-checked loads rather than gathers, with no unsafe
+/// reads. A macro, so that it is inlined into the AVX2 loops (a `target_feature` function is
+/// compiled as a call per eight samples).
 #[cfg(target_arch = "x86_64")]
 macro_rules! look {
     ($e:expr, $idx:expr, $f:expr) => {{

@@ -1,5 +1,5 @@
 //! Histogram specification by quantile knots: the last step of video NUC's temporal midway
-//! (each frame mapped onto the midway of its neighbours' histograms, [`crate::video`]).
+//! (each frame mapped onto the midway of its neighbours' histograms, [`super`]).
 //!
 //! The map is monotone and piecewise linear between the frame's knots, continued by
 //! translation outside them. It runs once per pixel and frame, so it has an AVX2 build next to
@@ -29,7 +29,7 @@ pub fn specify_by_knots(plane: &mut [f32], from: &[f32], to: &[f32]) {
 }
 
 /// [`specify_by_knots`] with the given build (AVX2 where the CPU has it; the tests compare).
-pub(crate) fn specify_at(level: SimdLevel, plane: &mut [f32], from: &[f32], to: &[f32]) {
+pub(super) fn specify_at(level: SimdLevel, plane: &mut [f32], from: &[f32], to: &[f32]) {
     if from.is_empty() {
         return;
     }
@@ -37,8 +37,8 @@ pub(crate) fn specify_at(level: SimdLevel, plane: &mut [f32], from: &[f32], to: 
 }
 
 /// The merged knots of a specification and their bucket table: the monotone map itself, also
-/// applied after video NUC's key-frame maps (`line_maps`).
-pub(crate) struct KnotMap {
+/// applied after video NUC's key-frame maps ([`super::line_maps`]).
+pub(super) struct KnotMap {
     /// Strictly increasing knots of the frame.
     xs: Vec<f32>,
     /// Their targets (means over merged knots).
@@ -53,7 +53,7 @@ pub(crate) struct KnotMap {
 
 impl KnotMap {
     /// The map taking the knots `from` (non-empty, non-decreasing) onto `to`.
-    pub(crate) fn new(from: &[f32], to: &[f32]) -> Self {
+    pub(super) fn new(from: &[f32], to: &[f32]) -> Self {
         let mut xs: Vec<f32> = Vec::with_capacity(from.len());
         let mut ys: Vec<f32> = Vec::with_capacity(from.len());
         let mut i = 0;
@@ -87,7 +87,7 @@ impl KnotMap {
 
     /// The specified value of one sample (the reference every build equals).
     #[inline]
-    pub(crate) fn map(&self, x: f32) -> f32 {
+    pub(super) fn map(&self, x: f32) -> f32 {
         let (xs, ys) = (&self.xs, &self.ys);
         let last = xs.len() - 1;
         let k = self.index.count_le(xs, x);
@@ -104,7 +104,7 @@ impl KnotMap {
 
     /// The mean step between the targets of consecutive knots (the span of the targets
     /// over the number of intervals; 0 for a single knot).
-    pub(crate) fn mean_step(&self) -> f32 {
+    pub(super) fn mean_step(&self) -> f32 {
         let n = self.ys.len();
         if n < 2 {
             return 0.0;
@@ -113,14 +113,14 @@ impl KnotMap {
     }
 
     /// Maps every value of `plane` with the build `level` (the same bits either way).
-    pub(crate) fn apply_all(&self, level: SimdLevel, plane: &mut [f32]) {
+    pub(super) fn apply_all(&self, level: SimdLevel, plane: &mut [f32]) {
         plane
             .par_chunks_mut(4096)
             .for_each(|chunk| self.apply_seq(level, chunk));
     }
 
     /// [`Self::apply_all`] on the calling thread (inside a parallel task).
-    pub(crate) fn apply_seq(&self, level: SimdLevel, values: &mut [f32]) {
+    pub(super) fn apply_seq(&self, level: SimdLevel, values: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if level == SimdLevel::Avx2 && crate::simd::avx2_available() {
             // SAFETY: `apply_avx2` only needs AVX2, which the CPU was found to have.
