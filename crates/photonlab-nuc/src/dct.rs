@@ -432,7 +432,7 @@ pub fn denoise_reported(image: &Image, request: &DctRequest) -> Result<(Image, D
 
 /// The noise σ of an image, by the texture- and stripe-robust estimator of [`crate::noise`]
 /// (default parameters): the mean over its planes (for RGB, the orthonormal colour-transformed
-/// planes). Before issue 17 this was [`estimate_sigma_mad`], which reads texture as noise.
+/// planes). It replaces [`estimate_sigma_mad`], which reads texture as noise.
 ///
 /// ```
 /// use photonlab_core::Image;
@@ -451,8 +451,8 @@ pub fn estimate_sigma(image: &Image) -> f64 {
 /// Donoho's MAD estimate of one plane: `σ = median |HH| / 0.6745`, with `HH = (a − b − c + d)/2`
 /// the finest diagonal Haar wavelet coefficient of each disjoint 2x2 block. The diagonal band
 /// is orthonormal, so white noise of variance σ² gives HH of variance σ²; it cancels constant
-/// column and row offsets, but not the texture of the scene, which it reads as noise (11.7
-/// for a true σ = 2 on grass, issue 17). Returns 0 for planes smaller than 2x2. Kept for
+/// column and row offsets, but not the texture of the scene, which it reads as noise (many
+/// times the true σ on grass). Returns 0 for planes smaller than 2x2. Kept for
 /// comparison; [`estimate_sigma_plane`] is the estimator to use.
 ///
 /// ```

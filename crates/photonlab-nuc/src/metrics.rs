@@ -30,15 +30,9 @@ pub const COHERENCE_BANDS: usize = 4;
 /// The default least [`line_coherence`] MIRE's automatic scan needs to leave the identity
 /// ([`crate::MireConfig::coherence`]).
 ///
-/// Measured by `examples/nuc_experiments.rs gate` on the benchmark (9 scenes, 256 lines, both
-/// axes; 2592 simulated-NU cases): the 18 clean cases read −0.223 to 0.082 (the two that
-/// MIRE altered, the rocket on the sky crop and the vertical bricks, read −0.010 and 0.071);
-/// the real FLIR T420 frame reads 0.238 and the MegaWave frame 0.560, so 0.12 keeps a factor
-/// two below the weaker real frame. Gating at 0.12 leaves the identity on 340 of the 2592 NU
-/// cases, mostly slow drift (283, whose high-passed pattern is weak) and the weakest offsets
-/// and gammas, where MIRE gained little or lost: the mean RMSE^CI over all cases goes from
-/// 7.338 to 7.267 and no family's mean rises; the worst single case is 4.9% above MIRE
-/// without the test (towers, drift of strength 1, σ = 0, coherence 0.112).
+/// Above what clean scenes read (vertical objects included), well below the real striped
+/// frames: the non-uniformity it leaves uncorrected is mostly slow drift, whose high-passed
+/// pattern is weak and where MIRE gains little (`examples/nuc_experiments.rs gate`).
 pub const DEFAULT_COHERENCE: f64 = 0.12;
 
 /// Fewest lines, and fewest samples per band along them, for which [`line_coherence`] is
@@ -58,7 +52,7 @@ const COHERENCE_MIN_BAND: usize = 8;
 /// minus the mean of its two neighbours' medians (a high-pass across the lines, blind to
 /// smooth gradients) gives one profile across the lines; the coherence is the median, over
 /// the pairs of bands, of the correlation of their profiles. Column offsets under the noise
-/// read close to 1, a clean scene close to 0 (spread about 0.06 for 256 lines). Each plane
+/// read close to 1, a clean scene close to 0. Each plane
 /// is measured; the largest value is returned (one plane with coherent stripes suffices).
 ///
 /// ```

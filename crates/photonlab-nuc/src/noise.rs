@@ -56,11 +56,10 @@ pub struct NoiseConfig {
     pub max_iterations: usize,
 }
 
-/// The defaults, from the sweep of `examples/nuc_experiments.rs sigma --sweep` (9 scenes x
-/// σ 1/2/4/6/10 x with and without NU, 90 cells; cells within 20% of the noise the frame
-/// holds, mean |log ratio|): Liu et al.'s 7x7 patches and 0.99 quantile: 72/90, 0.128; 7x7 at
-/// 0.95: 77/90, 0.111; 6x6 at 0.95: 79/90, 0.107 (the defaults); 8x8 at 0.95: 77/90, 0.134;
-/// 7x7 at 0.8: 54/90. Every miss of the defaults is on the textured scenes at σ ≤ 6.
+/// The defaults, chosen by the sweep of `examples/nuc_experiments.rs sigma --sweep` over
+/// patch sides and quantiles (smaller patches than Liu et al.'s 7x7 and a lower quantile
+/// than their 0.99 keep more texture-free patches on small frames; the textured scenes at
+/// low σ remain the hard cases).
 impl Default for NoiseConfig {
     fn default() -> Self {
         NoiseConfig {

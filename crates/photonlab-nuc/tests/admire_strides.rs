@@ -1,5 +1,6 @@
-//! ADMIRE's patch stride: every accepted stride covers every pixel (issue 13: strides 9–12
-//! used to leave NaN pixels), and a stride beyond the patch side is refused.
+//! ADMIRE's patch stride: every accepted stride covers every pixel (strides that do not
+//! divide the side once left NaN pixels at the end), and a stride beyond the patch side is
+//! refused.
 #![allow(clippy::unwrap_used)]
 
 use photonlab_core::Image;

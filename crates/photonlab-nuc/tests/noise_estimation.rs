@@ -1,4 +1,4 @@
-//! The noise estimator of issue 17 on committed images with known Gaussian noise (seeded):
+//! The texture- and stripe-robust noise estimator on committed images with known Gaussian noise (seeded):
 //! within 20% of the true σ on smooth and man-made scenes, with and without column
 //! non-uniformity and after MIRE; closer than the old MAD estimator on textured ones; and
 //! blind to column offsets.
@@ -128,7 +128,7 @@ fn within_twenty_percent_on_smooth_and_man_made_scenes() {
 fn texture_misleads_it_far_less_than_the_mad_estimator() {
     // Dense grass at σ = 4: the clean scene alone has pixel-scale texture that no
     // second-order statistic separates from noise, so neither estimator is within 20%, but
-    // the new one is much closer (issue 17 measured MAD at 11.7 for a true σ = 2 on grass).
+    // the new one is much closer (MAD reads the grass itself as noise).
     let grass = crop("grass", 0, 0);
     for sigma in [4.0, 10.0] {
         let o = noisy(&grass, sigma, NuFamily::Bowed, 1.0, Axis::Columns);

@@ -83,7 +83,7 @@ fn mire_and_admire_beat_the_input_and_the_baselines() {
             }
             let [corrupted, tvline, colstats, mire, admire] = mean;
             // "Well below" the input for NU of strength 1 and 2: at most 60% of its RMSE^CI on
-            // average (at strength 0.5 and σ = 6 the noise dominates: MIRE 7.20 against 10.62).
+            // average (at strength 0.5 and σ = 6 the noise dominates).
             if strength >= 1.0 {
                 assert!(
                     mire < 0.6 * corrupted && admire < 0.6 * corrupted,
@@ -101,8 +101,7 @@ fn mire_and_admire_beat_the_input_and_the_baselines() {
 #[test]
 fn the_weakest_simulated_nu_is_still_corrected() {
     // The other side of MIRE's margin: NU of strength 0.25 (the weakest of the experiments)
-    // must still be detected (s* > 0, TV-line decreasing by 20.8% to 80.1%, far above the
-    // margin) on every image and seed, while clean images stay at s* = 0
+    // must still be detected (s* > 0, TV-line decreasing far above the margin) on every image and seed, while clean images stay at s* = 0
     // (a_clean_image_is_left_unchanged); and corrected (RMSE^CI decreases) on camera, moon and
     // astronaut.
     for name in IMAGES {
@@ -133,9 +132,8 @@ fn the_weakest_simulated_nu_is_still_corrected() {
                 "{name} seed {seed}: TV-line decrease {decrease}"
             );
             if name == "brick" {
-                // Measured: the NU is detected (s* = 3.5 and 3) but correcting it costs more
-                // of brick's texture than the NU did: RMSE^CI 2.72 -> 5.38 and 2.87 -> 4.78.
-                // Pinned; when MIRE improves, move brick to the corrected images.
+                // The NU is detected, but correcting it costs more of brick's texture than
+                // the NU did. Pinned; when MIRE improves, move brick to the corrected images.
                 assert!(
                     after > before,
                     "brick seed {seed} is now corrected ({before} -> {after}): update this test"
@@ -179,11 +177,11 @@ fn a_clean_image_is_left_unchanged() {
     }
 }
 
-/// The benchmark's two clean crops that the margin alone did not protect (issue 17): the
-/// rocket on the sky and the vertical bricks, whose TV-line falls by 7.1% and 2.4% under
-/// MIRE (more than the real FLIR T420 frame's 3.8%) because equalising their columns
-/// flattens the objects. Their column pattern does not repeat along the columns (line
-/// coherence below 0.1), so the coherence test keeps them exactly; without it (coherence 0)
+/// The benchmark's two clean crops that the margin alone did not protect: the rocket on the
+/// sky and the vertical bricks, whose TV-line falls under MIRE by more than the real FLIR
+/// T420 frame's because equalising their columns flattens the objects. Their column pattern
+/// does not repeat along the columns (a low line coherence), so the coherence test keeps
+/// them exactly; without it (coherence 0)
 /// they change by grey levels. The same crops with simulated column NU pass the test and
 /// get exactly the thesis rule's correction.
 #[test]
@@ -247,7 +245,7 @@ fn vertical_objects_are_not_taken_for_stripes() {
             assert_eq!(m.image, mire(&o, &off).unwrap().image, "{name} seed {seed}");
         }
     }
-    // The real FLIR T420 frame keeps its correction (coherence 0.25, s* = 1).
+    // The real FLIR T420 frame keeps its correction.
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
     let flir = read_image(&p).unwrap().image.to_grey();
     let r = mire(&flir, &MireConfig::default()).unwrap();
@@ -267,7 +265,7 @@ fn admire_leaves_a_clean_image_alone() {
         eprintln!("{name}: s* = {}, s histogram {:?}", a.s_star, a.s_histogram);
         // The adaptive step alone (`--no-denoise`): every patch at s = 0 and the input back,
         // exactly for the integer images; the grey astronaut (fractional values) comes back
-        // within one f32 rounding of the patch average (measured 1.53e-5).
+        // within one f32 rounding of the patch average.
         if name == "astronaut" {
             let d = a
                 .image
@@ -286,8 +284,7 @@ fn admire_leaves_a_clean_image_alone() {
         assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum());
     }
     // The thesis' literal rule (8x8 patches, every scale for every patch, no margin) fails
-    // the safety check: content-driven patches choose large scales (RMSE 2.4 to 6.7 grey
-    // levels).
+    // the safety check: content-driven patches choose large scales.
     let literal = no_denoise.thesis();
     let clean = load("camera");
     let e = rmse(&clean, &admire(&clean, &literal).unwrap().image, 0).unwrap();
@@ -297,11 +294,9 @@ fn admire_leaves_a_clean_image_alone() {
 #[test]
 fn admire_denoiser_changes_clean_images_as_measured() {
     // With denoising (the default) a clean image changes as under any denoiser, by an amount
-    // set by the estimated σ. Measured on the grey conversions of the bundled images (σ̂,
-    // RMSE change), pinned to ±0.002. Issue 17's texture-robust estimator reads these clean
-    // 8-bit photographs at σ̂ ≈ 0.4-0.5 (their own rounding and sensor noise), where the
-    // issue-6 MAD estimator read texture as noise (camera 1.48, brick 0.74, astronaut 1.73;
-    // RMSE changes 0.94, 0.60, 1.32).
+    // set by the estimated σ. Pinned to ±0.002 on the grey conversions of the bundled images
+    // (σ̂, RMSE change): the texture-robust estimator reads these clean 8-bit photographs by
+    // their own rounding and sensor noise, where the MAD estimator read texture as noise.
     let measured = [
         ("camera", 0.4656, 0.3421),
         ("moon", 0.0, 0.0),
@@ -343,8 +338,8 @@ fn the_noise_estimator_is_accurate_for_known_sigma() {
                 .unwrap();
             let est = estimate_sigma(&noisy);
             eprintln!("{name} sigma {sigma}: estimated {est:.2}");
-            // Issue 17's estimator: within 7% (measured 0.967..1.008; the issue-6 MAD
-            // estimator read texture as noise, +28% on camera at σ = 5).
+            // The texture-robust estimator: within 7% (the MAD estimator reads texture as
+            // noise).
             assert!(
                 est > 0.93 * f64::from(sigma) && est < 1.07 * f64::from(sigma),
                 "{name}: {est}"

@@ -1,5 +1,5 @@
-//! The NU families of `simulate_nu_family` (issue 17): the default family is the issue-6 model
-//! bit for bit, every family is a strictly increasing transfer per line, seeded, and has the
+//! The NU families of `simulate_nu_family`: the default family is the bowed model of the
+//! original single-family simulator bit for bit, every family is a strictly increasing transfer per line, seeded, and has the
 //! shape its documentation promises.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
@@ -25,9 +25,9 @@ fn scene() -> Image {
     .unwrap()
 }
 
-/// The issue-6 simulator as it was written before the families (column axis, Gaussian noise,
-/// f32 output): the reference the default family must reproduce exactly.
-fn issue6_reference(
+/// The bowed-model simulator as it was written before the families (column axis, Gaussian
+/// noise, f32 output): the reference the default family must reproduce exactly.
+fn bowed_reference(
     clean: &Image,
     strength: f64,
     seed: u64,
@@ -73,7 +73,7 @@ fn issue6_reference(
 }
 
 #[test]
-fn the_default_family_is_the_issue6_model_bit_for_bit() {
+fn the_default_family_is_the_bowed_reference_bit_for_bit() {
     let clean = scene();
     for (strength, seed, noise, rho) in
         [(1.0, 3, 0.0, 0.0), (2.0, 11, 4.0, 0.5), (0.25, 0, 1.0, 0.9)]
@@ -90,7 +90,7 @@ fn the_default_family_is_the_issue6_model_bit_for_bit() {
         assert_eq!(a.corrupted, b.corrupted);
         assert_eq!(
             a.corrupted.plane(0),
-            &issue6_reference(&clean, strength, seed, noise, rho)[..]
+            &bowed_reference(&clean, strength, seed, noise, rho)[..]
         );
         assert_eq!(NuFamily::default(), NuFamily::Bowed);
     }

@@ -203,8 +203,8 @@ pub(crate) fn average_ties(groups: &[(u32, u32)], dst: &mut [f32]) {
 
 /// The weighted sums of [`target_lines`], line by line: a block of `B` ranks stays in
 /// registers over all taps while the input lines stream through in order (the hardware
-/// prefetchers follow them; looping over the lines of a block inside each rank block was
-/// measured slower). The block size changes the speed, not the operations of any one rank.
+/// prefetchers follow them, which they would not if the lines of a block were looped over
+/// inside each rank block). The block size changes the speed, not the operations of any one rank.
 #[inline(always)]
 pub(crate) fn convolve_lines<const B: usize>(job: &LineJob<'_>, dsts: &mut [&mut [f32]]) {
     let LineJob {

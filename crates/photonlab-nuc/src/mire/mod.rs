@@ -123,15 +123,10 @@ impl Scale {
     }
 }
 
-/// The default relative TV-line decrease the automatic scan needs to leave the identity.
-///
-/// Measured with `photonlab nuc mire --json` (`tv_by_s`) on the bundled images: of the clean
-/// camera, moon, brick and astronaut only brick has its least TV-line away from the identity,
-/// at s = 0.5 with a decrease of 0.17% that would change it by 0.54 grey levels RMSE for
-/// nothing; the weakest simulated NU (`nuc simulate --strength 0.25`, seeds 1 and 2, no noise)
-/// decreases it by 20.6–80.1% and the real FLIR T420 frame by 3.8%
-/// (`examples/nuc_experiments.rs decrease` measures the noisy cases too). 0.5% sits well
-/// below all of them.
+/// The default relative TV-line decrease the automatic scan needs to leave the identity:
+/// above the fraction of a percent by which a clean textured image's TV-line dips at a small
+/// scale, well below the decrease of the weakest simulated non-uniformity and of the real
+/// frames (`examples/nuc_experiments.rs decrease`).
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
 /// The identity scale of a scan (`s < 1/4`, a one-tap kernel), if it has one: what the
@@ -179,11 +174,11 @@ pub struct MireConfig {
     /// 0 is the thesis' literal argmin. A fixed scale is always applied.
     pub margin: f64,
     /// The least [`line_coherence`](crate::metrics::line_coherence) the automatic scan
-    /// needs to leave the identity, in [0, 1): a variant of §4.3's rule (issue 17), so that
-    /// vertical objects, whose columns lower TV-line when equalised but do not differ along
-    /// their whole length, are not taken for stripes (the rocket and brick crops of the
-    /// benchmark changed by 6.2 and 15.6 grey levels RMSE). 0 turns the test off (the
-    /// thesis' rule, with the margin). A fixed scale is always applied.
+    /// needs to leave the identity, in [0, 1): a variant of §4.3's rule, so that vertical
+    /// objects, whose columns lower TV-line when equalised but do not differ along their
+    /// whole length, are not taken for stripes (a rocket or a wall of bricks would be
+    /// flattened). 0 turns the test off (the thesis' rule, with the margin). A fixed scale is
+    /// always applied.
     pub coherence: f64,
 }
 

@@ -244,10 +244,8 @@ pub(crate) fn sort_line_choosing<R: Rank>(
 /// The counting sort is used when the line's keys, once reduced, span at most this many values
 /// per sample: integer counts of a calm scene then need one histogram and one look-up per
 /// sample, where the radix sort moves every sample twice and then scatters the ranks and the
-/// ties. Measured (`nuc_timing`, `video_hd profile`): MIRE auto on the 640x512 bench frame
-/// (columns spanning ~120 values) −6%, ADMIRE's adaptive step −8%; on the 1280x1024 synthetic
-/// sequence (columns spanning ~6800 values over 1024 rows) the radix path stays, and forcing
-/// the counting sort there was slower (+5% at 8 values per sample, +40% at 16).
+/// ties. Wider ranges make the histogram itself the cost, and the radix sort wins again (the
+/// benchmarks `nuc` and `video_hd` compare them).
 pub(crate) const COUNTING_RANGE_PER_SAMPLE: usize = 4;
 
 /// [`sort_line`] by counting, for keys whose reduced values `(k − kmin) >> shift` lie in
