@@ -487,7 +487,7 @@ fn variants() -> Vec<(&'static str, AdmireConfig)> {
     };
     let col = Some(usize::MAX);
     vec![
-        ("issue-6 (8x8, s<=s*, identity +5%)", base.issue6()),
+        ("issue-6 (8x8, s<=s*, identity +5%)", base.patch_rule()),
         ("thesis literal (8x8, all s, no margin)", base.thesis()),
         ("8x8, all s, anchor s* +5%", g(8, None, 0.05, f64::INFINITY)),
         (
@@ -846,7 +846,7 @@ fn methods() -> Vec<(&'static str, Run)> {
         ("ADMIRE", ad(AdmireConfig::default())),
         ("ADMIRE adaptive step", ad(no_dn)),
         ("thesis adaptive step", ad(AdmireConfig::thesis(no_dn))),
-        ("issue-6 adaptive step", ad(AdmireConfig::issue6(no_dn))),
+        ("issue-6 adaptive step", ad(AdmireConfig::patch_rule(no_dn))),
         (
             "TV-line",
             Box::new(|o: &Image, axis| Ok(tv_line_correction(o, axis)?)),

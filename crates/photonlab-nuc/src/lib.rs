@@ -11,8 +11,8 @@
 //!   ghosts; `s = 0` is the identity, so a clean image is left unchanged.
 //! - [`admire`](mod@admire): the locally adaptive variant (§5.1) followed by the anisotropic
 //!   sliding-DCT denoiser (§5.2) of [`dct`]. The default adaptive rule is column-strip ADMIRE
-//!   (issue 17: strips as long as the lines, anchored at MIRE's s*), which never loses more
-//!   than 2% to MIRE on the benchmark; the thesis' 8x8 rule is [`AdmireConfig::thesis`].
+//!   (strips as long as the lines, anchored at MIRE's s*); the thesis' 8x8 rule is
+//!   [`AdmireRule::Thesis`].
 //! - [`baseline`]: the TV-line correction (§6.1, MegaWave `resthline`) and constant-statistics
 //!   column equalisation, for comparison.
 //! - [`noise`]: a noise-σ estimator robust to texture and to stripes (weak-texture patches,
@@ -83,7 +83,7 @@ pub mod thermal;
 pub mod video;
 pub mod video_stream;
 
-pub use admire::{admire, AdmireConfig, AdmireResult, Anchor};
+pub use admire::{admire, AdmireConfig, AdmireResult, AdmireRule, Anchor};
 pub use axis::Axis;
 pub use baseline::{
     baseline_reported, column_statistics, tv_line_correction, BaselineMethod, BaselineReport,

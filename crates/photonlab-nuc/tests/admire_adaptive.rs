@@ -1,7 +1,7 @@
-//! ADMIRE's adaptive step of issue 17 (column strips anchored at s*): never more than 2%
-//! worse than MIRE on pinned cases where the issue-6 rule lost up to 14%; clean images left
-//! exactly as they are; no seams, measured by the order-violation statistic (what the output
-//! changes in the order of two neighbours along a line) and by the stripe index.
+//! ADMIRE's column-strip adaptive step (strips anchored at s*): never more than 2% worse
+//! than MIRE on pinned cases where the 8x8 patch rule loses more; clean images left exactly
+//! as they are; no seams, by the order-violation statistic (what the output changes in the
+//! order of two neighbours along a line) and by the stripe index.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
 
 use photonlab_core::io::read_image;
@@ -70,7 +70,7 @@ fn the_adaptive_step_stays_within_two_percent_of_mire() {
     let gravel = crop("gravel", 0, 0);
     let brick = crop("brick", 128, 128);
     let sky = crop("rocket", 200, 0);
-    // (scene, family, axis, strength, σ): the issue-6 rule's worst cases of the quick
+    // (scene, family, axis, strength, σ): the 8x8 patch rule's worst cases of the quick
     // benchmark (grass and gravel without noise) and cases where adaptivity pays.
     let cases: [(&str, &Image, NuFamily, Axis, f64, f64); 6] = [
         ("grass", &grass, NuFamily::Bowed, Axis::Rows, 2.0, 0.0),
@@ -87,7 +87,7 @@ fn the_adaptive_step_stays_within_two_percent_of_mire() {
         ("sky", &sky, NuFamily::Gamma, Axis::Columns, 1.0, 2.0),
         ("gravel", &gravel, NuFamily::Drift, Axis::Columns, 1.0, 6.0),
     ];
-    let mut issue6_worst = 0.0f64;
+    let mut patch_rule_worst = 0.0f64;
     for (name, clean, family, axis, strength, sigma) in cases {
         let cfg = SimulationConfig {
             strength,
@@ -115,30 +115,30 @@ fn the_adaptive_step_stays_within_two_percent_of_mire() {
             },
         )
         .unwrap();
-        let old = admire(
+        let patch = admire(
             &o,
             &AdmireConfig {
                 axis,
-                ..adaptive_only().issue6()
+                ..adaptive_only().patch_rule()
             },
         )
         .unwrap();
         let rm = rmse_ci(clean, &m.image, 0).unwrap();
         let ra = rmse_ci(clean, &a.image, 0).unwrap() / rm;
-        let ro = rmse_ci(clean, &old.image, 0).unwrap() / rm;
-        eprintln!("{name} {family} {axis} x{strength} σ {sigma}: MIRE {rm:.3}, adaptive {ra:.4}, issue-6 {ro:.4}");
+        let rp = rmse_ci(clean, &patch.image, 0).unwrap() / rm;
+        eprintln!("{name} {family} {axis} x{strength} σ {sigma}: MIRE {rm:.3}, adaptive {ra:.4}, 8x8 patch rule {rp:.4}");
         assert!(ra <= 1.02, "{name} {family} {axis}: {ra}");
-        issue6_worst = issue6_worst.max(ro);
+        patch_rule_worst = patch_rule_worst.max(rp);
     }
-    // The pinned set does tell the rules apart: the issue-6 rule loses more than 2% on it.
-    assert!(issue6_worst > 1.05, "{issue6_worst}");
+    // The pinned set does tell the rules apart: the 8x8 patch rule loses more than 5% on it.
+    assert!(patch_rule_worst > 1.05, "{patch_rule_worst}");
 }
 
 #[test]
 fn clean_images_are_left_exactly_as_they_are() {
     // The legacy 512² images and the benchmark crops on which MIRE's scan keeps s = 0 (all
-    // but sky and brick along columns, whose tall vertical structures lower the TV-line by
-    // 7.1% and 2.4% under column mixing: MIRE itself changes them).
+    // but sky and brick along columns, whose tall vertical structures lower the TV-line
+    // under column mixing: MIRE itself changes them).
     let mut images: Vec<(String, Image, Axis)> = ["camera", "moon", "brick", "astronaut"]
         .iter()
         .map(|n| {
@@ -205,12 +205,12 @@ fn no_seams_every_output_line_is_a_monotone_map_of_the_input_line() {
     assert_eq!(order_violations(&t420, &a.image, Axis::Columns), 0.0);
     // The 8x8 rules blend patches that switch scales down a column: seams, measurably.
     let thesis = admire(&t420, &adaptive_only().thesis()).unwrap();
-    let issue6 = admire(&t420, &adaptive_only().issue6()).unwrap();
+    let patch = admire(&t420, &adaptive_only().patch_rule()).unwrap();
     let (vt, vi) = (
         order_violations(&t420, &thesis.image, Axis::Columns),
-        order_violations(&t420, &issue6.image, Axis::Columns),
+        order_violations(&t420, &patch.image, Axis::Columns),
     );
-    eprintln!("order violations: thesis {vt:.4}, issue-6 {vi:.4}");
+    eprintln!("order violations: thesis {vt:.4}, 8x8 patch rule {vi:.4}");
     assert!(vt > 1e-3 && vi > 1e-3, "{vt} {vi}");
     // Across the columns, the blend adds no stripes: the stripe index is not above MIRE's.
     let m = mire(&t420, &MireConfig::default()).unwrap();

@@ -210,7 +210,7 @@ pub fn admire_config(
     let base = match rule {
         "column-strip" => d,
         "thesis" => d.thesis(),
-        "issue6" => d.issue6(),
+        "issue6" => d.patch_rule(),
         other => {
             return Err(Error::new_err(format!(
                 "invalid rule: {other:?}: use \"column-strip\", \"thesis\" or \"issue6\""

@@ -227,7 +227,7 @@ impl RuleArg {
         match self {
             RuleArg::ColumnStrip => d,
             RuleArg::Thesis => d.thesis(),
-            RuleArg::Issue6 => d.issue6(),
+            RuleArg::Issue6 => d.patch_rule(),
         }
     }
 }

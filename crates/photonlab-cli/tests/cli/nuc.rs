@@ -660,7 +660,7 @@ fn admire_rules_and_patch_flags_reach_the_library() {
     };
     let cases: Vec<(Vec<&str>, photonlab_nuc::AdmireConfig, &str, usize, usize)> = vec![
         (vec!["--rule", "thesis"], base.thesis(), "thesis", 8, 8),
-        (vec!["--rule", "issue6"], base.issue6(), "issue6", 8, 8),
+        (vec!["--rule", "issue6"], base.patch_rule(), "issue6", 8, 8),
         (
             vec!["--patch", "48", "--margin", "0.01"],
             photonlab_nuc::AdmireConfig {

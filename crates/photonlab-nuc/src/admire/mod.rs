@@ -1,228 +1,46 @@
-//! ADMIRE, the adaptive and denoising midway equalisation (thesis Part II §5), with the
-//! adaptive rule of issue 17.
+//! ADMIRE, the adaptive and denoising midway equalisation (thesis Part II §5).
 //!
-//! 1. Locally adaptive MIRE (§5.1). The thesis keeps, for every sliding 8x8 patch, the scale
-//!    s of least patch TV-line among the MIRE_s of the scan and averages the overlapping
-//!    patches ([`AdmireConfig::thesis`]). Measured over 486 simulated cases (9 scenes, 6 NU
-//!    families, 3 strengths, σ 0/2/6; `examples/nuc_experiments.rs adaptive`) that rule is
-//!    9% *worse* than one global scale on average and up to 3x worse on textured scenes,
-//!    and it alters clean images: an 8x8 patch holds 56 column differences, too few for its
-//!    TV-line to tell stripes from content, so textured patches choose scales by chance and
-//!    content-rich ones large scales that flatten them. The issue-6 safeguards (scales
-//!    s ≤ s*, the identity unless a patch gains 5%; [`AdmireConfig::issue6`]) fix clean
-//!    images and gain 2.1% on average, but lose up to 14% on textured cases (132 of 486
-//!    cases above +2%): on texture the 5% margin keeps the identity, leaving the stripes.
+//! 1. Locally adaptive MIRE (§5.1): every patch of the frame takes its own scale among the
+//!    MIRE_s of the global scan, and each pixel averages the MIRE_s its patches chose. The
+//!    thesis keeps, for every sliding 8x8 patch, the scale of least patch TV-line
+//!    ([`AdmireRule::Thesis`]); an 8x8 patch holds too few column differences for its TV-line
+//!    to tell stripes from content, so textured patches choose scales by chance, content-rich
+//!    ones large scales that flatten them, and clean images are altered. The 8x8 patch rule
+//!    ([`AdmireRule::Patch`]: scales s ≤ s*, the identity unless a patch gains 5%) leaves
+//!    clean images alone, but on texture its margin keeps the identity and the stripes.
 //!
-//!    The default rule, **column-strip ADMIRE** (a variant of the thesis, named as such):
-//!    the non-uniformity is one transfer function per column, so the patches are strips
-//!    [`DEFAULT_PATCH`] lines wide and as long as the lines ([`AdmireConfig::patch_along`]),
-//!    every position; a strip keeps the global s* unless a scale s ≤ s* lowers its TV-line
-//!    by [`DEFAULT_MARGIN`] ([`Anchor::Global`]); each line averages the scales of the
-//!    strips that cover it. Over the 2592 cases of the benchmark (docs/nuc_benchmark.md) it
-//!    is 0.6% better than MIRE on average and at most 1.56% worse on any case, where the
-//!    thesis rule is 13.9% worse on average (up to 4.6x) and the issue-6 rule 3.0% better
-//!    on average but up to 14.5% worse. Every output line is a convex combination of the
-//!    MIRE_s of that line, each a non-decreasing map of the input line, so the output is a
-//!    non-decreasing, tie-keeping map of every input line: no seam can appear along a line;
-//!    across the lines, away from the first and last 31, the weights move by at most 1/32
-//!    from one line to the next (each strip position enters or leaves one at a time); and a
-//!    clean image (s* = 0) is returned unchanged.
+//!    The default rule, **column-strip ADMIRE** ([`AdmireRule::ColumnStrip`], a variant of
+//!    the thesis, named as such): the non-uniformity is one transfer function per column, so
+//!    the patches are strips [`DEFAULT_PATCH`] lines wide and as long as the lines
+//!    ([`AdmireConfig::patch_along`]), every position; a strip keeps the global s* unless a
+//!    scale s ≤ s* lowers its TV-line by [`DEFAULT_MARGIN`] ([`Anchor::Global`]); each line
+//!    averages the scales of the strips that cover it (docs/nuc_benchmark.md compares the
+//!    rules). Every output line is a convex combination of the MIRE_s of that line, each a
+//!    non-decreasing map of the input line, so the output is a non-decreasing, tie-keeping
+//!    map of every input line: no seam can appear along a line; across the lines, away from
+//!    the first and last 31, the weights move by at most 1/32 from one line to the next (each
+//!    strip position enters or leaves one at a time); and a clean image (s* = 0) is returned
+//!    unchanged.
 //! 2. Anisotropic DCT denoising (§5.2) after the correction, which whitens the noise:
 //!    `T = 3σ` on all coefficients except those that vary only across the stripes, which get
-//!    `γ T` ([`DEFAULT_GAMMA`], chosen on simulated non-uniformity, see the crate's
-//!    `examples/nuc_experiments.rs gamma`). σ is given or estimated on the corrected image
-//!    by [`estimate_sigma`] (the texture- and stripe-robust estimator of [`crate::noise`]).
+//!    `γ T` ([`DEFAULT_GAMMA`]). σ is given or estimated on the corrected image by
+//!    [`estimate_sigma`] (the texture- and stripe-robust estimator of [`crate::noise`]).
+
+mod config;
+
+pub use config::{
+    parse_cap_factor, AdmireConfig, AdmireOverrides, AdmireRule, Anchor, PatchAlong,
+    DEFAULT_CAP_FACTOR, DEFAULT_GAMMA, DEFAULT_MARGIN, DEFAULT_PATCH, DEFAULT_PATCH_ALONG,
+    MAX_CAP_FACTOR, MAX_PATCH_ALONG,
+};
 
 use crate::axis::Axis;
 use crate::dct::{dct_denoise, estimate_sigma, DctConfig, DEFAULT_THRESHOLD_FACTOR};
 use crate::error::{NucError, Result};
 use crate::input::check_input;
-use crate::mire::{tv_line, MireConfig, MireContext, MireScan, Scale};
+use crate::mire::{tv_line, MireConfig, MireContext, MireScan};
 use photonlab_core::Image;
 use rayon::prelude::*;
-
-/// The default relative TV-line decrease a patch needs before it leaves its anchor (the
-/// global s*, [`Anchor::Global`]).
-///
-/// Chosen on the whole benchmark grid (2592 cases, `examples/nuc_experiments.rs adaptive
-/// --grid`; RMSE^CI of the adaptive step / MIRE's, mean, worst, cases above +2%), 32-line
-/// strips, s ≤ s*: margin 0.005 → 0.9857, 1.0311, 4 cases; 0.01 → 0.9891, 1.0210, 2;
-/// **0.02 → 0.9940, 1.0156, 0**. Wider strips are not safer (64 lines, 0.02: 0.9973, 1.0211,
-/// 1); 32x32 squares at 0.02: 0.9857, 1.0389, 2. Issue 6 used 0.05 with the identity as
-/// anchor and 8x8 patches ([`AdmireConfig::issue6`]).
-pub const DEFAULT_MARGIN: f64 = 0.02;
-
-/// The default width of the adaptive step's strips, in lines (columns for
-/// [`Axis::Columns`]); along the lines they span the whole image ([`DEFAULT_PATCH_ALONG`]).
-/// From the adaptive study (486 cases, no margin): 24 / 32 / 48 lines → mean 0.9795 /
-/// 0.9812 / 0.9834 of MIRE's RMSE^CI, worst 1.042 / 1.027 / 1.026; 8x8 squares anchored at
-/// s* (5% margin): 0.9710, worst 1.059.
-pub const DEFAULT_PATCH: usize = 32;
-
-/// The default patch extent along the lines: the whole line (strips).
-pub const DEFAULT_PATCH_ALONG: usize = usize::MAX;
-
-/// The default cap on a patch's scale, as a multiple of the global MIRE scale s*.
-///
-/// The non-uniformity is a per-column transfer function, the same over the whole column, so
-/// the global scan measures how far the columns must be mixed; a patch that prefers a larger
-/// scale does so because of its content (equalising the histograms of columns that differ
-/// by nature flattens it), not because of stripes. With the cap, a clean image (s* = 0) is
-/// left unchanged by the adaptive step. Without it, 32-line strips lose 1.3% to MIRE on
-/// average and up to 2.3x on brick (adaptive study, 486 cases); with it they gain 1.9%.
-pub const DEFAULT_CAP_FACTOR: f64 = 1.0;
-
-/// The stripe-threshold multiplier γ (`T_j = γ T`), from the γ sweep on simulated NU at
-/// σ = 6 (mean RMSE^CI over camera/moon/brick/astronaut 512², strengths 0.5/1/2, seeds 1/2):
-/// γ = 1 / 2 / 2.5 / 3 / 3.5 / 4 / 6 → 7.626 / 7.459 / 7.423 / 7.413 / 7.426 / 7.458 / 7.695.
-/// γ > 1 pays because stripe residues concentrate in the coefficients that vary only across
-/// the stripes; the textured brick prefers smaller γ (best 1.5), the smooth moon larger (4).
-pub const DEFAULT_GAMMA: f32 = 3.0;
-
-/// The scale a patch of the adaptive step falls back to when no scale is clearly better.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Anchor {
-    /// The identity s = 0 (when the scan has it): a patch is corrected only if that lowers
-    /// its TV-line by the margin (issue 6).
-    Identity,
-    /// The global MIRE scale s*: a patch departs from MIRE only if another scale lowers its
-    /// TV-line by the margin relative to s* (the default).
-    #[default]
-    Global,
-}
-
-/// ADMIRE's parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AdmireConfig {
-    /// Which lines carry their own transfer function.
-    pub axis: Axis,
-    /// The scales of the scan (a fixed scale makes the adaptive step plain MIRE).
-    pub scale: Scale,
-    /// Patch side of the adaptive step across the lines ([`DEFAULT_PATCH`]), and along them
-    /// unless [`AdmireConfig::patch_along`] says otherwise.
-    pub patch: usize,
-    /// Patch extent along the lines (down the columns for [`Axis::Columns`]), clamped to the
-    /// image; `None`: square patches of side [`AdmireConfig::patch`], as the thesis.
-    /// `Some(usize::MAX)` (the default): strips as long as the lines.
-    pub patch_along: Option<usize>,
-    /// The scale a patch keeps unless another lowers its TV-line by [`AdmireConfig::margin`].
-    pub anchor: Anchor,
-    /// Step between patch positions of the adaptive step (1 = every position).
-    pub stride: usize,
-    /// The relative TV-line decrease a patch must show over its anchor's before it takes
-    /// another scale: `TV(MIRE_s) < (1 − margin) TV(MIRE_anchor)` on the patch (see
-    /// [`DEFAULT_MARGIN`]).
-    pub margin: f64,
-    /// The global scan's margin, as [`crate::MireConfig::margin`].
-    pub scan_margin: f64,
-    /// The global scan's least line coherence, as [`crate::MireConfig::coherence`] (0: off).
-    pub scan_coherence: f64,
-    /// Patches choose among the scales `s ≤ cap_factor · s*` of the global scan
-    /// (see [`DEFAULT_CAP_FACTOR`]; `f64::INFINITY`: every scale, the thesis' literal rule).
-    pub cap_factor: f64,
-    /// Whether to run the denoising step.
-    pub denoise: bool,
-    /// Noise standard deviation (`None`: estimated after the correction).
-    pub sigma: Option<f64>,
-    /// Stripe-threshold multiplier γ of the denoiser.
-    pub gamma: f32,
-    /// Patch side of the denoiser (8 or 16).
-    pub dct_patch: usize,
-}
-
-impl Default for AdmireConfig {
-    fn default() -> Self {
-        AdmireConfig {
-            axis: Axis::Columns,
-            scale: Scale::default(),
-            patch: DEFAULT_PATCH,
-            patch_along: Some(DEFAULT_PATCH_ALONG),
-            anchor: Anchor::Global,
-            stride: 1,
-            margin: DEFAULT_MARGIN,
-            cap_factor: DEFAULT_CAP_FACTOR,
-            scan_margin: crate::mire::DEFAULT_MARGIN,
-            scan_coherence: crate::metrics::DEFAULT_COHERENCE,
-            denoise: true,
-            sigma: None,
-            gamma: DEFAULT_GAMMA,
-            dct_patch: 8,
-        }
-    }
-}
-
-impl AdmireConfig {
-    /// The thesis' literal adaptive rule (§5.1) with the other fields of `self`: 8x8 patches,
-    /// every scale of the scan, the least patch TV-line wins, no margin on the patches nor on
-    /// the global scan, no coherence test. It alters clean images (content-driven patches choose large scales)
-    /// and loses to MIRE on textured scenes (`examples/nuc_experiments.rs adaptive`).
-    ///
-    /// ```
-    /// use photonlab_nuc::{AdmireConfig, Anchor};
-    /// let c = AdmireConfig::default().thesis();
-    /// assert_eq!((c.patch, c.patch_along, c.anchor), (8, None, Anchor::Identity));
-    /// assert_eq!((c.margin, c.scan_margin, c.scan_coherence), (0.0, 0.0, 0.0));
-    /// assert!(c.cap_factor.is_infinite()); // every scale of the scan
-    /// ```
-    pub fn thesis(self) -> Self {
-        AdmireConfig {
-            patch: 8,
-            patch_along: None,
-            anchor: Anchor::Identity,
-            margin: 0.0,
-            scan_margin: 0.0,
-            scan_coherence: 0.0,
-            cap_factor: f64::INFINITY,
-            ..self
-        }
-    }
-
-    /// The issue-6 rule with the other fields of `self`: 8x8 patches, scales up to s*, the
-    /// identity unless a scale lowers the patch TV-line by 5%. It leaves stripes in textured
-    /// patches, where the TV-line of 8x8 patches does not tell the scales apart.
-    ///
-    /// ```
-    /// use photonlab_nuc::{AdmireConfig, Anchor};
-    /// let c = AdmireConfig::default().issue6();
-    /// assert_eq!((c.patch, c.patch_along, c.anchor), (8, None, Anchor::Identity));
-    /// assert_eq!((c.margin, c.cap_factor), (0.05, 1.0)); // 5% gain needed, scales up to s*
-    /// ```
-    pub fn issue6(self) -> Self {
-        AdmireConfig {
-            patch: 8,
-            patch_along: None,
-            anchor: Anchor::Identity,
-            margin: 0.05,
-            scan_margin: crate::mire::DEFAULT_MARGIN,
-            cap_factor: 1.0,
-            ..self
-        }
-    }
-
-    /// The patch the adaptive step (§5.1) actually slides over a `width` x `height` frame,
-    /// `(across, along)` the lines: [`AdmireConfig::patch`] across and
-    /// [`AdmireConfig::patch_along`] (or the patch side) along, each clamped to the frame.
-    ///
-    /// ```
-    /// use photonlab_nuc::{AdmireConfig, Axis};
-    /// // Column strips: 32 columns wide, as long as the columns of a 640x480 frame.
-    /// assert_eq!(AdmireConfig::default().patch_extent(640, 480), (32, 480));
-    /// // The thesis' 8x8 patches, along rows of a 4-pixel-high frame: clamped to 4 across.
-    /// let rows = AdmireConfig { axis: Axis::Rows, ..AdmireConfig::default().thesis() };
-    /// assert_eq!(rows.patch_extent(100, 4), (4, 8));
-    /// ```
-    pub fn patch_extent(&self, width: usize, height: usize) -> (usize, usize) {
-        let (across_len, along_len) = match self.axis {
-            Axis::Columns => (width, height),
-            Axis::Rows => (height, width),
-        };
-        (
-            self.patch.min(across_len),
-            self.patch_along.unwrap_or(self.patch).min(along_len),
-        )
-    }
-}
 
 /// The corrected image, the scan and the patch choices (serialised with these field names).
 #[derive(Clone, Debug, serde::Serialize)]
@@ -632,6 +450,7 @@ fn admire_on_worker(image: &Image, config: &AdmireConfig) -> Result<AdmireResult
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mire::Scale;
 
     #[test]
     fn positions_cover_the_side() {
