@@ -2,7 +2,7 @@
 //! `resthline`) and constant-statistics column equalisation.
 
 use crate::axis::{Axis, Lines};
-use crate::error::Result;
+use crate::error::{NucError, Result};
 use crate::input::check_input;
 use crate::mire::tv_line;
 use photonlab_core::Image;
@@ -113,7 +113,18 @@ pub fn column_statistics(image: &Image, axis: Axis) -> Result<Image> {
 }
 
 /// One of the two baselines, by the name the CLI and the Python package give it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+///
+/// As a string (`FromStr`, `Display`, serde): `tvline` or `colstats`, exactly.
+///
+/// ```
+/// use photonlab_nuc::BaselineMethod;
+/// assert_eq!("tvline".parse::<BaselineMethod>()?, BaselineMethod::TvLine);
+/// assert_eq!(BaselineMethod::ColumnStatistics.to_string(), "colstats");
+/// let e = "mire".parse::<BaselineMethod>().unwrap_err().to_string();
+/// assert_eq!(e, "invalid method: \"mire\": use tvline or colstats");
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum BaselineMethod {
     /// [`tv_line_correction`] (`tvline`).
     #[serde(rename = "tvline")]
@@ -154,6 +165,21 @@ impl BaselineMethod {
             "colstats" => Some(BaselineMethod::ColumnStatistics),
             _ => None,
         }
+    }
+}
+
+impl std::fmt::Display for BaselineMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for BaselineMethod {
+    type Err = NucError;
+
+    fn from_str(s: &str) -> Result<Self> {
+        BaselineMethod::from_name(s)
+            .ok_or_else(|| NucError::param("method", format!("{s:?}: use tvline or colstats")))
     }
 }
 
@@ -238,6 +264,9 @@ mod tests {
                 assert_eq!(r.tv_after, tv_line(&out, axis));
                 assert_eq!((r.axis, r.width, r.height, r.s_star), (axis, w, h, None));
                 assert_eq!(BaselineMethod::from_name(m.name()), Some(m));
+                assert_eq!(m.to_string().parse::<BaselineMethod>().unwrap(), m);
+                let json = serde_json::to_string(&m).unwrap();
+                assert_eq!(serde_json::from_str::<BaselineMethod>(&json).unwrap(), m);
             }
         }
         let j = serde_json::to_value(

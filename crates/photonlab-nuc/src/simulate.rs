@@ -30,10 +30,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, Poisson, StandardNormal};
 
-/// The shape of the per-line transfer functions φ_j. With `a`, `span` the clean range,
-/// `x = (v − a)/span`, X the strength and `z`, `z'` standard normal AR(1) sequences along the
-/// lines (coefficient [`SimulationConfig::correlation`]), drawn from the seed:
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+/// The shape of the per-line transfer functions φ_j; as a string (`FromStr`, `Display`,
+/// serde) `bowed`, `offset`, `gain-offset`, `gamma` or `drift` (`FromStr` also takes any
+/// case, `default` and `gain_offset`).
+///
+/// With `a`, `span` the clean range, `x = (v − a)/span`, X the strength and `z`, `z'`
+/// standard normal AR(1) sequences along the lines (coefficient
+/// [`SimulationConfig::correlation`]), drawn from the seed:
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum NuFamily {
     /// The model of the module documentation: gain `exp(0.05 X z₁)`, offset `0.03 X z₂`
@@ -107,6 +113,32 @@ impl std::str::FromStr for NuFamily {
                 format!("{s:?}: use bowed, offset, gain-offset, gamma or drift"),
             )),
         }
+    }
+}
+
+/// With the `clap` feature, [`NuFamily`] is a command-line value (the names of
+/// [`NuFamily::name`]).
+#[cfg(feature = "clap")]
+impl clap::ValueEnum for NuFamily {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[
+            NuFamily::Bowed,
+            NuFamily::Offset,
+            NuFamily::GainOffset,
+            NuFamily::Gamma,
+            NuFamily::Drift,
+        ]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        let help = match self {
+            NuFamily::Bowed => "Gain, offset and bowing (the default model)",
+            NuFamily::Offset => "Offsets only",
+            NuFamily::GainOffset => "Gain and offset",
+            NuFamily::Gamma => "Per-line gamma",
+            NuFamily::Drift => "Slow drift across the lines",
+        };
+        Some(clap::builder::PossibleValue::new(self.name()).help(help))
     }
 }
 

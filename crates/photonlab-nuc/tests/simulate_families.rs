@@ -234,6 +234,14 @@ fn families_have_their_documented_shapes() {
 fn family_names_round_trip() {
     for f in NuFamily::ALL {
         assert_eq!(f.name().parse::<NuFamily>().unwrap(), f);
+        assert_eq!(f.to_string(), f.name());
+        let json = serde_json::to_string(&f).unwrap();
+        assert_eq!(json, format!("\"{}\"", f.name()));
+        assert_eq!(serde_json::from_str::<NuFamily>(&json).unwrap(), f);
     }
-    assert!("sine".parse::<NuFamily>().is_err());
+    // The names of `nuc simulate --family`.
+    let names: Vec<&str> = NuFamily::ALL.iter().map(|f| f.name()).collect();
+    assert_eq!(names, ["offset", "gain-offset", "gamma", "bowed", "drift"]);
+    let e = "sine".parse::<NuFamily>().unwrap_err().to_string();
+    assert!(e.contains("\"sine\"") && e.contains("gain-offset"), "{e}");
 }

@@ -59,11 +59,16 @@ pub enum Scale {
     Fixed(f64),
 }
 
+/// The largest scale of the default scan, in lines (the thesis' 8).
+pub const DEFAULT_S_MAX: f64 = 8.0;
+/// The step of the default scan, in lines (the thesis' 0.5).
+pub const DEFAULT_S_STEP: f64 = 0.5;
+
 impl Default for Scale {
     fn default() -> Self {
         Scale::Auto {
-            s_max: 8.0,
-            s_step: 0.5,
+            s_max: DEFAULT_S_MAX,
+            s_step: DEFAULT_S_STEP,
         }
     }
 }
@@ -258,6 +263,7 @@ pub(crate) fn mirror(i: isize, n: usize) -> usize {
 }
 
 mod avx2;
+mod choice;
 mod context;
 mod kernels;
 mod ranks;
@@ -267,6 +273,7 @@ mod tests;
 mod tracked;
 mod tv;
 
+pub use choice::ScaleChoice;
 pub use context::MireContext;
 pub(crate) use context::MireScan;
 pub(crate) use scan::{Lanes, ScanScratch, SortedLines, GROUP};
