@@ -1,4 +1,4 @@
-//! The per-frame video corrector at 1280x1024 (issue 18 part 4): `VideoCorrector::push` of a
+//! The per-frame video corrector at 1280x1024: `VideoCorrector::push` of a
 //! 16-bit frame (MIRE, quantile knots, the temporal midway of the frame leaving the window)
 //! with `--s auto`, `--s fixed` and `--s tracked`, in memory (the whole process with I/O:
 //! `bench/video_hd.sh`).
