@@ -1,7 +1,10 @@
 //! Baselines for comparison with MIRE: the TV-line correction (thesis Part II §6.1, MegaWave
 //! `resthline`) and constant-statistics column equalisation.
 
-use crate::{check_input, Axis, Lines, Result};
+use crate::axis::{Axis, Lines};
+use crate::error::{NucError, Result};
+use crate::input::check_input;
+use crate::mire::tv_line;
 use photonlab_core::Image;
 
 /// The median of `v` (mean of the two middle values for an even count); `v` is reordered.
@@ -110,7 +113,18 @@ pub fn column_statistics(image: &Image, axis: Axis) -> Result<Image> {
 }
 
 /// One of the two baselines, by the name the CLI and the Python package give it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+///
+/// As a string (`FromStr`, `Display`, serde): `tvline` or `colstats`, exactly.
+///
+/// ```
+/// use photonlab_nuc::BaselineMethod;
+/// assert_eq!("tvline".parse::<BaselineMethod>()?, BaselineMethod::TvLine);
+/// assert_eq!(BaselineMethod::ColumnStatistics.to_string(), "colstats");
+/// let e = "mire".parse::<BaselineMethod>().unwrap_err().to_string();
+/// assert_eq!(e, "invalid method: \"mire\": use tvline or colstats");
+/// # Ok::<(), photonlab_nuc::NucError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum BaselineMethod {
     /// [`tv_line_correction`] (`tvline`).
     #[serde(rename = "tvline")]
@@ -151,6 +165,21 @@ impl BaselineMethod {
             "colstats" => Some(BaselineMethod::ColumnStatistics),
             _ => None,
         }
+    }
+}
+
+impl std::fmt::Display for BaselineMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for BaselineMethod {
+    type Err = NucError;
+
+    fn from_str(s: &str) -> Result<Self> {
+        BaselineMethod::from_name(s)
+            .ok_or_else(|| NucError::param("method", format!("{s:?}: use tvline or colstats")))
     }
 }
 
@@ -200,8 +229,8 @@ pub fn baseline_reported(
     let report = BaselineReport {
         method,
         s_star: None,
-        tv_before: crate::tv_line(image, axis),
-        tv_after: crate::tv_line(&out, axis),
+        tv_before: tv_line(image, axis),
+        tv_after: tv_line(&out, axis),
         axis,
         width: image.width(),
         height: image.height(),
@@ -231,10 +260,13 @@ mod tests {
                 let (out, r) = baseline_reported(&im, m, axis).unwrap();
                 assert_eq!(out, f(&im, axis).unwrap());
                 assert_eq!(r.method, m);
-                assert_eq!(r.tv_before, crate::tv_line(&im, axis));
-                assert_eq!(r.tv_after, crate::tv_line(&out, axis));
+                assert_eq!(r.tv_before, tv_line(&im, axis));
+                assert_eq!(r.tv_after, tv_line(&out, axis));
                 assert_eq!((r.axis, r.width, r.height, r.s_star), (axis, w, h, None));
                 assert_eq!(BaselineMethod::from_name(m.name()), Some(m));
+                assert_eq!(m.to_string().parse::<BaselineMethod>().unwrap(), m);
+                let json = serde_json::to_string(&m).unwrap();
+                assert_eq!(serde_json::from_str::<BaselineMethod>(&json).unwrap(), m);
             }
         }
         let j = serde_json::to_value(

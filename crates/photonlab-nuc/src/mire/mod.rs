@@ -33,8 +33,10 @@
 //! [`tv_line_plane`] on the rendered image (so the values are equal, not just close); only
 //! MIRE_{s*} is rendered. [`MireContext`] keeps every buffer across frames for video.
 
+use crate::axis::{Axis, Lines};
+use crate::error::{NucError, Result};
+use crate::input::check_input;
 use crate::simd::SimdLevel;
-use crate::{check_input, Axis, Lines, NucError, Result};
 use photonlab_core::Image;
 use rayon::prelude::*;
 
@@ -57,11 +59,16 @@ pub enum Scale {
     Fixed(f64),
 }
 
+/// The largest scale of the default scan, in lines (the thesis' 8).
+pub const DEFAULT_S_MAX: f64 = 8.0;
+/// The step of the default scan, in lines (the thesis' 0.5).
+pub const DEFAULT_S_STEP: f64 = 0.5;
+
 impl Default for Scale {
     fn default() -> Self {
         Scale::Auto {
-            s_max: 8.0,
-            s_step: 0.5,
+            s_max: DEFAULT_S_MAX,
+            s_step: DEFAULT_S_STEP,
         }
     }
 }
@@ -121,15 +128,10 @@ impl Scale {
     }
 }
 
-/// The default relative TV-line decrease the automatic scan needs to leave the identity.
-///
-/// Measured with `photonlab nuc mire --json` (`tv_by_s`) on the bundled images: of the clean
-/// camera, moon, brick and astronaut only brick has its least TV-line away from the identity,
-/// at s = 0.5 with a decrease of 0.17% that would change it by 0.54 grey levels RMSE for
-/// nothing; the weakest simulated NU (`nuc simulate --strength 0.25`, seeds 1 and 2, no noise)
-/// decreases it by 20.6–80.1% and the real FLIR T420 frame by 3.8%
-/// (`examples/nuc_experiments.rs decrease` measures the noisy cases too). 0.5% sits well
-/// below all of them.
+/// The default relative TV-line decrease the automatic scan needs to leave the identity:
+/// above the fraction of a percent by which a clean textured image's TV-line dips at a small
+/// scale, well below the decrease of the weakest simulated non-uniformity and of the real
+/// frames (`examples/nuc_experiments.rs decrease`).
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
 /// The identity scale of a scan (`s < 1/4`, a one-tap kernel), if it has one: what the
@@ -177,11 +179,11 @@ pub struct MireConfig {
     /// 0 is the thesis' literal argmin. A fixed scale is always applied.
     pub margin: f64,
     /// The least [`line_coherence`](crate::metrics::line_coherence) the automatic scan
-    /// needs to leave the identity, in [0, 1): a variant of §4.3's rule (issue 17), so that
-    /// vertical objects, whose columns lower TV-line when equalised but do not differ along
-    /// their whole length, are not taken for stripes (the rocket and brick crops of the
-    /// benchmark changed by 6.2 and 15.6 grey levels RMSE). 0 turns the test off (the
-    /// thesis' rule, with the margin). A fixed scale is always applied.
+    /// needs to leave the identity, in [0, 1): a variant of §4.3's rule, so that vertical
+    /// objects, whose columns lower TV-line when equalised but do not differ along their
+    /// whole length, are not taken for stripes (a rocket or a wall of bricks would be
+    /// flattened). 0 turns the test off (the thesis' rule, with the margin). A fixed scale is
+    /// always applied.
     pub coherence: f64,
 }
 
@@ -261,6 +263,7 @@ pub(crate) fn mirror(i: isize, n: usize) -> usize {
 }
 
 mod avx2;
+mod choice;
 mod context;
 mod kernels;
 mod ranks;
@@ -270,6 +273,7 @@ mod tests;
 mod tracked;
 mod tv;
 
+pub use choice::ScaleChoice;
 pub use context::MireContext;
 pub(crate) use context::MireScan;
 pub(crate) use scan::{Lanes, ScanScratch, SortedLines, GROUP};
