@@ -44,31 +44,33 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod burst;
-pub mod catalog;
+pub mod camera;
 pub mod code;
-pub mod code_eval;
-pub mod constrained;
-pub mod deblur;
-pub mod deconvolve;
-pub mod density;
 pub mod design;
-pub mod direction;
-pub mod discretize;
 pub mod error;
-pub mod estimate;
-pub mod evaluation;
-pub mod mip;
-pub mod mip_analytic;
-pub mod mip_camera;
-pub mod paradox;
-pub mod real_gain;
-pub mod reverse;
-pub mod simulate;
-pub mod snapshot;
-pub mod snapshot_sweep;
-pub mod snr;
-pub mod spectrum;
+pub mod theory;
+
+// Every module at its historical path (`photonlab_flutter::snr`, …), whatever its layer.
+pub use camera::{deblur, deconvolve, direction, estimate, simulate, snapshot_sweep};
+pub use code::{catalog, discretize, spectrum};
+pub use design::{burst, code_eval, constrained, real_gain, reverse};
+pub use theory::mip::camera as mip_camera;
+pub use theory::{density, evaluation, mip, paradox, snapshot, snr};
+
+/// The closed-form analysis of the accelerating camera at its historical path: the items of
+/// [`theory::mip::fresnel`], [`theory::mip::analytic`] and [`theory::mip::table`].
+pub mod mip_analytic {
+    pub use crate::theory::mip::analytic::{
+        kernel_ft_abs_analytic, mip_band_integral, mip_band_integral_with,
+        mip_camera_report_analytic, MipBandIntegral, MipIntegration, MipIntegrationOptions,
+        AVERAGE_AFTER_CYCLES, EXACT_CYCLES, MAX_PANELS,
+    };
+    pub use crate::theory::mip::fresnel::{fresnel, fresnel_envelope, SERIES_LIMIT};
+    pub use crate::theory::mip::table::{
+        mip_camera_table, MipTableCell, MipTableParametrisation, THESIS_MIP_EXPOSURES,
+        THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1,
+    };
+}
 
 pub use burst::{
     burst_report, compare_still_mixture, still_scene_report, Burst, BurstReport,
