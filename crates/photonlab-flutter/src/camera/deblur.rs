@@ -1,9 +1,8 @@
 //! Deblurring a coded acquisition at a known velocity: the restoration step of the simulator
 //! (crop the blur support, deconvolve every row of every plane) as a function of its own, for
-//! real coded images and for `photonlab deblur`.
-//!
-//! Acquisitions are taken as the simulator writes them: divided by ∫α = Δt Σ α_k, so that they
-//! read like the landscape (thesis VIII §1.7 step 3 shows them that way).
+//! real coded images and for `photonlab deblur`. Acquisitions are taken as the simulator
+//! writes them, divided by ∫α = Δt Σ α_k so that they read like the landscape (thesis VIII
+//! §1.7 step 3).
 
 use crate::camera::deconvolve::{
     check_invertible, deconvolve_rows, deconvolve_rows_lsq_full, min_margin, Boundary, Filter,
@@ -211,7 +210,7 @@ mod tests {
     use super::*;
     use crate::camera::simulate::{simulate, SimulationConfig};
     use crate::code::catalog::BuiltinCode;
-    use crate::ShutterKind;
+    use crate::theory::snr::ShutterKind;
 
     #[test]
     fn a_tiny_dt_is_refused_naming_dt_never_a_nan_image() {

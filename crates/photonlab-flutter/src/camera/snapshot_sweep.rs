@@ -1,8 +1,5 @@
 //! The snapshot blur sweep of Fig. V.A.2: simulated snapshots of increasing exposure,
 //! restored and measured against the closed-form noise `E(b)` of [`crate::theory::snapshot`].
-//!
-//! It runs the simulator, so it sits above both [`crate::theory::snapshot`] and
-//! [`crate::camera::simulate`] (the closed forms below it never depend on the simulator).
 
 use crate::camera::deconvolve::{Boundary, Filter};
 use crate::camera::simulate::{evaluate, simulate, Direction, SimulationConfig};

@@ -8,7 +8,8 @@ use crate::error::{FlutterError, Result};
 /// Not a theoretical limit but a bound on the cost of what follows: the SNR of a code is an
 /// integral of `|α̂|⁻²` over the band (Thm III.1.3), whose evaluation grows about with the
 /// square of `L` (L = 10 000 took 26 s), so every accepted code is evaluated in seconds.
-/// Enforced wherever a [`Code`] is built ([`Code::new`], [`parse_coeffs`], [`resolve_code`](crate::resolve_code)).
+/// Enforced wherever a [`Code`] is built ([`Code::new`], [`parse_coeffs`], hence every code
+/// file and built-in code).
 pub const MAX_CODE_LENGTH: usize = 4096;
 
 /// The largest code file read, in bytes (16 MiB): far more than [`MAX_CODE_LENGTH`]

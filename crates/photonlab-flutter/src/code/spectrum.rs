@@ -297,7 +297,6 @@ pub fn invertibility(code: &Code, velocity: f64) -> Result<Invertibility> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::code::catalog::BuiltinCode;
     use photonlab_core::quad::{integrate_with, QuadOptions};
 
     #[test]
@@ -331,83 +330,5 @@ mod tests {
             assert!((alpha_hat(&c, xi) - Complex64::new(re, im)).norm() < 1e-12);
             assert!((abs_alpha_hat(&c, xi) - alpha_hat(&c, xi).norm()).abs() < 1e-13);
         }
-    }
-
-    #[test]
-    fn parseval() {
-        // ‖α‖₂² = (1/2π) ∫_ℝ |α̂|². Integrated period by period (period 2π/Δt of the
-        // trigonometric polynomial) over [-M, M]; the tail beyond M is added from the decay
-        // |α̂(ξ)|² = 4 sin²(ξΔt/2) |P(ξΔt)|² / ξ², whose numerator is periodic: the tail is
-        // (mean of the numerator over one period) · 2/M up to O(1/M²).
-        let code = BuiltinCode::Random.code(0.5).unwrap();
-        let dt = code.dt();
-        let period = 2.0 * PI / dt;
-        let o = QuadOptions {
-            rel_tol: 1e-12,
-            abs_tol: 1e-13,
-            max_intervals: 4000,
-        };
-        let f = |xi: f64| abs_alpha_hat(&code, xi).powi(2);
-        let periods = 200;
-        let mut total = 0.0;
-        for j in -periods..periods {
-            let a = j as f64 * period;
-            total += integrate_with(f, a, a + period, o).unwrap().value;
-        }
-        let numerator = |xi: f64| {
-            4.0 * (xi * dt / 2.0).sin().powi(2) * trig_poly(code.coeffs(), xi * dt).norm_sqr()
-        };
-        let mean = integrate_with(numerator, 0.0, period, o).unwrap().value / period;
-        let m = periods as f64 * period;
-        total += 2.0 * mean / m;
-        let lhs = code.l2_norm_sq();
-        let rhs = total / (2.0 * PI);
-        assert!(((lhs - rhs) / lhs).abs() < 1e-6, "{lhs} vs {rhs}");
-    }
-
-    #[test]
-    fn accumulation_is_not_invertible_and_snapshot_is() {
-        let acc = BuiltinCode::Accumulation.code(1.0).unwrap();
-        let inv = invertibility(&acc, 1.0).unwrap();
-        assert!(!inv.invertible, "{inv:?}");
-        assert!(inv.min_abs_ft < 1e-11 * acc.l1_norm());
-        // The zeros of the Dirichlet kernel are at ξ = 2πm/52.
-        assert!(inv
-            .local_minima
-            .iter()
-            .any(|&x| (x - 2.0 * PI / 52.0).abs() < 1e-9));
-        let snap = BuiltinCode::Snapshot.code(1.0).unwrap();
-        let inv = invertibility(&snap, 1.0).unwrap();
-        assert!(inv.invertible);
-        // min over [-π, π] of sinc(ξ/2π) is sinc(1/2) = 2/π, at ξ = π.
-        assert!((inv.min_abs_ft - 2.0 / PI).abs() < 1e-12);
-    }
-
-    #[test]
-    fn slot_blur_of_two_is_refused() {
-        let c = BuiltinCode::Agrawal.code(2.0).unwrap();
-        assert!(matches!(
-            invertibility(&c, 1.0),
-            Err(FlutterError::Parameter { name: "dt", .. })
-        ));
-        assert!(invertibility(&c, 0.0).is_err());
-        assert!(invertibility(&c, f64::NAN).is_err());
-        // |α̂(−vξ)| = |α̂(vξ)| for a real code: the sign of the velocity changes nothing.
-        let (minus, plus) = (
-            invertibility(&c, -0.9).unwrap(),
-            invertibility(&c, 0.9).unwrap(),
-        );
-        assert!(minus.invertible && plus.invertible);
-        assert!((minus.min_abs_ft - plus.min_abs_ft).abs() <= 1e-12 * plus.min_abs_ft);
-    }
-
-    #[test]
-    fn spectrum_grid() {
-        let c = BuiltinCode::Agrawal.code(1.0).unwrap();
-        let s = abs_spectrum(&c, 1.0, 5).unwrap();
-        assert_eq!(s.len(), 5);
-        assert!((s[0].0 + PI).abs() < 1e-15 && (s[4].0 - PI).abs() < 1e-15);
-        assert!((s[2].1 - 26.0).abs() < 1e-12);
-        assert!((s[0].1 - s[4].1).abs() < 1e-12);
     }
 }

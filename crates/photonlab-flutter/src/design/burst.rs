@@ -1,37 +1,11 @@
 //! The strategies the thesis compares the flutter shutter with, beside the codes: the still
 //! scene (Thm II.5.1), the registered burst of short exposures (multi-image fusion,
-//! Thm II.7.1) and, for a still background with a moving fraction
-//! `ρ = (1-ε)δ_0 + εδ_{v_0}`, the flutter shutter against the burst (ch. VII §1).
-//!
-//! # Formulas
-//!
-//! Noise integrals are per unit `‖u‖₁` as everywhere in the crate (`SNR ∝ 1/√N`, II.9):
-//!
-//! - Snapshot of exposure `Δt` at velocity `v` (Thm V.1.1, V.6):
-//!   `N_snap(v, Δt) = (1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π)`, finite for `|v|Δt < 2`;
-//!   `N_snap(0, Δt) = 2π/Δt`.
-//! - Best snapshot (Thm V.1.2): `N*(v) = |v| E(b*)`, `b* = |v|Δt* ≈ 1.0903`. At `v = 0` the
-//!   snapshot noise `2π/Δt` decreases without bound as `Δt` grows: the best snapshot's
-//!   exposure is unbounded and every "gain over the best snapshot" is undefined (`None`).
-//! - Code at `v = 0` (ch. III §1.1, the `v → 0` limit of Thm III.1.3 / IV.1.2):
-//!   `N(α, 0) = 2π ‖α‖² / |α̂(0)|²`, `α̂(0) = Δt Σα_k`; the pixel SNR is
-//!   `√(u Δt (Σα_k)² / Σα_k²)` (numerical) or `√(u Δt Σα_k)` (analog), against
-//!   `√(u L Δt)` for the accumulation of the same exposure `LΔt` (Thm II.5.1); the ratio of
-//!   spectral-averaged SNRs (II.9) is the same number.
-//! - Burst of `L` registered frames of exposure `Δt_f` (Thm II.7.1): the frames are
-//!   independent Poisson images, the perfect registration `τ(x) = x + vkΔt_f` makes them
-//!   identical in law, so the mean of the `L` deconvolved frames has
-//!   `N_burst(v) = N_snap(v, Δt_f) / L`: the SNR grows by `√L` over one frame, and over the
-//!   best snapshot by `√L` exactly when `Δt_f = Δt*(v)`.
-//! - Burst registered on the background, seen by an object moving at `v_0`: the frames are
-//!   added without the object's shift, i.e. the accumulation `1_{[0, LΔt_f)}` at `v_0`:
-//!   `N = N_snap(v_0, LΔt_f)`, infinite (not invertible, `R = 0`) once `L|v_0|Δt_f ≥ 2`.
-//! - Against a density (ch. VIII §3): `R(v) = √(N_snap(v, Δt*_ρ) / N(v))` (VIII.1) with
-//!   `Δt*_ρ` the best snapshot on average (VII §3), average gain `Σ m_i R(v_i)` (VIII.2).
-//!   For the still mixture the burst background has `R(0) = √(LΔt_f / Δt*_ρ)`.
+//! Thm II.7.1) and, for a still background with a moving fraction `ρ = (1-ε)δ_0 + εδ_{v_0}`,
+//! the flutter shutter against the burst (ch. VII §1). Noise integrals are per unit `‖u‖₁`
+//! as everywhere in the crate (`SNR ∝ 1/√N`, II.9).
 
 use crate::code::Code;
-use crate::design::optimal::{design, Design, DesignConfig};
+use crate::design::optimal::{design, Constraint, Design, DesignConfig};
 use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;
 use crate::theory::evaluation::{
@@ -72,8 +46,15 @@ pub struct StillSceneReport {
     pub gain_vs_best_snapshot: Option<f64>,
 }
 
-/// The still-scene figures of a code (module docs). Analog use of a code outside `[0, 1]`
-/// is refused, as for moving scenes.
+/// The still-scene figures of a code. Analog use of a code outside `[0, 1]` is refused, as
+/// for moving scenes.
+///
+/// A code at `v = 0` (ch. III §1.1, the `v → 0` limit of Thm III.1.3 / IV.1.2) has
+/// `N(α, 0) = 2π ‖α‖² / |α̂(0)|²`, `α̂(0) = Δt Σα_k`; its pixel SNR is
+/// `√(u Δt (Σα_k)² / Σα_k²)` (numerical) or `√(u Δt Σα_k)` (analog), against `√(u L Δt)` for
+/// the accumulation of the same exposure `LΔt` (Thm II.5.1); the ratio of spectral-averaged
+/// SNRs (II.9) is the same number. The snapshot noise `2π/Δt` decreases without bound as `Δt`
+/// grows: the best snapshot's exposure is unbounded and every gain over it undefined.
 ///
 /// ```
 /// use photonlab_flutter::{still_scene_report, BuiltinCode, ShutterKind};
@@ -225,8 +206,16 @@ pub struct BurstReport {
     pub gain_vs_best_snapshot: Option<f64>,
 }
 
-/// The burst at `velocity` (module docs). `velocity = 0` is allowed (a still scene: the
-/// burst is the accumulation of `L Δt_f`, and the gain over the best snapshot is `None`).
+/// The burst at `velocity`. `velocity = 0` is allowed (a still scene: the burst is the
+/// accumulation of `L Δt_f`, and the gain over the best snapshot is `None`).
+///
+/// A snapshot of exposure `Δt` has `N_snap(v, Δt) = (1/Δt) ∫_{-π}^{π} dξ / sinc²(ξvΔt/2π)`
+/// (Thm V.1.1, V.6), finite for `|v|Δt < 2`, `2π/Δt` at `v = 0`; the best one
+/// `N*(v) = |v| E(b*)` (Thm V.1.2). The `L` frames of a burst are independent Poisson images
+/// that the perfect registration `τ(x) = x + vkΔt_f` makes identical in law, so the mean of
+/// the `L` deconvolved frames has `N_burst(v) = N_snap(v, Δt_f) / L` (Thm II.7.1): the SNR
+/// grows by `√L` over one frame, and over the best snapshot by `√L` exactly when
+/// `Δt_f = Δt*(v)`.
 ///
 /// ```
 /// use photonlab_flutter::{burst_report, Burst};
@@ -269,9 +258,13 @@ pub fn burst_report(burst: &Burst, velocity: f64) -> Result<BurstReport> {
 // Still background and a moving fraction: flutter shutter against burst (ch. VII §1)
 // ---------------------------------------------------------------------------------------
 
-/// The flutter shutter and the registered burst on `ρ = (1-ε)δ_0 + εδ_{v_0}` (module docs),
-/// both with `L` slots (frames) of the designed `Δt = c Δt*_ρ / L`, against the best snapshot
-/// on average `Δt*_ρ`.
+/// The flutter shutter and the registered burst on `ρ = (1-ε)δ_0 + εδ_{v_0}`, both with `L`
+/// slots (frames) of the designed `Δt = c Δt*_ρ / L`, against the best snapshot on average
+/// `Δt*_ρ` (VII §3): `R(v) = √(N_snap(v, Δt*_ρ) / N(v))` (VIII.1), average gain
+/// `Σ m_i R(v_i)` (VIII.2). A burst registered on the background, seen by an object moving at
+/// `v_0`, adds its frames without the object's shift: the accumulation `1_{[0, LΔt)}` at
+/// `v_0`, `N = N_snap(v_0, LΔt)`, not invertible (`R = 0`) once `L|v_0|Δt ≥ 2`; its
+/// background has `R(0) = √(LΔt / Δt*_ρ)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StillMixtureComparison {
     /// The density.
@@ -283,7 +276,7 @@ pub struct StillMixtureComparison {
     /// The best snapshot on average (VII §3).
     pub snapshot: SnapshotOnAverage,
     /// The numerical flutter-shutter design for the density (closed form or optimised,
-    /// [`crate::design::optimal::design`]).
+    /// [`design`]).
     pub flutter: Design,
     /// `R(0)` of the flutter shutter.
     pub flutter_still: f64,
@@ -316,8 +309,8 @@ pub struct StillMixtureComparison {
 }
 
 /// Compares the flutter shutter designed for `still_mixture(epsilon, speed)` (`length`
-/// slots, exposure factor `c`) with the burst of as many frames of the same `Δt` (module
-/// docs).
+/// slots, exposure factor `c`) with the burst of as many frames of the same `Δt`
+/// ([`StillMixtureComparison`]).
 ///
 /// ```
 /// use photonlab_flutter::compare_still_mixture;
@@ -343,7 +336,7 @@ pub fn compare_still_mixture(
         &DesignConfig {
             length,
             exposure_factor,
-            constraint: crate::design::optimal::Constraint::Numerical,
+            constraint: Constraint::Numerical,
             seed,
         },
     )?;

@@ -1,16 +1,7 @@
-//! Any code against a velocity density (thesis ch. VIII §3): the efficiency `R(v)` (VIII.1),
-//! its average (VIII.2) and risk (VIII.3), for a built-in code (Agrawal, random, MIP, …), a
-//! user file, a designed code, numerical or analog.
-//!
-//! # The risk column of Tables VIII.A.2–A.4
-//!
-//! (VIII.3) defines the risk as the standard deviation `√(∫ (R(v) - m)² ρ(v) dv)`, which is
-//! [`Performance::risk`]. The printed "Std-dev (VIII.3)" rows are reproduced instead by the
-//! *variance* `∫ (R(v) - m)² ρ(v) dv` ([`Performance::variance`]): for the truncated
-//! Gaussian at the thesis' best blur on average 1.96 the variances of the closed-form codes
-//! are 0.00036, 0.0062, 0.0285, 0.0385 against the printed 0.0003, 0.0062, 0.0290, 0.0392
-//! (`c = 1, 2, 5, 10`), while the standard deviations are 0.019–0.196 (5 to 63 times the
-//! printed values). `docs/fidelity.md` lists every definition tried.
+//! The evaluation of a given code against a velocity density (thesis ch. VIII §3): a
+//! built-in, file or designed code, numerical or analog, at its own time step or spanning a
+//! multiple of the best snapshot on average, with its efficiency curve and the risk column
+//! as the thesis' Tables VIII.A.2–A.4 print it.
 
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
@@ -23,7 +14,12 @@ use crate::theory::snr::ShutterKind;
 
 impl Performance {
     /// `∫ (R(v) - m)² ρ(v) dv = risk²`: the quantity the thesis' tables print in their
-    /// "Std-dev (VIII.3)" rows (module docs).
+    /// "Std-dev (VIII.3)" rows.
+    ///
+    /// (VIII.3) defines the risk as the standard deviation `√(∫ (R(v) - m)² ρ(v) dv)`, which
+    /// is [`Performance::risk`]; the printed rows of Tables VIII.A.2–A.4 are reproduced by this
+    /// variance instead, not by the standard deviation (`docs/fidelity.md` lists every
+    /// definition tried).
     ///
     /// ```
     /// use photonlab_flutter::{
@@ -99,7 +95,8 @@ pub struct CodeEvaluation {
     pub curve: Vec<EfficiencyPoint>,
 }
 
-/// Evaluates `code` against `density` (module docs). A code that is not invertible at some
+/// Evaluates `code` against `density` against the best snapshot on average (VII §3): average
+/// gain (VIII.2), risk (VIII.3) and expected noise (VII.1). A code that is not invertible at some
 /// velocity of the support (including `|v|Δt ≥ 2`) has `R = 0` there and an infinite
 /// expected noise, not an error; analog use of a code outside `[0, 1]` is refused.
 ///

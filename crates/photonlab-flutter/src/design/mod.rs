@@ -6,6 +6,7 @@
 pub mod burst;
 pub mod code_eval;
 pub mod constrained;
+pub mod numerical;
 pub mod optimal;
 pub mod real_gain;
 pub mod reverse;
@@ -17,8 +18,8 @@ pub use crate::theory::evaluation::{
     inverse_sinc2_band_integral, snapshot_noise, snapshot_noise_on_average, EfficiencyPoint,
     Performance, Reference, SnapshotOnAverage, NEAR_SINGULAR_REL,
 };
-pub use optimal::{
-    design, design_time_step, fit_to_ideal, ideal_modulus, numerical_code, transform_against_ideal,
-    Constraint, Design, DesignConfig, TransformAgainstIdeal, MAX_DESIGN_LEN, MIN_EXPOSURE_FACTOR,
-    TRANSFORM_FIT_POINTS,
+pub use numerical::{
+    design_time_step, fit_to_ideal, ideal_modulus, numerical_code, transform_against_ideal,
+    TransformAgainstIdeal, MAX_DESIGN_LEN, MIN_EXPOSURE_FACTOR, TRANSFORM_FIT_POINTS,
 };
+pub use optimal::{design, Constraint, Design, DesignConfig};

@@ -1,29 +1,7 @@
-//! Real-gain (numerical-shutter) codes that minimise the expected noise directly.
-//!
-//! Cor VII.1.2 builds the numerical code from `|α̂*| = w^{1/4}` (Thm VII.1.1), the optimum
-//! of the expected noise (VII.1) over *continuous* gain functions. At a finite length `L` the
-//! closed form is only an approximation, and a poor one when the density has a point mass
-//! at `v = 0` (a still background): the still mass enters `w` as the Dirac mass
-//! `2π ρ({0}) δ_0(ξ)`, whose fourth root contributes nothing to the code
-//! ([`crate::theory::density`] module docs), while the expected noise pays `2π ρ({0}) ‖α‖₂² / |α̂(0)|²`
-//! for it. For `trimodal(0.99, 15)`, `L = 52`, `c = 9` the closed-form code gains 0.73 on
-//! average (the thesis prints 2.7360, Table VIII.A.4).
-//!
-//! Here the expected noise of the numerical shutter
-//!
-//! `J(α) = ∫ ρ(v) N(α, v) dv = ‖α‖₂² [ ∫ w(ζ) / |α̂(ζ)|² dζ + 2π ρ({0}) / |α̂(0)|² ]`
-//!
-//! (Thm III.1.3 integrated against `ρ`, Fubini as in (VII.1)) is minimised over all real
-//! codes `α ∈ ℝ^L` (no `[0, 1]` constraint) by L-BFGS on `ln J`, with the fast quadrature
-//! model [`ExpectedNoiseModel`] of [`crate::design::constrained`]. `J` is invariant under
-//! `α → λα` (Thm III.1.3 remark), so its gradient is orthogonal to `α` and the scale drifts
-//! only at second order; the result is normalised to a largest tap `+1`.
-//!
-//! Starts: the closed-form code (Cor VII.1.2), the constant code (the accumulation, the
-//! optimum of the still part alone, Thm II.5.1), and seeded random codes. Every candidate is
-//! re-evaluated with the adaptive quadrature of [`crate::theory::evaluation::evaluate`], and the best by
-//! that accurate expected noise is kept, so a code never looks good only because the search
-//! grid missed a near-zero of `α̂`.
+//! Real-gain (numerical-shutter) codes that minimise the expected noise (VII.1) directly,
+//! by L-BFGS over all real codes: at a finite length the closed form of Cor VII.1.2 is only
+//! an approximation of the optimum, a poor one for a density with a still part
+//! (Table VIII.A.4).
 
 use crate::code::Code;
 use crate::design::constrained::ExpectedNoiseModel;
@@ -216,9 +194,14 @@ pub fn lbfgs_minimise(
     }
 }
 
-/// Minimises `ln J` (module docs) over real codes from `start` on the model's quadrature.
-/// Returns the code (normalised to a largest tap `+1`), the model's `J` there, and the
-/// minimiser's report.
+/// Minimises `ln J` over real codes from `start` on the model's quadrature. Returns the code
+/// (normalised to a largest tap `+1`), the model's `J` there, and the minimiser's report.
+///
+/// `J(α) = ∫ ρ(v) N(α, v) dv = ‖α‖₂² [ ∫ w(ζ) / |α̂(ζ)|² dζ + 2π ρ({0}) / |α̂(0)|² ]`
+/// (Thm III.1.3 integrated against `ρ`, Fubini as in (VII.1)) is minimised over all real
+/// codes `α ∈ ℝ^L` (no `[0, 1]` constraint) by L-BFGS on `ln J`, with the fast quadrature of
+/// [`ExpectedNoiseModel`]. `J` is invariant under `α → λα` (Thm III.1.3 remark), so its
+/// gradient is orthogonal to `α` and the scale drifts only at second order.
 ///
 /// ```
 /// use photonlab_flutter::real_gain::{optimise_real_code, LbfgsOptions};
@@ -280,7 +263,7 @@ pub fn optimise_real_code(
     Ok((code, r))
 }
 
-/// How the numerical code of a [`Design`](crate::Design) was obtained.
+/// How the numerical code of a design was obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum NumericalMethod {
@@ -329,7 +312,7 @@ pub struct RealDesign {
     pub iterations: usize,
 }
 
-/// The longest numerical [`Design`](crate::Design) that is optimised (longer ones keep the
+/// The longest numerical design that is optimised (longer ones keep the
 /// closed form): the search model stores `O(L²)` trigonometric values and each gradient
 /// costs `O(L²)`.
 pub const MAX_OPTIMISED_LEN: usize = 128;
@@ -338,9 +321,18 @@ pub const MAX_OPTIMISED_LEN: usize = 128;
 pub const RANDOM_STARTS: u64 = 2;
 
 /// Minimises the expected noise over real codes of the closed form's length and time step
-/// (module docs) and keeps the optimised code when the density has a point mass at `v = 0`
-/// or when it lowers the accurate expected noise by more than [`OPTIMISED_MIN_GAIN`]
-/// relative; otherwise the closed form.
+/// ([`optimise_real_code`]) and keeps the optimised code when the density has a point mass
+/// at `v = 0` or when it lowers the accurate expected noise by more than
+/// [`OPTIMISED_MIN_GAIN`] relative; otherwise the closed form.
+///
+/// The closed form builds the code from `|α̂*| = w^{1/4}` (Thm VII.1.1), the optimum over
+/// continuous gain functions; a still mass enters `w` as the Dirac mass `2π ρ({0}) δ_0(ξ)`,
+/// whose fourth root contributes nothing to the code, while the expected noise pays
+/// `2π ρ({0}) ‖α‖₂² / |α̂(0)|²` for it. Starts: the closed-form code, the constant code (the
+/// accumulation, the optimum of the still part alone, Thm II.5.1) and seeded random codes.
+/// Every candidate is re-evaluated with the adaptive quadrature of the evaluation, and the
+/// best by that accurate expected noise is kept, so a code never looks good only because the
+/// search grid missed a near-zero of `α̂`.
 ///
 /// ```
 /// use photonlab_flutter::{best_snapshot_on_average, design_real, numerical_code, VelocityDensity};

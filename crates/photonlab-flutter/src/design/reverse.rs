@@ -1,14 +1,5 @@
 //! Reverse engineering (thesis VII §2, Algorithm 1 with (VII.5)): the velocity density a
-//! code is optimal for.
-//!
-//! `w̃(ξ) = |α̂(ξ)|⁴` and `ρ(v) = -½ v w̃'(πv) 1_{-v w̃'(πv) ≥ 0}`, normalised. A code is
-//! optimal for some density iff `|α̂|` does not increase on `ξ > 0` (Thm VII.2.1); the
-//! fraction of `ξ > 0` where it increases measures how far it is from that.
-//!
-//! The derivative `w̃'` is exact (analytic derivative of (III.18)), evaluated on a grid of
-//! about 64 points per oscillation of `α̂`. The analysed velocities are `|v| ≤ v_max`, by
-//! default `v_max = 2/Δt`: beyond it `sinc(vξΔt/2π)` vanishes inside the band and no code can
-//! be inverted (ch. III §1.3).
+//! code is optimal for, and how far the code is from being optimal for any (Thm VII.2.1).
 
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
@@ -82,6 +73,13 @@ pub fn abs_sq_and_derivative(code: &Code, xi: f64) -> (f64, f64) {
 }
 
 /// Algorithm 1 with (VII.5) on `|v| ≤ v_max` (default `2/Δt`).
+///
+/// `w̃(ξ) = |α̂(ξ)|⁴` and `ρ(v) = -½ v w̃'(πv) 1_{-v w̃'(πv) ≥ 0}`, normalised. A code is
+/// optimal for some density iff `|α̂|` does not increase on `ξ > 0` (Thm VII.2.1); the
+/// fraction of `ξ > 0` where it increases measures how far it is from that. The derivative
+/// `w̃'` is exact (analytic derivative of (III.18)), evaluated on a grid of about 64 points per
+/// oscillation of `α̂`. Beyond the default `v_max = 2/Δt`, `sinc(vξΔt/2π)` vanishes inside
+/// the band and no code can be inverted (ch. III §1.3).
 ///
 /// ```
 /// use photonlab_flutter::{reverse_engineer, BuiltinCode};

@@ -1,12 +1,6 @@
-//! The evaluation of codes against a velocity density (thesis ch. VII, VIII §1–§3): the
-//! snapshot noise in closed form, the best snapshot on average (VII §3, Thm VII.3.1), the
-//! efficiency `R(v)` (VIII.1), its average (VIII.2) and risk (VIII.3), and the expected noise
-//! (VII.1).
-//!
-//! This is the layer below the designs: the modules `constrained`, `real_gain`, `design`,
-//! `code_eval` and `burst` all evaluate their codes here, and nothing here depends on them.
-//! `R(v)` compares the code at `v` with the best snapshot *on average* (exposure `Δt*` for
-//! every `v`), see the units section of the `design` module.
+//! The figures a code is judged by against a velocity density (thesis ch. VII, VIII §1–§3):
+//! the best snapshot on average (VII §3, Thm VII.3.1), the efficiency `R(v)` (VIII.1), its
+//! average (VIII.2) and risk (VIII.3), and the expected noise (VII.1).
 
 use crate::code::spectrum::{abs_alpha_hat, invertibility, INVERTIBILITY_REL_TOL};
 use crate::code::Code;
@@ -81,8 +75,8 @@ fn expect_even(
 pub struct SnapshotOnAverage {
     /// `Δt*`, minimising the expected snapshot noise `E(Δt)`.
     pub best_exposure: f64,
-    /// `v_max Δt*` in pixels (1.514 uniform, 1.997 truncated Gaussian, 1.090 for `δ_v`; the
-    /// thesis prints ≈ 1.44 and ≈ 1.96, see the tests); scale invariant (Thm VII.3.1).
+    /// `v_max Δt*` in pixels, the best blur on average: it depends on the shape of the
+    /// density only (scale invariant, Thm VII.3.1; Cor VII.3.2 for the thesis' densities).
     pub best_blur_on_average: f64,
     /// `E(Δt*)`.
     pub expected_noise: f64,
@@ -186,15 +180,18 @@ pub fn best_snapshot_on_average(density: &VelocityDensity) -> Result<SnapshotOnA
 // ---------------------------------------------------------------------------------------
 
 /// Below `NEAR_SINGULAR_REL · ‖α‖₁`, `min |α̂(vξ)|` counts as a zero for the efficiency: the
-/// noise is amplified by more than 1e10 at that frequency, `R` is of the order of 1e-3 and
-/// tends to 0 there, and resolving the integral's peak would cost thousands of subdivisions
-/// per velocity (the average gain moves by less than 1e-7).
+/// noise is amplified by more than `1/NEAR_SINGULAR_REL²` at that frequency, `R` is small and
+/// tends to 0 there, and resolving the integral's peak would cost many subdivisions per
+/// velocity for a change of the average gain below its precision.
 pub const NEAR_SINGULAR_REL: f64 = 1e-5;
 
 /// `(R(v), N(α, v))` at one velocity: `R = √(N_snapshot(v, Δt*) / N(α, v))` (VIII.1),
 /// `R = 0` and `N = ∞` where the code is not invertible (or nearly: [`NEAR_SINGULAR_REL`]).
-/// At `v = 0`,
-/// `N = 2π ‖α‖² / |α̂(0)|²` (the limit of Thm III.1.3).
+/// At `v = 0`, `N = 2π ‖α‖² / |α̂(0)|²` (the limit of Thm III.1.3).
+///
+/// `R(v)` compares the code at `v` with the best snapshot *on average* (exposure `Δt*` for
+/// every `v`), not with the best snapshot at `v`: for `ρ = δ_S` both coincide and `R(S)` is
+/// the gain of ch. VI, bounded by 1.17 (Cor VI.1.7), approached as `c → ∞` with `c/L → 0`.
 ///
 /// ```
 /// use photonlab_flutter::design::{efficiency_at, snapshot_noise};

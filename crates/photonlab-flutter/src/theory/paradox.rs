@@ -1,13 +1,6 @@
-//! The deconvolution gain of the flutter shutter paradox (thesis ch. VI, Cor VI.1.8).
-//!
-//! The ideal numerical flutter shutter `α*(t) = sinc(tv)` (Thm VI.1.4) truncated to an
-//! exposure span `S`, `α(t) = sinc(tv) 1_{|t| ≤ S/2}` (a continuous gain function,
-//! Cor III.1.2). With `u = vt` its transform is `α̂(vξ) = A(ξ)/|v|`,
-//! `A(ξ) = ∫_{-B/2}^{B/2} sinc(u) e^{-iξu} du`, `B = |v| S`, and
-//! `‖α‖₂² = (1/|v|) ∫_{-B/2}^{B/2} sinc²`, so that (Thm III.1.3)
-//! `N = |v| ∫_{-B/2}^{B/2} sinc² · ∫_{-π}^{π} dξ / A(ξ)²` and the gain over the best
-//! snapshot `√(N*(v)/N) = √(E(b*) / (∫sinc² ∫dξ/A²))` depends on the blur `B` only.
-//! Cor VI.1.8 is `B = b* ≈ 1.0903` (the snapshot's own exposure).
+//! The deconvolution gain of the flutter shutter paradox (thesis ch. VI, Cor VI.1.8): the
+//! ideal numerical flutter shutter `α*(t) = sinc(tv)` (Thm VI.1.4) truncated to an exposure
+//! span `S`.
 
 use crate::code::spectrum::sinc;
 use crate::error::{FlutterError, Result};
@@ -22,7 +15,14 @@ const Q: QuadOptions = QuadOptions {
 };
 
 /// The gain over the best snapshot of the ideal flutter shutter truncated to a span of blur
-/// `blur = |v| S` pixels (module docs); Cor VI.1.8 at `blur = b*`.
+/// `blur = |v| S` pixels; Cor VI.1.8 at `blur = b*`.
+///
+/// `α(t) = sinc(tv) 1_{|t| ≤ S/2}` is a continuous gain function (Cor III.1.2). With
+/// `u = vt` its transform is `α̂(vξ) = A(ξ)/|v|`, `A(ξ) = ∫_{-B/2}^{B/2} sinc(u) e^{-iξu} du`,
+/// `B = |v| S`, and `‖α‖₂² = (1/|v|) ∫_{-B/2}^{B/2} sinc²`, so that (Thm III.1.3)
+/// `N = |v| ∫_{-B/2}^{B/2} sinc² · ∫_{-π}^{π} dξ / A(ξ)²` and the gain over the best snapshot
+/// `√(N*(v)/N) = √(E(b*) / (∫sinc² ∫dξ/A²))` depends on the blur `B` only. Cor VI.1.8 is
+/// `B = b* ≈ 1.0903` (the snapshot's own exposure).
 ///
 /// ```
 /// use photonlab_flutter::paradox::truncated_sinc_gain;

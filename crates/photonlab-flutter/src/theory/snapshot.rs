@@ -142,7 +142,8 @@ pub fn best_snapshot_noise(velocity: f64) -> Result<f64> {
     Ok(best_snapshot(velocity)?.noise_integral)
 }
 
-/// The largest number of blurs in a [`snapshot_blur_sweep`](crate::snapshot_blur_sweep) or [`snapshot_noise_curve`].
+/// The largest number of blurs of a sweep ([`blur_range`], [`snapshot_noise_curve`], the
+/// simulated sweep of Fig. V.A.2).
 pub const MAX_SWEEP_POINTS: usize = 10_000;
 
 /// `n` equispaced blurs from `b_min` to `b_max` (both included), `0 < b_min < b_max < 2`.

@@ -2,6 +2,8 @@
 
 use super::*;
 use crate::code::catalog::BuiltinCode;
+use crate::code::spectrum::alpha_hat;
+use num_complex::Complex64;
 
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;

@@ -1,7 +1,7 @@
 //! Velocities per band of lines and their histogram: the data a velocity density `ρ(v)` is
 //! learned from (thesis ch. VII designs a code for `ρ`; VIII §4 reads one velocity per line).
 
-use super::{line_scores, refine_on_log_grid, score_contrast, EstimateOptions};
+use super::scores::{line_scores, refine_on_log_grid, score_contrast, EstimateOptions};
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;

@@ -1,6 +1,9 @@
 //! Unit tests of the parent module (kept beside it so that the module stays one concern).
 
+use super::scores::refine_on_log_grid;
 use super::*;
+use crate::error::FlutterError;
+use photonlab_core::Image;
 
 #[test]
 fn the_log_parabola_finds_the_vertex_between_grid_points() {
@@ -21,7 +24,7 @@ fn the_log_parabola_finds_the_vertex_between_grid_points() {
 use crate::camera::deconvolve::{Boundary, Filter};
 use crate::camera::simulate::{evaluate, simulate, Direction, SimulationConfig};
 use crate::code::catalog::BuiltinCode;
-use crate::ShutterKind;
+use crate::theory::snr::ShutterKind;
 use photonlab_core::io::read_image;
 use std::path::PathBuf;
 

@@ -2,7 +2,8 @@
 //! and standard deviation of its error figures (how far one run's RMSE is from the theory's,
 //! Thm III.1.3, is a matter of these statistics).
 
-use super::{evaluate, simulate, Simulation, SimulationConfig, SimulationMetrics};
+use super::config::{Simulation, SimulationConfig, SimulationMetrics};
+use super::restoration::{evaluate, simulate};
 use crate::error::{FlutterError, Result};
 use photonlab_core::Image;
 

@@ -1,9 +1,18 @@
 //! Unit tests of the parent module (kept beside it so that the module stays one concern).
 
+use super::acquisition::{acquire_plane, mirror_into};
 use super::*;
+use crate::camera::deconvolve::{blur_transfer, check_invertible, deconvolve_rows};
+use crate::camera::deconvolve::{Boundary, Filter};
 use crate::code::catalog::BuiltinCode;
+use crate::code::Code;
+use crate::error::FlutterError;
+use crate::theory::snr::check_analog;
+use crate::theory::snr::ShutterKind;
+use num_complex::Complex64;
 use photonlab_core::io::{read_image, write_image};
 use photonlab_core::SampleFormat;
+use photonlab_core::{metrics, Image};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {

@@ -1,10 +1,18 @@
 //! Unit tests of the parent module (kept beside it so that the module stays one concern).
 
+use super::binary::BinaryState;
 use super::*;
-use crate::design::optimal::{design, design_time_step, numerical_code, Constraint, DesignConfig};
+use crate::code::catalog::BuiltinCode;
+use crate::code::Code;
+use crate::design::numerical::{design_time_step, numerical_code};
+use crate::theory::density::VelocityDensity;
 use crate::theory::evaluation::best_snapshot_on_average;
+use crate::theory::evaluation::{evaluate, SnapshotOnAverage};
+use crate::theory::snr::ShutterKind;
+use photonlab_core::poisson::chunk_rng;
 use proptest::prelude::*;
 use rand::Rng;
+use rayon::prelude::*;
 
 fn setup(d: &VelocityDensity, len: usize, c: f64) -> (SnapshotOnAverage, Code, ExpectedNoiseModel) {
     let snap = best_snapshot_on_average(d).unwrap();
@@ -72,61 +80,6 @@ fn gradient_matches_finite_differences() {
             );
         }
     }
-}
-
-fn constrained(d: &VelocityDensity, constraint: Constraint) -> crate::design::optimal::Design {
-    design(
-        d,
-        &DesignConfig {
-            length: 52,
-            exposure_factor: 5.0,
-            constraint,
-            seed: 7,
-        },
-    )
-    .unwrap()
-}
-
-#[test]
-fn analog_and_binary_designs_respect_constraints_and_beat_projections() {
-    for d in [
-        VelocityDensity::gaussian(0.25).unwrap(),
-        VelocityDensity::uniform(1.0).unwrap(),
-    ] {
-        let a = constrained(&d, Constraint::Analog);
-        assert!(a.code.is_analog());
-        let pa = a.projection.as_ref().unwrap();
-        assert!(a.performance.expected_noise <= pa.performance.expected_noise);
-        let b = constrained(&d, Constraint::Binary);
-        assert!(b.code.coeffs().iter().all(|&x| x == 0.0 || x == 1.0));
-        let pb = b.projection.as_ref().unwrap();
-        assert!(b.performance.expected_noise <= pb.performance.expected_noise);
-        // At least as good as Agrawal's code and the best of 1000 random codes.
-        assert_eq!(b.baselines.len(), 2);
-        for r in &b.baselines {
-            assert!(
-                b.performance.expected_noise <= r.performance.expected_noise,
-                "{}: {} vs {} {}",
-                d.label(),
-                b.performance.expected_noise,
-                r.name,
-                r.performance.expected_noise
-            );
-        }
-        // Binary codes are analog codes: the analog design starts from the binary minima.
-        assert!(a.performance.expected_noise <= b.performance.expected_noise * (1.0 + 1e-4));
-        // Thm IV.2.2 ordering on average: numerical ≥ analog in expected noise gain.
-        let n = constrained(&d, Constraint::Numerical);
-        assert!(n.performance.expected_noise <= a.performance.expected_noise * (1.0 + 1e-6));
-    }
-}
-
-#[test]
-fn binary_design_is_deterministic() {
-    let d = VelocityDensity::uniform(1.0).unwrap();
-    let a = constrained(&d, Constraint::Binary);
-    let b = constrained(&d, Constraint::Binary);
-    assert_eq!(a.code, b.code);
 }
 
 fn bits_of(mask: u32, len: usize) -> Vec<f64> {

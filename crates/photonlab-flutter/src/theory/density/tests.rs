@@ -2,7 +2,10 @@
 
 use super::*;
 use photonlab_core::quad::integrate;
+use photonlab_core::quad::{integrate_with, QuadOptions};
 use proptest::prelude::*;
+use std::f64::consts::PI;
+use std::path::Path;
 
 fn total_w(d: &VelocityDensity) -> f64 {
     // ∫w over ℝ = 2 ∫_0^∞ w, split at the breaks (w jumps there), + the Dirac mass.

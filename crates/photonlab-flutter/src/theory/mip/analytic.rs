@@ -508,8 +508,8 @@ pub fn mip_band_integral_with(
     })
 }
 
-/// [`mip_camera_report`](crate::mip_camera_report) with the method used: the figures from the
-/// closed-form transform (module docs), for any sweep.
+/// The report of a camera from the closed-form transform ([`mip_band_integral`]), for any
+/// sweep, with the band integral it comes from (how it was computed).
 ///
 /// ```
 /// use photonlab_flutter::{mip_camera_report_analytic, mip_camera_report_direct, MipCamera};

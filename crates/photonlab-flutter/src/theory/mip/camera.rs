@@ -1,7 +1,5 @@
-//! The motion-invariant camera itself (Levin et al., thesis Thm V.2.1): its parameters,
-//! its path and the transform of its kernel, and the report type shared by the numerical
-//! analysis ([`mip_camera_report`](crate::mip_camera_report)) and the closed form
-//! ([`mip_camera_report_analytic`](crate::mip_camera_report_analytic)).
+//! The motion-invariant camera itself (Levin et al., thesis Thm V.2.1): its parameters, its
+//! path and the transform of its kernel, and the report type of its analyses.
 
 use crate::error::{FlutterError, Result};
 use num_complex::Complex64;

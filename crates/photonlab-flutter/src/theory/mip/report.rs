@@ -143,7 +143,7 @@ mod tests {
                 assert!(
                     matches!(
                         e,
-                        crate::FlutterError::Parameter {
+                        FlutterError::Parameter {
                             name: "velocity",
                             ..
                         }
