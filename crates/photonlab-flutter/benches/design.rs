@@ -1,4 +1,4 @@
-//! One design (issue 4): best snapshot on average, the optimal code (Cor VII.1.2) and its
+//! One design: best snapshot on average, the optimal code (Cor VII.1.2) and its
 //! efficiency figures (VIII.1-3), for the thesis' densities; analog and binary designs.
 #![allow(missing_docs)]
 

@@ -1,5 +1,5 @@
 //! Multi-image fusion (Thm II.7.1), the still scene (Thm II.5.1) and the still background
-//! with a moving fraction (issue 16 §4).
+//! with a moving fraction.
 #![allow(clippy::unwrap_used)]
 
 use photonlab_core::poisson::{chunk_rng, poisson};
@@ -114,7 +114,7 @@ fn still_scene_snr_matches_monte_carlo() {
         let mean = samples.iter().sum::<f64>() / n as f64;
         let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         let snr = mean / var.sqrt();
-        // The SNR estimate's standard error is about SNR/√(2n) = 0.5% here.
+        // The SNR estimate's standard error is about SNR/√(2n), well inside the tolerance.
         assert!(
             (snr / predicted - 1.0).abs() < 0.03,
             "{name} {kind:?}: {snr} vs {predicted}"

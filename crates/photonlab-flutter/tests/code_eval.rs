@@ -1,4 +1,4 @@
-//! Any code against a density, and the thesis' Tables VIII.A.2–A.3 (issue 16 §2, §4).
+//! Any code against a density, and the thesis' Tables VIII.A.2–A.3.
 #![allow(clippy::unwrap_used)]
 
 use photonlab_flutter::design::{design_time_step, numerical_code};
@@ -93,9 +93,9 @@ fn closed_forms(d: &VelocityDensity, exposure: Option<f64>, cs: &[f64]) -> Vec<(
 fn table_viii_a_2_is_reproduced_at_the_thesis_best_blur_with_the_variance_as_risk() {
     // Truncated Gaussian σ = 1/4, L = 52, c = 1, 2, 5, 10, the snapshot at the printed best
     // blur on average 1.96 (Cor VII.3.2). Gains within 0.5% of the printed row; the printed
-    // "Std-dev" row is the variance ∫(R - m)²ρ: within 2% for c = 2, 5, 10, and 0.00036 for
-    // the printed 0.0003 (one digit) at c = 1. The standard deviation (VIII.3) is 5 to 63
-    // times the printed values.
+    // "Std-dev" row is the variance ∫(R - m)²ρ: within 2% for c = 2, 5, 10, and within the
+    // printed value's one digit at c = 1. The standard deviation (VIII.3) is several times
+    // the printed values.
     let d = VelocityDensity::gaussian(0.25).unwrap();
     let cs = [1.0, 2.0, 5.0, 10.0];
     let gains = [0.9899, 1.1737, 1.2554, 1.2705];
@@ -107,7 +107,7 @@ fn table_viii_a_2_is_reproduced_at_the_thesis_best_blur_with_the_variance_as_ris
         assert!((var / printed[i] - 1.0).abs() < tol, "c = {}: {var}", cs[i]);
         assert!(std > 4.0 * printed[i]);
     }
-    // At photonlab's own best blur on average (1.9972) the gains are 0.07–1.2% lower.
+    // At photonlab's own best blur on average the gains are slightly lower.
     let ours = closed_forms(&d, None, &cs);
     for (i, &(g, _, _)) in ours.iter().enumerate() {
         assert!(g < gains[i] && g / gains[i] > 0.985, "c = {}: {g}", cs[i]);
@@ -116,8 +116,8 @@ fn table_viii_a_2_is_reproduced_at_the_thesis_best_blur_with_the_variance_as_ris
 
 #[test]
 fn table_viii_a_3_gains_are_within_two_percent() {
-    // Uniform on [-1, 1]: gains within 1.7% at photonlab's best blur (1.5141), within 0.8%
-    // at the printed 1.44; no risk definition tried reproduces the printed column
+    // Uniform on [-1, 1]: gains within 1.7% at photonlab's best blur, within 0.8% at the
+    // printed 1.44; no risk definition tried reproduces the printed column
     // (docs/fidelity.md).
     let d = VelocityDensity::uniform(1.0).unwrap();
     let cs = [1.0, 2.0, 5.0, 10.0];

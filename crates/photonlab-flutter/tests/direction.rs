@@ -1,4 +1,4 @@
-//! Velocity estimation without a given direction (issue 16 §4): the blur axis, the sign and
+//! Velocity estimation without a given direction: the blur axis, the sign and
 //! a confidence, and a typed refusal when the score curve has no clear minimum.
 #![allow(clippy::unwrap_used)]
 

@@ -1,4 +1,4 @@
-//! The fast least-squares boundary (issue 16 §3): `LsqPlan` against the dense f64 solver it
+//! The fast least-squares boundary: `LsqPlan` against the dense f64 solver it
 //! replaced, its f32 border fill against f64, thread-count invariance, and the simulator's
 //! total RMSE against the theory with it.
 #![allow(clippy::unwrap_used)]
@@ -72,7 +72,7 @@ fn fast_plan_agrees_with_the_dense_f64_solver() {
             let exact = plan.restore_f64(obs).unwrap();
             let dense =
                 deconvolve_rows_lsq_reference(obs, 512, m, &code, v, Filter::Inverse).unwrap();
-            // f32 fill vs f64 fill: far below the photon noise (measured ≤ 6.7e-4).
+            // f32 fill vs f64 fill: far below the photon noise.
             let f32_err = fast
                 .iter()
                 .zip(&exact)
@@ -141,8 +141,8 @@ fn lsq_total_rmse_is_within_five_percent_of_the_theory() {
     // Every invertible built-in code (the 51-value `mip` replaced by its 52-tap form), at
     // v ∈ {0.5, 1, 1.5} on camera and v = 1 on moon, numerical shutter, plus the analog Agrawal
     // shutter: the total RMSE (noise and bias) of the lsq restoration, measured at the
-    // default interior, within 5% of predicted_rmse (with mirror, 9 of these cases on
-    // camera exceed it, up to +82%). Worst measured: +1.8% (camera, random, v = 1.5).
+    // default interior, within 5% of predicted_rmse (with mirror, several of these cases on
+    // camera exceed it, by the boundary bias).
     let mut codes: Vec<(String, Code)> = BuiltinCode::ALL
         .into_iter()
         .filter(|b| *b != BuiltinCode::Mip)

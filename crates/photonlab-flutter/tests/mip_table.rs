@@ -1,4 +1,4 @@
-//! The accelerating (motion-invariant) camera for any sweep (issue 16 §2): Fresnel
+//! The accelerating (motion-invariant) camera for any sweep: Fresnel
 //! transform, averaged noise integral, the 5x5 grid of Table V.A.1.
 #![allow(clippy::unwrap_used)]
 

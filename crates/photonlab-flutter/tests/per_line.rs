@@ -1,4 +1,4 @@
-//! Learning ρ(v) (issue 16 §4): one velocity per band of lines, their histogram, and the
+//! Learning ρ(v): one velocity per band of lines, their histogram, and the
 //! round trip through the density-file format read by `VelocityDensity::parse_histogram`
 //! (what `design --density file:` reads).
 #![allow(clippy::unwrap_used)]

@@ -1,4 +1,4 @@
-//! The real-gain optimiser of the expected noise (issue 16 §2, Table VIII.A.4).
+//! The real-gain optimiser of the expected noise (Table VIII.A.4).
 #![allow(clippy::unwrap_used)]
 
 use photonlab_flutter::design::{design_time_step, numerical_code};
@@ -106,11 +106,11 @@ fn trimodal_designs_use_the_optimiser_and_reach_table_viii_a_4() {
         let cf = des.closed_form.as_ref().unwrap();
         assert!((cf.performance.average_gain - closed).abs() < 1e-3);
         if c == 25.0 {
-            // Within the issue's 2% of the printed value.
+            // Within 2% of the printed value.
             assert!((g / thesis - 1.0).abs() < 0.02, "{g} vs {thesis}");
         } else {
-            // 4.2% below: the expected-noise optimum has R(0) = 2.634 while the printed
-            // average needs R(0) ≈ 2.76 (docs/fidelity.md).
+            // Below the printed value: the expected-noise optimum has a lower R(0) than the
+            // printed average needs (docs/fidelity.md).
             assert!(g < thesis && g / thesis > 0.95);
         }
         // The numerical optimum is at least as good as the analog and binary designs
@@ -151,7 +151,8 @@ fn continuous_densities_keep_the_closed_form_unless_it_is_beaten() {
             ),
         }
     }
-    // Uniform, c = 1: the optimiser gains 0.09% only, the closed form stays; c = 2: 1.1%.
+    // Uniform, c = 1: the optimiser gains less than OPTIMISED_MIN_GAIN, the closed form stays;
+    // c = 2: more, the optimised code is kept.
     assert_eq!(
         numerical_design(&d, 1.0).numerical_method,
         Some(NumericalMethod::ClosedForm)

@@ -1,4 +1,4 @@
-//! The snapshot blur sweep (issue 16 §4, thesis Fig. V.A.2): the measured RMSE of simulated
+//! The snapshot blur sweep (thesis Fig. V.A.2): the measured RMSE of simulated
 //! snapshots against the blur b = |v|Δt follows √E(b) and is least near b* ≈ 1.09.
 #![allow(clippy::unwrap_used)]
 
@@ -32,11 +32,10 @@ fn measured_rmse_follows_e_of_b() {
             "b = {b:.2}: E {e:.4}, theory {:.4}, RMSE {:.4} (noise {:.4}, bias {:.4}), ratio {ratio:.4}",
             pt.predicted_rmse, pt.rmse, pt.noise_rmse, pt.bias_rmse
         );
-        // Measured (seed 17): 0.9997 to 1.0008.
         assert!((ratio - 1.0).abs() < 0.01, "b = {b}: ratio {ratio}");
     }
     // Shape: the measured minimum lies within one grid step (0.1 px) of b* = 1.0903, and
-    // the ends are clearly worse (E(0.3)/E(b*) = 2.49, E(1.8)/E(b*) = 3.00).
+    // the ends, where E(b) is much larger than E(b*), are clearly worse.
     let b_star = best_snapshot(1.0).unwrap().best_blur;
     let best = sweep
         .iter()

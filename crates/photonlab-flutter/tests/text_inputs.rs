@@ -1,5 +1,5 @@
 //! Code files and velocity histograms are bounded in bytes and rows, refuse what is not a
-//! regular file, and say which file and which limit (issue 13). Each test failed before.
+//! regular file, and say which file and which limit.
 #![allow(clippy::unwrap_used)]
 
 use photonlab_core::CoreError;

@@ -1,4 +1,4 @@
-//! The 52-tap motion-invariant code (issue 16 §1): the printed table's 51 values with the
+//! The 52-tap motion-invariant code: the printed table's 51 values with the
 //! peak 1 restored at index 26, checked against an independent construction (Thm III.2.1)
 //! and against the thesis' own figures.
 #![allow(clippy::unwrap_used)]
@@ -39,7 +39,8 @@ fn thm_iii_2_1_with_the_half_slot_phase_reproduces_every_printed_value() {
 
 #[test]
 fn gain_at_unit_velocity_and_slot() {
-    // Issue 16 §1: 0.6185 (numerical, v = 1, Δt = 1) instead of 0.1459 for the 51 values.
+    // Numerical, v = 1, Δt = 1: the restored peak gives the 52 taps a gain far above that
+    // of the 51 printed values.
     let r = snr_report(
         &BuiltinCode::Mip.code(1.0).unwrap(),
         1.0,
@@ -66,8 +67,8 @@ fn gain_at_unit_velocity_and_slot() {
 fn thesis_rmse_ratios_confirm_the_restored_peak() {
     // Table VIII.A.1 (boat): RMSE 2.31 for the M.I.P. code against 1.47 for the snapshot
     // (ratio 1.571; house 2.11/1.34 = 1.575). For an unbiased estimator the RMSE scales
-    // like √N (Prop II.4.1, Thm III.1.3), whatever the image: √(N_mip/N_snap) = 1.609 with
-    // the 52 taps (2.4% above the measured ratios), 6.82 with the 51 printed values.
+    // like √N (Prop II.4.1, Thm III.1.3), whatever the image: √(N_mip/N_snap) with the 52
+    // taps is close to the thesis' ratios, with the 51 printed values far from them.
     let n = |c: &Code| {
         snr_report(c, 1.0, ShutterKind::Numerical)
             .unwrap()

@@ -1,4 +1,4 @@
-//! Acquisition-only simulation (issue 16 §4) and the two-image scheme of thesis ch. VIII §4:
+//! Acquisition-only simulation and the two-image scheme of thesis ch. VIII §4:
 //! a smooth, SNR-efficient code cannot be read for its velocity, so a companion image is
 //! acquired with the accumulation code (a long exposure, not invertible), the velocity is
 //! estimated from it, and the smooth-code image is deblurred with that estimate.
@@ -106,8 +106,7 @@ fn two_image_scheme_end_to_end() {
         "estimated {}",
         e.velocity
     );
-    // Deblur image 1 with the estimate: within 10% of the RMSE with the true velocity
-    // (measured: 1.452 at v̂ = 0.9990 against 1.343).
+    // Deblur image 1 with the estimate: within 10% of the RMSE with the true velocity.
     let (w, m) = (u.width(), sim.margin);
     let window = sim.acquired.crop(m, 0, w - 2 * m, u.height()).unwrap();
     let restore = |vel: f64| {

@@ -1,5 +1,5 @@
-//! Flutter-shutter codes: `α(t) = Σ_k α_k 1_[kΔt, (k+1)Δt)(t)` (III.3), the built-in tables
-//! of the thesis (ch. VIII §1.9) and parsing codes from text.
+//! Flutter-shutter codes: the [`Code`] type, `α(t) = Σ_k α_k 1_[kΔt, (k+1)Δt)(t)` (III.3),
+//! its norms and limits, and its text parser.
 
 use crate::error::{FlutterError, Result};
 
@@ -7,7 +7,7 @@ use crate::error::{FlutterError, Result};
 ///
 /// Not a theoretical limit but a bound on the cost of what follows: the SNR of a code is an
 /// integral of `|α̂|⁻²` over the band (Thm III.1.3), whose evaluation grows about with the
-/// square of `L` (L = 10 000 took 26 s), so every accepted code is evaluated in seconds.
+/// square of `L`, so that every accepted code is evaluated quickly.
 /// Enforced wherever a [`Code`] is built ([`Code::new`], [`parse_coeffs`], hence every code
 /// file and built-in code).
 pub const MAX_CODE_LENGTH: usize = 4096;

@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 /// `sup_ξ |α̂(ξ)| ≤ ‖α‖₁` (for a code, `‖α‖₁ = Δt Σ|α_k|`), so the threshold is relative to
 /// the transform's own scale. At `1e-9` the deconvolution would amplify the noise by `1e9`
 /// at that frequency, and the computed minimum of a kernel with an exact zero (accumulation
-/// code) stays around `1e-13` relative, so the two cases are far apart.
+/// code) stays orders of magnitude below it, so the two cases are far apart.
 pub const INVERTIBILITY_REL_TOL: f64 = 1e-9;
 
 /// `sinc(x) = sin(πx) / (πx)`, with `sinc(0) = 1`.

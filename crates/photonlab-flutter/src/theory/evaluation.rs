@@ -431,11 +431,10 @@ mod tests {
     #[test]
     fn best_snapshot_on_average_matches_the_thesis() {
         // Cor VII.3.2; δ_v: Thm V.1.2
-        // The thesis prints ≈ 1.44 (uniform) and ≈ 1.96 (Gaussian). For the uniform law E(Δt)
-        // computed independently (a brute-force double midpoint sum, 1200 × 600 nodes) has its
-        // minimum at 1.514 (E = 5.6908), as here. For the Gaussian E is flat near 2 (E(1.96)
-        // is only 1.1% above E(1.997)) because ρ(v_max) = e^{-8}ρ(0) makes the divergence at
-        // Δt = 2/v_max weak: the printed values come from the thesis' coarse Simpson scan.
+        // The thesis prints lower best blurs. For the uniform law an independent brute-force
+        // double sum of E(Δt) has its minimum where this one is; for the Gaussian E is flat
+        // near 2 because ρ(v_max) = e^{-8}ρ(0) makes the divergence at Δt = 2/v_max weak: the
+        // printed values come from the thesis' coarse Simpson scan (docs/fidelity.md).
         let u = best_snapshot_on_average(&VelocityDensity::uniform(1.0).unwrap()).unwrap();
         assert!((u.best_blur_on_average - 1.5141).abs() < 1e-3, "{u:?}");
         assert!((u.expected_noise - 5.6908).abs() < 1e-3, "{u:?}");

@@ -20,7 +20,7 @@ pub struct MotionEstimate {
     pub velocity: f64,
     /// The |v| estimate along `direction` (score curve, spread, lines used).
     pub speed: VelocityEstimate,
-    /// The [`score_contrast`] of the minimum along `direction`.
+    /// The [`score_contrast`](super::scores::score_contrast) of the minimum along `direction`.
     pub contrast: f64,
     /// The score contrast along the other axis (`None` when the axis was given, or when the
     /// other axis could not be scored at all).
@@ -39,9 +39,10 @@ pub const MIN_SIGN_CONTRAST: f64 = 0.01;
 /// Estimates the blur axis, the speed and the sign of the motion from one coded image.
 ///
 /// - Axis: with `axis = None` both the rows and the columns are scored; the axis whose curve
-///   has the clearer minimum ([`score_contrast`]) wins. An axis whose curve has no clear
-///   minimum (least score at an end of the range, or a contrast below [`MIN_CONTRAST`]) is
-///   never chosen; when neither has one the result is [`FlutterError::NoClearMinimum`].
+///   has the clearer minimum ([`score_contrast`][super::scores::score_contrast]) wins. An
+///   axis whose curve has no clear minimum (least score at an end of the range, or a
+///   contrast below [`MIN_CONTRAST`]) is never chosen; when neither has one the result is
+///   [`FlutterError::NoClearMinimum`].
 /// - Speed: [`estimate_velocity`] along that axis.
 /// - Sign: |α̂(−ξ)| = |α̂(ξ)|, so the spectrum's modulus cannot tell ±v apart; the phase can.
 ///   Deconvolving with the wrong sign multiplies the scene by the all-pass filter

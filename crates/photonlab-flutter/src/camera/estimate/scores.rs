@@ -9,7 +9,7 @@ use photonlab_core::fft::Fft1d;
 use photonlab_core::Image;
 use rayon::prelude::*;
 
-/// Settings of [`estimate_velocity`].
+/// Settings of the velocity estimation (`estimate_velocity`, per line and per axis).
 #[derive(Clone, Copy, Debug)]
 pub struct EstimateOptions {
     /// Smallest |v| searched (pixels per unit time).
@@ -114,8 +114,8 @@ fn total_variation(a: &[f64], b: &[f64]) -> f64 {
     tv
 }
 
-/// The per-line scores of an image: everything [`estimate_velocity`] and the per-line and
-/// direction estimates share.
+/// The per-line scores of an image: everything the speed (`estimate_velocity`), the per-line
+/// and the direction estimates share.
 pub(super) struct LineScores<'a> {
     pub(super) code: &'a Code,
     pub(super) smoothing: f64,
@@ -338,13 +338,13 @@ pub const CONTRAST_EXCLUSION: f64 = 0.1;
 
 /// The smallest [`score_contrast`] accepted as a clear minimum.
 ///
-/// Measured on simulated acquisitions (camera and brick, Agrawal and random codes,
-/// v ∈ {0.5, 1, 1.3}, SNR 100): along the true axis the contrast is 0.008 (brick, random,
-/// v = 0.5) to 0.14; along the wrong axis it is at most 0.0018.
+/// Chosen between the contrasts of simulated acquisitions (camera and brick, Agrawal and
+/// random codes, v ∈ {0.5, 1, 1.3}, SNR 100): above it along the true axis, below it along
+/// the wrong one.
 pub const MIN_CONTRAST: f64 = 0.004;
 
-/// The score contrast of the minimum of a score curve `(v, score)` (the curve of
-/// [`VelocityEstimate`]): `1 − S(v*)/min{S(v) : |ln(v/v*)| > 0.1}`, how much lower the minimum
+/// The score contrast of the minimum of a score curve `(v, score)` (the curve of a velocity
+/// estimate): `1 − S(v*)/min{S(v) : |ln(v/v*)| > 0.1}`, how much lower the minimum
 /// is than the best candidate outside its basin. Returns the index of the minimum and the
 /// contrast; the contrast is 0 when nothing lies outside the basin (a range narrower than
 /// ±10% around the minimum cannot tell a minimum from a slope).

@@ -115,8 +115,8 @@ fn estimates_to_the_precision_the_fine_search_achieves() {
             100.0 * err
         );
         // The per-line spread is a real dispersion: positive (the lines do not all land
-        // on one grid candidate) and below 1.5 v (measured 0.013-0.63; single lines are
-        // unreliable at low speed and on brick).
+        // on one grid candidate) and below 1.5 v (single lines are unreliable at low speed
+        // and on brick).
         assert!(
             e.spread > 0.0 && e.spread < 1.5 * v,
             "{img} {code} v={v}: spread {}",
@@ -176,7 +176,8 @@ fn smooth_codes_are_refused() {
 
 #[test]
 fn a_range_that_blurs_under_a_pixel_is_refused_naming_dt() {
-    // Agrawal at dt = 1e-300: L·vmax·dt ≈ 1.6e-298 pixels; it read "no clear minimum".
+    // Agrawal at dt = 1e-300: L·vmax·dt ≈ 1.6e-298 pixels, refused as such rather than as a
+    // score curve without a clear minimum.
     let u = asset("camera.png").crop(0, 0, 256, 16).unwrap();
     let c = BuiltinCode::Agrawal.code(1e-300).unwrap();
     let e = estimate_velocity(&u, &c, EstimateOptions::default()).unwrap_err();

@@ -22,7 +22,7 @@ pub struct VelocityEstimate {
 
 /// Estimates |v| from an image acquired with `code`, blurred along its rows (transpose a
 /// column-blurred image first). This never fails on a flat score curve (it then returns an
-/// end of the range); [`estimate_velocity_checked`] and [`estimate_motion`] refuse those.
+/// end of the range); [`estimate_velocity_checked`] and `estimate_motion` refuse those.
 ///
 /// A flutter-shutter code leaves its oscillations in the spectrum of every line along the
 /// blur: `|ô(ξ)| ≈ |û(ξ)|·|α̂(v₀ξ)|`. For a candidate v, `D_v(ξ) = log|ô(ξ)| − log|α̂(vξ)|` is
@@ -31,8 +31,8 @@ pub struct VelocityEstimate {
 /// (G a small Gaussian), summed over the lines before the argmin (a single line's spectrum
 /// is too noisy to be trusted alone); the spread of the per-line argmins is reported as a
 /// confidence figure. The sign of v does not matter to the score (|α̂(−ξ)| = |α̂(ξ)| for a
-/// real code); [`estimate_motion`] reads it off the phase, and the blur axis off the two
-/// axes' score curves, with the [`score_contrast`] of the minimum as the confidence.
+/// real code); `estimate_motion` reads it off the phase, and the blur axis off the two
+/// axes' score curves, with the score contrast of the minimum as the confidence.
 ///
 /// Only the frequencies where the scene dominates the photon noise are used: the noise floor
 /// is read off the highest frequencies of the mean line spectrum.
@@ -106,7 +106,8 @@ fn velocity_from_scores(ls: &LineScores<'_>) -> Result<VelocityEstimate> {
 }
 
 /// [`estimate_velocity`] that refuses a score curve without a clear minimum
-/// ([`FlutterError::NoClearMinimum`]); returns the estimate and its [`score_contrast`].
+/// ([`FlutterError::NoClearMinimum`][crate::error::FlutterError::NoClearMinimum]); returns
+/// the estimate and its [`score_contrast`][super::scores::score_contrast].
 ///
 /// ```
 /// use photonlab_core::io::read_image;

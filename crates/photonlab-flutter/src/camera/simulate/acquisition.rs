@@ -156,7 +156,7 @@ pub struct Acquisition {
 }
 
 /// Simulates the acquisition of `u` alone, with any code: the photon counts of
-/// [`simulate`] (same model, same seeds, so `acquire(u, cfg).acquired ==
+/// `simulate` (same model, same seeds, so `acquire(u, cfg).acquired ==
 /// simulate(u, cfg)?.acquired` whenever `simulate` accepts `cfg`), without the deconvolution
 /// and hence without its requirements: the code need not be invertible (the accumulation
 /// code, a long exposure, is the companion image of the two-image scheme of ch. VIII §4,

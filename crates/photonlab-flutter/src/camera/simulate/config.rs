@@ -52,7 +52,7 @@ pub struct Simulation {
     pub truth: Image,
     /// Pixels cropped on each side along the blur direction.
     pub margin: usize,
-    /// Further pixels excluded on each side along the blur direction by [`evaluate`].
+    /// Further pixels excluded on each side along the blur direction by `evaluate`.
     pub interior: usize,
 }
 
@@ -356,8 +356,8 @@ impl SimulationConfig {
 /// The least `snr` the simulator accepts. The acquisition is the photon count divided by the
 /// photon scale λ² = K²/100 (so that it reads like the landscape), stored in f32: at K = 1e-6
 /// one photon is 1e14 grey levels, which the inverse filter's gains (up to ~1e9 on an
-/// invertible band) keep inside f32. `snr` = 1e-300 made λ² underflow to 0 and the
-/// acquisition 0/0, which was then reported as a NaN in the scene.
+/// invertible band) keep inside f32; far below it λ² underflows to 0 and the acquisition
+/// would be 0/0.
 pub const MIN_SNR: f64 = 1e-6;
 
 /// The largest mean photon count of one pixel over the whole exposure that the simulator

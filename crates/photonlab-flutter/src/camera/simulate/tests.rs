@@ -232,10 +232,9 @@ fn noise_ratio(
 fn photon_noise_after_deconvolution_matches_the_theory() {
     // Thm III.1.3 / IV.1.2: noise_rmse within 3% of predicted_rmse in every single case,
     // each (code, shutter, velocity) of the pinned list on each image, mirror boundary,
-    // the mean of seeds 1 and 2. Measured (per-seed spread ≤ 1.2%): worst 1.6%, agrawal
-    // numerical v = 1.5 on camera. On the whole 512x512 camera image the codes with long
-    // inverse kernels see more of the frame than the interior whose mean the prediction
-    // uses: mip at v = 1.5 measures 5.5% below the prediction there.
+    // the mean of seeds 1 and 2. The images are crops: on the whole camera image the codes
+    // with long inverse kernels see more of the frame than the interior whose mean the
+    // prediction uses, and fall below it.
     assert_eq!(theory_cases(), THEORY_CASES, "the list of cases changed");
     let mut worst = (0.0_f64, String::new());
     for (iname, u) in &theory_images() {
@@ -260,9 +259,8 @@ fn photon_noise_after_deconvolution_matches_the_theory() {
 #[test]
 fn least_squares_photon_noise_matches_the_theory() {
     // The least-squares boundary restores the window with the inverse filter's noise too
-    // (one seed, camera band). The 51-value mip code, nearly singular (min |α̂| = 0.018 at
-    // v = 1), was excluded here; the 52-tap `mip` (min |α̂| = 0.34) is not, and its lsq
-    // noise is 0.5% below the theory on camera at v = 1 (`simulate --json`).
+    // (one seed, camera band). The 52-tap `mip` code is included: with its peak tap restored
+    // it is far from singular, unlike the 51 printed values.
     let [(_, camera), _] = theory_images();
     let mut worst = (0.0_f64, String::new());
     for &(name, kind, v) in &THEORY_CASES {

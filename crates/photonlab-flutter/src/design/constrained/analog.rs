@@ -133,7 +133,15 @@ pub fn optimise_analog(model: &ExpectedNoiseModel, x0: &[f64], max_iter: usize) 
     (x, f)
 }
 
-/// The optimal analog code (module docs), never worse than the projection.
+/// The optimal analog code at the numerical design's time step (same exposure budget `L Δt`),
+/// never worse than the projection.
+///
+/// Spectral projected gradient ([`optimise_analog`]: Barzilai–Borwein steps, Armijo
+/// backtracking along the projection onto `[0, 1]^L`) on the search model
+/// [`ExpectedNoiseModel`], from the numerical optimum's projection `clip(α, 0, 1)`, seeded
+/// random starts and the binary local minima (binary codes are analog codes with the same
+/// noise, so the analog design is never worse than them). Deterministic: random starts draw
+/// from ChaCha8 streams keyed by the seed and the start's index ([`chunk_rng`]).
 ///
 /// ```
 /// use photonlab_flutter::constrained::{analog_projection, design_analog};

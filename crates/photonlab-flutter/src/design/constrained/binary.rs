@@ -284,9 +284,17 @@ pub(super) fn binary_starts(
     Ok(starts)
 }
 
-/// The optimal binary code (module docs): at least as good (accurate expected noise) as the
-/// projection, as the Agrawal code when `L = 52`, and as the best random code with as many
-/// open slots (reported in `baselines`).
+/// The optimal binary code at the numerical design's time step (same exposure budget `L Δt`):
+/// at least as good (accurate expected noise) as the projection, as the Agrawal code when
+/// `L = 52`, and as the best random code with as many open slots (reported in `baselines`).
+///
+/// Best-improvement bit flips, then first-improvement swaps (one slot closed, one opened), on
+/// the search model [`ExpectedNoiseModel`], from the best thresholding of the numerical
+/// optimum, the Agrawal code (when `L = 52`) and seeded random starts; compared with the
+/// Agrawal code at the same exposure budget and with the best of
+/// [`RANDOM_BASELINE_TRIALS`] random codes with as many open slots. Deterministic: random
+/// starts and baselines draw from ChaCha8 streams keyed by the seed and the start's index
+/// ([`chunk_rng`]), never by a thread.
 ///
 /// ```
 /// use photonlab_flutter::constrained::design_binary;

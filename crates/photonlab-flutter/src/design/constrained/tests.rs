@@ -323,7 +323,7 @@ fn analog_search_finds_the_optimum_of_a_dense_grid() {
 fn analog_and_binary_searches_improve_poor_and_random_starts() {
     // L = 52, c = 5, Gaussian σ = 0.25: starts that are not the answer (one open slot,
     // seeded random gains or slots, the best random baseline) must improve J by the stated
-    // factors, below the measured ones.
+    // factors, with a margin below what the searches achieve.
     let d = VelocityDensity::gaussian(0.25).unwrap();
     let (snap, code, model) = setup(&d, 52, 5.0);
     let des = design_analog(&d, &snap, &code, 7).unwrap();
@@ -341,7 +341,6 @@ fn analog_and_binary_searches_improve_poor_and_random_starts() {
             f0 / f
         );
         assert!(x.iter().all(|&a| (0.0..=1.0).contains(&a)));
-        // Measured: 6.6x to 69x, ending within 0.3% of the design.
         assert!(f < f0 / 5.0, "start {i}: {f0} -> {f}");
         assert!(f < jopt * 1.01, "start {i}: {f} vs the design's {jopt}");
     }
@@ -360,7 +359,6 @@ fn analog_and_binary_searches_improve_poor_and_random_starts() {
             st.value,
             before / st.value
         );
-        // Measured: 4.4x to 24x, ending within 4.5% of the design.
         assert!(
             st.value < before / 3.0,
             "start {i}: {before} -> {}",

@@ -11,7 +11,7 @@ use std::path::Path;
 pub const MAX_HISTOGRAM_FILE_BYTES: u64 = 16 << 20;
 
 /// The largest number of histogram rows accepted (100 000): the design's cost grows with
-/// the number of point masses (a 200 000-row histogram took a minute to design).
+/// the number of point masses.
 pub const MAX_HISTOGRAM_ROWS: usize = 100_000;
 
 impl VelocityDensity {

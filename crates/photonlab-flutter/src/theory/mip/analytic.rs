@@ -98,7 +98,17 @@ impl Geometry {
     }
 }
 
-/// `|K̂(ξ)|` of the camera, in closed form (module docs); `T` at `ξ = 0`.
+/// `|K̂(ξ)|` of the camera, in closed form; `T` at `ξ = 0`.
+///
+/// With `p(t) = a t²/2 + v t` on `[-T/2, T/2]` (V.7) and `s = t + v/a`,
+/// `K̂(ξ) = ∫ e^{-iξp(t)} dt = e^{iξv²/2a} ∫_{s₁}^{s₂} e^{-iξa s²/2} ds`, `s₁,₂ = ∓T/2 + v/a`.
+/// The substitution `x = s √(|ξa|/π)` turns it into Fresnel integrals:
+/// `|K̂(ξ)| = √(π/|ξa|) |Φ(x₂) - Φ(x₁)|`, `Φ(x) = ∫_0^x e^{-iπu²/2} du`. For `x ≥ 0`,
+/// `Φ(x) = c - e^{-iθ} h(x)` with `c = (1 - i)/2`, `θ = πx²/2` and the slowly varying
+/// envelope `h` of [`fresnel_envelope`]. The phases are formed as `θ_j = ξ f_j` with the
+/// endpoint frequencies `f_j = |a| s_j²/2` (the distance in pixels from the kernel's fold,
+/// where `p' = 0`, to its ends), never from `x²`, so that they stay exact for sweeps of `10¹¹`
+/// pixels.
 ///
 /// ```
 /// use photonlab_flutter::mip_analytic::kernel_ft_abs_analytic;
@@ -273,7 +283,7 @@ fn least(g: &(dyn Fn(f64) -> f64 + Sync), a: f64, b: f64) -> f64 {
     }
 }
 
-/// `∫_0^π dξ / |K̂(ξ)|²` for any sweep (module docs), default thresholds.
+/// `∫_0^π dξ / |K̂(ξ)|²` for any sweep ([`mip_band_integral_with`]), default thresholds.
 ///
 /// ```
 /// use photonlab_flutter::mip_analytic::mip_band_integral;
@@ -291,6 +301,23 @@ pub fn mip_band_integral(cam: &MipCamera) -> Result<MipBandIntegral> {
 
 /// [`mip_band_integral`] with explicit thresholds (to compare the averaged and the exact
 /// integrals where both can run).
+///
+/// `N = T ∫_{-π}^{π} dξ / |K̂(ξ)|²` (Thm IV.1.2 with `‖K‖₁ = T`), with `|K̂|` as in
+/// [`kernel_ft_abs_analytic`]. When the fold is inside the exposure (`|v/a| < T/2`, the camera
+/// passes through the landscape's velocity), `Φ(x₂) - Φ(x₁) = 2c - e^{-iθ₂}h₂ - e^{-iθ₁}h₁`:
+/// the integrand oscillates with the frequencies `f₁`, `f₂` (up to the sweep, `10¹¹` cycles
+/// for the thesis' largest cell) around a smooth mean. Below [`EXACT_CYCLES`] cycles it is
+/// integrated exactly (adaptive Gauss–Kronrod on quarter periods). Beyond, the fast phases
+/// are averaged out where they have made more than [`AVERAGE_AFTER_CYCLES`] turns, with the
+/// closed forms `⟨1/|w - h e^{-iθ}|²⟩_θ = 1/(|w|² - |h|²)` (one phase) and
+/// `⟨1/(P - Q cos θ)⟩_θ = 1/√(P² - Q²)` (a second, independent phase): the common phase
+/// `(θ₁ + θ₂)/2` when the two are locked (`|f₂ - f₁| = |v|T` small against them), the faster
+/// one when they are far apart, both otherwise. The error of an average over a phase that has
+/// turned `K` times is `O(|h|/K)` relative (integration by parts); `tests/mip_table.rs`
+/// compares the averaged and the exact integrals of every regime where both can run. When
+/// the fold is outside the exposure `Φ(x₂) - Φ(x₁) = ±(e^{-iθ₁}h₁ - e^{-iθ₂}h₂)` only depends
+/// on `θ₂ - θ₁ = ξ|v|T` (the kernel's support), integrated exactly up to [`EXACT_CYCLES`]
+/// cycles and averaged beyond.
 ///
 /// ```
 /// use photonlab_flutter::mip_analytic::{
@@ -415,7 +442,7 @@ pub fn mip_band_integral_with(
             integration = method;
             split = a;
         }
-        // ⟨1/|G|²⟩ over the averaged phases, times ξ|a|/π (module docs).
+        // ⟨1/|G|²⟩ over the averaged phases, times ξ|a|/π (see the function's docs).
         let integrand = |xi: f64| -> f64 {
             if xi == 0.0 {
                 return 1.0 / (cam.exposure * cam.exposure);

@@ -11,9 +11,8 @@ pub const MAX_PIECES: usize = 200_000;
 
 /// The largest `|v|·T` (pixels swept by the uniform part of the motion in one exposure) a
 /// report is computed for: 1e12, the product of the CLI's own bounds on `--velocity` and
-/// `--exposure`. Beyond it the transform's band search and quadrature run for minutes (a
-/// Python call with `velocity = 2**64` did, where 1e12 takes 2.5 s and ends in a clear
-/// error or a result).
+/// `--exposure`. The cost of the transform's band search and quadrature grows with the
+/// sweep; up to this bound a report ends in a clear error or a result.
 pub const MAX_UNIFORM_SWEEP: f64 = 1e12;
 
 /// Refuses a camera whose `|v|·T` exceeds [`MAX_UNIFORM_SWEEP`], naming `velocity`

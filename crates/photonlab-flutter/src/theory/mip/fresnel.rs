@@ -4,8 +4,8 @@
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
-/// Below this `|x|` the Fresnel integral is summed as a power series (terms below `1e4`,
-/// about 12 exact digits), above it through the continued fraction of `erfc`.
+/// Below this `|x|` the Fresnel integral is summed as a power series (its terms stay below
+/// `1e4`, so that little precision cancels), above it through the continued fraction of `erfc`.
 pub const SERIES_LIMIT: f64 = 2.5;
 
 pub(crate) const C_HALF: Complex64 = Complex64::new(0.5, -0.5);
@@ -57,8 +57,9 @@ fn erfc_cf_reciprocal(z: Complex64) -> Complex64 {
     1.0 / f
 }
 
-/// The envelope `h(x) = (c - Φ(x)) e^{iπx²/2}` for `x ≥ 0` (module docs):
-/// `h(0) = c`, `h(x) ≈ -i/(πx)` for large `x`.
+/// The envelope `h(x) = (c - Φ(x)) e^{iπx²/2}` for `x ≥ 0`, `c = (1 - i)/2`:
+/// `h(x) = e^{-iπ/4} erfc(e^{iπ/4}√(π/2) x) e^{iπx²/2} / √2`, `h(0) = c`, `h(x) ≈ -i/(πx)` for
+/// large `x` (power series of `Φ` below [`SERIES_LIMIT`], continued fraction of `erfc` above).
 ///
 /// ```
 /// use photonlab_flutter::mip_analytic::{fresnel, fresnel_envelope};

@@ -1,5 +1,6 @@
-//! The motion-invariant photography camera (Levin et al.), analysed as an analog flutter
-//! shutter (Thm V.2.1): a camera accelerating at `a` during the exposure `T`.
+//! The report of a motion-invariant camera (Levin et al.) analysed as an analog flutter
+//! shutter (Thm V.2.1): its gain over the best snapshot from the closed form, and the direct
+//! quadrature of the definition kept as its check.
 
 use super::analytic::mip_camera_report_analytic;
 use super::camera::{check_uniform_sweep, MipCamera, MipReport};
@@ -21,11 +22,11 @@ pub const MAX_PATH_LENGTH: f64 = 256.0;
 /// `‖α‖₁ = T`: gain `√(N*_snapshot(v_ref) / (T ∫_{-π}^{π} dξ / |K̂(ξ)|²))`, where the
 /// reference snapshot is the best one for speed `reference_velocity` (usually `|v|`).
 ///
-/// The transform is the closed form of [`crate::theory::mip::analytic`] (Fresnel integrals), which
-/// integrates `1/|K̂|²` exactly up to [`EXACT_CYCLES`](crate::theory::mip::analytic::EXACT_CYCLES)
+/// The transform is the closed form of [`super::analytic`] (Fresnel integrals), which
+/// integrates `1/|K̂|²` exactly up to [`EXACT_CYCLES`](super::analytic::EXACT_CYCLES)
 /// oscillations, every sweep the direct quadrature can take included: on those the two agree
-/// to 1e-9 relative (`tests/mip_table.rs`), and the closed form is 5 to 1000 times faster (a
-/// sweep of 100 pixels: 12–23 ms against 1.1–24 s for [`mip_camera_report_direct`]).
+/// (`tests/mip_table.rs`), and the closed form is much faster than
+/// [`mip_camera_report_direct`].
 ///
 /// ```
 /// use photonlab_flutter::snapshot::{best_snapshot_noise, snapshot_noise_integral};
@@ -132,8 +133,8 @@ mod tests {
 
     #[test]
     fn an_absurd_uniform_sweep_is_refused_at_once_naming_velocity() {
-        // velocity = 2**64 from Python once ran for minutes; 1e12 pixels is the bound, checked
-        // before any transform is computed.
+        // 1e12 pixels swept is the bound, checked before any transform is computed, so that
+        // an absurd velocity fails at once instead of running on.
         for (a, t, v) in [(10.0, 1.0, 1.8e19), (0.0, 2.0, 6e11), (1e3, 1e6, -2e6)] {
             let cam = MipCamera::new(a, t, v).unwrap();
             for e in [
@@ -222,7 +223,7 @@ mod tests {
 
     #[test]
     fn refusals() {
-        // A long sweep is no longer refused (closed-form transform, crate::theory::mip::analytic).
+        // A long sweep is computed by the closed-form transform (super::analytic).
         let far = MipCamera::new(1000.0, 10.0, 1.0).unwrap();
         assert!(mip_camera_report(&far, 1.0).unwrap().invertible);
         assert!(MipCamera::new(1.0, 0.0, 0.0).is_err());
