@@ -1,24 +1,11 @@
 //! # photonlab-flutter
 //!
-//! The flutter-shutter (coded exposure) theory of Y. Tendero's thesis "Mathematical theory
-//! of the flutter shutter": codes ([`code`]), their Fourier transform and invertibility
-//! ([`spectrum`], III.18), the SNR of the deconvolved image for numerical and analog
-//! shutters ([`snr`], Thm III.1.3, IV.1.2), the best snapshot ([`snapshot`], Thm V.1.2),
-//! the discretisation of a continuous design ([`discretize`](mod@discretize), Thm III.2.1) and the
-//! motion-invariant camera ([`mip`], Thm V.2.1), optimal codes for a velocity density
-//! ([`density`], [`design`](mod@design), ch. VII; hardware-feasible ones in [`constrained`]) and the
-//! reverse engineering of a code into its density ([`reverse`], Algorithm 1); real-gain
-//! codes minimising the expected noise directly ([`real_gain`]); any code against a density
-//! ([`code_eval`], VIII.1–VIII.3); the accelerating camera for any sweep and the grid of
-//! Table V.A.1 ([`mip_analytic`]); the still scene, the registered burst and the still
-//! background with a moving fraction ([`burst`], Thm II.5.1, II.7.1); the truncated ideal
-//! shutter of Cor VI.1.8 ([`paradox`]). `docs/fidelity.md` compares every printed number of
-//! the thesis' flutter chapters with these functions.
-//!
-//! Units: positions in pixels, velocities in pixels per unit time, `Δt` in that time unit;
-//! the landscape is band-limited to `[-π, π]`.
-//!
-//! The crate never prints and never exits: every failure is a [`FlutterError`].
+//! Y. Tendero's "Mathematical theory of the flutter shutter" (Part I) in four layers, each
+//! using only those before it: [`code`] (codes, their transform III.18, Thm III.2.1),
+//! [`theory`] (the noise of a code or a camera, Thm III.1.3–V.2.1; densities, ch. VII–VIII),
+//! then [`design`](mod@design) and [`camera`] (simulation, deblurring, velocity estimation).
+//! Every module is also at its historical path (`photonlab_flutter::snr`, …). Units: pixels,
+//! pixels per unit time, a landscape band-limited to `[-π, π]`; failures are [`FlutterError`]s.
 //!
 //! ## A worked example
 //!
@@ -67,8 +54,8 @@ pub mod mip_analytic {
     };
     pub use crate::theory::mip::fresnel::{fresnel, fresnel_envelope, SERIES_LIMIT};
     pub use crate::theory::mip::table::{
-        mip_camera_table, MipTableCell, MipTableParametrisation, THESIS_MIP_EXPOSURES,
-        THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1,
+        mip_camera_table, MipTableCell, MipTableFixed, MipTableParametrisation,
+        THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1,
     };
 }
 
@@ -84,7 +71,7 @@ pub use code_eval::{
 };
 pub use constrained::{ConstrainedDesign, ExpectedNoiseModel};
 pub use deblur::{acquired_view, deblur, DeblurConfig, Deblurred};
-pub use density::{DensityKind, VelocityDensity};
+pub use density::{DensityKind, DensityParameters, DensitySpec, VelocityDensity};
 pub use design::{
     best_snapshot_on_average, design, evaluate, numerical_code, Constraint, Design, DesignConfig,
     Performance, SnapshotOnAverage,
@@ -94,7 +81,7 @@ pub use discretize::{discretize, sinc_code, SlotPhase};
 pub use error::{FlutterError, Result};
 pub use mip::{mip_camera_report, mip_camera_report_direct, MipCamera, MipReport};
 pub use mip_analytic::{
-    mip_camera_report_analytic, mip_camera_table, MipIntegration, MipTableCell,
+    mip_camera_report_analytic, mip_camera_table, MipIntegration, MipTableCell, MipTableFixed,
     MipTableParametrisation,
 };
 pub use real_gain::{design_real, NumericalMethod, RealDesign};

@@ -80,6 +80,18 @@ impl std::str::FromStr for Direction {
     }
 }
 
+impl std::fmt::Display for Direction {
+    /// The [`Direction::name`].
+    ///
+    /// ```
+    /// use photonlab_flutter::Direction;
+    /// assert_eq!(Direction::Columns.to_string(), "columns");
+    /// ```
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 #[allow(clippy::unwrap_used)]
 #[cfg(test)]
 mod tests {

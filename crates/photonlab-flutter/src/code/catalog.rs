@@ -215,6 +215,45 @@ impl BuiltinCode {
     }
 }
 
+impl std::str::FromStr for BuiltinCode {
+    type Err = FlutterError;
+
+    /// Parses a built-in code's name as [`BuiltinCode::from_name`] does (any case, surrounding
+    /// white space ignored).
+    ///
+    /// ```
+    /// use photonlab_flutter::BuiltinCode;
+    /// assert_eq!(" MIP-ideal".parse::<BuiltinCode>()?, BuiltinCode::MipIdeal);
+    /// let e = "barker".parse::<BuiltinCode>().unwrap_err().to_string();
+    /// assert!(e.starts_with("invalid code: \"barker\": use snapshot, accumulation"), "{e}");
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        BuiltinCode::from_name(s).ok_or_else(|| {
+            FlutterError::param(
+                "code",
+                format!(
+                    "{:?}: use {}",
+                    truncate(s.trim(), 40),
+                    BuiltinCode::ALL.map(|b| b.name()).join(", ")
+                ),
+            )
+        })
+    }
+}
+
+impl std::fmt::Display for BuiltinCode {
+    /// The [`BuiltinCode::name`].
+    ///
+    /// ```
+    /// use photonlab_flutter::BuiltinCode;
+    /// assert_eq!(BuiltinCode::MipIdeal.to_string(), "mip-ideal");
+    /// ```
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A code with the name it was given (a built-in name, a file path or `inline`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct NamedCode {

@@ -6,7 +6,7 @@ use super::constrained;
 use super::numerical::{design_time_step, numerical_code};
 use super::real_gain;
 use crate::code::Code;
-use crate::error::Result;
+use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;
 use crate::theory::evaluation::{
     best_snapshot_on_average, evaluate, Performance, Reference, SnapshotOnAverage,
@@ -26,7 +26,14 @@ pub enum Constraint {
 }
 
 impl Constraint {
-    /// `"numerical"`, `"analog"` or `"binary"`.
+    /// Every constraint, the loosest first.
+    pub const ALL: [Constraint; 3] = [
+        Constraint::Numerical,
+        Constraint::Analog,
+        Constraint::Binary,
+    ];
+
+    /// `"numerical"`, `"analog"` or `"binary"`, as serialised, parsed and displayed.
     ///
     /// ```
     /// use photonlab_flutter::Constraint;
@@ -38,6 +45,20 @@ impl Constraint {
             Constraint::Numerical => "numerical",
             Constraint::Analog => "analog",
             Constraint::Binary => "binary",
+        }
+    }
+
+    /// A one-line description (the `--constraint` help).
+    ///
+    /// ```
+    /// use photonlab_flutter::Constraint;
+    /// assert!(Constraint::Binary.description().contains("{0, 1}"));
+    /// ```
+    pub fn description(self) -> &'static str {
+        match self {
+            Constraint::Numerical => "Real gains (numerical flutter shutter, thesis ch. VII).",
+            Constraint::Analog => "Gains in [0, 1] (analog flutter shutter, noise ||alpha||_1).",
+            Constraint::Binary => "Gains in {0, 1} (binary shutter).",
         }
     }
 
@@ -54,6 +75,37 @@ impl Constraint {
             Constraint::Numerical | Constraint::Binary => ShutterKind::Numerical,
             Constraint::Analog => ShutterKind::Analog,
         }
+    }
+}
+
+impl std::str::FromStr for Constraint {
+    type Err = FlutterError;
+
+    /// Parses a [`Constraint::name`] exactly (lowercase).
+    ///
+    /// ```
+    /// use photonlab_flutter::Constraint;
+    /// assert_eq!("binary".parse::<Constraint>()?, Constraint::Binary);
+    /// let e = "ternary".parse::<Constraint>().unwrap_err().to_string();
+    /// assert_eq!(e, "invalid constraint: \"ternary\": use numerical, analog or binary");
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        Constraint::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                FlutterError::param(
+                    "constraint",
+                    format!("{s:?}: use numerical, analog or binary"),
+                )
+            })
+    }
+}
+
+impl std::fmt::Display for Constraint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -237,8 +289,8 @@ mod tests {
         {
             assert!((want[26 + j] - p).abs() < 5e-5, "tap {j}: {}", want[26 + j]);
         }
-        // The closed form (Cor VII.1.2) is that code; the design keeps the optimised code, 1.9%
-        // lower in expected noise at L = 52 (crate::design::real_gain).
+        // The closed form (Cor VII.1.2) is that code; the design keeps the optimised code, lower
+        // in expected noise at L = 52 (crate::design::real_gain).
         let closed = des.closed_form.as_ref().unwrap();
         for (k, (a, x)) in closed.code.coeffs().iter().zip(&want).enumerate() {
             assert!((a - x).abs() < 1e-9, "k = {k}: {a} vs {x}");

@@ -289,6 +289,12 @@ impl NumericalMethod {
     }
 }
 
+impl std::fmt::Display for NumericalMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The relative decrease of the accurate expected noise the optimised code must achieve
 /// over the closed form to replace it when the density has no mass at `v = 0`: below it the
 /// thesis' code (Cor VII.1.2) is kept, so that designs stay comparable with the thesis'

@@ -21,7 +21,10 @@ pub enum ShutterKind {
 }
 
 impl ShutterKind {
-    /// `"numerical"` or `"analog"`.
+    /// Both shutters, numerical first.
+    pub const ALL: [ShutterKind; 2] = [ShutterKind::Numerical, ShutterKind::Analog];
+
+    /// `"numerical"` or `"analog"`, as serialised, parsed and displayed.
     ///
     /// ```
     /// use photonlab_flutter::ShutterKind;
@@ -33,6 +36,34 @@ impl ShutterKind {
             ShutterKind::Numerical => "numerical",
             ShutterKind::Analog => "analog",
         }
+    }
+}
+
+impl std::str::FromStr for ShutterKind {
+    type Err = FlutterError;
+
+    /// Parses a [`ShutterKind::name`] exactly (lowercase).
+    ///
+    /// ```
+    /// use photonlab_flutter::ShutterKind;
+    /// assert_eq!("analog".parse::<ShutterKind>()?, ShutterKind::Analog);
+    /// let e = "optical".parse::<ShutterKind>().unwrap_err().to_string();
+    /// assert_eq!(e, "invalid shutter: \"optical\": use numerical or analog");
+    /// # Ok::<(), photonlab_flutter::FlutterError>(())
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        ShutterKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                FlutterError::param("shutter", format!("{s:?}: use numerical or analog"))
+            })
+    }
+}
+
+impl std::fmt::Display for ShutterKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -250,8 +281,7 @@ mod tests {
     #[test]
     fn the_figures_depend_on_v_dt_only_whatever_the_magnitude_of_dt() {
         // (Δt, v) → (λΔt, v/λ): α̂ scales by λ, N = ‖α‖² ∫ 1/|α̂|² by 1/λ, the gain not at
-        // all. |α̂|² underflowed for Δt ≈ 1e-300 ("vanishes at ξ = 0") before the band was
-        // searched per unit slot length.
+        // all. |α̂|² underflows for Δt ≈ 1e-300, hence the band searched per unit slot length.
         let base = BuiltinCode::Agrawal.code(1.0).unwrap();
         let r1 = snr_report(&base, 1.0, ShutterKind::Numerical).unwrap();
         for lambda in [1e-300, 1e-200, 1e-100, 1e-8, 1e8, 1e100, 1e200] {

@@ -75,6 +75,18 @@ impl std::str::FromStr for Boundary {
     }
 }
 
+impl std::fmt::Display for Boundary {
+    /// The [`Boundary::name`].
+    ///
+    /// ```
+    /// use photonlab_flutter::deconvolve::Boundary;
+    /// assert_eq!(Boundary::Lsq.to_string(), "lsq");
+    /// ```
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Default for Boundary {
     fn default() -> Self {
         Boundary::DEFAULT

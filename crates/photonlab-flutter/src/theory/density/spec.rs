@@ -217,11 +217,7 @@ impl FromStr for DensitySpec {
             .ok_or_else(|| {
                 FlutterError::param(
                     "density",
-                    format!(
-                        "\"{}\" is not a density: use {}",
-                        truncate(text, 40),
-                        DensitySpec::FORMS
-                    ),
+                    format!("{:?}: use {}", truncate(text, 40), DensitySpec::FORMS),
                 )
             })
     }

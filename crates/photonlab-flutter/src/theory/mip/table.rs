@@ -41,6 +41,81 @@ pub enum MipTableParametrisation {
     },
 }
 
+/// Which of `v` and `a` a table keeps at 1, by name (`velocity`, `accel`): the choice of
+/// `mip-camera --table --fixed`, parsed, displayed and serialised as [`MipTableFixed::name`].
+///
+/// ```
+/// use photonlab_flutter::{MipTableFixed, MipTableParametrisation};
+/// let f: MipTableFixed = "accel".parse()?;
+/// assert_eq!(f.parametrisation(), MipTableParametrisation::FixedAccel { accel: 1.0 });
+/// assert_eq!(f.to_string(), "accel");
+/// let e = "exposure".parse::<MipTableFixed>().unwrap_err().to_string();
+/// assert_eq!(e, "invalid fixed: \"exposure\": use \"velocity\" or \"accel\"");
+/// # Ok::<(), photonlab_flutter::FlutterError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MipTableFixed {
+    /// `v = 1`, `a = 1/ratio`.
+    Velocity,
+    /// `a = 1`, `v = ratio`.
+    Accel,
+}
+
+impl MipTableFixed {
+    /// Both choices, velocity first (the default of the thesis' table).
+    pub const ALL: [MipTableFixed; 2] = [MipTableFixed::Velocity, MipTableFixed::Accel];
+
+    /// `"velocity"` or `"accel"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MipTableFixed::Velocity => "velocity",
+            MipTableFixed::Accel => "accel",
+        }
+    }
+
+    /// What the choice keeps at 1 (`v = 1, a = 1/ratio`, `a = 1, v = ratio`).
+    ///
+    /// ```
+    /// use photonlab_flutter::MipTableFixed;
+    /// assert_eq!(MipTableFixed::Velocity.description(), "v = 1, a = 1/ratio");
+    /// ```
+    pub fn description(self) -> &'static str {
+        match self {
+            MipTableFixed::Velocity => "v = 1, a = 1/ratio",
+            MipTableFixed::Accel => "a = 1, v = ratio",
+        }
+    }
+
+    /// The parametrisation of the table with the kept quantity at 1.
+    pub fn parametrisation(self) -> MipTableParametrisation {
+        match self {
+            MipTableFixed::Velocity => MipTableParametrisation::FixedVelocity { velocity: 1.0 },
+            MipTableFixed::Accel => MipTableParametrisation::FixedAccel { accel: 1.0 },
+        }
+    }
+}
+
+impl std::str::FromStr for MipTableFixed {
+    type Err = FlutterError;
+
+    /// Parses a [`MipTableFixed::name`] exactly (lowercase).
+    fn from_str(s: &str) -> Result<Self> {
+        MipTableFixed::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| {
+                FlutterError::param("fixed", format!("{s:?}: use \"velocity\" or \"accel\""))
+            })
+    }
+}
+
+impl std::fmt::Display for MipTableFixed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One cell of a motion-invariant camera table.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MipTableCell {
