@@ -239,3 +239,39 @@ pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
         Err(bad())
     }
 }
+
+/// The message of a library error for a flag's value, without the library's own
+/// `invalid <parameter>: ` prefix (clap names the flag itself).
+pub fn library_message(e: &dyn std::fmt::Display) -> String {
+    let text = e.to_string();
+    match text
+        .strip_prefix("invalid ")
+        .and_then(|r| r.split_once(": "))
+    {
+        Some((name, rest)) if !name.contains(' ') => rest.to_string(),
+        _ => text,
+    }
+}
+
+/// A flag whose value is a choice the library parses (its `FromStr`): the library owns the
+/// accepted strings, the CLI only names the flag.
+pub fn library<T>(s: &str) -> Result<T, String>
+where
+    T: std::str::FromStr,
+    T::Err: std::fmt::Display,
+{
+    s.parse::<T>().map_err(|e| library_message(&e))
+}
+
+/// [`library`] for a choice among names the library lists (`T::ALL`), so that `--help`
+/// shows them as possible values.
+pub fn choice<T>(
+    names: impl IntoIterator<Item = &'static str>,
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::fmt::Display,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| library::<T>(&s))
+}

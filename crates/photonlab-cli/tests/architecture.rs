@@ -375,7 +375,8 @@ fn the_nuc_algorithms_use_no_io_or_front_end_code() {
     assert_eq!(photonlab_dependencies(&manifest), vec!["photonlab-core"]);
 }
 
-/// `issue 6`, `issue-6`, `issue6`, any case: a project's history in a name or a text.
+/// The word `issue`, an optional space or hyphen, then a digit, in any case: a project's
+/// history in a name or a text.
 fn names_an_issue(line: &str) -> bool {
     let l = line.to_ascii_lowercase();
     let b = l.as_bytes();

@@ -2,12 +2,13 @@
 //! VIII §3), numerical or hardware-feasible (analog, binary), with its efficiency against the
 //! best snapshot on average.
 
-use crate::common::{closed, code_input, DURATION, SPEED};
+use crate::common::{choice, closed, code_input, DURATION, SPEED};
 use crate::error::{CliError, CliResult};
 use crate::figures::{write_plot, Panel, Series};
 use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table};
-use clap::{Args, ValueEnum};
+use clap::Args;
+use photonlab_flutter::density::{DensityParameters, DensitySpec};
 use photonlab_flutter::design::{
     efficiency_curve, transform_against_ideal, EfficiencyPoint, Performance,
 };
@@ -92,8 +93,9 @@ pub struct DesignArgs {
     #[arg(long, default_value_t = 5.0, value_parser = closed(1e-6, 1e6))]
     pub exposure_factor: f64,
     /// Which codes the shutter can realise.
-    #[arg(long, value_enum, default_value_t = ConstraintArg::Numerical)]
-    pub constraint: ConstraintArg,
+    #[arg(long, default_value_t = Constraint::Numerical,
+          value_parser = choice::<Constraint>(Constraint::ALL.iter().map(|c| c.name())))]
+    pub constraint: Constraint,
     /// Seed of the randomised searches (analog and binary); results depend only on it.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -114,90 +116,57 @@ pub struct DesignArgs {
     pub json: bool,
 }
 
-/// `--constraint`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ConstraintArg {
-    /// Real gains (numerical flutter shutter, thesis ch. VII).
-    Numerical,
-    /// Gains in [0, 1] (analog flutter shutter, noise ||alpha||_1).
-    Analog,
-    /// Gains in {0, 1} (binary shutter).
-    Binary,
-}
-
-impl From<ConstraintArg> for Constraint {
-    fn from(c: ConstraintArg) -> Constraint {
-        match c {
-            ConstraintArg::Numerical => Constraint::Numerical,
-            ConstraintArg::Analog => Constraint::Analog,
-            ConstraintArg::Binary => Constraint::Binary,
-        }
-    }
-}
-
-/// Builds the density from `--density` and its parameters (each density takes exactly its own).
+/// Builds the density from `--density` and its parameters: the library parses the name
+/// ([`DensitySpec`]) and says which parameters it takes; the CLI names them as flags.
 pub fn build_density(a: &DesignArgs) -> CliResult<VelocityDensity> {
-    let given: Vec<(&str, Option<f64>)> = vec![
-        ("--sigma", a.sigma),
-        ("--vmax", a.vmax),
-        ("--p0", a.p0),
-        ("--speed", a.speed),
-        ("--epsilon", a.epsilon),
-    ];
     let name = a.density.trim();
-    let (wanted, density): (&[&str], _) = if let Some(path) = name.strip_prefix("file:") {
-        if path.is_empty() {
-            return Err(CliError::usage("--density file:PATH needs a path"));
+    let spec: DensitySpec = name.parse().map_err(|_| {
+        if name.starts_with("file:") {
+            CliError::usage("--density file:PATH needs a path")
+        } else {
+            CliError::usage(format!(
+                "unknown --density `{name}`: use {}",
+                DensitySpec::FORMS
+            ))
         }
-        (&[][..], VelocityDensity::read_histogram(Path::new(path)))
-    } else {
-        match name.to_ascii_lowercase().as_str() {
-            "gaussian" => (
-                &["--sigma"][..],
-                VelocityDensity::gaussian(need(a.sigma, name, "--sigma S")?),
-            ),
-            "uniform" => (
-                &["--vmax"][..],
-                VelocityDensity::uniform(need(a.vmax, name, "--vmax V")?),
-            ),
-            "trimodal" => (
-                &["--p0", "--speed"][..],
-                VelocityDensity::trimodal(
-                    need(a.p0, name, "--p0 P")?,
-                    need(a.speed, name, "--speed S")?,
-                ),
-            ),
-            "delta" => (
-                &["--speed"][..],
-                VelocityDensity::delta(need(a.speed, name, "--speed S")?),
-            ),
-            "still-mixture" => (
-                &["--epsilon", "--speed"][..],
-                VelocityDensity::still_mixture(
-                    need(a.epsilon, name, "--epsilon E")?,
-                    need(a.speed, name, "--speed S")?,
-                ),
-            ),
-            other => {
-                return Err(CliError::usage(format!(
-                "unknown --density `{other}`: use gaussian, uniform, trimodal, delta, still-mixture \
-                 or file:PATH"
-            )))
-            }
-        }
+    })?;
+    let flag = |p: &str| match p {
+        "sigma" => "--sigma S",
+        "vmax" => "--vmax V",
+        "p0" => "--p0 P",
+        "speed" => "--speed S",
+        _ => "--epsilon E",
     };
-    for (flag, v) in given {
-        if v.is_some() && !wanted.contains(&flag) {
+    let given = DensityParameters {
+        sigma: a.sigma,
+        vmax: a.vmax,
+        p0: a.p0,
+        speed: a.speed,
+        epsilon: a.epsilon,
+    };
+    let named = [
+        ("sigma", a.sigma),
+        ("vmax", a.vmax),
+        ("p0", a.p0),
+        ("speed", a.speed),
+        ("epsilon", a.epsilon),
+    ];
+    for p in spec.parameters() {
+        if named.iter().any(|(n, v)| n == p && v.is_none()) {
             return Err(CliError::usage(format!(
-                "{flag} is not a parameter of --density {name}"
+                "--density {name} needs {}",
+                flag(p)
             )));
         }
     }
-    Ok(density?)
-}
-
-fn need(v: Option<f64>, density: &str, flag: &str) -> CliResult<f64> {
-    v.ok_or_else(|| CliError::usage(format!("--density {density} needs {flag}")))
+    for (n, v) in named {
+        if v.is_some() && !spec.parameters().contains(&n) {
+            return Err(CliError::usage(format!(
+                "--{n} is not a parameter of --density {name}"
+            )));
+        }
+    }
+    Ok(spec.density(&given)?)
 }
 
 #[derive(Serialize)]
@@ -224,12 +193,12 @@ const MAX_ITERATIVE_LENGTH: u32 = 512;
 
 /// Runs `photonlab design`.
 pub fn run(a: DesignArgs) -> CliResult {
-    if a.constraint != ConstraintArg::Numerical && a.length > MAX_ITERATIVE_LENGTH {
+    if a.constraint != Constraint::Numerical && a.length > MAX_ITERATIVE_LENGTH {
         return Err(CliError::usage(format!(
             "invalid --length {}: --constraint {} searches iteratively at a cost of about L² \
              per step; use --length <= {MAX_ITERATIVE_LENGTH} (or --constraint numerical)",
             a.length,
-            Constraint::from(a.constraint).name()
+            a.constraint.name()
         )));
     }
     let mut outputs = Outputs::new();
@@ -250,7 +219,7 @@ pub fn run(a: DesignArgs) -> CliResult {
         return run_evaluate(&a, spec, &density, outputs, eff_out, plot_out);
     }
     let still_mixture = a.density.trim().eq_ignore_ascii_case("still-mixture");
-    if still_mixture && a.constraint == ConstraintArg::Numerical {
+    if still_mixture && a.constraint == Constraint::Numerical {
         if a.efficiency.is_some() || a.plot.is_some() || a.out.is_some() {
             return Err(CliError::usage(
                 "--density still-mixture compares the numerical design with a burst: --out, \
@@ -263,11 +232,11 @@ pub fn run(a: DesignArgs) -> CliResult {
     let config = DesignConfig {
         length: a.length as usize,
         exposure_factor: a.exposure_factor,
-        constraint: a.constraint.into(),
+        constraint: a.constraint,
         seed: a.seed,
     };
     let bar = crate::progress::spinner_unless(
-        a.json || a.constraint == ConstraintArg::Numerical,
+        a.json || a.constraint == Constraint::Numerical,
         "designing",
     );
     let d = design(&density, &config);
@@ -422,7 +391,7 @@ fn print_text(a: &DesignArgs, density: &VelocityDensity, d: &Design) {
             pct_lower(p.expected_noise, r.performance.expected_noise)
         );
     }
-    if a.constraint == ConstraintArg::Binary {
+    if a.constraint == Constraint::Binary {
         let open = d.code.coeffs().iter().filter(|&&x| x > 0.5).count();
         println!("open slots: {open} of {}", d.length);
     }
@@ -578,9 +547,9 @@ fn run_evaluate(
 ) -> CliResult {
     let kind =
         match a.constraint {
-            ConstraintArg::Numerical => ShutterKind::Numerical,
-            ConstraintArg::Analog => ShutterKind::Analog,
-            ConstraintArg::Binary => return Err(CliError::usage(
+            Constraint::Numerical => ShutterKind::Numerical,
+            Constraint::Analog => ShutterKind::Analog,
+            Constraint::Binary => return Err(CliError::usage(
                 "--constraint binary with --evaluate: a given code is evaluated as numerical or \
                  analog (--constraint numerical|analog)",
             )),

@@ -6,19 +6,22 @@ use crate::common::frame::IoArgs;
 use crate::common::thermal::{
     corrected_temperatures, TemperatureReport, ThermalArgs, ThermalInput,
 };
-use crate::common::{closed, load_image, load_image_page, open_closed, COHERENCE, MARGIN};
+use crate::common::{
+    closed, library, library_message, load_image, load_image_page, open_closed, COHERENCE, MARGIN,
+};
 use crate::error::{CliError, CliResult};
 use crate::folder::is_batch;
 use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use photonlab_core::Image;
 use photonlab_io::RawSpec;
-use photonlab_nuc::mire::MAX_SCALE;
+use photonlab_nuc::admire::{parse_cap_factor, AdmireOverrides, PatchAlong};
+use photonlab_nuc::mire::{ScaleChoice, DEFAULT_S_MAX, DEFAULT_S_STEP, MAX_SCALE};
 use photonlab_nuc::{
     admire, baseline_reported, estimate_noise, estimate_sigma_mad, mire, simulate_nu_family,
-    stripe_index, tv_line, AdmireConfig, AdmireResult, Anchor, Axis, BaselineMethod, MireConfig,
-    NoiseConfig, NoiseEstimate, NuFamily, Scale, SimulationConfig,
+    stripe_index, tv_line, AdmireConfig, AdmireResult, AdmireRule, Anchor, Axis, BaselineMethod,
+    MireConfig, NoiseConfig, NoiseEstimate, NuFamily, Scale, SimulationConfig,
 };
 use serde::Serialize;
 use serde_json::Value;
@@ -66,48 +69,21 @@ fn report_value<T: Serialize>(
 pub struct ScaleArgs {
     /// `auto` (scan 0, s-step, …, s-max and keep the least TV-line) or a fixed scale in lines,
     /// 0 to 1024.
-    #[arg(long, default_value = "auto", value_parser = parse_scale, value_name = "auto|S")]
-    pub s: ScaleValue,
+    #[arg(long, default_value_t = ScaleChoice::default(), value_parser = library::<ScaleChoice>, value_name = "auto|S")]
+    pub s: ScaleChoice,
     /// Largest scale of the automatic scan, in (0, 1024] lines.
-    #[arg(long, default_value_t = 8.0, value_parser = open_closed(0.0, MAX_SCALE))]
+    #[arg(long, default_value_t = DEFAULT_S_MAX, value_parser = open_closed(0.0, MAX_SCALE))]
     pub s_max: f64,
     /// Step of the automatic scan, in (0, 1024] lines (at most 1000 scales).
-    #[arg(long, default_value_t = 0.5, value_parser = open_closed(0.0, MAX_SCALE))]
+    #[arg(long, default_value_t = DEFAULT_S_STEP, value_parser = open_closed(0.0, MAX_SCALE))]
     pub s_step: f64,
 }
 
 impl ScaleArgs {
     /// The library's scale choice.
     pub fn scale(&self) -> Scale {
-        match self.s {
-            ScaleValue::Fixed(v) => Scale::Fixed(v),
-            ScaleValue::Auto => Scale::Auto {
-                s_max: self.s_max,
-                s_step: self.s_step,
-            },
-        }
+        self.s.scale(self.s_max, self.s_step)
     }
-}
-
-/// The value of `--s`.
-#[derive(Clone, Copy, Debug)]
-pub enum ScaleValue {
-    /// Automatic scan.
-    Auto,
-    /// A fixed scale in lines.
-    Fixed(f64),
-}
-
-fn parse_scale(s: &str) -> Result<ScaleValue, String> {
-    if s.trim().eq_ignore_ascii_case("auto") {
-        return Ok(ScaleValue::Auto);
-    }
-    let bad = || format!("expected `auto` or a scale in [0, {MAX_SCALE}] lines, e.g. 2.5");
-    let v: f64 = s.trim().parse().map_err(|_| bad())?;
-    closed(0.0, MAX_SCALE)
-        .check(v)
-        .map(ScaleValue::Fixed)
-        .map_err(|_| bad())
 }
 
 /// `photonlab nuc mire`.
@@ -149,25 +125,25 @@ pub struct AdmireArgs {
     /// Stripe-threshold multiplier γ of the anisotropic denoiser (T_j = γ·3σ), in [1e-6, 1000].
     #[arg(long, default_value_t = f64::from(photonlab_nuc::admire::DEFAULT_GAMMA), value_parser = closed(1e-6, 1000.0))]
     pub gamma: f64,
-    /// The adaptive rule: `column-strip` (issue 17: strips 32 lines wide and as long as the
-    /// lines, scales s ≤ s*, s* kept unless another scale lowers the strip's TV-line by 2%),
-    /// `thesis` (§5.1 as written: 8x8 patches, every scale, least patch TV-line, no margins)
-    /// or `issue6` (8x8 patches, s ≤ s*, the identity unless a 5% decrease). The flags below
-    /// override the rule's values.
-    #[arg(long, value_enum, default_value = "column-strip")]
-    pub rule: RuleArg,
+    /// The adaptive rule: `column-strip` (strips 32 lines wide and as long as the lines,
+    /// scales s ≤ s*, s* kept unless another scale lowers the strip's TV-line by 2%), `thesis`
+    /// (§5.1 as written: 8x8 patches, every scale, least patch TV-line, no margins) or `patch`
+    /// (8x8 patches, s ≤ s*, the identity unless a 5% decrease). The flags below override the
+    /// rule's values.
+    #[arg(long, value_enum, default_value_t = AdmireRule::default())]
+    pub rule: AdmireRule,
     /// Patch side of the adaptive step across the lines, 2 to 256 pixels (default: the
     /// rule's, 32 for column-strip, 8 otherwise).
     #[arg(long, value_parser = clap::value_parser!(u32).range(2..=256))]
     pub patch: Option<u32>,
     /// Patch extent along the lines: `full` (strips as long as the lines), `square` (the
     /// patch side) or 2 to 1000000 pixels (default: the rule's, full for column-strip).
-    #[arg(long, value_parser = parse_patch_along, value_name = "full|square|N")]
+    #[arg(long, value_parser = library::<PatchAlong>, value_name = "full|square|N")]
     pub patch_along: Option<PatchAlong>,
     /// The scale a patch keeps unless another lowers its TV-line by --margin: `global` (the
     /// global s*) or `identity` (s = 0) (default: the rule's, global for column-strip).
     #[arg(long, value_enum)]
-    pub anchor: Option<AnchorArg>,
+    pub anchor: Option<Anchor>,
     /// Step between patch positions of the adaptive step, 1 to the patch side (larger is
     /// faster, 1 is best; a larger step would leave pixels uncovered).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
@@ -177,7 +153,7 @@ pub struct AdmireArgs {
     pub no_denoise: bool,
     /// Patches choose among scales up to this multiple of the global s*, in [0, 1e6] or `inf`
     /// (every scale, which alters clean images) (default: the rule's, 1 except for thesis).
-    #[arg(long, value_parser = parse_cap)]
+    #[arg(long, value_parser = |s: &str| parse_cap_factor(s).map_err(|e| library_message(&e)))]
     pub cap_factor: Option<f64>,
     /// Relative TV-line decrease a patch needs before it leaves its anchor, in [0, 0.99]
     /// (default: the rule's, 0.02 for column-strip).
@@ -196,90 +172,6 @@ pub struct AdmireArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub thermal: ThermalArgs,
-}
-
-/// `nuc admire --rule`.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum RuleArg {
-    /// Column-strip ADMIRE (issue 17), the library default.
-    #[value(name = "column-strip")]
-    ColumnStrip,
-    /// The thesis' §5.1 rule as written.
-    #[value(name = "thesis")]
-    Thesis,
-    /// The issue-6 rule.
-    #[value(name = "issue6")]
-    Issue6,
-}
-
-impl RuleArg {
-    fn name(self) -> &'static str {
-        match self {
-            RuleArg::ColumnStrip => "column-strip",
-            RuleArg::Thesis => "thesis",
-            RuleArg::Issue6 => "issue6",
-        }
-    }
-
-    /// The library configuration of the rule, with the library's other defaults.
-    fn config(self) -> AdmireConfig {
-        let d = AdmireConfig::default();
-        match self {
-            RuleArg::ColumnStrip => d,
-            RuleArg::Thesis => d.thesis(),
-            RuleArg::Issue6 => d.patch_rule(),
-        }
-    }
-}
-
-/// `nuc admire --anchor`.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum AnchorArg {
-    /// The global MIRE scale s*.
-    Global,
-    /// The identity s = 0.
-    Identity,
-}
-
-impl From<AnchorArg> for Anchor {
-    fn from(a: AnchorArg) -> Anchor {
-        match a {
-            AnchorArg::Global => Anchor::Global,
-            AnchorArg::Identity => Anchor::Identity,
-        }
-    }
-}
-
-/// The value of `--patch-along`.
-#[derive(Clone, Copy, Debug)]
-pub enum PatchAlong {
-    /// As long as the lines.
-    Full,
-    /// Square patches.
-    Square,
-    /// This many pixels.
-    Pixels(usize),
-}
-
-fn parse_patch_along(s: &str) -> Result<PatchAlong, String> {
-    match s.trim() {
-        "full" => return Ok(PatchAlong::Full),
-        "square" => return Ok(PatchAlong::Square),
-        _ => {}
-    }
-    match s.trim().parse::<usize>() {
-        Ok(n) if (2..=1_000_000).contains(&n) => Ok(PatchAlong::Pixels(n)),
-        _ => Err("expected `full`, `square` or a whole number of pixels in 2..=1000000".into()),
-    }
-}
-
-fn parse_cap(s: &str) -> Result<f64, String> {
-    if matches!(s.trim(), "inf" | "infinity") {
-        return Ok(f64::INFINITY);
-    }
-    let bad = || "expected a factor in [0, 1e6] or `inf`".to_string();
-    let v: f64 = s.trim().parse().map_err(|_| bad())?;
-    closed(0.0, 1e6).check(v).map_err(|_| bad())
 }
 
 /// `photonlab nuc tvline|colstats`.
@@ -322,7 +214,7 @@ pub struct SimulateArgs {
     /// `offset`, `gain-offset`, `gamma` (per-line gamma fixing black and white) or `drift`
     /// (slow gain and offset drift across the lines).
     #[arg(long, value_enum, default_value = "bowed")]
-    pub family: FamilyArg,
+    pub family: NuFamily,
     /// The corrupted frame (quantised to the input's bit depth).
     #[arg(long)]
     pub out: PathBuf,
@@ -332,33 +224,6 @@ pub struct SimulateArgs {
     /// Print JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
-}
-
-/// `nuc simulate --family` (the library's [`NuFamily`]).
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum FamilyArg {
-    /// Gain, offset and bowing (the default model).
-    Bowed,
-    /// Offsets only.
-    Offset,
-    /// Gain and offset.
-    GainOffset,
-    /// Per-line gamma.
-    Gamma,
-    /// Slow drift across the lines.
-    Drift,
-}
-
-impl From<FamilyArg> for NuFamily {
-    fn from(f: FamilyArg) -> NuFamily {
-        match f {
-            FamilyArg::Bowed => NuFamily::Bowed,
-            FamilyArg::Offset => NuFamily::Offset,
-            FamilyArg::GainOffset => NuFamily::GainOffset,
-            FamilyArg::Gamma => NuFamily::Gamma,
-            FamilyArg::Drift => NuFamily::Drift,
-        }
-    }
 }
 
 /// Input flags of the measures (no output image).
@@ -507,28 +372,23 @@ fn print_temperature(t: Option<&TemperatureReport>) {
 
 pub fn run_admire(a: AdmireArgs) -> CliResult {
     let thermal = a.thermal.options()?;
-    let base = a.rule.config();
-    let patch = a.patch.map_or(base.patch, |p| p as usize);
+    let overrides = AdmireOverrides {
+        patch: a.patch.map(|p| p as usize),
+        patch_along: a.patch_along,
+        anchor: a.anchor,
+        stride: Some(a.stride as usize),
+        cap_factor: a.cap_factor,
+        margin: a.margin,
+        scan_margin: a.scan_margin,
+        scan_coherence: a.scan_coherence,
+        denoise: Some(!a.no_denoise),
+        sigma: a.sigma,
+        gamma: Some(a.gamma),
+    };
     let cfg = AdmireConfig {
         axis: a.io.axis,
         scale: a.scale.scale(),
-        patch,
-        patch_along: match a.patch_along {
-            None => base.patch_along,
-            Some(PatchAlong::Full) => Some(usize::MAX),
-            Some(PatchAlong::Square) => None,
-            Some(PatchAlong::Pixels(n)) => Some(n),
-        },
-        anchor: a.anchor.map_or(base.anchor, Anchor::from),
-        stride: a.stride as usize,
-        denoise: !a.no_denoise,
-        sigma: a.sigma,
-        gamma: a.gamma as f32,
-        cap_factor: a.cap_factor.unwrap_or(base.cap_factor),
-        margin: a.margin.unwrap_or(base.margin),
-        scan_margin: a.scan_margin.unwrap_or(base.scan_margin),
-        scan_coherence: a.scan_coherence.unwrap_or(base.scan_coherence),
-        ..base
+        ..overrides.apply(a.rule.config())
     };
     // The JSON: the rule actually run (the patch in pixels, clamped to the frame as the
     // library does), then the library's result, then the temperatures with --temperature.

@@ -1,6 +1,6 @@
 //! `photonlab nuc video`: streaming, flicker-free NUC of infrared sequences.
 
-use crate::common::closed;
+use crate::common::library;
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, OutDir, OutFile, Outputs};
 use crate::print::print_json;
@@ -52,7 +52,7 @@ pub struct VideoArgs {
     /// scan on the first frame, every 30 frames, at scene cuts and when the minimum is on the
     /// window's edge; `tracked:R:N` for R steps and every N frames, N = 0 never on schedule)
     /// or a scale value in [0, 1024] lines.
-    #[arg(long, default_value = "auto", value_parser = parse_policy, value_name = "auto|fixed|tracked|S")]
+    #[arg(long, default_value_t = ScalePolicy::default(), value_parser = library::<ScalePolicy>, value_name = "auto|fixed|tracked|S")]
     pub s: ScalePolicy,
     /// Half-width W of the temporal window, 0 to 1000 frames (0: no temporal midway; 2W+1
     /// frames are held in memory).
@@ -107,32 +107,6 @@ struct VideoTemperature {
     unit: photonlab_io::radiometry::TemperatureUnit,
     per_frame: Vec<photonlab_io::radiometry::UsedParameters>,
     undefined_pixels: Vec<usize>,
-}
-
-fn parse_policy(s: &str) -> Result<ScalePolicy, String> {
-    match s.trim() {
-        "auto" => Ok(ScalePolicy::PerFrame),
-        "fixed" => Ok(ScalePolicy::FixedFromFirst { frames: 1 }),
-        "tracked" => Ok(photonlab_nuc::video::TRACKED_DEFAULT),
-        v if v.starts_with("tracked:") => {
-            let mut it = v["tracked:".len()..].split(':');
-            match (it.next(), it.next(), it.next()) {
-                (Some(r), Some(n), None) => match (r.parse::<usize>(), n.parse::<usize>()) {
-                    (Ok(radius), Ok(refresh)) if radius <= 1000 => {
-                        Ok(ScalePolicy::Tracked { radius, refresh })
-                    }
-                    _ => Err("tracked:R:N: R in 0..=1000 scan steps, N frames (0: never)".into()),
-                },
-                _ => Err("expected tracked:R:N, e.g. tracked:2:30".into()),
-            }
-        }
-        v => v
-            .parse::<f64>()
-            .ok()
-            .and_then(|x| closed(0.0, photonlab_nuc::mire::MAX_SCALE).check(x).ok())
-            .map(ScalePolicy::Given)
-            .ok_or_else(|| "expected auto, fixed or a scale in [0, 1024] lines, e.g. 2.5".into()),
-    }
 }
 
 /// Where the corrected frames go: a staged multi-page TIFF or a staged directory.

@@ -1,5 +1,5 @@
-//! `photonlab nuc mire|admire|tvline|colstats|simulate|sigma|stripes` and `photonlab denoise dct`
-//! (issues 6 and 17).
+//! `photonlab nuc mire|admire|tvline|colstats|simulate|sigma|stripes` and `photonlab denoise dct`:
+//! single-frame NUC from the command line.
 
 use crate::cli_support::{fails, json, num, ok};
 use photonlab_core::{Image, SampleFormat};
@@ -660,7 +660,7 @@ fn admire_rules_and_patch_flags_reach_the_library() {
     };
     let cases: Vec<(Vec<&str>, photonlab_nuc::AdmireConfig, &str, usize, usize)> = vec![
         (vec!["--rule", "thesis"], base.thesis(), "thesis", 8, 8),
-        (vec!["--rule", "issue6"], base.patch_rule(), "issue6", 8, 8),
+        (vec!["--rule", "patch"], base.patch_rule(), "patch", 8, 8),
         (
             vec!["--patch", "48", "--margin", "0.01"],
             photonlab_nuc::AdmireConfig {
