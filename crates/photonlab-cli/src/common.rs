@@ -199,7 +199,7 @@ pub fn code_input(outputs: &mut Outputs, spec: &str) {
 
 /// The values of a flag that is one of a library enum: its names and one-line descriptions
 /// (the `--help` list), parsed back with the enum's own `FromStr`.
-fn library_enum<T>(
+pub fn library_enum<T>(
     values: impl IntoIterator<Item = (&'static str, &'static str)>,
 ) -> impl clap::builder::TypedValueParser<Value = T>
 where

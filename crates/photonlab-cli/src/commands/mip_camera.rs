@@ -1,14 +1,14 @@
 //! `photonlab mip-camera`: a motion-invariant camera as an analog flutter shutter (Thm V.2.1),
 //! one camera or the grid of Table V.A.1.
 
-use crate::common::{closed, open_closed, DURATION, MAX_SPEED, VELOCITY};
+use crate::common::{closed, library_enum, open_closed, DURATION, MAX_SPEED, VELOCITY};
 use crate::error::{CliError, CliResult};
 use crate::print::{opt, print_json, print_table};
 use photonlab_flutter::mip_analytic::{
     THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS, THESIS_TABLE_V_A_1,
 };
 use photonlab_flutter::{
-    mip_camera_report, mip_camera_table, MipCamera, MipIntegration, MipTableParametrisation,
+    mip_camera_report, mip_camera_table, MipCamera, MipIntegration, MipTableFixed,
 };
 use serde::Serialize;
 
@@ -42,20 +42,11 @@ pub struct MipCameraArgs {
     #[arg(long)]
     pub table: bool,
     /// Which of v and a the table keeps at 1 [default: velocity].
-    #[arg(long, value_enum)]
-    pub fixed: Option<FixedArg>,
+    #[arg(long, value_parser = library_enum::<MipTableFixed>(MipTableFixed::ALL.map(|f| (f.name(), f.description()))))]
+    pub fixed: Option<MipTableFixed>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-}
-
-/// `--fixed`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum FixedArg {
-    /// v = 1, a = 1/ratio.
-    Velocity,
-    /// a = 1, v = ratio.
-    Accel,
 }
 
 /// One cell of `--table --json`.
@@ -81,10 +72,7 @@ pub fn run(a: MipCameraArgs) -> CliResult {
         return Err(CliError::usage(format!(
             "--fixed {} is a parameter of --table (the 5x5 grid); one camera takes --accel, \
              --exposure and --velocity",
-            match f {
-                FixedArg::Velocity => "velocity",
-                FixedArg::Accel => "accel",
-            }
+            f.name()
         )));
     }
     let (Some(accel), Some(exposure)) = (a.accel, a.exposure) else {
@@ -133,11 +121,8 @@ fn run_table(a: &MipCameraArgs) -> CliResult {
             "--velocity with --table: the table keeps v = 1 or a = 1 (choose with --fixed)",
         ));
     }
-    let fixed = a.fixed.unwrap_or(FixedArg::Velocity);
-    let param = match fixed {
-        FixedArg::Velocity => MipTableParametrisation::FixedVelocity { velocity: 1.0 },
-        FixedArg::Accel => MipTableParametrisation::FixedAccel { accel: 1.0 },
-    };
+    let fixed = a.fixed.unwrap_or(MipTableFixed::Velocity);
+    let param = fixed.parametrisation();
     let grid = mip_camera_table(&THESIS_MIP_EXPOSURES, &THESIS_MIP_RATIOS, param)?;
     if a.json {
         let cells: Vec<CellJson> = grid
@@ -162,10 +147,7 @@ fn run_table(a: &MipCameraArgs) -> CliResult {
     println!(
         "Table V.A.1: gain of the accelerating camera over the best snapshot at |v| ({}), \
          photonlab (thesis)",
-        match fixed {
-            FixedArg::Velocity => "v = 1, a = 1/ratio",
-            FixedArg::Accel => "a = 1, v = ratio",
-        }
+        fixed.description()
     );
     let mut header = vec!["T \\ |v/a|".to_string()];
     header.extend(THESIS_MIP_RATIOS.iter().map(|r| format!("{r}")));

@@ -2,44 +2,22 @@
 //! and object-parameter overrides, `--temperature`, the FLIR frame read for its calibration
 //! and the report of a temperature image.
 
-use crate::common::closed;
+use crate::common::{choice, closed};
 use crate::error::{CliError, CliResult};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use photonlab_core::Image;
 use photonlab_io::flir::{read_flir, FlirFile};
 use photonlab_io::radiometry::{Calibration, TemperatureOptions, TemperatureUnit};
 use std::path::Path;
 
 /// The unit flag.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum UnitArg {
-    /// Degrees Celsius.
-    #[value(name = "C")]
-    C,
-    /// Kelvin.
-    #[value(name = "K")]
-    K,
-    /// Degrees Fahrenheit.
-    #[value(name = "F")]
-    F,
-}
-
-impl From<UnitArg> for TemperatureUnit {
-    fn from(u: UnitArg) -> Self {
-        match u {
-            UnitArg::C => TemperatureUnit::Celsius,
-            UnitArg::K => TemperatureUnit::Kelvin,
-            UnitArg::F => TemperatureUnit::Fahrenheit,
-        }
-    }
-}
-
 /// The output unit and the overrides of the object parameters stored in the file.
 #[derive(Debug, Clone, Args)]
 pub struct RadiometryArgs {
     /// Unit of the temperatures written.
-    #[arg(long, value_enum, ignore_case = true, default_value = "C")]
-    pub unit: UnitArg,
+    #[arg(long, default_value_t = TemperatureUnit::Celsius, ignore_case = true,
+          value_parser = choice::<TemperatureUnit>(TemperatureUnit::ALL.map(|u| u.symbol())))]
+    pub unit: TemperatureUnit,
     /// Emissivity of the object, in [0.01, 1] as on FLIR cameras [default: the file's].
     #[arg(long, value_parser = closed(0.01, 1.0))]
     pub emissivity: Option<f64>,
@@ -74,7 +52,7 @@ impl RadiometryArgs {
             relative_humidity: self.humidity,
             ir_window_temperature: self.window_temperature,
             ir_window_transmission: self.window_transmission,
-            unit: self.unit.into(),
+            unit: self.unit,
         }
     }
 
@@ -118,7 +96,7 @@ impl ThermalArgs {
                 "{flag} applies to temperatures: add --temperature"
             )));
         }
-        if !matches!(self.radiometry.unit, UnitArg::C) {
+        if self.radiometry.unit != TemperatureUnit::Celsius {
             return Err(CliError::usage(
                 "--unit applies to temperatures: add --temperature",
             ));

@@ -50,6 +50,13 @@ impl TemperatureUnit {
         }
     }
 
+    /// Every unit, in the order front ends list them.
+    pub const ALL: [TemperatureUnit; 3] = [
+        TemperatureUnit::Celsius,
+        TemperatureUnit::Kelvin,
+        TemperatureUnit::Fahrenheit,
+    ];
+
     /// The unit's symbol: `C`, `K` or `F`.
     ///
     /// ```
