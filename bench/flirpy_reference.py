@@ -2,12 +2,12 @@
 """Reference temperatures of the bundled FLIR T420 frame from flirpy's `get_radiometric_image`.
 
 Not run by CI; its output is committed and read by
-`crates/photonlab-core/tests/flirpy_reference.rs`. Usage (a venv with flirpy from PyPI is
+`crates/photonlab-io/tests/flirpy_reference.rs`. Usage (a venv with flirpy from PyPI is
 created on first use if flirpy is not importable):
 
     python3 bench/flirpy_reference.py [--venv /tmp/photonlab-flirpy-venv] [--flirpy 0.6.2]
 
-writes `crates/photonlab-core/tests/data/flirpy_t420_reference.json`.
+writes `crates/photonlab-io/tests/data/flirpy_t420_reference.json`.
 
 flirpy's `raw2temp` is per pixel: a pixel's temperature depends on its count only. So the
 reference stores, for every distinct count present in the frame (1294 of them), the
