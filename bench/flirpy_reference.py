@@ -35,7 +35,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FRAME = os.path.join(ROOT, "assets", "infrared", "flir_t420.fff")
-OUT = os.path.join(ROOT, "crates", "photonlab-core", "tests", "data", "flirpy_t420_reference.json")
+OUT = os.path.join(ROOT, "crates", "photonlab-io", "tests", "data", "flirpy_t420_reference.json")
 
 # photonlab TemperatureOptions field -> flirpy meta key.
 FLIRPY_KEY = {

@@ -23,7 +23,7 @@ fn t420() -> PathBuf {
 }
 
 fn rjpeg() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../photonlab-core/tests/data/rjpeg/t420_raw.jpg")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../photonlab-io/tests/data/rjpeg/t420_raw.jpg")
 }
 
 fn s(p: &Path) -> &str {
