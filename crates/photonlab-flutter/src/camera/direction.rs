@@ -1,5 +1,5 @@
 //! The direction of the motion blur, shared by the simulator, the deblurring and the velocity
-//! estimation (a layer below all three: a column blur is a row blur of the transposed image).
+//! estimation (below all three: a column blur is a row blur of the transposed image).
 
 use crate::error::{FlutterError, Result};
 use photonlab_core::Image;

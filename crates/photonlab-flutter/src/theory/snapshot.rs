@@ -1,5 +1,6 @@
 //! The best snapshot (Thm V.1.2): the exposure of a plain camera that maximises the SNR of
-//! the deconvolved image, the reference every flutter shutter is compared to.
+//! the deconvolved image, the reference every flutter shutter is compared to, and the
+//! snapshot's noise integral in closed form (Clausen function, VII §3).
 
 use crate::code::spectrum::{check_velocity, sinc};
 use crate::error::{FlutterError, Result};
