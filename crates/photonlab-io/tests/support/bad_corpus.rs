@@ -398,7 +398,7 @@ pub fn manifest(entries: &[Entry]) -> String {
          Exit code 2 means the user's input is at fault.\n\n\
          Generated, never edited by hand: `cargo run -p photonlab-core --example \
          make_bad_corpus -- tests/corpus/bad` rewrites this directory, and \
-         `crates/photonlab-core/tests/bad_corpus.rs` fails if the committed files differ from \
+         `crates/photonlab-io/tests/bad_corpus.rs` fails if the committed files differ from \
          what the generator writes.\n\n",
     );
     s.push_str(&format!(
