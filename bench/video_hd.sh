@@ -3,7 +3,7 @@
 # I/O (multi-page TIFF file and raw standard input), --s auto / fixed / tracked, and auto / fixed
 # with --map-every 8 (MIRE on key frames, column maps in between): hyperfine
 # medians (fps = frames / median), peak memory (/usr/bin/time -v), the latency probe of
-# `examples/video_hd.rs` and its per-stage profile. Run on an otherwise idle machine.
+# `experiments/src/bin/video_hd.rs` and its per-stage profile. Run on an otherwise idle machine.
 #
 #   bench/video_hd.sh [FRAMES=200] [RUNS=10]
 #
@@ -12,10 +12,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 FRAMES=${1:-200}
 RUNS=${2:-10}
-cargo build --release -p photonlab-cli -p photonlab-nuc --example video_sequence --example video_hd
+cargo build --release -p photonlab-tools -p photonlab-experiments --bin video_sequence --bin video_hd
 cargo build --release -p photonlab-cli
 BIN=target/release/photonlab
-EX=target/release/examples
+EX=target/release
 DIR=$(mktemp -d)
 trap 'rm -rf "$DIR"' EXIT
 for size in 640x512 1280x1024; do

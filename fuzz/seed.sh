@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rm -rf fuzz/seeds
-cargo run -q -p photonlab-core --example make_fuzz_seeds -- fuzz/seeds >/dev/null
+cargo run -q -p photonlab-tools --bin make_fuzz_seeds -- fuzz/seeds >/dev/null
 bad=tests/corpus/bad
 add() {
   local target=$1

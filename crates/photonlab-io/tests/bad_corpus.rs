@@ -55,7 +55,7 @@ fn the_committed_corpus_is_what_the_generator_writes() {
     assert_eq!(
         names(&have),
         names(&want),
-        "regenerate: cargo run -p photonlab-core --example make_bad_corpus -- tests/corpus/bad"
+        "regenerate: cargo run -p photonlab-tools --bin make_bad_corpus -- tests/corpus/bad"
     );
     for (name, bytes) in &want {
         assert!(

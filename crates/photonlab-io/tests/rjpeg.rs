@@ -35,7 +35,7 @@ fn committed_files_are_what_the_generator_writes() {
         let committed = std::fs::read(data(name)).unwrap();
         assert!(
             committed == bytes,
-            "{name} differs from the generator's output: rerun `cargo run -p photonlab-core --example make_rjpeg_testdata`"
+            "{name} differs from the generator's output: rerun `cargo run -p photonlab-tools --bin make_rjpeg_testdata`"
         );
     }
 }

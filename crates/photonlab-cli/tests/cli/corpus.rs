@@ -1,5 +1,5 @@
 //! Every subcommand over the committed corpus of bad inputs (`tests/corpus/bad/`, made by
-//! `cargo run -p photonlab-core --example make_bad_corpus`; issue 13). The corpus' MANIFEST
+//! `cargo run -p photonlab-tools --bin make_bad_corpus -- tests/corpus/bad`). The corpus' MANIFEST
 //! says how each file is read and what exit code a command reading it must give; this test
 //! parses it (so a new corpus file is tested without touching this file) and runs every
 //! command that reads that kind of input: exit code as stated, exactly one stderr line, no

@@ -1,5 +1,5 @@
 //! The generator of the radiometric-JPEG test files in `tests/data/rjpeg/`, shared by the
-//! example that writes them (`cargo run -p photonlab-core --example make_rjpeg_testdata`) and
+//! tool that writes them (`cargo run -p photonlab-tools --bin make_rjpeg_testdata`) and
 //! the test that checks the committed files are what it produces.
 //!
 //! Inputs: the bundled FLIR T420 frame (`assets/infrared/flir_t420.fff`) and a crop of

@@ -1,7 +1,7 @@
 //! The corpus of bad inputs (`tests/corpus/bad/` at the repository root): every file, what
 //! is wrong with it, and the exit code a command reading it must give.
 //!
-//! Written by `cargo run -p photonlab-core --example make_bad_corpus -- tests/corpus/bad`;
+//! Written by `cargo run -p photonlab-tools --bin make_bad_corpus -- tests/corpus/bad`;
 //! `tests/bad_corpus.rs` checks that the committed corpus is exactly what this writes.
 //! Everything is built byte by byte ([`super::synth`]), nothing through a compressor whose
 //! output could change with a dependency, so the bytes are the same on every machine.
@@ -394,11 +394,11 @@ pub fn manifest(entries: &[Entry]) -> String {
     let mut s = String::from(
         "# Corpus of bad inputs\n\n\
          Small files that photonlab must refuse cleanly (one stderr line, no panic, no output \
-         written), for the integration test that runs every subcommand over them (issue 13). \
+         written), for the integration test that runs every subcommand over them. \
          Exit code 2 means the user's input is at fault.\n\n\
-         Generated, never edited by hand: `cargo run -p photonlab-core --example \
+         Generated, never edited by hand: `cargo run -p photonlab-tools --bin \
          make_bad_corpus -- tests/corpus/bad` rewrites this directory, and \
-         `crates/photonlab-core/tests/bad_corpus.rs` fails if the committed files differ from \
+         `crates/photonlab-io/tests/bad_corpus.rs` fails if the committed files differ from \
          what the generator writes.\n\n",
     );
     s.push_str(&format!(

@@ -2,8 +2,8 @@
 //! layouts documented in `photonlab_io` (not through photonlab's own writers, so a
 //! reader bug cannot hide behind a matching writer bug).
 //!
-//! Shared by the hardening tests (`tests/hardening.rs`) and the bad-input corpus generator
-//! (`examples/make_bad_corpus.rs`), both of which include this file with `#[path]`.
+//! Shared by the hardening tests (`tests/hardening.rs`) and the fixture writers
+//! `tools/src/bin/make_bad_corpus.rs` and `make_fuzz_seeds.rs`, which include it with `#[path]`.
 #![allow(dead_code)]
 
 /// A FLIR FFF frame: a 64-byte header (fields little- or big-endian), a directory of one

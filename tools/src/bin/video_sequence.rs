@@ -1,12 +1,12 @@
 //! Writes a synthetic infrared sequence (16-bit multi-page TIFF) for the video NUC benchmark:
-//! `cargo run --release -p photonlab-nuc --example video_sequence -- OUT.tiff FRAMES WIDTH HEIGHT`.
-#![allow(missing_docs)]
+//! `cargo run --release -p photonlab-tools --bin video_sequence -- OUT.tiff FRAMES WIDTH HEIGHT`
+//! (defaults: sequence.tiff, 100 frames, 640x512).
 
 use photonlab_io::read_image;
 use photonlab_io::stream::FrameSink;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::video::simulate_sequence;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -14,9 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frames: usize = args.get(2).map_or(Ok(100), |s| s.parse())?;
     let width: usize = args.get(3).map_or(Ok(640), |s| s.parse())?;
     let height: usize = args.get(4).map_or(Ok(512), |s| s.parse())?;
-    let camera =
-        read_image(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images/camera.png"))?
-            .image;
+    let camera = read_image(&photonlab_tools::assets().join("images/camera.png"))?.image;
     // A scene wide enough for the pan: the camera image and its mirror image side by side,
     // repeated, scaled into 14-bit-like counts.
     let (cw, ch) = (camera.width(), camera.height());

@@ -1,17 +1,18 @@
-//! Writes the corpus of bad inputs (issue 13) into the directory given as argument:
+//! Writes the corpus of bad inputs into the directory given as argument:
 //!
 //! ```text
-//! cargo run -p photonlab-core --example make_bad_corpus -- tests/corpus/bad
+//! cargo run -p photonlab-tools --bin make_bad_corpus -- tests/corpus/bad
 //! ```
 //!
 //! The directory is emptied first (it holds nothing but the corpus); `MANIFEST.md` lists
 //! every file, what is wrong with it and the exit code a command reading it must give.
-//! `tests/bad_corpus.rs` checks that the committed corpus is what this writes.
+//! `crates/photonlab-io/tests/bad_corpus.rs` checks that the committed corpus is what this
+//! writes.
 
-#[path = "../tests/support/synth.rs"]
+#[path = "../../../crates/photonlab-io/tests/support/synth.rs"]
 mod synth;
 
-#[path = "../tests/support/bad_corpus.rs"]
+#[path = "../../../crates/photonlab-io/tests/support/bad_corpus.rs"]
 mod bad_corpus;
 
 use std::path::PathBuf;

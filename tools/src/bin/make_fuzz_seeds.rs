@@ -2,7 +2,7 @@
 //! directory given as argument, one sub-directory per target:
 //!
 //! ```text
-//! cargo run -p photonlab-core --example make_fuzz_seeds -- fuzz/seeds
+//! cargo run -p photonlab-tools --bin make_fuzz_seeds -- fuzz/seeds
 //! ```
 //!
 //! Seeds are small valid files: crops of the bundled assets written by photonlab's own
@@ -10,7 +10,7 @@
 //! hand-built files ([`synth`]). The fuzz scripts add the bad-input corpus
 //! (`tests/corpus/bad/`) to them.
 
-#[path = "../tests/support/synth.rs"]
+#[path = "../../../crates/photonlab-io/tests/support/synth.rs"]
 mod synth;
 
 use photonlab_io::{encode_image, read_image};
@@ -38,7 +38,7 @@ fn main() -> std::io::Result<()> {
         eprintln!("usage: make_fuzz_seeds DIRECTORY");
         std::process::exit(2);
     };
-    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let assets = photonlab_tools::assets();
     let load = |rel: &str| -> Image {
         match read_image(&assets.join(rel)) {
             Ok(l) => l.image,
