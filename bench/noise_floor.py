@@ -1,6 +1,6 @@
 """How much of the noise-estimate misses is the scenes' own floor.
 
-Two measurements on the clean benchmark crops (the crops of `nuc_experiments.rs scenes()`;
+Two measurements on the clean benchmark crops (the crops of `experiments/src/nuc_bench.rs scenes()`;
 grey = Rec. 709 luma of the 8-bit RGB, which may differ from photonlab's grey conversion in the
 last grey level):
 

@@ -1,6 +1,6 @@
 #!/bin/sh
 # The noise-estimator variants of docs/nuc/noise.md ("Variants that did
-# not replace it"), each scored on the σ table of `nuc_experiments sigma` (not run by CI).
+# not replace it"), each scored on the σ table of `nuc_sigma` (not run by CI).
 # From the repository root: sh bench/noise_variants.sh. Builds bench/noise_variants.patch in a
 # temporary worktree (removed at exit), prints one summary line per variant.
 set -eu
@@ -10,9 +10,9 @@ OUT=$(mktemp -d)
 trap 'git -C "$ROOT" worktree remove --force "$WT" 2>/dev/null || rm -rf "$WT"; rm -rf "$OUT"' EXIT INT TERM
 git worktree add --detach "$WT" HEAD >/dev/null
 git -C "$WT" apply "$ROOT/bench/noise_variants.patch"
-( cd "$WT" && cargo build --release --quiet -p photonlab-nuc --example nuc_experiments )
-EX="${CARGO_TARGET_DIR:-$WT/target}/release/examples/nuc_experiments"
-run() { name=$1; shift; env "$@" "$EX" sigma > "$OUT/$name.txt"; }
+( cd "$WT" && cargo build --release --quiet -p photonlab-experiments --bin nuc_sigma )
+EX="${CARGO_TARGET_DIR:-$WT/target}/release/nuc_sigma"
+run() { name=$1; shift; env "$@" "$EX" > "$OUT/$name.txt"; }
 run default X=1
 for t in 6 7; do
   run "split k+l<=$t, chi 0.9" PL_SPLIT=chi PL_T=$t PL_CONF=0.9

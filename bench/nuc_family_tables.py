@@ -1,5 +1,5 @@
 """The per-family tables of docs/nuc/benchmark.md ("Results per family"), computed from
-bench/nuc_benchmark.csv (written by `nuc_experiments quality`). Standard library only.
+bench/nuc_benchmark.csv (written by `nuc_quality`). Standard library only.
 
     python3 bench/nuc_family_tables.py [bench/nuc_benchmark.csv]
 """

@@ -2,7 +2,7 @@
 
 Runs algotom's `remove_stripe_based_sorting` (Vo et al., Opt. Express 26, 2018, algorithm 3)
 and `remove_stripe_based_wavelet_fft` (Münch et al., Opt. Express 17, 2009) on the corrupted
-frames that `nuc_experiments quality --export` wrote, and writes their outputs back for the
+frames that `nuc_quality --export` wrote, and writes their outputs back for the
 Rust side to score with the same RMSE^CI:
 
     WORK/manifest.csv               case,file,axis   (written by the Rust example)

@@ -46,9 +46,9 @@ def frame(w=640, h=512):
 
 
 def nuc_timing():
-    exe = ROOT / "target/release/examples/nuc_timing"
+    exe = ROOT / "target/release/nuc_timing"
     if not exe.exists():
-        subprocess.run(["cargo", "build", "--release", "-p", "photonlab-nuc", "--example",
+        subprocess.run(["cargo", "build", "--release", "-p", "photonlab-experiments", "--bin",
                         "nuc_timing"], cwd=ROOT, check=True)
     return subprocess.Popen([str(exe), "serve"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             text=True, cwd=ROOT)

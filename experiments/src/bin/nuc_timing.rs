@@ -1,11 +1,19 @@
 //! Rough phase timings of MIRE / ADMIRE on the 640x512 bench frame (medians of 15 runs), for
-//! profiling; the reported figures come from the criterion bench `benches/nuc.rs`.
+//! profiling; the reported figures come from the criterion bench
+//! `crates/photonlab-nuc/benches/nuc.rs`. Modes: `auto-min N`, `ctx-min N` (min and median of
+//! N automatic MIREs, fresh or with one reused context), `serve` (one MIRE per stdin line, for
+//! `bench/py_overhead.py`), `conv` (the u16 conversions), `mire-loop N`, `admire-loop N`,
+//! `s0-loop N` (N calls, for perf / callgrind); without a mode, every phase once.
+//!
+//! `cargo run --release -p photonlab-experiments --bin nuc_timing -- [MODE [N]]`
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
+use photonlab_experiments::Res;
 use photonlab_nuc::{admire, dct_denoise, mire, AdmireConfig, DctConfig, MireConfig, Scale};
-use std::path::Path;
 use std::time::Instant;
+
+const USAGE: &str = "usage: nuc_timing [auto-min N | ctx-min N | serve | conv | mire-loop N | \
+                     admire-loop N | s0-loop N]";
 
 fn median_ms(mut f: impl FnMut()) -> f64 {
     let mut t: Vec<f64> = (0..15)
@@ -20,9 +28,10 @@ fn median_ms(mut f: impl FnMut()) -> f64 {
     t[7]
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/infrared/flir_t420.fff");
-    let t = read_image(&p)?.image;
+fn main() -> Res<()> {
+    let a = photonlab_experiments::args(USAGE);
+    let mode = a.first().map(String::as_str);
+    let t = photonlab_experiments::io::asset("infrared/flir_t420.fff")?;
     let (tw, th) = (t.width(), t.height());
     let m = |i: usize, n: usize| {
         if i % (2 * n) < n {
@@ -40,14 +49,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect(),
     )?;
     // `mire-loop N`, `admire-loop N`, `s0-loop N`: N calls (for perf / callgrind).
-    let count = |default: usize| {
-        std::env::args()
-            .nth(2)
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(default)
-    };
+    let count = |default: usize| a.get(1).and_then(|v| v.parse().ok()).unwrap_or(default);
     // `auto-min N`: min and median of N automatic MIREs (robust on a shared machine).
-    if std::env::args().nth(1).as_deref() == Some("auto-min") {
+    if mode == Some("auto-min") {
         let mut t: Vec<f64> = (0..count(30))
             .map(|_| {
                 let s = Instant::now();
@@ -64,7 +68,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     // `ctx-min N`: the same with one reused `MireContext` (as video NUC runs it).
-    if std::env::args().nth(1).as_deref() == Some("ctx-min") {
+    if mode == Some("ctx-min") {
         let mut ctx = photonlab_nuc::mire::MireContext::new();
         let mut t: Vec<f64> = (0..count(30))
             .map(|_| {
@@ -86,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // calls (the host's drift then weighs on both alike).
     // A line `u16` instead times what a caller holding 16-bit samples pays in Rust too: the
     // samples to f32 planes, the call, and the rounding back to 16 bits.
-    if std::env::args().nth(1).as_deref() == Some("serve") {
+    if mode == Some("serve") {
         use std::io::{BufRead, Write};
         let samples: Vec<u16> = f.plane(0).iter().map(|&v| v as u16).collect();
         let mut out = std::io::stdout().lock();
@@ -109,7 +113,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     // `conv`: the dtype conversions a caller holding 16-bit samples adds to a MIRE call
     // (bench/py_overhead.py's `u16` series), each alone.
-    if std::env::args().nth(1).as_deref() == Some("conv") {
+    if mode == Some("conv") {
         let samples: Vec<u16> = f.plane(0).iter().map(|&v| v as u16).collect();
         let from = median_ms(|| drop(std::hint::black_box(Image::from_u16(w, h, 1, &samples))));
         eprintln!("Image::from_u16 {w}x{h}: {from:.3} ms");
@@ -118,13 +122,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         eprintln!("to_u16_interleaved of a MIRE output: {to:.3} ms");
         return Ok(());
     }
-    if std::env::args().nth(1).as_deref() == Some("mire-loop") {
+    if mode == Some("mire-loop") {
         for _ in 0..count(200) {
             drop(mire(&f, &MireConfig::default()));
         }
         return Ok(());
     }
-    if std::env::args().nth(1).as_deref() == Some("admire-loop") {
+    if mode == Some("admire-loop") {
         for _ in 0..count(20) {
             drop(admire(
                 &f,
@@ -136,7 +140,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         return Ok(());
     }
-    if std::env::args().nth(1).as_deref() == Some("s0-loop") {
+    if mode == Some("s0-loop") {
         for _ in 0..count(300) {
             drop(mire(
                 &f,

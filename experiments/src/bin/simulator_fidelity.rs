@@ -1,26 +1,24 @@
-//! The simulator against the theory (issue 16 §3): for every invertible built-in code (and
+//! The simulator against the theory: for every invertible built-in code (and
 //! the 52-tap `mip` with the thesis' missing peak tap), both shutters, v ∈ {0.5, 1, 1.5} and
 //! the bundled images, the measured total RMSE, photon noise and bias next to
 //! `predicted_rmse` (Thm III.1.3 / IV.1.2), for one boundary treatment.
 //!
 //! ```sh
-//! cargo run --release -p photonlab-flutter --example simulator_fidelity -- lsq
-//! cargo run --release -p photonlab-flutter --example simulator_fidelity -- mirror camera.png
+//! cargo run --release -p photonlab-experiments --bin simulator_fidelity -- lsq
+//! cargo run --release -p photonlab-experiments --bin simulator_fidelity -- mirror camera.png
 //! ```
 //! Arguments: the boundary (`lsq`, `mirror`, or `reference`, the dense f64 least-squares
 //! solver), optionally `--interior K` (errors measured K margins inside the restored window
 //! instead of one), then optionally image names from `assets/images` (default: camera, moon,
 //! brick, astronaut). Columns: image, code, shutter, v, RMSE, noise, bias, theory, RMSE/theory.
-#![allow(missing_docs)]
 
-use photonlab_io::read_image;
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{deconvolve_rows_lsq_reference, Boundary, Filter};
 use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfig};
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::invertibility;
 use photonlab_flutter::{BuiltinCode, Code, ShutterKind};
-use std::path::Path;
+use photonlab_io::read_image;
 
 /// The 52-tap `mip`: the thesis' table with a 1 at index 26 (the reference simulator's code 5).
 fn mip52() -> Code {
@@ -60,8 +58,11 @@ fn simulate_reference(
     Ok(sim)
 }
 
+const USAGE: &str =
+    "usage: simulator_fidelity [lsq|mirror|reference] [--interior K] [IMAGE.png ...]";
+
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let args = photonlab_experiments::args(USAGE);
     let which = args.first().map(String::as_str).unwrap_or("lsq");
     let boundary = match which {
         "mirror" => Boundary::Mirror,
@@ -82,7 +83,7 @@ fn main() {
             .map(String::from)
             .to_vec()
     };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images");
+    let root = photonlab_experiments::io::asset_path("images");
     println!(
         "boundary {which}, interior {} margin(s)",
         interior_factor.unwrap_or(1.0)

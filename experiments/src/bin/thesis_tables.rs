@@ -1,9 +1,9 @@
 //! Prints every number of `docs/flutter/fidelity.md`: the thesis' printed figures of the flutter
 //! chapters (theorems and Tables V.A.1, VI.A.2, VIII.A.1–A.4) next to photonlab's.
 //!
-//! `cargo run --release -p photonlab-flutter --example thesis_tables [section]`, sections
+//! `cargo run --release -p photonlab-experiments --bin thesis_tables -- [section]`, sections
 //! `snapshot`, `codes`, `rmse`, `blur`, `tables`, `risk`, `trimodal`, `mip`, `burst`
-//! (default: all). About 10 s in all on one core.
+//! (default: all).
 
 use photonlab_flutter::code_eval::{evaluate_code_against, snapshot_on_average_at, CodeTiming};
 use photonlab_flutter::design::{
@@ -26,6 +26,9 @@ use std::error::Error;
 use std::f64::consts::PI;
 
 type R<T> = std::result::Result<T, Box<dyn Error>>;
+
+const USAGE: &str =
+    "usage: thesis_tables [all|snapshot|codes|rmse|blur|tables|risk|trimodal|mip|burst]";
 
 /// A section of the report.
 type Section = (&'static str, fn() -> R<()>);
@@ -697,7 +700,10 @@ fn burst_section() -> R<()> {
 }
 
 fn main() -> R<()> {
-    let which = std::env::args().nth(1).unwrap_or_else(|| "all".into());
+    let which = photonlab_experiments::args(USAGE)
+        .into_iter()
+        .next()
+        .unwrap_or_else(|| "all".into());
     let all = which == "all";
     let run: [Section; 9] = [
         ("snapshot", snapshot_section),

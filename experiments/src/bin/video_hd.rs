@@ -1,12 +1,12 @@
-//! Profiles and probes video NUC on a sequence (issue 18 part 4), frames held in memory:
+//! Profiles and probes video NUC on a sequence, frames held in memory:
 //!
 //! ```text
-//! cargo run --release -p photonlab-nuc --example video_hd -- profile SEQ.tiff [FRAMES]
-//! cargo run --release -p photonlab-nuc --example video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked] [mapN]
-//! cargo run --release -p photonlab-nuc --example video_hd -- compare [WxH]
-//! cargo run --release -p photonlab-nuc --example video_hd -- gate [WxH]
-//! cargo run --release -p photonlab-nuc --example video_hd -- keyframes [WxH] [WINDOW]
-//! cargo run --release -p photonlab-nuc --example video_hd -- pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each]
+//! cargo run --release -p photonlab-experiments --bin video_hd -- profile SEQ.tiff [FRAMES]
+//! cargo run --release -p photonlab-experiments --bin video_hd -- latency SEQ.tiff FPS WINDOW [causal] [auto|fixed|tracked] [mapN]
+//! cargo run --release -p photonlab-experiments --bin video_hd -- compare [WxH]
+//! cargo run --release -p photonlab-experiments --bin video_hd -- gate [WxH]
+//! cargo run --release -p photonlab-experiments --bin video_hd -- keyframes [WxH] [WINDOW]
+//! cargo run --release -p photonlab-experiments --bin video_hd -- pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each]
 //! ```
 //!
 //! `keyframes`: `map_every` (MIRE on key frames, their column maps in between) against MIRE
@@ -28,17 +28,16 @@
 //! frame's arrival to its corrected frame reaching the consumer, minus the W frame periods
 //! the non-causal window waits for, is reported (median, 95%, max).
 //! Timings on a loaded machine are upper bounds.
-#![allow(missing_docs)]
 
+use photonlab_app::video_stream::{correct_stream, FrameConsumer};
+use photonlab_core::SampleFormat;
 use photonlab_io::stream::{FrameSink, FrameSource};
 use photonlab_io::{DecodeLimits, Loaded};
-use photonlab_core::SampleFormat;
 use photonlab_nuc::mire::MireContext;
 use photonlab_nuc::video::{
     quantile_knots, specify_by_knots, CorrectedFrame, ScalePolicy, VideoConfig, VideoCorrector,
     TRACKED_DEFAULT,
 };
-use photonlab_app::video_stream::{correct_stream, FrameConsumer};
 use photonlab_nuc::{Axis, MireConfig};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -194,7 +193,7 @@ fn scene_sequence(
     frames: usize,
     strength: impl Fn(usize) -> f32,
 ) -> Res<(Vec<Loaded>, Vec<photonlab_core::Image>)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/images");
+    let dir = photonlab_experiments::io::asset_path("images");
     let (mut out, mut truth) = (Vec::new(), Vec::new());
     for (k, name) in scenes.iter().enumerate() {
         let img = photonlab_io::read_image(&dir.join(format!("{name}.png")))?.image;
@@ -609,40 +608,37 @@ fn map_every_of(a: &[String]) -> usize {
         .unwrap_or(1)
 }
 
+const USAGE: &str = "usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]";
+
 fn main() -> Res<()> {
-    let a: Vec<String> = std::env::args().collect();
+    let a = photonlab_experiments::args(USAGE);
     let arg = |i: usize| a.get(i).map(String::as_str);
-    match (arg(1), arg(2)) {
-        (Some("compare"), size) => {
-            let (w, h) = size
-                .and_then(|s| s.split_once('x'))
-                .map_or(Ok((320, 256)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
+    let size = photonlab_experiments::parse_size;
+    match (arg(0), arg(1)) {
+        (Some("compare"), s) => {
+            let (w, h) = size(s, (320, 256))?;
             compare(w, h)
         }
-        (Some("gate"), size) => {
-            let (w, h) = size
-                .and_then(|s| s.split_once('x'))
-                .map_or(Ok((320, 256)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
+        (Some("gate"), s) => {
+            let (w, h) = size(s, (320, 256))?;
             gate(w, h)
         }
-        (Some("keyframes"), size) => {
-            let (w, h) = size
-                .and_then(|s| s.split_once('x'))
-                .map_or(Ok((640, 512)), |(w, h)| Ok::<_, std::num::ParseIntError>((w.parse()?, h.parse()?)))?;
-            keyframes(w, h, arg(3).map_or(Ok(8), str::parse)?)
+        (Some("keyframes"), s) => {
+            let (w, h) = size(s, (640, 512))?;
+            keyframes(w, h, arg(2).map_or(Ok(8), str::parse)?)
         }
         (Some("pushes"), Some(p)) => {
-            let gap = a.iter().skip(3).find_map(|s| s.parse().ok()).unwrap_or(0);
+            let gap = a.iter().skip(2).find_map(|s| s.parse().ok()).unwrap_or(0);
             let each = a.iter().any(|s| s == "each");
             pushes(p, policy_of(&a), map_every_of(&a), gap, each)
         }
-        (Some("profile"), Some(p)) => profile(p, arg(3).map_or(Ok(usize::MAX), str::parse)?),
+        (Some("profile"), Some(p)) => profile(p, arg(2).map_or(Ok(usize::MAX), str::parse)?),
         (Some("latency"), Some(p)) => {
-            let fps: f64 = arg(3).map_or(Ok(30.0), str::parse)?;
-            let window: usize = arg(4).map_or(Ok(8), str::parse)?;
+            let fps: f64 = arg(2).map_or(Ok(30.0), str::parse)?;
+            let window: usize = arg(3).map_or(Ok(8), str::parse)?;
             let causal = a.iter().any(|s| s == "causal");
             latency(p, fps, window, causal, policy_of(&a), map_every_of(&a))
         }
-        _ => Err("usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]".into()),
+        _ => Err(USAGE.into()),
     }
 }

@@ -1,20 +1,27 @@
-//! Times the pieces of the video pipeline on a sequence: read, MIRE, knots, write.
-#![allow(missing_docs)]
+//! Times the pieces of the video pipeline on a sequence, per frame: read, MIRE at s = 1,
+//! quantile knots, the temporal specification, write (to the temporary directory).
+//!
+//! `cargo run --release -p photonlab-experiments --bin video_io_timing -- [SEQ.tiff]` (default:
+//! `seq.tiff` in the temporary directory, e.g. written by `photonlab-tools --bin
+//! video_sequence`)
+use photonlab_core::SampleFormat;
 use photonlab_io::stream::{FrameSink, FrameSource};
 use photonlab_io::DecodeLimits;
-use photonlab_core::SampleFormat;
 use photonlab_nuc::video::{quantile_knots, specify_by_knots};
 use photonlab_nuc::{mire, MireConfig, Scale};
-use std::path::Path;
+use std::path::PathBuf;
 use std::time::Instant;
 
+const USAGE: &str = "usage: video_io_timing [SEQ.tiff]";
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/seq.tiff".into());
+    let path = photonlab_experiments::args(USAGE)
+        .into_iter()
+        .next()
+        .map_or_else(|| std::env::temp_dir().join("seq.tiff"), PathBuf::from);
     let t = Instant::now();
-    let frames: Vec<_> = FrameSource::open(Path::new(&path), None, DecodeLimits::default())?
-        .collect::<Result<Vec<_>, _>>()?;
+    let frames: Vec<_> =
+        FrameSource::open(&path, None, DecodeLimits::default())?.collect::<Result<Vec<_>, _>>()?;
     let n = frames.len() as f64;
     println!("read   {:.2} ms/frame", t.elapsed().as_secs_f64() * 1e3 / n);
     let t = Instant::now();
@@ -49,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::hint::black_box(&planes);
     let t = Instant::now();
     let mut sink = FrameSink::create(
-        Path::new("/tmp/seq_timing_out.tiff"),
+        &std::env::temp_dir().join("seq_timing_out.tiff"),
         SampleFormat::U16,
         "tiff",
     )?;

@@ -13,8 +13,8 @@
 #[path = "../../../crates/photonlab-io/tests/support/synth.rs"]
 mod synth;
 
-use photonlab_io::{encode_image, read_image};
 use photonlab_core::{Image, SampleFormat};
+use photonlab_io::{encode_image, read_image};
 use std::path::{Path, PathBuf};
 
 fn put(root: &Path, target: &str, name: &str, bytes: &[u8]) -> std::io::Result<()> {

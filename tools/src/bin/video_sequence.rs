@@ -2,9 +2,9 @@
 //! `cargo run --release -p photonlab-tools --bin video_sequence -- OUT.tiff FRAMES WIDTH HEIGHT`
 //! (defaults: sequence.tiff, 100 frames, 640x512).
 
+use photonlab_core::{Image, SampleFormat};
 use photonlab_io::read_image;
 use photonlab_io::stream::FrameSink;
-use photonlab_core::{Image, SampleFormat};
 use photonlab_nuc::video::simulate_sequence;
 use std::path::PathBuf;
 
