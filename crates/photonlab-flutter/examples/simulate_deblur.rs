@@ -7,10 +7,10 @@
 //! `cargo run --release -p photonlab-flutter --example simulate_deblur [image] [code]`
 //! (default: assets/images/camera.png and agrawal).
 
-use photonlab_io::read_image;
 use photonlab_core::metrics;
 use photonlab_flutter::simulate::{evaluate, simulate, SimulationConfig};
 use photonlab_flutter::{acquired_view, deblur, resolve_code, DeblurConfig};
+use photonlab_io::read_image;
 use std::error::Error;
 use std::path::PathBuf;
 

@@ -3,7 +3,7 @@
 //! parameters, the FLIR model of `radiometry`) and a few temperatures.
 //!
 //! ```text
-//! cargo run --release -p photonlab-core --example read_flir [FILE.fff|FILE.jpg]
+//! cargo run --release -p photonlab-io --example read_flir [FILE.fff|FILE.jpg]
 //! ```
 
 use photonlab_io::flir::read_flir;
