@@ -608,7 +608,10 @@ fn map_every_of(a: &[String]) -> usize {
         .unwrap_or(1)
 }
 
-const USAGE: &str = "usage: video_hd profile SEQ.tiff [FRAMES] | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each] | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]";
+const USAGE: &str = "usage: video_hd profile SEQ.tiff [FRAMES] \
+                     | pushes SEQ.tiff [fixed|tracked] [mapN] [GAP_MS] [each] \
+                     | latency SEQ.tiff FPS WINDOW [causal] [fixed|tracked] [mapN] \
+                     | compare [WxH] | gate [WxH] | keyframes [WxH] [WINDOW]";
 
 fn main() -> Res<()> {
     let a = photonlab_experiments::args(USAGE);
