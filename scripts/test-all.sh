@@ -3,8 +3,9 @@
 #
 # Makes a venv in target/py-venv, installs ./crates/photonlab-py[test] into it (maturin, numpy,
 # dask, distributed, zarr, pytest from PyPI; the extension is built from these sources), runs
-# `cargo test --workspace --release --locked`, then pytest on crates/photonlab-py/tests against
-# the CLI binary built from the same tree. Fails if pytest collects no test (exit 5).
+# `cargo test --workspace --release --locked` and every Rust example it built, then pytest on
+# crates/photonlab-py/tests against the CLI binary built from the same tree, then every
+# examples/python/*.py. Fails if pytest collects no test (exit 5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -14,6 +15,24 @@ VENV="$ROOT/target/py-venv"
 
 echo "== cargo test --workspace --release --locked"
 cargo test --workspace --release --locked
+
+# The user examples (crates/*/examples/*.rs): `cargo test` above built each of them into
+# target/release/examples/; each must run on the bundled assets and exit 0. Only the examples
+# with a source are run (the directory also holds stale and hashed copies).
+echo "== Rust examples"
+for src in crates/*/examples/*.rs; do
+  name=$(basename "$src" .rs)
+  exe="$ROOT/target/release/examples/$name"
+  if [ ! -x "$exe" ]; then
+    echo "$exe is missing after cargo test" >&2
+    exit 1
+  fi
+  echo "-- $src"
+  if ! "$exe" >/dev/null; then
+    echo "example $name failed" >&2
+    exit 1
+  fi
+done
 
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
 PHOTONLAB_SIMD=portable cargo test -p photonlab-nuc --release --locked --lib --tests
@@ -53,4 +72,17 @@ if [ "$status" -eq 5 ]; then
   echo "pytest collected no tests: failing (the Python tests must run)" >&2
   exit 1
 fi
-exit "$status"
+if [ "$status" -ne 0 ]; then
+  exit "$status"
+fi
+
+# The Python examples, from the repository root (they read assets/ by relative path).
+echo "== Python examples"
+cd "$ROOT"
+for ex in examples/python/*.py; do
+  echo "-- $ex"
+  if ! "$VENV/bin/python" "$ex" >/dev/null; then
+    echo "$ex failed" >&2
+    exit 1
+  fi
+done
