@@ -1,26 +1,47 @@
 #!/usr/bin/env bash
 # The one test command: the Rust workspace's tests, then the Python package's (photonlab-py).
 #
-# Runs `cargo test --workspace --release --locked` (the Python extension crate excluded: it has
-# no Rust tests and maturin builds it below), runs the NUC tests again on the portable kernels
-# from the binaries just built (PHOTONLAB_SIMD=portable is read at run time), then makes a venv
-# in target/py-venv, installs ./crates/photonlab-py[test] into it (maturin, numpy, dask,
-# distributed, zarr, pytest from PyPI) and runs pytest on crates/photonlab-py/tests against the
-# CLI binary built from the same tree. Fails if pytest collects no test (exit 5).
+# Runs `cargo test --workspace --release --locked` (the Python extension, the experiments and
+# the fixture writers excluded: they have no Rust tests; maturin builds the extension below) and
+# every Rust example it built, runs the NUC tests again on the portable kernels from the binaries
+# just built (PHOTONLAB_SIMD=portable is read at run time), then makes a venv in target/py-venv,
+# installs ./crates/photonlab-py[test] into it (maturin, numpy, dask, distributed, zarr, pytest
+# from PyPI), runs pytest on crates/photonlab-py/tests against the CLI binary built from the same
+# tree, then every examples/python/*.py. Fails if pytest collects no test (exit 5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 
 PYTHON=${PYTHON:-python3}
 VENV="$ROOT/target/py-venv"
+# Crates with no Rust tests, built elsewhere (maturin) or checked by clippy only.
+EXCLUDE="--exclude photonlab-py --exclude photonlab-experiments --exclude photonlab-tools"
 
 echo "== cargo test --workspace --release --locked"
-cargo test --workspace --exclude photonlab-py --release --locked
+cargo test --workspace $EXCLUDE --release --locked
+
+# The user examples (crates/*/examples/*.rs): `cargo test` above built each of them into
+# target/release/examples/; each must run on the bundled assets and exit 0. Only the examples
+# with a source are run (the directory also holds stale and hashed copies).
+echo "== Rust examples"
+for src in crates/*/examples/*.rs; do
+  name=$(basename "$src" .rs)
+  exe="$ROOT/target/release/examples/$name"
+  if [ ! -x "$exe" ]; then
+    echo "$exe is missing after cargo test" >&2
+    exit 1
+  fi
+  echo "-- $src"
+  if ! "$exe" >/dev/null; then
+    echo "example $name failed" >&2
+    exit 1
+  fi
+done
 
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
 # The same build, listed without compiling anything again; its library and integration test
 # binaries of photonlab-nuc run once more with the portable kernels forced.
-NUC_TESTS=$(cargo test --workspace --exclude photonlab-py --release --locked --no-run \
+NUC_TESTS=$(cargo test --workspace $EXCLUDE --release --locked --no-run \
   --message-format=json 2>/dev/null | "$PYTHON" -c '
 import json, sys
 for line in sys.stdin:
@@ -74,4 +95,17 @@ if [ "$status" -eq 5 ]; then
   echo "pytest collected no tests: failing (the Python tests must run)" >&2
   exit 1
 fi
-exit "$status"
+if [ "$status" -ne 0 ]; then
+  exit "$status"
+fi
+
+# The Python examples, from the repository root (they read assets/ by relative path).
+echo "== Python examples"
+cd "$ROOT"
+for ex in examples/python/*.py; do
+  echo "-- $ex"
+  if ! "$VENV/bin/python" "$ex" >/dev/null; then
+    echo "$ex failed" >&2
+    exit 1
+  fi
+done

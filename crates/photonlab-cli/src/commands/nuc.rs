@@ -542,7 +542,7 @@ pub fn run_simulate(a: SimulateArgs) -> CliResult {
         photons_per_level: a.photons,
         correlation: a.correlation,
     };
-    let family: NuFamily = a.family.into();
+    let family: NuFamily = a.family;
     let sim = simulate_nu_family(&image, format, &cfg, family)?;
     outputs.write_image(out, &sim.corrupted, format)?;
     outputs.write_image(truth_out, &sim.truth, format)?;
