@@ -5,8 +5,8 @@
 //! temperatures).
 //!
 //! The folder itself (which files, where their outputs go, the parallel runner) is
-//! [`photonlab_app::folder`]; a front end (the Python package) passes [`correct_file`] or
-//! [`temperature_file`] to [`photonlab_app::folder::run_batch`] as the per-file closure.
+//! [`crate::folder`]; a front end (the Python package) passes [`correct_file`] or
+//! [`temperature_file`] to [`crate::folder::run_batch`] as the per-file closure.
 
 use crate::folder::{read_frame, write_output};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
