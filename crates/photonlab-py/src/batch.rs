@@ -6,7 +6,7 @@
 //! configurations and the per-file JSON reports (the CLI's `--json` lines' `result`).
 
 use crate::conv::{compute, core_err, from_py, json, Error};
-use crate::nuc::{admire_config, axis, baseline_of, mire_config, parse_options};
+use crate::nuc::{axis, baseline_of, mire_config, parse_options, AdmireKwargs};
 use photonlab_app::folder::{
     collect_inputs, output_extension, parse_format, plan_batch, prepare_out_dir, run_batch,
     BatchOptions, Outcome,
@@ -16,7 +16,7 @@ use photonlab_app::thermal::TemperatureReport;
 use photonlab_core::Image;
 use photonlab_io::radiometry::TemperatureOptions;
 use photonlab_nuc::dct::{denoise_reported, DctRequest};
-use photonlab_nuc::{admire, baseline_reported, mire, Anchor};
+use photonlab_nuc::{admire, baseline_reported, mire, AdmireRule, Anchor};
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
 // `params_json`: a dict of the method's parameters (floats exact, see `conv::to_value`).
@@ -38,31 +38,11 @@ type Record = (
 #[derive(Deserialize)]
 struct MireParams {
     axis: String,
-    s: Option<f64>,
+    s: String,
     s_max: f64,
     s_step: f64,
     margin: f64,
     coherence: f64,
-}
-
-#[derive(Deserialize)]
-struct AdmireParams {
-    axis: String,
-    s: Option<f64>,
-    s_max: f64,
-    s_step: f64,
-    sigma: Option<f64>,
-    gamma: f64,
-    rule: String,
-    patch: Option<usize>,
-    patch_along: Option<String>,
-    anchor: Option<String>,
-    stride: usize,
-    denoise: bool,
-    cap_factor: Option<f64>,
-    margin: Option<f64>,
-    scan_margin: Option<f64>,
-    scan_coherence: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -108,8 +88,8 @@ fn report(
 
 /// The ADMIRE rule actually run (the CLI's JSON: the patch clamped to the frame).
 #[derive(Serialize)]
-struct AdmireRule {
-    rule: String,
+struct AdmireHead {
+    rule: AdmireRule,
     patch: usize,
     patch_along: usize,
     anchor: Anchor,
@@ -130,7 +110,7 @@ fn work(
     Ok(match method {
         "mire" => {
             let p: MireParams = params(params_json)?;
-            let cfg = mire_config(&p.axis, p.s, p.s_max, p.s_step, p.margin, p.coherence)?;
+            let cfg = mire_config(&p.axis, &p.s, p.s_max, p.s_step, p.margin, p.coherence)?;
             Box::new(move |i, o| {
                 let r = correct_file(i, o, &mode, |c| {
                     let mut r = mire(c, &cfg)?;
@@ -141,26 +121,7 @@ fn work(
             })
         }
         "admire" => {
-            let p: AdmireParams = params(params_json)?;
-            let cfg = admire_config(
-                &p.axis,
-                p.s,
-                p.s_max,
-                p.s_step,
-                p.sigma,
-                p.gamma,
-                &p.rule,
-                p.patch,
-                p.patch_along.as_deref(),
-                p.anchor.as_deref(),
-                p.stride,
-                p.denoise,
-                p.cap_factor,
-                p.margin,
-                p.scan_margin,
-                p.scan_coherence,
-            )?;
-            let rule = p.rule;
+            let (rule, cfg) = params_json.extract::<AdmireKwargs>()?.config()?;
             Box::new(move |i, o| {
                 let r = correct_file(i, o, &mode, |c| {
                     let mut r = admire(c, &cfg)?;
@@ -168,8 +129,8 @@ fn work(
                 })
                 .map_err(err)?;
                 let (patch, patch_along) = cfg.patch_extent(r.report.width, r.report.height);
-                let head = AdmireRule {
-                    rule: rule.clone(),
+                let head = AdmireHead {
+                    rule,
                     patch,
                     patch_along,
                     anchor: cfg.anchor,

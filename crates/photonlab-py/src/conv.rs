@@ -381,6 +381,58 @@ pub fn flutter_err(e: photonlab_flutter::FlutterError) -> PyErr {
     }
 }
 
+/// A library error that may be a refused parameter: its reason, to name the keyword instead.
+pub trait ParameterError: Sized {
+    /// `Ok(reason)` for a refused parameter, otherwise the error as a Python exception.
+    fn reason(self) -> Result<String, PyErr>;
+}
+
+impl ParameterError for photonlab_nuc::NucError {
+    fn reason(self) -> Result<String, PyErr> {
+        match self {
+            photonlab_nuc::NucError::Parameter { reason, .. } => Ok(reason),
+            other => Err(nuc_err(other)),
+        }
+    }
+}
+
+impl ParameterError for photonlab_flutter::FlutterError {
+    fn reason(self) -> Result<String, PyErr> {
+        match self {
+            photonlab_flutter::FlutterError::Parameter { reason, .. } => Ok(reason),
+            other => Err(flutter_err(other)),
+        }
+    }
+}
+
+impl ParameterError for CoreError {
+    fn reason(self) -> Result<String, PyErr> {
+        match self {
+            CoreError::Parameter { reason, .. } => Ok(reason),
+            other => Err(core_err(other)),
+        }
+    }
+}
+
+/// A choice string parsed by the library's `FromStr` (the parser the CLI uses), a refusal
+/// raised as `photonlab.Error` naming the Python keyword `keyword`.
+pub fn choice<T>(keyword: &str, text: &str) -> PyResult<T>
+where
+    T: std::str::FromStr,
+    T::Err: ParameterError,
+{
+    named(keyword, text.parse::<T>())
+}
+
+/// A library result whose refused parameter is raised as `photonlab.Error` naming the Python
+/// keyword `keyword` (other errors as [`nuc_err`], [`flutter_err`], [`core_err`]).
+pub fn named<T, E: ParameterError>(keyword: &str, result: Result<T, E>) -> PyResult<T> {
+    result.map_err(|e| match e.reason() {
+        Ok(reason) => Error::new_err(format!("invalid {keyword}: {reason}")),
+        Err(other) => other,
+    })
+}
+
 /// A JSON report (the library's serde form) as a string for the Python layer.
 pub fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v)

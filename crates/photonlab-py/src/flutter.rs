@@ -1,6 +1,6 @@
 //! Flutter-shutter bindings (thesis chapters III–VIII): thin calls of `photonlab_flutter`.
 
-use crate::conv::{compute, core_err, flutter_err, json, to_py_f32, Error, Held};
+use crate::conv::{choice, compute, core_err, flutter_err, json, to_py_f32, Error, Held};
 use photonlab_core::Image;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
@@ -8,7 +8,8 @@ use photonlab_flutter::simulate::{evaluate, simulate, Direction, SimulationConfi
 use photonlab_flutter::spectrum::abs_spectrum;
 use photonlab_flutter::{
     best_snapshot, deblur, design, resolve_code, reverse_engineer, snr_report, BuiltinCode, Code,
-    Constraint, DeblurConfig, DesignConfig, ShutterKind, VelocityDensity,
+    Constraint, DeblurConfig, DensityParameters, DensitySpec, DesignConfig, MipTableFixed,
+    ShutterKind, VelocityDensity,
 };
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -25,14 +26,9 @@ fn kind(analog: bool) -> ShutterKind {
     }
 }
 
+/// The `direction` keyword, parsed by the library.
 fn direction(d: &str) -> PyResult<Direction> {
-    match d.to_ascii_lowercase().as_str() {
-        "rows" | "row" => Ok(Direction::Rows),
-        "columns" | "column" | "cols" => Ok(Direction::Columns),
-        other => Err(Error::new_err(format!(
-            "invalid direction: {other:?}: use rows or columns"
-        ))),
-    }
+    choice("direction", d)
 }
 
 /// `[(name, description, coeffs)]` of the built-in codes.
@@ -111,16 +107,7 @@ pub fn mip_camera_table_py(
     ratios: Vec<f64>,
     fixed: &str,
 ) -> PyResult<String> {
-    use photonlab_flutter::MipTableParametrisation as P;
-    let param = match fixed {
-        "velocity" => P::FixedVelocity { velocity: 1.0 },
-        "accel" => P::FixedAccel { accel: 1.0 },
-        other => {
-            return Err(Error::new_err(format!(
-                "invalid fixed: {other:?}: use \"velocity\" or \"accel\""
-            )))
-        }
-    };
+    let param = choice::<MipTableFixed>("fixed", fixed)?.parametrisation();
     compute(py, None, || {
         json(
             &photonlab_flutter::mip_camera_table(&exposures, &ratios, param)
@@ -226,13 +213,6 @@ pub fn simulate_py(
     ))
 }
 
-fn along_rows(img: Image, d: Direction) -> Image {
-    match d {
-        Direction::Rows => img,
-        Direction::Columns => img.transpose(),
-    }
-}
-
 /// The velocity read off a coded image (VIII §4) as JSON.
 #[pyfunction]
 #[pyo3(signature = (image, coeffs, dt, v_min, v_max, direction_name, threads))]
@@ -251,7 +231,7 @@ pub fn estimate_velocity_py(
     let d = direction(direction_name)?;
     let view = held.view();
     compute(py, threads, || {
-        let img = along_rows(view.image("image")?, d);
+        let img = d.along_rows(view.image("image")?);
         let opts = EstimateOptions::with_range(v_min, v_max);
         json(&estimate_velocity(&img, &c, opts).map_err(flutter_err)?)
     })
@@ -266,15 +246,9 @@ struct DeblurInfo {
     height: usize,
 }
 
-/// The deconvolution boundary named `boundary` (`lsq`, the default, or the thesis' `mirror`).
+/// The deconvolution boundary named `boundary`, parsed by the library.
 fn boundary_of(boundary: &str) -> PyResult<Boundary> {
-    match boundary {
-        "mirror" => Ok(Boundary::Mirror),
-        "lsq" => Ok(Boundary::Lsq),
-        other => Err(Error::new_err(format!(
-            "invalid boundary: {other:?}: use \"lsq\" or \"mirror\""
-        ))),
-    }
+    choice("boundary", boundary)
 }
 
 /// `(restored, info_json)`: deblurring at a given or estimated velocity (`deblur` command).
@@ -304,7 +278,7 @@ pub fn deblur_py(
             Some(v) => (v, false),
             None => {
                 let opts = EstimateOptions::with_range(v_min, v_max);
-                let rows = along_rows(img.clone(), d);
+                let rows = d.along_rows(img.clone());
                 (
                     estimate_velocity(&rows, &c, opts)
                         .map_err(flutter_err)?
@@ -342,7 +316,8 @@ struct DesignInfo {
     average_gain: f64,
 }
 
-/// The velocity density named like the CLI's `--density` with its parameters.
+/// The velocity density named like the CLI's `--density` (parsed by the library), built from
+/// its own parameters.
 fn density_of(
     density: &str,
     sigma: Option<f64>,
@@ -351,30 +326,15 @@ fn density_of(
     speed: Option<f64>,
     epsilon: Option<f64>,
 ) -> PyResult<VelocityDensity> {
-    let need = |v: Option<f64>, name: &str| {
-        v.ok_or_else(|| {
-            Error::new_err(format!("invalid {name}: density {density:?} needs {name}="))
-        })
+    let spec: DensitySpec = choice("density", density)?;
+    let parameters = DensityParameters {
+        sigma,
+        vmax,
+        p0,
+        speed,
+        epsilon,
     };
-    match density.to_ascii_lowercase().as_str() {
-        "gaussian" => VelocityDensity::gaussian(need(sigma, "sigma")?),
-        "uniform" => VelocityDensity::uniform(need(vmax, "vmax")?),
-        "trimodal" => VelocityDensity::trimodal(need(p0, "p0")?, need(speed, "speed")?),
-        "delta" => VelocityDensity::delta(need(speed, "speed")?),
-        "still-mixture" | "still_mixture" => {
-            VelocityDensity::still_mixture(need(epsilon, "epsilon")?, need(speed, "speed")?)
-        }
-        other => match other.strip_prefix("file:") {
-            Some(p) => VelocityDensity::read_histogram(std::path::Path::new(p)),
-            None => {
-                return Err(Error::new_err(format!(
-                    "invalid density: {other:?}: use gaussian, uniform, trimodal, delta, \
-                     still-mixture or file:PATH"
-                )))
-            }
-        },
-    }
-    .map_err(flutter_err)
+    spec.density(&parameters).map_err(flutter_err)
 }
 
 /// An optimal code for a velocity density (ch. VII) as JSON.
@@ -395,16 +355,7 @@ pub fn design_py(
     threads: Option<usize>,
 ) -> PyResult<String> {
     let dens = density_of(density, sigma, vmax, p0, speed, epsilon)?;
-    let constraint = match constraint {
-        "numerical" => Constraint::Numerical,
-        "analog" => Constraint::Analog,
-        "binary" => Constraint::Binary,
-        other => {
-            return Err(Error::new_err(format!(
-                "invalid constraint: {other:?}: use numerical, analog or binary"
-            )))
-        }
-    };
+    let constraint: Constraint = choice("constraint", constraint)?;
     let cfg = DesignConfig {
         length,
         exposure_factor,
@@ -704,7 +655,7 @@ pub fn estimate_per_line_py(
     let d = direction(direction_name)?;
     let view = held.view();
     compute(py, threads, || {
-        let img = along_rows(view.image("image")?, d);
+        let img = d.along_rows(view.image("image")?);
         let opts = EstimateOptions::with_range(v_min, v_max);
         let bands =
             estimate_velocity_per_line(&img, &c, opts, lines_per_region).map_err(flutter_err)?;

@@ -1,11 +1,15 @@
 //! File bindings: `photonlab_io` readers and writers, the frame streams, and the FLIR
 //! radiometric model (counts -> temperatures).
 
-use crate::conv::{compute, core_err, from_py, json, to_py, to_py_f32, Dtype, Error, Held};
+use crate::conv::{
+    choice, compute, core_err, from_py, json, to_py, to_py_f32, to_value, Dtype, Error, Held,
+};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::decode_flir;
 use photonlab_io::megawave::{decode_megawave, megawave_header};
-use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_io::radiometry::{
+    counts_to_temperature, Calibration, TemperatureOptions, TemperatureUnit,
+};
 use photonlab_io::stream::{FrameSource, StreamError};
 use photonlab_io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
@@ -15,8 +19,22 @@ use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 
 fn raw_spec(raw: Option<&str>) -> PyResult<Option<RawSpec>> {
-    raw.map(|r| r.parse::<RawSpec>().map_err(core_err))
-        .transpose()
+    raw.map(|r| choice::<RawSpec>("raw", r)).transpose()
+}
+
+/// Temperature options (a dict of the library's `TemperatureOptions`, floats exact), the unit
+/// parsed by the library's `FromStr` (as `--unit`).
+pub fn temperature_options(options: &Bound<'_, PyAny>) -> PyResult<TemperatureOptions> {
+    let mut v = to_value("options", options)?;
+    if let Some(unit) = v.get_mut("unit") {
+        if let Some(text) = unit.as_str() {
+            let parsed: TemperatureUnit = choice("unit", text)?;
+            *unit = serde_json::to_value(parsed).map_err(|e| {
+                pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}"))
+            })?;
+        }
+    }
+    serde_json::from_value(v).map_err(|e| Error::new_err(format!("invalid options: {e}")))
 }
 
 fn lower_ext(path: &Path) -> String {
@@ -174,7 +192,7 @@ pub fn temperature_py(
     // From the Python values, floats exact (`conv::to_value`): a JSON string would go
     // through serde_json's float parser, which may round a calibration's last digit.
     let cal: Calibration = from_py("calibration", calibration)?;
-    let opts: TemperatureOptions = from_py("options", options)?;
+    let opts = temperature_options(options)?;
     let held = Held::extract("counts", counts)?;
     let view = held.view();
     let (t, info): (Image, String) = compute(py, None, || {

@@ -10,6 +10,7 @@
 
 mod batch;
 mod conv;
+mod defaults;
 mod flutter;
 mod io;
 mod nuc;
@@ -20,6 +21,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<conv::Error>())?;
+    m.add_function(wrap_pyfunction!(defaults::defaults_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::mire_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::admire_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::estimate_noise_py, m)?)?;
@@ -30,6 +32,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nuc::simulate_nu_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::denoise_dct_py, m)?)?;
     m.add_function(wrap_pyfunction!(nuc::correct_video_py, m)?)?;
+    m.add_function(wrap_pyfunction!(nuc::scale_policy_py, m)?)?;
     m.add_class::<nuc::PyVideoCorrector>()?;
     m.add_function(wrap_pyfunction!(flutter::codes_py, m)?)?;
     m.add_function(wrap_pyfunction!(flutter::resolve_code_py, m)?)?;

@@ -2,35 +2,34 @@
 //! in the input's dtype.
 
 use crate::conv::{
-    compute, core_err, from_py, json, nuc_err, to_py, to_value, Dtype, Error, Held, Samples,
+    choice, compute, core_err, from_py, json, named, nuc_err, to_py, to_value, Dtype, Error, Held,
+    Samples,
 };
+use crate::io::temperature_options;
 use photonlab_app::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::Image;
 use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};
+use photonlab_nuc::admire::{parse_cap_factor, AdmireOverrides};
 use photonlab_nuc::dct::{denoise_reported, DctRequest};
+use photonlab_nuc::mire::ScaleChoice;
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{
-    admire, baseline_reported, estimate_noise, mire, simulate_nu, stripe_index, tv_line,
-    AdmireConfig, Anchor, Axis, BaselineMethod, MireConfig, NoiseConfig, Scale, SimulationConfig,
+    admire, baseline_reported, estimate_noise, mire, simulate_nu_family, stripe_index, tv_line,
+    AdmireConfig, AdmireRule, Axis, BaselineMethod, MireConfig, NoiseConfig, NuFamily,
+    SimulationConfig,
 };
 use pyo3::prelude::*;
 use serde::Serialize;
 
+/// The `axis` keyword, parsed by the library.
 pub fn axis(a: &str) -> PyResult<Axis> {
-    a.parse::<Axis>().map_err(nuc_err)
+    choice("axis", a)
 }
 
-fn scale(s: Option<f64>, s_max: f64, s_step: f64) -> Scale {
-    match s {
-        Some(v) => Scale::Fixed(v),
-        None => Scale::Auto { s_max, s_step },
-    }
-}
-
-/// The MIRE configuration of the Python arguments.
+/// The MIRE configuration of the Python arguments (`s`: `auto` or a scale, as `--s`).
 pub fn mire_config(
     axis_name: &str,
-    s: Option<f64>,
+    s: &str,
     s_max: f64,
     s_step: f64,
     margin: f64,
@@ -38,7 +37,7 @@ pub fn mire_config(
 ) -> PyResult<MireConfig> {
     Ok(MireConfig {
         axis: axis(axis_name)?,
-        scale: scale(s, s_max, s_step),
+        scale: choice::<ScaleChoice>("s", s)?.scale(s_max, s_step),
         margin,
         coherence,
     })
@@ -76,7 +75,7 @@ impl Thermal {
 /// Temperature options (JSON of `TemperatureOptions`), their overrides checked against the
 /// model's domains before any work (emissivity in (0, 1], humidity in [0, 1] ...).
 pub fn parse_options(options: &Bound<'_, PyAny>) -> PyResult<TemperatureOptions> {
-    let opts: TemperatureOptions = from_py("options", options)?;
+    let opts = temperature_options(options)?;
     // The overrides alone cannot be checked without a calibration; applied to the library's
     // example calibration, `validate` checks each overridden value against its domain.
     Calibration::example_t420()
@@ -151,7 +150,7 @@ pub fn mire_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
     axis_name: &str,
-    s: Option<f64>,
+    s: &str,
     s_max: f64,
     s_step: f64,
     margin: f64,
@@ -185,122 +184,86 @@ fn held_dtype(v: &crate::conv::View<'_>) -> Dtype {
     }
 }
 
-/// The ADMIRE configuration of the Python arguments. `rule` picks the library's rule
-/// (`column-strip`, the default; `thesis`; `issue6`); the `None` parameters keep the rule's.
-#[allow(clippy::too_many_arguments)]
-pub fn admire_config(
-    axis_name: &str,
-    s: Option<f64>,
+/// ADMIRE's keywords as `photonlab.nuc.admire` and `photonlab.batch.admire` hand them over, a
+/// dict of every keyword (`None`: the rule's value), the choices as the user wrote them: mapped
+/// here, once for both, onto the library's rule ([`AdmireRule`]) and overrides
+/// ([`AdmireOverrides`]), each choice parsed by the library.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct AdmireKwargs {
+    axis: String,
+    /// `auto` or a scale (a number is handed over as its text).
+    s: String,
     s_max: f64,
     s_step: f64,
-    sigma: Option<f64>,
-    gamma: f64,
-    rule: &str,
+    rule: String,
     patch: Option<usize>,
-    patch_along: Option<&str>,
-    anchor: Option<&str>,
-    stride: usize,
-    denoise: bool,
-    cap_factor: Option<f64>,
+    /// `full`, `square` or a number of pixels.
+    patch_along: Option<String>,
+    anchor: Option<String>,
+    stride: Option<usize>,
+    /// A factor or `inf` (a number is handed over as its text).
+    cap_factor: Option<String>,
     margin: Option<f64>,
     scan_margin: Option<f64>,
     scan_coherence: Option<f64>,
-) -> PyResult<AdmireConfig> {
-    let d = AdmireConfig::default();
-    let base = match rule {
-        "column-strip" => d,
-        "thesis" => d.thesis(),
-        "issue6" => d.patch_rule(),
-        other => {
-            return Err(Error::new_err(format!(
-                "invalid rule: {other:?}: use \"column-strip\", \"thesis\" or \"issue6\""
-            )))
-        }
-    };
-    let patch_along = match patch_along {
-        None => base.patch_along,
-        Some("full") => Some(usize::MAX),
-        Some("square") => None,
-        Some(n) => Some(n.parse::<usize>().ok().filter(|&n| n >= 2).ok_or_else(|| {
-            Error::new_err(format!(
-                "invalid patch_along: {n:?}: use \"full\", \"square\" or a number of pixels >= 2"
-            ))
-        })?),
-    };
-    let anchor = match anchor {
-        None => base.anchor,
-        Some("global") => Anchor::Global,
-        Some("identity") => Anchor::Identity,
-        Some(other) => {
-            return Err(Error::new_err(format!(
-                "invalid anchor: {other:?}: use \"global\" or \"identity\""
-            )))
-        }
-    };
-    Ok(AdmireConfig {
-        axis: axis(axis_name)?,
-        scale: scale(s, s_max, s_step),
-        patch: patch.unwrap_or(base.patch),
-        patch_along,
-        anchor,
-        stride,
-        denoise,
-        sigma,
-        gamma: gamma as f32,
-        cap_factor: cap_factor.unwrap_or(base.cap_factor),
-        margin: margin.unwrap_or(base.margin),
-        scan_margin: scan_margin.unwrap_or(base.scan_margin),
-        scan_coherence: scan_coherence.unwrap_or(base.scan_coherence),
-        ..base
-    })
+    denoise: Option<bool>,
+    sigma: Option<f64>,
+    gamma: Option<f64>,
+}
+
+impl AdmireKwargs {
+    /// The rule and its configuration with the axis, the scale and the overrides given.
+    pub fn config(&self) -> PyResult<(AdmireRule, AdmireConfig)> {
+        let rule: AdmireRule = choice("rule", &self.rule)?;
+        let overrides = AdmireOverrides {
+            patch: self.patch,
+            patch_along: self
+                .patch_along
+                .as_deref()
+                .map(|t| choice("patch_along", t))
+                .transpose()?,
+            anchor: self
+                .anchor
+                .as_deref()
+                .map(|t| choice("anchor", t))
+                .transpose()?,
+            stride: self.stride,
+            cap_factor: self
+                .cap_factor
+                .as_deref()
+                .map(|t| named("cap_factor", parse_cap_factor(t)))
+                .transpose()?,
+            margin: self.margin,
+            scan_margin: self.scan_margin,
+            scan_coherence: self.scan_coherence,
+            denoise: self.denoise,
+            sigma: self.sigma,
+            gamma: self.gamma,
+        };
+        let base = AdmireConfig {
+            axis: axis(&self.axis)?,
+            scale: choice::<ScaleChoice>("s", &self.s)?.scale(self.s_max, self.s_step),
+            ..rule.config()
+        };
+        Ok((rule, overrides.apply(base)))
+    }
 }
 
 /// `(corrected, info_json)` of ADMIRE (§5.1 + §5.2); with a calibration, the temperatures
 /// (float32) of the corrected counts and the report with `temperature`.
 #[pyfunction]
-#[pyo3(signature = (frame, axis_name, s, s_max, s_step, sigma, gamma, rule, patch, patch_along, anchor, stride, denoise, cap_factor, margin, scan_margin, scan_coherence, threads, calibration=None, options=None))]
+#[pyo3(signature = (frame, kwargs, threads, calibration=None, options=None))]
 pub fn admire_py(
     py: Python<'_>,
     frame: &Bound<'_, PyAny>,
-    axis_name: &str,
-    s: Option<f64>,
-    s_max: f64,
-    s_step: f64,
-    sigma: Option<f64>,
-    gamma: f64,
-    rule: &str,
-    patch: Option<usize>,
-    patch_along: Option<&str>,
-    anchor: Option<&str>,
-    stride: usize,
-    denoise: bool,
-    cap_factor: Option<f64>,
-    margin: Option<f64>,
-    scan_margin: Option<f64>,
-    scan_coherence: Option<f64>,
+    kwargs: AdmireKwargs,
     threads: Option<usize>,
     calibration: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(PyObject, String)> {
     let held = Held::extract("frame", frame)?;
-    let cfg = admire_config(
-        axis_name,
-        s,
-        s_max,
-        s_step,
-        sigma,
-        gamma,
-        rule,
-        patch,
-        patch_along,
-        anchor,
-        stride,
-        denoise,
-        cap_factor,
-        margin,
-        scan_margin,
-        scan_coherence,
-    )?;
+    let (_, cfg) = kwargs.config()?;
     let thermal = Thermal::parse(calibration, options)?;
     let view = held.view();
     let dtype = out_dtype(held.dtype(), thermal.as_ref());
@@ -364,13 +327,9 @@ pub fn line_coherence_py(
     })
 }
 
-/// The baseline of a method name.
+/// The baseline of a method name, parsed by the library.
 pub fn baseline_of(method: &str) -> PyResult<BaselineMethod> {
-    BaselineMethod::from_name(method).ok_or_else(|| {
-        Error::new_err(format!(
-            "invalid method: {method:?}: use tvline or colstats"
-        ))
-    })
+    choice("method", method)
 }
 
 /// `(corrected, info_json)` of a baseline: `tvline` (§6.1) or `colstats`; with a
@@ -425,12 +384,13 @@ struct NuInfo {
     photons: Option<f64>,
     correlation: f64,
     axis: Axis,
+    family: NuFamily,
     clipped: usize,
 }
 
-/// `(corrupted, truth, info_json)` of the NU simulator.
+/// `(corrupted, truth, info_json)` of the NU simulator, transfer functions of `family`.
 #[pyfunction]
-#[pyo3(signature = (clean, strength, seed, noise, photons, correlation, axis_name, threads))]
+#[pyo3(signature = (clean, strength, seed, noise, photons, correlation, axis_name, family, threads))]
 pub fn simulate_nu_py(
     py: Python<'_>,
     clean: &Bound<'_, PyAny>,
@@ -440,9 +400,11 @@ pub fn simulate_nu_py(
     photons: Option<f64>,
     correlation: f64,
     axis_name: &str,
+    family: &str,
     threads: Option<usize>,
 ) -> PyResult<(PyObject, PyObject, String)> {
     let held = Held::extract("clean", clean)?;
+    let family: NuFamily = choice("family", family)?;
     let cfg = SimulationConfig {
         strength,
         seed,
@@ -455,7 +417,7 @@ pub fn simulate_nu_py(
     let dtype = held.dtype();
     let (a, b, info) = compute(py, threads, || {
         let img = view.image("clean")?;
-        let r = simulate_nu(&img, dtype.format(), &cfg).map_err(nuc_err)?;
+        let r = simulate_nu_family(&img, dtype.format(), &cfg, family).map_err(nuc_err)?;
         let info = NuInfo {
             strength,
             seed,
@@ -463,6 +425,7 @@ pub fn simulate_nu_py(
             photons,
             correlation,
             axis: cfg.axis,
+            family,
             clipped: r.clipped,
         };
         Ok((
@@ -505,36 +468,38 @@ pub fn denoise_dct_py(
     Ok((out.into_py(py, &held.shape())?, info))
 }
 
+/// The video configuration of the Python arguments (`s`: the scale policy, as `--s`).
 fn video_config(
     window: usize,
     causal: bool,
-    policy: &str,
-    given: Option<f64>,
+    s: &str,
     axis_name: &str,
     denoise: bool,
     s_max: f64,
     s_step: f64,
     map_every: usize,
 ) -> PyResult<VideoConfig> {
-    let policy = match (policy, given) {
-        ("auto", _) => ScalePolicy::PerFrame,
-        ("fixed", _) => ScalePolicy::FixedFromFirst { frames: 1 },
-        ("tracked", _) => photonlab_nuc::video::TRACKED_DEFAULT,
-        ("given", Some(s)) => ScalePolicy::Given(s),
-        (other, _) => {
-            return Err(Error::new_err(format!(
-                "invalid s: {other:?}: use \"auto\", \"fixed\", \"tracked\" or a scale in [0, 1024] lines"
-            )))
-        }
-    };
     Ok(VideoConfig {
         axis: axis(axis_name)?,
-        scan: Scale::Auto { s_max, s_step },
-        policy,
+        scan: ScaleChoice::Auto.scale(s_max, s_step),
+        policy: choice::<ScalePolicy>("s", s)?,
         window,
         causal,
         denoise,
         map_every,
+    })
+}
+
+/// What the scale policy `s` (as `--s`) does along a sequence, for the Dask blocks, which
+/// cannot carry state from block to block: `"auto"` (a scan per frame), `"fixed"` (frozen
+/// after the first frame), `"tracked"` (follows the previous frames) or `"given"` (a scale).
+#[pyfunction]
+pub fn scale_policy_py(s: &str) -> PyResult<&'static str> {
+    Ok(match choice::<ScalePolicy>("s", s)? {
+        ScalePolicy::PerFrame => "auto",
+        ScalePolicy::FixedFromFirst { .. } => "fixed",
+        ScalePolicy::Tracked { .. } => "tracked",
+        ScalePolicy::Given(_) => "given",
     })
 }
 
@@ -642,13 +607,12 @@ fn to_temperatures(
 #[pymethods]
 impl PyVideoCorrector {
     #[new]
-    #[pyo3(signature = (window, causal, policy, given, axis_name, denoise, s_max, s_step, calibration=None, options=None, map_every=1))]
+    #[pyo3(signature = (window, causal, s, axis_name, denoise, s_max, s_step, calibration=None, options=None, map_every=1))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         window: usize,
         causal: bool,
-        policy: &str,
-        given: Option<f64>,
+        s: &str,
         axis_name: &str,
         denoise: bool,
         s_max: f64,
@@ -658,7 +622,7 @@ impl PyVideoCorrector {
         map_every: usize,
     ) -> PyResult<Self> {
         let cfg = video_config(
-            window, causal, policy, given, axis_name, denoise, s_max, s_step, map_every,
+            window, causal, s, axis_name, denoise, s_max, s_step, map_every,
         )?;
         let thermal = Thermal::parse(calibration, options)?;
         if let Some(th) = &thermal {
@@ -784,14 +748,13 @@ struct VideoInfo {
 /// calibration (JSON object, or a list with one per frame), the kept frames are converted to
 /// float32 temperatures after the correction of their counts.
 #[pyfunction]
-#[pyo3(signature = (stack, window, causal, policy, given, axis_name, denoise, s_max, s_step, keep_from, keep_to, threads, calibration=None, options=None, map_every=1))]
+#[pyo3(signature = (stack, window, causal, s, axis_name, denoise, s_max, s_step, keep_from, keep_to, threads, calibration=None, options=None, map_every=1))]
 pub fn correct_video_py(
     py: Python<'_>,
     stack: &Bound<'_, PyAny>,
     window: usize,
     causal: bool,
-    policy: &str,
-    given: Option<f64>,
+    s: &str,
     axis_name: &str,
     denoise: bool,
     s_max: f64,
@@ -804,7 +767,7 @@ pub fn correct_video_py(
     map_every: usize,
 ) -> PyResult<(PyObject, String)> {
     let cfg = video_config(
-        window, causal, policy, given, axis_name, denoise, s_max, s_step, map_every,
+        window, causal, s, axis_name, denoise, s_max, s_step, map_every,
     )?;
     let held = Held::extract("stack", stack)?;
     let shape = held.shape();

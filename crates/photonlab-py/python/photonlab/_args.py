@@ -13,7 +13,9 @@ library, with its own message. Real numbers go through :func:`real` (and :func:`
 :func:`reals`) for the same reason: ``float(x)`` accepted the string ``"3"`` and named no
 argument for ``None`` or a list. Choices (``axis``, ``rule``, ``unit``...) go through
 :func:`text`, so that ``axis=3`` names ``axis`` and not the extension's own parameter, and
-paths through :func:`path`.
+paths through :func:`path`. The values of a choice are the library's alone: its parser (the
+one behind the CLI's flag) reads the string as given, so none is listed or rewritten here;
+a choice that may also be a number (``s="auto"`` or ``s=1.5``) goes through :func:`spelled`.
 """
 
 from __future__ import annotations
@@ -142,6 +144,29 @@ def text(name: str, value: Any, optional: bool = False) -> Optional[str]:
     if not isinstance(value, str):
         raise TypeError(f"invalid {name}: {value!r}: use a string (got {type(value).__name__})")
     return str(value)
+
+
+def spelled(name: str, value: Any, optional: bool = False) -> Optional[str]:
+    """A choice that may also be a number (``s="auto"`` or ``s=1.5``, ``cap_factor="inf"`` or
+    ``cap_factor=2``) as the text the library's parser reads, as the CLI's flag would get it: a
+    string as given, a real number as its ``repr`` (which reads back to the same float).
+    Anything else is a ``TypeError`` naming the keyword (``None`` passes when ``optional``).
+
+    >>> spelled("s", "auto"), spelled("s", 1.5), spelled("s", np.float32(0.25))
+    ('auto', '1.5', '0.25')
+    >>> spelled("s", [1])
+    Traceback (most recent call last):
+    ...
+    TypeError: invalid s: [1]: use a string or a number (got list)
+    """
+    if value is None and optional:
+        return None
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(
+            f"invalid {name}: {value!r}: use a string or a number (got {type(value).__name__})")
+    return repr(float(value))
 
 
 def path(name: str, value: Any) -> str:

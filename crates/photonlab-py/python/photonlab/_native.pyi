@@ -6,19 +6,27 @@ import numpy as np
 
 class Error(ValueError): ...
 
+# The library's defaults by section (`axis`, `mire`, `admire`, `video`, `dct`, `simulate_nu`,
+# `temperature`, `simulate`, `deblur`, `estimate`, `mip_camera_table`), keyed by the Python
+# keywords; choices as the strings their parsers read back.
+def defaults_py() -> Dict[str, Any]: ...
+
+# Choice strings (axis, s, rule, anchor, patch_along, cap_factor, direction, boundary, density,
+# constraint, fixed, family, unit...) are passed as the user wrote them and parsed by the
+# library's `FromStr`, the CLI's parsers; a number of a choice-or-number keyword (`s`,
+# `cap_factor`) as its repr.
+
 # `calibration` / `options`: dicts of the library's Calibration and TemperatureOptions (floats
 # passed exactly, never as JSON text); with a calibration, the corrected counts are returned
 # as float32 temperatures. A video's calibration may be a list (one per frame).
-def mire_py(frame: np.ndarray, axis_name: str, s: Optional[float], s_max: float, s_step: float,
+def mire_py(frame: np.ndarray, axis_name: str, s: str, s_max: float, s_step: float,
             margin: float, coherence: float, threads: Optional[int],
             calibration: Optional[Any] = None,
             options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, str]: ...
-def admire_py(frame: np.ndarray, axis_name: str, s: Optional[float], s_max: float,
-              s_step: float, sigma: Optional[float], gamma: float, rule: str,
-              patch: Optional[int], patch_along: Optional[str], anchor: Optional[str],
-              stride: int, denoise: bool, cap_factor: Optional[float], margin: Optional[float],
-              scan_margin: Optional[float], scan_coherence: Optional[float],
-              threads: Optional[int],
+# `kwargs`: every ADMIRE keyword (axis, s, s_max, s_step, rule, patch, patch_along, anchor,
+# stride, cap_factor, margin, scan_margin, scan_coherence, denoise, sigma, gamma; None: the
+# rule's), mapped onto the library's rule and overrides.
+def admire_py(frame: np.ndarray, kwargs: Dict[str, Any], threads: Optional[int],
               calibration: Optional[Any] = None,
               options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, str]: ...
 def estimate_noise_py(frame: np.ndarray, threads: Optional[int]) -> str: ...
@@ -29,20 +37,22 @@ def baseline_py(frame: np.ndarray, method: str, axis_name: str, threads: Optiona
                 options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, str]: ...
 def tv_line_py(frame: np.ndarray, axis_name: str) -> float: ...
 def simulate_nu_py(clean: np.ndarray, strength: float, seed: int, noise: float,
-                   photons: Optional[float], correlation: float, axis_name: str,
+                   photons: Optional[float], correlation: float, axis_name: str, family: str,
                    threads: Optional[int]) -> Tuple[np.ndarray, np.ndarray, str]: ...
 def denoise_dct_py(image: np.ndarray, sigma: Optional[float], patch: int,
                    anisotropic: Optional[float], axis_name: str,
                    threads: Optional[int]) -> Tuple[np.ndarray, str]: ...
-def correct_video_py(stack: np.ndarray, window: int, causal: bool, policy: str,
-                     given: Optional[float], axis_name: str, denoise: bool, s_max: float,
+def correct_video_py(stack: np.ndarray, window: int, causal: bool, s: str,
+                     axis_name: str, denoise: bool, s_max: float,
                      s_step: float, keep_from: int, keep_to: Optional[int],
                      threads: Optional[int], calibration: Optional[Any] = None,
                      options: Optional[Dict[str, Any]] = None,
                      map_every: int = 1) -> Tuple[np.ndarray, str]: ...
+# "auto", "fixed", "tracked" or "given": what the scale policy `s` does along a sequence.
+def scale_policy_py(s: str) -> str: ...
 
 class VideoCorrector:
-    def __init__(self, window: int, causal: bool, policy: str, given: Optional[float],
+    def __init__(self, window: int, causal: bool, s: str,
                  axis_name: str, denoise: bool, s_max: float, s_step: float,
                  calibration: Optional[Any] = None, options: Optional[Dict[str, Any]] = None,
                  map_every: int = 1) -> None: ...

@@ -40,8 +40,8 @@ from typing import Any, Dict, Iterator, List, Optional, Sequence, Union
 from . import _native
 from ._args import maybe as _maybe, path as _path, real as _real, text as _text, whole as _whole
 from ._report import Report
-from .ir import _options
-from .nuc import Scale, _OVERRIDES, _patch_along, _scale
+from .ir import _UNIT, _options
+from .nuc import Scale, _ADMIRE, _AXIS, _DCT, _MIRE, _OVERRIDES, _admire_kwargs, _scale
 
 __all__ = ["FileRecord", "BatchResult", "mire", "admire", "tvline", "colstats", "denoise_dct",
            "temperature"]
@@ -142,17 +142,18 @@ def _thermal(temperature: bool, unit: str, overrides: Dict[str, Any]) -> Optiona
         raise TypeError(f"unexpected keyword argument(s): {', '.join(sorted(unknown))}")
     if not temperature:
         given = [k for k, v in overrides.items() if v is not None]
-        if given or unit != "C":
+        if given or unit != _UNIT:
             first = given[0] if given else "unit"
             raise _native.Error(f"invalid {first}: it applies to temperatures; add temperature=True")
         return None
     return _options(unit=unit, **overrides)
 
 
-def mire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "auto",
-         s_max: float = 8.0, s_step: float = 0.5, margin: float = 0.005,
-         coherence: float = 0.12, jobs: Optional[int] = None, skip_existing: bool = False,
-         format: Optional[str] = None, float: bool = False, temperature: bool = False, unit: str = "C",
+def mire(input: Inputs, out: PathLike, *, axis: str = _MIRE["axis"], s: Scale = _MIRE["s"],
+         s_max: float = _MIRE["s_max"], s_step: float = _MIRE["s_step"],
+         margin: float = _MIRE["margin"], coherence: float = _MIRE["coherence"],
+         jobs: Optional[int] = None, skip_existing: bool = False,
+         format: Optional[str] = None, float: bool = False, temperature: bool = False, unit: str = _UNIT,
          **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.mire` on every file (``photonlab nuc mire --input DIR --out DIR``);
     the keyword arguments of the correction are those of :func:`photonlab.nuc.mire`, the
@@ -176,15 +177,17 @@ def mire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "aut
                 float=float, temperature=_thermal(temperature, unit, overrides), params=params)
 
 
-def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "auto",
-           s_max: float = 8.0, s_step: float = 0.5, sigma: Optional[float] = None,
-           gamma: float = 3.0, rule: str = "column-strip", patch: Optional[int] = None,
-           patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
-           stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
+def admire(input: Inputs, out: PathLike, *, axis: str = _ADMIRE["axis"],
+           s: Scale = _ADMIRE["s"], s_max: float = _ADMIRE["s_max"],
+           s_step: float = _ADMIRE["s_step"], sigma: Optional[float] = _ADMIRE["sigma"],
+           gamma: float = _ADMIRE["gamma"], rule: str = _ADMIRE["rule"],
+           patch: Optional[int] = None, patch_along: Optional[Union[str, int]] = None,
+           anchor: Optional[str] = None, stride: int = _ADMIRE["stride"],
+           denoise: bool = _ADMIRE["denoise"], cap_factor: Union[None, float, str] = None,
            margin: Optional[float] = None, scan_margin: Optional[float] = None,
            scan_coherence: Optional[float] = None, jobs: Optional[int] = None,
            skip_existing: bool = False, format: Optional[str] = None, float: bool = False, temperature: bool = False,
-           unit: str = "C", **overrides: Optional[float]) -> BatchResult:
+           unit: str = _UNIT, **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.admire` on every file (``photonlab nuc admire --input DIR --out
     DIR``); the noise σ is estimated per file unless given. See :mod:`photonlab.batch`.
 
@@ -194,23 +197,16 @@ def admire(input: Inputs, out: PathLike, *, axis: str = "columns", s: Scale = "a
     >>> photonlab.batch.admire(d, os.path.join(d, "out"), s=1.0).done
     1
     """
-    params = {"axis": _text("axis", axis), "s": _scale(s), "s_max": _real("s_max", s_max),
-              "s_step": _real("s_step", s_step), "sigma": _real("sigma", sigma, optional=True),
-              "gamma": _real("gamma", gamma), "rule": _text("rule", rule),
-              "patch": _maybe("patch", patch), "patch_along": _patch_along(patch_along),
-              "anchor": _text("anchor", anchor, optional=True), "stride": _whole("stride", stride),
-              "denoise": bool(denoise),
-              "cap_factor": _real("cap_factor", cap_factor, optional=True),
-              "margin": _real("margin", margin, optional=True),
-              "scan_margin": _real("scan_margin", scan_margin, optional=True),
-              "scan_coherence": _real("scan_coherence", scan_coherence, optional=True)}
+    params = _admire_kwargs(axis, s, s_max, s_step, sigma, gamma, rule, patch, patch_along,
+                            anchor, stride, denoise, cap_factor, margin, scan_margin,
+                            scan_coherence)
     return _run("admire", input, out, jobs=jobs, skip_existing=skip_existing, format=format,
                 float=float, temperature=_thermal(temperature, unit, overrides), params=params)
 
 
-def tvline(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optional[int] = None,
+def tvline(input: Inputs, out: PathLike, *, axis: str = _AXIS, jobs: Optional[int] = None,
            skip_existing: bool = False, format: Optional[str] = None, float: bool = False,
-           temperature: bool = False, unit: str = "C",
+           temperature: bool = False, unit: str = _UNIT,
            **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.tvline` on every file (``photonlab nuc tvline --input DIR --out
     DIR``). See :mod:`photonlab.batch`.
@@ -226,9 +222,9 @@ def tvline(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optiona
                 params={"axis": _text("axis", axis)})
 
 
-def colstats(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optional[int] = None,
+def colstats(input: Inputs, out: PathLike, *, axis: str = _AXIS, jobs: Optional[int] = None,
              skip_existing: bool = False, format: Optional[str] = None, float: bool = False,
-             temperature: bool = False, unit: str = "C",
+             temperature: bool = False, unit: str = _UNIT,
              **overrides: Optional[float]) -> BatchResult:
     """:func:`photonlab.nuc.colstats` on every file (``photonlab nuc colstats --input DIR --out
     DIR``). See :mod:`photonlab.batch`.
@@ -244,8 +240,9 @@ def colstats(input: Inputs, out: PathLike, *, axis: str = "columns", jobs: Optio
                 params={"axis": _text("axis", axis)})
 
 
-def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = None, patch: int = 8,
-                anisotropic: Optional[float] = None, axis: str = "columns",
+def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = _DCT["sigma"],
+                patch: int = _DCT["patch"], anisotropic: Optional[float] = _DCT["anisotropic"],
+                axis: str = _DCT["axis"],
                 jobs: Optional[int] = None, skip_existing: bool = False,
                 format: Optional[str] = None, float: bool = False) -> BatchResult:
     """:func:`photonlab.denoise_dct` on every file (``photonlab denoise dct --input DIR --out
@@ -264,7 +261,7 @@ def denoise_dct(input: Inputs, out: PathLike, *, sigma: Optional[float] = None, 
                 float=float, temperature=None, params=params)
 
 
-def temperature(input: Inputs, out: PathLike, *, unit: str = "C", jobs: Optional[int] = None,
+def temperature(input: Inputs, out: PathLike, *, unit: str = _UNIT, jobs: Optional[int] = None,
                 skip_existing: bool = False, format: Optional[str] = None,
                 **overrides: Optional[float]) -> BatchResult:
     """FLIR files to float32 temperatures (``photonlab ir temperature --input DIR --out DIR``):

@@ -64,7 +64,8 @@ def _per_frame(stack: Any, fn: Any, axis: str, s: Any, kwargs: Dict[str, Any]) -
                             meta=np.empty((0,) * stack.ndim, probe.dtype))
 
 
-def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: Any) -> "da.Array":
+def mire(stack: Any, axis: str = _nuc._MIRE["axis"], s: _nuc.Scale = _nuc._MIRE["s"],
+         **kwargs: Any) -> "da.Array":
     """:func:`photonlab.nuc.mire` (thesis Part II §4.3) on every frame (``map_blocks``),
     lazily; the keyword arguments are those of :func:`photonlab.nuc.mire`.
 
@@ -78,7 +79,7 @@ def mire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto", **kwargs: An
     return _per_frame(stack, _nuc.mire, axis, s, kwargs)
 
 
-def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
+def admire(stack: Any, axis: str = _nuc._ADMIRE["axis"], s: _nuc.Scale = _nuc._ADMIRE["s"],
            **kwargs: Any) -> "da.Array":
     """:func:`photonlab.nuc.admire` (thesis Part II §5) on every frame (``map_blocks``),
     lazily; the keyword arguments are those of :func:`photonlab.nuc.admire`.
@@ -94,15 +95,15 @@ def admire(stack: Any, axis: str = "columns", s: _nuc.Scale = "auto",
 
 def _first_scale(frame: np.ndarray, axis: str, denoise: bool, s_max: float,
                  s_step: float) -> float:
-    # The scale the streaming corrector freezes with s="fixed": the automatic scan of the
-    # first frame with the library's default settings (VideoCorrector::correct_alone).
+    # The scale the streaming corrector freezes with a fixed policy: the automatic scan of
+    # the first frame with the library's default settings (VideoCorrector::correct_alone).
     if denoise:
         return float(_nuc.admire(frame, axis, "auto", s_max=s_max, s_step=s_step)[1].s_star)
     return float(_nuc.mire(frame, axis, "auto", s_max=s_max, s_step=s_step)[1].s_star)
 
 
 def _video_block(block: np.ndarray, s_star: Optional[float] = None, *, window: int,
-                 causal: bool, policy: str, given: Optional[float], axis: str, denoise: bool,
+                 causal: bool, s: str, frozen: bool, axis: str, denoise: bool,
                  s_max: float, s_step: float, threads: Optional[int],
                  block_id=None, block_info=None) -> np.ndarray:
     i = block_id[0]
@@ -110,10 +111,10 @@ def _video_block(block: np.ndarray, s_star: Optional[float] = None, *, window: i
     # map_overlap added `window` frames on each side, except at the ends of the stack.
     left = 0 if i == 0 else window
     right = 0 if i == n - 1 else window
-    if policy == "fixed" and i > 0:
-        # Only the first block sees frame 0 first; the others use the scale it freezes.
-        policy, given = "given", s_star
-    out, _ = _native.correct_video_py(block, window, causal, policy, given, axis, denoise,
+    if frozen and i > 0:
+        # Only the first block sees frame 0 first; the others are given the scale it freezes.
+        s = repr(float(s_star))
+    out, _ = _native.correct_video_py(block, window, causal, s, axis, denoise,
                                       s_max, s_step, left, block.shape[0] - right, threads)
     return out
 
@@ -133,15 +134,18 @@ def _min_chunks(chunks: Sequence[int], minimum: int) -> tuple:
     return tuple(out)
 
 
-def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Scale = "fixed",
-                  *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                  s_step: float = 0.5, threads: Optional[int] = 1,
-                  map_every: int = 1) -> "da.Array":
+def correct_video(stack: Any, window: int = _nuc._VIDEO["window"],
+                  causal: bool = _nuc._VIDEO["causal"], s: _nuc.Scale = _nuc._VIDEO["s"], *,
+                  axis: str = _nuc._VIDEO["axis"], denoise: bool = _nuc._VIDEO["denoise"],
+                  s_max: float = _nuc._VIDEO["s_max"], s_step: float = _nuc._VIDEO["s_step"],
+                  threads: Optional[int] = 1,
+                  map_every: int = _nuc._VIDEO["map_every"]) -> "da.Array":
     """Video NUC (:class:`photonlab.nuc.VideoCorrector`, thesis Part II temporal midway) of a
     dask stack, lazily: ``map_overlap`` with depth ``window`` along time, so every frame sees
     the frames t−W..t+W it needs (scene cuts inside them handled as the streaming corrector
     does). With ``s="fixed"`` the scale is scanned once on frame 0 (a small task every block
-    depends on). Bit-identical to ``photonlab nuc video`` whatever the chunking.
+    depends on). Bit-identical to ``photonlab nuc video`` whatever the chunking. A tracked
+    policy (``"tracked"``, ``"tracked:R:N"``) is refused: it follows s* from frame to frame.
 
     ``threads`` is per task (default 1: one task per Dask worker thread). ``map_every``
     must stay 1: the key frames of :class:`photonlab.nuc.VideoCorrector` depend on the
@@ -154,7 +158,9 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     >>> bool((lazy.compute(scheduler="synchronous") == photonlab.nuc.correct_video(stack, window=1)).all())
     True
     """
-    policy, given = _nuc._policy(s)
+    s = _nuc._policy(s)
+    # What the policy does along the sequence, by the library's parser (which checks it).
+    policy = _native.scale_policy_py(s)
     if map_every != 1:
         # Key frames and their maps carry over from block to block, like the tracked scan.
         raise _native.Error(f"invalid map_every: {map_every!r}: the key frames' maps depend "
@@ -163,8 +169,8 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     if policy == "tracked":
         # The tracked scan follows s* from frame to frame: a block would start without the
         # history of the frames before it, so the result would depend on the chunking.
-        raise _native.Error("invalid s: 'tracked' depends on every earlier frame; "
-                            "use 'auto' or 'fixed' with dask")
+        raise _native.Error(f"invalid s: {s!r}: a tracked scale depends on every earlier "
+                            "frame; use 'auto', 'fixed' or a scale with dask")
     w = _whole("window", window)
     if w > 1000:
         raise _native.Error(f"invalid window: {window}: use 0 to 1000 frames")
@@ -172,11 +178,11 @@ def correct_video(stack: Any, window: int = 8, causal: bool = False, s: _nuc.Sca
     s_max, s_step = _real("s_max", s_max), _real("s_step", s_step)
     # Validate the settings now rather than in a worker.
     axis = _text("axis", axis)
-    _native.VideoCorrector(w, bool(causal), policy, given, axis, bool(denoise), s_max, s_step)
+    _native.VideoCorrector(w, bool(causal), s, axis, bool(denoise), s_max, s_step)
     time_chunks = _min_chunks(stack.chunks[0], max(w, 1))
     if time_chunks != stack.chunks[0]:
         stack = stack.rechunk({0: time_chunks})
-    kwargs = dict(window=w, causal=bool(causal), policy=policy, given=given, axis=axis,
+    kwargs = dict(window=w, causal=bool(causal), s=s, frozen=policy == "fixed", axis=axis,
                   denoise=bool(denoise), s_max=s_max, s_step=s_step,
                   threads=_maybe("threads", threads))
     s_star = None

@@ -15,6 +15,11 @@ from ._args import maybe as _maybe, real as _real, real_pair as _real_pair, real
 from ._args import text as _text, whole as _whole
 from ._report import Report
 
+# The library's defaults (its constructors' and ``Default`` impls', the CLI flags' defaults).
+_D = _native.defaults_py()
+_SIM, _DEBLUR, _EST, _MIP = _D["simulate"], _D["deblur"], _D["estimate"], _D["mip_camera_table"]
+_RANGE: Tuple[float, float] = tuple(_EST["range"])  # type: ignore[assignment]
+
 __all__ = [
     "Code",
     "Simulation",
@@ -170,8 +175,8 @@ def still_scene(code: Union[Code, str, Sequence[float]], *, dt: float = 1.0,
                                                                         bool(analog)))
 
 
-def mip_camera_table(exposures: Sequence[float] = (1.0, 10.0, 100.0, 1000.0, 10000.0),
-                     ratios: Sequence[float] = (1.0, 0.1, 0.01, 1e-3, 1e-4), *,
+def mip_camera_table(exposures: Sequence[float] = tuple(_MIP["exposures"]),
+                     ratios: Sequence[float] = tuple(_MIP["ratios"]), *,
                      fixed: str = "velocity") -> List[List[Dict[str, Any]]]:
     """The accelerating (motion-invariant) camera's gain over the best snapshot on a grid of
     exposures T x ratios |v/a| (thesis Table V.A.1, Thm V.2.1; ``photonlab mip-camera
@@ -200,8 +205,9 @@ class Simulation(Report):
 
 
 def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agrawal", *,
-             velocity: float = 1.0, dt: float = 1.0, snr: float = 100.0, analog: bool = False,
-             direction: str = "rows", seed: int = 0, boundary: str = "lsq",
+             velocity: float = 1.0, dt: float = 1.0, snr: float = _SIM["snr"],
+             analog: bool = _SIM["analog"], direction: str = _SIM["direction"],
+             seed: int = _SIM["seed"], boundary: str = _SIM["boundary"],
              wiener: Optional[float] = None, margin: Optional[int] = None,
              interior: Optional[int] = None, threads: Optional[int] = None) -> Simulation:
     """Simulates a flutter-shutter camera on a landscape (``photonlab simulate``).
@@ -233,8 +239,9 @@ def simulate(image: np.ndarray, code: Union[Code, str, Sequence[float]] = "agraw
 
 
 def estimate_velocity(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
-                      dt: float = 1.0, range: Tuple[float, float] = (0.1, 3.0),
-                      direction: str = "rows", threads: Optional[int] = None) -> Report:
+                      dt: float = 1.0, range: Tuple[float, float] = _RANGE,
+                      direction: str = _EST["direction"],
+                      threads: Optional[int] = None) -> Report:
     """Reads |v| off a coded image (thesis VIII §4; ``photonlab estimate-velocity``).
 
     The code must oscillate in frequency (agrawal, random, binary designs). Fields:
@@ -256,8 +263,8 @@ def estimate_velocity(image: np.ndarray, code: Union[Code, str, Sequence[float]]
 
 def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
            velocity: Optional[float] = None, dt: float = 1.0,
-           range: Tuple[float, float] = (0.1, 3.0), direction: str = "rows",
-           boundary: str = "lsq", wiener: Optional[float] = None,
+           range: Tuple[float, float] = _RANGE, direction: str = _DEBLUR["direction"],
+           boundary: str = _DEBLUR["boundary"], wiener: Optional[float] = None,
            threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
     """Deblurs a coded acquisition (``photonlab deblur``): ``(restored_f32, info)``.
 
@@ -292,8 +299,10 @@ def design(density: str = "gaussian", *, sigma: Optional[float] = None,
     (``vmax``), ``"trimodal"`` (``p0``, ``speed``), ``"delta"`` (``speed``),
     ``"still-mixture"`` (``epsilon``, ``speed``: (1-ε)δ₀ + εδ_speed; :func:`still_mixture`
     compares its design with a burst, as ``photonlab design --density still-mixture`` does) or
-    ``"file:PATH"`` (a histogram). Fields: ``constraint, length, exposure_factor,
-    best_snapshot_dt, best_blur_on_average, dt, code, average_gain``.
+    ``"file:PATH"`` (a histogram file, the path as written), read by the library's parser as
+    the CLI's ``--density``; a density takes its own parameters only. Fields: ``constraint,
+    length, exposure_factor, best_snapshot_dt, best_blur_on_average, dt, code,
+    average_gain``.
 
     >>> import photonlab
     >>> d = photonlab.flutter.design("gaussian", sigma=0.25, length=16, exposure_factor=5.0)
@@ -433,7 +442,7 @@ def mip_camera(accel: float, exposure: float, *, velocity: float = 0.0,
 
 
 def estimate_motion(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
-                    dt: float = 1.0, range: Tuple[float, float] = (0.1, 3.0),
+                    dt: float = 1.0, range: Tuple[float, float] = _RANGE,
                     direction: Optional[str] = None,
                     threads: Optional[int] = None) -> Report:
     """The motion read off a coded image (thesis VIII §4; ``photonlab estimate-velocity``):
@@ -456,8 +465,8 @@ def estimate_motion(image: np.ndarray, code: Union[Code, str, Sequence[float]], 
 
 
 def estimate_velocity_per_line(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
-                               dt: float = 1.0, range: Tuple[float, float] = (0.1, 3.0),
-                               direction: str = "rows", lines_per_region: int = 16,
+                               dt: float = 1.0, range: Tuple[float, float] = _RANGE,
+                               direction: str = _EST["direction"], lines_per_region: int = 16,
                                bin_width: float = 0.05, min_contrast: Optional[float] = None,
                                threads: Optional[int] = None) -> Report:
     """One speed per band of ``lines_per_region`` lines and their histogram (thesis VIII §4,

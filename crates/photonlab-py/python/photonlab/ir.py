@@ -15,8 +15,11 @@ from ._report import Report
 
 __all__ = ["temperature"]
 
+# The library's default unit (``TemperatureOptions::default()``, the CLI's ``--unit``).
+_UNIT = _native.defaults_py()["temperature"]["unit"]
 
-def _options(*, unit: str = "C", emissivity: Optional[float] = None,
+
+def _options(*, unit: str = _UNIT, emissivity: Optional[float] = None,
              object_distance: Optional[float] = None,
              reflected_temperature: Optional[float] = None,
              atmospheric_temperature: Optional[float] = None,
@@ -70,13 +73,14 @@ def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
                 relative_humidity: Optional[float] = None,
                 ir_window_temperature: Optional[float] = None,
                 ir_window_transmission: Optional[float] = None,
-                unit: str = "C") -> Tuple[np.ndarray, Report]:
+                unit: str = _UNIT) -> Tuple[np.ndarray, Report]:
     """Object temperatures (float32, NaN where the model is undefined) from FLIR counts.
 
     ``calibration`` is the file's calibration, e.g.
     ``photonlab.io.read("x.fff").metadata["camera"]["calibration"]``; the keyword arguments
-    override its object parameters (°C, metres, humidity in [0, 1]); ``unit`` is ``"C"``,
-    ``"K"`` or ``"F"``. Returns ``(temperatures, info)`` with the parameters used.
+    override its object parameters (°C, metres, humidity in [0, 1]); ``unit`` is ``"C"``
+    (the default), ``"K"`` or ``"F"``, read by the library's parser as the CLI's ``--unit``.
+    Returns ``(temperatures, info)`` with the parameters used.
 
     To correct stripes, correct the counts first (``photonlab.nuc.mire(counts,
     calibration=cal)``): the non-uniformity model is about counts, not temperatures.

@@ -17,11 +17,17 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from . import _native
-from ._args import maybe as _maybe, real as _real, text as _text, whole as _whole
+from ._args import maybe as _maybe, real as _real, spelled as _spelled, text as _text
+from ._args import whole as _whole
 from ._report import Report
-from .ir import _calibration_json, _options
+from .ir import _UNIT, _calibration_json, _options
 
 Calibration = Mapping[str, Any]
+
+# The library's defaults (its ``Default`` impls, the CLI flags' defaults), by function.
+_D = _native.defaults_py()
+_MIRE, _ADMIRE, _VIDEO = _D["mire"], _D["admire"], _D["video"]
+_DCT, _NU, _AXIS = _D["dct"], _D["simulate_nu"], _D["axis"]
 
 _THERMAL_DOC = """
     With ``calibration`` (the FLIR calibration mapping of
@@ -47,7 +53,7 @@ def _thermal(calibration: Optional[Any], unit: str, overrides: Dict[str, Any]):
         raise TypeError(f"unexpected keyword argument(s): {', '.join(sorted(unknown))}")
     if calibration is None:
         given = [k for k, v in overrides.items() if v is not None]
-        if given or unit != "C":
+        if given or unit != _UNIT:
             first = given[0] if given else "unit"
             raise _native.Error(
                 f"invalid {first}: it applies to temperatures; give calibration= as well")
@@ -78,37 +84,51 @@ Scale = Union[str, float]
 
 
 def _patch_along(patch_along: Optional[Union[str, int]]) -> Optional[str]:
-    # ``"full"``, ``"square"`` or a whole number of pixels, as the CLI's --patch-along reads it.
+    # A string as given, a whole number of pixels as its digits: the text the library's
+    # parser reads, as from the CLI's --patch-along.
     if patch_along is None or isinstance(patch_along, str):
         return _text("patch_along", patch_along, optional=True)
     try:
         return str(_whole("patch_along", patch_along))
     except TypeError:
-        raise TypeError(f"invalid patch_along: {patch_along!r}: use \"full\", \"square\" or a "
-                        f"whole number of pixels (got {type(patch_along).__name__})") from None
+        raise TypeError(f"invalid patch_along: {patch_along!r}: use a string or a whole number "
+                        f"of pixels (got {type(patch_along).__name__})") from None
 
 
-def _scale(s: Scale) -> Optional[float]:
-    if isinstance(s, str):
-        if s.strip().lower() == "auto":
-            return None
-        try:
-            return float(s)
-        except ValueError:
-            raise _native.Error(
-                f"invalid s: {s!r}: expected 'auto' or a scale in [0, 1024] lines") from None
-    return _real("s", s)
+def _scale(s: Scale) -> str:
+    # The text of ``s`` for the library's parser (``"auto"``, a scale; a number as its repr).
+    return _spelled("s", s)
 
 
-def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
-         s_step: float = 0.5, margin: float = 0.005, coherence: float = 0.12,
+def _admire_kwargs(axis: Any, s: Any, s_max: Any, s_step: Any, sigma: Any, gamma: Any,
+                   rule: Any, patch: Any, patch_along: Any, anchor: Any, stride: Any,
+                   denoise: Any, cap_factor: Any, margin: Any, scan_margin: Any,
+                   scan_coherence: Any) -> Dict[str, Any]:
+    # ADMIRE's keywords, types checked (naming each), for the extension, which maps them onto
+    # the library's rule and overrides (shared by photonlab.nuc.admire and photonlab.batch).
+    return {"axis": _text("axis", axis), "s": _scale(s), "s_max": _real("s_max", s_max),
+            "s_step": _real("s_step", s_step), "rule": _text("rule", rule),
+            "patch": _maybe("patch", patch), "patch_along": _patch_along(patch_along),
+            "anchor": _text("anchor", anchor, optional=True), "stride": _whole("stride", stride),
+            "cap_factor": _spelled("cap_factor", cap_factor, optional=True),
+            "margin": _real("margin", margin, optional=True),
+            "scan_margin": _real("scan_margin", scan_margin, optional=True),
+            "scan_coherence": _real("scan_coherence", scan_coherence, optional=True),
+            "denoise": bool(denoise), "sigma": _real("sigma", sigma, optional=True),
+            "gamma": _real("gamma", gamma)}
+
+
+def mire(frame: np.ndarray, axis: str = _MIRE["axis"], s: Scale = _MIRE["s"], *,
+         s_max: float = _MIRE["s_max"], s_step: float = _MIRE["s_step"],
+         margin: float = _MIRE["margin"], coherence: float = _MIRE["coherence"],
          threads: Optional[int] = None, calibration: Optional[Calibration] = None,
-         unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
+         unit: str = _UNIT, **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """MIRE, the midway infrared equalisation (thesis Part II §4.3; ``photonlab nuc mire``).
 
     Every column's (``axis="rows"``: row's) histogram is specified onto the Gaussian-weighted
     midway of its neighbours' histograms; the scale s (in lines) is the one of least TV-line
-    among 0, s_step, …, s_max (``s="auto"``) unless given. ``s = 0`` is the identity. The scan
+    among 0, s_step, …, s_max (``s="auto"``) unless given (a number, or its text as the CLI's
+    ``--s`` takes it). ``s = 0`` is the identity. The scan
     leaves the identity only for a relative TV-line decrease of at least ``margin`` (0 is the
     thesis' literal argmin) and a :func:`line_coherence` of at least ``coherence`` (stripes
     repeat along the lines, vertical objects do not; 0 turns the test off).
@@ -130,23 +150,27 @@ def mire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: 
     return out, Report._from_json("MireInfo", info)
 
 
-def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max: float = 8.0,
-           s_step: float = 0.5, sigma: Optional[float] = None, gamma: float = 3.0,
-           rule: str = "column-strip", patch: Optional[int] = None,
+def admire(frame: np.ndarray, axis: str = _ADMIRE["axis"], s: Scale = _ADMIRE["s"], *,
+           s_max: float = _ADMIRE["s_max"], s_step: float = _ADMIRE["s_step"],
+           sigma: Optional[float] = _ADMIRE["sigma"], gamma: float = _ADMIRE["gamma"],
+           rule: str = _ADMIRE["rule"], patch: Optional[int] = None,
            patch_along: Optional[Union[str, int]] = None, anchor: Optional[str] = None,
-           stride: int = 1, denoise: bool = True, cap_factor: Optional[float] = None,
+           stride: int = _ADMIRE["stride"], denoise: bool = _ADMIRE["denoise"],
+           cap_factor: Union[None, float, str] = None,
            margin: Optional[float] = None, scan_margin: Optional[float] = None,
            scan_coherence: Optional[float] = None,
            threads: Optional[int] = None, calibration: Optional[Calibration] = None,
-           unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
+           unit: str = _UNIT, **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """ADMIRE (thesis Part II §5; ``photonlab nuc admire``): MIRE with one scale per patch
     (§5.1), then the anisotropic sliding-DCT denoiser (§5.2; stripe threshold γ·3σ, σ
     estimated when ``sigma`` is None). ``rule`` is the adaptive rule: ``"column-strip"`` (the
     default, a variant of the thesis: strips 32 lines wide and as long as the lines),
-    ``"thesis"`` (§5.1 as written, 8x8 patches) or ``"issue6"``; ``patch``, ``patch_along``
-    (``"full"``, ``"square"`` or pixels), ``anchor`` (``"global"`` or ``"identity"``),
-    ``cap_factor``, ``margin``, ``scan_margin`` and ``scan_coherence`` (the global scan's
-    :func:`mire` ``coherence``) override the rule's values when given, like the CLI flags.
+    ``"thesis"`` (§5.1 as written, 8x8 patches) or ``"patch"`` (8x8 patches, scales up to s*,
+    the identity unless a patch gains 5%); ``patch``, ``patch_along`` (``"full"``,
+    ``"square"`` or pixels), ``anchor`` (``"global"`` or ``"identity"``), ``cap_factor`` (a
+    factor or ``"inf"``), ``margin``, ``scan_margin`` and ``scan_coherence`` (the global
+    scan's :func:`mire` ``coherence``) override the rule's values when given, like the CLI
+    flags; the library parses every choice, as it does the CLI's.
     Returns ``(corrected, info)`` with ``s_star, tv_before, tv_after, tv_by_s,
     line_coherence, sigma, sigma_estimated, s_histogram``.
 
@@ -156,16 +180,11 @@ def admire(frame: np.ndarray, axis: str = "columns", s: Scale = "auto", *, s_max
     >>> out.dtype, out.shape, info.s_star
     (dtype('uint16'), (64, 64), 1.0)
     """
-    pa = _patch_along(patch_along)
+    kwargs = _admire_kwargs(axis, s, s_max, s_step, sigma, gamma, rule, patch, patch_along,
+                            anchor, stride, denoise, cap_factor, margin, scan_margin,
+                            scan_coherence)
     cal, opts = _thermal(calibration, unit, overrides)
-    out, info = _native.admire_py(frame, _text("axis", axis), _scale(s), _real("s_max", s_max),
-                                  _real("s_step", s_step), sigma, _real("gamma", gamma),
-                                  _text("rule", rule), _maybe("patch", patch), pa,
-                                  _text("anchor", anchor, optional=True),
-                                  _whole("stride", stride),
-                                  bool(denoise), cap_factor, margin, scan_margin,
-                                  scan_coherence, _maybe("threads", threads),
-                                  cal, opts)
+    out, info = _native.admire_py(frame, kwargs, _maybe("threads", threads), cal, opts)
     return out, Report._from_json("AdmireInfo", info)
 
 
@@ -186,7 +205,7 @@ def estimate_noise(frame: np.ndarray, *, threads: Optional[int] = None) -> Repor
                              _native.estimate_noise_py(frame, _maybe("threads", threads)))
 
 
-def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
+def stripe_index(frame: np.ndarray, axis: str = _AXIS) -> float:
     """The no-reference spectral stripe index of a frame in dB (``photonlab nuc stripes``):
     ≈ 0 without stripes along ``axis``.
 
@@ -200,7 +219,7 @@ def stripe_index(frame: np.ndarray, axis: str = "columns") -> float:
     return float(_native.stripe_index_py(frame, _text("axis", axis)))
 
 
-def line_coherence(frame: np.ndarray, axis: str = "columns") -> Optional[float]:
+def line_coherence(frame: np.ndarray, axis: str = _AXIS) -> Optional[float]:
     """The line coherence of a frame (``photonlab nuc stripes``'s ``line_coherence``): the
     median, over pairs of bands along the lines, of the correlation of their line-to-line
     profiles; close to 1 for stripes, close to 0 for a scene without them (the test of
@@ -219,9 +238,9 @@ def line_coherence(frame: np.ndarray, axis: str = "columns") -> Optional[float]:
     return None if c is None else float(c)
 
 
-def tvline(frame: np.ndarray, axis: str = "columns", *,
+def tvline(frame: np.ndarray, axis: str = _AXIS, *,
            threads: Optional[int] = None, calibration: Optional[Calibration] = None,
-           unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
+           unit: str = _UNIT, **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """Baseline: the TV-line correction (thesis Part II §6.1, MegaWave ``resthline``), one
     offset per column; ``photonlab nuc tvline``. Returns ``(corrected, info)``, info with the
     fields of the CLI's ``--json``: ``method, s_star`` (None: no scale), ``tv_before, tv_after,
@@ -239,9 +258,9 @@ def tvline(frame: np.ndarray, axis: str = "columns", *,
     return out, Report._from_json("BaselineInfo", info)
 
 
-def colstats(frame: np.ndarray, axis: str = "columns", *,
+def colstats(frame: np.ndarray, axis: str = _AXIS, *,
              threads: Optional[int] = None, calibration: Optional[Calibration] = None,
-             unit: str = "C", **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
+             unit: str = _UNIT, **overrides: Optional[float]) -> Tuple[np.ndarray, Report]:
     """Baseline: constant-statistics equalisation of every column's mean and standard
     deviation (thesis Part II §6); ``photonlab nuc colstats``. Returns ``(corrected, info)``
     with the fields of :func:`tvline`'s.
@@ -258,7 +277,7 @@ def colstats(frame: np.ndarray, axis: str = "columns", *,
     return out, Report._from_json("BaselineInfo", info)
 
 
-def tv_line(frame: np.ndarray, axis: str = "columns") -> float:
+def tv_line(frame: np.ndarray, axis: str = _AXIS) -> float:
     """The TV-line of a frame: Σ |u(i, j+1) − u(i, j)| across the lines (thesis Part II §4.3,
     the criterion MIRE's scale minimises).
 
@@ -269,13 +288,18 @@ def tv_line(frame: np.ndarray, axis: str = "columns") -> float:
     return _native.tv_line_py(frame, _text("axis", axis))
 
 
-def simulate_nu(clean: np.ndarray, *, strength: float = 1.0, seed: int = 0, noise: float = 0.0,
-                photons: Optional[float] = None, correlation: float = 0.0,
-                axis: str = "columns",
+def simulate_nu(clean: np.ndarray, *, strength: float = _NU["strength"],
+                seed: int = _NU["seed"], noise: float = _NU["noise"],
+                photons: Optional[float] = _NU["photons"],
+                correlation: float = _NU["correlation"], axis: str = _NU["axis"],
+                family: str = _NU["family"],
                 threads: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray, Report]:
     """Simulates random monotone per-column transfer functions φ_j plus noise (the model of
-    Part II, I.1; ``photonlab nuc simulate``). Returns ``(corrupted, truth, info)``, the
-    corrupted frame quantised to the input's dtype; ``info.clipped`` counts clipped samples.
+    Part II, I.1; ``photonlab nuc simulate``). ``family`` is the shape of the φ_j, as the
+    CLI's ``--family``: ``"bowed"`` (gain, offset and a gamma-like bowing, the default),
+    ``"offset"``, ``"gain-offset"``, ``"gamma"`` or ``"drift"``. Returns ``(corrupted, truth,
+    info)``, the corrupted frame quantised to the input's dtype; ``info.clipped`` counts
+    clipped samples.
 
     >>> import numpy as np, photonlab
     >>> clean = (np.arange(64 * 64).reshape(64, 64) % 200).astype(np.uint8)
@@ -286,12 +310,13 @@ def simulate_nu(clean: np.ndarray, *, strength: float = 1.0, seed: int = 0, nois
     a, b, info = _native.simulate_nu_py(clean, _real("strength", strength), _whole("seed", seed),
                                         _real("noise", noise), photons,
                                         _real("correlation", correlation), _text("axis", axis),
-                                        _maybe("threads", threads))
+                                        _text("family", family), _maybe("threads", threads))
     return a, b, Report._from_json("NuSimulation", info)
 
 
-def denoise_dct(image: np.ndarray, sigma: Optional[float] = None, *, patch: int = 8,
-                anisotropic: Optional[float] = None, axis: str = "columns",
+def denoise_dct(image: np.ndarray, sigma: Optional[float] = _DCT["sigma"], *,
+                patch: int = _DCT["patch"], anisotropic: Optional[float] = _DCT["anisotropic"],
+                axis: str = _DCT["axis"],
                 threads: Optional[int] = None) -> Tuple[np.ndarray, Report]:
     """Sliding-DCT denoising (Yu & Sapiro; thesis Part II §5.2; ``photonlab denoise dct``).
 
@@ -312,17 +337,9 @@ def denoise_dct(image: np.ndarray, sigma: Optional[float] = None, *, patch: int 
     return out, Report._from_json("DctInfo", info)
 
 
-def _policy(s: Scale) -> Tuple[str, Optional[float]]:
-    if isinstance(s, str):
-        k = s.strip().lower()
-        if k in ("auto", "fixed", "tracked"):
-            return k, None
-        try:
-            return "given", float(s)
-        except ValueError:
-            raise _native.Error(
-                f"invalid s: {s!r}: use 'auto', 'fixed', 'tracked' or a scale in [0, 1024] lines") from None
-    return "given", _real("s", s)
+def _policy(s: Scale) -> str:
+    # The text of the scale policy ``s`` for the library's parser (a number as its repr).
+    return _spelled("s", s)
 
 
 class VideoCorrector:
@@ -332,9 +349,10 @@ class VideoCorrector:
     stripes without ghosts, then specified onto the Gaussian-weighted midway of the global
     histograms of frames t−W..t+W (t−W..t with ``causal=True``): the temporal midway of
     thesis Part II, which removes the flicker. The window never straddles a scene cut. At most
-    2W+1 frames are held. ``s``: ``"auto"`` (scan every frame), ``"fixed"`` (scan the first
-    frame and reuse its s*, the fast path), ``"tracked"`` (scan every frame near the previous
-    s* only, ``photonlab nuc video --s tracked``) or a scale.
+    2W+1 frames are held. ``s`` is the scale policy, as ``photonlab nuc video --s`` takes it:
+    ``"auto"`` (scan every frame, the default), ``"fixed"`` (scan the first frame and reuse
+    its s*, the fast path), ``"tracked"`` (scan every frame near the previous s* only;
+    ``"tracked:R:N"``: R steps each side, a full scan every N frames) or a scale.
 
     ``push(frame)`` returns the list of frames whose window is complete (frame t leaves once
     t+W is in; at once when causal), ``finish()`` the rest. The outputs are bit-identical to
@@ -363,15 +381,16 @@ class VideoCorrector:
     [dtype('uint16')]
     """
 
-    def __init__(self, window: int = 8, causal: bool = False, s: Scale = "fixed", *,
-                 axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                 s_step: float = 0.5, map_every: int = 1,
+    def __init__(self, window: int = _VIDEO["window"], causal: bool = _VIDEO["causal"],
+                 s: Scale = _VIDEO["s"], *, axis: str = _VIDEO["axis"],
+                 denoise: bool = _VIDEO["denoise"], s_max: float = _VIDEO["s_max"],
+                 s_step: float = _VIDEO["s_step"], map_every: int = _VIDEO["map_every"],
                  calibration: Optional[Calibration] = None,
-                 unit: str = "C", **overrides: Optional[float]) -> None:
-        policy, given = _policy(s)
+                 unit: str = _UNIT, **overrides: Optional[float]) -> None:
+        policy = _policy(s)
         window = _whole("window", window)
         cal, opts = _thermal(calibration, unit, overrides)
-        self._inner = _native.VideoCorrector(window, bool(causal), policy, given,
+        self._inner = _native.VideoCorrector(window, bool(causal), policy,
                                              _text("axis", axis),
                                              bool(denoise), _real("s_max", s_max),
                                              _real("s_step", s_step), cal, opts,
@@ -411,12 +430,14 @@ class VideoCorrector:
                 f"received={self.received})")
 
 
-def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: Scale = "fixed",
-                  *, axis: str = "columns", denoise: bool = False, s_max: float = 8.0,
-                  s_step: float = 0.5, map_every: int = 1, info: bool = False,
+def correct_video(stack: np.ndarray, window: int = _VIDEO["window"],
+                  causal: bool = _VIDEO["causal"], s: Scale = _VIDEO["s"], *,
+                  axis: str = _VIDEO["axis"], denoise: bool = _VIDEO["denoise"],
+                  s_max: float = _VIDEO["s_max"], s_step: float = _VIDEO["s_step"],
+                  map_every: int = _VIDEO["map_every"], info: bool = False,
                   threads: Optional[int] = None,
                   calibration: Union[None, Calibration, List[Calibration]] = None,
-                  unit: str = "C", **overrides: Optional[float]):
+                  unit: str = _UNIT, **overrides: Optional[float]):
     """Video NUC of a whole stack (frames x H x W, or frames x H x W x C) in one call: the
     :class:`VideoCorrector` over every frame (same bits as ``photonlab nuc video``;
     ``map_every`` as there).
@@ -436,10 +457,10 @@ def correct_video(stack: np.ndarray, window: int = 8, causal: bool = False, s: S
     >>> out.shape, out.dtype
     ((4, 32, 32), dtype('uint16'))
     """
-    policy, given = _policy(s)
+    policy = _policy(s)
     cal, opts = _thermal(calibration, unit, overrides)
     out, rep = _native.correct_video_py(stack, _whole("window", window), bool(causal), policy,
-                                        given, _text("axis", axis),
+                                        _text("axis", axis),
                                         bool(denoise), _real("s_max", s_max),
                                         _real("s_step", s_step), 0, None,
                                         _maybe("threads", threads), cal, opts,
