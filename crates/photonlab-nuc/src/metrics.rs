@@ -32,7 +32,7 @@ pub const COHERENCE_BANDS: usize = 4;
 ///
 /// Above what clean scenes read (vertical objects included), well below the real striped
 /// frames: the non-uniformity it leaves uncorrected is mostly slow drift, whose high-passed
-/// pattern is weak and where MIRE gains little (`examples/nuc_experiments.rs gate`).
+/// pattern is weak and where MIRE gains little (`experiments/src/bin/nuc_gate.rs`).
 pub const DEFAULT_COHERENCE: f64 = 0.12;
 
 /// Fewest lines, and fewest samples per band along them, for which [`line_coherence`] is

@@ -33,7 +33,7 @@
 //!
 //! Texture that is rough at the pixel scale everywhere (dense grass) still leaves energy in
 //! every direction of every patch; there the estimate is an upper bound of σ. The measured
-//! accuracy is in `examples/nuc_experiments.rs sigma` and in docs/nuc/noise.md.
+//! accuracy is in `experiments/src/bin/nuc_sigma.rs` and in docs/nuc/noise.md.
 
 use crate::error::{NucError, Result};
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -56,7 +56,7 @@ pub struct NoiseConfig {
     pub max_iterations: usize,
 }
 
-/// The defaults, chosen by the sweep of `examples/nuc_experiments.rs sigma --sweep` over
+/// The defaults, chosen by the sweep of `experiments/src/bin/nuc_sigma.rs --sweep` over
 /// patch sides and quantiles (smaller patches than Liu et al.'s 7x7 and a lower quantile
 /// than their 0.99 keep more texture-free patches on small frames; the textured scenes at
 /// low σ remain the hard cases).

@@ -10,13 +10,13 @@ use crate::mire::Scale;
 /// global s*, [`Anchor::Global`]): large enough that the chance dips of a textured strip's
 /// TV-line do not move it off s*, small enough that a strip whose stripes differ from the
 /// global estimate still takes its own scale (chosen on the benchmark grid,
-/// `examples/nuc_experiments.rs adaptive --grid`; docs/nuc/benchmark.md).
+/// `experiments/src/bin/nuc_adaptive.rs --grid`; docs/nuc/benchmark.md).
 pub const DEFAULT_MARGIN: f64 = 0.02;
 
 /// The default width of the adaptive step's strips, in lines (columns for
 /// [`Axis::Columns`]); along the lines they span the whole image ([`DEFAULT_PATCH_ALONG`]):
 /// wide enough for a strip's TV-line to tell stripes from content, narrow enough to follow
-/// non-uniformity that changes across the frame (`examples/nuc_experiments.rs adaptive`).
+/// non-uniformity that changes across the frame (`experiments/src/bin/nuc_adaptive.rs`).
 pub const DEFAULT_PATCH: usize = 32;
 
 /// The default patch extent along the lines: the whole line (strips).
@@ -33,8 +33,8 @@ pub const DEFAULT_CAP_FACTOR: f64 = 1.0;
 
 /// The stripe-threshold multiplier γ (`T_j = γ T`): γ > 1 pays because stripe residues
 /// concentrate in the coefficients that vary only across the stripes; textured scenes
-/// prefer a smaller γ, smooth ones a larger (the γ sweep of `examples/nuc_experiments.rs
-/// gamma`).
+/// prefer a smaller γ, smooth ones a larger (the γ sweep of
+/// `experiments/src/bin/nuc_gamma.rs`).
 pub const DEFAULT_GAMMA: f32 = 3.0;
 
 /// The scale a patch of the adaptive step falls back to when no scale is clearly better.
@@ -303,7 +303,7 @@ impl AdmireConfig {
     /// every scale of the scan, the least patch TV-line wins, no margin on the patches nor on
     /// the global scan, no coherence test. It alters clean images (content-driven patches
     /// choose large scales) and loses to MIRE on textured scenes
-    /// (`examples/nuc_experiments.rs adaptive`).
+    /// (`experiments/src/bin/nuc_adaptive.rs`).
     ///
     /// ```
     /// use photonlab_nuc::{AdmireConfig, Anchor};

@@ -131,7 +131,7 @@ impl Scale {
 /// The default relative TV-line decrease the automatic scan needs to leave the identity:
 /// above the fraction of a percent by which a clean textured image's TV-line dips at a small
 /// scale, well below the decrease of the weakest simulated non-uniformity and of the real
-/// frames (`examples/nuc_experiments.rs decrease`).
+/// frames (`experiments/src/bin/nuc_decrease.rs`).
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
 /// The identity scale of a scan (`s < 1/4`, a one-tap kernel), if it has one: what the
