@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one test command: the Rust workspace's tests, then the Python package's (photonlab-py).
 #
-# Runs `cargo test --workspace --release --locked` (the Python extension, the experiments and
+# Runs `cargo test --workspace --profile release-tests --locked` (release's optimisation without
+# its LTO, see Cargo.toml; the Python extension, the experiments and
 # the fixture writers excluded: they have no Rust tests; maturin builds the extension below) and
 # every Rust example it built, runs the NUC tests again on the portable kernels from the binaries
 # just built (PHOTONLAB_SIMD=portable is read at run time), then makes a venv in target/py-venv,
@@ -11,22 +12,26 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
+# One build profile for everything below: the tests, the examples, the CLI pytest compares with
+# and the Python extension (maturin).
+PROFILE=release-tests
+OUT="$ROOT/target/$PROFILE"
 
 PYTHON=${PYTHON:-python3}
 VENV="$ROOT/target/py-venv"
 # Crates with no Rust tests, built elsewhere (maturin) or checked by clippy only.
 EXCLUDE="--exclude photonlab-py --exclude photonlab-experiments --exclude photonlab-tools"
 
-echo "== cargo test --workspace --release --locked"
-cargo test --workspace $EXCLUDE --release --locked
+echo "== cargo test --workspace --profile $PROFILE --locked"
+cargo test --workspace $EXCLUDE --profile "$PROFILE" --locked
 
 # The user examples (crates/*/examples/*.rs): `cargo test` above built each of them into
-# target/release/examples/; each must run on the bundled assets and exit 0. Only the examples
+# target/$PROFILE/examples/; each must run on the bundled assets and exit 0. Only the examples
 # with a source are run (the directory also holds stale and hashed copies).
 echo "== Rust examples"
 for src in crates/*/examples/*.rs; do
   name=$(basename "$src" .rs)
-  exe="$ROOT/target/release/examples/$name"
+  exe="$OUT/examples/$name"
   if [ ! -x "$exe" ]; then
     echo "$exe is missing after cargo test" >&2
     exit 1
@@ -41,7 +46,7 @@ done
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
 # The same build, listed without compiling anything again; its library and integration test
 # binaries of photonlab-nuc run once more with the portable kernels forced.
-NUC_TESTS=$(cargo test --workspace $EXCLUDE --release --locked --no-run \
+NUC_TESTS=$(cargo test --workspace $EXCLUDE --profile "$PROFILE" --locked --no-run \
   --message-format=json 2>/dev/null | "$PYTHON" -c '
 import json, sys
 for line in sys.stdin:
@@ -63,8 +68,8 @@ done
 # The CLI the Python tests compare with: `cargo test` above built it for the CLI's integration
 # tests (a separate `cargo build -p photonlab-cli` would resolve features differently and
 # rebuild the whole tree).
-if [ ! -x "$ROOT/target/release/photonlab" ]; then
-  echo "target/release/photonlab is missing after cargo test" >&2
+if [ ! -x "$OUT/photonlab" ]; then
+  echo "$OUT/photonlab is missing after cargo test" >&2
   exit 1
 fi
 
@@ -79,6 +84,7 @@ fi
 # compiled are reused (only pyo3 and the binding are built again). The package is built once:
 # with its test dependencies on a fresh venv, alone (--no-deps) when they are already there.
 export CARGO_TARGET_DIR="$ROOT/target"
+export MATURIN_PEP517_ARGS="--profile $PROFILE"
 if "$VENV/bin/python" -c "import dask, distributed, zarr, pytest, numpy" 2>/dev/null; then
   "$VENV/bin/python" -m pip install --quiet --force-reinstall --no-deps "$ROOT/crates/photonlab-py"
 else
@@ -88,7 +94,7 @@ fi
 echo "== pytest crates/photonlab-py/tests"
 cd "$ROOT/crates/photonlab-py"
 set +e
-PHOTONLAB_BIN="$ROOT/target/release/photonlab" "$VENV/bin/python" -m pytest -q -p no:cacheprovider tests
+PHOTONLAB_BIN="$OUT/photonlab" "$VENV/bin/python" -m pytest -q -p no:cacheprovider tests
 status=$?
 set -e
 if [ "$status" -eq 5 ]; then

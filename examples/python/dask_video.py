@@ -24,7 +24,8 @@ if __name__ == "__main__":
         got = np.asarray(da.from_zarr(f"{d}/out.zarr"))
         print("identical to the single-process corrector:",
               np.array_equal(got, photonlab.nuc.correct_video(stack, window=8, s="fixed")))
+        # A strip 512 pixels along the blur: at |v| = 1.5 the 52-slot codes need 320 of them.
         table = photonlab.dask.simulate_sweep(
-            np.asarray(photonlab.io.read("assets/images/camera.png"))[:128, :128],
+            np.asarray(photonlab.io.read("assets/images/camera.png"))[:64, :],
             codes=["agrawal", "random"], velocities=[0.5, 1.0, 1.5], seeds=range(4))
         print(table)
