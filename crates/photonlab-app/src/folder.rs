@@ -8,6 +8,7 @@
 //! runner only schedules them, keeps going when one fails, and reports every file in input
 //! order.
 
+use crate::output::{inode, OutputFolder};
 use photonlab_core::error::{CoreError, Result};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
@@ -209,46 +210,32 @@ pub fn output_extension(input: &Path, format: Option<&str>, fixed: Option<&str>)
     }
 }
 
-/// The output directory of a batch: `out` if it is a directory, else created when its parent
-/// exists. A file, or a missing parent, is refused (parameter `out`).
+/// Plans a batch into the folder `out` before any work: checks the folder
+/// ([`OutputFolder::plan`]: new, empty or a previous photonlab output), names every output
+/// ([`plan_batch`]), then creates and marks the folder. A refused batch creates nothing; the
+/// folder is removed again when the returned [`OutputFolder`] is dropped with no output in it.
 ///
 /// ```
-/// use photonlab_app::folder::prepare_out_dir;
+/// use photonlab_app::folder::prepare_batch;
 /// let d = tempfile::tempdir()?;
-/// let out = prepare_out_dir(&d.path().join("results"))?;
-/// assert!(out.is_dir());
-/// assert!(prepare_out_dir(&d.path().join("no/such/dir")).is_err());
+/// let input = d.path().join("a.png");
+/// std::fs::write(&input, b"x")?;
+/// let (folder, plan) = prepare_batch(&[input], &d.path().join("results"), |_| "tiff".into())?;
+/// assert!(folder.path().is_dir());
+/// assert!(plan[0].output.ends_with("results/a.tiff"));
+/// assert!(prepare_batch(&[], &d.path().join("no/such/dir"), |_| "tiff".into()).is_err());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn prepare_out_dir(out: &Path) -> Result<PathBuf> {
-    if out.is_dir() {
-        return Ok(out.to_path_buf());
-    }
-    if out.exists() {
-        return Err(CoreError::param(
-            "out",
-            format!(
-                "{}: a batch writes into a directory, and this is a file",
-                out.display()
-            ),
-        ));
-    }
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !parent.is_dir() {
-        return Err(CoreError::param(
-            "out",
-            format!(
-                "{}: the directory {} does not exist; create it first",
-                out.display(),
-                parent.display()
-            ),
-        ));
-    }
-    std::fs::create_dir(out).map_err(|e| CoreError::io(out, e))?;
-    Ok(out.to_path_buf())
+pub fn prepare_batch(
+    inputs: &[PathBuf],
+    out: &Path,
+    extension: impl Fn(&Path) -> String,
+) -> Result<(OutputFolder, Vec<BatchItem>)> {
+    // The naming checks first: an `out` that is the input folder is refused as such.
+    let plan = plan_batch(inputs, out, extension)?;
+    let mut folder = OutputFolder::plan("out", out)?;
+    folder.create()?;
+    Ok((folder, plan))
 }
 
 /// Reads one input image of a batch in its own sample format (what `photonlab nuc --input`
@@ -307,8 +294,9 @@ pub struct BatchItem {
 
 /// The outputs of `inputs` in `out_dir`, each named after its input with the extension
 /// `extension(input)` (e.g. the input's own, or `tiff` for formats photonlab reads but does
-/// not write). Refused before anything runs: an output that is an input (photonlab never
-/// overwrites an input), and two inputs whose outputs coincide (`a.png`, `a.tif` → `a.tiff`).
+/// not write). Refused before anything runs: an output that is an input, by path or as a
+/// hard link to it (photonlab never overwrites an input), and two inputs whose outputs
+/// coincide (`a.png`, `a.tif` → `a.tiff`).
 ///
 /// ```
 /// use photonlab_app::folder::plan_batch;
@@ -347,6 +335,11 @@ pub fn plan_batch(
         }
     };
     let input_set: HashMap<PathBuf, &PathBuf> = inputs.iter().map(|p| (canonical(p), p)).collect();
+    // An existing output that is a hard link to an input is that input under another name.
+    let input_inodes: HashMap<(u64, u64), &PathBuf> = inputs
+        .iter()
+        .filter_map(|p| inode(p).map(|i| (i, p)))
+        .collect();
     let mut seen: HashMap<PathBuf, &PathBuf> = HashMap::new();
     let mut plan = Vec::with_capacity(inputs.len());
     for input in inputs {
@@ -364,6 +357,18 @@ pub fn plan_batch(
                 format!(
                     "the output {} of {} is the input {}: photonlab never overwrites an input; \
                      choose another output directory",
+                    output.display(),
+                    input.display(),
+                    i.display()
+                ),
+            ));
+        }
+        if let Some(i) = inode(&output).and_then(|n| input_inodes.get(&n)) {
+            return Err(CoreError::param(
+                "out",
+                format!(
+                    "the output {} of {} is a hard link to the input {}: photonlab never \
+                     overwrites an input; remove the link or choose another output directory",
                     output.display(),
                     input.display(),
                     i.display()

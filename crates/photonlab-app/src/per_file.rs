@@ -1,5 +1,5 @@
 //! The per-file work of a batch of corrections: read one input keeping its
-//! sample format, correct it, write the result atomically; or, for temperatures, read a FLIR
+//! sample format, correct it, write the result by the output rules ([`crate::output`]); or, for temperatures, read a FLIR
 //! frame's counts and calibration, correct the counts and write float32 temperatures
 //! ([`crate::thermal::correct_then_temperature`]: the correction works on counts, never on
 //! temperatures).
@@ -8,7 +8,8 @@
 //! [`crate::folder`]; a front end (the Python package) passes [`correct_file`] or
 //! [`temperature_file`] to [`crate::folder::run_batch`] as the per-file closure.
 
-use crate::folder::{read_frame, write_output};
+use crate::folder::read_frame;
+use crate::output::{Kind, OutFile, Outputs};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::{read_flir, read_seq, FlirFile};
@@ -123,9 +124,10 @@ fn lowercase_extension(path: &Path) -> String {
 }
 
 /// Reads `input`, corrects it with `correct` (which returns the corrected image and its
-/// report) and writes `output` atomically, as `mode` says. The output's file type is checked
-/// against the samples to write before the correction runs, so an impossible output (float
-/// temperatures as PNG) fails at once.
+/// report) and writes `output` as `mode` says, through an [`Outputs`] plan (never onto the
+/// input, a device or a directory; nothing left behind on failure). The output's file type is
+/// checked against the samples to write before the correction runs, so an impossible output
+/// (float temperatures as PNG) fails at once.
 ///
 /// ```
 /// use photonlab_app::per_file::{correct_file, FileMode};
@@ -152,7 +154,10 @@ pub fn correct_file<R, F>(
 where
     F: FnOnce(&Image) -> Result<(Image, R)>,
 {
-    match mode {
+    let mut plan = Outputs::new();
+    plan.input("input", input);
+    let f = plan.file("out", output, Kind::Image)?;
+    let done = match mode {
         FileMode::Image { float } => {
             let loaded = read_frame(input)?;
             let format = if *float {
@@ -162,11 +167,11 @@ where
             };
             photonlab_io::check_encodable(output, loaded.image.channels(), format)?;
             let (out, report) = correct(&loaded.image)?;
-            write_output(output, &out, format)?;
-            Ok(CorrectedFile {
+            plan.write_image(f, &out, format)?;
+            CorrectedFile {
                 report,
                 temperature: None,
-            })
+            }
         }
         FileMode::Temperature(opts) => {
             let file = read_radiometric(input)?;
@@ -180,13 +185,15 @@ where
             })?;
             let report = report
                 .ok_or_else(|| NucError::param("correct", "the correction returned no report"))?;
-            write_output(output, &r.temperatures.image, SampleFormat::F32)?;
-            Ok(CorrectedFile {
+            plan.write_image(f, &r.temperatures.image, SampleFormat::F32)?;
+            CorrectedFile {
                 report,
                 temperature: Some(TemperatureReport::of(&r.temperatures)),
-            })
+            }
         }
-    }
+    };
+    plan.commit()?;
+    Ok(done)
 }
 
 /// The inputs of a batch of temperature conversions: FLIR frames and `.seq` sequences.
@@ -215,45 +222,10 @@ fn is_seq(p: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
 }
 
-/// Where [`temperature_file_to`] writes its result.
-#[derive(Clone, Copy, Debug)]
-pub enum Destination<'a> {
-    /// This file, written through a temporary in its folder and renamed into place, so a
-    /// failure never leaves half a file.
-    Atomic(&'a Path),
-    /// The bytes go to `staging`, an existing file of a caller's all-or-none output plan
-    /// that the caller moves to `target` once everything succeeded (the CLI's); `target`
-    /// chooses the file type and names the output in the report.
-    Staged {
-        /// The output the user asked for.
-        target: &'a Path,
-        /// Where the bytes go now.
-        staging: &'a Path,
-    },
-}
-
-impl Destination<'_> {
-    /// The output the user asked for.
-    ///
-    /// ```
-    /// use photonlab_app::per_file::Destination;
-    /// use std::path::Path;
-    /// let (t, s) = (Path::new("out/t.tiff"), Path::new("out/.t.staged"));
-    /// assert_eq!(Destination::Atomic(t).target(), t);
-    /// assert_eq!(Destination::Staged { target: t, staging: s }.target(), t);
-    /// ```
-    pub fn target(&self) -> &Path {
-        match self {
-            Destination::Atomic(p) => p,
-            Destination::Staged { target, .. } => target,
-        }
-    }
-}
-
 /// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
 /// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
-/// each with its own calibration, into a multi-page TIFF. [`temperature_file_to`] with
-/// [`Destination::Atomic`].
+/// each with its own calibration, into a multi-page TIFF. [`temperature_into`] with a plan
+/// of its own, committed on success.
 ///
 /// ```
 /// use photonlab_app::per_file::temperature_file;
@@ -269,31 +241,42 @@ pub fn temperature_file(
     output: &Path,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
-    temperature_file_to(input, Destination::Atomic(output), opts)
+    let mut plan = Outputs::new();
+    plan.input("input", input);
+    let f = plan.file("out", output, Kind::Image)?;
+    let r = temperature_into(input, &plan, f, opts)?;
+    plan.commit()?;
+    Ok(r)
 }
 
-/// [`temperature_file`] to any [`Destination`]: the one conversion behind `photonlab ir
-/// temperature` (file and folder), `photonlab.batch.temperature` and
-/// [`temperature_file`]. Errors say which file they concern ([`NucError::Within`]
+/// [`temperature_file`] into the planned file `file` of a caller's [`Outputs`] plan, which
+/// the caller commits with its other outputs: the one conversion behind `photonlab ir
+/// temperature` (file and folder), `photonlab.batch.temperature` and [`temperature_file`]. Errors say which file they concern ([`NucError::Within`]
 /// `input`, `input frame N` of a sequence, or `out`); a refused parameter names itself.
 ///
 /// ```
-/// use photonlab_app::per_file::{temperature_file_to, Destination};
+/// use photonlab_app::output::{Kind, Outputs};
+/// use photonlab_app::per_file::temperature_into;
 /// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
 /// let d = tempfile::tempdir()?;
-/// let (target, staging) = (d.path().join("t.tiff"), d.path().join(".t.staged"));
-/// std::fs::write(&staging, b"")?; // the caller's plan made it
-/// let r = temperature_file_to(input, Destination::Staged { target: &target, staging: &staging }, &Default::default())?;
+/// let target = d.path().join("t.tiff");
+/// let mut plan = Outputs::new();
+/// plan.input("input", input);
+/// let f = plan.file("out", &target, Kind::Image)?;
+/// let r = temperature_into(input, &plan, f, &Default::default())?;
 /// assert_eq!(r.output, target);
-/// assert!(!target.exists() && std::fs::metadata(&staging)?.len() > 320 * 240 * 4);
+/// assert!(!target.exists()); // until the caller commits
+/// plan.commit()?;
+/// assert!(std::fs::metadata(&target)?.len() > 320 * 240 * 4);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn temperature_file_to(
+pub fn temperature_into(
     input: &Path,
-    dest: Destination<'_>,
+    plan: &Outputs,
+    file: OutFile,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
-    let output = dest.target();
+    let output = plan.target(file);
     let out = |e: NucError| e.within("out", None);
     let inp = |e: NucError| e.within("input", None);
     photonlab_io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
@@ -309,19 +292,11 @@ pub fn temperature_file_to(
                 ),
             ));
         }
-        let file = read_radiometric(input).map_err(inp)?;
-        let cal = file.calibration().map_err(|e| inp(e.into()))?;
-        let t = counts_to_temperature(&file.counts, cal, opts)?;
-        match dest {
-            Destination::Atomic(p) => write_output(p, &t.image, SampleFormat::F32),
-            Destination::Staged { target, staging } => {
-                photonlab_io::encode_image(target, &t.image, SampleFormat::F32).and_then(|bytes| {
-                    std::fs::write(staging, bytes)
-                        .map_err(|e| photonlab_core::CoreError::io(target, e))
-                })
-            }
-        }
-        .map_err(|e| out(e.into()))?;
+        let flir = read_radiometric(input).map_err(inp)?;
+        let cal = flir.calibration().map_err(|e| inp(e.into()))?;
+        let t = counts_to_temperature(&flir.counts, cal, opts)?;
+        plan.write_image(file, &t.image, SampleFormat::F32)
+            .map_err(|e| out(e.into()))?;
         return Ok(FileTemperatures {
             input: input.to_path_buf(),
             output: output.to_path_buf(),
@@ -344,13 +319,8 @@ pub fn temperature_file_to(
             ),
         ));
     }
-    let mut sink = match dest {
-        Destination::Atomic(p) => FrameSink::create(p, SampleFormat::F32, "tiff"),
-        Destination::Staged { target, staging } => {
-            FrameSink::create_staged(target, staging, SampleFormat::F32, "tiff")
-        }
-    }
-    .map_err(|e| out(e.into()))?;
+    let mut sink = FrameSink::create_staged(output, plan.staging(file), SampleFormat::F32, "tiff")
+        .map_err(|e| out(e.into()))?;
     let mut per_frame = Vec::new();
     let (mut w, mut h) = (0, 0);
     for frame in read_seq(input).map_err(|e| inp(e.into()))? {
@@ -513,25 +483,24 @@ mod tests {
     }
 
     #[test]
-    fn a_staged_destination_gets_the_bytes_of_the_atomic_one() {
+    fn a_callers_plan_gets_the_bytes_of_temperature_file() {
         let d = tempfile::tempdir().unwrap();
         let seq = two_frame_seq(d.path());
-        for input in [flir_path(), seq] {
-            let atomic = d.path().join("a.tiff");
-            let (target, staging) = (d.path().join("s.tiff"), d.path().join("s.staged"));
-            std::fs::write(&staging, b"").unwrap();
+        for (k, input) in [flir_path(), seq].into_iter().enumerate() {
+            let alone = d.path().join(format!("a{k}.tiff"));
+            let target = d.path().join(format!("s{k}.tiff"));
             let opts = TemperatureOptions::default();
-            let a = temperature_file(&input, &atomic, &opts).unwrap();
-            let dest = Destination::Staged {
-                target: &target,
-                staging: &staging,
-            };
-            let s = temperature_file_to(&input, dest, &opts).unwrap();
+            let a = temperature_file(&input, &alone, &opts).unwrap();
+            let mut plan = Outputs::new();
+            plan.input("input", &input);
+            let f = plan.file("out", &target, Kind::Image).unwrap();
+            let s = temperature_into(&input, &plan, f, &opts).unwrap();
+            assert!(!target.exists(), "the caller commits it");
+            plan.commit().unwrap();
             assert_eq!(
-                std::fs::read(&atomic).unwrap(),
-                std::fs::read(&staging).unwrap()
+                std::fs::read(&alone).unwrap(),
+                std::fs::read(&target).unwrap()
             );
-            assert!(!target.exists(), "the caller moves it");
             assert_eq!(
                 (s.output, s.frames, s.per_frame),
                 (target, a.frames, a.per_frame)

@@ -6,10 +6,10 @@ pub mod frame;
 pub mod thermal;
 
 use crate::error::{CliError, CliResult};
-use crate::output::Outputs;
 use crate::print::as_written;
 use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
+use photonlab_app::output::Outputs;
 use photonlab_core::{CoreError, Image, SampleFormat};
 use photonlab_flutter::deconvolve::Boundary;
 use photonlab_flutter::Direction;
@@ -193,7 +193,7 @@ pub fn check_holds(flag: &str, path: &Path, channels: usize, format: SampleForma
 pub fn code_input(outputs: &mut Outputs, spec: &str) {
     let p = Path::new(spec);
     if p.is_file() {
-        outputs.input("--code", p);
+        outputs.input("code", p);
     }
 }
 

@@ -90,6 +90,9 @@ impl From<CoreError> for CliError {
     fn from(e: CoreError) -> Self {
         let msg = match &e {
             CoreError::Parameter { name, reason } => parameter_message(name, reason),
+            CoreError::OutputPath { name, path, reason } => {
+                format!("{} {}: {}", flag_of(name), path.display(), flags_in(reason))
+            }
             other => flags_in(&other.to_string()),
         };
         CliError::classify(e.is_input_error(), msg)

@@ -8,7 +8,7 @@
 //! ```
 
 use crate::error::{CliError, CliResult};
-use crate::output::{OutFile, Outputs};
+use photonlab_app::output::{OutFile, Outputs};
 use photonlab_flutter::{Code, ReverseEngineered};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -177,7 +177,7 @@ pub fn write_plot(
     panels: &[Panel],
     size: (u32, u32),
 ) -> CliResult {
-    outputs.write(file, &render_plot(path, panels, size)?)
+    Ok(outputs.write(file, &render_plot(path, panels, size)?)?)
 }
 
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> CliResult<Vec<u8>> {

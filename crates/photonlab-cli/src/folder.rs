@@ -3,12 +3,12 @@
 //! and one line (or JSON line) per file. The per-file work is the command's own closure.
 
 use crate::error::{CliError, CliResult};
-use crate::output::{Kind, Outputs};
-use photonlab_app::folder::{collect_inputs, has_wildcard, plan_batch, run_batch, BatchOptions};
+use photonlab_app::folder::{collect_inputs, has_wildcard, prepare_batch, run_batch, BatchOptions};
 use photonlab_app::folder::{BatchSummary, Outcome};
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_core::{Image, SampleFormat};
 use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The image inputs a batch reads (the library's list).
 pub use photonlab_app::folder::IMAGE_INPUTS;
@@ -72,11 +72,11 @@ impl BatchArgs {
 /// renamed into place).
 pub fn write_one(input: &Path, output: &Path, image: &Image, format: SampleFormat) -> CliResult {
     let mut outputs = Outputs::new();
-    outputs.input("--input", input);
-    let f = outputs.file("--out", output, Kind::Image)?;
+    outputs.input("input", input);
+    let f = outputs.file("out", output, Kind::Image)?;
     crate::common::check_holds("--out", output, image.channels(), format)?;
     outputs.write_image(f, image, format)?;
-    outputs.commit()
+    Ok(outputs.commit()?)
 }
 
 /// What one batch run needs besides the per-file work.
@@ -97,31 +97,6 @@ pub struct Batch<'a> {
     pub label: &'static str,
 }
 
-fn out_dir(out: &Path) -> CliResult<PathBuf> {
-    if out.exists() && !out.is_dir() {
-        return Err(CliError::usage(format!(
-            "--out {}: with a folder --input, --out is a directory, and this is a file",
-            out.display()
-        )));
-    }
-    if !out.exists() {
-        let parent = match out.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        if !parent.is_dir() {
-            return Err(CliError::usage(format!(
-                "--out {}: the directory {} does not exist; create it first",
-                out.display(),
-                parent.display()
-            )));
-        }
-        std::fs::create_dir(out)
-            .map_err(|e| CliError::Failed(format!("--out {}: {e}", out.display())))?;
-    }
-    Ok(out.to_path_buf())
-}
-
 impl Batch<'_> {
     /// Runs `work(input, output)` on every file (it writes `output` and returns its report),
     /// prints one line per file in input order, and fails with the summary if any file failed.
@@ -131,9 +106,12 @@ impl Batch<'_> {
     {
         let files = collect_inputs(self.input, self.inputs)
             .map_err(|e| CliError::from(e).context("--input"))?;
-        let dir = out_dir(self.out)?;
-        let plan = plan_batch(&files, &dir, |p| self.args.extension(p, self.fixed_format))
-            .map_err(CliError::from)?;
+        // Checked and planned before anything is created; the folder stays registered (for
+        // Ctrl-C's report) until the batch ends, and goes away if nothing was written in it.
+        let (_folder, plan) = prepare_batch(&files, self.out, |p| {
+            self.args.extension(p, self.fixed_format)
+        })
+        .map_err(CliError::from)?;
         let options = BatchOptions {
             jobs: self.args.jobs.unwrap_or(0),
             skip_existing: self.args.skip_existing,
@@ -182,7 +160,7 @@ impl Batch<'_> {
         }
         if s.failed == 0 {
             if !json {
-                println!("{summary}; outputs in {}", dir.display());
+                println!("{summary}; outputs in {}", self.out.display());
             }
             return Ok(());
         }

@@ -14,7 +14,6 @@ mod error;
 mod figures;
 mod folder;
 mod nuc_group;
-mod output;
 mod print;
 mod progress;
 
@@ -69,7 +68,10 @@ fn main() -> ExitCode {
             return fail(&format!("cannot start --threads {n}: {e}"), 1);
         }
     }
-    output::install_signal_handler();
+    photonlab_app::output::install_signal_handler(
+        "photonlab",
+        "run the same command with --skip-existing to resume",
+    );
     match cli::run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e.to_string(), e.exit_code()),

@@ -22,6 +22,8 @@ mod hostile;
 mod ir;
 #[path = "cli/nuc.rs"]
 mod nuc;
+#[path = "cli/outputs.rs"]
+mod outputs;
 #[path = "cli/simulate.rs"]
 mod simulate;
 #[path = "cli/strategies.rs"]

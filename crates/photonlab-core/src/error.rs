@@ -57,6 +57,18 @@ pub enum CoreError {
         /// What it is instead of a file (e.g. "does not exist").
         reason: String,
     },
+    /// An output path photonlab refuses to write: it is, or would replace, an input, a device,
+    /// a directory or a user's folder, or it lies where the user cannot write. The user's
+    /// mistake; nothing was written.
+    #[error("{name} {path}: {reason}")]
+    OutputPath {
+        /// The parameter that named it (`out`, `display`, …).
+        name: &'static str,
+        /// The path as given.
+        path: PathBuf,
+        /// Why it is refused and what to do (other parameters in backticks).
+        reason: String,
+    },
     /// A multi-page TIFF read as a single image: which page is meant must be said.
     #[error(
         "{path} is a multi-page TIFF ({pages} pages): choose one page, or read the file as a \
@@ -133,6 +145,26 @@ impl CoreError {
     /// ```
     pub fn input_path(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
         CoreError::InputPath {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// An output path refused: `name` is the parameter that gave it.
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::output_path("out", "/dev/null", "is a device; give a file name");
+    /// assert_eq!(e.to_string(), "out /dev/null: is a device; give a file name");
+    /// assert!(e.is_input_error());
+    /// ```
+    pub fn output_path(
+        name: &'static str,
+        path: impl Into<PathBuf>,
+        reason: impl Into<String>,
+    ) -> Self {
+        CoreError::OutputPath {
+            name,
             path: path.into(),
             reason: reason.into(),
         }

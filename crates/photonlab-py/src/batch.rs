@@ -1,15 +1,14 @@
 //! Batch bindings: a folder of files through one correction, the Python
 //! face of `photonlab nuc mire|admire|tvline|colstats`, `denoise dct` and `ir temperature`
 //! with a folder `--input`. The folder is the library's (`photonlab_app::folder`:
-//! `collect_inputs`, `plan_batch`, `run_batch`), the per-file work too
+//! `collect_inputs`, `prepare_batch`, `run_batch`), the per-file work too
 //! (`photonlab_app::per_file::correct_file`, `temperature_file`); this file only builds the
 //! configurations and the per-file JSON reports (the CLI's `--json` lines' `result`).
 
 use crate::conv::{compute, core_err, from_py, json, Error};
 use crate::nuc::{axis, baseline_of, mire_config, parse_options, AdmireKwargs};
 use photonlab_app::folder::{
-    collect_inputs, output_extension, parse_format, plan_batch, prepare_out_dir, run_batch,
-    BatchOptions, Outcome,
+    collect_inputs, output_extension, parse_format, prepare_batch, run_batch, BatchOptions, Outcome,
 };
 use photonlab_app::per_file::{correct_file, temperature_file, FileMode, TEMPERATURE_INPUTS};
 use photonlab_app::thermal::TemperatureReport;
@@ -263,8 +262,9 @@ pub fn batch_py(
                 ))
             }
         };
-        let dir = prepare_out_dir(&out).map_err(core_err)?;
-        let plan = plan_batch(&files, &dir, |p| {
+        // The CLI's folder rules: a new, empty or photonlab folder, created only once the
+        // batch is planned, removed again if nothing was written in it.
+        let (_folder, plan) = prepare_batch(&files, &out, |p| {
             output_extension(p, format.as_deref(), fixed)
         })
         .map_err(core_err)?;

@@ -329,3 +329,37 @@ def test_batch_releases_the_gil(assets, tmp_path, assert_gil_released):
         photonlab.io.write(d / f"f{k}.tiff", big)
     r = assert_gil_released(lambda: batch.admire(d, tmp_path / "out", jobs=1))
     assert r.done == 2
+
+
+def test_the_output_rules_are_the_clis(folder, tmp_path):
+    # A user's folder: refused, its files kept, as `photonlab nuc mire --out user` does.
+    user = tmp_path / "user"
+    user.mkdir()
+    (user / "b_megawave.png").write_bytes(b"precious")
+    with pytest.raises(photonlab.Error, match="out .*not a photonlab output"):
+        batch.mire(folder, user)
+    assert (user / "b_megawave.png").read_bytes() == b"precious"
+    # A device, or a link to one, is never an output folder.
+    link = tmp_path / "null"
+    link.symlink_to("/dev/null")
+    for out in ("/dev/null", link):
+        with pytest.raises(photonlab.Error, match="out"):
+            batch.mire(folder, out)
+    # A hard link to an input where an output would go: stopped before any file is written.
+    out = tmp_path / "out"
+    assert batch.tvline(folder, out).done == 4
+    for p in out.iterdir():
+        if not p.name.startswith("."):
+            p.unlink()
+    (out / "b_megawave.png").hardlink_to(folder / "b_megawave.png")
+    before = (folder / "b_megawave.png").read_bytes()
+    with pytest.raises(photonlab.Error, match="hard link to the input"):
+        batch.mire(folder, out)
+    assert _files(out) == ["b_megawave.png"]
+    assert (folder / "b_megawave.png").read_bytes() == before
+    # Every file failing leaves no folder behind.
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "a.png").write_bytes(b"not a png")
+    r = batch.tvline(bad, tmp_path / "none")
+    assert r.failed == 1 and not (tmp_path / "none").exists()

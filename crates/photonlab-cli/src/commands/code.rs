@@ -3,9 +3,9 @@
 use crate::common::{code_input, DURATION, VELOCITY};
 use crate::error::CliResult;
 use crate::figures::{code_panels, write_plot};
-use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table, spectrum_csv};
 use clap::Subcommand;
+use photonlab_app::output::{Kind, OutFile, Outputs};
 use photonlab_flutter::spectrum::{abs_spectrum, invertibility};
 use photonlab_flutter::{resolve_code, BuiltinCode};
 use serde::Serialize;
@@ -158,12 +158,12 @@ fn show(a: CodeShowArgs) -> CliResult {
     let spectrum_out: Option<OutFile> = a
         .spectrum
         .as_ref()
-        .map(|p| outputs.file("--spectrum", p, Kind::Text))
+        .map(|p| outputs.file("spectrum", p, Kind::Text))
         .transpose()?;
     let plot_out: Option<OutFile> = a
         .plot
         .as_ref()
-        .map(|p| outputs.file("--plot", p, Kind::Plot))
+        .map(|p| outputs.file("plot", p, Kind::Plot))
         .transpose()?;
     let named = resolve_code(&a.code, a.dt)?;
     let code = &named.code;

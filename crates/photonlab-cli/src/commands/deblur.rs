@@ -6,8 +6,8 @@ use crate::common::{
     DURATION, VELOCITY,
 };
 use crate::error::{CliError, CliResult};
-use crate::output::{Kind, Outputs};
 use crate::print::print_json;
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_core::SampleFormat;
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::estimate::{estimate_velocity, EstimateOptions};
@@ -97,9 +97,9 @@ struct DeblurReport {
 /// Runs `photonlab deblur`.
 pub fn run(a: DeblurArgs) -> CliResult {
     let mut outputs = Outputs::new();
-    outputs.input("--input", &a.input);
+    outputs.input("input", &a.input);
     code_input(&mut outputs, &a.code);
-    let out = outputs.file("--out", &a.out, Kind::Image)?;
+    let out = outputs.file("out", &a.out, Kind::Image)?;
     let named = resolve_code(&a.code, a.dt)?;
     let (img, input_format) = load_image("--input", &a.input, None)?;
     let format = match photonlab_io::extension(&a.out)?.as_str() {

@@ -5,9 +5,9 @@
 use crate::common::{choice, closed, code_input, DURATION, SPEED};
 use crate::error::{CliError, CliResult};
 use crate::figures::{write_plot, Panel, Series};
-use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table};
 use clap::Args;
+use photonlab_app::output::{Kind, OutFile, Outputs};
 use photonlab_flutter::density::{DensityParameters, DensitySpec};
 use photonlab_flutter::design::{
     efficiency_curve, transform_against_ideal, EfficiencyPoint, Performance,
@@ -203,17 +203,17 @@ pub fn run(a: DesignArgs) -> CliResult {
     }
     let mut outputs = Outputs::new();
     if let Some(path) = a.density.trim().strip_prefix("file:") {
-        outputs.input("--density", Path::new(path));
+        outputs.input("density", Path::new(path));
     }
     let plan = |o: &mut Outputs, flag, p: &Option<PathBuf>, kind| -> CliResult<Option<OutFile>> {
-        p.as_ref().map(|p| o.file(flag, p, kind)).transpose()
+        Ok(p.as_ref().map(|p| o.file(flag, p, kind)).transpose()?)
     };
     if let Some(spec) = &a.evaluate {
         code_input(&mut outputs, spec);
     }
-    let code_out = plan(&mut outputs, "--out", &a.out, Kind::Text)?;
-    let eff_out = plan(&mut outputs, "--efficiency", &a.efficiency, Kind::Text)?;
-    let plot_out = plan(&mut outputs, "--plot", &a.plot, Kind::Plot)?;
+    let code_out = plan(&mut outputs, "out", &a.out, Kind::Text)?;
+    let eff_out = plan(&mut outputs, "efficiency", &a.efficiency, Kind::Text)?;
+    let plot_out = plan(&mut outputs, "plot", &a.plot, Kind::Plot)?;
     let density = build_density(&a)?;
     if let Some(spec) = &a.evaluate {
         return run_evaluate(&a, spec, &density, outputs, eff_out, plot_out);

@@ -4,8 +4,8 @@
 
 use crate::common::{closed, code_input, direction_parser, load_image, parse_range, DURATION};
 use crate::error::CliResult;
-use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_flutter::estimate::{
     estimate_motion, estimate_velocity_per_line, histogram_text, velocity_histogram,
     EstimateOptions, LineVelocity, MIN_CONTRAST,
@@ -105,11 +105,11 @@ struct PerLineJson<'a> {
 pub fn run(a: EstimateArgs) -> CliResult {
     let mut outputs = Outputs::new();
     code_input(&mut outputs, &a.code);
-    outputs.input("--input", &a.input);
+    outputs.input("input", &a.input);
     let per_line_out = a
         .per_line
         .as_ref()
-        .map(|p| outputs.file("--per-line", p, Kind::Text))
+        .map(|p| outputs.file("per_line", p, Kind::Text))
         .transpose()?;
     let named = resolve_code(&a.code, a.dt)?;
     let (img, _) = load_image("--input", &a.input, None)?;

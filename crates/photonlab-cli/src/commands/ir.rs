@@ -4,10 +4,10 @@
 use crate::common::thermal::RadiometryArgs;
 use crate::error::{CliError, CliResult};
 use crate::folder::{is_batch, Batch, BatchArgs};
-use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
-use photonlab_app::per_file::{temperature_file_to, Destination, FileTemperatures};
+use photonlab_app::output::{Kind, Outputs};
+use photonlab_app::per_file::{temperature_into, FileTemperatures};
 use photonlab_io::flir::{read_flir, read_seq};
 use photonlab_io::radiometry::TemperatureOptions;
 use serde::Serialize;
@@ -227,13 +227,9 @@ fn temperature_file(
     opts: &TemperatureOptions,
 ) -> CliResult<FileTemperatures> {
     let mut outputs = Outputs::new();
-    outputs.input("--input", input);
-    let f = outputs.file("--out", output, Kind::Image)?;
-    let dest = Destination::Staged {
-        target: output,
-        staging: outputs.staging(f),
-    };
-    let r = temperature_file_to(input, dest, opts)?;
+    outputs.input("input", input);
+    let f = outputs.file("out", output, Kind::Image)?;
+    let r = temperature_into(input, &outputs, f, opts)?;
     outputs.commit()?;
     Ok(r)
 }

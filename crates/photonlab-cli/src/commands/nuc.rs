@@ -11,9 +11,9 @@ use crate::common::{
 };
 use crate::error::{CliError, CliResult};
 use crate::folder::is_batch;
-use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
 use clap::Args;
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_core::Image;
 use photonlab_io::RawSpec;
 use photonlab_nuc::admire::{parse_cap_factor, AdmireOverrides, PatchAlong};
@@ -527,10 +527,10 @@ fn truth_path(out: &Path) -> PathBuf {
 
 pub fn run_simulate(a: SimulateArgs) -> CliResult {
     let mut outputs = Outputs::new();
-    outputs.input("--input", &a.input);
+    outputs.input("input", &a.input);
     let truth = a.truth.clone().unwrap_or_else(|| truth_path(&a.out));
-    let out = outputs.file("--out", &a.out, Kind::Image)?;
-    let truth_out = outputs.file("--truth", &truth, Kind::Image)?;
+    let out = outputs.file("out", &a.out, Kind::Image)?;
+    let truth_out = outputs.file("truth", &truth, Kind::Image)?;
     let (image, format) = load_image("--input", &a.input, a.raw)?;
     crate::common::check_holds("--out", &a.out, image.channels(), format)?;
     crate::common::check_holds("--truth", &truth, image.channels(), format)?;

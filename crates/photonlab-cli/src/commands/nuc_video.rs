@@ -2,8 +2,8 @@
 
 use crate::common::library;
 use crate::error::{CliError, CliResult};
-use crate::output::{Kind, OutDir, OutFile, Outputs};
 use crate::print::print_json;
+use photonlab_app::output::{Kind, OutDir, OutFile, Outputs};
 use photonlab_app::video_stream::{correct_stream, FrameConsumer, Truncation};
 use photonlab_io::gif::GifWriter;
 use photonlab_io::stream::{FrameSink, FrameSource, StreamError};
@@ -177,20 +177,20 @@ pub fn run(a: VideoArgs) -> CliResult {
     // Settings that clap cannot check alone (--map-every with --denoise), before any output.
     cfg.validate()?;
     let mut outputs = Outputs::new();
-    outputs.input("--input", &a.input);
+    outputs.input("input", &a.input);
     let is_tiff = matches!(
         photonlab_io::extension(&a.out).as_deref(),
         Ok("tif" | "tiff")
     );
     let target = if is_tiff {
-        Target::File(outputs.file("--out", &a.out, Kind::Image)?)
+        Target::File(outputs.file("out", &a.out, Kind::Image)?)
     } else {
-        Target::Dir(outputs.dir("--out", &a.out)?)
+        Target::Dir(outputs.dir("out", &a.out)?)
     };
     let gif_out = a
         .display_video
         .as_ref()
-        .map(|p| outputs.file("--display-video", p, Kind::Gif))
+        .map(|p| outputs.file("display_video", p, Kind::Gif))
         .transpose()?;
     let thermal = a.thermal.options()?;
     let started = Instant::now();

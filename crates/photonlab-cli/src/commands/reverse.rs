@@ -4,9 +4,9 @@
 use crate::common::{code_input, open_closed, DURATION, MAX_SPEED};
 use crate::error::{CliError, CliResult};
 use crate::figures::{density_panels, write_plot};
-use crate::output::{Kind, Outputs};
 use crate::print::print_json;
 use clap::Args;
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_flutter::{resolve_code, reverse_engineer};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -71,12 +71,12 @@ pub fn run(a: ReverseArgs) -> CliResult {
     let density_out = a
         .out
         .as_ref()
-        .map(|p| outputs.file("--out", p, Kind::Text))
+        .map(|p| outputs.file("out", p, Kind::Text))
         .transpose()?;
     let plot_out = a
         .plot
         .as_ref()
-        .map(|p| outputs.file("--plot", p, Kind::Plot))
+        .map(|p| outputs.file("plot", p, Kind::Plot))
         .transpose()?;
     let named = resolve_code(&a.code, a.dt)?;
     let r = reverse_engineer(&named.code, a.vmax)?;

@@ -5,8 +5,8 @@ use crate::common::{
     boundary_parser, closed, code_input, direction_parser, load_image, DURATION, VELOCITY,
 };
 use crate::error::{CliError, CliResult};
-use crate::output::Outputs;
 use crate::print::{as_written, print_json};
+use photonlab_app::output::Outputs;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_flutter::deconvolve::{Boundary, Filter};
 use photonlab_flutter::simulate::{
@@ -161,7 +161,7 @@ fn run_acquire(
     format: SampleFormat,
     input: String,
     outputs: Outputs,
-    out: crate::output::OutDir,
+    out: photonlab_app::output::OutDir,
     code_name: String,
 ) -> CliResult {
     if a.runs > 1 {
@@ -244,10 +244,10 @@ struct AcquireReport {
 pub fn run(a: SimulateArgs) -> CliResult {
     let mut outputs = Outputs::new();
     if let Some(p) = &a.input {
-        outputs.input("--input", p);
+        outputs.input("input", p);
     }
     code_input(&mut outputs, &a.code);
-    let out = outputs.dir("--out", &a.out)?;
+    let out = outputs.dir("out", &a.out)?;
     let named = resolve_code(&a.code, a.dt)?;
     let (u, format, input) = load_input(&a.input)?;
     let cfg = SimulationConfig {

@@ -4,8 +4,8 @@
 use crate::common::{closed, load_image, VELOCITY};
 use crate::error::CliResult;
 use crate::figures::{write_plot, Panel, Series};
-use crate::output::{Kind, Outputs};
 use crate::print::{print_json, print_table};
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_flutter::snapshot::blur_range;
 use photonlab_flutter::snapshot_sweep::{snapshot_blur_sweep, BlurSweepPoint};
 use photonlab_flutter::{best_snapshot, BestSnapshot};
@@ -115,12 +115,12 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
     );
     let mut outputs = Outputs::new();
     if let Some(p) = &a.input {
-        outputs.input("--input", p);
+        outputs.input("input", p);
     }
     let plot_out = a
         .plot
         .as_ref()
-        .map(|p| outputs.file("--plot", p, Kind::Plot))
+        .map(|p| outputs.file("plot", p, Kind::Plot))
         .transpose()?;
     let (u, input) = match &a.input {
         Some(p) => (load_image("--input", p, None)?.0, p.display().to_string()),

@@ -3,8 +3,8 @@
 
 use crate::common::{closed, code_input, DURATION, MAX_SPEED};
 use crate::error::{CliError, CliResult};
-use crate::output::{Kind, Outputs};
 use crate::print::{as_written, print_json, print_table, spectrum_csv};
+use photonlab_app::output::{Kind, Outputs};
 use photonlab_flutter::burst::MAX_FRAMES;
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::{abs_spectrum, check_slot_blur, invertibility};
@@ -152,7 +152,7 @@ pub fn run(a: SnrArgs) -> CliResult {
     let spectrum_out = a
         .spectrum
         .as_ref()
-        .map(|p| outputs.file("--spectrum", p, Kind::Text))
+        .map(|p| outputs.file("spectrum", p, Kind::Text))
         .transpose()?;
     let named = resolve_code(spec, a.dt)?;
     if kind == ShutterKind::Analog {

@@ -6,8 +6,8 @@ use super::thermal::{read_radiometric, ThermalInput};
 use crate::common::{check_holds, load_image_page};
 use crate::error::{CliError, CliResult};
 use crate::folder::{Batch, BatchArgs};
-use crate::output::{Kind, OutFile, Outputs};
 use clap::Args;
+use photonlab_app::output::{Kind, OutFile, Outputs};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::radiometry::TemperatureOptions;
 use photonlab_io::RawSpec;
@@ -151,12 +151,12 @@ impl IoArgs {
     pub fn open(&self, thermal: Option<&TemperatureOptions>) -> CliResult<(Image, Planned)> {
         self.batch.refuse_single()?;
         let mut outputs = Outputs::new();
-        outputs.input("--input", &self.input);
-        let out = outputs.file("--out", &self.out, Kind::Image)?;
+        outputs.input("input", &self.input);
+        let out = outputs.file("out", &self.out, Kind::Image)?;
         let display = self
             .display
             .as_ref()
-            .map(|p| outputs.file("--display", p, Kind::Image))
+            .map(|p| outputs.file("display", p, Kind::Image))
             .transpose()?;
         let (image, format, thermal) = load_frame(self, &self.input, thermal)?;
         check_holds("--out", &self.out, image.channels(), format)?;
@@ -184,6 +184,6 @@ impl Planned {
             self.outputs
                 .write_image(d, &image.stretched_to_u8_range(), SampleFormat::U8)?;
         }
-        self.outputs.commit()
+        Ok(self.outputs.commit()?)
     }
 }

@@ -13,10 +13,10 @@ mod velocity;
 
 use crate::error::{CliError, CliResult};
 use crate::figures::{render_plot, Panel};
-use crate::output::Outputs;
 use crate::print::print_json;
 use html::Figure;
 use indicatif::{ProgressBar, ProgressDrawTarget};
+use photonlab_app::output::Outputs;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::{encode_image, read_image, Loaded};
 use serde::Serialize;
@@ -234,8 +234,8 @@ pub fn run(a: DemoArgs) -> CliResult {
     let assets = load_assets(a.assets.as_deref())?;
     // Refuses an existing directory that is not a photonlab output before any work.
     let mut outputs = Outputs::new();
-    outputs.input("--assets", &assets.dir);
-    let out = outputs.dir("--out", &a.out)?;
+    outputs.input("assets", &assets.dir);
+    let out = outputs.dir("out", &a.out)?;
     let cases = design::cases(a.quick);
     let steps = codes::STEPS + simulator::STEPS + cases.len() as u64 + 1 + 1 + infrared::STEPS + 1;
     let bar = crate::progress::bar(steps, "demo");

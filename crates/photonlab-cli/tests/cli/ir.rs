@@ -476,9 +476,14 @@ fn folder(d: &Path) -> PathBuf {
     dir
 }
 
+/// The outputs in `dir` (its visible files: not the `.photonlab-output` marker).
 fn read_all(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .expect("test step")
+        .filter(|e| {
+            let e = e.as_ref().expect("test step");
+            !e.file_name().to_string_lossy().starts_with('.')
+        })
         .map(|e| {
             let e = e.expect("test step");
             (
@@ -564,6 +569,8 @@ fn skip_existing_resumes_and_inputs_are_never_overwritten() {
     std::fs::remove_file(input.join("e.png")).expect("test step");
     let out = d.path().join("out");
     std::fs::create_dir(&out).expect("test step");
+    // A previous run's folder: marked as photonlab's, so a batch may write into it.
+    std::fs::write(out.join(".photonlab-output"), b"").expect("test step");
     std::fs::write(out.join("a.tiff"), b"previous run").expect("test step");
     let stdout = ok(&[
         "nuc",

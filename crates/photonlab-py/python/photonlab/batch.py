@@ -4,13 +4,15 @@ folder ``--input``.
 
 ``input`` is a directory (its image files, sorted by name; hidden files and sub-directories
 left out), a file-name pattern with ``*`` / ``?`` (``"flight/*.jpg"``), or a list of paths
-(kept in its order); ``out`` is a directory (created when its parent exists). Each output is
-named after its input (``out/<stem>.<ext>``) in the input's own file type and bit depth
+(kept in its order); ``out`` is a new folder (created when its parent exists), an empty one or
+a previous photonlab output (it holds ``.photonlab-output``), never a user's folder. Each
+output is named after its input (``out/<stem>.<ext>``) in the input's own file type and bit depth
 (TIFF for inputs photonlab does not write, such as ``.fff`` and ``.jpg``) unless ``format``
 (``"png"``, ``"tiff"``, ``"pgm"``, ``"ppm"``, ``"raw"``) says otherwise, written atomically
-(a failure never leaves half a file). photonlab never overwrites an input: an output that
-would be an input, or two inputs with the same output, raise :class:`photonlab.Error` before
-any work.
+(a failure never leaves half a file). photonlab never overwrites an input or a device: an
+``out`` it refuses, an output that would be an input (by path, link or hard link), or two
+inputs with the same output raise :class:`photonlab.Error` naming ``out`` before any work,
+and nothing is created.
 
 Files run ``jobs`` at a time (``None``: one per core) with the GIL released; every file's
 result is the one of correcting it alone, whatever ``jobs`` is. A file that fails is
