@@ -2,28 +2,31 @@
 # The one test command: the Rust workspace's tests, then the Python package's (photonlab-py).
 #
 # Runs `cargo test --workspace --profile release-tests --locked` (release's optimisation without
-# its LTO, see Cargo.toml; the Python extension, the experiments and
-# the fixture writers excluded: they have no Rust tests; maturin builds the extension below) and
-# every Rust example it built, runs the NUC tests again on the portable kernels from the binaries
-# just built (PHOTONLAB_SIMD=portable is read at run time), then makes a venv in target/py-venv,
-# installs ./crates/photonlab-py[test] into it (maturin, numpy, dask, distributed, zarr, pytest
-# from PyPI), runs pytest on crates/photonlab-py/tests against the CLI binary built from the same
-# tree, then every examples/python/*.py. Fails if pytest collects no test (exit 5).
+# its LTO, see Cargo.toml; the experiments and fixture writers excluded, the Python extension
+# built in the same run) and every Rust example it built, runs the NUC tests again on the portable kernels from the binaries
+# just built (PHOTONLAB_SIMD=portable is read at run time), then makes a venv in target/py-venv
+# with the package's dependencies and test extras from PyPI and the package as that same cargo
+# run built it, runs pytest on crates/photonlab-py/tests against the CLI binary built from the
+# same tree, then every examples/python/*.py. Fails if pytest collects no test (exit 5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 # One build profile for everything below: the tests, the examples, the CLI pytest compares with
-# and the Python extension (maturin).
+# and the Python extension.
 PROFILE=release-tests
 OUT="$ROOT/target/$PROFILE"
 
 PYTHON=${PYTHON:-python3}
 VENV="$ROOT/target/py-venv"
-# Crates with no Rust tests, built elsewhere (maturin) or checked by clippy only.
-EXCLUDE="--exclude photonlab-py --exclude photonlab-experiments --exclude photonlab-tools"
+# Crates checked by clippy only (research harnesses, fixture writers).
+EXCLUDE="--exclude photonlab-experiments --exclude photonlab-tools"
+# The Python extension (no Rust tests) is built in the same cargo run as the tests, so it
+# shares their dependency builds: a separate maturin build resolves features without the
+# dev-dependencies and would compile the whole tree a second time.
+FEATURES="--features photonlab-py/extension-module"
 
 echo "== cargo test --workspace --profile $PROFILE --locked"
-cargo test --workspace $EXCLUDE --profile "$PROFILE" --locked
+cargo test --workspace $EXCLUDE $FEATURES --profile "$PROFILE" --locked
 
 # The user examples (crates/*/examples/*.rs): `cargo test` above built each of them into
 # target/$PROFILE/examples/; each must run on the bundled assets and exit 0. Only the examples
@@ -46,7 +49,7 @@ done
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
 # The same build, listed without compiling anything again; its library and integration test
 # binaries of photonlab-nuc run once more with the portable kernels forced.
-NUC_TESTS=$(cargo test --workspace $EXCLUDE --profile "$PROFILE" --locked --no-run \
+NUC_TESTS=$(cargo test --workspace $EXCLUDE $FEATURES --profile "$PROFILE" --locked --no-run \
   --message-format=json 2>/dev/null | "$PYTHON" -c '
 import json, sys
 for line in sys.stdin:
@@ -73,23 +76,34 @@ if [ ! -x "$OUT/photonlab" ]; then
   exit 1
 fi
 
-echo "== Python venv ($VENV) and pip install ./crates/photonlab-py[test]"
+echo "== Python venv ($VENV): the package's dependencies, then the package as built above"
 if [ ! -x "$VENV/bin/python" ]; then
   "$PYTHON" -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --upgrade pip
-# --force-reinstall of the package only (not its dependencies): the wheel always matches the
-# sources being tested.
-# maturin builds in the workspace's target directory, so the dependencies cargo test just
-# compiled are reused (only pyo3 and the binding are built again). The package is built once:
-# with its test dependencies on a fresh venv, alone (--no-deps) when they are already there.
-export CARGO_TARGET_DIR="$ROOT/target"
-export MATURIN_PEP517_ARGS="--profile $PROFILE"
-if "$VENV/bin/python" -c "import dask, distributed, zarr, pytest, numpy" 2>/dev/null; then
-  "$VENV/bin/python" -m pip install --quiet --force-reinstall --no-deps "$ROOT/crates/photonlab-py"
-else
-  "$VENV/bin/python" -m pip install --quiet "$ROOT/crates/photonlab-py[test]"
+# The dependencies and test extras, read from pyproject.toml (one list of them).
+if ! "$VENV/bin/python" -c "import tomllib" 2>/dev/null; then
+  "$VENV/bin/python" -m pip install --quiet tomli
 fi
+DEPS=$("$VENV/bin/python" - "$ROOT/crates/photonlab-py/pyproject.toml" <<'PY'
+import sys
+try:
+    import tomllib
+except ImportError:
+    import tomli as tomllib
+with open(sys.argv[1], "rb") as f:
+    project = tomllib.load(f)["project"]
+print("\n".join(project["dependencies"] + project["optional-dependencies"]["test"]))
+PY
+)
+mapfile -t DEP_LIST <<<"$DEPS"
+"$VENV/bin/python" -m pip install --quiet "${DEP_LIST[@]}"
+# The package as maturin lays it out (python-source = "python", module photonlab._native):
+# its Python sources and the extension cargo just built, replacing any earlier copy.
+SITE=$("$VENV/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+rm -rf "$SITE/photonlab"
+cp -r "$ROOT/crates/photonlab-py/python/photonlab" "$SITE/photonlab"
+cp "$OUT/lib_native.so" "$SITE/photonlab/_native.abi3.so"
 
 echo "== pytest crates/photonlab-py/tests"
 cd "$ROOT/crates/photonlab-py"

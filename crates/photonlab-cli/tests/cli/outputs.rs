@@ -252,3 +252,282 @@ fn an_interrupted_batch_says_exactly_what_it_kept() {
         names(&out)
     );
 }
+
+/// Every output flag of every command that writes, with `OUT` where the output goes: a file
+/// output's extension, or `None` for a directory output.
+fn every_output() -> Vec<(Vec<&'static str>, &'static str, Option<&'static str>)> {
+    let one = |args: &[&'static str], flag, ext| (args.to_vec(), flag, ext);
+    vec![
+        one(
+            &["nuc", "mire", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("png"),
+        ),
+        one(
+            &[
+                "nuc",
+                "mire",
+                "--input",
+                "a.png",
+                "--out",
+                "o.png",
+                "--display",
+                "OUT",
+            ],
+            "--display",
+            Some("png"),
+        ),
+        one(
+            &["nuc", "admire", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("png"),
+        ),
+        one(
+            &["nuc", "tvline", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("png"),
+        ),
+        one(
+            &["nuc", "colstats", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("tiff"),
+        ),
+        one(
+            &["denoise", "dct", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("png"),
+        ),
+        one(
+            &["nuc", "simulate", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("png"),
+        ),
+        one(
+            &[
+                "nuc", "simulate", "--input", "a.png", "--out", "n.png", "--truth", "OUT",
+            ],
+            "--truth",
+            Some("png"),
+        ),
+        one(
+            &["nuc", "video", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            Some("tiff"),
+        ),
+        one(
+            &["nuc", "video", "--input", "a.png", "--out", "OUT"],
+            "--out",
+            None,
+        ),
+        one(
+            &[
+                "nuc",
+                "video",
+                "--input",
+                "a.png",
+                "--out",
+                "v.tiff",
+                "--display-video",
+                "OUT",
+            ],
+            "--display-video",
+            Some("gif"),
+        ),
+        one(
+            &["ir", "temperature", "--input", "f.fff", "--out", "OUT"],
+            "--out",
+            Some("tiff"),
+        ),
+        one(
+            &[
+                "deblur",
+                "--input",
+                "a.png",
+                "--code",
+                "agrawal",
+                "--velocity",
+                "1",
+                "--out",
+                "OUT",
+            ],
+            "--out",
+            Some("png"),
+        ),
+        one(
+            &["simulate", "--code", "agrawal", "--out", "OUT"],
+            "--out",
+            None,
+        ),
+        one(&["demo", "--quick", "--out", "OUT"], "--out", None),
+        one(
+            &[
+                "design",
+                "--density",
+                "gaussian",
+                "--sigma",
+                "1",
+                "--out",
+                "OUT",
+            ],
+            "--out",
+            Some("txt"),
+        ),
+        one(
+            &[
+                "design",
+                "--density",
+                "gaussian",
+                "--sigma",
+                "1",
+                "--efficiency",
+                "OUT",
+            ],
+            "--efficiency",
+            Some("csv"),
+        ),
+        one(
+            &[
+                "design",
+                "--density",
+                "gaussian",
+                "--sigma",
+                "1",
+                "--plot",
+                "OUT",
+            ],
+            "--plot",
+            Some("svg"),
+        ),
+        one(
+            &["reverse", "--code", "agrawal", "--out", "OUT"],
+            "--out",
+            Some("csv"),
+        ),
+        one(
+            &["reverse", "--code", "agrawal", "--plot", "OUT"],
+            "--plot",
+            Some("png"),
+        ),
+        one(
+            &["snr", "--code", "agrawal", "--spectrum", "OUT"],
+            "--spectrum",
+            Some("csv"),
+        ),
+        one(
+            &["snapshot", "--sweep", "0.3:1.8", "--plot", "OUT"],
+            "--plot",
+            Some("svg"),
+        ),
+        one(
+            &["code", "show", "agrawal", "--spectrum", "OUT"],
+            "--spectrum",
+            Some("csv"),
+        ),
+        one(
+            &["code", "show", "agrawal", "--plot", "OUT"],
+            "--plot",
+            Some("png"),
+        ),
+        one(
+            &[
+                "estimate-velocity",
+                "--input",
+                "a.png",
+                "--code",
+                "agrawal",
+                "--per-line",
+                "OUT",
+            ],
+            "--per-line",
+            Some("csv"),
+        ),
+    ]
+}
+
+#[cfg(unix)]
+#[test]
+fn every_output_flag_refuses_devices_pipes_and_foreign_folders() {
+    use std::os::unix::fs::FileTypeExt;
+    let d = tempfile::tempdir().expect("test step");
+    let p = d.path();
+    std::fs::copy(asset("images/camera.png"), p.join("a.png")).expect("test step");
+    std::fs::copy(asset("infrared/flir_t420.fff"), p.join("f.fff")).expect("test step");
+    let run = |args: &[String]| {
+        let out = Command::new(bin())
+            .args(args)
+            .current_dir(p)
+            .stdin(Stdio::null())
+            .output()
+            .expect("test step");
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    for (args, flag, ext) in every_output() {
+        let suffix = ext.map_or(String::new(), |e| format!(".{e}"));
+        let null = format!("null{suffix}");
+        let fifo = format!("fifo{suffix}");
+        let folder = format!("folder{suffix}");
+        std::os::unix::fs::symlink("/dev/null", p.join(&null)).expect("test step");
+        assert!(Command::new("mkfifo")
+            .arg(p.join(&fifo))
+            .status()
+            .expect("test step")
+            .success());
+        std::fs::create_dir(p.join(&folder)).expect("test step");
+        std::fs::write(p.join(&folder).join("mine.txt"), b"keep").expect("test step");
+        let expected = |kind: &str| match (ext, kind) {
+            (Some(_), "null") => "is a device",
+            (Some(_), "fifo") => "is a named pipe",
+            (Some(_), _) => "is a directory",
+            (None, "folder") => "not a photonlab output",
+            (None, _) => "not a directory",
+        };
+        for (kind, out) in [("null", &null), ("fifo", &fifo), ("folder", &folder)] {
+            let full: Vec<String> = args
+                .iter()
+                .map(|a| {
+                    if *a == "OUT" {
+                        out.clone()
+                    } else {
+                        a.to_string()
+                    }
+                })
+                .collect();
+            let (code, err) = run(&full);
+            assert_eq!(code, Some(2), "{full:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{full:?}: {err}");
+            assert!(
+                err.contains(flag) && err.contains(expected(kind)),
+                "{full:?}: expected {flag} and {:?}: {err}",
+                expected(kind)
+            );
+        }
+        assert!(std::fs::symlink_metadata(p.join(&null))
+            .expect("test step")
+            .file_type()
+            .is_symlink());
+        assert!(std::fs::metadata(p.join(&fifo))
+            .expect("test step")
+            .file_type()
+            .is_fifo());
+        assert_eq!(
+            std::fs::read(p.join(&folder).join("mine.txt")).expect("test step"),
+            b"keep"
+        );
+        for n in [&null, &fifo] {
+            std::fs::remove_file(p.join(n)).expect("test step");
+        }
+        std::fs::remove_dir_all(p.join(&folder)).expect("test step");
+        let left: Vec<String> = names(p)
+            .into_iter()
+            .filter(|n| n != "a.png" && n != "f.fff")
+            .collect();
+        assert!(left.is_empty(), "{args:?} left {left:?}");
+    }
+    assert!(std::fs::metadata("/dev/null")
+        .expect("test step")
+        .file_type()
+        .is_char_device());
+}
