@@ -15,6 +15,11 @@ and outputs":
   `photonlab` Python package when it is importable, skipped otherwise);
 - SLOW: more than `--slow` seconds (default 10); TIMEOUT: more than 60.
 
+The same sweep runs in folder mode (a directory `--input`) and on a radiometric correction's
+FLIR overrides; then every command that writes is given hostile output paths (a link to a
+device, a named pipe, a hard link to an input, a folder of the user's files), each of which
+must be refused with exit 2 naming the flag and left intact (OUTPUT lines).
+
     python3 bench/cli_sweep.py [--bin target/release/photonlab] [--only simulate,deblur]
 
 Prints one line per problem and a summary; exits 1 when there is any problem.
@@ -59,6 +64,38 @@ BASE = {
     "reverse": ["--code", "agrawal"],
     "nuc video": ["--input", "SEQ", "--out", "OUT.tiff", "--window", "1"],
 }
+
+# Folder mode (a directory `--input`, `--out` a folder) and the FLIR overrides of a
+# radiometric correction: swept like BASE, under their own labels.
+FOLDER_BASE = {
+    "nuc mire (folder)": ("nuc mire", ["--input", "FRAMES", "--out", "OUT_DIR"]),
+    "nuc admire (folder)": ("nuc admire", ["--input", "FRAMES", "--out", "OUT_DIR"]),
+    "nuc tvline (folder)": ("nuc tvline", ["--input", "FRAMES", "--out", "OUT_DIR"]),
+    "denoise dct (folder)": ("denoise dct", ["--input", "FRAMES", "--out", "OUT_DIR",
+                                              "--sigma", "5"]),
+    "ir temperature (folder)": ("ir temperature", ["--input", "FLIR", "--out", "OUT_DIR"]),
+    "nuc mire --temperature": ("nuc mire", ["--input", FFF, "--out", "OUT.tiff",
+                                            "--temperature"]),
+}
+
+# Where each command writes, for the output-path kinds: (command, base with OUT, extension).
+WRITERS = [
+    ("nuc mire", ["--input", "IMAGE", "--out", "OUT"], ".png"),
+    ("nuc mire", ["--input", "FRAMES", "--out", "OUT"], ""),
+    ("ir temperature", ["--input", "FLIR_FRAME", "--out", "OUT"], ".tiff"),
+    ("ir temperature", ["--input", "FLIR", "--out", "OUT"], ""),
+    ("denoise dct", ["--input", "IMAGE", "--out", "OUT", "--sigma", "5"], ".png"),
+    ("simulate", ["--input", "IMAGE", "--code", "agrawal", "--out", "OUT"], ""),
+    ("deblur", ["--input", "BLUR", "--code", "agrawal", "--velocity", "1", "--out", "OUT"],
+     ".tiff"),
+    ("nuc video", ["--input", "SEQ", "--out", "OUT", "--window", "1"], ".tiff"),
+    ("design", ["--density", "gaussian", "--sigma", "0.25", "--plot", "OUT"], ".svg"),
+    ("snr", ["--code", "agrawal", "--spectrum", "OUT"], ".csv"),
+]
+
+# Output paths a hostile user gives: a link to a device, a named pipe, a hard link to an
+# input, and a folder of the user's files.
+KINDS = ["device", "fifo", "hardlink", "folder"]
 
 # Flags that name files or choose among words: swept by their own tests, not by numbers.
 SKIP = {"--input", "--out", "--reference", "--estimate", "--code", "--spectrum", "--per-line",
@@ -112,6 +149,65 @@ def outputs_in(work):
     return found
 
 
+def make_kind(work, kind, ext, input_file):
+    """Creates an output path of `kind` in `work` (a hard link links to `input_file`); returns
+    its name and a check that the thing it names is still intact."""
+    name = f"{kind}{ext}"
+    p = work / name
+    if kind == "device":
+        p.symlink_to("/dev/null")
+        return name, lambda: p.is_symlink() and Path("/dev/null").is_char_device()
+    if kind == "fifo":
+        os.mkfifo(p)
+        return name, lambda: p.is_fifo()
+    if kind == "hardlink":
+        os.link(input_file, p)
+        before = p.read_bytes()
+        return name, lambda: Path(input_file).read_bytes() == before
+    p.mkdir()
+    (p / "mine.txt").write_text("keep")
+    return name, lambda: (p / "mine.txt").read_text() == "keep"
+
+
+def sweep_output_kinds(binary, work, named):
+    """Every writer on every hostile output-path kind: exit 2, one line naming the flag, the
+    path's target intact, nothing written."""
+    problems = []
+    for command, base, ext in WRITERS:
+        flag = base[base.index("OUT") - 1]
+        given = named.get(base[base.index("--input") + 1]) if "--input" in base else None
+        input_file = given if given and Path(given).is_file() else None
+        for kind in KINDS:
+            if kind == "hardlink" and not input_file:
+                continue
+            name, intact = make_kind(work, kind, ext, input_file)
+            argv = [binary, *command.split(),
+                    *[name if a == "OUT" else named.get(a, a) for a in base]]
+            try:
+                r = subprocess.run(argv, capture_output=True, text=True, timeout=60,
+                                   cwd=work, stdin=subprocess.DEVNULL)
+            except subprocess.TimeoutExpired:
+                problems.append(("TIMEOUT", command, flag, kind, ""))
+                continue
+            lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+            bad = None
+            if r.returncode != 2:
+                bad = f"exit {r.returncode}"
+            elif len(lines) != 1 or flag not in r.stderr:
+                bad = "message"
+            elif not intact():
+                bad = "DESTROYED"
+            if bad:
+                problems.append((bad, command, flag, kind, r.stderr.strip()[:240]))
+                print("OUTPUT", bad, command, flag, kind, r.stderr.strip()[:240], flush=True)
+            p = work / name
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p)
+            else:
+                p.unlink()
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=str(ROOT / "target" / "release" / "photonlab"))
@@ -132,10 +228,23 @@ def main():
         for k in range(3):
             subprocess.run([binary, "nuc", "simulate", "--input", CAMERA, "--seed", str(k + 1),
                             "--out", str(seq / f"f{k}.png")], check=True, capture_output=True)
+        # Folders for folder mode: two images, and two FLIR frames.
+        (work / "FRAMES").mkdir()
+        for n in ("a", "b"):
+            shutil.copy(CAMERA, work / "FRAMES" / f"{n}.png")
+        (work / "FLIR").mkdir()
+        for n in ("a", "b"):
+            shutil.copy(FFF, work / "FLIR" / f"{n}.fff")
+        named = {"BLUR": str(work / "BLUR.tiff"), "SEQ": str(work / "seq"),
+                 "FRAMES": str(work / "FRAMES"), "FLIR": str(work / "FLIR"),
+                 "IMAGE": str(work / "FRAMES" / "a.png"),
+                 "FLIR_FRAME": str(work / "FLIR" / "a.fff")}
         problems, runs, skipped = [], 0, 0
-        for command in commands:
-            named = {"BLUR": str(work / "BLUR.tiff"), "SEQ": str(work / "seq")}
-            base = [named.get(a, a) for a in BASE[command]]
+        cases = [(c, c, BASE[c]) for c in commands]
+        cases += [(label, c, b) for label, (c, b) in FOLDER_BASE.items()
+                  if not args.only or c in args.only.split(",")]
+        for label, command, base in cases:
+            base = [named.get(a, a) for a in base]
             for flag in flags_of(binary, command):
                 for value in VALUES:
                     for p in OUTPUTS:
@@ -149,7 +258,7 @@ def main():
                         r = subprocess.run(argv, capture_output=True, text=True, timeout=60,
                                            cwd=work)
                     except subprocess.TimeoutExpired:
-                        problems.append(("TIMEOUT", command, flag, value, ""))
+                        problems.append(("TIMEOUT", label, flag, value, ""))
                         continue
                     dt = time.monotonic() - t0
                     err = r.stderr.strip()
@@ -178,10 +287,11 @@ def main():
                         kind = "SLOW"
                         err = f"{dt:.1f} s"
                     if kind:
-                        problems.append((kind, command, flag, value, err[:240]))
-                        print(kind, command, flag, repr(value), r.returncode, err[:240],
+                        problems.append((kind, label, flag, value, err[:240]))
+                        print(kind, label, flag, repr(value), r.returncode, err[:240],
                               flush=True)
-        print(f"{runs} runs over {len(commands)} commands, {len(problems)} problems "
+        problems += sweep_output_kinds(binary, work, named)
+        print(f"{runs} runs over {len(cases)} cases, {len(problems)} problems "
               f"({skipped} runs skipped: the flag needs one the base invocation lacks)")
         return 1 if problems else 0
     finally:
