@@ -6,10 +6,8 @@ use crate::error::{CliError, CliResult};
 use crate::folder::{is_batch, Batch, BatchArgs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
-use photonlab_app::output::{Kind, Outputs};
-use photonlab_app::per_file::{temperature_into, FileTemperatures};
+use photonlab_app::per_file::temperature_file;
 use photonlab_io::flir::{read_flir, read_seq};
-use photonlab_io::radiometry::TemperatureOptions;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -216,22 +214,6 @@ fn run_info(a: InfoArgs) -> CliResult {
         println!("  {k:<w$}  {v}");
     }
     Ok(())
-}
-
-/// Converts one FLIR file (a frame, or a .seq frame by frame) to float temperatures in
-/// `output`: the library's conversion, written into the all-or-none output plan (which
-/// refuses an output that is the input and cleans up on error or Ctrl-C).
-fn temperature_file(
-    input: &Path,
-    output: &Path,
-    opts: &TemperatureOptions,
-) -> CliResult<FileTemperatures> {
-    let mut outputs = Outputs::new();
-    outputs.input("input", input);
-    let f = outputs.file("out", output, Kind::Image)?;
-    let r = temperature_into(input, &outputs, f, opts)?;
-    outputs.commit()?;
-    Ok(r)
 }
 
 fn run_temperature(a: TemperatureArgs) -> CliResult {

@@ -3,6 +3,15 @@
 
 use std::process::{Command, Output};
 
+/// A bundled asset (`assets/<rel>`), as a string argument.
+pub fn asset(rel: &str) -> String {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(rel)
+        .to_string_lossy()
+        .into_owned()
+}
+
 /// The path of the `photonlab` binary under test.
 pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_photonlab")

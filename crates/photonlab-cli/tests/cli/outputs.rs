@@ -2,17 +2,9 @@
 //! links, foreign folders, refused and interrupted batches (docs/cli.md, "Errors, inputs and
 //! outputs").
 
-use crate::cli_support::{bin, fails, ok};
+use crate::cli_support::{asset, bin, fails, ok};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-
-fn asset(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("test step")
