@@ -3,6 +3,7 @@
 //! values the CLI's flags default to and never repeat them as literals.
 
 use photonlab_flutter::deblur::DeblurConfig;
+use photonlab_flutter::design::{Constraint, DesignConfig};
 use photonlab_flutter::deconvolve::Boundary;
 use photonlab_flutter::estimate::EstimateOptions;
 use photonlab_flutter::mip_analytic::{THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS};
@@ -17,6 +18,16 @@ use photonlab_nuc::{
 };
 use pyo3::prelude::*;
 use serde::Serialize;
+
+/// `photonlab.design`'s, `evaluate`'s and `still_mixture`'s keywords.
+#[derive(Serialize)]
+struct Design {
+    length: usize,
+    exposure_factor: f64,
+    constraint: Constraint,
+    seed: u64,
+    points: usize,
+}
 
 /// `photonlab.nuc.mire`'s keywords.
 #[derive(Serialize)]
@@ -130,6 +141,7 @@ struct Defaults {
     simulate: Simulate,
     deblur: Deblur,
     estimate: Estimate,
+    design: Design,
     mip_camera_table: MipTable,
 }
 
@@ -222,6 +234,16 @@ fn defaults() -> PyResult<Defaults> {
             range: (e.v_min, e.v_max),
             direction: b.direction,
         },
+        design: {
+            let d = DesignConfig::default();
+            Design {
+                length: d.length,
+                exposure_factor: d.exposure_factor,
+                constraint: d.constraint,
+                seed: d.seed,
+                points: DesignConfig::CURVE_POINTS,
+            }
+        },
         mip_camera_table: MipTable {
             exposures: THESIS_MIP_EXPOSURES,
             ratios: THESIS_MIP_RATIOS,
@@ -230,7 +252,7 @@ fn defaults() -> PyResult<Defaults> {
 }
 
 /// The library's defaults as a dict: `axis` and the sections (`mire`, `admire`, `video`, `dct`,
-/// `simulate_nu`, `temperature`, `simulate`, `deblur`, `estimate`, `mip_camera_table`), each
+/// `simulate_nu`, `temperature`, `simulate`, `deblur`, `estimate`, `design`, `mip_camera_table`), each
 /// keyed by the Python keywords; choices as the strings their parsers read back.
 #[pyfunction]
 pub fn defaults_py(py: Python<'_>) -> PyResult<PyObject> {

@@ -86,18 +86,20 @@ pub struct DesignArgs {
     pub dt: Option<f64>,
     /// Code length L (number of slots): 1 to 4096 (numerical), 1 to 512 (analog, binary:
     /// their iterative searches cost about L² per step).
-    #[arg(long, default_value_t = 52, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    #[arg(long, default_value_t = DesignConfig::default().length as u32,
+          value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub length: u32,
     /// Exposure factor c in [1e-6, 1e6]: the code spans c times the best snapshot on average
     /// (Cor VII.1.2 also needs c v_max dt* <= L).
-    #[arg(long, default_value_t = 5.0, value_parser = closed(1e-6, 1e6))]
+    #[arg(long, default_value_t = DesignConfig::default().exposure_factor,
+          value_parser = closed(1e-6, 1e6))]
     pub exposure_factor: f64,
     /// Which codes the shutter can realise.
-    #[arg(long, default_value_t = Constraint::Numerical,
+    #[arg(long, default_value_t = DesignConfig::default().constraint,
           value_parser = choice::<Constraint>(Constraint::ALL.iter().map(|c| c.name())))]
     pub constraint: Constraint,
     /// Seed of the randomised searches (analog and binary); results depend only on it.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = DesignConfig::default().seed)]
     pub seed: u64,
     /// Write the code (one coefficient per line, `#` header) to this file.
     #[arg(long, value_name = "FILE")]
@@ -109,7 +111,8 @@ pub struct DesignArgs {
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// Number of velocities of the efficiency table and plot, 2 to 100000.
-    #[arg(long, default_value_t = 201, value_parser = clap::value_parser!(u32).range(2..=100_000))]
+    #[arg(long, default_value_t = DesignConfig::CURVE_POINTS as u32,
+          value_parser = clap::value_parser!(u32).range(2..=100_000))]
     pub points: u32,
     /// Print JSON instead of text.
     #[arg(long)]

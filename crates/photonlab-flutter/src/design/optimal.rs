@@ -122,6 +122,30 @@ pub struct DesignConfig {
     pub seed: u64,
 }
 
+impl DesignConfig {
+    /// Velocities on which a design's efficiency curve R(v) is reported by default.
+    pub const CURVE_POINTS: usize = 201;
+}
+
+impl Default for DesignConfig {
+    /// `L = 52` (Agrawal's code length), `c = 5`, numerical codes, seed 0: what
+    /// `photonlab design` and `photonlab.design` run without options.
+    ///
+    /// ```
+    /// use photonlab_flutter::design::{Constraint, DesignConfig};
+    /// let d = DesignConfig::default();
+    /// assert_eq!((d.length, d.exposure_factor, d.constraint, d.seed), (52, 5.0, Constraint::Numerical, 0));
+    /// ```
+    fn default() -> Self {
+        DesignConfig {
+            length: 52,
+            exposure_factor: 5.0,
+            constraint: Constraint::Numerical,
+            seed: 0,
+        }
+    }
+}
+
 /// A designed code with its figures.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Design {

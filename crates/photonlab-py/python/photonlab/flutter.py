@@ -18,6 +18,7 @@ from ._report import Report
 # The library's defaults (its constructors' and ``Default`` impls', the CLI flags' defaults).
 _D = _native.defaults_py()
 _SIM, _DEBLUR, _EST, _MIP = _D["simulate"], _D["deblur"], _D["estimate"], _D["mip_camera_table"]
+_DESIGN = _D["design"]
 _RANGE: Tuple[float, float] = tuple(_EST["range"])  # type: ignore[assignment]
 
 __all__ = [
@@ -289,8 +290,9 @@ def deblur(image: np.ndarray, code: Union[Code, str, Sequence[float]], *,
 def design(density: str = "gaussian", *, sigma: Optional[float] = None,
            vmax: Optional[float] = None, p0: Optional[float] = None,
            speed: Optional[float] = None, epsilon: Optional[float] = None,
-           length: int = 52, exposure_factor: float = 1.0,
-           constraint: str = "numerical", seed: int = 0,
+           length: int = _DESIGN["length"],
+           exposure_factor: float = _DESIGN["exposure_factor"],
+           constraint: str = _DESIGN["constraint"], seed: int = _DESIGN["seed"],
            threads: Optional[int] = None) -> Report:
     """An optimal code for a velocity density (thesis ch. VII; ``photonlab design``).
 
@@ -351,7 +353,8 @@ def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian",
              sigma: Optional[float] = None, vmax: Optional[float] = None,
              p0: Optional[float] = None, speed: Optional[float] = None,
              epsilon: Optional[float] = None, dt: Optional[float] = None,
-             exposure_factor: float = 1.0, analog: bool = False, points: int = 201,
+             exposure_factor: float = _DESIGN["exposure_factor"], analog: bool = False,
+             points: int = _DESIGN["points"],
              threads: Optional[int] = None) -> Report:
     """A given code against a velocity density (thesis ch. VIII; ``photonlab design
     --evaluate``): its efficiency R(v) (VIII.1), average gain (VIII.2), risk (VIII.3) and
@@ -380,8 +383,9 @@ def evaluate(code: Union[Code, str, Sequence[float]], density: str = "gaussian",
         _maybe("threads", threads)))
 
 
-def still_mixture(epsilon: float, speed: float, *, length: int = 52,
-                  exposure_factor: float = 1.0, seed: int = 0,
+def still_mixture(epsilon: float, speed: float, *, length: int = _DESIGN["length"],
+                  exposure_factor: float = _DESIGN["exposure_factor"],
+                  seed: int = _DESIGN["seed"],
                   threads: Optional[int] = None) -> Report:
     """A still background with a moving fraction, ρ = (1-ε)δ₀ + εδ_speed: the flutter
     shutter designed for ρ against a burst of ``length`` frames of the same dt, registered on
