@@ -3,8 +3,8 @@
 //! values the CLI's flags default to and never repeat them as literals.
 
 use photonlab_flutter::deblur::DeblurConfig;
-use photonlab_flutter::design::{Constraint, DesignConfig};
 use photonlab_flutter::deconvolve::Boundary;
+use photonlab_flutter::design::{Constraint, DesignConfig};
 use photonlab_flutter::estimate::EstimateOptions;
 use photonlab_flutter::mip_analytic::{THESIS_MIP_EXPOSURES, THESIS_MIP_RATIOS};
 use photonlab_flutter::simulate::SimulationConfig as FlutterSimulation;
