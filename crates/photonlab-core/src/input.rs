@@ -51,9 +51,17 @@ fn special_file_kind(_: &std::fs::FileType) -> &'static str {
     "is not a regular file (inputs are read from regular files)"
 }
 
-/// Classifies a failure to open or stat an input: a path that names nothing is the
-/// user's mistake, anything else the operating system's.
+/// Classifies a failure to open or stat an input: a path that names nothing (missing, through
+/// a file, a symbolic link that loops, a name too long) is the user's mistake, anything else
+/// the operating system's.
 pub fn open_error(path: &Path, e: std::io::Error) -> CoreError {
+    if is_symlink_loop(&e) {
+        return CoreError::input_path(
+            path,
+            "cannot be resolved: a symbolic link on it points back to itself (a loop); \
+             give the path of the file itself, or fix the link",
+        );
+    }
     match e.kind() {
         std::io::ErrorKind::NotFound => CoreError::input_path(path, "does not exist"),
         std::io::ErrorKind::NotADirectory => CoreError::input_path(
@@ -63,8 +71,40 @@ pub fn open_error(path: &Path, e: std::io::Error) -> CoreError {
         std::io::ErrorKind::IsADirectory => {
             CoreError::input_path(path, "is a directory, not a file")
         }
+        std::io::ErrorKind::InvalidFilename => CoreError::input_path(
+            path,
+            "is not a valid path here (a name too long for the file system)",
+        ),
         _ => CoreError::io(path, e),
     }
+}
+
+/// `ELOOP`: too many levels of symbolic links. The standard library's `ErrorKind` for it
+/// is not stable, so the raw code is compared (its value differs between systems).
+fn is_symlink_loop(e: &std::io::Error) -> bool {
+    #[cfg(any(target_os = "linux", target_os = "android"))]
+    const ELOOP: Option<i32> = Some(40);
+    #[cfg(any(
+        target_os = "macos",
+        target_os = "ios",
+        target_os = "freebsd",
+        target_os = "netbsd",
+        target_os = "openbsd",
+        target_os = "dragonfly"
+    ))]
+    const ELOOP: Option<i32> = Some(62);
+    #[cfg(not(any(
+        target_os = "linux",
+        target_os = "android",
+        target_os = "macos",
+        target_os = "ios",
+        target_os = "freebsd",
+        target_os = "netbsd",
+        target_os = "openbsd",
+        target_os = "dragonfly"
+    )))]
+    const ELOOP: Option<i32> = None;
+    ELOOP.is_some_and(|code| e.raw_os_error() == Some(code))
 }
 
 /// Reads a whole input file, refusing anything but a regular file (see
@@ -103,4 +143,32 @@ pub fn read_input_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
         return Err(too_big());
     }
     Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn a_looping_symlink_is_the_users_path() {
+        let d = tempfile::tempdir().expect("tempdir");
+        let p = d.path().join("loop.png");
+        std::os::unix::fs::symlink("loop.png", &p).expect("symlink");
+        for e in [
+            check_input_file(&p).expect_err("a loop"),
+            read_input_file(&p, 100).expect_err("a loop"),
+            read_input_file(&p.join("x.png"), 100).expect_err("a loop"),
+        ] {
+            assert!(e.is_input_error(), "{e}");
+            assert!(e.to_string().contains("symbolic link"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_name_too_long_is_the_users_path() {
+        let d = tempfile::tempdir().expect("tempdir");
+        let e = check_input_file(&d.path().join("x".repeat(5000))).expect_err("too long");
+        assert!(e.is_input_error(), "{e}");
+    }
 }
