@@ -108,7 +108,9 @@ pub fn collect_inputs(input: &Path, extensions: &[&str]) -> Result<Vec<PathBuf>>
             ),
         ));
     }
-    if !dir.is_dir() {
+    // A missing or looping directory is the user's path, like a missing file.
+    let meta = std::fs::metadata(&dir).map_err(|e| photonlab_core::input::open_error(&dir, e))?;
+    if !meta.is_dir() {
         return Err(CoreError::input_path(&dir, "is not a directory"));
     }
     let entries = std::fs::read_dir(&dir).map_err(|e| CoreError::io(&dir, e))?;
@@ -647,7 +649,19 @@ mod tests {
     fn bad_inputs_are_named() {
         let d = tempfile::tempdir().unwrap();
         let e = collect_inputs(&d.path().join("none"), &["png"]).unwrap_err();
-        assert!(e.to_string().contains("not a directory"), "{e}");
+        assert!(e.to_string().contains("does not exist"), "{e}");
+        assert!(e.is_input_error());
+        let e = collect_inputs(&d.path().join("none").join("*.png"), &["png"]).unwrap_err();
+        assert!(e.to_string().contains("does not exist"), "{e}");
+        std::fs::write(d.path().join("a.txt"), b"x").unwrap();
+        let e = collect_inputs(&d.path().join("a.txt").join("*.png"), &["png"]).unwrap_err();
+        assert!(e.is_input_error(), "{e}");
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink("looped", d.path().join("looped")).unwrap();
+            let e = collect_inputs(&d.path().join("looped"), &["png"]).unwrap_err();
+            assert!(e.is_input_error(), "{e}");
+        }
         let e = collect_inputs(d.path(), &["png"]).unwrap_err();
         assert!(e.to_string().contains("no input file"), "{e}");
         let e = collect_inputs(&d.path().join("*").join("a.png"), &["png"]).unwrap_err();
