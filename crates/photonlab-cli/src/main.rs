@@ -49,10 +49,12 @@ fn fail(message: &str, code: u8) -> ExitCode {
 
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
-    let args: Vec<String> = std::env::args_os()
+    let argv = cli::numbers_as_values(std::env::args_os().collect());
+    let args: Vec<String> = argv
+        .iter()
         .map(|a| a.to_string_lossy().into_owned())
         .collect();
-    let matches = match cli::command().try_get_matches_from(std::env::args_os()) {
+    let matches = match cli::command().try_get_matches_from(argv) {
         Ok(m) => m,
         Err(e) => return parse_failure(&e, &args),
     };
