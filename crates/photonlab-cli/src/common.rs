@@ -188,6 +188,17 @@ pub fn check_holds(flag: &str, path: &Path, channels: usize, format: SampleForma
     check_encodable(path, channels, format).map_err(|e| CliError::from(e).context(flag))
 }
 
+/// Checks that a file input names a readable regular file, then declares it to the output
+/// plan: a missing, looping or special input is blamed on its own flag before any output is
+/// planned (`-`, standard input, is left to the reader).
+pub fn input_file(outputs: &mut Outputs, flag: &'static str, path: &Path) -> CliResult {
+    if path != Path::new("-") {
+        photonlab_io::check_input_file(path).map_err(|e| CliError::from(e).context(flag))?;
+    }
+    outputs.input(flag, path);
+    Ok(())
+}
+
 /// Declares a `--code` value that names a file as an input (built-in names and inline lists
 /// are not files).
 pub fn code_input(outputs: &mut Outputs, spec: &str) {

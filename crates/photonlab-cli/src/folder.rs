@@ -37,9 +37,12 @@ fn parse_format(s: &str) -> Result<String, String> {
     }
 }
 
-/// True when `--input` names a folder (a directory, or a file-name pattern with `*` or `?`).
+/// True when `--input` names a folder: a directory, a file-name pattern with `*` or `?`, or a
+/// path written with a trailing `/` (a folder even when it is missing, so that the error
+/// says so instead of asking for a file extension).
 pub fn is_batch(input: &Path) -> bool {
-    input.is_dir() || has_wildcard(&input.to_string_lossy())
+    let text = input.to_string_lossy();
+    input.is_dir() || has_wildcard(&text) || text.ends_with(std::path::MAIN_SEPARATOR)
 }
 
 impl BatchArgs {

@@ -2,6 +2,8 @@
 //! running the real `photonlab` executable. Add a module with
 //! `#[path = "cli/<area>.rs"] mod <area>;`.
 
+#[path = "cli/arguments.rs"]
+mod arguments;
 #[path = "cli/cli_support.rs"]
 mod cli_support;
 #[path = "cli/corpus.rs"]

@@ -97,7 +97,7 @@ struct DeblurReport {
 /// Runs `photonlab deblur`.
 pub fn run(a: DeblurArgs) -> CliResult {
     let mut outputs = Outputs::new();
-    outputs.input("--input", &a.input);
+    crate::common::input_file(&mut outputs, "--input", &a.input)?;
     code_input(&mut outputs, &a.code);
     let out = outputs.file("--out", &a.out, Kind::Image)?;
     let named = resolve_code(&a.code, a.dt)?;

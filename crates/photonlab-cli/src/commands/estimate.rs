@@ -105,7 +105,7 @@ struct PerLineJson<'a> {
 pub fn run(a: EstimateArgs) -> CliResult {
     let mut outputs = Outputs::new();
     code_input(&mut outputs, &a.code);
-    outputs.input("--input", &a.input);
+    crate::common::input_file(&mut outputs, "--input", &a.input)?;
     let per_line_out = a
         .per_line
         .as_ref()

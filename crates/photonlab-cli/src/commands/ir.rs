@@ -227,7 +227,7 @@ fn temperature_file(
     opts: &TemperatureOptions,
 ) -> CliResult<FileTemperatures> {
     let mut outputs = Outputs::new();
-    outputs.input("--input", input);
+    crate::common::input_file(&mut outputs, "--input", input)?;
     let f = outputs.file("--out", output, Kind::Image)?;
     let dest = Destination::Staged {
         target: output,

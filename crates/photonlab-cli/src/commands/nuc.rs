@@ -527,7 +527,7 @@ fn truth_path(out: &Path) -> PathBuf {
 
 pub fn run_simulate(a: SimulateArgs) -> CliResult {
     let mut outputs = Outputs::new();
-    outputs.input("--input", &a.input);
+    crate::common::input_file(&mut outputs, "--input", &a.input)?;
     let truth = a.truth.clone().unwrap_or_else(|| truth_path(&a.out));
     let out = outputs.file("--out", &a.out, Kind::Image)?;
     let truth_out = outputs.file("--truth", &truth, Kind::Image)?;

@@ -244,7 +244,7 @@ struct AcquireReport {
 pub fn run(a: SimulateArgs) -> CliResult {
     let mut outputs = Outputs::new();
     if let Some(p) = &a.input {
-        outputs.input("--input", p);
+        crate::common::input_file(&mut outputs, "--input", p)?;
     }
     code_input(&mut outputs, &a.code);
     let out = outputs.dir("--out", &a.out)?;

@@ -115,7 +115,7 @@ fn run_sweep(a: &SnapshotArgs, (b_min, b_max): (f64, f64)) -> CliResult {
     );
     let mut outputs = Outputs::new();
     if let Some(p) = &a.input {
-        outputs.input("--input", p);
+        crate::common::input_file(&mut outputs, "--input", p)?;
     }
     let plot_out = a
         .plot

@@ -151,7 +151,7 @@ impl IoArgs {
     pub fn open(&self, thermal: Option<&TemperatureOptions>) -> CliResult<(Image, Planned)> {
         self.batch.refuse_single()?;
         let mut outputs = Outputs::new();
-        outputs.input("--input", &self.input);
+        crate::common::input_file(&mut outputs, "--input", &self.input)?;
         let out = outputs.file("--out", &self.out, Kind::Image)?;
         let display = self
             .display
