@@ -240,6 +240,8 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
         .run(|i, o| Ok(serde_json::to_value(temperature_file(i, o, &opts)?)?));
     }
     a.batch.refuse_single()?;
+    // The input's own faults (missing, a device) are named before the output's.
+    photonlab_io::check_input_file(&a.input).map_err(|e| CliError::from(e).context("--input"))?;
     let r = temperature_file(&a.input, &a.out, &opts)?;
     if a.json {
         return print_json(&r);
