@@ -14,6 +14,8 @@ mod design;
 mod documented_numbers;
 #[path = "cli/estimate.rs"]
 mod estimate;
+#[path = "cli/flir_errors.rs"]
+mod flir_errors;
 #[path = "cli/flutter.rs"]
 mod flutter;
 #[path = "cli/hostile.rs"]

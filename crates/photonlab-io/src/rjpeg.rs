@@ -34,29 +34,42 @@ pub struct FlirSegment<'a> {
     pub chunk: &'a [u8],
 }
 
+/// What a scan of a JPEG's segments up to its first scan found.
+struct Scan<'a> {
+    /// The well-formed FLIR segments, in file order.
+    segments: Vec<FlirSegment<'a>>,
+    /// The structural error that stopped the scan early, if any.
+    error: Option<CoreError>,
+    /// True when an APP1 segment announced FLIR data, even one too short or cut to hold it:
+    /// such a file is radiometric or refused, never read as its preview photo.
+    flir: bool,
+}
+
 /// The FLIR segments of a JPEG up to its first scan, and the structural error that stopped the
 /// scan early, if any.
-fn scan<'a>(path: &Path, bytes: &'a [u8]) -> (Vec<FlirSegment<'a>>, Option<CoreError>) {
-    let mut found = Vec::new();
-    let bad = |why: String| Some(CoreError::decoding(path, why));
+fn scan<'a>(path: &Path, bytes: &'a [u8]) -> Scan<'a> {
+    let mut found = Scan {
+        segments: Vec::new(),
+        error: None,
+        flir: false,
+    };
+    let stop = |mut found: Scan<'a>, why: String| {
+        found.error = Some(CoreError::decoding(path, why));
+        found
+    };
     if !bytes.starts_with(&[0xFF, 0xD8]) {
-        return (
-            found,
-            bad("not a JPEG: missing the FF D8 start marker".into()),
-        );
+        return stop(found, "not a JPEG: missing the FF D8 start marker".into());
     }
     let mut pos = 2;
     loop {
         if pos >= bytes.len() {
-            return (
+            return stop(
                 found,
-                bad(format!(
-                    "truncated JPEG: the file ends at byte {pos} before any image data"
-                )),
+                format!("truncated JPEG: the file ends at byte {pos} before any image data"),
             );
         }
         if bytes[pos] != 0xFF {
-            return (found, bad(format!("JPEG: no marker at byte {pos}")));
+            return stop(found, format!("JPEG: no marker at byte {pos}"));
         }
         // Markers may be preceded by fill bytes 0xFF.
         let mut m = pos + 1;
@@ -64,55 +77,52 @@ fn scan<'a>(path: &Path, bytes: &'a [u8]) -> (Vec<FlirSegment<'a>>, Option<CoreE
             m += 1;
         }
         let Some(&marker) = bytes.get(m) else {
-            return (found, bad(format!("truncated JPEG at byte {m}")));
+            return stop(found, format!("truncated JPEG at byte {m}"));
         };
         match marker {
             // Start of scan or end of image: FLIR segments all come before.
-            0xDA | 0xD9 => return (found, None),
+            0xDA | 0xD9 => return found,
             0x01 | 0xD0..=0xD7 => {
                 pos = m + 1;
                 continue;
             }
-            0xD8 => {
-                return (
-                    found,
-                    bad(format!("JPEG: a second start marker at byte {m}")),
-                )
-            }
+            0xD8 => return stop(found, format!("JPEG: a second start marker at byte {m}")),
             _ => {}
+        }
+        // A FLIR tag right after the length field marks the file as radiometric even when
+        // the segment is cut short.
+        if marker == MARKER_APP1 && bytes.get(m + 3..).is_some_and(|p| p.starts_with(FLIR_TAG)) {
+            found.flir = true;
         }
         let Some(len) = bytes
             .get(m + 1..m + 3)
             .map(|s| usize::from(u16::from_be_bytes([s[0], s[1]])))
         else {
-            return (
+            return stop(
                 found,
-                bad(format!(
-                    "truncated JPEG: segment at byte {pos} has no length"
-                )),
+                format!("truncated JPEG: segment at byte {pos} has no length"),
             );
         };
         let end = m + 1 + len;
         if len < 2 || end > bytes.len() {
-            return (
+            return stop(
                 found,
-                bad(format!(
+                format!(
                     "truncated JPEG: the segment at byte {pos} of length {len} runs past the end of the {}-byte file",
                     bytes.len()
-                )),
+                ),
             );
         }
         let payload = &bytes[m + 3..end];
         if marker == MARKER_APP1 && payload.starts_with(FLIR_TAG) {
+            found.flir = true;
             if payload.len() < 8 {
-                return (
+                return stop(
                     found,
-                    bad(format!(
-                        "FLIR segment at byte {pos} is shorter than its 8-byte header"
-                    )),
+                    format!("FLIR segment at byte {pos} is shorter than its 8-byte header"),
                 );
             }
-            found.push(FlirSegment {
+            found.segments.push(FlirSegment {
                 offset: pos,
                 index: payload[6],
                 last: payload[7],
@@ -134,9 +144,10 @@ fn scan<'a>(path: &Path, bytes: &'a [u8]) -> (Vec<FlirSegment<'a>>, Option<CoreE
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn flir_segments<'a>(path: &Path, bytes: &'a [u8]) -> Result<Vec<FlirSegment<'a>>> {
-    match scan(path, bytes) {
-        (_, Some(e)) => Err(e),
-        (s, None) => Ok(s),
+    let found = scan(path, bytes);
+    match found.error {
+        Some(e) => Err(e),
+        None => Ok(found.segments),
     }
 }
 
@@ -188,7 +199,8 @@ fn reassemble(path: &Path, segs: &[FlirSegment<'_>]) -> Result<Vec<u8>> {
     Ok(fff)
 }
 
-/// True when `bytes` is a JPEG carrying at least one FLIR APP1 segment.
+/// True when `bytes` is a JPEG carrying at least one FLIR APP1 segment, well-formed or not
+/// (a damaged one makes the file a radiometric JPEG that fails to decode, not a photo).
 ///
 /// ```
 /// let jpg = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rjpeg/t420_png.jpg"))?;
@@ -197,7 +209,7 @@ fn reassemble(path: &Path, segs: &[FlirSegment<'_>]) -> Result<Vec<u8>> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn is_radiometric_jpeg(bytes: &[u8]) -> bool {
-    !scan(Path::new(""), bytes).0.is_empty()
+    scan(Path::new(""), bytes).flir
 }
 
 /// The FFF file carried by a radiometric JPEG, reassembled from its FLIR segments.
@@ -355,13 +367,71 @@ pub(crate) enum JpegContent {
     Photo,
 }
 
-/// Sorts a `.jpg` into a radiometric JPEG (its FFF) or a plain photo. A FLIR file whose
-/// segment structure is broken is refused rather than decoded as the photo. The FFF itself is
+/// Sorts a `.jpg` into a radiometric JPEG (its FFF) or a plain photo. A file carrying any
+/// FLIR APP1 segment is radiometric: a broken segment structure or a FLIR segment too short
+/// for its header is refused rather than decoded as the 8-bit preview. The FFF itself is
 /// decoded one layer up (`flir_file`), so this container layer depends on no FFF reader.
 pub(crate) fn classify(path: &Path, bytes: &[u8]) -> Result<JpegContent> {
-    match scan(path, bytes) {
-        (segs, None) if !segs.is_empty() => Ok(JpegContent::Fff(reassemble(path, &segs)?)),
-        (segs, Some(e)) if !segs.is_empty() => Err(e),
+    let found = scan(path, bytes);
+    match found.error {
+        Some(e) if found.flir => Err(e),
+        None if found.flir => Ok(JpegContent::Fff(reassemble(path, &found.segments)?)),
         _ => Ok(JpegContent::Photo),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{decode_image, DecodeLimits};
+
+    /// A small grey JPEG carrying `fff` in FLIR segments of 40 bytes.
+    fn radiometric(fff: &[u8]) -> Vec<u8> {
+        let jpg = encode_jpeg(&Image::constant(16, 16, 90.0).unwrap(), 80).unwrap();
+        insert_flir_segments(&jpg, fff, 40).unwrap()
+    }
+
+    /// The byte offset of the first FLIR APP1 marker.
+    fn first_flir(bytes: &[u8]) -> usize {
+        (0..bytes.len() - 9)
+            .find(|&i| bytes[i..i + 2] == [0xFF, MARKER_APP1] && &bytes[i + 4..i + 9] == FLIR_TAG)
+            .unwrap()
+    }
+
+    #[test]
+    fn a_flir_segment_shorter_than_its_header_is_refused_not_read_as_the_photo() {
+        let good = radiometric(&[7u8; 100]);
+        let at = first_flir(&good);
+        let len = usize::from(u16::from_be_bytes([good[at + 2], good[at + 3]]));
+        // The first FLIR segment cut to its tag and one byte: no room for index and count.
+        let mut bad = good[..at].to_vec();
+        bad.extend_from_slice(&[0xFF, MARKER_APP1, 0, 8]);
+        bad.extend_from_slice(b"FLIR\0\x01");
+        bad.extend_from_slice(&good[at + 2 + len..]);
+        assert!(is_radiometric_jpeg(&bad));
+        let e = decode_image(Path::new("bad.jpg"), &bad, DecodeLimits::default()).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("bad.jpg") && msg.contains("shorter than its 8-byte header"),
+            "{msg}"
+        );
+        assert!(e.is_input_error());
+    }
+
+    #[test]
+    fn a_flir_segment_cut_by_the_end_of_the_file_is_refused() {
+        let good = radiometric(&[7u8; 100]);
+        let cut = &good[..first_flir(&good) + 20];
+        assert!(is_radiometric_jpeg(cut));
+        let e = decode_image(Path::new("cut.jpg"), cut, DecodeLimits::default()).unwrap_err();
+        assert!(e.to_string().contains("runs past the end"), "{e}");
+    }
+
+    #[test]
+    fn a_jpeg_without_flir_segments_is_still_a_photo() {
+        let jpg = encode_jpeg(&Image::constant(16, 16, 90.0).unwrap(), 80).unwrap();
+        assert!(!is_radiometric_jpeg(&jpg));
+        let l = decode_image(Path::new("p.jpg"), &jpg, DecodeLimits::default()).unwrap();
+        assert_eq!((l.image.width(), l.image.height()), (16, 16));
     }
 }

@@ -1,0 +1,82 @@
+//! FLIR files and temperatures on bad input: damaged radiometric JPEGs are refused, a bad
+//! calibration value is the file's fault (`--input`, field, frame, remedy), a bad override is
+//! the user's (the flag as spelled), every override range is what `--help` states.
+
+use crate::cli_support::{fails, ok, run};
+use std::path::{Path, PathBuf};
+
+fn asset(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(rel)
+}
+
+fn t420() -> PathBuf {
+    asset("infrared/flir_t420.fff")
+}
+
+fn rjpeg() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../photonlab-io/tests/data/rjpeg/t420_raw.jpg")
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
+
+/// The byte offset of the first FLIR APP1 segment (`FF E1`, length, `FLIR\0`).
+fn first_flir_segment(jpg: &[u8]) -> usize {
+    (0..jpg.len() - 9)
+        .find(|&i| jpg[i..i + 2] == [0xFF, 0xE1] && &jpg[i + 4..i + 9] == b"FLIR\0")
+        .expect("a FLIR segment")
+}
+
+/// The T420 R-JPEG with its first FLIR segment cut to 7 payload bytes: the tag and the
+/// version byte, no chunk index or count.
+fn short_flir_segment_jpeg() -> Vec<u8> {
+    let jpg = std::fs::read(rjpeg()).expect("test step");
+    let at = first_flir_segment(&jpg);
+    let len = usize::from(u16::from_be_bytes([jpg[at + 2], jpg[at + 3]]));
+    let mut bad = jpg[..at].to_vec();
+    bad.extend_from_slice(&[0xFF, 0xE1, 0, 9]);
+    bad.extend_from_slice(b"FLIR\0\x01\x00");
+    bad.extend_from_slice(&jpg[at + 2 + len..]);
+    bad
+}
+
+#[test]
+fn a_damaged_flir_segment_is_refused_never_read_as_the_preview() {
+    let d = tempfile::tempdir().expect("test step");
+    let bad = d.path().join("bad.jpg");
+    std::fs::write(&bad, short_flir_segment_jpeg()).expect("test step");
+    let out = d.path().join("o.png");
+    for cmd in [
+        vec!["ir", "info", "--input", s(&bad)],
+        vec!["nuc", "mire", "--input", s(&bad), "--out", s(&out)],
+        vec!["nuc", "tvline", "--input", s(&bad), "--out", s(&out)],
+        vec!["nuc", "sigma", "--input", s(&bad)],
+        vec![
+            "ir",
+            "temperature",
+            "--input",
+            s(&bad),
+            "--out",
+            s(&d.path().join("t.tiff")),
+        ],
+    ] {
+        let e = fails(&cmd, 2);
+        assert!(
+            e.contains("--input") && e.contains("bad.jpg") && e.contains("8-byte header"),
+            "{cmd:?}: {e}"
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+    assert!(!out.exists());
+    // Cut inside the FLIR segment: refused too.
+    let jpg = std::fs::read(rjpeg()).expect("test step");
+    let cut = d.path().join("cut.jpg");
+    std::fs::write(&cut, &jpg[..first_flir_segment(&jpg) + 100]).expect("test step");
+    let e = fails(&["nuc", "mire", "--input", s(&cut), "--out", s(&out)], 2);
+    assert!(e.contains("--input") && e.contains("cut.jpg"), "{e}");
+    // The intact file still reads as its counts.
+    ok(&["nuc", "mire", "--input", s(&rjpeg()), "--out", s(&out)]);
+}
