@@ -4,8 +4,9 @@
 //! row/column FFTs ([`fft`]), exact Poisson photon sampling reproducible at any thread count
 //! ([`poisson`]), quantile functions and midway histograms ([`midway`]), image-quality metrics
 //! ([`metrics`]), numerical quadrature with a bounded minimiser ([`quad`]), contrast stretches
-//! for the pictures people look at ([`display`]), bounded reads of an input file ([`input`])
-//! and where a computation of many parallel loops starts ([`parallel`]). File formats live in
+//! for the pictures people look at ([`display`]), bounded reads of an input file ([`input`]),
+//! where a computation of many parallel loops starts ([`parallel`]) and numbers in messages
+//! as people read them ([`number`]). File formats live in
 //! `photonlab-io`.
 //!
 //! The crate never prints and never exits: every failure is a [`CoreError`].
@@ -42,6 +43,7 @@ pub mod image;
 pub mod input;
 pub mod metrics;
 pub mod midway;
+pub mod number;
 pub mod parallel;
 pub mod poisson;
 pub mod quad;

@@ -5,6 +5,7 @@ use crate::common::{closed, code_input, DURATION, MAX_SPEED};
 use crate::error::{CliError, CliResult};
 use crate::output::{Kind, Outputs};
 use crate::print::{as_written, print_json, print_table, spectrum_csv};
+use photonlab_core::number::Num;
 use photonlab_flutter::burst::MAX_FRAMES;
 use photonlab_flutter::snr::check_analog;
 use photonlab_flutter::spectrum::{abs_spectrum, check_slot_blur, invertibility};
@@ -353,7 +354,11 @@ fn print_rows(rows: &[Row], velocity: f64, dt: f64, kind: ShutterKind) -> CliRes
         ShutterKind::Numerical => "numerical flutter shutter, Thm III.1.3",
         ShutterKind::Analog => "analog flutter shutter, Thm IV.1.2",
     };
-    println!("SNR after deconvolution at v = {velocity} px per time unit, dt = {dt} ({theorem})");
+    println!(
+        "SNR after deconvolution at v = {} px per time unit, dt = {} ({theorem})",
+        Num(velocity),
+        Num(dt)
+    );
     println!(
         "gain = SNR / SNR of the best snapshot (blur |v|dt* = {:.4} px); > 1 beats it",
         best.best_blur

@@ -2,6 +2,7 @@
 //! its norms and limits, and its text parser.
 
 use crate::error::{FlutterError, Result};
+use photonlab_core::number::Num;
 
 /// The longest code accepted, in slots: the cap of the code design (`design::MAX_DESIGN_LEN`).
 ///
@@ -214,7 +215,10 @@ pub(crate) fn check_dt(dt: f64) -> Result<()> {
     } else {
         Err(FlutterError::param(
             "dt",
-            format!("the time step must be a finite positive number, got {dt}"),
+            format!(
+                "the time step must be a finite positive number, got {dt}",
+                dt = Num(dt)
+            ),
         ))
     }
 }
@@ -230,7 +234,8 @@ fn check_coeffs(coeffs: &[f64]) -> Result<()> {
     }
     if let Some((k, a)) = coeffs.iter().enumerate().find(|(_, a)| !a.is_finite()) {
         return Err(FlutterError::invalid_code(format!(
-            "coefficient {k} is {a}; every coefficient must be a finite number"
+            "coefficient {k} is {a}; every coefficient must be a finite number",
+            a = Num(*a)
         )));
     }
     if let Some((k, a)) = coeffs

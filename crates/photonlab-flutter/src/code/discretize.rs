@@ -4,6 +4,7 @@ use crate::code::spectrum::{check_velocity, sinc};
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use num_complex::Complex64;
+use photonlab_core::number::Num;
 use photonlab_core::quad::{integrate_with, QuadOptions};
 use std::f64::consts::PI;
 use std::ops::RangeInclusive;
@@ -132,14 +133,17 @@ pub fn discretize(
     if !(dt.is_finite() && dt > 0.0) {
         return Err(FlutterError::param(
             "dt",
-            format!("must be finite and positive, got {dt}"),
+            format!("must be finite and positive, got {dt}", dt = Num(dt)),
         ));
     }
     let blur = velocity.abs() * dt;
     if blur > 1.0 + 1e-12 {
         return Err(FlutterError::param(
             "dt",
-            format!("Thm III.2.1 needs |v|dt <= 1 pixel, got {blur}"),
+            format!(
+                "Thm III.2.1 needs |v|dt <= 1 pixel, got {blur}",
+                blur = Num(blur)
+            ),
         ));
     }
     if len == 0 || len > crate::code::MAX_CODE_LENGTH {

@@ -3,6 +3,7 @@
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use num_complex::Complex64;
+use photonlab_core::number::Num;
 use photonlab_core::quad::minimize;
 use std::f64::consts::PI;
 
@@ -111,8 +112,7 @@ pub fn check_velocity(velocity: f64) -> Result<()> {
             "velocity",
             format!(
                 "the velocity must be a finite non-zero number of pixels per unit time, got {velocity} \
-                 (a still scene needs no deblurring: use a long exposure)"
-            ),
+                 (a still scene needs no deblurring: use a long exposure)", velocity = Num(velocity)),
         ))
     }
 }
@@ -137,7 +137,8 @@ pub fn check_slot_blur(velocity: f64, dt: f64) -> Result<()> {
             format!(
                 "the slot blur |`velocity`| x `dt` = {blur} pixels is >= 2: sinc(v xi dt / 2pi) \
                  vanishes inside [-pi, pi], so no code is invertible; use a smaller |`velocity`| \
-                 or `dt`, |v|dt < 2 (|v|dt <= 1 for Thm III.2.1)"
+                 or `dt`, |v|dt < 2 (|v|dt <= 1 for Thm III.2.1)",
+                blur = Num(blur)
             ),
         ))
     }
@@ -298,6 +299,15 @@ pub fn invertibility(code: &Code, velocity: f64) -> Result<Invertibility> {
 mod tests {
     use super::*;
     use photonlab_core::quad::{integrate_with, QuadOptions};
+
+    #[test]
+    fn huge_values_print_in_exponent_form() {
+        let e = check_slot_blur(1e308, 1.0).unwrap_err().to_string();
+        assert!(e.contains("= 1e308 pixels"), "{e}");
+        assert!(e.len() < 300, "{e}");
+        let e = check_velocity(f64::INFINITY).unwrap_err().to_string();
+        assert!(e.contains("got inf"), "{e}");
+    }
 
     #[test]
     fn single_slot_is_a_sinc() {

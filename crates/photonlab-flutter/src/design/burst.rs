@@ -13,6 +13,7 @@ use crate::theory::evaluation::{
 };
 use crate::theory::snapshot::{best_snapshot, snapshot_noise};
 use crate::theory::snr::{check_analog, noise_factor, ShutterKind};
+use photonlab_core::number::Num;
 use std::f64::consts::PI;
 
 // ---------------------------------------------------------------------------------------
@@ -136,7 +137,10 @@ impl Burst {
         if !(frame_exposure.is_finite() && frame_exposure > 0.0) {
             return Err(FlutterError::param(
                 "frame_exposure",
-                format!("must be a finite positive time, got {frame_exposure}"),
+                format!(
+                    "must be a finite positive time, got {frame_exposure}",
+                    frame_exposure = Num(frame_exposure)
+                ),
             ));
         }
         Ok(Burst {
@@ -228,7 +232,7 @@ pub fn burst_report(burst: &Burst, velocity: f64) -> Result<BurstReport> {
     if !velocity.is_finite() {
         return Err(FlutterError::param(
             "velocity",
-            format!("must be finite, got {velocity}"),
+            format!("must be finite, got {velocity}", velocity = Num(velocity)),
         ));
     }
     let blur = velocity.abs() * burst.frame_exposure;

@@ -11,6 +11,7 @@ use crate::theory::evaluation::{
     EfficiencyPoint, Performance, SnapshotOnAverage,
 };
 use crate::theory::snr::ShutterKind;
+use photonlab_core::number::Num;
 
 impl Performance {
     /// `∫ (R(v) - m)² ρ(v) dv = risk²`: the quantity the thesis' tables print in their
@@ -157,7 +158,7 @@ pub fn evaluate_code_against(
             if !(c.is_finite() && c > 0.0) {
                 return Err(FlutterError::param(
                     "exposure_factor",
-                    format!("must be a finite positive number, got {c}"),
+                    format!("must be a finite positive number, got {c}", c = Num(c)),
                 ));
             }
             code.with_dt(c * snapshot.best_exposure / code.len() as f64)?

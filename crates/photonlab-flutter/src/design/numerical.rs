@@ -9,6 +9,7 @@ use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;
 use crate::theory::evaluation::SnapshotOnAverage;
 use num_complex::Complex64;
+use photonlab_core::number::Num;
 use std::f64::consts::PI;
 
 /// The longest designed code (a guard for run time, not a theoretical limit).
@@ -67,7 +68,10 @@ pub fn design_time_step(
     if !(exposure_factor.is_finite() && exposure_factor >= MIN_EXPOSURE_FACTOR) {
         return Err(FlutterError::param(
             "exposure_factor",
-            format!("{exposure_factor}: use a factor of at least {MIN_EXPOSURE_FACTOR:e}"),
+            format!(
+                "{exposure_factor}: use a factor of at least {MIN_EXPOSURE_FACTOR:e}",
+                exposure_factor = Num(exposure_factor)
+            ),
         ));
     }
     let dt = exposure_factor * snapshot.best_exposure / length as f64;
@@ -81,8 +85,7 @@ pub fn design_time_step(
                  `exposure_factor` <= {:.4}",
                 snapshot.best_blur_on_average,
                 (exposure_factor * snapshot.best_blur_on_average).ceil(),
-                length as f64 / snapshot.best_blur_on_average
-            ),
+                length as f64 / snapshot.best_blur_on_average, exposure_factor = Num(exposure_factor)),
         ));
     }
     Ok(dt)

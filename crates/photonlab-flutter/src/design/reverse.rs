@@ -4,6 +4,7 @@
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use num_complex::Complex64;
+use photonlab_core::number::Num;
 use std::f64::consts::PI;
 
 /// The largest grid of the reverse engineering (per half line).
@@ -94,7 +95,10 @@ pub fn reverse_engineer(code: &Code, v_max: Option<f64>) -> Result<ReverseEngine
     if !(vmax.is_finite() && vmax > 0.0) {
         return Err(FlutterError::param(
             "vmax",
-            format!("the analysed range must be a finite positive velocity, got {vmax}"),
+            format!(
+                "the analysed range must be a finite positive velocity, got {vmax}",
+                vmax = Num(vmax)
+            ),
         ));
     }
     // P(ξΔt) has L oscillations per 2π/Δt in ξ, i.e. per 2/Δt in v: 64 points each.
@@ -128,8 +132,10 @@ pub fn reverse_engineer(code: &Code, v_max: Option<f64>) -> Result<ReverseEngine
     let half = cum[n];
     if !(half > 0.0 && half.is_finite()) {
         return Err(FlutterError::invalid_code(format!(
-            "|alpha_hat| never decreases on the analysed range v in [0, {vmax:?}] (`vmax`, with \
-             `dt` = {dt:?}): the code is optimal for no velocity density there (Thm VII.2.1)"
+            "|alpha_hat| never decreases on the analysed range v in [0, {vmax}] (`vmax`, with \
+             `dt` = {dt}): the code is optimal for no velocity density there (Thm VII.2.1)",
+            vmax = Num(vmax),
+            dt = Num(dt)
         )));
     }
     let at = |target: f64| -> f64 {

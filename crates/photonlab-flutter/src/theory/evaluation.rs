@@ -7,6 +7,7 @@ use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;
 use crate::theory::snr::{check_analog, noise_factor, ShutterKind};
+use photonlab_core::number::Num;
 use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
 use photonlab_core::CoreError;
 use rayon::prelude::*;
@@ -106,7 +107,8 @@ pub fn snapshot_noise_on_average(density: &VelocityDensity, dt: f64) -> Result<f
             "dt",
             format!(
                 "the snapshot exposure must lie in (0, 2/v_max) = (0, {}), got {dt}",
-                2.0 / vmax
+                2.0 / vmax,
+                dt = Num(dt)
             ),
         ));
     }

@@ -5,6 +5,7 @@
 use crate::code::spectrum::sinc;
 use crate::error::{FlutterError, Result};
 use crate::theory::snapshot::best_snapshot;
+use photonlab_core::number::Num;
 use photonlab_core::quad::{integrate_with, QuadOptions};
 use std::f64::consts::PI;
 
@@ -36,7 +37,10 @@ pub fn truncated_sinc_gain(blur: f64) -> Result<f64> {
     if !(blur.is_finite() && blur > 0.0 && blur <= 4096.0) {
         return Err(FlutterError::param(
             "blur",
-            format!("the truncation span |v|S must lie in (0, 4096] pixels, got {blur}"),
+            format!(
+                "the truncation span |v|S must lie in (0, 4096] pixels, got {blur}",
+                blur = Num(blur)
+            ),
         ));
     }
     let h = blur / 2.0;
@@ -49,7 +53,10 @@ pub fn truncated_sinc_gain(blur: f64) -> Result<f64> {
     if !(inv.is_finite() && inv > 0.0) {
         return Err(FlutterError::NotInvertible {
             min_abs_ft: 0.0,
-            reason: format!("the truncated sinc of span {blur} px vanishes on the band"),
+            reason: format!(
+                "the truncated sinc of span {blur} px vanishes on the band",
+                blur = Num(blur)
+            ),
         });
     }
     let b = best_snapshot(1.0)?;

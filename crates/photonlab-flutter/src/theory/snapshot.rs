@@ -4,6 +4,7 @@
 
 use crate::code::spectrum::{check_velocity, sinc};
 use crate::error::{FlutterError, Result};
+use photonlab_core::number::Num;
 use photonlab_core::quad::{integrate_with, minimize, QuadOptions};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -32,7 +33,10 @@ pub fn snapshot_noise_at_unit_speed(blur: f64) -> Result<f64> {
     if !(blur > 0.0 && blur < 2.0) {
         return Err(FlutterError::param(
             "blur",
-            format!("the snapshot blur |v|dt must lie in (0, 2) pixels, got {blur}"),
+            format!(
+                "the snapshot blur |v|dt must lie in (0, 2) pixels, got {blur}",
+                blur = Num(blur)
+            ),
         ));
     }
     // The integrand is even: 2 ∫_0^π.
@@ -279,7 +283,10 @@ pub fn inverse_sinc2_band_integral(blur: f64) -> Result<f64> {
     if b.is_nan() || b >= 2.0 {
         return Err(FlutterError::param(
             "dt",
-            format!("the snapshot blur |v|dt = {b} must be below 2 pixels"),
+            format!(
+                "the snapshot blur |v|dt = {b} must be below 2 pixels",
+                b = Num(b)
+            ),
         ));
     }
     let theta = 0.5 * PI * b;
@@ -316,7 +323,11 @@ pub fn snapshot_noise(velocity: f64, dt: f64) -> Result<f64> {
     if !(dt.is_finite() && dt > 0.0 && velocity.is_finite()) {
         return Err(FlutterError::param(
             "dt",
-            format!("the exposure must be finite and positive, got {dt} (velocity {velocity})"),
+            format!(
+                "the exposure must be finite and positive, got {dt} (velocity {velocity})",
+                dt = Num(dt),
+                velocity = Num(velocity)
+            ),
         ));
     }
     Ok(inverse_sinc2_band_integral(velocity * dt)? / dt)

@@ -5,6 +5,7 @@ use super::scores::{line_scores, refine_on_log_grid, score_contrast, EstimateOpt
 use crate::code::Code;
 use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;
+use photonlab_core::number::Num;
 use photonlab_core::Image;
 
 /// A velocity read off a band of consecutive lines ([`estimate_velocity_per_line`]).
@@ -114,13 +115,19 @@ pub fn velocity_histogram(
     if !(bin_width.is_finite() && bin_width > 0.0) {
         return Err(FlutterError::param(
             "bin_width",
-            format!("{bin_width}: must be a finite positive velocity"),
+            format!(
+                "{bin_width}: must be a finite positive velocity",
+                bin_width = Num(bin_width)
+            ),
         ));
     }
     if !min_contrast.is_finite() {
         return Err(FlutterError::param(
             "min_contrast",
-            format!("{min_contrast}: must be a finite number"),
+            format!(
+                "{min_contrast}: must be a finite number",
+                min_contrast = Num(min_contrast)
+            ),
         ));
     }
     let mut bins: std::collections::BTreeMap<u64, f64> = std::collections::BTreeMap::new();
@@ -132,7 +139,11 @@ pub fn velocity_histogram(
         if k > 1e15 {
             return Err(FlutterError::param(
                 "bin_width",
-                format!("{bin_width} is too small for a velocity of {}", e.velocity),
+                format!(
+                    "{bin_width} is too small for a velocity of {}",
+                    e.velocity,
+                    bin_width = Num(bin_width)
+                ),
             ));
         }
         *bins.entry(k as u64).or_insert(0.0) += e.lines as f64;
@@ -140,7 +151,10 @@ pub fn velocity_histogram(
     if bins.is_empty() {
         return Err(FlutterError::param(
             "min_contrast",
-            format!("no band reaches the contrast {min_contrast}: nothing to build a density from"),
+            format!(
+                "no band reaches the contrast {min_contrast}: nothing to build a density from",
+                min_contrast = Num(min_contrast)
+            ),
         ));
     }
     Ok(bins

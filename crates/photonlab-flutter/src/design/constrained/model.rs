@@ -5,6 +5,7 @@ use crate::code::spectrum::sinc;
 use crate::error::{FlutterError, Result};
 use crate::theory::density::VelocityDensity;
 use crate::theory::snr::ShutterKind;
+use photonlab_core::number::Num;
 use photonlab_core::quad::gauss_legendre;
 use std::f64::consts::PI;
 
@@ -48,7 +49,10 @@ impl ExpectedNoiseModel {
         if len == 0 || !(dt.is_finite() && dt > 0.0) {
             return Err(FlutterError::param(
                 "length",
-                format!("need a positive length and time step, got {len} and {dt}"),
+                format!(
+                    "need a positive length and time step, got {len} and {dt}",
+                    dt = Num(dt)
+                ),
             ));
         }
         // x = ζΔt on [0, π v_max Δt]; P(x) = Σ α_k e^{-ikx} oscillates with period ≥ 2π/L.

@@ -3,6 +3,7 @@
 
 use super::laws::Shape;
 use crate::error::{FlutterError, Result};
+use photonlab_core::number::Num;
 use photonlab_core::quad::{integrate_with, QuadOptions};
 use std::f64::consts::PI;
 
@@ -67,7 +68,10 @@ fn positive(name: &'static str, x: f64, what: &str) -> Result<()> {
     } else {
         Err(FlutterError::param(
             name,
-            format!("{what} must be a finite positive number, got {x}"),
+            format!(
+                "{what} must be a finite positive number, got {x}",
+                x = Num(x)
+            ),
         ))
     }
 }
@@ -142,7 +146,10 @@ impl VelocityDensity {
         if !(speed.is_finite() && speed != 0.0) {
             return Err(FlutterError::param(
                 "speed",
-                format!("the speed must be a finite non-zero number, got {speed}"),
+                format!(
+                    "the speed must be a finite non-zero number, got {speed}",
+                    speed = Num(speed)
+                ),
             ));
         }
         let s = speed.abs();
@@ -179,14 +186,18 @@ impl VelocityDensity {
                 "epsilon",
                 format!(
                     "the moving fraction epsilon must lie in (0, 1], got {epsilon} (epsilon = 0 \
-                     is a still scene: nothing moves, use a long exposure)"
+                     is a still scene: nothing moves, use a long exposure)",
+                    epsilon = Num(epsilon)
                 ),
             ));
         }
         if !(speed.is_finite() && speed != 0.0) {
             return Err(FlutterError::param(
                 "speed",
-                format!("the speed must be a finite non-zero number, got {speed}"),
+                format!(
+                    "the speed must be a finite non-zero number, got {speed}",
+                    speed = Num(speed)
+                ),
             ));
         }
         let mut atoms = Vec::new();
@@ -217,7 +228,8 @@ impl VelocityDensity {
                 "speed",
                 format!(
                     "the speed must be a finite non-zero number, got {speed} (a still scene needs \
-                     no flutter shutter)"
+                     no flutter shutter)",
+                    speed = Num(speed)
                 ),
             ));
         }

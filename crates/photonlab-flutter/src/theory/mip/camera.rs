@@ -3,6 +3,7 @@
 
 use crate::error::{FlutterError, Result};
 use num_complex::Complex64;
+use photonlab_core::number::Num;
 use photonlab_core::quad::{integrate_with, QuadOptions};
 
 /// The largest number of sub-intervals used for one transform value (bounds the cost of
@@ -59,19 +60,22 @@ impl MipCamera {
         if !accel.is_finite() {
             return Err(FlutterError::param(
                 "accel",
-                format!("must be finite, got {accel}"),
+                format!("must be finite, got {accel}", accel = Num(accel)),
             ));
         }
         if !(exposure.is_finite() && exposure > 0.0) {
             return Err(FlutterError::param(
                 "exposure",
-                format!("must be a finite positive time, got {exposure}"),
+                format!(
+                    "must be a finite positive time, got {exposure}",
+                    exposure = Num(exposure)
+                ),
             ));
         }
         if !velocity.is_finite() {
             return Err(FlutterError::param(
                 "velocity",
-                format!("must be finite, got {velocity}"),
+                format!("must be finite, got {velocity}", velocity = Num(velocity)),
             ));
         }
         Ok(MipCamera {

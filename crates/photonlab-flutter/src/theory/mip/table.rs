@@ -5,6 +5,7 @@ use super::analytic::{mip_camera_report_analytic, MipIntegration};
 use super::camera::{MipCamera, MipReport};
 use crate::code::spectrum::check_velocity;
 use crate::error::{FlutterError, Result};
+use photonlab_core::number::Num;
 
 /// The exposures `T` of the rows of Table V.A.1.
 pub const THESIS_MIP_EXPOSURES: [f64; 5] = [1.0, 10.0, 100.0, 1000.0, 10000.0];
@@ -155,7 +156,7 @@ pub fn mip_camera_table(
         if !(r.is_finite() && r > 0.0) {
             return Err(FlutterError::param(
                 "ratio",
-                format!("|v/a| must be finite and positive, got {r}"),
+                format!("|v/a| must be finite and positive, got {r}", r = Num(r)),
             ));
         }
     }
@@ -174,7 +175,10 @@ pub fn mip_camera_table(
                             if !(accel.is_finite() && accel != 0.0) {
                                 return Err(FlutterError::param(
                                     "accel",
-                                    format!("must be finite and non-zero, got {accel}"),
+                                    format!(
+                                        "must be finite and non-zero, got {accel}",
+                                        accel = Num(accel)
+                                    ),
                                 ));
                             }
                             (accel, accel.abs() * r)
