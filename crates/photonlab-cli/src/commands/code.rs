@@ -1,7 +1,7 @@
 //! `photonlab code list|show`: the built-in codes; one code's coefficients, norms and spectrum.
 
 use crate::common::{code_input, DURATION, VELOCITY};
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
 use crate::figures::{code_panels, write_plot};
 use crate::output::{Kind, OutFile, Outputs};
 use crate::print::{print_json, print_table, spectrum_csv};
@@ -165,7 +165,14 @@ fn show(a: CodeShowArgs) -> CliResult {
         .as_ref()
         .map(|p| outputs.file("--plot", p, Kind::Plot))
         .transpose()?;
-    let named = resolve_code(&a.code, a.dt)?;
+    // The code is the positional argument here, not --code.
+    let named = resolve_code(&a.code, a.dt).map_err(|e| match e {
+        photonlab_flutter::FlutterError::Parameter {
+            name: "code",
+            reason,
+        } => CliError::usage(format!("invalid NAME|FILE|LIST: {reason}")),
+        other => other.into(),
+    })?;
     let code = &named.code;
     let inv = invertibility(code, a.velocity)?;
     let spectrum = abs_spectrum(code, a.velocity, a.points as usize)?;

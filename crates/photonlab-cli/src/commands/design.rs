@@ -556,9 +556,11 @@ fn run_evaluate(
         };
     // The code comes from --evaluate here, not --code: say so.
     let named = resolve_code(spec, a.dt.unwrap_or(1.0)).map_err(|e| match e {
-        photonlab_flutter::FlutterError::InvalidCode { reason } => {
-            CliError::usage(format!("invalid --evaluate: {reason}"))
-        }
+        photonlab_flutter::FlutterError::InvalidCode { reason }
+        | photonlab_flutter::FlutterError::Parameter {
+            name: "code",
+            reason,
+        } => CliError::usage(format!("invalid --evaluate: {reason}")),
         other => other.into(),
     })?;
     let timing = if a.dt.is_some() {

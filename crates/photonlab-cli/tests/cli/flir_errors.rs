@@ -80,3 +80,61 @@ fn a_damaged_flir_segment_is_refused_never_read_as_the_preview() {
     // The intact file still reads as its counts.
     ok(&["nuc", "mire", "--input", s(&rjpeg()), "--out", s(&out)]);
 }
+
+#[test]
+fn numbers_in_summaries_and_messages_read_as_people_write_them() {
+    let out = ok(&["snr", "--code", "agrawal", "--velocity", "1e-300"]);
+    let head = out.lines().next().expect("a summary line");
+    assert!(head.contains("v = 1e-300 px"), "{head}");
+    assert!(out.lines().all(|l| l.len() < 200), "{out}");
+    let e = fails(
+        &[
+            "snr",
+            "--code",
+            "agrawal",
+            "--velocity",
+            "1e6",
+            "--dt",
+            "1e6",
+        ],
+        2,
+    );
+    assert!(
+        e.contains("--dt") && e.contains("= 1000000000000 pixels"),
+        "{e}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_device_or_directory_as_a_text_input_names_its_flag() {
+    let d = tempfile::tempdir().expect("test step");
+    let dir = s(d.path()).to_string();
+    let sim = d.path().join("sim");
+    for spec in ["/dev/zero", dir.as_str()] {
+        let density = format!("file:{spec}");
+        for (flag, cmd) in [
+            ("--code", vec!["snr", "--code", spec]),
+            ("--code", vec!["reverse", "--code", spec]),
+            ("--code", vec!["simulate", "--code", spec, "--out", s(&sim)]),
+            ("NAME|FILE|LIST", vec!["code", "show", spec]),
+            (
+                "--evaluate",
+                vec![
+                    "design",
+                    "--density",
+                    "uniform",
+                    "--vmax",
+                    "1",
+                    "--evaluate",
+                    spec,
+                ],
+            ),
+            ("--density", vec!["design", "--density", density.as_str()]),
+        ] {
+            let e = fails(&cmd, 2);
+            assert!(e.contains(flag) && e.contains(spec), "{cmd:?}: {e}");
+            assert_eq!(e.lines().count(), 1, "{e}");
+        }
+    }
+}

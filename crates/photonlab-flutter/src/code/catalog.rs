@@ -264,7 +264,9 @@ pub struct NamedCode {
 }
 
 /// Resolves a code specification: a built-in name, else an existing file (parsed with
-/// [`parse_coeffs`]), else an inline list such as `1,0,1,1`.
+/// [`parse_coeffs`]), else an inline list such as `1,0,1,1`. A specification that gives no
+/// usable code (a missing or special file, too large, not numbers) is refused as the `code`
+/// parameter ([`FlutterError::Parameter`]), whichever of these it is.
 ///
 /// ```
 /// use photonlab_flutter::resolve_code;
@@ -287,24 +289,41 @@ pub fn resolve_code(spec: &str, dt: f64) -> Result<NamedCode> {
     // Anything that exists is meant as a file: a directory or a device is refused as such,
     // not parsed as a list of numbers.
     if !spec.trim().is_empty() && path.exists() {
-        let coeffs = read_code_file(path)?;
+        let coeffs = read_code_file(path).map_err(as_code_parameter)?;
         return Ok(NamedCode {
             name: spec.to_string(),
-            code: Code::new(coeffs, dt)?,
+            code: Code::new(coeffs, dt).map_err(as_code_parameter)?,
         });
     }
     let coeffs = parse_coeffs(spec).map_err(|e| match e {
-        FlutterError::InvalidCode { reason } => FlutterError::invalid_code(format!(
-            "\"{}\" is not a built-in code ({}), an existing file, or a list of numbers ({reason})",
-            truncate(spec, 40),
-            BuiltinCode::ALL.map(|b| b.name()).join(", ")
-        )),
+        FlutterError::InvalidCode { reason } => FlutterError::param(
+            "code",
+            format!(
+                "\"{}\" is not a built-in code ({}), an existing file, or a list of numbers ({reason})",
+                truncate(spec, 40),
+                BuiltinCode::ALL.map(|b| b.name()).join(", ")
+            ),
+        ),
         other => other,
     })?;
     Ok(NamedCode {
         name: "inline".to_string(),
-        code: Code::new(coeffs, dt)?,
+        code: Code::new(coeffs, dt).map_err(as_code_parameter)?,
     })
+}
+
+/// The failures of a code the user named (its file unreadable as a code: missing, a device,
+/// too large, not numbers) as a refusal of the `code` parameter, so that each front end names
+/// the flag or keyword the code came from. The operating system's failures stay what they are.
+fn as_code_parameter(e: FlutterError) -> FlutterError {
+    match e {
+        FlutterError::InvalidCode { reason } => FlutterError::param("code", reason),
+        FlutterError::Core(CoreError::InputPath { path, reason }) => {
+            FlutterError::param("code", format!("{}: {reason}", path.display()))
+        }
+        FlutterError::Core(CoreError::Limits(reason)) => FlutterError::param("code", reason),
+        other => other,
+    }
 }
 
 /// Reads and parses a code file (see [`parse_coeffs`]): a regular file of at most
@@ -347,6 +366,23 @@ pub fn read_code_file(path: &Path) -> Result<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_unusable_code_is_a_refusal_of_the_code_parameter() {
+        let dir = std::env::temp_dir();
+        let mut specs = vec![dir.to_str().unwrap().to_string(), "1,x".to_string()];
+        if cfg!(unix) {
+            specs.push("/dev/zero".into());
+        }
+        for spec in specs {
+            let e = resolve_code(&spec, 1.0).unwrap_err();
+            assert!(
+                matches!(e, FlutterError::Parameter { name: "code", .. }),
+                "{spec}: {e:?}"
+            );
+            assert!(e.to_string().starts_with("invalid code: "), "{e}");
+        }
+    }
     use crate::code::spectrum::{abs_alpha_hat, abs_spectrum, invertibility};
     use photonlab_core::quad::{integrate_with, QuadOptions};
     use proptest::prelude::*;
