@@ -7,7 +7,9 @@ use crate::folder::{is_batch, Batch, BatchArgs};
 use crate::output::{Kind, Outputs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
-use photonlab_app::per_file::{temperature_file_to, Destination, FileTemperatures};
+use photonlab_app::per_file::{
+    temperature_file_to, Destination, FileTemperatures, TEMPERATURE_INPUTS,
+};
 use photonlab_io::flir::{read_flir, read_seq};
 use photonlab_io::radiometry::TemperatureOptions;
 use serde::Serialize;
@@ -250,10 +252,22 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
                 "--format: temperatures are float32; use tiff or raw",
             ));
         }
+        // A .seq becomes a multi-page TIFF, which raw cannot hold: refuse before any file runs
+        // (a failure listed per file would come after the work on the others).
+        if a.batch.format.as_deref() == Some("raw") {
+            let inputs = photonlab_app::folder::collect_inputs(&a.input, &TEMPERATURE_INPUTS);
+            if let Some(seq) = inputs.iter().flatten().find(|p| is_seq(p)) {
+                return Err(CliError::usage(format!(
+                    "--format raw: {} is a .seq, whose frames go to one multi-page TIFF; use \
+                     --format tiff, or leave the .seq files out of --input",
+                    seq.display()
+                )));
+            }
+        }
         return Batch {
             input: &a.input,
             out: &a.out,
-            inputs: &["fff", "jpg", "jpeg", "seq"],
+            inputs: &TEMPERATURE_INPUTS,
             fixed_format: Some("tiff"),
             args: &a.batch,
             json: a.json,

@@ -138,3 +138,46 @@ fn a_device_or_directory_as_a_text_input_names_its_flag() {
         }
     }
 }
+
+#[test]
+fn a_folder_of_sequences_to_raw_is_refused_before_any_file_runs() {
+    let d = tempfile::tempdir().expect("test step");
+    let input = d.path().join("in");
+    std::fs::create_dir(&input).expect("test step");
+    std::fs::copy(t420(), input.join("a.fff")).expect("test step");
+    let frame = std::fs::read(t420()).expect("test step");
+    std::fs::write(input.join("b.seq"), [frame.clone(), frame].concat()).expect("test step");
+    let out = d.path().join("out");
+    let e = fails(
+        &[
+            "ir",
+            "temperature",
+            "--input",
+            s(&input),
+            "--out",
+            s(&out),
+            "--format",
+            "raw",
+        ],
+        2,
+    );
+    assert!(
+        e.contains("--format raw") && e.contains("b.seq") && e.contains("--format tiff"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(!out.join("a.raw").exists(), "no file ran");
+    // Without the .seq, raw is fine.
+    let r = run(&[
+        "ir",
+        "temperature",
+        "--input",
+        s(&input.join("*.fff")),
+        "--out",
+        s(&out),
+        "--format",
+        "raw",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(out.join("a.raw").exists());
+}
