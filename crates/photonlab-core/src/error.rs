@@ -47,6 +47,24 @@ pub enum CoreError {
         /// What is missing.
         reason: String,
     },
+    /// A value of a file's radiometric calibration that the model cannot use (a damaged or
+    /// forged camera-info record, or one outside the model's domain): the file's fault, not
+    /// the caller's. `path` and `frame` say where, once the reader that knows them has placed
+    /// the error ([`CoreError::in_file`]); `remedy` is the parameter that overrides the
+    /// field, if any.
+    #[error("{}", bad_calibration(path.as_deref(), *frame, field, reason, *remedy))]
+    BadCalibration {
+        /// The file, when known.
+        path: Option<PathBuf>,
+        /// The frame of a sequence, when the file holds many.
+        frame: Option<usize>,
+        /// The calibration field at fault (e.g. `planck_r1`, `emissivity`).
+        field: &'static str,
+        /// Its value and why the model cannot use it.
+        reason: String,
+        /// The parameter that overrides the field (e.g. `emissivity`), if one does.
+        remedy: Option<&'static str>,
+    },
     /// An input path that does not name a readable regular file: it does not exist, it is a
     /// directory where a file is expected, or it is a device, pipe or socket (which may never
     /// end). The user's mistake, unlike [`CoreError::Io`].
@@ -80,7 +98,85 @@ pub enum CoreError {
     },
 }
 
+/// The message of [`CoreError::BadCalibration`]: where, which field, why, and what to do. The
+/// remedy names the parameter in backticks, which each front end renders as its own flag or
+/// keyword.
+fn bad_calibration(
+    path: Option<&std::path::Path>,
+    frame: Option<usize>,
+    field: &str,
+    reason: &str,
+    remedy: Option<&str>,
+) -> String {
+    let place = match (path, frame) {
+        (Some(p), Some(f)) => format!("{} frame {f}: ", p.display()),
+        (Some(p), None) => format!("{}: ", p.display()),
+        (None, Some(f)) => format!("frame {f}: "),
+        (None, None) => String::new(),
+    };
+    let what = match remedy {
+        Some(r) => format!("override it with `{r}`"),
+        None => "it is the camera's and cannot be overridden: the calibration is damaged".into(),
+    };
+    format!("{place}the calibration's {field} is {reason}; {what}")
+}
+
 impl CoreError {
+    /// Places a [`CoreError::BadCalibration`] in its file and frame (where not yet placed);
+    /// every other error is returned unchanged.
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::BadCalibration {
+    ///     path: None, frame: None, field: "emissivity",
+    ///     reason: "0, outside [0.01, 1]".into(), remedy: Some("emissivity"),
+    /// };
+    /// let e = e.in_file("f.seq", Some(3));
+    /// assert_eq!(
+    ///     e.to_string(),
+    ///     "f.seq frame 3: the calibration's emissivity is 0, outside [0.01, 1]; override it with `emissivity`"
+    /// );
+    /// assert!(e.is_input_error());
+    /// ```
+    pub fn in_file(self, at: impl Into<PathBuf>, at_frame: Option<usize>) -> Self {
+        self.placed(Some(at.into()), at_frame)
+    }
+
+    /// Places a [`CoreError::BadCalibration`] in frame `at_frame` of a sequence whose file is
+    /// named later ([`CoreError::in_file`]); every other error is returned unchanged.
+    ///
+    /// ```
+    /// use photonlab_core::CoreError;
+    /// let e = CoreError::BadCalibration {
+    ///     path: None, frame: None, field: "planck_r1",
+    ///     reason: "0".into(), remedy: None,
+    /// };
+    /// let e = e.in_frame(4).in_file("f.seq", Some(9));
+    /// assert!(e.to_string().starts_with("f.seq frame 4: the calibration's planck_r1 is 0"), "{e}");
+    /// ```
+    pub fn in_frame(self, at_frame: usize) -> Self {
+        self.placed(None, Some(at_frame))
+    }
+
+    fn placed(self, at: Option<PathBuf>, at_frame: Option<usize>) -> Self {
+        match self {
+            CoreError::BadCalibration {
+                path,
+                frame,
+                field,
+                reason,
+                remedy,
+            } => CoreError::BadCalibration {
+                path: path.or(at),
+                frame: frame.or(at_frame),
+                field,
+                reason,
+                remedy,
+            },
+            other => other,
+        }
+    }
+
     /// Builds a [`CoreError::Parameter`].
     ///
     /// ```

@@ -116,6 +116,7 @@ impl FlirFile {
     /// ```
     pub fn temperatures(&self, opts: &TemperatureOptions) -> Result<Temperatures> {
         counts_to_temperature(&self.counts, self.calibration()?, opts)
+            .map_err(|e| e.in_file(&self.path, self.metadata.frame_index))
     }
 }
 

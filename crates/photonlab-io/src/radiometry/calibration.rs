@@ -4,6 +4,7 @@ use photonlab_core::error::{CoreError, Result};
 use serde::{Deserialize, Serialize};
 
 use super::unit::{TemperatureOptions, ZERO_CELSIUS};
+use photonlab_core::number::Num;
 
 /// The least emissivity, and the least IR window transmission, accepted: FLIR cameras take
 /// 0.01 to 1.00. The object's signal is the measured one divided by them, so far below it
@@ -109,15 +110,21 @@ impl Calibration {
         c
     }
 
-    /// Checks that every value is in the model's domain; errors name the field. Emissivity
-    /// and window transmission lie in [[`MIN_EMISSIVITY`], 1].
+    /// Checks that every value is in the model's domain. A value outside it is the
+    /// calibration's fault ([`CoreError::BadCalibration`], naming the field and, for an object
+    /// parameter, the override that replaces it). Emissivity and window transmission lie in
+    /// [[`MIN_EMISSIVITY`], 1].
     ///
     /// ```
     /// use photonlab_io::radiometry::Calibration;
     /// let mut cal = Calibration::example_t420();
     /// assert!(cal.validate().is_ok());
     /// cal.emissivity = 0.0;
-    /// assert!(cal.validate().unwrap_err().to_string().contains("emissivity"));
+    /// let e = cal.validate().unwrap_err().to_string();
+    /// assert!(e.contains("emissivity is 0") && e.contains("override it with `emissivity`"), "{e}");
+    /// cal.emissivity = 0.95;
+    /// cal.planck_r1 = 0.0;
+    /// assert!(cal.validate().unwrap_err().to_string().contains("cannot be overridden"));
     /// ```
     pub fn validate(&self) -> Result<()> {
         let finite = [
@@ -141,10 +148,7 @@ impl Calibration {
         ];
         for (name, v) in finite {
             if !v.is_finite() {
-                return Err(CoreError::param(
-                    name,
-                    format!("{v} is not a finite number"),
-                ));
+                return Err(bad(name, format!("{v}, not a finite number")));
             }
         }
         for (name, v) in [
@@ -153,42 +157,42 @@ impl Calibration {
             ("planck_b", self.planck_b),
         ] {
             if v <= 0.0 {
-                return Err(CoreError::param(
+                return Err(bad(
                     name,
-                    format!("{v}: the Planck constant must be positive"),
+                    format!("{}: the Planck constant must be positive", Num(v)),
                 ));
             }
         }
         if !(MIN_EMISSIVITY..=1.0).contains(&self.emissivity) {
-            return Err(CoreError::param(
+            return Err(bad(
                 "emissivity",
                 format!(
-                    "{} is outside [{MIN_EMISSIVITY}, 1], the range FLIR cameras take",
-                    self.emissivity
+                    "{}, outside [{MIN_EMISSIVITY}, 1], the range FLIR cameras take",
+                    Num(self.emissivity)
                 ),
             ));
         }
         if self.object_distance < 0.0 {
-            return Err(CoreError::param(
+            return Err(bad(
                 "object_distance",
-                format!("{} m is negative", self.object_distance),
+                format!("{} m, negative", Num(self.object_distance)),
             ));
         }
         if !(0.0..=1.0).contains(&self.relative_humidity) {
-            return Err(CoreError::param(
+            return Err(bad(
                 "relative_humidity",
                 format!(
-                    "{} is outside [0, 1]: it is a fraction (50 % is 0.5)",
-                    self.relative_humidity
+                    "{}, outside [0, 1]: it is a fraction (50 % is 0.5)",
+                    Num(self.relative_humidity)
                 ),
             ));
         }
         if !(MIN_EMISSIVITY..=1.0).contains(&self.ir_window_transmission) {
-            return Err(CoreError::param(
+            return Err(bad(
                 "ir_window_transmission",
                 format!(
-                    "{} is outside [{MIN_EMISSIVITY}, 1] (1: no window)",
-                    self.ir_window_transmission
+                    "{}, outside [{MIN_EMISSIVITY}, 1] (1: no window)",
+                    Num(self.ir_window_transmission)
                 ),
             ));
         }
@@ -198,9 +202,9 @@ impl Calibration {
             ("ir_window_temperature", self.ir_window_temperature),
         ] {
             if t <= -ZERO_CELSIUS {
-                return Err(CoreError::param(
+                return Err(bad(
                     name,
-                    format!("{t} °C is at or below absolute zero"),
+                    format!("{} °C, at or below absolute zero", Num(t)),
                 ));
             }
         }
@@ -234,5 +238,29 @@ impl Calibration {
         } else {
             f64::NAN
         }
+    }
+}
+
+/// The object parameters of a calibration that an override replaces (the option of the same
+/// name); the Planck and atmosphere constants are the camera's.
+pub(crate) const OVERRIDABLE: [&str; 7] = [
+    "emissivity",
+    "object_distance",
+    "reflected_temperature",
+    "atmospheric_temperature",
+    "relative_humidity",
+    "ir_window_temperature",
+    "ir_window_transmission",
+];
+
+/// The calibration's `field` refused for `reason`: the file's fault, with the override that
+/// replaces the field as the remedy when one does.
+pub(crate) fn bad(field: &'static str, reason: String) -> CoreError {
+    CoreError::BadCalibration {
+        path: None,
+        frame: None,
+        field,
+        reason,
+        remedy: OVERRIDABLE.contains(&field).then_some(field),
     }
 }

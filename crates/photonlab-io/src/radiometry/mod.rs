@@ -41,7 +41,10 @@ pub use calibration::{Calibration, MIN_EMISSIVITY};
 pub use model::{
     counts_to_temperature, temperature_to_counts, RadiometricModel, Temperatures, UsedParameters,
 };
-pub use unit::{TemperatureOptions, TemperatureUnit, ZERO_CELSIUS};
+pub use unit::{
+    TemperatureOptions, TemperatureUnit, ATMOSPHERE_RANGE, DISTANCE_RANGE, EMISSIVITY_RANGE,
+    HUMIDITY_RANGE, TEMPERATURE_RANGE, WINDOW_TRANSMISSION_RANGE, ZERO_CELSIUS,
+};
 
 #[cfg(test)]
 mod tests;

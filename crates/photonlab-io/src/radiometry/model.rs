@@ -1,8 +1,10 @@
 //! The FLIR radiometric chain folded per parameter set, and the conversions counts ⇄ temperatures.
 
+use super::calibration::bad;
 use super::{Calibration, TemperatureOptions, TemperatureUnit, ZERO_CELSIUS};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::Image;
+use photonlab_core::number::Num;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +56,7 @@ impl RadiometricModel {
     /// # Ok::<(), photonlab_core::CoreError>(())
     /// ```
     pub fn new(cal: &Calibration, opts: &TemperatureOptions) -> Result<Self> {
+        opts.validate()?;
         let c = cal.with_overrides(opts);
         c.validate()?;
         let t_atm_c = c.atmospheric_temperature;
@@ -62,27 +65,87 @@ impl RadiometricModel {
             * (1.5587 + 0.06939 * t_atm_c - 0.00027816 * t_atm_c.powi(2)
                 + 0.00000068455 * t_atm_c.powi(3))
             .exp();
-        // Step 2: transmission of half the path (the window sits at mid-distance).
+        if !h.is_finite() {
+            return Err(at_fault(
+                opts,
+                "atmospheric_temperature",
+                format!("{} °C", deg(t_atm_c)),
+                format!(
+                    "the water vapour of the air there (humidity {}) overflows a double",
+                    Num(c.relative_humidity)
+                ),
+            ));
+        }
+        // Step 2: transmission of half the path (the window sits at mid-distance); no path,
+        // no atmosphere, whatever the water vapour.
         let half = (c.object_distance / 2.0).sqrt();
         let sh = h.sqrt();
         let x = c.atmospheric_trans_x;
-        let tau = x * (-half * (c.atmospheric_trans_alpha1 + c.atmospheric_trans_beta1 * sh)).exp()
-            + (1.0 - x)
-                * (-half * (c.atmospheric_trans_alpha2 + c.atmospheric_trans_beta2 * sh)).exp();
+        let tau = if c.object_distance == 0.0 {
+            1.0
+        } else {
+            x * (-half * (c.atmospheric_trans_alpha1 + c.atmospheric_trans_beta1 * sh)).exp()
+                + (1.0 - x)
+                    * (-half * (c.atmospheric_trans_alpha2 + c.atmospheric_trans_beta2 * sh)).exp()
+        };
         if !(tau.is_finite() && tau > 0.0) {
-            return Err(CoreError::param(
+            // The user's distance, humidity or air temperature if one was given, else the file's.
+            let culprit = [
                 "object_distance",
+                "relative_humidity",
+                "atmospheric_temperature",
+            ]
+            .into_iter()
+            .find(|p| opts.value_text(p).is_some())
+            .unwrap_or("object_distance");
+            let value = match culprit {
+                "relative_humidity" => Num(c.relative_humidity).to_string(),
+                "atmospheric_temperature" => format!("{} °C", deg(t_atm_c)),
+                _ => format!("{} m", Num(c.object_distance)),
+            };
+            return Err(at_fault_advised(
+                opts,
+                culprit,
+                value,
                 format!(
-                    "the atmospheric transmission at {} m and humidity {} is {tau}, not positive",
-                    c.object_distance, c.relative_humidity
+                    "the atmospheric transmission over {} m at humidity {} and {} °C is {}, not \
+                     positive, with the file's atmosphere constants (alpha1 {}, alpha2 {}, beta1 \
+                     {}, beta2 {}, X {})",
+                    Num(c.object_distance),
+                    Num(c.relative_humidity),
+                    deg(t_atm_c),
+                    Num(tau),
+                    Num(c.atmospheric_trans_alpha1),
+                    Num(c.atmospheric_trans_alpha2),
+                    Num(c.atmospheric_trans_beta1),
+                    Num(c.atmospheric_trans_beta2),
+                    Num(x)
                 ),
+                "; use a shorter `object_distance` or a lower `relative_humidity`",
             ));
         }
         let e = c.emissivity;
         let tw = c.ir_window_transmission;
-        let w_refl = c.blackbody_counts(c.reflected_temperature + ZERO_CELSIUS);
-        let w_atm = c.blackbody_counts(t_atm_c + ZERO_CELSIUS);
-        let w_win = c.blackbody_counts(c.ir_window_temperature + ZERO_CELSIUS);
+        let mut w = [0.0; 3];
+        for (slot, (name, t)) in w.iter_mut().zip([
+            ("reflected_temperature", c.reflected_temperature),
+            ("atmospheric_temperature", t_atm_c),
+            ("ir_window_temperature", c.ir_window_temperature),
+        ]) {
+            *slot = c.blackbody_counts(t + ZERO_CELSIUS);
+            if !slot.is_finite() {
+                return Err(at_fault(
+                    opts,
+                    name,
+                    format!("{} °C", deg(t)),
+                    format!(
+                        "a black body there gives {} counts with the file's Planck constants",
+                        Num(*slot)
+                    ),
+                ));
+            }
+        }
+        let [w_refl, w_atm, w_win] = w;
         // Step 4: S_obj = S/(E τ τw τ) − (1−E)/E W(T_refl) − (1−τ)/(E τ) W(T_atm)
         //               − (1−τw)/(E τ τw) W(T_w) − (1−τ)/(E τ τw τ) W(T_atm).
         let gain = 1.0 / (e * tau * tw * tau);
@@ -91,9 +154,17 @@ impl RadiometricModel {
             + (1.0 - tw) / (e * tau * tw) * w_win
             + (1.0 - tau) / (e * tau * tw * tau) * w_atm;
         if !(gain.is_finite() && offset.is_finite()) {
-            return Err(CoreError::param(
-                "calibration",
-                "the object parameters give a non-finite model (check the temperatures against the Planck constants)",
+            return Err(bad(
+                "Planck constants",
+                format!(
+                    "R1 {}, R2 {}, B {}, F {}, O {}: with them the object parameters give a \
+                     non-finite model",
+                    Num(c.planck_r1),
+                    Num(c.planck_r2),
+                    Num(c.planck_b),
+                    Num(c.planck_f),
+                    Num(c.planck_o)
+                ),
             ));
         }
         let used = UsedParameters {
@@ -202,6 +273,134 @@ impl Temperatures {
     }
 }
 
+/// The parameter `name` at fault: the user's override when given (a refused parameter), else
+/// the file's field (the calibration's fault, with the override as the remedy).
+fn at_fault(
+    opts: &TemperatureOptions,
+    name: &'static str,
+    value: String,
+    why: String,
+) -> CoreError {
+    at_fault_advised(opts, name, value, why, "")
+}
+
+/// [`at_fault`] with `advice` for the user's override (a file's value has its remedy).
+fn at_fault_advised(
+    opts: &TemperatureOptions,
+    name: &'static str,
+    value: String,
+    why: String,
+    advice: &str,
+) -> CoreError {
+    if opts.value_text(name).is_some() {
+        CoreError::param(name, format!("{value}: {why}{advice}"))
+    } else {
+        bad(name, format!("{value}: {why}"))
+    }
+}
+
+/// Why no pixel of `counts` has a temperature, naming the parameter that made it so: an
+/// override whose removal gives defined pixels (the user's), else the file's object parameter
+/// whose neutral value (emissivity 1, distance 0, no window) would, else the file's Planck
+/// constants. Only called on failure: each candidate costs one pass over the counts.
+fn every_pixel_undefined(
+    counts: &[f32],
+    cal: &Calibration,
+    opts: &TemperatureOptions,
+) -> CoreError {
+    if counts.iter().all(|s| !s.is_finite()) {
+        return CoreError::param(
+            "counts",
+            "every count is NaN or infinite: no pixel has a temperature",
+        );
+    }
+    let defined_with = |o: &TemperatureOptions| {
+        RadiometricModel::new(cal, o).is_ok_and(|m| {
+            counts
+                .par_iter()
+                .any(|&s| m.temperature_kelvin(f64::from(s)).is_finite())
+        })
+    };
+    let why = "every pixel of the frame is undefined with it: its counts are at or below what \
+               the reflected, atmospheric and window radiation alone give";
+    let given = opts.overridden();
+    let file_only = TemperatureOptions {
+        unit: opts.unit,
+        ..TemperatureOptions::default()
+    };
+    if !given.is_empty() && defined_with(&file_only) {
+        let text = |p: &str| opts.value_text(p).unwrap_or_default();
+        return match given.iter().find(|p| defined_with(&opts.with(p, None))) {
+            Some(&p) => CoreError::param(p, format!("{}: {why}", text(p))),
+            None => CoreError::param(
+                given[0],
+                format!(
+                    "{}: {why}, together with {}",
+                    text(given[0]),
+                    given[1..]
+                        .iter()
+                        .map(|p| format!("`{p}` {}", text(p)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ),
+        };
+    }
+    // The file's own values: the first whose neutral value gives defined pixels.
+    let c = cal.with_overrides(opts);
+    for (field, neutral, value) in [
+        (
+            "reflected_temperature",
+            ("emissivity", 1.0),
+            format!(
+                "{} °C at emissivity {}",
+                deg(c.reflected_temperature),
+                Num(c.emissivity)
+            ),
+        ),
+        (
+            "object_distance",
+            ("object_distance", 0.0),
+            format!("{} m", Num(c.object_distance)),
+        ),
+        (
+            "ir_window_transmission",
+            ("ir_window_transmission", 1.0),
+            format!(
+                "{} at {} °C",
+                Num(c.ir_window_transmission),
+                deg(c.ir_window_temperature)
+            ),
+        ),
+    ] {
+        if !given.contains(&neutral.0) && defined_with(&opts.with(neutral.0, Some(neutral.1))) {
+            return if given.contains(&field) {
+                CoreError::param(field, format!("{value}: {why}"))
+            } else {
+                bad(field, format!("{value}: {why}"))
+            };
+        }
+    }
+    bad(
+        "Planck constants",
+        format!(
+            "R1 {}, R2 {}, B {}, F {}, O {}: {why}",
+            Num(c.planck_r1),
+            Num(c.planck_r2),
+            Num(c.planck_b),
+            Num(c.planck_f),
+            Num(c.planck_o)
+        ),
+    )
+}
+
+/// A temperature in °C for a message: to the millikelvin, which is finer than any camera
+/// resolves, so that 292.15 K stored in single precision reads 19, not 18.999993896484398.
+fn deg(t: f64) -> Num {
+    let rounded = (t * 1000.0).round() / 1000.0;
+    Num(if rounded.is_finite() { rounded } else { t })
+}
+
 fn single_plane<'a>(image: &'a Image, name: &'static str) -> Result<&'a [f32]> {
     if image.channels() != 1 {
         return Err(CoreError::param(
@@ -243,6 +442,9 @@ pub fn counts_to_temperature(
         .map(|&s| unit.from_kelvin(model.temperature_kelvin(f64::from(s))) as f32)
         .collect();
     let undefined_pixels = out.iter().filter(|v| v.is_nan()).count();
+    if undefined_pixels == out.len() && !out.is_empty() {
+        return Err(every_pixel_undefined(data, cal, opts));
+    }
     Ok(Temperatures {
         image: Image::grey(counts.width(), counts.height(), out)?,
         unit,

@@ -262,3 +262,144 @@ fn overrides_are_reported_with_the_values_used() {
     assert_eq!(t.parameters.emissivity as f32, 0.95);
     assert!(t.parameters.atmospheric_transmission < 1.0);
 }
+
+/// The parameter a refusal names, and whether it is the user's (an override) or the file's.
+fn fault(e: &CoreError) -> (&'static str, &'static str) {
+    match e {
+        CoreError::Parameter { name, .. } => ("override", name),
+        CoreError::BadCalibration { field, .. } => ("file", field),
+        other => panic!("not a radiometric refusal: {other}"),
+    }
+}
+
+#[test]
+fn a_bad_file_value_is_the_files_fault_and_a_bad_override_the_users() {
+    let t420 = Calibration::example_t420();
+    let none = TemperatureOptions::default();
+    let mut cal = t420.clone();
+    cal.emissivity = 0.0;
+    let e = RadiometricModel::new(&cal, &none).unwrap_err();
+    assert_eq!(fault(&e), ("file", "emissivity"));
+    assert!(
+        e.to_string().contains("override it with `emissivity`"),
+        "{e}"
+    );
+    // The override replaces the bad file value.
+    let fixed = TemperatureOptions {
+        emissivity: Some(0.9),
+        ..Default::default()
+    };
+    assert!(RadiometricModel::new(&cal, &fixed).is_ok());
+    let mut cal = t420.clone();
+    cal.planck_r1 = 0.0;
+    let e = RadiometricModel::new(&cal, &none).unwrap_err();
+    assert_eq!(fault(&e), ("file", "planck_r1"));
+    assert!(e.to_string().contains("cannot be overridden"), "{e}");
+    // A distance too long for the file's atmosphere constants: whose value it is decides.
+    let far = TemperatureOptions {
+        object_distance: Some(50_000.0),
+        ..Default::default()
+    };
+    let e = RadiometricModel::new(&t420, &far).unwrap_err();
+    assert_eq!(fault(&e), ("override", "object_distance"));
+    assert!(e.to_string().contains("50000 m"), "{e}");
+    let mut cal = t420.clone();
+    cal.object_distance = 50_000.0;
+    let e = RadiometricModel::new(&cal, &none).unwrap_err();
+    assert_eq!(fault(&e), ("file", "object_distance"));
+    // A file's air too hot for the water-vapour term is the file's atmospheric temperature.
+    let mut cal = t420.clone();
+    cal.atmospheric_temperature = 1500.0;
+    let e = RadiometricModel::new(&cal, &none).unwrap_err();
+    assert_eq!(fault(&e), ("file", "atmospheric_temperature"));
+}
+
+#[test]
+fn every_override_range_is_accepted_to_its_ends_and_refused_past_them() {
+    let cal = Calibration::example_t420();
+    for (name, (lo, hi)) in [
+        ("emissivity", EMISSIVITY_RANGE),
+        ("object_distance", DISTANCE_RANGE),
+        ("reflected_temperature", TEMPERATURE_RANGE),
+        ("atmospheric_temperature", ATMOSPHERE_RANGE),
+        ("relative_humidity", HUMIDITY_RANGE),
+        ("ir_window_temperature", TEMPERATURE_RANGE),
+        ("ir_window_transmission", WINDOW_TRANSMISSION_RANGE),
+    ] {
+        let base = TemperatureOptions::default();
+        for v in [lo, hi] {
+            assert!(base.with(name, Some(v)).validate().is_ok(), "{name} {v}");
+        }
+        for v in [lo - lo.abs().max(1.0) * 1e-6, hi + hi.abs().max(1.0) * 1e-6] {
+            let e = base.with(name, Some(v)).validate().unwrap_err();
+            assert_eq!(fault(&e), ("override", name));
+        }
+    }
+    // The ends are usable by the model on the T420 frame's calibration, with a dry atmosphere
+    // for the longest distance (its constants give no transmission over 100 km of wet air).
+    for o in [
+        TemperatureOptions {
+            object_distance: Some(DISTANCE_RANGE.1),
+            relative_humidity: Some(0.0),
+            ..Default::default()
+        },
+        TemperatureOptions {
+            atmospheric_temperature: Some(ATMOSPHERE_RANGE.1),
+            relative_humidity: Some(1.0),
+            ..Default::default()
+        },
+        TemperatureOptions {
+            reflected_temperature: Some(TEMPERATURE_RANGE.1),
+            ir_window_temperature: Some(TEMPERATURE_RANGE.1),
+            ..Default::default()
+        },
+    ] {
+        assert!(RadiometricModel::new(&cal, &o).is_ok(), "{o:?}");
+    }
+}
+
+#[test]
+fn a_frame_with_no_defined_pixel_is_refused_naming_the_cause() {
+    let cal = Calibration::example_t420();
+    let counts = Image::grey(3, 1, vec![17899.0, 18500.0, 19192.0]).unwrap();
+    // The user's reflected temperature outshines the scene.
+    let hot = TemperatureOptions {
+        reflected_temperature: Some(2000.0),
+        ..Default::default()
+    };
+    let e = counts_to_temperature(&counts, &cal, &hot).unwrap_err();
+    assert_eq!(fault(&e), ("override", "reflected_temperature"));
+    assert!(e.to_string().contains("every pixel"), "{e}");
+    // The same from the file.
+    let mut forged = cal.clone();
+    forged.reflected_temperature = 2000.0;
+    let e = counts_to_temperature(&counts, &forged, &TemperatureOptions::default()).unwrap_err();
+    assert_eq!(fault(&e), ("file", "reflected_temperature"));
+    // Planck constants that put every count below the model's domain: nothing overrides them.
+    let mut forged = cal.clone();
+    forged.planck_f = 0.0;
+    forged.planck_r1 = 1e-3;
+    let e = counts_to_temperature(&counts, &forged, &TemperatureOptions::default()).unwrap_err();
+    assert_eq!(fault(&e), ("file", "Planck constants"));
+    assert!(e.to_string().contains("cannot be overridden"), "{e}");
+    // Counts that are not numbers.
+    let nan = Image::grey(2, 1, vec![f32::NAN, f32::NAN]).unwrap();
+    let e = counts_to_temperature(&nan, &cal, &TemperatureOptions::default()).unwrap_err();
+    assert_eq!(fault(&e), ("override", "counts"));
+    // Some pixels defined: a result, with the undefined ones counted.
+    let partly = Image::grey(2, 1, vec![0.0, 18500.0]).unwrap();
+    let t = counts_to_temperature(&partly, &cal, &TemperatureOptions::default()).unwrap();
+    assert_eq!(t.undefined_pixels, 1);
+}
+
+#[test]
+fn an_atmosphere_at_distance_zero_transmits_everything_however_humid() {
+    let o = TemperatureOptions {
+        atmospheric_temperature: Some(1000.0),
+        relative_humidity: Some(1.0),
+        object_distance: Some(0.0),
+        ..Default::default()
+    };
+    let m = RadiometricModel::new(&Calibration::example_t420(), &o).unwrap();
+    assert_eq!(m.parameters().atmospheric_transmission, 1.0);
+}

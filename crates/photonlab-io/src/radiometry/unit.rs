@@ -1,6 +1,8 @@
 //! Temperature units and the per-conversion overrides of the object parameters.
 
+use super::MIN_EMISSIVITY;
 use photonlab_core::error::{CoreError, Result};
+use photonlab_core::number::Num;
 use serde::{Deserialize, Serialize};
 
 /// 0 °C in kelvin.
@@ -94,6 +96,20 @@ impl std::str::FromStr for TemperatureUnit {
     }
 }
 
+/// The range of the emissivity override: [`MIN_EMISSIVITY`] to 1, as on FLIR cameras.
+pub const EMISSIVITY_RANGE: (f64, f64) = (MIN_EMISSIVITY, 1.0);
+/// The range of the object distance override, in metres.
+pub const DISTANCE_RANGE: (f64, f64) = (0.0, 1e5);
+/// The range of the reflected and IR-window temperature overrides, in °C.
+pub const TEMPERATURE_RANGE: (f64, f64) = (-200.0, 2000.0);
+/// The range of the atmospheric temperature override, in °C: the water-vapour term (a cubic
+/// in an exponent) overflows a double near 1130 °C.
+pub const ATMOSPHERE_RANGE: (f64, f64) = (-200.0, 1000.0);
+/// The range of the relative humidity override, a fraction.
+pub const HUMIDITY_RANGE: (f64, f64) = (0.0, 1.0);
+/// The range of the IR window transmission override (1: no window).
+pub const WINDOW_TRANSMISSION_RANGE: (f64, f64) = (MIN_EMISSIVITY, 1.0);
+
 /// Overrides of the object parameters stored in the file, and the output unit.
 ///
 /// `None` keeps the file's value. Temperatures are in °C, distances in metres, the relative
@@ -128,17 +144,101 @@ impl TemperatureOptions {
     /// assert_eq!(o.overridden(), vec!["object_distance"]);
     /// ```
     pub fn overridden(&self) -> Vec<&'static str> {
+        self.fields()
+            .into_iter()
+            .filter_map(|(n, v, _, _)| v.map(|_| n))
+            .collect()
+    }
+
+    /// Every override: its name, value, range and unit (for messages), in a fixed order.
+    fn fields(&self) -> [(&'static str, Option<f64>, (f64, f64), &'static str); 7] {
         [
-            ("emissivity", self.emissivity),
-            ("object_distance", self.object_distance),
-            ("reflected_temperature", self.reflected_temperature),
-            ("atmospheric_temperature", self.atmospheric_temperature),
-            ("relative_humidity", self.relative_humidity),
-            ("ir_window_temperature", self.ir_window_temperature),
-            ("ir_window_transmission", self.ir_window_transmission),
+            ("emissivity", self.emissivity, EMISSIVITY_RANGE, ""),
+            (
+                "object_distance",
+                self.object_distance,
+                DISTANCE_RANGE,
+                " m",
+            ),
+            (
+                "reflected_temperature",
+                self.reflected_temperature,
+                TEMPERATURE_RANGE,
+                " °C",
+            ),
+            (
+                "atmospheric_temperature",
+                self.atmospheric_temperature,
+                ATMOSPHERE_RANGE,
+                " °C",
+            ),
+            (
+                "relative_humidity",
+                self.relative_humidity,
+                HUMIDITY_RANGE,
+                "",
+            ),
+            (
+                "ir_window_temperature",
+                self.ir_window_temperature,
+                TEMPERATURE_RANGE,
+                " °C",
+            ),
+            (
+                "ir_window_transmission",
+                self.ir_window_transmission,
+                WINDOW_TRANSMISSION_RANGE,
+                "",
+            ),
         ]
-        .into_iter()
-        .filter_map(|(n, v)| v.map(|_| n))
-        .collect()
+    }
+
+    /// Checks every override against its range (`EMISSIVITY_RANGE`, `DISTANCE_RANGE`, …);
+    /// an error names the parameter.
+    ///
+    /// ```
+    /// use photonlab_io::radiometry::TemperatureOptions;
+    /// let o = TemperatureOptions { atmospheric_temperature: Some(1500.0), ..Default::default() };
+    /// let e = o.validate().unwrap_err().to_string();
+    /// assert_eq!(e, "invalid atmospheric_temperature: 1500 °C is outside [-200, 1000] °C");
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        for (name, v, (lo, hi), unit) in self.fields() {
+            if let Some(v) = v {
+                if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                    return Err(CoreError::param(
+                        name,
+                        format!("{}{unit} is outside [{lo}, {hi}]{unit}", Num(v)),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The value and unit of the override `name`, as a message writes it (`2000 °C`), when
+    /// it is given.
+    pub(crate) fn value_text(&self, name: &str) -> Option<String> {
+        self.fields()
+            .into_iter()
+            .find(|f| f.0 == name)
+            .and_then(|(_, v, _, unit)| v.map(|v| format!("{}{unit}", Num(v))))
+    }
+
+    /// These options with the override `name` set to `value` (`None`: the file's value).
+    pub(crate) fn with(&self, name: &str, value: Option<f64>) -> TemperatureOptions {
+        let mut o = self.clone();
+        let slot = match name {
+            "emissivity" => &mut o.emissivity,
+            "object_distance" => &mut o.object_distance,
+            "reflected_temperature" => &mut o.reflected_temperature,
+            "atmospheric_temperature" => &mut o.atmospheric_temperature,
+            "relative_humidity" => &mut o.relative_humidity,
+            "ir_window_temperature" => &mut o.ir_window_temperature,
+            "ir_window_transmission" => &mut o.ir_window_transmission,
+            _ => return o,
+        };
+        *slot = value;
+        o
     }
 }
