@@ -12,7 +12,7 @@ use crate::folder::{read_frame, write_output};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::{read_flir, read_seq, FlirFile};
-use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
+use photonlab_io::radiometry::TemperatureOptions;
 use photonlab_io::stream::FrameSink;
 use photonlab_nuc::{NucError, Result};
 use serde::Serialize;
@@ -177,7 +177,8 @@ where
                 let (out, rep) = correct(c)?;
                 report = Some(rep);
                 Ok(out)
-            })?;
+            })
+            .map_err(|e| crate::thermal::in_file(e, &file.path, None))?;
             let report = report
                 .ok_or_else(|| NucError::param("correct", "the correction returned no report"))?;
             write_output(output, &r.temperatures.image, SampleFormat::F32)?;
@@ -310,8 +311,8 @@ pub fn temperature_file_to(
             ));
         }
         let file = read_radiometric(input).map_err(inp)?;
-        let cal = file.calibration().map_err(|e| inp(e.into()))?;
-        let t = counts_to_temperature(&file.counts, cal, opts)?;
+        // The frame's own conversion: a bad calibration value names the file.
+        let t = file.temperatures(opts).map_err(|e| inp(e.into()))?;
         match dest {
             Destination::Atomic(p) => write_output(p, &t.image, SampleFormat::F32),
             Destination::Staged { target, staging } => {
@@ -357,9 +358,13 @@ pub fn temperature_file_to(
         let frame = frame.map_err(|e| inp(e.into()))?;
         let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
         // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
-        let t = frame
-            .temperatures(opts)
-            .map_err(|e| NucError::from(e).within("input", Some(format!("frame {index}"))))?;
+        let t = frame.temperatures(opts).map_err(|e| match e {
+            // Already placed in its file and frame.
+            e @ photonlab_core::CoreError::BadCalibration { .. } => {
+                NucError::from(e).within("input", None)
+            }
+            e => NucError::from(e).within("input", Some(format!("frame {index}"))),
+        })?;
         (w, h) = (t.image.width(), t.image.height());
         sink.push(&t.image).map_err(|e| out(e.into()))?;
         per_frame.push(TemperatureReport::of(&t));
@@ -384,6 +389,7 @@ pub fn temperature_file_to(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use photonlab_io::radiometry::counts_to_temperature;
     use photonlab_nuc::{mire, tv_line_correction, Axis, MireConfig};
 
     fn flir_path() -> PathBuf {

@@ -20,7 +20,7 @@ use photonlab_io::radiometry::{
 use photonlab_io::stream::StreamError;
 use photonlab_io::Loaded;
 use photonlab_nuc::video::CorrectedFrame;
-use photonlab_nuc::Result;
+use photonlab_nuc::{NucError, Result};
 use std::collections::VecDeque;
 use std::sync::mpsc::{channel, Receiver};
 
@@ -113,6 +113,28 @@ where
         counts: corrected,
         temperatures,
     })
+}
+
+/// Places a calibration error of the core ([`photonlab_core::CoreError::BadCalibration`]) in
+/// its file and frame; every other error is returned unchanged.
+///
+/// ```
+/// use photonlab_app::thermal::correct_then_temperature;
+/// use photonlab_io::radiometry::{Calibration, TemperatureOptions};
+/// let mut cal = Calibration::example_t420();
+/// cal.planck_r1 = 0.0;
+/// let counts = photonlab_core::Image::constant(4, 4, 18000.0)?;
+/// let e = correct_then_temperature(&counts, &cal, &TemperatureOptions::default(), |c| Ok(c.clone()))
+///     .unwrap_err();
+/// let e = photonlab_app::thermal::in_file(e, "f.seq".as_ref(), Some(2));
+/// assert!(e.to_string().starts_with("f.seq frame 2: the calibration's planck_r1 is 0"), "{e}");
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
+pub fn in_file(e: NucError, path: &std::path::Path, frame: Option<usize>) -> NucError {
+    match e {
+        NucError::Core(c) => NucError::Core(c.in_file(path, frame)),
+        other => other,
+    }
 }
 
 /// The frames of a FLIR sequence (e.g. [`photonlab_io::flir::read_seq`]) as raw counts
@@ -248,7 +270,8 @@ impl<C: FrameConsumer> FrameConsumer for TemperatureConsumer<C> {
         // The inner consumer sees float temperatures of the first frame (its range sizes
         // previews); the calibration is kept for that frame's turn.
         let cal = self.next_calibration()?;
-        let t = counts_to_temperature(&first.image, &cal, &self.options)?;
+        let t = counts_to_temperature(&first.image, &cal, &self.options)
+            .map_err(|e| NucError::Core(e.in_frame(0)))?;
         self.waiting.push_front(cal);
         self.inner.start(&Loaded {
             image: t.image,
@@ -258,7 +281,8 @@ impl<C: FrameConsumer> FrameConsumer for TemperatureConsumer<C> {
 
     fn frame(&mut self, frame: &CorrectedFrame) -> Result<()> {
         let cal = self.next_calibration()?;
-        let t = counts_to_temperature(&frame.image, &cal, &self.options)?;
+        let t = counts_to_temperature(&frame.image, &cal, &self.options)
+            .map_err(|e| NucError::Core(e.in_frame(frame.index)))?;
         self.parameters.push(t.parameters);
         self.undefined_pixels.push(t.undefined_pixels);
         self.inner.frame(&CorrectedFrame {

@@ -46,9 +46,24 @@ impl CliError {
     }
 }
 
-/// The flag of a library parameter: `exposure_factor` → `--exposure-factor`.
+/// Library parameters whose flag is not their name with dashes: the temperature overrides
+/// (`photonlab_io::radiometry::TemperatureOptions`), which the flags spell short.
+const RENAMED: [(&str, &str); 6] = [
+    ("object_distance", "--distance"),
+    ("reflected_temperature", "--reflected"),
+    ("atmospheric_temperature", "--atmosphere"),
+    ("relative_humidity", "--humidity"),
+    ("ir_window_temperature", "--window-temperature"),
+    ("ir_window_transmission", "--window-transmission"),
+];
+
+/// The flag of a library parameter: `exposure_factor` → `--exposure-factor`,
+/// `object_distance` → `--distance`.
 pub fn flag_of(parameter: &str) -> String {
-    format!("--{}", parameter.replace('_', "-"))
+    match RENAMED.iter().find(|(p, _)| *p == parameter) {
+        Some((_, flag)) => (*flag).to_string(),
+        None => format!("--{}", parameter.replace('_', "-")),
+    }
 }
 
 /// The libraries' messages name other parameters in backticks (`` use `boundary` mirror ``);
@@ -152,6 +167,19 @@ mod tests {
         assert_eq!(e.exit_code(), 2);
         let e: CliError = photonlab_nuc::NucError::param("s_max", "2000: too large").into();
         assert_eq!(e.to_string(), "invalid --s-max: 2000: too large");
+    }
+
+    #[test]
+    fn temperature_overrides_become_the_flags_as_spelled() {
+        let e: CliError = CoreError::param("object_distance", "50000 m: too far").into();
+        assert_eq!(e.to_string(), "invalid --distance: 50000 m: too far");
+        assert_eq!(
+            flags_in("use a shorter `object_distance` or a lower `relative_humidity`"),
+            "use a shorter --distance or a lower --humidity"
+        );
+        for (p, flag) in RENAMED {
+            assert_eq!(flag_of(p), flag);
+        }
     }
 
     #[test]

@@ -295,11 +295,7 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
             "  frame {i}: {} .. {} {unit}{}",
             opt(f.min, 3),
             opt(f.max, 3),
-            if f.undefined_pixels > 0 {
-                format!(" ({} undefined pixels, NaN)", f.undefined_pixels)
-            } else {
-                String::new()
-            }
+            crate::common::thermal::undefined_note(f.undefined_pixels)
         );
     }
     let p = &p0.parameters;

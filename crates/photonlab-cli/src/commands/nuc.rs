@@ -360,12 +360,13 @@ fn print_coherence(measured: Option<f64>, least: f64) {
 fn print_temperature(t: Option<&TemperatureReport>) {
     if let Some(t) = t {
         println!(
-            "temperatures of the corrected counts: {} .. {} {} (emissivity {}, distance {} m)",
+            "temperatures of the corrected counts: {} .. {} {} (emissivity {}, distance {} m){}",
             crate::print::opt(t.min, 3),
             crate::print::opt(t.max, 3),
             t.unit,
             t.parameters.emissivity,
-            t.parameters.object_distance
+            t.parameters.object_distance,
+            crate::common::thermal::undefined_note(t.undefined_pixels)
         );
     }
 }

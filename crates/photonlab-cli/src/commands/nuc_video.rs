@@ -211,6 +211,10 @@ pub fn run(a: VideoArgs) -> CliResult {
             name: "input",
             reason,
         } => CliError::usage(format!("--input {}: {reason}", a.input.display())),
+        // A frame's calibration at fault: the file and frame, with the remedy.
+        photonlab_nuc::NucError::Core(c @ photonlab_core::CoreError::BadCalibration { .. }) => {
+            crate::common::thermal::input_fault(c, &a.input)
+        }
         other => CliError::from(other).context("--input"),
     };
     let (outcome, mut writers, temperature) = match &thermal {
@@ -323,6 +327,17 @@ pub fn run(a: VideoArgs) -> CliResult {
             report.flicker_after,
             a.out.display()
         );
+        if let Some(t) = &report.temperature {
+            let undefined: usize = t.undefined_pixels.iter().sum();
+            let frames = t.undefined_pixels.iter().filter(|&&n| n > 0).count();
+            let note = crate::common::thermal::undefined_note(undefined);
+            let place = if undefined > 0 {
+                format!(", in {frames} of {} frames", report.frames)
+            } else {
+                String::new()
+            };
+            println!("temperatures in {}{note}{place}", t.unit);
+        }
     }
     match truncated {
         // The input's fault (exit 2); the complete frames are kept: the one documented

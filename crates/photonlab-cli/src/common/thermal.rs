@@ -7,7 +7,10 @@ use crate::error::{CliError, CliResult};
 use clap::Args;
 use photonlab_core::Image;
 use photonlab_io::flir::{read_flir, FlirFile};
-use photonlab_io::radiometry::{Calibration, TemperatureOptions, TemperatureUnit};
+use photonlab_io::radiometry::{
+    Calibration, RadiometricModel, TemperatureOptions, TemperatureUnit, ATMOSPHERE_RANGE,
+    DISTANCE_RANGE, EMISSIVITY_RANGE, HUMIDITY_RANGE, TEMPERATURE_RANGE, WINDOW_TRANSMISSION_RANGE,
+};
 use std::path::Path;
 
 /// The unit flag.
@@ -19,26 +22,33 @@ pub struct RadiometryArgs {
           value_parser = choice::<TemperatureUnit>(TemperatureUnit::ALL.map(|u| u.symbol())))]
     pub unit: TemperatureUnit,
     /// Emissivity of the object, in [0.01, 1] as on FLIR cameras [default: the file's].
-    #[arg(long, value_parser = closed(0.01, 1.0))]
+    #[arg(long, value_parser = range(EMISSIVITY_RANGE))]
     pub emissivity: Option<f64>,
-    /// Distance to the object in metres, in [0, 1e5] [default: the file's].
-    #[arg(long, value_name = "M", value_parser = closed(0.0, 1e5))]
+    /// Distance to the object in metres, in [0, 1e5]; refused where the file's atmosphere
+    /// constants give no positive transmission over it [default: the file's].
+    #[arg(long, value_name = "M", value_parser = range(DISTANCE_RANGE))]
     pub distance: Option<f64>,
     /// Reflected apparent temperature in °C, in [-200, 2000] [default: the file's].
-    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    #[arg(long, value_name = "CELSIUS", value_parser = range(TEMPERATURE_RANGE))]
     pub reflected: Option<f64>,
-    /// Atmospheric temperature in °C, in [-200, 2000] [default: the file's].
-    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    /// Atmospheric temperature in °C, in [-200, 1000] [default: the file's].
+    #[arg(long, value_name = "CELSIUS", value_parser = range(ATMOSPHERE_RANGE))]
     pub atmosphere: Option<f64>,
     /// Relative humidity as a fraction, in [0, 1] (0.5 = 50 %) [default: the file's].
-    #[arg(long, value_name = "FRACTION", value_parser = closed(0.0, 1.0))]
+    #[arg(long, value_name = "FRACTION", value_parser = range(HUMIDITY_RANGE))]
     pub humidity: Option<f64>,
     /// External IR window temperature in °C, in [-200, 2000] [default: the file's].
-    #[arg(long, value_name = "CELSIUS", value_parser = closed(-200.0, 2000.0))]
+    #[arg(long, value_name = "CELSIUS", value_parser = range(TEMPERATURE_RANGE))]
     pub window_temperature: Option<f64>,
     /// External IR window transmission, in [0.01, 1] (1 = no window) [default: the file's].
-    #[arg(long, value_parser = closed(0.01, 1.0))]
+    #[arg(long, value_parser = range(WINDOW_TRANSMISSION_RANGE))]
     pub window_transmission: Option<f64>,
+}
+
+/// The library's range of an override as the flag's value parser (the `--help` text states
+/// the same numbers; a test reads them back from `--help`).
+const fn range((lo, hi): (f64, f64)) -> crate::common::Num {
+    closed(lo, hi)
 }
 
 impl RadiometryArgs {
@@ -129,19 +139,43 @@ pub struct ThermalInput {
     pub calibration: Calibration,
     /// Overrides and unit.
     pub options: TemperatureOptions,
+    /// The file the calibration is from (named by errors).
+    pub path: std::path::PathBuf,
 }
 
 impl ThermalInput {
-    /// The frame's calibration, or an exit-2 error naming the file.
+    /// The frame's calibration, checked with the overrides before any correction runs, or an
+    /// exit-2 error naming the file (a bad calibration value) or the flag (a bad override).
     pub fn of(file: &FlirFile, options: &TemperatureOptions) -> CliResult<Self> {
         let calibration = file
             .calibration()
             .map_err(|e| CliError::from(e).context("--input"))?
             .clone();
+        RadiometricModel::new(&calibration, options).map_err(|e| input_fault(e, &file.path))?;
         Ok(ThermalInput {
             calibration,
             options: options.clone(),
+            path: file.path.clone(),
         })
+    }
+}
+
+/// A radiometric error: the file's calibration at fault is named as `--input` with the file
+/// (and frame), an override by its flag.
+pub fn input_fault(e: photonlab_core::CoreError, path: &Path) -> CliError {
+    match e {
+        e @ photonlab_core::CoreError::BadCalibration { .. } => {
+            CliError::from(e.in_file(path, None)).context("--input")
+        }
+        other => other.into(),
+    }
+}
+
+/// [`input_fault`] for the NUC libraries' errors, which carry the core's.
+pub fn nuc_input_fault(e: photonlab_nuc::NucError, path: &Path) -> CliError {
+    match e {
+        photonlab_nuc::NucError::Core(c) => input_fault(c, path),
+        other => other.into(),
     }
 }
 
@@ -164,7 +198,19 @@ where
         &thermal.calibration,
         &thermal.options,
         correct,
-    )?;
+    )
+    .map_err(|e| nuc_input_fault(e, &thermal.path))?;
     let report = TemperatureReport::of(&r.temperatures);
     Ok((r.temperatures.image, report))
+}
+
+/// What a text summary adds about undefined (NaN) pixels: nothing when there are none.
+///
+/// The library refuses a frame with no defined pixel, so a count here is part of a frame.
+pub fn undefined_note(undefined_pixels: usize) -> String {
+    if undefined_pixels == 0 {
+        String::new()
+    } else {
+        format!("; {undefined_pixels} undefined pixels (NaN: counts at or below what the surroundings alone give)")
+    }
 }

@@ -1,8 +1,10 @@
-//! FLIR files and temperatures on bad input: damaged radiometric JPEGs are refused, a bad
-//! calibration value is the file's fault (`--input`, field, frame, remedy), a bad override is
-//! the user's (the flag as spelled), every override range is what `--help` states.
+//! FLIR files, temperatures and text inputs on bad input: damaged radiometric JPEGs are
+//! refused, a bad calibration value is the file's fault (`--input`, field, frame, remedy), a
+//! bad override is the user's (the flag as spelled), every override range is what `--help`
+//! states, undefined pixels are reported, text inputs name their flag, numbers read well.
 
-use crate::cli_support::{fails, ok, run};
+use crate::cli_support::{fails, json, num, ok, run};
+use photonlab_io::flir_meta::{parse_fff_directory, RECORD_CAMERA_INFO};
 use std::path::{Path, PathBuf};
 
 fn asset(rel: &str) -> PathBuf {
@@ -180,4 +182,325 @@ fn a_folder_of_sequences_to_raw_is_refused_before_any_file_runs() {
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(out.join("a.raw").exists());
+}
+
+/// The T420 frame with the f32 at `offset` of its camera-info record replaced (offsets of
+/// `flir_meta::camera_info`: 32 emissivity, 36 distance, 40 reflected temperature in K,
+/// 88 Planck R1).
+fn forged_t420(offset: usize, value: f32) -> Vec<u8> {
+    let mut bytes = std::fs::read(t420()).expect("test step");
+    let dir = parse_fff_directory(&t420(), &bytes).expect("test step");
+    assert!(!dir.big_endian);
+    let r = dir.find(RECORD_CAMERA_INFO).expect("test step");
+    bytes[r.offset + offset..r.offset + offset + 4].copy_from_slice(&value.to_le_bytes());
+    bytes
+}
+
+const EMISSIVITY: usize = 32;
+const DISTANCE: usize = 36;
+const REFLECTED_KELVIN: usize = 40;
+const PLANCK_R1: usize = 88;
+
+#[test]
+fn a_bad_calibration_value_names_the_file_the_field_and_the_remedy() {
+    let d = tempfile::tempdir().expect("test step");
+    let out = d.path().join("t.tiff");
+    for (name, offset, value, field, remedy) in [
+        (
+            "r1.fff",
+            PLANCK_R1,
+            0.0,
+            "planck_r1",
+            "cannot be overridden",
+        ),
+        (
+            "e0.fff",
+            EMISSIVITY,
+            0.0,
+            "emissivity",
+            "override it with --emissivity",
+        ),
+        (
+            "far.fff",
+            DISTANCE,
+            50_000.0,
+            "object_distance",
+            "override it with --distance",
+        ),
+        (
+            "hot.fff",
+            REFLECTED_KELVIN,
+            2273.15,
+            "reflected_temperature",
+            "override it with --reflected",
+        ),
+    ] {
+        let f = d.path().join(name);
+        std::fs::write(&f, forged_t420(offset, value)).expect("test step");
+        for cmd in [
+            vec!["ir", "temperature", "--input", s(&f), "--out", s(&out)],
+            vec![
+                "nuc",
+                "mire",
+                "--temperature",
+                "--input",
+                s(&f),
+                "--out",
+                s(&out),
+            ],
+        ] {
+            let e = fails(&cmd, 2);
+            assert!(
+                e.contains("--input")
+                    && e.contains(name)
+                    && e.contains(field)
+                    && e.contains(remedy),
+                "{cmd:?}: {e}"
+            );
+            // Never a flag that does not exist.
+            for wrong in [
+                "--planck",
+                "--calibration",
+                "--object-distance",
+                "--reflected-temperature",
+            ] {
+                assert!(!e.contains(wrong), "{e}");
+            }
+            assert_eq!(e.lines().count(), 1, "{e}");
+        }
+    }
+    assert!(!out.exists());
+    // The override the message names is the remedy.
+    let f = d.path().join("e0.fff");
+    ok(&[
+        "ir",
+        "temperature",
+        "--input",
+        s(&f),
+        "--out",
+        s(&out),
+        "--emissivity",
+        "0.9",
+    ]);
+}
+
+#[test]
+fn a_bad_calibration_in_a_sequence_names_the_frame() {
+    let d = tempfile::tempdir().expect("test step");
+    let seq = d.path().join("flight.seq");
+    let plain = std::fs::read(t420()).expect("test step");
+    std::fs::write(
+        &seq,
+        [plain.clone(), forged_t420(EMISSIVITY, 0.0), plain].concat(),
+    )
+    .expect("test step");
+    let out = d.path().join("t.tiff");
+    for cmd in [
+        vec!["ir", "temperature", "--input", s(&seq), "--out", s(&out)],
+        vec![
+            "nuc",
+            "video",
+            "--temperature",
+            "--window",
+            "1",
+            "--input",
+            s(&seq),
+            "--out",
+            s(&out),
+        ],
+    ] {
+        let e = fails(&cmd, 2);
+        assert!(
+            e.contains("--input")
+                && e.contains("flight.seq frame 1")
+                && e.contains("emissivity is 0")
+                && e.contains("override it with --emissivity"),
+            "{cmd:?}: {e}"
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+}
+
+#[test]
+fn an_override_the_model_cannot_use_names_the_flag_as_spelled() {
+    let d = tempfile::tempdir().expect("test step");
+    let out = d.path().join("t.tiff");
+    let input = t420();
+    let base = ["ir", "temperature", "--input", s(&input), "--out", s(&out)];
+    for (extra, flag, why) in [
+        (
+            vec!["--distance", "50000"],
+            "invalid --distance: 50000 m",
+            "not positive",
+        ),
+        (
+            vec!["--distance", "50000", "--humidity", "0.9"],
+            "invalid --distance: 50000 m",
+            "use a shorter --distance or a lower --humidity",
+        ),
+        (
+            vec!["--reflected", "2000"],
+            "invalid --reflected: 2000 °C",
+            "every pixel",
+        ),
+    ] {
+        let e = fails(&[&base[..], &extra[..]].concat(), 2);
+        assert!(e.contains(flag) && e.contains(why), "{extra:?}: {e}");
+        assert!(
+            !e.contains("--object-distance") && !e.contains("at 0 m"),
+            "{e}"
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+    let e = fails(
+        &[
+            "nuc",
+            "mire",
+            "--temperature",
+            "--reflected",
+            "2000",
+            "--input",
+            s(&input),
+            "--out",
+            s(&out),
+        ],
+        2,
+    );
+    assert!(
+        e.contains("invalid --reflected: 2000 °C") && e.contains("every pixel"),
+        "{e}"
+    );
+    assert!(!out.exists());
+}
+
+/// The `[lo, hi]` range `ir temperature --help` states for `flag`.
+fn help_range(help: &str, flag: &str) -> (f64, f64) {
+    let line = help
+        .lines()
+        .find(|l| l.trim_start().starts_with(&format!("{flag} ")))
+        .unwrap_or_else(|| panic!("{flag} is not in --help"));
+    let at = line
+        .find(", in [")
+        .unwrap_or_else(|| panic!("no range for {flag}: {line}"));
+    let rest = &line[at + 6..];
+    let inner = &rest[..rest.find(']').expect("a closing bracket")];
+    let (lo, hi) = inner.split_once(", ").expect("two ends");
+    (lo.parse().expect("a number"), hi.parse().expect("a number"))
+}
+
+#[test]
+fn every_override_range_in_help_is_what_is_accepted() {
+    let help = ok(&["ir", "temperature", "--help"]);
+    let input = t420();
+    let d = tempfile::tempdir().expect("test step");
+    let out = d.path().join("t.tiff");
+    // Flags whose far end the T420 frame can use only with another value: 100 km of air
+    // needs a dry atmosphere, a 2000 °C reflection an emissivity of 1.
+    let context = |flag: &str, at_hi: bool| -> Vec<&'static str> {
+        match (flag, at_hi) {
+            ("--distance", true) => vec!["--humidity", "0"],
+            ("--reflected", true) => vec!["--emissivity", "1"],
+            _ => vec![],
+        }
+    };
+    let flags = [
+        "--emissivity",
+        "--distance",
+        "--reflected",
+        "--atmosphere",
+        "--humidity",
+        "--window-temperature",
+        "--window-transmission",
+    ];
+    for flag in flags {
+        let (lo, hi) = help_range(&help, flag);
+        for (end, at_hi) in [(lo, false), (hi, true)] {
+            let inside = end.to_string();
+            let mut args = vec!["ir", "temperature", "--input", s(&input), "--out", s(&out)];
+            args.extend([flag, inside.as_str()]);
+            args.extend(context(flag, at_hi));
+            let v = json(&[&args[..], &["--json"]].concat());
+            assert_eq!(num(&v["per_frame"][0], "undefined_pixels"), 0.0, "{args:?}");
+            let step = end.abs().max(1.0) * 1e-6;
+            let outside = if at_hi { end + step } else { end - step }.to_string();
+            let e = fails(
+                &[
+                    "ir",
+                    "temperature",
+                    "--input",
+                    s(&t420()),
+                    "--out",
+                    s(&out),
+                    flag,
+                    &outside,
+                ],
+                2,
+            );
+            assert!(e.contains(&format!("invalid {flag} {outside}")), "{e}");
+        }
+    }
+    // The same ranges are the library's, which Python's keyword arguments meet.
+    use photonlab_io::radiometry as r;
+    for (flag, range) in [
+        ("--emissivity", r::EMISSIVITY_RANGE),
+        ("--distance", r::DISTANCE_RANGE),
+        ("--reflected", r::TEMPERATURE_RANGE),
+        ("--atmosphere", r::ATMOSPHERE_RANGE),
+        ("--humidity", r::HUMIDITY_RANGE),
+        ("--window-temperature", r::TEMPERATURE_RANGE),
+        ("--window-transmission", r::WINDOW_TRANSMISSION_RANGE),
+    ] {
+        assert_eq!(help_range(&help, flag), range, "{flag}");
+    }
+}
+
+#[test]
+fn text_summaries_state_the_undefined_pixels() {
+    let d = tempfile::tempdir().expect("test step");
+    let out = d.path().join("t.tiff");
+    // A reflection of 460 °C outshines the coldest parts of the T420 scene, not all of it.
+    let hot = ["--reflected", "460"];
+    let input = t420();
+    let text = ok(&[
+        &["ir", "temperature", "--input", s(&input), "--out", s(&out)][..],
+        &hot,
+    ]
+    .concat());
+    assert!(text.contains("undefined pixels"), "{text}");
+    let text = ok(&[
+        &[
+            "nuc",
+            "mire",
+            "--temperature",
+            "--input",
+            s(&input),
+            "--out",
+            s(&out),
+        ][..],
+        &hot,
+    ]
+    .concat());
+    assert!(text.contains("undefined pixels"), "{text}");
+    let seq = d.path().join("f.seq");
+    let plain = std::fs::read(t420()).expect("test step");
+    std::fs::write(&seq, [plain.clone(), plain].concat()).expect("test step");
+    let args = [
+        "nuc",
+        "video",
+        "--temperature",
+        "--window",
+        "1",
+        "--input",
+        s(&seq),
+        "--out",
+        s(&out),
+    ];
+    let text = ok(&[&args[..], &hot].concat());
+    assert!(
+        text.contains("undefined pixels") && text.contains("in 2 of 2 frames"),
+        "{text}"
+    );
+    // None undefined: nothing said.
+    let text = ok(&args);
+    assert!(!text.contains("undefined"), "{text}");
 }
