@@ -13,7 +13,7 @@ use crate::output::{Kind, OutFile, Outputs};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::{read_flir, read_seq, FlirFile};
-use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
+use photonlab_io::radiometry::TemperatureOptions;
 use photonlab_io::stream::FrameSink;
 use photonlab_nuc::{NucError, Result};
 use serde::Serialize;
@@ -182,7 +182,8 @@ where
                 let (out, rep) = correct(c)?;
                 report = Some(rep);
                 Ok(out)
-            })?;
+            })
+            .map_err(|e| crate::thermal::in_file(e, &file.path, None))?;
             let report = report
                 .ok_or_else(|| NucError::param("correct", "the correction returned no report"))?;
             plan.write_image(f, &r.temperatures.image, SampleFormat::F32)?;
@@ -293,8 +294,8 @@ pub fn temperature_into(
             ));
         }
         let flir = read_radiometric(input).map_err(inp)?;
-        let cal = flir.calibration().map_err(|e| inp(e.into()))?;
-        let t = counts_to_temperature(&flir.counts, cal, opts)?;
+        // The frame's own conversion: a bad calibration value names the file.
+        let t = flir.temperatures(opts).map_err(|e| inp(e.into()))?;
         plan.write_image(file, &t.image, SampleFormat::F32)
             .map_err(|e| out(e.into()))?;
         return Ok(FileTemperatures {
@@ -327,9 +328,13 @@ pub fn temperature_into(
         let frame = frame.map_err(|e| inp(e.into()))?;
         let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
         // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
-        let t = frame
-            .temperatures(opts)
-            .map_err(|e| NucError::from(e).within("input", Some(format!("frame {index}"))))?;
+        let t = frame.temperatures(opts).map_err(|e| match e {
+            // Already placed in its file and frame.
+            e @ photonlab_core::CoreError::BadCalibration { .. } => {
+                NucError::from(e).within("input", None)
+            }
+            e => NucError::from(e).within("input", Some(format!("frame {index}"))),
+        })?;
         (w, h) = (t.image.width(), t.image.height());
         sink.push(&t.image).map_err(|e| out(e.into()))?;
         per_frame.push(TemperatureReport::of(&t));
@@ -354,6 +359,7 @@ pub fn temperature_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use photonlab_io::radiometry::counts_to_temperature;
     use photonlab_nuc::{mire, tv_line_correction, Axis, MireConfig};
 
     fn flir_path() -> PathBuf {

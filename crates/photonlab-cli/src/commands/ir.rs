@@ -6,7 +6,7 @@ use crate::error::{CliError, CliResult};
 use crate::folder::{is_batch, Batch, BatchArgs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
-use photonlab_app::per_file::temperature_file;
+use photonlab_app::per_file::{temperature_file, TEMPERATURE_INPUTS};
 use photonlab_io::flir::{read_flir, read_seq};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -228,10 +228,22 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
                 "--format: temperatures are float32; use tiff or raw",
             ));
         }
+        // A .seq becomes a multi-page TIFF, which raw cannot hold: refuse before any file runs
+        // (a failure listed per file would come after the work on the others).
+        if a.batch.format.as_deref() == Some("raw") {
+            let inputs = photonlab_app::folder::collect_inputs(&a.input, &TEMPERATURE_INPUTS);
+            if let Some(seq) = inputs.iter().flatten().find(|p| is_seq(p)) {
+                return Err(CliError::usage(format!(
+                    "--format raw: {} is a .seq, whose frames go to one multi-page TIFF; use \
+                     --format tiff, or leave the .seq files out of --input",
+                    seq.display()
+                )));
+            }
+        }
         return Batch {
             input: &a.input,
             out: &a.out,
-            inputs: &["fff", "jpg", "jpeg", "seq"],
+            inputs: &TEMPERATURE_INPUTS,
             fixed_format: Some("tiff"),
             args: &a.batch,
             json: a.json,
@@ -261,11 +273,7 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
             "  frame {i}: {} .. {} {unit}{}",
             opt(f.min, 3),
             opt(f.max, 3),
-            if f.undefined_pixels > 0 {
-                format!(" ({} undefined pixels, NaN)", f.undefined_pixels)
-            } else {
-                String::new()
-            }
+            crate::common::thermal::undefined_note(f.undefined_pixels)
         );
     }
     let p = &p0.parameters;
