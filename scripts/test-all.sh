@@ -49,8 +49,10 @@ done
 echo "== NUC tests on the portable kernels (the AVX2 and portable builds must agree)"
 # The same build, listed without compiling anything again; its library and integration test
 # binaries of photonlab-nuc run once more with the portable kernels forced.
-NUC_TESTS=$(cargo test --workspace $EXCLUDE $FEATURES --profile "$PROFILE" --locked --no-run \
-  --message-format=json 2>/dev/null | "$PYTHON" -c '
+# The same run's artifacts, listed as JSON (nothing is compiled again).
+ARTIFACTS=$(cargo test --workspace $EXCLUDE $FEATURES --profile "$PROFILE" --locked --no-run \
+  --message-format=json 2>/dev/null)
+NUC_TESTS=$(printf '%s\n' "$ARTIFACTS" | "$PYTHON" -c '
 import json, sys
 for line in sys.stdin:
     m = json.loads(line)
@@ -75,6 +77,18 @@ if [ ! -x "$OUT/photonlab" ]; then
   echo "$OUT/photonlab is missing after cargo test" >&2
   exit 1
 fi
+
+echo "== the Python extension, with the tests' features"
+# `cargo test` builds no library without tests of its own; `--lib --tests` resolves features
+# as it did (dev-dependencies included), so only pyo3 and the binding are compiled here.
+EXTENSION=$(cargo build --workspace $EXCLUDE $FEATURES --profile "$PROFILE" --locked --lib --tests \
+  --message-format=json-render-diagnostics | "$PYTHON" -c '
+import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and "cdylib" in (m.get("target") or {}).get("kind", []):
+        print("\n".join(f for f in m["filenames"] if f.endswith(".so")))
+')
 
 echo "== Python venv ($VENV): the package's dependencies, then the package as built above"
 if [ ! -x "$VENV/bin/python" ]; then
@@ -103,7 +117,11 @@ mapfile -t DEP_LIST <<<"$DEPS"
 SITE=$("$VENV/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
 rm -rf "$SITE/photonlab"
 cp -r "$ROOT/crates/photonlab-py/python/photonlab" "$SITE/photonlab"
-cp "$OUT/lib_native.so" "$SITE/photonlab/_native.abi3.so"
+if [ -z "$EXTENSION" ] || [ ! -f "$EXTENSION" ]; then
+  echo "the Python extension (photonlab-py's cdylib) is missing after cargo test" >&2
+  exit 1
+fi
+cp "$EXTENSION" "$SITE/photonlab/_native.abi3.so"
 
 echo "== pytest crates/photonlab-py/tests"
 cd "$ROOT/crates/photonlab-py"
