@@ -110,6 +110,9 @@ pub const HUMIDITY_RANGE: (f64, f64) = (0.0, 1.0);
 /// The range of the IR window transmission override (1: no window).
 pub const WINDOW_TRANSMISSION_RANGE: (f64, f64) = (MIN_EMISSIVITY, 1.0);
 
+/// One override as [`TemperatureOptions::fields`] lists it: name, value, range, unit.
+type Field = (&'static str, Option<f64>, (f64, f64), &'static str);
+
 /// Overrides of the object parameters stored in the file, and the output unit.
 ///
 /// `None` keeps the file's value. Temperatures are in °C, distances in metres, the relative
@@ -151,7 +154,7 @@ impl TemperatureOptions {
     }
 
     /// Every override: its name, value, range and unit (for messages), in a fixed order.
-    fn fields(&self) -> [(&'static str, Option<f64>, (f64, f64), &'static str); 7] {
+    fn fields(&self) -> [Field; 7] {
         [
             ("emissivity", self.emissivity, EMISSIVITY_RANGE, ""),
             (
