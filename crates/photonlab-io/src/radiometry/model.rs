@@ -417,6 +417,10 @@ fn single_plane<'a>(image: &'a Image, name: &'static str) -> Result<&'a [f32]> {
 /// Converts raw counts (one plane, e.g. the `counts` of `io::flir::FlirFile`) to object
 /// temperatures in `opts.unit` with the calibration `cal` and the overrides of `opts`.
 ///
+/// Pixels the model leaves undefined are NaN and counted; a frame with no defined pixel at
+/// all is refused, naming the override (a [`CoreError::Parameter`]) or the calibration field
+/// ([`CoreError::BadCalibration`]) that made it so.
+///
 /// ```
 /// use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions, TemperatureUnit};
 /// use photonlab_core::Image;
