@@ -85,27 +85,33 @@ pub enum Held<'py> {
 }
 
 impl<'py> Held<'py> {
-    /// Accepts a numpy array of dtype u8, u16, f32 or f64 (anything else is a ValueError).
+    /// Accepts a numpy array of dtype u8, u16, f32 or f64, any strides, in either byte order
+    /// (a non-native one is copied to the native order first); anything else is a
+    /// `photonlab.Error` naming `name`.
     pub fn extract(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Self> {
+        match Self::native(obj) {
+            Some(held) => Ok(held),
+            None => match native_copy(obj)? {
+                Some(copy) => Self::native(&copy).ok_or_else(|| refused(name, obj)),
+                None => Err(refused(name, obj)),
+            },
+        }
+    }
+
+    fn native(obj: &Bound<'py, PyAny>) -> Option<Self> {
         if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, u16>>() {
-            return Ok(Held::U16(a));
+            return Some(Held::U16(a));
         }
         if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, u8>>() {
-            return Ok(Held::U8(a));
+            return Some(Held::U8(a));
         }
         if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, f32>>() {
-            return Ok(Held::F32(a));
+            return Some(Held::F32(a));
         }
         if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
-            return Ok(Held::F64(a));
+            return Some(Held::F64(a));
         }
-        let what = match obj.getattr("dtype") {
-            Ok(d) => format!("a numpy array of dtype {d}"),
-            Err(_) => format!("a {}", obj.get_type().name()?),
-        };
-        Err(Error::new_err(format!(
-            "invalid {name}: expected a numpy array of dtype uint8, uint16, float32 or float64, got {what}"
-        )))
+        None
     }
 
     /// The borrowed view.
@@ -137,6 +143,41 @@ impl<'py> Held<'py> {
             Held::F64(a) => a.shape().to_vec(),
         }
     }
+}
+
+/// A native-byte-order copy of a numpy array of an accepted kind stored in the other byte
+/// order (`>u2`, `>f4`, `>f8` on a little-endian machine), which numpy does not count as the
+/// same dtype; `None` for anything else.
+fn native_copy<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Option<Bound<'py, PyAny>>> {
+    use numpy::{PyArrayDescrMethods, PyUntypedArray};
+    let Ok(array) = obj.downcast::<PyUntypedArray>() else {
+        return Ok(None);
+    };
+    let descr = array.dtype();
+    let accepted = matches!(
+        (descr.kind(), descr.itemsize()),
+        (b'u', 1 | 2) | (b'f', 4 | 8)
+    );
+    if !accepted || descr.is_native_byteorder() != Some(false) {
+        return Ok(None);
+    }
+    let native = descr.call_method1("newbyteorder", ("=",))?;
+    Ok(Some(obj.call_method1("astype", (native,))?))
+}
+
+/// The refusal of an argument that is not an array of an accepted dtype.
+fn refused(name: &str, obj: &Bound<'_, PyAny>) -> PyErr {
+    let what = match obj.getattr("dtype") {
+        Ok(d) => format!("a numpy array of dtype {d}"),
+        Err(_) => match obj.get_type().name() {
+            Ok(t) => format!("a {t}"),
+            Err(e) => return e,
+        },
+    };
+    Error::new_err(format!(
+        "invalid {name}: expected a numpy array of dtype uint8, uint16, float32 or float64 \
+         (bool, signed integers, float16 and object arrays are not images), got {what}"
+    ))
 }
 
 fn planes_of<T: Copy + Sync>(
@@ -215,8 +256,19 @@ fn planes_of<T: Copy + Sync>(
 }
 
 impl View<'_> {
-    /// The image (one plane per channel), or the library's reason for refusing it.
+    /// The image (one plane per channel) of intensities: NaN and infinite samples, which no
+    /// computation defines, are refused naming `name` and the first such sample.
     pub fn image(&self, name: &str) -> PyResult<Image> {
+        let img = self.samples(name)?;
+        if matches!(self, View::F32(_) | View::F64(_)) {
+            img.check_finite().map_err(|e| in_argument(name, e))?;
+        }
+        Ok(img)
+    }
+
+    /// The image with its samples as they are, NaN and infinities included (files written
+    /// as given, counts whose temperature is undefined).
+    pub fn samples(&self, name: &str) -> PyResult<Image> {
         match self {
             View::U8(v) => planes_of(v, f32::from),
             View::U16(v) => planes_of(v, f32::from),
@@ -226,17 +278,27 @@ impl View<'_> {
         .map_err(|reason| Error::new_err(format!("invalid {name}: {reason}")))
     }
 
-    /// Frame `t` of a stack (frames first), as an image.
+    /// Frame `t` of a stack (frames first), as an image of intensities ([`View::image`]).
     pub fn frame(&self, name: &str, t: usize) -> PyResult<Image> {
         fn sub<'b, T>(v: &'b ArrayViewD<'_, T>, t: usize) -> ArrayViewD<'b, T> {
             v.index_axis(NdAxis(0), t)
         }
+        let framed = format!("{name}: frame {t}");
         match self {
-            View::U8(v) => View::U8(sub(v, t)).image(name),
-            View::U16(v) => View::U16(sub(v, t)).image(name),
-            View::F32(v) => View::F32(sub(v, t)).image(name),
-            View::F64(v) => View::F64(sub(v, t)).image(name),
+            View::U8(v) => View::U8(sub(v, t)).image(&framed),
+            View::U16(v) => View::U16(sub(v, t)).image(&framed),
+            View::F32(v) => View::F32(sub(v, t)).image(&framed),
+            View::F64(v) => View::F64(sub(v, t)).image(&framed),
         }
+    }
+}
+
+/// A library refusal of an argument's samples, naming the argument instead of the
+/// library's `image`.
+fn in_argument(name: &str, e: CoreError) -> PyErr {
+    match e {
+        CoreError::Parameter { reason, .. } => Error::new_err(format!("invalid {name}: {reason}")),
+        other => core_err(other),
     }
 }
 
@@ -373,10 +435,15 @@ pub fn nuc_err(e: photonlab_nuc::NucError) -> PyErr {
     }
 }
 
-/// Maps a flutter error.
+/// Maps a flutter error. The library names the image it is given `input` (the CLI's
+/// `--input`); every Python function taking one calls it `image`.
 pub fn flutter_err(e: photonlab_flutter::FlutterError) -> PyErr {
     match e {
         photonlab_flutter::FlutterError::Core(c) => core_err(c),
+        photonlab_flutter::FlutterError::Parameter {
+            name: "input",
+            reason,
+        } => Error::new_err(format!("invalid image: {reason}")),
         other => Error::new_err(other.to_string()),
     }
 }

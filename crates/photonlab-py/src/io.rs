@@ -125,7 +125,7 @@ pub fn write_py(
     };
     let view = held.view();
     compute(py, None, || {
-        let img = view.image("array")?;
+        let img = view.samples("array")?;
         write_image(&path, &img, fmt).map_err(core_err)
     })
 }
@@ -196,7 +196,7 @@ pub fn temperature_py(
     let held = Held::extract("counts", counts)?;
     let view = held.view();
     let (t, info): (Image, String) = compute(py, None, || {
-        let img = view.image("counts")?;
+        let img = view.samples("counts")?;
         let t = counts_to_temperature(&img, &cal, &opts).map_err(core_err)?;
         #[derive(serde::Serialize)]
         struct Info<'a> {
