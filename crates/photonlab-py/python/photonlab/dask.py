@@ -33,8 +33,20 @@ from . import nuc as _nuc
 __all__ = ["mire", "admire", "correct_video", "simulate_sweep"]
 
 
+def _check_dtype(dtype: Any) -> None:
+    # The native layer's dtypes, in either byte order; checked before dask sees the stack
+    # (dask cannot even chunk an object array, and a worker would name a frame, not the stack).
+    d = np.dtype(dtype)
+    if (d.kind, d.itemsize) not in (("u", 1), ("u", 2), ("f", 4), ("f", 8)):
+        raise _native.Error(f"invalid stack: expected a dtype uint8, uint16, float32 or "
+                            f"float64, got {d}")
+
+
 def _whole_frames(stack: Any) -> "da.Array":
+    if getattr(stack, "dtype", None) is not None:
+        _check_dtype(stack.dtype)
     stack = stack if isinstance(stack, da.Array) else da.asarray(stack)
+    _check_dtype(stack.dtype)
     if stack.ndim not in (3, 4):
         raise _native.Error(
             f"invalid stack: expected frames x H x W (or frames x H x W x C), got {stack.ndim} "
@@ -44,11 +56,26 @@ def _whole_frames(stack: Any) -> "da.Array":
     return stack
 
 
+def _in_stack(e: Exception, where: str) -> Exception:
+    # A frame the per-frame function refused is the stack's: say which (a keyword's
+    # refusal names the keyword and is left as it is).
+    msg = str(e)
+    prefix = "invalid frame: "
+    if isinstance(e, _native.Error) and msg.startswith(prefix):
+        return _native.Error(f"invalid stack: {where}: {msg[len(prefix):]}")
+    return e
+
+
 def _frames_block(block: np.ndarray, *, fn: Any, axis: str, s: Any,
-                  kwargs: Dict[str, Any], out_dtype: np.dtype) -> np.ndarray:
+                  kwargs: Dict[str, Any], out_dtype: np.dtype,
+                  block_info: Any = None) -> np.ndarray:
+    first = block_info[0]["array-location"][0][0] if block_info else 0
     out = np.empty(block.shape, dtype=out_dtype)
     for t in range(block.shape[0]):
-        out[t] = fn(block[t], axis, s, **kwargs)[0]
+        try:
+            out[t] = fn(block[t], axis, s, **kwargs)[0]
+        except _native.Error as e:
+            raise _in_stack(e, f"frame {first + t}") from None
     return out
 
 
@@ -58,7 +85,10 @@ def _per_frame(stack: Any, fn: Any, axis: str, s: Any, kwargs: Dict[str, Any]) -
     # naming itself, rather than in a worker at compute time, and the output dtype is the
     # function's own (float32 temperatures with ``calibration=``, the input's dtype otherwise),
     # never the input's dtype forced onto temperatures.
-    probe = fn(np.zeros(stack.shape[1:], dtype=stack.dtype), axis, s, **kwargs)[0]
+    try:
+        probe = fn(np.zeros(stack.shape[1:], dtype=stack.dtype), axis, s, **kwargs)[0]
+    except _native.Error as e:
+        raise _in_stack(e, f"frames of shape {stack.shape[1:]}") from None
     return stack.map_blocks(_frames_block, fn=fn, axis=axis, s=s, kwargs=kwargs,
                             out_dtype=probe.dtype, dtype=probe.dtype,
                             meta=np.empty((0,) * stack.ndim, probe.dtype))
@@ -189,10 +219,13 @@ def correct_video(stack: Any, window: int = _nuc._VIDEO["window"],
     if policy == "fixed" and stack.numblocks[0] > 1:
         s_star = dask.delayed(_first_scale, pure=True)(
             stack[0], axis, bool(denoise), _real("s_max", s_max), _real("s_step", s_step))
-    depth = {0: w}
+    # One block holds every frame's window already; dask refuses a depth beyond the stack
+    # (a stack shorter than the window, or no frame at all).
+    depth = {0: w if stack.numblocks[0] > 1 else 0}
     depth.update({i: 0 for i in range(1, stack.ndim)})
     return da.map_overlap(_video_block, stack, s_star=s_star, depth=depth, boundary="none",
-                          trim=False, chunks=stack.chunks, dtype=stack.dtype, **kwargs)
+                          trim=False, chunks=stack.chunks,
+                          dtype=stack.dtype.newbyteorder("="), **kwargs)
 
 
 _METRICS = ("rmse", "psnr", "rmse_ci", "psnr_ci", "predicted_rmse", "noise_rmse", "bias_rmse",
