@@ -169,10 +169,15 @@ def test_non_finite_samples_are_refused_naming_the_argument(fid, name, base, cal
     else:
         a[(0,) * (a.ndim - 2) + (3, 4)] = bad
     if fid == "ir.temperature":
+        if filled:
+            # No pixel has a temperature: refused, as every all-undefined frame is.
+            with pytest.raises(photonlab.Error, match="no pixel has a temperature"):
+                call(a)
+            return
         # Counts whose temperature is undefined give NaN there, counted.
         t, info = call(a)
         assert np.isnan(t[3, 4]) and info.undefined_pixels >= 1
-        assert np.isnan(t).all() == filled
+        assert not np.isnan(t).all()
         return
     if fid == "io.write":
         # A float TIFF holds any float: written as given.

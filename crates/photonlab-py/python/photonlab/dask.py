@@ -85,8 +85,14 @@ def _per_frame(stack: Any, fn: Any, axis: str, s: Any, kwargs: Dict[str, Any]) -
     # naming itself, rather than in a worker at compute time, and the output dtype is the
     # function's own (float32 temperatures with ``calibration=``, the input's dtype otherwise),
     # never the input's dtype forced onto temperatures.
+    # With a calibration the probe's counts must have a temperature (a frame with none is
+    # refused): mid-range counts, not zeros.
+    fill = 0
+    if kwargs.get("calibration") is not None:
+        dt = np.dtype(stack.dtype)
+        fill = np.iinfo(dt).max // 2 if dt.kind in "ui" else 1e4
     try:
-        probe = fn(np.zeros(stack.shape[1:], dtype=stack.dtype), axis, s, **kwargs)[0]
+        probe = fn(np.full(stack.shape[1:], fill, dtype=stack.dtype), axis, s, **kwargs)[0]
     except _native.Error as e:
         raise _in_stack(e, f"frames of shape {stack.shape[1:]}") from None
     return stack.map_blocks(_frames_block, fn=fn, axis=axis, s=s, kwargs=kwargs,
