@@ -12,6 +12,29 @@ pub fn asset(rel: &str) -> String {
         .into_owned()
 }
 
+/// A bundled asset (`assets/<rel>`), as a path.
+pub fn asset_path(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(rel)
+}
+
+/// The bundled FLIR T420 frame.
+pub fn t420() -> std::path::PathBuf {
+    asset_path("infrared/flir_t420.fff")
+}
+
+/// The radiometric JPEG of the io crate's test data.
+pub fn rjpeg() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../photonlab-io/tests/data/rjpeg/t420_raw.jpg")
+}
+
+/// A path as a command-line argument.
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
+
 /// The path of the `photonlab` binary under test.
 pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_photonlab")

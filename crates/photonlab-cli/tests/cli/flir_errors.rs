@@ -3,27 +3,8 @@
 //! bad override is the user's (the flag as spelled), every override range is what `--help`
 //! states, undefined pixels are reported, text inputs name their flag, numbers read well.
 
-use crate::cli_support::{fails, json, num, ok, run};
+use crate::cli_support::{fails, json, num, ok, rjpeg, run, s, t420};
 use photonlab_io::flir_meta::{parse_fff_directory, RECORD_CAMERA_INFO};
-use std::path::{Path, PathBuf};
-
-fn asset(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets")
-        .join(rel)
-}
-
-fn t420() -> PathBuf {
-    asset("infrared/flir_t420.fff")
-}
-
-fn rjpeg() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../photonlab-io/tests/data/rjpeg/t420_raw.jpg")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("UTF-8 path")
-}
 
 /// The byte offset of the first FLIR APP1 segment (`FF E1`, length, `FLIR\0`).
 fn first_flir_segment(jpg: &[u8]) -> usize {

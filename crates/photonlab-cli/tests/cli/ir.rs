@@ -1,7 +1,7 @@
 //! `photonlab ir info|temperature`, `nuc mire|admire --temperature` and folder inputs:
 //! FLIR files, temperatures and folder runs.
 
-use crate::cli_support::{fails, json, num, ok, run};
+use crate::cli_support::{asset_path as asset, fails, json, num, ok, rjpeg, run, s, t420};
 use photonlab_core::Image;
 use photonlab_io::flir::read_flir;
 use photonlab_io::flir_meta::{
@@ -11,24 +11,6 @@ use photonlab_io::radiometry::{counts_to_temperature, TemperatureOptions};
 use photonlab_io::{read_image, read_image_page};
 use photonlab_nuc::{mire, MireConfig};
 use std::path::{Path, PathBuf};
-
-fn asset(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets")
-        .join(rel)
-}
-
-fn t420() -> PathBuf {
-    asset("infrared/flir_t420.fff")
-}
-
-fn rjpeg() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../photonlab-io/tests/data/rjpeg/t420_raw.jpg")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("UTF-8 path")
-}
 
 /// The T420 frame with the emissivity of its camera-info record replaced (a `.seq` whose
 /// frames carry different calibrations).
