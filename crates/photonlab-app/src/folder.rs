@@ -258,33 +258,6 @@ pub fn read_frame(input: &Path) -> Result<photonlab_io::Loaded> {
     Ok(loaded)
 }
 
-/// Writes one batch output atomically (a temporary file renamed into place, so a failure or
-/// an interruption never leaves half a file) as `format` in the file type of `output`'s
-/// extension; refused before encoding when that type cannot hold the image
-/// ([`photonlab_io::check_encodable`]).
-///
-/// ```
-/// use photonlab_app::folder::write_output;
-/// use photonlab_core::{Image, SampleFormat};
-/// use photonlab_io::read_image;
-/// let dir = tempfile::tempdir().unwrap();
-/// let img = Image::grey(2, 1, vec![0.5, 1000.25])?;
-/// write_output(&dir.path().join("a.tiff"), &img, SampleFormat::F32)?;
-/// assert_eq!(read_image(&dir.path().join("a.tiff"))?.image, img);
-/// // Float samples do not fit a PNG: refused before anything is written.
-/// assert!(write_output(&dir.path().join("a.png"), &img, SampleFormat::F32).is_err());
-/// assert!(!dir.path().join("a.png").exists());
-/// # Ok::<(), photonlab_core::CoreError>(())
-/// ```
-pub fn write_output(
-    output: &Path,
-    image: &photonlab_core::Image,
-    format: photonlab_core::SampleFormat,
-) -> Result<()> {
-    photonlab_io::check_encodable(output, image.channels(), format)?;
-    photonlab_io::write_image(output, image, format)
-}
-
 /// One file of a batch: where it is read and where its result goes.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BatchItem {
