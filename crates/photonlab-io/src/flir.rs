@@ -20,6 +20,7 @@ pub use super::flir_file::{
     decode_flir, read_flir, read_flir_with, read_seq, FlirContainer, FlirFile, FlirMetadata,
     SeqReader,
 };
+pub use super::flir_seq::{FlirSequence, FrameEntry, SequenceEnd, SequenceFrames};
 use super::{DecodeLimits, Loaded};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{check_size, Image, SampleFormat};

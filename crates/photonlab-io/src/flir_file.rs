@@ -4,8 +4,8 @@
 
 use super::flir_meta::{
     decode_embedded_image_record, decode_raw_record, has_fff_magic, parse_camera_info,
-    parse_fff_directory, CameraInfo, FffRecord, RawEncoding, FFF_HEADER_LEN, RECORD_CAMERA_INFO,
-    RECORD_EMBEDDED_IMAGE, RECORD_RAW,
+    parse_fff_directory, raw_subtype, CameraInfo, FffRecord, RawEncoding, FFF_HEADER_LEN,
+    RECORD_CAMERA_INFO, RECORD_EMBEDDED_IMAGE, RECORD_RAW,
 };
 use super::{rjpeg, DecodeLimits, Loaded};
 use crate::radiometry::{counts_to_temperature, Calibration, TemperatureOptions, Temperatures};
@@ -23,7 +23,7 @@ pub enum FlirContainer {
     Fff,
     /// A radiometric JPEG: the FFF carried in APP1 `FLIR` segments.
     RadiometricJpeg,
-    /// One frame of a `.seq` sequence.
+    /// One frame of a `.seq` or `.csq` sequence.
     SeqFrame,
 }
 
@@ -147,7 +147,18 @@ pub(crate) fn decode_fff_bytes(
         )
     })?;
     let hint = camera.as_ref().and_then(|c| c.raw_value_median);
-    let thermal = decode_raw_record(path, dir.data(bytes, raw), hint, limits)?;
+    let data = dir.data(bytes, raw);
+    if raw.subtype == raw_subtype(RawEncoding::JpegLs)
+        && data.get(FFF_RAW_HEADER_LEN..FFF_RAW_HEADER_LEN + 2) != Some(&[0xFF, 0xD8][..])
+    {
+        // Read as raw samples, a JPEG-LS record would give noise of the right size.
+        return Err(CoreError::decoding(
+            path,
+            "FLIR raw thermal record of subtype 4 (JPEG-LS) holds no JPEG-LS stream \
+             (no FF D8 after its 32-byte header)",
+        ));
+    }
+    let thermal = decode_raw_record(path, data, hint, limits)?;
     let visible = match (visible, dir.find(RECORD_EMBEDDED_IMAGE)) {
         (Visible::Decode, Some(r)) => {
             decode_embedded_image_record(path, dir.data(bytes, r), limits)?
@@ -184,6 +195,9 @@ pub(crate) fn decode_fff_bytes(
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn decode_flir(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<FlirFile> {
+    if let Some(e) = super::refused_format(path, bytes) {
+        return Err(e);
+    }
     if has_fff_magic(bytes) {
         decode_fff_bytes(path, bytes, FlirContainer::Fff, Visible::Decode, limits)
     } else if bytes.starts_with(&[0xFF, 0xD8]) {

@@ -43,12 +43,15 @@ mod atomic;
 pub mod flir;
 mod flir_file;
 pub mod flir_meta;
+mod flir_seq;
 pub mod gif;
 pub mod megawave;
 mod photo;
 mod png_pnm;
 pub mod radiometry;
+mod range;
 pub mod raw;
+mod refused;
 pub mod rjpeg;
 pub mod stream;
 mod tiff_io;
@@ -57,7 +60,9 @@ pub use atomic::{write_atomic, AtomicDir, OUTPUT_MARKER};
 pub use flir::decode_fff;
 pub use megawave::decode_megawave;
 pub use photonlab_core::input::{check_input_file, open_error, read_input_file};
+pub use range::FrameRange;
 pub use raw::{decode_raw, read_raw, RawSample, RawSpec};
+pub use refused::refused_format;
 pub use tiff_io::count_tiff_pages;
 
 use photonlab_core::error::{CoreError, Result};
@@ -302,7 +307,10 @@ pub fn decode_image_with_options(
         "fff" => flir_file::decode_fff_counts(path, bytes, limits),
         "img" => megawave::decode_megawave(path, bytes, limits),
         "jpg" | "jpeg" => flir_file::decode_jpeg(path, bytes, limits),
-        _ => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
+        _ => match refused::refused_format(path, bytes) {
+            Some(e) => Err(e),
+            None => check_extension(path).and(Err(CoreError::Unsupported(String::new()))),
+        },
     }
 }
 

@@ -209,16 +209,19 @@ impl FrameSource {
                         first: true,
                     }
                 }
-                "seq" => {
+                "seq" | "csq" => {
                     super::check_input_file(path)?;
                     let f = File::open(path).map_err(|e| super::open_error(path, e))?;
                     return Ok(Self::seq_reader(path, Box::new(BufReader::new(f)), limits));
                 }
                 other => {
+                    if let Some(e) = super::refused_format(path, &[]) {
+                        return Err(e);
+                    }
                     return Err(CoreError::Unsupported(format!(
-                        "{}: .{other} is not a frame stream; use a multi-page .tiff, a directory of frames, a FLIR .seq or raw samples (`raw`)",
+                        "{}: .{other} is not a frame stream; use a multi-page .tiff, a directory of frames, a FLIR .seq/.csq or raw samples (`raw`)",
                         path.display()
-                    )))
+                    )));
                 }
             }
         };
@@ -497,7 +500,7 @@ fn read_seq_frame(
 }
 
 /// Attaches a frame's index (and byte offset, for a `.seq`) to an error about it.
-fn in_frame(path: &Path, index: usize, offset: Option<u64>, e: CoreError) -> CoreError {
+pub(crate) fn in_frame(path: &Path, index: usize, offset: Option<u64>, e: CoreError) -> CoreError {
     let at = match offset {
         Some(o) => format!("frame {index} (counted from 0) at byte offset {o}"),
         None => format!("frame {index} (counted from 0)"),

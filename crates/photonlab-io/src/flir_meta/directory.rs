@@ -154,6 +154,26 @@ pub(crate) fn announced_extent(path: &Path, bytes: &[u8]) -> Result<usize> {
     Ok(extent)
 }
 
+/// Offset and length of the first record of `record_type` announced by a header and its
+/// directory (`bytes` holds at least the directory), not checked against any file size: for
+/// readers that fetch one record of a frame without the rest.
+pub(crate) fn announced_record(
+    path: &Path,
+    bytes: &[u8],
+    record_type: u16,
+) -> Result<Option<(usize, usize)>> {
+    let (_, _, order, dir_offset, entries) = parse_header(path, bytes)?;
+    for i in 0..entries {
+        let at = dir_offset + i * FFF_ENTRY_LEN;
+        if u16_at(bytes, at, order) == Some(record_type) {
+            let off = u32_at(bytes, at + 12, order).unwrap_or(0) as usize;
+            let len = u32_at(bytes, at + 16, order).unwrap_or(0) as usize;
+            return Ok(Some((off, len)));
+        }
+    }
+    Ok(None)
+}
+
 /// Parses the header and record directory of an FFF file, checking every record against the
 /// file size.
 ///

@@ -16,14 +16,16 @@
 //!   so a record's order may differ from the directory's.
 //! - raw and embedded-image records: u16 `[1]` width, `[2]` height (ExifTool "Index2" 1 and 2),
 //!   then the data from byte 32 (Index2 16): raw 16-bit samples in the record's order, or a
-//!   PNG (`\x89PNG`), or for the embedded image usually a JPEG.
+//!   PNG (`\x89PNG`), or in `.csq` frames (subtype 4) one JPEG-LS stream (`FF D8 FF F7`), or
+//!   for the embedded image usually a JPEG.
 //! - camera-info record: byte offsets from the ExifTool "FLIR CameraInfo Tags" table (its
 //!   Index1 column), value types read off the bundled T420 record and checked against
 //!   ExifTool 12.57's output for that file; see [`CameraInfo`].
 //!
 //! Layout: `bytes.rs` (byte-order helpers), `directory.rs` (header, record directory, the FFF
 //! writer), `camera_info.rs` (the camera-info record and its calibration), `records.rs` (the
-//! raw thermal and embedded-image records); tests in `tests.rs`.
+//! raw thermal and embedded-image records), `jpegls.rs` (the JPEG-LS stream, checked before
+//! decoding); tests in `tests.rs`.
 
 use super::DecodeLimits;
 use crate::radiometry::{Calibration, ZERO_CELSIUS};
@@ -35,6 +37,7 @@ use std::path::Path;
 mod bytes;
 mod camera_info;
 mod directory;
+mod jpegls;
 mod records;
 
 #[allow(unused_imports)]
@@ -44,7 +47,9 @@ use camera_info::*;
 pub use camera_info::{encode_camera_info, parse_camera_info, CameraInfo, FlirDateTime};
 #[allow(unused_imports)]
 use directory::*;
-pub(crate) use directory::{announced_directory_end, announced_extent, has_fff_magic};
+pub(crate) use directory::{
+    announced_directory_end, announced_extent, announced_record, has_fff_magic,
+};
 pub use directory::{build_fff, parse_fff_directory, FffDirectory, FffRecord, FffRecordData};
 #[allow(unused_imports)]
 use records::*;

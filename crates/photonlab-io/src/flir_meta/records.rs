@@ -1,4 +1,5 @@
-//! The raw thermal record (16-bit samples in either byte order, or PNG) and the embedded photo.
+//! The raw thermal record (16-bit samples in either byte order, PNG, or the JPEG-LS of `.csq`
+//! frames) and the embedded photo.
 
 use super::*;
 
@@ -15,6 +16,8 @@ pub enum RawEncoding {
     PngSwapped,
     /// A 16-bit PNG holding the counts in PNG's own (big-endian) order.
     Png,
+    /// A lossless JPEG-LS stream (ITU-T T.87), as in `.csq` sequences (subtype 4).
+    JpegLs,
 }
 
 /// Raw thermal counts decoded from a type-1 record.
@@ -80,7 +83,7 @@ pub(crate) fn median_u16(v: &[u16]) -> u16 {
 /// use photonlab_io::DecodeLimits;
 /// use photonlab_core::Image;
 /// let counts = Image::from_u16(3, 2, 1, &[1, 2, 3, 40000, 5, 6])?;
-/// for enc in [RawEncoding::U16Le, RawEncoding::U16Be, RawEncoding::PngSwapped] {
+/// for enc in [RawEncoding::U16Le, RawEncoding::U16Be, RawEncoding::PngSwapped, RawEncoding::JpegLs] {
 ///     let rec = encode_raw_record(&counts, enc)?;
 ///     let back = decode_raw_record(std::path::Path::new("x"), &rec, None, DecodeLimits::default())?;
 ///     assert_eq!((back.counts.clone(), back.encoding), (counts.clone(), enc));
@@ -103,6 +106,17 @@ pub fn decode_raw_record(
         ));
     }
     let body = &data[IMAGE_RECORD_HEADER_LEN..];
+    if jpegls::starts_like_jpeg(body) {
+        // The raw header's size, in the record's order (little-endian when it has no marker).
+        let order = record_order(data).unwrap_or(Order::Little);
+        let w = usize::from(u16_at(data, 2, order).unwrap_or(0));
+        let h = usize::from(u16_at(data, 4, order).unwrap_or(0));
+        let samples = jpegls::decode(path, body, w, h, limits)?;
+        return Ok(RawThermal {
+            counts: Image::from_u16(w, h, 1, &samples)?,
+            encoding: RawEncoding::JpegLs,
+        });
+    }
     if body.starts_with(PNG_MAGIC) {
         let (w, h, swapped, plain) = decode_png16(path, body, limits)?;
         let use_plain = match median_hint {
@@ -209,7 +223,7 @@ pub(crate) fn image_record_header(w: usize, h: usize, o: Order) -> Result<Vec<u8
 
 /// Encodes counts (one plane, values rounded and clamped to u16) as a raw thermal record.
 /// `PngSwapped` writes the FLIR convention (samples byte-swapped inside the PNG), `Png` the
-/// PNG-native order.
+/// PNG-native order, `JpegLs` one lossless 16-bit JPEG-LS stream (the `.csq` record).
 ///
 /// ```
 /// use photonlab_io::flir_meta::{encode_raw_record, RawEncoding};
@@ -253,6 +267,7 @@ pub fn encode_raw_record(counts: &Image, encoding: RawEncoding) -> Result<Vec<u8
                 .map_err(|e| CoreError::Unsupported(format!("PNG encoding failed: {e}")))?;
             r.extend(png);
         }
+        RawEncoding::JpegLs => r.extend(jpegls::encode(&samples, w, h)?),
     }
     Ok(r)
 }
@@ -313,5 +328,6 @@ pub fn raw_subtype(encoding: RawEncoding) -> u16 {
         RawEncoding::U16Be => 1,
         RawEncoding::U16Le => 2,
         RawEncoding::PngSwapped | RawEncoding::Png => 3,
+        RawEncoding::JpegLs => 4,
     }
 }
