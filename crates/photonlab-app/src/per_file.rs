@@ -9,7 +9,7 @@
 //! [`temperature_file`] to [`crate::folder::run_batch`] as the per-file closure.
 
 use crate::folder::read_frame;
-use crate::output::{Kind, OutFile, Outputs};
+use crate::output::{Kind, Outputs, Planned};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::{read_flir, read_seq, FlirFile};
@@ -225,8 +225,10 @@ fn is_seq(p: &Path) -> bool {
 
 /// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
 /// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
-/// each with its own calibration, into a multi-page TIFF. [`temperature_into`] with a plan
-/// of its own, committed on success.
+/// each with its own calibration, into a multi-page TIFF (BigTIFF past 4 GiB) or a Zarr
+/// store (`.zarr`: one chunk per frame, the calibrations and per-frame metadata as
+/// attributes, docs/formats.md "Outputs"). [`temperature_into`] with a plan of its own,
+/// committed on success.
 ///
 /// ```
 /// use photonlab_app::per_file::temperature_file;
@@ -244,13 +246,13 @@ pub fn temperature_file(
 ) -> Result<FileTemperatures> {
     let mut plan = Outputs::new();
     plan.input("input", input);
-    let f = plan.file("out", output, Kind::Image)?;
+    let f = plan.file_or_store("out", output, Kind::Image)?;
     let r = temperature_into(input, &plan, f, opts)?;
     plan.commit()?;
     Ok(r)
 }
 
-/// [`temperature_file`] into the planned file `file` of a caller's [`Outputs`] plan, which
+/// [`temperature_file`] into the planned file or `.zarr` store `file` of a caller's [`Outputs`] plan, which
 /// the caller commits with its other outputs: the one conversion behind `photonlab ir
 /// temperature` (file and folder), `photonlab.batch.temperature` and [`temperature_file`]. Errors say which file they concern ([`NucError::Within`]
 /// `input`, `input frame N` of a sequence, or `out`); a refused parameter names itself.
@@ -274,25 +276,29 @@ pub fn temperature_file(
 pub fn temperature_into(
     input: &Path,
     plan: &Outputs,
-    file: OutFile,
+    file: impl Into<Planned>,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
-    let output = plan.target(file);
+    let file = file.into();
+    let output = plan.shown(file);
     let out = |e: NucError| e.within("out", None);
     let inp = |e: NucError| e.within("input", None);
-    photonlab_io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
-    if !is_seq(input) {
-        if !is_radiometric_frame(input) {
-            return Err(NucError::param(
-                "input",
-                format!(
-                    "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
-                     .jpg, or a .seq); a .{} file has none",
-                    input.display(),
-                    lowercase_extension(input)
-                ),
-            ));
-        }
+    let zarr = photonlab_io::stream::is_zarr(output);
+    if !zarr {
+        photonlab_io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
+    }
+    if !is_seq(input) && !is_radiometric_frame(input) {
+        return Err(NucError::param(
+            "input",
+            format!(
+                "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
+                 .jpg, or a .seq); a .{} file has none",
+                input.display(),
+                lowercase_extension(input)
+            ),
+        ));
+    }
+    if let (false, Planned::File(file)) = (is_seq(input) || zarr, file) {
         let flir = read_radiometric(input).map_err(inp)?;
         // The frame's own conversion: a bad calibration value names the file.
         let t = flir.temperatures(opts).map_err(|e| inp(e.into()))?;
@@ -311,21 +317,34 @@ pub fn temperature_into(
         photonlab_io::extension(output).as_deref(),
         Ok("tif" | "tiff")
     );
-    if !tiff {
+    if !tiff && !zarr {
         return Err(NucError::param(
             "out",
             format!(
-                "{}: a .seq holds many frames; write them to a multi-page .tif/.tiff",
+                "{}: a .seq holds many frames; write them to a multi-page .tif/.tiff or a .zarr store",
                 output.display()
             ),
         ));
     }
-    let mut sink = FrameSink::create_staged(output, plan.staging(file), SampleFormat::F32, "tiff")
+    let mut sink = FrameSink::create_staged(output, plan.staged(file), SampleFormat::F32, "tiff")
         .map_err(|e| out(e.into()))?;
+    sink.set_attribute("photonlab", temperature_attributes(input, opts));
     let mut per_frame = Vec::new();
     let (mut w, mut h) = (0, 0);
-    for frame in read_seq(input).map_err(|e| inp(e.into()))? {
+    let frames: Box<dyn Iterator<Item = photonlab_core::Result<FlirFile>>> = if is_seq(input) {
+        Box::new(read_seq(input).map_err(|e| inp(e.into()))?)
+    } else {
+        // One frame, as a stack of one.
+        Box::new(std::iter::once(read_flir(input)))
+    };
+    for frame in frames {
         let frame = frame.map_err(|e| inp(e.into()))?;
+        if per_frame.is_empty() {
+            sink.expect_frames(expected_seq_frames(input, &frame));
+            if let Some(c) = frame.metadata.calibration() {
+                sink.set_attribute("calibration", serde_json::json!(c));
+            }
+        }
         let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
         // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
         let t = frame.temperatures(opts).map_err(|e| match e {
@@ -336,8 +355,10 @@ pub fn temperature_into(
             e => NucError::from(e).within("input", Some(format!("frame {index}"))),
         })?;
         (w, h) = (t.image.width(), t.image.height());
-        sink.push(&t.image).map_err(|e| out(e.into()))?;
-        per_frame.push(TemperatureReport::of(&t));
+        let report = TemperatureReport::of(&t);
+        sink.push_with(&t.image, frame_attributes(&frame, &report))
+            .map_err(|e| out(e.into()))?;
+        per_frame.push(report);
     }
     if per_frame.is_empty() {
         return Err(NucError::param(
@@ -354,6 +375,52 @@ pub fn temperature_into(
         frames: per_frame.len(),
         per_frame,
     })
+}
+
+/// The `photonlab` attribute of a temperature stack: what it holds and where it came from.
+fn temperature_attributes(input: &Path, opts: &TemperatureOptions) -> serde_json::Value {
+    serde_json::json!({
+        "quantity": "temperature",
+        "unit": opts.unit.symbol(),
+        "input": input.file_name().map(|n| n.to_string_lossy().into_owned()),
+    })
+}
+
+/// A frame's entry of a Zarr stack's `frames` attribute: its index in the input, capture
+/// time, calibration, the object parameters used and its temperature range.
+fn frame_attributes(frame: &FlirFile, report: &TemperatureReport) -> serde_json::Value {
+    let camera = frame.metadata.camera.as_ref();
+    serde_json::json!({
+        "input_frame": frame.metadata.frame_index,
+        "timestamp": camera
+            .and_then(|c| c.date_time_original.as_ref())
+            .map(|d| d.iso8601.as_str()),
+        "calibration": frame.metadata.calibration(),
+        "parameters": report.parameters,
+        "min": report.min,
+        "max": report.max,
+        "undefined_pixels": report.undefined_pixels,
+    })
+}
+
+/// The frames a TIFF sink should expect from the FLIR file `input` whose first frame is
+/// `first`: for a `.seq`, its size over the first frame's (frames of a sequence are about one
+/// size; a quarter more for those that are not), so the choice of BigTIFF is made before
+/// the first page.
+fn expected_seq_frames(input: &Path, first: &FlirFile) -> u64 {
+    if !is_seq(input) {
+        return 1;
+    }
+    let frame_bytes = first
+        .metadata
+        .records
+        .iter()
+        .map(|r| r.offset.saturating_add(r.length) as u64)
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    let file_bytes = std::fs::metadata(input).map_or(u64::MAX, |m| m.len());
+    file_bytes.div_ceil(frame_bytes).saturating_mul(5).div_ceil(4)
 }
 
 #[cfg(test)]

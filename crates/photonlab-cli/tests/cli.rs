@@ -30,6 +30,8 @@ mod nuc;
 mod outputs;
 #[path = "cli/simulate.rs"]
 mod simulate;
+#[path = "cli/stack_outputs.rs"]
+mod stack_outputs;
 #[path = "cli/strategies.rs"]
 mod strategies;
 #[path = "cli/video.rs"]

@@ -50,6 +50,7 @@ mod png_pnm;
 pub mod radiometry;
 pub mod raw;
 pub mod rjpeg;
+mod sink;
 pub mod stream;
 mod tiff_io;
 

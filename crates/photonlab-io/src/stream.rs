@@ -1,6 +1,7 @@
 //! Frame streams: multi-page TIFF, a directory of numbered frames, raw binary streams (files
 //! or standard input) and FLIR `.seq` files, read one frame at a time; and frame sinks
-//! (multi-page TIFF or a directory) that appear atomically when finished.
+//! (multi-page TIFF or BigTIFF, a Zarr array or a directory, `crate::sink`, re-exported
+//! here) that appear atomically when finished.
 //!
 //! A source never holds more than one frame: memory is bounded whatever the stream length.
 //! Every frame must have the size, channel count and sample format of the first: a stream
@@ -17,12 +18,17 @@ use super::flir::{fff_extent, FffExtent};
 use super::flir_file::{decode_fff_bytes, FlirContainer, FlirFile, Visible};
 use super::raw::RawSpec;
 use super::tiff_io::{self, Backing};
-use super::{decode_image, decode_raw, extension, AtomicDir, DecodeLimits, Loaded};
+use super::{decode_image, decode_raw, extension, DecodeLimits, Loaded};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Read};
+use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
+
+pub use super::sink::{
+    frame_count_hint, is_zarr, needs_big_tiff, tiff_bytes, FrameSink, TiffFlavour,
+    CLASSIC_TIFF_MAX_BYTES,
+};
 
 /// What can end a stream early.
 #[derive(Debug, thiserror::Error)]
@@ -636,220 +642,6 @@ impl Iterator for FlirFrames {
     }
 }
 
-enum SinkKind {
-    Tiff {
-        enc: tiff::encoder::TiffEncoder<BufWriter<File>>,
-        tmp: tempfile::TempPath,
-    },
-    Directory {
-        dir: AtomicDir,
-        ext: String,
-    },
-    /// Written straight into a caller's staging file; the caller moves it into place.
-    StagedTiff {
-        enc: tiff::encoder::TiffEncoder<BufWriter<File>>,
-    },
-    /// Written straight into a caller's staging directory.
-    StagedDirectory {
-        dir: PathBuf,
-        ext: String,
-    },
-}
-
-/// A destination of frames: a multi-page TIFF (by extension) or a directory of numbered frames
-/// (`frame_00000.png`, …, in the format of `--frame-ext`). Nothing appears until
-/// [`FrameSink::finish`].
-pub struct FrameSink {
-    kind: SinkKind,
-    path: PathBuf,
-    format: SampleFormat,
-    written: usize,
-}
-
-impl std::fmt::Debug for FrameSink {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("FrameSink")
-            .field("path", &self.path)
-            .field("written", &self.written)
-            .finish()
-    }
-}
-
-impl FrameSink {
-    /// Creates the sink; `frame_ext` is the file type of directory frames.
-    ///
-    /// ```
-    /// use photonlab_io::{count_tiff_pages, stream::FrameSink};
-    /// use photonlab_core::{Image, SampleFormat};
-    /// let dir = tempfile::tempdir().unwrap();
-    /// let out = dir.path().join("movie.tiff");
-    /// let mut sink = FrameSink::create(&out, SampleFormat::U16, "png")?;
-    /// for k in 0..3 {
-    ///     sink.push(&Image::constant(4, 2, k as f32)?)?;
-    /// }
-    /// assert!(!out.exists()); // nothing appears before finish
-    /// assert_eq!(sink.finish()?, out);
-    /// assert_eq!(count_tiff_pages(&out)?, 3);
-    /// # Ok::<(), photonlab_core::CoreError>(())
-    /// ```
-    pub fn create(path: &Path, format: SampleFormat, frame_ext: &str) -> Result<Self> {
-        let is_tiff = matches!(extension(path).as_deref(), Ok("tif" | "tiff"));
-        let kind = if is_tiff {
-            let dir = match path.parent() {
-                Some(p) if !p.as_os_str().is_empty() => p,
-                _ => Path::new("."),
-            };
-            let tmp = super::atomic::temp_builder(".photonlab-", ".tmp", super::atomic::FILE_MODE)
-                .tempfile_in(dir)
-                .map_err(|e| super::atomic::temp_error(path, e))?;
-            let (file, tmp) = tmp.into_parts();
-            let enc = tiff::encoder::TiffEncoder::new(BufWriter::new(file))
-                .map_err(|e| tiff_io::encode_error(path, e))?;
-            SinkKind::Tiff { enc, tmp }
-        } else {
-            SinkKind::Directory {
-                dir: AtomicDir::new(path)?,
-                ext: frame_ext.to_string(),
-            }
-        };
-        Ok(FrameSink {
-            kind,
-            path: path.to_path_buf(),
-            format,
-            written: 0,
-        })
-    }
-
-    /// Creates a sink for `target` (a multi-page `.tif/.tiff`, else a directory of frames)
-    /// that writes straight into `staging` — an existing file, or an existing empty
-    /// directory — for callers that stage their outputs and move them into place together.
-    /// [`FrameSink::finish`] then only flushes.
-    ///
-    /// ```
-    /// use photonlab_io::{read_image, stream::FrameSink};
-    /// use photonlab_core::{Image, SampleFormat};
-    /// let dir = tempfile::tempdir().unwrap();
-    /// let (target, staging) = (dir.path().join("frames"), dir.path().join(".staged"));
-    /// std::fs::create_dir(&staging).unwrap(); // the caller's plan made it
-    /// let mut sink = FrameSink::create_staged(&target, &staging, SampleFormat::U8, "png")?;
-    /// sink.push(&Image::constant(2, 2, 7.0)?)?;
-    /// assert_eq!(sink.finish()?, target); // only flushed: the caller moves it
-    /// assert!(!target.exists());
-    /// assert_eq!(read_image(&staging.join("frame_00000.png"))?.image.plane(0), &[7.0; 4]);
-    /// # Ok::<(), photonlab_core::CoreError>(())
-    /// ```
-    pub fn create_staged(
-        target: &Path,
-        staging: &Path,
-        format: SampleFormat,
-        frame_ext: &str,
-    ) -> Result<Self> {
-        let is_tiff = matches!(extension(target).as_deref(), Ok("tif" | "tiff"));
-        let kind = if is_tiff {
-            let file = std::fs::OpenOptions::new()
-                .write(true)
-                .truncate(true)
-                .open(staging)
-                .map_err(|e| CoreError::io(target, e))?;
-            let enc = tiff::encoder::TiffEncoder::new(BufWriter::new(file))
-                .map_err(|e| CoreError::decoding(target, e.to_string()))?;
-            SinkKind::StagedTiff { enc }
-        } else {
-            SinkKind::StagedDirectory {
-                dir: staging.to_path_buf(),
-                ext: frame_ext.to_string(),
-            }
-        };
-        Ok(FrameSink {
-            kind,
-            path: target.to_path_buf(),
-            format,
-            written: 0,
-        })
-    }
-
-    /// Appends a frame.
-    ///
-    /// ```
-    /// use photonlab_io::{read_image_page, stream::FrameSink};
-    /// use photonlab_core::{Image, SampleFormat};
-    /// let dir = tempfile::tempdir().unwrap();
-    /// let out = dir.path().join("t.tiff");
-    /// let mut sink = FrameSink::create(&out, SampleFormat::F32, "tiff")?;
-    /// sink.push(&Image::grey(2, 1, vec![0.25, -3.5])?)?;
-    /// sink.push(&Image::grey(2, 1, vec![1.0, 2.0])?)?;
-    /// sink.finish()?;
-    /// assert_eq!(read_image_page(&out, 1)?.image.plane(0), &[1.0, 2.0]);
-    /// # Ok::<(), photonlab_core::CoreError>(())
-    /// ```
-    pub fn push(&mut self, frame: &Image) -> Result<()> {
-        let name = format!("frame_{:05}", self.written);
-        match &mut self.kind {
-            SinkKind::Tiff { enc, .. } | SinkKind::StagedTiff { enc } => {
-                tiff_io::write_page(&self.path, enc, frame, self.format)?
-            }
-            SinkKind::Directory { dir, ext } => {
-                let p = dir.path(&format!("{name}.{ext}"));
-                super::write_image(&p, frame, self.format)?;
-            }
-            SinkKind::StagedDirectory { dir, ext } => {
-                // The directory itself is staged: its files need no rename of their own.
-                let p = dir.join(format!("{name}.{ext}"));
-                let bytes = super::encode_image(&p, frame, self.format)?;
-                std::fs::write(&p, bytes).map_err(|e| CoreError::io(&p, e))?;
-            }
-        }
-        self.written += 1;
-        Ok(())
-    }
-
-    /// Frames written so far.
-    ///
-    /// ```
-    /// use photonlab_io::stream::FrameSink;
-    /// use photonlab_core::{Image, SampleFormat};
-    /// let dir = tempfile::tempdir().unwrap();
-    /// let mut sink = FrameSink::create(&dir.path().join("d"), SampleFormat::U8, "png")?;
-    /// sink.push(&Image::constant(1, 1, 0.0)?)?;
-    /// assert_eq!(sink.written(), 1);
-    /// # Ok::<(), photonlab_core::CoreError>(())
-    /// ```
-    pub fn written(&self) -> usize {
-        self.written
-    }
-
-    /// Moves the output into place.
-    ///
-    /// ```
-    /// use photonlab_io::stream::FrameSink;
-    /// use photonlab_core::{Image, SampleFormat};
-    /// let dir = tempfile::tempdir().unwrap();
-    /// let out = dir.path().join("frames");
-    /// let mut sink = FrameSink::create(&out, SampleFormat::U8, "png")?;
-    /// sink.push(&Image::constant(2, 2, 1.0)?)?;
-    /// let done = sink.finish()?;
-    /// assert!(done.join("frame_00000.png").is_file());
-    /// # Ok::<(), photonlab_core::CoreError>(())
-    /// ```
-    pub fn finish(self) -> Result<PathBuf> {
-        match self.kind {
-            SinkKind::Tiff { enc, tmp } => {
-                // Dropping the encoder flushes the buffered tail of the last page.
-                drop(enc);
-                tmp.persist(&self.path)
-                    .map_err(|e| super::atomic::temp_error(&self.path, e.error))?;
-                Ok(self.path)
-            }
-            SinkKind::Directory { dir, .. } => dir.commit(),
-            SinkKind::StagedTiff { enc } => {
-                // Dropping the encoder flushes the buffered tail of the last page.
-                drop(enc);
-                Ok(self.path)
-            }
-            SinkKind::StagedDirectory { .. } => Ok(self.path),
-        }
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -227,10 +227,10 @@ pub(super) fn decode(
     decode_page(path, &mut dec, limits, Backing::Memory)
 }
 
-/// Appends `image` as one page to an open TIFF encoder.
-pub(crate) fn write_page<W: std::io::Write + Seek>(
+/// Appends `image` as one page to an open TIFF encoder (classic or BigTIFF).
+pub(crate) fn write_page<W: std::io::Write + Seek, K: tiff::encoder::TiffKind>(
     path: &Path,
-    enc: &mut TiffEncoder<W>,
+    enc: &mut TiffEncoder<W, K>,
     image: &Image,
     format: SampleFormat,
 ) -> Result<()> {

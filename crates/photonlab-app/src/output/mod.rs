@@ -72,6 +72,28 @@ pub struct OutFile(usize);
 #[derive(Clone, Copy, Debug)]
 pub struct OutDir(usize);
 
+/// A planned output of either kind, for writers that take both: a file, or a directory
+/// (a Zarr store, `.zarr`, is a directory).
+#[derive(Clone, Copy, Debug)]
+pub enum Planned {
+    /// A planned file.
+    File(OutFile),
+    /// A planned directory.
+    Dir(OutDir),
+}
+
+impl From<OutFile> for Planned {
+    fn from(f: OutFile) -> Self {
+        Planned::File(f)
+    }
+}
+
+impl From<OutDir> for Planned {
+    fn from(d: OutDir) -> Self {
+        Planned::Dir(d)
+    }
+}
+
 #[derive(Debug)]
 struct Input {
     name: &'static str,
@@ -289,6 +311,45 @@ impl Outputs {
             );
         }
         self.stage(name, path, target, true).map(OutDir)
+    }
+
+    /// Plans `path` for parameter `name`: a Zarr store (`.zarr`) by the directory rules of
+    /// [`Outputs::dir`] (an existing store is replaced only if it is empty or a previous
+    /// photonlab output), anything else as a file of `kind`.
+    ///
+    /// ```
+    /// use photonlab_app::output::{Kind, Outputs, Planned};
+    /// let d = tempfile::tempdir()?;
+    /// let user = d.path().join("user.zarr");
+    /// std::fs::create_dir(&user)?;
+    /// std::fs::write(user.join("zarr.json"), b"{}")?;
+    /// let mut plan = Outputs::new();
+    /// assert!(plan.file_or_store("out", &user, Kind::Image).is_err()); // a user's store
+    /// let new = plan.file_or_store("out", &d.path().join("t.zarr"), Kind::Image)?;
+    /// assert!(matches!(new, Planned::Dir(_)) && plan.staged(new).is_dir());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn file_or_store(&mut self, name: &'static str, path: &Path, kind: Kind) -> Result<Planned> {
+        if photonlab_io::stream::is_zarr(path) {
+            self.dir(name, path).map(Planned::Dir)
+        } else {
+            self.file(name, path, kind).map(Planned::File)
+        }
+    }
+
+    /// The staging path of a planned file or directory: where its writer writes.
+    pub fn staged(&self, p: Planned) -> &Path {
+        match p {
+            Planned::File(f) => self.staging(f),
+            Planned::Dir(d) => self.dir_path(d),
+        }
+    }
+
+    /// The path of a planned file or directory as it was given.
+    pub fn shown(&self, p: Planned) -> &Path {
+        match p {
+            Planned::File(OutFile(i)) | Planned::Dir(OutDir(i)) => &self.items[i].shown,
+        }
     }
 
     /// The staging path of a planned file, for writers that need a path.

@@ -36,9 +36,13 @@ pub enum IrAction {
   photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_celsius.tiff --json
   photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_f.tiff --unit F --emissivity 0.9 --distance 3 --humidity 0.6
   photonlab ir temperature --input 'assets/infrared/*.fff' --out temperatures --jobs 2
+  photonlab ir temperature --input flight.seq --out flight_celsius.tiff
+  photonlab ir temperature --input flight.seq --out flight_celsius.zarr
 
 A .seq is converted frame by frame, each with its own calibration, into a multi-page
-float TIFF. Overriding temperatures (--reflected, --atmosphere, --window-temperature) are
+float TIFF (a BigTIFF when it would pass 4 GiB) or a Zarr v3 store (.zarr: [t, y, x]
+float32, one chunk per frame, the calibration and each frame's timestamp, calibration and
+parameters as attributes; an existing store is replaced only if photonlab wrote it). Overriding temperatures (--reflected, --atmosphere, --window-temperature) are
 in degrees Celsius whatever --unit is; --humidity is a fraction (0.5 = 50 %).")]
     Temperature(TemperatureArgs),
 }
@@ -61,8 +65,8 @@ pub struct TemperatureArgs {
     /// pattern such as 'flight/*.jpg').
     #[arg(long)]
     pub input: PathBuf,
-    /// Output: a float32 .tif/.tiff or .raw (a .seq needs .tif/.tiff, one page per frame);
-    /// with a folder --input, a directory.
+    /// Output: a float32 .tif/.tiff or .raw, or a Zarr v3 store .zarr (a .seq needs .tif/.tiff,
+    /// one page per frame, or .zarr, one chunk per frame); with a folder --input, a directory.
     #[arg(long)]
     pub out: PathBuf,
     #[command(flatten)]

@@ -6,7 +6,7 @@ use crate::print::print_json;
 use photonlab_app::output::{Kind, OutDir, OutFile, Outputs};
 use photonlab_app::video_stream::{correct_stream, FrameConsumer, Truncation};
 use photonlab_io::gif::GifWriter;
-use photonlab_io::stream::{FrameSink, FrameSource, StreamError};
+use photonlab_io::stream::{frame_count_hint, FrameSink, FrameSource, StreamError};
 use photonlab_io::{DecodeLimits, Loaded, RawSpec};
 use photonlab_nuc::video::{CorrectedFrame, ScalePolicy, VideoConfig};
 use photonlab_nuc::{Axis, Scale};
@@ -28,7 +28,12 @@ Examples:
   photonlab nuc video --input frames/ --out corrected/ --s fixed --json
   photonlab nuc video --input seq.tiff --out seq_keyed.tiff --s fixed --map-every 8
   cat stream.raw | photonlab nuc video --input - --raw 640x512:u16le --causal --out live.tiff
-  photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json"
+  photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json
+  photonlab nuc video --input seq.tiff --out seq_nuc.zarr
+
+A .tif/.tiff output is a classic TIFF when the input's frames fit in 4 GiB and a BigTIFF when
+they would not, or when the length is unknown (standard input, a pipe). A .zarr output is a
+Zarr v3 array [t, y, x], one chunk per frame, for Dask, napari and xarray."
 )]
 pub struct VideoArgs {
     /// Input: multi-page .tif/.tiff, a directory of numbered frames, a FLIR .seq, or with --raw a
@@ -38,7 +43,8 @@ pub struct VideoArgs {
     /// Frames of the raw stream: WIDTHxHEIGHT:u8|u16le|u16be|f32le, concatenated.
     #[arg(long, value_name = "WxH:TYPE")]
     pub raw: Option<RawSpec>,
-    /// Output: a multi-page .tif/.tiff, or a directory of frames (see --frame-ext).
+    /// Output: a multi-page .tif/.tiff (BigTIFF past 4 GiB), a Zarr v3 store .zarr (one chunk
+    /// per frame, the input's sample format), or a directory of frames (see --frame-ext).
     #[arg(long)]
     pub out: PathBuf,
     /// File type of directory output frames: png, tif/tiff, pgm or raw.
@@ -120,6 +126,9 @@ enum Target {
 /// GIF preview stretched with the first frame's range).
 struct Writers<'a> {
     out: &'a Path,
+    /// The input and its raw layout: how many frames to expect ([`frame_count_hint`]).
+    input: &'a Path,
+    raw: Option<RawSpec>,
     staging: PathBuf,
     frame_ext: &'a str,
     gif_staging: Option<PathBuf>,
@@ -130,12 +139,19 @@ struct Writers<'a> {
 
 impl FrameConsumer for Writers<'_> {
     fn start(&mut self, first: &Loaded) -> photonlab_nuc::Result<()> {
-        self.sink = Some(FrameSink::create_staged(
-            self.out,
-            &self.staging,
-            first.format,
-            self.frame_ext,
-        )?);
+        let mut sink =
+            FrameSink::create_staged(self.out, &self.staging, first.format, self.frame_ext)?;
+        if let Some(n) = frame_count_hint(self.input, self.raw, &first.image) {
+            sink.expect_frames(n);
+        }
+        sink.set_attribute(
+            "photonlab",
+            serde_json::json!({
+                "command": "nuc video",
+                "input": self.input.file_name().map(|n| n.to_string_lossy().into_owned()),
+            }),
+        );
+        self.sink = Some(sink);
         if let Some(p) = &self.gif_staging {
             let file = std::fs::OpenOptions::new()
                 .write(true)
@@ -153,7 +169,7 @@ impl FrameConsumer for Writers<'_> {
 
     fn frame(&mut self, f: &CorrectedFrame) -> photonlab_nuc::Result<()> {
         if let Some(sink) = self.sink.as_mut() {
-            sink.push(&f.image)?;
+            sink.push_with(&f.image, serde_json::json!({"s": f.s}))?;
         }
         if let Some(g) = self.gif.as_mut() {
             g.push(&f.image)?;
@@ -196,6 +212,8 @@ pub fn run(a: VideoArgs) -> CliResult {
     let started = Instant::now();
     let writers = Writers {
         out: &a.out,
+        input: &a.input,
+        raw: a.raw,
         staging: match target {
             Target::File(f) => outputs.staging(f).to_path_buf(),
             Target::Dir(d) => outputs.dir_path(d).to_path_buf(),
@@ -239,7 +257,10 @@ pub fn run(a: VideoArgs) -> CliResult {
                     a.input.display()
                 )));
             }
-            if matches!(a.frame_ext.as_str(), "png" | "pgm") && !is_tiff {
+            if matches!(a.frame_ext.as_str(), "png" | "pgm")
+                && !is_tiff
+                && !photonlab_io::stream::is_zarr(&a.out)
+            {
                 return Err(CliError::usage(
                     "--frame-ext: temperatures are float32; use tiff or raw",
                 ));
@@ -291,7 +312,11 @@ pub fn run(a: VideoArgs) -> CliResult {
         }
     };
     writers.bar.finish_and_clear();
-    if let Some(sink) = writers.sink.take() {
+    if let Some(mut sink) = writers.sink.take() {
+        if let Some(t) = &temperature {
+            // A Zarr store keeps the unit and each frame's object parameters.
+            sink.set_attribute("temperature", serde_json::to_value(t)?);
+        }
         sink.finish()?;
     }
     if let Some(g) = writers.gif.take() {
