@@ -352,7 +352,7 @@ pub fn temperature_into(
             e @ photonlab_core::CoreError::BadCalibration { .. } => {
                 NucError::from(e).within("input", None)
             }
-            e => NucError::from(e).within("input", Some(format!("frame {index}"))),
+            e => NucError::from(e).within("input", is_seq(input).then(|| format!("frame {index}"))),
         })?;
         (w, h) = (t.image.width(), t.image.height());
         let report = TemperatureReport::of(&t);
@@ -420,7 +420,10 @@ fn expected_seq_frames(input: &Path, first: &FlirFile) -> u64 {
         .unwrap_or(0)
         .max(1);
     let file_bytes = std::fs::metadata(input).map_or(u64::MAX, |m| m.len());
-    file_bytes.div_ceil(frame_bytes).saturating_mul(5).div_ceil(4)
+    file_bytes
+        .div_ceil(frame_bytes)
+        .saturating_mul(5)
+        .div_ceil(4)
 }
 
 #[cfg(test)]

@@ -20,7 +20,7 @@ use super::raw::RawSpec;
 use super::tiff_io::{self, Backing};
 use super::{decode_image, decode_raw, extension, DecodeLimits, Loaded};
 use photonlab_core::error::{CoreError, Result};
-use photonlab_core::image::{Image, SampleFormat};
+use photonlab_core::image::SampleFormat;
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -642,10 +642,10 @@ impl Iterator for FlirFrames {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use photonlab_core::image::Image;
     use crate::raw::RawSample;
 
     fn frame(k: u16) -> Image {

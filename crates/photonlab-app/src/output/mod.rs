@@ -329,7 +329,12 @@ impl Outputs {
     /// assert!(matches!(new, Planned::Dir(_)) && plan.staged(new).is_dir());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn file_or_store(&mut self, name: &'static str, path: &Path, kind: Kind) -> Result<Planned> {
+    pub fn file_or_store(
+        &mut self,
+        name: &'static str,
+        path: &Path,
+        kind: Kind,
+    ) -> Result<Planned> {
         if photonlab_io::stream::is_zarr(path) {
             self.dir(name, path).map(Planned::Dir)
         } else {

@@ -34,10 +34,22 @@ fn ir_temperature_of_a_seq_to_zarr_equals_the_tiff_and_keeps_the_metadata() {
     let seq = two_frame_seq(d.path());
     let (tiff, zarr) = (d.path().join("t.tiff"), d.path().join("t.zarr"));
     let t = json(&[
-        "ir", "temperature", "--input", s(&seq), "--out", s(&tiff), "--json",
+        "ir",
+        "temperature",
+        "--input",
+        s(&seq),
+        "--out",
+        s(&tiff),
+        "--json",
     ]);
     let z = json(&[
-        "ir", "temperature", "--input", s(&seq), "--out", s(&zarr), "--json",
+        "ir",
+        "temperature",
+        "--input",
+        s(&seq),
+        "--out",
+        s(&zarr),
+        "--json",
     ]);
     assert_eq!(t["per_frame"], z["per_frame"]);
     assert_eq!(z["output"], s(&zarr));
@@ -65,7 +77,10 @@ fn ir_temperature_of_a_seq_to_zarr_equals_the_tiff_and_keeps_the_metadata() {
         assert_eq!(f["calibration"], attrs["calibration"]);
         assert_eq!(f["parameters"], t["per_frame"][k]["parameters"]);
         assert_eq!(f["min"], t["per_frame"][k]["min"]);
-        assert!(f["timestamp"].as_str().is_some_and(|s| s.starts_with("20")), "{f}");
+        assert!(
+            f["timestamp"].as_str().is_some_and(|s| s.starts_with("20")),
+            "{f}"
+        );
         // The same float32 temperatures as the TIFF's page, bit for bit.
         let page = read_image_page(&tiff, k).expect("test step");
         assert_eq!(f32_chunk(&zarr, k), page.image.plane(0));
@@ -73,16 +88,30 @@ fn ir_temperature_of_a_seq_to_zarr_equals_the_tiff_and_keeps_the_metadata() {
     // Nothing else beside the outputs: no staging left behind.
     let mut names: Vec<String> = std::fs::read_dir(d.path())
         .expect("test step")
-        .map(|e| e.expect("test step").file_name().to_string_lossy().into_owned())
+        .map(|e| {
+            e.expect("test step")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     names.sort();
     assert_eq!(names, ["t.tiff", "t.zarr", "two.seq"]);
     // A second run replaces photonlab's own store.
     json(&[
-        "ir", "temperature", "--input", s(&t420()), "--out", s(&zarr), "--json",
+        "ir",
+        "temperature",
+        "--input",
+        s(&t420()),
+        "--out",
+        s(&zarr),
+        "--json",
     ]);
     assert_eq!(zarr_json(&zarr)["shape"], serde_json::json!([1, 240, 320]));
-    assert!(!zarr.join("c/1/0/0").exists(), "the old store is replaced whole");
+    assert!(
+        !zarr.join("c/1/0/0").exists(),
+        "the old store is replaced whole"
+    );
 }
 
 #[test]
@@ -97,23 +126,36 @@ fn an_existing_store_that_photonlab_did_not_write_is_refused_and_untouched() {
         &["ir", "temperature", "--input", s(&seq), "--out", s(&user)],
         2,
     );
-    assert!(err.contains("--out") && err.contains("not a photonlab output"), "{err}");
+    assert!(
+        err.contains("--out") && err.contains("not a photonlab output"),
+        "{err}"
+    );
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert_eq!(
         std::fs::read(user.join("zarr.json")).expect("test step"),
         b"{\"zarr_format\": 3}"
     );
-    assert_eq!(std::fs::read(user.join("c/0/0/0")).expect("test step"), b"precious");
-    let err = fails(
-        &["nuc", "video", "--input", s(&seq), "--out", s(&user)],
-        2,
+    assert_eq!(
+        std::fs::read(user.join("c/0/0/0")).expect("test step"),
+        b"precious"
     );
+    let err = fails(&["nuc", "video", "--input", s(&seq), "--out", s(&user)], 2);
     assert!(err.contains("--out"), "{err}");
-    assert_eq!(std::fs::read(user.join("c/0/0/0")).expect("test step"), b"precious");
+    assert_eq!(
+        std::fs::read(user.join("c/0/0/0")).expect("test step"),
+        b"precious"
+    );
     // A failed run leaves no store and no staging.
     let bad = d.path().join("bad.zarr");
     fails(
-        &["ir", "temperature", "--input", s(&bad.with_extension("png")), "--out", s(&bad)],
+        &[
+            "ir",
+            "temperature",
+            "--input",
+            s(&bad.with_extension("png")),
+            "--out",
+            s(&bad),
+        ],
         2,
     );
     assert!(!bad.exists());
@@ -158,15 +200,31 @@ fn nuc_video_to_zarr_keeps_the_input_depth_and_equals_the_tiff() {
             .chunks_exact(2)
             .map(|b| f32::from(u16::from_le_bytes([b[0], b[1]])))
             .collect();
-        assert_eq!(got, read_image_page(&tiff, k).expect("test step").image.plane(0));
+        assert_eq!(
+            got,
+            read_image_page(&tiff, k).expect("test step").image.plane(0)
+        );
     }
     // With --temperature: float32, each frame's parameters kept.
     let tz = d.path().join("vt.zarr");
     json(&[
-        "nuc", "video", "--input", s(&seq), "--window", "1", "--temperature", "--out", s(&tz),
+        "nuc",
+        "video",
+        "--input",
+        s(&seq),
+        "--window",
+        "1",
+        "--temperature",
+        "--out",
+        s(&tz),
         "--json",
     ]);
     let meta = zarr_json(&tz);
     assert_eq!(meta["data_type"], "float32");
-    assert_eq!(meta["attributes"]["temperature"]["per_frame"].as_array().map(Vec::len), Some(2));
+    assert_eq!(
+        meta["attributes"]["temperature"]["per_frame"]
+            .as_array()
+            .map(Vec::len),
+        Some(2)
+    );
 }

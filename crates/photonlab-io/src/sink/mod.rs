@@ -3,9 +3,9 @@
 //! [`FrameSink::finish`] or not at all. Layouts and the BigTIFF rule: docs/formats.md
 //! ("Outputs").
 
-mod zarr;
 #[cfg(test)]
 mod tests;
+mod zarr;
 
 use super::tiff_io;
 use super::{extension, AtomicDir};
@@ -95,11 +95,7 @@ pub fn needs_big_tiff(
 /// assert_eq!(frame_count_hint("-".as_ref(), Some("2x1:u8".parse()?), &first), None);
 /// # Ok::<(), photonlab_core::CoreError>(())
 /// ```
-pub fn frame_count_hint(
-    input: &Path,
-    raw: Option<crate::RawSpec>,
-    first: &Image,
-) -> Option<u64> {
+pub fn frame_count_hint(input: &Path, raw: Option<crate::RawSpec>, first: &Image) -> Option<u64> {
     if input == Path::new("-") {
         return None;
     }

@@ -25,7 +25,12 @@ fn the_bigtiff_threshold_counts_samples_directories_and_strip_tables() {
     assert!(needs_big_tiff(TiffFlavour::Auto, Some(u64::MAX), page, h));
     // Unknown length: BigTIFF, which cannot fail at 4 GiB; forced flavours win.
     assert!(needs_big_tiff(TiffFlavour::Auto, None, page, h));
-    assert!(!needs_big_tiff(TiffFlavour::Classic, Some(u64::MAX), page, h));
+    assert!(!needs_big_tiff(
+        TiffFlavour::Classic,
+        Some(u64::MAX),
+        page,
+        h
+    ));
     assert!(needs_big_tiff(TiffFlavour::Big, Some(1), page, h));
 }
 
@@ -149,7 +154,10 @@ fn a_zarr_sink_writes_one_chunk_per_frame_with_attributes_and_the_final_shape() 
     let meta: serde_json::Value =
         serde_json::from_slice(&std::fs::read(p.join("zarr.json")).unwrap()).unwrap();
     assert_eq!(meta["dimension_names"], serde_json::json!(["t", "y", "x"]));
-    assert_eq!(meta["chunk_grid"]["configuration"]["chunk_shape"], serde_json::json!([1, 3, 4]));
+    assert_eq!(
+        meta["chunk_grid"]["configuration"]["chunk_shape"],
+        serde_json::json!([1, 3, 4])
+    );
 }
 
 #[test]

@@ -148,8 +148,6 @@ impl ZarrWriter {
         attrs.extend(self.attributes.clone());
         attrs.insert("frames".into(), Value::Array(self.frames.clone()));
         let options = ArrayMetadataOptions::default().with_include_zarrs_metadata(false);
-        array
-            .store_metadata_opt(&options)
-            .map_err(|e| self.fail(e))
+        array.store_metadata_opt(&options).map_err(|e| self.fail(e))
     }
 }
