@@ -645,8 +645,8 @@ impl Iterator for FlirFrames {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use photonlab_core::image::Image;
     use crate::raw::RawSample;
+    use photonlab_core::image::Image;
 
     fn frame(k: u16) -> Image {
         let d: Vec<u16> = (0..24).map(|i| i * 100 + k).collect();
