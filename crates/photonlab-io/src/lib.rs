@@ -53,6 +53,7 @@ mod range;
 pub mod raw;
 mod refused;
 pub mod rjpeg;
+mod sink;
 pub mod stream;
 mod tiff_io;
 
