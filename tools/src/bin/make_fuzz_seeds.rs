@@ -173,6 +173,23 @@ fn main() -> std::io::Result<()> {
         "three.seq",
         &[small_le.clone(), small_be, small_le].concat(),
     )?;
+    // CSQ: the committed fixtures, and three hand-built 8x6 JPEG-LS frames (the fuzz
+    // scripts add the bad corpus' `.csq` files).
+    for name in ["synthetic_16bit.csq", "flir_t420_3frames.csq"] {
+        put(
+            &root,
+            "csq",
+            name,
+            &std::fs::read(assets.join("infrared").join(name))?,
+        )?;
+    }
+    let jls = synth::fff_records(&[(1, 4, &synth::raw_record(8, 6, &synth::JLS_RAMP_8X6))]);
+    put(
+        &root,
+        "csq",
+        "small.csq",
+        &[jls.clone(), jls.clone(), jls].concat(),
+    )?;
     // MegaWave.
     put(
         &root,

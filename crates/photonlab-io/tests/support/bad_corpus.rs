@@ -4,7 +4,9 @@
 //! Written by `cargo run -p photonlab-tools --bin make_bad_corpus -- tests/corpus/bad`;
 //! `tests/bad_corpus.rs` checks that the committed corpus is exactly what this writes.
 //! Everything is built byte by byte ([`super::synth`]), nothing through a compressor whose
-//! output could change with a dependency, so the bytes are the same on every machine.
+//! output could change with a dependency, so the bytes are the same on every machine: the
+//! JPEG-LS stream of the `.csq` entries is a constant ([`super::synth::JLS_RAMP_8X6`]), and
+//! only their camera-info record comes from photonlab's own writer.
 #![allow(dead_code)]
 
 use super::synth;
@@ -221,6 +223,104 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
         "2",
     )?;
 
+    // FLIR CSQ: three frames of an 8x6 JPEG-LS stream (subtype 4), each with a camera-info
+    // record; the defect is in frame 1 (frame 2 for the truncated file), so a message that
+    // names the frame names a frame other than the first.
+    const CSQ: &str = "FLIR sequence (`ir info --input`, `ir temperature --input`)";
+    let camera = csq_camera()?;
+    let csq_frame =
+        |raw: &[u8], subtype: u16| synth::fff_records(&[(1, subtype, raw), (32, 1, &camera)]);
+    let good = csq_frame(&synth::raw_record(8, 6, &synth::JLS_RAMP_8X6), 4);
+    let csq = |bad: Vec<u8>| [good.clone(), bad, good.clone()].concat();
+    let mut sof = synth::JLS_RAMP_8X6;
+    sof[synth::JLS_SOF_AT + 5..synth::JLS_SOF_AT + 7].copy_from_slice(&7u16.to_be_bytes());
+    put(
+        "csq_sof_size_mismatch.csq",
+        &csq(csq_frame(&synth::raw_record(8, 6, &sof), 4)),
+        "3 JPEG-LS frames; frame 1's SOF says 8x7 where its raw header says 8x6",
+        CSQ,
+        "2",
+    )?;
+    let mut sof = synth::JLS_RAMP_8X6;
+    sof[synth::JLS_SOF_AT + 5..synth::JLS_SOF_AT + 9].copy_from_slice(&[0xFF; 4]);
+    put(
+        "csq_sof_huge.csq",
+        &csq(csq_frame(&synth::raw_record(8, 6, &sof), 4)),
+        "3 JPEG-LS frames; frame 1's SOF says 65535x65535 (an 8 GiB image) where its raw header says 8x6",
+        CSQ,
+        "2",
+    )?;
+    put(
+        "csq_truncated_scan.csq",
+        &csq(csq_frame(&synth::raw_record(8, 6, &synth::JLS_RAMP_8X6[..50]), 4)),
+        "3 JPEG-LS frames; frame 1's stream stops 25 bytes into its scan (no EOI; the FFF record is consistent)",
+        CSQ,
+        "2",
+    )?;
+    let lse: [(&'static str, Vec<u8>, &'static str); 3] = [
+        (
+            "csq_lse_t1_above_t2.csq",
+            synth::jls_lse_presets(65535, 500, 100, 1000, 64),
+            "3 JPEG-LS frames; frame 1 has an LSE preset segment with T1 = 500 > T2 = 100",
+        ),
+        (
+            "csq_lse_reset_below_3.csq",
+            synth::jls_lse_presets(65535, 0, 0, 0, 1),
+            "3 JPEG-LS frames; frame 1 has an LSE preset segment with RESET = 1 (at least 3)",
+        ),
+        (
+            "csq_lse_maxval_above_precision.csq",
+            synth::jls_lse_presets(65535, 0, 0, 0, 64),
+            "3 JPEG-LS frames; frame 1's SOF says 12-bit samples and its LSE preset MAXVAL = 65535 (above 2^12 - 1)",
+        ),
+    ];
+    for (path, segment, wrong) in lse {
+        let mut s = synth::jls_with_segment(&segment);
+        if path.contains("maxval") {
+            s[synth::JLS_SOF_AT + 4] = 12;
+        }
+        put(
+            path,
+            &csq(csq_frame(&synth::raw_record(8, 6, &s), 4)),
+            wrong,
+            CSQ,
+            "2",
+        )?;
+    }
+    // LSE ID 2: a mapping table (TID 1, one byte per entry, four entries).
+    let table = [
+        0xFF, 0xF8, 0x00, 0x09, 0x02, 0x01, 0x01, 0x00, 0x01, 0x02, 0x03,
+    ];
+    put(
+        "csq_lse_mapping_table.csq",
+        &csq(csq_frame(
+            &synth::raw_record(8, 6, &synth::jls_with_segment(&table)),
+            4,
+        )),
+        "3 JPEG-LS frames; frame 1 has an LSE mapping table (ID 2), which is not supported",
+        CSQ,
+        "2",
+    )?;
+    let raw_samples: Vec<u8> = synth::jls_ramp_samples()
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    put(
+        "csq_raw_in_subtype_4.csq",
+        &csq(csq_frame(&synth::raw_record(8, 6, &raw_samples), 4)),
+        "3 frames; frame 1's raw record says subtype 4 (JPEG-LS) but holds 8x6 uncompressed samples",
+        CSQ,
+        "2",
+    )?;
+    let whole = [good.clone(), good.clone(), good.clone()].concat();
+    put(
+        "csq_truncated_last_frame.csq",
+        &whole[..whole.len() - 600],
+        "3 JPEG-LS frames; the last one cut 600 bytes short, inside its camera-info record (2 complete frames)",
+        CSQ,
+        "2",
+    )?;
+
     // MegaWave.
     let pixels: Vec<u8> = (0..16 * 12).map(|i| (i * 7 % 256) as u8).collect();
     let mut mw = synth::megawave(16, 12, b"photonlab corpus", &pixels);
@@ -387,6 +487,15 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
         "2 (`metrics`, and commands that need finite pixels)",
     )?;
     Ok(entries)
+}
+
+/// The camera-info record of the `.csq` entries: the bundled T420's calibration, for 8x6
+/// frames, written by photonlab's own encoder (the defects are all in the raw record).
+fn csq_camera() -> std::io::Result<Vec<u8>> {
+    use photonlab_io::flir_meta::{encode_camera_info, CameraInfo};
+    use photonlab_io::radiometry::Calibration;
+    let info = CameraInfo::from_calibration(Calibration::example_t420(), 8, 6);
+    encode_camera_info(&info, false).map_err(|e| std::io::Error::other(e.to_string()))
 }
 
 /// The manifest listing `entries`.

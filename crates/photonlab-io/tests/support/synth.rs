@@ -267,3 +267,84 @@ pub fn tiff_f32_page(w: u32, h: u32, samples: &[f32]) -> TiffPage {
         data: samples.iter().flat_map(|s| s.to_le_bytes()).collect(),
     }
 }
+
+/// A little-endian FFF (format version 100) of the given records `(type, subtype, data)`,
+/// in that order after a directory of one 32-byte entry each.
+pub fn fff_records(records: &[(u16, u16, &[u8])]) -> Vec<u8> {
+    let mut b = vec![0u8; 64];
+    b[0..4].copy_from_slice(b"FFF\0");
+    b[4..14].copy_from_slice(b"photonlab\0");
+    b[20..24].copy_from_slice(&100u32.to_le_bytes());
+    b[24..28].copy_from_slice(&64u32.to_le_bytes());
+    b[28..32].copy_from_slice(&(records.len() as u32).to_le_bytes());
+    let mut offset = 64 + 32 * records.len();
+    for (i, (ty, sub, data)) in records.iter().enumerate() {
+        let mut e = vec![0u8; 32];
+        e[0..2].copy_from_slice(&ty.to_le_bytes());
+        e[2..4].copy_from_slice(&sub.to_le_bytes());
+        e[4..8].copy_from_slice(&100u32.to_le_bytes());
+        e[8..12].copy_from_slice(&(i as u32 + 1).to_le_bytes());
+        e[12..16].copy_from_slice(&(offset as u32).to_le_bytes());
+        e[16..20].copy_from_slice(&(data.len() as u32).to_le_bytes());
+        b.extend(e);
+        offset += data.len();
+    }
+    for (_, _, data) in records {
+        b.extend_from_slice(data);
+    }
+    b
+}
+
+/// A raw thermal record: the 32-byte header (little-endian marker 2, `[1]` width,
+/// `[2]` height) followed by `body` (samples, or a JPEG-LS stream for subtype 4).
+pub fn raw_record(w: u16, h: u16, body: &[u8]) -> Vec<u8> {
+    let mut r = vec![0u8; 32];
+    r[0..2].copy_from_slice(&2u16.to_le_bytes());
+    r[2..4].copy_from_slice(&w.to_le_bytes());
+    r[4..6].copy_from_slice(&h.to_le_bytes());
+    r[12..14].copy_from_slice(&w.wrapping_sub(1).to_le_bytes());
+    r[16..18].copy_from_slice(&h.wrapping_sub(1).to_le_bytes());
+    r.extend_from_slice(body);
+    r
+}
+
+/// The samples [`JLS_RAMP_8X6`] holds: `20000 + 7 i`, row by row.
+pub fn jls_ramp_samples() -> Vec<u16> {
+    (0..48u16).map(|i| 20000 + 7 * i).collect()
+}
+
+/// A lossless JPEG-LS stream (ITU-T T.87) of the 8x6 image [`jls_ramp_samples`] at precision
+/// 16, as `pure_jpegls` 2.0.0 encodes it; kept as bytes so the corpus does not change with
+/// the encoder (`tests/csq.rs` checks that it decodes to those samples). Layout: SOI at 0,
+/// SOF55 at 2 (precision at 6, height at 7, width at 9, u16 big-endian), SOS at 15, the scan
+/// from 25, EOI at 83.
+pub const JLS_RAMP_8X6: [u8; 85] = [
+    0xFF, 0xD8, 0xFF, 0xF7, 0x00, 0x0B, 0x10, 0x00, 0x06, 0x00, 0x08, 0x01, 0x01, 0x11, 0x00, 0xFF,
+    0xDA, 0x00, 0x08, 0x01, 0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x87, 0xF0,
+    0x36, 0x05, 0xC1, 0x30, 0x3C, 0x16, 0x0B, 0x03, 0x8E, 0x10, 0x3A, 0x06, 0x41, 0x50, 0x44, 0x1A,
+    0x09, 0x03, 0xA3, 0x84, 0x12, 0x09, 0x05, 0x05, 0x05, 0x05, 0x03, 0x23, 0x74, 0x14, 0x14, 0x14,
+    0x14, 0x08, 0x10, 0x54, 0xD9, 0x02, 0x04, 0x08, 0x10, 0x20, 0x41, 0x13, 0x54, 0x08, 0x10, 0x20,
+    0x40, 0x81, 0x06, 0xFF, 0xD9,
+];
+/// Byte offset of the SOF55 segment in [`JLS_RAMP_8X6`] (its precision is at + 4).
+pub const JLS_SOF_AT: usize = 2;
+/// Byte offset of the SOS segment in [`JLS_RAMP_8X6`]: segments inserted before it
+/// (LSE) come after the SOF.
+pub const JLS_SOS_AT: usize = 15;
+
+/// An LSE segment (`FF F8`) of preset coding parameters (ID 1): MAXVAL, T1, T2, T3, RESET.
+pub fn jls_lse_presets(maxval: u16, t1: u16, t2: u16, t3: u16, reset: u16) -> Vec<u8> {
+    let mut s = vec![0xFF, 0xF8, 0x00, 0x0D, 0x01];
+    for v in [maxval, t1, t2, t3, reset] {
+        s.extend(v.to_be_bytes());
+    }
+    s
+}
+
+/// [`JLS_RAMP_8X6`] with `segment` inserted between its SOF and SOS.
+pub fn jls_with_segment(segment: &[u8]) -> Vec<u8> {
+    let mut s = JLS_RAMP_8X6[..JLS_SOS_AT].to_vec();
+    s.extend_from_slice(segment);
+    s.extend_from_slice(&JLS_RAMP_8X6[JLS_SOS_AT..]);
+    s
+}
