@@ -19,6 +19,7 @@ add tiff "$bad"/*.tif "$bad"/*.tiff
 add pnm "$bad"/*.pgm "$bad"/*.ppm
 add fff "$bad"/*.fff
 add seq "$bad"/*.seq
+add csq "$bad"/*.csq
 add megawave "$bad"/*.img
 add raw "$bad"/*.raw
 add code_text "$bad"/code_*.txt

@@ -11,7 +11,7 @@ RUSTC_BOOTSTRAP=1 cargo fuzz build --sanitizer none -O
 bash fuzz/seed.sh
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-for t in code_text density_text raw fff seq megawave png tiff pnm; do
+for t in code_text density_text raw fff seq csq megawave png tiff pnm; do
   if ! bash fuzz/run.sh "$t" -max_total_time="${SMOKE_SECONDS:-8}" -print_final_stats=1 >"$log" 2>&1; then
     tail -n 40 "$log"
     echo "fuzz target $t failed; the input is in fuzz/artifacts/$t/" >&2

@@ -6,14 +6,16 @@
 //! announced format, round trips): a wrong answer is a crash too, not only a panic.
 #![allow(clippy::unwrap_used)]
 
+use photonlab_core::SampleFormat;
+use photonlab_flutter::{parse_coeffs, Code, VelocityDensity, MAX_CODE_LENGTH};
+use photonlab_io::flir::{decode_flir, FlirSequence};
 use photonlab_io::raw::{encode_raw, RawSample, RawSpec};
-use photonlab_io::stream::FrameSource;
+use photonlab_io::stream::{FrameSource, StreamError};
+use photonlab_io::FrameRange;
 use photonlab_io::{
     decode_fff, decode_image, decode_image_with_options, decode_megawave, decode_raw, encode_image,
     flir::inspect_fff, DecodeLimits, Loaded, ReadOptions,
 };
-use photonlab_core::SampleFormat;
-use photonlab_flutter::{parse_coeffs, Code, VelocityDensity, MAX_CODE_LENGTH};
 use std::path::Path;
 
 fn limits() -> DecodeLimits {
@@ -143,6 +145,65 @@ pub fn seq(data: &[u8]) {
             }) => assert!(extra < frame_bytes),
             Err(photonlab_io::stream::StreamError::Core(e)) => assert!(e.is_input_error()),
         }
+    }
+}
+
+/// FLIR `.csq` (and any FFF sequence): the first frame through [`decode_flir`], then the
+/// whole file through [`FlirSequence`] (indexed without decoding, then every frame decoded,
+/// one by one and through `read`). An accepted frame has the size its raw header announces
+/// and stays within the limits; a refused one is an input error.
+pub fn csq(data: &[u8]) {
+    match decode_flir(Path::new("f.csq"), data, limits()) {
+        Ok(f) => {
+            assert!(f.counts.width() >= 1 && f.counts.height() >= 1);
+            assert_eq!(
+                (f.counts.width(), f.counts.height()),
+                (f.metadata.width, f.metadata.height)
+            );
+            assert!(f.counts.len() * 4 <= limits().max_bytes as usize);
+        }
+        Err(e) => assert!(e.is_input_error(), "{e:?}"),
+    }
+    let seq = match FlirSequence::from_bytes(Path::new("f.csq"), data.to_vec(), limits()) {
+        Ok(s) => s,
+        Err(e) => return assert!(e.is_input_error(), "{e:?}"),
+    };
+    // A frame takes at least a header and one directory entry.
+    assert!(seq.len() * 96 <= data.len());
+    let one: Vec<_> = (0..seq.len()).map(|i| seq.frame(i)).collect();
+    for f in one.iter().flatten() {
+        assert_eq!(
+            (f.counts.width(), f.counts.height()),
+            (f.metadata.width, f.metadata.height)
+        );
+    }
+    for e in one.iter().filter_map(|r| r.as_ref().err()) {
+        assert!(e.is_input_error(), "{e:?}");
+    }
+    // In order, decoded in parallel: the same answers as one by one, then the file's end.
+    let mut n = 0;
+    for item in seq.frames(FrameRange::ALL).unwrap() {
+        match (item, one.get(n)) {
+            (Ok(a), Some(Ok(b))) => assert_eq!(a.counts, b.counts),
+            (Err(StreamError::Core(e)), Some(Err(_))) => assert!(e.is_input_error()),
+            (
+                Err(StreamError::Truncated {
+                    extra,
+                    frame_bytes,
+                    complete,
+                }),
+                None,
+            ) => {
+                assert!(extra < frame_bytes && complete == seq.len())
+            }
+            (Err(StreamError::Core(e)), None) => assert!(e.is_input_error()),
+            (a, b) => panic!(
+                "frame {n}: frames() {:?} vs frame() {:?}",
+                a.is_ok(),
+                b.map(|r| r.is_ok())
+            ),
+        }
+        n += 1;
     }
 }
 

@@ -141,7 +141,9 @@ fn every_frame_reads_the_temperatures_of_the_same_frame_as_fff() {
                     );
                 }
                 (Err(g), Err(w)) => assert_eq!(
-                    g.to_string().replace(&path.display().to_string(), "F"),
+                    g.to_string()
+                        .replace(&path.display().to_string(), "F")
+                        .replace(&format!(" frame {i}"), ""),
                     w.to_string().replace(&fff.display().to_string(), "F")
                 ),
                 (g, w) => panic!("{} frame {i}: {g:?} vs {w:?}", path.display()),
@@ -181,7 +183,8 @@ fn every_malformed_csq_is_refused_naming_its_frame() {
             assert!(seq.frame(i).is_ok(), "{name}: frame {i} is intact");
         }
         let items: Vec<_> = seq.frames(FrameRange::ALL).unwrap().collect();
-        assert_eq!(items.len(), 3, "{name}");
+        // The frames before the bad one, then its error, which ends the range.
+        assert_eq!(items.len(), bad + 1, "{name}");
         assert!(items[..bad].iter().all(Result::is_ok), "{name}");
         let msg = match &items[bad] {
             Ok(_) => panic!("{name}: frame {bad} accepted"),

@@ -173,16 +173,15 @@ fn main() -> std::io::Result<()> {
         "three.seq",
         &[small_le.clone(), small_be, small_le].concat(),
     )?;
-    // CSQ: the committed fixtures, and three hand-built 8x6 JPEG-LS frames (the fuzz
-    // scripts add the bad corpus' `.csq` files).
-    for name in ["synthetic_16bit.csq", "flir_t420_3frames.csq"] {
-        put(
-            &root,
-            "csq",
-            name,
-            &std::fs::read(assets.join("infrared").join(name))?,
-        )?;
-    }
+    // CSQ: the small committed fixture (the 320x240 one would slow every execution down),
+    // and three hand-built 8x6 JPEG-LS frames (the fuzz scripts add the bad corpus' `.csq`
+    // files).
+    put(
+        &root,
+        "csq",
+        "synthetic_16bit.csq",
+        &std::fs::read(assets.join("infrared/synthetic_16bit.csq"))?,
+    )?;
     let jls = synth::fff_records(&[(1, 4, &synth::raw_record(8, 6, &synth::JLS_RAMP_8X6))]);
     put(
         &root,

@@ -31,6 +31,7 @@ fn copy_dir(from: &Path, to: &Path) {
 /// One manifest row: the file (or directory), how it is read, the expected exit code(s).
 struct Entry {
     file: String,
+    wrong: String,
     read_as: String,
     exit: String,
 }
@@ -43,6 +44,7 @@ fn manifest() -> Vec<Entry> {
             let cells: Vec<&str> = l.trim_matches('|').split(" | ").map(str::trim).collect();
             Entry {
                 file: cells[0].trim_matches('`').to_string(),
+                wrong: cells[1].to_string(),
                 read_as: cells[2].to_string(),
                 exit: cells[3].to_string(),
             }
@@ -56,6 +58,18 @@ fn first_code(cell: &str) -> i32 {
         .find(|s| !s.is_empty())
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no exit code in {cell:?}"))
+}
+
+/// The frame a FLIR-sequence entry is bad at: the first `frame N` its description names.
+fn bad_frame(wrong: &str) -> usize {
+    wrong
+        .split("frame ")
+        .skip(1)
+        .find_map(|rest| {
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            digits.parse().ok()
+        })
+        .unwrap_or_else(|| panic!("no frame index in {wrong:?}"))
 }
 
 /// Every command that reads an image input, with `F` standing for the file.
@@ -243,6 +257,15 @@ fn every_subcommand_refuses_every_bad_input_cleanly() {
                 commands.push(args);
             }
         }
+        let mut frame_named = None;
+        if read_as.contains("FLIR sequence") {
+            frame_named = Some(bad_frame(&e.wrong));
+            commands.push(with(&["ir", "info", "--input", "F"], &file));
+            commands.push(with(
+                &["ir", "temperature", "--input", "F", "--out", "t.tiff"],
+                &file,
+            ));
+        }
         if e.file == "nan.tiff" {
             commands = image_commands().iter().map(|c| with(c, &file)).collect();
         }
@@ -251,11 +274,21 @@ fn every_subcommand_refuses_every_bad_input_cleanly() {
             // Truncated streams are the one documented exception to "no file": every
             // complete frame is written, then the command exits 2.
             let truncated_stream =
-                a[0] == "nuc" && a[1] == "video" && e.file.starts_with("truncated");
+                a[0] == "nuc" && a[1] == "video" && e.file.starts_with("truncated")
+                    || frame_named.is_some() && a[1] == "temperature";
             if truncated_stream {
                 let (got, err) = run_in(dir, &args);
                 assert_eq!(got, Some(2), "{a:?}: {err}");
                 assert_eq!(err.lines().count(), 1, "{a:?}: {err}");
+                if let Some(k) = frame_named {
+                    // A FLIR sequence bad at frame k: the message names it; the frames
+                    // before it may be written, as `nuc video` writes a cut stream's.
+                    assert!(err.contains(&format!("frame {k}")), "{a:?}: {err}");
+                    for out in ["t.tiff", "v.tiff"] {
+                        let _ = std::fs::remove_file(dir.join(out));
+                    }
+                    continue;
+                }
                 assert!(
                     err.contains("complete frames were corrected and written"),
                     "{err}"
@@ -264,6 +297,12 @@ fn every_subcommand_refuses_every_bad_input_cleanly() {
                 continue;
             }
             let err = refused_in(dir, &a, 2);
+            if let Some(k) = frame_named {
+                assert!(
+                    err.contains(&format!("frame {k}")),
+                    "{a:?}: the message does not name frame {k}: {err}"
+                );
+            }
             assert!(
                 !err.contains(".photonlab-") && !err.contains("os error"),
                 "{a:?}: the message names an internal file or leaks an OS code: {err}"

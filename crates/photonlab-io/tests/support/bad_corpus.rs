@@ -225,7 +225,8 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
 
     // FLIR CSQ: three frames of an 8x6 JPEG-LS stream (subtype 4), each with a camera-info
     // record; the defect is in frame 1 (frame 2 for the truncated file), so a message that
-    // names the frame names a frame other than the first.
+    // names the frame names a frame other than the first. The CLI corpus test reads the
+    // frame index off the description ("frame N").
     const CSQ: &str = "FLIR sequence (`ir info --input`, `ir temperature --input`)";
     let camera = csq_camera()?;
     let csq_frame =
@@ -316,7 +317,7 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
     put(
         "csq_truncated_last_frame.csq",
         &whole[..whole.len() - 600],
-        "3 JPEG-LS frames; the last one cut 600 bytes short, inside its camera-info record (2 complete frames)",
+        "3 JPEG-LS frames; frame 2, the last, cut 600 bytes short inside its camera-info record (2 complete frames)",
         CSQ,
         "2",
     )?;

@@ -123,12 +123,14 @@ pub fn synthetic_frames() -> Result<Vec<Frame>> {
         .iter()
         .enumerate()
         .map(|(k, s)| {
+            let mut cal = Calibration::example_t420();
+            if k == 3 {
+                // Counts of 12 bits read as the T420's range (about 12 000 above Planck O).
+                cal.planck_o += 15_000.0;
+            }
             Ok(Frame {
                 counts: Image::from_u16(w, h, 1, s)?,
-                camera: with_frame_calibration(
-                    CameraInfo::from_calibration(Calibration::example_t420(), w, h),
-                    k,
-                ),
+                camera: with_frame_calibration(CameraInfo::from_calibration(cal, w, h), k),
             })
         })
         .collect()
