@@ -19,7 +19,8 @@ starts where the farthest record (or the directory) of this one ends.
 counts of every frame, u16 little-endian, frame after frame, as `csq_counts` of
 photonlab-tools writes them): prints the frame count and the number of differing frames.
 `time` decodes every frame `repeats` times in this process (file already in memory, one
-thread) and prints the median and range of the runs, in seconds and frames per second.
+thread) and prints the median and range of the runs, in seconds and frames per second, and
+the median CPU time of the process (a figure less sensitive to a loaded machine).
 """
 
 import io
@@ -94,17 +95,20 @@ def compare(path, counts_path):
 def timing(path, repeats):
     data = open(path, "rb").read()
     fr = list(frames(data))
-    runs = []
+    runs, cpu = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         for _k, w, h, s in fr:
             charls(s, w, h)
         runs.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
     runs.sort()
+    cpu.sort()
     med = runs[len(runs) // 2]
     print(
         f"CharLS (pillow-jpls), {len(fr)} frames: median {med:.3f} s "
-        f"(range {runs[0]:.3f}..{runs[-1]:.3f}, {repeats} runs), {len(fr) / med:.1f} frames/s"
+        f"(range {runs[0]:.3f}..{runs[-1]:.3f}, {repeats} runs), {len(fr) / med:.1f} frames/s; "
+        f"CPU time median {cpu[len(cpu) // 2]:.3f} s"
     )
     print(f"MEDIAN {med} MIN {runs[0]} MAX {runs[-1]} FRAMES {len(fr)}")
 

@@ -102,7 +102,7 @@ pub fn t420_frames(assets: &Path) -> Result<Vec<Frame>> {
 pub fn synthetic_frames() -> Result<Vec<Frame>> {
     let (w, h) = SYNTHETIC_SIZE;
     let n = w * h;
-    let mut rnd = xorshift(0x5EED_C59);
+    let mut rnd = xorshift(0x05EE_DC59);
     let near_constant: Vec<u16> = (0..n)
         .map(|i| if i % 397 == 11 { 18_001 } else { 18_000 })
         .collect();
