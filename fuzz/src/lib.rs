@@ -168,8 +168,9 @@ pub fn csq(data: &[u8]) {
         Ok(s) => s,
         Err(e) => return assert!(e.is_input_error(), "{e:?}"),
     };
-    // A frame takes at least a header and one directory entry.
-    assert!(seq.len() * 96 <= data.len());
+    // Every indexed frame holds at least its 64-byte header (a frame with no directory entry
+    // is indexed, and refused when decoded: it has no raw record).
+    assert!(seq.len() * 64 <= data.len());
     let one: Vec<_> = (0..seq.len()).map(|i| seq.frame(i)).collect();
     for f in one.iter().flatten() {
         assert_eq!(
