@@ -173,6 +173,22 @@ fn main() -> std::io::Result<()> {
         "three.seq",
         &[small_le.clone(), small_be, small_le].concat(),
     )?;
+    // CSQ: the small committed fixture (the 320x240 one would slow every execution down),
+    // and three hand-built 8x6 JPEG-LS frames (the fuzz scripts add the bad corpus' `.csq`
+    // files).
+    put(
+        &root,
+        "csq",
+        "synthetic_16bit.csq",
+        &std::fs::read(assets.join("infrared/synthetic_16bit.csq"))?,
+    )?;
+    let jls = synth::fff_records(&[(1, 4, &synth::raw_record(8, 6, &synth::JLS_RAMP_8X6))]);
+    put(
+        &root,
+        "csq",
+        "small.csq",
+        &[jls.clone(), jls.clone(), jls].concat(),
+    )?;
     // MegaWave.
     put(
         &root,
