@@ -12,9 +12,10 @@ use crate::folder::read_frame;
 use crate::output::{Kind, OutFile, Outputs};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
-use photonlab_io::flir::{read_flir, read_seq, FlirFile};
+use photonlab_io::flir::{read_flir, FlirFile, FlirKind, FlirSequence};
 use photonlab_io::radiometry::TemperatureOptions;
-use photonlab_io::stream::FrameSink;
+use photonlab_io::stream::{FrameSink, StreamError};
+use photonlab_io::FrameRange;
 use photonlab_nuc::{NucError, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -197,8 +198,8 @@ where
     Ok(done)
 }
 
-/// The inputs of a batch of temperature conversions: FLIR frames and `.seq` sequences.
-pub const TEMPERATURE_INPUTS: [&str; 4] = ["fff", "jpg", "jpeg", "seq"];
+/// The inputs of a batch of temperature conversions: FLIR frames and `.seq`/`.csq` sequences.
+pub const TEMPERATURE_INPUTS: [&str; 5] = ["fff", "jpg", "jpeg", "seq", "csq"];
 
 /// One FLIR file converted to temperatures (the JSON of `photonlab ir temperature`).
 #[derive(Clone, Debug, Serialize)]
@@ -217,16 +218,22 @@ pub struct FileTemperatures {
     pub per_frame: Vec<TemperatureReport>,
 }
 
-fn is_seq(p: &Path) -> bool {
-    p.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
+/// Whether `path` names a FLIR sequence (`.seq`, `.csq`, any case), whose frames go to one
+/// multi-page TIFF.
+///
+/// ```
+/// use photonlab_app::per_file::is_sequence;
+/// assert!(is_sequence("run.CSQ".as_ref()) && is_sequence("run.seq".as_ref()));
+/// assert!(!is_sequence("t420.fff".as_ref()));
+/// ```
+pub fn is_sequence(path: &Path) -> bool {
+    FlirKind::of(path).ok() == Some(FlirKind::Sequence)
 }
 
 /// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
-/// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
-/// each with its own calibration, into a multi-page TIFF. [`temperature_into`] with a plan
-/// of its own, committed on success.
+/// a frame (`.fff`, radiometric `.jpg`) with its calibration, or every frame of a
+/// `.seq`/`.csq`, each with its own calibration, into a multi-page TIFF
+/// ([`temperature_frames`] of all frames).
 ///
 /// ```
 /// use photonlab_app::per_file::temperature_file;
@@ -242,10 +249,37 @@ pub fn temperature_file(
     output: &Path,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
+    temperature_frames(input, output, opts, FrameRange::ALL)
+}
+
+/// [`temperature_file`] of the frames of `frames` only: a `.seq`/`.csq` reads them at random
+/// through its index and decodes them in parallel (on the current rayon pool), one page per
+/// frame in order; a single frame accepts a range holding frame 0 (`0`, `0:`, all).
+/// [`temperature_frames_into`] with a plan of its own, committed on success.
+///
+/// ```
+/// use photonlab_app::per_file::temperature_frames;
+/// let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+/// let d = tempfile::tempdir()?;
+/// let seq = d.path().join("four.seq");
+/// std::fs::write(&seq, t420.repeat(4))?;
+/// let r = temperature_frames(&seq, &d.path().join("t.tiff"), &Default::default(), "1::2".parse()?)?;
+/// assert_eq!(r.frames, 2);
+/// assert_eq!(photonlab_io::count_tiff_pages(&d.path().join("t.tiff"))?, 2);
+/// let e = temperature_frames(&seq, &d.path().join("u.tiff"), &Default::default(), "3:9".parse()?);
+/// assert!(e.unwrap_err().to_string().contains("holds 4 frames"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_frames(
+    input: &Path,
+    output: &Path,
+    opts: &TemperatureOptions,
+    frames: FrameRange,
+) -> Result<FileTemperatures> {
     let mut plan = Outputs::new();
     plan.input("input", input);
     let f = plan.file("out", output, Kind::Image)?;
-    let r = temperature_into(input, &plan, f, opts)?;
+    let r = temperature_frames_into(input, &plan, f, opts, frames)?;
     plan.commit()?;
     Ok(r)
 }
@@ -277,22 +311,51 @@ pub fn temperature_into(
     file: OutFile,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
+    temperature_frames_into(input, plan, file, opts, FrameRange::ALL)
+}
+
+/// [`temperature_into`] of the frames of `frames` only ([`temperature_frames`]).
+///
+/// ```
+/// use photonlab_app::output::{Kind, Outputs};
+/// use photonlab_app::per_file::temperature_frames_into;
+/// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let d = tempfile::tempdir()?;
+/// let mut plan = Outputs::new();
+/// plan.input("input", input);
+/// let f = plan.file("out", &d.path().join("t.tiff"), Kind::Image)?;
+/// // A single frame is frame 0 of a range.
+/// let r = temperature_frames_into(input, &plan, f, &Default::default(), "0:".parse()?)?;
+/// assert_eq!(r.frames, 1);
+/// let g = plan.file("out", &d.path().join("u.tiff"), Kind::Image)?;
+/// assert!(temperature_frames_into(input, &plan, g, &Default::default(), "1:".parse()?).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_frames_into(
+    input: &Path,
+    plan: &Outputs,
+    file: OutFile,
+    opts: &TemperatureOptions,
+    frames: FrameRange,
+) -> Result<FileTemperatures> {
     let output = plan.target(file);
     let out = |e: NucError| e.within("out", None);
     let inp = |e: NucError| e.within("input", None);
     photonlab_io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
-    if !is_seq(input) {
+    if !is_sequence(input) {
         if !is_radiometric_frame(input) {
             return Err(NucError::param(
                 "input",
                 format!(
                     "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
-                     .jpg, or a .seq); a .{} file has none",
+                     .jpg, .seq or .csq); a .{} file has none",
                     input.display(),
                     lowercase_extension(input)
                 ),
             ));
         }
+        // A single frame is a sequence of one.
+        frames.check(1)?;
         let flir = read_radiometric(input).map_err(inp)?;
         // The frame's own conversion: a bad calibration value names the file.
         let t = flir.temperatures(opts).map_err(|e| inp(e.into()))?;
@@ -315,17 +378,23 @@ pub fn temperature_into(
         return Err(NucError::param(
             "out",
             format!(
-                "{}: a .seq holds many frames; write them to a multi-page .tif/.tiff",
+                "{}: a FLIR sequence holds many frames; write them to a multi-page .tif/.tiff",
                 output.display()
             ),
         ));
     }
+    let seq = FlirSequence::open(input).map_err(|e| inp(e.into()))?;
+    // A range outside the sequence names `frames` before anything is decoded.
+    let decoded = seq.frames(frames)?;
+    // The number of pages to come is `decoded.remaining()`: the one place to tell the
+    // multi-page TIFF sink, once it takes the length of what it will hold.
     let mut sink = FrameSink::create_staged(output, plan.staging(file), SampleFormat::F32, "tiff")
         .map_err(|e| out(e.into()))?;
     let mut per_frame = Vec::new();
     let (mut w, mut h) = (0, 0);
-    for frame in read_seq(input).map_err(|e| inp(e.into()))? {
-        let frame = frame.map_err(|e| inp(e.into()))?;
+    for frame in decoded {
+        // A cut or corrupt frame fails the file (all outputs or none), naming the frame.
+        let frame = frame.map_err(|e| inp(stream_error(input, e)))?;
         let index = frame.metadata.frame_index.unwrap_or(per_frame.len());
         // Each frame carries its own calibration (the camera may re-calibrate mid-flight).
         let t = frame.temperatures(opts).map_err(|e| match e {
@@ -339,12 +408,6 @@ pub fn temperature_into(
         sink.push(&t.image).map_err(|e| out(e.into()))?;
         per_frame.push(TemperatureReport::of(&t));
     }
-    if per_frame.is_empty() {
-        return Err(NucError::param(
-            "input",
-            format!("{}: the .seq holds no frame", input.display()),
-        ));
-    }
     sink.finish().map_err(|e| out(e.into()))?;
     Ok(FileTemperatures {
         input: input.to_path_buf(),
@@ -354,6 +417,16 @@ pub fn temperature_into(
         frames: per_frame.len(),
         per_frame,
     })
+}
+
+/// A stream's end as a library error: a cut frame is the input's fault, by its index.
+fn stream_error(input: &Path, e: StreamError) -> NucError {
+    match e {
+        StreamError::Core(e) => e.into(),
+        t @ StreamError::Truncated { .. } => {
+            photonlab_core::CoreError::decoding(input, t.to_string()).into()
+        }
+    }
 }
 
 #[cfg(test)]

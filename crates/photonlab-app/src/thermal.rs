@@ -137,7 +137,7 @@ pub fn in_file(e: NucError, path: &std::path::Path, frame: Option<usize>) -> Nuc
     }
 }
 
-/// The frames of a FLIR sequence (e.g. [`photonlab_io::flir::read_seq`]) as raw counts
+/// The frames of a FLIR sequence (e.g. [`photonlab_io::flir::FlirSequence::frames`]) as raw counts
 /// for [`crate::video_stream::correct_stream`], each frame's calibration sent in order to the
 /// returned receiver, for a [`TemperatureConsumer`]: video NUC corrects the counts and the
 /// consumer converts every corrected frame with its own frame's calibration.

@@ -1,6 +1,6 @@
 //! FLIR FFF radiometric frames (`.fff`): the raw thermal block, as 16-bit counts; and, through
-//! [`read_flir`] / [`read_seq`], whole FLIR files (`.fff`, radiometric `.jpg`, `.seq`) with
-//! their calibration and metadata ([`super::flir_meta`]).
+//! [`read_flir`] / [`FlirSequence`], whole FLIR files (`.fff`, radiometric `.jpg`, `.seq`,
+//! `.csq`) with their calibration and metadata ([`super::flir_meta`]).
 //!
 //! Layout (read off the bundled T420 file, see `assets/LICENSES.md`):
 //! - file header, 64 bytes: magic `FFF\0`, a 16-byte creator string, then u32 format version
@@ -17,8 +17,8 @@
 //! record length, before anything is allocated.
 
 pub use super::flir_file::{
-    decode_flir, read_flir, read_flir_with, read_seq, FlirContainer, FlirFile, FlirMetadata,
-    SeqReader,
+    decode_flir, read_flir, read_flir_with, FlirContainer, FlirFile, FlirKind, FlirMetadata,
+    FLIR_FRAME_EXTENSIONS, FLIR_SEQUENCE_EXTENSIONS,
 };
 pub use super::flir_seq::{FlirSequence, FrameEntry, SequenceEnd, SequenceFrames};
 use super::{DecodeLimits, Loaded};

@@ -1,18 +1,17 @@
 //! FLIR thermal files as a whole: counts, metadata and visible photo of an `.fff` frame or a
-//! radiometric JPEG ([`read_flir`]), and the frames of a `.seq` one by one, each with its own
-//! calibration ([`read_seq`]).
+//! radiometric JPEG ([`read_flir`]); which files are FLIR frames or sequences
+//! ([`FlirKind`]). A sequence's frames are read through [`crate::flir::FlirSequence`].
 
 use super::flir_meta::{
     decode_embedded_image_record, decode_raw_record, has_fff_magic, parse_camera_info,
-    parse_fff_directory, raw_subtype, CameraInfo, FffRecord, RawEncoding, FFF_HEADER_LEN,
-    RECORD_CAMERA_INFO, RECORD_EMBEDDED_IMAGE, RECORD_RAW,
+    parse_fff_directory, raw_subtype, CameraInfo, FffRecord, RawEncoding, RECORD_CAMERA_INFO,
+    RECORD_EMBEDDED_IMAGE, RECORD_RAW,
 };
 use super::{rjpeg, DecodeLimits, Loaded};
 use crate::radiometry::{counts_to_temperature, Calibration, TemperatureOptions, Temperatures};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
 use serde::Serialize;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// The container a FLIR frame came in.
@@ -217,8 +216,61 @@ pub fn decode_flir(path: &Path, bytes: &[u8], limits: DecodeLimits) -> Result<Fl
     }
 }
 
+/// What a FLIR file holds, told by its extension: the one place that knows which files are
+/// FLIR's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlirKind {
+    /// One frame: `.fff`, a radiometric `.jpg`/`.jpeg` ([`read_flir`]).
+    Frame,
+    /// Frames back to back: `.seq`, or `.csq` with JPEG-LS frames
+    /// ([`crate::flir::FlirSequence`]).
+    Sequence,
+}
+
+/// The extensions of single FLIR frames.
+pub const FLIR_FRAME_EXTENSIONS: [&str; 3] = ["fff", "jpg", "jpeg"];
+/// The extensions of FLIR sequences.
+pub const FLIR_SEQUENCE_EXTENSIONS: [&str; 2] = ["seq", "csq"];
+
+impl FlirKind {
+    /// The kind of `path` by its extension (any case); any other file is refused
+    /// ([`CoreError::Unsupported`]), with the words of [`crate::refused_format`] for the
+    /// radiometric formats photonlab recognises but does not read.
+    ///
+    /// ```
+    /// use photonlab_io::flir::FlirKind;
+    /// assert_eq!(FlirKind::of("a/run.CSQ".as_ref())?, FlirKind::Sequence);
+    /// assert_eq!(FlirKind::of("t420.fff".as_ref())?, FlirKind::Frame);
+    /// let e = FlirKind::of("camera.png".as_ref()).unwrap_err().to_string();
+    /// assert!(e.contains("not a FLIR file") && e.contains(".csq"), "{e}");
+    /// assert!(FlirKind::of("x.ats".as_ref()).unwrap_err().to_string().contains(".ats"));
+    /// # Ok::<(), photonlab_core::CoreError>(())
+    /// ```
+    pub fn of(path: &Path) -> Result<FlirKind> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        if FLIR_FRAME_EXTENSIONS.contains(&ext.as_str()) {
+            return Ok(FlirKind::Frame);
+        }
+        if FLIR_SEQUENCE_EXTENSIONS.contains(&ext.as_str()) {
+            return Ok(FlirKind::Sequence);
+        }
+        if let Some(e) = super::refused_format(path, &[]) {
+            return Err(e);
+        }
+        Err(CoreError::Unsupported(format!(
+            "{}: not a FLIR file; use .fff, a radiometric .jpg, .seq or .csq",
+            path.display()
+        )))
+    }
+}
+
 /// Reads a FLIR frame (`.fff`, or a radiometric `.jpg`) with its metadata and visible photo.
-/// A `.seq` holds many frames: read it with [`read_seq`].
+/// A `.seq`/`.csq` holds many frames: read it with [`crate::flir::FlirSequence`].
 ///
 /// ```
 /// let f = photonlab_io::flir::read_flir(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff")))?;
@@ -240,9 +292,9 @@ pub fn read_flir(path: &Path) -> Result<FlirFile> {
 /// assert!(read_flir_with(p, tight).is_err());
 /// ```
 pub fn read_flir_with(path: &Path, limits: DecodeLimits) -> Result<FlirFile> {
-    if matches!(super::extension(path).as_deref(), Ok("seq")) {
+    if FlirKind::of(path).ok() == Some(FlirKind::Sequence) {
         return Err(CoreError::Unsupported(format!(
-            "{}: a .seq holds many frames; read it with read_seq",
+            "{}: a FLIR sequence holds many frames; read it with FlirSequence",
             path.display()
         )));
     }
@@ -258,178 +310,6 @@ pub fn read_flir_with(path: &Path, limits: DecodeLimits) -> Result<FlirFile> {
     }
     let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
     decode_flir(path, &bytes, limits)
-}
-
-/// The frames of a FLIR `.seq` (FFF frames back to back), read one at a time: memory holds
-/// one frame whatever the sequence length. Each frame's extent is the end of the last byte its
-/// header, directory and records use (the magic `FFF\0` may occur inside pixel data, so it is
-/// never searched for). Yields `Err` once and stops at the first damaged or truncated frame.
-pub struct SeqReader {
-    reader: Box<dyn Read + Send>,
-    path: PathBuf,
-    limits: DecodeLimits,
-    index: usize,
-    offset: u64,
-    done: bool,
-}
-
-impl std::fmt::Debug for SeqReader {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SeqReader")
-            .field("path", &self.path)
-            .field("index", &self.index)
-            .finish()
-    }
-}
-
-/// Opens a FLIR `.seq` for reading frame by frame, under the default limits.
-///
-/// ```no_run
-/// use photonlab_io::radiometry::TemperatureOptions;
-/// for frame in photonlab_io::flir::read_seq(std::path::Path::new("flight.seq"))? {
-///     let frame = frame?;
-///     let t = frame.temperatures(&TemperatureOptions::default())?;
-///     println!("frame {:?}: {:?}", frame.metadata.frame_index, t.image.min_max());
-/// }
-/// # Ok::<(), photonlab_core::CoreError>(())
-/// ```
-pub fn read_seq(path: &Path) -> Result<SeqReader> {
-    super::check_input_file(path)?;
-    let f = std::fs::File::open(path).map_err(|e| CoreError::io(path, e))?;
-    Ok(SeqReader::new(
-        path,
-        Box::new(std::io::BufReader::new(f)),
-        DecodeLimits::default(),
-    ))
-}
-
-impl SeqReader {
-    /// A reader of the frames in `reader`; `path` names errors.
-    ///
-    /// ```
-    /// use photonlab_io::{flir::SeqReader, DecodeLimits};
-    /// let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
-    /// let seq = [t420.clone(), t420].concat();
-    /// let r = SeqReader::new(std::path::Path::new("two.seq"), Box::new(std::io::Cursor::new(seq)), DecodeLimits::default());
-    /// let frames: Vec<_> = r.collect::<Result<_, _>>()?;
-    /// assert_eq!(frames.len(), 2);
-    /// assert_eq!(frames[1].metadata.frame_index, Some(1));
-    /// # Ok::<(), Box<dyn std::error::Error>>(())
-    /// ```
-    pub fn new(path: &Path, reader: Box<dyn Read + Send>, limits: DecodeLimits) -> Self {
-        SeqReader {
-            reader,
-            path: path.to_path_buf(),
-            limits,
-            index: 0,
-            offset: 0,
-            done: false,
-        }
-    }
-
-    /// Frames delivered so far.
-    ///
-    /// ```
-    /// use photonlab_io::{flir::SeqReader, DecodeLimits};
-    /// let r = SeqReader::new(std::path::Path::new("x.seq"), Box::new(std::io::empty()), DecodeLimits::default());
-    /// assert_eq!(r.delivered(), 0);
-    /// ```
-    pub fn delivered(&self) -> usize {
-        self.index
-    }
-
-    /// Reads until `buf` holds `len` bytes; returns how many it holds at EOF.
-    fn fill(&mut self, buf: &mut Vec<u8>, len: usize) -> Result<usize> {
-        let have = buf.len();
-        if len > have {
-            let want = (len - have) as u64;
-            (&mut self.reader)
-                .take(want)
-                .read_to_end(buf)
-                .map_err(|e| CoreError::io(&self.path, e))?;
-        }
-        Ok(buf.len())
-    }
-
-    fn next_frame(&mut self) -> Result<Option<FlirFile>> {
-        let mut buf = Vec::with_capacity(FFF_HEADER_LEN);
-        let got = self.fill(&mut buf, FFF_HEADER_LEN)?;
-        if got == 0 {
-            return Ok(None);
-        }
-        let (at, index, path, limits) = (self.offset, self.index, self.path.clone(), self.limits);
-        let truncated = |got: usize, need: usize| {
-            CoreError::decoding(
-                &path,
-                format!(
-                    "truncated .seq: frame {index} at byte {at} needs {need} bytes, the file holds {got}"
-                ),
-            )
-        };
-        if got < FFF_HEADER_LEN {
-            return Err(truncated(got, FFF_HEADER_LEN));
-        }
-        if !has_fff_magic(&buf) {
-            return Err(CoreError::decoding(
-                &path,
-                format!("frame {index} at byte {at} does not start with FFF\\0"),
-            ));
-        }
-        let check = |n: usize| {
-            if n as u64 > limits.max_bytes {
-                Err(CoreError::Limits(format!(
-                    "{}: frame {index} announces {n} bytes, beyond the decoding limit",
-                    path.display()
-                )))
-            } else {
-                Ok(n)
-            }
-        };
-        let dir_end = check(super::flir_meta::announced_directory_end(&path, &buf)?)?;
-        let got = self.fill(&mut buf, dir_end)?;
-        if got < dir_end {
-            return Err(truncated(got, dir_end));
-        }
-        let extent = check(super::flir_meta::announced_extent(&path, &buf)?)?;
-        let got = self.fill(&mut buf, extent)?;
-        if got < extent {
-            return Err(truncated(got, extent));
-        }
-        let mut frame = decode_fff_bytes(
-            &path,
-            &buf,
-            FlirContainer::SeqFrame,
-            Visible::Decode,
-            limits,
-        )?;
-        frame.metadata.frame_index = Some(self.index);
-        self.offset += extent as u64;
-        Ok(Some(frame))
-    }
-}
-
-impl Iterator for SeqReader {
-    type Item = Result<FlirFile>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        if self.done {
-            return None;
-        }
-        match self.next_frame() {
-            Ok(Some(f)) => {
-                self.index += 1;
-                Some(Ok(f))
-            }
-            Ok(None) => {
-                self.done = true;
-                None
-            }
-            Err(e) => {
-                self.done = true;
-                Some(Err(e))
-            }
-        }
-    }
 }
 
 /// `decode_image` for `.jpg`/`.jpeg`: the thermal counts (16-bit) of a radiometric JPEG, or the
@@ -604,12 +484,13 @@ mod tests {
             frame(Some(base.clone()), &counts, RawEncoding::PngSwapped, true),
         ];
         let seq = frames.concat();
-        let r = SeqReader::new(
-            Path::new("s.seq"),
-            Box::new(std::io::Cursor::new(seq.clone())),
-            DecodeLimits::default(),
-        );
-        let got: Vec<FlirFile> = r.collect::<Result<_>>().unwrap();
+        let read = |b: &[u8]| {
+            crate::flir::FlirSequence::from_bytes("s.seq".as_ref(), b.to_vec(), Default::default())
+                .unwrap()
+                .frames(Default::default())
+                .unwrap()
+        };
+        let got: Vec<FlirFile> = read(&seq).collect::<std::result::Result<_, _>>().unwrap();
         assert_eq!(got.len(), 3);
         let opts = TemperatureOptions {
             unit: TemperatureUnit::Kelvin,
@@ -636,17 +517,12 @@ mod tests {
         );
         // A truncated sequence delivers the complete frames, then one error.
         let cut = &seq[..seq.len() - 7];
-        let mut r = SeqReader::new(
-            Path::new("s.seq"),
-            Box::new(std::io::Cursor::new(cut.to_vec())),
-            DecodeLimits::default(),
-        );
+        let mut r = read(cut);
         assert!(r.next().unwrap().is_ok());
         assert!(r.next().unwrap().is_ok());
         let e = r.next().unwrap().unwrap_err();
         assert!(e.to_string().contains("truncated"), "{e}");
         assert!(r.next().is_none());
-        assert_eq!(r.delivered(), 2);
     }
 
     #[test]
@@ -660,23 +536,29 @@ mod tests {
             false,
         );
         let seq = [one.clone(), one].concat();
-        let r = SeqReader::new(
-            Path::new("m.seq"),
-            Box::new(std::io::Cursor::new(seq)),
-            DecodeLimits::default(),
-        );
-        let got: Vec<FlirFile> = r.collect::<Result<_>>().unwrap();
+        let got: Vec<FlirFile> =
+            crate::flir::FlirSequence::from_bytes("m.seq".as_ref(), seq, Default::default())
+                .unwrap()
+                .frames(Default::default())
+                .unwrap()
+                .collect::<std::result::Result<_, _>>()
+                .unwrap();
         assert_eq!(got.len(), 2);
         assert_eq!(got[1].counts, counts);
     }
 
     #[test]
-    fn read_seq_reads_a_file_frame_by_frame() {
+    fn a_sequence_file_is_read_frame_by_frame() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("two.seq");
         let one = std::fs::read(t420_path()).unwrap();
         std::fs::write(&p, [one.clone(), one].concat()).unwrap();
-        let frames: Vec<FlirFile> = read_seq(&p).unwrap().collect::<Result<_>>().unwrap();
+        let frames: Vec<FlirFile> = crate::flir::FlirSequence::open(&p)
+            .unwrap()
+            .frames(Default::default())
+            .unwrap()
+            .collect::<std::result::Result<_, _>>()
+            .unwrap();
         assert_eq!(frames.len(), 2);
         assert_eq!(frames[1].metadata.container, FlirContainer::SeqFrame);
         assert_eq!(frames[1].counts.min_max(), (17899.0, 19192.0));
@@ -704,11 +586,13 @@ mod tests {
     }
 
     #[test]
-    fn read_flir_sends_seq_files_to_read_seq() {
-        assert!(matches!(
-            read_flir(Path::new("x.seq")),
-            Err(CoreError::Unsupported(_))
-        ));
+    fn read_flir_sends_sequences_to_the_sequence_reader() {
+        for p in ["x.seq", "x.csq"] {
+            assert!(matches!(
+                read_flir(Path::new(p)),
+                Err(CoreError::Unsupported(_))
+            ));
+        }
         assert!(decode_flir(Path::new("x"), b"GIF89a", DecodeLimits::default()).is_err());
     }
 }

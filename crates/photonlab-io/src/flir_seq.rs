@@ -121,6 +121,12 @@ impl FlirSequence {
     /// # Ok::<(), photonlab_core::CoreError>(())
     /// ```
     pub fn open_with(path: &Path, limits: DecodeLimits) -> Result<Self> {
+        Self::index_file(path, limits)?.refuse_empty()
+    }
+
+    /// The index of the file at `path`, which may hold no complete frame (a stream reader
+    /// delivers nothing, then [`Self::end_error`]).
+    pub(crate) fn index_file(path: &Path, limits: DecodeLimits) -> Result<Self> {
         let meta = super::check_input_file(path)?;
         let mut f = File::open(path).map_err(|e| CoreError::io(path, e))?;
         let mut head = Vec::with_capacity(4096);
@@ -132,7 +138,13 @@ impl FlirSequence {
             return Err(e);
         }
         let (entries, end) = build_index(&mut f, meta.len(), limits, path)?;
-        Self::finish(path, Bytes::File(path.to_path_buf()), entries, end, limits)
+        Ok(Self::build(
+            path,
+            Bytes::File(path.to_path_buf()),
+            entries,
+            end,
+            limits,
+        ))
     }
 
     /// Indexes a sequence held in memory; `name` only names errors.
@@ -154,17 +166,17 @@ impl FlirSequence {
         let bytes = Arc::new(bytes);
         let mut cursor = std::io::Cursor::new(bytes.as_slice());
         let (entries, end) = build_index(&mut cursor, len, limits, name)?;
-        Self::finish(name, Bytes::Memory(bytes), entries, end, limits)
+        Self::build(name, Bytes::Memory(bytes), entries, end, limits).refuse_empty()
     }
 
-    fn finish(
+    fn build(
         path: &Path,
         bytes: Bytes,
         entries: Vec<FrameEntry>,
         end: SequenceEnd,
         limits: DecodeLimits,
-    ) -> Result<Self> {
-        let seq = FlirSequence {
+    ) -> Self {
+        FlirSequence {
             inner: Arc::new(Inner {
                 path: path.to_path_buf(),
                 bytes,
@@ -172,7 +184,11 @@ impl FlirSequence {
                 end,
                 limits,
             }),
-        };
+        }
+    }
+
+    fn refuse_empty(self) -> Result<Self> {
+        let (seq, path) = (&self, &self.inner.path);
         if seq.is_empty() {
             return Err(match seq.end_error() {
                 Some(StreamError::Core(e)) => e,
@@ -182,7 +198,7 @@ impl FlirSequence {
                 None => CoreError::decoding(path, "the sequence holds no frame"),
             });
         }
-        Ok(seq)
+        Ok(self)
     }
 
     /// The file (or name) the sequence was read from.
@@ -195,6 +211,10 @@ impl FlirSequence {
     /// ```
     pub fn path(&self) -> &Path {
         &self.inner.path
+    }
+
+    pub(crate) fn limits(&self) -> DecodeLimits {
+        self.inner.limits
     }
 
     /// The number of complete frames.

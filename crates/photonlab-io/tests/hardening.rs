@@ -49,7 +49,7 @@ fn a_missing_input_is_an_input_error_that_says_so() {
 
 #[test]
 fn a_missing_or_directory_flir_input_is_an_input_error_too() {
-    use photonlab_io::flir::{read_flir, read_seq};
+    use photonlab_io::flir::{read_flir, FlirSequence};
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().join("d.seq");
     std::fs::create_dir(&d).unwrap();
@@ -64,7 +64,7 @@ fn a_missing_or_directory_flir_input_is_an_input_error_too() {
         );
     }
     for p in [dir.path().join("missing.seq"), d] {
-        let e = read_seq(&p).expect_err("refused");
+        let e = FlirSequence::open(&p).expect_err("refused");
         assert!(
             matches!(e, CoreError::InputPath { .. }) && e.is_input_error(),
             "{e:?}"

@@ -106,7 +106,7 @@ pub(crate) fn parse_header(
 }
 
 /// The directory end announced by a header, for readers that fetch a frame piece by piece.
-pub(crate) fn announced_directory_end(path: &Path, header: &[u8]) -> Result<usize> {
+fn announced_directory_end(path: &Path, header: &[u8]) -> Result<usize> {
     let (_, _, _, dir_offset, entries) = parse_header(path, header)?;
     entries
         .checked_mul(FFF_ENTRY_LEN)
@@ -118,40 +118,6 @@ pub(crate) fn announced_directory_end(path: &Path, header: &[u8]) -> Result<usiz
                 format!("FFF directory of {entries} entries at offset {dir_offset} is impossible"),
             )
         })
-}
-
-/// The frame extent announced by a header and its directory (`bytes` holds at least the
-/// directory), without checking that the records fit: for readers that fetch a frame piece by
-/// piece and must know how much to read.
-pub(crate) fn announced_extent(path: &Path, bytes: &[u8]) -> Result<usize> {
-    let (_, _, order, dir_offset, entries) = parse_header(path, bytes)?;
-    let dir_end = announced_directory_end(path, bytes)?;
-    let mut extent = dir_end;
-    for i in 0..entries {
-        let at = dir_offset + i * FFF_ENTRY_LEN;
-        let (ty, off, len) = (
-            u16_at(bytes, at, order),
-            u32_at(bytes, at + 12, order),
-            u32_at(bytes, at + 16, order),
-        );
-        let (Some(ty), Some(off), Some(len)) = (ty, off, len) else {
-            return Err(CoreError::decoding(
-                path,
-                "FFF directory runs past the data read",
-            ));
-        };
-        if ty == 0 {
-            continue;
-        }
-        let end = (off as usize).checked_add(len as usize).ok_or_else(|| {
-            CoreError::decoding(
-                path,
-                format!("FFF record at offset {off} of length {len} overflows"),
-            )
-        })?;
-        extent = extent.max(end);
-    }
-    Ok(extent)
 }
 
 /// Offset and length of the first record of `record_type` announced by a header and its

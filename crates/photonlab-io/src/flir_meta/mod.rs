@@ -47,9 +47,7 @@ use camera_info::*;
 pub use camera_info::{encode_camera_info, parse_camera_info, CameraInfo, FlirDateTime};
 #[allow(unused_imports)]
 use directory::*;
-pub(crate) use directory::{
-    announced_directory_end, announced_extent, announced_record, has_fff_magic,
-};
+pub(crate) use directory::{announced_record, has_fff_magic};
 pub use directory::{build_fff, parse_fff_directory, FffDirectory, FffRecord, FffRecordData};
 #[allow(unused_imports)]
 use records::*;
