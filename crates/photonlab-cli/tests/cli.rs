@@ -8,6 +8,8 @@ mod arguments;
 mod cli_support;
 #[path = "cli/corpus.rs"]
 mod corpus;
+#[path = "cli/csq.rs"]
+mod csq;
 #[path = "cli/demo.rs"]
 mod demo;
 #[path = "cli/design.rs"]

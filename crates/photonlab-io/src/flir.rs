@@ -20,7 +20,7 @@ pub use super::flir_file::{
     decode_flir, read_flir, read_flir_with, FlirContainer, FlirFile, FlirKind, FlirMetadata,
     FLIR_FRAME_EXTENSIONS, FLIR_SEQUENCE_EXTENSIONS,
 };
-pub use super::flir_seq::{FlirSequence, FrameEntry, SequenceEnd, SequenceFrames};
+pub use super::flir_seq::{FlirSequence, FrameEntry, FrameInfo, SequenceEnd, SequenceFrames};
 use super::{DecodeLimits, Loaded};
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{check_size, Image, SampleFormat};

@@ -4,7 +4,10 @@
 
 use super::flir::{fff_extent, FffExtent};
 use super::flir_file::{decode_fff_bytes, FlirContainer, FlirFile, Visible};
-use super::flir_meta::{announced_record, parse_camera_info, CameraInfo, RECORD_CAMERA_INFO};
+use super::flir_meta::{
+    announced_record, parse_camera_info, CameraInfo, FlirDateTime, RECORD_CAMERA_INFO,
+};
+use super::radiometry::Calibration;
 use super::stream::{in_frame, StreamError};
 use super::{DecodeLimits, FrameRange};
 use photonlab_core::error::{CoreError, Result};
@@ -432,6 +435,90 @@ impl FlirSequence {
             tail: reaches_end && self.inner.end != SequenceEnd::Complete,
             done: false,
         })
+    }
+}
+
+/// One frame of a sequence as `ir info` lists it: where it lies and what its camera-info
+/// record says, read without its pixels ([`FlirSequence::frame_infos`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrameInfo {
+    /// The frame's index (counted from 0).
+    pub index: usize,
+    /// Byte offset of its FFF header.
+    pub offset: u64,
+    /// Bytes it occupies.
+    pub bytes: u64,
+    /// When it was taken (`None` without a camera-info record or a date in it).
+    pub timestamp: Option<FlirDateTime>,
+    /// Its calibration, only when it differs from the first listed frame's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<Calibration>,
+}
+
+impl FrameInfo {
+    /// The frame rate (frames per second) the timestamps of `frames` show, from the first and
+    /// last dated frames; `None` when fewer than two are dated or no time passes.
+    ///
+    /// ```
+    /// # let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+    /// let seq = photonlab_io::flir::FlirSequence::from_bytes("a.seq".as_ref(), vec![t420; 3].concat(), Default::default())?;
+    /// let info = seq.frame_infos(Default::default())?;
+    /// // Three copies of one frame carry one timestamp: no rate to show.
+    /// assert_eq!(photonlab_io::flir::FrameInfo::frame_rate(&info), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn frame_rate(frames: &[FrameInfo]) -> Option<f64> {
+        let ms = |f: &FrameInfo| {
+            f.timestamp.as_ref().map(|t| {
+                (
+                    f.index,
+                    t.unix_seconds as f64 * 1e3 + f64::from(t.milliseconds),
+                )
+            })
+        };
+        let first = frames.iter().find_map(ms)?;
+        let last = frames.iter().rev().find_map(ms)?;
+        let dt = (last.1 - first.1) / 1e3;
+        (last.0 > first.0 && dt > 0.0).then(|| (last.0 - first.0) as f64 / dt)
+    }
+}
+
+impl FlirSequence {
+    /// [`FrameInfo`] of every frame of `range`, from the camera-info records alone: what
+    /// `ir info` lists without decoding a pixel.
+    ///
+    /// ```
+    /// # let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+    /// let seq = photonlab_io::flir::FlirSequence::from_bytes("a.seq".as_ref(), vec![t420; 4].concat(), Default::default())?;
+    /// let info = seq.frame_infos("1::2".parse()?)?;
+    /// assert_eq!(info.iter().map(|f| f.index).collect::<Vec<_>>(), vec![1, 3]);
+    /// assert_eq!(info[1].timestamp.as_ref().unwrap().iso8601, "2024-08-23T14:29:24.092+00:00");
+    /// assert!(info[1].calibration.is_none()); // the same as the first listed
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn frame_infos(&self, range: FrameRange) -> Result<Vec<FrameInfo>> {
+        let indices = range.indices(self.len())?;
+        let cameras = self.cameras(range)?;
+        let mut first: Option<Option<Calibration>> = None;
+        Ok(indices
+            .into_iter()
+            .zip(cameras)
+            .map(|(index, cam)| {
+                let e = self.inner.entries[index];
+                let (timestamp, cal) = match cam {
+                    Some(c) => (c.date_time_original, c.calibration),
+                    None => (None, None),
+                };
+                let differs = first.get_or_insert_with(|| cal.clone()) != &cal;
+                FrameInfo {
+                    index,
+                    offset: e.offset,
+                    bytes: e.len,
+                    timestamp,
+                    calibration: if differs { cal } else { None },
+                }
+            })
+            .collect())
     }
 }
 

@@ -1,13 +1,17 @@
 //! `photonlab ir info|temperature`: what a FLIR file says about itself (calibration, object
 //! parameters, camera, lens, date), and its raw counts as object temperatures.
 
+use crate::common::library;
 use crate::common::thermal::RadiometryArgs;
 use crate::error::{CliError, CliResult};
 use crate::folder::{is_batch, Batch, BatchArgs};
 use crate::print::{opt, print_json};
 use clap::{Args, Subcommand};
-use photonlab_app::per_file::{temperature_file, TEMPERATURE_INPUTS};
-use photonlab_io::flir::{read_flir, read_seq};
+use photonlab_app::per_file::{
+    is_sequence, temperature_file, temperature_frames, TEMPERATURE_INPUTS,
+};
+use photonlab_io::flir::{read_flir, FlirKind, FlirSequence, FrameInfo, SequenceEnd};
+use photonlab_io::FrameRange;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -26,19 +30,30 @@ pub struct IrArgs {
 /// The `ir` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum IrAction {
-    /// Every calibration and object parameter of a FLIR file, camera, lens, frame size, date.
+    /// Every calibration and object parameter of a FLIR file, camera, lens, frame size, date;
+    /// for a .seq/.csq, its frames and their timestamps.
     #[command(after_help = "Examples:
   photonlab ir info --input assets/infrared/flir_t420.fff
-  photonlab ir info --input assets/infrared/flir_t420.fff --json")]
+  photonlab ir info --input assets/infrared/flir_t420.fff --json
+  photonlab ir info --input flight.csq --frames 0:100 --json
+
+A .seq/.csq is indexed from its frame headers without decoding its frames: the first
+frame of --frames is described in full, and every frame of --frames is listed with its
+offset, timestamp and, where it differs from the first's, calibration (JSON `frames_info`).
+--frames takes A:B[:STEP] (frames A to B-1, counted from 0, every STEP-th), A: (A to the
+end), :B or A (that frame alone).")]
     Info(InfoArgs),
     /// Raw counts to object temperatures (float32), with the file's calibration and overrides.
     #[command(after_help = "Examples:
   photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_celsius.tiff --json
   photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_f.tiff --unit F --emissivity 0.9 --distance 3 --humidity 0.6
   photonlab ir temperature --input 'assets/infrared/*.fff' --out temperatures --jobs 2
+  photonlab ir temperature --input flight.csq --frames 100:200:5 --out part.tiff
 
-A .seq is converted frame by frame, each with its own calibration, into a multi-page
-float TIFF. Overriding temperatures (--reflected, --atmosphere, --window-temperature) are
+A .seq/.csq is converted frame by frame, each with its own calibration, into a multi-page
+float TIFF (frames decoded in parallel, pages in order); a cut or corrupt frame fails the
+file (exit 2, naming the frame) and nothing is written. --frames A:B[:STEP] converts frames
+A to B-1 (counted from 0), every STEP-th; A: to the end; A alone. Overriding temperatures (--reflected, --atmosphere, --window-temperature) are
 in degrees Celsius whatever --unit is; --humidity is a fraction (0.5 = 50 %).")]
     Temperature(TemperatureArgs),
 }
@@ -46,9 +61,13 @@ in degrees Celsius whatever --unit is; --humidity is a fraction (0.5 = 50 %).")]
 /// `photonlab ir info`.
 #[derive(Debug, Args)]
 pub struct InfoArgs {
-    /// A FLIR file: .fff, radiometric .jpg, or .seq (the first frame is described).
+    /// A FLIR file: .fff, radiometric .jpg, or a .seq/.csq sequence (its first frame of
+    /// --frames is described, every frame of --frames listed).
     #[arg(long)]
     pub input: PathBuf,
+    /// The frames of a .seq/.csq to list: A:B[:STEP], A:, :B or A (all by default).
+    #[arg(long, value_parser = library::<FrameRange>, value_name = "A:B[:STEP]")]
+    pub frames: Option<FrameRange>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -57,14 +76,18 @@ pub struct InfoArgs {
 /// `photonlab ir temperature`.
 #[derive(Debug, Args)]
 pub struct TemperatureArgs {
-    /// A FLIR file (.fff, radiometric .jpg, .seq), or a folder of them (a directory, or a
-    /// pattern such as 'flight/*.jpg').
+    /// A FLIR file (.fff, radiometric .jpg, .seq, .csq), or a folder of them (a directory, or
+    /// a pattern such as 'flight/*.jpg').
     #[arg(long)]
     pub input: PathBuf,
-    /// Output: a float32 .tif/.tiff or .raw (a .seq needs .tif/.tiff, one page per frame);
-    /// with a folder --input, a directory.
+    /// Output: a float32 .tif/.tiff or .raw (a .seq/.csq needs .tif/.tiff, one page per
+    /// frame); with a folder --input, a directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// The frames of a .seq/.csq to convert: A:B[:STEP], A:, :B or A (all by default; a
+    /// single frame is frame 0). Not with a folder --input.
+    #[arg(long, value_parser = library::<FrameRange>, value_name = "A:B[:STEP]")]
+    pub frames: Option<FrameRange>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub radiometry: RadiometryArgs,
@@ -84,59 +107,55 @@ pub fn run(a: IrArgs) -> CliResult {
     }
 }
 
-fn is_seq(p: &Path) -> bool {
-    p.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
-}
-
 #[derive(Serialize)]
 struct InfoReport<'a> {
     input: &'a Path,
-    /// Frames of a .seq (1 for a single frame).
+    /// Frames of a .seq/.csq (1 for a single frame).
     frames: usize,
     #[serde(flatten)]
     metadata: &'a photonlab_io::flir::FlirMetadata,
     counts_min: f32,
     counts_max: f32,
     visible_photo: Option<(usize, usize)>,
+    /// A sequence: the frames of --frames listed, how the file ends, the frame rate.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    sequence: Option<SequenceReport>,
+}
+
+#[derive(Serialize)]
+struct SequenceReport {
+    /// The frames listed (`--frames`, all by default).
+    selected: FrameRange,
+    /// How the file ends after its last complete frame.
+    end: SequenceEnd,
+    /// Frames per second from the first and last timestamps listed.
+    frame_rate: Option<f64>,
+    frames_info: Vec<FrameInfo>,
 }
 
 fn run_info(a: InfoArgs) -> CliResult {
-    let (file, frames) = if is_seq(&a.input) {
-        let mut first = None;
-        let mut n = 0usize;
-        for f in read_seq(&a.input).map_err(|e| CliError::from(e).context("--input"))? {
-            let f = f.map_err(|e| CliError::from(e).context("--input"))?;
-            n += 1;
-            if first.is_none() {
-                first = Some(f);
-            }
+    let input = |e: photonlab_core::CoreError| CliError::from(e).context("--input");
+    let kind = FlirKind::of(&a.input).map_err(input)?;
+    let frames_arg = a.frames.unwrap_or_default();
+    let (file, frames, sequence) = match kind {
+        FlirKind::Sequence => {
+            let seq = FlirSequence::open(&a.input).map_err(input)?;
+            let frames_info = seq.frame_infos(frames_arg)?;
+            // The first listed frame, described in full.
+            let first = seq.frame(frames_info[0].index).map_err(input)?;
+            let report = SequenceReport {
+                selected: frames_arg,
+                end: seq.end().clone(),
+                frame_rate: FrameInfo::frame_rate(&frames_info),
+                frames_info,
+            };
+            (first, seq.len(), Some(report))
         }
-        let first = first.ok_or_else(|| {
-            CliError::usage(format!(
-                "--input {}: the .seq holds no frame",
-                a.input.display()
-            ))
-        })?;
-        (first, n)
-    } else {
-        let ext = a
-            .input
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
-        if !matches!(ext.as_str(), "fff" | "jpg" | "jpeg") {
-            return Err(CliError::usage(format!(
-                "--input {}: not a FLIR file; use .fff, a radiometric .jpg or .seq",
-                a.input.display()
-            )));
+        FlirKind::Frame => {
+            // A single frame is a sequence of one.
+            frames_arg.check(1)?;
+            (read_flir(&a.input).map_err(input)?, 1, None)
         }
-        (
-            read_flir(&a.input).map_err(|e| CliError::from(e).context("--input"))?,
-            1,
-        )
     };
     let (counts_min, counts_max) = file.counts.min_max();
     let r = InfoReport {
@@ -146,6 +165,7 @@ fn run_info(a: InfoArgs) -> CliResult {
         counts_min,
         counts_max,
         visible_photo: file.visible.as_ref().map(|v| (v.width(), v.height())),
+        sequence,
     };
     if a.json {
         return print_json(&r);
@@ -208,6 +228,9 @@ fn run_info(a: InfoArgs) -> CliResult {
             }
         }
     }
+    if let Some(q) = &r.sequence {
+        rows.extend(sequence_rows(q));
+    }
     let w = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
     println!("{}", a.input.display());
     for (k, v) in rows {
@@ -216,9 +239,52 @@ fn run_info(a: InfoArgs) -> CliResult {
     Ok(())
 }
 
+/// The text summary of a sequence: the frames listed, their first and last timestamps, the
+/// frame rate and how the file ends.
+fn sequence_rows(q: &SequenceReport) -> Vec<(&'static str, String)> {
+    let stamp = |f: Option<&FrameInfo>| {
+        f.and_then(|f| f.timestamp.as_ref())
+            .map_or_else(|| "-".into(), |t| t.iso8601.clone())
+    };
+    let recalibrated = q
+        .frames_info
+        .iter()
+        .filter(|f| f.calibration.is_some())
+        .count();
+    vec![
+        (
+            "frames listed",
+            format!("{} ({})", q.frames_info.len(), q.selected),
+        ),
+        ("first timestamp", stamp(q.frames_info.first())),
+        ("last timestamp", stamp(q.frames_info.last())),
+        ("frame rate (Hz)", opt(q.frame_rate, 3)),
+        (
+            "calibration changes",
+            format!("{recalibrated} frame(s) unlike the first (see --json)"),
+        ),
+        (
+            "end of file",
+            match &q.end {
+                SequenceEnd::Complete => "complete".into(),
+                SequenceEnd::Truncated { frame, .. } => format!("cut inside frame {frame}"),
+                SequenceEnd::Corrupt { frame, reason, .. } => {
+                    format!("frame {frame} unreadable: {reason}")
+                }
+            },
+        ),
+    ]
+}
+
 fn run_temperature(a: TemperatureArgs) -> CliResult {
     let opts = a.radiometry.options();
     if is_batch(&a.input) {
+        if a.frames.is_some() {
+            return Err(CliError::usage(
+                "--frames: selects frames of one .seq/.csq --input; with a folder --input, \
+                 convert the sequences one by one",
+            ));
+        }
         if a.batch
             .format
             .as_deref()
@@ -232,10 +298,10 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
         // (a failure listed per file would come after the work on the others).
         if a.batch.format.as_deref() == Some("raw") {
             let inputs = photonlab_app::folder::collect_inputs(&a.input, &TEMPERATURE_INPUTS);
-            if let Some(seq) = inputs.iter().flatten().find(|p| is_seq(p)) {
+            if let Some(seq) = inputs.iter().flatten().find(|p| is_sequence(p)) {
                 return Err(CliError::usage(format!(
-                    "--format raw: {} is a .seq, whose frames go to one multi-page TIFF; use \
-                     --format tiff, or leave the .seq files out of --input",
+                    "--format raw: {} is a FLIR sequence, whose frames go to one multi-page \
+                     TIFF; use --format tiff, or leave the .seq/.csq files out of --input",
                     seq.display()
                 )));
             }
@@ -254,7 +320,7 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
     a.batch.refuse_single()?;
     // The input's own faults (missing, a device) are named before the output's.
     photonlab_io::check_input_file(&a.input).map_err(|e| CliError::from(e).context("--input"))?;
-    let r = temperature_file(&a.input, &a.out, &opts)?;
+    let r = temperature_frames(&a.input, &a.out, &opts, a.frames.unwrap_or_default())?;
     if a.json {
         return print_json(&r);
     }
@@ -268,7 +334,10 @@ fn run_temperature(a: TemperatureArgs) -> CliResult {
         r.frames,
         r.output.display()
     );
-    for (i, f) in r.per_frame.iter().enumerate() {
+    let range = a.frames.unwrap_or_default();
+    for (k, f) in r.per_frame.iter().enumerate() {
+        // The frame's index in the input.
+        let i = range.start + k * range.step;
         println!(
             "  frame {i}: {} .. {} {unit}{}",
             opt(f.min, 3),

@@ -28,13 +28,23 @@ Examples:
   photonlab nuc video --input frames/ --out corrected/ --s fixed --json
   photonlab nuc video --input seq.tiff --out seq_keyed.tiff --s fixed --map-every 8
   cat stream.raw | photonlab nuc video --input - --raw 640x512:u16le --causal --out live.tiff
-  photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json"
+  photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json
+  photonlab nuc video --input flight.csq --frames 1000:2000 --out part.tiff
+
+--frames A:B[:STEP] corrects frames A to B-1 (counted from 0), every STEP-th; A: to the end;
+A alone. A .seq/.csq reads them at random through its frame index (decoded in parallel);
+a TIFF, a directory or a raw stream skips the others without decoding them. A stream cut
+inside a frame keeps its complete frames (exit 2, naming the frame); a corrupt frame
+writes nothing (exit 2, naming the frame and its byte offset)."
 )]
 pub struct VideoArgs {
-    /// Input: multi-page .tif/.tiff, a directory of numbered frames, a FLIR .seq, or with --raw a
-    /// raw stream (`-` for standard input).
+    /// Input: multi-page .tif/.tiff, a directory of numbered frames, a FLIR .seq/.csq, or with
+    /// --raw a raw stream (`-` for standard input).
     #[arg(long)]
     pub input: PathBuf,
+    /// Only these frames of the input: A:B[:STEP], A:, :B or A (all by default).
+    #[arg(long, value_parser = crate::common::library::<photonlab_io::FrameRange>, value_name = "A:B[:STEP]")]
+    pub frames: Option<photonlab_io::FrameRange>,
     /// Frames of the raw stream: WIDTHxHEIGHT:u8|u16le|u16be|f32le, concatenated.
     #[arg(long, value_name = "WxH:TYPE")]
     pub raw: Option<RawSpec>,
@@ -163,6 +173,14 @@ impl FrameConsumer for Writers<'_> {
     }
 }
 
+/// The frames of `--frames` (all without it); a range outside the input names `--frames`.
+fn select(source: FrameSource, frames: Option<photonlab_io::FrameRange>) -> CliResult<FrameSource> {
+    match frames {
+        None => Ok(source),
+        Some(r) => Ok(source.select(r)?),
+    }
+}
+
 /// Runs `photonlab nuc video`.
 pub fn run(a: VideoArgs) -> CliResult {
     let cfg = VideoConfig {
@@ -221,21 +239,18 @@ pub fn run(a: VideoArgs) -> CliResult {
         None => {
             let source = FrameSource::open(&a.input, a.raw, DecodeLimits::default())
                 .map_err(|e| CliError::from(e).context("--input"))?;
+            let source = select(source, a.frames)?;
             let mut writers = writers;
             let outcome =
                 correct_stream(source, cfg, &mut writers, &mut |_| {}).map_err(input_error)?;
             (outcome, writers, None)
         }
         Some(opts) => {
-            let is_seq = a
-                .input
-                .extension()
-                .and_then(|e| e.to_str())
-                .is_some_and(|e| e.eq_ignore_ascii_case("seq"));
+            let is_seq = photonlab_app::per_file::is_sequence(&a.input);
             if !is_seq || a.raw.is_some() {
                 return Err(CliError::usage(format!(
-                    "--input {}: --temperature needs a FLIR .seq (its frames carry their \
-                     calibration); for one frame use `photonlab nuc mire --temperature`",
+                    "--input {}: --temperature needs a FLIR .seq or .csq (its frames carry \
+                     their calibration); for one frame use `photonlab nuc mire --temperature`",
                     a.input.display()
                 )));
             }
@@ -247,8 +262,10 @@ pub fn run(a: VideoArgs) -> CliResult {
             // The frames with their calibrations; a stream cut inside a frame ends the
             // frames there, and the run keeps (and reports) the complete ones, as without
             // --temperature.
-            let frames = FrameSource::open(&a.input, None, DecodeLimits::default())
-                .and_then(FrameSource::into_flir_frames)
+            let source = FrameSource::open(&a.input, None, DecodeLimits::default())
+                .map_err(|e| CliError::from(e).context("--input"))?;
+            let frames = select(source, a.frames)?
+                .into_flir_frames()
                 .map_err(|e| CliError::from(e).context("--input"))?;
             let cut = std::sync::Arc::new(std::sync::Mutex::new(None));
             let cut_seen = std::sync::Arc::clone(&cut);

@@ -85,3 +85,20 @@ pub fn num(v: &serde_json::Value, key: &str) -> f64 {
         .as_f64()
         .unwrap_or_else(|| panic!("field {key} is not a number in {v}"))
 }
+
+/// Runs and asserts success with environment variables set (`RAYON_NUM_THREADS`); returns
+/// standard output.
+pub fn ok_with_env(args: &[&str], env: &[(&str, &str)]) -> String {
+    let out = Command::new(bin())
+        .args(args)
+        .envs(env.iter().copied())
+        .output()
+        .expect("cannot run the photonlab binary");
+    assert!(
+        out.status.success(),
+        "photonlab {args:?} {env:?} failed ({:?}):\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("stdout is not UTF-8")
+}

@@ -751,3 +751,7 @@ impl Iterator for FlirFrames {
         })
     }
 }
+
+#[cfg(test)]
+#[path = "source_tests.rs"]
+mod tests;
