@@ -275,13 +275,6 @@ where
     s.parse::<T>().map_err(|e| library_message(&e))
 }
 
-/// The `--frames A:B[:STEP]` flag's help for commands that read FLIR sequences (the range
-/// itself is the library's [`photonlab_io::FrameRange`], parsed with [`library`]).
-pub const FRAMES_EXAMPLES: &str =
-    "--frames takes A:B[:STEP] (frames A to B-1, counted from 0, every STEP-th), A: (A to \
-the end), :B or A (that frame alone): --frames 100:200, --frames 0::10, --frames 42. A range past \
-the end of the input is refused, naming the frames it holds.";
-
 /// [`library`] for a choice among names the library lists (`T::ALL`), so that `--help`
 /// shows them as possible values.
 pub fn choice<T>(
