@@ -2,13 +2,13 @@
 //! indexed once from their headers and directories without decoding a pixel, then read at
 //! random or as a range decoded in parallel and delivered in order (layout: docs/formats.md).
 
-use super::flir::{fff_extent, FffExtent};
 use super::flir_file::{decode_fff_bytes, FlirContainer, FlirFile, Visible};
 use super::flir_meta::{
     announced_record, parse_camera_info, CameraInfo, FlirDateTime, RECORD_CAMERA_INFO,
 };
 use super::radiometry::Calibration;
 use super::stream::{in_frame, StreamError};
+use super::{fff_extent, FffExtent};
 use super::{DecodeLimits, FrameRange};
 use photonlab_core::error::{CoreError, Result};
 use rayon::prelude::*;

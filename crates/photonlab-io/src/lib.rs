@@ -64,6 +64,8 @@ pub use range::FrameRange;
 pub use raw::{decode_raw, read_raw, RawSample, RawSpec};
 pub use refused::refused_format;
 pub use tiff_io::count_tiff_pages;
+// Frame extents, shared by the FFF reader and the sequence index without a loop between them.
+pub(crate) use flir::{fff_extent, FffExtent};
 
 use photonlab_core::error::{CoreError, Result};
 use photonlab_core::image::{Image, SampleFormat};
