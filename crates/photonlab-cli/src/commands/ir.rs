@@ -35,7 +35,7 @@ pub enum IrAction {
     #[command(after_help = "Examples:
   photonlab ir info --input assets/infrared/flir_t420.fff
   photonlab ir info --input assets/infrared/flir_t420.fff --json
-  photonlab ir info --input flight.csq --frames 0:100 --json
+  photonlab ir info --input flight.seq --frames 0:2 --json
 
 A .seq/.csq is indexed from its frame headers without decoding its frames: the first
 frame of --frames is described in full, and every frame of --frames is listed with its
@@ -48,7 +48,7 @@ end), :B or A (that frame alone).")]
   photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_celsius.tiff --json
   photonlab ir temperature --input assets/infrared/flir_t420.fff --out t420_f.tiff --unit F --emissivity 0.9 --distance 3 --humidity 0.6
   photonlab ir temperature --input 'assets/infrared/*.fff' --out temperatures --jobs 2
-  photonlab ir temperature --input flight.csq --frames 100:200:5 --out part.tiff
+  photonlab ir temperature --input flight.seq --frames 0::2 --out part.tiff
 
 A .seq/.csq is converted frame by frame, each with its own calibration, into a multi-page
 float TIFF (frames decoded in parallel, pages in order); a cut or corrupt frame fails the

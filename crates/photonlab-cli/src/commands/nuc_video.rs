@@ -29,7 +29,7 @@ Examples:
   photonlab nuc video --input seq.tiff --out seq_keyed.tiff --s fixed --map-every 8
   cat stream.raw | photonlab nuc video --input - --raw 640x512:u16le --causal --out live.tiff
   photonlab nuc video --input flight.seq --temperature --out flight_celsius.tiff --json
-  photonlab nuc video --input flight.csq --frames 1000:2000 --out part.tiff
+  photonlab nuc video --input flight.seq --frames 1:3 --out part.tiff
 
 --frames A:B[:STEP] corrects frames A to B-1 (counted from 0), every STEP-th; A: to the end;
 A alone. A .seq/.csq reads them at random through its frame index (decoded in parallel);
