@@ -12,9 +12,10 @@ use crate::folder::read_frame;
 use crate::output::{Kind, Outputs, Planned};
 use crate::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::{Image, SampleFormat};
-use photonlab_io::flir::{read_flir, read_seq, FlirFile};
+use photonlab_io::flir::{read_flir, FlirFile, FlirKind, FlirSequence};
 use photonlab_io::radiometry::TemperatureOptions;
-use photonlab_io::stream::FrameSink;
+use photonlab_io::stream::{FrameSink, StreamError};
+use photonlab_io::FrameRange;
 use photonlab_nuc::{NucError, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -197,8 +198,8 @@ where
     Ok(done)
 }
 
-/// The inputs of a batch of temperature conversions: FLIR frames and `.seq` sequences.
-pub const TEMPERATURE_INPUTS: [&str; 4] = ["fff", "jpg", "jpeg", "seq"];
+/// The inputs of a batch of temperature conversions: FLIR frames and `.seq`/`.csq` sequences.
+pub const TEMPERATURE_INPUTS: [&str; 5] = ["fff", "jpg", "jpeg", "seq", "csq"];
 
 /// One FLIR file converted to temperatures (the JSON of `photonlab ir temperature`).
 #[derive(Clone, Debug, Serialize)]
@@ -217,18 +218,23 @@ pub struct FileTemperatures {
     pub per_frame: Vec<TemperatureReport>,
 }
 
-fn is_seq(p: &Path) -> bool {
-    p.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("seq"))
+/// Whether `path` names a FLIR sequence (`.seq`, `.csq`, any case), whose frames go to one
+/// multi-page TIFF.
+///
+/// ```
+/// use photonlab_app::per_file::is_sequence;
+/// assert!(is_sequence("run.CSQ".as_ref()) && is_sequence("run.seq".as_ref()));
+/// assert!(!is_sequence("t420.fff".as_ref()));
+/// ```
+pub fn is_sequence(path: &Path) -> bool {
+    FlirKind::of(path).ok() == Some(FlirKind::Sequence)
 }
 
 /// Converts one FLIR file's counts to float32 temperatures in `output` (written atomically):
-/// a frame (`.fff`, radiometric `.jpg`) with its calibration, or a `.seq` frame by frame,
-/// each with its own calibration, into a multi-page TIFF (BigTIFF past 4 GiB) or a Zarr
-/// store (`.zarr`: one chunk per frame, the calibrations and per-frame metadata as
-/// attributes, docs/formats.md "Outputs"). [`temperature_into`] with a plan of its own,
-/// committed on success.
+/// a frame (`.fff`, radiometric `.jpg`) with its calibration, or every frame of a
+/// `.seq`/`.csq`, each with its own calibration, into a multi-page TIFF (BigTIFF past 4 GiB)
+/// or a Zarr store (`.zarr`: one chunk per frame, the calibrations and per-frame metadata as
+/// attributes, docs/formats.md "Outputs"); [`temperature_frames`] of all frames.
 ///
 /// ```
 /// use photonlab_app::per_file::temperature_file;
@@ -244,15 +250,42 @@ pub fn temperature_file(
     output: &Path,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
+    temperature_frames(input, output, opts, FrameRange::ALL)
+}
+
+/// [`temperature_file`] of the frames of `frames` only: a `.seq`/`.csq` reads them at random
+/// through its index and decodes them in parallel (on the current rayon pool), one page per
+/// frame in order; a single frame accepts a range holding frame 0 (`0`, `0:`, all).
+/// [`temperature_frames_into`] with a plan of its own, committed on success.
+///
+/// ```
+/// use photonlab_app::per_file::temperature_frames;
+/// let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+/// let d = tempfile::tempdir()?;
+/// let seq = d.path().join("four.seq");
+/// std::fs::write(&seq, t420.repeat(4))?;
+/// let r = temperature_frames(&seq, &d.path().join("t.tiff"), &Default::default(), "1::2".parse()?)?;
+/// assert_eq!(r.frames, 2);
+/// assert_eq!(photonlab_io::count_tiff_pages(&d.path().join("t.tiff"))?, 2);
+/// let e = temperature_frames(&seq, &d.path().join("u.tiff"), &Default::default(), "3:9".parse()?);
+/// assert!(e.unwrap_err().to_string().contains("holds 4 frames"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_frames(
+    input: &Path,
+    output: &Path,
+    opts: &TemperatureOptions,
+    frames: FrameRange,
+) -> Result<FileTemperatures> {
     let mut plan = Outputs::new();
     plan.input("input", input);
     let f = plan.file_or_store("out", output, Kind::Image)?;
-    let r = temperature_into(input, &plan, f, opts)?;
+    let r = temperature_frames_into(input, &plan, f, opts, frames)?;
     plan.commit()?;
     Ok(r)
 }
 
-/// [`temperature_file`] into the planned file or `.zarr` store `file` of a caller's [`Outputs`] plan, which
+/// [`temperature_file`] into the planned file `file` of a caller's [`Outputs`] plan, which
 /// the caller commits with its other outputs: the one conversion behind `photonlab ir
 /// temperature` (file and folder), `photonlab.batch.temperature` and [`temperature_file`]. Errors say which file they concern ([`NucError::Within`]
 /// `input`, `input frame N` of a sequence, or `out`); a refused parameter names itself.
@@ -279,6 +312,33 @@ pub fn temperature_into(
     file: impl Into<Planned>,
     opts: &TemperatureOptions,
 ) -> Result<FileTemperatures> {
+    temperature_frames_into(input, plan, file, opts, FrameRange::ALL)
+}
+
+/// [`temperature_into`] of the frames of `frames` only ([`temperature_frames`]).
+///
+/// ```
+/// use photonlab_app::output::{Kind, Outputs};
+/// use photonlab_app::per_file::temperature_frames_into;
+/// let input = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let d = tempfile::tempdir()?;
+/// let mut plan = Outputs::new();
+/// plan.input("input", input);
+/// let f = plan.file("out", &d.path().join("t.tiff"), Kind::Image)?;
+/// // A single frame is frame 0 of a range.
+/// let r = temperature_frames_into(input, &plan, f, &Default::default(), "0:".parse()?)?;
+/// assert_eq!(r.frames, 1);
+/// let g = plan.file("out", &d.path().join("u.tiff"), Kind::Image)?;
+/// assert!(temperature_frames_into(input, &plan, g, &Default::default(), "1:".parse()?).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn temperature_frames_into(
+    input: &Path,
+    plan: &Outputs,
+    file: impl Into<Planned>,
+    opts: &TemperatureOptions,
+    frames: FrameRange,
+) -> Result<FileTemperatures> {
     let file = file.into();
     let output = plan.shown(file);
     let out = |e: NucError| e.within("out", None);
@@ -287,18 +347,22 @@ pub fn temperature_into(
     if !zarr {
         photonlab_io::check_encodable(output, 1, SampleFormat::F32).map_err(|e| out(e.into()))?;
     }
-    if !is_seq(input) && !is_radiometric_frame(input) {
-        return Err(NucError::param(
-            "input",
-            format!(
-                "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
-                 .jpg, or a .seq); a .{} file has none",
-                input.display(),
-                lowercase_extension(input)
-            ),
-        ));
+    if !is_sequence(input) {
+        if !is_radiometric_frame(input) {
+            return Err(NucError::param(
+                "input",
+                format!(
+                    "{}: temperatures need a FLIR file with its calibration (.fff, radiometric \
+                     .jpg, .seq or .csq); a .{} file has none",
+                    input.display(),
+                    lowercase_extension(input)
+                ),
+            ));
+        }
+        // A single frame is a sequence of one.
+        frames.check(1)?;
     }
-    if let (false, Planned::File(file)) = (is_seq(input) || zarr, file) {
+    if let (false, Planned::File(file)) = (is_sequence(input) || zarr, file) {
         let flir = read_radiometric(input).map_err(inp)?;
         // The frame's own conversion: a bad calibration value names the file.
         let t = flir.temperatures(opts).map_err(|e| inp(e.into()))?;
@@ -321,26 +385,32 @@ pub fn temperature_into(
         return Err(NucError::param(
             "out",
             format!(
-                "{}: a .seq holds many frames; write them to a multi-page .tif/.tiff or a .zarr store",
+                "{}: a FLIR sequence holds many frames; write them to a multi-page .tif/.tiff \
+                 or a .zarr store",
                 output.display()
             ),
         ));
     }
+    let decoded: Box<dyn Iterator<Item = std::result::Result<FlirFile, StreamError>>> =
+        if is_sequence(input) {
+            let seq = FlirSequence::open(input).map_err(|e| inp(e.into()))?;
+            // A range outside the sequence names `frames` before anything is decoded.
+            Box::new(seq.frames(frames)?)
+        } else {
+            // One frame, as a stack of one (a `.zarr` target).
+            Box::new(std::iter::once(read_flir(input).map_err(StreamError::from)))
+        };
     let mut sink = FrameSink::create_staged(output, plan.staged(file), SampleFormat::F32, "tiff")
         .map_err(|e| out(e.into()))?;
+    // The pages to come are known from the index: BigTIFF is chosen before the first page.
+    sink.expect_frames(decoded.size_hint().1.unwrap_or(1) as u64);
     sink.set_attribute("photonlab", temperature_attributes(input, opts));
     let mut per_frame = Vec::new();
     let (mut w, mut h) = (0, 0);
-    let frames: Box<dyn Iterator<Item = photonlab_core::Result<FlirFile>>> = if is_seq(input) {
-        Box::new(read_seq(input).map_err(|e| inp(e.into()))?)
-    } else {
-        // One frame, as a stack of one.
-        Box::new(std::iter::once(read_flir(input)))
-    };
-    for frame in frames {
-        let frame = frame.map_err(|e| inp(e.into()))?;
+    for frame in decoded {
+        // A cut or corrupt frame fails the file (all outputs or none), naming the frame.
+        let frame = frame.map_err(|e| inp(stream_error(input, e)))?;
         if per_frame.is_empty() {
-            sink.expect_frames(expected_seq_frames(input, &frame));
             if let Some(c) = frame.metadata.calibration() {
                 sink.set_attribute("calibration", serde_json::json!(c));
             }
@@ -352,19 +422,16 @@ pub fn temperature_into(
             e @ photonlab_core::CoreError::BadCalibration { .. } => {
                 NucError::from(e).within("input", None)
             }
-            e => NucError::from(e).within("input", is_seq(input).then(|| format!("frame {index}"))),
+            e => NucError::from(e).within(
+                "input",
+                is_sequence(input).then(|| format!("frame {index}")),
+            ),
         })?;
         (w, h) = (t.image.width(), t.image.height());
         let report = TemperatureReport::of(&t);
         sink.push_with(&t.image, frame_attributes(&frame, &report))
             .map_err(|e| out(e.into()))?;
         per_frame.push(report);
-    }
-    if per_frame.is_empty() {
-        return Err(NucError::param(
-            "input",
-            format!("{}: the .seq holds no frame", input.display()),
-        ));
     }
     sink.finish().map_err(|e| out(e.into()))?;
     Ok(FileTemperatures {
@@ -403,27 +470,14 @@ fn frame_attributes(frame: &FlirFile, report: &TemperatureReport) -> serde_json:
     })
 }
 
-/// The frames a TIFF sink should expect from the FLIR file `input` whose first frame is
-/// `first`: for a `.seq`, its size over the first frame's (frames of a sequence are about one
-/// size; a quarter more for those that are not), so the choice of BigTIFF is made before
-/// the first page.
-fn expected_seq_frames(input: &Path, first: &FlirFile) -> u64 {
-    if !is_seq(input) {
-        return 1;
+/// A stream's end as a library error: a cut frame is the input's fault, by its index.
+fn stream_error(input: &Path, e: StreamError) -> NucError {
+    match e {
+        StreamError::Core(e) => e.into(),
+        t @ StreamError::Truncated { .. } => {
+            photonlab_core::CoreError::decoding(input, t.to_string()).into()
+        }
     }
-    let frame_bytes = first
-        .metadata
-        .records
-        .iter()
-        .map(|r| r.offset.saturating_add(r.length) as u64)
-        .max()
-        .unwrap_or(0)
-        .max(1);
-    let file_bytes = std::fs::metadata(input).map_or(u64::MAX, |m| m.len());
-    file_bytes
-        .div_ceil(frame_bytes)
-        .saturating_mul(5)
-        .div_ceil(4)
 }
 
 #[cfg(test)]

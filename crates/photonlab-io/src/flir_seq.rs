@@ -2,10 +2,13 @@
 //! indexed once from their headers and directories without decoding a pixel, then read at
 //! random or as a range decoded in parallel and delivered in order (layout: docs/formats.md).
 
-use super::flir::{fff_extent, FffExtent};
 use super::flir_file::{decode_fff_bytes, FlirContainer, FlirFile, Visible};
-use super::flir_meta::{announced_record, parse_camera_info, CameraInfo, RECORD_CAMERA_INFO};
+use super::flir_meta::{
+    announced_record, parse_camera_info, CameraInfo, FlirDateTime, RECORD_CAMERA_INFO,
+};
+use super::radiometry::Calibration;
 use super::stream::{in_frame, StreamError};
+use super::{fff_extent, FffExtent};
 use super::{DecodeLimits, FrameRange};
 use photonlab_core::error::{CoreError, Result};
 use rayon::prelude::*;
@@ -121,6 +124,12 @@ impl FlirSequence {
     /// # Ok::<(), photonlab_core::CoreError>(())
     /// ```
     pub fn open_with(path: &Path, limits: DecodeLimits) -> Result<Self> {
+        Self::index_file(path, limits)?.refuse_empty()
+    }
+
+    /// The index of the file at `path`, which may hold no complete frame (a stream reader
+    /// delivers nothing, then [`Self::end_error`]).
+    pub(crate) fn index_file(path: &Path, limits: DecodeLimits) -> Result<Self> {
         let meta = super::check_input_file(path)?;
         let mut f = File::open(path).map_err(|e| CoreError::io(path, e))?;
         let mut head = Vec::with_capacity(4096);
@@ -132,7 +141,13 @@ impl FlirSequence {
             return Err(e);
         }
         let (entries, end) = build_index(&mut f, meta.len(), limits, path)?;
-        Self::finish(path, Bytes::File(path.to_path_buf()), entries, end, limits)
+        Ok(Self::build(
+            path,
+            Bytes::File(path.to_path_buf()),
+            entries,
+            end,
+            limits,
+        ))
     }
 
     /// Indexes a sequence held in memory; `name` only names errors.
@@ -154,17 +169,17 @@ impl FlirSequence {
         let bytes = Arc::new(bytes);
         let mut cursor = std::io::Cursor::new(bytes.as_slice());
         let (entries, end) = build_index(&mut cursor, len, limits, name)?;
-        Self::finish(name, Bytes::Memory(bytes), entries, end, limits)
+        Self::build(name, Bytes::Memory(bytes), entries, end, limits).refuse_empty()
     }
 
-    fn finish(
+    fn build(
         path: &Path,
         bytes: Bytes,
         entries: Vec<FrameEntry>,
         end: SequenceEnd,
         limits: DecodeLimits,
-    ) -> Result<Self> {
-        let seq = FlirSequence {
+    ) -> Self {
+        FlirSequence {
             inner: Arc::new(Inner {
                 path: path.to_path_buf(),
                 bytes,
@@ -172,7 +187,11 @@ impl FlirSequence {
                 end,
                 limits,
             }),
-        };
+        }
+    }
+
+    fn refuse_empty(self) -> Result<Self> {
+        let (seq, path) = (&self, &self.inner.path);
         if seq.is_empty() {
             return Err(match seq.end_error() {
                 Some(StreamError::Core(e)) => e,
@@ -182,7 +201,7 @@ impl FlirSequence {
                 None => CoreError::decoding(path, "the sequence holds no frame"),
             });
         }
-        Ok(seq)
+        Ok(self)
     }
 
     /// The file (or name) the sequence was read from.
@@ -195,6 +214,10 @@ impl FlirSequence {
     /// ```
     pub fn path(&self) -> &Path {
         &self.inner.path
+    }
+
+    pub(crate) fn limits(&self) -> DecodeLimits {
+        self.inner.limits
     }
 
     /// The number of complete frames.
@@ -412,6 +435,90 @@ impl FlirSequence {
             tail: reaches_end && self.inner.end != SequenceEnd::Complete,
             done: false,
         })
+    }
+}
+
+/// One frame of a sequence as `ir info` lists it: where it lies and what its camera-info
+/// record says, read without its pixels ([`FlirSequence::frame_infos`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrameInfo {
+    /// The frame's index (counted from 0).
+    pub index: usize,
+    /// Byte offset of its FFF header.
+    pub offset: u64,
+    /// Bytes it occupies.
+    pub bytes: u64,
+    /// When it was taken (`None` without a camera-info record or a date in it).
+    pub timestamp: Option<FlirDateTime>,
+    /// Its calibration, only when it differs from the first listed frame's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<Calibration>,
+}
+
+impl FrameInfo {
+    /// The frame rate (frames per second) the timestamps of `frames` show, from the first and
+    /// last dated frames; `None` when fewer than two are dated or no time passes.
+    ///
+    /// ```
+    /// # let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+    /// let seq = photonlab_io::flir::FlirSequence::from_bytes("a.seq".as_ref(), vec![t420; 3].concat(), Default::default())?;
+    /// let info = seq.frame_infos(Default::default())?;
+    /// // Three copies of one frame carry one timestamp: no rate to show.
+    /// assert_eq!(photonlab_io::flir::FrameInfo::frame_rate(&info), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn frame_rate(frames: &[FrameInfo]) -> Option<f64> {
+        let ms = |f: &FrameInfo| {
+            f.timestamp.as_ref().map(|t| {
+                (
+                    f.index,
+                    t.unix_seconds as f64 * 1e3 + f64::from(t.milliseconds),
+                )
+            })
+        };
+        let first = frames.iter().find_map(ms)?;
+        let last = frames.iter().rev().find_map(ms)?;
+        let dt = (last.1 - first.1) / 1e3;
+        (last.0 > first.0 && dt > 0.0).then(|| (last.0 - first.0) as f64 / dt)
+    }
+}
+
+impl FlirSequence {
+    /// [`FrameInfo`] of every frame of `range`, from the camera-info records alone: what
+    /// `ir info` lists without decoding a pixel.
+    ///
+    /// ```
+    /// # let t420 = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"))?;
+    /// let seq = photonlab_io::flir::FlirSequence::from_bytes("a.seq".as_ref(), vec![t420; 4].concat(), Default::default())?;
+    /// let info = seq.frame_infos("1::2".parse()?)?;
+    /// assert_eq!(info.iter().map(|f| f.index).collect::<Vec<_>>(), vec![1, 3]);
+    /// assert_eq!(info[1].timestamp.as_ref().unwrap().iso8601, "2024-08-23T14:29:24.092+00:00");
+    /// assert!(info[1].calibration.is_none()); // the same as the first listed
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn frame_infos(&self, range: FrameRange) -> Result<Vec<FrameInfo>> {
+        let indices = range.indices(self.len())?;
+        let cameras = self.cameras(range)?;
+        let mut first: Option<Option<Calibration>> = None;
+        Ok(indices
+            .into_iter()
+            .zip(cameras)
+            .map(|(index, cam)| {
+                let e = self.inner.entries[index];
+                let (timestamp, cal) = match cam {
+                    Some(c) => (c.date_time_original, c.calibration),
+                    None => (None, None),
+                };
+                let differs = first.get_or_insert_with(|| cal.clone()) != &cal;
+                FrameInfo {
+                    index,
+                    offset: e.offset,
+                    bytes: e.len,
+                    timestamp,
+                    calibration: if differs { cal } else { None },
+                }
+            })
+            .collect())
     }
 }
 
