@@ -136,8 +136,10 @@ enum Target {
 /// GIF preview stretched with the first frame's range).
 struct Writers<'a> {
     out: &'a Path,
-    /// The input and its raw layout: how many frames to expect ([`frame_count_hint`]).
+    /// The input and its raw layout: how many frames to expect ([`frame_count_hint`]) when
+    /// the source does not know (`expected`).
     input: &'a Path,
+    expected: Option<u64>,
     raw: Option<RawSpec>,
     staging: PathBuf,
     frame_ext: &'a str,
@@ -151,7 +153,8 @@ impl FrameConsumer for Writers<'_> {
     fn start(&mut self, first: &Loaded) -> photonlab_nuc::Result<()> {
         let mut sink =
             FrameSink::create_staged(self.out, &self.staging, first.format, self.frame_ext)?;
-        if let Some(n) = frame_count_hint(self.input, self.raw, &first.image) {
+        let hint = || frame_count_hint(self.input, self.raw, &first.image);
+        if let Some(n) = self.expected.or_else(hint) {
             sink.expect_frames(n);
         }
         sink.set_attribute(
@@ -231,6 +234,7 @@ pub fn run(a: VideoArgs) -> CliResult {
     let writers = Writers {
         out: &a.out,
         input: &a.input,
+        expected: None,
         raw: a.raw,
         staging: match target {
             Target::File(f) => outputs.staging(f).to_path_buf(),
@@ -259,6 +263,8 @@ pub fn run(a: VideoArgs) -> CliResult {
                 .map_err(|e| CliError::from(e).context("--input"))?;
             let source = select(source, a.frames)?;
             let mut writers = writers;
+            // An indexed sequence or a directory knows how many frames it will deliver.
+            writers.expected = source.remaining().map(|n| n as u64);
             let outcome =
                 correct_stream(source, cfg, &mut writers, &mut |_| {}).map_err(input_error)?;
             (outcome, writers, None)
@@ -285,7 +291,10 @@ pub fn run(a: VideoArgs) -> CliResult {
             // --temperature.
             let source = FrameSource::open(&a.input, None, DecodeLimits::default())
                 .map_err(|e| CliError::from(e).context("--input"))?;
-            let frames = select(source, a.frames)?
+            let source = select(source, a.frames)?;
+            let mut writers = writers;
+            writers.expected = source.remaining().map(|n| n as u64);
+            let frames = source
                 .into_flir_frames()
                 .map_err(|e| CliError::from(e).context("--input"))?;
             let cut = std::sync::Arc::new(std::sync::Mutex::new(None));
