@@ -4,7 +4,8 @@
 
 use super::flir_file::{decode_fff_bytes, FlirContainer, FlirFile, Visible};
 use super::flir_meta::{
-    announced_record, parse_camera_info, CameraInfo, FlirDateTime, RECORD_CAMERA_INFO,
+    announced_record, check_raw_head, parse_camera_info, CameraInfo, FlirDateTime,
+    RECORD_CAMERA_INFO, RECORD_RAW,
 };
 use super::radiometry::Calibration;
 use super::stream::{in_frame, StreamError};
@@ -396,7 +397,9 @@ impl FlirSequence {
         let place = |err| in_frame(path, index, Some(e.offset), err);
         let head_len = header_and_directory_len(src, e, path)?;
         let head = self.read_at(src, e.offset, head_len)?;
-        let Some((off, len)) = announced_record(path, &head, RECORD_CAMERA_INFO).map_err(place)?
+        check_raw(src, e, &head, path, self.inner.limits).map_err(place)?;
+        let Some((off, len, _)) =
+            announced_record(path, &head, RECORD_CAMERA_INFO).map_err(place)?
         else {
             return Ok(None);
         };
@@ -520,6 +523,38 @@ impl FlirSequence {
             })
             .collect())
     }
+}
+
+/// The first bytes a raw thermal record's checks need: its header and the JPEG-LS marker
+/// segments before the scan.
+const RAW_HEAD_BYTES: usize = 4096;
+
+/// Checks the raw thermal record of frame `e` (whose header and directory are `head`) from its
+/// first bytes: what a decoder would refuse before decoding, found without decoding.
+fn check_raw(
+    src: &mut dyn Source,
+    e: FrameEntry,
+    head: &[u8],
+    path: &Path,
+    limits: DecodeLimits,
+) -> Result<()> {
+    let Some((off, len, subtype)) = announced_record(path, head, RECORD_RAW)? else {
+        return Err(CoreError::decoding(
+            path,
+            "the FLIR FFF has no raw thermal image record (type 1)",
+        ));
+    };
+    if off.checked_add(len).is_none_or(|end| end as u64 > e.len) {
+        return Err(CoreError::decoding(
+            path,
+            "the raw thermal record lies outside the frame",
+        ));
+    }
+    let mut first = vec![0u8; len.min(RAW_HEAD_BYTES)];
+    src.seek(SeekFrom::Start(e.offset + off as u64))
+        .and_then(|_| src.read_exact(&mut first))
+        .map_err(|err| CoreError::io(path, err))?;
+    check_raw_head(path, &first, len, subtype, limits)
 }
 
 /// The bytes of a frame's header and directory (from its header).

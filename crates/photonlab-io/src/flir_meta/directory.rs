@@ -120,21 +120,22 @@ fn announced_directory_end(path: &Path, header: &[u8]) -> Result<usize> {
         })
 }
 
-/// Offset and length of the first record of `record_type` announced by a header and its
-/// directory (`bytes` holds at least the directory), not checked against any file size: for
-/// readers that fetch one record of a frame without the rest.
+/// Offset, length and subtype of the first record of `record_type` announced by a header and
+/// its directory (`bytes` holds at least the directory), not checked against any file size:
+/// for readers that fetch one record of a frame without the rest.
 pub(crate) fn announced_record(
     path: &Path,
     bytes: &[u8],
     record_type: u16,
-) -> Result<Option<(usize, usize)>> {
+) -> Result<Option<(usize, usize, u16)>> {
     let (_, _, order, dir_offset, entries) = parse_header(path, bytes)?;
     for i in 0..entries {
         let at = dir_offset + i * FFF_ENTRY_LEN;
         if u16_at(bytes, at, order) == Some(record_type) {
             let off = u32_at(bytes, at + 12, order).unwrap_or(0) as usize;
             let len = u32_at(bytes, at + 16, order).unwrap_or(0) as usize;
-            return Ok(Some((off, len)));
+            let subtype = u16_at(bytes, at + 2, order).unwrap_or(0);
+            return Ok(Some((off, len, subtype)));
         }
     }
     Ok(None)

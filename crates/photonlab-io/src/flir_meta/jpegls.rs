@@ -85,6 +85,20 @@ pub(crate) fn parse_header(
     body: &[u8],
     expect: (usize, usize),
 ) -> std::result::Result<JlsHeader, String> {
+    parse_header_prefix(body, expect, true).map(|h| h.unwrap_or(JlsHeader {
+        width: expect.0,
+        height: expect.1,
+        precision: 16,
+    }))
+}
+
+/// [`parse_header`] of the first bytes of a stream (`complete` false): `None` when they end
+/// before the scan header, so nothing can be said yet.
+pub(crate) fn parse_header_prefix(
+    body: &[u8],
+    expect: (usize, usize),
+    complete: bool,
+) -> std::result::Result<Option<JlsHeader>, String> {
     if !starts_like_jpeg(body) {
         return Err("the JPEG-LS stream does not start with SOI (FF D8)".into());
     }
@@ -96,6 +110,9 @@ pub(crate) fn parse_header(
         while body.get(at) == Some(&0xFF) && body.get(at + 1) == Some(&0xFF) {
             at += 1;
         }
+        if !complete && at + 4 > body.len() {
+            return Ok(None);
+        }
         let (Some(&0xFF), Some(&marker)) = (body.get(at), body.get(at + 1)) else {
             return Err(format!(
                 "the JPEG-LS stream ends or breaks at byte {at} before its scan (SOS)"
@@ -106,6 +123,9 @@ pub(crate) fn parse_header(
             Some(b) => usize::from(u16::from_be_bytes([b[0], b[1]])),
             None => return Err(format!("JPEG-LS marker FF {marker:02X} cut short")),
         };
+        if !complete && seg_len >= 2 && len_at + seg_len > body.len() {
+            return Ok(None);
+        }
         if seg_len < 2 || len_at + seg_len > body.len() {
             return Err(format!(
                 "JPEG-LS segment FF {marker:02X} announces {seg_len} bytes, the stream holds {}",
@@ -198,7 +218,7 @@ pub(crate) fn parse_header(
                 if let Some(p) = presets {
                     check_presets(p, f.precision)?;
                 }
-                return Ok(f);
+                return Ok(Some(f));
             }
             EOI => return Err("the JPEG-LS stream ends (EOI) before its scan".into()),
             0xC0..=0xCF if marker != 0xC4 && marker != 0xC8 && marker != 0xCC => {
@@ -211,6 +231,49 @@ pub(crate) fn parse_header(
         }
         at = len_at + seg_len;
     }
+}
+
+/// Checks what the first bytes `head` of a raw thermal record (of `len` bytes, directory
+/// subtype `subtype`) announce, without decoding: the checks [`decode`] and the raw-record
+/// reader make before they allocate, for readers that list frames without decoding them.
+pub(crate) fn check_raw_head(
+    path: &Path,
+    head: &[u8],
+    len: usize,
+    subtype: u16,
+    limits: DecodeLimits,
+) -> Result<()> {
+    let bad = |why: String| CoreError::decoding(path, format!("FLIR raw thermal record: {why}"));
+    if head.len() < IMAGE_RECORD_HEADER_LEN {
+        return Err(bad(format!("{len} bytes, shorter than its 32-byte header")));
+    }
+    let body = &head[IMAGE_RECORD_HEADER_LEN..];
+    let jpeg = starts_like_jpeg(body);
+    if subtype == 4 && !jpeg {
+        return Err(bad(
+            "subtype 4 (JPEG-LS) but no JPEG-LS stream (no FF D8 after its 32-byte header)".into(),
+        ));
+    }
+    if body.starts_with(PNG_MAGIC) {
+        return Ok(());
+    }
+    let order = record_order(head);
+    if !jpeg && order.is_none() {
+        return Err(bad("neither a PNG nor a byte-order marker 2".into()));
+    }
+    let order = order.unwrap_or(Order::Little);
+    let w = usize::from(u16_at(head, 2, order).unwrap_or(0));
+    let h = usize::from(u16_at(head, 4, order).unwrap_or(0));
+    check_limits(path, w, h, limits, "raw thermal image")?;
+    if jpeg {
+        parse_header_prefix(body, (w, h), head.len() >= len).map_err(bad)?;
+    } else if len < IMAGE_RECORD_HEADER_LEN + w * h * 2 {
+        return Err(bad(format!(
+            "announces {w}x{h} (needs {} bytes) but is {len} bytes long",
+            IMAGE_RECORD_HEADER_LEN + w * h * 2
+        )));
+    }
+    Ok(())
 }
 
 /// Decodes the JPEG-LS stream `body` of a raw record whose header says `w`x`h`.
