@@ -4,8 +4,9 @@
 use crate::conv::{
     choice, compute, core_err, from_py, json, to_py, to_py_f32, to_value, Dtype, Error, Held,
 };
+use photonlab_core::error::CoreError;
 use photonlab_core::{Image, SampleFormat};
-use photonlab_io::flir::decode_flir;
+use photonlab_io::flir::{decode_flir, FlirSequence};
 use photonlab_io::megawave::{decode_megawave, megawave_header};
 use photonlab_io::radiometry::{
     counts_to_temperature, Calibration, TemperatureOptions, TemperatureUnit,
@@ -13,7 +14,7 @@ use photonlab_io::radiometry::{
 use photonlab_io::stream::{FrameSource, StreamError};
 use photonlab_io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
-    RawSpec, ReadOptions,
+    FrameRange, RawSpec, ReadOptions,
 };
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
@@ -62,6 +63,30 @@ pub fn read_py(
             return Ok((l.image, l.format, None));
         }
         let ext = lower_ext(&path);
+        if matches!(ext.as_str(), "seq" | "csq") {
+            // As a multi-page TIFF: one frame, chosen by `page` when the file holds several.
+            let seq = FlirSequence::open(&path).map_err(core_err)?;
+            let index = match page {
+                Some(p) => p,
+                None if seq.len() == 1 => 0,
+                None => {
+                    return Err(Error::new_err(format!(
+                        "{} is a FLIR sequence ({} frames): choose one frame with page=, or \
+                         read them with photonlab.io.frames or photonlab.io.Sequence",
+                        path.display(),
+                        seq.len()
+                    )))
+                }
+            };
+            let f = seq.frame(index).map_err(|e| match e {
+                CoreError::Parameter { reason, .. } => {
+                    Error::new_err(format!("invalid page: {reason}"))
+                }
+                other => core_err(other),
+            })?;
+            let meta = json(&f.metadata)?;
+            return Ok((f.counts, SampleFormat::U16, Some(meta)));
+        }
         if page.is_none() && ext == "img" {
             // MegaWave IM: the comment holds the history of the modules that made the file.
             let limits = DecodeLimits::default();
@@ -131,21 +156,27 @@ pub fn write_py(
 }
 
 /// Iterator over the frames of a multi-page TIFF, a FLIR `.seq`, a directory of frames or a
-/// raw stream.
+/// raw stream, restricted to `frames` (the library's `FrameRange`, checked against the frames
+/// the stream held when it ends).
 #[pyclass(module = "photonlab._native", name = "Frames", unsendable)]
 pub struct PyFrames {
     source: Option<FrameSource>,
+    range: FrameRange,
+    seen: usize,
 }
 
 #[pymethods]
 impl PyFrames {
     #[new]
-    #[pyo3(signature = (path, raw))]
-    fn new(path: PathBuf, raw: Option<&str>) -> PyResult<Self> {
+    #[pyo3(signature = (path, raw, frames=None))]
+    fn new(path: PathBuf, raw: Option<&str>, frames: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let spec = raw_spec(raw)?;
+        let range = crate::seq::frame_range(frames)?;
         let source = FrameSource::open(&path, spec, DecodeLimits::default()).map_err(core_err)?;
         Ok(PyFrames {
             source: Some(source),
+            range,
+            seen: 0,
         })
     }
 
@@ -156,24 +187,37 @@ impl PyFrames {
     /// `(array, format)` of the next frame; a truncated stream raises `photonlab.Error` after
     /// the complete frames.
     fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<(PyObject, &'static str)>> {
-        let Some(src) = self.source.as_mut() else {
-            return Ok(None);
-        };
-        match src.next() {
-            None => {
+        loop {
+            let Some(src) = self.source.as_mut() else {
+                return Ok(None);
+            };
+            if self.range.is_past(self.seen) {
                 self.source = None;
-                Ok(None)
+                return Ok(None);
             }
-            Some(Ok(l)) => {
-                let dtype = Dtype::of_format(l.format);
-                Ok(Some((to_py(py, &l.image, dtype, true)?, dtype.name())))
-            }
-            Some(Err(e)) => {
-                self.source = None;
-                Err(match e {
-                    StreamError::Core(c) => core_err(c),
-                    t @ StreamError::Truncated { .. } => Error::new_err(t.to_string()),
-                })
+            let index = self.seen;
+            match src.next() {
+                None => {
+                    self.source = None;
+                    // A range past the end is refused as the library refuses it.
+                    if !self.range.is_all() {
+                        self.range.check(index).map_err(core_err)?;
+                    }
+                    return Ok(None);
+                }
+                Some(Ok(_)) if !self.range.contains(index) => self.seen += 1,
+                Some(Ok(l)) => {
+                    self.seen += 1;
+                    let dtype = Dtype::of_format(l.format);
+                    return Ok(Some((to_py(py, &l.image, dtype, true)?, dtype.name())));
+                }
+                Some(Err(e)) => {
+                    self.source = None;
+                    return Err(match e {
+                        StreamError::Core(c) => core_err(c),
+                        t @ StreamError::Truncated { .. } => Error::new_err(t.to_string()),
+                    });
+                }
             }
         }
     }

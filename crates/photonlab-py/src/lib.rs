@@ -14,6 +14,7 @@ mod defaults;
 mod flutter;
 mod io;
 mod nuc;
+mod seq;
 
 use pyo3::prelude::*;
 
@@ -60,5 +61,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(io::write_py, m)?)?;
     m.add_function(wrap_pyfunction!(io::temperature_py, m)?)?;
     m.add_class::<io::PyFrames>()?;
+    m.add_class::<seq::PySequence>()?;
+    m.add_class::<seq::PySequenceFrames>()?;
+    m.add_function(wrap_pyfunction!(seq::write_test_sequence, m)?)?;
     Ok(())
 }

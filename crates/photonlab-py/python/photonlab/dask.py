@@ -1,5 +1,6 @@
-"""Dask scale-out: NUC of frame stacks larger than memory, and Monte-Carlo sweeps of the
-flutter-shutter simulator, as Dask tasks (``pip install photonlab[dask]``).
+"""Dask scale-out: lazy stacks of FLIR ``.seq``/``.csq`` frames, NUC of frame stacks larger
+than memory, and Monte-Carlo sweeps of the flutter-shutter simulator, as Dask tasks
+(``pip install photonlab[dask]``).
 
 Stacks are ``dask.array`` arrays of frames x H x W (or frames x H x W x C) chunked along time
 (whole frames per chunk; spatial chunks are merged first). Every NUC function is lazy and
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import itertools
+import os
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
@@ -26,11 +28,99 @@ except ImportError as e:  # pragma: no cover - exercised only without dask
         "photonlab.dask needs dask: pip install 'photonlab[dask]' (dask[array])") from e
 
 from . import _native
-from ._args import maybe as _maybe, real as _real, text as _text, whole as _whole
+from ._args import maybe as _maybe, path as _path, real as _real, text as _text, whole as _whole
+from . import ir as _ir
 from . import flutter as _flutter
 from . import nuc as _nuc
 
-__all__ = ["mire", "admire", "correct_video", "simulate_sweep"]
+__all__ = ["read_stack", "mire", "admire", "correct_video", "simulate_sweep"]
+
+
+@functools.lru_cache(maxsize=8)
+def _open(path: str, mtime_ns: int, size: int) -> Any:
+    # One frame index per file and process (a worker reads many chunks of the same file); a
+    # file changed on disk is indexed again.
+    return _native.Sequence(path)
+
+
+def _sequence(path: str) -> Any:
+    st = os.stat(path)
+    return _open(path, st.st_mtime_ns, st.st_size)
+
+
+def _read_chunk(path: str, frames: str, *, temperature: bool,
+                options: tuple) -> np.ndarray:
+    seq = _sequence(path)
+    if temperature:
+        return seq.temperature(frames, dict(options))[0]
+    return seq.read(frames)
+
+
+def _chunk_text(indices: List[int]) -> str:
+    # The chunk's frames as the library's range text: they are evenly spaced.
+    if len(indices) == 1:
+        return str(indices[0])
+    step = indices[1] - indices[0]
+    return f"{indices[0]}:{indices[-1] + 1}:{step}"
+
+
+def read_stack(path: Any, nframes: int = 1, *, frames: Any = None, temperature: bool = False,
+               unit: str = _ir._UNIT, **overrides: Optional[float]) -> "da.Array":
+    """A FLIR ``.seq`` or ``.csq`` as a lazy ``dask.array`` of shape (frames, H, W), named and
+    chunked as dask-image's ``imread``: ``nframes`` frames per chunk (``-1``: one chunk).
+
+    The raw counts are uint16; ``temperature=True`` gives float32 temperatures, each frame with
+    its own calibration, with ``unit`` and the overrides of :func:`photonlab.ir.temperature`
+    (``emissivity=...``). ``frames`` selects frames as the CLI's ``--frames`` (see
+    :func:`photonlab.io.frames`). The file is indexed once here, to know the shape; each task
+    reopens it by path (cached per process, so the graph pickles as a path and runs on a
+    ``distributed`` cluster) and reads only its own frames through the index. Values are the
+    same whatever the chunking and the scheduler. A file that ends with a cut or corrupt frame
+    raises here, naming the frame, when ``frames`` runs to the end (select the complete ones,
+    e.g. ``frames=":N"``).
+
+    >>> import numpy as np, os, tempfile, photonlab, photonlab.dask
+    >>> from photonlab import _native
+    >>> cal = photonlab.io.read("assets/infrared/flir_t420.fff").metadata["camera"]["calibration"]
+    >>> path = os.path.join(tempfile.mkdtemp(), "five.csq")
+    >>> stack = (17000 + np.arange(5 * 4 * 6)).astype(np.uint16).reshape(5, 4, 6)
+    >>> _native._write_test_sequence(path, list(stack), [cal] * 5, "jpegls")
+    >>> x = photonlab.dask.read_stack(path, 2)
+    >>> x.shape, x.dtype, x.chunks[0]
+    ((5, 4, 6), dtype('uint16'), (2, 2, 1))
+    >>> bool((x.compute() == stack).all())
+    True
+    >>> photonlab.dask.read_stack(path, frames="1::2", temperature=True).shape
+    (2, 4, 6)
+    """
+    p = _path("path", path)
+    n_chunk = _whole("nframes", nframes) if nframes != -1 else -1
+    if n_chunk == 0:
+        raise _native.Error("invalid nframes: 0: use at least 1 frame per chunk, or -1 for one "
+                            "chunk")
+    if not isinstance(temperature, bool):
+        raise TypeError(f"temperature: expected a bool, got {type(temperature).__name__}")
+    opts = _ir._options(unit=unit, **overrides) if temperature else {}
+    seq = _sequence(p)
+    indices = seq.indices(frames)
+    end = seq.end_error()
+    if end is not None and seq.reaches_end(frames):
+        raise _native.Error(f"{end}: select the {len(seq)} complete frames with frames=':"
+                            f"{len(seq)}'")
+    if temperature:
+        # A frame without a calibration, or a bad override, raises here rather than in a task.
+        seq.temperature(str(indices[0]), opts)
+    size = len(indices) if n_chunk == -1 else n_chunk
+    groups = [indices[i:i + size] for i in range(0, len(indices), size)]
+    st = os.stat(p)
+    options = tuple(sorted(opts.items()))
+    name = "photonlab-read-stack-" + dask.base.tokenize(
+        os.path.abspath(p), st.st_mtime_ns, st.st_size, indices, size, temperature, options)
+    read = functools.partial(_read_chunk, p, temperature=temperature, options=options)
+    dsk = {(name, k, 0, 0): (read, _chunk_text(g)) for k, g in enumerate(groups)}
+    _, h, w = seq.shape
+    dtype = np.float32 if temperature else np.uint16
+    return da.Array(dsk, name, (tuple(len(g) for g in groups), (h,), (w,)), dtype=dtype)
 
 
 def _check_dtype(dtype: Any) -> None:

@@ -1,19 +1,20 @@
 """Thermography: FLIR raw counts to object temperatures (the FLIR radiometric model of
 ``photonlab_io::radiometry``: Planck constants R1, R2, B, F, O, emissivity, reflected and
-atmospheric temperatures, humidity, distance, IR window)."""
+atmospheric temperatures, humidity, distance, IR window), for one frame or the frames of a
+FLIR ``.seq``/``.csq``."""
 
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Mapping, Optional, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
 from . import _native
-from ._args import real as _real, text as _text
+from ._args import path as _path, real as _real, text as _text
 from ._report import Report
 
-__all__ = ["temperature"]
+__all__ = ["temperature", "temperature_frames"]
 
 # The library's default unit (``TemperatureOptions::default()``, the CLI's ``--unit``).
 _UNIT = _native.defaults_py()["temperature"]["unit"]
@@ -100,3 +101,48 @@ def temperature(counts: np.ndarray, calibration: Mapping[str, Any], *,
                     ir_window_transmission=ir_window_transmission, unit=unit)
     t, info = _native.temperature_py(counts, _calibration_dict(calibration), opts)
     return t, Report._from_json("Temperatures", info)
+
+
+def temperature_frames(sequence: Any, *, frames: Any = None,
+                       emissivity: Optional[float] = None,
+                       object_distance: Optional[float] = None,
+                       reflected_temperature: Optional[float] = None,
+                       atmospheric_temperature: Optional[float] = None,
+                       relative_humidity: Optional[float] = None,
+                       ir_window_temperature: Optional[float] = None,
+                       ir_window_transmission: Optional[float] = None,
+                       unit: str = _UNIT) -> Tuple[np.ndarray, List[Report]]:
+    """Object temperatures of the frames of a FLIR ``.seq`` or ``.csq`` (a path or a
+    :class:`photonlab.io.Sequence`), each frame with its own calibration, as ``ir temperature``
+    converts a sequence: float32 (n, H, W), NaN where the model is undefined.
+
+    ``frames`` selects frames as the CLI's ``--frames`` (``"10:20:2"``, a frame index, a
+    ``slice`` or ``range``; see :func:`photonlab.io.frames`); the keyword arguments are those
+    of :func:`temperature`. Returns ``(temperatures, infos)``, one ``info`` per frame with its
+    ``index``, ``unit``, ``parameters`` and ``undefined_pixels``. Frames are decoded and
+    converted in parallel with the GIL released; a cut or corrupt frame in the range raises
+    :class:`photonlab.Error` naming it.
+
+    >>> import numpy as np, os, tempfile, photonlab
+    >>> from photonlab import _native
+    >>> img = photonlab.io.read("assets/infrared/flir_t420.fff")
+    >>> cal = img.metadata["camera"]["calibration"]
+    >>> path = os.path.join(tempfile.mkdtemp(), "two.csq")
+    >>> _native._write_test_sequence(path, [img, img], [cal, cal], "jpegls")
+    >>> t, infos = photonlab.ir.temperature_frames(path, frames="1:", emissivity=0.95)
+    >>> t.dtype, t.shape, [i.index for i in infos]
+    (dtype('float32'), (1, 240, 320), [1])
+    >>> bool(np.array_equal(t[0], photonlab.ir.temperature(img, cal, emissivity=0.95)[0]))
+    True
+    """
+    opts = _options(emissivity=emissivity, object_distance=object_distance,
+                    reflected_temperature=reflected_temperature,
+                    atmospheric_temperature=atmospheric_temperature,
+                    relative_humidity=relative_humidity,
+                    ir_window_temperature=ir_window_temperature,
+                    ir_window_transmission=ir_window_transmission, unit=unit)
+    native = getattr(sequence, "_native", None)
+    if not isinstance(native, _native.Sequence):
+        native = _native.Sequence(_path("sequence", sequence))
+    t, infos = native.temperature(frames, opts)
+    return t, [Report("Temperatures", i) for i in json.loads(infos)]
