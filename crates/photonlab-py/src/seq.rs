@@ -86,6 +86,22 @@ fn whole(obj: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
     Ok(None)
 }
 
+/// The frame indices `frames` selects in a stream of `len` frames (refused as `--frames`).
+#[pyfunction]
+#[pyo3(signature = (frames, len))]
+pub fn frame_indices_py(frames: Option<&Bound<'_, PyAny>>, len: usize) -> PyResult<Vec<usize>> {
+    frame_range(frames)?.indices(len).map_err(core_err)
+}
+
+/// The number of pages of a TIFF, read from its directories without decoding an image.
+#[pyfunction]
+#[pyo3(signature = (path))]
+pub fn tiff_pages_py(py: Python<'_>, path: PathBuf) -> PyResult<usize> {
+    compute(py, None, || {
+        photonlab_io::count_tiff_pages(&path).map_err(core_err)
+    })
+}
+
 /// A stream error of `path`: a truncation names the file and the cut frame.
 pub fn stream_err(path: &Path, e: StreamError) -> PyErr {
     match e {

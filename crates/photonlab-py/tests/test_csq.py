@@ -306,3 +306,20 @@ def test_read_stack_on_a_distributed_cluster(csq, scenes):
             assert client.compute(t).result().tobytes() == want.tobytes()
     finally:
         cluster.close()
+
+
+def test_read_stack_of_a_multi_page_tiff(cli, tmp_path):
+    stack = (np.arange(5 * 16 * 24).reshape(5, 16, 24) * 97 % 4000).astype(np.uint16)
+    raw = tmp_path / "s.raw"
+    raw.write_bytes(stack.astype("<u2").tobytes())
+    # s = 0 and W = 0: the identity, written as a multi-page TIFF by the CLI.
+    cli("nuc", "video", "--input", raw, "--raw", "24x16:u16le", "--out", tmp_path / "o.tiff",
+        "--window", "0", "--s", "0", "--json")
+    x = photonlab.dask.read_stack(tmp_path / "o.tiff", 2, frames="1:")
+    assert x.dtype == np.uint16 and x.chunks[0] == (2, 2)
+    with dask.config.set(scheduler="threads"):
+        assert x.compute().tobytes() == stack[1:].tobytes()
+    with pytest.raises(photonlab.Error, match="holds 5 frames"):
+        photonlab.dask.read_stack(tmp_path / "o.tiff", frames="0:6")
+    with pytest.raises(photonlab.Error, match="calibration"):
+        photonlab.dask.read_stack(tmp_path / "o.tiff", temperature=True)

@@ -145,6 +145,9 @@ class Sequence:
 class SequenceFrames(Iterator[Tuple[np.ndarray, str]]):
     def __next__(self) -> Tuple[np.ndarray, str]: ...
 
+def frame_indices_py(frames: FrameSelection, len: int) -> List[int]: ...
+def tiff_pages_py(path: str) -> int: ...
+
 # Test helper, not public API: uint16 frames with their calibrations as FFF frames back to
 # back, raw records "jpegls" (.csq) or "u16le" (.seq, or .fff with one frame).
 def _write_test_sequence(path: str, counts: List[np.ndarray], calibrations: List[Dict[str, Any]],

@@ -50,10 +50,17 @@ def _sequence(path: str) -> Any:
 
 def _read_chunk(path: str, frames: str, *, temperature: bool,
                 options: tuple) -> np.ndarray:
+    if _is_tiff(path):
+        pages = _native.frame_indices_py(frames, _native.tiff_pages_py(path))
+        return np.stack([_native.read_py(path, None, p)[0] for p in pages])
     seq = _sequence(path)
     if temperature:
         return seq.temperature(frames, dict(options))[0]
     return seq.read(frames)
+
+
+def _is_tiff(path: str) -> bool:
+    return path.lower().endswith((".tif", ".tiff"))
 
 
 def _chunk_text(indices: List[int]) -> str:
@@ -66,8 +73,9 @@ def _chunk_text(indices: List[int]) -> str:
 
 def read_stack(path: Any, nframes: int = 1, *, frames: Any = None, temperature: bool = False,
                unit: str = _ir._UNIT, **overrides: Optional[float]) -> "da.Array":
-    """A FLIR ``.seq`` or ``.csq`` as a lazy ``dask.array`` of shape (frames, H, W), named and
-    chunked as dask-image's ``imread``: ``nframes`` frames per chunk (``-1``: one chunk).
+    """A FLIR ``.seq`` or ``.csq`` (or a multi-page TIFF) as a lazy ``dask.array`` of shape
+    (frames, H, W), named and chunked as dask-image's ``imread``: ``nframes`` frames per chunk
+    (``-1``: one chunk).
 
     The raw counts are uint16; ``temperature=True`` gives float32 temperatures, each frame with
     its own calibration, with ``unit`` and the overrides of :func:`photonlab.ir.temperature`
@@ -77,7 +85,9 @@ def read_stack(path: Any, nframes: int = 1, *, frames: Any = None, temperature: 
     ``distributed`` cluster) and reads only its own frames through the index. Values are the
     same whatever the chunking and the scheduler. A file that ends with a cut or corrupt frame
     raises here, naming the frame, when ``frames`` runs to the end (select the complete ones,
-    e.g. ``frames=":N"``).
+    e.g. ``frames=":N"``). A multi-page TIFF gives its pages in their own dtype (each task
+    reading its pages with :func:`photonlab.io.read` ``page=``); it has no calibration, so
+    ``temperature=True`` is refused.
 
     >>> import numpy as np, os, tempfile, photonlab, photonlab.dask
     >>> from photonlab import _native
@@ -101,15 +111,29 @@ def read_stack(path: Any, nframes: int = 1, *, frames: Any = None, temperature: 
     if not isinstance(temperature, bool):
         raise TypeError(f"temperature: expected a bool, got {type(temperature).__name__}")
     opts = _ir._options(unit=unit, **overrides) if temperature else {}
-    seq = _sequence(p)
-    indices = seq.indices(frames)
-    end = seq.end_error()
-    if end is not None and seq.reaches_end(frames):
-        raise _native.Error(f"{end}: select the {len(seq)} complete frames with frames=':"
-                            f"{len(seq)}'")
-    if temperature:
-        # A frame without a calibration, or a bad override, raises here rather than in a task.
-        seq.temperature(str(indices[0]), opts)
+    if _is_tiff(p):
+        if temperature:
+            raise _native.Error(f"invalid temperature: {p} is a TIFF, which carries no "
+                                "calibration; read a FLIR .seq/.csq, or convert the stack "
+                                "with photonlab.ir.temperature")
+        indices = _native.frame_indices_py(frames, _native.tiff_pages_py(p))
+        first, _fmt, _meta = _native.read_py(p, None, indices[0])
+        if first.ndim != 2:
+            raise _native.Error(f"invalid path: {p}: read_stack reads grey pages, page "
+                                f"{indices[0]} has {first.shape[2]} channels")
+        shape, dtype = first.shape, first.dtype
+    else:
+        seq = _sequence(p)
+        indices = seq.indices(frames)
+        end = seq.end_error()
+        if end is not None and seq.reaches_end(frames):
+            raise _native.Error(f"{end}: select the {len(seq)} complete frames with "
+                                f"frames=':{len(seq)}'")
+        if temperature:
+            # A frame without a calibration, or a bad override, raises here, not in a task.
+            seq.temperature(str(indices[0]), opts)
+        shape = seq.shape[1:]
+        dtype = np.dtype(np.float32 if temperature else np.uint16)
     size = len(indices) if n_chunk == -1 else n_chunk
     groups = [indices[i:i + size] for i in range(0, len(indices), size)]
     st = os.stat(p)
@@ -118,8 +142,7 @@ def read_stack(path: Any, nframes: int = 1, *, frames: Any = None, temperature: 
         os.path.abspath(p), st.st_mtime_ns, st.st_size, indices, size, temperature, options)
     read = functools.partial(_read_chunk, p, temperature=temperature, options=options)
     dsk = {(name, k, 0, 0): (read, _chunk_text(g)) for k, g in enumerate(groups)}
-    _, h, w = seq.shape
-    dtype = np.float32 if temperature else np.uint16
+    h, w = shape
     return da.Array(dsk, name, (tuple(len(g) for g in groups), (h,), (w,)), dtype=dtype)
 
 
