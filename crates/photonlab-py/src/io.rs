@@ -14,7 +14,7 @@ use photonlab_io::radiometry::{
 use photonlab_io::stream::{FrameSource, StreamError};
 use photonlab_io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
-    FrameRange, RawSpec, ReadOptions,
+    RawSpec, ReadOptions,
 };
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
@@ -156,13 +156,10 @@ pub fn write_py(
 }
 
 /// Iterator over the frames of a multi-page TIFF, a FLIR `.seq`, a directory of frames or a
-/// raw stream, restricted to `frames` (the library's `FrameRange`, checked against the frames
-/// the stream held when it ends).
+/// raw stream, restricted to `frames` (the library's `FrameSource::select`).
 #[pyclass(module = "photonlab._native", name = "Frames", unsendable)]
 pub struct PyFrames {
     source: Option<FrameSource>,
-    range: FrameRange,
-    seen: usize,
 }
 
 #[pymethods]
@@ -173,10 +170,13 @@ impl PyFrames {
         let spec = raw_spec(raw)?;
         let range = crate::seq::frame_range(frames)?;
         let source = FrameSource::open(&path, spec, DecodeLimits::default()).map_err(core_err)?;
+        let source = if range.is_all() {
+            source
+        } else {
+            source.select(range).map_err(core_err)?
+        };
         Ok(PyFrames {
             source: Some(source),
-            range,
-            seen: 0,
         })
     }
 
@@ -187,37 +187,24 @@ impl PyFrames {
     /// `(array, format)` of the next frame; a truncated stream raises `photonlab.Error` after
     /// the complete frames.
     fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<(PyObject, &'static str)>> {
-        loop {
-            let Some(src) = self.source.as_mut() else {
-                return Ok(None);
-            };
-            if self.range.is_past(self.seen) {
+        let Some(src) = self.source.as_mut() else {
+            return Ok(None);
+        };
+        match src.next() {
+            None => {
                 self.source = None;
-                return Ok(None);
+                Ok(None)
             }
-            let index = self.seen;
-            match src.next() {
-                None => {
-                    self.source = None;
-                    // A range past the end is refused as the library refuses it.
-                    if !self.range.is_all() {
-                        self.range.check(index).map_err(core_err)?;
-                    }
-                    return Ok(None);
-                }
-                Some(Ok(_)) if !self.range.contains(index) => self.seen += 1,
-                Some(Ok(l)) => {
-                    self.seen += 1;
-                    let dtype = Dtype::of_format(l.format);
-                    return Ok(Some((to_py(py, &l.image, dtype, true)?, dtype.name())));
-                }
-                Some(Err(e)) => {
-                    self.source = None;
-                    return Err(match e {
-                        StreamError::Core(c) => core_err(c),
-                        t @ StreamError::Truncated { .. } => Error::new_err(t.to_string()),
-                    });
-                }
+            Some(Ok(l)) => {
+                let dtype = Dtype::of_format(l.format);
+                Ok(Some((to_py(py, &l.image, dtype, true)?, dtype.name())))
+            }
+            Some(Err(e)) => {
+                self.source = None;
+                Err(match e {
+                    StreamError::Core(c) => core_err(c),
+                    t @ StreamError::Truncated { .. } => Error::new_err(t.to_string()),
+                })
             }
         }
     }

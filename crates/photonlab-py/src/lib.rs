@@ -66,5 +66,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(seq::write_test_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(seq::frame_indices_py, m)?)?;
     m.add_function(wrap_pyfunction!(seq::tiff_pages_py, m)?)?;
+    m.add_function(wrap_pyfunction!(seq::temperature_file_py, m)?)?;
     Ok(())
 }

@@ -93,6 +93,26 @@ pub fn frame_indices_py(frames: Option<&Bound<'_, PyAny>>, len: usize) -> PyResu
     frame_range(frames)?.indices(len).map_err(core_err)
 }
 
+/// `photonlab ir temperature --input <sequence> --out <tiff> --frames ...`: the app layer's
+/// `per_file::temperature_frames` (all outputs or none), its report as JSON.
+#[pyfunction]
+#[pyo3(signature = (input, out, frames, options))]
+pub fn temperature_file_py(
+    py: Python<'_>,
+    input: PathBuf,
+    out: PathBuf,
+    frames: Option<&Bound<'_, PyAny>>,
+    options: &Bound<'_, PyAny>,
+) -> PyResult<String> {
+    let range = frame_range(frames)?;
+    let opts = temperature_options(options)?;
+    let report = compute(py, None, || {
+        photonlab_app::per_file::temperature_frames(&input, &out, &opts, range)
+            .map_err(crate::conv::nuc_err)
+    })?;
+    json(&report)
+}
+
 /// The number of pages of a TIFF, read from its directories without decoding an image.
 #[pyfunction]
 #[pyo3(signature = (path))]

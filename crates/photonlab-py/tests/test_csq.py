@@ -323,3 +323,15 @@ def test_read_stack_of_a_multi_page_tiff(cli, tmp_path):
         photonlab.dask.read_stack(tmp_path / "o.tiff", frames="0:6")
     with pytest.raises(photonlab.Error, match="calibration"):
         photonlab.dask.read_stack(tmp_path / "o.tiff", temperature=True)
+
+
+def test_temperature_file_writes_the_frames_of_a_range_as_the_eager_stack(csq, tmp_path):
+    out = tmp_path / "t.tiff"
+    r = ir.temperature_file(csq, out, frames="1::2", unit="K")
+    assert r.frames == 3
+    want, _ = ir.temperature_frames(csq, frames="1::2", unit="K")
+    pages = np.stack(list(photonlab.io.frames(out)))
+    assert pages.dtype == np.float32 and pages.tobytes() == want.tobytes()
+    with pytest.raises(photonlab.Error, match="holds 7 frames"):
+        ir.temperature_file(csq, tmp_path / "u.tiff", frames="5:9")
+    assert not (tmp_path / "u.tiff").exists()

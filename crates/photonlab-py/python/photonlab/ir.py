@@ -14,7 +14,7 @@ from . import _native
 from ._args import path as _path, real as _real, text as _text
 from ._report import Report
 
-__all__ = ["temperature", "temperature_frames"]
+__all__ = ["temperature", "temperature_frames", "temperature_file"]
 
 # The library's default unit (``TemperatureOptions::default()``, the CLI's ``--unit``).
 _UNIT = _native.defaults_py()["temperature"]["unit"]
@@ -146,3 +146,39 @@ def temperature_frames(sequence: Any, *, frames: Any = None,
         native = _native.Sequence(_path("sequence", sequence))
     t, infos = native.temperature(frames, opts)
     return t, [Report("Temperatures", i) for i in json.loads(infos)]
+
+
+def temperature_file(input: Any, out: Any, *, frames: Any = None,
+                     emissivity: Optional[float] = None,
+                     object_distance: Optional[float] = None,
+                     reflected_temperature: Optional[float] = None,
+                     atmospheric_temperature: Optional[float] = None,
+                     relative_humidity: Optional[float] = None,
+                     ir_window_temperature: Optional[float] = None,
+                     ir_window_transmission: Optional[float] = None,
+                     unit: str = _UNIT) -> Report:
+    """``photonlab ir temperature --input INPUT --out OUT [--frames ...]``: a FLIR frame
+    (``.fff``, radiometric ``.jpg``) or the frames of a ``.seq``/``.csq`` (``frames`` as the
+    CLI's ``--frames``) converted to float32 temperatures in ``out`` (a multi-page TIFF for a
+    sequence, one page per frame in order, each with its own calibration), by the CLI's output
+    rules (written atomically; never onto the input). Returns the CLI's ``--json`` report
+    (``frames``, ``per_frame``, ...).
+
+    >>> import os, tempfile, photonlab
+    >>> img = photonlab.io.read("assets/infrared/flir_t420.fff")
+    >>> cal = img.metadata["camera"]["calibration"]
+    >>> d = tempfile.mkdtemp()
+    >>> path = os.path.join(d, "three.csq")
+    >>> photonlab._native._write_test_sequence(path, [img] * 3, [cal] * 3, "jpegls")
+    >>> r = photonlab.ir.temperature_file(path, os.path.join(d, "t.tiff"), frames="1:")
+    >>> r.frames, photonlab.io.read(os.path.join(d, "t.tiff"), page=1).dtype
+    (2, dtype('float32'))
+    """
+    opts = _options(emissivity=emissivity, object_distance=object_distance,
+                    reflected_temperature=reflected_temperature,
+                    atmospheric_temperature=atmospheric_temperature,
+                    relative_humidity=relative_humidity,
+                    ir_window_temperature=ir_window_temperature,
+                    ir_window_transmission=ir_window_transmission, unit=unit)
+    return Report._from_json("FileTemperatures", _native.temperature_file_py(
+        _path("input", input), _path("out", out), frames, opts))
