@@ -68,7 +68,7 @@ fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
         || obj
             .get_type()
             .name()
-            .is_ok_and(|n| n.to_string() == "bool" || n.to_string() == "bool_")
+            .is_ok_and(|n| n == "bool" || n == "bool_")
 }
 
 /// A Python or numpy integer (anything with `__index__`, bools excepted) as decimal text.
@@ -132,11 +132,12 @@ pub fn stream_err(path: &Path, e: StreamError) -> PyErr {
     }
 }
 
-/// The index entries of frames `indices` as `{"index", "date_time_original", "calibration"}`.
+/// One frame's entry: the keys of `ir info`'s `frames_info` (the library's `FrameInfo`), with
+/// the frame's own calibration always given (the CLI lists it where it changes).
 #[derive(serde::Serialize)]
 struct FrameInfo {
-    index: usize,
-    date_time_original: Option<photonlab_io::flir_meta::FlirDateTime>,
+    #[serde(flatten)]
+    entry: photonlab_io::flir::FrameInfo,
     calibration: Option<Calibration>,
 }
 
@@ -328,22 +329,24 @@ impl PySequence {
         Ok((arr, json(&infos)?))
     }
 
-    /// JSON list of `{"index", "date_time_original", "calibration"}` for `frames`, read from
-    /// each frame's camera record without decoding its pixels.
+    /// JSON list of `{"index", "offset", "bytes", "timestamp", "calibration"}` for `frames`,
+    /// read from each frame's camera record without decoding its pixels.
     #[pyo3(signature = (frames=None))]
     fn frame_info(&self, py: Python<'_>, frames: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         let range = frame_range(frames)?;
         let seq = &self.seq;
         let infos = compute(py, None, || {
-            let indices = range.indices(seq.len()).map_err(core_err)?;
+            let entries = seq.frame_infos(range).map_err(core_err)?;
             let cams = seq.cameras(range).map_err(core_err)?;
-            Ok(indices
+            Ok(entries
                 .into_iter()
                 .zip(cams)
-                .map(|(index, c)| FrameInfo {
-                    index,
-                    date_time_original: c.as_ref().and_then(|c| c.date_time_original.clone()),
-                    calibration: c.and_then(|c| c.calibration),
+                .map(|(mut entry, c)| {
+                    entry.calibration = None;
+                    FrameInfo {
+                        entry,
+                        calibration: c.and_then(|c| c.calibration),
+                    }
                 })
                 .collect::<Vec<_>>())
         })?;

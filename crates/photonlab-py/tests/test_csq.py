@@ -138,13 +138,26 @@ def test_frames_select_the_same_frames_as_the_cli(csq):
     if exe is None:
         pytest.skip("the photonlab binary at PHOTONLAB_BIN has no `ir info --frames`")
     import json
-    for text in ("2:6", "1::3", "4", "5:"):
+    seq = Sequence(csq)
+    for text, same in [("2:6", slice(2, 6)), ("1::3", slice(1, None, 3)), ("4", slice(4, 5)),
+                       ("5:", slice(5, None))]:
         p = subprocess.run([str(exe), "ir", "info", "--input", str(csq), "--frames", text,
                             "--json"], capture_output=True, check=False)
         assert p.returncode == 0, p.stderr.decode()
-        report = json.loads(p.stdout)
-        listed = [f["index"] for f in report.get("frames", [])]
-        assert listed == Sequence(csq).indices(text), (text, report)
+        listed = json.loads(p.stdout)["frames_info"]
+        assert [f["index"] for f in listed] == seq.indices(text) == list(range(N))[same]
+        # The same keys and values, the calibration given for every frame in Python.
+        for cli_frame, py_frame in zip(listed, seq.frame_info(same)):
+            assert {k: v for k, v in py_frame.items() if k != "calibration"} == \
+                {k: v for k, v in cli_frame.items() if k != "calibration"}
+            assert py_frame["calibration"] is not None
+    p = subprocess.run([str(exe), "ir", "info", "--input", str(csq), "--frames", "0:99"],
+                       capture_output=True, check=False)
+    assert p.returncode == 2
+    with pytest.raises(photonlab.Error) as e:
+        seq.read(frames="0:99")
+    assert "the sequence holds 7 frames (0 to 6)" in p.stderr.decode()
+    assert "the sequence holds 7 frames (0 to 6)" in str(e.value)
 
 
 @pytest.mark.parametrize("frames,message", [

@@ -128,9 +128,9 @@ class Sequence:
     - ``seq[a:b:s]``: the frames of a Python slice (clipped, as numpy slices) stacked into one
       uint16 array (n, H, W), decoded in parallel; ``seq.read(frames=...)`` does the same with
       the CLI's ``--frames`` rules (bounds refused, not clipped);
-    - ``seq.metadata(i)`` and ``seq.frame_info(frames=None)``: ``{"index",
-      "date_time_original", "calibration"}`` per frame, read from each frame's camera record
-      without decoding its pixels;
+    - ``seq.metadata(i)`` and ``seq.frame_info(frames=None)``: ``{"index", "offset",
+      "bytes", "timestamp", "calibration"}`` per frame (the keys of ``ir info --json``'s
+      ``frames_info``), read from each frame's camera record without decoding its pixels;
     - ``seq.temperature(frames=None, unit=..., emissivity=...)``: float32 temperatures, each
       frame with its own calibration (:func:`photonlab.ir.temperature_frames`);
     - ``iter(seq)`` and ``seq.iter(frames)``: the frames one by one;
@@ -233,9 +233,10 @@ class Sequence:
         return self._native.indices(frames)
 
     def frame_info(self, frames: FrameSelection = None) -> List[Dict[str, Any]]:
-        """``{"index", "date_time_original", "calibration"}`` for each frame of ``frames``,
-        read from the frames' camera records without decoding pixels (``None`` where a frame
-        has no such record or field)."""
+        """``{"index", "offset", "bytes", "timestamp", "calibration"}`` for each frame of
+        ``frames`` (the keys of ``ir info --json``'s ``frames_info``; ``calibration`` is each
+        frame's own, given for every frame), read from the frames' camera records without
+        decoding pixels (``None`` where a frame has no such record or field)."""
         return json.loads(self._native.frame_info(frames))
 
     def metadata(self, index: int) -> Dict[str, Any]:
