@@ -305,22 +305,6 @@ def test_read_stack_with_frames_and_temperatures(csq, scenes):
         photonlab.dask.read_stack(csq, 0)
 
 
-def test_read_stack_on_a_distributed_cluster(csq, scenes):
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
-    try:
-        with distributed.Client(cluster) as client:
-            x = photonlab.dask.read_stack(csq, 3)
-            got = client.compute(x).result()
-            assert np.array_equal(got, scenes)
-            t = photonlab.dask.read_stack(os.fspath(csq), 2, temperature=True)
-            want, _ = ir.temperature_frames(csq)
-            assert client.compute(t).result().tobytes() == want.tobytes()
-    finally:
-        cluster.close()
-
-
 def test_read_stack_of_a_multi_page_tiff(cli, tmp_path):
     stack = (np.arange(5 * 16 * 24).reshape(5, 16, 24) * 97 % 4000).astype(np.uint16)
     raw = tmp_path / "s.raw"

@@ -170,3 +170,19 @@ def test_simulate_sweep_equals_sequential_runs(client, assets):
     df = photonlab.dask.simulate_sweep(cam, codes=codes, velocities=velocities, seeds=seeds,
                                        snr=50)
     assert list(df["rmse"]) == [r["rmse"] for r in table]
+
+
+def test_read_stack_of_a_csq_on_the_cluster(client, tmp_path):
+    # One cluster per test session: the tasks reopen the file by path in each worker process.
+    from photonlab import _native, ir
+    from conftest import ASSETS
+    img = photonlab.io.read(ASSETS / "infrared" / "flir_t420.fff")
+    cal = img.metadata["camera"]["calibration"]
+    stack = np.stack([np.roll(np.asarray(img), 7 * k, axis=1) for k in range(5)])
+    path = str(tmp_path / "five.csq")
+    _native._write_test_sequence(path, list(stack), [cal] * 5, "jpegls")
+    x = photonlab.dask.read_stack(path, 2)
+    assert np.array_equal(client.compute(x).result(), stack)
+    t = photonlab.dask.read_stack(path, 3, temperature=True)
+    want, _ = ir.temperature_frames(path)
+    assert client.compute(t).result().tobytes() == want.tobytes()
