@@ -85,11 +85,13 @@ pub(crate) fn parse_header(
     body: &[u8],
     expect: (usize, usize),
 ) -> std::result::Result<JlsHeader, String> {
-    parse_header_prefix(body, expect, true).map(|h| h.unwrap_or(JlsHeader {
-        width: expect.0,
-        height: expect.1,
-        precision: 16,
-    }))
+    parse_header_prefix(body, expect, true).map(|h| {
+        h.unwrap_or(JlsHeader {
+            width: expect.0,
+            height: expect.1,
+            precision: 16,
+        })
+    })
 }
 
 /// [`parse_header`] of the first bytes of a stream (`complete` false): `None` when they end

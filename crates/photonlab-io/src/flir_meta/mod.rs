@@ -48,8 +48,8 @@ pub use camera_info::{encode_camera_info, parse_camera_info, CameraInfo, FlirDat
 #[allow(unused_imports)]
 use directory::*;
 pub(crate) use directory::{announced_record, has_fff_magic};
-pub(crate) use jpegls::check_raw_head;
 pub use directory::{build_fff, parse_fff_directory, FffDirectory, FffRecord, FffRecordData};
+pub(crate) use jpegls::check_raw_head;
 #[allow(unused_imports)]
 use records::*;
 pub use records::{
