@@ -126,7 +126,7 @@ cp "$EXTENSION" "$SITE/photonlab/_native.abi3.so"
 echo "== pytest crates/photonlab-py/tests"
 cd "$ROOT/crates/photonlab-py"
 set +e
-PHOTONLAB_BIN="$OUT/photonlab" "$VENV/bin/python" -m pytest -q -p no:cacheprovider -o faulthandler_timeout=600 tests
+PHOTONLAB_BIN="$OUT/photonlab" "$VENV/bin/python" -m pytest -q -p no:cacheprovider -o faulthandler_timeout=300 tests
 status=$?
 set -e
 if [ "$status" -eq 5 ]; then
