@@ -281,7 +281,10 @@ fn admire_leaves_a_clean_image_alone() {
             assert_eq!(a.tv_after, a.tv_before);
         }
         assert_eq!(a.s_star, 0.0, "{name}");
-        assert_eq!(a.s_histogram[0].1, a.s_histogram.iter().map(|h| h.1).sum::<usize>());
+        assert_eq!(
+            a.s_histogram[0].1,
+            a.s_histogram.iter().map(|h| h.1).sum::<usize>()
+        );
     }
     // The thesis' literal rule (8x8 patches, every scale for every patch, no margin) fails
     // the safety check: content-driven patches choose large scales.

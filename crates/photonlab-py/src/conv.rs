@@ -4,6 +4,7 @@
 use numpy::ndarray::{ArrayViewD, Axis as NdAxis, IxDyn};
 use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use photonlab_core::{CoreError, Image, SampleFormat};
+use photonlab_io::radiometry::{TemperatureOptions, TemperatureUnit};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::collections::HashMap;
@@ -633,4 +634,19 @@ pub fn to_value(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Valu
 pub fn from_py<T: serde::de::DeserializeOwned>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<T> {
     serde_json::from_value(to_value(name, obj)?)
         .map_err(|e| Error::new_err(format!("invalid {name}: {e}")))
+}
+
+/// Temperature options (a dict of the library's `TemperatureOptions`, floats exact), the unit
+/// parsed by the library's `FromStr` (as `--unit`).
+pub fn temperature_options(options: &Bound<'_, PyAny>) -> PyResult<TemperatureOptions> {
+    let mut v = to_value("options", options)?;
+    if let Some(unit) = v.get_mut("unit") {
+        if let Some(text) = unit.as_str() {
+            let parsed: TemperatureUnit = choice("unit", text)?;
+            *unit = serde_json::to_value(parsed).map_err(|e| {
+                pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}"))
+            })?;
+        }
+    }
+    serde_json::from_value(v).map_err(|e| Error::new_err(format!("invalid options: {e}")))
 }

@@ -2,15 +2,14 @@
 //! radiometric model (counts -> temperatures).
 
 use crate::conv::{
-    choice, compute, core_err, from_py, json, to_py, to_py_f32, to_value, Dtype, Error, Held,
+    choice, compute, core_err, from_py, json, temperature_options, to_py, to_py_f32, Dtype, Error,
+    Held,
 };
 use photonlab_core::error::CoreError;
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::{decode_flir, FlirSequence};
 use photonlab_io::megawave::{decode_megawave, megawave_header};
-use photonlab_io::radiometry::{
-    counts_to_temperature, Calibration, TemperatureOptions, TemperatureUnit,
-};
+use photonlab_io::radiometry::{counts_to_temperature, Calibration};
 use photonlab_io::stream::{FrameSource, StreamError};
 use photonlab_io::{
     decode_image_with_options, read_input_file, read_raw, rjpeg, write_image, DecodeLimits,
@@ -21,21 +20,6 @@ use std::path::{Path, PathBuf};
 
 fn raw_spec(raw: Option<&str>) -> PyResult<Option<RawSpec>> {
     raw.map(|r| choice::<RawSpec>("raw", r)).transpose()
-}
-
-/// Temperature options (a dict of the library's `TemperatureOptions`, floats exact), the unit
-/// parsed by the library's `FromStr` (as `--unit`).
-pub fn temperature_options(options: &Bound<'_, PyAny>) -> PyResult<TemperatureOptions> {
-    let mut v = to_value("options", options)?;
-    if let Some(unit) = v.get_mut("unit") {
-        if let Some(text) = unit.as_str() {
-            let parsed: TemperatureUnit = choice("unit", text)?;
-            *unit = serde_json::to_value(parsed).map_err(|e| {
-                pyo3::exceptions::PyRuntimeError::new_err(format!("photonlab internal error: {e}"))
-            })?;
-        }
-    }
-    serde_json::from_value(v).map_err(|e| Error::new_err(format!("invalid options: {e}")))
 }
 
 fn lower_ext(path: &Path) -> String {

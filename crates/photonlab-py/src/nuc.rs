@@ -1,11 +1,11 @@
 //! Infrared NUC bindings (thesis Part II): thin calls of `photonlab_nuc`, numpy in and out
 //! in the input's dtype.
 
+use crate::conv::temperature_options;
 use crate::conv::{
     choice, compute, core_err, from_py, json, named, nuc_err, to_py, to_value, Dtype, Error, Held,
     Samples,
 };
-use crate::io::temperature_options;
 use photonlab_app::thermal::{correct_then_temperature, TemperatureReport};
 use photonlab_core::Image;
 use photonlab_io::radiometry::{counts_to_temperature, Calibration, TemperatureOptions};

@@ -2,8 +2,8 @@
 //! `photonlab.io.Sequence`, `frames=` as the library's `FrameRange` (the CLI's `--frames`),
 //! and a private writer of test sequences.
 
+use crate::conv::temperature_options;
 use crate::conv::{choice, compute, core_err, from_py, json, Error, Held, Samples};
-use crate::io::temperature_options;
 use photonlab_core::error::CoreError;
 use photonlab_core::Image;
 use photonlab_io::flir::{FlirFile, FlirSequence};

@@ -163,7 +163,8 @@ enum SinkKind {
     },
     /// A Zarr store, in an atomic directory of its own or a caller's staging directory.
     Zarr {
-        writer: ZarrWriter,
+        // Boxed: the writer's state is large next to the other sinks'.
+        writer: Box<ZarrWriter>,
         dir: Option<AtomicDir>,
     },
 }
@@ -241,7 +242,7 @@ impl FrameSink {
         } else if is_zarr(path) {
             let dir = AtomicDir::new(path)?;
             SinkKind::Zarr {
-                writer: ZarrWriter::new(&dir.path(""), path, format),
+                writer: Box::new(ZarrWriter::new(&dir.path(""), path, format)),
                 dir: Some(dir),
             }
         } else {
@@ -302,7 +303,7 @@ impl FrameSink {
             })
         } else if is_zarr(target) {
             SinkKind::Zarr {
-                writer: ZarrWriter::new(staging, target, format),
+                writer: Box::new(ZarrWriter::new(staging, target, format)),
                 dir: None,
             }
         } else {

@@ -20,8 +20,8 @@ fn the_bigtiff_threshold_counts_samples_directories_and_strip_tables() {
     assert!(!needs_big_tiff(TiffFlavour::Auto, Some(fit), page, h));
     assert!(needs_big_tiff(TiffFlavour::Auto, Some(fit + 1), page, h));
     // The limit leaves room below 4 GiB, and a count that overflows saturates.
-    assert!(CLASSIC_TIFF_MAX_BYTES < 1 << 32);
-    assert!(CLASSIC_TIFF_MAX_BYTES > (1 << 32) - (64 << 20));
+    const { assert!(CLASSIC_TIFF_MAX_BYTES < 1 << 32) };
+    const { assert!(CLASSIC_TIFF_MAX_BYTES > (1 << 32) - (64 << 20)) };
     assert!(needs_big_tiff(TiffFlavour::Auto, Some(u64::MAX), page, h));
     // Unknown length: BigTIFF, which cannot fail at 4 GiB; forced flavours win.
     assert!(needs_big_tiff(TiffFlavour::Auto, None, page, h));
