@@ -69,7 +69,7 @@ pub struct InfoArgs {
     /// --frames is described, every frame of --frames listed).
     #[arg(long)]
     pub input: PathBuf,
-    /// The frames of a .seq/.csq to list: A:B[:STEP], A:, :B or A (all by default).
+    /// The frames of a .seq/.csq to list: A:B, A:B:STEP, A:, :B or A (all by default).
     #[arg(long, value_parser = library::<FrameRange>, value_name = "A:B[:STEP]")]
     pub frames: Option<FrameRange>,
     /// Print JSON instead of a table.
@@ -89,7 +89,7 @@ pub struct TemperatureArgs {
     /// directory.
     #[arg(long)]
     pub out: PathBuf,
-    /// The frames of a .seq/.csq to convert: A:B[:STEP], A:, :B or A (all by default; a
+    /// The frames of a .seq/.csq to convert: A:B, A:B:STEP, A:, :B or A (all by default; a
     /// single frame is frame 0). Not with a folder --input.
     #[arg(long, value_parser = library::<FrameRange>, value_name = "A:B[:STEP]")]
     pub frames: Option<FrameRange>,

@@ -47,7 +47,7 @@ pub struct VideoArgs {
     /// --raw a raw stream (`-` for standard input).
     #[arg(long)]
     pub input: PathBuf,
-    /// Only these frames of the input: A:B[:STEP], A:, :B or A (all by default).
+    /// Only these frames of the input: A:B, A:B:STEP, A:, :B or A (all by default).
     #[arg(long, value_parser = crate::common::library::<photonlab_io::FrameRange>, value_name = "A:B[:STEP]")]
     pub frames: Option<photonlab_io::FrameRange>,
     /// Frames of the raw stream: WIDTHxHEIGHT:u8|u16le|u16be|f32le, concatenated.

@@ -260,7 +260,9 @@ fn every_subcommand_refuses_every_bad_input_cleanly() {
         let mut frame_named = None;
         if read_as.contains("FLIR sequence") {
             frame_named = Some(bad_frame(&e.wrong));
-            commands.push(with(&["ir", "info", "--input", "F"], &file));
+            if read_as.contains("`ir info --input`") {
+                commands.push(with(&["ir", "info", "--input", "F"], &file));
+            }
             commands.push(with(
                 &["ir", "temperature", "--input", "F", "--out", "t.tiff"],
                 &file,

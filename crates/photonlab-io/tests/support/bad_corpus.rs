@@ -228,6 +228,9 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
     // names the frame names a frame other than the first. The CLI corpus test reads the
     // frame index off the description ("frame N").
     const CSQ: &str = "FLIR sequence (`ir info --input`, `ir temperature --input`)";
+    /// A `.csq` whose fault lies in the entropy-coded data: only decoding finds it, and
+    /// `ir info`, which lists frames without decoding them, does not.
+    const CSQ_SCAN: &str = "FLIR sequence (`ir temperature --input`; `ir info` decodes no scan)";
     let camera = csq_camera()?;
     let csq_frame =
         |raw: &[u8], subtype: u16| synth::fff_records(&[(1, subtype, raw), (32, 1, &camera)]);
@@ -255,7 +258,7 @@ pub fn write(root: &Path) -> std::io::Result<Vec<Entry>> {
         "csq_truncated_scan.csq",
         &csq(csq_frame(&synth::raw_record(8, 6, &synth::JLS_RAMP_8X6[..50]), 4)),
         "3 JPEG-LS frames; frame 1's stream stops 25 bytes into its scan (no EOI; the FFF record is consistent)",
-        CSQ,
+        CSQ_SCAN,
         "2",
     )?;
     let lse: [(&'static str, Vec<u8>, &'static str); 3] = [
