@@ -146,6 +146,23 @@ fn run_info(a: InfoArgs) -> CliResult {
         FlirKind::Sequence => {
             let seq = FlirSequence::open(&a.input).map_err(input)?;
             let frames_info = seq.frame_infos(frames_arg)?;
+            // A file that does not end cleanly is the input's fault when the frames asked for
+            // run to its end (a range that stops before the bad frame is listed).
+            if frames_arg.stop.is_none() {
+                match seq.end_error() {
+                    Some(photonlab_io::stream::StreamError::Core(e)) => return Err(input(e)),
+                    Some(t) => {
+                        return Err(input(photonlab_core::CoreError::decoding(
+                            &a.input,
+                            format!(
+                                "{t}; list the complete frames with --frames 0:{}",
+                                seq.len()
+                            ),
+                        )))
+                    }
+                    None => {}
+                }
+            }
             // The first listed frame, described in full.
             let first = seq.frame(frames_info[0].index).map_err(input)?;
             let report = SequenceReport {

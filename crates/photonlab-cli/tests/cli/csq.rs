@@ -308,7 +308,18 @@ fn a_cut_or_corrupt_csq_frame_is_named_by_index() {
     );
     assert!(e.contains("frame 2"), "{e}");
     assert_eq!(pages(&v), 2);
-    let info = json(&["ir", "info", "--input", s(&cut), "--json"]);
+    // Listing the whole file meets the cut frame; the complete frames list on request.
+    let e = fails(&["ir", "info", "--input", s(&cut)], 2);
+    assert!(e.contains("frame 2") && e.contains("--frames 0:2"), "{e}");
+    let info = json(&[
+        "ir",
+        "info",
+        "--input",
+        s(&cut),
+        "--frames",
+        "0:2",
+        "--json",
+    ]);
     assert_eq!(info["frames"], 2);
     assert_eq!(info["end"]["kind"], "truncated");
     assert_eq!(info["end"]["frame"], 2);
