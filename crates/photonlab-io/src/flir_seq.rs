@@ -758,7 +758,7 @@ fn corrupt(frame: usize, offset: u64, reason: String) -> SequenceEnd {
 mod tests {
     use super::*;
     use crate::flir_meta::{
-        build_fff, encode_camera_info, encode_raw_record, CameraInfo, FffRecordData, RawEncoding,
+        build_fff, encode_fff_frame, encode_raw_record, CameraInfo, FffRecordData, RawEncoding,
     };
     use photonlab_core::image::Image;
 
@@ -776,25 +776,7 @@ mod tests {
         let mut cal = seq.frame(0).unwrap().calibration().unwrap().clone();
         cal.planck_o += shift;
         let info = CameraInfo::from_calibration(cal, counts.width(), counts.height());
-        build_fff(
-            "photonlab",
-            false,
-            &[
-                FffRecordData {
-                    record_type: 32,
-                    subtype: 1,
-                    version: 100,
-                    data: encode_camera_info(&info, false).unwrap(),
-                },
-                FffRecordData {
-                    record_type: 1,
-                    subtype: 4,
-                    version: 100,
-                    data: encode_raw_record(counts, RawEncoding::JpegLs).unwrap(),
-                },
-            ],
-        )
-        .unwrap()
+        encode_fff_frame(&info, counts, RawEncoding::JpegLs).unwrap()
     }
 
     fn ramp(w: usize, h: usize, k: usize) -> Image {

@@ -7,9 +7,7 @@ use crate::conv::{choice, compute, core_err, from_py, json, Error, Held, Samples
 use photonlab_core::error::CoreError;
 use photonlab_core::Image;
 use photonlab_io::flir::{FlirFile, FlirSequence};
-use photonlab_io::flir_meta::{
-    build_fff, encode_camera_info, encode_raw_record, CameraInfo, FffRecordData, RawEncoding,
-};
+use photonlab_io::flir_meta::{encode_fff_frame, CameraInfo, RawEncoding};
 use photonlab_io::radiometry::{counts_to_temperature, Calibration, UsedParameters};
 use photonlab_io::stream::StreamError;
 use photonlab_io::FrameRange;
@@ -439,28 +437,7 @@ pub fn write_test_sequence(
         let mut bytes = Vec::new();
         for (img, cal) in &frames {
             let info = CameraInfo::from_calibration(cal.clone(), img.width(), img.height());
-            let fff = build_fff(
-                "photonlab",
-                false,
-                &[
-                    FffRecordData {
-                        record_type: 32,
-                        subtype: 1,
-                        version: 100,
-                        data: encode_camera_info(&info, false).map_err(core_err)?,
-                    },
-                    FffRecordData {
-                        record_type: 1,
-                        subtype: match encoding {
-                            RawEncoding::JpegLs => 4,
-                            _ => 2,
-                        },
-                        version: 100,
-                        data: encode_raw_record(img, encoding).map_err(core_err)?,
-                    },
-                ],
-            )
-            .map_err(core_err)?;
+            let fff = encode_fff_frame(&info, img, encoding).map_err(core_err)?;
             bytes.extend_from_slice(&fff);
         }
         photonlab_io::write_atomic(&path, &bytes).map_err(core_err)

@@ -4,10 +4,7 @@
 use crate::cli_support::{fails, json, ok, ok_with_env, s, t420};
 use photonlab_core::{Image, SampleFormat};
 use photonlab_io::flir::read_flir;
-use photonlab_io::flir_meta::{
-    build_fff, encode_camera_info, encode_raw_record, CameraInfo, FffRecordData, FlirDateTime,
-    RawEncoding,
-};
+use photonlab_io::flir_meta::{encode_fff_frame, CameraInfo, FlirDateTime, RawEncoding};
 use photonlab_io::read_image_page;
 use photonlab_io::stream::FrameSink;
 use std::path::{Path, PathBuf};
@@ -38,29 +35,7 @@ fn frame(k: usize, raw: RawEncoding) -> Vec<u8> {
         utc_offset_minutes: 0,
         iso8601: String::new(),
     });
-    let subtype = match raw {
-        RawEncoding::JpegLs => 4,
-        _ => 2,
-    };
-    build_fff(
-        "photonlab",
-        false,
-        &[
-            FffRecordData {
-                record_type: 32,
-                subtype: 1,
-                version: 100,
-                data: encode_camera_info(&info, false).expect("test step"),
-            },
-            FffRecordData {
-                record_type: 1,
-                subtype,
-                version: 100,
-                data: encode_raw_record(&counts, raw).expect("test step"),
-            },
-        ],
-    )
-    .expect("test step")
+    encode_fff_frame(&info, &counts, raw).expect("test step")
 }
 
 /// A `.csq` of `FRAMES` JPEG-LS frames, and each frame as an uncompressed `.fff`.

@@ -216,6 +216,46 @@ pub struct FffRecordData {
     pub data: Vec<u8>,
 }
 
+/// One FLIR frame as an FFF (little-endian, creator `photonlab`): the camera-info record of
+/// `info` (calibration, timestamp) then the raw thermal record of `counts` in `encoding` —
+/// a `.fff` file, or with [`RawEncoding::JpegLs`] one frame of a `.csq`.
+///
+/// ```
+/// use photonlab_io::flir_meta::{encode_fff_frame, CameraInfo, RawEncoding};
+/// use photonlab_io::flir::decode_flir;
+/// let p = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/infrared/flir_t420.fff"));
+/// let t420 = photonlab_io::flir::read_flir(p)?;
+/// let info = CameraInfo::from_calibration(t420.calibration()?.clone(), 320, 240);
+/// let frame = encode_fff_frame(&info, &t420.counts, RawEncoding::JpegLs)?;
+/// let back = decode_flir("f.fff".as_ref(), &frame, Default::default())?;
+/// assert_eq!((back.counts, back.metadata.raw_encoding), (t420.counts, RawEncoding::JpegLs));
+/// # Ok::<(), photonlab_core::CoreError>(())
+/// ```
+pub fn encode_fff_frame(
+    info: &CameraInfo,
+    counts: &Image,
+    encoding: RawEncoding,
+) -> Result<Vec<u8>> {
+    build_fff(
+        "photonlab",
+        false,
+        &[
+            FffRecordData {
+                record_type: RECORD_CAMERA_INFO,
+                subtype: 1,
+                version: 100,
+                data: encode_camera_info(info, false)?,
+            },
+            FffRecordData {
+                record_type: RECORD_RAW,
+                subtype: raw_subtype(encoding),
+                version: 100,
+                data: encode_raw_record(counts, encoding)?,
+            },
+        ],
+    )
+}
+
 /// Writes an FFF file: the 64-byte header, a directory of `records.len()` entries at offset
 /// 64, then each record's data in order. Offsets and lengths are checked to fit u32.
 ///

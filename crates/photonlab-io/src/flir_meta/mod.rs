@@ -48,7 +48,9 @@ pub use camera_info::{encode_camera_info, parse_camera_info, CameraInfo, FlirDat
 #[allow(unused_imports)]
 use directory::*;
 pub(crate) use directory::{announced_record, has_fff_magic};
-pub use directory::{build_fff, parse_fff_directory, FffDirectory, FffRecord, FffRecordData};
+pub use directory::{
+    build_fff, encode_fff_frame, parse_fff_directory, FffDirectory, FffRecord, FffRecordData,
+};
 pub(crate) use jpegls::check_raw_head;
 #[allow(unused_imports)]
 use records::*;
