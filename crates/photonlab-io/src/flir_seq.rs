@@ -318,10 +318,10 @@ impl FlirSequence {
         })
     }
 
-    fn open_source(&self) -> Result<Box<dyn Source + '_>> {
+    fn open_source(&self) -> Result<Box<dyn Source>> {
         Ok(match &self.inner.bytes {
             Bytes::File(p) => Box::new(File::open(p).map_err(|e| CoreError::io(p, e))?),
-            Bytes::Memory(b) => Box::new(std::io::Cursor::new(b.as_slice())),
+            Bytes::Memory(b) => Box::new(std::io::Cursor::new(SharedBytes(b.clone()))),
         })
     }
 
@@ -606,11 +606,7 @@ impl SequenceFrames {
 
     fn refill(&mut self) -> Result<()> {
         if self.source.is_none() {
-            let src: Box<dyn Source> = match &self.seq.inner.bytes {
-                Bytes::File(p) => Box::new(File::open(p).map_err(|e| CoreError::io(p, e))?),
-                Bytes::Memory(b) => Box::new(std::io::Cursor::new(SharedBytes(b.clone()))),
-            };
-            self.source = Some(src);
+            self.source = Some(self.seq.open_source()?);
         }
         let take = self.batch.min(self.indices.len());
         let mut raw = Vec::with_capacity(take);
